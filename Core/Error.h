@@ -1,0 +1,23 @@
+// DarkSheet core: the error type every core function throws.
+//
+// The core never prints; it throws darksheet::Error with a message that names the file
+// (or input) and the problem. The thin VTK adapters catch it, report it through
+// vtkErrorMacro and produce an empty output, so bad input never crashes ParaView.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace darksheet
+{
+
+class Error : public std::runtime_error
+{
+public:
+  explicit Error(const std::string& message)
+    : std::runtime_error(message)
+  {
+  }
+};
+
+} // namespace darksheet

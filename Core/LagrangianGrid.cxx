@@ -1,0 +1,159 @@
+#include "LagrangianGrid.h"
+
+#include "Error.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace darksheet
+{
+
+std::size_t LagrangianGrid::Index(int i, int j, int k) const
+{
+  auto wrap = [](int v, int n) { return static_cast<std::size_t>(((v % n) + n) % n); };
+  return (wrap(i, this->Dims[0]) * this->Dims[1] + wrap(j, this->Dims[1])) * this->Dims[2] +
+    wrap(k, this->Dims[2]);
+}
+
+namespace
+{
+
+// Exact integer cube root, or 0 when `count` is not a perfect cube.
+int PerfectCubeRoot(std::size_t count)
+{
+  auto n = static_cast<long long>(std::llround(std::cbrt(static_cast<double>(count))));
+  for (long long c = std::max(1LL, n - 1); c <= n + 1; ++c)
+  {
+    if (static_cast<std::size_t>(c * c * c) == count)
+    {
+      return static_cast<int>(c);
+    }
+  }
+  return 0;
+}
+
+template <typename T>
+void Permute(std::vector<T>& values, const std::vector<std::uint32_t>& order)
+{
+  if (values.empty())
+  {
+    return;
+  }
+  std::vector<T> sorted(values.size());
+  for (std::size_t l = 0; l < order.size(); ++l)
+  {
+    sorted[l] = values[order[l]];
+  }
+  values.swap(sorted);
+}
+
+} // namespace
+
+LagrangianGrid ChooseLagrangianGrid(const std::vector<std::uint64_t>& ids,
+  const std::array<int, 3>& requestedDims, const std::string& sourceName)
+{
+  if (ids.empty())
+  {
+    throw Error(sourceName + ": no particles, so no Lagrangian grid");
+  }
+  LagrangianGrid grid;
+  const bool automatic = requestedDims[0] == 0 && requestedDims[1] == 0 && requestedDims[2] == 0;
+  if (automatic)
+  {
+    const int n = PerfectCubeRoot(ids.size());
+    if (n == 0)
+    {
+      std::ostringstream msg;
+      msg << sourceName << ": " << ids.size()
+          << " particles is not a perfect cube n^3; set the Lagrangian grid dimensions "
+             "explicitly";
+      throw Error(msg.str());
+    }
+    grid.Dims = { n, n, n };
+  }
+  else
+  {
+    const std::size_t product = static_cast<std::size_t>(std::max(requestedDims[0], 0)) *
+      static_cast<std::size_t>(std::max(requestedDims[1], 0)) *
+      static_cast<std::size_t>(std::max(requestedDims[2], 0));
+    if (product != ids.size())
+    {
+      std::ostringstream msg;
+      msg << sourceName << ": Lagrangian grid " << requestedDims[0] << " x " << requestedDims[1]
+          << " x " << requestedDims[2] << " has " << product << " points but the snapshot has "
+          << ids.size() << " particles";
+      throw Error(msg.str());
+    }
+    grid.Dims = requestedDims;
+  }
+  if (grid.NumberOfPoints() > 0xFFFFFFFFull)
+  {
+    throw Error(sourceName + ": more than 2^32 particles are not supported by one mesh");
+  }
+  grid.IdOffset = *std::min_element(ids.begin(), ids.end());
+  return grid;
+}
+
+std::vector<std::uint32_t> LagrangianOrder(const std::vector<std::uint64_t>& ids,
+  const LagrangianGrid& grid, const std::string& sourceName)
+{
+  const std::size_t count = grid.NumberOfPoints();
+  if (ids.size() != count)
+  {
+    throw Error(sourceName + ": particle count does not match the Lagrangian grid");
+  }
+  constexpr std::uint32_t unset = 0xFFFFFFFFu;
+  std::vector<std::uint32_t> order(count, unset);
+  for (std::size_t p = 0; p < ids.size(); ++p)
+  {
+    const std::uint64_t index = ids[p] - grid.IdOffset; // ids[p] >= offset = min ID
+    if (index >= count)
+    {
+      std::ostringstream msg;
+      msg << sourceName << ": particle ID " << ids[p] << " lies outside the Lagrangian grid "
+          << grid.Dims[0] << "^3 (IDs " << grid.IdOffset << " .. " << grid.IdOffset + count - 1
+          << " expected); IDs have gaps or the grid is wrong";
+      throw Error(msg.str());
+    }
+    if (order[index] != unset)
+    {
+      std::ostringstream msg;
+      msg << sourceName << ": duplicate particle ID " << ids[p];
+      throw Error(msg.str());
+    }
+    order[index] = static_cast<std::uint32_t>(p);
+  }
+  // count IDs, all in range, no duplicates: by pigeonhole every slot is filled.
+  return order;
+}
+
+LagrangianGrid SortIntoLagrangianOrder(ParticleSet& particles,
+  const std::array<int, 3>& requestedDims, const std::string& sourceName)
+{
+  const std::size_t n = particles.Size();
+  if (particles.IDs.size() != n || (!particles.Velocities.empty() && particles.Velocities.size() != n) ||
+    (!particles.Masses.empty() && particles.Masses.size() != n))
+  {
+    throw Error(sourceName + ": positions, velocities, IDs and masses differ in count");
+  }
+  for (std::size_t p = 0; p < n; ++p)
+  {
+    const glm::vec3& x = particles.Positions[p];
+    if (!std::isfinite(x.x) || !std::isfinite(x.y) || !std::isfinite(x.z))
+    {
+      std::ostringstream msg;
+      msg << sourceName << ": particle ID " << particles.IDs[p] << " has a non-finite position";
+      throw Error(msg.str());
+    }
+  }
+  const LagrangianGrid grid = ChooseLagrangianGrid(particles.IDs, requestedDims, sourceName);
+  const std::vector<std::uint32_t> order = LagrangianOrder(particles.IDs, grid, sourceName);
+  Permute(particles.Positions, order);
+  Permute(particles.Velocities, order);
+  Permute(particles.IDs, order);
+  Permute(particles.Masses, order);
+  return grid;
+}
+
+} // namespace darksheet

@@ -1,0 +1,31 @@
+// DarkSheet core: a read-only view of a tetrahedral mesh with constant density per tet.
+//
+// This is what the exact reference renderer consumes. It views memory owned elsewhere
+// (a vtkUnstructuredGrid's arrays, or a core PhaseSpaceMesh), so no copy is made.
+// Tets may overlap arbitrarily (multi-stream regions of the phase-space sheet).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace darksheet
+{
+
+struct TetMeshView
+{
+  const float* Points = nullptr;        ///< xyz per point
+  std::size_t NumberOfPoints = 0;
+  /// 4 point indices per tet; exactly one of the two pointers is set.
+  const std::uint32_t* Connectivity32 = nullptr;
+  const std::int64_t* Connectivity64 = nullptr;
+  const float* Density = nullptr;       ///< one value per tet (mass / |volume|), >= 0
+  std::size_t NumberOfTets = 0;
+
+  std::int64_t Vertex(std::size_t tet, int corner) const
+  {
+    return this->Connectivity32 ? static_cast<std::int64_t>(this->Connectivity32[4 * tet + corner])
+                                : this->Connectivity64[4 * tet + corner];
+  }
+};
+
+} // namespace darksheet
