@@ -23,4 +23,34 @@ if(NOT DARKSHEET_BUILD_PARAVIEW_PLUGIN)
   return()
 endif()
 
-include(ParaViewPluginBuild.cmake OPTIONAL RESULT_VARIABLE _unused)
+find_package(ParaView REQUIRED)
+# Without this the plugin comes out as a static archive that LoadPlugin cannot load.
+option(BUILD_SHARED_LIBS "Build shared libraries" ON)
+include(GNUInstallDirs)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}")
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
+
+paraview_plugin_scan(
+  PLUGIN_FILES "${CMAKE_CURRENT_SOURCE_DIR}/Plugin/paraview.plugin"
+  ENABLE_BY_DEFAULT ON
+  PROVIDES_PLUGINS darksheet_plugins
+  REQUIRES_MODULES darksheet_required_modules)
+foreach(module IN LISTS darksheet_required_modules)
+  if(NOT TARGET "${module}")
+    message(FATAL_ERROR "ParaView lacks the module ${module} that DarkSheet needs.")
+  endif()
+endforeach()
+paraview_plugin_build(
+  RUNTIME_DESTINATION "${CMAKE_INSTALL_BINDIR}"
+  LIBRARY_DESTINATION "${CMAKE_INSTALL_LIBDIR}"
+  LIBRARY_SUBDIRECTORY "${PARAVIEW_PLUGIN_SUBDIR}"
+  PLUGINS ${darksheet_plugins})
+# Where LoadPlugin and PV_PLUGIN_PATH find the plugin in the build tree.
+set(DARKSHEET_PLUGIN_DIR
+  "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/${PARAVIEW_PLUGIN_SUBDIR}/DarkSheet")
+
+add_subdirectory(Applications)
+if(BUILD_TESTING)
+  add_subdirectory(Testing)
+endif()

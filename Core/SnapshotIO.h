@@ -40,6 +40,11 @@ SnapshotFormat DetectSnapshotFormat(const std::string& path);
 /// the file and the problem.
 ParticleSet ReadSnapshot(const std::string& path, const ReadOptions& options = {});
 
+/// Reads only the header of a snapshot: the returned set has no particles but its box,
+/// scale factor, redshift, cosmology, units, particle mass and SourceDescription are set.
+/// (Added by the lead; implemented in SnapshotHeader.cxx until the readers provide it.)
+ParticleSet ReadSnapshotHeader(const std::string& path, const ReadOptions& options = {});
+
 ParticleSet ReadGadgetLegacy(const std::string& path, const ReadOptions& options = {});
 ParticleSet ReadGadgetHDF5(const std::string& path, const ReadOptions& options = {});
 

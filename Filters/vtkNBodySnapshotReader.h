@@ -1,0 +1,91 @@
+/**
+ * @class   vtkNBodySnapshotReader
+ * @brief   Reads GADGET / AREPO / SWIFT snapshots into the Lagrangian phase-space mesh.
+ *
+ * Formats: GADGET legacy binary format 1 and 2 (GADGET-2's 256-byte and GADGET-4's
+ * 192-byte header, either byte order, 32/64-bit IDs, float/double), and HDF5 snapshots as
+ * GADGET-4, AREPO and SWIFT write them; multi-file snapshots (`snap.0`, `snap.0.hdf5`...).
+ *
+ * Output port 0 is the phase-space mesh: 6 tetrahedra per Lagrangian cube with cell
+ * `Density` and `StreamParity`, point `Velocity` (peculiar km/s) and `ParticleID`, and
+ * field data to rebuild the mesh from the points alone (see vtkPhaseSpaceMeshBuilder).
+ * Output port 1 is the particles as vtkPolyData.
+ *
+ * The Lagrangian grid position of a particle comes from its ID by N-GenIC's rule,
+ * ID - offset = (i * ny + j) * nz + k, the offset being the smallest ID. IDs that do not
+ * form a complete grid are an error. The reader reports one time step, the scale factor,
+ * so that a numbered series of snapshots becomes a time series in ParaView.
+ *
+ * Bad input (truncated or malformed files, duplicate or missing IDs, NaNs) is reported
+ * with vtkErrorMacro naming the file and the problem; both outputs are then empty.
+ */
+#ifndef vtkNBodySnapshotReader_h
+#define vtkNBodySnapshotReader_h
+
+#include "DarkSheetFiltersModule.h" // for export macro
+#include "vtkUnstructuredGridAlgorithm.h"
+
+#include <string>
+
+class vtkPolyData;
+
+class DARKSHEETFILTERS_EXPORT vtkNBodySnapshotReader : public vtkUnstructuredGridAlgorithm
+{
+public:
+  static vtkNBodySnapshotReader* New();
+  vtkTypeMacro(vtkNBodySnapshotReader, vtkUnstructuredGridAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  ///@{
+  /// The snapshot file: a single file, the first file of a multi-file snapshot, or its
+  /// base name.
+  vtkSetStdStringFromCharMacro(FileName);
+  vtkGetCharFromStdStringMacro(FileName);
+  ///@}
+
+  ///@{
+  /// GADGET particle type to read, 0..5. Default 1 (dark matter).
+  vtkSetClampMacro(ParticleType, int, 0, 5);
+  vtkGetMacro(ParticleType, int);
+  ///@}
+
+  ///@{
+  /// Lagrangian grid dimensions. Default 0 0 0: a cubic grid n^3 from the particle count.
+  vtkSetVector3Macro(LagrangianDimensions, int);
+  vtkGetVector3Macro(LagrangianDimensions, int);
+  ///@}
+
+  ///@{
+  /// Build the tetrahedral mesh (output 0). Default on; off gives only the particles.
+  vtkSetMacro(BuildMesh, bool);
+  vtkGetMacro(BuildMesh, bool);
+  vtkBooleanMacro(BuildMesh, bool);
+  ///@}
+
+  /// Returns 1 when the file looks like a supported snapshot (by content, not name).
+  virtual int CanReadFile(const char* fileName);
+
+  /// The particles (output port 1).
+  vtkPolyData* GetParticlesOutput();
+
+protected:
+  vtkNBodySnapshotReader();
+  ~vtkNBodySnapshotReader() override = default;
+
+  int FillOutputPortInformation(int port, vtkInformation* info) override;
+  int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+  std::string FileName;
+  int ParticleType = 1;
+  int LagrangianDimensions[3] = { 0, 0, 0 };
+  bool BuildMesh = true;
+
+private:
+  vtkNBodySnapshotReader(const vtkNBodySnapshotReader&) = delete;
+  void operator=(const vtkNBodySnapshotReader&) = delete;
+
+  double ScaleFactorOfFile = 1.0;
+};
+
+#endif

@@ -1,0 +1,302 @@
+#include "vtkPhaseSpaceMeshBuilder.h"
+
+#include "vtkCellArray.h"
+#include "vtkCellData.h"
+#include "vtkCellType.h"
+#include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
+#include "vtkFloatArray.h"
+#include "vtkIntArray.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkSMPTools.h"
+#include "vtkSignedCharArray.h"
+#include "vtkStringArray.h"
+#include "vtkTypeInt32Array.h"
+#include "vtkTypeInt64Array.h"
+#include "vtkTypeUInt32Array.h"
+#include "vtkTypeUInt64Array.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkUnstructuredGrid.h"
+
+#include "Error.h"
+#include "LagrangianGrid.h"
+#include "ParticleSet.h"
+#include "PhaseSpaceMesh.h"
+
+#include <algorithm>
+#include <sstream>
+
+vtkStandardNewMacro(vtkPhaseSpaceMeshBuilder);
+
+namespace
+{
+
+// Runs the core's loops on VTK's SMP backend so ParaView's thread settings apply.
+void SMPParallelFor(std::size_t count, const std::function<void(std::size_t, std::size_t)>& body)
+{
+  vtkSMPTools::For(0, static_cast<vtkIdType>(count),
+    [&](vtkIdType begin, vtkIdType end) { body(begin, end); });
+}
+
+template <typename ArrayT>
+vtkNew<ArrayT> MakeArray(const char* name, int components, vtkIdType tuples)
+{
+  vtkNew<ArrayT> array;
+  array->SetName(name);
+  array->SetNumberOfComponents(components);
+  array->SetNumberOfTuples(tuples);
+  return array;
+}
+
+void AddScalar(vtkFieldData* fd, const char* name, double value)
+{
+  vtkNew<vtkDoubleArray> a;
+  a->SetName(name);
+  a->InsertNextValue(value);
+  fd->AddArray(a);
+}
+
+void AddString(vtkFieldData* fd, const char* name, const std::string& value)
+{
+  vtkNew<vtkStringArray> a;
+  a->SetName(name);
+  a->InsertNextValue(value);
+  fd->AddArray(a);
+}
+
+void AddFieldData(vtkFieldData* fd, const darksheet::ParticleSet& particles,
+  const darksheet::LagrangianGrid& grid, const darksheet::PhaseSpaceTessellation& tessellation)
+{
+  vtkNew<vtkIntArray> dims;
+  dims->SetName("LagrangianDimensions");
+  dims->SetNumberOfValues(3);
+  for (int a = 0; a < 3; ++a)
+  {
+    dims->SetValue(a, grid.Dims[a]);
+  }
+  fd->AddArray(dims);
+  vtkNew<vtkDoubleArray> box;
+  box->SetName("BoxSize");
+  box->SetNumberOfValues(3);
+  for (int a = 0; a < 3; ++a)
+  {
+    box->SetValue(a, particles.BoxSize[a]);
+  }
+  fd->AddArray(box);
+  AddScalar(fd, "NumberOfLagrangianPoints", static_cast<double>(grid.NumberOfPoints()));
+  const auto& copies = tessellation.GetCopySource();
+  vtkNew<vtkTypeUInt32Array> copySource;
+  copySource->SetName("PeriodicCopySource");
+  copySource->SetNumberOfValues(static_cast<vtkIdType>(copies.size()));
+  std::copy(copies.begin(), copies.end(), copySource->GetPointer(0));
+  fd->AddArray(copySource);
+
+  const double boxVolume = particles.BoxSize[0] * particles.BoxSize[1] * particles.BoxSize[2];
+  AddScalar(fd, "ParticleMass", particles.ParticleMass);
+  AddScalar(fd, "TetrahedronMass", particles.ParticleMass / darksheet::TetsPerCell);
+  AddScalar(fd, "MeanDensity", particles.ParticleMass * grid.NumberOfPoints() / boxVolume);
+  AddScalar(fd, "ScaleFactor", particles.ScaleFactor);
+  AddScalar(fd, "Redshift", particles.Redshift);
+  AddScalar(fd, "OmegaMatter", particles.Cosmo.OmegaMatter);
+  AddScalar(fd, "OmegaLambda", particles.Cosmo.OmegaLambda);
+  AddScalar(fd, "HubbleParam", particles.Cosmo.HubbleParam);
+  const darksheet::Units& u = particles.CodeUnits;
+  AddString(fd, "LengthUnit", u.LengthName + " (comoving)");
+  AddString(fd, "MassUnit", u.MassName);
+  AddString(fd, "VelocityUnit", u.VelocityName + " (peculiar)");
+  AddString(fd, "DensityUnit", u.MassName + " / (" + u.LengthName + ")^3 (comoving)");
+  AddString(fd, "PointOrder",
+    "points 0..N-1 are the particles in Lagrangian order, index = (i*ny + j)*nz + k; "
+    "point N+c is a periodic copy of point PeriodicCopySource[c] shifted by a multiple of "
+    "BoxSize");
+  AddString(fd, "TetrahedronSplit",
+    "6 tets per cube (i,j,k)-(i+1,j+1,k+1), tet 6*cell+s, corners c = dx + 2dy + 4dz: "
+    "(0,1,3,7) (0,5,1,7) (0,3,2,7) (0,2,6,7) (0,4,5,7) (0,6,4,7); corners unwrapped "
+    "periodically relative to corner 0");
+  AddString(fd, "Source", particles.SourceDescription);
+}
+
+vtkSmartPointer<vtkCellArray> MakeTetCells(
+  const darksheet::PhaseSpaceTessellation& tessellation, const std::uint32_t* connectivity)
+{
+  const auto tets = static_cast<vtkIdType>(tessellation.NumberOfTets());
+  auto cells = vtkSmartPointer<vtkCellArray>::New();
+  if (tessellation.NumberOfPoints() < 0x7FFFFFFFull && 4 * tessellation.NumberOfTets() < 0x7FFFFFFFull)
+  {
+    vtkNew<vtkTypeInt32Array> offsets;
+    offsets->SetNumberOfValues(tets + 1);
+    auto* o = offsets->GetPointer(0);
+    vtkSMPTools::For(0, tets + 1, [&](vtkIdType b, vtkIdType e) {
+      for (vtkIdType t = b; t < e; ++t)
+      {
+        o[t] = static_cast<vtkTypeInt32>(4 * t);
+      }
+    });
+    vtkNew<vtkTypeInt32Array> conn;
+    // The connectivity was written in place as uint32 values below 2^31.
+    conn->SetArray(reinterpret_cast<vtkTypeInt32*>(const_cast<std::uint32_t*>(connectivity)),
+      4 * tets, /*save=*/0, vtkAbstractArray::VTK_DATA_ARRAY_FREE);
+    cells->SetData(offsets, conn);
+    return cells;
+  }
+  vtkNew<vtkTypeInt64Array> offsets;
+  offsets->SetNumberOfValues(tets + 1);
+  for (vtkIdType t = 0; t <= tets; ++t)
+  {
+    offsets->SetValue(t, 4 * t);
+  }
+  vtkNew<vtkTypeInt64Array> conn;
+  conn->SetNumberOfValues(4 * tets);
+  std::copy(connectivity, connectivity + 4 * tets, conn->GetPointer(0));
+  free(const_cast<std::uint32_t*>(connectivity));
+  cells->SetData(offsets, conn);
+  return cells;
+}
+
+void FillMesh(const darksheet::ParticleSet& particles, const darksheet::LagrangianGrid& grid,
+  const darksheet::PhaseSpaceTessellation& tessellation, vtkUnstructuredGrid* mesh,
+  const std::function<void(double)>& progress)
+{
+  const auto nPoints = static_cast<vtkIdType>(tessellation.NumberOfPoints());
+  const auto nTets = static_cast<vtkIdType>(tessellation.NumberOfTets());
+  const std::size_t nParticles = particles.Size();
+  const auto& copySource = tessellation.GetCopySource();
+
+  auto xyz = MakeArray<vtkFloatArray>("Points", 3, nPoints);
+  tessellation.FillPoints(xyz->GetPointer(0));
+  vtkNew<vtkPoints> points;
+  points->SetData(xyz);
+
+  // Allocated with malloc so the 32-bit connectivity array can adopt it without a copy.
+  auto* connectivity =
+    static_cast<std::uint32_t*>(malloc(sizeof(std::uint32_t) * 4 * tessellation.NumberOfTets()));
+  if (!connectivity)
+  {
+    throw darksheet::Error("phase-space mesh: out of memory for the connectivity");
+  }
+  auto density = MakeArray<vtkFloatArray>("Density", 1, nTets);
+  auto parity = MakeArray<vtkSignedCharArray>("StreamParity", 1, nTets);
+  tessellation.FillCells(connectivity, density->GetPointer(0), parity->GetPointer(0),
+    particles.ParticleMass, particles.Masses.empty() ? nullptr : particles.Masses.data());
+  if (progress)
+  {
+    progress(0.8);
+  }
+  vtkSmartPointer<vtkCellArray> cells = MakeTetCells(tessellation, connectivity);
+  vtkNew<vtkUnsignedCharArray> types;
+  types->SetNumberOfValues(nTets);
+  std::fill_n(types->GetPointer(0), nTets, static_cast<unsigned char>(VTK_TETRA));
+
+  auto velocity = MakeArray<vtkFloatArray>("Velocity", 3, nPoints);
+  auto ids = MakeArray<vtkTypeUInt64Array>("ParticleID", 1, nPoints);
+  auto source = [&](vtkIdType p) {
+    return static_cast<std::size_t>(p) < nParticles ? static_cast<std::size_t>(p)
+                                                    : copySource[p - nParticles];
+  };
+  vtkSMPTools::For(0, nPoints, [&](vtkIdType b, vtkIdType e) {
+    for (vtkIdType p = b; p < e; ++p)
+    {
+      const std::size_t s = source(p);
+      const glm::vec3 v = particles.Velocities.empty() ? glm::vec3(0.0f) : particles.Velocities[s];
+      velocity->SetTypedTuple(p, &v.x);
+      ids->SetValue(p, particles.IDs[s]);
+    }
+  });
+
+  mesh->Initialize();
+  mesh->SetPoints(points);
+  mesh->SetCells(types, cells);
+  mesh->GetCellData()->AddArray(density);
+  mesh->GetCellData()->SetActiveScalars("Density");
+  mesh->GetCellData()->AddArray(parity);
+  mesh->GetPointData()->AddArray(velocity);
+  mesh->GetPointData()->SetActiveVectors("Velocity");
+  mesh->GetPointData()->AddArray(ids);
+  AddFieldData(mesh->GetFieldData(), particles, grid, tessellation);
+}
+
+void FillParticles(const darksheet::ParticleSet& particles, vtkPolyData* output)
+{
+  const auto n = static_cast<vtkIdType>(particles.Size());
+  auto xyz = MakeArray<vtkFloatArray>("Points", 3, n);
+  auto velocity = MakeArray<vtkFloatArray>("Velocity", 3, n);
+  auto ids = MakeArray<vtkTypeUInt64Array>("ParticleID", 1, n);
+  vtkSMPTools::For(0, n, [&](vtkIdType b, vtkIdType e) {
+    for (vtkIdType p = b; p < e; ++p)
+    {
+      xyz->SetTypedTuple(p, &particles.Positions[p].x);
+      const glm::vec3 v = particles.Velocities.empty() ? glm::vec3(0.0f) : particles.Velocities[p];
+      velocity->SetTypedTuple(p, &v.x);
+      ids->SetValue(p, particles.IDs[p]);
+    }
+  });
+  vtkNew<vtkPoints> points;
+  points->SetData(xyz);
+  vtkNew<vtkTypeInt32Array> offsets;
+  vtkNew<vtkTypeInt32Array> conn;
+  offsets->SetNumberOfValues(n + 1);
+  conn->SetNumberOfValues(n);
+  for (vtkIdType p = 0; p <= n; ++p)
+  {
+    offsets->SetValue(p, static_cast<vtkTypeInt32>(p));
+    if (p < n)
+    {
+      conn->SetValue(p, static_cast<vtkTypeInt32>(p));
+    }
+  }
+  vtkNew<vtkCellArray> verts;
+  verts->SetData(offsets, conn);
+  output->Initialize();
+  output->SetPoints(points);
+  output->SetVerts(verts);
+  output->GetPointData()->AddArray(velocity);
+  output->GetPointData()->SetActiveVectors("Velocity");
+  output->GetPointData()->AddArray(ids);
+  if (!particles.Masses.empty())
+  {
+    auto masses = MakeArray<vtkFloatArray>("Mass", 1, n);
+    std::copy(particles.Masses.begin(), particles.Masses.end(), masses->GetPointer(0));
+    output->GetPointData()->AddArray(masses);
+  }
+}
+
+} // namespace
+
+void vtkPhaseSpaceMeshBuilder::Build(darksheet::ParticleSet& particles,
+  const std::array<int, 3>& dims, const std::string& sourceName, vtkUnstructuredGrid* mesh,
+  vtkPolyData* points, const std::function<void(double)>& progress)
+{
+  const darksheet::LagrangianGrid grid =
+    darksheet::SortIntoLagrangianOrder(particles, dims, sourceName);
+  if (progress)
+  {
+    progress(0.3);
+  }
+  if (mesh)
+  {
+    const darksheet::PhaseSpaceTessellation tessellation(
+      particles.Positions.data(), grid, particles.BoxSize, SMPParallelFor);
+    if (progress)
+    {
+      progress(0.5);
+    }
+    FillMesh(particles, grid, tessellation, mesh, progress);
+  }
+  if (points)
+  {
+    FillParticles(particles, points);
+  }
+  if (progress)
+  {
+    progress(1.0);
+  }
+}
+
+void vtkPhaseSpaceMeshBuilder::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+}

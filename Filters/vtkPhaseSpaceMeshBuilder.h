@@ -1,0 +1,65 @@
+/**
+ * @class   vtkPhaseSpaceMeshBuilder
+ * @brief   Turns a DarkSheet core particle set into the phase-space mesh and particle outputs.
+ *
+ * Shared by vtkNBodySnapshotReader and vtkZeldovichSource so that everything downstream
+ * sees one layout. The mesh is a vtkUnstructuredGrid of tetrahedra, 6 per Lagrangian cube
+ * (see Core/PhaseSpaceMesh.h for the split, orientation and periodic handling), with
+ *
+ * - cell data `Density` (float, m_tet / |V| in code mass per code length cubed, e.g.
+ *   1e10 Msun/h / (kpc/h)^3) and `StreamParity` (signed char, the sign of V: -1 where the
+ *   tet is inverted by shell crossing);
+ * - point data `Velocity` (float[3], peculiar km/s) and `ParticleID` (uint64);
+ * - field data describing how to rebuild the mesh from the points alone:
+ *   `LagrangianDimensions` (int[3]), `NumberOfLagrangianPoints` (the first points, in
+ *   Lagrangian order (i * ny + j) * nz + k), `PeriodicCopySource` (uint32 per extra point:
+ *   the Lagrangian point it copies), `BoxSize` (double[3]), `ParticleMass` (double, code
+ *   units), `TetrahedronMass`, `MeanDensity`, `ScaleFactor`, `Redshift`, `OmegaMatter`,
+ *   `OmegaLambda`, `HubbleParam`, string arrays `LengthUnit`, `MassUnit`, `VelocityUnit`,
+ *   `DensityUnit`, `PointOrder`, `TetrahedronSplit`, `Source`.
+ *
+ * Connectivity uses 32-bit storage when the point count fits.
+ */
+#ifndef vtkPhaseSpaceMeshBuilder_h
+#define vtkPhaseSpaceMeshBuilder_h
+
+#include "DarkSheetFiltersModule.h" // for export macro
+#include "vtkObject.h"
+
+#include <array>
+#include <functional>
+
+class vtkPolyData;
+class vtkUnstructuredGrid;
+namespace darksheet
+{
+struct ParticleSet;
+}
+
+class DARKSHEETFILTERS_EXPORT vtkPhaseSpaceMeshBuilder : public vtkObject
+{
+public:
+  static vtkPhaseSpaceMeshBuilder* New();
+  vtkTypeMacro(vtkPhaseSpaceMeshBuilder, vtkObject);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  /**
+   * Sorts `particles` into Lagrangian order (in place), tessellates them into `mesh` and
+   * copies them into `points` (either output may be null). `dims` all zero means a cubic
+   * grid from the particle count. `progress` gets fractions in [0,1]. Throws
+   * darksheet::Error naming `sourceName` on bad input; the outputs are then untouched.
+   */
+  static void Build(darksheet::ParticleSet& particles, const std::array<int, 3>& dims,
+    const std::string& sourceName, vtkUnstructuredGrid* mesh, vtkPolyData* points,
+    const std::function<void(double)>& progress);
+
+protected:
+  vtkPhaseSpaceMeshBuilder() = default;
+  ~vtkPhaseSpaceMeshBuilder() override = default;
+
+private:
+  vtkPhaseSpaceMeshBuilder(const vtkPhaseSpaceMeshBuilder&) = delete;
+  void operator=(const vtkPhaseSpaceMeshBuilder&) = delete;
+};
+
+#endif

@@ -1,0 +1,137 @@
+/**
+ * @class   vtkPhaseSpaceReferenceRenderer
+ * @brief   Exact CPU volume renderer of overlapping tetrahedra: DarkSheet's oracle.
+ *
+ * Input: a tetrahedral vtkUnstructuredGrid with a constant density per cell (cell array
+ * `Density` by default), such as the phase-space mesh of vtkNBodySnapshotReader. Tets
+ * may overlap arbitrarily: along each ray every tet contributes an entry event (+rho) and
+ * an exit event (-rho); the sorted events give the exact piecewise-constant multi-stream
+ * density, and the emission-absorption integral is evaluated exactly per interval (no
+ * sampling). The transfer functions apply to the SUMMED density, as physics requires.
+ *
+ * Output: vtkImageData of Width x Height pixels with point data `RGBA` (float[4],
+ * premultiplied colour and opacity) and `ColumnDensity` (float, integral of rho along the
+ * ray, code mass per code length squared), plus field data `PixelArea` for parallel
+ * cameras. In ColumnDensity mode with a parallel camera each pixel holds the exact mass
+ * in its column divided by the pixel area, so the image sums to the mass in view.
+ *
+ * The camera and the vtkVolumeProperty (colour transfer function, scalar opacity and its
+ * ScalarOpacityUnitDistance) have VTK's meaning; transfer functions are sampled into
+ * 4096-entry tables over their node range, in rho or log10(rho) per ScalarScale.
+ */
+#ifndef vtkPhaseSpaceReferenceRenderer_h
+#define vtkPhaseSpaceReferenceRenderer_h
+
+#include "DarkSheetRenderingModule.h" // for export macro
+#include "vtkImageAlgorithm.h"
+#include "vtkSmartPointer.h" // for members
+
+#include <string>
+
+class vtkCamera;
+class vtkColorTransferFunction;
+class vtkPiecewiseFunction;
+class vtkVolumeProperty;
+
+class DARKSHEETRENDERING_EXPORT vtkPhaseSpaceReferenceRenderer : public vtkImageAlgorithm
+{
+public:
+  static vtkPhaseSpaceReferenceRenderer* New();
+  vtkTypeMacro(vtkPhaseSpaceReferenceRenderer, vtkImageAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  enum Modes
+  {
+    EmissionAbsorption = 0,
+    ColumnDensity = 1
+  };
+  enum Scales
+  {
+    Linear = 0,
+    Log10 = 1
+  };
+
+  ///@{
+  /// The camera. Required.
+  void SetCamera(vtkCamera* camera);
+  vtkGetObjectMacro(Camera, vtkCamera);
+  ///@}
+
+  ///@{
+  /// Transfer functions and ScalarOpacityUnitDistance. Required in EmissionAbsorption mode.
+  void SetVolumeProperty(vtkVolumeProperty* property);
+  vtkGetObjectMacro(VolumeProperty, vtkVolumeProperty);
+  ///@}
+
+  ///@{
+  /// Image size in pixels. Default 512 x 512.
+  vtkSetVector2Macro(ImageSize, int);
+  vtkGetVector2Macro(ImageSize, int);
+  ///@}
+
+  ///@{
+  /// EmissionAbsorption (default) or ColumnDensity.
+  vtkSetClampMacro(Mode, int, EmissionAbsorption, ColumnDensity);
+  vtkGetMacro(Mode, int);
+  ///@}
+
+  ///@{
+  /// Whether the transfer functions' x axis is rho (Linear) or log10(rho) (Log10, default).
+  vtkSetClampMacro(ScalarScale, int, Linear, Log10);
+  vtkGetMacro(ScalarScale, int);
+  ///@}
+
+  ///@{
+  /// Name of the cell array holding the density. Default "Density".
+  vtkSetStdStringFromCharMacro(DensityArrayName);
+  vtkGetCharFromStdStringMacro(DensityArrayName);
+  ///@}
+
+  ///@{
+  /// Worker threads; 0 (default) uses every hardware thread.
+  vtkSetClampMacro(NumberOfThreads, int, 0, 1024);
+  vtkGetMacro(NumberOfThreads, int);
+  ///@}
+
+  /**
+   * Writes the last output's RGBA composited over `background` (RGB in [0,1]) as an
+   * 8-bit PNG, rows in VTK's bottom-to-top order flipped as image viewers expect.
+   * Returns false (with an error) when there is no output or the file cannot be written.
+   */
+  bool WritePNG(const char* fileName, double r = 0.0, double g = 0.0, double b = 0.0);
+
+  /**
+   * Fills `property` with DarkSheet's default look for a phase-space mesh of mean density
+   * `meanDensity` (code units) and Lagrangian spacing `spacing`: on log10(rho), from a
+   * little below the mean to 10^3.5 times it, a black-purple-orange-white ramp with an
+   * opacity ramp that leaves voids clear and shows sheets, filaments and halos. The opacity
+   * unit distance is the Lagrangian spacing. Use with ScalarScale = Log10.
+   */
+  static void SetupDefaultTransferFunctions(
+    vtkVolumeProperty* property, double meanDensity, double spacing);
+
+  /// Also checks the camera and the volume property.
+  vtkMTimeType GetMTime() override;
+
+protected:
+  vtkPhaseSpaceReferenceRenderer();
+  ~vtkPhaseSpaceReferenceRenderer() override;
+
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+  int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+  vtkCamera* Camera = nullptr;
+  vtkVolumeProperty* VolumeProperty = nullptr;
+  int ImageSize[2] = { 512, 512 };
+  int Mode = EmissionAbsorption;
+  int ScalarScale = Log10;
+  std::string DensityArrayName = "Density";
+  int NumberOfThreads = 0;
+
+private:
+  vtkPhaseSpaceReferenceRenderer(const vtkPhaseSpaceReferenceRenderer&) = delete;
+  void operator=(const vtkPhaseSpaceReferenceRenderer&) = delete;
+};
+
+#endif

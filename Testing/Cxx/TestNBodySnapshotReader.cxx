@@ -1,0 +1,203 @@
+// The reader end to end on the real GADGET-4 snapshots: one snapshot in three formats gives
+// one mesh, and the mesh satisfies the tessellation's invariants.
+#include "vtkCellArray.h"
+#include "vtkCellData.h"
+#include "vtkDataArray.h"
+#include "vtkFieldData.h"
+#include "vtkFloatArray.h"
+#include "vtkInformation.h"
+#include "vtkNBodySnapshotReader.h"
+#include "vtkNew.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkSignedCharArray.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkTetra.h"
+#include "vtkUnstructuredGrid.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace
+{
+
+const std::string DataDir = DARKSHEET_TEST_DATA_DIR "/gadget4-n32";
+
+std::string Snapshot(const std::string& variant, int number)
+{
+  const std::string name = "snapshot_00" + std::to_string(number);
+  return DataDir + "/" + variant + "/" + name + (variant == "hdf5" ? ".hdf5" : "");
+}
+
+double Field(vtkDataObject* data, const char* name, int index = 0)
+{
+  auto* a = vtkDataArray::SafeDownCast(data->GetFieldData()->GetAbstractArray(name));
+  return a ? a->GetComponent(index, 0) : std::nan("");
+}
+
+struct MeshSums
+{
+  double SignedVolume = 0.0;
+  double Mass = 0.0;
+  double MaxExtent = 0.0;
+};
+
+MeshSums Sum(vtkUnstructuredGrid* mesh)
+{
+  MeshSums sums;
+  auto* density = vtkFloatArray::SafeDownCast(mesh->GetCellData()->GetArray("Density"));
+  auto* parity = vtkSignedCharArray::SafeDownCast(mesh->GetCellData()->GetArray("StreamParity"));
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < mesh->GetNumberOfCells(); ++c)
+  {
+    mesh->GetCellPoints(c, ids);
+    double x[4][3];
+    for (int v = 0; v < 4; ++v)
+    {
+      mesh->GetPoint(ids->GetId(v), x[v]);
+    }
+    double e[3][3];
+    for (int v = 0; v < 3; ++v)
+    {
+      for (int a = 0; a < 3; ++a)
+      {
+        e[v][a] = x[v + 1][a] - x[0][a];
+        sums.MaxExtent = std::max(sums.MaxExtent, std::abs(e[v][a]));
+      }
+    }
+    const double volume = (e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) -
+                            e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0]) +
+                            e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0])) /
+      6.0;
+    sums.SignedVolume += volume;
+    sums.Mass += density->GetValue(c) * std::abs(volume);
+    EXPECT_EQ(parity->GetValue(c), volume < 0 ? -1 : 1);
+  }
+  return sums;
+}
+
+vtkSmartPointer<vtkUnstructuredGrid> ReadMesh(const std::string& file)
+{
+  vtkNew<vtkNBodySnapshotReader> reader;
+  reader->SetFileName(file.c_str());
+  reader->Update();
+  vtkSmartPointer<vtkUnstructuredGrid> mesh = reader->GetOutput();
+  return mesh;
+}
+
+} // namespace
+
+TEST(NBodySnapshotReader, RealSnapshotMeshInvariants)
+{
+  for (int snapshot = 0; snapshot < 4; ++snapshot)
+  {
+    vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadMesh(Snapshot("hdf5", snapshot));
+    ASSERT_EQ(mesh->GetNumberOfCells(), 6 * 32768);
+    const double box = Field(mesh, "BoxSize");
+    const double mass = Field(mesh, "ParticleMass");
+    EXPECT_DOUBLE_EQ(box, 50000.0);
+    EXPECT_NEAR(mass, 31.75450602, 1e-8);
+    EXPECT_EQ(Field(mesh, "NumberOfLagrangianPoints"), 32768.0);
+    EXPECT_EQ(Field(mesh, "LagrangianDimensions", 2), 32.0);
+    const MeshSums sums = Sum(mesh);
+    // Sum of signed volumes = box volume (degree-1 map of the torus), to float rounding.
+    EXPECT_NEAR(sums.SignedVolume / (box * box * box), 1.0, 1e-5) << "snapshot " << snapshot;
+    EXPECT_NEAR(sums.Mass / (32768 * mass), 1.0, 1e-5) << "snapshot " << snapshot;
+    // Every tet whole: well under half a box in every direction.
+    EXPECT_LT(sums.MaxExtent, 0.5 * box) << "snapshot " << snapshot;
+  }
+}
+
+TEST(NBodySnapshotReader, ThreeFormatsGiveTheSameMesh)
+{
+  for (int snapshot = 0; snapshot < 4; ++snapshot)
+  {
+    vtkSmartPointer<vtkUnstructuredGrid> h5 = ReadMesh(Snapshot("hdf5", snapshot));
+    for (const char* variant : { "format2", "format2_gadget2header" })
+    {
+      vtkSmartPointer<vtkUnstructuredGrid> f2 = ReadMesh(Snapshot(variant, snapshot));
+      ASSERT_EQ(f2->GetNumberOfPoints(), h5->GetNumberOfPoints()) << variant;
+      ASSERT_EQ(f2->GetNumberOfCells(), h5->GetNumberOfCells()) << variant;
+      // Particles: the format-2 files are one float -> integer-grid -> float round trip away
+      // (README: <= 1.53e-5 kpc/h). Periodic copies sit at x + 50000, where one float ulp is
+      // 2^-8 = 0.0039, so the same tiny difference can round to one ulp there.
+      double maxDiff[2] = { 0.0, 0.0 };
+      for (vtkIdType p = 0; p < h5->GetNumberOfPoints(); ++p)
+      {
+        const double* a = h5->GetPoint(p);
+        double b[3];
+        f2->GetPoint(p, b);
+        for (int d = 0; d < 3; ++d)
+        {
+          double& m = maxDiff[p < 32768 ? 0 : 1];
+          m = std::max(m, std::abs(a[d] - b[d]));
+        }
+      }
+      EXPECT_LT(maxDiff[0], 2e-5) << variant << " snapshot " << snapshot;
+      EXPECT_LE(maxDiff[1], 0.0039063) << variant << " snapshot " << snapshot;
+      vtkDataArray* ca = h5->GetCells()->GetConnectivityArray();
+      vtkDataArray* cb = f2->GetCells()->GetConnectivityArray();
+      vtkIdType differing = 0;
+      for (vtkIdType i = 0; i < ca->GetNumberOfValues(); ++i)
+      {
+        differing += ca->GetComponent(i, 0) != cb->GetComponent(i, 0);
+      }
+      EXPECT_EQ(differing, 0) << variant << " snapshot " << snapshot;
+      auto* ia = h5->GetPointData()->GetArray("ParticleID");
+      auto* ib = f2->GetPointData()->GetArray("ParticleID");
+      for (vtkIdType p = 0; p < h5->GetNumberOfPoints(); p += 97)
+      {
+        EXPECT_EQ(ia->GetComponent(p, 0), ib->GetComponent(p, 0));
+      }
+    }
+  }
+}
+
+TEST(NBodySnapshotReader, LagrangianOrderAndFieldData)
+{
+  vtkNew<vtkNBodySnapshotReader> reader;
+  reader->SetFileName(Snapshot("hdf5", 3).c_str());
+  reader->Update();
+  vtkUnstructuredGrid* mesh = reader->GetOutput();
+  vtkPolyData* particles = reader->GetParticlesOutput();
+  EXPECT_EQ(particles->GetNumberOfPoints(), 32768);
+  EXPECT_EQ(particles->GetNumberOfVerts(), 32768);
+  vtkDataArray* ids = mesh->GetPointData()->GetArray("ParticleID");
+  for (vtkIdType p = 0; p < 32768; ++p)
+  {
+    ASSERT_EQ(ids->GetComponent(p, 0), p + 1); // N-GenIC: ID = Lagrangian index + 1
+  }
+  EXPECT_NEAR(Field(mesh, "ScaleFactor"), 1.0, 1e-12);
+  EXPECT_NEAR(Field(mesh, "Redshift"), 0.0, 1e-12);
+  vtkInformation* info = reader->GetOutputInformation(0);
+  ASSERT_TRUE(info->Has(vtkStreamingDemandDrivenPipeline::TIME_STEPS()));
+  EXPECT_NEAR(info->Get(vtkStreamingDemandDrivenPipeline::TIME_STEPS())[0], 1.0, 1e-12);
+  ASSERT_NE(mesh->GetFieldData()->GetAbstractArray("DensityUnit"), nullptr);
+  // 32-bit connectivity where it fits.
+  EXPECT_FALSE(mesh->GetCells()->IsStorage64Bit());
+}
+
+TEST(NBodySnapshotReader, BadInputGivesEmptyOutputAndNoCrash)
+{
+  const auto dir = std::filesystem::path(DARKSHEET_TEST_OUTPUT_DIR) / "bad-input";
+  std::filesystem::create_directories(dir);
+  std::ifstream in(Snapshot("format2", 0), std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (std::size_t cut : { std::size_t(0), std::size_t(100), bytes.size() / 2, bytes.size() - 4 })
+  {
+    const auto file = dir / ("truncated_" + std::to_string(cut));
+    std::ofstream(file, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(cut));
+    vtkNew<vtkNBodySnapshotReader> reader;
+    reader->SetFileName(file.string().c_str());
+    reader->GlobalWarningDisplayOff();
+    reader->Update();
+    EXPECT_EQ(reader->GetOutput()->GetNumberOfCells(), 0) << "cut at " << cut;
+    EXPECT_EQ(reader->GetParticlesOutput()->GetNumberOfPoints(), 0) << "cut at " << cut;
+    EXPECT_FALSE(reader->CanReadFile(file.string().c_str()) && cut == 0);
+  }
+}
