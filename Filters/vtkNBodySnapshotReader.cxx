@@ -11,6 +11,9 @@
 #include "Error.h"
 #include "SnapshotIO.h"
 
+#include <algorithm>
+#include <utility>
+
 vtkStandardNewMacro(vtkNBodySnapshotReader);
 
 vtkNBodySnapshotReader::vtkNBodySnapshotReader()
@@ -50,33 +53,111 @@ int vtkNBodySnapshotReader::CanReadFile(const char* fileName)
   }
 }
 
+void vtkNBodySnapshotReader::SetFileName(const char* fileName)
+{
+  if (this->FileNames.size() == 1 && fileName && this->FileNames[0] == fileName)
+  {
+    return;
+  }
+  this->FileNames.clear();
+  if (fileName && *fileName)
+  {
+    this->FileNames.emplace_back(fileName);
+  }
+  this->FileNamesTime.Modified();
+  this->Modified();
+}
+
+const char* vtkNBodySnapshotReader::GetFileName() const
+{
+  return this->FileNames.empty() ? nullptr : this->FileNames[0].c_str();
+}
+
+void vtkNBodySnapshotReader::AddFileName(const char* fileName)
+{
+  if (fileName && *fileName)
+  {
+    this->FileNames.emplace_back(fileName);
+    this->FileNamesTime.Modified();
+    this->Modified();
+  }
+}
+
+void vtkNBodySnapshotReader::RemoveAllFileNames()
+{
+  if (!this->FileNames.empty())
+  {
+    this->FileNames.clear();
+    this->FileNamesTime.Modified();
+    this->Modified();
+  }
+}
+
+// Reads each file's header once per change of the file list and orders the files by
+// scale factor, which is the time ParaView shows.
+void vtkNBodySnapshotReader::UpdateScaleFactors()
+{
+  if (this->ScaleFactorsTime >= this->FileNamesTime.GetMTime() &&
+    this->ScaleFactors.size() == this->FileNames.size())
+  {
+    return;
+  }
+  darksheet::ReadOptions options;
+  options.ParticleType = this->ParticleType;
+  std::vector<std::pair<double, std::string>> files;
+  for (const std::string& name : this->FileNames)
+  {
+    files.emplace_back(darksheet::ReadSnapshotHeader(name, options).ScaleFactor, name);
+  }
+  std::stable_sort(files.begin(), files.end(),
+    [](const auto& a, const auto& b) { return a.first < b.first; });
+  this->ScaleFactors.clear();
+  this->FileNames.clear();
+  for (const auto& f : files)
+  {
+    this->ScaleFactors.push_back(f.first);
+    this->FileNames.push_back(f.second);
+  }
+  this->ScaleFactorsTime = this->FileNamesTime.GetMTime();
+}
+
+std::size_t vtkNBodySnapshotReader::FileIndexForTime(double time) const
+{
+  // The last snapshot at or before the requested time (the first one before all).
+  std::size_t index = 0;
+  for (std::size_t i = 0; i < this->ScaleFactors.size(); ++i)
+  {
+    if (this->ScaleFactors[i] <= time * (1.0 + 1e-12))
+    {
+      index = i;
+    }
+  }
+  return index;
+}
+
 int vtkNBodySnapshotReader::RequestInformation(
   vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
 {
-  if (this->FileName.empty())
+  if (this->FileNames.empty())
   {
     vtkErrorMacro("No snapshot file name set.");
     return 0;
   }
-  // The scale factor is the snapshot's time, so a file series becomes a time series.
-  // Reading the header alone is cheap; a full read would be wasted here.
   try
   {
-    darksheet::ReadOptions options;
-    options.ParticleType = this->ParticleType;
-    this->ScaleFactorOfFile = darksheet::ReadSnapshotHeader(this->FileName, options).ScaleFactor;
+    this->UpdateScaleFactors();
   }
   catch (const darksheet::Error& e)
   {
     vtkErrorMacro(<< e.what());
     return 0;
   }
-  for (int port = 0; port < 2; ++port)
+  const double range[2] = { this->ScaleFactors.front(), this->ScaleFactors.back() };
+  for (int port = 0; port < outputVector->GetNumberOfInformationObjects(); ++port)
   {
     vtkInformation* info = outputVector->GetInformationObject(port);
-    double time = this->ScaleFactorOfFile;
-    info->Set(vtkStreamingDemandDrivenPipeline::TIME_STEPS(), &time, 1);
-    double range[2] = { time, time };
+    info->Set(vtkStreamingDemandDrivenPipeline::TIME_STEPS(), this->ScaleFactors.data(),
+      static_cast<int>(this->ScaleFactors.size()));
     info->Set(vtkStreamingDemandDrivenPipeline::TIME_RANGE(), range, 2);
   }
   return 1;
@@ -87,15 +168,29 @@ int vtkNBodySnapshotReader::RequestData(
 {
   vtkUnstructuredGrid* mesh = vtkUnstructuredGrid::GetData(outputVector, 0);
   vtkPolyData* particlesOut = vtkPolyData::GetData(outputVector, 1);
+  if (this->ScaleFactors.size() != this->FileNames.size() || this->FileNames.empty())
+  {
+    vtkErrorMacro("No snapshot file name set.");
+    return 0;
+  }
+  std::size_t fileIndex = 0;
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
+  {
+    fileIndex =
+      this->FileIndexForTime(outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()));
+  }
+  this->CurrentFileName = this->FileNames[fileIndex];
+  const std::string& fileName = this->CurrentFileName;
   try
   {
     darksheet::ReadOptions options;
     options.ParticleType = this->ParticleType;
     options.Progress = [this](double f) { this->UpdateProgress(0.5 * f); };
-    darksheet::ParticleSet particles = darksheet::ReadSnapshot(this->FileName, options);
+    darksheet::ParticleSet particles = darksheet::ReadSnapshot(fileName, options);
     const std::array<int, 3> dims{ this->LagrangianDimensions[0], this->LagrangianDimensions[1],
       this->LagrangianDimensions[2] };
-    vtkPhaseSpaceMeshBuilder::Build(particles, dims, this->FileName,
+    vtkPhaseSpaceMeshBuilder::Build(particles, dims, fileName,
       this->BuildMesh ? mesh : nullptr, particlesOut,
       [this](double f) { this->UpdateProgress(0.5 + 0.5 * f); });
     for (vtkDataObject* out : { static_cast<vtkDataObject*>(mesh), static_cast<vtkDataObject*>(particlesOut) })
@@ -114,7 +209,7 @@ int vtkNBodySnapshotReader::RequestData(
   {
     mesh->Initialize();
     particlesOut->Initialize();
-    vtkErrorMacro(<< this->FileName << ": out of memory while reading and meshing");
+    vtkErrorMacro(<< fileName << ": out of memory while reading and meshing");
     return 0;
   }
   return 1;
@@ -123,7 +218,10 @@ int vtkNBodySnapshotReader::RequestData(
 void vtkNBodySnapshotReader::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
-  os << indent << "FileName: " << this->FileName << "\n";
+  for (const std::string& name : this->FileNames)
+  {
+    os << indent << "FileName: " << name << "\n";
+  }
   os << indent << "ParticleType: " << this->ParticleType << "\n";
   os << indent << "LagrangianDimensions: " << this->LagrangianDimensions[0] << " "
      << this->LagrangianDimensions[1] << " " << this->LagrangianDimensions[2] << "\n";

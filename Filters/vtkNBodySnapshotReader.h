@@ -26,6 +26,7 @@
 #include "vtkUnstructuredGridAlgorithm.h"
 
 #include <string>
+#include <vector>
 
 class vtkPolyData;
 
@@ -38,10 +39,22 @@ public:
 
   ///@{
   /// The snapshot file: a single file, the first file of a multi-file snapshot, or its
-  /// base name.
-  vtkSetStdStringFromCharMacro(FileName);
-  vtkGetCharFromStdStringMacro(FileName);
+  /// base name. Setting it replaces the file list with this one file.
+  void SetFileName(const char* fileName);
+  const char* GetFileName() const;
   ///@}
+
+  ///@{
+  /// A time series: one snapshot per entry. The time of each is its scale factor; the
+  /// list is ordered by it. (The reader handles series itself rather than through
+  /// ParaView's file-series wrapper, which would hide the particles output.)
+  void AddFileName(const char* fileName);
+  void RemoveAllFileNames();
+  int GetNumberOfFileNames() const { return static_cast<int>(this->FileNames.size()); }
+  ///@}
+
+  /// The file the last RequestData read.
+  const char* GetCurrentFileName() const { return this->CurrentFileName.c_str(); }
 
   ///@{
   /// GADGET particle type to read, 0..5. Default 1 (dark matter).
@@ -76,7 +89,7 @@ protected:
   int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
-  std::string FileName;
+  std::vector<std::string> FileNames;
   int ParticleType = 1;
   int LagrangianDimensions[3] = { 0, 0, 0 };
   bool BuildMesh = true;
@@ -85,7 +98,14 @@ private:
   vtkNBodySnapshotReader(const vtkNBodySnapshotReader&) = delete;
   void operator=(const vtkNBodySnapshotReader&) = delete;
 
-  double ScaleFactorOfFile = 1.0;
+  // Scale factor of each file, from its header, in FileNames order (sorted by it).
+  std::vector<double> ScaleFactors;
+  vtkMTimeType ScaleFactorsTime = 0;
+  vtkTimeStamp FileNamesTime;
+  std::string CurrentFileName;
+
+  void UpdateScaleFactors();
+  std::size_t FileIndexForTime(double time) const;
 };
 
 #endif

@@ -1,18 +1,34 @@
 <ServerManagerConfiguration>
   <!-- ==================================================================== -->
-  <ProxyGroup name="internal_sources">
-    <SourceProxy name="NBodySnapshotReaderCore" class="vtkNBodySnapshotReader"
-                 label="N-body Snapshot Reader (one file)">
-      <Documentation short_help="Reads one N-body snapshot into the phase-space mesh.">
-        Reads one GADGET/AREPO/SWIFT snapshot (legacy format 1 or 2, either header, either
-        byte order; or HDF5), puts the particles on their Lagrangian grid by ID and
-        tessellates it into 6 tetrahedra per Lagrangian cube.
+  <ProxyGroup name="sources">
+    <SourceProxy name="NBodySnapshotReader" class="vtkNBodySnapshotReader"
+                 label="N-body Snapshot Reader">
+      <Documentation short_help="GADGET / AREPO / SWIFT snapshot as a phase-space mesh.">
+        Reads N-body snapshots (GADGET legacy format 1 and 2 with either header and byte
+        order, GADGET-4/AREPO/SWIFT HDF5, multi-file) and builds the Lagrangian phase-space
+        tessellation: 6 tetrahedra per Lagrangian cube with cell Density = m/|V| (code units,
+        e.g. 1e10 Msun/h per (kpc/h)^3) and StreamParity, point Velocity (peculiar km/s) and
+        ParticleID (output PhaseSpaceMesh), and the particles themselves (output Particles).
+        Several snapshots make a time series whose time is the scale factor a.
       </Documentation>
-      <StringVectorProperty name="FileName" command="SetFileName" number_of_elements="1"
-                            panel_visibility="never">
-        <FileListDomain name="files"/>
-        <Documentation>The snapshot file (or the first file of a multi-file snapshot).</Documentation>
+      <StringVectorProperty name="FileNameInfo" command="GetCurrentFileName"
+                            information_only="1">
+        <SimpleStringInformationHelper/>
       </StringVectorProperty>
+      <StringVectorProperty name="FileNames" command="AddFileName"
+                            clean_command="RemoveAllFileNames" repeat_command="1"
+                            number_of_elements="0" animateable="0"
+                            information_property="FileNameInfo" panel_visibility="never">
+        <FileListDomain name="files"/>
+        <Documentation>
+          The snapshot files (for a multi-file snapshot, its first file "name.0"). Several
+          files make a time series ordered by scale factor.
+        </Documentation>
+      </StringVectorProperty>
+      <DoubleVectorProperty name="TimestepValues" repeatable="1" information_only="1">
+        <TimeStepsInformationHelper/>
+        <Documentation>The scale factors of the snapshots.</Documentation>
+      </DoubleVectorProperty>
       <IntVectorProperty name="ParticleType" command="SetParticleType" number_of_elements="1"
                          default_values="1">
         <IntRangeDomain name="range" min="0" max="5"/>
@@ -25,57 +41,19 @@
         <Documentation>
           Particles per axis of the initial (Lagrangian) grid. 0 0 0, the default, means a
           cubic grid n^3 from the particle count. Particle IDs must follow N-GenIC's rule
-          ID - offset = (i*ny + j)*nz + k; the offset is the smallest ID.
+          ID - offset = (i*ny + j)*nz + k, the offset being the smallest ID.
         </Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="BuildMesh" command="SetBuildMesh" number_of_elements="1"
                          default_values="1">
         <BooleanDomain name="bool"/>
         <Documentation>
-          Build the tetrahedral phase-space mesh (output 0). Off gives only the particles
-          (output 1), which is faster and needs less memory.
+          Build the tetrahedral phase-space mesh (output PhaseSpaceMesh). Off gives only the
+          particles, which is faster and needs less memory.
         </Documentation>
       </IntVectorProperty>
       <OutputPort name="PhaseSpaceMesh" index="0"/>
       <OutputPort name="Particles" index="1"/>
-    </SourceProxy>
-  </ProxyGroup>
-
-  <!-- ==================================================================== -->
-  <ProxyGroup name="sources">
-    <SourceProxy name="NBodySnapshotReader" class="vtkFileSeriesReader"
-                 si_class="vtkSIMetaReaderProxy" file_name_method="SetFileName"
-                 label="N-body Snapshot (DarkSheet)">
-      <Documentation short_help="GADGET / AREPO / SWIFT snapshot as a phase-space mesh.">
-        Reads N-body snapshots (GADGET legacy format 1 and 2, GADGET-4/AREPO/SWIFT HDF5,
-        multi-file) and builds the Lagrangian phase-space tessellation: 6 tetrahedra per
-        Lagrangian cube, cell Density = m/|V| (code units, e.g. 1e10 Msun/h per (kpc/h)^3)
-        and StreamParity, point Velocity (peculiar km/s) and ParticleID. A numbered series
-        of snapshots becomes a time series, the time being the scale factor a.
-      </Documentation>
-      <SubProxy>
-        <Proxy name="Reader" proxygroup="internal_sources" proxyname="NBodySnapshotReaderCore"/>
-        <ExposedProperties>
-          <Property name="ParticleType"/>
-          <Property name="LagrangianDimensions"/>
-          <Property name="BuildMesh"/>
-        </ExposedProperties>
-      </SubProxy>
-      <StringVectorProperty name="FileNameInfo" command="GetCurrentFileName"
-                            information_only="1">
-        <SimpleStringInformationHelper/>
-      </StringVectorProperty>
-      <StringVectorProperty name="FileNames" clean_command="RemoveAllFileNames"
-                            command="AddFileName" animateable="0" number_of_elements="0"
-                            repeat_command="1" information_property="FileNameInfo"
-                            panel_visibility="never">
-        <FileListDomain name="files"/>
-        <Documentation>The snapshot files; several files make a time series.</Documentation>
-      </StringVectorProperty>
-      <DoubleVectorProperty name="TimestepValues" repeatable="1" information_only="1">
-        <TimeStepsInformationHelper/>
-        <Documentation>The scale factors of the snapshots.</Documentation>
-      </DoubleVectorProperty>
       <Hints>
         <ReaderFactory extensions="hdf5 h5 0"
                        file_description="N-body snapshot, HDF5 (GADGET-4, AREPO, SWIFT)"/>
@@ -85,7 +63,7 @@
     </SourceProxy>
 
     <SourceProxy name="ZeldovichSource" class="vtkZeldovichSource"
-                 label="Zel'dovich Cosmic Web (DarkSheet)">
+                 label="Zel'dovich Source">
       <Documentation short_help="A Zel'dovich-approximation cosmic web as a phase-space mesh.">
         Particles on a Lagrangian grid displaced by a Gaussian random field with a flat-LCDM
         linear power spectrum (Eisenstein and Hu 1998), normalised to sigma8 and grown with
