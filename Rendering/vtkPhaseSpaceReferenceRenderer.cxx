@@ -325,17 +325,17 @@ void vtkPhaseSpaceReferenceRenderer::SetupDefaultTransferFunctions(
   const double mean = std::log10(meanDensity);
   vtkNew<vtkColorTransferFunction> color;
   // Voids dark, sheets purple, filaments orange, halo cores near white.
-  color->AddRGBPoint(mean - 0.5, 0.0, 0.0, 0.02);
-  color->AddRGBPoint(mean + 0.3, 0.25, 0.05, 0.45);
-  color->AddRGBPoint(mean + 1.2, 0.80, 0.25, 0.30);
-  color->AddRGBPoint(mean + 2.2, 0.99, 0.65, 0.10);
-  color->AddRGBPoint(mean + 3.5, 1.00, 1.00, 0.90);
+  color->AddRGBPoint(mean - 0.5, 0.05, 0.00, 0.15);
+  color->AddRGBPoint(mean + 0.3, 0.45, 0.10, 0.65);
+  color->AddRGBPoint(mean + 1.2, 0.95, 0.35, 0.40);
+  color->AddRGBPoint(mean + 2.2, 1.00, 0.75, 0.20);
+  color->AddRGBPoint(mean + 3.5, 1.00, 1.00, 0.95);
   vtkNew<vtkPiecewiseFunction> opacity;
   opacity->AddPoint(mean - 0.5, 0.0);
-  opacity->AddPoint(mean + 0.3, 0.01);
-  opacity->AddPoint(mean + 1.2, 0.05);
-  opacity->AddPoint(mean + 2.2, 0.2);
-  opacity->AddPoint(mean + 3.5, 0.6);
+  opacity->AddPoint(mean + 0.3, 0.03);
+  opacity->AddPoint(mean + 1.2, 0.15);
+  opacity->AddPoint(mean + 2.2, 0.5);
+  opacity->AddPoint(mean + 3.5, 0.9);
   property->SetColor(color);
   property->SetScalarOpacity(opacity);
   property->SetScalarOpacityUnitDistance(spacing);

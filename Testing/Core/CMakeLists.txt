@@ -14,3 +14,21 @@ foreach(test_source IN LISTS core_tests)
   gtest_discover_tests(${test_name} TEST_PREFIX "Core." DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS core)
 endforeach()
+
+# --- Snapshot I/O (Core/GadgetLegacyIO.cxx, Core/GadgetHDF5IO.cxx) ---------------------------
+# TestSnapshotIO builds odd HDF5 files itself (SWIFT layout, missing groups), so it needs the
+# same HDF5 as the core; hdf5.h of the OpenMPI build includes mpi.h.
+if(TARGET TestSnapshotIO)
+  find_package(MPI REQUIRED COMPONENTS C)
+  target_include_directories(TestSnapshotIO PRIVATE "${DARKSHEET_HDF5_INCLUDE_DIR}")
+  target_link_libraries(TestSnapshotIO PRIVATE "${DARKSHEET_HDF5_LIBRARY}" MPI::MPI_C)
+endif()
+
+# DumpSnapshot writes what our reader sees in a plain binary layout, so that the yt check
+# below compares our reader with an independent one.
+add_executable(DumpSnapshot DumpSnapshot.cxx)
+target_link_libraries(DumpSnapshot PRIVATE DarkSheetCore)
+add_test(NAME Reader.AgainstYt
+  COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/Testing/Python/TestReaderAgainstYt.py"
+    "$<TARGET_FILE:DumpSnapshot>" "${DARKSHEET_TEST_DATA_DIR}/gadget4-n32")
+set_tests_properties(Reader.AgainstYt PROPERTIES LABELS "core;python" TIMEOUT 600)

@@ -17,7 +17,8 @@ import tempfile
 import numpy as np
 
 # GADGET-4's native 192-byte header (README, "GADGET-4 native header") in yt's header_spec
-# notation (a list of header parts, here one part of fields); yt needs the names Npart, Nall, Massarr, Time, Redshift, BoxSize, NumFiles.
+# notation (a list of header parts, here one part of fields); yt needs the names Npart,
+# Nall, Massarr, Time, Redshift, BoxSize, NumFiles.
 GADGET4_HEADER_SPEC = (
     ("Npart", 6, "q"),
     ("Nall", 6, "q"),

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds, and runs the whole test suite. Tests that need a
+# display (pvpython, ParaView) run under Xvfb with Mesa llvmpipe when there is no DISPLAY.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+bash "$here/Utilities/build.sh"
+build="${DARKSHEET_BUILD_DIR:-$here/build}"
+cd "$build"
+if [ -n "${DISPLAY:-}" ]; then
+  ctest --output-on-failure -j 2 "$@"
+else
+  xvfb-run -a -s '-screen 0 1280x1024x24' ctest --output-on-failure -j 2 "$@"
+fi
