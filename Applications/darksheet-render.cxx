@@ -36,7 +36,7 @@ struct Options
   int Grid = 64;
   double Box = 100000.0;
   int Seed = 42;
-  double Redshift = 0.0;
+  double Redshift = 1.0; // z = 1: sheets and filaments before the Zel'dovich approximation smears them
   bool ColumnDensity = false;
   int Threads = 0;
 };

@@ -1,6 +1,8 @@
 // The reader end to end on the real GADGET-4 snapshots: one snapshot in three formats gives
 // one mesh, and the mesh satisfies the tessellation's invariants.
+#include "vtkCallbackCommand.h"
 #include "vtkCellArray.h"
+#include "vtkCommand.h"
 #include "vtkCellData.h"
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
@@ -19,6 +21,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -80,6 +83,21 @@ MeshSums Sum(vtkUnstructuredGrid* mesh)
   }
   return sums;
 }
+
+// Collects the text of every ErrorEvent an algorithm raises.
+struct ErrorCatcher
+{
+  std::string Messages;
+  vtkNew<vtkCallbackCommand> Callback;
+  explicit ErrorCatcher(vtkObject* observed)
+  {
+    this->Callback->SetClientData(this);
+    this->Callback->SetCallback([](vtkObject*, unsigned long, void* self, void* data) {
+      static_cast<ErrorCatcher*>(self)->Messages += static_cast<const char*>(data);
+    });
+    observed->AddObserver(vtkCommand::ErrorEvent, this->Callback);
+  }
+};
 
 vtkSmartPointer<vtkUnstructuredGrid> ReadMesh(const std::string& file)
 {
@@ -188,16 +206,52 @@ TEST(NBodySnapshotReader, BadInputGivesEmptyOutputAndNoCrash)
   std::filesystem::create_directories(dir);
   std::ifstream in(Snapshot("format2", 0), std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto expectCleanFailure = [](const std::filesystem::path& file, const std::string& what) {
+    vtkNew<vtkNBodySnapshotReader> reader;
+    ErrorCatcher errors(reader);
+    reader->SetFileName(file.string().c_str());
+    reader->Update();
+    EXPECT_EQ(reader->GetOutput()->GetNumberOfCells(), 0) << what;
+    EXPECT_EQ(reader->GetParticlesOutput()->GetNumberOfPoints(), 0) << what;
+    EXPECT_NE(errors.Messages.find(file.filename().string()), std::string::npos)
+      << what << ": the error must name the file, got: " << errors.Messages;
+    return errors.Messages;
+  };
   for (std::size_t cut : { std::size_t(0), std::size_t(100), bytes.size() / 2, bytes.size() - 4 })
   {
     const auto file = dir / ("truncated_" + std::to_string(cut));
     std::ofstream(file, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(cut));
+    expectCleanFailure(file, "truncated at " + std::to_string(cut));
+  }
+  // Duplicate ID: the ID block is the last block; overwrite particle 1's ID with particle 0's.
+  {
+    std::string dup = bytes;
+    const std::size_t idPayload = dup.size() - 4 - 4 * 32768;
+    std::copy_n(dup.data() + idPayload, 4, dup.data() + idPayload + 4);
+    const auto file = dir / "duplicate_id";
+    std::ofstream(file, std::ios::binary).write(dup.data(), static_cast<std::streamsize>(dup.size()));
+    const std::string message = expectCleanFailure(file, "duplicate ID");
+    EXPECT_NE(message.find("duplicate particle ID"), std::string::npos) << message;
+  }
+  // A NaN position: the POS block follows HEAD (288 bytes with the 192-byte header) and
+  // its label record (16 bytes) and size marker (4 bytes).
+  {
+    std::string nan = bytes;
+    const float value = std::nanf("");
+    std::memcpy(nan.data() + 192 + 8 + 16 + 16 + 4 + 4, &value, 4);
+    const auto file = dir / "nan_position";
+    std::ofstream(file, std::ios::binary).write(nan.data(), static_cast<std::streamsize>(nan.size()));
+    const std::string message = expectCleanFailure(file, "NaN position");
+    EXPECT_NE(message.find("non-finite"), std::string::npos) << message;
+  }
+  // Valid file, but a non-cubic grid requested explicitly.
+  {
     vtkNew<vtkNBodySnapshotReader> reader;
-    reader->SetFileName(file.string().c_str());
-    reader->GlobalWarningDisplayOff();
+    ErrorCatcher errors(reader);
+    reader->SetFileName(Snapshot("hdf5", 0).c_str());
+    reader->SetLagrangianDimensions(32, 32, 33);
     reader->Update();
-    EXPECT_EQ(reader->GetOutput()->GetNumberOfCells(), 0) << "cut at " << cut;
-    EXPECT_EQ(reader->GetParticlesOutput()->GetNumberOfPoints(), 0) << "cut at " << cut;
-    EXPECT_FALSE(reader->CanReadFile(file.string().c_str()) && cut == 0);
+    EXPECT_EQ(reader->GetOutput()->GetNumberOfCells(), 0);
+    EXPECT_NE(errors.Messages.find("32 x 32 x 33"), std::string::npos) << errors.Messages;
   }
 }
