@@ -10,3 +10,29 @@ foreach(script IN ITEMS TestPluginPvpython)
       --output "${DARKSHEET_TEST_OUTPUT_DIR}")
   set_tests_properties("Python.${script}" PROPERTIES LABELS python TIMEOUT 600)
 endforeach()
+
+# The plugin loads and renders in each ParaView client: pvpython, pvbatch and the Qt GUI
+# (paraview --script ... --exit, under the test driver's display).
+find_program(PVBATCH_EXECUTABLE NAMES pvbatch REQUIRED)
+find_program(PARAVIEW_EXECUTABLE NAMES paraview REQUIRED)
+set(smoke_env
+  "DARKSHEET_PLUGIN=$<TARGET_FILE:DarkSheet>"
+  "DARKSHEET_DATA=${DARKSHEET_TEST_DATA_DIR}")
+set(smoke_script "${CMAKE_CURRENT_SOURCE_DIR}/TestPluginLoads.py")
+add_test(NAME Python.PluginLoads.pvpython COMMAND "${PVPYTHON_EXECUTABLE}" "${smoke_script}")
+add_test(NAME Python.PluginLoads.pvbatch COMMAND "${PVBATCH_EXECUTABLE}" "${smoke_script}")
+add_test(NAME GUI.PluginLoads
+  COMMAND "${PARAVIEW_EXECUTABLE}" "--script=${smoke_script}" --exit)
+foreach(client IN ITEMS pvpython pvbatch gui)
+  if(client STREQUAL "gui")
+    set(test_name GUI.PluginLoads)
+  else()
+    set(test_name Python.PluginLoads.${client})
+  endif()
+  set_tests_properties(${test_name} PROPERTIES
+    ENVIRONMENT "${smoke_env};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}/PluginLoads-${client}.png"
+    # The GUI exits 0 even when a --script fails, so success is what the script prints.
+    PASS_REGULAR_EXPRESSION "DarkSheet plugin loaded, 196608 tetrahedra"
+    FAIL_REGULAR_EXPRESSION "Traceback|AssertionError"
+    LABELS python TIMEOUT 300)
+endforeach()
