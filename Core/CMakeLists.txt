@@ -24,7 +24,7 @@ set(core_sources
   ZeldovichGenerator.cxx
   ReferenceRenderer.cxx
   ConvexClip.cxx
-  SnapshotHeader.cxx
+  TransferFunctionPresets.cxx
 )
 # Helpers add their files to the list above as they land; tolerate missing ones while
 # the core is being built up.

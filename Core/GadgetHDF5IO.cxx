@@ -494,14 +494,16 @@ void CheckParticleDatasets(hid_t file, const HDF5FilePlan& plan, int particleTyp
   }
 }
 
-HDF5FilePlan PlanFile(const std::string& path, int particleType, bool needMasses)
+/// One file's header; with `checkDatasets` also its particle datasets of the type.
+HDF5FilePlan PlanFile(const std::string& path, int particleType, bool needMasses,
+                      bool checkDatasets = true)
 {
   HDF5FilePlan plan;
   plan.Path = path;
   const Handle file = OpenHDF5File(path);
   plan.Header = ReadHDF5Header(file.Get(), path);
   plan.Count = plan.Header.NumPartThisFile[particleType];
-  if (plan.Count > 0)
+  if (checkDatasets && plan.Count > 0)
   {
     CheckParticleDatasets(file.Get(), plan, particleType, needMasses);
   }
@@ -576,10 +578,7 @@ std::uint64_t CheckPlans(const std::vector<HDF5FilePlan>& plans, int particleTyp
 {
   const std::string& path = plans.front().Path;
   const std::uint64_t expected = plans.front().Header.NumPartTotal[particleType];
-  if (expected == 0)
-  {
-    throw Error(path + ": snapshot contains no particles of " + detail::TypeName(particleType));
-  }
+  detail::CheckHasParticles(expected, path, particleType);
   std::uint64_t sum = 0;
   for (const HDF5FilePlan& plan : plans)
   {
@@ -599,6 +598,38 @@ std::string DescribeHDF5(const HDF5Header& header, std::size_t numFiles)
   std::string code = header.IsSwift ? "SWIFT" : "GADGET/AREPO";
   return "HDF5 (" + code + " layout), " + std::to_string(numFiles) +
     (numFiles == 1 ? " file" : " files");
+}
+
+/// The header of the snapshot alone: file 0's /Header (and /Parameters, /Cosmology,
+/// /Units), checked as the full read checks it.
+HDF5FilePlan PlanSnapshotHeader(const std::string& anyPath, int particleType)
+{
+  HDF5FilePlan given = PlanFile(anyPath, particleType, false, false);
+  const std::string first = detail::SnapshotFilePath(anyPath, 0, given.Header.NumFiles);
+  if (first == anyPath)
+  {
+    return given;
+  }
+  if (!detail::IsRegularFile(first))
+  {
+    throw Error(anyPath + ": header says the snapshot has " +
+                std::to_string(given.Header.NumFiles) + " files, but " + first +
+                " does not exist");
+  }
+  return PlanFile(first, particleType, false, false);
+}
+
+/// The header fields of the particle set from file 0's header; shared by the full and the
+/// header-only read. ParticleMass is the MassTable entry (0 for per-particle masses).
+void SetHeaderFields(ParticleSet& particles, const HDF5Header& header, int particleType)
+{
+  particles.ParticleMass = header.MassTable[particleType];
+  std::copy(header.BoxSize, header.BoxSize + 3, particles.BoxSize);
+  particles.ScaleFactor = header.ScaleFactor;
+  particles.Redshift = header.Redshift;
+  particles.Cosmo = header.Cosmo;
+  particles.CodeUnits = header.CodeUnits;
+  particles.SourceDescription = DescribeHDF5(header, static_cast<std::size_t>(header.NumFiles));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -783,16 +814,31 @@ ParticleSet ReadGadgetHDF5(const std::string& path, const ReadOptions& options)
     }
   }
 
-  particles.ParticleMass = header.MassTable[type];
-  std::copy(header.BoxSize, header.BoxSize + 3, particles.BoxSize);
-  particles.ScaleFactor = header.ScaleFactor;
-  particles.Redshift = header.Redshift;
-  particles.Cosmo = header.Cosmo;
-  particles.CodeUnits = header.CodeUnits;
-  particles.SourceDescription = DescribeHDF5(header, plans.size());
+  SetHeaderFields(particles, header, type);
   detail::FinishParticleSet(particles, firstPath);
   return particles;
 }
+
+namespace detail
+{
+
+ParticleSet ReadGadgetHDF5Header(const std::string& path, const ReadOptions& options)
+{
+  const HDF5ErrorsSilenced silenced;
+  const int type = options.ParticleType;
+  CheckParticleType(type, path);
+  const std::string firstPath = ResolveFirstSnapshotFile(path);
+  const HDF5FilePlan first = PlanSnapshotHeader(firstPath, type);
+  CheckHasParticles(first.Header.NumPartTotal[type], first.Path, type);
+  CheckScaleFactor(first.Header.ScaleFactor, firstPath);
+
+  ParticleSet particles;
+  SetHeaderFields(particles, first.Header, type);
+  FinishParticleSet(particles, firstPath);
+  return particles;
+}
+
+} // namespace detail
 
 void WriteGadgetHDF5(const std::string& path, const ParticleSet& particles, int particleType)
 {

@@ -1,10 +1,11 @@
 // DarkSheet core, private: helpers shared by the GADGET legacy and HDF5 snapshot readers
 // and writers (file names of multi-file snapshots, unit names, final checks of a particle
-// set). Not installed; include only from Core/Gadget*.cxx.
+// set) and the header-only readers. Not installed; include only from Core/Gadget*.cxx.
 #pragma once
 
 #include "Error.h"
 #include "ParticleSet.h"
+#include "SnapshotIO.h"
 
 #include <cmath>
 #include <cstdint>
@@ -32,6 +33,15 @@ inline void CheckParticleType(int particleType, const std::string& path)
   {
     throw Error(path + ": particle type " + std::to_string(particleType) +
                 " is outside the GADGET range 0..5");
+  }
+}
+
+/// Every reader, full or header-only, refuses a snapshot without particles of the type.
+inline void CheckHasParticles(std::uint64_t count, const std::string& path, int particleType)
+{
+  if (count == 0)
+  {
+    throw Error(path + ": snapshot contains no particles of " + TypeName(particleType));
   }
 }
 
@@ -268,6 +278,11 @@ inline void CheckWritableParticleSet(const ParticleSet& particles, int particleT
                 std::to_string(particles.ScaleFactor) + " (need a > 0 for u = v/sqrt(a))");
   }
 }
+
+/// The header-only readers behind ReadSnapshotHeader (GadgetLegacyIO.cxx, GadgetHDF5IO.cxx):
+/// `path` is a resolved first file; the result has no particles.
+ParticleSet ReadGadgetLegacyHeader(const std::string& path, const ReadOptions& options);
+ParticleSet ReadGadgetHDF5Header(const std::string& path, const ReadOptions& options);
 
 } // namespace detail
 } // namespace darksheet

@@ -297,17 +297,6 @@ LegacyHeader ReadHeader(const InputFile& file, const Record& record, bool swap)
   const HeaderBytes header(std::move(bytes), swap);
   LegacyHeader parsed = record.Size == Gadget2HeaderBytes ? ParseGadget2Header(header, file.Name())
                                                           : ParseGadget4Header(header, file.Name());
-  // A particle takes at least 12 bytes of POS; larger counts are corrupt, and this bound
-  // keeps every later size computation far from overflow.
-  for (int t = 0; t < GadgetNumTypes; ++t)
-  {
-    if (parsed.NumPartThisFile[t] > file.Size() / 12)
-    {
-      throw Error(file.Name() + ": header says " + std::to_string(parsed.NumPartThisFile[t]) +
-                  " particles of " + detail::TypeName(t) + " but the file has only " +
-                  std::to_string(file.Size()) + " bytes (truncated file or corrupt header)");
-    }
-  }
   if (parsed.NumFiles < 0 || parsed.NumFiles > 1000000)
   {
     throw Error(file.Name() + ": header num_files is " + std::to_string(parsed.NumFiles));
@@ -315,6 +304,22 @@ LegacyHeader ReadHeader(const InputFile& file, const Record& record, bool swap)
   // Some IC writers leave num_files 0 for a single file.
   parsed.NumFiles = std::max(parsed.NumFiles, 1);
   return parsed;
+}
+
+/// Before the blocks are used: a particle takes at least 12 bytes of POS; larger counts are
+/// corrupt, and this bound keeps every later size computation far from overflow. (Not a
+/// check of the header itself, so the header-only read skips it.)
+void CheckCountsFitFile(const InputFile& file, const LegacyHeader& header)
+{
+  for (int t = 0; t < GadgetNumTypes; ++t)
+  {
+    if (header.NumPartThisFile[t] > file.Size() / 12)
+    {
+      throw Error(file.Name() + ": header says " + std::to_string(header.NumPartThisFile[t]) +
+                  " particles of " + detail::TypeName(t) + " but the file has only " +
+                  std::to_string(file.Size()) + " bytes (truncated file or corrupt header)");
+    }
+  }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -460,9 +465,12 @@ void ValidateBlockSizes(LegacyFile& layout, int particleType)
   }
 }
 
-LegacyFile ScanLegacyFile(const std::string& path, int particleType)
+/// Reads the byte order, the format and the HEAD record of a legacy file: everything the
+/// full and the header-only read share. Blocks are not located; returns the byte offset
+/// just after the HEAD record in `afterHeader`.
+LegacyFile ScanLegacyHeader(const InputFile& file, std::uint64_t& afterHeader)
 {
-  const InputFile file(path);
+  const std::string& path = file.Name();
   LegacyFile layout;
   layout.Path = path;
   if (file.Size() < 4)
@@ -491,13 +499,34 @@ LegacyFile ScanLegacyFile(const std::string& path, int particleType)
     headRecord = ReadRecordAt(file, headRecord.End(), layout.Swap);
   }
   layout.Header = ReadHeader(file, headRecord, layout.Swap);
+  afterHeader = headRecord.End();
+  return layout;
+}
+
+/// How much of a file a scan reads.
+enum class ScanDepth
+{
+  HeaderOnly, ///< the HEAD record alone
+  Blocks      ///< also locate and check the POS, VEL, ID (and MASS) blocks
+};
+
+LegacyFile ScanLegacyFile(const std::string& path, int particleType, ScanDepth depth)
+{
+  const InputFile file(path);
+  std::uint64_t afterHeader = 0;
+  LegacyFile layout = ScanLegacyHeader(file, afterHeader);
+  if (depth == ScanDepth::HeaderOnly)
+  {
+    return layout;
+  }
+  CheckCountsFitFile(file, layout.Header);
   if (layout.Format2)
   {
-    LocateFormat2Blocks(file, layout, headRecord.End());
+    LocateFormat2Blocks(file, layout, afterHeader);
   }
   else
   {
-    LocateFormat1Blocks(file, layout, headRecord.End());
+    LocateFormat1Blocks(file, layout, afterHeader);
   }
   ValidateBlockSizes(layout, particleType);
   return layout;
@@ -624,7 +653,8 @@ std::string DescribeLegacy(const LegacyFile& layout, int numFiles)
   return text;
 }
 
-/// Cross-checks the files of one snapshot and returns the number of particles of the type.
+/// Cross-checks the per-file counts of one snapshot against file 0's npartTotal and returns
+/// the number of particles of the type.
 std::uint64_t CheckFileSet(const std::vector<LegacyFile>& files, int particleType)
 {
   const LegacyHeader& first = files.front().Header;
@@ -638,11 +668,7 @@ std::uint64_t CheckFileSet(const std::vector<LegacyFile>& files, int particleTyp
   {
     expected = sum; // some IC writers leave npartTotal empty; the per-file counts decide
   }
-  if (expected == 0)
-  {
-    throw Error(files.front().Path + ": snapshot contains no particles of " +
-                detail::TypeName(particleType));
-  }
+  detail::CheckHasParticles(expected, files.front().Path, particleType);
   if (sum != expected)
   {
     throw Error(files.front().Path + ": the " + std::to_string(files.size()) + " file(s) hold " +
@@ -652,13 +678,14 @@ std::uint64_t CheckFileSet(const std::vector<LegacyFile>& files, int particleTyp
   return sum;
 }
 
-/// Scans every file of the snapshot, in file order 0..N-1 whichever of them `anyPath` names.
-std::vector<LegacyFile> ScanAllFiles(const std::string& anyPath, int particleType)
+/// Scans files `begin`..`end`-1 of the snapshot whose file `anyPath` (already scanned as
+/// `given`, which may be any of them) says how many files there are.
+std::vector<LegacyFile> ScanFiles(const std::string& anyPath, LegacyFile given, int begin, int end,
+                                  int particleType, ScanDepth depth)
 {
-  LegacyFile given = ScanLegacyFile(anyPath, particleType);
   const int numFiles = given.Header.NumFiles;
   std::vector<LegacyFile> files;
-  for (int i = 0; i < numFiles; ++i)
+  for (int i = begin; i < end; ++i)
   {
     const std::string path = detail::SnapshotFilePath(anyPath, i, numFiles);
     if (path == anyPath)
@@ -671,9 +698,56 @@ std::vector<LegacyFile> ScanAllFiles(const std::string& anyPath, int particleTyp
       throw Error(anyPath + ": header says the snapshot has " + std::to_string(numFiles) +
                   " files, but " + path + " does not exist");
     }
-    files.push_back(ScanLegacyFile(path, particleType));
+    files.push_back(ScanLegacyFile(path, particleType, depth));
   }
   return files;
+}
+
+/// Scans every file of the snapshot, in file order 0..N-1 whichever of them `anyPath` names.
+std::vector<LegacyFile> ScanAllFiles(const std::string& anyPath, int particleType, ScanDepth depth)
+{
+  LegacyFile given = ScanLegacyFile(anyPath, particleType, depth);
+  const int numFiles = given.Header.NumFiles;
+  return ScanFiles(anyPath, std::move(given), 0, numFiles, particleType, depth);
+}
+
+/// The header of the snapshot alone: file 0's HEAD record, checked as the full read checks
+/// it. Returns the header-only layout of file 0; `numFiles` is the snapshot's file count.
+/// The other files are read (their HEAD records only) just when npartTotal of a multi-file
+/// snapshot is empty, because then only their per-file counts tell the total.
+LegacyFile ScanSnapshotHeader(const std::string& anyPath, int particleType, int& numFiles)
+{
+  LegacyFile given = ScanLegacyFile(anyPath, particleType, ScanDepth::HeaderOnly);
+  numFiles = given.Header.NumFiles;
+  std::vector<LegacyFile> files =
+    ScanFiles(anyPath, std::move(given), 0, 1, particleType, ScanDepth::HeaderOnly);
+  if (numFiles > 1)
+  {
+    if (files.front().Header.NumPartTotal[particleType] != 0)
+    {
+      return std::move(files.front());
+    }
+    files = ScanAllFiles(anyPath, particleType, ScanDepth::HeaderOnly);
+  }
+  CheckFileSet(files, particleType);
+  return std::move(files.front());
+}
+
+/// The header fields of the particle set from file 0's header; shared by the full and the
+/// header-only read. ParticleMass is the MassTable entry (0 for per-particle masses).
+void SetHeaderFields(ParticleSet& particles, const LegacyFile& first, int numFiles,
+                     int particleType)
+{
+  const LegacyHeader& header = first.Header;
+  particles.ParticleMass = header.MassTable[particleType];
+  for (double& edge : particles.BoxSize)
+  {
+    edge = header.BoxSize;
+  }
+  particles.ScaleFactor = header.Time;
+  particles.Redshift = header.Redshift;
+  particles.Cosmo = header.Cosmo;
+  particles.SourceDescription = DescribeLegacy(first, numFiles);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -868,15 +942,21 @@ SnapshotFormat DetectSnapshotFormat(const std::string& path)
   return SnapshotFormat::Unknown;
 }
 
-ParticleSet ReadSnapshot(const std::string& path, const ReadOptions& options)
+namespace
+{
+
+/// Reads `path` with the legacy or the HDF5 reader by its content.
+ParticleSet ReadByFormat(const std::string& path, const ReadOptions& options,
+                         ParticleSet (*readLegacy)(const std::string&, const ReadOptions&),
+                         ParticleSet (*readHDF5)(const std::string&, const ReadOptions&))
 {
   const std::string first = detail::ResolveFirstSnapshotFile(path);
   switch (DetectSnapshotFormat(first))
   {
     case SnapshotFormat::GadgetLegacy:
-      return ReadGadgetLegacy(first, options);
+      return readLegacy(first, options);
     case SnapshotFormat::HDF5:
-      return ReadGadgetHDF5(first, options);
+      return readHDF5(first, options);
     case SnapshotFormat::Unknown:
       break;
   }
@@ -892,12 +972,24 @@ ParticleSet ReadSnapshot(const std::string& path, const ReadOptions& options)
               "1/2: first record marker is not 256, 192 or 8)");
 }
 
+} // namespace
+
+ParticleSet ReadSnapshot(const std::string& path, const ReadOptions& options)
+{
+  return ReadByFormat(path, options, ReadGadgetLegacy, ReadGadgetHDF5);
+}
+
+ParticleSet ReadSnapshotHeader(const std::string& path, const ReadOptions& options)
+{
+  return ReadByFormat(path, options, detail::ReadGadgetLegacyHeader, detail::ReadGadgetHDF5Header);
+}
+
 ParticleSet ReadGadgetLegacy(const std::string& path, const ReadOptions& options)
 {
   const int type = options.ParticleType;
   detail::CheckParticleType(type, path);
   const std::string firstPath = detail::ResolveFirstSnapshotFile(path);
-  const std::vector<LegacyFile> files = ScanAllFiles(firstPath, type);
+  const std::vector<LegacyFile> files = ScanAllFiles(firstPath, type, ScanDepth::Blocks);
   const std::uint64_t total = CheckFileSet(files, type);
   const LegacyHeader& header = files.front().Header;
   detail::CheckScaleFactor(header.Time, firstPath);
@@ -928,15 +1020,7 @@ ParticleSet ReadGadgetLegacy(const std::string& path, const ReadOptions& options
     offset += file.Header.NumPartThisFile[type];
   }
 
-  particles.ParticleMass = header.MassTable[type];
-  for (double& edge : particles.BoxSize)
-  {
-    edge = header.BoxSize;
-  }
-  particles.ScaleFactor = header.Time;
-  particles.Redshift = header.Redshift;
-  particles.Cosmo = header.Cosmo;
-  particles.SourceDescription = DescribeLegacy(files.front(), static_cast<int>(files.size()));
+  SetHeaderFields(particles, files.front(), static_cast<int>(files.size()), type);
   detail::FinishParticleSet(particles, firstPath);
   if (options.Progress)
   {
@@ -944,6 +1028,26 @@ ParticleSet ReadGadgetLegacy(const std::string& path, const ReadOptions& options
   }
   return particles;
 }
+
+namespace detail
+{
+
+ParticleSet ReadGadgetLegacyHeader(const std::string& path, const ReadOptions& options)
+{
+  const int type = options.ParticleType;
+  CheckParticleType(type, path);
+  const std::string firstPath = ResolveFirstSnapshotFile(path);
+  int numFiles = 1;
+  const LegacyFile first = ScanSnapshotHeader(firstPath, type, numFiles);
+  CheckScaleFactor(first.Header.Time, firstPath);
+
+  ParticleSet particles;
+  SetHeaderFields(particles, first, numFiles, type);
+  FinishParticleSet(particles, firstPath);
+  return particles;
+}
+
+} // namespace detail
 
 void WriteGadgetFormat2(const std::string& path, const ParticleSet& particles,
                         GadgetHeaderVariant headerVariant, int particleType)

@@ -151,8 +151,13 @@ LagrangianGrid SortIntoLagrangianOrder(ParticleSet& particles,
   const std::vector<std::uint32_t> order = LagrangianOrder(particles.IDs, grid, sourceName);
   Permute(particles.Positions, order);
   Permute(particles.Velocities, order);
-  Permute(particles.IDs, order);
   Permute(particles.Masses, order);
+  // In Lagrangian order the IDs are offset + index by construction (that is what `order`
+  // means), so they need no gather.
+  for (std::size_t l = 0; l < n; ++l)
+  {
+    particles.IDs[l] = grid.IdOffset + l;
+  }
   return grid;
 }
 

@@ -29,6 +29,24 @@ bool IsZero(const glm::i8vec3& s)
   return s.x == 0 && s.y == 0 && s.z == 0;
 }
 
+/// The particles at the 8 corners (c = dx + 2 dy + 4 dz) of Lagrangian cube `cell`: the same
+/// indices as grid.Index(i + dx, j + dy, k + dz), without its per-axis modulo divisions
+/// (the +1 neighbour wraps to 0 at the last plane).
+std::array<std::size_t, 8> CornerParticles(const LagrangianGrid& grid, std::size_t cell)
+{
+  const std::size_t nx = grid.Dims[0], ny = grid.Dims[1], nz = grid.Dims[2];
+  const std::size_t i = cell / (ny * nz), j = (cell / nz) % ny, k = cell % nz;
+  const std::size_t x[2] = { i, i + 1 < nx ? i + 1 : 0 };
+  const std::size_t y[2] = { j, j + 1 < ny ? j + 1 : 0 };
+  const std::size_t z[2] = { k, k + 1 < nz ? k + 1 : 0 };
+  std::array<std::size_t, 8> particles;
+  for (int corner = 0; corner < 8; ++corner)
+  {
+    particles[corner] = (x[corner & 1] * ny + y[(corner >> 1) & 1]) * nz + z[(corner >> 2) & 1];
+  }
+  return particles;
+}
+
 } // namespace
 
 double SignedTetVolume(const float* a, const float* b, const float* c, const float* d)
@@ -68,14 +86,11 @@ PhaseSpaceTessellation::PhaseSpaceTessellation(const glm::vec3* positions,
     std::vector<std::uint64_t> keys;
     for (std::size_t cell = begin; cell < end; ++cell)
     {
-      const int nz = this->Grid.Dims[2], ny = this->Grid.Dims[1];
-      const int i = static_cast<int>(cell / (static_cast<std::size_t>(ny) * nz));
-      const int j = static_cast<int>((cell / nz) % ny);
-      const int k = static_cast<int>(cell % nz);
+      const std::array<std::size_t, 8> particles = CornerParticles(this->Grid, cell);
       for (int corner = 1; corner < 8; ++corner)
       {
         const int dx = corner & 1, dy = (corner >> 1) & 1, dz = (corner >> 2) & 1;
-        const std::size_t p = this->Grid.Index(i + dx, j + dy, k + dz);
+        const std::size_t p = particles[corner];
         const glm::i8vec3 shift = this->CornerShift(cell, p, dx, dy, dz);
         if (!IsZero(shift))
         {
@@ -114,9 +129,15 @@ glm::i8vec3 PhaseSpaceTessellation::CornerShift(
   glm::i8vec3 shift(0);
   for (int a = 0; a < 3; ++a)
   {
-    const double expected =
-      this->Positions[base][a] + offset[a] * this->Box[a] / this->Grid.Dims[a];
-    const double s = std::round((expected - this->Positions[corner][a]) / this->Box[a]);
+    const double spacing = offset[a] ? this->Box[a] / this->Grid.Dims[a] : 0.0;
+    const double difference = this->Positions[base][a] + spacing - this->Positions[corner][a];
+    // The common case, a corner in its base's periodic image: below 0.49 box the quotient
+    // rounds to 0 for certain, so the division can be skipped (same result bit for bit).
+    if (std::abs(difference) < 0.49 * this->Box[a])
+    {
+      continue;
+    }
+    const double s = std::round(difference / this->Box[a]);
     if (s < -1.0 || s > 1.0)
     {
       std::ostringstream msg;
@@ -139,16 +160,13 @@ std::uint32_t PhaseSpaceTessellation::CopyIndex(
 
 PhaseSpaceTessellation::CellCorners PhaseSpaceTessellation::Corners(std::size_t cell) const
 {
-  const int nz = this->Grid.Dims[2], ny = this->Grid.Dims[1];
-  const int i = static_cast<int>(cell / (static_cast<std::size_t>(ny) * nz));
-  const int j = static_cast<int>((cell / nz) % ny);
-  const int k = static_cast<int>(cell % nz);
+  const std::array<std::size_t, 8> particles = CornerParticles(this->Grid, cell);
   CellCorners corners;
   corners.Point[0] = static_cast<std::uint32_t>(cell);
   for (int corner = 1; corner < 8; ++corner)
   {
     const int dx = corner & 1, dy = (corner >> 1) & 1, dz = (corner >> 2) & 1;
-    const auto p = static_cast<std::uint32_t>(this->Grid.Index(i + dx, j + dy, k + dz));
+    const auto p = static_cast<std::uint32_t>(particles[corner]);
     const glm::i8vec3 shift = this->CornerShift(cell, p, dx, dy, dz);
     corners.Point[corner] = IsZero(shift) ? p : this->CopyIndex(p, shift);
   }
@@ -196,20 +214,25 @@ void PhaseSpaceTessellation::FillCells(std::uint32_t* connectivity, float* densi
   this->Executor(n, [&](std::size_t begin, std::size_t end) {
     for (std::size_t cell = begin; cell < end; ++cell)
     {
+      // The 8 corners' coordinates and particles once per cube, shared by its 6 tets.
       const CellCorners corners = this->Corners(cell);
+      float x[8][3];
+      std::uint32_t source[8];
+      for (int corner = 0; corner < 8; ++corner)
+      {
+        source[corner] = pointXYZ(corners.Point[corner], x[corner]);
+      }
       for (int s = 0; s < TetsPerCell; ++s)
       {
         const std::size_t tet = TetsPerCell * cell + s;
-        float x[4][3];
+        const std::array<int, 4>& c = TetCorners[s];
         double mass = 0.0;
         for (int v = 0; v < 4; ++v)
         {
-          const std::uint32_t point = corners.Point[TetCorners[s][v]];
-          connectivity[4 * tet + v] = point;
-          const std::uint32_t source = pointXYZ(point, x[v]);
-          mass += masses ? masses[source] : particleMass;
+          connectivity[4 * tet + v] = corners.Point[c[v]];
+          mass += masses ? masses[source[c[v]]] : particleMass;
         }
-        const double volume = SignedTetVolume(x[0], x[1], x[2], x[3]);
+        const double volume = SignedTetVolume(x[c[0]], x[c[1]], x[c[2]], x[c[3]]);
         density[tet] = static_cast<float>(
           mass / (4.0 * TetsPerCell) / std::max(std::abs(volume), minimumVolume));
         parity[tet] = volume < 0.0 ? -1 : 1;

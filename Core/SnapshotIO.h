@@ -41,8 +41,19 @@ SnapshotFormat DetectSnapshotFormat(const std::string& path);
 ParticleSet ReadSnapshot(const std::string& path, const ReadOptions& options = {});
 
 /// Reads only the header of a snapshot: the returned set has no particles but its box,
-/// scale factor, redshift, cosmology, units, particle mass and SourceDescription are set.
-/// (Added by the lead; implemented in SnapshotHeader.cxx until the readers provide it.)
+/// scale factor, redshift, cosmology, units, particle mass and SourceDescription are set,
+/// as ReadSnapshot would set them. Legacy files: only the HEAD record of file 0 is read
+/// (npartTotal gives the count; only where a multi-file snapshot leaves it empty are the
+/// other files' HEAD records read too). HDF5: only the attributes of /Header, /Parameters,
+/// /Cosmology and /Units of file 0. What the header holds is checked as ReadSnapshot
+/// checks it (a missing file, bad record markers, no particles of the type, a scale factor
+/// <= 0 throw darksheet::Error naming the file); the particle data are not looked at, so a
+/// legacy file truncated after its header still gives its header. (A truncated HDF5 file
+/// does not: HDF5 refuses to open it.) Differences from ReadSnapshot:
+/// - ParticleMass is the MassTable entry, so 0 where the type has per-particle masses
+///   (ReadSnapshot gives their mean, which needs the masses).
+/// - For legacy files SourceDescription leaves out the precision of the blocks ("float
+///   positions, 32-bit IDs"), which only the blocks after the header tell.
 ParticleSet ReadSnapshotHeader(const std::string& path, const ReadOptions& options = {});
 
 ParticleSet ReadGadgetLegacy(const std::string& path, const ReadOptions& options = {});

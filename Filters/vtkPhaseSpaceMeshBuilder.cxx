@@ -28,27 +28,71 @@
 #include "PhaseSpaceMesh.h"
 
 #include <algorithm>
+#include <cstdlib>
+#include <new>
+#include <numeric>
 #include <sstream>
+
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
 
 vtkStandardNewMacro(vtkPhaseSpaceMeshBuilder);
 
 namespace
 {
 
-// Runs the core's loops on VTK's SMP backend so ParaView's thread settings apply.
+// Runs the core's loops on VTK's SMP backend so ParaView's thread settings apply. Debian's
+// ParaView starts with the Sequential backend unless VTK_SMP_BACKEND_IN_USE is set; then
+// the core's own std::thread executor keeps the meshing parallel.
 void SMPParallelFor(std::size_t count, const std::function<void(std::size_t, std::size_t)>& body)
 {
+  if (std::string(vtkSMPTools::GetBackend()) == "Sequential")
+  {
+    darksheet::StdThreadParallelFor(count, body);
+    return;
+  }
   vtkSMPTools::For(0, static_cast<vtkIdType>(count),
     [&](vtkIdType begin, vtkIdType end) { body(begin, end); });
 }
 
+/// Storage for an output array that VTK will release with free(). Arrays of megabytes are
+/// 2 MiB aligned and advised to use transparent huge pages (Linux, where THP is in
+/// "madvise" mode): a mesh is hundreds of MB written once, and with 4 KiB pages the
+/// first-touch page faults cost about as much as computing it.
+void* AllocateOutput(std::size_t bytes)
+{
+#ifdef __linux__
+  constexpr std::size_t hugePage = std::size_t(2) << 20;
+  if (bytes >= hugePage)
+  {
+    void* memory = nullptr;
+    if (posix_memalign(&memory, hugePage, bytes) != 0)
+    {
+      return nullptr;
+    }
+    madvise(memory, bytes, MADV_HUGEPAGE); // advice only; failure changes nothing
+    return memory;
+  }
+#endif
+  return malloc(std::max<std::size_t>(bytes, 1));
+}
+
+/// A named array of `tuples` uninitialised tuples in AllocateOutput's storage.
 template <typename ArrayT>
 vtkNew<ArrayT> MakeArray(const char* name, int components, vtkIdType tuples)
 {
+  using Value = typename ArrayT::ValueType;
+  const vtkIdType values = components * tuples;
+  auto* memory = static_cast<Value*>(AllocateOutput(sizeof(Value) * std::size_t(values)));
+  if (!memory)
+  {
+    throw std::bad_alloc();
+  }
   vtkNew<ArrayT> array;
   array->SetName(name);
   array->SetNumberOfComponents(components);
-  array->SetNumberOfTuples(tuples);
+  array->SetArray(memory, values, /*save=*/0, vtkAbstractArray::VTK_DATA_ARRAY_FREE);
   return array;
 }
 
@@ -127,8 +171,7 @@ vtkSmartPointer<vtkCellArray> MakeTetCells(
   auto cells = vtkSmartPointer<vtkCellArray>::New();
   if (tessellation.NumberOfPoints() < 0x7FFFFFFFull && 4 * tessellation.NumberOfTets() < 0x7FFFFFFFull)
   {
-    vtkNew<vtkTypeInt32Array> offsets;
-    offsets->SetNumberOfValues(tets + 1);
+    auto offsets = MakeArray<vtkTypeInt32Array>(nullptr, 1, tets + 1);
     auto* o = offsets->GetPointer(0);
     vtkSMPTools::For(0, tets + 1, [&](vtkIdType b, vtkIdType e) {
       for (vtkIdType t = b; t < e; ++t)
@@ -171,9 +214,9 @@ void FillMesh(const darksheet::ParticleSet& particles, const darksheet::Lagrangi
   vtkNew<vtkPoints> points;
   points->SetData(xyz);
 
-  // Allocated with malloc so the 32-bit connectivity array can adopt it without a copy.
-  auto* connectivity =
-    static_cast<std::uint32_t*>(malloc(sizeof(std::uint32_t) * 4 * tessellation.NumberOfTets()));
+  // Allocated for free() so the 32-bit connectivity array can adopt it without a copy.
+  auto* connectivity = static_cast<std::uint32_t*>(
+    AllocateOutput(sizeof(std::uint32_t) * 4 * tessellation.NumberOfTets()));
   if (!connectivity)
   {
     throw darksheet::Error("phase-space mesh: out of memory for the connectivity");
@@ -187,25 +230,32 @@ void FillMesh(const darksheet::ParticleSet& particles, const darksheet::Lagrangi
     progress(0.8);
   }
   vtkSmartPointer<vtkCellArray> cells = MakeTetCells(tessellation, connectivity);
-  vtkNew<vtkUnsignedCharArray> types;
-  types->SetNumberOfValues(nTets);
+  auto types = MakeArray<vtkUnsignedCharArray>(nullptr, 1, nTets);
   std::fill_n(types->GetPointer(0), nTets, static_cast<unsigned char>(VTK_TETRA));
 
+  // Points 0..N-1 are the particles themselves: straight copies; then the periodic copies.
   auto velocity = MakeArray<vtkFloatArray>("Velocity", 3, nPoints);
   auto ids = MakeArray<vtkTypeUInt64Array>("ParticleID", 1, nPoints);
-  auto source = [&](vtkIdType p) {
-    return static_cast<std::size_t>(p) < nParticles ? static_cast<std::size_t>(p)
-                                                    : copySource[p - nParticles];
-  };
-  vtkSMPTools::For(0, nPoints, [&](vtkIdType b, vtkIdType e) {
-    for (vtkIdType p = b; p < e; ++p)
+  float* v = velocity->GetPointer(0);
+  vtkTypeUInt64* id = ids->GetPointer(0);
+  if (particles.Velocities.empty())
+  {
+    std::fill_n(v, 3 * nPoints, 0.0f);
+  }
+  else
+  {
+    std::copy_n(&particles.Velocities[0].x, 3 * nParticles, v);
+  }
+  std::copy_n(particles.IDs.data(), nParticles, id);
+  for (std::size_t c = 0; c < copySource.size(); ++c)
+  {
+    const std::size_t s = copySource[c], p = nParticles + c;
+    if (!particles.Velocities.empty())
     {
-      const std::size_t s = source(p);
-      const glm::vec3 v = particles.Velocities.empty() ? glm::vec3(0.0f) : particles.Velocities[s];
-      velocity->SetTypedTuple(p, &v.x);
-      ids->SetValue(p, particles.IDs[s]);
+      std::copy_n(&particles.Velocities[s].x, 3, v + 3 * p);
     }
-  });
+    id[p] = particles.IDs[s];
+  }
 
   mesh->Initialize();
   mesh->SetPoints(points);
@@ -225,29 +275,25 @@ void FillParticles(const darksheet::ParticleSet& particles, vtkPolyData* output)
   auto xyz = MakeArray<vtkFloatArray>("Points", 3, n);
   auto velocity = MakeArray<vtkFloatArray>("Velocity", 3, n);
   auto ids = MakeArray<vtkTypeUInt64Array>("ParticleID", 1, n);
-  vtkSMPTools::For(0, n, [&](vtkIdType b, vtkIdType e) {
-    for (vtkIdType p = b; p < e; ++p)
+  if (n > 0)
+  {
+    std::copy_n(&particles.Positions[0].x, 3 * n, xyz->GetPointer(0));
+    if (particles.Velocities.empty())
     {
-      xyz->SetTypedTuple(p, &particles.Positions[p].x);
-      const glm::vec3 v = particles.Velocities.empty() ? glm::vec3(0.0f) : particles.Velocities[p];
-      velocity->SetTypedTuple(p, &v.x);
-      ids->SetValue(p, particles.IDs[p]);
+      std::fill_n(velocity->GetPointer(0), 3 * n, 0.0f);
     }
-  });
+    else
+    {
+      std::copy_n(&particles.Velocities[0].x, 3 * n, velocity->GetPointer(0));
+    }
+    std::copy_n(particles.IDs.data(), n, ids->GetPointer(0));
+  }
   vtkNew<vtkPoints> points;
   points->SetData(xyz);
-  vtkNew<vtkTypeInt32Array> offsets;
-  vtkNew<vtkTypeInt32Array> conn;
-  offsets->SetNumberOfValues(n + 1);
-  conn->SetNumberOfValues(n);
-  for (vtkIdType p = 0; p <= n; ++p)
-  {
-    offsets->SetValue(p, static_cast<vtkTypeInt32>(p));
-    if (p < n)
-    {
-      conn->SetValue(p, static_cast<vtkTypeInt32>(p));
-    }
-  }
+  auto offsets = MakeArray<vtkTypeInt32Array>(nullptr, 1, n + 1);
+  auto conn = MakeArray<vtkTypeInt32Array>(nullptr, 1, n);
+  std::iota(offsets->GetPointer(0), offsets->GetPointer(0) + n + 1, vtkTypeInt32(0));
+  std::iota(conn->GetPointer(0), conn->GetPointer(0) + n, vtkTypeInt32(0));
   vtkNew<vtkCellArray> verts;
   verts->SetData(offsets, conn);
   output->Initialize();

@@ -373,6 +373,66 @@ void ExpectReadError(const std::string& file, const std::string& phrase, int typ
   ExpectError([&]() { darksheet::ReadSnapshot(file, options); }, file, phrase);
 }
 
+void ExpectHeaderError(const std::string& file, const std::string& phrase, int type = 1)
+{
+  ReadOptions options;
+  options.ParticleType = type;
+  ExpectError([&]() { darksheet::ReadSnapshotHeader(file, options); }, file, phrase);
+}
+
+bool SameOrBothNaN(double a, double b)
+{
+  return a == b || (std::isnan(a) && std::isnan(b));
+}
+
+/// A header-only read `h` against the full read `full` of the same snapshot: every header
+/// field equal, no particles. For legacy files the description lacks the block precision
+/// (SnapshotIO.h); a type with per-particle masses has ParticleMass 0.
+void ExpectHeaderOf(const ParticleSet& h, const ParticleSet& full)
+{
+  EXPECT_TRUE(h.Positions.empty());
+  EXPECT_TRUE(h.Velocities.empty());
+  EXPECT_TRUE(h.IDs.empty());
+  EXPECT_TRUE(h.Masses.empty());
+  EXPECT_EQ(h.ScaleFactor, full.ScaleFactor);
+  EXPECT_EQ(h.Redshift, full.Redshift);
+  for (int axis = 0; axis < 3; ++axis)
+  {
+    EXPECT_EQ(h.BoxSize[axis], full.BoxSize[axis]);
+  }
+  EXPECT_EQ(h.ParticleMass, full.Masses.empty() ? full.ParticleMass : 0.0);
+  EXPECT_TRUE(SameOrBothNaN(h.Cosmo.OmegaMatter, full.Cosmo.OmegaMatter));
+  EXPECT_TRUE(SameOrBothNaN(h.Cosmo.OmegaLambda, full.Cosmo.OmegaLambda));
+  EXPECT_TRUE(SameOrBothNaN(h.Cosmo.HubbleParam, full.Cosmo.HubbleParam));
+  EXPECT_EQ(h.CodeUnits.LengthInCm, full.CodeUnits.LengthInCm);
+  EXPECT_EQ(h.CodeUnits.MassInG, full.CodeUnits.MassInG);
+  EXPECT_EQ(h.CodeUnits.VelocityInCmPerS, full.CodeUnits.VelocityInCmPerS);
+  EXPECT_EQ(h.CodeUnits.LengthName, full.CodeUnits.LengthName);
+  EXPECT_EQ(h.CodeUnits.MassName, full.CodeUnits.MassName);
+  EXPECT_EQ(h.CodeUnits.VelocityName, full.CodeUnits.VelocityName);
+  std::string expected = full.SourceDescription;
+  if (expected.rfind("GADGET format", 0) == 0)
+  {
+    for (const char* precision : { "float positions, ", "double positions, ", "32-bit IDs, ",
+                                   "64-bit IDs, " })
+    {
+      const std::size_t at = expected.find(precision);
+      if (at != std::string::npos)
+      {
+        expected.erase(at, std::strlen(precision));
+      }
+    }
+  }
+  EXPECT_EQ(h.SourceDescription, expected);
+}
+
+ParticleSet HeaderOf(const std::string& path, int type = 1)
+{
+  ReadOptions options;
+  options.ParticleType = type;
+  return darksheet::ReadSnapshotHeader(path, options);
+}
+
 // One shared read of the real files (they are small but read by many tests).
 const ParticleSet& Real(const std::string& variant, int index)
 {
@@ -1186,6 +1246,241 @@ TEST_F(SnapshotIOTest, RandomCorruptionNeverCrashes)
       EXPECT_NE(std::string(error.what()).find("flipped"), std::string::npos) << error.what();
     }
   }
+}
+
+// ---------------------------------------------------------------------------------------
+// Header-only reads (ReadSnapshotHeader)
+
+TEST(SnapshotIO, HeaderReadMatchesFullReadOfRealSnapshots)
+{
+  for (int index = 0; index < 4; ++index)
+  {
+    for (const char* variant : Variants)
+    {
+      SCOPED_TRACE(RealSnapshot(variant, index));
+      const ParticleSet h = HeaderOf(RealSnapshot(variant, index));
+      ExpectHeaderOf(h, Real(variant, index));
+      EXPECT_EQ(h.ParticleMass, RealMass);
+    }
+  }
+  const ParticleSet g4 = HeaderOf(RealSnapshot("format2", 1));
+  EXPECT_EQ(g4.SourceDescription, "GADGET format 2, GADGET-4 header, little-endian, 1 file");
+  EXPECT_TRUE(std::isnan(g4.Cosmo.OmegaMatter));
+  const ParticleSet g2 = HeaderOf(RealSnapshot("format2_gadget2header", 1));
+  EXPECT_EQ(g2.Cosmo.OmegaLambda, 0.7);
+  EXPECT_EQ(HeaderOf(RealSnapshot("hdf5", 1)).SourceDescription,
+            Real("hdf5", 1).SourceDescription);
+}
+
+TEST_F(SnapshotIOTest, HeaderReadMatchesFullReadOfVariants)
+{
+  for (const char* variant : { "format2", "format2_gadget2header" })
+  {
+    SCOPED_TRACE(variant);
+    const Bytes original = ReadFileBytes(RealSnapshot(variant, 2));
+    const std::string big = this->Temp(std::string(variant) + "_big");
+    WriteFileBytes(big, ByteSwappedCopy(original));
+    const ParticleSet bigHeader = HeaderOf(big);
+    ExpectHeaderOf(bigHeader, darksheet::ReadSnapshot(big));
+    EXPECT_NE(bigHeader.SourceDescription.find("big-endian"), std::string::npos);
+    const std::string format1 = this->Temp(std::string(variant) + "_fmt1");
+    WriteFileBytes(format1, WithoutLabels(original));
+    const ParticleSet format1Header = HeaderOf(format1);
+    ExpectHeaderOf(format1Header, darksheet::ReadSnapshot(format1));
+    EXPECT_EQ(format1Header.SourceDescription.rfind("GADGET format 1", 0), 0u);
+  }
+
+  // Several types, double precision, 64-bit IDs, per-particle masses (ParticleMass 0 in
+  // the header) and a MassTable mass.
+  for (bool format2 : { true, false })
+  {
+    const MixedFile m = MakeMixedFile(Real("format2_gadget2header", 1), format2);
+    const std::string path = this->Temp(format2 ? "mixed_fmt2" : "mixed_fmt1");
+    WriteFileBytes(path, BuildLegacyFile(m.Spec));
+    for (int type : { 0, 1, 2 })
+    {
+      SCOPED_TRACE(type);
+      ReadOptions options;
+      options.ParticleType = type;
+      const ParticleSet h = HeaderOf(path, type);
+      ExpectHeaderOf(h, darksheet::ReadSnapshot(path, options));
+      EXPECT_EQ(h.ParticleMass, type == 2 ? 2.0 : 0.0);
+    }
+    ExpectHeaderError(path, "contains no particles of type 4 (PartType4)", 4);
+  }
+
+  // HDF5 as we write it, with per-particle masses, and SWIFT's layout.
+  ParticleSet withMasses = Slice(Real("hdf5", 0), 0, 500);
+  withMasses.Masses.assign(500, 1.5f);
+  const std::string h5 = this->Temp("masses.hdf5");
+  darksheet::WriteGadgetHDF5(h5, withMasses, 2);
+  ExpectHeaderOf(HeaderOf(h5, 2), darksheet::ReadSnapshot(h5, ReadOptions{ 2, {} }));
+  EXPECT_EQ(HeaderOf(h5, 2).ParticleMass, 0.0);
+  ExpectHeaderError(h5, "contains no particles of type 1 (PartType1)");
+  const std::string swift = this->Temp("swift.hdf5");
+  WriteSwiftLikeFile(swift, Slice(Real("hdf5", 1), 0, 2000));
+  const ParticleSet swiftHeader = HeaderOf(swift);
+  ExpectHeaderOf(swiftHeader, darksheet::ReadSnapshot(swift));
+  EXPECT_EQ(swiftHeader.ScaleFactor, 0.5);
+  EXPECT_EQ(swiftHeader.Cosmo.HubbleParam, 0.68);
+  EXPECT_EQ(swiftHeader.CodeUnits.LengthName, "Mpc");
+}
+
+TEST_F(SnapshotIOTest, HeaderReadOfMultiFileSnapshots)
+{
+  // Legacy: file 0's header, by whichever name; the other files are not needed.
+  const ParticleSet& real = Real("format2_gadget2header", 2);
+  const std::string base = this->Temp("split");
+  WriteSplitLegacy(real, base, 12345);
+  const ParticleSet full = darksheet::ReadSnapshot(base);
+  for (const std::string& name : { base + ".0", base, base + ".1" })
+  {
+    SCOPED_TRACE(name);
+    const ParticleSet h = HeaderOf(name);
+    ExpectHeaderOf(h, full);
+    EXPECT_EQ(h.SourceDescription, "GADGET format 2, GADGET-2 header, little-endian, 2 files");
+  }
+  const Bytes secondFile = ReadFileBytes(base + ".1");
+  fs::remove(base + ".1");
+  ExpectHeaderOf(HeaderOf(base + ".0"), full);
+  ExpectReadError(base + ".0", "split.1 does not exist");
+
+  // With npartTotal left empty only the per-file counts tell the total: then the other
+  // files' headers are read, and a missing one is an error.
+  WriteFileBytes(base + ".1", secondFile);
+  for (const std::string& name : { base + ".0", base + ".1" })
+  {
+    Bytes bytes = ReadFileBytes(name);
+    Put<std::uint32_t>(bytes, FindBlock(bytes, "HEAD").PayloadOffset + 96 + 4, 0);
+    WriteFileBytes(name, bytes);
+  }
+  ExpectHeaderOf(HeaderOf(base + ".0"), darksheet::ReadSnapshot(base + ".0"));
+  fs::remove(base + ".1");
+  ExpectHeaderError(base + ".0", "split.1 does not exist");
+
+  // HDF5: by any name; file 0 must exist.
+  const ParticleSet& realHDF5 = Real("hdf5", 2);
+  darksheet::WriteGadgetHDF5(this->Temp("multi.0.hdf5"), Slice(realHDF5, 0, 20000));
+  darksheet::WriteGadgetHDF5(this->Temp("multi.1.hdf5"),
+                             Slice(realHDF5, 20000, realHDF5.Size()));
+  MakePartOfMultiFile(this->Temp("multi.0.hdf5"), realHDF5.Size(), 2);
+  MakePartOfMultiFile(this->Temp("multi.1.hdf5"), realHDF5.Size(), 2);
+  const ParticleSet fullHDF5 = darksheet::ReadSnapshot(this->Temp("multi.hdf5"));
+  for (const char* name : { "multi.0.hdf5", "multi.hdf5", "multi", "multi.1.hdf5" })
+  {
+    SCOPED_TRACE(name);
+    const ParticleSet h = HeaderOf(this->Temp(name));
+    ExpectHeaderOf(h, fullHDF5);
+    EXPECT_NE(h.SourceDescription.find("2 files"), std::string::npos) << h.SourceDescription;
+  }
+  fs::remove(this->Temp("multi.1.hdf5"));
+  ExpectHeaderOf(HeaderOf(this->Temp("multi.0.hdf5")), fullHDF5);
+  fs::rename(this->Temp("multi.0.hdf5"), this->Temp("multi.1.hdf5"));
+  ExpectHeaderError(this->Temp("multi.1.hdf5"), "multi.0.hdf5 does not exist");
+}
+
+TEST_F(SnapshotIOTest, HeaderOfFileTruncatedAfterHeader)
+{
+  for (const char* variant : { "format2", "format2_gadget2header" })
+  {
+    SCOPED_TRACE(variant);
+    const Bytes format2 = ReadFileBytes(RealSnapshot(variant, 1));
+    const Bytes format1 = WithoutLabels(format2);
+    const std::string whole1 = this->Temp(std::string(variant) + "_fmt1");
+    WriteFileBytes(whole1, format1);
+    const ParticleSet full2 = Real(variant, 1), full1 = darksheet::ReadSnapshot(whole1);
+    const std::size_t headEnd2 = FindBlock(format2, "HEAD").End();
+    const std::size_t headEnd1 = ParseRecords(format1).front().End();
+    const std::size_t pos = FindBlock(format2, "POS ").PayloadOffset;
+    struct Cut
+    {
+      const Bytes* Whole;
+      std::size_t Size;
+      const ParticleSet* Full;
+    };
+    const Cut cuts[] = { { &format2, headEnd2, &full2 },
+                         { &format2, headEnd2 + 10, &full2 },
+                         { &format2, pos + 1000, &full2 },
+                         { &format2, format2.size() - 1, &full2 },
+                         { &format1, headEnd1, &full1 },
+                         { &format1, headEnd1 + 7, &full1 } };
+    for (const Cut& cut : cuts)
+    {
+      SCOPED_TRACE(cut.Size);
+      const std::string path = this->Temp(std::string(variant) + "_cut" + std::to_string(cut.Size));
+      WriteFileBytes(path, Bytes(cut.Whole->begin(), cut.Whole->begin() + cut.Size));
+      ExpectHeaderOf(HeaderOf(path), *cut.Full);
+      ExpectReadError(path, "truncated");
+    }
+    // Cut inside the header: no header either.
+    const std::string path = this->Temp(std::string(variant) + "_cut_head");
+    WriteFileBytes(path, Bytes(format2.begin(), format2.begin() + headEnd2 - 1));
+    ExpectHeaderError(path, "truncated");
+  }
+
+  // HDF5 cannot open a truncated file at all (its superblock records the end of file), so
+  // the HDF5 counterpart is a header without its particle datasets.
+  const ParticleSet part = Slice(Real("hdf5", 0), 0, 100);
+  const std::string noGroup = this->Temp("no_group.hdf5");
+  darksheet::WriteGadgetHDF5(noGroup, part, 1);
+  const hid_t file = H5Fopen(noGroup.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(H5Ldelete(file, "PartType1", H5P_DEFAULT), 0);
+  H5Fclose(file);
+  ExpectHeaderOf(HeaderOf(noGroup), part);
+  ExpectReadError(noGroup, "has no group PartType1");
+  const Bytes bytes = ReadFileBytes(RealSnapshot("hdf5", 0));
+  const std::string cut = this->Temp("cut.hdf5");
+  WriteFileBytes(cut, Bytes(bytes.begin(), bytes.begin() + bytes.size() / 2));
+  ExpectHeaderError(cut, "truncated or corrupt");
+}
+
+TEST_F(SnapshotIOTest, HeaderReadRejectsBadHeaders)
+{
+  ExpectHeaderError(this->Temp("snapshot_999"), "no such file");
+  ExpectHeaderError(this->Temp("nothing.hdf5"), "no such file");
+  for (const char* variant : Variants)
+  {
+    SCOPED_TRACE(variant);
+    ExpectHeaderError(RealSnapshot(variant, 0), "contains no particles of type 3 (PartType3)", 3);
+    ExpectHeaderError(RealSnapshot(variant, 0), "particle type 7 is outside", 7);
+  }
+  ExpectHeaderError(DataDir() + "/README.md", "not a recognised snapshot format");
+  const std::string empty = this->Temp("empty.hdf5");
+  H5Fclose(H5Fcreate(empty.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
+  ExpectHeaderError(empty, "has no /Header group");
+
+  const Bytes original = ReadFileBytes(RealSnapshot("format2", 1));
+  const RawRecord head = FindBlock(original, "HEAD");
+  const std::string path = this->Temp("snapshot_001");
+  // Bad markers around the header.
+  Bytes bytes = original;
+  Put<std::uint32_t>(bytes, head.PayloadOffset + head.Size, 191);
+  WriteFileBytes(path, bytes);
+  ExpectHeaderError(path, "corrupt record marker");
+  bytes = original;
+  Put<std::uint32_t>(bytes, 0, 9);
+  WriteFileBytes(path, bytes);
+  ExpectHeaderError(path, "not a recognised snapshot format");
+  // A HEAD record of a size no GADGET writes.
+  Bytes odd = LabelledBlock("HEAD", Bytes(200, 0));
+  odd.insert(odd.end(), original.begin() + head.End(), original.end());
+  WriteFileBytes(path, odd);
+  ExpectHeaderError(path, "header block HEAD has 200 bytes");
+  // Per-file and total counts that disagree in a single-file snapshot.
+  bytes = original;
+  Put<std::int64_t>(bytes, head.PayloadOffset + 48 + 8, 40000);
+  WriteFileBytes(path, bytes);
+  ExpectHeaderError(path, "header npartTotal says 40000");
+  // A negative count, a scale factor of 0.
+  bytes = original;
+  Put<std::int64_t>(bytes, head.PayloadOffset + 8, -5);
+  WriteFileBytes(path, bytes);
+  ExpectHeaderError(path, "is negative");
+  bytes = original;
+  Put<double>(bytes, head.PayloadOffset + 144, 0.0);
+  WriteFileBytes(path, bytes);
+  ExpectHeaderError(path, "scale factor");
+  ExpectReadError(path, "scale factor");
 }
 
 } // namespace
