@@ -13,10 +13,13 @@ option(DARKSHEET_BUILD_PARAVIEW_PLUGIN "Build the VTK modules and the ParaView p
 include(CTest)
 
 add_subdirectory(Core)
+add_subdirectory(Rendering/Engine)
+add_subdirectory(Applications/Headless)
 
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)
   add_subdirectory(Testing/Core)
+  add_subdirectory(Testing/GL)
 endif()
 
 if(NOT DARKSHEET_BUILD_PARAVIEW_PLUGIN)

@@ -160,4 +160,164 @@
       </Hints>
     </WriterProxy>
   </ProxyGroup>
+  <!-- ==================================================================== -->
+  <ProxyGroup name="filters">
+    <SourceProxy name="PhaseSpaceReferenceRender" class="vtkPhaseSpaceReferenceRenderer"
+                 label="Phase Space Reference Render">
+      <Documentation short_help="Exact CPU volume rendering or mass map of a phase-space mesh.">
+        Renders a tetrahedral mesh with constant density per cell (tets may overlap: the
+        multi-stream density is their sum) exactly, with no sampling: every ray/tet entry and
+        exit event, sorted, gives the piecewise-constant density and the emission-absorption
+        integral is exact per interval. Output: an image with float RGBA (premultiplied) and
+        ColumnDensity (code mass per length^2). In Column Density mode with a parallel camera
+        every pixel holds the exact mass in its column divided by the pixel area (field data
+        PixelArea), so the image sums to the mass in view. Slow but exact: the oracle the GPU
+        mapper is judged against.
+      </Documentation>
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups"><Group name="sources"/><Group name="filters"/></ProxyGroupDomain>
+        <DataTypeDomain name="input_type"><DataType value="vtkUnstructuredGrid"/></DataTypeDomain>
+        <InputArrayDomain name="input_array" attribute_type="cell" number_of_components="1"/>
+        <Documentation>A tetrahedral mesh with a cell Density array.</Documentation>
+      </InputProperty>
+      <StringVectorProperty name="DensityArrayName" command="SetDensityArrayName"
+                            number_of_elements="1" default_values="Density">
+        <Documentation>Cell array holding the density.</Documentation>
+      </StringVectorProperty>
+      <IntVectorProperty name="ImageSize" command="SetImageSize" number_of_elements="2"
+                         default_values="512 512">
+        <Documentation>Output image size in pixels.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="Mode" command="SetMode" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Emission-Absorption"/>
+          <Entry value="1" text="Column Density"/>
+        </EnumerationDomain>
+        <Documentation>Volume rendering, or the column density (mass map).</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="DensityScale" command="SetScalarScale" number_of_elements="1"
+                         default_values="1">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Linear"/>
+          <Entry value="1" text="Log10"/>
+        </EnumerationDomain>
+        <Documentation>
+          Transfer functions on the density or on log10 of it. With Log10 and a colour map in
+          log mode, the maps' nodes are densities; otherwise they are log10 values.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="CameraPosition" command="SetCameraPosition"
+                            number_of_elements="3" default_values="0 0 1">
+        <Documentation>Camera position (vtkCamera meaning).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="CameraFocalPoint" command="SetCameraFocalPoint"
+                            number_of_elements="3" default_values="0 0 0">
+        <Documentation>Camera focal point.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="CameraViewUp" command="SetCameraViewUp"
+                            number_of_elements="3" default_values="0 1 0">
+        <Documentation>Camera view-up direction.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="CameraViewAngle" command="SetCameraViewAngle"
+                            number_of_elements="1" default_values="30">
+        <Documentation>Full vertical view angle in degrees (perspective).</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="CameraParallelProjection" command="SetCameraParallelProjection"
+                         number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Parallel (orthographic) projection.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="CameraParallelScale" command="SetCameraParallelScale"
+                            number_of_elements="1" default_values="1">
+        <Documentation>Half the image height in world units (parallel projection).</Documentation>
+      </DoubleVectorProperty>
+      <ProxyProperty name="ColorTransferFunction" command="SetColorTransferFunction">
+        <ProxyGroupDomain name="groups"><Group name="lookup_tables"/></ProxyGroupDomain>
+        <Documentation>Colour map (e.g. GetColorTransferFunction('Density')).</Documentation>
+      </ProxyProperty>
+      <ProxyProperty name="ScalarOpacityFunction" command="SetScalarOpacityFunction">
+        <ProxyGroupDomain name="groups"><Group name="piecewise_functions"/></ProxyGroupDomain>
+        <Documentation>Opacity map (e.g. GetOpacityTransferFunction('Density')).</Documentation>
+      </ProxyProperty>
+      <DoubleVectorProperty name="ScalarOpacityUnitDistance"
+                            command="SetScalarOpacityUnitDistance" number_of_elements="1"
+                            default_values="1">
+        <Documentation>Thickness over which the opacity map's opacity is reached.</Documentation>
+      </DoubleVectorProperty>
+    </SourceProxy>
+  </ProxyGroup>
+
+  <!-- ==================================================================== -->
+  <ProxyGroup name="representations">
+    <RepresentationProxy name="PhaseSpaceVolumeRepresentation"
+                         class="vtkPhaseSpaceVolumeRepresentation"
+                         processes="client|renderserver|dataserver"
+                         base_proxygroup="representations"
+                         base_proxyname="UnstructuredGridVolumeRepresentation">
+      <Documentation>
+        The unstructured-grid volume representation with DarkSheet's phase-space mapper:
+        overlapping tetrahedra are composited with their summed (multi-stream) density,
+        exactly for the K nearest events per pixel and through a mass-conserving voxel grid
+        beyond.
+      </Documentation>
+      <IntVectorProperty name="KBufferSize" label="K (k-buffer events)" command="SetK"
+                         number_of_elements="1" default_values="16">
+        <IntRangeDomain name="range" min="1" max="256"/>
+        <Documentation>
+          Events (tet entries and exits) kept exactly per pixel, nearest first. Events
+          beyond go into the voxel grid, which conserves mass but averages the density
+          within a slice. More is more exact and needs W x H x K x 8 bytes of GPU memory.
+        </Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="GridSlices" label="Voxel Grid Slices" command="SetGridSlices"
+                         number_of_elements="1" default_values="64">
+        <IntRangeDomain name="range" min="1" max="512"/>
+        <Documentation>Depth slices of the overflow voxel grid behind the k-buffer.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="PhaseSpaceMode" label="Mode" command="SetMode"
+                         number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Emission-Absorption"/>
+          <Entry value="1" text="Column Density"/>
+        </EnumerationDomain>
+        <Documentation>
+          Emission-absorption volume rendering, or the projected (column) density.
+        </Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="DensityScale" label="Density Scale" command="SetScalarScale"
+                         number_of_elements="1" default_values="1">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Linear"/>
+          <Entry value="1" text="Log10"/>
+        </EnumerationDomain>
+        <Documentation>
+          Whether the transfer functions apply to the density or to log10 of the density
+          (the default, which shows sheets, filaments and halos alike).
+        </Documentation>
+      </IntVectorProperty>
+    </RepresentationProxy>
+
+    <Extension name="UnstructuredGridRepresentation">
+      <Documentation>Adds the "Phase Space Volume" representation type.</Documentation>
+      <RepresentationType subproxy="PhaseSpaceVolumeRepresentation" text="Phase Space Volume"/>
+      <SubProxy>
+        <Proxy name="PhaseSpaceVolumeRepresentation" proxygroup="representations"
+               proxyname="PhaseSpaceVolumeRepresentation"/>
+        <ShareProperties subproxy="VolumeRepresentation">
+          <Exception name="Input"/>
+          <Exception name="Visibility"/>
+          <Exception name="Representation"/>
+          <Exception name="SelectMapper"/>
+        </ShareProperties>
+        <ExposedProperties>
+          <PropertyGroup label="Phase Space Volume">
+            <Property name="KBufferSize"/>
+            <Property name="GridSlices"/>
+            <Property name="PhaseSpaceMode"/>
+            <Property name="DensityScale"/>
+          </PropertyGroup>
+        </ExposedProperties>
+      </SubProxy>
+    </Extension>
+  </ProxyGroup>
 </ServerManagerConfiguration>

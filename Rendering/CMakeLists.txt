@@ -1,6 +1,11 @@
 set(classes
-  vtkPhaseSpaceReferenceRenderer)
+  vtkPhaseSpaceReferenceRenderer
+  vtkPhaseSpaceVolumeMapper)
+# Its API speaks the core's types, so it is not client-server wrapped.
+set(private_classes
+  vtkPhaseSpaceCoreBridge)
 
 vtk_module_add_module(DarkSheet::Rendering
-  CLASSES ${classes})
-vtk_module_link(DarkSheet::Rendering PRIVATE DarkSheetCore)
+  CLASSES ${classes}
+  PRIVATE_CLASSES ${private_classes})
+vtk_module_link(DarkSheet::Rendering PRIVATE DarkSheetCore DarkSheetGLEngine)

@@ -14,6 +14,7 @@
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPNGWriter.h"
+#include "vtkPhaseSpaceCoreBridge.h"
 #include "vtkPiecewiseFunction.h"
 #include "vtkPointData.h"
 #include "vtkPoints.h"
@@ -26,6 +27,7 @@
 
 #include "Error.h"
 #include "ReferenceRenderer.h"
+#include "TransferFunctionPresets.h"
 
 #include <algorithm>
 #include <cmath>
@@ -37,123 +39,6 @@ vtkCxxSetObjectMacro(vtkPhaseSpaceReferenceRenderer, VolumeProperty, vtkVolumePr
 
 namespace
 {
-
-constexpr int TransferFunctionTableSize = 4096;
-
-darksheet::Camera ConvertCamera(vtkCamera* camera)
-{
-  darksheet::Camera c;
-  c.Position = glm::dvec3(camera->GetPosition()[0], camera->GetPosition()[1], camera->GetPosition()[2]);
-  c.FocalPoint =
-    glm::dvec3(camera->GetFocalPoint()[0], camera->GetFocalPoint()[1], camera->GetFocalPoint()[2]);
-  c.ViewUp = glm::dvec3(camera->GetViewUp()[0], camera->GetViewUp()[1], camera->GetViewUp()[2]);
-  c.ViewAngleDegrees = camera->GetViewAngle();
-  c.Parallel = camera->GetParallelProjection() != 0;
-  c.ParallelScale = camera->GetParallelScale();
-  return c;
-}
-
-// VTK's transfer functions map scalar values through their nodes; both are sampled over
-// the union of their node ranges, the same tables a GPU mapper would upload.
-darksheet::TransferFunction ConvertTransferFunction(vtkVolumeProperty* property, int scale)
-{
-  darksheet::TransferFunction tf;
-  tf.Scale = scale == vtkPhaseSpaceReferenceRenderer::Log10 ? darksheet::ScalarScale::Log10
-                                                           : darksheet::ScalarScale::Linear;
-  vtkColorTransferFunction* color = property->GetRGBTransferFunction(0);
-  vtkPiecewiseFunction* opacity = property->GetScalarOpacity(0);
-  double range[2] = { VTK_DOUBLE_MAX, VTK_DOUBLE_MIN };
-  for (const double* r : { color->GetRange(), opacity->GetRange() })
-  {
-    range[0] = std::min(range[0], r[0]);
-    range[1] = std::max(range[1], r[1]);
-  }
-  if (!(range[1] > range[0]))
-  {
-    range[1] = range[0] + 1.0;
-  }
-  tf.RangeMin = range[0];
-  tf.RangeMax = range[1];
-  std::vector<double> rgb(3 * TransferFunctionTableSize);
-  std::vector<double> alpha(TransferFunctionTableSize);
-  color->GetTable(range[0], range[1], TransferFunctionTableSize, rgb.data());
-  opacity->GetTable(range[0], range[1], TransferFunctionTableSize, alpha.data());
-  tf.Colors.resize(TransferFunctionTableSize);
-  tf.Opacities.resize(TransferFunctionTableSize);
-  for (int i = 0; i < TransferFunctionTableSize; ++i)
-  {
-    tf.Colors[i] = glm::vec3(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]);
-    tf.Opacities[i] = static_cast<float>(std::clamp(alpha[i], 0.0, 1.0));
-  }
-  tf.ScalarOpacityUnitDistance = property->GetScalarOpacityUnitDistance(0);
-  return tf;
-}
-
-// Views (or, for double points, copies) the input as the core's tet mesh. Fails unless
-// every cell is a tetrahedron.
-struct MeshAdapter
-{
-  std::vector<float> PointCopy;
-  darksheet::TetMeshView View;
-};
-
-void AdaptMesh(vtkUnstructuredGrid* input, const std::string& densityName, MeshAdapter& adapter)
-{
-  const vtkIdType nCells = input->GetNumberOfCells();
-  vtkUnsignedCharArray* types = input->GetCellTypesArray();
-  for (vtkIdType c = 0; c < nCells; ++c)
-  {
-    if (types->GetValue(c) != VTK_TETRA)
-    {
-      throw darksheet::Error("input cell " + std::to_string(c) + " is not a tetrahedron; "
-                             "only tetrahedral meshes can be rendered");
-    }
-  }
-  vtkDataArray* density = input->GetCellData()->GetArray(densityName.c_str());
-  auto* floatDensity = vtkFloatArray::SafeDownCast(density);
-  if (!floatDensity || floatDensity->GetNumberOfComponents() != 1)
-  {
-    throw darksheet::Error("input has no float cell array '" + densityName + "'");
-  }
-  vtkPoints* points = input->GetPoints();
-  if (!points)
-  {
-    throw darksheet::Error("input has no points");
-  }
-  darksheet::TetMeshView& view = adapter.View;
-  if (auto* fp = vtkFloatArray::SafeDownCast(points->GetData()))
-  {
-    view.Points = fp->GetPointer(0);
-  }
-  else
-  {
-    adapter.PointCopy.resize(3 * points->GetNumberOfPoints());
-    for (vtkIdType p = 0; p < points->GetNumberOfPoints(); ++p)
-    {
-      const double* x = points->GetPoint(p);
-      for (int a = 0; a < 3; ++a)
-      {
-        adapter.PointCopy[3 * p + a] = static_cast<float>(x[a]);
-      }
-    }
-    view.Points = adapter.PointCopy.data();
-  }
-  view.NumberOfPoints = static_cast<std::size_t>(points->GetNumberOfPoints());
-  vtkCellArray* cells = input->GetCells();
-  // All cells are tets, so the connectivity is exactly 4 ids per cell in cell order.
-  if (cells->IsStorage64Bit())
-  {
-    view.Connectivity64 =
-      reinterpret_cast<const std::int64_t*>(cells->GetConnectivityArray64()->GetPointer(0));
-  }
-  else
-  {
-    view.Connectivity32 =
-      reinterpret_cast<const std::uint32_t*>(cells->GetConnectivityArray32()->GetPointer(0));
-  }
-  view.Density = floatDensity->GetPointer(0);
-  view.NumberOfTets = static_cast<std::size_t>(nCells);
-}
 
 template <typename T>
 vtkNew<vtkFloatArray> MakeImageArray(const char* name, int components, const std::vector<T>& values, vtkIdType pixels)
@@ -180,6 +65,71 @@ vtkPhaseSpaceReferenceRenderer::~vtkPhaseSpaceReferenceRenderer()
 {
   this->SetCamera(nullptr);
   this->SetVolumeProperty(nullptr);
+}
+
+vtkCamera* vtkPhaseSpaceReferenceRenderer::OwnCamera()
+{
+  if (!this->Camera)
+  {
+    vtkNew<vtkCamera> camera;
+    this->SetCamera(camera);
+  }
+  return this->Camera;
+}
+
+vtkVolumeProperty* vtkPhaseSpaceReferenceRenderer::OwnVolumeProperty()
+{
+  if (!this->VolumeProperty)
+  {
+    vtkNew<vtkVolumeProperty> property;
+    this->SetVolumeProperty(property);
+  }
+  return this->VolumeProperty;
+}
+
+void vtkPhaseSpaceReferenceRenderer::SetCameraPosition(double x, double y, double z)
+{
+  this->OwnCamera()->SetPosition(x, y, z);
+}
+
+void vtkPhaseSpaceReferenceRenderer::SetCameraFocalPoint(double x, double y, double z)
+{
+  this->OwnCamera()->SetFocalPoint(x, y, z);
+}
+
+void vtkPhaseSpaceReferenceRenderer::SetCameraViewUp(double x, double y, double z)
+{
+  this->OwnCamera()->SetViewUp(x, y, z);
+}
+
+void vtkPhaseSpaceReferenceRenderer::SetCameraViewAngle(double degrees)
+{
+  this->OwnCamera()->SetViewAngle(degrees);
+}
+
+void vtkPhaseSpaceReferenceRenderer::SetCameraParallelProjection(int parallel)
+{
+  this->OwnCamera()->SetParallelProjection(parallel);
+}
+
+void vtkPhaseSpaceReferenceRenderer::SetCameraParallelScale(double scale)
+{
+  this->OwnCamera()->SetParallelScale(scale);
+}
+
+void vtkPhaseSpaceReferenceRenderer::SetColorTransferFunction(vtkColorTransferFunction* color)
+{
+  this->OwnVolumeProperty()->SetColor(color);
+}
+
+void vtkPhaseSpaceReferenceRenderer::SetScalarOpacityFunction(vtkPiecewiseFunction* opacity)
+{
+  this->OwnVolumeProperty()->SetScalarOpacity(opacity);
+}
+
+void vtkPhaseSpaceReferenceRenderer::SetScalarOpacityUnitDistance(double distance)
+{
+  this->OwnVolumeProperty()->SetScalarOpacityUnitDistance(distance);
 }
 
 vtkMTimeType vtkPhaseSpaceReferenceRenderer::GetMTime()
@@ -236,12 +186,14 @@ int vtkPhaseSpaceReferenceRenderer::RequestData(
     {
       throw darksheet::Error("no volume property (transfer functions) set");
     }
-    MeshAdapter adapter;
-    AdaptMesh(input, this->DensityArrayName, adapter);
+    std::vector<float> pointCopy;
+    const darksheet::TetMeshView mesh =
+      vtkPhaseSpaceCoreBridge::ViewTetMesh(input, this->DensityArrayName, pointCopy);
     darksheet::TransferFunction tf;
     if (this->VolumeProperty)
     {
-      tf = ConvertTransferFunction(this->VolumeProperty, this->ScalarScale);
+      tf = vtkPhaseSpaceCoreBridge::ConvertTransferFunction(this->VolumeProperty,
+        this->ScalarScale == Log10 ? darksheet::ScalarScale::Log10 : darksheet::ScalarScale::Linear);
     }
     darksheet::ReferenceRenderSettings settings;
     settings.Width = this->ImageSize[0];
@@ -250,8 +202,9 @@ int vtkPhaseSpaceReferenceRenderer::RequestData(
                                                 : darksheet::RenderMode::EmissionAbsorption;
     settings.NumberOfThreads = this->NumberOfThreads;
     settings.Progress = [this](double f) { this->UpdateProgress(f); };
-    const darksheet::Camera camera = ConvertCamera(this->Camera);
-    const darksheet::Image image = darksheet::RenderReference(adapter.View, camera, tf, settings);
+    const darksheet::Camera camera = vtkPhaseSpaceCoreBridge::ConvertCamera(
+      this->Camera, static_cast<double>(settings.Width) / settings.Height);
+    const darksheet::Image image = darksheet::RenderReference(mesh, camera, tf, settings);
 
     const vtkIdType pixels = static_cast<vtkIdType>(image.Width) * image.Height;
     output->SetDimensions(image.Width, image.Height, 1);
@@ -322,20 +275,15 @@ bool vtkPhaseSpaceReferenceRenderer::WritePNG(const char* fileName, double r, do
 void vtkPhaseSpaceReferenceRenderer::SetupDefaultTransferFunctions(
   vtkVolumeProperty* property, double meanDensity, double spacing)
 {
+  // The nodes are the core's "cosmic-web" preset, so every front end shows the same image.
   const double mean = std::log10(meanDensity);
   vtkNew<vtkColorTransferFunction> color;
-  // Voids dark, sheets purple, filaments orange, halo cores near white.
-  color->AddRGBPoint(mean - 0.5, 0.05, 0.00, 0.15);
-  color->AddRGBPoint(mean + 0.3, 0.45, 0.10, 0.65);
-  color->AddRGBPoint(mean + 1.2, 0.95, 0.35, 0.40);
-  color->AddRGBPoint(mean + 2.2, 1.00, 0.75, 0.20);
-  color->AddRGBPoint(mean + 3.5, 1.00, 1.00, 0.95);
   vtkNew<vtkPiecewiseFunction> opacity;
-  opacity->AddPoint(mean - 0.5, 0.0);
-  opacity->AddPoint(mean + 0.3, 0.03);
-  opacity->AddPoint(mean + 1.2, 0.15);
-  opacity->AddPoint(mean + 2.2, 0.5);
-  opacity->AddPoint(mean + 3.5, 0.9);
+  for (const darksheet::PresetNode& node : darksheet::TransferFunctionPreset("cosmic-web"))
+  {
+    color->AddRGBPoint(mean + node.LogOverdensity, node.R, node.G, node.B);
+    opacity->AddPoint(mean + node.LogOverdensity, node.Opacity);
+  }
   property->SetColor(color);
   property->SetScalarOpacity(opacity);
   property->SetScalarOpacityUnitDistance(spacing);

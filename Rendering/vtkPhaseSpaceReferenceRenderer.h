@@ -64,6 +64,25 @@ public:
   ///@}
 
   ///@{
+  /// Convenience for ParaView and scripts: these edit the renderer's own camera (created on
+  /// first use when none was set), with vtkCamera's meaning.
+  void SetCameraPosition(double x, double y, double z);
+  void SetCameraFocalPoint(double x, double y, double z);
+  void SetCameraViewUp(double x, double y, double z);
+  void SetCameraViewAngle(double degrees);
+  void SetCameraParallelProjection(int parallel);
+  void SetCameraParallelScale(double scale);
+  ///@}
+
+  ///@{
+  /// Convenience for ParaView: these edit the renderer's own volume property (created on
+  /// first use when none was set).
+  void SetColorTransferFunction(vtkColorTransferFunction* color);
+  void SetScalarOpacityFunction(vtkPiecewiseFunction* opacity);
+  void SetScalarOpacityUnitDistance(double distance);
+  ///@}
+
+  ///@{
   /// Image size in pixels. Default 512 x 512.
   vtkSetVector2Macro(ImageSize, int);
   vtkGetVector2Macro(ImageSize, int);
@@ -115,6 +134,8 @@ public:
 
 protected:
   vtkPhaseSpaceReferenceRenderer();
+  vtkCamera* OwnCamera();
+  vtkVolumeProperty* OwnVolumeProperty();
   ~vtkPhaseSpaceReferenceRenderer() override;
 
   int FillInputPortInformation(int port, vtkInformation* info) override;

@@ -7,7 +7,10 @@ foreach(test_source IN LISTS vtk_tests)
   target_link_libraries(${test_name} PRIVATE
     DarkSheet::Filters DarkSheet::Rendering DarkSheetCore
     VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::IOImage VTK::ImagingCore
+    VTK::RenderingOpenGL2 VTK::RenderingVolume VTK::FiltersSources VTK::TestingRendering
     GTest::gtest GTest::gtest_main)
+  # Registers the OpenGL render-window factories (a plain vtkRenderWindow::New() needs them).
+  vtk_module_autoinit(TARGETS ${test_name} MODULES VTK::RenderingOpenGL2)
   target_compile_definitions(${test_name} PRIVATE
     DARKSHEET_TEST_DATA_DIR="${DARKSHEET_TEST_DATA_DIR}"
     DARKSHEET_TEST_OUTPUT_DIR="${DARKSHEET_TEST_OUTPUT_DIR}")

@@ -36,3 +36,10 @@ foreach(client IN ITEMS pvpython pvbatch gui)
     FAIL_REGULAR_EXPRESSION "Traceback|AssertionError"
     LABELS python TIMEOUT 300)
 endforeach()
+
+# The "Phase Space Volume" representation in pvpython, compared with the exact reference.
+add_test(NAME Python.PhaseSpaceRepresentation
+  COMMAND "${PVPYTHON_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/TestPhaseSpaceRepresentation.py")
+set_tests_properties(Python.PhaseSpaceRepresentation PROPERTIES
+  ENVIRONMENT "${smoke_env};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}"
+  LABELS python TIMEOUT 600)

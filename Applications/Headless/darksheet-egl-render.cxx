@@ -1,0 +1,301 @@
+// darksheet-egl-render: the GPU engine without X, VTK or ParaView, through an EGL context
+// (Mesa's surfaceless platform here, the NVIDIA EGL device on GPU servers).
+//
+//   darksheet-egl-render [--snapshot FILE | --grid N --box KPC_H --seed S --redshift Z]
+//                        [--output FILE.png] [--column-output FILE.f32] [--size W H]
+//                        [--k K] [--slices S] [--preset cosmic-web] [--parallel]
+//                        [--azimuth DEG] [--elevation DEG] [--distance BOXES]
+//                        [--frames N]
+//
+// Renders emission-absorption to PNG (over black) and, with --column-output, the column
+// density as raw little-endian float32, rows bottom to top, preceded by a 16-byte header
+// "DSCD" uint32 width uint32 height float32 pixel-area (0 for perspective). Progress on
+// stderr; bad input or a missing GL feature: a message and exit code 1 (2 for usage).
+#include "Error.h"
+#include "HeadlessEGLContext.h"
+#include "LagrangianGrid.h"
+#include "PhaseSpaceGLEngine.h"
+#include "PhaseSpaceMesh.h"
+#include "SnapshotIO.h"
+#include "TransferFunctionPresets.h"
+#include "ZeldovichGenerator.h"
+
+#include <png.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace
+{
+
+struct Options
+{
+  std::string Snapshot;
+  std::string Output = "darksheet-egl.png";
+  std::string ColumnOutput;
+  int Width = 768;
+  int Height = 768;
+  int Grid = 64;
+  double Box = 100000.0;
+  int Seed = 42;
+  double Redshift = 1.0;
+  int K = 16;
+  int Slices = 64;
+  std::string Preset = "cosmic-web";
+  bool Parallel = false;
+  double Azimuth = 33.0;
+  double Elevation = 27.0;
+  double Distance = 2.3;
+  int Frames = 1;
+};
+
+[[noreturn]] void Usage(const std::string& message)
+{
+  std::cerr << "darksheet-egl-render: " << message << "\n"
+            << "usage: darksheet-egl-render [--snapshot FILE | --grid N --box KPC_H --seed S "
+               "--redshift Z]\n"
+               "       [--output FILE.png] [--column-output FILE.f32] [--size W H] [--k K]\n"
+               "       [--slices S] [--preset cosmic-web|column] [--parallel]\n"
+               "       [--azimuth DEG] [--elevation DEG] [--distance BOXES] [--frames N]\n";
+  std::exit(2);
+}
+
+Options Parse(int argc, char* argv[])
+{
+  Options o;
+  auto next = [&](int& i) -> std::string {
+    if (i + 1 >= argc)
+    {
+      Usage(std::string(argv[i]) + " needs a value");
+    }
+    return argv[++i];
+  };
+  for (int i = 1; i < argc; ++i)
+  {
+    const std::string a = argv[i];
+    if (a == "--snapshot") o.Snapshot = next(i);
+    else if (a == "--output") o.Output = next(i);
+    else if (a == "--column-output") o.ColumnOutput = next(i);
+    else if (a == "--size") { o.Width = std::stoi(next(i)); o.Height = std::stoi(next(i)); }
+    else if (a == "--grid") o.Grid = std::stoi(next(i));
+    else if (a == "--box") o.Box = std::stod(next(i));
+    else if (a == "--seed") o.Seed = std::stoi(next(i));
+    else if (a == "--redshift") o.Redshift = std::stod(next(i));
+    else if (a == "--k") o.K = std::stoi(next(i));
+    else if (a == "--slices") o.Slices = std::stoi(next(i));
+    else if (a == "--preset") o.Preset = next(i);
+    else if (a == "--parallel") o.Parallel = true;
+    else if (a == "--azimuth") o.Azimuth = std::stod(next(i));
+    else if (a == "--elevation") o.Elevation = std::stod(next(i));
+    else if (a == "--distance") o.Distance = std::stod(next(i));
+    else if (a == "--frames") o.Frames = std::stoi(next(i));
+    else if (a == "--help" || a == "-h") Usage("GPU rendering through EGL, no display needed");
+    else Usage("unknown option " + a);
+  }
+  if (o.Width <= 0 || o.Height <= 0 || o.Grid < 2 || o.K < 1 || o.Slices < 1 || o.Frames < 1)
+  {
+    Usage("sizes, grid, k, slices and frames must be positive (grid at least 2)");
+  }
+  return o;
+}
+
+bool WritePNG(const std::string& file, const darksheet::Image& image)
+{
+  FILE* fp = std::fopen(file.c_str(), "wb");
+  if (!fp)
+  {
+    std::cerr << "darksheet-egl-render: cannot write " << file << "\n";
+    return false;
+  }
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!png || !info || setjmp(png_jmpbuf(png)))
+  {
+    png_destroy_write_struct(&png, &info);
+    std::fclose(fp);
+    std::cerr << "darksheet-egl-render: libpng failed writing " << file << "\n";
+    return false;
+  }
+  png_init_io(png, fp);
+  png_set_IHDR(png, info, image.Width, image.Height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+    PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  std::vector<unsigned char> row(3 * static_cast<std::size_t>(image.Width));
+  for (int y = image.Height - 1; y >= 0; --y) // PNG rows go top to bottom
+  {
+    for (int x = 0; x < image.Width; ++x)
+    {
+      const glm::vec4& c = image.RGBA[static_cast<std::size_t>(y) * image.Width + x];
+      for (int ch = 0; ch < 3; ++ch)
+      {
+        row[3 * x + ch] = static_cast<unsigned char>(std::lround(255.0 * std::clamp(c[ch], 0.0f, 1.0f)));
+      }
+    }
+    png_write_row(png, row.data());
+  }
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  std::fclose(fp);
+  return true;
+}
+
+bool WriteColumn(const std::string& file, const darksheet::Image& image, float pixelArea)
+{
+  std::ofstream out(file, std::ios::binary);
+  const std::uint32_t header[3] = { 0x44434453u /* "DSCD" */, static_cast<std::uint32_t>(image.Width),
+    static_cast<std::uint32_t>(image.Height) };
+  out.write(reinterpret_cast<const char*>(header), sizeof(header));
+  out.write(reinterpret_cast<const char*>(&pixelArea), sizeof(pixelArea));
+  out.write(reinterpret_cast<const char*>(image.ColumnDensity.data()),
+    static_cast<std::streamsize>(sizeof(float) * image.ColumnDensity.size()));
+  if (!out)
+  {
+    std::cerr << "darksheet-egl-render: cannot write " << file << "\n";
+    return false;
+  }
+  return true;
+}
+
+double Seconds(std::chrono::steady_clock::time_point since)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+} // namespace
+
+int main(int argc, char* argv[])
+{
+  const Options options = Parse(argc, argv);
+  auto start = std::chrono::steady_clock::now();
+  darksheet::ParticleSet particles;
+  try
+  {
+    if (options.Snapshot.empty())
+    {
+      darksheet::ZeldovichParameters p;
+      p.GridSize = options.Grid;
+      p.BoxSize = options.Box;
+      p.Seed = static_cast<std::uint64_t>(options.Seed);
+      p.ScaleFactor = 1.0 / (1.0 + options.Redshift);
+      particles = darksheet::GenerateZeldovich(p);
+    }
+    else
+    {
+      particles = darksheet::ReadSnapshot(options.Snapshot);
+    }
+  }
+  catch (const darksheet::Error& e)
+  {
+    std::cerr << "darksheet-egl-render: " << e.what() << "\n";
+    return 1;
+  }
+  darksheet::LagrangianGrid grid;
+  try
+  {
+    grid = darksheet::SortIntoLagrangianOrder(
+      particles, { 0, 0, 0 }, options.Snapshot.empty() ? "Zel'dovich" : options.Snapshot);
+  }
+  catch (const darksheet::Error& e)
+  {
+    std::cerr << "darksheet-egl-render: " << e.what() << "\n";
+    return 1;
+  }
+  std::cerr << "darksheet-egl-render: " << particles.Size() << " particles ("
+            << darksheet::TetsPerCell * particles.Size() << " tets) ready in " << Seconds(start)
+            << " s\n";
+
+  darksheet::HeadlessEGLContext context;
+  std::string error;
+  if (!context.Create(error))
+  {
+    std::cerr << "darksheet-egl-render: no EGL OpenGL context: " << error << "\n";
+    return 1;
+  }
+  darksheet::PhaseSpaceGLEngine engine;
+  if (!engine.Initialize(error))
+  {
+    std::cerr << "darksheet-egl-render: " << error << "\n";
+    return 1;
+  }
+  const darksheet::GLCapabilities& caps = engine.GetCapabilities();
+  std::cerr << "darksheet-egl-render: " << context.GetPlatformDescription() << ", " << caps.Renderer
+            << ", GL " << caps.Version << ", k-buffer sync: " << caps.KBufferSynchronisation << "\n";
+
+  const double box = particles.BoxSize[0];
+  const double meanDensity = particles.ParticleMass * particles.Size() /
+    (particles.BoxSize[0] * particles.BoxSize[1] * particles.BoxSize[2]);
+  engine.SetLagrangianParticles(reinterpret_cast<const float*>(particles.Positions.data()),
+    grid.Dims.data(), particles.BoxSize, particles.ParticleMass / darksheet::TetsPerCell);
+  try
+  {
+    engine.SetTransferFunction(darksheet::SampleTransferFunctionPreset(
+      options.Preset, meanDensity, box / grid.Dims[0]));
+  }
+  catch (const darksheet::Error& e)
+  {
+    std::cerr << "darksheet-egl-render: " << e.what() << "\n";
+    return 1;
+  }
+  darksheet::Camera camera;
+  const double az = options.Azimuth * M_PI / 180.0, el = options.Elevation * M_PI / 180.0;
+  const glm::dvec3 centre(0.5 * box);
+  camera.FocalPoint = centre;
+  camera.Position = centre +
+    options.Distance * box * glm::dvec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+  camera.ViewUp = glm::dvec3(0.0, 0.0, 1.0);
+  camera.Parallel = options.Parallel;
+  camera.ParallelScale = 0.75 * box;
+  engine.SetCamera(camera);
+
+  darksheet::GPURenderSettings settings;
+  settings.Width = options.Width;
+  settings.Height = options.Height;
+  settings.K = options.K;
+  settings.GridSlices = options.Slices;
+  darksheet::Image image;
+  std::vector<double> frameSeconds;
+  for (int frame = 0; frame < options.Frames; ++frame)
+  {
+    start = std::chrono::steady_clock::now();
+    if (!engine.RenderToImage(settings, image, error))
+    {
+      std::cerr << "darksheet-egl-render: rendering failed: " << error << "\n";
+      return 1;
+    }
+    frameSeconds.push_back(Seconds(start));
+  }
+  std::sort(frameSeconds.begin(), frameSeconds.end());
+  std::cerr << "darksheet-egl-render: " << options.Frames << " frame(s) at " << options.Width << "x"
+            << options.Height << ", K = " << options.K << ": median "
+            << 1000.0 * frameSeconds[frameSeconds.size() / 2] << " ms\n";
+  if (!WritePNG(options.Output, image))
+  {
+    return 1;
+  }
+  std::cout << "darksheet-egl-render: wrote " << options.Output << "\n";
+  if (!options.ColumnOutput.empty())
+  {
+    settings.Mode = darksheet::RenderMode::ColumnDensity;
+    darksheet::Image column;
+    if (!engine.RenderToImage(settings, column, error))
+    {
+      std::cerr << "darksheet-egl-render: column density failed: " << error << "\n";
+      return 1;
+    }
+    const double pixel = options.Parallel ? 2.0 * camera.ParallelScale / options.Height : 0.0;
+    if (!WriteColumn(options.ColumnOutput, column, static_cast<float>(pixel * pixel)))
+    {
+      return 1;
+    }
+    std::cout << "darksheet-egl-render: wrote " << options.ColumnOutput << "\n";
+  }
+  engine.ReleaseGraphicsResources();
+  return 0;
+}

@@ -1,0 +1,50 @@
+#include "vtkPhaseSpaceVolumeRepresentation.h"
+
+#include "vtkObjectFactory.h"
+#include "vtkPhaseSpaceVolumeMapper.h"
+
+vtkStandardNewMacro(vtkPhaseSpaceVolumeRepresentation);
+
+vtkPhaseSpaceVolumeRepresentation::vtkPhaseSpaceVolumeRepresentation()
+{
+  this->AddVolumeMapper(MapperName, this->Mapper);
+  this->SetActiveVolumeMapper(MapperName);
+}
+
+vtkPhaseSpaceVolumeRepresentation::~vtkPhaseSpaceVolumeRepresentation() = default;
+
+void vtkPhaseSpaceVolumeRepresentation::SetActiveVolumeMapper(const char*)
+{
+  this->Superclass::SetActiveVolumeMapper(MapperName);
+}
+
+vtkPhaseSpaceVolumeMapper* vtkPhaseSpaceVolumeRepresentation::GetPhaseSpaceMapper()
+{
+  return this->Mapper;
+}
+
+void vtkPhaseSpaceVolumeRepresentation::SetK(int k)
+{
+  this->Mapper->SetK(k);
+}
+
+void vtkPhaseSpaceVolumeRepresentation::SetGridSlices(int slices)
+{
+  this->Mapper->SetGridSlices(slices);
+}
+
+void vtkPhaseSpaceVolumeRepresentation::SetMode(int mode)
+{
+  this->Mapper->SetMode(mode);
+}
+
+void vtkPhaseSpaceVolumeRepresentation::SetScalarScale(int scale)
+{
+  this->Mapper->SetScalarScale(scale);
+}
+
+void vtkPhaseSpaceVolumeRepresentation::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  this->Mapper->PrintSelf(os, indent.GetNextIndent());
+}

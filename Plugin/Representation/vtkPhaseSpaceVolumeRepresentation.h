@@ -1,0 +1,60 @@
+/**
+ * @class   vtkPhaseSpaceVolumeRepresentation
+ * @brief   ParaView's "Phase Space Volume" representation of a phase-space mesh.
+ *
+ * ParaView's unstructured-grid volume representation with DarkSheet's
+ * vtkPhaseSpaceVolumeMapper registered and made active, so that overlapping tetrahedra
+ * (the multi-stream dark-matter sheet) are composited with their summed density. All the
+ * usual volume properties (colour map, opacity function, ScalarOpacityUnitDistance) apply;
+ * K, GridSlices, Mode and ScalarScale are forwarded to the mapper.
+ */
+#ifndef vtkPhaseSpaceVolumeRepresentation_h
+#define vtkPhaseSpaceVolumeRepresentation_h
+
+#include "DarkSheetRepresentationModule.h" // for export macro
+#include "vtkNew.h"                        // for vtkNew
+#include "vtkUnstructuredGridVolumeRepresentation.h"
+
+class vtkPhaseSpaceVolumeMapper;
+
+class DARKSHEETREPRESENTATION_EXPORT vtkPhaseSpaceVolumeRepresentation
+  : public vtkUnstructuredGridVolumeRepresentation
+{
+public:
+  static vtkPhaseSpaceVolumeRepresentation* New();
+  vtkTypeMacro(vtkPhaseSpaceVolumeRepresentation, vtkUnstructuredGridVolumeRepresentation);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  /// The name under which the mapper is registered (the SelectMapper value).
+  static constexpr const char* MapperName = "Phase Space";
+
+  /**
+   * ParaView's SelectMapper property (inherited from the unstructured-grid volume
+   * representation, whose server-side proxy registers the stock mappers) calls this; the
+   * phase-space mapper stays active whatever name comes in, since the stock mappers are
+   * wrong for overlapping cells.
+   */
+  void SetActiveVolumeMapper(const char* name);
+
+  ///@{
+  /// Forwarded to vtkPhaseSpaceVolumeMapper.
+  void SetK(int k);
+  void SetGridSlices(int slices);
+  void SetMode(int mode);
+  void SetScalarScale(int scale);
+  ///@}
+
+  vtkPhaseSpaceVolumeMapper* GetPhaseSpaceMapper();
+
+protected:
+  vtkPhaseSpaceVolumeRepresentation();
+  ~vtkPhaseSpaceVolumeRepresentation() override;
+
+private:
+  vtkPhaseSpaceVolumeRepresentation(const vtkPhaseSpaceVolumeRepresentation&) = delete;
+  void operator=(const vtkPhaseSpaceVolumeRepresentation&) = delete;
+
+  vtkNew<vtkPhaseSpaceVolumeMapper> Mapper;
+};
+
+#endif

@@ -1,0 +1,1444 @@
+// DarkSheet GL engine (see PhaseSpaceGLEngine.h for the method in brief).
+//
+// Frame, EmissionAbsorption mode (all passes draw one GL_POINT per tet into the engine's
+// own attachment-less framebuffer of W x H; the geometry shader builds the tet):
+//  0. Clear: depth range (tmin = +inf bits, tmax = 0), event counts, overflow grid.
+//  1. Depth range (depthrange.frag): atomicMin/atomicMax of the chord ends per pixel.
+//     Order independent and race free (atomics). glMemoryBarrier(SHADER_STORAGE).
+//  2. K-buffer (kbuffer.frag): events inserted inside a per-pixel critical section
+//     (interlock or spin lock; the design and the proof that the kept list is the K nearest
+//     events and that every overflowed event lies beyond the final K-th depth are in the
+//     shader). glMemoryBarrier(SHADER_STORAGE).
+//  3. Resolve (resolve.frag): one full-screen triangle at the output viewport, blended
+//     with (ONE, ONE_MINUS_SRC_ALPHA) over the bound framebuffer.
+// ColumnDensity mode: one additive pass (column.frag) into an R32F texture; RenderToImage
+// reads it back, Render() maps it through the transfer function (resolve uMode 1).
+//
+// Rules (what the passes agree on, so that the GPU matches the CPU reference):
+//  - Rays: through pixel centres, the CPU's CameraFrame/RayThrough, in eye-relative
+//    camera coordinates (the eye is subtracted in double in the geometry shader, so float
+//    precision follows the distance to the eye, not the coordinates' magnitude).
+//  - A tet is rasterised through its front faces only (tet.geom): exactly one fragment per
+//    pixel whose centre ray enters it. Degenerate rays lying in a face plane are treated
+//    as missing the tet (the CPU breaks that tie differently; tests avoid such views).
+//  - The voxel grid's slice s of a pixel is [tmin + s w, tmin + (s+1) w), w = (tmax-tmin)/S,
+//    the last slice ending exactly at tmax. It stores S0 = sum(delta), M = sum(delta (b-t))
+//    (b the slice's far end) and N = sum(sign delta). For a slab [a, b] of slice s with
+//    every event of the slice at t >= a, the exact integral of the density is
+//    rho_in (b - a) + M, rho_in the density entering the slab; so the column density
+//    (mass) is exact for any K, even for thin tets inside one slice, and each slab is
+//    composited with its mean density integral / (b - a). The slab holding t_K starts at
+//    t_K (all overflow events are at t >= t_K). N lets the resolve reset the running
+//    density to exactly 0 where no tet is open (float residue would otherwise give empty
+//    space a tiny density), as the CPU does with its open count.
+//  - Transfer function: the CPU's tables and lookup (equally spaced entries, linear
+//    interpolation, clamped), uploaded as an SSBO and interpolated in the shader.
+//  - Opaque depth: window depth d -> NDC (x, y, 2d - 1) -> eye-relative world point through
+//    inverse(OpaqueViewProjection) (composed with the eye translation in double) -> t along
+//    the pixel ray. d = 1 (cleared depth) means no opaque surface. Assumes glDepthRange(0,1).
+//
+// GL state. Render() and RenderToImage() save and restore everything they change:
+//   enables GL_BLEND, GL_DEPTH_TEST, GL_CULL_FACE, GL_SCISSOR_TEST, GL_STENCIL_TEST,
+//   GL_RASTERIZER_DISCARD, GL_DEPTH_CLAMP, GL_CLIP_DISTANCE0..7; glBlendFuncSeparate,
+//   glBlendEquationSeparate, glDepthMask, glColorMask, glPolygonMode (front and back),
+//   glViewport, the current program, the VAO, the draw and read framebuffers, the generic
+//   GL_SHADER_STORAGE_BUFFER binding and indexed bindings 0..7 (with their ranges), image
+//   unit 0, the active texture unit and the GL_TEXTURE_2D bindings of units 0 and 1,
+//   GL_PIXEL_PACK_BUFFER binding, GL_PACK_ALIGNMENT and (RenderToImage) the read buffer of
+//   the engine's own framebuffer. The scissor test is off for the whole frame (the resolve
+//   only covers the settings' viewport anyway); the host's scissor box is not changed.
+//   Not touched: depth range, sRGB, multisample state, sampler objects, clear values
+//   (the engine clears its own targets with glClearBuffer*), uniform buffer bindings.
+//   Side effect: pending glGetError flags of the host are consumed (read before the frame
+//   so that the engine's own error checks are meaningful).
+#include "PhaseSpaceGLEngine.h"
+
+#include "EngineShaders.h"
+#include "PhaseSpaceMesh.h"
+#include "ReferenceRenderer.h"
+
+#include <epoxy/gl.h>
+
+#include <glm/geometric.hpp>
+#include <glm/gtc/matrix_inverse.hpp>
+#include <glm/mat4x4.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <sstream>
+
+namespace darksheet
+{
+namespace
+{
+
+constexpr int PassDepthRange = 0;
+constexpr int PassKBuffer = 1;
+constexpr int PassColumnRay = 2;
+constexpr int PassColumnParallel = 3;
+
+constexpr GLuint BindingPositions = 0;
+constexpr GLuint BindingConnectivity = 1;
+constexpr GLuint BindingDensity = 2;
+constexpr GLuint BindingRange = 3;
+constexpr GLuint BindingCounts = 4;
+constexpr GLuint BindingEvents = 5;
+constexpr GLuint BindingGrid = 6;
+constexpr GLuint BindingTransfer = 7;
+constexpr int SavedBindings = 8;
+constexpr int GridFloatsPerSlice = 3;
+
+const char* GLErrorName(GLenum code)
+{
+  switch (code)
+  {
+    case GL_NO_ERROR: return "GL_NO_ERROR";
+    case GL_INVALID_ENUM: return "GL_INVALID_ENUM";
+    case GL_INVALID_VALUE: return "GL_INVALID_VALUE";
+    case GL_INVALID_OPERATION: return "GL_INVALID_OPERATION";
+    case GL_INVALID_FRAMEBUFFER_OPERATION: return "GL_INVALID_FRAMEBUFFER_OPERATION";
+    case GL_OUT_OF_MEMORY: return "GL_OUT_OF_MEMORY";
+    default: return "unknown GL error";
+  }
+}
+
+void DrainErrors()
+{
+  for (int i = 0; i < 64 && glGetError() != GL_NO_ERROR; ++i)
+  {
+  }
+}
+
+std::string MiB(std::size_t bytes)
+{
+  std::ostringstream s;
+  s.precision(3);
+  s << static_cast<double>(bytes) / (1024.0 * 1024.0) << " MiB";
+  return s.str();
+}
+
+/// Everything Render()/RenderToImage() change, restored by the destructor.
+struct SavedGLState
+{
+  GLboolean Blend, DepthTest, CullFace, Scissor, Stencil, Discard, DepthClamp;
+  GLboolean ClipDistance[8];
+  GLint ClipDistances = 0;
+  GLint BlendSrcRGB, BlendDstRGB, BlendSrcAlpha, BlendDstAlpha, BlendEqRGB, BlendEqAlpha;
+  GLboolean DepthMask;
+  GLboolean ColorMask[4];
+  GLint PolygonMode[2];
+  GLint Viewport[4];
+  GLint Program, VAO, DrawFBO, ReadFBO;
+  GLint GenericSSBO;
+  GLint SSBO[SavedBindings];
+  GLint64 SSBOStart[SavedBindings], SSBOSize[SavedBindings];
+  GLint ImageName, ImageLevel, ImageLayered, ImageLayer, ImageAccess, ImageFormat;
+  GLint ActiveTexture;
+  GLint Texture2D[2];
+  GLint PackBuffer, PackAlignment;
+
+  SavedGLState()
+  {
+    this->Blend = glIsEnabled(GL_BLEND);
+    this->DepthTest = glIsEnabled(GL_DEPTH_TEST);
+    this->CullFace = glIsEnabled(GL_CULL_FACE);
+    this->Scissor = glIsEnabled(GL_SCISSOR_TEST);
+    this->Stencil = glIsEnabled(GL_STENCIL_TEST);
+    this->Discard = glIsEnabled(GL_RASTERIZER_DISCARD);
+    this->DepthClamp = glIsEnabled(GL_DEPTH_CLAMP);
+    glGetIntegerv(GL_MAX_CLIP_DISTANCES, &this->ClipDistances);
+    this->ClipDistances = std::min(this->ClipDistances, 8);
+    for (int i = 0; i < this->ClipDistances; ++i)
+    {
+      this->ClipDistance[i] = glIsEnabled(GL_CLIP_DISTANCE0 + i);
+    }
+    glGetIntegerv(GL_BLEND_SRC_RGB, &this->BlendSrcRGB);
+    glGetIntegerv(GL_BLEND_DST_RGB, &this->BlendDstRGB);
+    glGetIntegerv(GL_BLEND_SRC_ALPHA, &this->BlendSrcAlpha);
+    glGetIntegerv(GL_BLEND_DST_ALPHA, &this->BlendDstAlpha);
+    glGetIntegerv(GL_BLEND_EQUATION_RGB, &this->BlendEqRGB);
+    glGetIntegerv(GL_BLEND_EQUATION_ALPHA, &this->BlendEqAlpha);
+    glGetBooleanv(GL_DEPTH_WRITEMASK, &this->DepthMask);
+    glGetBooleanv(GL_COLOR_WRITEMASK, this->ColorMask);
+    this->PolygonMode[0] = this->PolygonMode[1] = GL_FILL;
+    glGetIntegerv(GL_POLYGON_MODE, this->PolygonMode);
+    glGetIntegerv(GL_VIEWPORT, this->Viewport);
+    glGetIntegerv(GL_CURRENT_PROGRAM, &this->Program);
+    glGetIntegerv(GL_VERTEX_ARRAY_BINDING, &this->VAO);
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &this->DrawFBO);
+    glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &this->ReadFBO);
+    glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &this->GenericSSBO);
+    for (GLuint i = 0; i < SavedBindings; ++i)
+    {
+      glGetIntegeri_v(GL_SHADER_STORAGE_BUFFER_BINDING, i, &this->SSBO[i]);
+      glGetInteger64i_v(GL_SHADER_STORAGE_BUFFER_START, i, &this->SSBOStart[i]);
+      glGetInteger64i_v(GL_SHADER_STORAGE_BUFFER_SIZE, i, &this->SSBOSize[i]);
+    }
+    glGetIntegeri_v(GL_IMAGE_BINDING_NAME, 0, &this->ImageName);
+    glGetIntegeri_v(GL_IMAGE_BINDING_LEVEL, 0, &this->ImageLevel);
+    glGetIntegeri_v(GL_IMAGE_BINDING_LAYERED, 0, &this->ImageLayered);
+    glGetIntegeri_v(GL_IMAGE_BINDING_LAYER, 0, &this->ImageLayer);
+    glGetIntegeri_v(GL_IMAGE_BINDING_ACCESS, 0, &this->ImageAccess);
+    glGetIntegeri_v(GL_IMAGE_BINDING_FORMAT, 0, &this->ImageFormat);
+    glGetIntegerv(GL_ACTIVE_TEXTURE, &this->ActiveTexture);
+    for (int unit = 0; unit < 2; ++unit)
+    {
+      glActiveTexture(GL_TEXTURE0 + unit);
+      glGetIntegerv(GL_TEXTURE_BINDING_2D, &this->Texture2D[unit]);
+    }
+    glActiveTexture(this->ActiveTexture);
+    glGetIntegerv(GL_PIXEL_PACK_BUFFER_BINDING, &this->PackBuffer);
+    glGetIntegerv(GL_PACK_ALIGNMENT, &this->PackAlignment);
+  }
+
+  static void Set(GLenum cap, GLboolean on)
+  {
+    if (on)
+    {
+      glEnable(cap);
+    }
+    else
+    {
+      glDisable(cap);
+    }
+  }
+
+  ~SavedGLState()
+  {
+    Set(GL_BLEND, this->Blend);
+    Set(GL_DEPTH_TEST, this->DepthTest);
+    Set(GL_CULL_FACE, this->CullFace);
+    Set(GL_SCISSOR_TEST, this->Scissor);
+    Set(GL_STENCIL_TEST, this->Stencil);
+    Set(GL_RASTERIZER_DISCARD, this->Discard);
+    Set(GL_DEPTH_CLAMP, this->DepthClamp);
+    for (int i = 0; i < this->ClipDistances; ++i)
+    {
+      Set(GL_CLIP_DISTANCE0 + i, this->ClipDistance[i]);
+    }
+    glBlendFuncSeparate(this->BlendSrcRGB, this->BlendDstRGB, this->BlendSrcAlpha,
+      this->BlendDstAlpha);
+    glBlendEquationSeparate(this->BlendEqRGB, this->BlendEqAlpha);
+    glDepthMask(this->DepthMask);
+    glColorMask(this->ColorMask[0], this->ColorMask[1], this->ColorMask[2], this->ColorMask[3]);
+    glPolygonMode(GL_FRONT_AND_BACK, this->PolygonMode[0]);
+    glViewport(this->Viewport[0], this->Viewport[1], this->Viewport[2], this->Viewport[3]);
+    glUseProgram(this->Program);
+    glBindVertexArray(this->VAO);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->DrawFBO);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, this->ReadFBO);
+    for (GLuint i = 0; i < SavedBindings; ++i)
+    {
+      if (this->SSBO[i] != 0 && this->SSBOSize[i] > 0)
+      {
+        glBindBufferRange(GL_SHADER_STORAGE_BUFFER, i, this->SSBO[i], this->SSBOStart[i],
+          this->SSBOSize[i]);
+      }
+      else
+      {
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, i, this->SSBO[i]);
+      }
+    }
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->GenericSSBO);
+    glBindImageTexture(0, this->ImageName, this->ImageLevel, this->ImageLayered ? GL_TRUE : GL_FALSE,
+      this->ImageLayer, this->ImageAccess, this->ImageName ? this->ImageFormat : GL_R32UI);
+    for (int unit = 0; unit < 2; ++unit)
+    {
+      glActiveTexture(GL_TEXTURE0 + unit);
+      glBindTexture(GL_TEXTURE_2D, this->Texture2D[unit]);
+    }
+    glActiveTexture(this->ActiveTexture);
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, this->PackBuffer);
+    glPixelStorei(GL_PACK_ALIGNMENT, this->PackAlignment);
+  }
+};
+
+/// The engine's state for its own passes.
+void SetPassState()
+{
+  glDisable(GL_BLEND);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  glDisable(GL_SCISSOR_TEST);
+  glDisable(GL_STENCIL_TEST);
+  glDisable(GL_RASTERIZER_DISCARD);
+  glDisable(GL_DEPTH_CLAMP);
+  GLint clipDistances = 0;
+  glGetIntegerv(GL_MAX_CLIP_DISTANCES, &clipDistances);
+  for (int i = 0; i < std::min(clipDistances, 8); ++i)
+  {
+    glDisable(GL_CLIP_DISTANCE0 + i);
+  }
+  glDepthMask(GL_FALSE);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
+}
+
+bool CompileShader(GLenum stage, const std::string& source, const std::string& name,
+  GLuint& shader, std::string& error)
+{
+  shader = glCreateShader(stage);
+  const char* text = source.c_str();
+  glShaderSource(shader, 1, &text, nullptr);
+  glCompileShader(shader);
+  GLint ok = GL_FALSE;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (!ok)
+  {
+    GLint length = 0;
+    glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &length);
+    std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
+    glGetShaderInfoLog(shader, length, nullptr, &log[0]);
+    error = "PhaseSpaceGLEngine: compiling " + name + " failed (file numbers in #line: 1 "
+            "common.glsl, 2 the stage's file):\n" + log;
+    glDeleteShader(shader);
+    shader = 0;
+    return false;
+  }
+  return true;
+}
+
+} // namespace
+
+struct PhaseSpaceGLEngine::Internals
+{
+  bool Initialized = false;
+  bool ForceSpinLock = false;
+  GLCapabilities Caps;
+  int Interlock = 0; // 0 spin lock, 1 ARB, 2 NV
+
+  // Programs: [lagrangian][pass] for the tet passes.
+  GLuint TetPrograms[2][4] = { { 0 } };
+  GLuint ResolveProgram[2] = { 0, 0 }; // [writes column]
+  GLuint EmptyVAO = 0;
+
+  // Geometry.
+  bool Lagrangian = false;
+  std::string GeometryError; ///< why the last Set*() upload failed; empty when fine
+  GLuint Positions = 0, Connectivity = 0, Density = 0;
+  std::size_t PositionBytes = 0, ConnectivityBytes = 0, DensityBytes = 0;
+  std::size_t NumberOfTets = 0;
+  int Dims[3] = { 0, 0, 0 };
+  double Box[3] = { 0, 0, 0 };
+  double TetMass = 0.0;
+  double MinimumVolume = 0.0;
+
+  TransferFunction Transfer;
+  bool HasTransfer = false;
+  GLuint TransferBuffer = 0;
+  std::size_t TransferBytes = 0;
+  Camera Cam;
+  bool HasCamera = false;
+
+  // Frame resources. EA: depth range, counts, events, grid, lock image, raster FBO.
+  int EAWidth = 0, EAHeight = 0, EAK = 0, EASlices = 0;
+  GLuint Range = 0, Counts = 0, Events = 0, Grid = 0, Lock = 0, RasterFBO = 0;
+  std::size_t EABytes = 0;
+  // Column texture (ColumnDensity mode).
+  int ColumnWidth = 0, ColumnHeight = 0;
+  GLuint ColumnTexture = 0, ColumnFBO = 0;
+  // Offscreen RGBA + column (RenderToImage, EA).
+  int ImageWidth = 0, ImageHeight = 0;
+  GLuint ImageTexture = 0, ImageColumnTexture = 0, ImageFBO = 0;
+
+  GLuint Timers[2] = { 0, 0 };
+  bool TimerPending = false;
+
+  GPUFrameStats Stats;
+
+  std::size_t Held() const
+  {
+    return this->PositionBytes + this->ConnectivityBytes + this->DensityBytes +
+      this->TransferBytes + this->EABytes +
+      static_cast<std::size_t>(this->ColumnWidth) * this->ColumnHeight * 4 +
+      static_cast<std::size_t>(this->ImageWidth) * this->ImageHeight * 20;
+  }
+
+  bool BuildPrograms(std::string& error);
+  GLuint Link(const std::vector<std::pair<GLenum, std::string>>& stages, const std::string& name,
+    std::string& error);
+  std::string Preamble(const std::string& defines) const;
+
+  bool Upload(GLuint& buffer, std::size_t& held, const void* data, std::size_t bytes,
+    const char* what, std::string& error);
+  void ReleaseFrameResources();
+  void ReleaseEA();
+  void ReleaseColumn();
+  void ReleaseImage();
+  bool EnsureEA(int width, int height, int k, int slices, std::string& error);
+  bool EnsureColumn(int width, int height, std::string& error);
+  bool EnsureImage(int width, int height, std::string& error);
+
+  void SetCameraUniforms(GLuint program, const CameraFrame& frame) const;
+  void SetGeometryUniforms(GLuint program) const;
+  void BindGeometry() const;
+  void DrawTets() const;
+  bool Validate(const GPURenderSettings& settings, std::string& error) const;
+  bool RenderFrame(const GPURenderSettings& settings, GLuint outputFBO, int viewportX,
+    int viewportY, bool offscreen, std::string& error);
+  void CollectStats(const GPURenderSettings& settings);
+};
+
+std::string PhaseSpaceGLEngine::Internals::Preamble(const std::string& defines) const
+{
+  std::string text = this->Caps.Major > 4 || (this->Caps.Major == 4 && this->Caps.Minor >= 5)
+    ? "#version 450 core\n"
+    : "#version 430 core\n";
+  if (this->Interlock == 1)
+  {
+    text += "#extension GL_ARB_fragment_shader_interlock : require\n";
+  }
+  else if (this->Interlock == 2)
+  {
+    text += "#extension GL_NV_fragment_shader_interlock : require\n";
+  }
+  text += "#define DS_INTERLOCK " + std::to_string(this->Interlock) + "\n" + defines;
+  text += "#line 1 1\n";
+  text += shaders::common_glsl;
+  text += "\n#line 1 2\n";
+  return text;
+}
+
+GLuint PhaseSpaceGLEngine::Internals::Link(
+  const std::vector<std::pair<GLenum, std::string>>& stages, const std::string& name,
+  std::string& error)
+{
+  GLuint program = glCreateProgram();
+  std::vector<GLuint> compiled;
+  bool ok = true;
+  for (std::size_t i = 0; i < stages.size() && ok; ++i)
+  {
+    GLuint shader = 0;
+    const char* stageName = stages[i].first == GL_VERTEX_SHADER ? " (vertex)"
+      : stages[i].first == GL_GEOMETRY_SHADER                   ? " (geometry)"
+                                                                : " (fragment)";
+    ok = CompileShader(stages[i].first, stages[i].second, name + stageName, shader, error);
+    if (ok)
+    {
+      glAttachShader(program, shader);
+      compiled.push_back(shader);
+    }
+  }
+  if (ok)
+  {
+    glLinkProgram(program);
+    GLint linked = GL_FALSE;
+    glGetProgramiv(program, GL_LINK_STATUS, &linked);
+    if (!linked)
+    {
+      GLint length = 0;
+      glGetProgramiv(program, GL_INFO_LOG_LENGTH, &length);
+      std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
+      glGetProgramInfoLog(program, length, nullptr, &log[0]);
+      error = "PhaseSpaceGLEngine: linking " + name + " failed:\n" + log;
+      ok = false;
+    }
+  }
+  for (GLuint shader : compiled)
+  {
+    glDetachShader(program, shader);
+    glDeleteShader(shader);
+  }
+  if (!ok)
+  {
+    glDeleteProgram(program);
+    return 0;
+  }
+  return program;
+}
+
+bool PhaseSpaceGLEngine::Internals::BuildPrograms(std::string& error)
+{
+  const char* passNames[4] = { "depth-range", "k-buffer", "column (ray)", "column (parallel)" };
+  const char* fragments[4] = { shaders::depthrange_frag, shaders::kbuffer_frag,
+    shaders::column_frag, shaders::column_frag };
+  for (int lagrangian = 0; lagrangian < 2; ++lagrangian)
+  {
+    for (int pass = 0; pass < 4; ++pass)
+    {
+      const std::string defines = "#define DS_LAGRANGIAN " + std::to_string(lagrangian) +
+        "\n#define DS_PASS " + std::to_string(pass) + "\n#define DS_WRITE_COLUMN 0\n";
+      const std::string preamble = this->Preamble(defines);
+      const std::string name = std::string(passNames[pass]) +
+        (lagrangian ? " pass, Lagrangian mesh" : " pass, generic mesh");
+      this->TetPrograms[lagrangian][pass] = this->Link(
+        { { GL_VERTEX_SHADER, preamble + shaders::tet_vert },
+          { GL_GEOMETRY_SHADER, preamble + shaders::tet_geom },
+          { GL_FRAGMENT_SHADER, preamble + fragments[pass] } },
+        name, error);
+      if (!this->TetPrograms[lagrangian][pass])
+      {
+        return false;
+      }
+    }
+  }
+  for (int column = 0; column < 2; ++column)
+  {
+    const std::string preamble = this->Preamble("#define DS_LAGRANGIAN 0\n#define DS_PASS 0\n"
+                                                "#define DS_WRITE_COLUMN " +
+      std::to_string(column) + "\n");
+    this->ResolveProgram[column] =
+      this->Link({ { GL_VERTEX_SHADER, preamble + shaders::fullscreen_vert },
+                   { GL_FRAGMENT_SHADER, preamble + shaders::resolve_frag } },
+        "resolve pass", error);
+    if (!this->ResolveProgram[column])
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool PhaseSpaceGLEngine::Internals::Upload(GLuint& buffer, std::size_t& held, const void* data,
+  std::size_t bytes, const char* what, std::string& error)
+{
+  if (bytes > this->Caps.MaxShaderStorageBlockSize)
+  {
+    error = std::string("PhaseSpaceGLEngine: the ") + what + " need " + MiB(bytes) +
+      ", more than GL_MAX_SHADER_STORAGE_BLOCK_SIZE (" +
+      MiB(this->Caps.MaxShaderStorageBlockSize) + ")";
+    return false;
+  }
+  DrainErrors();
+  if (!buffer)
+  {
+    glGenBuffers(1, &buffer);
+  }
+  GLint previous = 0;
+  glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &previous);
+  glBindBuffer(GL_SHADER_STORAGE_BUFFER, buffer);
+  // Never a zero-sized buffer: binding one is an error on some drivers.
+  glBufferData(GL_SHADER_STORAGE_BUFFER, static_cast<GLsizeiptr>(std::max<std::size_t>(bytes, 16)),
+    bytes ? data : nullptr, GL_STATIC_DRAW);
+  glBindBuffer(GL_SHADER_STORAGE_BUFFER, previous);
+  const GLenum code = glGetError();
+  if (code != GL_NO_ERROR)
+  {
+    glDeleteBuffers(1, &buffer);
+    buffer = 0;
+    held = 0;
+    error = std::string("PhaseSpaceGLEngine: allocating the ") + what + " (" + MiB(bytes) +
+      ") failed: " + GLErrorName(code);
+    return false;
+  }
+  held = std::max<std::size_t>(bytes, 16);
+  return true;
+}
+
+void PhaseSpaceGLEngine::Internals::ReleaseEA()
+{
+  GLuint buffers[4] = { this->Range, this->Counts, this->Events, this->Grid };
+  glDeleteBuffers(4, buffers);
+  if (this->Lock)
+  {
+    glDeleteTextures(1, &this->Lock);
+  }
+  if (this->RasterFBO)
+  {
+    glDeleteFramebuffers(1, &this->RasterFBO);
+  }
+  this->Range = this->Counts = this->Events = this->Grid = this->Lock = this->RasterFBO = 0;
+  this->EAWidth = this->EAHeight = this->EAK = this->EASlices = 0;
+  this->EABytes = 0;
+}
+
+void PhaseSpaceGLEngine::Internals::ReleaseColumn()
+{
+  if (this->ColumnTexture)
+  {
+    glDeleteTextures(1, &this->ColumnTexture);
+  }
+  if (this->ColumnFBO)
+  {
+    glDeleteFramebuffers(1, &this->ColumnFBO);
+  }
+  this->ColumnTexture = this->ColumnFBO = 0;
+  this->ColumnWidth = this->ColumnHeight = 0;
+}
+
+void PhaseSpaceGLEngine::Internals::ReleaseImage()
+{
+  GLuint textures[2] = { this->ImageTexture, this->ImageColumnTexture };
+  glDeleteTextures(2, textures);
+  if (this->ImageFBO)
+  {
+    glDeleteFramebuffers(1, &this->ImageFBO);
+  }
+  this->ImageTexture = this->ImageColumnTexture = this->ImageFBO = 0;
+  this->ImageWidth = this->ImageHeight = 0;
+}
+
+void PhaseSpaceGLEngine::Internals::ReleaseFrameResources()
+{
+  this->ReleaseEA();
+  this->ReleaseColumn();
+  this->ReleaseImage();
+}
+
+namespace
+{
+
+/// Creates a W x H texture; returns the GL error (GL_NO_ERROR on success).
+GLenum MakeTexture(GLuint& texture, GLenum internalFormat, GLenum format, GLenum type, int width,
+  int height, const void* data)
+{
+  glGenTextures(1, &texture);
+  glBindTexture(GL_TEXTURE_2D, texture);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+  glTexImage2D(GL_TEXTURE_2D, 0, static_cast<GLint>(internalFormat), width, height, 0, format,
+    type, data);
+  return glGetError();
+}
+
+std::string FramebufferStatus(GLenum status)
+{
+  std::ostringstream s;
+  s << "framebuffer incomplete (0x" << std::hex << status << ")";
+  return s.str();
+}
+
+} // namespace
+
+bool PhaseSpaceGLEngine::Internals::EnsureEA(
+  int width, int height, int k, int slices, std::string& error)
+{
+  if (this->EAWidth == width && this->EAHeight == height && this->EAK == k &&
+    this->EASlices == slices && this->Range)
+  {
+    return true;
+  }
+  this->ReleaseEA();
+  const std::size_t pixels = static_cast<std::size_t>(width) * height;
+  const std::size_t sizes[4] = { pixels * 8, pixels * 8, pixels * k * 8,
+    pixels * slices * GridFloatsPerSlice * 4 };
+  const char* names[4] = { "depth-range buffer", "event-count buffer", "k-buffer",
+    "overflow grid" };
+  for (int i = 0; i < 4; ++i)
+  {
+    if (sizes[i] > this->Caps.MaxShaderStorageBlockSize)
+    {
+      error = std::string("PhaseSpaceGLEngine: the ") + names[i] + " needs " + MiB(sizes[i]) +
+        " for " + std::to_string(width) + " x " + std::to_string(height) + " pixels (K = " +
+        std::to_string(k) + ", slices = " + std::to_string(slices) +
+        "), more than GL_MAX_SHADER_STORAGE_BLOCK_SIZE (" +
+        MiB(this->Caps.MaxShaderStorageBlockSize) + "); lower K, GridSlices or the image size";
+      return false;
+    }
+  }
+  DrainErrors();
+  GLuint* targets[4] = { &this->Range, &this->Counts, &this->Events, &this->Grid };
+  GLint previous = 0;
+  glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &previous);
+  for (int i = 0; i < 4; ++i)
+  {
+    glGenBuffers(1, targets[i]);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, *targets[i]);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, static_cast<GLsizeiptr>(sizes[i]), nullptr,
+      GL_DYNAMIC_COPY);
+    const GLenum code = glGetError();
+    if (code != GL_NO_ERROR)
+    {
+      glBindBuffer(GL_SHADER_STORAGE_BUFFER, previous);
+      this->ReleaseEA();
+      error = std::string("PhaseSpaceGLEngine: allocating the ") + names[i] + " (" +
+        MiB(sizes[i]) + ") failed: " + GLErrorName(code);
+      return false;
+    }
+  }
+  glBindBuffer(GL_SHADER_STORAGE_BUFFER, previous);
+  // The lock image starts free (0); every frame releases each lock it takes.
+  const std::vector<GLuint> zeros(this->Interlock == 0 ? pixels : 0, 0u);
+  std::size_t lockBytes = 0;
+  if (this->Interlock == 0)
+  {
+    const GLenum code = MakeTexture(this->Lock, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, width,
+      height, zeros.data());
+    if (code != GL_NO_ERROR)
+    {
+      this->ReleaseEA();
+      error = std::string("PhaseSpaceGLEngine: allocating the lock image failed: ") +
+        GLErrorName(code);
+      return false;
+    }
+    lockBytes = pixels * 4;
+  }
+  glGenFramebuffers(1, &this->RasterFBO);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->RasterFBO);
+  glFramebufferParameteri(GL_DRAW_FRAMEBUFFER, GL_FRAMEBUFFER_DEFAULT_WIDTH, width);
+  glFramebufferParameteri(GL_DRAW_FRAMEBUFFER, GL_FRAMEBUFFER_DEFAULT_HEIGHT, height);
+  const GLenum status = glCheckFramebufferStatus(GL_DRAW_FRAMEBUFFER);
+  if (status != GL_FRAMEBUFFER_COMPLETE)
+  {
+    this->ReleaseEA();
+    error = "PhaseSpaceGLEngine: raster " + FramebufferStatus(status);
+    return false;
+  }
+  this->EAWidth = width;
+  this->EAHeight = height;
+  this->EAK = k;
+  this->EASlices = slices;
+  this->EABytes = sizes[0] + sizes[1] + sizes[2] + sizes[3] + lockBytes;
+  return true;
+}
+
+bool PhaseSpaceGLEngine::Internals::EnsureColumn(int width, int height, std::string& error)
+{
+  if (this->ColumnWidth == width && this->ColumnHeight == height && this->ColumnTexture)
+  {
+    return true;
+  }
+  this->ReleaseColumn();
+  DrainErrors();
+  const GLenum code =
+    MakeTexture(this->ColumnTexture, GL_R32F, GL_RED, GL_FLOAT, width, height, nullptr);
+  if (code != GL_NO_ERROR)
+  {
+    this->ReleaseColumn();
+    error = std::string("PhaseSpaceGLEngine: allocating the column-density target failed: ") +
+      GLErrorName(code);
+    return false;
+  }
+  glGenFramebuffers(1, &this->ColumnFBO);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->ColumnFBO);
+  glFramebufferTexture2D(
+    GL_DRAW_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, this->ColumnTexture, 0);
+  const GLenum buffers[1] = { GL_COLOR_ATTACHMENT0 };
+  glDrawBuffers(1, buffers);
+  const GLenum status = glCheckFramebufferStatus(GL_DRAW_FRAMEBUFFER);
+  if (status != GL_FRAMEBUFFER_COMPLETE)
+  {
+    this->ReleaseColumn();
+    error = "PhaseSpaceGLEngine: column-density " + FramebufferStatus(status);
+    return false;
+  }
+  this->ColumnWidth = width;
+  this->ColumnHeight = height;
+  return true;
+}
+
+bool PhaseSpaceGLEngine::Internals::EnsureImage(int width, int height, std::string& error)
+{
+  if (this->ImageWidth == width && this->ImageHeight == height && this->ImageTexture)
+  {
+    return true;
+  }
+  this->ReleaseImage();
+  DrainErrors();
+  GLenum code =
+    MakeTexture(this->ImageTexture, GL_RGBA32F, GL_RGBA, GL_FLOAT, width, height, nullptr);
+  if (code == GL_NO_ERROR)
+  {
+    code = MakeTexture(
+      this->ImageColumnTexture, GL_R32F, GL_RED, GL_FLOAT, width, height, nullptr);
+  }
+  if (code != GL_NO_ERROR)
+  {
+    this->ReleaseImage();
+    error = std::string("PhaseSpaceGLEngine: allocating the offscreen image failed: ") +
+      GLErrorName(code);
+    return false;
+  }
+  glGenFramebuffers(1, &this->ImageFBO);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->ImageFBO);
+  glFramebufferTexture2D(
+    GL_DRAW_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, this->ImageTexture, 0);
+  glFramebufferTexture2D(
+    GL_DRAW_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, this->ImageColumnTexture, 0);
+  const GLenum buffers[2] = { GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1 };
+  glDrawBuffers(2, buffers);
+  const GLenum status = glCheckFramebufferStatus(GL_DRAW_FRAMEBUFFER);
+  if (status != GL_FRAMEBUFFER_COMPLETE)
+  {
+    this->ReleaseImage();
+    error = "PhaseSpaceGLEngine: offscreen " + FramebufferStatus(status);
+    return false;
+  }
+  this->ImageWidth = width;
+  this->ImageHeight = height;
+  return true;
+}
+
+namespace
+{
+GLint Location(GLuint program, const char* name)
+{
+  return glGetUniformLocation(program, name);
+}
+} // namespace
+
+void PhaseSpaceGLEngine::Internals::SetCameraUniforms(GLuint program, const CameraFrame& f) const
+{
+  glUniform2i(Location(program, "uImageSize"), f.Width, f.Height);
+  glUniform2f(Location(program, "uHalfExtent"), static_cast<float>(f.HalfWidth),
+    static_cast<float>(f.HalfHeight));
+  glUniform1i(Location(program, "uParallel"), f.Parallel ? 1 : 0);
+  glUniform3d(Location(program, "uEye"), f.Eye.x, f.Eye.y, f.Eye.z);
+  glUniform3d(Location(program, "uRight"), f.Right.x, f.Right.y, f.Right.z);
+  glUniform3d(Location(program, "uUp"), f.Up.x, f.Up.y, f.Up.z);
+  glUniform3d(Location(program, "uForward"), f.Forward.x, f.Forward.y, f.Forward.z);
+  glUniform1f(Location(program, "uPixelSize"), static_cast<float>(2.0 * f.HalfHeight / f.Height));
+
+}
+
+void PhaseSpaceGLEngine::Internals::SetGeometryUniforms(GLuint program) const
+{
+  if (this->Lagrangian)
+  {
+    glUniform3i(Location(program, "uDims"), this->Dims[0], this->Dims[1], this->Dims[2]);
+    glUniform3d(Location(program, "uBox"), this->Box[0], this->Box[1], this->Box[2]);
+    glUniform1d(Location(program, "uTetMass"), this->TetMass);
+    glUniform1d(Location(program, "uMinimumVolume"), this->MinimumVolume);
+  }
+}
+
+void PhaseSpaceGLEngine::Internals::BindGeometry() const
+{
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingPositions, this->Positions);
+  if (!this->Lagrangian)
+  {
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingConnectivity, this->Connectivity);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingDensity, this->Density);
+  }
+}
+
+void PhaseSpaceGLEngine::Internals::DrawTets() const
+{
+  // gl_VertexID includes `first`, so big meshes go in chunks without any offset uniform.
+  const std::size_t chunk = std::size_t(1) << 28;
+  for (std::size_t first = 0; first < this->NumberOfTets; first += chunk)
+  {
+    glDrawArrays(GL_POINTS, static_cast<GLint>(first),
+      static_cast<GLsizei>(std::min(chunk, this->NumberOfTets - first)));
+  }
+}
+
+bool PhaseSpaceGLEngine::Internals::Validate(
+  const GPURenderSettings& settings, std::string& error) const
+{
+  if (!this->Initialized)
+  {
+    error = "PhaseSpaceGLEngine: not initialised (call Initialize with a current context)";
+    return false;
+  }
+  if (settings.Width <= 0 || settings.Height <= 0 || settings.K < 1 || settings.GridSlices < 1)
+  {
+    error = "PhaseSpaceGLEngine: need Width, Height, K, GridSlices >= 1";
+    return false;
+  }
+  if (!this->HasCamera)
+  {
+    error = "PhaseSpaceGLEngine: no camera set";
+    return false;
+  }
+  if (!this->HasTransfer && settings.Mode == RenderMode::EmissionAbsorption)
+  {
+    error = "PhaseSpaceGLEngine: no transfer function set";
+    return false;
+  }
+  if (!this->GeometryError.empty())
+  {
+    error = this->GeometryError;
+    return false;
+  }
+  return true;
+}
+
+bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& settings,
+  GLuint outputFBO, int viewportX, int viewportY, bool offscreen, std::string& error)
+{
+  CameraFrame frame;
+  try
+  {
+    frame = CameraFrame::Make(this->Cam, settings.Width, settings.Height);
+    if (settings.Mode == RenderMode::EmissionAbsorption || !offscreen)
+    {
+      if (this->HasTransfer)
+      {
+        ValidateTransferFunction(this->Transfer);
+      }
+    }
+  }
+  catch (const std::exception& e)
+  {
+    error = std::string("PhaseSpaceGLEngine: ") + e.what();
+    return false;
+  }
+  const int width = settings.Width, height = settings.Height;
+  const int lagrangian = this->Lagrangian ? 1 : 0;
+  SetPassState();
+  glBindVertexArray(this->EmptyVAO);
+  this->BindGeometry();
+  glQueryCounter(this->Timers[0], GL_TIMESTAMP);
+
+  if (settings.Mode == RenderMode::ColumnDensity)
+  {
+    if (!this->EnsureColumn(width, height, error))
+    {
+      return false;
+    }
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->ColumnFBO);
+    glViewport(0, 0, width, height);
+    const GLfloat zero[4] = { 0, 0, 0, 0 };
+    glClearBufferfv(GL_COLOR, 0, zero);
+    if (this->NumberOfTets > 0)
+    {
+      const GLuint program =
+        this->TetPrograms[lagrangian][frame.Parallel ? PassColumnParallel : PassColumnRay];
+      glUseProgram(program);
+      this->SetCameraUniforms(program, frame);
+      this->SetGeometryUniforms(program);
+      glUniform1i(Location(program, "uRectCoverage"), settings.RectangleCoverage ? 1 : 0);
+      glEnable(GL_BLEND);
+      glBlendEquation(GL_FUNC_ADD);
+      glBlendFunc(GL_ONE, GL_ONE);
+      this->DrawTets();
+      glDisable(GL_BLEND);
+    }
+    if (offscreen)
+    {
+      glQueryCounter(this->Timers[1], GL_TIMESTAMP);
+      return true;
+    }
+    // On screen: map the column density through the transfer function.
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
+  }
+  else
+  {
+    if (!this->EnsureEA(width, height, settings.K, settings.GridSlices, error))
+    {
+      return false;
+    }
+    GLint previous = 0;
+    glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &previous);
+    const GLuint rangeInit[2] = { 0x7F800000u, 0u }; // +inf, 0
+    const GLuint zero = 0;
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Range);
+    glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_RG32UI, GL_RG_INTEGER, GL_UNSIGNED_INT, rangeInit);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Counts);
+    glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Grid);
+    glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, previous);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingRange, this->Range);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingCounts, this->Counts);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingEvents, this->Events);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingGrid, this->Grid);
+    if (this->Interlock == 0)
+    {
+      glBindImageTexture(0, this->Lock, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
+    }
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->RasterFBO);
+    glViewport(0, 0, width, height);
+    if (this->NumberOfTets > 0)
+    {
+      for (int pass : { PassDepthRange, PassKBuffer })
+      {
+        const GLuint program = this->TetPrograms[lagrangian][pass];
+        glUseProgram(program);
+        this->SetCameraUniforms(program, frame);
+        this->SetGeometryUniforms(program);
+        glUniform1i(Location(program, "uK"), settings.K);
+        glUniform1i(Location(program, "uSlices"), settings.GridSlices);
+        glUniform1i(Location(program, "uRectCoverage"), settings.RectangleCoverage ? 1 : 0);
+        this->DrawTets();
+        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+      }
+    }
+  }
+
+  // Resolve.
+  const GLuint program = this->ResolveProgram[offscreen ? 1 : 0];
+  glUseProgram(program);
+  this->SetCameraUniforms(program, frame);
+  glUniform1i(Location(program, "uMode"), settings.Mode == RenderMode::ColumnDensity ? 1 : 0);
+  glUniform1i(Location(program, "uColumnFromEvents"), settings.ColumnFromEvents ? 1 : 0);
+  glUniform1i(Location(program, "uK"), settings.K);
+  glUniform1i(Location(program, "uSlices"), settings.GridSlices);
+  glUniform2i(Location(program, "uViewportOrigin"), viewportX, viewportY);
+  const TransferFunction& tf = this->Transfer;
+  glUniform1f(Location(program, "uRangeMin"), static_cast<float>(tf.RangeMin));
+  glUniform1f(Location(program, "uRangeMax"), static_cast<float>(tf.RangeMax));
+  glUniform1i(Location(program, "uLog10"), tf.Scale == ScalarScale::Log10 ? 1 : 0);
+  glUniform1i(Location(program, "uNumColors"), static_cast<GLint>(tf.Colors.size()));
+  glUniform1i(Location(program, "uNumOpacities"), static_cast<GLint>(tf.Opacities.size()));
+  glUniform1f(Location(program, "uUnitDistance"), static_cast<float>(tf.ScalarOpacityUnitDistance));
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingTransfer, this->TransferBuffer);
+  const glm::vec3 rightF(frame.Right), upF(frame.Up), forwardF(frame.Forward);
+  glUniform3f(Location(program, "uRightF"), rightF.x, rightF.y, rightF.z);
+  glUniform3f(Location(program, "uUpF"), upF.x, upF.y, upF.z);
+  glUniform3f(Location(program, "uForwardF"), forwardF.x, forwardF.y, forwardF.z);
+  const bool opaque = settings.OpaqueDepthTexture != 0 && settings.Mode == RenderMode::EmissionAbsorption;
+  glUniform1i(Location(program, "uHasOpaque"), opaque ? 1 : 0);
+  glUniform1i(Location(program, "uOpaqueDepth"), 0);
+  glUniform1i(Location(program, "uColumnTexture"), 1);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, opaque ? settings.OpaqueDepthTexture : 0);
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_2D, settings.Mode == RenderMode::ColumnDensity ? this->ColumnTexture : 0);
+  glActiveTexture(GL_TEXTURE0);
+  if (opaque)
+  {
+    // Eye-relative inverse, composed in double: inverse(VP) then translate by -eye.
+    glm::dmat4 inverse = glm::inverse(settings.OpaqueViewProjection);
+    glm::dmat4 translate(1.0);
+    translate[3] = glm::dvec4(-frame.Eye, 1.0);
+    const glm::mat4 relative(translate * inverse);
+    glUniformMatrix4fv(Location(program, "uOpaqueInverse"), 1, GL_FALSE, &relative[0][0]);
+  }
+  if (settings.Mode == RenderMode::EmissionAbsorption)
+  {
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingRange, this->Range);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingCounts, this->Counts);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingEvents, this->Events);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingGrid, this->Grid);
+  }
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, outputFBO);
+  glViewport(viewportX, viewportY, width, height);
+  glEnable(GL_BLEND);
+  glBlendEquation(GL_FUNC_ADD);
+  glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glQueryCounter(this->Timers[1], GL_TIMESTAMP);
+  return true;
+}
+
+void PhaseSpaceGLEngine::Internals::CollectStats(const GPURenderSettings& settings)
+{
+  this->Stats.FragmentsTotal = 0;
+  this->Stats.EventsOverflowed = 0;
+  this->Stats.MaxEventsPerPixel = 0;
+  if (settings.Mode != RenderMode::EmissionAbsorption || !this->Counts)
+  {
+    return;
+  }
+  const std::size_t pixels = static_cast<std::size_t>(settings.Width) * settings.Height;
+  std::vector<GLuint> counts(2 * pixels);
+  GLint previous = 0;
+  glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &previous);
+  glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Counts);
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+  glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, static_cast<GLsizeiptr>(pixels * 8), counts.data());
+  glBindBuffer(GL_SHADER_STORAGE_BUFFER, previous);
+  std::size_t total = 0, overflow = 0, worst = 0;
+  for (std::size_t p = 0; p < pixels; ++p)
+  {
+    const GLuint c = counts[2 * p];
+    total += c;
+    overflow += c > static_cast<GLuint>(settings.K) ? c - settings.K : 0;
+    worst = std::max<std::size_t>(worst, c);
+  }
+  this->Stats.FragmentsTotal = total / 2;
+  this->Stats.EventsOverflowed = overflow;
+  this->Stats.MaxEventsPerPixel = worst;
+}
+
+// ---------------------------------------------------------------------------------------
+
+PhaseSpaceGLEngine::PhaseSpaceGLEngine()
+  : Impl(new Internals)
+{
+}
+
+PhaseSpaceGLEngine::~PhaseSpaceGLEngine() = default;
+
+void PhaseSpaceGLEngine::SetForceSpinLock(bool force)
+{
+  this->Impl->ForceSpinLock = force;
+}
+
+bool PhaseSpaceGLEngine::Initialize(std::string& error)
+{
+  Internals& d = *this->Impl;
+  if (d.Initialized)
+  {
+    return true;
+  }
+  GLCapabilities& caps = d.Caps;
+  const char* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  const char* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
+  if (!renderer || !version)
+  {
+    error = "PhaseSpaceGLEngine: no current OpenGL context";
+    return false;
+  }
+  caps.Renderer = renderer;
+  caps.Version = version;
+  caps.Major = epoxy_gl_version() / 10;
+  caps.Minor = epoxy_gl_version() % 10;
+  std::vector<std::string> missing;
+  if (epoxy_is_desktop_gl() == 0)
+  {
+    missing.push_back("desktop OpenGL (this is OpenGL ES)");
+  }
+  if (caps.Major < 4 || (caps.Major == 4 && caps.Minor < 3))
+  {
+    std::ostringstream s;
+    s << "OpenGL 4.3 required, context is " << caps.Major << "." << caps.Minor << " (" << version
+      << "); 4.3 brings GL_ARB_shader_storage_buffer_object, GL_ARB_compute_shader, "
+         "GL_ARB_framebuffer_no_attachments";
+    missing.push_back(s.str());
+    // Name the individual features a 4.2-or-older context may still offer as extensions.
+    const char* needed[] = { "GL_ARB_shader_storage_buffer_object",
+      "GL_ARB_shader_image_load_store", "GL_ARB_framebuffer_no_attachments",
+      "GL_ARB_clear_buffer_object", "GL_ARB_gpu_shader_fp64" };
+    for (const char* extension : needed)
+    {
+      if (!epoxy_has_gl_extension(extension))
+      {
+        missing.push_back(std::string(extension) + " missing");
+      }
+    }
+  }
+  if (!missing.empty())
+  {
+    error = "PhaseSpaceGLEngine: the OpenGL context lacks what the engine needs: ";
+    for (std::size_t i = 0; i < missing.size(); ++i)
+    {
+      error += (i ? "; " : "") + missing[i];
+    }
+    return false;
+  }
+  GLint blockSize = 0;
+  glGetIntegerv(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &blockSize);
+  caps.MaxShaderStorageBlockSize = static_cast<std::size_t>(static_cast<GLuint>(blockSize));
+  GLint64 blockSize64 = 0;
+  glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &blockSize64);
+  if (blockSize64 > 0)
+  {
+    caps.MaxShaderStorageBlockSize = static_cast<std::size_t>(blockSize64);
+  }
+  GLint fragmentBlocks = 0, geometryBlocks = 0, imageUnits = 0;
+  glGetIntegerv(GL_MAX_FRAGMENT_SHADER_STORAGE_BLOCKS, &fragmentBlocks);
+  glGetIntegerv(GL_MAX_GEOMETRY_SHADER_STORAGE_BLOCKS, &geometryBlocks);
+  glGetIntegerv(GL_MAX_FRAGMENT_IMAGE_UNIFORMS, &imageUnits);
+  if (fragmentBlocks < 5 || geometryBlocks < 3 || imageUnits < 1)
+  {
+    std::ostringstream s;
+    s << "PhaseSpaceGLEngine: the GL lacks shader storage or image units: "
+      << "GL_MAX_FRAGMENT_SHADER_STORAGE_BLOCKS = " << fragmentBlocks << " (need 5), "
+      << "GL_MAX_GEOMETRY_SHADER_STORAGE_BLOCKS = " << geometryBlocks << " (need 3), "
+      << "GL_MAX_FRAGMENT_IMAGE_UNIFORMS = " << imageUnits << " (need 1)";
+    error = s.str();
+    return false;
+  }
+  caps.FragmentShaderInterlockARB = epoxy_has_gl_extension("GL_ARB_fragment_shader_interlock");
+  caps.FragmentShaderInterlockNV = epoxy_has_gl_extension("GL_NV_fragment_shader_interlock");
+  caps.ShaderAtomicFloatNV = epoxy_has_gl_extension("GL_NV_shader_atomic_float");
+  const char* env = std::getenv("DARKSHEET_GL_SPINLOCK");
+  const bool spin = d.ForceSpinLock || (env && std::strcmp(env, "0") != 0 && env[0] != '\0');
+  d.Interlock = spin ? 0 : caps.FragmentShaderInterlockARB ? 1 : caps.FragmentShaderInterlockNV ? 2 : 0;
+  caps.KBufferSynchronisation = d.Interlock == 1 ? "interlock (ARB)"
+    : d.Interlock == 2                          ? "interlock (NV)"
+                                                : "atomic spin lock";
+  if (!d.BuildPrograms(error))
+  {
+    this->ReleaseGraphicsResources();
+    return false;
+  }
+  glGenVertexArrays(1, &d.EmptyVAO);
+  glGenQueries(2, d.Timers);
+  d.Initialized = true;
+  // Geometry or a transfer function set before Initialize() is uploaded now.
+  if (d.HasTransfer)
+  {
+    this->SetTransferFunction(TransferFunction(d.Transfer));
+  }
+  return true;
+}
+
+const GLCapabilities& PhaseSpaceGLEngine::GetCapabilities() const
+{
+  return this->Impl->Caps;
+}
+
+void PhaseSpaceGLEngine::SetLagrangianParticles(
+  const float* positions, const int dims[3], const double boxSize[3], double tetMass)
+{
+  Internals& d = *this->Impl;
+  std::string error;
+  const std::size_t n = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
+  d.Lagrangian = true;
+  for (int a = 0; a < 3; ++a)
+  {
+    d.Dims[a] = dims[a];
+    d.Box[a] = boxSize[a];
+  }
+  d.TetMass = tetMass;
+  const double cellVolume = boxSize[0] * boxSize[1] * boxSize[2] / static_cast<double>(n);
+  d.MinimumVolume = MinimumRelativeTetVolume * cellVolume / TetsPerCell;
+  if (d.Connectivity)
+  {
+    glDeleteBuffers(1, &d.Connectivity);
+    d.Connectivity = 0;
+    d.ConnectivityBytes = 0;
+  }
+  if (d.Density)
+  {
+    glDeleteBuffers(1, &d.Density);
+    d.Density = 0;
+    d.DensityBytes = 0;
+  }
+  const bool valid = dims[0] >= 2 && dims[1] >= 2 && dims[2] >= 2;
+  d.NumberOfTets = valid ? TetsPerCell * n : 0;
+  d.GeometryError.clear();
+  if (!d.Initialized)
+  {
+    d.GeometryError = "PhaseSpaceGLEngine: geometry was set before Initialize()";
+    d.NumberOfTets = 0;
+    return;
+  }
+  if (!d.Upload(d.Positions, d.PositionBytes, positions, valid ? 12 * n : 0, "particle positions",
+        error))
+  {
+    d.GeometryError = error;
+    d.NumberOfTets = 0;
+  }
+}
+
+void PhaseSpaceGLEngine::SetTetrahedra(const float* points, std::size_t numberOfPoints,
+  const std::uint32_t* connectivity, const float* density, std::size_t numberOfTets)
+{
+  Internals& d = *this->Impl;
+  std::string error;
+  d.Lagrangian = false;
+  d.NumberOfTets = numberOfTets;
+  d.GeometryError.clear();
+  if (!d.Initialized)
+  {
+    d.GeometryError = "PhaseSpaceGLEngine: geometry was set before Initialize()";
+    d.NumberOfTets = 0;
+    return;
+  }
+  if (!d.Upload(d.Positions, d.PositionBytes, points, 12 * numberOfPoints, "mesh points", error) ||
+    !d.Upload(d.Connectivity, d.ConnectivityBytes, connectivity, 16 * numberOfTets,
+      "mesh connectivity", error) ||
+    !d.Upload(d.Density, d.DensityBytes, density, 4 * numberOfTets, "tet densities", error))
+  {
+    d.GeometryError = error;
+    d.NumberOfTets = 0;
+  }
+}
+
+void PhaseSpaceGLEngine::SetTransferFunction(const TransferFunction& transferFunction)
+{
+  Internals& d = *this->Impl;
+  d.Transfer = transferFunction;
+  d.HasTransfer = true;
+  if (!d.Initialized)
+  {
+    return;
+  }
+  std::vector<float> table;
+  for (const glm::vec3& c : transferFunction.Colors)
+  {
+    table.insert(table.end(), { c.x, c.y, c.z });
+  }
+  table.insert(table.end(), transferFunction.Opacities.begin(), transferFunction.Opacities.end());
+  std::string error;
+  d.Upload(d.TransferBuffer, d.TransferBytes, table.data(), table.size() * 4,
+    "transfer-function tables", error);
+}
+
+void PhaseSpaceGLEngine::SetCamera(const Camera& camera)
+{
+  this->Impl->Cam = camera;
+  this->Impl->HasCamera = true;
+}
+
+std::size_t PhaseSpaceGLEngine::EstimateBytes(
+  const GPURenderSettings& settings, bool offscreenImage) const
+{
+  const Internals& d = *this->Impl;
+  const std::size_t pixels = static_cast<std::size_t>(std::max(settings.Width, 0)) *
+    static_cast<std::size_t>(std::max(settings.Height, 0));
+  std::size_t bytes = d.PositionBytes + d.ConnectivityBytes + d.DensityBytes + d.TransferBytes;
+  if (settings.Mode == RenderMode::EmissionAbsorption)
+  {
+    bytes += pixels * (8 + 8 + 8 * static_cast<std::size_t>(settings.K) +
+                        4 * GridFloatsPerSlice * static_cast<std::size_t>(settings.GridSlices) +
+                        (d.Interlock == 0 ? 4 : 0));
+    bytes += offscreenImage ? pixels * 20 : 0;
+  }
+  else
+  {
+    bytes += pixels * 4;
+  }
+  return bytes;
+}
+
+bool PhaseSpaceGLEngine::Render(const GPURenderSettings& settings, std::string& error)
+{
+  Internals& d = *this->Impl;
+  if (!d.Validate(settings, error))
+  {
+    return false;
+  }
+  if (!d.HasTransfer)
+  {
+    error = "PhaseSpaceGLEngine: no transfer function set";
+    return false;
+  }
+  DrainErrors();
+  // The previous frame's GPU time, if it is ready (never waits).
+  if (d.TimerPending)
+  {
+    GLint available = 0;
+    glGetQueryObjectiv(d.Timers[1], GL_QUERY_RESULT_AVAILABLE, &available);
+    if (available)
+    {
+      GLuint64 t0 = 0, t1 = 0;
+      glGetQueryObjectui64v(d.Timers[0], GL_QUERY_RESULT, &t0);
+      glGetQueryObjectui64v(d.Timers[1], GL_QUERY_RESULT, &t1);
+      d.Stats.MilliSeconds = static_cast<double>(t1 - t0) * 1e-6;
+      d.TimerPending = false;
+    }
+  }
+  bool ok = false;
+  {
+    SavedGLState saved;
+    const GLuint output = static_cast<GLuint>(saved.DrawFBO);
+    ok = d.RenderFrame(settings, output, settings.ViewportX, settings.ViewportY, false, error);
+    if (ok)
+    {
+      d.TimerPending = true;
+      if (settings.CollectStatistics)
+      {
+        d.CollectStats(settings);
+      }
+    }
+  }
+  const GLenum code = glGetError();
+  d.Stats.BytesAllocated = d.Held();
+  if (ok && code != GL_NO_ERROR)
+  {
+    error = std::string("PhaseSpaceGLEngine: GL error during the frame: ") + GLErrorName(code);
+    return false;
+  }
+  return ok;
+}
+
+bool PhaseSpaceGLEngine::RenderToImage(
+  const GPURenderSettings& settings, Image& image, std::string& error)
+{
+  Internals& d = *this->Impl;
+  if (!d.Validate(settings, error))
+  {
+    return false;
+  }
+  DrainErrors();
+  const int width = settings.Width, height = settings.Height;
+  const std::size_t pixels = static_cast<std::size_t>(width) * height;
+  bool ok = false;
+  {
+    SavedGLState saved;
+    const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
+    ok = !ea || d.EnsureImage(width, height, error);
+    if (ok && ea)
+    {
+      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, d.ImageFBO);
+      const GLfloat zero[4] = { 0, 0, 0, 0 };
+      glClearBufferfv(GL_COLOR, 0, zero);
+      glClearBufferfv(GL_COLOR, 1, zero);
+    }
+    ok = ok && d.RenderFrame(settings, d.ImageFBO, 0, 0, true, error);
+    if (ok)
+    {
+      image.Width = width;
+      image.Height = height;
+      image.RGBA.assign(pixels, glm::vec4(0.0f));
+      image.ColumnDensity.assign(pixels, 0.0f);
+      glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+      glPixelStorei(GL_PACK_ALIGNMENT, 4);
+      if (ea)
+      {
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, d.ImageFBO);
+        glReadBuffer(GL_COLOR_ATTACHMENT0);
+        glReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, image.RGBA.data());
+        glReadBuffer(GL_COLOR_ATTACHMENT1);
+        glReadPixels(0, 0, width, height, GL_RED, GL_FLOAT, image.ColumnDensity.data());
+        glReadBuffer(GL_COLOR_ATTACHMENT0);
+      }
+      else
+      {
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, d.ColumnFBO);
+        glReadBuffer(GL_COLOR_ATTACHMENT0);
+        glReadPixels(0, 0, width, height, GL_RED, GL_FLOAT, image.ColumnDensity.data());
+      }
+      GLuint64 t0 = 0, t1 = 0;
+      glGetQueryObjectui64v(d.Timers[0], GL_QUERY_RESULT, &t0);
+      glGetQueryObjectui64v(d.Timers[1], GL_QUERY_RESULT, &t1);
+      d.Stats.MilliSeconds = static_cast<double>(t1 - t0) * 1e-6;
+      d.TimerPending = false;
+      d.CollectStats(settings);
+    }
+  }
+  const GLenum code = glGetError();
+  d.Stats.BytesAllocated = d.Held();
+  if (ok && code != GL_NO_ERROR)
+  {
+    error = std::string("PhaseSpaceGLEngine: GL error during the frame: ") + GLErrorName(code);
+    return false;
+  }
+  return ok;
+}
+
+const GPUFrameStats& PhaseSpaceGLEngine::GetLastFrameStats() const
+{
+  return this->Impl->Stats;
+}
+
+void PhaseSpaceGLEngine::ReleaseGraphicsResources()
+{
+  Internals& d = *this->Impl;
+  d.ReleaseFrameResources();
+  for (auto& row : d.TetPrograms)
+  {
+    for (GLuint& program : row)
+    {
+      if (program)
+      {
+        glDeleteProgram(program);
+      }
+      program = 0;
+    }
+  }
+  for (GLuint& program : d.ResolveProgram)
+  {
+    if (program)
+    {
+      glDeleteProgram(program);
+    }
+    program = 0;
+  }
+  GLuint buffers[4] = { d.Positions, d.Connectivity, d.Density, d.TransferBuffer };
+  for (GLuint b : buffers)
+  {
+    if (b)
+    {
+      glDeleteBuffers(1, &b);
+    }
+  }
+  d.Positions = d.Connectivity = d.Density = d.TransferBuffer = 0;
+  d.PositionBytes = d.ConnectivityBytes = d.DensityBytes = d.TransferBytes = 0;
+  d.NumberOfTets = 0;
+  if (d.EmptyVAO)
+  {
+    glDeleteVertexArrays(1, &d.EmptyVAO);
+    d.EmptyVAO = 0;
+  }
+  if (d.Timers[0])
+  {
+    glDeleteQueries(2, d.Timers);
+    d.Timers[0] = d.Timers[1] = 0;
+  }
+  d.TimerPending = false;
+  d.Initialized = false;
+  d.Stats = GPUFrameStats();
+}
+
+} // namespace darksheet

@@ -1,0 +1,121 @@
+// DarkSheet GL engine: declarations shared by every stage. The engine prepends
+// "#version", the extensions and these #defines:
+//   DS_LAGRANGIAN        1: tets rebuilt from the Lagrangian particle grid, 0: generic mesh
+//   DS_PASS              one of the DS_PASS_* values below (what the geometry stage feeds)
+//   DS_INTERLOCK         0: spin lock, 1: GL_ARB_fragment_shader_interlock, 2: NV
+//   DS_WRITE_COLUMN      resolve: also write the column density to location 1
+//
+// Coordinates. The CPU subtracts nothing from the mesh; the geometry shader subtracts the
+// eye in double and rotates into the camera frame (right, up, forward), so every float the
+// fragment stages see is relative to the eye ("view space"): rays of a perspective camera
+// start at the origin, with t the world distance; parallel rays start on the plane w = 0.
+// For the parallel column-density pass x and y are in pixel units instead (see tet.geom).
+
+#define DS_PASS_DEPTH_RANGE 0
+#define DS_PASS_KBUFFER 1
+#define DS_PASS_COLUMN_RAY 2
+#define DS_PASS_COLUMN_PARALLEL 3
+
+// Camera, same meaning as darksheet::CameraFrame.
+uniform ivec2 uImageSize;
+uniform vec2 uHalfExtent; // perspective: tan(fov/2) * (aspect, 1); parallel: world half size
+uniform int uParallel;
+
+// Buffer binding points.
+#define DS_BINDING_POSITIONS 0
+#define DS_BINDING_CONNECTIVITY 1
+#define DS_BINDING_DENSITY 2
+#define DS_BINDING_RANGE 3
+#define DS_BINDING_COUNTS 4
+#define DS_BINDING_EVENTS 5
+#define DS_BINDING_GRID 6
+#define DS_BINDING_TRANSFER 7
+
+// The ray through the pixel centre `fragCoord` (window coordinates of the engine's own
+// W x H raster, so gl_FragCoord.xy = (px + 0.5, py + 0.5)), in view space.
+void PixelRay(vec2 fragCoord, out vec3 origin, out vec3 direction)
+{
+  vec2 ab = (2.0 * fragCoord / vec2(uImageSize) - 1.0) * uHalfExtent;
+  if (uParallel != 0)
+  {
+    origin = vec3(ab, 0.0);
+    direction = vec3(0.0, 0.0, 1.0);
+  }
+  else
+  {
+    origin = vec3(0.0);
+    direction = normalize(vec3(ab, 1.0));
+  }
+}
+
+// Cyrus-Beck clip of the ray against the tet's four outward planes n.x <= offset (n.w),
+// relative to the tet's corner 0 (`corner0`), and to t >= 0. Same rule as the CPU's
+// ClipRay, without its tie-break for rays lying exactly in a face plane (such a ray is
+// treated as outside).
+// Precision: the ray is re-based at tRef, its point nearest corner 0, so each plane
+// crossing is solved from a local origin of the tet's size, not of the eye distance t.
+// Rounding the re-based origin only moves the whole ray rigidly (by ~eps t), which leaves
+// the chord's length accurate to ~eps * tet size; only tIn/tOut themselves carry the
+// absolute error eps t (harmless for ordering). Thin dense tets (caustics) depend on this:
+// rho * chord would otherwise be off by eps t / thickness.
+// `precise` keeps every program computing bit-identical values, so the depth-range pass
+// and the k-buffer pass agree on each event.
+bool ClipRay(vec4 planes[4], vec3 corner0, vec3 origin, vec3 direction, out float tIn,
+  out float tOut, out float chord)
+{
+  precise float tRef = dot(corner0 - origin, direction);
+  precise vec3 local = (origin - corner0) + tRef * direction;
+  precise float enter = -tRef; // t >= 0
+  precise float leave = 3.0e38;
+  for (int f = 0; f < 4; ++f)
+  {
+    precise float slope = dot(planes[f].xyz, direction);
+    precise float room = planes[f].w - dot(planes[f].xyz, local);
+    if (slope == 0.0)
+    {
+      if (room <= 0.0)
+      {
+        tIn = tOut = chord = 0.0;
+        return false;
+      }
+      continue;
+    }
+    precise float s = room / slope;
+    if (slope > 0.0)
+    {
+      leave = min(leave, s);
+    }
+    else
+    {
+      enter = max(enter, s);
+    }
+  }
+  precise float a = max(tRef + enter, 0.0);
+  precise float b = tRef + leave;
+  tIn = a;
+  tOut = b;
+  chord = leave - enter;
+  return enter < leave && a < b;
+}
+
+// Overflow grid: slice s of a pixel covers [SliceStart(s), SliceEnd(s)) of its depth range
+// [tmin, tmax], S slices of equal width. `precise` makes the insertion (kbuffer.frag) and
+// the resolve agree to the bit, and SliceOf is monotonic in t (subtraction and
+// multiplication by a positive constant are monotonic under rounding, and so is floor).
+int SliceOf(float t, float tmin, float tmax, int slices)
+{
+  precise float width = max(tmax - tmin, 1.0e-30);
+  precise float u = (t - tmin) / width * float(slices);
+  return clamp(int(floor(u)), 0, slices - 1);
+}
+
+float SliceEnd(int s, float tmin, float tmax, int slices)
+{
+  if (s >= slices - 1)
+  {
+    return tmax;
+  }
+  precise float width = tmax - tmin;
+  precise float b = tmin + width * (float(s + 1) / float(slices));
+  return b;
+}

@@ -1,0 +1,22 @@
+// Depth-range pre-pass: per pixel the nearest chord entry and farthest chord exit, as
+// float bits in a uint (t >= 0, and non-negative IEEE floats order like their bit patterns),
+// so atomicMin/atomicMax make it order independent and race free.
+flat in vec4 gPlane[4];
+flat in vec3 gCorner0;
+flat in float gRho;
+
+layout(std430, binding = DS_BINDING_RANGE) coherent buffer Range { uint range[]; };
+
+void main()
+{
+  vec3 origin, direction;
+  PixelRay(gl_FragCoord.xy, origin, direction);
+  float tIn, tOut, chord;
+  if (!ClipRay(gPlane, gCorner0, origin, direction, tIn, tOut, chord))
+  {
+    discard;
+  }
+  uint pixel = uint(gl_FragCoord.y) * uint(uImageSize.x) + uint(gl_FragCoord.x);
+  atomicMin(range[2u * pixel], floatBitsToUint(tIn));
+  atomicMax(range[2u * pixel + 1u], floatBitsToUint(tOut));
+}

@@ -1,0 +1,246 @@
+// Resolve: a full-screen triangle over the output viewport.
+//  uMode 0 (EmissionAbsorption): front to back, exactly through the k-buffer intervals,
+//    then slab by slab through the overflow grid (mean density per slab; the slab's
+//    integral of rho is exact); early termination at A > 1 - 1e-6 (the column density
+//    output keeps integrating); stops at the opaque depth.
+//  uMode 1 (ColumnDensity shown on screen): the column density texture mapped through the
+//    transfer function: colour(s), alpha = opacity(s), s = column or log10(column).
+// Output premultiplied, meant for glBlendFunc(ONE, ONE_MINUS_SRC_ALPHA).
+layout(location = 0) out vec4 outColor;
+#if DS_WRITE_COLUMN
+layout(location = 1) out vec4 outColumn;
+#endif
+
+uniform int uMode;
+uniform int uColumnFromEvents;
+uniform int uK;
+uniform int uSlices;
+uniform ivec2 uViewportOrigin;
+// Transfer function (ReferenceRenderer's LookupTransferFunction): uNumColors RGB triples,
+// then uNumOpacities floats, equally spaced over [uRangeMin, uRangeMax].
+uniform float uRangeMin;
+uniform float uRangeMax;
+uniform int uLog10;
+uniform int uNumColors;
+uniform int uNumOpacities;
+uniform float uUnitDistance;
+// Opaque scene: window depth -> eye-relative world point through uOpaqueInverse.
+uniform int uHasOpaque;
+uniform sampler2D uOpaqueDepth;
+uniform mat4 uOpaqueInverse;
+uniform vec3 uRightF;
+uniform vec3 uUpF;
+uniform vec3 uForwardF;
+uniform sampler2D uColumnTexture;
+
+layout(std430, binding = DS_BINDING_RANGE) readonly buffer Range { uint range[]; };
+layout(std430, binding = DS_BINDING_COUNTS) readonly buffer Counts { uint counts[]; };
+layout(std430, binding = DS_BINDING_EVENTS) readonly buffer Events { vec2 events[]; };
+layout(std430, binding = DS_BINDING_GRID) readonly buffer Grid { float grid[]; };
+layout(std430, binding = DS_BINDING_TRANSFER) readonly buffer Transfer { float transfer[]; };
+
+const float OpaqueThreshold = 1.0 - 1.0e-6;
+
+float TableCoordinate(float scalar, int size)
+{
+  float x = (scalar - uRangeMin) / (uRangeMax - uRangeMin) * float(size - 1);
+  if (!(x > 0.0))
+  {
+    return 0.0;
+  }
+  return min(x, float(size - 1));
+}
+
+void Lookup(float density, out vec3 color, out float opacity)
+{
+  float s = uLog10 != 0 ? log2(density) * 0.30102999566398120 : density;
+  float x = TableCoordinate(s, uNumColors);
+  int i = min(int(x), uNumColors - 2);
+  float f = x - float(i);
+  vec3 c0 = vec3(transfer[3 * i], transfer[3 * i + 1], transfer[3 * i + 2]);
+  vec3 c1 = vec3(transfer[3 * i + 3], transfer[3 * i + 4], transfer[3 * i + 5]);
+  color = c0 * (1.0 - f) + c1 * f;
+  int o = 3 * uNumColors;
+  x = TableCoordinate(s, uNumOpacities);
+  i = min(int(x), uNumOpacities - 2);
+  f = x - float(i);
+  opacity = transfer[o + i] * (1.0 - f) + transfer[o + i + 1] * f;
+}
+
+vec3 gColor = vec3(0.0);
+float gAlpha = 0.0;
+float gColumn = 0.0;
+
+// One interval of length `len` at constant density `rho` (the CPU's CompositeEvents step).
+void Segment(float len, float rho)
+{
+  if (!(len > 0.0) || !(rho > 0.0))
+  {
+    return;
+  }
+  gColumn += rho * len;
+  if (gAlpha > OpaqueThreshold)
+  {
+    return;
+  }
+  vec3 c;
+  float o;
+  Lookup(rho, c, o);
+  float a = o >= 1.0 ? 1.0 : (o <= 0.0 ? 0.0 : 1.0 - pow(1.0 - o, len / uUnitDistance));
+  float w = (1.0 - gAlpha) * a;
+  gColor += w * c;
+  gAlpha += w;
+}
+
+// Neumaier-compensated running density (caustics span decades: a plain float sum would
+// lose a thin stream after a dense one entered and left), reset to exactly 0 whenever no
+// tet is open, as the CPU does.
+precise float gSum = 0.0;
+precise float gCompensation = 0.0;
+int gOpen = 0;
+
+void AddDensity(float value)
+{
+  precise float total = gSum + value;
+  if (abs(gSum) >= abs(value))
+  {
+    gCompensation += (gSum - total) + value;
+  }
+  else
+  {
+    gCompensation += (value - total) + gSum;
+  }
+  gSum = total;
+}
+
+float Density()
+{
+  return max(gSum + gCompensation, 0.0);
+}
+
+void Open(int change)
+{
+  gOpen += change;
+  if (gOpen <= 0)
+  {
+    gOpen = 0;
+    gSum = 0.0;
+    gCompensation = 0.0;
+  }
+}
+
+void main()
+{
+  ivec2 pix = ivec2(gl_FragCoord.xy) - uViewportOrigin;
+  if (any(lessThan(pix, ivec2(0))) || any(greaterThanEqual(pix, uImageSize)))
+  {
+    discard;
+  }
+  if (uMode == 1)
+  {
+    float column = texelFetch(uColumnTexture, pix, 0).r;
+    if (!(column > 0.0))
+    {
+      discard;
+    }
+    vec3 c;
+    float o;
+    Lookup(column, c, o);
+    o = clamp(o, 0.0, 1.0);
+    outColor = vec4(c * o, o);
+#if DS_WRITE_COLUMN
+    outColumn = vec4(column, 0.0, 0.0, 0.0);
+#endif
+    return;
+  }
+
+  uint pixel = uint(pix.y) * uint(uImageSize.x) + uint(pix.x);
+  uint n = counts[2u * pixel];
+  if (n == 0u)
+  {
+    discard;
+  }
+  float tEnd = 3.0e38;
+  if (uHasOpaque != 0)
+  {
+    float depth = texelFetch(uOpaqueDepth, pix, 0).r;
+    if (depth < 1.0)
+    {
+      vec2 ndc = (vec2(pix) + 0.5) / vec2(uImageSize) * 2.0 - 1.0;
+      vec4 p = uOpaqueInverse * vec4(ndc, 2.0 * depth - 1.0, 1.0);
+      vec3 q = p.xyz / p.w; // eye-relative world point of the opaque surface
+      vec3 origin, direction;
+      PixelRay(gl_FragCoord.xy - vec2(uViewportOrigin), origin, direction);
+      vec3 worldDirection = direction.x * uRightF + direction.y * uUpF + direction.z * uForwardF;
+      tEnd = max(dot(q, worldDirection), 0.0); // parallel: distance from the camera plane
+    }
+  }
+
+  uint K = uint(uK);
+  uint kept = min(n, K);
+  uint base = pixel * K;
+  float tPrevious = 0.0;
+  bool finished = false;
+  for (uint i = 0u; i < kept; ++i)
+  {
+    vec2 e = events[base + i];
+    if (i > 0u && gOpen > 0)
+    {
+      Segment(min(e.x, tEnd) - tPrevious, Density());
+    }
+    if (e.x >= tEnd)
+    {
+      finished = true;
+      break;
+    }
+    if (e.y > 0.0)
+    {
+      AddDensity(e.y);
+      Open(1);
+    }
+    else if (e.y < 0.0)
+    {
+      Open(-1);
+      if (gOpen > 0)
+      {
+        AddDensity(e.y);
+      }
+    }
+    tPrevious = e.x;
+  }
+  if (!finished && n > K)
+  {
+    // Beyond t_K: every remaining event is in the grid, at t >= t_K (kbuffer.frag).
+    float tmin = uintBitsToFloat(range[2u * pixel]);
+    float tmax = uintBitsToFloat(range[2u * pixel + 1u]);
+    float a = tPrevious;
+    for (int s = SliceOf(a, tmin, tmax, uSlices); s < uSlices; ++s)
+    {
+      float b = max(SliceEnd(s, tmin, tmax, uSlices), a);
+      uint cell = (pixel * uint(uSlices) + uint(s)) * 3u;
+      float width = b - a;
+      // Exact integral of rho over [a, b]: rho_in (b - a) + sum(delta (b - t)).
+      float integral = Density() * width + grid[cell + 1u];
+      if (width > 0.0 && integral > 0.0)
+      {
+        float mean = integral / width;
+        Segment(min(b, tEnd) - a, mean);
+      }
+      if (b >= tEnd)
+      {
+        break;
+      }
+      AddDensity(grid[cell]);
+      Open(int(grid[cell + 2u]));
+      a = b;
+    }
+  }
+  outColor = vec4(gColor, gAlpha);
+#if DS_WRITE_COLUMN
+  // The per-fragment sum is the accurate one; the integral through the intervals and slabs
+  // (also exact in exact arithmetic, for any K) is used where it must stop at the opaque
+  // depth, or when asked for (tests of the grid's mass conservation).
+  float column = uintBitsToFloat(counts[2u * pixel + 1u]);
+  outColumn = vec4(uHasOpaque != 0 || uColumnFromEvents != 0 ? gColumn : column, 0.0, 0.0, 0.0);
+#endif
+}

@@ -1,0 +1,184 @@
+#include "vtkPhaseSpaceCoreBridge.h"
+
+#include "vtkCamera.h"
+#include "vtkCellArray.h"
+#include "vtkCellData.h"
+#include "vtkColorTransferFunction.h"
+#include "vtkDataArray.h"
+#include "vtkFieldData.h"
+#include "vtkFloatArray.h"
+#include "vtkMath.h"
+#include "vtkObjectFactory.h"
+#include "vtkPiecewiseFunction.h"
+#include "vtkPoints.h"
+#include "vtkTypeInt32Array.h"
+#include "vtkTypeInt64Array.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkUnstructuredGrid.h"
+#include "vtkVolumeProperty.h"
+
+#include "Error.h"
+
+#include <algorithm>
+#include <cmath>
+
+vtkStandardNewMacro(vtkPhaseSpaceCoreBridge);
+
+darksheet::Camera vtkPhaseSpaceCoreBridge::ConvertCamera(vtkCamera* camera, double aspect)
+{
+  darksheet::Camera c;
+  const double* p = camera->GetPosition();
+  const double* f = camera->GetFocalPoint();
+  const double* u = camera->GetViewUp();
+  c.Position = glm::dvec3(p[0], p[1], p[2]);
+  c.FocalPoint = glm::dvec3(f[0], f[1], f[2]);
+  c.ViewUp = glm::dvec3(u[0], u[1], u[2]);
+  c.ViewAngleDegrees = camera->GetViewAngle();
+  if (camera->GetUseHorizontalViewAngle() && aspect > 0.0)
+  {
+    const double half = vtkMath::RadiansFromDegrees(0.5 * camera->GetViewAngle());
+    c.ViewAngleDegrees = 2.0 * vtkMath::DegreesFromRadians(std::atan(std::tan(half) / aspect));
+  }
+  c.Parallel = camera->GetParallelProjection() != 0;
+  c.ParallelScale = camera->GetParallelScale();
+  return c;
+}
+
+// VTK's transfer functions map scalar values through their nodes; both are sampled over
+// the union of their node ranges, the tables a GPU mapper uploads too.
+//
+// Two conventions for Log10, so that both VTK scripts and ParaView's colour-map editor
+// work: when the colour function is in log mode (ParaView's "Log Scale", VTK_CTF_LOG10)
+// its nodes are densities and the tables sample it at rho = 10^s, uniformly in s =
+// log10(rho); otherwise the nodes are already log10(rho) values.
+darksheet::TransferFunction vtkPhaseSpaceCoreBridge::ConvertTransferFunction(
+  vtkVolumeProperty* property, darksheet::ScalarScale scale)
+{
+  darksheet::TransferFunction tf;
+  tf.Scale = scale;
+  vtkColorTransferFunction* color = property->GetRGBTransferFunction(0);
+  vtkPiecewiseFunction* opacity = property->GetScalarOpacity(0);
+  const bool nodesAreDensities =
+    scale == darksheet::ScalarScale::Log10 && color->GetScale() == VTK_CTF_LOG10;
+  double range[2] = { VTK_DOUBLE_MAX, VTK_DOUBLE_MIN };
+  for (const double* r : { color->GetRange(), opacity->GetRange() })
+  {
+    range[0] = std::min(range[0], r[0]);
+    range[1] = std::max(range[1], r[1]);
+  }
+  if (nodesAreDensities)
+  {
+    // Densities are positive; a non-positive node cannot be placed on a log axis.
+    range[0] = std::log10(std::max(range[0], 1e-30 * std::max(range[1], 1e-30)));
+    range[1] = std::log10(std::max(range[1], 1e-30));
+  }
+  if (!(range[1] > range[0]))
+  {
+    range[1] = range[0] + 1.0;
+  }
+  tf.RangeMin = range[0];
+  tf.RangeMax = range[1];
+  const int n = TransferFunctionTableSize;
+  tf.Colors.resize(n);
+  tf.Opacities.resize(n);
+  for (int i = 0; i < n; ++i)
+  {
+    const double s = range[0] + (range[1] - range[0]) * i / (n - 1);
+    const double x = nodesAreDensities ? std::pow(10.0, s) : s;
+    double rgb[3];
+    color->GetColor(x, rgb);
+    tf.Colors[i] = glm::vec3(rgb[0], rgb[1], rgb[2]);
+    tf.Opacities[i] = static_cast<float>(std::clamp(opacity->GetValue(x), 0.0, 1.0));
+  }
+  tf.ScalarOpacityUnitDistance = property->GetScalarOpacityUnitDistance(0);
+  return tf;
+}
+
+darksheet::TetMeshView vtkPhaseSpaceCoreBridge::ViewTetMesh(
+  vtkUnstructuredGrid* input, const std::string& densityName, std::vector<float>& pointCopy)
+{
+  if (!input || !input->GetPoints())
+  {
+    throw darksheet::Error("input has no points");
+  }
+  const vtkIdType nCells = input->GetNumberOfCells();
+  vtkUnsignedCharArray* types = input->GetCellTypesArray();
+  for (vtkIdType c = 0; c < nCells; ++c)
+  {
+    if (types->GetValue(c) != VTK_TETRA)
+    {
+      throw darksheet::Error("input cell " + std::to_string(c) +
+        " is not a tetrahedron; only tetrahedral meshes can be rendered");
+    }
+  }
+  auto* density = vtkFloatArray::SafeDownCast(input->GetCellData()->GetArray(densityName.c_str()));
+  if (!density || density->GetNumberOfComponents() != 1)
+  {
+    throw darksheet::Error("input has no float cell array '" + densityName + "'");
+  }
+  darksheet::TetMeshView view;
+  vtkPoints* points = input->GetPoints();
+  if (auto* fp = vtkFloatArray::SafeDownCast(points->GetData()))
+  {
+    view.Points = fp->GetPointer(0);
+  }
+  else
+  {
+    pointCopy.resize(3 * points->GetNumberOfPoints());
+    for (vtkIdType p = 0; p < points->GetNumberOfPoints(); ++p)
+    {
+      const double* x = points->GetPoint(p);
+      for (int a = 0; a < 3; ++a)
+      {
+        pointCopy[3 * p + a] = static_cast<float>(x[a]);
+      }
+    }
+    view.Points = pointCopy.data();
+  }
+  view.NumberOfPoints = static_cast<std::size_t>(points->GetNumberOfPoints());
+  // All cells are tets, so the connectivity is exactly 4 ids per cell in cell order.
+  vtkCellArray* cells = input->GetCells();
+  if (cells->IsStorage64Bit())
+  {
+    view.Connectivity64 =
+      reinterpret_cast<const std::int64_t*>(cells->GetConnectivityArray64()->GetPointer(0));
+  }
+  else
+  {
+    view.Connectivity32 =
+      reinterpret_cast<const std::uint32_t*>(cells->GetConnectivityArray32()->GetPointer(0));
+  }
+  view.Density = density->GetPointer(0);
+  view.NumberOfTets = static_cast<std::size_t>(nCells);
+  return view;
+}
+
+vtkPhaseSpaceCoreBridge::LagrangianInfo vtkPhaseSpaceCoreBridge::GetLagrangianInfo(
+  vtkUnstructuredGrid* input)
+{
+  LagrangianInfo info;
+  vtkFieldData* fd = input ? input->GetFieldData() : nullptr;
+  auto array = [&](const char* name) {
+    return fd ? vtkDataArray::SafeDownCast(fd->GetAbstractArray(name)) : nullptr;
+  };
+  vtkDataArray* dims = array("LagrangianDimensions");
+  vtkDataArray* box = array("BoxSize");
+  vtkDataArray* mass = array("TetrahedronMass");
+  vtkDataArray* count = array("NumberOfLagrangianPoints");
+  if (!dims || !box || !mass || !count || dims->GetNumberOfValues() != 3 ||
+    box->GetNumberOfValues() != 3 || !vtkFloatArray::SafeDownCast(input->GetPoints()->GetData()))
+  {
+    return info;
+  }
+  std::size_t n = 1;
+  for (int a = 0; a < 3; ++a)
+  {
+    info.Dims[a] = static_cast<int>(dims->GetComponent(a, 0));
+    info.BoxSize[a] = box->GetComponent(a, 0);
+    n *= static_cast<std::size_t>(std::max(info.Dims[a], 0));
+  }
+  info.TetrahedronMass = mass->GetComponent(0, 0);
+  info.Valid = n > 0 && static_cast<double>(n) == count->GetComponent(0, 0) &&
+    input->GetNumberOfPoints() >= static_cast<vtkIdType>(n) && info.TetrahedronMass > 0.0;
+  return info;
+}

@@ -1,0 +1,70 @@
+/**
+ * @class   vtkPhaseSpaceCoreBridge
+ * @brief   Converts VTK objects into DarkSheet's VTK-free core and engine types.
+ *
+ * One place for the conversions that the reference renderer and the GPU mapper share, so
+ * that both see exactly the same camera, transfer-function tables and mesh: vtkCamera ->
+ * darksheet::Camera, vtkVolumeProperty -> darksheet::TransferFunction (4096-entry tables
+ * over the union of the colour and opacity node ranges), and a tetrahedral
+ * vtkUnstructuredGrid -> darksheet::TetMeshView (zero-copy for float points), plus the
+ * Lagrangian field data that lets a GPU rebuild the mesh from the particles alone.
+ */
+#ifndef vtkPhaseSpaceCoreBridge_h
+#define vtkPhaseSpaceCoreBridge_h
+
+#include "DarkSheetRenderingModule.h" // for export macro
+#include "vtkObject.h"
+
+#include "RenderTypes.h"  // for darksheet::Camera, TransferFunction
+#include "TetMeshView.h"  // for darksheet::TetMeshView
+
+#include <array>
+#include <string>
+#include <vector>
+
+class vtkCamera;
+class vtkUnstructuredGrid;
+class vtkVolumeProperty;
+
+class DARKSHEETRENDERING_EXPORT vtkPhaseSpaceCoreBridge : public vtkObject
+{
+public:
+  static vtkPhaseSpaceCoreBridge* New();
+  vtkTypeMacro(vtkPhaseSpaceCoreBridge, vtkObject);
+
+  static constexpr int TransferFunctionTableSize = 4096;
+
+  /// vtkCamera semantics, with the view angle made vertical if the camera uses a
+  /// horizontal one (`aspect` = width / height of the image).
+  static darksheet::Camera ConvertCamera(vtkCamera* camera, double aspect);
+
+  /// Tables of the property's component-0 colour and scalar-opacity functions.
+  static darksheet::TransferFunction ConvertTransferFunction(
+    vtkVolumeProperty* property, darksheet::ScalarScale scale);
+
+  /// A view of the input as the core's tet mesh. Throws darksheet::Error unless every
+  /// cell is a tetrahedron and `densityName` is a float cell array. Double points are
+  /// copied into `pointCopy`.
+  static darksheet::TetMeshView ViewTetMesh(
+    vtkUnstructuredGrid* input, const std::string& densityName, std::vector<float>& pointCopy);
+
+  /// The Lagrangian description a reader or the Zel'dovich source put in the field data.
+  struct LagrangianInfo
+  {
+    bool Valid = false;
+    std::array<int, 3> Dims{ 0, 0, 0 };
+    double BoxSize[3] = { 0, 0, 0 };
+    double TetrahedronMass = 0.0;
+  };
+  static LagrangianInfo GetLagrangianInfo(vtkUnstructuredGrid* input);
+
+protected:
+  vtkPhaseSpaceCoreBridge() = default;
+  ~vtkPhaseSpaceCoreBridge() override = default;
+
+private:
+  vtkPhaseSpaceCoreBridge(const vtkPhaseSpaceCoreBridge&) = delete;
+  void operator=(const vtkPhaseSpaceCoreBridge&) = delete;
+};
+
+#endif

@@ -1,0 +1,262 @@
+#include "vtkPhaseSpaceVolumeMapper.h"
+
+#include "vtkCamera.h"
+#include "vtkColorTransferFunction.h"
+#include "vtkMatrix4x4.h"
+#include "vtkObjectFactory.h"
+#include "vtkOpenGLRenderWindow.h"
+#include "vtkOpenGLState.h"
+#include "vtkPhaseSpaceCoreBridge.h"
+#include "vtkPiecewiseFunction.h"
+#include "vtkPoints.h"
+#include "vtkFloatArray.h"
+#include "vtkRenderer.h"
+#include "vtkTextureObject.h"
+#include "vtkUnstructuredGrid.h"
+#include "vtkVolume.h"
+#include "vtkVolumeProperty.h"
+#include "vtk_glew.h" // only for the GL enum names passed to vtkOpenGLState
+
+#include "Error.h"
+#include "PhaseSpaceGLEngine.h"
+
+#include <cmath>
+#include <vector>
+
+vtkStandardNewMacro(vtkPhaseSpaceVolumeMapper);
+
+struct vtkPhaseSpaceVolumeMapper::vtkInternals
+{
+  std::unique_ptr<darksheet::PhaseSpaceGLEngine> Engine{ new darksheet::PhaseSpaceGLEngine };
+  bool Initialized = false;
+  bool InitializationFailed = false;
+  vtkSmartPointer<vtkTextureObject> OpaqueDepth;
+  vtkMTimeType GeometryTime = 0;
+  vtkUnstructuredGrid* GeometryInput = nullptr;
+  vtkMTimeType TransferFunctionTime = 0;
+  int TransferFunctionScale = -1;
+  std::vector<float> PointCopy;
+};
+
+vtkPhaseSpaceVolumeMapper::vtkPhaseSpaceVolumeMapper()
+  : Internals(new vtkInternals)
+{
+}
+
+vtkPhaseSpaceVolumeMapper::~vtkPhaseSpaceVolumeMapper() = default;
+
+namespace
+{
+
+vtkMTimeType PropertyTime(vtkVolumeProperty* property)
+{
+  vtkMTimeType t = property->GetMTime();
+  if (property->GetRGBTransferFunction(0))
+  {
+    t = std::max(t, property->GetRGBTransferFunction(0)->GetMTime());
+  }
+  if (property->GetScalarOpacity(0))
+  {
+    t = std::max(t, property->GetScalarOpacity(0)->GetMTime());
+  }
+  return t;
+}
+
+glm::dmat4 ToGlm(vtkMatrix4x4* m)
+{
+  glm::dmat4 out(1.0);
+  for (int r = 0; r < 4; ++r)
+  {
+    for (int c = 0; c < 4; ++c)
+    {
+      out[c][r] = m->GetElement(r, c); // glm is column-major
+    }
+  }
+  return out;
+}
+
+} // namespace
+
+int vtkPhaseSpaceVolumeMapper::IsSupported(vtkRenderWindow* window)
+{
+  auto* glWindow = vtkOpenGLRenderWindow::SafeDownCast(window);
+  if (!glWindow)
+  {
+    return 0;
+  }
+  glWindow->MakeCurrent();
+  darksheet::PhaseSpaceGLEngine probe;
+  std::string error;
+  const bool ok = probe.Initialize(error);
+  probe.ReleaseGraphicsResources();
+  return ok ? 1 : 0;
+}
+
+void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
+{
+  auto* window = vtkOpenGLRenderWindow::SafeDownCast(renderer->GetRenderWindow());
+  vtkUnstructuredGrid* input = vtkUnstructuredGrid::SafeDownCast(this->GetInput());
+  if (!window || !input || input->GetNumberOfCells() == 0)
+  {
+    return;
+  }
+  vtkInternals& in = *this->Internals;
+  if (in.InitializationFailed)
+  {
+    return; // reported once; drawing nothing leaves the scene as it was
+  }
+  std::string error;
+  if (!in.Initialized)
+  {
+    if (!in.Engine->Initialize(error))
+    {
+      in.InitializationFailed = true;
+      this->LastError = "Phase-space volume rendering is unavailable: " + error;
+      vtkErrorMacro(<< this->LastError);
+      return;
+    }
+    in.Initialized = true;
+    this->Synchronisation = in.Engine->GetCapabilities().KBufferSynchronisation;
+    vtkDebugMacro("k-buffer synchronisation: " << this->Synchronisation);
+  }
+
+  try
+  {
+    // Geometry: upload only when the input changed.
+    if (in.GeometryInput != input || in.GeometryTime < input->GetMTime())
+    {
+      const vtkPhaseSpaceCoreBridge::LagrangianInfo lagrangian =
+        vtkPhaseSpaceCoreBridge::GetLagrangianInfo(input);
+      if (lagrangian.Valid)
+      {
+        auto* xyz = vtkFloatArray::SafeDownCast(input->GetPoints()->GetData());
+        in.Engine->SetLagrangianParticles(
+          xyz->GetPointer(0), lagrangian.Dims.data(), lagrangian.BoxSize, lagrangian.TetrahedronMass);
+      }
+      else
+      {
+        const darksheet::TetMeshView mesh =
+          vtkPhaseSpaceCoreBridge::ViewTetMesh(input, this->DensityArrayName, in.PointCopy);
+        std::vector<std::uint32_t> connectivity;
+        const std::uint32_t* conn = mesh.Connectivity32;
+        if (!conn)
+        {
+          connectivity.assign(mesh.Connectivity64, mesh.Connectivity64 + 4 * mesh.NumberOfTets);
+          conn = connectivity.data();
+        }
+        in.Engine->SetTetrahedra(mesh.Points, mesh.NumberOfPoints, conn, mesh.Density, mesh.NumberOfTets);
+      }
+      in.GeometryInput = input;
+      in.GeometryTime = input->GetMTime();
+    }
+    vtkVolumeProperty* property = volume->GetProperty();
+    if (in.TransferFunctionTime < PropertyTime(property) ||
+      in.TransferFunctionScale != this->ScalarScale)
+    {
+      in.Engine->SetTransferFunction(vtkPhaseSpaceCoreBridge::ConvertTransferFunction(property,
+        this->ScalarScale == Log10 ? darksheet::ScalarScale::Log10 : darksheet::ScalarScale::Linear));
+      in.TransferFunctionTime = PropertyTime(property);
+      in.TransferFunctionScale = this->ScalarScale;
+    }
+  }
+  catch (const darksheet::Error& e)
+  {
+    this->LastError = e.what();
+    vtkErrorMacro(<< e.what());
+    return;
+  }
+
+  int width = 0, height = 0, x = 0, y = 0;
+  renderer->GetTiledSizeAndOrigin(&width, &height, &x, &y);
+  vtkCamera* camera = renderer->GetActiveCamera();
+  const double aspect = static_cast<double>(width) / std::max(height, 1);
+  in.Engine->SetCamera(vtkPhaseSpaceCoreBridge::ConvertCamera(camera, aspect));
+
+  darksheet::GPURenderSettings settings;
+  settings.Width = width;
+  settings.Height = height;
+  settings.ViewportX = x;
+  settings.ViewportY = y;
+  settings.K = this->K;
+  settings.GridSlices = this->GridSlices;
+  settings.Mode = this->Mode == ColumnDensity ? darksheet::RenderMode::ColumnDensity
+                                              : darksheet::RenderMode::EmissionAbsorption;
+
+  // Opaque geometry already drawn: copy the depth buffer so rays stop at it.
+  vtkOpenGLState* state = window->GetState();
+  if (!in.OpaqueDepth)
+  {
+    in.OpaqueDepth = vtkSmartPointer<vtkTextureObject>::New();
+  }
+  in.OpaqueDepth->SetContext(window);
+  if (in.OpaqueDepth->GetWidth() != static_cast<unsigned int>(width) ||
+    in.OpaqueDepth->GetHeight() != static_cast<unsigned int>(height))
+  {
+    in.OpaqueDepth->AllocateDepth(width, height, vtkTextureObject::Float32);
+  }
+  in.OpaqueDepth->CopyFromFrameBuffer(x, y, 0, 0, width, height);
+  settings.OpaqueDepthTexture = in.OpaqueDepth->GetHandle();
+  vtkMatrix4x4* viewProjection =
+    camera->GetCompositeProjectionTransformMatrix(aspect, -1.0, 1.0);
+  settings.OpaqueViewProjection = ToGlm(viewProjection);
+
+  const bool ok = in.Engine->Render(settings, error);
+  // The engine restores what it changes; re-read VTK's cache of the state it touched
+  // anyway so that raw GL in the engine can never leave VTK's view of it stale.
+  state->ResetGLBlendFuncState();
+  state->ResetGLBlendEquationState();
+  state->ResetGLDepthMaskState();
+  state->ResetGLColorMaskState();
+  state->ResetGLViewportState();
+  state->ResetGLScissorState();
+  state->ResetGLCullFaceState();
+  state->ResetGLActiveTexture();
+  state->ResetEnumState(GL_BLEND);
+  state->ResetEnumState(GL_DEPTH_TEST);
+  state->ResetEnumState(GL_CULL_FACE);
+  state->ResetEnumState(GL_SCISSOR_TEST);
+  state->ResetFramebufferBindings();
+  if (!ok)
+  {
+    this->LastError = error;
+    vtkErrorMacro(<< "Phase-space volume rendering failed: " << error);
+    return;
+  }
+  this->LastError.clear();
+}
+
+void vtkPhaseSpaceVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)
+{
+  vtkInternals& in = *this->Internals;
+  // VTK calls this with the window's context current. Without a window there is no
+  // context to free GL objects in: the engine then only forgets them (the context that
+  // owned them is gone with its window).
+  if (in.Initialized && window)
+  {
+    in.Engine->ReleaseGraphicsResources();
+  }
+  in.Engine.reset(new darksheet::PhaseSpaceGLEngine);
+  if (in.OpaqueDepth && window)
+  {
+    in.OpaqueDepth->ReleaseGraphicsResources(window);
+  }
+  in.OpaqueDepth = nullptr;
+  in.Initialized = false;
+  in.InitializationFailed = false;
+  in.GeometryInput = nullptr;
+  in.GeometryTime = 0;
+  in.TransferFunctionTime = 0;
+  in.TransferFunctionScale = -1;
+}
+
+void vtkPhaseSpaceVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "K: " << this->K << "\n";
+  os << indent << "GridSlices: " << this->GridSlices << "\n";
+  os << indent << "Mode: " << (this->Mode == ColumnDensity ? "ColumnDensity" : "EmissionAbsorption")
+     << "\n";
+  os << indent << "ScalarScale: " << (this->ScalarScale == Log10 ? "Log10" : "Linear") << "\n";
+  os << indent << "DensityArrayName: " << this->DensityArrayName << "\n";
+  os << indent << "Synchronisation: " << this->Synchronisation << "\n";
+}

@@ -1,0 +1,113 @@
+/**
+ * @class   vtkPhaseSpaceVolumeMapper
+ * @brief   GPU volume mapper for self-intersecting phase-space tetrahedral meshes.
+ *
+ * Renders a tetrahedral vtkUnstructuredGrid whose cells carry a constant `Density` and may
+ * overlap arbitrarily (the multi-stream dark-matter sheet): the density at a point is the
+ * sum over all covering tets, which ordinary unstructured volume mappers get wrong. The
+ * work is done by DarkSheet's VTK-free GL engine (Rendering/Engine/PhaseSpaceGLEngine.h):
+ * a single-pass k-buffer keeps the K nearest ray/tet events per pixel exactly, events
+ * beyond K go into a mass-conserving frustum-aligned voxel grid of GridSlices slices, and
+ * a resolve pass composites front to back with the volume property's transfer functions
+ * (on Density or log10 Density, ScalarOpacityUnitDistance honoured), stopping at opaque
+ * geometry already drawn. ColumnDensity mode draws the projected density (mass map).
+ *
+ * Meshes from vtkNBodySnapshotReader or vtkZeldovichSource (field data
+ * `LagrangianDimensions` etc.) are rebuilt on the GPU from the particles alone; any other
+ * tetrahedral grid renders from its connectivity and cell density.
+ *
+ * Needs OpenGL 4.3 core (SSBOs, image load/store, geometry shaders); a missing feature is
+ * reported once by name and nothing is drawn.
+ */
+#ifndef vtkPhaseSpaceVolumeMapper_h
+#define vtkPhaseSpaceVolumeMapper_h
+
+#include "DarkSheetRenderingModule.h" // for export macro
+#include "vtkUnstructuredGridVolumeMapper.h"
+
+#include <memory> // for std::unique_ptr
+#include <string> // for std::string
+
+class vtkRenderWindow;
+
+class DARKSHEETRENDERING_EXPORT vtkPhaseSpaceVolumeMapper : public vtkUnstructuredGridVolumeMapper
+{
+public:
+  static vtkPhaseSpaceVolumeMapper* New();
+  vtkTypeMacro(vtkPhaseSpaceVolumeMapper, vtkUnstructuredGridVolumeMapper);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  enum Modes
+  {
+    EmissionAbsorption = 0,
+    ColumnDensity = 1
+  };
+  enum Scales
+  {
+    Linear = 0,
+    Log10 = 1
+  };
+
+  ///@{
+  /// k-buffer depth in events per pixel (each tet chord is 2 events). Default 16.
+  vtkSetClampMacro(K, int, 1, 8192);
+  vtkGetMacro(K, int);
+  ///@}
+
+  ///@{
+  /// Depth slices of the overflow voxel grid. Default 64.
+  vtkSetClampMacro(GridSlices, int, 1, 1024);
+  vtkGetMacro(GridSlices, int);
+  ///@}
+
+  ///@{
+  /// EmissionAbsorption (default) or ColumnDensity (projected density, emission only).
+  vtkSetClampMacro(Mode, int, EmissionAbsorption, ColumnDensity);
+  vtkGetMacro(Mode, int);
+  ///@}
+
+  ///@{
+  /// Transfer functions on rho (Linear) or log10(rho) (Log10, default).
+  vtkSetClampMacro(ScalarScale, int, Linear, Log10);
+  vtkGetMacro(ScalarScale, int);
+  ///@}
+
+  ///@{
+  /// Name of the cell array holding the density. Default "Density".
+  vtkSetStdStringFromCharMacro(DensityArrayName);
+  vtkGetCharFromStdStringMacro(DensityArrayName);
+  ///@}
+
+  /// The last error (empty when the last render worked), e.g. a missing GL feature.
+  const char* GetLastError() const { return this->LastError.c_str(); }
+
+  /// Which k-buffer synchronisation the GPU uses ("interlock (ARB)", "atomic spin lock").
+  const char* GetSynchronisation() const { return this->Synchronisation.c_str(); }
+
+  /// Whether this render window's context has what the mapper needs (renders nothing).
+  int IsSupported(vtkRenderWindow* window);
+
+  void Render(vtkRenderer* renderer, vtkVolume* volume) override;
+  void ReleaseGraphicsResources(vtkWindow* window) override;
+
+protected:
+  vtkPhaseSpaceVolumeMapper();
+  ~vtkPhaseSpaceVolumeMapper() override;
+
+  int K = 16;
+  int GridSlices = 64;
+  int Mode = EmissionAbsorption;
+  int ScalarScale = Log10;
+  std::string DensityArrayName = "Density";
+
+private:
+  vtkPhaseSpaceVolumeMapper(const vtkPhaseSpaceVolumeMapper&) = delete;
+  void operator=(const vtkPhaseSpaceVolumeMapper&) = delete;
+
+  struct vtkInternals;
+  std::unique_ptr<vtkInternals> Internals;
+  std::string LastError;
+  std::string Synchronisation;
+};
+
+#endif

@@ -1,0 +1,363 @@
+// The GPU mapper inside a real VTK render window (Xvfb + llvmpipe in CI), judged against the
+// exact CPU reference renderer: real and synthetic meshes, several cameras, both the
+// Lagrangian (particles-only) and the generic (connectivity) geometry path, an opaque
+// object in front of the volume, repeated renders and resizes, and a regression image.
+#include "vtkActor.h"
+#include "vtkCamera.h"
+#include "vtkCellData.h"
+#include "vtkDataArray.h"
+#include "vtkFieldData.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkMath.h"
+#include "vtkNBodySnapshotReader.h"
+#include "vtkNew.h"
+#include "vtkPNGWriter.h"
+#include "vtkPhaseSpaceReferenceRenderer.h"
+#include "vtkPhaseSpaceVolumeMapper.h"
+#include "vtkPlaneSource.h"
+#include "vtkPointData.h"
+#include "vtkPolyDataMapper.h"
+#include "vtkProperty.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
+#include "vtkTesting.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkUnstructuredGrid.h"
+#include "vtkVolume.h"
+#include "vtkVolumeProperty.h"
+#include "vtkWindowToImageFilter.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace
+{
+
+const std::string DataDir = DARKSHEET_TEST_DATA_DIR;
+const std::string OutputDir = DARKSHEET_TEST_OUTPUT_DIR;
+
+double Field(vtkDataObject* data, const char* name, int index = 0)
+{
+  auto* a = vtkDataArray::SafeDownCast(data->GetFieldData()->GetAbstractArray(name));
+  return a ? a->GetComponent(index, 0) : std::nan("");
+}
+
+vtkSmartPointer<vtkUnstructuredGrid> ReadSnapshot(int number)
+{
+  vtkNew<vtkNBodySnapshotReader> reader;
+  const std::string file = DataDir + "/gadget4-n32/hdf5/snapshot_00" + std::to_string(number) + ".hdf5";
+  reader->SetFileName(file.c_str());
+  reader->Update();
+  return reader->GetOutput();
+}
+
+// The same mesh without the Lagrangian field data, so the mapper must use the connectivity.
+vtkSmartPointer<vtkUnstructuredGrid> WithoutLagrangianFieldData(vtkUnstructuredGrid* mesh)
+{
+  auto copy = vtkSmartPointer<vtkUnstructuredGrid>::New();
+  copy->ShallowCopy(mesh);
+  vtkNew<vtkFieldData> empty;
+  copy->SetFieldData(empty);
+  return copy;
+}
+
+struct Scene
+{
+  vtkNew<vtkRenderWindow> Window;
+  vtkNew<vtkRenderer> Renderer;
+  vtkNew<vtkVolume> Volume;
+  vtkNew<vtkPhaseSpaceVolumeMapper> Mapper;
+  vtkNew<vtkVolumeProperty> Property;
+
+  // `look` supplies the transfer function's mean density and spacing (its field data).
+  Scene(vtkUnstructuredGrid* mesh, int width, int height, vtkUnstructuredGrid* look = nullptr)
+  {
+    look = look ? look : mesh;
+    this->Window->SetSize(width, height);
+    this->Window->SetMultiSamples(0);
+    this->Window->OffScreenRenderingOn();
+    this->Window->AddRenderer(this->Renderer);
+    this->Renderer->SetBackground(0.0, 0.0, 0.0);
+    this->Mapper->SetInputData(mesh);
+    vtkPhaseSpaceReferenceRenderer::SetupDefaultTransferFunctions(
+      this->Property, Field(look, "MeanDensity"), Field(look, "BoxSize") / 32.0);
+    this->Volume->SetMapper(this->Mapper);
+    this->Volume->SetProperty(this->Property);
+    this->Renderer->AddVolume(this->Volume);
+  }
+
+  vtkSmartPointer<vtkImageData> Capture()
+  {
+    this->Window->Render();
+    vtkNew<vtkWindowToImageFilter> grab;
+    grab->SetInput(this->Window);
+    grab->SetInputBufferTypeToRGB();
+    grab->ReadFrontBufferOff();
+    grab->Update();
+    vtkSmartPointer<vtkImageData> image = grab->GetOutput();
+    return image;
+  }
+};
+
+// The reference image for the scene's camera, as 8-bit RGB over a black background.
+vtkSmartPointer<vtkImageData> ReferenceImage(Scene& scene, vtkUnstructuredGrid* mesh)
+{
+  vtkNew<vtkPhaseSpaceReferenceRenderer> reference;
+  reference->SetInputData(mesh);
+  reference->SetCamera(scene.Renderer->GetActiveCamera());
+  reference->SetVolumeProperty(scene.Property);
+  const int* size = scene.Window->GetSize();
+  reference->SetImageSize(size[0], size[1]);
+  reference->Update();
+  vtkImageData* rgba = reference->GetOutput();
+  auto image = vtkSmartPointer<vtkImageData>::New();
+  image->SetDimensions(size[0], size[1], 1);
+  image->AllocateScalars(VTK_UNSIGNED_CHAR, 3);
+  auto* out = static_cast<unsigned char*>(image->GetScalarPointer());
+  vtkDataArray* in = rgba->GetPointData()->GetArray("RGBA");
+  for (vtkIdType p = 0; p < in->GetNumberOfTuples(); ++p)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      out[3 * p + c] = static_cast<unsigned char>(
+        std::lround(255.0 * std::min(1.0, std::max(0.0, in->GetComponent(p, c)))));
+    }
+  }
+  return image;
+}
+
+struct Difference
+{
+  double FractionWithin1 = 0.0; // pixels whose every channel is within 1/255
+  int Worst = 0;
+  double PSNR = 0.0;
+};
+
+Difference Compare(vtkImageData* a, vtkImageData* b)
+{
+  auto* pa = static_cast<unsigned char*>(a->GetScalarPointer());
+  auto* pb = static_cast<unsigned char*>(b->GetScalarPointer());
+  const vtkIdType pixels = a->GetNumberOfPoints();
+  vtkIdType within = 0;
+  double squared = 0.0;
+  Difference d;
+  for (vtkIdType p = 0; p < pixels; ++p)
+  {
+    int worst = 0;
+    for (int c = 0; c < 3; ++c)
+    {
+      const int diff = std::abs(int(pa[3 * p + c]) - int(pb[3 * p + c]));
+      worst = std::max(worst, diff);
+      squared += diff * diff;
+    }
+    within += worst <= 1;
+    d.Worst = std::max(d.Worst, worst);
+  }
+  d.FractionWithin1 = static_cast<double>(within) / pixels;
+  const double mse = squared / (3.0 * pixels);
+  d.PSNR = mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : 99.0;
+  return d;
+}
+
+void WritePNG(vtkImageData* image, const std::string& name)
+{
+  vtkNew<vtkPNGWriter> writer;
+  writer->SetInputData(image);
+  writer->SetFileName((OutputDir + "/" + name).c_str());
+  writer->Write();
+}
+
+void SetObliqueCamera(vtkRenderer* renderer, double box, bool parallel, double turn)
+{
+  vtkCamera* camera = renderer->GetActiveCamera();
+  const double c = 0.5 * box;
+  camera->SetFocalPoint(c, c, c);
+  camera->SetPosition(c + 2.1 * box * std::cos(turn), c + 1.3 * box * std::sin(turn), c + 1.1 * box);
+  camera->SetViewUp(0.0, 0.0, 1.0);
+  camera->SetViewAngle(30.0);
+  camera->SetParallelProjection(parallel);
+  camera->SetParallelScale(0.75 * box);
+  renderer->ResetCameraClippingRange();
+}
+
+} // namespace
+
+// Depth complexity (events per pixel, measured by the GL engine's tests): snapshot_001
+// (z = 3) up to 392, snapshot_003 (z = 0) up to 2446. K is set above that, so every event
+// is in the k-buffer; the image size keeps the k-buffer under llvmpipe's 128 MiB limit
+// for one storage buffer.
+TEST(PhaseSpaceVolumeMapper, MatchesReferenceWhenKCoversDepthComplexity)
+{
+  struct Case
+  {
+    int Snapshot, K, Width, Height;
+  };
+  for (const Case& c : { Case{ 1, 512, 128, 112 }, Case{ 3, 3072, 64, 56 } })
+  {
+    const int snapshot = c.Snapshot;
+    vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadSnapshot(snapshot);
+    for (bool generic : { false, true })
+    {
+      vtkSmartPointer<vtkUnstructuredGrid> input = generic ? WithoutLagrangianFieldData(mesh) : mesh;
+      Scene scene(input, c.Width, c.Height, mesh);
+      scene.Mapper->SetK(c.K);
+      int view = 0;
+      for (bool parallel : { false, true })
+      {
+        SetObliqueCamera(scene.Renderer, Field(mesh, "BoxSize"), parallel, 0.4 + view);
+        vtkSmartPointer<vtkImageData> gpu = scene.Capture();
+        ASSERT_STREQ(scene.Mapper->GetLastError(), "");
+        vtkSmartPointer<vtkImageData> cpu = ReferenceImage(scene, mesh);
+        const Difference d = Compare(gpu, cpu);
+        std::printf("snapshot %d %s %s: %.4f of pixels within 1/255, worst %d, PSNR %.1f dB\n",
+          snapshot, generic ? "generic" : "lagrangian", parallel ? "parallel" : "perspective",
+          d.FractionWithin1, d.Worst, d.PSNR);
+        const std::string tag = std::to_string(snapshot) + (generic ? "g" : "l") + (parallel ? "p" : "s");
+        WritePNG(gpu, "mapper-gpu-" + tag + ".png");
+        WritePNG(cpu, "mapper-cpu-" + tag + ".png");
+        EXPECT_GE(d.FractionWithin1, 0.999) << tag;
+        ++view;
+      }
+    }
+  }
+}
+
+TEST(PhaseSpaceVolumeMapper, OpaqueObjectInFrontHidesTheVolume)
+{
+  vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadSnapshot(3);
+  const double box = Field(mesh, "BoxSize");
+  Scene scene(mesh, 120, 100);
+  scene.Mapper->SetK(16);
+  SetObliqueCamera(scene.Renderer, box, true, 0.0);
+  vtkSmartPointer<vtkImageData> volumeOnly = scene.Capture();
+  // An opaque white plane between the camera and the box, covering the left half of the view.
+  vtkCamera* camera = scene.Renderer->GetActiveCamera();
+  double position[3], focal[3], up[3], right[3], direction[3];
+  camera->GetPosition(position);
+  camera->GetFocalPoint(focal);
+  camera->GetViewUp(up);
+  for (int a = 0; a < 3; ++a)
+  {
+    direction[a] = focal[a] - position[a];
+  }
+  vtkMath::Normalize(direction);
+  vtkMath::Cross(direction, up, right);
+  vtkMath::Normalize(right);
+  double center[3], p1[3], p2[3], origin[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    center[a] = position[a] + 0.5 * direction[a] * std::sqrt(vtkMath::Distance2BetweenPoints(position, focal));
+    origin[a] = center[a] - 2.0 * box * right[a] - 2.0 * box * up[a];
+    p1[a] = center[a] - 2.0 * box * up[a];          // right edge at the view's centre line
+    p2[a] = origin[a] + 4.0 * box * up[a];
+  }
+  vtkNew<vtkPlaneSource> plane;
+  plane->SetOrigin(origin);
+  plane->SetPoint1(p1);
+  plane->SetPoint2(p2);
+  vtkNew<vtkPolyDataMapper> planeMapper;
+  planeMapper->SetInputConnection(plane->GetOutputPort());
+  vtkNew<vtkActor> planeActor;
+  planeActor->SetMapper(planeMapper);
+  planeActor->GetProperty()->SetColor(1.0, 1.0, 1.0);
+  planeActor->GetProperty()->LightingOff();
+  scene.Renderer->AddActor(planeActor);
+  vtkSmartPointer<vtkImageData> withPlane = scene.Capture();
+  WritePNG(withPlane, "mapper-opaque-plane.png");
+  auto* a = static_cast<unsigned char*>(volumeOnly->GetScalarPointer());
+  auto* b = static_cast<unsigned char*>(withPlane->GetScalarPointer());
+  int dims[3];
+  withPlane->GetDimensions(dims);
+  vtkIdType leftWrong = 0, rightWrong = 0, leftPixels = 0, rightPixels = 0;
+  for (int y = 0; y < dims[1]; ++y)
+  {
+    for (int x = 0; x < dims[0]; ++x)
+    {
+      const vtkIdType p = 3 * (static_cast<vtkIdType>(y) * dims[0] + x);
+      if (x < dims[0] / 2 - 1)
+      {
+        ++leftPixels;
+        leftWrong += !(b[p] == 255 && b[p + 1] == 255 && b[p + 2] == 255);
+      }
+      else if (x > dims[0] / 2 + 1)
+      {
+        ++rightPixels;
+        rightWrong += std::abs(a[p] - b[p]) + std::abs(a[p + 1] - b[p + 1]) +
+            std::abs(a[p + 2] - b[p + 2]) > 0;
+      }
+    }
+  }
+  // Behind the plane nothing of the volume may show; beside it the image is unchanged.
+  EXPECT_EQ(leftWrong, 0) << "of " << leftPixels;
+  EXPECT_EQ(rightWrong, 0) << "of " << rightPixels;
+}
+
+TEST(PhaseSpaceVolumeMapper, SmallKStaysClose)
+{
+  vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadSnapshot(3);
+  Scene scene(mesh, 128, 128);
+  SetObliqueCamera(scene.Renderer, Field(mesh, "BoxSize"), false, 0.7);
+  vtkSmartPointer<vtkImageData> cpu;
+  for (int k : { 4, 8, 16, 32 })
+  {
+    scene.Mapper->SetK(k);
+    vtkSmartPointer<vtkImageData> gpu = scene.Capture();
+    if (!cpu)
+    {
+      cpu = ReferenceImage(scene, mesh);
+    }
+    const Difference d = Compare(gpu, cpu);
+    std::printf("K = %2d: %.4f of pixels within 1/255, worst %d, PSNR %.1f dB\n", k,
+      d.FractionWithin1, d.Worst, d.PSNR);
+    // The voxel grid keeps mass exactly but averages density within a slice; the default
+    // transfer function's opacity is smooth in log density, so the error stays small.
+    EXPECT_GT(d.PSNR, 30.0) << "K = " << k;
+  }
+}
+
+TEST(PhaseSpaceVolumeMapper, SurvivesResizeAndRepeatedRenders)
+{
+  vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadSnapshot(2);
+  Scene scene(mesh, 64, 64);
+  SetObliqueCamera(scene.Renderer, Field(mesh, "BoxSize"), false, 1.0);
+  vtkSmartPointer<vtkImageData> first = scene.Capture();
+  for (int size : { 96, 50, 64 })
+  {
+    scene.Window->SetSize(size, size + 7);
+    scene.Capture();
+  }
+  scene.Window->SetSize(64, 64);
+  vtkSmartPointer<vtkImageData> again = scene.Capture();
+  EXPECT_EQ(Compare(first, again).Worst, 0);
+  scene.Window->ReleaseGraphicsResources(scene.Window);
+  vtkSmartPointer<vtkImageData> afterRelease = scene.Capture();
+  EXPECT_EQ(Compare(first, afterRelease).Worst, 0);
+}
+
+// Regression image of the GPU mapper (K = 16, the default) on the real z = 0 snapshot.
+// The baseline was compared with the CPU reference (PSNR printed above) and looked at.
+// Threshold 10 (vtkTesting's summed excess over its per-pixel tolerance): llvmpipe is
+// deterministic, real GPUs differ only by float rounding in a few edge pixels.
+TEST(PhaseSpaceVolumeMapper, RegressionImage)
+{
+  vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadSnapshot(3);
+  Scene scene(mesh, 200, 200);
+  SetObliqueCamera(scene.Renderer, Field(mesh, "BoxSize"), false, 0.3);
+  vtkSmartPointer<vtkImageData> gpu = scene.Capture();
+  const Difference d = Compare(gpu, ReferenceImage(scene, mesh));
+  std::printf("regression view, K = 16 vs reference: %.4f of pixels within 1/255, PSNR %.1f dB\n",
+    d.FractionWithin1, d.PSNR);
+  EXPECT_GT(d.PSNR, 30.0);
+  vtkNew<vtkTesting> testing;
+  testing->AddArgument("-T");
+  testing->AddArgument(OutputDir.c_str());
+  testing->AddArgument("-V");
+  const std::string baseline = DataDir + "/Baseline/TestPhaseSpaceVolumeMapper.png";
+  testing->AddArgument(baseline.c_str());
+  testing->SetRenderWindow(scene.Window);
+  EXPECT_EQ(testing->RegressionTest(10.0), vtkTesting::PASSED);
+}
