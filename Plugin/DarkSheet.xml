@@ -245,6 +245,37 @@
         <Documentation>Thickness over which the opacity map's opacity is reached.</Documentation>
       </DoubleVectorProperty>
     </SourceProxy>
+    <SourceProxy name="PhaseSpaceColumnDensity" class="vtkPhaseSpaceColumnDensity"
+                 label="Phase Space Column Density (GPU)">
+      <Documentation short_help="Mass map of a phase-space mesh as float image data, on the GPU.">
+        Projects a tetrahedral mesh with a cell Density (overlapping tets add up) along
+        ViewDirection with a parallel view fitted to its bounds and outputs an image whose
+        ColumnDensity holds, per pixel, the exact mass in its column divided by the pixel area
+        (field data PixelArea, MassInView), e.g. for lensing or surface-density maps. Runs on
+        DarkSheet's GPU engine in an offscreen OpenGL 4.3 context of its own.
+      </Documentation>
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups"><Group name="sources"/><Group name="filters"/></ProxyGroupDomain>
+        <DataTypeDomain name="input_type"><DataType value="vtkUnstructuredGrid"/></DataTypeDomain>
+        <Documentation>A tetrahedral mesh with a cell Density array.</Documentation>
+      </InputProperty>
+      <DoubleVectorProperty name="ViewDirection" command="SetViewDirection"
+                            number_of_elements="3" default_values="0 0 -1">
+        <Documentation>Line of sight: the direction the rays travel.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="ViewUp" command="SetViewUp" number_of_elements="3"
+                            default_values="0 1 0">
+        <Documentation>Up direction of the image.</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="Resolution" command="SetResolution" number_of_elements="2"
+                         default_values="512 512">
+        <Documentation>Image size in pixels (square pixels; the mesh is fitted inside).</Documentation>
+      </IntVectorProperty>
+      <StringVectorProperty name="DensityArrayName" command="SetDensityArrayName"
+                            number_of_elements="1" default_values="Density">
+        <Documentation>Cell array holding the density.</Documentation>
+      </StringVectorProperty>
+    </SourceProxy>
   </ProxyGroup>
 
   <!-- ==================================================================== -->

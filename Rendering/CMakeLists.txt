@@ -1,4 +1,5 @@
 set(classes
+  vtkPhaseSpaceColumnDensity
   vtkPhaseSpaceReferenceRenderer
   vtkPhaseSpaceVolumeMapper)
 # Its API speaks the core's types, so it is not client-server wrapped.
