@@ -43,3 +43,14 @@ add_test(NAME Python.PhaseSpaceRepresentation
 set_tests_properties(Python.PhaseSpaceRepresentation PROPERTIES
   ENVIRONMENT "${smoke_env};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}"
   LABELS python TIMEOUT 600)
+
+# The same representation check inside the real Qt GUI (paraview --script, under the test
+# driver's display). The GUI exits 0 even when a script fails, so success is what it prints.
+add_test(NAME GUI.PhaseSpaceRepresentation
+  COMMAND "${PARAVIEW_EXECUTABLE}"
+    "--script=${CMAKE_CURRENT_SOURCE_DIR}/TestPhaseSpaceRepresentation.py" --exit)
+set_tests_properties(GUI.PhaseSpaceRepresentation PROPERTIES
+  ENVIRONMENT "${smoke_env};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}/gui"
+  PASS_REGULAR_EXPRESSION "DarkSheet representation matches the reference"
+  FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL"
+  LABELS python TIMEOUT 600)
