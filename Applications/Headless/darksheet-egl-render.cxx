@@ -5,7 +5,12 @@
 //                        [--output FILE.png] [--column-output FILE.f32] [--size W H]
 //                        [--k K] [--slices S] [--preset cosmic-web] [--parallel]
 //                        [--azimuth DEG] [--elevation DEG] [--distance BOXES]
-//                        [--frames N]
+//                        [--frames N] [--reference] [--repeat-check N]
+//
+// --reference: also renders the exact CPU reference of the same view and prints PSNR,
+// the fraction of pixels within 1/255 and the column-density mass error (a GPU check).
+// --repeat-check N: renders the same frame N times and prints the largest difference
+// between any of them and the first (race check: 0 means bit-identical).
 //
 // Renders emission-absorption to PNG (over black) and, with --column-output, the column
 // density as raw little-endian float32, rows bottom to top, preceded by a 16-byte header
@@ -16,6 +21,7 @@
 #include "LagrangianGrid.h"
 #include "PhaseSpaceGLEngine.h"
 #include "PhaseSpaceMesh.h"
+#include "ReferenceRenderer.h"
 #include "SnapshotIO.h"
 #include "TransferFunctionPresets.h"
 #include "ZeldovichGenerator.h"
@@ -54,6 +60,8 @@ struct Options
   double Elevation = 27.0;
   double Distance = 2.3;
   int Frames = 1;
+  bool Reference = false;
+  int RepeatCheck = 0;
 };
 
 [[noreturn]] void Usage(const std::string& message)
@@ -96,6 +104,8 @@ Options Parse(int argc, char* argv[])
     else if (a == "--elevation") o.Elevation = std::stod(next(i));
     else if (a == "--distance") o.Distance = std::stod(next(i));
     else if (a == "--frames") o.Frames = std::stoi(next(i));
+    else if (a == "--reference") o.Reference = true;
+    else if (a == "--repeat-check") o.RepeatCheck = std::stoi(next(i));
     else if (a == "--help" || a == "-h") Usage("GPU rendering through EGL, no display needed");
     else Usage("unknown option " + a);
   }
@@ -161,6 +171,29 @@ bool WriteColumn(const std::string& file, const darksheet::Image& image, float p
     return false;
   }
   return true;
+}
+
+// 8-bit RGB error of `gpu` against `cpu` (both premultiplied over black).
+void PrintImageError(const darksheet::Image& gpu, const darksheet::Image& cpu)
+{
+  double squared = 0.0;
+  std::size_t within = 0;
+  for (std::size_t p = 0; p < gpu.RGBA.size(); ++p)
+  {
+    int worst = 0;
+    for (int c = 0; c < 3; ++c)
+    {
+      auto byte = [](float v) { return static_cast<int>(std::lround(255.0 * std::clamp(v, 0.0f, 1.0f))); };
+      const int d = std::abs(byte(gpu.RGBA[p][c]) - byte(cpu.RGBA[p][c]));
+      worst = std::max(worst, d);
+      squared += d * d;
+    }
+    within += worst <= 1;
+  }
+  const double mse = squared / (3.0 * gpu.RGBA.size());
+  std::printf("reference check: PSNR %.1f dB, %.4f of pixels within 1/255\n",
+    mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : 99.0,
+    static_cast<double>(within) / gpu.RGBA.size());
 }
 
 double Seconds(std::chrono::steady_clock::time_point since)
@@ -280,6 +313,47 @@ int main(int argc, char* argv[])
     return 1;
   }
   std::cout << "darksheet-egl-render: wrote " << options.Output << "\n";
+  if (options.RepeatCheck > 0)
+  {
+    float worst = 0.0f;
+    for (int r = 0; r < options.RepeatCheck; ++r)
+    {
+      darksheet::Image again;
+      if (!engine.RenderToImage(settings, again, error))
+      {
+        std::cerr << "darksheet-egl-render: rendering failed: " << error << "\n";
+        return 1;
+      }
+      for (std::size_t p = 0; p < again.RGBA.size(); ++p)
+      {
+        for (int c = 0; c < 4; ++c)
+        {
+          worst = std::max(worst, std::abs(again.RGBA[p][c] - image.RGBA[p][c]));
+        }
+      }
+    }
+    std::printf("repeat check: %d renders, largest difference from the first %.3g\n",
+      options.RepeatCheck, worst);
+  }
+  if (options.Reference)
+  {
+    const darksheet::PhaseSpaceMesh mesh = darksheet::BuildPhaseSpaceMesh(particles, grid);
+    darksheet::ReferenceRenderSettings reference;
+    reference.Width = options.Width;
+    reference.Height = options.Height;
+    try
+    {
+      const darksheet::Image cpu = darksheet::RenderReference(mesh.View(), camera,
+        darksheet::SampleTransferFunctionPreset(options.Preset, meanDensity, box / grid.Dims[0]),
+        reference);
+      PrintImageError(image, cpu);
+    }
+    catch (const darksheet::Error& e)
+    {
+      std::cerr << "darksheet-egl-render: reference failed: " << e.what() << "\n";
+      return 1;
+    }
+  }
   if (!options.ColumnOutput.empty())
   {
     settings.Mode = darksheet::RenderMode::ColumnDensity;

@@ -1,0 +1,105 @@
+#!/usr/bin/env bash
+# One-shot GPU harness. Two steps:
+#
+#   Utilities/gpu-harness.sh pack          # here: build and bundle what must travel
+#   bash .gpu-bundle/gpu-harness.sh run    # on a GPU machine with only a driver
+#
+# `pack` builds darksheet-egl-render (Release) and copies it with the shared libraries it
+# needs (except libc and the GL/EGL driver stack, which the GPU machine provides; the
+# glvnd loaders come as Debian packages in .gpu-bundle/debs) into .gpu-bundle/, checked to
+# stay under 64 MiB. `run` then prints one table:
+#   correctness: GPU against the exact CPU reference (Zel'dovich 64^3, K covering the
+#                depth complexity), and a race check (the same frame 10 times);
+#   timing:      median frame time at 1920x1080 for 128^3 and 256^3, still (K = 16, 64
+#                slices) and interactive (K = 4, 16 slices).
+# DARKSHEET_HARNESS_QUICK=1 shrinks everything for a dry run on a CPU (llvmpipe).
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+
+pack()
+{
+  local root bundle build
+  root="$(cd "$here/.." && pwd)"
+  bundle="$root/.gpu-bundle"
+  build="${DARKSHEET_BUILD_DIR:-$root/build}"
+  bash "$root/Utilities/install-deps.sh"
+  cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build "$build" -j "$(nproc)" --target darksheet-egl-render
+  rm -rf "$bundle"
+  mkdir -p "$bundle/bin" "$bundle/lib" "$bundle/debs"
+  cp "$build/bin/darksheet-egl-render" "$bundle/bin/"
+  cp "$here/gpu-harness.sh" "$bundle/"
+  # Every resolved library except the C runtime and the GL/EGL stack.
+  ldd "$build/bin/darksheet-egl-render" | awk '/=> \// {print $3}' | while read -r lib; do
+    case "$(basename "$lib")" in
+      libc.so*|libm.so*|libdl.so*|libpthread.so*|librt.so*|ld-linux*|libGL*|libEGL*|libGLX*|libGLdispatch*|libOpenGL*) ;;
+      *) cp -L "$lib" "$bundle/lib/" ;;
+    esac
+  done
+  (cd "$bundle/debs" && apt-get download libegl1 libglvnd0 libopengl0 libgl1 libglx0 >/dev/null 2>&1) \
+    || echo "gpu-harness: could not download the glvnd loader packages; the GPU machine must have them" >&2
+  local size
+  size=$(du -sm "$bundle" | cut -f1)
+  echo "gpu-harness: bundle $bundle is ${size} MiB"
+  if [ "$size" -ge 64 ]; then
+    echo "gpu-harness: bundle over 64 MiB" >&2
+    exit 1
+  fi
+}
+
+run()
+{
+  local bundle="$here"
+  # The glvnd EGL/GL loaders, unless the machine has them (the NVIDIA driver brings only
+  # its vendor libraries).
+  if ! ldconfig -p 2>/dev/null | grep -q "libEGL.so.1 "; then
+    for deb in "$bundle"/debs/*.deb; do
+      [ -e "$deb" ] && dpkg -x "$deb" / 2>/dev/null || true
+    done
+  fi
+  command -v ldconfig >/dev/null && ldconfig 2>/dev/null || true
+  if [ -f /usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json ] && [ -z "${__EGL_VENDOR_LIBRARY_FILENAMES:-}" ]; then
+    export __EGL_VENDOR_LIBRARY_FILENAMES=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
+  fi
+  export LD_LIBRARY_PATH="$bundle/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+  unset DISPLAY
+  local exe="$bundle/bin/darksheet-egl-render" out="${OUT:-/tmp}/darksheet-harness"
+  mkdir -p "$out"
+  local quick="${DARKSHEET_HARNESS_QUICK:-0}"
+  local cgrid=64 csize="256 256" ck=4096 w=1920 h=1080 grids="128 256" frames=5
+  if [ "$quick" = 1 ]; then
+    cgrid=16 csize="64 64" ck=512 w=160 h=90 grids="16 32" frames=2
+  fi
+  echo "## DarkSheet GPU harness"
+  echo
+  "$exe" --grid 16 --size 8 8 --output "$out/probe.png" 2>&1 | grep "EGL\|GL " | sed 's/^/    /' || true
+  echo
+  echo "| check | setting | result |"
+  echo "|---|---|---|"
+  local result
+  result=$("$exe" --grid "$cgrid" --box 100000 --size $csize --k "$ck" --slices 64 --reference \
+    --output "$out/correctness.png" 2>"$out/correctness.log" | grep "reference check" || echo "FAILED (see correctness.log)")
+  echo "| GPU vs exact reference | Zel'dovich ${cgrid}^3, ${csize/ /x}, K=$ck | ${result#reference check: } |"
+  result=$("$exe" --grid "$cgrid" --size $csize --k 8 --repeat-check 10 --output "$out/race.png" \
+    2>"$out/race.log" | grep "repeat check" || echo "FAILED (see race.log)")
+  echo "| race check (K=8, grid in use) | same frame 10x | ${result#repeat check: } |"
+  echo
+  echo "| particles | image | mode | K | slices | median frame ms |"
+  echo "|---|---|---|---|---|---|"
+  for g in $grids; do
+    for mode in still interactive; do
+      local k=16 s=64
+      [ "$mode" = interactive ] && k=4 && s=16
+      local ms
+      ms=$("$exe" --grid "$g" --size "$w" "$h" --k "$k" --slices "$s" --frames "$frames" \
+        --output "$out/timing-$g-$mode.png" 2>&1 | sed -n 's/.*median \([0-9.]*\) ms.*/\1/p')
+      echo "| ${g}^3 | ${w}x${h} | $mode | $k | $s | ${ms:-FAILED} |"
+    done
+  done
+}
+
+case "${1:-}" in
+  pack) pack ;;
+  run) run ;;
+  *) echo "usage: $0 pack | run" >&2; exit 2 ;;
+esac
