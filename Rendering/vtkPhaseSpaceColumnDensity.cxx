@@ -176,27 +176,7 @@ int vtkPhaseSpaceColumnDensity::RequestData(
   try
   {
     std::vector<float> pointCopy;
-    const vtkPhaseSpaceCoreBridge::LagrangianInfo lagrangian =
-      vtkPhaseSpaceCoreBridge::GetLagrangianInfo(input);
-    if (lagrangian.Valid)
-    {
-      auto* xyz = vtkFloatArray::SafeDownCast(input->GetPoints()->GetData());
-      in.Engine->SetLagrangianParticles(
-        xyz->GetPointer(0), lagrangian.Dims.data(), lagrangian.BoxSize, lagrangian.TetrahedronMass);
-    }
-    else
-    {
-      const darksheet::TetMeshView mesh =
-        vtkPhaseSpaceCoreBridge::ViewTetMesh(input, this->DensityArrayName, pointCopy);
-      std::vector<std::uint32_t> wide;
-      const std::uint32_t* conn = mesh.Connectivity32;
-      if (!conn)
-      {
-        wide.assign(mesh.Connectivity64, mesh.Connectivity64 + 4 * mesh.NumberOfTets);
-        conn = wide.data();
-      }
-      in.Engine->SetTetrahedra(mesh.Points, mesh.NumberOfPoints, conn, mesh.Density, mesh.NumberOfTets);
-    }
+    vtkPhaseSpaceCoreBridge::UploadGeometry(*in.Engine, input, this->DensityArrayName, pointCopy);
     in.Engine->SetCamera(camera);
     darksheet::GPURenderSettings settings;
     settings.Width = width;

@@ -18,6 +18,7 @@
 #include "vtkVolumeProperty.h"
 
 #include "Error.h"
+#include "PhaseSpaceGLEngine.h"
 
 #include <algorithm>
 #include <cmath>
@@ -181,4 +182,27 @@ vtkPhaseSpaceCoreBridge::LagrangianInfo vtkPhaseSpaceCoreBridge::GetLagrangianIn
   info.Valid = n > 0 && static_cast<double>(n) == count->GetComponent(0, 0) &&
     input->GetNumberOfPoints() >= static_cast<vtkIdType>(n) && info.TetrahedronMass > 0.0;
   return info;
+}
+
+void vtkPhaseSpaceCoreBridge::UploadGeometry(darksheet::PhaseSpaceGLEngine& engine,
+  vtkUnstructuredGrid* input, const std::string& densityName, std::vector<float>& pointCopy)
+{
+  const LagrangianInfo lagrangian = GetLagrangianInfo(input);
+  if (lagrangian.Valid)
+  {
+    auto* xyz = vtkFloatArray::SafeDownCast(input->GetPoints()->GetData());
+    engine.SetLagrangianParticles(
+      xyz->GetPointer(0), lagrangian.Dims.data(), lagrangian.BoxSize, lagrangian.TetrahedronMass);
+    return;
+  }
+  const darksheet::TetMeshView mesh = ViewTetMesh(input, densityName, pointCopy);
+  std::vector<std::uint32_t> wide; // the engine takes 32-bit indices
+  const std::uint32_t* connectivity = mesh.Connectivity32;
+  if (!connectivity)
+  {
+    wide.assign(mesh.Connectivity64, mesh.Connectivity64 + 4 * mesh.NumberOfTets);
+    connectivity = wide.data();
+  }
+  engine.SetTetrahedra(
+    mesh.Points, mesh.NumberOfPoints, connectivity, mesh.Density, mesh.NumberOfTets);
 }

@@ -22,6 +22,10 @@
 #include <string>
 #include <vector>
 
+namespace darksheet
+{
+class PhaseSpaceGLEngine;
+}
 class vtkCamera;
 class vtkUnstructuredGrid;
 class vtkVolumeProperty;
@@ -57,6 +61,12 @@ public:
     double TetrahedronMass = 0.0;
   };
   static LagrangianInfo GetLagrangianInfo(vtkUnstructuredGrid* input);
+
+  /// Hands the mesh to the GPU engine: the Lagrangian particles alone when the field data
+  /// allows it (tets rebuilt on the GPU), else points, connectivity and `densityName`.
+  /// Throws darksheet::Error like ViewTetMesh. `pointCopy` must outlive the call only.
+  static void UploadGeometry(darksheet::PhaseSpaceGLEngine& engine, vtkUnstructuredGrid* input,
+    const std::string& densityName, std::vector<float>& pointCopy);
 
 protected:
   vtkPhaseSpaceCoreBridge() = default;

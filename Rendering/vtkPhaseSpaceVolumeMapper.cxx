@@ -125,27 +125,7 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
     // Geometry: upload only when the input changed.
     if (in.GeometryInput != input || in.GeometryTime < input->GetMTime())
     {
-      const vtkPhaseSpaceCoreBridge::LagrangianInfo lagrangian =
-        vtkPhaseSpaceCoreBridge::GetLagrangianInfo(input);
-      if (lagrangian.Valid)
-      {
-        auto* xyz = vtkFloatArray::SafeDownCast(input->GetPoints()->GetData());
-        in.Engine->SetLagrangianParticles(
-          xyz->GetPointer(0), lagrangian.Dims.data(), lagrangian.BoxSize, lagrangian.TetrahedronMass);
-      }
-      else
-      {
-        const darksheet::TetMeshView mesh =
-          vtkPhaseSpaceCoreBridge::ViewTetMesh(input, this->DensityArrayName, in.PointCopy);
-        std::vector<std::uint32_t> connectivity;
-        const std::uint32_t* conn = mesh.Connectivity32;
-        if (!conn)
-        {
-          connectivity.assign(mesh.Connectivity64, mesh.Connectivity64 + 4 * mesh.NumberOfTets);
-          conn = connectivity.data();
-        }
-        in.Engine->SetTetrahedra(mesh.Points, mesh.NumberOfPoints, conn, mesh.Density, mesh.NumberOfTets);
-      }
+      vtkPhaseSpaceCoreBridge::UploadGeometry(*in.Engine, input, this->DensityArrayName, in.PointCopy);
       in.GeometryInput = input;
       in.GeometryTime = input->GetMTime();
     }
