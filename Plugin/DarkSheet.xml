@@ -322,8 +322,23 @@
           <Entry value="1" text="Log10"/>
         </EnumerationDomain>
         <Documentation>
-          Whether the transfer functions apply to the density or to log10 of the density
-          (the default, which shows sheets, filaments and halos alike).
+          Whether the colour-map editor's transfer functions apply to the density or to
+          log10 of the density (the default, which shows sheets, filaments and halos alike).
+          Turn on Log Scale in the colour-map editor so that its nodes are densities.
+        </Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="TransferFunctionMode" label="Transfer Function"
+                         command="SetUsePresetTransferFunction" number_of_elements="1"
+                         default_values="1">
+        <EnumerationDomain name="enum">
+          <Entry value="1" text="DarkSheet Cosmic Web (automatic)"/>
+          <Entry value="0" text="Color Map Editor"/>
+        </EnumerationDomain>
+        <Documentation>
+          DarkSheet Cosmic Web (the default) places a ramp on log10 density around the
+          snapshot's mean density that shows voids clear, sheets purple, filaments orange
+          and halo cores white, whatever the snapshot's units, so the first image shows its
+          caustics. Color Map Editor uses ParaView's colour and opacity maps instead.
         </Documentation>
       </IntVectorProperty>
     </RepresentationProxy>
@@ -345,6 +360,7 @@
             <Property name="KBufferSize"/>
             <Property name="GridSlices"/>
             <Property name="PhaseSpaceMode"/>
+            <Property name="TransferFunctionMode"/>
             <Property name="DensityScale"/>
           </PropertyGroup>
         </ExposedProperties>

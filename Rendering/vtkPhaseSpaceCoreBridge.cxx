@@ -19,6 +19,7 @@
 
 #include "Error.h"
 #include "PhaseSpaceGLEngine.h"
+#include "TransferFunctionPresets.h"
 
 #include <algorithm>
 #include <cmath>
@@ -205,4 +206,35 @@ void vtkPhaseSpaceCoreBridge::UploadGeometry(darksheet::PhaseSpaceGLEngine& engi
   }
   engine.SetTetrahedra(
     mesh.Points, mesh.NumberOfPoints, connectivity, mesh.Density, mesh.NumberOfTets);
+}
+
+darksheet::TransferFunction vtkPhaseSpaceCoreBridge::PresetTransferFunction(
+  vtkUnstructuredGrid* input, const std::string& densityName)
+{
+  vtkFieldData* fd = input->GetFieldData();
+  auto field = [&](const char* name, int index) {
+    auto* a = vtkDataArray::SafeDownCast(fd->GetAbstractArray(name));
+    return a && a->GetNumberOfValues() > index ? a->GetComponent(index, 0) : -1.0;
+  };
+  double mean = field("MeanDensity", 0);
+  double spacing = field("BoxSize", 0) / field("LagrangianDimensions", 0);
+  if (!(mean > 0.0))
+  {
+    auto* density = vtkFloatArray::SafeDownCast(input->GetCellData()->GetArray(densityName.c_str()));
+    if (!density || density->GetNumberOfTuples() == 0)
+    {
+      throw darksheet::Error("input has no float cell array '" + densityName + "'");
+    }
+    std::vector<float> values(density->GetPointer(0), density->GetPointer(0) + density->GetNumberOfTuples());
+    std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+    mean = values[values.size() / 2];
+  }
+  if (!(spacing > 0.0) || !std::isfinite(spacing))
+  {
+    double b[6];
+    input->GetBounds(b);
+    const double volume = (b[1] - b[0]) * (b[3] - b[2]) * (b[5] - b[4]);
+    spacing = std::cbrt(6.0 * volume / std::max<vtkIdType>(1, input->GetNumberOfCells()));
+  }
+  return darksheet::SampleTransferFunctionPreset("cosmic-web", mean, spacing);
 }

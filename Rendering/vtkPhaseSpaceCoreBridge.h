@@ -62,6 +62,12 @@ public:
   };
   static LagrangianInfo GetLagrangianInfo(vtkUnstructuredGrid* input);
 
+  /// DarkSheet's "cosmic-web" preset for this mesh: placed at its field data MeanDensity
+  /// (else the median of `densityName`), opacity unit distance the Lagrangian spacing
+  /// (else the cube root of the mean cell volume, from the bounds and the cell count).
+  static darksheet::TransferFunction PresetTransferFunction(
+    vtkUnstructuredGrid* input, const std::string& densityName);
+
   /// Hands the mesh to the GPU engine: the Lagrangian particles alone when the field data
   /// allows it (tets rebuilt on the GPU), else points, connectivity and `densityName`.
   /// Throws darksheet::Error like ViewTetMesh. `pointCopy` must outlive the call only.

@@ -2,6 +2,7 @@
 
 #include "vtkCamera.h"
 #include "vtkColorTransferFunction.h"
+#include "vtkLogger.h"
 #include "vtkMatrix4x4.h"
 #include "vtkObjectFactory.h"
 #include "vtkOpenGLRenderWindow.h"
@@ -117,7 +118,8 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
     }
     in.Initialized = true;
     this->Synchronisation = in.Engine->GetCapabilities().KBufferSynchronisation;
-    vtkDebugMacro("k-buffer synchronisation: " << this->Synchronisation);
+    vtkLog(INFO, "DarkSheet phase-space mapper on " << in.Engine->GetCapabilities().Renderer
+                   << ", k-buffer synchronisation: " << this->Synchronisation);
   }
 
   try
@@ -130,13 +132,19 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
       in.GeometryTime = input->GetMTime();
     }
     vtkVolumeProperty* property = volume->GetProperty();
-    if (in.TransferFunctionTime < PropertyTime(property) ||
-      in.TransferFunctionScale != this->ScalarScale)
+    // Scale code -1 stands for the preset, so switching modes always re-uploads.
+    const int scaleCode = this->UsePresetTransferFunction ? -2 : this->ScalarScale;
+    const vtkMTimeType tfTime =
+      this->UsePresetTransferFunction ? input->GetMTime() : PropertyTime(property);
+    if (in.TransferFunctionTime < tfTime || in.TransferFunctionScale != scaleCode)
     {
-      in.Engine->SetTransferFunction(vtkPhaseSpaceCoreBridge::ConvertTransferFunction(property,
-        this->ScalarScale == Log10 ? darksheet::ScalarScale::Log10 : darksheet::ScalarScale::Linear));
-      in.TransferFunctionTime = PropertyTime(property);
-      in.TransferFunctionScale = this->ScalarScale;
+      in.Engine->SetTransferFunction(this->UsePresetTransferFunction
+          ? vtkPhaseSpaceCoreBridge::PresetTransferFunction(input, this->DensityArrayName)
+          : vtkPhaseSpaceCoreBridge::ConvertTransferFunction(property,
+              this->ScalarScale == Log10 ? darksheet::ScalarScale::Log10
+                                         : darksheet::ScalarScale::Linear));
+      in.TransferFunctionTime = tfTime;
+      in.TransferFunctionScale = scaleCode;
     }
   }
   catch (const darksheet::Error& e)
@@ -239,4 +247,5 @@ void vtkPhaseSpaceVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "ScalarScale: " << (this->ScalarScale == Log10 ? "Log10" : "Linear") << "\n";
   os << indent << "DensityArrayName: " << this->DensityArrayName << "\n";
   os << indent << "Synchronisation: " << this->Synchronisation << "\n";
+  os << indent << "UsePresetTransferFunction: " << this->UsePresetTransferFunction << "\n";
 }

@@ -78,6 +78,20 @@ public:
   vtkGetCharFromStdStringMacro(DensityArrayName);
   ///@}
 
+  ///@{
+  /**
+   * When on, the volume property's transfer functions are ignored and DarkSheet's
+   * "cosmic-web" preset is used on log10(Density), placed around the mesh's mean density
+   * (field data MeanDensity, else the median cell density) with the Lagrangian spacing
+   * as opacity unit distance: a first image that shows sheets, filaments and halos for any
+   * snapshot. Default off (the volume property rules); ParaView's representation starts
+   * with it on.
+   */
+  vtkSetMacro(UsePresetTransferFunction, bool);
+  vtkGetMacro(UsePresetTransferFunction, bool);
+  vtkBooleanMacro(UsePresetTransferFunction, bool);
+  ///@}
+
   /// The last error (empty when the last render worked), e.g. a missing GL feature.
   const char* GetLastError() const { return this->LastError.c_str(); }
 
@@ -99,6 +113,7 @@ protected:
   int Mode = EmissionAbsorption;
   int ScalarScale = Log10;
   std::string DensityArrayName = "Density";
+  bool UsePresetTransferFunction = false;
 
 private:
   vtkPhaseSpaceVolumeMapper(const vtkPhaseSpaceVolumeMapper&) = delete;

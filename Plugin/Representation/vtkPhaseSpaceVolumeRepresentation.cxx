@@ -9,6 +9,7 @@ vtkPhaseSpaceVolumeRepresentation::vtkPhaseSpaceVolumeRepresentation()
 {
   this->AddVolumeMapper(MapperName, this->Mapper);
   this->SetActiveVolumeMapper(MapperName);
+  this->Mapper->UsePresetTransferFunctionOn(); // overridden by the XML default anyway
 }
 
 vtkPhaseSpaceVolumeRepresentation::~vtkPhaseSpaceVolumeRepresentation() = default;
@@ -41,6 +42,11 @@ void vtkPhaseSpaceVolumeRepresentation::SetMode(int mode)
 void vtkPhaseSpaceVolumeRepresentation::SetScalarScale(int scale)
 {
   this->Mapper->SetScalarScale(scale);
+}
+
+void vtkPhaseSpaceVolumeRepresentation::SetUsePresetTransferFunction(bool preset)
+{
+  this->Mapper->SetUsePresetTransferFunction(preset);
 }
 
 void vtkPhaseSpaceVolumeRepresentation::PrintSelf(ostream& os, vtkIndent indent)

@@ -42,6 +42,7 @@ public:
   void SetGridSlices(int slices);
   void SetMode(int mode);
   void SetScalarScale(int scale);
+  void SetUsePresetTransferFunction(bool preset);
   ///@}
 
   vtkPhaseSpaceVolumeMapper* GetPhaseSpaceMapper();

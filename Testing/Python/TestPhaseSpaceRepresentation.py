@@ -39,6 +39,7 @@ display.SetRepresentationType("Phase Space Volume")
 ColorBy(display, ("CELLS", "Density"))
 display.KBufferSize = 512
 display.DensityScale = "Log10"
+display.TransferFunctionMode = "Color Map Editor"
 
 # Log colour and opacity maps over the density range of the snapshot.
 mesh = servermanager.Fetch(reader)
@@ -103,6 +104,23 @@ if within < 0.999:
 # pvpython's exit hits a GLXBadContext in VTK's FXAA teardown (not diagnosed yet).
 display.PhaseSpaceMode = "Column Density"
 Render(view)
+# The default transfer function (DarkSheet's automatic preset) must give a first image
+# that shows the web: a good part of the view lit, nothing saturated everywhere.
+display.TransferFunctionMode = "DarkSheet Cosmic Web (automatic)"
+display.PhaseSpaceMode = "Emission-Absorption"
+display.KBufferSize = 16
+Render(view)
+first = os.path.join(output, "PhaseSpaceRepresentationDefault.png")
+SaveScreenshot(first, view, ImageResolution=[128, 112])
+png.SetFileName(first)
+png.Modified()
+png.Update()
+lit = vtk_to_numpy(png.GetOutput().GetPointData().GetScalars())[:, :3].max(axis=1)
+fraction = float((lit > 20).mean())
+print(f"default first image: {fraction:.2f} of pixels lit, {float((lit > 250).mean()):.3f} saturated")
+if not (0.2 < fraction and (lit > 250).mean() < 0.2):
+    print("FAIL: the default transfer function does not show the web")
+    status = 1
 if status:
     sys.exit(status)
 print("DarkSheet representation matches the reference")
