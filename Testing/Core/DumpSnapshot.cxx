@@ -1,11 +1,14 @@
 // DumpSnapshot <snapshot> <out.bin>: reads PartType1 of a snapshot with darksheet::ReadSnapshot
 // and writes what it got as N (uint64), IDs (uint64[N]), positions (float64[N][3]), native
 // byte order, file order. Testing/Python/TestReaderAgainstYt.py compares this with yt.
+// DumpSnapshot --convert <snapshot> <out> hdf5|format2: rewrites the snapshot with our
+// writer (GADGET-4 HDF5, or format 2 with the GADGET-2 header), so yt can check the writer.
 #include "Error.h"
 #include "SnapshotIO.h"
 
 #include <cstdint>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 namespace
@@ -34,8 +37,39 @@ bool Dump(const darksheet::ParticleSet& particles, std::FILE* out)
 
 } // namespace
 
+int Convert(const char* input, const char* output, const std::string& format)
+{
+  try
+  {
+    const darksheet::ParticleSet particles = darksheet::ReadSnapshot(input);
+    if (format == "hdf5")
+    {
+      darksheet::WriteGadgetHDF5(output, particles);
+    }
+    else if (format == "format2")
+    {
+      darksheet::WriteGadgetFormat2(output, particles, darksheet::GadgetHeaderVariant::Gadget2);
+    }
+    else
+    {
+      std::fprintf(stderr, "unknown format %s\n", format.c_str());
+      return 2;
+    }
+  }
+  catch (const darksheet::Error& e)
+  {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
+
 int main(int argc, char* argv[])
 {
+  if (argc == 5 && std::string(argv[1]) == "--convert")
+  {
+    return Convert(argv[2], argv[3], argv[4]);
+  }
   if (argc != 3)
   {
     std::fprintf(stderr, "usage: %s <snapshot> <out.bin>\n", argv[0]);

@@ -109,6 +109,17 @@ def main():
             rows.append((label, "ok" if ok else "MISMATCH",
                          f"{dataset_type}, N={their_ids.size}, {detail}"))
 
+        # Our writer's files, read back by yt, against our reader on the original.
+        original = os.path.join(data_dir, "hdf5", "snapshot_003.hdf5")
+        for fmt, name in (("hdf5", "written.hdf5"), ("format2", "written_format2")):
+            written = os.path.join(workdir, name)
+            subprocess.run([dump_exe, "--convert", original, written, fmt], check=True)
+            their_ids, their_pos, dataset_type = theirs(yt, written)
+            ok, detail = compare(ours(dump_exe, original, workdir), (their_ids, their_pos))
+            failures += not ok
+            rows.append((f"our writer ({fmt}) of snapshot_003", "ok" if ok else "MISMATCH",
+                         f"{dataset_type}, N={their_ids.size}, {detail}"))
+
     width = max(len(r[0]) for r in rows)
     print(f"{'snapshot / variant':<{width}}  result    details")
     for label, result, detail in rows:
