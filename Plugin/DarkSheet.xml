@@ -300,6 +300,18 @@
           within a slice. More is more exact and needs W x H x K x 8 bytes of GPU memory.
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="InteractiveKBufferSize" label="Interactive K"
+                         command="SetInteractiveK" number_of_elements="1" default_values="4"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="1" max="256"/>
+        <Documentation>K used while interacting (camera moves); still renders use K.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="InteractiveGridSlices" label="Interactive Grid Slices"
+                         command="SetInteractiveGridSlices" number_of_elements="1"
+                         default_values="16" panel_visibility="advanced">
+        <IntRangeDomain name="range" min="1" max="512"/>
+        <Documentation>Voxel-grid slices used while interacting.</Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="GridSlices" label="Voxel Grid Slices" command="SetGridSlices"
                          number_of_elements="1" default_values="64">
         <IntRangeDomain name="range" min="1" max="512"/>
@@ -359,6 +371,8 @@
           <PropertyGroup label="Phase Space Volume">
             <Property name="KBufferSize"/>
             <Property name="GridSlices"/>
+            <Property name="InteractiveKBufferSize"/>
+            <Property name="InteractiveGridSlices"/>
             <Property name="PhaseSpaceMode"/>
             <Property name="TransferFunctionMode"/>
             <Property name="DensityScale"/>

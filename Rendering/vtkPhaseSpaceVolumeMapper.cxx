@@ -21,6 +21,7 @@
 #include "Error.h"
 #include "PhaseSpaceGLEngine.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -165,8 +166,11 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   settings.Height = height;
   settings.ViewportX = x;
   settings.ViewportY = y;
-  settings.K = this->K;
-  settings.GridSlices = this->GridSlices;
+  // Interactive renders trade exactness for speed; still renders get full quality.
+  const bool interactive = window->GetDesiredUpdateRate() >= 1.0;
+  settings.K = interactive ? std::min(this->K, this->InteractiveK) : this->K;
+  settings.GridSlices =
+    interactive ? std::min(this->GridSlices, this->InteractiveGridSlices) : this->GridSlices;
   settings.Mode = this->Mode == ColumnDensity ? darksheet::RenderMode::ColumnDensity
                                               : darksheet::RenderMode::EmissionAbsorption;
 
@@ -242,6 +246,8 @@ void vtkPhaseSpaceVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "K: " << this->K << "\n";
   os << indent << "GridSlices: " << this->GridSlices << "\n";
+  os << indent << "InteractiveK: " << this->InteractiveK
+     << " InteractiveGridSlices: " << this->InteractiveGridSlices << "\n";
   os << indent << "Mode: " << (this->Mode == ColumnDensity ? "ColumnDensity" : "EmissionAbsorption")
      << "\n";
   os << indent << "ScalarScale: " << (this->ScalarScale == Log10 ? "Log10" : "Linear") << "\n";

@@ -61,6 +61,18 @@ public:
   ///@}
 
   ///@{
+  /**
+   * Used instead of K and GridSlices for interactive renders: those whose render window
+   * asks for an update rate of at least 1 frame per second (VTK's interactors and
+   * ParaView's interactive renders do; still renders ask for far less). Defaults 4 and 16.
+   */
+  vtkSetClampMacro(InteractiveK, int, 1, 8192);
+  vtkGetMacro(InteractiveK, int);
+  vtkSetClampMacro(InteractiveGridSlices, int, 1, 1024);
+  vtkGetMacro(InteractiveGridSlices, int);
+  ///@}
+
+  ///@{
   /// EmissionAbsorption (default) or ColumnDensity (projected density, emission only).
   vtkSetClampMacro(Mode, int, EmissionAbsorption, ColumnDensity);
   vtkGetMacro(Mode, int);
@@ -110,6 +122,8 @@ protected:
 
   int K = 16;
   int GridSlices = 64;
+  int InteractiveK = 4;
+  int InteractiveGridSlices = 16;
   int Mode = EmissionAbsorption;
   int ScalarScale = Log10;
   std::string DensityArrayName = "Density";

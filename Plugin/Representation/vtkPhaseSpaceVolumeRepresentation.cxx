@@ -34,6 +34,16 @@ void vtkPhaseSpaceVolumeRepresentation::SetGridSlices(int slices)
   this->Mapper->SetGridSlices(slices);
 }
 
+void vtkPhaseSpaceVolumeRepresentation::SetInteractiveK(int k)
+{
+  this->Mapper->SetInteractiveK(k);
+}
+
+void vtkPhaseSpaceVolumeRepresentation::SetInteractiveGridSlices(int slices)
+{
+  this->Mapper->SetInteractiveGridSlices(slices);
+}
+
 void vtkPhaseSpaceVolumeRepresentation::SetMode(int mode)
 {
   this->Mapper->SetMode(mode);

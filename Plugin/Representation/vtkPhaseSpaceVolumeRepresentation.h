@@ -40,6 +40,8 @@ public:
   /// Forwarded to vtkPhaseSpaceVolumeMapper.
   void SetK(int k);
   void SetGridSlices(int slices);
+  void SetInteractiveK(int k);
+  void SetInteractiveGridSlices(int slices);
   void SetMode(int mode);
   void SetScalarScale(int scale);
   void SetUsePresetTransferFunction(bool preset);

@@ -361,3 +361,24 @@ TEST(PhaseSpaceVolumeMapper, RegressionImage)
   testing->SetRenderWindow(scene.Window);
   EXPECT_EQ(testing->RegressionTest(10.0), vtkTesting::PASSED);
 }
+
+// Interactive renders (the window asks for >= 1 frame/s) use InteractiveK and
+// InteractiveGridSlices; still renders the full K. The interactive frame must equal a still
+// frame rendered with those settings.
+TEST(PhaseSpaceVolumeMapper, InteractiveRendersUseTheCheaperSettings)
+{
+  vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadSnapshot(2);
+  Scene scene(mesh, 64, 64);
+  SetObliqueCamera(scene.Renderer, Field(mesh, "BoxSize"), false, 0.5);
+  scene.Mapper->SetK(64);
+  scene.Mapper->SetGridSlices(64);
+  scene.Window->SetDesiredUpdateRate(15.0);
+  vtkSmartPointer<vtkImageData> interactive = scene.Capture();
+  scene.Window->SetDesiredUpdateRate(0.0001);
+  vtkSmartPointer<vtkImageData> still = scene.Capture();
+  scene.Mapper->SetK(scene.Mapper->GetInteractiveK());
+  scene.Mapper->SetGridSlices(scene.Mapper->GetInteractiveGridSlices());
+  vtkSmartPointer<vtkImageData> cheap = scene.Capture();
+  EXPECT_EQ(Compare(interactive, cheap).Worst, 0);
+  EXPECT_GT(Compare(interactive, still).Worst, 0) << "K = 64 should differ from K = 4 here";
+}
