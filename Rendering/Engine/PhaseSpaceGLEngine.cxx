@@ -33,6 +33,16 @@
 //    space a tiny density), as the CPU does with its open count.
 //  - Transfer function: the CPU's tables and lookup (equally spaced entries, linear
 //    interpolation, clamped), uploaded as an SSBO and interpolated in the shader.
+//  - Tiles: when the whole image's buffers exceed GPURenderSettings::MemoryBudgetBytes, the
+//    frame runs once per tile (PlanTiles: the fewest rectangles whose buffers fit). Every
+//    pass's raster, per-pixel buffers and targets then cover only the tile; the camera
+//    uniforms stay the whole image's and the shaders add uTileOrigin to the raster's pixel
+//    (ImageFragCoord), so each pixel keeps its ray and its tets' screen rectangles, and the
+//    tile's pixels come out as in the untiled image (bit-identical where the per-pixel
+//    fragment order is, e.g. interlock or llvmpipe). The geometry shader drops tets whose
+//    rectangle misses the tile before emitting anything. Offscreen images are read back
+//    tile by tile into the caller's image; Render() resolves each tile into its rectangle
+//    of the host's viewport.
 //  - Opaque depth: window depth d -> NDC (x, y, 2d - 1) -> eye-relative world point through
 //    inverse(OpaqueViewProjection) (composed with the eye translation in double) -> t along
 //    the pixel ray. d = 1 (cleared depth) means no opaque surface. Assumes glDepthRange(0,1).
@@ -119,6 +129,21 @@ std::string MiB(std::size_t bytes)
   s << static_cast<double>(bytes) / (1024.0 * 1024.0) << " MiB";
   return s.str();
 }
+
+/// A rectangle of whole pixels of the image (the whole image when not tiling).
+struct Tile
+{
+  int X = 0;
+  int Y = 0;
+  int Width = 0;
+  int Height = 0;
+  /// Size the buffers and targets are allocated for: the frame's largest tile, so that the
+  /// smaller edge tiles reuse them (indexed with the tile's own width).
+  int BufferWidth = 0;
+  int BufferHeight = 0;
+
+  std::size_t Pixels() const { return static_cast<std::size_t>(this->Width) * this->Height; }
+};
 
 /// Everything Render()/RenderToImage() change, restored by the destructor.
 struct SavedGLState
@@ -372,14 +397,20 @@ struct PhaseSpaceGLEngine::Internals
   bool EnsureColumn(int width, int height, std::string& error);
   bool EnsureImage(int width, int height, std::string& error);
 
-  void SetCameraUniforms(GLuint program, const CameraFrame& frame) const;
+  void SetCameraUniforms(GLuint program, const CameraFrame& frame, const Tile& tile) const;
   void SetGeometryUniforms(GLuint program) const;
   void BindGeometry() const;
   void DrawTets() const;
   bool Validate(const GPURenderSettings& settings, std::string& error) const;
-  bool RenderFrame(const GPURenderSettings& settings, GLuint outputFBO, int viewportX,
-    int viewportY, bool offscreen, std::string& error);
-  void CollectStats(const GPURenderSettings& settings);
+  std::size_t FixedBytes() const;
+  std::size_t PixelBytes(const GPURenderSettings& settings, bool offscreen) const;
+  bool PlanTiles(const GPURenderSettings& settings, bool offscreen, std::vector<Tile>& tiles,
+    std::string& error);
+  void ReleaseUnneeded(const GPURenderSettings& settings, bool offscreen, const Tile& tile);
+  bool RenderFrame(const GPURenderSettings& settings, const Tile& tile, GLuint outputFBO,
+    int viewportX, int viewportY, bool offscreen, bool firstTile, std::string& error);
+  void CollectStats(const GPURenderSettings& settings, const Tile& tile, bool accumulate);
+  void ReadTile(bool emissionAbsorption, const Tile& tile, Image& image) const;
 };
 
 std::string PhaseSpaceGLEngine::Internals::Preamble(const std::string& defines) const
@@ -771,8 +802,18 @@ GLint Location(GLuint program, const char* name)
 }
 } // namespace
 
-void PhaseSpaceGLEngine::Internals::SetCameraUniforms(GLuint program, const CameraFrame& f) const
+void PhaseSpaceGLEngine::Internals::SetCameraUniforms(
+  GLuint program, const CameraFrame& f, const Tile& tile) const
 {
+  glUniform2i(Location(program, "uTileOrigin"), tile.X, tile.Y);
+  glUniform2i(Location(program, "uTileSize"), tile.Width, tile.Height);
+  // Whole-image NDC -> the tile's: x_tile = x * W / w + (W - 2 x0 - w) / w (exactly 1 and 0
+  // for the whole image).
+  glUniform2f(Location(program, "uNdcScale"), static_cast<float>(f.Width) / tile.Width,
+    static_cast<float>(f.Height) / tile.Height);
+  glUniform2f(Location(program, "uNdcOffset"),
+    static_cast<float>(f.Width - 2 * tile.X - tile.Width) / tile.Width,
+    static_cast<float>(f.Height - 2 * tile.Y - tile.Height) / tile.Height);
   glUniform2i(Location(program, "uImageSize"), f.Width, f.Height);
   glUniform2f(Location(program, "uHalfExtent"), static_cast<float>(f.HalfWidth),
     static_cast<float>(f.HalfHeight));
@@ -782,7 +823,6 @@ void PhaseSpaceGLEngine::Internals::SetCameraUniforms(GLuint program, const Came
   glUniform3d(Location(program, "uUp"), f.Up.x, f.Up.y, f.Up.z);
   glUniform3d(Location(program, "uForward"), f.Forward.x, f.Forward.y, f.Forward.z);
   glUniform1f(Location(program, "uPixelSize"), static_cast<float>(2.0 * f.HalfHeight / f.Height));
-
 }
 
 void PhaseSpaceGLEngine::Internals::SetGeometryUniforms(GLuint program) const
@@ -849,7 +889,8 @@ bool PhaseSpaceGLEngine::Internals::Validate(
 }
 
 bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& settings,
-  GLuint outputFBO, int viewportX, int viewportY, bool offscreen, std::string& error)
+  const Tile& tile, GLuint outputFBO, int viewportX, int viewportY, bool offscreen,
+  bool firstTile, std::string& error)
 {
   CameraFrame frame;
   try
@@ -868,16 +909,20 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
     error = std::string("PhaseSpaceGLEngine: ") + e.what();
     return false;
   }
-  const int width = settings.Width, height = settings.Height;
+  // The raster, buffers and targets are the tile's; the camera stays the whole image's.
+  const int width = tile.Width, height = tile.Height;
   const int lagrangian = this->Lagrangian ? 1 : 0;
   SetPassState();
   glBindVertexArray(this->EmptyVAO);
   this->BindGeometry();
-  glQueryCounter(this->Timers[0], GL_TIMESTAMP);
+  if (firstTile)
+  {
+    glQueryCounter(this->Timers[0], GL_TIMESTAMP);
+  }
 
   if (settings.Mode == RenderMode::ColumnDensity)
   {
-    if (!this->EnsureColumn(width, height, error))
+    if (!this->EnsureColumn(tile.BufferWidth, tile.BufferHeight, error))
     {
       return false;
     }
@@ -890,7 +935,7 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
       const GLuint program =
         this->TetPrograms[lagrangian][frame.Parallel ? PassColumnParallel : PassColumnRay];
       glUseProgram(program);
-      this->SetCameraUniforms(program, frame);
+      this->SetCameraUniforms(program, frame, tile);
       this->SetGeometryUniforms(program);
       glUniform1i(Location(program, "uRectCoverage"), settings.RectangleCoverage ? 1 : 0);
       glEnable(GL_BLEND);
@@ -909,7 +954,7 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
   }
   else
   {
-    if (!this->EnsureEA(width, height, settings.K, settings.GridSlices, error))
+    if (!this->EnsureEA(tile.BufferWidth, tile.BufferHeight, settings.K, settings.GridSlices, error))
     {
       return false;
     }
@@ -940,7 +985,7 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
       {
         const GLuint program = this->TetPrograms[lagrangian][pass];
         glUseProgram(program);
-        this->SetCameraUniforms(program, frame);
+        this->SetCameraUniforms(program, frame, tile);
         this->SetGeometryUniforms(program);
         glUniform1i(Location(program, "uK"), settings.K);
         glUniform1i(Location(program, "uSlices"), settings.GridSlices);
@@ -954,7 +999,7 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
   // Resolve.
   const GLuint program = this->ResolveProgram[offscreen ? 1 : 0];
   glUseProgram(program);
-  this->SetCameraUniforms(program, frame);
+  this->SetCameraUniforms(program, frame, tile);
   glUniform1i(Location(program, "uMode"), settings.Mode == RenderMode::ColumnDensity ? 1 : 0);
   glUniform1i(Location(program, "uColumnFromEvents"), settings.ColumnFromEvents ? 1 : 0);
   glUniform1i(Location(program, "uK"), settings.K);
@@ -1007,16 +1052,20 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
   return true;
 }
 
-void PhaseSpaceGLEngine::Internals::CollectStats(const GPURenderSettings& settings)
+void PhaseSpaceGLEngine::Internals::CollectStats(
+  const GPURenderSettings& settings, const Tile& tile, bool accumulate)
 {
-  this->Stats.FragmentsTotal = 0;
-  this->Stats.EventsOverflowed = 0;
-  this->Stats.MaxEventsPerPixel = 0;
+  if (!accumulate)
+  {
+    this->Stats.FragmentsTotal = 0;
+    this->Stats.EventsOverflowed = 0;
+    this->Stats.MaxEventsPerPixel = 0;
+  }
   if (settings.Mode != RenderMode::EmissionAbsorption || !this->Counts)
   {
     return;
   }
-  const std::size_t pixels = static_cast<std::size_t>(settings.Width) * settings.Height;
+  const std::size_t pixels = tile.Pixels();
   std::vector<GLuint> counts(2 * pixels);
   GLint previous = 0;
   glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &previous);
@@ -1032,9 +1081,47 @@ void PhaseSpaceGLEngine::Internals::CollectStats(const GPURenderSettings& settin
     overflow += c > static_cast<GLuint>(settings.K) ? c - settings.K : 0;
     worst = std::max<std::size_t>(worst, c);
   }
-  this->Stats.FragmentsTotal = total / 2;
-  this->Stats.EventsOverflowed = overflow;
-  this->Stats.MaxEventsPerPixel = worst;
+  this->Stats.FragmentsTotal += total / 2;
+  this->Stats.EventsOverflowed += overflow;
+  this->Stats.MaxEventsPerPixel = std::max(this->Stats.MaxEventsPerPixel, worst);
+}
+
+/// Reads the tile's targets back into its rectangle of `image` (sized already). Through a
+/// scratch copy rather than GL_PACK_ROW_LENGTH, which the host's state would then need
+/// saving for.
+void PhaseSpaceGLEngine::Internals::ReadTile(
+  bool emissionAbsorption, const Tile& tile, Image& image) const
+{
+  glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  std::vector<glm::vec4> rgba(emissionAbsorption ? tile.Pixels() : 0);
+  std::vector<float> column(tile.Pixels());
+  if (emissionAbsorption)
+  {
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, this->ImageFBO);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glReadPixels(0, 0, tile.Width, tile.Height, GL_RGBA, GL_FLOAT, rgba.data());
+    glReadBuffer(GL_COLOR_ATTACHMENT1);
+    glReadPixels(0, 0, tile.Width, tile.Height, GL_RED, GL_FLOAT, column.data());
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+  }
+  else
+  {
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, this->ColumnFBO);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glReadPixels(0, 0, tile.Width, tile.Height, GL_RED, GL_FLOAT, column.data());
+  }
+  for (int y = 0; y < tile.Height; ++y)
+  {
+    const std::size_t from = static_cast<std::size_t>(y) * tile.Width;
+    const std::size_t to = static_cast<std::size_t>(tile.Y + y) * image.Width + tile.X;
+    if (emissionAbsorption)
+    {
+      std::copy(rgba.begin() + from, rgba.begin() + from + tile.Width, image.RGBA.begin() + to);
+    }
+    std::copy(column.begin() + from, column.begin() + from + tile.Width,
+      image.ColumnDensity.begin() + to);
+  }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1256,19 +1343,123 @@ std::size_t PhaseSpaceGLEngine::EstimateBytes(
   const Internals& d = *this->Impl;
   const std::size_t pixels = static_cast<std::size_t>(std::max(settings.Width, 0)) *
     static_cast<std::size_t>(std::max(settings.Height, 0));
-  std::size_t bytes = d.PositionBytes + d.ConnectivityBytes + d.DensityBytes + d.TransferBytes;
-  if (settings.Mode == RenderMode::EmissionAbsorption)
+  return d.FixedBytes() + pixels * d.PixelBytes(settings, offscreenImage);
+}
+
+/// Bytes held whatever the image size: geometry and transfer function.
+std::size_t PhaseSpaceGLEngine::Internals::FixedBytes() const
+{
+  return this->PositionBytes + this->ConnectivityBytes + this->DensityBytes + this->TransferBytes;
+}
+
+/// Bytes per pixel of the frame's buffers and targets (Held() counts the same).
+std::size_t PhaseSpaceGLEngine::Internals::PixelBytes(
+  const GPURenderSettings& settings, bool offscreen) const
+{
+  if (settings.Mode != RenderMode::EmissionAbsorption)
   {
-    bytes += pixels * (8 + 8 + 8 * static_cast<std::size_t>(settings.K) +
-                        4 * GridFloatsPerSlice * static_cast<std::size_t>(settings.GridSlices) +
-                        (d.Interlock == 0 ? 4 : 0));
-    bytes += offscreenImage ? pixels * 20 : 0;
+    return 4;
+  }
+  return 8 + 8 + 8 * static_cast<std::size_t>(std::max(settings.K, 0)) +
+    4 * GridFloatsPerSlice * static_cast<std::size_t>(std::max(settings.GridSlices, 0)) +
+    (this->Interlock == 0 ? 4 : 0) + (offscreen ? 20 : 0);
+}
+
+/// The whole image if it fits the budget; else the fewest tiles of equal size (the last row
+/// and column smaller) whose buffers fit, nearest to square among those (fewer tets
+/// straddle tile edges). Tiles are at least one pixel row wide (W x 1), so that rows are
+/// never split across tiles when a row is all that fits.
+bool PhaseSpaceGLEngine::Internals::PlanTiles(const GPURenderSettings& settings,
+  bool offscreen, std::vector<Tile>& tiles, std::string& error)
+{
+  const int width = settings.Width, height = settings.Height;
+  const std::size_t fixed = this->FixedBytes();
+  const std::size_t perPixel = this->PixelBytes(settings, offscreen);
+  const std::size_t budget = settings.MemoryBudgetBytes;
+  tiles.clear();
+  const std::size_t pixels = static_cast<std::size_t>(width) * height;
+  if (fixed + pixels * perPixel <= budget)
+  {
+    tiles.push_back({ 0, 0, width, height, width, height });
+    return true;
+  }
+  const std::size_t room = budget > fixed ? (budget - fixed) / perPixel : 0;
+  if (room < static_cast<std::size_t>(width))
+  {
+    std::ostringstream s;
+    s << "PhaseSpaceGLEngine: GPURenderSettings::MemoryBudgetBytes (" << MiB(budget)
+      << ") is too small: the geometry and transfer function take " << MiB(fixed)
+      << " and one pixel row of " << width << " pixels needs " << MiB(width * perPixel)
+      << " (" << perPixel << " B per pixel at K = " << settings.K << ", GridSlices = "
+      << settings.GridSlices << "); raise the budget or lower K, GridSlices or the width";
+    error = s.str();
+    return false;
+  }
+  int bestColumns = 1, bestRows = height;
+  std::size_t bestCount = static_cast<std::size_t>(-1);
+  double bestAspect = 0.0;
+  for (int columns = 1; columns <= width; ++columns)
+  {
+    const int tileWidth = (width + columns - 1) / columns;
+    const int tileHeight = static_cast<int>(std::min<std::size_t>(room / tileWidth, height));
+    if (tileHeight < 1 || (columns > 1 && tileHeight >= height))
+    {
+      continue; // too narrow, or a single row of tiles needs no more columns
+    }
+    const int rows = (height + tileHeight - 1) / tileHeight;
+    const std::size_t count = static_cast<std::size_t>(columns) * rows;
+    const double aspect = static_cast<double>(std::min(tileWidth, tileHeight)) /
+      std::max(tileWidth, tileHeight);
+    if (count < bestCount || (count == bestCount && aspect > bestAspect))
+    {
+      bestCount = count;
+      bestColumns = columns;
+      bestRows = rows;
+      bestAspect = aspect;
+    }
+  }
+  const int tileWidth = (width + bestColumns - 1) / bestColumns;
+  const int tileHeight = (height + bestRows - 1) / bestRows;
+  for (int y = 0; y < height; y += tileHeight)
+  {
+    for (int x = 0; x < width; x += tileWidth)
+    {
+      tiles.push_back({ x, y, std::min(tileWidth, width - x), std::min(tileHeight, height - y),
+        tileWidth, tileHeight });
+    }
+  }
+  return true;
+}
+
+/// Frees the targets of the other mode / the offscreen image when keeping them would take
+/// the frame over the budget (the engine otherwise keeps them for the next frame).
+void PhaseSpaceGLEngine::Internals::ReleaseUnneeded(
+  const GPURenderSettings& settings, bool offscreen, const Tile& tile)
+{
+  const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
+  const std::size_t needed = this->FixedBytes() +
+    static_cast<std::size_t>(tile.BufferWidth) * tile.BufferHeight *
+      this->PixelBytes(settings, offscreen);
+  const std::size_t column = static_cast<std::size_t>(this->ColumnWidth) * this->ColumnHeight * 4;
+  const std::size_t image = static_cast<std::size_t>(this->ImageWidth) * this->ImageHeight * 20;
+  const std::size_t unused = (ea ? column + (offscreen ? 0 : image) : this->EABytes + image);
+  if (needed + unused <= settings.MemoryBudgetBytes)
+  {
+    return;
+  }
+  if (ea)
+  {
+    this->ReleaseColumn();
+    if (!offscreen)
+    {
+      this->ReleaseImage();
+    }
   }
   else
   {
-    bytes += pixels * 4;
+    this->ReleaseEA();
+    this->ReleaseImage();
   }
-  return bytes;
 }
 
 bool PhaseSpaceGLEngine::Render(const GPURenderSettings& settings, std::string& error)
@@ -1298,19 +1489,28 @@ bool PhaseSpaceGLEngine::Render(const GPURenderSettings& settings, std::string& 
       d.TimerPending = false;
     }
   }
-  bool ok = false;
+  std::vector<Tile> tiles;
+  if (!d.PlanTiles(settings, false, tiles, error))
+  {
+    return false;
+  }
+  d.Stats.Tiles = static_cast<int>(tiles.size());
+  bool ok = true;
   {
     SavedGLState saved;
     const GLuint output = static_cast<GLuint>(saved.DrawFBO);
-    ok = d.RenderFrame(settings, output, settings.ViewportX, settings.ViewportY, false, error);
-    if (ok)
+    d.ReleaseUnneeded(settings, false, tiles[0]);
+    for (std::size_t i = 0; i < tiles.size() && ok; ++i)
     {
-      d.TimerPending = true;
-      if (settings.CollectStatistics)
+      const Tile& tile = tiles[i];
+      ok = d.RenderFrame(settings, tile, output, settings.ViewportX + tile.X,
+        settings.ViewportY + tile.Y, false, i == 0, error);
+      if (ok && settings.CollectStatistics)
       {
-        d.CollectStats(settings);
+        d.CollectStats(settings, tile, i > 0);
       }
     }
+    d.TimerPending = ok;
   }
   const GLenum code = glGetError();
   d.Stats.BytesAllocated = d.Held();
@@ -1333,48 +1533,46 @@ bool PhaseSpaceGLEngine::RenderToImage(
   DrainErrors();
   const int width = settings.Width, height = settings.Height;
   const std::size_t pixels = static_cast<std::size_t>(width) * height;
-  bool ok = false;
+  std::vector<Tile> tiles;
+  if (!d.PlanTiles(settings, true, tiles, error))
+  {
+    return false;
+  }
+  d.Stats.Tiles = static_cast<int>(tiles.size());
+  bool ok = true;
   {
     SavedGLState saved;
     const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
-    ok = !ea || d.EnsureImage(width, height, error);
-    if (ok && ea)
+    d.ReleaseUnneeded(settings, true, tiles[0]);
+    image.Width = width;
+    image.Height = height;
+    image.RGBA.assign(pixels, glm::vec4(0.0f));
+    image.ColumnDensity.assign(pixels, 0.0f);
+    for (std::size_t i = 0; i < tiles.size() && ok; ++i)
     {
-      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, d.ImageFBO);
-      const GLfloat zero[4] = { 0, 0, 0, 0 };
-      glClearBufferfv(GL_COLOR, 0, zero);
-      glClearBufferfv(GL_COLOR, 1, zero);
+      const Tile& tile = tiles[i];
+      ok = !ea || d.EnsureImage(tile.BufferWidth, tile.BufferHeight, error);
+      if (ok && ea)
+      {
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, d.ImageFBO);
+        const GLfloat zero[4] = { 0, 0, 0, 0 };
+        glClearBufferfv(GL_COLOR, 0, zero);
+        glClearBufferfv(GL_COLOR, 1, zero);
+      }
+      ok = ok && d.RenderFrame(settings, tile, d.ImageFBO, 0, 0, true, i == 0, error);
+      if (ok)
+      {
+        d.ReadTile(ea, tile, image);
+        d.CollectStats(settings, tile, i > 0);
+      }
     }
-    ok = ok && d.RenderFrame(settings, d.ImageFBO, 0, 0, true, error);
     if (ok)
     {
-      image.Width = width;
-      image.Height = height;
-      image.RGBA.assign(pixels, glm::vec4(0.0f));
-      image.ColumnDensity.assign(pixels, 0.0f);
-      glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
-      glPixelStorei(GL_PACK_ALIGNMENT, 4);
-      if (ea)
-      {
-        glBindFramebuffer(GL_READ_FRAMEBUFFER, d.ImageFBO);
-        glReadBuffer(GL_COLOR_ATTACHMENT0);
-        glReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, image.RGBA.data());
-        glReadBuffer(GL_COLOR_ATTACHMENT1);
-        glReadPixels(0, 0, width, height, GL_RED, GL_FLOAT, image.ColumnDensity.data());
-        glReadBuffer(GL_COLOR_ATTACHMENT0);
-      }
-      else
-      {
-        glBindFramebuffer(GL_READ_FRAMEBUFFER, d.ColumnFBO);
-        glReadBuffer(GL_COLOR_ATTACHMENT0);
-        glReadPixels(0, 0, width, height, GL_RED, GL_FLOAT, image.ColumnDensity.data());
-      }
       GLuint64 t0 = 0, t1 = 0;
       glGetQueryObjectui64v(d.Timers[0], GL_QUERY_RESULT, &t0);
       glGetQueryObjectui64v(d.Timers[1], GL_QUERY_RESULT, &t1);
       d.Stats.MilliSeconds = static_cast<double>(t1 - t0) * 1e-6;
       d.TimerPending = false;
-      d.CollectStats(settings);
     }
   }
   const GLenum code = glGetError();

@@ -91,6 +91,12 @@ struct GPURenderSettings
   /// sub-pixel snapping loses thin slivers: measured -2.8e-4 relative column mass on the
   /// z = 0 snapshot against -7e-5 with rectangles).
   bool RectangleCoverage = true;
+  /// GPU memory the engine may hold for a frame (geometry, transfer function and the
+  /// per-pixel buffers and targets). When EstimateBytes() of the whole image exceeds it,
+  /// the image is rendered in tiles (rectangles of whole pixels, each with the whole
+  /// image's rays, so the result is the same) whose buffers fit; a frame whose geometry
+  /// plus one pixel row does not fit fails with a message saying so.
+  std::size_t MemoryBudgetBytes = 512ull << 20;
 };
 
 /// Statistics of the last frame (for tests and benchmarks).
@@ -100,6 +106,7 @@ struct GPUFrameStats
   std::size_t EventsOverflowed = 0;    ///< events that went to the voxel grid
   std::size_t MaxEventsPerPixel = 0;   ///< depth complexity: events (2 per chord), max pixel
   std::size_t BytesAllocated = 0;      ///< GPU buffers and textures held by the engine
+  int Tiles = 0;                       ///< tiles the frame was rendered in (1: whole image)
   /// GPU time of the frame (GL_TIMESTAMP queries). RenderToImage: this frame; Render():
   /// the previous frame's, once available (never stalls); -1 if unknown.
   double MilliSeconds = -1.0;

@@ -123,7 +123,7 @@ void main()
     outColumn = vec4(gRho, 0.0, 0.0, 0.0);
     return;
   }
-  vec2 lo = vec2(ivec2(gl_FragCoord.xy) - gPixelOrigin);
+  vec2 lo = vec2(ivec2(gl_FragCoord.xy) + uTileOrigin - gPixelOrigin);
   float volume = 0.0;
   for (int f = 0; f < 4; ++f)
   {
@@ -152,7 +152,7 @@ flat in float gRho;
 void main()
 {
   vec3 origin, direction;
-  PixelRay(gl_FragCoord.xy, origin, direction);
+  PixelRay(ImageFragCoord(gl_FragCoord.xy), origin, direction);
   float tIn, tOut, chord;
   if (!ClipRay(gPlane, gCorner0, origin, direction, tIn, tOut, chord))
   {

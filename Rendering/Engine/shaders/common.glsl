@@ -21,6 +21,25 @@ uniform ivec2 uImageSize;
 uniform vec2 uHalfExtent; // perspective: tan(fov/2) * (aspect, 1); parallel: world half size
 uniform int uParallel;
 
+// Tiles (PhaseSpaceGLEngine.cxx, "Tiles"): the engine's raster, per-pixel buffers and
+// targets cover the uTileSize rectangle of the image at uTileOrigin (whole image: origin 0,
+// size uImageSize). Rays stay those of the whole image, so each pixel keeps its ray.
+uniform ivec2 uTileOrigin;
+uniform ivec2 uTileSize;
+
+// The pixel-centre coordinates in the whole image of the raster's `fragCoord` (exact:
+// integers + 0.5 in float).
+vec2 ImageFragCoord(vec2 fragCoord)
+{
+  return fragCoord + vec2(uTileOrigin);
+}
+
+// Index of the raster's pixel in the tile's per-pixel buffers.
+uint TilePixel(vec2 fragCoord)
+{
+  return uint(fragCoord.y) * uint(uTileSize.x) + uint(fragCoord.x);
+}
+
 // Buffer binding points.
 #define DS_BINDING_POSITIONS 0
 #define DS_BINDING_CONNECTIVITY 1
@@ -31,8 +50,8 @@ uniform int uParallel;
 #define DS_BINDING_GRID 6
 #define DS_BINDING_TRANSFER 7
 
-// The ray through the pixel centre `fragCoord` (window coordinates of the engine's own
-// W x H raster, so gl_FragCoord.xy = (px + 0.5, py + 0.5)), in view space.
+// The ray through the pixel centre `fragCoord` (coordinates in the whole W x H image, so
+// ImageFragCoord(gl_FragCoord.xy) = (px + 0.5, py + 0.5)), in view space.
 void PixelRay(vec2 fragCoord, out vec3 origin, out vec3 direction)
 {
   vec2 ab = (2.0 * fragCoord / vec2(uImageSize) - 1.0) * uHalfExtent;

@@ -10,13 +10,13 @@ layout(std430, binding = DS_BINDING_RANGE) coherent buffer Range { uint range[];
 void main()
 {
   vec3 origin, direction;
-  PixelRay(gl_FragCoord.xy, origin, direction);
+  PixelRay(ImageFragCoord(gl_FragCoord.xy), origin, direction);
   float tIn, tOut, chord;
   if (!ClipRay(gPlane, gCorner0, origin, direction, tIn, tOut, chord))
   {
     discard;
   }
-  uint pixel = uint(gl_FragCoord.y) * uint(uImageSize.x) + uint(gl_FragCoord.x);
+  uint pixel = TilePixel(gl_FragCoord.xy);
   atomicMin(range[2u * pixel], floatBitsToUint(tIn));
   atomicMax(range[2u * pixel + 1u], floatBitsToUint(tOut));
 }

@@ -106,13 +106,13 @@ void Section(uint pixel, float tIn, float tOut, float chord)
 void main()
 {
   vec3 origin, direction;
-  PixelRay(gl_FragCoord.xy, origin, direction);
+  PixelRay(ImageFragCoord(gl_FragCoord.xy), origin, direction);
   float tIn, tOut, chord;
   bool hit = ClipRay(gPlane, gCorner0, origin, direction, tIn, tOut, chord);
 #if __VERSION__ >= 450
   hit = hit && !gl_HelperInvocation;
 #endif
-  uint pixel = uint(gl_FragCoord.y) * uint(uImageSize.x) + uint(gl_FragCoord.x);
+  uint pixel = TilePixel(gl_FragCoord.xy);
 #if DS_INTERLOCK == 1
   beginInvocationInterlockARB();
   if (hit)

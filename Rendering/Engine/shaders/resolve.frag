@@ -15,7 +15,7 @@ uniform int uMode;
 uniform int uColumnFromEvents;
 uniform int uK;
 uniform int uSlices;
-uniform ivec2 uViewportOrigin;
+uniform ivec2 uViewportOrigin; // of the tile in the output framebuffer
 // Transfer function (ReferenceRenderer's LookupTransferFunction): uNumColors RGB triples,
 // then uNumOpacities floats, equally spaced over [uRangeMin, uRangeMax].
 uniform float uRangeMin;
@@ -131,11 +131,13 @@ void Open(int change)
 
 void main()
 {
+  // pix: the pixel in the tile (its buffers and targets); imagePix: in the whole image.
   ivec2 pix = ivec2(gl_FragCoord.xy) - uViewportOrigin;
-  if (any(lessThan(pix, ivec2(0))) || any(greaterThanEqual(pix, uImageSize)))
+  if (any(lessThan(pix, ivec2(0))) || any(greaterThanEqual(pix, uTileSize)))
   {
     discard;
   }
+  ivec2 imagePix = pix + uTileOrigin;
   if (uMode == 1)
   {
     float column = texelFetch(uColumnTexture, pix, 0).r;
@@ -154,7 +156,7 @@ void main()
     return;
   }
 
-  uint pixel = uint(pix.y) * uint(uImageSize.x) + uint(pix.x);
+  uint pixel = uint(pix.y) * uint(uTileSize.x) + uint(pix.x);
   uint n = counts[2u * pixel];
   if (n == 0u)
   {
@@ -163,14 +165,14 @@ void main()
   float tEnd = 3.0e38;
   if (uHasOpaque != 0)
   {
-    float depth = texelFetch(uOpaqueDepth, pix, 0).r;
+    float depth = texelFetch(uOpaqueDepth, imagePix, 0).r;
     if (depth < 1.0)
     {
-      vec2 ndc = (vec2(pix) + 0.5) / vec2(uImageSize) * 2.0 - 1.0;
+      vec2 ndc = (vec2(imagePix) + 0.5) / vec2(uImageSize) * 2.0 - 1.0;
       vec4 p = uOpaqueInverse * vec4(ndc, 2.0 * depth - 1.0, 1.0);
       vec3 q = p.xyz / p.w; // eye-relative world point of the opaque surface
       vec3 origin, direction;
-      PixelRay(gl_FragCoord.xy - vec2(uViewportOrigin), origin, direction);
+      PixelRay(gl_FragCoord.xy - vec2(uViewportOrigin) + vec2(uTileOrigin), origin, direction);
       vec3 worldDirection = direction.x * uRightF + direction.y * uUpF + direction.z * uForwardF;
       tEnd = max(dot(q, worldDirection), 0.0); // parallel: distance from the camera plane
     }

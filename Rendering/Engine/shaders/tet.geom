@@ -30,6 +30,8 @@ uniform dvec3 uRight;
 uniform dvec3 uUp;
 uniform dvec3 uForward;
 uniform int uRectCoverage; // ray passes: 1 = bounding rectangle, 0 = front faces
+uniform vec2 uNdcScale;    // whole-image NDC -> tile NDC: ndc * uNdcScale + uNdcOffset
+uniform vec2 uNdcOffset;
 
 #if DS_LAGRANGIAN
 layout(std430, binding = DS_BINDING_POSITIONS) readonly buffer Positions { float positions[]; };
@@ -160,10 +162,10 @@ void main()
     hi = max(hi, pixel[v]);
   }
   dvec2 first = floor(lo), last = floor(hi);
-  if (last.x < 0.0lf || last.y < 0.0lf || first.x >= double(uImageSize.x) ||
-    first.y >= double(uImageSize.y))
+  dvec2 tileLo = dvec2(uTileOrigin), tileHi = tileLo + dvec2(uTileSize);
+  if (any(lessThan(last, tileLo)) || any(greaterThanEqual(first, tileHi)))
   {
-    return;
+    return; // misses the tile
   }
   // GS outputs are undefined after EmitVertex, so every vertex sets all of them.
   vec3 corner[4];
@@ -181,11 +183,12 @@ void main()
     double volumePixels = abs(det) / (6.0lf * double(uPixelSize) * double(uPixelSize));
     value = float(double(rho) * volumePixels);
   }
-  // The rectangle [first, last + 1], clamped to the image (the rasteriser would clip it).
-  vec2 rectLo = vec2(max(first, dvec2(0.0lf)));
-  vec2 rectHi = vec2(min(last + 1.0lf, dvec2(uImageSize)));
-  vec2 ndcLo = rectLo / vec2(uImageSize) * 2.0 - 1.0;
-  vec2 ndcHi = rectHi / vec2(uImageSize) * 2.0 - 1.0;
+  // The rectangle [first, last + 1], clamped to the tile (the rasteriser would clip it),
+  // in the tile's raster.
+  vec2 rectLo = vec2(max(first, tileLo) - tileLo);
+  vec2 rectHi = vec2(min(last + 1.0lf, tileHi) - tileLo);
+  vec2 ndcLo = rectLo / vec2(uTileSize) * 2.0 - 1.0;
+  vec2 ndcHi = rectHi / vec2(uTileSize) * 2.0 - 1.0;
   for (int v = 0; v < 4; ++v)
   {
     gCorner = corner;
@@ -225,33 +228,45 @@ void main()
     front[f] = facing > 0.0;
     frontCount += front[f] ? 1 : 0;
   }
+  // Screen rectangle of the pixel centres (whole-image pixels) the tet's projection may
+  // contain (the CPU's Footprint); unknown for eye-plane straddlers, which cover the tile.
+  bool bounded = uParallel != 0 || wMin > 0.0lf;
+  dvec2 first = dvec2(0.0lf), last = dvec2(0.0lf);
+  dvec2 tileLo = dvec2(uTileOrigin), tileHi = tileLo + dvec2(uTileSize);
+  if (bounded)
+  {
+    dvec2 lo = dvec2(1.0e300), hi = dvec2(-1.0e300);
+    for (int v = 0; v < 4; ++v)
+    {
+      dvec2 ndc = uParallel != 0 ? view[v].xy / dvec2(uHalfExtent)
+                                 : view[v].xy / (view[v].z * dvec2(uHalfExtent));
+      dvec2 pixel = (ndc + 1.0lf) * 0.5lf * dvec2(uImageSize);
+      lo = min(lo, pixel);
+      hi = max(hi, pixel);
+    }
+    first = ceil(lo - 0.5lf - 1.0e-4lf);
+    last = floor(hi - 0.5lf + 1.0e-4lf);
+    // Per-tile culling, before any vertex is emitted: the rectangle misses the tile.
+    if (any(lessThan(last, tileLo)) || any(greaterThanEqual(first, tileHi)))
+    {
+      return;
+    }
+  }
   if (uRectCoverage != 0)
   {
-    // Screen rectangle of the pixel centres the tet's projection may contain (the CPU's
-    // Footprint), one quad: exactly one fragment per pixel, the fragment's exact ray test
-    // decides. Eye-plane straddlers cover the viewport.
+    // One quad over the rectangle: exactly one fragment per pixel, the fragment's exact ray
+    // test decides.
     vec2 ndcLo = vec2(-1.0), ndcHi = vec2(1.0);
-    if (uParallel != 0 || wMin > 0.0lf)
+    if (bounded)
     {
-      dvec2 lo = dvec2(1.0e300), hi = dvec2(-1.0e300);
-      for (int v = 0; v < 4; ++v)
-      {
-        dvec2 ndc = uParallel != 0 ? view[v].xy / dvec2(uHalfExtent)
-                                   : view[v].xy / (view[v].z * dvec2(uHalfExtent));
-        dvec2 pixel = (ndc + 1.0lf) * 0.5lf * dvec2(uImageSize);
-        lo = min(lo, pixel);
-        hi = max(hi, pixel);
-      }
-      dvec2 first = ceil(lo - 0.5lf - 1.0e-4lf), last = floor(hi - 0.5lf + 1.0e-4lf);
-      if (any(greaterThan(first, last)) || last.x < 0.0lf || last.y < 0.0lf ||
-        first.x >= double(uImageSize.x) || first.y >= double(uImageSize.y))
+      if (any(greaterThan(first, last)))
       {
         return;
       }
-      first = max(first, dvec2(0.0lf));
-      last = min(last, dvec2(uImageSize) - 1.0lf);
-      ndcLo = vec2(first / dvec2(uImageSize) * 2.0lf - 1.0lf);
-      ndcHi = vec2((last + 1.0lf) / dvec2(uImageSize) * 2.0lf - 1.0lf);
+      first = max(first, tileLo);
+      last = min(last, tileHi - 1.0lf);
+      ndcLo = vec2((first - tileLo) / dvec2(uTileSize) * 2.0lf - 1.0lf);
+      ndcHi = vec2((last + 1.0lf - tileLo) / dvec2(uTileSize) * 2.0lf - 1.0lf);
     }
     for (int v = 0; v < 4; ++v)
     {
@@ -291,8 +306,10 @@ void main()
       gPlane = planes;
       gCorner0 = corner0;
       gRho = rho;
-      gl_Position = uParallel != 0 ? vec4(p.xy / uHalfExtent, 0.0, 1.0)
-                                   : vec4(p.xy / uHalfExtent, 0.0, p.z);
+      // Whole-image NDC mapped to the tile's (identity for the whole image).
+      gl_Position = uParallel != 0
+        ? vec4(p.xy / uHalfExtent * uNdcScale + uNdcOffset, 0.0, 1.0)
+        : vec4(p.xy / uHalfExtent * uNdcScale + uNdcOffset * p.z, 0.0, p.z);
       EmitVertex();
     }
     EndPrimitive();

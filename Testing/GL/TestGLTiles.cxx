@@ -1,0 +1,232 @@
+// Tile-based rendering under GPURenderSettings::MemoryBudgetBytes: a budget that forces
+// several tiles gives the same image as the whole-image frame (every pixel keeps its ray;
+// bit-identical on llvmpipe, whose per-pixel fragment order does not depend on the tile),
+// holds no more than the budget, and a budget below one pixel row fails clearly.
+#include "GLTestUtilities.h"
+
+#include <epoxy/gl.h>
+
+#include <cstring>
+
+using namespace dstest;
+
+namespace
+{
+
+GPURenderSettings Settings(int w, int h, RenderMode mode, int k, int slices)
+{
+  GPURenderSettings s;
+  s.Width = w;
+  s.Height = h;
+  s.Mode = mode;
+  s.K = k;
+  s.GridSlices = slices;
+  return s;
+}
+
+/// A budget that leaves room for about 1/`parts` of the image's per-pixel buffers.
+std::size_t BudgetForParts(const PhaseSpaceGLEngine& engine, GPURenderSettings s, bool offscreen,
+  int parts)
+{
+  const std::size_t whole = engine.EstimateBytes(s, offscreen);
+  s.Width = s.Height = 0;
+  const std::size_t fixed = engine.EstimateBytes(s, offscreen);
+  return fixed + (whole - fixed) / parts;
+}
+
+Image Render(PhaseSpaceGLEngine& engine, const GPURenderSettings& s)
+{
+  Image image;
+  std::string error;
+  EXPECT_TRUE(engine.RenderToImage(s, image, error)) << error;
+  return image;
+}
+
+bool Identical(const Image& a, const Image& b)
+{
+  return a.RGBA.size() == b.RGBA.size() && a.ColumnDensity.size() == b.ColumnDensity.size() &&
+    std::memcmp(a.RGBA.data(), b.RGBA.data(), a.RGBA.size() * sizeof(glm::vec4)) == 0 &&
+    std::memcmp(a.ColumnDensity.data(), b.ColumnDensity.data(), a.ColumnDensity.size() * 4) == 0;
+}
+
+/// Renders whole and tiled (budget for ~1/parts of the pixels) and compares.
+void ExpectTiledIdentical(PhaseSpaceGLEngine& engine, const GPURenderSettings& whole,
+  int parts, const char* what)
+{
+  const Image reference = Render(engine, whole);
+  const GPUFrameStats wholeStats = engine.GetLastFrameStats();
+  EXPECT_EQ(wholeStats.Tiles, 1) << what;
+  GPURenderSettings tiled = whole;
+  tiled.MemoryBudgetBytes = BudgetForParts(engine, whole, true, parts);
+  const Image image = Render(engine, tiled);
+  const GPUFrameStats& stats = engine.GetLastFrameStats();
+  const bool same = Identical(image, reference);
+  std::printf("%-40s tiles %d, bytes %zu (budget %zu, untiled %zu), identical %s\n", what,
+    stats.Tiles, stats.BytesAllocated, tiled.MemoryBudgetBytes, wholeStats.BytesAllocated,
+    same ? "yes" : "no");
+  EXPECT_GE(stats.Tiles, 4) << what;
+  EXPECT_LE(stats.Tiles, 9) << what;
+  EXPECT_LE(stats.BytesAllocated, tiled.MemoryBudgetBytes) << what;
+  EXPECT_TRUE(same) << what;
+  if (whole.Mode == RenderMode::EmissionAbsorption)
+  {
+    EXPECT_EQ(stats.MaxEventsPerPixel, wholeStats.MaxEventsPerPixel) << what;
+    EXPECT_EQ(stats.FragmentsTotal, wholeStats.FragmentsTotal) << what;
+    EXPECT_EQ(stats.EventsOverflowed, wholeStats.EventsOverflowed) << what;
+  }
+  if (!same)
+  {
+    double worst = 0.0;
+    for (std::size_t p = 0; p < image.ColumnDensity.size(); ++p)
+    {
+      worst = std::max(worst, std::abs(double(image.ColumnDensity[p]) - reference.ColumnDensity[p]));
+    }
+    std::printf("  max column difference %.3e, RGBA PSNR %.1f\n", worst,
+      CompareRGBA(image, reference).PSNR);
+  }
+}
+
+Camera Perspective()
+{
+  return MakeCamera(glm::dvec3(0.5), { 0.8, -0.55, 0.43 }, 2.5, false, 0.6, 35.0);
+}
+
+Camera Parallel()
+{
+  return MakeCamera(glm::dvec3(0.5), { -0.3, 0.7, 0.61 }, 2.0, true, 0.62, 30.0, { 0.1, 0.0, 1.0 });
+}
+
+} // namespace
+
+TEST(GLTiles, SyntheticTiledEqualsUntiled)
+{
+  auto engine = MakeEngine();
+  const Mesh mesh = RandomMesh(400, 7, 0.15);
+  SetMesh(*engine, mesh);
+  engine->SetTransferFunction(SyntheticTransferFunction());
+  for (const Camera& camera : { Perspective(), Parallel() })
+  {
+    engine->SetCamera(camera);
+    const char* kind = camera.Parallel ? "parallel" : "perspective";
+    // EA with K covering the depth complexity, and with overflow into the grid.
+    ExpectTiledIdentical(*engine, Settings(96, 80, RenderMode::EmissionAbsorption, 256, 32), 6,
+      (std::string("EA K=256 ") + kind).c_str());
+    ExpectTiledIdentical(*engine, Settings(96, 80, RenderMode::EmissionAbsorption, 4, 32), 6,
+      (std::string("EA K=4 (overflow) ") + kind).c_str());
+    ExpectTiledIdentical(*engine, Settings(96, 80, RenderMode::ColumnDensity, 16, 16), 5,
+      (std::string("column density ") + kind).c_str());
+    GPURenderSettings faces = Settings(96, 80, RenderMode::EmissionAbsorption, 256, 32);
+    faces.RectangleCoverage = false;
+    const Image whole = Render(*engine, faces);
+    faces.MemoryBudgetBytes = BudgetForParts(*engine, faces, true, 6);
+    const Image tiled = Render(*engine, faces);
+    // Front faces go through the rasteriser's snapping in the tile's coordinates: not
+    // promised bit-identical, only equal to within the snapping's slivers.
+    const ImageError e = CompareRGBA(tiled, whole);
+    std::printf("front faces %-12s: tiles %d, identical %s, PSNR %.1f, within 1/255 %.5f\n",
+      kind, engine->GetLastFrameStats().Tiles, Identical(tiled, whole) ? "yes" : "no", e.PSNR,
+      e.FractionWithin1Of255);
+    EXPECT_GE(e.FractionWithin1Of255, 0.999);
+  }
+  engine->ReleaseGraphicsResources();
+}
+
+TEST(GLTiles, SnapshotLagrangianTiledEqualsUntiled)
+{
+  auto engine = MakeEngine();
+  const Snapshot& snap = LoadSnapshot(1);
+  SetLagrangian(*engine, snap);
+  engine->SetTransferFunction(DefaultTransferFunction(snap.MeanDensity, snap.Box / 32));
+  const glm::dvec3 centre(0.5 * snap.Box);
+  engine->SetCamera(MakeCamera(centre, { 1.7, 1.2, 1.4 }, 2.6 * snap.Box, false, 0.0, 30.0));
+  ExpectTiledIdentical(*engine, Settings(48, 40, RenderMode::EmissionAbsorption, 512, 32), 8,
+    "snapshot_001 Lagrangian EA K=512");
+  engine->SetCamera(MakeCamera(centre, { -0.45, 0.8, 0.35 }, 2.5 * snap.Box, true, 0.72 * snap.Box));
+  ExpectTiledIdentical(*engine, Settings(48, 40, RenderMode::ColumnDensity, 16, 16), 8,
+    "snapshot_001 Lagrangian column (parallel)");
+  engine->ReleaseGraphicsResources();
+}
+
+// Render() into a host framebuffer at a viewport offset: tiles resolve into their own
+// rectangles of the viewport; the result is the untiled frame's.
+TEST(GLTiles, OnScreenTiledEqualsUntiled)
+{
+  auto engine = MakeEngine();
+  const Mesh mesh = RandomMesh(400, 7, 0.15);
+  SetMesh(*engine, mesh);
+  engine->SetTransferFunction(SyntheticTransferFunction());
+  engine->SetCamera(Perspective());
+  const int fw = 120, fh = 100;
+  GLuint texture = 0, fbo = 0;
+  glGenTextures(1, &texture);
+  glBindTexture(GL_TEXTURE_2D, texture);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, fw, fh, 0, GL_RGBA, GL_FLOAT, nullptr);
+  glGenFramebuffers(1, &fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, texture, 0);
+  auto frame = [&](RenderMode mode, bool tiled, int& tiles)
+  {
+    const GLfloat grey[4] = { 0.2f, 0.3f, 0.4f, 1.0f };
+    glClearBufferfv(GL_COLOR, 0, grey);
+    GPURenderSettings s = Settings(96, 80, mode, 256, 32);
+    s.ViewportX = 13;
+    s.ViewportY = 7;
+    if (tiled)
+    {
+      s.MemoryBudgetBytes = BudgetForParts(*engine, s, false, 6);
+    }
+    std::string error;
+    EXPECT_TRUE(engine->Render(s, error)) << error;
+    tiles = engine->GetLastFrameStats().Tiles;
+    EXPECT_LE(engine->GetLastFrameStats().BytesAllocated, s.MemoryBudgetBytes);
+    std::vector<float> pixels(4 * fw * fh);
+    glReadPixels(0, 0, fw, fh, GL_RGBA, GL_FLOAT, pixels.data());
+    return pixels;
+  };
+  for (RenderMode mode : { RenderMode::EmissionAbsorption, RenderMode::ColumnDensity })
+  {
+    int wholeTiles = 0, tiles = 0;
+    const std::vector<float> whole = frame(mode, false, wholeTiles);
+    const std::vector<float> tiled = frame(mode, true, tiles);
+    const bool same = std::memcmp(whole.data(), tiled.data(), whole.size() * 4) == 0;
+    std::printf("Render() %s: tiles %d vs %d, identical %s\n",
+      mode == RenderMode::ColumnDensity ? "column" : "EA", tiles, wholeTiles, same ? "yes" : "no");
+    EXPECT_EQ(wholeTiles, 1);
+    EXPECT_GE(tiles, 4);
+    EXPECT_TRUE(same);
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glDeleteFramebuffers(1, &fbo);
+  glDeleteTextures(1, &texture);
+  engine->ReleaseGraphicsResources();
+}
+
+TEST(GLTiles, BudgetBelowOneRowFailsClearly)
+{
+  auto engine = MakeEngine();
+  const Mesh mesh = RandomMesh(50, 3, 0.15);
+  SetMesh(*engine, mesh);
+  engine->SetTransferFunction(SyntheticTransferFunction());
+  engine->SetCamera(Perspective());
+  GPURenderSettings s = Settings(96, 80, RenderMode::EmissionAbsorption, 64, 32);
+  GPURenderSettings none = s;
+  none.Width = none.Height = 0;
+  const std::size_t fixed = engine->EstimateBytes(none, true);
+  const std::size_t row = (engine->EstimateBytes(s, true) - fixed) / 80;
+  s.MemoryBudgetBytes = fixed + row - 1;
+  Image image;
+  std::string error;
+  EXPECT_FALSE(engine->RenderToImage(s, image, error));
+  std::printf("error: %s\n", error.c_str());
+  EXPECT_NE(error.find("MemoryBudgetBytes"), std::string::npos);
+  EXPECT_NE(error.find("pixel row"), std::string::npos);
+  // Exactly one row fits: 80 tiles of one row each, same image as untiled.
+  s.MemoryBudgetBytes = fixed + row;
+  EXPECT_TRUE(engine->RenderToImage(s, image, error)) << error;
+  EXPECT_EQ(engine->GetLastFrameStats().Tiles, 80);
+  GPURenderSettings whole = s;
+  whole.MemoryBudgetBytes = GPURenderSettings().MemoryBudgetBytes;
+  EXPECT_TRUE(Identical(image, Render(*engine, whole)));
+  EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR));
+  engine->ReleaseGraphicsResources();
+}
