@@ -43,6 +43,28 @@
 //    rectangle misses the tile before emitting anything. Offscreen images are read back
 //    tile by tile into the caller's image; Render() resolves each tile into its rectangle
 //    of the host's viewport.
+//  - Level of detail (Lagrangian meshes, GPURenderSettings::LodPixelError > 0). Level l is
+//    the mesh of every 2^l-th particle along each Lagrangian axis: grid dims n / 2^l, the
+//    same Freudenthal split and periodic unwrapping rule with the spacing 2^l box / n, tet
+//    mass 8^l times (so a coarse cell carries exactly the mass of the 8^l fine cells it
+//    replaces), no resampling of positions. The grid is cut into blocks of LodBlockCells^3
+//    full-resolution cells whose edges lie on multiples of 2^MaxLevel, so a coarse cell
+//    never straddles two blocks. SetLagrangianParticles keeps per block and level the
+//    AABB of its cells' (unwrapped) corner particles and the largest cell extent. Per frame
+//    and tile each block is skipped when its AABB misses the tile's view, else drawn at
+//    the coarsest level whose largest cell projects to <= LodPixelError pixels (extent /
+//    nearest depth * pixels per unit depth; parallel: extent / pixel size); one draw per
+//    block with the block and level as uniforms.
+//    Where neighbouring blocks use different levels they share the particles on the block
+//    boundary (multiples of 2^l for every level used), so the blocks' outer corners meet,
+//    but the faces in between differ (a coarse face is one flat triangle pair where the
+//    fine side has a folded surface of many), leaving small cracks and overlaps along
+//    such boundaries. Mass is still conserved: every block, at any level, carries exactly
+//    its 6 LodBlockCells^3 full-resolution tets' mass (6 (B/2^l)^3 tets of 8^l times the
+//    mass), so the mesh's total mass is unchanged; only where it sits moves by up to a
+//    coarse cell. Tets whose volume is below the minimum (mass clamped) and flat tets
+//    (dropped) make the conservation approximate, as at full resolution. LodPixelError 0
+//    takes the full-resolution path unchanged (bit-identical images).
 //  - Opaque depth: window depth d -> NDC (x, y, 2d - 1) -> eye-relative world point through
 //    inverse(OpaqueViewProjection) (composed with the eye translation in double) -> t along
 //    the pixel ray. d = 1 (cleared depth) means no opaque surface. Assumes glDepthRange(0,1).
@@ -100,6 +122,9 @@ constexpr GLuint BindingGrid = 6;
 constexpr GLuint BindingTransfer = 7;
 constexpr int SavedBindings = 8;
 constexpr int GridFloatsPerSlice = 3;
+/// Level-of-detail blocks: full-resolution cells per axis (a multiple of 2^MaxLodLevels).
+constexpr int LodBlockCells = 16;
+constexpr int MaxLodLevels = 4;
 
 const char* GLErrorName(GLenum code)
 {
@@ -351,6 +376,26 @@ struct PhaseSpaceGLEngine::Internals
   double TetMass = 0.0;
   double MinimumVolume = 0.0;
 
+  // Level of detail (Lagrangian only): blocks with per-level bounds, see "Level of detail".
+  struct LodBounds
+  {
+    glm::dvec3 Lo{ 0.0 }, Hi{ 0.0 };
+    double CellExtent = 0.0; ///< largest AABB side of one of the block's cells
+  };
+  struct LodBlock
+  {
+    int Origin[3] = { 0, 0, 0 }; ///< first particle per axis
+    int Cells[3] = { 0, 0, 0 };  ///< full-resolution cells per axis
+    std::vector<LodBounds> Levels;
+  };
+  struct LodDraw
+  {
+    std::size_t Block = 0;
+    int Level = 0;
+  };
+  std::vector<LodBlock> Blocks;
+  int MaxLevel = 0;
+
   TransferFunction Transfer;
   bool HasTransfer = false;
   GLuint TransferBuffer = 0;
@@ -401,6 +446,12 @@ struct PhaseSpaceGLEngine::Internals
   void SetGeometryUniforms(GLuint program) const;
   void BindGeometry() const;
   void DrawTets() const;
+  void BuildLodBlocks(const float* positions);
+  int ChooseLevel(const LodBlock& block, const CameraFrame& frame, double pixelError) const;
+  std::vector<LodDraw> PlanLod(
+    const GPURenderSettings& settings, const CameraFrame& frame, const Tile& tile);
+  void DrawLod(GLuint program, const std::vector<LodDraw>& draws) const;
+  void DrawMesh(GLuint program, bool lod, const std::vector<LodDraw>& draws) const;
   bool Validate(const GPURenderSettings& settings, std::string& error) const;
   std::size_t FixedBytes() const;
   std::size_t PixelBytes(const GPURenderSettings& settings, bool offscreen) const;
@@ -833,6 +884,8 @@ void PhaseSpaceGLEngine::Internals::SetGeometryUniforms(GLuint program) const
     glUniform3d(Location(program, "uBox"), this->Box[0], this->Box[1], this->Box[2]);
     glUniform1d(Location(program, "uTetMass"), this->TetMass);
     glUniform1d(Location(program, "uMinimumVolume"), this->MinimumVolume);
+    glUniform1i(Location(program, "uLodBlocks"), 0);
+    glUniform1i(Location(program, "uLodStride"), 1);
   }
 }
 
@@ -854,6 +907,230 @@ void PhaseSpaceGLEngine::Internals::DrawTets() const
   {
     glDrawArrays(GL_POINTS, static_cast<GLint>(first),
       static_cast<GLsizei>(std::min(chunk, this->NumberOfTets - first)));
+  }
+}
+
+namespace
+{
+
+/// Bounds of a block's cells at stride `stride` (level log2 stride): the AABB of every
+/// cell's 8 corner particles, unwrapped relative to the cell's corner 0 with the level's
+/// spacing (tet.geom's rule), and the largest side of one cell's AABB.
+void CellBounds(const float* positions, const int dims[3], const double box[3],
+  const int origin[3], const int cells[3], int stride, glm::dvec3& lo, glm::dvec3& hi,
+  double& extent)
+{
+  lo = glm::dvec3(1e300);
+  hi = glm::dvec3(-1e300);
+  extent = 0.0;
+  auto position = [&](std::size_t p)
+  { return glm::dvec3(positions[3 * p], positions[3 * p + 1], positions[3 * p + 2]); };
+  for (int ci = 0; ci < cells[0]; ci += stride)
+  {
+    for (int cj = 0; cj < cells[1]; cj += stride)
+    {
+      for (int ck = 0; ck < cells[2]; ck += stride)
+      {
+        const int ijk[3] = { origin[0] + ci, origin[1] + cj, origin[2] + ck };
+        const glm::dvec3 base =
+          position((static_cast<std::size_t>(ijk[0]) * dims[1] + ijk[1]) * dims[2] + ijk[2]);
+        glm::dvec3 cellLo = base, cellHi = base;
+        for (int c = 1; c < 8; ++c)
+        {
+          const int d[3] = { (c & 1) * stride, ((c >> 1) & 1) * stride, ((c >> 2) & 1) * stride };
+          const std::size_t p = (static_cast<std::size_t>((ijk[0] + d[0]) % dims[0]) * dims[1] +
+                                  (ijk[1] + d[1]) % dims[1]) * dims[2] + (ijk[2] + d[2]) % dims[2];
+          glm::dvec3 x = position(p);
+          for (int a = 0; a < 3; ++a)
+          {
+            const double expected = base[a] + d[a] * box[a] / dims[a];
+            x[a] += std::round((expected - x[a]) / box[a]) * box[a];
+          }
+          cellLo = glm::min(cellLo, x);
+          cellHi = glm::max(cellHi, x);
+        }
+        const glm::dvec3 side = cellHi - cellLo;
+        extent = std::max(extent, std::max(side.x, std::max(side.y, side.z)));
+        lo = glm::min(lo, cellLo);
+        hi = glm::max(hi, cellHi);
+      }
+    }
+  }
+}
+
+} // namespace
+
+/// Cuts the grid into blocks and keeps their bounds per level. The coarsest level is the
+/// largest l <= MaxLodLevels with every dim a multiple of 2^l (so the coarse grid is
+/// periodic like the fine one) and at least 2 coarse cells per axis.
+void PhaseSpaceGLEngine::Internals::BuildLodBlocks(const float* positions)
+{
+  this->Blocks.clear();
+  this->MaxLevel = 0;
+  while (this->MaxLevel < MaxLodLevels)
+  {
+    const int next = 2 << this->MaxLevel;
+    bool ok = true;
+    for (int a = 0; a < 3; ++a)
+    {
+      ok = ok && this->Dims[a] % next == 0 && this->Dims[a] / next >= 2;
+    }
+    if (!ok)
+    {
+      break;
+    }
+    ++this->MaxLevel;
+  }
+  for (int i = 0; i < this->Dims[0]; i += LodBlockCells)
+  {
+    for (int j = 0; j < this->Dims[1]; j += LodBlockCells)
+    {
+      for (int k = 0; k < this->Dims[2]; k += LodBlockCells)
+      {
+        LodBlock block;
+        const int origin[3] = { i, j, k };
+        for (int a = 0; a < 3; ++a)
+        {
+          block.Origin[a] = origin[a];
+          block.Cells[a] = std::min(LodBlockCells, this->Dims[a] - origin[a]);
+        }
+        for (int level = 0; level <= this->MaxLevel; ++level)
+        {
+          LodBounds bounds;
+          CellBounds(positions, this->Dims, this->Box, block.Origin, block.Cells, 1 << level,
+            bounds.Lo, bounds.Hi, bounds.CellExtent);
+          block.Levels.push_back(bounds);
+        }
+        this->Blocks.push_back(block);
+      }
+    }
+  }
+}
+
+namespace
+{
+
+/// Smallest depth (distance along the view direction) of the box's corners, and whether
+/// its screen rectangle (pixel units of the whole image) may touch the tile's pixel
+/// centres. Corners behind the eye make it conservatively visible unless all are.
+bool BoxVisible(const glm::dvec3& lo, const glm::dvec3& hi, const CameraFrame& f,
+  int tileX, int tileY, int tileWidth, int tileHeight, double& nearest)
+{
+  glm::dvec2 pixelLo(1e300), pixelHi(-1e300);
+  nearest = 1e300;
+  int behind = 0;
+  for (int c = 0; c < 8; ++c)
+  {
+    const glm::dvec3 corner((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
+    const glm::dvec3 r = corner - f.Eye;
+    const double w = glm::dot(r, f.Forward);
+    nearest = std::min(nearest, w);
+    if (!f.Parallel && w <= 0.0)
+    {
+      ++behind;
+      continue;
+    }
+    const double scale = f.Parallel ? 1.0 : 1.0 / w;
+    const glm::dvec2 ndc(glm::dot(r, f.Right) * scale / f.HalfWidth,
+      glm::dot(r, f.Up) * scale / f.HalfHeight);
+    const glm::dvec2 pixel = (ndc + 1.0) * 0.5 * glm::dvec2(f.Width, f.Height);
+    pixelLo = glm::min(pixelLo, pixel);
+    pixelHi = glm::max(pixelHi, pixel);
+  }
+  if (behind == 8)
+  {
+    return false;
+  }
+  if (behind > 0)
+  {
+    return true;
+  }
+  // Pixel centres of the tile: [x0 + 0.5, x0 + w - 0.5]; one pixel of margin.
+  return pixelHi.x >= tileX - 0.5 && pixelLo.x <= tileX + tileWidth + 0.5 &&
+    pixelHi.y >= tileY - 0.5 && pixelLo.y <= tileY + tileHeight + 0.5;
+}
+
+} // namespace
+
+/// The coarsest level whose largest cell projects to <= pixelError pixels (level 0 for a
+/// block reaching the eye plane).
+int PhaseSpaceGLEngine::Internals::ChooseLevel(
+  const LodBlock& block, const CameraFrame& f, double pixelError) const
+{
+  const double pixelsPerUnit = f.Height / (2.0 * f.HalfHeight); // at depth 1 / parallel
+  for (int level = this->MaxLevel; level > 0; --level)
+  {
+    const LodBounds& b = block.Levels[level];
+    double nearest = 0.0;
+    BoxVisible(b.Lo, b.Hi, f, 0, 0, f.Width, f.Height, nearest);
+    const double pixels = f.Parallel ? b.CellExtent * pixelsPerUnit
+      : nearest > 0.0                ? b.CellExtent / nearest * pixelsPerUnit
+                                     : 1e300;
+    if (pixels <= pixelError)
+    {
+      return level;
+    }
+  }
+  return 0;
+}
+
+std::vector<PhaseSpaceGLEngine::Internals::LodDraw> PhaseSpaceGLEngine::Internals::PlanLod(
+  const GPURenderSettings& settings, const CameraFrame& frame, const Tile& tile)
+{
+  std::vector<LodDraw> draws;
+  for (std::size_t b = 0; b < this->Blocks.size(); ++b)
+  {
+    const LodBlock& block = this->Blocks[b];
+    const int level = this->ChooseLevel(block, frame, settings.LodPixelError);
+    const LodBounds& bounds = block.Levels[level];
+    double nearest = 0.0;
+    if (!BoxVisible(bounds.Lo, bounds.Hi, frame, tile.X, tile.Y, tile.Width, tile.Height,
+          nearest))
+    {
+      continue;
+    }
+    draws.push_back({ b, level });
+    const std::size_t cells = static_cast<std::size_t>(block.Cells[0] >> level) *
+      (block.Cells[1] >> level) * (block.Cells[2] >> level);
+    this->Stats.TetsDrawnPerLevel[level] += TetsPerCell * cells;
+  }
+  return draws;
+}
+
+void PhaseSpaceGLEngine::Internals::DrawLod(GLuint program, const std::vector<LodDraw>& draws) const
+{
+  glUniform1i(Location(program, "uLodBlocks"), 1);
+  for (const LodDraw& draw : draws)
+  {
+    const LodBlock& block = this->Blocks[draw.Block];
+    const int stride = 1 << draw.Level;
+    const double massFactor = static_cast<double>(stride) * stride * stride;
+    const int cells[3] = { block.Cells[0] / stride, block.Cells[1] / stride,
+      block.Cells[2] / stride };
+    glUniform3i(
+      Location(program, "uBlockOrigin"), block.Origin[0], block.Origin[1], block.Origin[2]);
+    glUniform3i(Location(program, "uBlockCells"), cells[0], cells[1], cells[2]);
+    glUniform1i(Location(program, "uLodStride"), stride);
+    glUniform1d(Location(program, "uTetMass"), this->TetMass * massFactor);
+    glUniform1d(Location(program, "uMinimumVolume"), this->MinimumVolume * massFactor);
+    glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(TetsPerCell * cells[0] * cells[1] * cells[2]));
+  }
+  glUniform1i(Location(program, "uLodBlocks"), 0);
+  glUniform1i(Location(program, "uLodStride"), 1);
+  glUniform1d(Location(program, "uTetMass"), this->TetMass);
+  glUniform1d(Location(program, "uMinimumVolume"), this->MinimumVolume);
+}
+
+void PhaseSpaceGLEngine::Internals::DrawMesh(
+  GLuint program, bool lod, const std::vector<LodDraw>& draws) const
+{
+  if (lod)
+  {
+    this->DrawLod(program, draws);
+  }
+  else
+  {
+    this->DrawTets();
   }
 }
 
@@ -912,6 +1189,13 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
   // The raster, buffers and targets are the tile's; the camera stays the whole image's.
   const int width = tile.Width, height = tile.Height;
   const int lagrangian = this->Lagrangian ? 1 : 0;
+  const bool lod = this->Lagrangian && settings.LodPixelError > 0.0 && !this->Blocks.empty();
+  const std::vector<LodDraw> draws = lod ? this->PlanLod(settings, frame, tile)
+                                         : std::vector<LodDraw>();
+  if (!lod)
+  {
+    this->Stats.TetsDrawnPerLevel[0] += this->NumberOfTets;
+  }
   SetPassState();
   glBindVertexArray(this->EmptyVAO);
   this->BindGeometry();
@@ -941,7 +1225,7 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
       glEnable(GL_BLEND);
       glBlendEquation(GL_FUNC_ADD);
       glBlendFunc(GL_ONE, GL_ONE);
-      this->DrawTets();
+      this->DrawMesh(program, lod, draws);
       glDisable(GL_BLEND);
     }
     if (offscreen)
@@ -954,7 +1238,8 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
   }
   else
   {
-    if (!this->EnsureEA(tile.BufferWidth, tile.BufferHeight, settings.K, settings.GridSlices, error))
+    if (!this->EnsureEA(
+          tile.BufferWidth, tile.BufferHeight, settings.K, settings.GridSlices, error))
     {
       return false;
     }
@@ -990,7 +1275,7 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
         glUniform1i(Location(program, "uK"), settings.K);
         glUniform1i(Location(program, "uSlices"), settings.GridSlices);
         glUniform1i(Location(program, "uRectCoverage"), settings.RectangleCoverage ? 1 : 0);
-        this->DrawTets();
+        this->DrawMesh(program, lod, draws);
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
       }
     }
@@ -1285,6 +1570,12 @@ void PhaseSpaceGLEngine::SetLagrangianParticles(
     d.GeometryError = error;
     d.NumberOfTets = 0;
   }
+  d.Blocks.clear();
+  d.MaxLevel = 0;
+  if (valid && d.GeometryError.empty())
+  {
+    d.BuildLodBlocks(positions);
+  }
 }
 
 void PhaseSpaceGLEngine::SetTetrahedra(const float* points, std::size_t numberOfPoints,
@@ -1293,6 +1584,8 @@ void PhaseSpaceGLEngine::SetTetrahedra(const float* points, std::size_t numberOf
   Internals& d = *this->Impl;
   std::string error;
   d.Lagrangian = false;
+  d.Blocks.clear();
+  d.MaxLevel = 0;
   d.NumberOfTets = numberOfTets;
   d.GeometryError.clear();
   if (!d.Initialized)
@@ -1495,6 +1788,7 @@ bool PhaseSpaceGLEngine::Render(const GPURenderSettings& settings, std::string& 
     return false;
   }
   d.Stats.Tiles = static_cast<int>(tiles.size());
+  d.Stats.TetsDrawnPerLevel.assign(d.Lagrangian ? d.MaxLevel + 1 : 1, 0);
   bool ok = true;
   {
     SavedGLState saved;
@@ -1539,6 +1833,7 @@ bool PhaseSpaceGLEngine::RenderToImage(
     return false;
   }
   d.Stats.Tiles = static_cast<int>(tiles.size());
+  d.Stats.TetsDrawnPerLevel.assign(d.Lagrangian ? d.MaxLevel + 1 : 1, 0);
   bool ok = true;
   {
     SavedGLState saved;

@@ -97,6 +97,11 @@ struct GPURenderSettings
   /// image's rays, so the result is the same) whose buffers fit; a frame whose geometry
   /// plus one pixel row does not fit fails with a message saying so.
   std::size_t MemoryBudgetBytes = 512ull << 20;
+  /// View-dependent level of detail for Lagrangian meshes (SetLagrangianParticles): the
+  /// grid is drawn in blocks, each at the coarsest level l (every 2^l-th particle per axis,
+  /// tet mass 8^l times) whose largest cell projects to at most this many pixels; blocks
+  /// outside the view are skipped. 0 (default): full resolution, the exact mesh.
+  double LodPixelError = 0.0;
 };
 
 /// Statistics of the last frame (for tests and benchmarks).
@@ -107,6 +112,9 @@ struct GPUFrameStats
   std::size_t MaxEventsPerPixel = 0;   ///< depth complexity: events (2 per chord), max pixel
   std::size_t BytesAllocated = 0;      ///< GPU buffers and textures held by the engine
   int Tiles = 0;                       ///< tiles the frame was rendered in (1: whole image)
+  /// Tets submitted per level of detail ([0]: full resolution), summed over the tiles (a
+  /// tet drawn in two tiles counts twice); without LOD all of them at level 0.
+  std::vector<std::size_t> TetsDrawnPerLevel;
   /// GPU time of the frame (GL_TIMESTAMP queries). RenderToImage: this frame; Render():
   /// the previous frame's, once available (never stalls); -1 if unknown.
   double MilliSeconds = -1.0;

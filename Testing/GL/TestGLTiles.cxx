@@ -79,7 +79,8 @@ void ExpectTiledIdentical(PhaseSpaceGLEngine& engine, const GPURenderSettings& w
     double worst = 0.0;
     for (std::size_t p = 0; p < image.ColumnDensity.size(); ++p)
     {
-      worst = std::max(worst, std::abs(double(image.ColumnDensity[p]) - reference.ColumnDensity[p]));
+      worst = std::max(
+        worst, std::abs(double(image.ColumnDensity[p]) - reference.ColumnDensity[p]));
     }
     std::printf("  max column difference %.3e, RGBA PSNR %.1f\n", worst,
       CompareRGBA(image, reference).PSNR);
@@ -141,7 +142,8 @@ TEST(GLTiles, SnapshotLagrangianTiledEqualsUntiled)
   engine->SetCamera(MakeCamera(centre, { 1.7, 1.2, 1.4 }, 2.6 * snap.Box, false, 0.0, 30.0));
   ExpectTiledIdentical(*engine, Settings(48, 40, RenderMode::EmissionAbsorption, 512, 32), 8,
     "snapshot_001 Lagrangian EA K=512");
-  engine->SetCamera(MakeCamera(centre, { -0.45, 0.8, 0.35 }, 2.5 * snap.Box, true, 0.72 * snap.Box));
+  engine->SetCamera(
+    MakeCamera(centre, { -0.45, 0.8, 0.35 }, 2.5 * snap.Box, true, 0.72 * snap.Box));
   ExpectTiledIdentical(*engine, Settings(48, 40, RenderMode::ColumnDensity, 16, 16), 8,
     "snapshot_001 Lagrangian column (parallel)");
   engine->ReleaseGraphicsResources();

@@ -37,8 +37,16 @@ uniform vec2 uNdcOffset;
 layout(std430, binding = DS_BINDING_POSITIONS) readonly buffer Positions { float positions[]; };
 uniform ivec3 uDims;
 uniform dvec3 uBox;
-uniform double uTetMass;
+uniform double uTetMass;      // of this draw's level: 8^l times the full-resolution mass
 uniform double uMinimumVolume;
+// Level of detail (PhaseSpaceGLEngine.cxx, "Level of detail"). uLodBlocks 0: the tet index
+// runs over the whole grid at full resolution. 1: over the cells of one block at level l,
+// whose cells start at particle uBlockOrigin + stride * (ci, cj, ck), stride = 2^l, and
+// span `stride` particles per axis; uBlockCells is the block's cell count at that level.
+uniform int uLodBlocks;
+uniform ivec3 uBlockOrigin;
+uniform ivec3 uBlockCells;
+uniform int uLodStride;
 #else
 layout(std430, binding = DS_BINDING_POSITIONS) readonly buffer Points { float points[]; };
 layout(std430, binding = DS_BINDING_CONNECTIVITY) readonly buffer Connectivity { uint connectivity[]; };
@@ -79,20 +87,36 @@ bool FetchTet(uint tet, out dvec3 corners[4], out float rho)
   uint cell = tet / 6u;
   int s = int(tet - 6u * cell);
   uint nz = uint(uDims.z), ny = uint(uDims.y), nx = uint(uDims.x);
-  uint i = cell / (ny * nz);
-  uint j = (cell / nz) % ny;
-  uint k = cell % nz;
-  dvec3 base = Position(cell);
+  uint i, j, k, first;
+  int stride = 1;
+  if (uLodBlocks != 0)
+  {
+    stride = uLodStride;
+    uint cz = uint(uBlockCells.z), cy = uint(uBlockCells.y);
+    i = uint(uBlockOrigin.x) + (cell / (cy * cz)) * uint(stride);
+    j = uint(uBlockOrigin.y) + ((cell / cz) % cy) * uint(stride);
+    k = uint(uBlockOrigin.z) + (cell % cz) * uint(stride);
+    first = (i * ny + j) * nz + k;
+  }
+  else
+  {
+    i = cell / (ny * nz);
+    j = (cell / nz) % ny;
+    k = cell % nz;
+    first = cell;
+  }
+  dvec3 base = Position(first);
   for (int v = 0; v < 4; ++v)
   {
     int c = split[s][v];
-    ivec3 d = ivec3(c & 1, (c >> 1) & 1, (c >> 2) & 1);
+    ivec3 d = ivec3(c & 1, (c >> 1) & 1, (c >> 2) & 1) * stride;
     uint p = (((i + uint(d.x)) % nx) * ny + (j + uint(d.y)) % ny) * nz + (k + uint(d.z)) % nz;
     dvec3 x = Position(p);
     if (c != 0)
     {
       for (int a = 0; a < 3; ++a)
       {
+        // The unwrapping rule with the level's spacing stride * box / dims.
         precise double expected = base[a] + double(d[a]) * uBox[a] / double(uDims[a]);
         precise double shift = RoundHalfAway((expected - x[a]) / uBox[a]);
         if (shift != 0.0lf)
