@@ -33,6 +33,38 @@
 //    space a tiny density), as the CPU does with its open count.
 //  - Transfer function: the CPU's tables and lookup (equally spaced entries, linear
 //    interpolation, clamped), uploaded as an SSBO and interpolated in the shader.
+//  - Tiles: when the whole image's buffers exceed GPURenderSettings::MemoryBudgetBytes, the
+//    frame runs once per tile (PlanTiles: the fewest rectangles whose buffers fit). Every
+//    pass's raster, per-pixel buffers and targets then cover only the tile; the camera
+//    uniforms stay the whole image's and the shaders add uTileOrigin to the raster's pixel
+//    (ImageFragCoord), so each pixel keeps its ray and its tets' screen rectangles, and the
+//    tile's pixels come out as in the untiled image (bit-identical where the per-pixel
+//    fragment order is, e.g. interlock or llvmpipe). The geometry shader drops tets whose
+//    rectangle misses the tile before emitting anything. Offscreen images are read back
+//    tile by tile into the caller's image; Render() resolves each tile into its rectangle
+//    of the host's viewport.
+//  - Level of detail (Lagrangian meshes, GPURenderSettings::LodPixelError > 0). Level l is
+//    the mesh of every 2^l-th particle along each Lagrangian axis: grid dims n / 2^l, the
+//    same Freudenthal split and periodic unwrapping rule with the spacing 2^l box / n, tet
+//    mass 8^l times (so a coarse cell carries exactly the mass of the 8^l fine cells it
+//    replaces), no resampling of positions. The grid is cut into blocks of LodBlockCells^3
+//    full-resolution cells whose edges lie on multiples of 2^MaxLevel, so a coarse cell
+//    never straddles two blocks. SetLagrangianParticles keeps per block and level the
+//    AABB of its cells' (unwrapped) corner particles and the largest cell extent. Per frame
+//    and tile each block is skipped when its AABB misses the tile's view, else drawn at
+//    the coarsest level whose largest cell projects to <= LodPixelError pixels (extent /
+//    nearest depth * pixels per unit depth; parallel: extent / pixel size); one draw per
+//    block with the block and level as uniforms.
+//    Where neighbouring blocks use different levels they share the particles on the block
+//    boundary (multiples of 2^l for every level used), so the blocks' outer corners meet,
+//    but the faces in between differ (a coarse face is one flat triangle pair where the
+//    fine side has a folded surface of many), leaving small cracks and overlaps along
+//    such boundaries. Mass is still conserved: every block, at any level, carries exactly
+//    its 6 LodBlockCells^3 full-resolution tets' mass (6 (B/2^l)^3 tets of 8^l times the
+//    mass), so the mesh's total mass is unchanged; only where it sits moves by up to a
+//    coarse cell. Tets whose volume is below the minimum (mass clamped) and flat tets
+//    (dropped) make the conservation approximate, as at full resolution. LodPixelError 0
+//    takes the full-resolution path unchanged (bit-identical images).
 //  - Opaque depth: window depth d -> NDC (x, y, 2d - 1) -> eye-relative world point through
 //    inverse(OpaqueViewProjection) (composed with the eye translation in double) -> t along
 //    the pixel ray. d = 1 (cleared depth) means no opaque surface. Assumes glDepthRange(0,1).
@@ -90,6 +122,9 @@ constexpr GLuint BindingGrid = 6;
 constexpr GLuint BindingTransfer = 7;
 constexpr int SavedBindings = 8;
 constexpr int GridFloatsPerSlice = 3;
+/// Level-of-detail blocks: full-resolution cells per axis (a multiple of 2^MaxLodLevels).
+constexpr int LodBlockCells = 16;
+constexpr int MaxLodLevels = 4;
 
 const char* GLErrorName(GLenum code)
 {
@@ -119,6 +154,21 @@ std::string MiB(std::size_t bytes)
   s << static_cast<double>(bytes) / (1024.0 * 1024.0) << " MiB";
   return s.str();
 }
+
+/// A rectangle of whole pixels of the image (the whole image when not tiling).
+struct Tile
+{
+  int X = 0;
+  int Y = 0;
+  int Width = 0;
+  int Height = 0;
+  /// Size the buffers and targets are allocated for: the frame's largest tile, so that the
+  /// smaller edge tiles reuse them (indexed with the tile's own width).
+  int BufferWidth = 0;
+  int BufferHeight = 0;
+
+  std::size_t Pixels() const { return static_cast<std::size_t>(this->Width) * this->Height; }
+};
 
 /// Everything Render()/RenderToImage() change, restored by the destructor.
 struct SavedGLState
@@ -326,6 +376,26 @@ struct PhaseSpaceGLEngine::Internals
   double TetMass = 0.0;
   double MinimumVolume = 0.0;
 
+  // Level of detail (Lagrangian only): blocks with per-level bounds, see "Level of detail".
+  struct LodBounds
+  {
+    glm::dvec3 Lo{ 0.0 }, Hi{ 0.0 };
+    double CellExtent = 0.0; ///< largest AABB side of one of the block's cells
+  };
+  struct LodBlock
+  {
+    int Origin[3] = { 0, 0, 0 }; ///< first particle per axis
+    int Cells[3] = { 0, 0, 0 };  ///< full-resolution cells per axis
+    std::vector<LodBounds> Levels;
+  };
+  struct LodDraw
+  {
+    std::size_t Block = 0;
+    int Level = 0;
+  };
+  std::vector<LodBlock> Blocks;
+  int MaxLevel = 0;
+
   TransferFunction Transfer;
   bool HasTransfer = false;
   GLuint TransferBuffer = 0;
@@ -372,14 +442,26 @@ struct PhaseSpaceGLEngine::Internals
   bool EnsureColumn(int width, int height, std::string& error);
   bool EnsureImage(int width, int height, std::string& error);
 
-  void SetCameraUniforms(GLuint program, const CameraFrame& frame) const;
+  void SetCameraUniforms(GLuint program, const CameraFrame& frame, const Tile& tile) const;
   void SetGeometryUniforms(GLuint program) const;
   void BindGeometry() const;
   void DrawTets() const;
+  void BuildLodBlocks(const float* positions);
+  int ChooseLevel(const LodBlock& block, const CameraFrame& frame, double pixelError) const;
+  std::vector<LodDraw> PlanLod(
+    const GPURenderSettings& settings, const CameraFrame& frame, const Tile& tile);
+  void DrawLod(GLuint program, const std::vector<LodDraw>& draws) const;
+  void DrawMesh(GLuint program, bool lod, const std::vector<LodDraw>& draws) const;
   bool Validate(const GPURenderSettings& settings, std::string& error) const;
-  bool RenderFrame(const GPURenderSettings& settings, GLuint outputFBO, int viewportX,
-    int viewportY, bool offscreen, std::string& error);
-  void CollectStats(const GPURenderSettings& settings);
+  std::size_t FixedBytes() const;
+  std::size_t PixelBytes(const GPURenderSettings& settings, bool offscreen) const;
+  bool PlanTiles(const GPURenderSettings& settings, bool offscreen, std::vector<Tile>& tiles,
+    std::string& error);
+  void ReleaseUnneeded(const GPURenderSettings& settings, bool offscreen, const Tile& tile);
+  bool RenderFrame(const GPURenderSettings& settings, const Tile& tile, GLuint outputFBO,
+    int viewportX, int viewportY, bool offscreen, bool firstTile, std::string& error);
+  void CollectStats(const GPURenderSettings& settings, const Tile& tile, bool accumulate);
+  void ReadTile(bool emissionAbsorption, const Tile& tile, Image& image) const;
 };
 
 std::string PhaseSpaceGLEngine::Internals::Preamble(const std::string& defines) const
@@ -771,8 +853,18 @@ GLint Location(GLuint program, const char* name)
 }
 } // namespace
 
-void PhaseSpaceGLEngine::Internals::SetCameraUniforms(GLuint program, const CameraFrame& f) const
+void PhaseSpaceGLEngine::Internals::SetCameraUniforms(
+  GLuint program, const CameraFrame& f, const Tile& tile) const
 {
+  glUniform2i(Location(program, "uTileOrigin"), tile.X, tile.Y);
+  glUniform2i(Location(program, "uTileSize"), tile.Width, tile.Height);
+  // Whole-image NDC -> the tile's: x_tile = x * W / w + (W - 2 x0 - w) / w (exactly 1 and 0
+  // for the whole image).
+  glUniform2f(Location(program, "uNdcScale"), static_cast<float>(f.Width) / tile.Width,
+    static_cast<float>(f.Height) / tile.Height);
+  glUniform2f(Location(program, "uNdcOffset"),
+    static_cast<float>(f.Width - 2 * tile.X - tile.Width) / tile.Width,
+    static_cast<float>(f.Height - 2 * tile.Y - tile.Height) / tile.Height);
   glUniform2i(Location(program, "uImageSize"), f.Width, f.Height);
   glUniform2f(Location(program, "uHalfExtent"), static_cast<float>(f.HalfWidth),
     static_cast<float>(f.HalfHeight));
@@ -782,7 +874,6 @@ void PhaseSpaceGLEngine::Internals::SetCameraUniforms(GLuint program, const Came
   glUniform3d(Location(program, "uUp"), f.Up.x, f.Up.y, f.Up.z);
   glUniform3d(Location(program, "uForward"), f.Forward.x, f.Forward.y, f.Forward.z);
   glUniform1f(Location(program, "uPixelSize"), static_cast<float>(2.0 * f.HalfHeight / f.Height));
-
 }
 
 void PhaseSpaceGLEngine::Internals::SetGeometryUniforms(GLuint program) const
@@ -793,6 +884,8 @@ void PhaseSpaceGLEngine::Internals::SetGeometryUniforms(GLuint program) const
     glUniform3d(Location(program, "uBox"), this->Box[0], this->Box[1], this->Box[2]);
     glUniform1d(Location(program, "uTetMass"), this->TetMass);
     glUniform1d(Location(program, "uMinimumVolume"), this->MinimumVolume);
+    glUniform1i(Location(program, "uLodBlocks"), 0);
+    glUniform1i(Location(program, "uLodStride"), 1);
   }
 }
 
@@ -814,6 +907,230 @@ void PhaseSpaceGLEngine::Internals::DrawTets() const
   {
     glDrawArrays(GL_POINTS, static_cast<GLint>(first),
       static_cast<GLsizei>(std::min(chunk, this->NumberOfTets - first)));
+  }
+}
+
+namespace
+{
+
+/// Bounds of a block's cells at stride `stride` (level log2 stride): the AABB of every
+/// cell's 8 corner particles, unwrapped relative to the cell's corner 0 with the level's
+/// spacing (tet.geom's rule), and the largest side of one cell's AABB.
+void CellBounds(const float* positions, const int dims[3], const double box[3],
+  const int origin[3], const int cells[3], int stride, glm::dvec3& lo, glm::dvec3& hi,
+  double& extent)
+{
+  lo = glm::dvec3(1e300);
+  hi = glm::dvec3(-1e300);
+  extent = 0.0;
+  auto position = [&](std::size_t p)
+  { return glm::dvec3(positions[3 * p], positions[3 * p + 1], positions[3 * p + 2]); };
+  for (int ci = 0; ci < cells[0]; ci += stride)
+  {
+    for (int cj = 0; cj < cells[1]; cj += stride)
+    {
+      for (int ck = 0; ck < cells[2]; ck += stride)
+      {
+        const int ijk[3] = { origin[0] + ci, origin[1] + cj, origin[2] + ck };
+        const glm::dvec3 base =
+          position((static_cast<std::size_t>(ijk[0]) * dims[1] + ijk[1]) * dims[2] + ijk[2]);
+        glm::dvec3 cellLo = base, cellHi = base;
+        for (int c = 1; c < 8; ++c)
+        {
+          const int d[3] = { (c & 1) * stride, ((c >> 1) & 1) * stride, ((c >> 2) & 1) * stride };
+          const std::size_t p = (static_cast<std::size_t>((ijk[0] + d[0]) % dims[0]) * dims[1] +
+                                  (ijk[1] + d[1]) % dims[1]) * dims[2] + (ijk[2] + d[2]) % dims[2];
+          glm::dvec3 x = position(p);
+          for (int a = 0; a < 3; ++a)
+          {
+            const double expected = base[a] + d[a] * box[a] / dims[a];
+            x[a] += std::round((expected - x[a]) / box[a]) * box[a];
+          }
+          cellLo = glm::min(cellLo, x);
+          cellHi = glm::max(cellHi, x);
+        }
+        const glm::dvec3 side = cellHi - cellLo;
+        extent = std::max(extent, std::max(side.x, std::max(side.y, side.z)));
+        lo = glm::min(lo, cellLo);
+        hi = glm::max(hi, cellHi);
+      }
+    }
+  }
+}
+
+} // namespace
+
+/// Cuts the grid into blocks and keeps their bounds per level. The coarsest level is the
+/// largest l <= MaxLodLevels with every dim a multiple of 2^l (so the coarse grid is
+/// periodic like the fine one) and at least 2 coarse cells per axis.
+void PhaseSpaceGLEngine::Internals::BuildLodBlocks(const float* positions)
+{
+  this->Blocks.clear();
+  this->MaxLevel = 0;
+  while (this->MaxLevel < MaxLodLevels)
+  {
+    const int next = 2 << this->MaxLevel;
+    bool ok = true;
+    for (int a = 0; a < 3; ++a)
+    {
+      ok = ok && this->Dims[a] % next == 0 && this->Dims[a] / next >= 2;
+    }
+    if (!ok)
+    {
+      break;
+    }
+    ++this->MaxLevel;
+  }
+  for (int i = 0; i < this->Dims[0]; i += LodBlockCells)
+  {
+    for (int j = 0; j < this->Dims[1]; j += LodBlockCells)
+    {
+      for (int k = 0; k < this->Dims[2]; k += LodBlockCells)
+      {
+        LodBlock block;
+        const int origin[3] = { i, j, k };
+        for (int a = 0; a < 3; ++a)
+        {
+          block.Origin[a] = origin[a];
+          block.Cells[a] = std::min(LodBlockCells, this->Dims[a] - origin[a]);
+        }
+        for (int level = 0; level <= this->MaxLevel; ++level)
+        {
+          LodBounds bounds;
+          CellBounds(positions, this->Dims, this->Box, block.Origin, block.Cells, 1 << level,
+            bounds.Lo, bounds.Hi, bounds.CellExtent);
+          block.Levels.push_back(bounds);
+        }
+        this->Blocks.push_back(block);
+      }
+    }
+  }
+}
+
+namespace
+{
+
+/// Smallest depth (distance along the view direction) of the box's corners, and whether
+/// its screen rectangle (pixel units of the whole image) may touch the tile's pixel
+/// centres. Corners behind the eye make it conservatively visible unless all are.
+bool BoxVisible(const glm::dvec3& lo, const glm::dvec3& hi, const CameraFrame& f,
+  int tileX, int tileY, int tileWidth, int tileHeight, double& nearest)
+{
+  glm::dvec2 pixelLo(1e300), pixelHi(-1e300);
+  nearest = 1e300;
+  int behind = 0;
+  for (int c = 0; c < 8; ++c)
+  {
+    const glm::dvec3 corner((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
+    const glm::dvec3 r = corner - f.Eye;
+    const double w = glm::dot(r, f.Forward);
+    nearest = std::min(nearest, w);
+    if (!f.Parallel && w <= 0.0)
+    {
+      ++behind;
+      continue;
+    }
+    const double scale = f.Parallel ? 1.0 : 1.0 / w;
+    const glm::dvec2 ndc(glm::dot(r, f.Right) * scale / f.HalfWidth,
+      glm::dot(r, f.Up) * scale / f.HalfHeight);
+    const glm::dvec2 pixel = (ndc + 1.0) * 0.5 * glm::dvec2(f.Width, f.Height);
+    pixelLo = glm::min(pixelLo, pixel);
+    pixelHi = glm::max(pixelHi, pixel);
+  }
+  if (behind == 8)
+  {
+    return false;
+  }
+  if (behind > 0)
+  {
+    return true;
+  }
+  // Pixel centres of the tile: [x0 + 0.5, x0 + w - 0.5]; one pixel of margin.
+  return pixelHi.x >= tileX - 0.5 && pixelLo.x <= tileX + tileWidth + 0.5 &&
+    pixelHi.y >= tileY - 0.5 && pixelLo.y <= tileY + tileHeight + 0.5;
+}
+
+} // namespace
+
+/// The coarsest level whose largest cell projects to <= pixelError pixels (level 0 for a
+/// block reaching the eye plane).
+int PhaseSpaceGLEngine::Internals::ChooseLevel(
+  const LodBlock& block, const CameraFrame& f, double pixelError) const
+{
+  const double pixelsPerUnit = f.Height / (2.0 * f.HalfHeight); // at depth 1 / parallel
+  for (int level = this->MaxLevel; level > 0; --level)
+  {
+    const LodBounds& b = block.Levels[level];
+    double nearest = 0.0;
+    BoxVisible(b.Lo, b.Hi, f, 0, 0, f.Width, f.Height, nearest);
+    const double pixels = f.Parallel ? b.CellExtent * pixelsPerUnit
+      : nearest > 0.0                ? b.CellExtent / nearest * pixelsPerUnit
+                                     : 1e300;
+    if (pixels <= pixelError)
+    {
+      return level;
+    }
+  }
+  return 0;
+}
+
+std::vector<PhaseSpaceGLEngine::Internals::LodDraw> PhaseSpaceGLEngine::Internals::PlanLod(
+  const GPURenderSettings& settings, const CameraFrame& frame, const Tile& tile)
+{
+  std::vector<LodDraw> draws;
+  for (std::size_t b = 0; b < this->Blocks.size(); ++b)
+  {
+    const LodBlock& block = this->Blocks[b];
+    const int level = this->ChooseLevel(block, frame, settings.LodPixelError);
+    const LodBounds& bounds = block.Levels[level];
+    double nearest = 0.0;
+    if (!BoxVisible(bounds.Lo, bounds.Hi, frame, tile.X, tile.Y, tile.Width, tile.Height,
+          nearest))
+    {
+      continue;
+    }
+    draws.push_back({ b, level });
+    const std::size_t cells = static_cast<std::size_t>(block.Cells[0] >> level) *
+      (block.Cells[1] >> level) * (block.Cells[2] >> level);
+    this->Stats.TetsDrawnPerLevel[level] += TetsPerCell * cells;
+  }
+  return draws;
+}
+
+void PhaseSpaceGLEngine::Internals::DrawLod(GLuint program, const std::vector<LodDraw>& draws) const
+{
+  glUniform1i(Location(program, "uLodBlocks"), 1);
+  for (const LodDraw& draw : draws)
+  {
+    const LodBlock& block = this->Blocks[draw.Block];
+    const int stride = 1 << draw.Level;
+    const double massFactor = static_cast<double>(stride) * stride * stride;
+    const int cells[3] = { block.Cells[0] / stride, block.Cells[1] / stride,
+      block.Cells[2] / stride };
+    glUniform3i(
+      Location(program, "uBlockOrigin"), block.Origin[0], block.Origin[1], block.Origin[2]);
+    glUniform3i(Location(program, "uBlockCells"), cells[0], cells[1], cells[2]);
+    glUniform1i(Location(program, "uLodStride"), stride);
+    glUniform1d(Location(program, "uTetMass"), this->TetMass * massFactor);
+    glUniform1d(Location(program, "uMinimumVolume"), this->MinimumVolume * massFactor);
+    glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(TetsPerCell * cells[0] * cells[1] * cells[2]));
+  }
+  glUniform1i(Location(program, "uLodBlocks"), 0);
+  glUniform1i(Location(program, "uLodStride"), 1);
+  glUniform1d(Location(program, "uTetMass"), this->TetMass);
+  glUniform1d(Location(program, "uMinimumVolume"), this->MinimumVolume);
+}
+
+void PhaseSpaceGLEngine::Internals::DrawMesh(
+  GLuint program, bool lod, const std::vector<LodDraw>& draws) const
+{
+  if (lod)
+  {
+    this->DrawLod(program, draws);
+  }
+  else
+  {
+    this->DrawTets();
   }
 }
 
@@ -849,7 +1166,8 @@ bool PhaseSpaceGLEngine::Internals::Validate(
 }
 
 bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& settings,
-  GLuint outputFBO, int viewportX, int viewportY, bool offscreen, std::string& error)
+  const Tile& tile, GLuint outputFBO, int viewportX, int viewportY, bool offscreen,
+  bool firstTile, std::string& error)
 {
   CameraFrame frame;
   try
@@ -868,16 +1186,27 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
     error = std::string("PhaseSpaceGLEngine: ") + e.what();
     return false;
   }
-  const int width = settings.Width, height = settings.Height;
+  // The raster, buffers and targets are the tile's; the camera stays the whole image's.
+  const int width = tile.Width, height = tile.Height;
   const int lagrangian = this->Lagrangian ? 1 : 0;
+  const bool lod = this->Lagrangian && settings.LodPixelError > 0.0 && !this->Blocks.empty();
+  const std::vector<LodDraw> draws = lod ? this->PlanLod(settings, frame, tile)
+                                         : std::vector<LodDraw>();
+  if (!lod)
+  {
+    this->Stats.TetsDrawnPerLevel[0] += this->NumberOfTets;
+  }
   SetPassState();
   glBindVertexArray(this->EmptyVAO);
   this->BindGeometry();
-  glQueryCounter(this->Timers[0], GL_TIMESTAMP);
+  if (firstTile)
+  {
+    glQueryCounter(this->Timers[0], GL_TIMESTAMP);
+  }
 
   if (settings.Mode == RenderMode::ColumnDensity)
   {
-    if (!this->EnsureColumn(width, height, error))
+    if (!this->EnsureColumn(tile.BufferWidth, tile.BufferHeight, error))
     {
       return false;
     }
@@ -890,13 +1219,13 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
       const GLuint program =
         this->TetPrograms[lagrangian][frame.Parallel ? PassColumnParallel : PassColumnRay];
       glUseProgram(program);
-      this->SetCameraUniforms(program, frame);
+      this->SetCameraUniforms(program, frame, tile);
       this->SetGeometryUniforms(program);
       glUniform1i(Location(program, "uRectCoverage"), settings.RectangleCoverage ? 1 : 0);
       glEnable(GL_BLEND);
       glBlendEquation(GL_FUNC_ADD);
       glBlendFunc(GL_ONE, GL_ONE);
-      this->DrawTets();
+      this->DrawMesh(program, lod, draws);
       glDisable(GL_BLEND);
     }
     if (offscreen)
@@ -909,7 +1238,8 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
   }
   else
   {
-    if (!this->EnsureEA(width, height, settings.K, settings.GridSlices, error))
+    if (!this->EnsureEA(
+          tile.BufferWidth, tile.BufferHeight, settings.K, settings.GridSlices, error))
     {
       return false;
     }
@@ -940,12 +1270,12 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
       {
         const GLuint program = this->TetPrograms[lagrangian][pass];
         glUseProgram(program);
-        this->SetCameraUniforms(program, frame);
+        this->SetCameraUniforms(program, frame, tile);
         this->SetGeometryUniforms(program);
         glUniform1i(Location(program, "uK"), settings.K);
         glUniform1i(Location(program, "uSlices"), settings.GridSlices);
         glUniform1i(Location(program, "uRectCoverage"), settings.RectangleCoverage ? 1 : 0);
-        this->DrawTets();
+        this->DrawMesh(program, lod, draws);
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
       }
     }
@@ -954,7 +1284,7 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
   // Resolve.
   const GLuint program = this->ResolveProgram[offscreen ? 1 : 0];
   glUseProgram(program);
-  this->SetCameraUniforms(program, frame);
+  this->SetCameraUniforms(program, frame, tile);
   glUniform1i(Location(program, "uMode"), settings.Mode == RenderMode::ColumnDensity ? 1 : 0);
   glUniform1i(Location(program, "uColumnFromEvents"), settings.ColumnFromEvents ? 1 : 0);
   glUniform1i(Location(program, "uK"), settings.K);
@@ -1007,16 +1337,20 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
   return true;
 }
 
-void PhaseSpaceGLEngine::Internals::CollectStats(const GPURenderSettings& settings)
+void PhaseSpaceGLEngine::Internals::CollectStats(
+  const GPURenderSettings& settings, const Tile& tile, bool accumulate)
 {
-  this->Stats.FragmentsTotal = 0;
-  this->Stats.EventsOverflowed = 0;
-  this->Stats.MaxEventsPerPixel = 0;
+  if (!accumulate)
+  {
+    this->Stats.FragmentsTotal = 0;
+    this->Stats.EventsOverflowed = 0;
+    this->Stats.MaxEventsPerPixel = 0;
+  }
   if (settings.Mode != RenderMode::EmissionAbsorption || !this->Counts)
   {
     return;
   }
-  const std::size_t pixels = static_cast<std::size_t>(settings.Width) * settings.Height;
+  const std::size_t pixels = tile.Pixels();
   std::vector<GLuint> counts(2 * pixels);
   GLint previous = 0;
   glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &previous);
@@ -1032,9 +1366,47 @@ void PhaseSpaceGLEngine::Internals::CollectStats(const GPURenderSettings& settin
     overflow += c > static_cast<GLuint>(settings.K) ? c - settings.K : 0;
     worst = std::max<std::size_t>(worst, c);
   }
-  this->Stats.FragmentsTotal = total / 2;
-  this->Stats.EventsOverflowed = overflow;
-  this->Stats.MaxEventsPerPixel = worst;
+  this->Stats.FragmentsTotal += total / 2;
+  this->Stats.EventsOverflowed += overflow;
+  this->Stats.MaxEventsPerPixel = std::max(this->Stats.MaxEventsPerPixel, worst);
+}
+
+/// Reads the tile's targets back into its rectangle of `image` (sized already). Through a
+/// scratch copy rather than GL_PACK_ROW_LENGTH, which the host's state would then need
+/// saving for.
+void PhaseSpaceGLEngine::Internals::ReadTile(
+  bool emissionAbsorption, const Tile& tile, Image& image) const
+{
+  glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  std::vector<glm::vec4> rgba(emissionAbsorption ? tile.Pixels() : 0);
+  std::vector<float> column(tile.Pixels());
+  if (emissionAbsorption)
+  {
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, this->ImageFBO);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glReadPixels(0, 0, tile.Width, tile.Height, GL_RGBA, GL_FLOAT, rgba.data());
+    glReadBuffer(GL_COLOR_ATTACHMENT1);
+    glReadPixels(0, 0, tile.Width, tile.Height, GL_RED, GL_FLOAT, column.data());
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+  }
+  else
+  {
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, this->ColumnFBO);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glReadPixels(0, 0, tile.Width, tile.Height, GL_RED, GL_FLOAT, column.data());
+  }
+  for (int y = 0; y < tile.Height; ++y)
+  {
+    const std::size_t from = static_cast<std::size_t>(y) * tile.Width;
+    const std::size_t to = static_cast<std::size_t>(tile.Y + y) * image.Width + tile.X;
+    if (emissionAbsorption)
+    {
+      std::copy(rgba.begin() + from, rgba.begin() + from + tile.Width, image.RGBA.begin() + to);
+    }
+    std::copy(column.begin() + from, column.begin() + from + tile.Width,
+      image.ColumnDensity.begin() + to);
+  }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1198,6 +1570,12 @@ void PhaseSpaceGLEngine::SetLagrangianParticles(
     d.GeometryError = error;
     d.NumberOfTets = 0;
   }
+  d.Blocks.clear();
+  d.MaxLevel = 0;
+  if (valid && d.GeometryError.empty())
+  {
+    d.BuildLodBlocks(positions);
+  }
 }
 
 void PhaseSpaceGLEngine::SetTetrahedra(const float* points, std::size_t numberOfPoints,
@@ -1206,6 +1584,8 @@ void PhaseSpaceGLEngine::SetTetrahedra(const float* points, std::size_t numberOf
   Internals& d = *this->Impl;
   std::string error;
   d.Lagrangian = false;
+  d.Blocks.clear();
+  d.MaxLevel = 0;
   d.NumberOfTets = numberOfTets;
   d.GeometryError.clear();
   if (!d.Initialized)
@@ -1256,19 +1636,123 @@ std::size_t PhaseSpaceGLEngine::EstimateBytes(
   const Internals& d = *this->Impl;
   const std::size_t pixels = static_cast<std::size_t>(std::max(settings.Width, 0)) *
     static_cast<std::size_t>(std::max(settings.Height, 0));
-  std::size_t bytes = d.PositionBytes + d.ConnectivityBytes + d.DensityBytes + d.TransferBytes;
-  if (settings.Mode == RenderMode::EmissionAbsorption)
+  return d.FixedBytes() + pixels * d.PixelBytes(settings, offscreenImage);
+}
+
+/// Bytes held whatever the image size: geometry and transfer function.
+std::size_t PhaseSpaceGLEngine::Internals::FixedBytes() const
+{
+  return this->PositionBytes + this->ConnectivityBytes + this->DensityBytes + this->TransferBytes;
+}
+
+/// Bytes per pixel of the frame's buffers and targets (Held() counts the same).
+std::size_t PhaseSpaceGLEngine::Internals::PixelBytes(
+  const GPURenderSettings& settings, bool offscreen) const
+{
+  if (settings.Mode != RenderMode::EmissionAbsorption)
   {
-    bytes += pixels * (8 + 8 + 8 * static_cast<std::size_t>(settings.K) +
-                        4 * GridFloatsPerSlice * static_cast<std::size_t>(settings.GridSlices) +
-                        (d.Interlock == 0 ? 4 : 0));
-    bytes += offscreenImage ? pixels * 20 : 0;
+    return 4;
+  }
+  return 8 + 8 + 8 * static_cast<std::size_t>(std::max(settings.K, 0)) +
+    4 * GridFloatsPerSlice * static_cast<std::size_t>(std::max(settings.GridSlices, 0)) +
+    (this->Interlock == 0 ? 4 : 0) + (offscreen ? 20 : 0);
+}
+
+/// The whole image if it fits the budget; else the fewest tiles of equal size (the last row
+/// and column smaller) whose buffers fit, nearest to square among those (fewer tets
+/// straddle tile edges). Tiles are at least one pixel row wide (W x 1), so that rows are
+/// never split across tiles when a row is all that fits.
+bool PhaseSpaceGLEngine::Internals::PlanTiles(const GPURenderSettings& settings,
+  bool offscreen, std::vector<Tile>& tiles, std::string& error)
+{
+  const int width = settings.Width, height = settings.Height;
+  const std::size_t fixed = this->FixedBytes();
+  const std::size_t perPixel = this->PixelBytes(settings, offscreen);
+  const std::size_t budget = settings.MemoryBudgetBytes;
+  tiles.clear();
+  const std::size_t pixels = static_cast<std::size_t>(width) * height;
+  if (fixed + pixels * perPixel <= budget)
+  {
+    tiles.push_back({ 0, 0, width, height, width, height });
+    return true;
+  }
+  const std::size_t room = budget > fixed ? (budget - fixed) / perPixel : 0;
+  if (room < static_cast<std::size_t>(width))
+  {
+    std::ostringstream s;
+    s << "PhaseSpaceGLEngine: GPURenderSettings::MemoryBudgetBytes (" << MiB(budget)
+      << ") is too small: the geometry and transfer function take " << MiB(fixed)
+      << " and one pixel row of " << width << " pixels needs " << MiB(width * perPixel)
+      << " (" << perPixel << " B per pixel at K = " << settings.K << ", GridSlices = "
+      << settings.GridSlices << "); raise the budget or lower K, GridSlices or the width";
+    error = s.str();
+    return false;
+  }
+  int bestColumns = 1, bestRows = height;
+  std::size_t bestCount = static_cast<std::size_t>(-1);
+  double bestAspect = 0.0;
+  for (int columns = 1; columns <= width; ++columns)
+  {
+    const int tileWidth = (width + columns - 1) / columns;
+    const int tileHeight = static_cast<int>(std::min<std::size_t>(room / tileWidth, height));
+    if (tileHeight < 1 || (columns > 1 && tileHeight >= height))
+    {
+      continue; // too narrow, or a single row of tiles needs no more columns
+    }
+    const int rows = (height + tileHeight - 1) / tileHeight;
+    const std::size_t count = static_cast<std::size_t>(columns) * rows;
+    const double aspect = static_cast<double>(std::min(tileWidth, tileHeight)) /
+      std::max(tileWidth, tileHeight);
+    if (count < bestCount || (count == bestCount && aspect > bestAspect))
+    {
+      bestCount = count;
+      bestColumns = columns;
+      bestRows = rows;
+      bestAspect = aspect;
+    }
+  }
+  const int tileWidth = (width + bestColumns - 1) / bestColumns;
+  const int tileHeight = (height + bestRows - 1) / bestRows;
+  for (int y = 0; y < height; y += tileHeight)
+  {
+    for (int x = 0; x < width; x += tileWidth)
+    {
+      tiles.push_back({ x, y, std::min(tileWidth, width - x), std::min(tileHeight, height - y),
+        tileWidth, tileHeight });
+    }
+  }
+  return true;
+}
+
+/// Frees the targets of the other mode / the offscreen image when keeping them would take
+/// the frame over the budget (the engine otherwise keeps them for the next frame).
+void PhaseSpaceGLEngine::Internals::ReleaseUnneeded(
+  const GPURenderSettings& settings, bool offscreen, const Tile& tile)
+{
+  const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
+  const std::size_t needed = this->FixedBytes() +
+    static_cast<std::size_t>(tile.BufferWidth) * tile.BufferHeight *
+      this->PixelBytes(settings, offscreen);
+  const std::size_t column = static_cast<std::size_t>(this->ColumnWidth) * this->ColumnHeight * 4;
+  const std::size_t image = static_cast<std::size_t>(this->ImageWidth) * this->ImageHeight * 20;
+  const std::size_t unused = (ea ? column + (offscreen ? 0 : image) : this->EABytes + image);
+  if (needed + unused <= settings.MemoryBudgetBytes)
+  {
+    return;
+  }
+  if (ea)
+  {
+    this->ReleaseColumn();
+    if (!offscreen)
+    {
+      this->ReleaseImage();
+    }
   }
   else
   {
-    bytes += pixels * 4;
+    this->ReleaseEA();
+    this->ReleaseImage();
   }
-  return bytes;
 }
 
 bool PhaseSpaceGLEngine::Render(const GPURenderSettings& settings, std::string& error)
@@ -1298,19 +1782,29 @@ bool PhaseSpaceGLEngine::Render(const GPURenderSettings& settings, std::string& 
       d.TimerPending = false;
     }
   }
-  bool ok = false;
+  std::vector<Tile> tiles;
+  if (!d.PlanTiles(settings, false, tiles, error))
+  {
+    return false;
+  }
+  d.Stats.Tiles = static_cast<int>(tiles.size());
+  d.Stats.TetsDrawnPerLevel.assign(d.Lagrangian ? d.MaxLevel + 1 : 1, 0);
+  bool ok = true;
   {
     SavedGLState saved;
     const GLuint output = static_cast<GLuint>(saved.DrawFBO);
-    ok = d.RenderFrame(settings, output, settings.ViewportX, settings.ViewportY, false, error);
-    if (ok)
+    d.ReleaseUnneeded(settings, false, tiles[0]);
+    for (std::size_t i = 0; i < tiles.size() && ok; ++i)
     {
-      d.TimerPending = true;
-      if (settings.CollectStatistics)
+      const Tile& tile = tiles[i];
+      ok = d.RenderFrame(settings, tile, output, settings.ViewportX + tile.X,
+        settings.ViewportY + tile.Y, false, i == 0, error);
+      if (ok && settings.CollectStatistics)
       {
-        d.CollectStats(settings);
+        d.CollectStats(settings, tile, i > 0);
       }
     }
+    d.TimerPending = ok;
   }
   const GLenum code = glGetError();
   d.Stats.BytesAllocated = d.Held();
@@ -1333,48 +1827,47 @@ bool PhaseSpaceGLEngine::RenderToImage(
   DrainErrors();
   const int width = settings.Width, height = settings.Height;
   const std::size_t pixels = static_cast<std::size_t>(width) * height;
-  bool ok = false;
+  std::vector<Tile> tiles;
+  if (!d.PlanTiles(settings, true, tiles, error))
+  {
+    return false;
+  }
+  d.Stats.Tiles = static_cast<int>(tiles.size());
+  d.Stats.TetsDrawnPerLevel.assign(d.Lagrangian ? d.MaxLevel + 1 : 1, 0);
+  bool ok = true;
   {
     SavedGLState saved;
     const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
-    ok = !ea || d.EnsureImage(width, height, error);
-    if (ok && ea)
+    d.ReleaseUnneeded(settings, true, tiles[0]);
+    image.Width = width;
+    image.Height = height;
+    image.RGBA.assign(pixels, glm::vec4(0.0f));
+    image.ColumnDensity.assign(pixels, 0.0f);
+    for (std::size_t i = 0; i < tiles.size() && ok; ++i)
     {
-      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, d.ImageFBO);
-      const GLfloat zero[4] = { 0, 0, 0, 0 };
-      glClearBufferfv(GL_COLOR, 0, zero);
-      glClearBufferfv(GL_COLOR, 1, zero);
+      const Tile& tile = tiles[i];
+      ok = !ea || d.EnsureImage(tile.BufferWidth, tile.BufferHeight, error);
+      if (ok && ea)
+      {
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, d.ImageFBO);
+        const GLfloat zero[4] = { 0, 0, 0, 0 };
+        glClearBufferfv(GL_COLOR, 0, zero);
+        glClearBufferfv(GL_COLOR, 1, zero);
+      }
+      ok = ok && d.RenderFrame(settings, tile, d.ImageFBO, 0, 0, true, i == 0, error);
+      if (ok)
+      {
+        d.ReadTile(ea, tile, image);
+        d.CollectStats(settings, tile, i > 0);
+      }
     }
-    ok = ok && d.RenderFrame(settings, d.ImageFBO, 0, 0, true, error);
     if (ok)
     {
-      image.Width = width;
-      image.Height = height;
-      image.RGBA.assign(pixels, glm::vec4(0.0f));
-      image.ColumnDensity.assign(pixels, 0.0f);
-      glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
-      glPixelStorei(GL_PACK_ALIGNMENT, 4);
-      if (ea)
-      {
-        glBindFramebuffer(GL_READ_FRAMEBUFFER, d.ImageFBO);
-        glReadBuffer(GL_COLOR_ATTACHMENT0);
-        glReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, image.RGBA.data());
-        glReadBuffer(GL_COLOR_ATTACHMENT1);
-        glReadPixels(0, 0, width, height, GL_RED, GL_FLOAT, image.ColumnDensity.data());
-        glReadBuffer(GL_COLOR_ATTACHMENT0);
-      }
-      else
-      {
-        glBindFramebuffer(GL_READ_FRAMEBUFFER, d.ColumnFBO);
-        glReadBuffer(GL_COLOR_ATTACHMENT0);
-        glReadPixels(0, 0, width, height, GL_RED, GL_FLOAT, image.ColumnDensity.data());
-      }
       GLuint64 t0 = 0, t1 = 0;
       glGetQueryObjectui64v(d.Timers[0], GL_QUERY_RESULT, &t0);
       glGetQueryObjectui64v(d.Timers[1], GL_QUERY_RESULT, &t1);
       d.Stats.MilliSeconds = static_cast<double>(t1 - t0) * 1e-6;
       d.TimerPending = false;
-      d.CollectStats(settings);
     }
   }
   const GLenum code = glGetError();

@@ -30,13 +30,23 @@ uniform dvec3 uRight;
 uniform dvec3 uUp;
 uniform dvec3 uForward;
 uniform int uRectCoverage; // ray passes: 1 = bounding rectangle, 0 = front faces
+uniform vec2 uNdcScale;    // whole-image NDC -> tile NDC: ndc * uNdcScale + uNdcOffset
+uniform vec2 uNdcOffset;
 
 #if DS_LAGRANGIAN
 layout(std430, binding = DS_BINDING_POSITIONS) readonly buffer Positions { float positions[]; };
 uniform ivec3 uDims;
 uniform dvec3 uBox;
-uniform double uTetMass;
+uniform double uTetMass;      // of this draw's level: 8^l times the full-resolution mass
 uniform double uMinimumVolume;
+// Level of detail (PhaseSpaceGLEngine.cxx, "Level of detail"). uLodBlocks 0: the tet index
+// runs over the whole grid at full resolution. 1: over the cells of one block at level l,
+// whose cells start at particle uBlockOrigin + stride * (ci, cj, ck), stride = 2^l, and
+// span `stride` particles per axis; uBlockCells is the block's cell count at that level.
+uniform int uLodBlocks;
+uniform ivec3 uBlockOrigin;
+uniform ivec3 uBlockCells;
+uniform int uLodStride;
 #else
 layout(std430, binding = DS_BINDING_POSITIONS) readonly buffer Points { float points[]; };
 layout(std430, binding = DS_BINDING_CONNECTIVITY) readonly buffer Connectivity { uint connectivity[]; };
@@ -77,20 +87,36 @@ bool FetchTet(uint tet, out dvec3 corners[4], out float rho)
   uint cell = tet / 6u;
   int s = int(tet - 6u * cell);
   uint nz = uint(uDims.z), ny = uint(uDims.y), nx = uint(uDims.x);
-  uint i = cell / (ny * nz);
-  uint j = (cell / nz) % ny;
-  uint k = cell % nz;
-  dvec3 base = Position(cell);
+  uint i, j, k, first;
+  int stride = 1;
+  if (uLodBlocks != 0)
+  {
+    stride = uLodStride;
+    uint cz = uint(uBlockCells.z), cy = uint(uBlockCells.y);
+    i = uint(uBlockOrigin.x) + (cell / (cy * cz)) * uint(stride);
+    j = uint(uBlockOrigin.y) + ((cell / cz) % cy) * uint(stride);
+    k = uint(uBlockOrigin.z) + (cell % cz) * uint(stride);
+    first = (i * ny + j) * nz + k;
+  }
+  else
+  {
+    i = cell / (ny * nz);
+    j = (cell / nz) % ny;
+    k = cell % nz;
+    first = cell;
+  }
+  dvec3 base = Position(first);
   for (int v = 0; v < 4; ++v)
   {
     int c = split[s][v];
-    ivec3 d = ivec3(c & 1, (c >> 1) & 1, (c >> 2) & 1);
+    ivec3 d = ivec3(c & 1, (c >> 1) & 1, (c >> 2) & 1) * stride;
     uint p = (((i + uint(d.x)) % nx) * ny + (j + uint(d.y)) % ny) * nz + (k + uint(d.z)) % nz;
     dvec3 x = Position(p);
     if (c != 0)
     {
       for (int a = 0; a < 3; ++a)
       {
+        // The unwrapping rule with the level's spacing stride * box / dims.
         precise double expected = base[a] + double(d[a]) * uBox[a] / double(uDims[a]);
         precise double shift = RoundHalfAway((expected - x[a]) / uBox[a]);
         if (shift != 0.0lf)
@@ -160,10 +186,10 @@ void main()
     hi = max(hi, pixel[v]);
   }
   dvec2 first = floor(lo), last = floor(hi);
-  if (last.x < 0.0lf || last.y < 0.0lf || first.x >= double(uImageSize.x) ||
-    first.y >= double(uImageSize.y))
+  dvec2 tileLo = dvec2(uTileOrigin), tileHi = tileLo + dvec2(uTileSize);
+  if (any(lessThan(last, tileLo)) || any(greaterThanEqual(first, tileHi)))
   {
-    return;
+    return; // misses the tile
   }
   // GS outputs are undefined after EmitVertex, so every vertex sets all of them.
   vec3 corner[4];
@@ -181,11 +207,12 @@ void main()
     double volumePixels = abs(det) / (6.0lf * double(uPixelSize) * double(uPixelSize));
     value = float(double(rho) * volumePixels);
   }
-  // The rectangle [first, last + 1], clamped to the image (the rasteriser would clip it).
-  vec2 rectLo = vec2(max(first, dvec2(0.0lf)));
-  vec2 rectHi = vec2(min(last + 1.0lf, dvec2(uImageSize)));
-  vec2 ndcLo = rectLo / vec2(uImageSize) * 2.0 - 1.0;
-  vec2 ndcHi = rectHi / vec2(uImageSize) * 2.0 - 1.0;
+  // The rectangle [first, last + 1], clamped to the tile (the rasteriser would clip it),
+  // in the tile's raster.
+  vec2 rectLo = vec2(max(first, tileLo) - tileLo);
+  vec2 rectHi = vec2(min(last + 1.0lf, tileHi) - tileLo);
+  vec2 ndcLo = rectLo / vec2(uTileSize) * 2.0 - 1.0;
+  vec2 ndcHi = rectHi / vec2(uTileSize) * 2.0 - 1.0;
   for (int v = 0; v < 4; ++v)
   {
     gCorner = corner;
@@ -225,33 +252,45 @@ void main()
     front[f] = facing > 0.0;
     frontCount += front[f] ? 1 : 0;
   }
+  // Screen rectangle of the pixel centres (whole-image pixels) the tet's projection may
+  // contain (the CPU's Footprint); unknown for eye-plane straddlers, which cover the tile.
+  bool bounded = uParallel != 0 || wMin > 0.0lf;
+  dvec2 first = dvec2(0.0lf), last = dvec2(0.0lf);
+  dvec2 tileLo = dvec2(uTileOrigin), tileHi = tileLo + dvec2(uTileSize);
+  if (bounded)
+  {
+    dvec2 lo = dvec2(1.0e300), hi = dvec2(-1.0e300);
+    for (int v = 0; v < 4; ++v)
+    {
+      dvec2 ndc = uParallel != 0 ? view[v].xy / dvec2(uHalfExtent)
+                                 : view[v].xy / (view[v].z * dvec2(uHalfExtent));
+      dvec2 pixel = (ndc + 1.0lf) * 0.5lf * dvec2(uImageSize);
+      lo = min(lo, pixel);
+      hi = max(hi, pixel);
+    }
+    first = ceil(lo - 0.5lf - 1.0e-4lf);
+    last = floor(hi - 0.5lf + 1.0e-4lf);
+    // Per-tile culling, before any vertex is emitted: the rectangle misses the tile.
+    if (any(lessThan(last, tileLo)) || any(greaterThanEqual(first, tileHi)))
+    {
+      return;
+    }
+  }
   if (uRectCoverage != 0)
   {
-    // Screen rectangle of the pixel centres the tet's projection may contain (the CPU's
-    // Footprint), one quad: exactly one fragment per pixel, the fragment's exact ray test
-    // decides. Eye-plane straddlers cover the viewport.
+    // One quad over the rectangle: exactly one fragment per pixel, the fragment's exact ray
+    // test decides.
     vec2 ndcLo = vec2(-1.0), ndcHi = vec2(1.0);
-    if (uParallel != 0 || wMin > 0.0lf)
+    if (bounded)
     {
-      dvec2 lo = dvec2(1.0e300), hi = dvec2(-1.0e300);
-      for (int v = 0; v < 4; ++v)
-      {
-        dvec2 ndc = uParallel != 0 ? view[v].xy / dvec2(uHalfExtent)
-                                   : view[v].xy / (view[v].z * dvec2(uHalfExtent));
-        dvec2 pixel = (ndc + 1.0lf) * 0.5lf * dvec2(uImageSize);
-        lo = min(lo, pixel);
-        hi = max(hi, pixel);
-      }
-      dvec2 first = ceil(lo - 0.5lf - 1.0e-4lf), last = floor(hi - 0.5lf + 1.0e-4lf);
-      if (any(greaterThan(first, last)) || last.x < 0.0lf || last.y < 0.0lf ||
-        first.x >= double(uImageSize.x) || first.y >= double(uImageSize.y))
+      if (any(greaterThan(first, last)))
       {
         return;
       }
-      first = max(first, dvec2(0.0lf));
-      last = min(last, dvec2(uImageSize) - 1.0lf);
-      ndcLo = vec2(first / dvec2(uImageSize) * 2.0lf - 1.0lf);
-      ndcHi = vec2((last + 1.0lf) / dvec2(uImageSize) * 2.0lf - 1.0lf);
+      first = max(first, tileLo);
+      last = min(last, tileHi - 1.0lf);
+      ndcLo = vec2((first - tileLo) / dvec2(uTileSize) * 2.0lf - 1.0lf);
+      ndcHi = vec2((last + 1.0lf - tileLo) / dvec2(uTileSize) * 2.0lf - 1.0lf);
     }
     for (int v = 0; v < 4; ++v)
     {
@@ -291,8 +330,10 @@ void main()
       gPlane = planes;
       gCorner0 = corner0;
       gRho = rho;
-      gl_Position = uParallel != 0 ? vec4(p.xy / uHalfExtent, 0.0, 1.0)
-                                   : vec4(p.xy / uHalfExtent, 0.0, p.z);
+      // Whole-image NDC mapped to the tile's (identity for the whole image).
+      gl_Position = uParallel != 0
+        ? vec4(p.xy / uHalfExtent * uNdcScale + uNdcOffset, 0.0, 1.0)
+        : vec4(p.xy / uHalfExtent * uNdcScale + uNdcOffset * p.z, 0.0, p.z);
       EmitVertex();
     }
     EndPrimitive();
