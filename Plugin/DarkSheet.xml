@@ -312,6 +312,28 @@
         <IntRangeDomain name="range" min="1" max="512"/>
         <Documentation>Voxel-grid slices used while interacting.</Documentation>
       </IntVectorProperty>
+      <DoubleVectorProperty name="InteractiveLodPixelError" label="Interactive LOD Pixel Error"
+                            command="SetInteractiveLodPixelError" number_of_elements="1"
+                            default_values="8" panel_visibility="advanced">
+        <Documentation>
+          While interacting, each block of the Lagrangian grid is drawn at the coarsest
+          stride (every 2^l-th particle) whose cells project to at most this many pixels.
+          0 keeps full resolution.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="LodPixelError" label="Still LOD Pixel Error"
+                            command="SetLodPixelError" number_of_elements="1"
+                            default_values="0" panel_visibility="advanced">
+        <Documentation>The same for still renders; 0 (default) is full resolution.</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="MemoryBudgetMiB" label="GPU Memory Budget (MiB)"
+                         command="SetMemoryBudgetMiB" number_of_elements="1"
+                         default_values="512" panel_visibility="advanced">
+        <Documentation>
+          Most GPU memory the k-buffer and voxel grid may take; larger views are rendered
+          tile by tile, with the same result.
+        </Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="GridSlices" label="Voxel Grid Slices" command="SetGridSlices"
                          number_of_elements="1" default_values="64">
         <IntRangeDomain name="range" min="1" max="512"/>
@@ -373,6 +395,9 @@
             <Property name="GridSlices"/>
             <Property name="InteractiveKBufferSize"/>
             <Property name="InteractiveGridSlices"/>
+            <Property name="InteractiveLodPixelError"/>
+            <Property name="LodPixelError"/>
+            <Property name="MemoryBudgetMiB"/>
             <Property name="PhaseSpaceMode"/>
             <Property name="TransferFunctionMode"/>
             <Property name="DensityScale"/>

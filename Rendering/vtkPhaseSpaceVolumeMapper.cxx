@@ -5,6 +5,7 @@
 #include "vtkLogger.h"
 #include "vtkMatrix4x4.h"
 #include "vtkObjectFactory.h"
+#include "vtkOpenGLError.h"
 #include "vtkOpenGLRenderWindow.h"
 #include "vtkOpenGLState.h"
 #include "vtkPhaseSpaceCoreBridge.h"
@@ -110,7 +111,11 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   std::string error;
   if (!in.Initialized)
   {
-    if (!in.Engine->Initialize(error))
+    const bool initialized = in.Engine->Initialize(error);
+    // The engine's capability probing may leave GL errors queued; VTK would blame them on
+    // its next call, so they are drained here (the engine reports its own failures).
+    vtkOpenGLClearErrorMacro();
+    if (!initialized)
     {
       in.InitializationFailed = true;
       this->LastError = "Phase-space volume rendering is unavailable: " + error;
@@ -171,6 +176,8 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   settings.K = interactive ? std::min(this->K, this->InteractiveK) : this->K;
   settings.GridSlices =
     interactive ? std::min(this->GridSlices, this->InteractiveGridSlices) : this->GridSlices;
+  settings.LodPixelError = interactive ? this->InteractiveLodPixelError : this->LodPixelError;
+  settings.MemoryBudgetBytes = static_cast<std::size_t>(std::max(this->MemoryBudgetMiB, 1)) << 20;
   settings.Mode = this->Mode == ColumnDensity ? darksheet::RenderMode::ColumnDensity
                                               : darksheet::RenderMode::EmissionAbsorption;
 
@@ -193,6 +200,7 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   settings.OpaqueViewProjection = ToGlm(viewProjection);
 
   const bool ok = in.Engine->Render(settings, error);
+  vtkOpenGLClearErrorMacro();
   // The engine restores what it changes; re-read VTK's cache of the state it touched
   // anyway so that raw GL in the engine can never leave VTK's view of it stale.
   state->ResetGLBlendFuncState();
@@ -226,6 +234,7 @@ void vtkPhaseSpaceVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)
   if (in.Initialized && window)
   {
     in.Engine->ReleaseGraphicsResources();
+    vtkOpenGLClearErrorMacro();
   }
   in.Engine.reset(new darksheet::PhaseSpaceGLEngine);
   if (in.OpaqueDepth && window)
@@ -246,6 +255,9 @@ void vtkPhaseSpaceVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "K: " << this->K << "\n";
   os << indent << "GridSlices: " << this->GridSlices << "\n";
+  os << indent << "LodPixelError: " << this->LodPixelError
+     << " InteractiveLodPixelError: " << this->InteractiveLodPixelError << "\n";
+  os << indent << "MemoryBudgetMiB: " << this->MemoryBudgetMiB << "\n";
   os << indent << "InteractiveK: " << this->InteractiveK
      << " InteractiveGridSlices: " << this->InteractiveGridSlices << "\n";
   os << indent << "Mode: " << (this->Mode == ColumnDensity ? "ColumnDensity" : "EmissionAbsorption")

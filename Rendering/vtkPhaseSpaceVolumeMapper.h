@@ -73,6 +73,26 @@ public:
   ///@}
 
   ///@{
+  /**
+   * Level of detail for meshes with Lagrangian field data: per block of the Lagrangian
+   * grid, the coarsest stride 2^l whose cells project to at most this many pixels.
+   * LodPixelError is for still renders (default 0: full resolution), InteractiveLodPixelError
+   * for interactive ones (default 8).
+   */
+  vtkSetClampMacro(LodPixelError, double, 0.0, 1e6);
+  vtkGetMacro(LodPixelError, double);
+  vtkSetClampMacro(InteractiveLodPixelError, double, 0.0, 1e6);
+  vtkGetMacro(InteractiveLodPixelError, double);
+  ///@}
+
+  ///@{
+  /// GPU memory the k-buffer and voxel grid may take; larger images are rendered tile by
+  /// tile (identical result). Default 512 MiB.
+  vtkSetMacro(MemoryBudgetMiB, int);
+  vtkGetMacro(MemoryBudgetMiB, int);
+  ///@}
+
+  ///@{
   /// EmissionAbsorption (default) or ColumnDensity (projected density, emission only).
   vtkSetClampMacro(Mode, int, EmissionAbsorption, ColumnDensity);
   vtkGetMacro(Mode, int);
@@ -124,6 +144,9 @@ protected:
   int GridSlices = 64;
   int InteractiveK = 4;
   int InteractiveGridSlices = 16;
+  double LodPixelError = 0.0;
+  double InteractiveLodPixelError = 8.0;
+  int MemoryBudgetMiB = 512;
   int Mode = EmissionAbsorption;
   int ScalarScale = Log10;
   std::string DensityArrayName = "Density";

@@ -11,7 +11,7 @@
 #   correctness: GPU against the exact CPU reference (Zel'dovich 64^3, K covering the
 #                depth complexity), and a race check (the same frame 10 times);
 #   timing:      median frame time at 1920x1080 for 128^3 and 256^3, still (K = 16, 64
-#                slices) and interactive (K = 4, 16 slices).
+#                slices, full resolution) and interactive (K = 4, 16 slices, LOD 8 px).
 # DARKSHEET_HARNESS_QUICK=1 shrinks everything for a dry run on a CPU (llvmpipe).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -84,16 +84,16 @@ run()
     2>"$out/race.log" | grep "repeat check" || echo "FAILED (see race.log)")
   echo "| race check (K=8, grid in use) | same frame 10x | ${result#repeat check: } |"
   echo
-  echo "| particles | image | mode | K | slices | median frame ms |"
-  echo "|---|---|---|---|---|---|"
+  echo "| particles | image | mode | K | slices | LOD px | median frame ms |"
+  echo "|---|---|---|---|---|---|---|"
   for g in $grids; do
     for mode in still interactive; do
-      local k=16 s=64
-      [ "$mode" = interactive ] && k=4 && s=16
+      local k=16 s=64 lod=0
+      [ "$mode" = interactive ] && k=4 && s=16 && lod=8
       local ms
-      ms=$("$exe" --grid "$g" --size "$w" "$h" --k "$k" --slices "$s" --frames "$frames" \
+      ms=$("$exe" --grid "$g" --size "$w" "$h" --k "$k" --slices "$s" --lod "$lod" --frames "$frames" \
         --output "$out/timing-$g-$mode.png" 2>&1 | sed -n 's/.*median \([0-9.]*\) ms.*/\1/p')
-      echo "| ${g}^3 | ${w}x${h} | $mode | $k | $s | ${ms:-FAILED} |"
+      echo "| ${g}^3 | ${w}x${h} | $mode | $k | $s | $lod | ${ms:-FAILED} |"
     done
   done
 }

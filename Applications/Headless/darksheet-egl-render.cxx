@@ -6,6 +6,7 @@
 //                        [--k K] [--slices S] [--preset cosmic-web] [--parallel]
 //                        [--azimuth DEG] [--elevation DEG] [--distance BOXES]
 //                        [--frames N] [--reference] [--repeat-check N]
+//                        [--lod PIXELS] [--budget-mib MIB]
 //
 // --reference: also renders the exact CPU reference of the same view and prints PSNR,
 // the fraction of pixels within 1/255 and the column-density mass error (a GPU check).
@@ -61,6 +62,8 @@ struct Options
   double Distance = 2.3;
   int Frames = 1;
   bool Reference = false;
+  double Lod = 0.0;
+  int BudgetMiB = 512;
   int RepeatCheck = 0;
 };
 
@@ -71,7 +74,8 @@ struct Options
                "--redshift Z]\n"
                "       [--output FILE.png] [--column-output FILE.f32] [--size W H] [--k K]\n"
                "       [--slices S] [--preset cosmic-web|column] [--parallel]\n"
-               "       [--azimuth DEG] [--elevation DEG] [--distance BOXES] [--frames N]\n";
+               "       [--azimuth DEG] [--elevation DEG] [--distance BOXES] [--frames N]\n"
+               "       [--reference] [--repeat-check N] [--lod PIXELS] [--budget-mib MIB]\n";
   std::exit(2);
 }
 
@@ -105,6 +109,8 @@ Options Parse(int argc, char* argv[])
     else if (a == "--distance") o.Distance = std::stod(next(i));
     else if (a == "--frames") o.Frames = std::stoi(next(i));
     else if (a == "--reference") o.Reference = true;
+    else if (a == "--lod") o.Lod = std::stod(next(i));
+    else if (a == "--budget-mib") o.BudgetMiB = std::stoi(next(i));
     else if (a == "--repeat-check") o.RepeatCheck = std::stoi(next(i));
     else if (a == "--help" || a == "-h") Usage("GPU rendering through EGL, no display needed");
     else Usage("unknown option " + a);
@@ -292,6 +298,8 @@ int main(int argc, char* argv[])
   settings.Height = options.Height;
   settings.K = options.K;
   settings.GridSlices = options.Slices;
+  settings.LodPixelError = options.Lod;
+  settings.MemoryBudgetBytes = static_cast<std::size_t>(std::max(options.BudgetMiB, 1)) << 20;
   darksheet::Image image;
   std::vector<double> frameSeconds;
   for (int frame = 0; frame < options.Frames; ++frame)
@@ -305,8 +313,10 @@ int main(int argc, char* argv[])
     frameSeconds.push_back(Seconds(start));
   }
   std::sort(frameSeconds.begin(), frameSeconds.end());
+  const darksheet::GPUFrameStats& stats = engine.GetLastFrameStats();
   std::cerr << "darksheet-egl-render: " << options.Frames << " frame(s) at " << options.Width << "x"
-            << options.Height << ", K = " << options.K << ": median "
+            << options.Height << ", K = " << options.K << ", LOD " << options.Lod << " px, "
+            << stats.Tiles << " tile(s), " << stats.BytesAllocated / (1 << 20) << " MiB: median "
             << 1000.0 * frameSeconds[frameSeconds.size() / 2] << " ms\n";
   if (!WritePNG(options.Output, image))
   {

@@ -44,6 +44,21 @@ void vtkPhaseSpaceVolumeRepresentation::SetInteractiveGridSlices(int slices)
   this->Mapper->SetInteractiveGridSlices(slices);
 }
 
+void vtkPhaseSpaceVolumeRepresentation::SetLodPixelError(double pixels)
+{
+  this->Mapper->SetLodPixelError(pixels);
+}
+
+void vtkPhaseSpaceVolumeRepresentation::SetInteractiveLodPixelError(double pixels)
+{
+  this->Mapper->SetInteractiveLodPixelError(pixels);
+}
+
+void vtkPhaseSpaceVolumeRepresentation::SetMemoryBudgetMiB(int mib)
+{
+  this->Mapper->SetMemoryBudgetMiB(mib);
+}
+
 void vtkPhaseSpaceVolumeRepresentation::SetMode(int mode)
 {
   this->Mapper->SetMode(mode);

@@ -42,6 +42,9 @@ public:
   void SetGridSlices(int slices);
   void SetInteractiveK(int k);
   void SetInteractiveGridSlices(int slices);
+  void SetLodPixelError(double pixels);
+  void SetInteractiveLodPixelError(double pixels);
+  void SetMemoryBudgetMiB(int mib);
   void SetMode(int mode);
   void SetScalarScale(int scale);
   void SetUsePresetTransferFunction(bool preset);
