@@ -33,6 +33,7 @@
 // grid fits at most about 418 x 418 pixels; at 512 it reports that error in its row.
 // The column-density error of our mapper is not measured: its ColumnDensity mode draws
 // colour-mapped 8-bit values, and the engine's float image is not exposed by the mapper.
+#include "SpawnSelf.h"
 #include "vtkCamera.h"
 #include "vtkCellData.h"
 #include "vtkDataArray.h"
@@ -59,7 +60,6 @@
 
 #include <poll.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -75,7 +75,6 @@
 #include <thread>
 #include <vector>
 
-extern char** environ;
 
 namespace
 {
@@ -359,35 +358,14 @@ struct Row
 Row RunInChild(const std::vector<std::string>& arguments, const Options& o)
 {
   Row row;
-  int fds[2];
-  if (pipe(fds) != 0)
+  const SpawnedChild child = SpawnSelf(arguments);
+  if (child.Pid < 0)
   {
-    row.Note = "pipe failed";
+    row.Note = child.Error;
     return row;
   }
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
-  posix_spawn_file_actions_addclose(&actions, fds[0]);
-  posix_spawn_file_actions_addclose(&actions, fds[1]);
-  std::vector<std::string> all{ "/proc/self/exe" };
-  all.insert(all.end(), arguments.begin(), arguments.end());
-  std::vector<char*> argv;
-  for (std::string& a : all)
-  {
-    argv.push_back(a.data());
-  }
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, "/proc/self/exe", &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  close(fds[1]);
-  if (spawned != 0)
-  {
-    close(fds[0]);
-    row.Note = std::string("spawn failed: ") + std::strerror(spawned);
-    return row;
-  }
+  const pid_t pid = child.Pid;
+  const int readFd = child.StdoutFd;
   std::vector<double> frames;
   std::string pending;
   bool ready = false, done = false, killed = false;
@@ -401,7 +379,7 @@ Row RunInChild(const std::vector<std::string>& arguments, const Options& o)
       killed = true;
       break;
     }
-    pollfd p{ fds[0], POLLIN, 0 };
+    pollfd p{ readFd, POLLIN, 0 };
     const int r = poll(&p, 1, static_cast<int>(std::min(left, 1e6) * 1000) + 1);
     if (r < 0)
     {
@@ -412,7 +390,7 @@ Row RunInChild(const std::vector<std::string>& arguments, const Options& o)
       continue; // the deadline check above kills it
     }
     char buffer[4096];
-    const ssize_t got = read(fds[0], buffer, sizeof buffer);
+    const ssize_t got = read(readFd, buffer, sizeof buffer);
     if (got <= 0)
     {
       break; // child closed stdout (exited)
@@ -460,7 +438,7 @@ Row RunInChild(const std::vector<std::string>& arguments, const Options& o)
       }
     }
   }
-  close(fds[0]);
+  close(readFd);
   int status = 0;
   waitpid(pid, &status, 0);
   row.Frames = static_cast<int>(frames.size());

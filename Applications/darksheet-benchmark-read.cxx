@@ -21,6 +21,7 @@
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
 #include "vtkImageData.h"
+#include "SpawnSelf.h"
 #include "vtkNBodySnapshotReader.h"
 #include "vtkNew.h"
 #include "vtkPhaseSpaceMeshBuilder.h"
@@ -38,7 +39,6 @@
 #include "ZeldovichGenerator.h"
 
 #include <malloc.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -58,7 +58,6 @@
 #include <thread>
 #include <vector>
 
-extern char** environ;
 
 namespace
 {
@@ -456,44 +455,23 @@ std::string CPUModel()
 /// Runs this program again with `arguments`; returns its stdout lines and sets `status`.
 std::vector<std::string> RunChild(const std::vector<std::string>& arguments, std::string& status)
 {
-  int pipeFds[2];
-  if (pipe(pipeFds) != 0)
-  {
-    status = "pipe failed";
-    return {};
-  }
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, pipeFds[1], STDOUT_FILENO);
-  posix_spawn_file_actions_addclose(&actions, pipeFds[0]);
-  posix_spawn_file_actions_addclose(&actions, pipeFds[1]);
-  std::vector<std::string> all{ "/proc/self/exe" };
-  all.insert(all.end(), arguments.begin(), arguments.end());
-  std::vector<char*> argv;
-  for (std::string& a : all)
-  {
-    argv.push_back(a.data());
-  }
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, "/proc/self/exe", &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  close(pipeFds[1]);
   std::vector<std::string> lines;
-  if (spawned != 0)
+  const SpawnedChild child = SpawnSelf(arguments);
+  if (child.Pid < 0)
   {
-    close(pipeFds[0]);
-    status = std::string("spawn failed: ") + std::strerror(spawned);
+    status = child.Error;
     return lines;
   }
+  const pid_t pid = child.Pid;
+  const int readFd = child.StdoutFd;
   std::string pending;
   char buffer[4096];
   ssize_t got = 0;
-  while ((got = read(pipeFds[0], buffer, sizeof buffer)) > 0)
+  while ((got = read(readFd, buffer, sizeof buffer)) > 0)
   {
     pending.append(buffer, std::size_t(got));
   }
-  close(pipeFds[0]);
+  close(readFd);
   std::stringstream in(pending);
   std::string line;
   while (std::getline(in, line))
