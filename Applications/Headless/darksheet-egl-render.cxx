@@ -318,6 +318,15 @@ int main(int argc, char* argv[])
             << options.Height << ", K = " << options.K << ", LOD " << options.Lod << " px, "
             << stats.Tiles << " tile(s), " << stats.BytesAllocated / (1 << 20) << " MiB: median "
             << 1000.0 * frameSeconds[frameSeconds.size() / 2] << " ms\n";
+  std::cerr << "darksheet-egl-render: last frame: GPU passes (ms) depth range "
+            << stats.PassMilliSeconds[0] << ", k-buffer " << stats.PassMilliSeconds[1]
+            << ", resolve " << stats.PassMilliSeconds[2] << "; tets drawn per level";
+  for (std::size_t level = 0; level < stats.TetsDrawnPerLevel.size(); ++level)
+  {
+    std::cerr << " " << stats.TetsDrawnPerLevel[level];
+  }
+  std::cerr << "; fragments " << stats.FragmentsTotal << ", max events per pixel "
+            << stats.MaxEventsPerPixel << "\n";
   if (!WritePNG(options.Output, image))
   {
     return 1;

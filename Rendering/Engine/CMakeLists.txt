@@ -34,13 +34,15 @@ set(shader_files
   shaders/kbuffer.frag
   shaders/column.frag
   shaders/fullscreen.vert
-  shaders/resolve.frag)
+  shaders/resolve.frag
+  shaders/magnify.frag)
 set(generated_dir "${CMAKE_CURRENT_BINARY_DIR}/generated")
 darksheet_embed_shaders("${generated_dir}/EngineShaders.cxx" "${generated_dir}/EngineShaders.h"
   ${shader_files})
 
 add_library(DarkSheetGLEngine STATIC
   PhaseSpaceGLEngine.cxx
+  LagrangianLod.cxx
   HeadlessEGLContext.cxx
   "${generated_dir}/EngineShaders.cxx")
 set_target_properties(DarkSheetGLEngine PROPERTIES POSITION_INDEPENDENT_CODE ON)

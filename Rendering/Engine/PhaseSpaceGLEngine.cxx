@@ -85,6 +85,8 @@
 //   so that the engine's own error checks are meaningful).
 #include "PhaseSpaceGLEngine.h"
 
+#include "LagrangianLod.h"
+
 #include "EngineShaders.h"
 #include "PhaseSpaceMesh.h"
 #include "ReferenceRenderer.h"
@@ -100,6 +102,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <initializer_list>
 #include <sstream>
 
 namespace darksheet
@@ -120,11 +123,13 @@ constexpr GLuint BindingCounts = 4;
 constexpr GLuint BindingEvents = 5;
 constexpr GLuint BindingGrid = 6;
 constexpr GLuint BindingTransfer = 7;
+// The LOD draw list shares the connectivity's binding: only Lagrangian meshes use it, and
+// they have no connectivity (GL 4.3 guarantees 8 bindings only).
+constexpr GLuint BindingLodDraws = BindingConnectivity;
 constexpr int SavedBindings = 8;
 constexpr int GridFloatsPerSlice = 3;
-/// Level-of-detail blocks: full-resolution cells per axis (a multiple of 2^MaxLodLevels).
-constexpr int LodBlockCells = 16;
-constexpr int MaxLodLevels = 4;
+/// Level-of-detail roots: full-resolution cells per axis (2^MaxLodLevels).
+constexpr int LodRootCells = 16;
 
 const char* GLErrorName(GLenum code)
 {
@@ -351,6 +356,22 @@ bool CompileShader(GLenum stage, const std::string& source, const std::string& n
   return true;
 }
 
+/// A framebuffer with 1 or 2 float colour textures of one size (the column, offscreen and
+/// reduced-resolution targets).
+struct ColorTarget
+{
+  int Width = 0, Height = 0;
+  GLuint FBO = 0;
+  GLuint Textures[2] = { 0, 0 };
+  std::size_t Bytes = 0;
+
+  /// (Re)allocates when the size differs; formats: GL_RGBA32F, GL_RGBA16F or GL_R32F per
+  /// attachment; linear: bilinear sampling (else nearest). `what` names it in errors.
+  bool Ensure(int width, int height, std::initializer_list<GLenum> formats, bool linear,
+    const char* what, std::string& error);
+  void Release();
+};
+
 } // namespace
 
 struct PhaseSpaceGLEngine::Internals
@@ -363,6 +384,13 @@ struct PhaseSpaceGLEngine::Internals
   // Programs: [lagrangian][pass] for the tet passes.
   GLuint TetPrograms[2][4] = { { 0 } };
   GLuint ResolveProgram[2] = { 0, 0 }; // [writes column]
+  GLuint MagnifyProgram = 0;
+  // Where the resolve reads the opaque depth texture (RenderReduced): the full-resolution
+  // pixel coordinate of a reduced pixel centre c is c * OpaqueScale - OpaqueOffset, of an
+  // OpaqueSize image (0: the frame's own size).
+  float OpaqueScale = 1.0f;
+  glm::vec2 OpaqueOffset{ 0.0f };
+  glm::ivec2 OpaqueSize{ 0 };
   GLuint EmptyVAO = 0;
 
   // Geometry.
@@ -376,25 +404,13 @@ struct PhaseSpaceGLEngine::Internals
   double TetMass = 0.0;
   double MinimumVolume = 0.0;
 
-  // Level of detail (Lagrangian only): blocks with per-level bounds, see "Level of detail".
-  struct LodBounds
-  {
-    glm::dvec3 Lo{ 0.0 }, Hi{ 0.0 };
-    double CellExtent = 0.0; ///< largest AABB side of one of the block's cells
-  };
-  struct LodBlock
-  {
-    int Origin[3] = { 0, 0, 0 }; ///< first particle per axis
-    int Cells[3] = { 0, 0, 0 };  ///< full-resolution cells per axis
-    std::vector<LodBounds> Levels;
-  };
-  struct LodDraw
-  {
-    std::size_t Block = 0;
-    int Level = 0;
-  };
-  std::vector<LodBlock> Blocks;
-  int MaxLevel = 0;
+  // Level of detail (Lagrangian only), see "Level of detail": the node tree, and the
+  // tile's draw list (LodDrawBuffer: per item uvec4(origin, stride), uvec4(cells at the
+  // level, first tet)).
+  LodTree Lod;
+  GLuint LodDrawBuffer = 0;
+  std::size_t LodDrawBytes = 0;
+  int LodDrawCount = 0;
 
   TransferFunction Transfer;
   bool HasTransfer = false;
@@ -408,23 +424,25 @@ struct PhaseSpaceGLEngine::Internals
   GLuint Range = 0, Counts = 0, Events = 0, Grid = 0, Lock = 0, RasterFBO = 0;
   std::size_t EABytes = 0;
   // Column texture (ColumnDensity mode).
-  int ColumnWidth = 0, ColumnHeight = 0;
-  GLuint ColumnTexture = 0, ColumnFBO = 0;
+  ColorTarget ColumnTarget;
   // Offscreen RGBA + column (RenderToImage, EA).
-  int ImageWidth = 0, ImageHeight = 0;
-  GLuint ImageTexture = 0, ImageColumnTexture = 0, ImageFBO = 0;
+  ColorTarget ImageTarget;
+  // The reduced-resolution frame of Render() (GPURenderSettings::ImageReduction > 1).
+  ColorTarget ReducedTarget;
 
   GLuint Timers[2] = { 0, 0 };
   bool TimerPending = false;
+  // Per-tile pass boundaries (RenderToImage reads them after each tile): start, after the
+  // depth-range pass, after the k-buffer (or column) pass, after the resolve.
+  GLuint PassTimers[4] = { 0, 0, 0, 0 };
 
   GPUFrameStats Stats;
 
   std::size_t Held() const
   {
     return this->PositionBytes + this->ConnectivityBytes + this->DensityBytes +
-      this->TransferBytes + this->EABytes +
-      static_cast<std::size_t>(this->ColumnWidth) * this->ColumnHeight * 4 +
-      static_cast<std::size_t>(this->ImageWidth) * this->ImageHeight * 20;
+      this->TransferBytes + this->LodDrawBytes + this->EABytes +
+      this->ColumnTarget.Bytes + this->ImageTarget.Bytes + this->ReducedTarget.Bytes;
   }
 
   bool BuildPrograms(std::string& error);
@@ -436,31 +454,30 @@ struct PhaseSpaceGLEngine::Internals
     const char* what, std::string& error);
   void ReleaseFrameResources();
   void ReleaseEA();
-  void ReleaseColumn();
-  void ReleaseImage();
   bool EnsureEA(int width, int height, int k, int slices, std::string& error);
-  bool EnsureColumn(int width, int height, std::string& error);
-  bool EnsureImage(int width, int height, std::string& error);
 
   void SetCameraUniforms(GLuint program, const CameraFrame& frame, const Tile& tile) const;
   void SetGeometryUniforms(GLuint program) const;
   void BindGeometry() const;
   void DrawTets() const;
-  void BuildLodBlocks(const float* positions);
-  int ChooseLevel(const LodBlock& block, const CameraFrame& frame, double pixelError) const;
-  std::vector<LodDraw> PlanLod(
-    const GPURenderSettings& settings, const CameraFrame& frame, const Tile& tile);
-  void DrawLod(GLuint program, const std::vector<LodDraw>& draws) const;
-  void DrawMesh(GLuint program, bool lod, const std::vector<LodDraw>& draws) const;
+  std::size_t PlanLod(const std::vector<LodDrawItem>& items, const CameraFrame& frame,
+    const Tile& tile);
+  void DrawLod(GLuint program, std::size_t tets) const;
+  void DrawMesh(GLuint program, bool lod, std::size_t lodTets) const;
   bool Validate(const GPURenderSettings& settings, std::string& error) const;
   std::size_t FixedBytes() const;
   std::size_t PixelBytes(const GPURenderSettings& settings, bool offscreen) const;
   bool PlanTiles(const GPURenderSettings& settings, bool offscreen, std::vector<Tile>& tiles,
     std::string& error);
   void ReleaseUnneeded(const GPURenderSettings& settings, bool offscreen, const Tile& tile);
-  bool RenderFrame(const GPURenderSettings& settings, const Tile& tile, GLuint outputFBO,
+  std::vector<LodDrawItem> SelectLodItems(const GPURenderSettings& settings) const;
+  bool RenderTiles(const GPURenderSettings& settings, GLuint output, std::string& error);
+  bool RenderReduced(const GPURenderSettings& settings, GLuint output, std::string& error);
+  bool RenderFrame(const GPURenderSettings& settings, const std::vector<LodDrawItem>& lodItems,
+    const Tile& tile, GLuint outputFBO,
     int viewportX, int viewportY, bool offscreen, bool firstTile, std::string& error);
   void CollectStats(const GPURenderSettings& settings, const Tile& tile, bool accumulate);
+  void AddPassTimes(bool firstTile);
   void ReadTile(bool emissionAbsorption, const Tile& tile, Image& image) const;
 };
 
@@ -571,7 +588,12 @@ bool PhaseSpaceGLEngine::Internals::BuildPrograms(std::string& error)
       return false;
     }
   }
-  return true;
+  const std::string preamble =
+    this->Preamble("#define DS_LAGRANGIAN 0\n#define DS_PASS 0\n#define DS_WRITE_COLUMN 0\n");
+  this->MagnifyProgram = this->Link({ { GL_VERTEX_SHADER, preamble + shaders::fullscreen_vert },
+                                      { GL_FRAGMENT_SHADER, preamble + shaders::magnify_frag } },
+    "magnify pass", error);
+  return this->MagnifyProgram != 0;
 }
 
 bool PhaseSpaceGLEngine::Internals::Upload(GLuint& buffer, std::size_t& held, const void* data,
@@ -627,37 +649,12 @@ void PhaseSpaceGLEngine::Internals::ReleaseEA()
   this->EABytes = 0;
 }
 
-void PhaseSpaceGLEngine::Internals::ReleaseColumn()
-{
-  if (this->ColumnTexture)
-  {
-    glDeleteTextures(1, &this->ColumnTexture);
-  }
-  if (this->ColumnFBO)
-  {
-    glDeleteFramebuffers(1, &this->ColumnFBO);
-  }
-  this->ColumnTexture = this->ColumnFBO = 0;
-  this->ColumnWidth = this->ColumnHeight = 0;
-}
-
-void PhaseSpaceGLEngine::Internals::ReleaseImage()
-{
-  GLuint textures[2] = { this->ImageTexture, this->ImageColumnTexture };
-  glDeleteTextures(2, textures);
-  if (this->ImageFBO)
-  {
-    glDeleteFramebuffers(1, &this->ImageFBO);
-  }
-  this->ImageTexture = this->ImageColumnTexture = this->ImageFBO = 0;
-  this->ImageWidth = this->ImageHeight = 0;
-}
-
 void PhaseSpaceGLEngine::Internals::ReleaseFrameResources()
 {
   this->ReleaseEA();
-  this->ReleaseColumn();
-  this->ReleaseImage();
+  this->ColumnTarget.Release();
+  this->ImageTarget.Release();
+  this->ReducedTarget.Release();
 }
 
 namespace
@@ -685,6 +682,78 @@ std::string FramebufferStatus(GLenum status)
 }
 
 } // namespace
+
+void ColorTarget::Release()
+{
+  glDeleteTextures(2, this->Textures);
+  if (this->FBO)
+  {
+    glDeleteFramebuffers(1, &this->FBO);
+  }
+  this->FBO = this->Textures[0] = this->Textures[1] = 0;
+  this->Width = this->Height = 0;
+  this->Bytes = 0;
+}
+
+bool ColorTarget::Ensure(int width, int height, std::initializer_list<GLenum> formats,
+  bool linear, const char* what, std::string& error)
+{
+  if (this->Width == width && this->Height == height && this->FBO)
+  {
+    return true;
+  }
+  this->Release();
+  DrainErrors();
+  GLenum attachments[2] = { GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1 };
+  int count = 0;
+  std::size_t bytes = 0;
+  GLenum code = GL_NO_ERROR;
+  for (GLenum format : formats)
+  {
+    const bool single = format == GL_R32F;
+    code = MakeTexture(this->Textures[count], format, single ? GL_RED : GL_RGBA, GL_FLOAT, width,
+      height, nullptr);
+    if (linear)
+    {
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    }
+    bytes += static_cast<std::size_t>(width) * height *
+      (single ? 4 : format == GL_RGBA16F ? 8 : 16);
+    ++count;
+    if (code != GL_NO_ERROR)
+    {
+      break;
+    }
+  }
+  if (code != GL_NO_ERROR)
+  {
+    this->Release();
+    error = std::string("PhaseSpaceGLEngine: allocating the ") + what + " target failed: " +
+      GLErrorName(code);
+    return false;
+  }
+  glGenFramebuffers(1, &this->FBO);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->FBO);
+  for (int i = 0; i < count; ++i)
+  {
+    glFramebufferTexture2D(GL_DRAW_FRAMEBUFFER, attachments[i], GL_TEXTURE_2D, this->Textures[i], 0);
+  }
+  glDrawBuffers(count, attachments);
+  const GLenum status = glCheckFramebufferStatus(GL_DRAW_FRAMEBUFFER);
+  if (status != GL_FRAMEBUFFER_COMPLETE)
+  {
+    this->Release();
+    error = std::string("PhaseSpaceGLEngine: ") + what + " " + FramebufferStatus(status);
+    return false;
+  }
+  this->Width = width;
+  this->Height = height;
+  this->Bytes = bytes;
+  return true;
+}
 
 bool PhaseSpaceGLEngine::Internals::EnsureEA(
   int width, int height, int k, int slices, std::string& error)
@@ -768,83 +837,6 @@ bool PhaseSpaceGLEngine::Internals::EnsureEA(
   return true;
 }
 
-bool PhaseSpaceGLEngine::Internals::EnsureColumn(int width, int height, std::string& error)
-{
-  if (this->ColumnWidth == width && this->ColumnHeight == height && this->ColumnTexture)
-  {
-    return true;
-  }
-  this->ReleaseColumn();
-  DrainErrors();
-  const GLenum code =
-    MakeTexture(this->ColumnTexture, GL_R32F, GL_RED, GL_FLOAT, width, height, nullptr);
-  if (code != GL_NO_ERROR)
-  {
-    this->ReleaseColumn();
-    error = std::string("PhaseSpaceGLEngine: allocating the column-density target failed: ") +
-      GLErrorName(code);
-    return false;
-  }
-  glGenFramebuffers(1, &this->ColumnFBO);
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->ColumnFBO);
-  glFramebufferTexture2D(
-    GL_DRAW_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, this->ColumnTexture, 0);
-  const GLenum buffers[1] = { GL_COLOR_ATTACHMENT0 };
-  glDrawBuffers(1, buffers);
-  const GLenum status = glCheckFramebufferStatus(GL_DRAW_FRAMEBUFFER);
-  if (status != GL_FRAMEBUFFER_COMPLETE)
-  {
-    this->ReleaseColumn();
-    error = "PhaseSpaceGLEngine: column-density " + FramebufferStatus(status);
-    return false;
-  }
-  this->ColumnWidth = width;
-  this->ColumnHeight = height;
-  return true;
-}
-
-bool PhaseSpaceGLEngine::Internals::EnsureImage(int width, int height, std::string& error)
-{
-  if (this->ImageWidth == width && this->ImageHeight == height && this->ImageTexture)
-  {
-    return true;
-  }
-  this->ReleaseImage();
-  DrainErrors();
-  GLenum code =
-    MakeTexture(this->ImageTexture, GL_RGBA32F, GL_RGBA, GL_FLOAT, width, height, nullptr);
-  if (code == GL_NO_ERROR)
-  {
-    code = MakeTexture(
-      this->ImageColumnTexture, GL_R32F, GL_RED, GL_FLOAT, width, height, nullptr);
-  }
-  if (code != GL_NO_ERROR)
-  {
-    this->ReleaseImage();
-    error = std::string("PhaseSpaceGLEngine: allocating the offscreen image failed: ") +
-      GLErrorName(code);
-    return false;
-  }
-  glGenFramebuffers(1, &this->ImageFBO);
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->ImageFBO);
-  glFramebufferTexture2D(
-    GL_DRAW_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, this->ImageTexture, 0);
-  glFramebufferTexture2D(
-    GL_DRAW_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, this->ImageColumnTexture, 0);
-  const GLenum buffers[2] = { GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1 };
-  glDrawBuffers(2, buffers);
-  const GLenum status = glCheckFramebufferStatus(GL_DRAW_FRAMEBUFFER);
-  if (status != GL_FRAMEBUFFER_COMPLETE)
-  {
-    this->ReleaseImage();
-    error = "PhaseSpaceGLEngine: offscreen " + FramebufferStatus(status);
-    return false;
-  }
-  this->ImageWidth = width;
-  this->ImageHeight = height;
-  return true;
-}
-
 namespace
 {
 GLint Location(GLuint program, const char* name)
@@ -885,7 +877,6 @@ void PhaseSpaceGLEngine::Internals::SetGeometryUniforms(GLuint program) const
     glUniform1d(Location(program, "uTetMass"), this->TetMass);
     glUniform1d(Location(program, "uMinimumVolume"), this->MinimumVolume);
     glUniform1i(Location(program, "uLodBlocks"), 0);
-    glUniform1i(Location(program, "uLodStride"), 1);
   }
 }
 
@@ -899,112 +890,25 @@ void PhaseSpaceGLEngine::Internals::BindGeometry() const
   }
 }
 
-void PhaseSpaceGLEngine::Internals::DrawTets() const
-{
-  // gl_VertexID includes `first`, so big meshes go in chunks without any offset uniform.
-  const std::size_t chunk = std::size_t(1) << 28;
-  for (std::size_t first = 0; first < this->NumberOfTets; first += chunk)
-  {
-    glDrawArrays(GL_POINTS, static_cast<GLint>(first),
-      static_cast<GLsizei>(std::min(chunk, this->NumberOfTets - first)));
-  }
-}
-
 namespace
 {
 
-/// Bounds of a block's cells at stride `stride` (level log2 stride): the AABB of every
-/// cell's 8 corner particles, unwrapped relative to the cell's corner 0 with the level's
-/// spacing (tet.geom's rule), and the largest side of one cell's AABB.
-void CellBounds(const float* positions, const int dims[3], const double box[3],
-  const int origin[3], const int cells[3], int stride, glm::dvec3& lo, glm::dvec3& hi,
-  double& extent)
+/// Draws points [0, count): gl_VertexID includes `first`, so big meshes go in chunks
+/// without any offset uniform.
+void DrawPoints(std::size_t count)
 {
-  lo = glm::dvec3(1e300);
-  hi = glm::dvec3(-1e300);
-  extent = 0.0;
-  auto position = [&](std::size_t p)
-  { return glm::dvec3(positions[3 * p], positions[3 * p + 1], positions[3 * p + 2]); };
-  for (int ci = 0; ci < cells[0]; ci += stride)
+  const std::size_t chunk = std::size_t(1) << 28;
+  for (std::size_t first = 0; first < count; first += chunk)
   {
-    for (int cj = 0; cj < cells[1]; cj += stride)
-    {
-      for (int ck = 0; ck < cells[2]; ck += stride)
-      {
-        const int ijk[3] = { origin[0] + ci, origin[1] + cj, origin[2] + ck };
-        const glm::dvec3 base =
-          position((static_cast<std::size_t>(ijk[0]) * dims[1] + ijk[1]) * dims[2] + ijk[2]);
-        glm::dvec3 cellLo = base, cellHi = base;
-        for (int c = 1; c < 8; ++c)
-        {
-          const int d[3] = { (c & 1) * stride, ((c >> 1) & 1) * stride, ((c >> 2) & 1) * stride };
-          const std::size_t p = (static_cast<std::size_t>((ijk[0] + d[0]) % dims[0]) * dims[1] +
-                                  (ijk[1] + d[1]) % dims[1]) * dims[2] + (ijk[2] + d[2]) % dims[2];
-          glm::dvec3 x = position(p);
-          for (int a = 0; a < 3; ++a)
-          {
-            const double expected = base[a] + d[a] * box[a] / dims[a];
-            x[a] += std::round((expected - x[a]) / box[a]) * box[a];
-          }
-          cellLo = glm::min(cellLo, x);
-          cellHi = glm::max(cellHi, x);
-        }
-        const glm::dvec3 side = cellHi - cellLo;
-        extent = std::max(extent, std::max(side.x, std::max(side.y, side.z)));
-        lo = glm::min(lo, cellLo);
-        hi = glm::max(hi, cellHi);
-      }
-    }
+    glDrawArrays(GL_POINTS, static_cast<GLint>(first), static_cast<GLsizei>(std::min(chunk, count - first)));
   }
 }
 
 } // namespace
 
-/// Cuts the grid into blocks and keeps their bounds per level. The coarsest level is the
-/// largest l <= MaxLodLevels with every dim a multiple of 2^l (so the coarse grid is
-/// periodic like the fine one) and at least 2 coarse cells per axis.
-void PhaseSpaceGLEngine::Internals::BuildLodBlocks(const float* positions)
+void PhaseSpaceGLEngine::Internals::DrawTets() const
 {
-  this->Blocks.clear();
-  this->MaxLevel = 0;
-  while (this->MaxLevel < MaxLodLevels)
-  {
-    const int next = 2 << this->MaxLevel;
-    bool ok = true;
-    for (int a = 0; a < 3; ++a)
-    {
-      ok = ok && this->Dims[a] % next == 0 && this->Dims[a] / next >= 2;
-    }
-    if (!ok)
-    {
-      break;
-    }
-    ++this->MaxLevel;
-  }
-  for (int i = 0; i < this->Dims[0]; i += LodBlockCells)
-  {
-    for (int j = 0; j < this->Dims[1]; j += LodBlockCells)
-    {
-      for (int k = 0; k < this->Dims[2]; k += LodBlockCells)
-      {
-        LodBlock block;
-        const int origin[3] = { i, j, k };
-        for (int a = 0; a < 3; ++a)
-        {
-          block.Origin[a] = origin[a];
-          block.Cells[a] = std::min(LodBlockCells, this->Dims[a] - origin[a]);
-        }
-        for (int level = 0; level <= this->MaxLevel; ++level)
-        {
-          LodBounds bounds;
-          CellBounds(positions, this->Dims, this->Box, block.Origin, block.Cells, 1 << level,
-            bounds.Lo, bounds.Hi, bounds.CellExtent);
-          block.Levels.push_back(bounds);
-        }
-        this->Blocks.push_back(block);
-      }
-    }
-  }
+  DrawPoints(this->NumberOfTets);
 }
 
 namespace
@@ -1052,81 +956,68 @@ bool BoxVisible(const glm::dvec3& lo, const glm::dvec3& hi, const CameraFrame& f
 
 } // namespace
 
-/// The coarsest level whose largest cell projects to <= pixelError pixels (level 0 for a
-/// block reaching the eye plane).
-int PhaseSpaceGLEngine::Internals::ChooseLevel(
-  const LodBlock& block, const CameraFrame& f, double pixelError) const
+/// The camera-only choice of levels (SelectLod) culled to the tile: uploads the tile's draw
+/// list to LodDrawBuffer and returns its number of tets.
+std::size_t PhaseSpaceGLEngine::Internals::PlanLod(
+  const std::vector<LodDrawItem>& items, const CameraFrame& frame, const Tile& tile)
 {
-  const double pixelsPerUnit = f.Height / (2.0 * f.HalfHeight); // at depth 1 / parallel
-  for (int level = this->MaxLevel; level > 0; --level)
+  std::vector<std::uint32_t> list;
+  std::size_t tets = 0;
+  for (const LodDrawItem& item : items)
   {
-    const LodBounds& b = block.Levels[level];
+    const LodNode& node = this->Lod.Nodes[item.Node];
     double nearest = 0.0;
-    BoxVisible(b.Lo, b.Hi, f, 0, 0, f.Width, f.Height, nearest);
-    const double pixels = f.Parallel ? b.CellExtent * pixelsPerUnit
-      : nearest > 0.0                ? b.CellExtent / nearest * pixelsPerUnit
-                                     : 1e300;
-    if (pixels <= pixelError)
-    {
-      return level;
-    }
-  }
-  return 0;
-}
-
-std::vector<PhaseSpaceGLEngine::Internals::LodDraw> PhaseSpaceGLEngine::Internals::PlanLod(
-  const GPURenderSettings& settings, const CameraFrame& frame, const Tile& tile)
-{
-  std::vector<LodDraw> draws;
-  for (std::size_t b = 0; b < this->Blocks.size(); ++b)
-  {
-    const LodBlock& block = this->Blocks[b];
-    const int level = this->ChooseLevel(block, frame, settings.LodPixelError);
-    const LodBounds& bounds = block.Levels[level];
-    double nearest = 0.0;
-    if (!BoxVisible(bounds.Lo, bounds.Hi, frame, tile.X, tile.Y, tile.Width, tile.Height,
-          nearest))
+    if (!BoxVisible(node.Lo, node.Hi, frame, tile.X, tile.Y, tile.Width, tile.Height, nearest))
     {
       continue;
     }
-    draws.push_back({ b, level });
-    const std::size_t cells = static_cast<std::size_t>(block.Cells[0] >> level) *
-      (block.Cells[1] >> level) * (block.Cells[2] >> level);
-    this->Stats.TetsDrawnPerLevel[level] += TetsPerCell * cells;
+    const int stride = 1 << item.Level;
+    const std::uint32_t cells[3] = { static_cast<std::uint32_t>(node.Cells[0] / stride),
+      static_cast<std::uint32_t>(node.Cells[1] / stride),
+      static_cast<std::uint32_t>(node.Cells[2] / stride) };
+    list.insert(list.end(),
+      { static_cast<std::uint32_t>(node.Origin[0]), static_cast<std::uint32_t>(node.Origin[1]),
+        static_cast<std::uint32_t>(node.Origin[2]), static_cast<std::uint32_t>(stride), cells[0],
+        cells[1], cells[2], static_cast<std::uint32_t>(tets) });
+    const std::size_t count = TetsPerCell * cells[0] * cells[1] * cells[2];
+    tets += count;
+    this->Stats.TetsDrawnPerLevel[item.Level] += count;
   }
-  return draws;
-}
-
-void PhaseSpaceGLEngine::Internals::DrawLod(GLuint program, const std::vector<LodDraw>& draws) const
-{
-  glUniform1i(Location(program, "uLodBlocks"), 1);
-  for (const LodDraw& draw : draws)
+  if (tets > 0)
   {
-    const LodBlock& block = this->Blocks[draw.Block];
-    const int stride = 1 << draw.Level;
-    const double massFactor = static_cast<double>(stride) * stride * stride;
-    const int cells[3] = { block.Cells[0] / stride, block.Cells[1] / stride,
-      block.Cells[2] / stride };
-    glUniform3i(
-      Location(program, "uBlockOrigin"), block.Origin[0], block.Origin[1], block.Origin[2]);
-    glUniform3i(Location(program, "uBlockCells"), cells[0], cells[1], cells[2]);
-    glUniform1i(Location(program, "uLodStride"), stride);
-    glUniform1d(Location(program, "uTetMass"), this->TetMass * massFactor);
-    glUniform1d(Location(program, "uMinimumVolume"), this->MinimumVolume * massFactor);
-    glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(TetsPerCell * cells[0] * cells[1] * cells[2]));
+    // Grows only (the list is small: 32 bytes per node drawn).
+    const std::size_t bytes = list.size() * sizeof(std::uint32_t);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->LodDrawBuffer);
+    if (bytes > this->LodDrawBytes)
+    {
+      glBufferData(GL_SHADER_STORAGE_BUFFER, static_cast<GLsizeiptr>(bytes), list.data(), GL_DYNAMIC_DRAW);
+      this->LodDrawBytes = bytes;
+    }
+    else
+    {
+      glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, static_cast<GLsizeiptr>(bytes), list.data());
+    }
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, 0);
   }
-  glUniform1i(Location(program, "uLodBlocks"), 0);
-  glUniform1i(Location(program, "uLodStride"), 1);
-  glUniform1d(Location(program, "uTetMass"), this->TetMass);
-  glUniform1d(Location(program, "uMinimumVolume"), this->MinimumVolume);
+  this->LodDrawCount = static_cast<int>(list.size() / 8);
+  return tets;
 }
 
-void PhaseSpaceGLEngine::Internals::DrawMesh(
-  GLuint program, bool lod, const std::vector<LodDraw>& draws) const
+/// One draw over the tile's list; the geometry shader finds each tet's node by binary search.
+void PhaseSpaceGLEngine::Internals::DrawLod(GLuint program, std::size_t tets) const
+{
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingLodDraws, this->LodDrawBuffer);
+  glUniform1i(Location(program, "uLodBlocks"), 1);
+  glUniform1i(Location(program, "uLodDraws"), this->LodDrawCount);
+  DrawPoints(tets);
+  glUniform1i(Location(program, "uLodBlocks"), 0);
+}
+
+void PhaseSpaceGLEngine::Internals::DrawMesh(GLuint program, bool lod, std::size_t lodTets) const
 {
   if (lod)
   {
-    this->DrawLod(program, draws);
+    this->DrawLod(program, lodTets);
   }
   else
   {
@@ -1147,6 +1038,11 @@ bool PhaseSpaceGLEngine::Internals::Validate(
     error = "PhaseSpaceGLEngine: need Width, Height, K, GridSlices >= 1";
     return false;
   }
+  if (settings.ImageReduction < 1)
+  {
+    error = "PhaseSpaceGLEngine: need ImageReduction >= 1 (1: full resolution)";
+    return false;
+  }
   if (!this->HasCamera)
   {
     error = "PhaseSpaceGLEngine: no camera set";
@@ -1165,7 +1061,34 @@ bool PhaseSpaceGLEngine::Internals::Validate(
   return true;
 }
 
+/// The frame's levels of detail (camera only, so every tile draws the same levels); empty
+/// without LOD.
+std::vector<LodDrawItem> PhaseSpaceGLEngine::Internals::SelectLodItems(
+  const GPURenderSettings& settings) const
+{
+  if (!this->Lagrangian || settings.LodPixelError <= 0.0 || this->Lod.Nodes.empty())
+  {
+    return {};
+  }
+  CameraFrame frame;
+  try
+  {
+    frame = CameraFrame::Make(this->Cam, settings.Width, settings.Height);
+  }
+  catch (const std::exception&)
+  {
+    return {}; // RenderFrame reports the camera's error
+  }
+  LodProjection projection;
+  projection.Eye = frame.Eye;
+  projection.Forward = frame.Forward;
+  projection.Parallel = frame.Parallel;
+  projection.PixelsPerUnit = frame.Height / (2.0 * frame.HalfHeight);
+  return SelectLod(this->Lod, projection, settings.LodPixelError);
+}
+
 bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& settings,
+  const std::vector<LodDrawItem>& lodItems,
   const Tile& tile, GLuint outputFBO, int viewportX, int viewportY, bool offscreen,
   bool firstTile, std::string& error)
 {
@@ -1189,9 +1112,8 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
   // The raster, buffers and targets are the tile's; the camera stays the whole image's.
   const int width = tile.Width, height = tile.Height;
   const int lagrangian = this->Lagrangian ? 1 : 0;
-  const bool lod = this->Lagrangian && settings.LodPixelError > 0.0 && !this->Blocks.empty();
-  const std::vector<LodDraw> draws = lod ? this->PlanLod(settings, frame, tile)
-                                         : std::vector<LodDraw>();
+  const bool lod = this->Lagrangian && settings.LodPixelError > 0.0 && !this->Lod.Nodes.empty();
+  const std::size_t lodTets = lod ? this->PlanLod(lodItems, frame, tile) : 0;
   if (!lod)
   {
     this->Stats.TetsDrawnPerLevel[0] += this->NumberOfTets;
@@ -1203,14 +1125,16 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
   {
     glQueryCounter(this->Timers[0], GL_TIMESTAMP);
   }
+  glQueryCounter(this->PassTimers[0], GL_TIMESTAMP);
 
   if (settings.Mode == RenderMode::ColumnDensity)
   {
-    if (!this->EnsureColumn(tile.BufferWidth, tile.BufferHeight, error))
+    if (!this->ColumnTarget.Ensure(tile.BufferWidth, tile.BufferHeight, { GL_R32F }, false,
+          "column-density", error))
     {
       return false;
     }
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->ColumnFBO);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->ColumnTarget.FBO);
     glViewport(0, 0, width, height);
     const GLfloat zero[4] = { 0, 0, 0, 0 };
     glClearBufferfv(GL_COLOR, 0, zero);
@@ -1225,12 +1149,15 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
       glEnable(GL_BLEND);
       glBlendEquation(GL_FUNC_ADD);
       glBlendFunc(GL_ONE, GL_ONE);
-      this->DrawMesh(program, lod, draws);
+      this->DrawMesh(program, lod, lodTets);
       glDisable(GL_BLEND);
     }
+    glQueryCounter(this->PassTimers[1], GL_TIMESTAMP);
+    glQueryCounter(this->PassTimers[2], GL_TIMESTAMP);
     if (offscreen)
     {
       glQueryCounter(this->Timers[1], GL_TIMESTAMP);
+      glQueryCounter(this->PassTimers[3], GL_TIMESTAMP);
       return true;
     }
     // On screen: map the column density through the transfer function.
@@ -1264,6 +1191,7 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
     }
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->RasterFBO);
     glViewport(0, 0, width, height);
+    glQueryCounter(this->PassTimers[1], GL_TIMESTAMP);
     if (this->NumberOfTets > 0)
     {
       for (int pass : { PassDepthRange, PassKBuffer })
@@ -1275,10 +1203,15 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
         glUniform1i(Location(program, "uK"), settings.K);
         glUniform1i(Location(program, "uSlices"), settings.GridSlices);
         glUniform1i(Location(program, "uRectCoverage"), settings.RectangleCoverage ? 1 : 0);
-        this->DrawMesh(program, lod, draws);
+        this->DrawMesh(program, lod, lodTets);
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+        if (pass == PassDepthRange)
+        {
+          glQueryCounter(this->PassTimers[1], GL_TIMESTAMP);
+        }
       }
     }
+    glQueryCounter(this->PassTimers[2], GL_TIMESTAMP);
   }
 
   // Resolve.
@@ -1304,12 +1237,16 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
   glUniform3f(Location(program, "uForwardF"), forwardF.x, forwardF.y, forwardF.z);
   const bool opaque = settings.OpaqueDepthTexture != 0 && settings.Mode == RenderMode::EmissionAbsorption;
   glUniform1i(Location(program, "uHasOpaque"), opaque ? 1 : 0);
+  glUniform1f(Location(program, "uOpaqueScale"), this->OpaqueScale);
+  glUniform2f(Location(program, "uOpaqueOffset"), this->OpaqueOffset.x, this->OpaqueOffset.y);
+  glUniform2i(Location(program, "uOpaqueSize"), this->OpaqueSize.x > 0 ? this->OpaqueSize.x : settings.Width,
+    this->OpaqueSize.y > 0 ? this->OpaqueSize.y : settings.Height);
   glUniform1i(Location(program, "uOpaqueDepth"), 0);
   glUniform1i(Location(program, "uColumnTexture"), 1);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, opaque ? settings.OpaqueDepthTexture : 0);
   glActiveTexture(GL_TEXTURE1);
-  glBindTexture(GL_TEXTURE_2D, settings.Mode == RenderMode::ColumnDensity ? this->ColumnTexture : 0);
+  glBindTexture(GL_TEXTURE_2D, settings.Mode == RenderMode::ColumnDensity ? this->ColumnTarget.Textures[0] : 0);
   glActiveTexture(GL_TEXTURE0);
   if (opaque)
   {
@@ -1334,7 +1271,23 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
   glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
   glDrawArrays(GL_TRIANGLES, 0, 3);
   glQueryCounter(this->Timers[1], GL_TIMESTAMP);
+  glQueryCounter(this->PassTimers[3], GL_TIMESTAMP);
   return true;
+}
+
+/// Adds the tile's pass times (waits for them) to Stats.PassMilliSeconds.
+void PhaseSpaceGLEngine::Internals::AddPassTimes(bool firstTile)
+{
+  GLuint64 t[4] = { 0, 0, 0, 0 };
+  for (int i = 0; i < 4; ++i)
+  {
+    glGetQueryObjectui64v(this->PassTimers[i], GL_QUERY_RESULT, &t[i]);
+  }
+  for (int pass = 0; pass < 3; ++pass)
+  {
+    const double ms = static_cast<double>(t[pass + 1] - t[pass]) * 1e-6;
+    this->Stats.PassMilliSeconds[pass] = (firstTile ? 0.0 : this->Stats.PassMilliSeconds[pass]) + ms;
+  }
 }
 
 void PhaseSpaceGLEngine::Internals::CollectStats(
@@ -1383,7 +1336,7 @@ void PhaseSpaceGLEngine::Internals::ReadTile(
   std::vector<float> column(tile.Pixels());
   if (emissionAbsorption)
   {
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, this->ImageFBO);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, this->ImageTarget.FBO);
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     glReadPixels(0, 0, tile.Width, tile.Height, GL_RGBA, GL_FLOAT, rgba.data());
     glReadBuffer(GL_COLOR_ATTACHMENT1);
@@ -1392,7 +1345,7 @@ void PhaseSpaceGLEngine::Internals::ReadTile(
   }
   else
   {
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, this->ColumnFBO);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, this->ColumnTarget.FBO);
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     glReadPixels(0, 0, tile.Width, tile.Height, GL_RED, GL_FLOAT, column.data());
   }
@@ -1514,6 +1467,8 @@ bool PhaseSpaceGLEngine::Initialize(std::string& error)
   }
   glGenVertexArrays(1, &d.EmptyVAO);
   glGenQueries(2, d.Timers);
+  glGenQueries(4, d.PassTimers);
+  glGenBuffers(1, &d.LodDrawBuffer);
   d.Initialized = true;
   // Geometry or a transfer function set before Initialize() is uploaded now.
   if (d.HasTransfer)
@@ -1570,11 +1525,10 @@ void PhaseSpaceGLEngine::SetLagrangianParticles(
     d.GeometryError = error;
     d.NumberOfTets = 0;
   }
-  d.Blocks.clear();
-  d.MaxLevel = 0;
+  d.Lod = LodTree();
   if (valid && d.GeometryError.empty())
   {
-    d.BuildLodBlocks(positions);
+    d.Lod = BuildLodTree(positions, d.Dims, d.Box, LodRootCells);
   }
 }
 
@@ -1584,8 +1538,7 @@ void PhaseSpaceGLEngine::SetTetrahedra(const float* points, std::size_t numberOf
   Internals& d = *this->Impl;
   std::string error;
   d.Lagrangian = false;
-  d.Blocks.clear();
-  d.MaxLevel = 0;
+  d.Lod = LodTree();
   d.NumberOfTets = numberOfTets;
   d.GeometryError.clear();
   if (!d.Initialized)
@@ -1733,8 +1686,8 @@ void PhaseSpaceGLEngine::Internals::ReleaseUnneeded(
   const std::size_t needed = this->FixedBytes() +
     static_cast<std::size_t>(tile.BufferWidth) * tile.BufferHeight *
       this->PixelBytes(settings, offscreen);
-  const std::size_t column = static_cast<std::size_t>(this->ColumnWidth) * this->ColumnHeight * 4;
-  const std::size_t image = static_cast<std::size_t>(this->ImageWidth) * this->ImageHeight * 20;
+  const std::size_t column = this->ColumnTarget.Bytes;
+  const std::size_t image = this->ImageTarget.Bytes;
   const std::size_t unused = (ea ? column + (offscreen ? 0 : image) : this->EABytes + image);
   if (needed + unused <= settings.MemoryBudgetBytes)
   {
@@ -1742,16 +1695,16 @@ void PhaseSpaceGLEngine::Internals::ReleaseUnneeded(
   }
   if (ea)
   {
-    this->ReleaseColumn();
+    this->ColumnTarget.Release();
     if (!offscreen)
     {
-      this->ReleaseImage();
+      this->ImageTarget.Release();
     }
   }
   else
   {
     this->ReleaseEA();
-    this->ReleaseImage();
+    this->ImageTarget.Release();
   }
 }
 
@@ -1782,28 +1735,12 @@ bool PhaseSpaceGLEngine::Render(const GPURenderSettings& settings, std::string& 
       d.TimerPending = false;
     }
   }
-  std::vector<Tile> tiles;
-  if (!d.PlanTiles(settings, false, tiles, error))
-  {
-    return false;
-  }
-  d.Stats.Tiles = static_cast<int>(tiles.size());
-  d.Stats.TetsDrawnPerLevel.assign(d.Lagrangian ? d.MaxLevel + 1 : 1, 0);
   bool ok = true;
   {
     SavedGLState saved;
     const GLuint output = static_cast<GLuint>(saved.DrawFBO);
-    d.ReleaseUnneeded(settings, false, tiles[0]);
-    for (std::size_t i = 0; i < tiles.size() && ok; ++i)
-    {
-      const Tile& tile = tiles[i];
-      ok = d.RenderFrame(settings, tile, output, settings.ViewportX + tile.X,
-        settings.ViewportY + tile.Y, false, i == 0, error);
-      if (ok && settings.CollectStatistics)
-      {
-        d.CollectStats(settings, tile, i > 0);
-      }
-    }
+    ok = settings.ImageReduction > 1 ? d.RenderReduced(settings, output, error)
+                                     : d.RenderTiles(settings, output, error);
     d.TimerPending = ok;
   }
   const GLenum code = glGetError();
@@ -1814,6 +1751,105 @@ bool PhaseSpaceGLEngine::Render(const GPURenderSettings& settings, std::string& 
     return false;
   }
   return ok;
+}
+
+/// Render()'s frame at full resolution: tile by tile into `output` at the settings'
+/// viewport.
+bool PhaseSpaceGLEngine::Internals::RenderTiles(
+  const GPURenderSettings& settings, GLuint output, std::string& error)
+{
+  std::vector<Tile> tiles;
+  if (!this->PlanTiles(settings, false, tiles, error))
+  {
+    return false;
+  }
+  this->Stats.Tiles = static_cast<int>(tiles.size());
+  this->Stats.TetsDrawnPerLevel.assign(this->Lagrangian ? this->Lod.MaxLevel + 1 : 1, 0);
+  const std::vector<LodDrawItem> lodItems = this->SelectLodItems(settings);
+  this->ReleaseUnneeded(settings, false, tiles[0]);
+  for (std::size_t i = 0; i < tiles.size(); ++i)
+  {
+    const Tile& tile = tiles[i];
+    if (!this->RenderFrame(settings, lodItems, tile, output, settings.ViewportX + tile.X,
+          settings.ViewportY + tile.Y, false, i == 0, error))
+    {
+      return false;
+    }
+    if (settings.CollectStatistics)
+    {
+      this->CollectStats(settings, tile, i > 0);
+    }
+  }
+  return true;
+}
+
+/// Render()'s frame at 1/r resolution (r = ImageReduction): the image of ceil(W/r) x
+/// ceil(H/r) pixels of r x r output pixels each, centred on the viewport (its camera's view
+/// is widened by the overhang, so every reduced pixel's ray is the output image's ray
+/// through that pixel's centre), rendered into ReducedTarget and magnified bilinearly over
+/// the output. The LOD pixel error stays in output pixels; opaque depths are read at each
+/// reduced pixel's centre.
+bool PhaseSpaceGLEngine::Internals::RenderReduced(
+  const GPURenderSettings& settings, GLuint output, std::string& error)
+{
+  const int r = settings.ImageReduction;
+  GPURenderSettings reduced = settings;
+  reduced.ImageReduction = 1;
+  reduced.Width = (settings.Width + r - 1) / r;
+  reduced.Height = (settings.Height + r - 1) / r;
+  reduced.ViewportX = reduced.ViewportY = 0;
+  reduced.LodPixelError = settings.LodPixelError / r;
+  const double grow = static_cast<double>(reduced.Height) * r / settings.Height;
+  const Camera full = this->Cam;
+  Camera widened = full;
+  if (full.Parallel)
+  {
+    widened.ParallelScale *= grow;
+  }
+  else
+  {
+    const double halfAngle = 0.5 * glm::radians(full.ViewAngleDegrees);
+    widened.ViewAngleDegrees = 2.0 * glm::degrees(std::atan(std::tan(halfAngle) * grow));
+  }
+  const glm::vec2 overhang(0.5f * static_cast<float>(reduced.Width * r - settings.Width),
+    0.5f * static_cast<float>(reduced.Height * r - settings.Height));
+  if (!this->ReducedTarget.Ensure(
+        reduced.Width, reduced.Height, { GL_RGBA16F }, true, "reduced-resolution", error))
+  {
+    return false;
+  }
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->ReducedTarget.FBO);
+  const GLfloat zero[4] = { 0, 0, 0, 0 };
+  glClearBufferfv(GL_COLOR, 0, zero);
+  this->Cam = widened;
+  this->OpaqueScale = static_cast<float>(r);
+  this->OpaqueOffset = overhang;
+  this->OpaqueSize = glm::ivec2(settings.Width, settings.Height);
+  const bool ok = this->RenderTiles(reduced, this->ReducedTarget.FBO, error);
+  this->Cam = full;
+  this->OpaqueScale = 1.0f;
+  this->OpaqueOffset = glm::vec2(0.0f);
+  this->OpaqueSize = glm::ivec2(0);
+  if (!ok)
+  {
+    return false;
+  }
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, output);
+  glViewport(settings.ViewportX, settings.ViewportY, settings.Width, settings.Height);
+  glUseProgram(this->MagnifyProgram);
+  glUniform1i(Location(this->MagnifyProgram, "uReduced"), 0);
+  glUniform2i(Location(this->MagnifyProgram, "uViewportOrigin"), settings.ViewportX, settings.ViewportY);
+  glUniform2f(Location(this->MagnifyProgram, "uOffset"), overhang.x, overhang.y);
+  glUniform1f(Location(this->MagnifyProgram, "uReduction"), static_cast<float>(r));
+  glUniform2i(Location(this->MagnifyProgram, "uReducedSize"), reduced.Width, reduced.Height);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, this->ReducedTarget.Textures[0]);
+  glEnable(GL_BLEND);
+  glBlendEquation(GL_FUNC_ADD);
+  glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glQueryCounter(this->Timers[1], GL_TIMESTAMP);
+  return true;
 }
 
 bool PhaseSpaceGLEngine::RenderToImage(
@@ -1833,7 +1869,8 @@ bool PhaseSpaceGLEngine::RenderToImage(
     return false;
   }
   d.Stats.Tiles = static_cast<int>(tiles.size());
-  d.Stats.TetsDrawnPerLevel.assign(d.Lagrangian ? d.MaxLevel + 1 : 1, 0);
+  d.Stats.TetsDrawnPerLevel.assign(d.Lagrangian ? d.Lod.MaxLevel + 1 : 1, 0);
+  const std::vector<LodDrawItem> lodItems = d.SelectLodItems(settings);
   bool ok = true;
   {
     SavedGLState saved;
@@ -1846,19 +1883,22 @@ bool PhaseSpaceGLEngine::RenderToImage(
     for (std::size_t i = 0; i < tiles.size() && ok; ++i)
     {
       const Tile& tile = tiles[i];
-      ok = !ea || d.EnsureImage(tile.BufferWidth, tile.BufferHeight, error);
+      ok = !ea ||
+        d.ImageTarget.Ensure(tile.BufferWidth, tile.BufferHeight, { GL_RGBA32F, GL_R32F }, false,
+          "offscreen image", error);
       if (ok && ea)
       {
-        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, d.ImageFBO);
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, d.ImageTarget.FBO);
         const GLfloat zero[4] = { 0, 0, 0, 0 };
         glClearBufferfv(GL_COLOR, 0, zero);
         glClearBufferfv(GL_COLOR, 1, zero);
       }
-      ok = ok && d.RenderFrame(settings, tile, d.ImageFBO, 0, 0, true, i == 0, error);
+      ok = ok && d.RenderFrame(settings, lodItems, tile, d.ImageTarget.FBO, 0, 0, true, i == 0, error);
       if (ok)
       {
         d.ReadTile(ea, tile, image);
         d.CollectStats(settings, tile, i > 0);
+        d.AddPassTimes(i == 0);
       }
     }
     if (ok)
@@ -1927,7 +1967,12 @@ void PhaseSpaceGLEngine::ReleaseGraphicsResources()
   if (d.Timers[0])
   {
     glDeleteQueries(2, d.Timers);
+    glDeleteQueries(4, d.PassTimers);
+    glDeleteBuffers(1, &d.LodDrawBuffer);
+    d.LodDrawBuffer = 0;
+    d.LodDrawBytes = 0;
     d.Timers[0] = d.Timers[1] = 0;
+    d.PassTimers[0] = d.PassTimers[1] = d.PassTimers[2] = d.PassTimers[3] = 0;
   }
   d.TimerPending = false;
   d.Initialized = false;

@@ -102,6 +102,11 @@ struct GPURenderSettings
   /// tet mass 8^l times) whose largest cell projects to at most this many pixels; blocks
   /// outside the view are skipped. 0 (default): full resolution, the exact mesh.
   double LodPixelError = 0.0;
+  /// Render() only: draw the frame at 1/r of the resolution per axis (r x r output pixels
+  /// per rendered pixel, same rays through their centres) and magnify it bilinearly over
+  /// the viewport, for interactive frames: about r^2 fewer fragments. The LOD pixel error
+  /// stays in output pixels. 1 (default): full resolution. RenderToImage ignores it.
+  int ImageReduction = 1;
 };
 
 /// Statistics of the last frame (for tests and benchmarks).
@@ -118,6 +123,9 @@ struct GPUFrameStats
   /// GPU time of the frame (GL_TIMESTAMP queries). RenderToImage: this frame; Render():
   /// the previous frame's, once available (never stalls); -1 if unknown.
   double MilliSeconds = -1.0;
+  /// RenderToImage only: GPU time of the passes, summed over the tiles: [0] depth range
+  /// (0 in ColumnDensity mode), [1] k-buffer (or the column pass), [2] resolve.
+  double PassMilliSeconds[3] = { -1.0, -1.0, -1.0 };
 };
 
 class PhaseSpaceGLEngine

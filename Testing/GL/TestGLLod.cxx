@@ -221,9 +221,11 @@ TEST(GLLod, ImageErrorAgainstFullResolution)
                   "tets per level %s\n",
         error, e.PSNR, e.MaxAbs, e.FractionWithin1Of255, seconds, Levels(stats).c_str());
       // Level 0 through the blocks differs only in draw order (float sums); the bounds for
-      // coarse levels are loose, just that the image stays recognisable (measured values
-      // are printed above and in the commit message).
-      const double bound = error < 1e-3 ? 60.0 : error <= 8.0 ? 25.0 : 12.0;
+      // coarse levels are loose, just that the image stays recognisable. Measured with the
+      // octree (64^2, so 8 px is an eighth of the image): 39.0 / 29.6 dB at 4 px and
+      // 27.7 / 24.4 dB at 8 px (snapshot / Zel'dovich); Documentation/benchmarks.md has
+      // the larger images.
+      const double bound = error < 1e-3 ? 60.0 : error <= 4.0 ? 28.0 : error <= 8.0 ? 22.0 : 12.0;
       EXPECT_GT(e.PSNR, bound) << m->Name << " " << error;
     }
   }

@@ -49,6 +49,7 @@ uint TilePixel(vec2 fragCoord)
 #define DS_BINDING_EVENTS 5
 #define DS_BINDING_GRID 6
 #define DS_BINDING_TRANSFER 7
+#define DS_BINDING_LOD_DRAWS DS_BINDING_CONNECTIVITY // Lagrangian meshes have no connectivity
 
 // The ray through the pixel centre `fragCoord` (coordinates in the whole W x H image, so
 // ImageFragCoord(gl_FragCoord.xy) = (px + 0.5, py + 0.5)), in view space.

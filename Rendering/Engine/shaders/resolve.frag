@@ -28,6 +28,12 @@ uniform float uUnitDistance;
 uniform int uHasOpaque;
 uniform sampler2D uOpaqueDepth;
 uniform mat4 uOpaqueInverse;
+// The opaque texture's pixel coordinate of this frame's pixel centre c is
+// c * uOpaqueScale - uOpaqueOffset in an image of uOpaqueSize pixels (a reduced-resolution
+// frame reads the full-resolution depth at its pixel centres; else scale 1, offset 0).
+uniform float uOpaqueScale;
+uniform vec2 uOpaqueOffset;
+uniform ivec2 uOpaqueSize;
 uniform vec3 uRightF;
 uniform vec3 uUpF;
 uniform vec3 uForwardF;
@@ -165,10 +171,12 @@ void main()
   float tEnd = 3.0e38;
   if (uHasOpaque != 0)
   {
-    float depth = texelFetch(uOpaqueDepth, imagePix, 0).r;
+    vec2 opaquePix = (vec2(imagePix) + 0.5) * uOpaqueScale - uOpaqueOffset;
+    ivec2 texel = clamp(ivec2(floor(opaquePix)), ivec2(0), uOpaqueSize - 1);
+    float depth = texelFetch(uOpaqueDepth, texel, 0).r;
     if (depth < 1.0)
     {
-      vec2 ndc = (vec2(imagePix) + 0.5) / vec2(uImageSize) * 2.0 - 1.0;
+      vec2 ndc = opaquePix / vec2(uOpaqueSize) * 2.0 - 1.0;
       vec4 p = uOpaqueInverse * vec4(ndc, 2.0 * depth - 1.0, 1.0);
       vec3 q = p.xyz / p.w; // eye-relative world point of the opaque surface
       vec3 origin, direction;

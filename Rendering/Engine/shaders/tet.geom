@@ -37,16 +37,17 @@ uniform vec2 uNdcOffset;
 layout(std430, binding = DS_BINDING_POSITIONS) readonly buffer Positions { float positions[]; };
 uniform ivec3 uDims;
 uniform dvec3 uBox;
-uniform double uTetMass;      // of this draw's level: 8^l times the full-resolution mass
+uniform double uTetMass;      // full resolution
 uniform double uMinimumVolume;
 // Level of detail (PhaseSpaceGLEngine.cxx, "Level of detail"). uLodBlocks 0: the tet index
-// runs over the whole grid at full resolution. 1: over the cells of one block at level l,
-// whose cells start at particle uBlockOrigin + stride * (ci, cj, ck), stride = 2^l, and
-// span `stride` particles per axis; uBlockCells is the block's cell count at that level.
+// runs over the whole grid at full resolution. 1: over the tile's draw list of uLodDraws
+// nodes, one after the other: item d is lodDraws[2d] = (origin, stride = 2^l),
+// lodDraws[2d+1] = (cells per axis at level l, first tet); its cells start at particle
+// origin + stride * (ci, cj, ck) and span `stride` particles per axis, and its tets carry
+// 8^l times the full-resolution mass.
 uniform int uLodBlocks;
-uniform ivec3 uBlockOrigin;
-uniform ivec3 uBlockCells;
-uniform int uLodStride;
+uniform int uLodDraws;
+layout(std430, binding = DS_BINDING_LOD_DRAWS) readonly buffer LodDraws { uvec4 lodDraws[]; };
 #else
 layout(std430, binding = DS_BINDING_POSITIONS) readonly buffer Points { float points[]; };
 layout(std430, binding = DS_BINDING_CONNECTIVITY) readonly buffer Connectivity { uint connectivity[]; };
@@ -91,11 +92,29 @@ bool FetchTet(uint tet, out dvec3 corners[4], out float rho)
   int stride = 1;
   if (uLodBlocks != 0)
   {
-    stride = uLodStride;
-    uint cz = uint(uBlockCells.z), cy = uint(uBlockCells.y);
-    i = uint(uBlockOrigin.x) + (cell / (cy * cz)) * uint(stride);
-    j = uint(uBlockOrigin.y) + ((cell / cz) % cy) * uint(stride);
-    k = uint(uBlockOrigin.z) + (cell % cz) * uint(stride);
+    // The last item whose first tet is <= tet (items are in increasing first-tet order).
+    int lo = 0, hi = uLodDraws - 1;
+    while (lo < hi)
+    {
+      int mid = (lo + hi + 1) / 2;
+      if (lodDraws[2 * mid + 1].w <= tet)
+      {
+        lo = mid;
+      }
+      else
+      {
+        hi = mid - 1;
+      }
+    }
+    uvec4 origin = lodDraws[2 * lo];
+    uvec4 cells = lodDraws[2 * lo + 1];
+    stride = int(origin.w);
+    uint local = tet - cells.w;
+    cell = local / 6u;
+    s = int(local - 6u * cell);
+    i = origin.x + (cell / (cells.y * cells.z)) * origin.w;
+    j = origin.y + ((cell / cells.z) % cells.y) * origin.w;
+    k = origin.z + (cell % cells.z) * origin.w;
     first = (i * ny + j) * nz + k;
   }
   else
@@ -134,7 +153,8 @@ bool FetchTet(uint tet, out dvec3 corners[4], out float rho)
   precise dvec3 w2 = corners[3] - corners[0];
   precise double volume = (u.x * (w1.y * w2.z - w1.z * w2.y) - u.y * (w1.x * w2.z - w1.z * w2.x) +
                             u.z * (w1.x * w2.y - w1.y * w2.x)) / 6.0lf;
-  rho = float(uTetMass / max(abs(volume), uMinimumVolume));
+  double levelMass = double(stride * stride * stride); // 8^l
+  rho = float(uTetMass * levelMass / max(abs(volume), uMinimumVolume * levelMass));
 #else
   for (int v = 0; v < 4; ++v)
   {
