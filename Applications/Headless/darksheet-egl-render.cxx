@@ -27,6 +27,7 @@
 #include "TransferFunctionPresets.h"
 #include "ZeldovichGenerator.h"
 
+#include <epoxy/gl.h>
 #include <png.h>
 
 #include <algorithm>
@@ -65,6 +66,7 @@ struct Options
   double Lod = 0.0;
   int BudgetMiB = 512;
   int RepeatCheck = 0;
+  int Reduction = 0; ///< 0: RenderToImage; >= 1: Render() into a framebuffer (interactive path)
 };
 
 [[noreturn]] void Usage(const std::string& message)
@@ -75,7 +77,9 @@ struct Options
                "       [--output FILE.png] [--column-output FILE.f32] [--size W H] [--k K]\n"
                "       [--slices S] [--preset cosmic-web|column] [--parallel]\n"
                "       [--azimuth DEG] [--elevation DEG] [--distance BOXES] [--frames N]\n"
-               "       [--reference] [--repeat-check N] [--lod PIXELS] [--budget-mib MIB]\n";
+               "       [--reference] [--repeat-check N] [--lod PIXELS] [--budget-mib MIB]\n"
+               "       [--reduction R]   (R >= 1: time the on-screen path, Render() into a\n"
+               "                          framebuffer at 1/R resolution, as interactive frames)\n";
   std::exit(2);
 }
 
@@ -112,15 +116,61 @@ Options Parse(int argc, char* argv[])
     else if (a == "--lod") o.Lod = std::stod(next(i));
     else if (a == "--budget-mib") o.BudgetMiB = std::stoi(next(i));
     else if (a == "--repeat-check") o.RepeatCheck = std::stoi(next(i));
+    else if (a == "--reduction") o.Reduction = std::stoi(next(i));
     else if (a == "--help" || a == "-h") Usage("GPU rendering through EGL, no display needed");
     else Usage("unknown option " + a);
   }
-  if (o.Width <= 0 || o.Height <= 0 || o.Grid < 2 || o.K < 1 || o.Slices < 1 || o.Frames < 1)
+  if (o.Width <= 0 || o.Height <= 0 || o.Grid < 2 || o.K < 1 || o.Slices < 1 || o.Frames < 1 ||
+    o.Reduction < 0)
   {
     Usage("sizes, grid, k, slices and frames must be positive (grid at least 2)");
   }
   return o;
 }
+
+/// The on-screen path (what the VTK mapper runs): Render() into a W x H float framebuffer
+/// cleared to transparent black, then read back as the image's premultiplied RGBA.
+class OnScreenTarget
+{
+public:
+  OnScreenTarget(int width, int height)
+    : Width(width)
+    , Height(height)
+  {
+    glGenTextures(1, &this->Texture);
+    glBindTexture(GL_TEXTURE_2D, this->Texture);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, width, height, 0, GL_RGBA, GL_FLOAT, nullptr);
+    glGenFramebuffers(1, &this->FBO);
+    glBindFramebuffer(GL_FRAMEBUFFER, this->FBO);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, this->Texture, 0);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  }
+  ~OnScreenTarget()
+  {
+    glDeleteFramebuffers(1, &this->FBO);
+    glDeleteTextures(1, &this->Texture);
+  }
+
+  bool Render(darksheet::PhaseSpaceGLEngine& engine, const darksheet::GPURenderSettings& settings,
+    darksheet::Image& image, std::string& error)
+  {
+    glBindFramebuffer(GL_FRAMEBUFFER, this->FBO);
+    const GLfloat clear[4] = { 0, 0, 0, 0 };
+    glClearBufferfv(GL_COLOR, 0, clear);
+    const bool ok = engine.Render(settings, error);
+    image.Width = this->Width;
+    image.Height = this->Height;
+    image.RGBA.assign(static_cast<std::size_t>(this->Width) * this->Height, glm::vec4(0.0f));
+    image.ColumnDensity.assign(image.RGBA.size(), 0.0f);
+    glReadPixels(0, 0, this->Width, this->Height, GL_RGBA, GL_FLOAT, image.RGBA.data());
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    return ok;
+  }
+
+private:
+  int Width, Height;
+  GLuint Texture = 0, FBO = 0;
+};
 
 bool WritePNG(const std::string& file, const darksheet::Image& image)
 {
@@ -300,12 +350,26 @@ int main(int argc, char* argv[])
   settings.GridSlices = options.Slices;
   settings.LodPixelError = options.Lod;
   settings.MemoryBudgetBytes = static_cast<std::size_t>(std::max(options.BudgetMiB, 1)) << 20;
+  settings.ImageReduction = std::max(options.Reduction, 1);
+  std::unique_ptr<OnScreenTarget> onScreen;
+  if (options.Reduction > 0)
+  {
+    onScreen = std::make_unique<OnScreenTarget>(options.Width, options.Height);
+  }
+  auto render = [&](darksheet::Image& result)
+  {
+    if (onScreen)
+    {
+      return onScreen->Render(engine, settings, result, error); // glReadPixels waits
+    }
+    return engine.RenderToImage(settings, result, error);
+  };
   darksheet::Image image;
   std::vector<double> frameSeconds;
   for (int frame = 0; frame < options.Frames; ++frame)
   {
     start = std::chrono::steady_clock::now();
-    if (!engine.RenderToImage(settings, image, error))
+    if (!render(image))
     {
       std::cerr << "darksheet-egl-render: rendering failed: " << error << "\n";
       return 1;
@@ -316,6 +380,8 @@ int main(int argc, char* argv[])
   const darksheet::GPUFrameStats& stats = engine.GetLastFrameStats();
   std::cerr << "darksheet-egl-render: " << options.Frames << " frame(s) at " << options.Width << "x"
             << options.Height << ", K = " << options.K << ", LOD " << options.Lod << " px, "
+            << (onScreen ? "on-screen path, reduction " + std::to_string(options.Reduction) + ", "
+                         : std::string())
             << stats.Tiles << " tile(s), " << stats.BytesAllocated / (1 << 20) << " MiB: median "
             << 1000.0 * frameSeconds[frameSeconds.size() / 2] << " ms\n";
   std::cerr << "darksheet-egl-render: last frame: GPU passes (ms) depth range "
@@ -338,7 +404,7 @@ int main(int argc, char* argv[])
     for (int r = 0; r < options.RepeatCheck; ++r)
     {
       darksheet::Image again;
-      if (!engine.RenderToImage(settings, again, error))
+      if (!render(again))
       {
         std::cerr << "darksheet-egl-render: rendering failed: " << error << "\n";
         return 1;

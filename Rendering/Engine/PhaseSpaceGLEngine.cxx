@@ -467,6 +467,7 @@ struct PhaseSpaceGLEngine::Internals
   bool Validate(const GPURenderSettings& settings, std::string& error) const;
   std::size_t FixedBytes() const;
   std::size_t PixelBytes(const GPURenderSettings& settings, bool offscreen) const;
+  std::size_t LargestPixelBuffer(const GPURenderSettings& settings) const;
   bool PlanTiles(const GPURenderSettings& settings, bool offscreen, std::vector<Tile>& tiles,
     std::string& error);
   void ReleaseUnneeded(const GPURenderSettings& settings, bool offscreen, const Tile& tile);
@@ -1611,7 +1612,18 @@ std::size_t PhaseSpaceGLEngine::Internals::PixelBytes(
     (this->Interlock == 0 ? 4 : 0) + (offscreen ? 20 : 0);
 }
 
-/// The whole image if it fits the budget; else the fewest tiles of equal size (the last row
+/// Bytes per pixel of the largest per-pixel storage buffer (k-buffer or grid; EA only).
+std::size_t PhaseSpaceGLEngine::Internals::LargestPixelBuffer(const GPURenderSettings& settings) const
+{
+  if (settings.Mode != RenderMode::EmissionAbsorption)
+  {
+    return 0;
+  }
+  return std::max(8 * static_cast<std::size_t>(std::max(settings.K, 0)),
+    4 * GridFloatsPerSlice * static_cast<std::size_t>(std::max(settings.GridSlices, 0)));
+}
+
+/// The whole image if it fits the budget and the storage-buffer limit; else the fewest tiles of equal size (the last row
 /// and column smaller) whose buffers fit, nearest to square among those (fewer tets
 /// straddle tile edges). Tiles are at least one pixel row wide (W x 1), so that rows are
 /// never split across tiles when a row is all that fits.
@@ -1624,12 +1636,30 @@ bool PhaseSpaceGLEngine::Internals::PlanTiles(const GPURenderSettings& settings,
   const std::size_t budget = settings.MemoryBudgetBytes;
   tiles.clear();
   const std::size_t pixels = static_cast<std::size_t>(width) * height;
-  if (fixed + pixels * perPixel <= budget)
+  // Each per-pixel storage buffer must also fit GL_MAX_SHADER_STORAGE_BLOCK_SIZE (128 MiB on
+  // llvmpipe, 2 GiB or more on discrete GPUs): its largest per-pixel share caps a tile.
+  const std::size_t largestBuffer = this->LargestPixelBuffer(settings);
+  const std::size_t blockLimit = this->Caps.MaxShaderStorageBlockSize;
+  const std::size_t blockPixels =
+    blockLimit > 0 && largestBuffer > 0 ? blockLimit / largestBuffer : pixels;
+  if (fixed + pixels * perPixel <= budget && pixels <= blockPixels)
   {
     tiles.push_back({ 0, 0, width, height, width, height });
     return true;
   }
-  const std::size_t room = budget > fixed ? (budget - fixed) / perPixel : 0;
+  if (blockPixels < static_cast<std::size_t>(width))
+  {
+    std::ostringstream s;
+    s << "PhaseSpaceGLEngine: one pixel row of " << width << " pixels needs a "
+      << MiB(width * largestBuffer) << " storage buffer (" << largestBuffer
+      << " B per pixel at K = " << settings.K << ", GridSlices = " << settings.GridSlices
+      << "), over GL_MAX_SHADER_STORAGE_BLOCK_SIZE (" << MiB(blockLimit)
+      << "); lower K, GridSlices or the width";
+    error = s.str();
+    return false;
+  }
+  const std::size_t room =
+    std::min(budget > fixed ? (budget - fixed) / perPixel : 0, blockPixels);
   if (room < static_cast<std::size_t>(width))
   {
     std::ostringstream s;

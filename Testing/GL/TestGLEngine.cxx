@@ -586,13 +586,20 @@ TEST(GLEngine, OversizedBuffersFailWithAClearMessage)
   engine->SetTransferFunction(SyntheticTransferFunction());
   engine->SetCamera(SyntheticScenes()[0].Cam);
   const std::size_t limit = engine->GetCapabilities().MaxShaderStorageBlockSize;
-  // A k-buffer just over the SSBO limit.
+  // A whole-image k-buffer just over the SSBO limit: rendered in tiles whose buffers fit.
   const int k = static_cast<int>(std::min<std::size_t>(limit / (64 * 64 * 8) + 1, 1 << 30));
   Image image;
   std::string error;
-  EXPECT_FALSE(engine->RenderToImage(Settings(64, 64, RenderMode::EmissionAbsorption, k), image, error));
+  GPURenderSettings big = Settings(64, 64, RenderMode::EmissionAbsorption, k);
+  big.MemoryBudgetBytes = std::size_t(1) << 40; // only the SSBO limit splits
+  EXPECT_TRUE(engine->RenderToImage(big, image, error)) << error;
+  std::printf("K = %d at 64 x 64: %d tiles\n", k, engine->GetLastFrameStats().Tiles);
+  EXPECT_GE(engine->GetLastFrameStats().Tiles, 2);
+  // One pixel row's k-buffer over the limit: no tiling helps, a clear error.
+  big.K = static_cast<int>(std::min<std::size_t>(limit / (64 * 8) + 1, 1 << 30));
+  EXPECT_FALSE(engine->RenderToImage(big, image, error));
   std::printf("error: %s\n", error.c_str());
-  EXPECT_NE(error.find("k-buffer"), std::string::npos);
+  EXPECT_NE(error.find("pixel row"), std::string::npos);
   EXPECT_NE(error.find("GL_MAX_SHADER_STORAGE_BLOCK_SIZE"), std::string::npos);
   // The engine still works afterwards.
   EXPECT_TRUE(engine->RenderToImage(Settings(32, 32, RenderMode::EmissionAbsorption, 8), image, error)) << error;
