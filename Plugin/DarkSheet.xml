@@ -316,11 +316,22 @@
                             command="SetInteractiveLodPixelError" number_of_elements="1"
                             default_values="8" panel_visibility="advanced">
         <Documentation>
-          While interacting, each block of the Lagrangian grid is drawn at the coarsest
-          stride (every 2^l-th particle) whose cells project to at most this many pixels.
-          0 keeps full resolution.
+          While interacting, each block of the Lagrangian grid (an octree from 16^3 cells
+          down to 2^3) is drawn at the coarsest stride (every 2^l-th particle) whose cells
+          project to at most this many pixels. 0 keeps full resolution.
         </Documentation>
       </DoubleVectorProperty>
+      <IntVectorProperty name="InteractiveImageReduction" label="Interactive Image Reduction"
+                         command="SetInteractiveImageReduction" number_of_elements="1"
+                         default_values="0" panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="16"/>
+        <Documentation>
+          While interacting, render at 1/r of the view's resolution per axis and magnify
+          (bilinear). 0: automatic, r follows the previous interactive frame's GPU time so
+          that frames keep up with the interactive update rate (r up to 8); still renders
+          are always full resolution.
+        </Documentation>
+      </IntVectorProperty>
       <DoubleVectorProperty name="LodPixelError" label="Still LOD Pixel Error"
                             command="SetLodPixelError" number_of_elements="1"
                             default_values="0" panel_visibility="advanced">
@@ -396,6 +407,7 @@
             <Property name="InteractiveKBufferSize"/>
             <Property name="InteractiveGridSlices"/>
             <Property name="InteractiveLodPixelError"/>
+            <Property name="InteractiveImageReduction"/>
             <Property name="LodPixelError"/>
             <Property name="MemoryBudgetMiB"/>
             <Property name="PhaseSpaceMode"/>

@@ -24,6 +24,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <deque>
+#include <utility>
 #include <vector>
 
 vtkStandardNewMacro(vtkPhaseSpaceVolumeMapper);
@@ -39,6 +42,13 @@ struct vtkPhaseSpaceVolumeMapper::vtkInternals
   vtkMTimeType TransferFunctionTime = 0;
   int TransferFunctionScale = -1;
   std::vector<float> PointCopy;
+  // Automatic interactive image reduction: the current factor, the reductions of the last
+  // interactive frames by engine frame number (the engine reads a frame's GPU time a frame
+  // or two later), and the frame it last adapted to.
+  double AutoReduction = 1.0;
+  std::deque<std::pair<std::uint64_t, int>> RecentInteractive;
+  std::uint64_t AdaptedToFrame = 0;
+  int LastReduction = 1;
 };
 
 vtkPhaseSpaceVolumeMapper::vtkPhaseSpaceVolumeMapper()
@@ -177,6 +187,8 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   settings.GridSlices =
     interactive ? std::min(this->GridSlices, this->InteractiveGridSlices) : this->GridSlices;
   settings.LodPixelError = interactive ? this->InteractiveLodPixelError : this->LodPixelError;
+  settings.ImageReduction = interactive ? this->ChooseInteractiveReduction(window->GetDesiredUpdateRate()) : 1;
+  in.LastReduction = settings.ImageReduction;
   settings.MemoryBudgetBytes = static_cast<std::size_t>(std::max(this->MemoryBudgetMiB, 1)) << 20;
   settings.Mode = this->Mode == ColumnDensity ? darksheet::RenderMode::ColumnDensity
                                               : darksheet::RenderMode::EmissionAbsorption;
@@ -200,6 +212,14 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   settings.OpaqueViewProjection = ToGlm(viewProjection);
 
   const bool ok = in.Engine->Render(settings, error);
+  if (interactive)
+  {
+    in.RecentInteractive.emplace_back(in.Engine->GetLastFrameStats().FrameNumber, settings.ImageReduction);
+    if (in.RecentInteractive.size() > 4)
+    {
+      in.RecentInteractive.pop_front();
+    }
+  }
   vtkOpenGLClearErrorMacro();
   // The engine restores what it changes; re-read VTK's cache of the state it touched
   // anyway so that raw GL in the engine can never leave VTK's view of it stale.
@@ -225,6 +245,38 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   this->LastError.clear();
 }
 
+int vtkPhaseSpaceVolumeMapper::GetLastImageReduction() const
+{
+  return this->Internals->LastReduction;
+}
+
+/// The fixed InteractiveImageReduction, or the automatic one: the fragment work of a frame
+/// goes as 1/r^2, so when the GPU time t of a recent interactive frame rendered at r_f
+/// becomes known (the engine reads it a frame or two late, without stalling), r becomes
+/// r_f * sqrt(t / target), at most halving or doubling r_f, within
+/// [1, MaximumInteractiveImageReduction].
+int vtkPhaseSpaceVolumeMapper::ChooseInteractiveReduction(double desiredUpdateRate)
+{
+  if (this->InteractiveImageReduction >= 1)
+  {
+    return this->InteractiveImageReduction;
+  }
+  vtkInternals& in = *this->Internals;
+  const darksheet::GPUFrameStats& stats = in.Engine->GetLastFrameStats();
+  for (const auto& [frame, reduction] : in.RecentInteractive)
+  {
+    if (stats.MilliSeconds > 0.0 && frame == stats.MilliSecondsFrameNumber && frame > in.AdaptedToFrame)
+    {
+      const double target = 1000.0 / std::max(desiredUpdateRate, 1e-3);
+      const double scale = std::clamp(std::sqrt(stats.MilliSeconds / target), 0.5, 2.0);
+      in.AutoReduction = std::clamp(reduction * scale, 1.0,
+        static_cast<double>(this->MaximumInteractiveImageReduction));
+      in.AdaptedToFrame = frame;
+    }
+  }
+  return static_cast<int>(std::lround(in.AutoReduction));
+}
+
 void vtkPhaseSpaceVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)
 {
   vtkInternals& in = *this->Internals;
@@ -248,6 +300,9 @@ void vtkPhaseSpaceVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)
   in.GeometryTime = 0;
   in.TransferFunctionTime = 0;
   in.TransferFunctionScale = -1;
+  // The new engine counts frames from 0 again.
+  in.RecentInteractive.clear();
+  in.AdaptedToFrame = 0;
 }
 
 void vtkPhaseSpaceVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
@@ -257,6 +312,9 @@ void vtkPhaseSpaceVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "GridSlices: " << this->GridSlices << "\n";
   os << indent << "LodPixelError: " << this->LodPixelError
      << " InteractiveLodPixelError: " << this->InteractiveLodPixelError << "\n";
+  os << indent << "InteractiveImageReduction: " << this->InteractiveImageReduction
+     << " (0: automatic) MaximumInteractiveImageReduction: "
+     << this->MaximumInteractiveImageReduction << "\n";
   os << indent << "MemoryBudgetMiB: " << this->MemoryBudgetMiB << "\n";
   os << indent << "InteractiveK: " << this->InteractiveK
      << " InteractiveGridSlices: " << this->InteractiveGridSlices << "\n";

@@ -74,8 +74,9 @@ public:
 
   ///@{
   /**
-   * Level of detail for meshes with Lagrangian field data: per block of the Lagrangian
-   * grid, the coarsest stride 2^l whose cells project to at most this many pixels.
+   * Level of detail for meshes with Lagrangian field data: per node of an octree of
+   * Lagrangian blocks (16^3 cells down to 2^3), the coarsest stride 2^l whose cells
+   * project to at most this many (window) pixels.
    * LodPixelError is for still renders (default 0: full resolution), InteractiveLodPixelError
    * for interactive ones (default 8).
    */
@@ -84,6 +85,24 @@ public:
   vtkSetClampMacro(InteractiveLodPixelError, double, 0.0, 1e6);
   vtkGetMacro(InteractiveLodPixelError, double);
   ///@}
+
+  ///@{
+  /**
+   * Interactive renders draw at 1/r of the window's resolution per axis (r x r pixels per
+   * rendered pixel, each on its centre's ray) and magnify the result bilinearly, as VTK's
+   * own volume mappers do with their image sample distance. 0 (default): automatic, r
+   * follows the GPU time of the previous interactive frame so that frames take about
+   * 1 / DesiredUpdateRate seconds (r from 1 to MaximumInteractiveImageReduction, 8 by
+   * default); r >= 1: that reduction. Still renders are always full resolution.
+   */
+  vtkSetClampMacro(InteractiveImageReduction, int, 0, 64);
+  vtkGetMacro(InteractiveImageReduction, int);
+  vtkSetClampMacro(MaximumInteractiveImageReduction, int, 1, 64);
+  vtkGetMacro(MaximumInteractiveImageReduction, int);
+  ///@}
+
+  /// The reduction the last render used (1: full resolution).
+  int GetLastImageReduction() const;
 
   ///@{
   /// GPU memory the k-buffer and voxel grid may take; larger images are rendered tile by
@@ -146,6 +165,8 @@ protected:
   int InteractiveGridSlices = 16;
   double LodPixelError = 0.0;
   double InteractiveLodPixelError = 8.0;
+  int InteractiveImageReduction = 0;
+  int MaximumInteractiveImageReduction = 8;
   int MemoryBudgetMiB = 512;
   int Mode = EmissionAbsorption;
   int ScalarScale = Log10;
@@ -155,6 +176,8 @@ protected:
 private:
   vtkPhaseSpaceVolumeMapper(const vtkPhaseSpaceVolumeMapper&) = delete;
   void operator=(const vtkPhaseSpaceVolumeMapper&) = delete;
+
+  int ChooseInteractiveReduction(double desiredUpdateRate);
 
   struct vtkInternals;
   std::unique_ptr<vtkInternals> Internals;

@@ -11,7 +11,9 @@
 #   correctness: GPU against the exact CPU reference (Zel'dovich 64^3, K covering the
 #                depth complexity), and a race check (the same frame 10 times);
 #   timing:      median frame time at 1920x1080 for 128^3 and 256^3, still (K = 16, 64
-#                slices, full resolution) and interactive (K = 4, 16 slices, LOD 8 px).
+#                slices, full resolution), interactive (K = 4, 16 slices, LOD 8 px) and
+#                interactive on the on-screen path at half resolution (--reduction 2, what
+#                the VTK mapper's interactive frames do).
 # DARKSHEET_HARNESS_QUICK=1 shrinks everything for a dry run on a CPU (llvmpipe).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -84,16 +86,18 @@ run()
     2>"$out/race.log" | grep "repeat check" || echo "FAILED (see race.log)")
   echo "| race check (K=8, grid in use) | same frame 10x | ${result#repeat check: } |"
   echo
-  echo "| particles | image | mode | K | slices | LOD px | median frame ms |"
-  echo "|---|---|---|---|---|---|---|"
+  echo "| particles | image | mode | K | slices | LOD px | reduction | median frame ms |"
+  echo "|---|---|---|---|---|---|---|---|"
   for g in $grids; do
-    for mode in still interactive; do
-      local k=16 s=64 lod=0
-      [ "$mode" = interactive ] && k=4 && s=16 && lod=8
+    for mode in still interactive interactive-reduced; do
+      local k=16 s=64 lod=0 reduction=0
+      [ "$mode" != still ] && k=4 && s=16 && lod=8
+      [ "$mode" = interactive-reduced ] && reduction=2
       local ms
       ms=$("$exe" --grid "$g" --size "$w" "$h" --k "$k" --slices "$s" --lod "$lod" --frames "$frames" \
-        --output "$out/timing-$g-$mode.png" 2>&1 | sed -n 's/.*median \([0-9.]*\) ms.*/\1/p')
-      echo "| ${g}^3 | ${w}x${h} | $mode | $k | $s | $lod | ${ms:-FAILED} |"
+        --reduction "$reduction" --output "$out/timing-$g-$mode.png" 2>&1 |
+        sed -n 's/.*median \([0-9.]*\) ms.*/\1/p')
+      echo "| ${g}^3 | ${w}x${h} | $mode | $k | $s | $lod | $reduction | ${ms:-FAILED} |"
     done
   done
 }

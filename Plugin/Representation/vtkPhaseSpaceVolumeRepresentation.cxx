@@ -54,6 +54,11 @@ void vtkPhaseSpaceVolumeRepresentation::SetInteractiveLodPixelError(double pixel
   this->Mapper->SetInteractiveLodPixelError(pixels);
 }
 
+void vtkPhaseSpaceVolumeRepresentation::SetInteractiveImageReduction(int reduction)
+{
+  this->Mapper->SetInteractiveImageReduction(reduction);
+}
+
 void vtkPhaseSpaceVolumeRepresentation::SetMemoryBudgetMiB(int mib)
 {
   this->Mapper->SetMemoryBudgetMiB(mib);

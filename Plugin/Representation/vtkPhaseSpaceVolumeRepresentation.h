@@ -44,6 +44,7 @@ public:
   void SetInteractiveGridSlices(int slices);
   void SetLodPixelError(double pixels);
   void SetInteractiveLodPixelError(double pixels);
+  void SetInteractiveImageReduction(int reduction);
   void SetMemoryBudgetMiB(int mib);
   void SetMode(int mode);
   void SetScalarScale(int scale);

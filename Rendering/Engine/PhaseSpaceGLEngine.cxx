@@ -47,24 +47,30 @@
 //    the mesh of every 2^l-th particle along each Lagrangian axis: grid dims n / 2^l, the
 //    same Freudenthal split and periodic unwrapping rule with the spacing 2^l box / n, tet
 //    mass 8^l times (so a coarse cell carries exactly the mass of the 8^l fine cells it
-//    replaces), no resampling of positions. The grid is cut into blocks of LodBlockCells^3
-//    full-resolution cells whose edges lie on multiples of 2^MaxLevel, so a coarse cell
-//    never straddles two blocks. SetLagrangianParticles keeps per block and level the
-//    AABB of its cells' (unwrapped) corner particles and the largest cell extent. Per frame
-//    and tile each block is skipped when its AABB misses the tile's view, else drawn at
-//    the coarsest level whose largest cell projects to <= LodPixelError pixels (extent /
-//    nearest depth * pixels per unit depth; parallel: extent / pixel size); one draw per
-//    block with the block and level as uniforms.
-//    Where neighbouring blocks use different levels they share the particles on the block
-//    boundary (multiples of 2^l for every level used), so the blocks' outer corners meet,
+//    replaces), no resampling of positions. SetLagrangianParticles builds an octree of
+//    Lagrangian blocks (LagrangianLod.h: roots of LodRootCells^3 cells halved down to 2^3
+//    leaves) with, per node and level, the largest cell extent and the AABB. Per frame
+//    SelectLod picks, from the camera only, each node's coarsest level whose largest cell
+//    projects to <= LodPixelError pixels (extent / nearest depth * pixels per unit depth;
+//    parallel: extent / pixel size), descending where children can go coarser. Per tile
+//    the nodes whose AABB misses the tile are dropped and the rest go to the GPU as one
+//    draw list (LodDrawBuffer); one draw call covers them all, the geometry shader finding
+//    each tet's node by binary search over the list's first-tet offsets.
+//    Where neighbouring nodes use different levels they share the particles on the node
+//    boundary (multiples of 2^l for every level used), so the nodes' outer corners meet,
 //    but the faces in between differ (a coarse face is one flat triangle pair where the
 //    fine side has a folded surface of many), leaving small cracks and overlaps along
-//    such boundaries. Mass is still conserved: every block, at any level, carries exactly
-//    its 6 LodBlockCells^3 full-resolution tets' mass (6 (B/2^l)^3 tets of 8^l times the
-//    mass), so the mesh's total mass is unchanged; only where it sits moves by up to a
-//    coarse cell. Tets whose volume is below the minimum (mass clamped) and flat tets
-//    (dropped) make the conservation approximate, as at full resolution. LodPixelError 0
-//    takes the full-resolution path unchanged (bit-identical images).
+//    such boundaries. Mass is still conserved: every node, at any level, carries exactly
+//    its full-resolution tets' mass (6 (C/2^l)^3 tets of 8^l times the mass), so the
+//    mesh's total mass is unchanged; only where it sits moves by up to a coarse cell. Tets
+//    whose volume is below the minimum (mass clamped) and flat tets (dropped) make the
+//    conservation approximate, as at full resolution. LodPixelError 0 takes the
+//    full-resolution path unchanged (bit-identical images).
+//  - Reduced resolution (Render() with GPURenderSettings::ImageReduction r > 1): the frame
+//    is rendered at ceil(W/r) x ceil(H/r) into ReducedTarget with the camera's view widened
+//    by the overhang (RenderReduced), so each reduced pixel's ray is the full image's ray
+//    through its r x r block's centre, then magnified bilinearly (magnify.frag). Opaque
+//    depths are read at those centres.
 //  - Opaque depth: window depth d -> NDC (x, y, 2d - 1) -> eye-relative world point through
 //    inverse(OpaqueViewProjection) (composed with the eye translation in double) -> t along
 //    the pixel ray. d = 1 (cleared depth) means no opaque surface. Assumes glDepthRange(0,1).
@@ -432,6 +438,7 @@ struct PhaseSpaceGLEngine::Internals
 
   GLuint Timers[2] = { 0, 0 };
   bool TimerPending = false;
+  std::uint64_t TimerFrameNumber = 0; ///< the Render() call Timers belong to
   // Per-tile pass boundaries (RenderToImage reads them after each tile): start, after the
   // depth-range pass, after the k-buffer (or column) pass, after the resolve.
   GLuint PassTimers[4] = { 0, 0, 0, 0 };
@@ -1762,9 +1769,11 @@ bool PhaseSpaceGLEngine::Render(const GPURenderSettings& settings, std::string& 
       glGetQueryObjectui64v(d.Timers[0], GL_QUERY_RESULT, &t0);
       glGetQueryObjectui64v(d.Timers[1], GL_QUERY_RESULT, &t1);
       d.Stats.MilliSeconds = static_cast<double>(t1 - t0) * 1e-6;
+      d.Stats.MilliSecondsFrameNumber = d.TimerFrameNumber;
       d.TimerPending = false;
     }
   }
+  ++d.Stats.FrameNumber;
   bool ok = true;
   {
     SavedGLState saved;
@@ -1772,6 +1781,7 @@ bool PhaseSpaceGLEngine::Render(const GPURenderSettings& settings, std::string& 
     ok = settings.ImageReduction > 1 ? d.RenderReduced(settings, output, error)
                                      : d.RenderTiles(settings, output, error);
     d.TimerPending = ok;
+    d.TimerFrameNumber = d.Stats.FrameNumber;
   }
   const GLenum code = glGetError();
   d.Stats.BytesAllocated = d.Held();

@@ -123,6 +123,10 @@ struct GPUFrameStats
   /// GPU time of the frame (GL_TIMESTAMP queries). RenderToImage: this frame; Render():
   /// the previous frame's, once available (never stalls); -1 if unknown.
   double MilliSeconds = -1.0;
+  /// Render() calls so far (this one included), and which of them MilliSeconds timed (0:
+  /// none yet), so a caller adapting to the GPU time can tell a new measurement from an old.
+  std::uint64_t FrameNumber = 0;
+  std::uint64_t MilliSecondsFrameNumber = 0;
   /// RenderToImage only: GPU time of the passes, summed over the tiles: [0] depth range
   /// (0 in ColumnDensity mode), [1] k-buffer (or the column pass), [2] resolve.
   double PassMilliSeconds[3] = { -1.0, -1.0, -1.0 };

@@ -387,6 +387,7 @@ TEST(PhaseSpaceVolumeMapper, InteractiveRendersUseTheCheaperSettings)
   SetObliqueCamera(scene.Renderer, Field(mesh, "BoxSize"), false, 0.5);
   scene.Mapper->SetK(64);
   scene.Mapper->SetGridSlices(64);
+  scene.Mapper->SetInteractiveImageReduction(1); // full resolution: compared pixel by pixel
   scene.Window->SetDesiredUpdateRate(15.0);
   vtkSmartPointer<vtkImageData> interactive = scene.Capture();
   scene.Window->SetDesiredUpdateRate(0.0001);
@@ -397,4 +398,50 @@ TEST(PhaseSpaceVolumeMapper, InteractiveRendersUseTheCheaperSettings)
   vtkSmartPointer<vtkImageData> cheap = scene.Capture();
   EXPECT_EQ(Compare(interactive, cheap).Worst, 0);
   EXPECT_GT(Compare(interactive, still).Worst, 0) << "K = 64 should differ from K = 4 here";
+}
+
+// The automatic interactive image reduction follows the GPU time of the previous
+// interactive frame: asking for 1000 frames/s on llvmpipe drives it up to the maximum
+// (frame by frame, at most doubling), a relaxed rate keeps full resolution, and still
+// renders are always full resolution.
+TEST(PhaseSpaceVolumeMapper, AutomaticInteractiveReductionFollowsTheFrameTime)
+{
+  vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadSnapshot(2);
+  Scene scene(mesh, 96, 96);
+  SetObliqueCamera(scene.Renderer, Field(mesh, "BoxSize"), false, 0.5);
+  scene.Mapper->SetMaximumInteractiveImageReduction(4);
+  scene.Window->SetDesiredUpdateRate(1000.0);
+  std::vector<int> reductions;
+  for (int frame = 0; frame < 8; ++frame)
+  {
+    scene.Capture();
+    reductions.push_back(scene.Mapper->GetLastImageReduction());
+  }
+  std::printf("1000 frames/s asked: reductions");
+  for (int r : reductions)
+  {
+    std::printf(" %d", r);
+  }
+  std::printf("\n");
+  EXPECT_EQ(reductions.front(), 1); // nothing measured yet
+  EXPECT_EQ(reductions.back(), 4);
+  for (std::size_t i = 1; i < reductions.size(); ++i)
+  {
+    EXPECT_GE(reductions[i], reductions[i - 1]);
+    EXPECT_LE(reductions[i], 2 * reductions[i - 1]); // at most doubled per measurement
+  }
+  scene.Window->SetDesiredUpdateRate(0.0001);
+  scene.Capture();
+  EXPECT_EQ(scene.Mapper->GetLastImageReduction(), 1) << "still renders are full resolution";
+  EXPECT_STREQ(scene.Mapper->GetLastError(), "");
+
+  // A relaxed rate on a small scene: no reduction needed.
+  Scene relaxed(mesh, 32, 32);
+  SetObliqueCamera(relaxed.Renderer, Field(mesh, "BoxSize"), false, 0.5);
+  relaxed.Window->SetDesiredUpdateRate(1.0); // 1 s per frame
+  for (int frame = 0; frame < 4; ++frame)
+  {
+    relaxed.Capture();
+  }
+  EXPECT_EQ(relaxed.Mapper->GetLastImageReduction(), 1);
 }
