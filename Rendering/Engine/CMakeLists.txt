@@ -35,7 +35,9 @@ set(shader_files
   shaders/column.frag
   shaders/fullscreen.vert
   shaders/resolve.frag
-  shaders/magnify.frag)
+  shaders/magnify.frag
+  shaders/knots.frag
+  shaders/slicemap.glsl)
 set(generated_dir "${CMAKE_CURRENT_BINARY_DIR}/generated")
 darksheet_embed_shaders("${generated_dir}/EngineShaders.cxx" "${generated_dir}/EngineShaders.h"
   ${shader_files})

@@ -118,24 +118,43 @@ bool ClipRay(vec4 planes[4], vec3 corner0, vec3 origin, vec3 direction, out floa
   return enter < leave && a < b;
 }
 
-// Overflow grid: slice s of a pixel covers [SliceStart(s), SliceEnd(s)) of its depth range
-// [tmin, tmax], S slices of equal width. `precise` makes the insertion (kbuffer.frag) and
-// the resolve agree to the bit, and SliceOf is monotonic in t (subtraction and
-// multiplication by a positive constant are monotonic under rounding, and so is floor).
-int SliceOf(float t, float tmin, float tmax, int slices)
+// Overflow grid: S slices per pixel over its depth range [tmin, tmax], placed where the
+// pixel's events are. The depth-range pass also counts the pixel's events in
+// DS_HIST_BINS equal bins over the scene's depth range [uHistNear, uHistFar] (the mesh
+// bounds seen from the camera); the knots pass (knots.frag) turns the counts into the
+// cumulative distribution C(t) on [tmin, tmax]: a mix, uSliceAdapt : 1 - uSliceAdapt, of
+// the events' distribution (each bin's count spread evenly over its width) and the uniform
+// one, piecewise linear between the bin edges, C(tmin) = 0, C(tmax) = 1. Slice s covers
+// C^-1([s/S, (s+1)/S]): equal shares of the events, so dense stretches of the ray (halos,
+// caustics) get thin slabs. uSliceAdapt 0 gives S slices of equal width.
+// The slab ends C^-1((s+1)/S) are computed once per pixel (knots.frag) and stored after its
+// slices (GridRecord); insertion (kbuffer.frag) and the resolve read the same ends
+// (slicemap.glsl), so they agree on every event's slice exactly.
+#define DS_HIST_BINS 64
+uniform int uSlices;
+uniform float uHistNear;
+uniform float uHistFar;
+uniform float uSliceAdapt;
+
+// Floats per pixel in the grid buffer: 3 per slice (S0, M, N), then the depth-bin counts,
+// which the slab-ends pass (knots.frag) replaces by the S slab ends.
+uint GridRecord()
 {
-  precise float width = max(tmax - tmin, 1.0e-30);
-  precise float u = (t - tmin) / width * float(slices);
-  return clamp(int(floor(u)), 0, slices - 1);
+  return uint(3 * uSlices + max(uSlices, DS_HIST_BINS));
 }
 
-float SliceEnd(int s, float tmin, float tmax, int slices)
+int HistogramBin(float t)
 {
-  if (s >= slices - 1)
-  {
-    return tmax;
-  }
-  precise float width = tmax - tmin;
-  precise float b = tmin + width * (float(s + 1) / float(slices));
-  return b;
+  precise float u = (t - uHistNear) / max(uHistFar - uHistNear, 1.0e-30) * float(DS_HIST_BINS);
+  return clamp(int(floor(u)), 0, DS_HIST_BINS - 1);
+}
+
+// Bin j's stretch of [tmin, tmax] (the first and last bins reach out to tmin and tmax).
+void BinSegment(int j, float tmin, float tmax, out float lo, out float hi)
+{
+  precise float width = uHistFar - uHistNear;
+  precise float edge0 = uHistNear + width * (float(j) / float(DS_HIST_BINS));
+  precise float edge1 = uHistNear + width * (float(j + 1) / float(DS_HIST_BINS));
+  lo = j == 0 ? tmin : clamp(edge0, tmin, tmax);
+  hi = j == DS_HIST_BINS - 1 ? tmax : clamp(edge1, tmin, tmax);
 }

@@ -7,8 +7,9 @@
 //   counts[2p+1]           float bits of sum(rho * chord): the column density, summed
 //                          from each fragment's accurate chord (see ClipRay)
 //   events[p*K .. p*K+K-1] the min(counts[p], K) nearest events, sorted by t
-//   grid[(p*S + s)*3 + {0,1,2}] slice s: S0 = sum(delta), M = sum(delta * (b_s - t)),
-//                              N = sum(sign(delta)) (net number of tets opened)
+//   grid[p*R + 3s + {0,1,2}]    slice s: S0 = sum(delta), M = sum(delta * (b_s - t)),
+//                              N = sum(sign(delta)) (net number of tets opened);
+//                              R = GridRecord(), the slice map's knots after the slices
 //
 // Critical section. Every read-modify-write of a pixel's counts/events/grid happens inside
 // a per-pixel critical section, so no two invocations of the same pixel ever interleave
@@ -55,13 +56,15 @@ layout(r32ui, binding = 0) coherent uniform uimage2D uLock;
 #endif
 
 uniform int uK;
-uniform int uSlices;
+
+#pragma darksheet include slicemap.glsl
 
 void ToGrid(uint pixel, float t, float delta, float tmin, float tmax)
 {
-  int s = SliceOf(t, tmin, tmax, uSlices);
-  float b = SliceEnd(s, tmin, tmax, uSlices);
-  uint cell = (pixel * uint(uSlices) + uint(s)) * 3u;
+  UseSliceMap(pixel);
+  int s = SliceOf(t);
+  float b = SliceEnd(s);
+  uint cell = pixel * GridRecord() + 3u * uint(s);
   grid[cell] += delta;
   grid[cell + 1u] += delta * (b - t);
   grid[cell + 2u] += delta > 0.0 ? 1.0 : -1.0;

@@ -14,7 +14,6 @@ layout(location = 1) out vec4 outColumn;
 uniform int uMode;
 uniform int uColumnFromEvents;
 uniform int uK;
-uniform int uSlices;
 uniform ivec2 uViewportOrigin; // of the tile in the output framebuffer
 // Transfer function (ReferenceRenderer's LookupTransferFunction): uNumColors RGB triples,
 // then uNumOpacities floats, equally spaced over [uRangeMin, uRangeMax].
@@ -44,6 +43,8 @@ layout(std430, binding = DS_BINDING_COUNTS) readonly buffer Counts { uint counts
 layout(std430, binding = DS_BINDING_EVENTS) readonly buffer Events { vec2 events[]; };
 layout(std430, binding = DS_BINDING_GRID) readonly buffer Grid { float grid[]; };
 layout(std430, binding = DS_BINDING_TRANSFER) readonly buffer Transfer { float transfer[]; };
+
+#pragma darksheet include slicemap.glsl
 
 const float OpaqueThreshold = 1.0 - 1.0e-6;
 
@@ -221,13 +222,13 @@ void main()
   if (!finished && n > K)
   {
     // Beyond t_K: every remaining event is in the grid, at t >= t_K (kbuffer.frag).
-    float tmin = uintBitsToFloat(range[2u * pixel]);
-    float tmax = uintBitsToFloat(range[2u * pixel + 1u]);
+    UseSliceMap(pixel);
+    uint record = pixel * GridRecord();
     float a = tPrevious;
-    for (int s = SliceOf(a, tmin, tmax, uSlices); s < uSlices; ++s)
+    for (int s = SliceOf(a); s < uSlices; ++s)
     {
-      float b = max(SliceEnd(s, tmin, tmax, uSlices), a);
-      uint cell = (pixel * uint(uSlices) + uint(s)) * 3u;
+      float b = max(SliceEnd(s), a);
+      uint cell = record + 3u * uint(s);
       float width = b - a;
       // Exact integral of rho over [a, b]: rho_in (b - a) + sum(delta (b - t)).
       float integral = Density() * width + grid[cell + 1u];

@@ -1,0 +1,35 @@
+// The slice map of one pixel (common.glsl, "Overflow grid"): pasted by the engine where a
+// shader says `#pragma darksheet include slicemap.glsl`, after its declaration of the grid
+// buffer `grid` (floats). The slab ends are in the pixel's record (knots.frag), so both the
+// insertion and the resolve read the same numbers: slice s holds the events with
+// end[s-1] <= t < end[s] (the last slice also t = tmax), exactly.
+uint gMapEnds = 0u; // index of the pixel's first slab end in `grid`
+
+void UseSliceMap(uint pixel)
+{
+  gMapEnds = pixel * GridRecord() + uint(3 * uSlices);
+}
+
+float SliceEnd(int s)
+{
+  return grid[gMapEnds + uint(s)];
+}
+
+// The first slice whose end lies beyond t (binary search: the ends are non-decreasing).
+int SliceOf(float t)
+{
+  int lo = 0, hi = uSlices - 1;
+  while (lo < hi)
+  {
+    int mid = (lo + hi) / 2;
+    if (SliceEnd(mid) > t)
+    {
+      hi = mid;
+    }
+    else
+    {
+      lo = mid + 1;
+    }
+  }
+  return lo;
+}
