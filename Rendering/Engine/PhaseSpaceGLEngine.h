@@ -181,7 +181,7 @@ public:
   const GPUFrameStats& GetLastFrameStats() const;
 
   /// Bytes RenderToImage/Render would hold for these settings (geometry, transfer
-  /// function, k-buffer W*H*K*8, grid W*H*S*12, counts, depth range, lock, targets).
+  /// function, k-buffer W*H*K*8, grid W*H*(3S+max(S,64))*4, counts, depth range, lock, targets).
   std::size_t EstimateBytes(const GPURenderSettings& settings, bool offscreenImage) const;
 
   /// Frees every GL object (the owning context must be current). Initialize() again
