@@ -19,6 +19,7 @@
 // stderr; bad input or a missing GL feature: a message and exit code 1 (2 for usage).
 #include "Error.h"
 #include "HeadlessEGLContext.h"
+#include "HostFramebuffer.h"
 #include "LagrangianGrid.h"
 #include "PhaseSpaceGLEngine.h"
 #include "PhaseSpaceMesh.h"
@@ -27,7 +28,6 @@
 #include "TransferFunctionPresets.h"
 #include "ZeldovichGenerator.h"
 
-#include <epoxy/gl.h>
 #include <png.h>
 
 #include <algorithm>
@@ -129,48 +129,19 @@ Options Parse(int argc, char* argv[])
 }
 
 /// The on-screen path (what the VTK mapper runs): Render() into a W x H float framebuffer
-/// cleared to transparent black, then read back as the image's premultiplied RGBA.
-class OnScreenTarget
+/// cleared to transparent black, read back as the image's premultiplied RGBA.
+bool RenderOnScreen(darksheet::HostFramebuffer& target, darksheet::PhaseSpaceGLEngine& engine,
+  const darksheet::GPURenderSettings& settings, darksheet::Image& image, std::string& error)
 {
-public:
-  OnScreenTarget(int width, int height)
-    : Width(width)
-    , Height(height)
-  {
-    glGenTextures(1, &this->Texture);
-    glBindTexture(GL_TEXTURE_2D, this->Texture);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, width, height, 0, GL_RGBA, GL_FLOAT, nullptr);
-    glGenFramebuffers(1, &this->FBO);
-    glBindFramebuffer(GL_FRAMEBUFFER, this->FBO);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, this->Texture, 0);
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  }
-  ~OnScreenTarget()
-  {
-    glDeleteFramebuffers(1, &this->FBO);
-    glDeleteTextures(1, &this->Texture);
-  }
-
-  bool Render(darksheet::PhaseSpaceGLEngine& engine, const darksheet::GPURenderSettings& settings,
-    darksheet::Image& image, std::string& error)
-  {
-    glBindFramebuffer(GL_FRAMEBUFFER, this->FBO);
-    const GLfloat clear[4] = { 0, 0, 0, 0 };
-    glClearBufferfv(GL_COLOR, 0, clear);
-    const bool ok = engine.Render(settings, error);
-    image.Width = this->Width;
-    image.Height = this->Height;
-    image.RGBA.assign(static_cast<std::size_t>(this->Width) * this->Height, glm::vec4(0.0f));
-    image.ColumnDensity.assign(image.RGBA.size(), 0.0f);
-    glReadPixels(0, 0, this->Width, this->Height, GL_RGBA, GL_FLOAT, image.RGBA.data());
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    return ok;
-  }
-
-private:
-  int Width, Height;
-  GLuint Texture = 0, FBO = 0;
-};
+  const float clear[4] = { 0, 0, 0, 0 };
+  target.BindAndClear(clear);
+  const bool ok = engine.Render(settings, error);
+  image.Width = target.Width();
+  image.Height = target.Height();
+  image.RGBA = target.Read();
+  image.ColumnDensity.assign(image.RGBA.size(), 0.0f);
+  return ok;
+}
 
 bool WritePNG(const std::string& file, const darksheet::Image& image)
 {
@@ -351,16 +322,16 @@ int main(int argc, char* argv[])
   settings.LodPixelError = options.Lod;
   settings.MemoryBudgetBytes = static_cast<std::size_t>(std::max(options.BudgetMiB, 1)) << 20;
   settings.ImageReduction = std::max(options.Reduction, 1);
-  std::unique_ptr<OnScreenTarget> onScreen;
+  std::unique_ptr<darksheet::HostFramebuffer> onScreen;
   if (options.Reduction > 0)
   {
-    onScreen = std::make_unique<OnScreenTarget>(options.Width, options.Height);
+    onScreen = std::make_unique<darksheet::HostFramebuffer>(options.Width, options.Height);
   }
   auto render = [&](darksheet::Image& result)
   {
     if (onScreen)
     {
-      return onScreen->Render(engine, settings, result, error); // glReadPixels waits
+      return RenderOnScreen(*onScreen, engine, settings, result, error); // the read waits
     }
     return engine.RenderToImage(settings, result, error);
   };

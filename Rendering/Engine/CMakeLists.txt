@@ -45,6 +45,7 @@ darksheet_embed_shaders("${generated_dir}/EngineShaders.cxx" "${generated_dir}/E
 add_library(DarkSheetGLEngine STATIC
   PhaseSpaceGLEngine.cxx
   LagrangianLod.cxx
+  HostFramebuffer.cxx
   HeadlessEGLContext.cxx
   "${generated_dir}/EngineShaders.cxx")
 set_target_properties(DarkSheetGLEngine PROPERTIES POSITION_INDEPENDENT_CODE ON)

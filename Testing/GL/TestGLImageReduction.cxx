@@ -5,6 +5,7 @@
 // expectation on the CPU from RenderToImage, for perspective and parallel cameras and a
 // viewport offset, and prints the PSNR of the reduced frames against full resolution.
 #include "GLTestUtilities.h"
+#include "HostFramebuffer.h"
 
 #include <epoxy/gl.h>
 
@@ -14,39 +15,6 @@ using namespace dstest;
 
 namespace
 {
-
-/// A host framebuffer with one RGBA32F texture.
-struct HostTarget
-{
-  GLuint Texture = 0, FBO = 0;
-  int Width = 0, Height = 0;
-
-  HostTarget(int width, int height)
-    : Width(width)
-    , Height(height)
-  {
-    glGenTextures(1, &this->Texture);
-    glBindTexture(GL_TEXTURE_2D, this->Texture);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, width, height, 0, GL_RGBA, GL_FLOAT, nullptr);
-    glGenFramebuffers(1, &this->FBO);
-    glBindFramebuffer(GL_FRAMEBUFFER, this->FBO);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, this->Texture, 0);
-  }
-  ~HostTarget()
-  {
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    glDeleteFramebuffers(1, &this->FBO);
-    glDeleteTextures(1, &this->Texture);
-  }
-
-  std::vector<glm::vec4> Read() const
-  {
-    std::vector<glm::vec4> pixels(static_cast<std::size_t>(this->Width) * this->Height);
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, this->FBO);
-    glReadPixels(0, 0, this->Width, this->Height, GL_RGBA, GL_FLOAT, pixels.data());
-    return pixels;
-  }
-};
 
 /// Bilinear sample of `image` at pixel coordinates q (texel centres at +0.5), clamped to
 /// the edge, as GL_LINEAR with GL_CLAMP_TO_EDGE.
@@ -86,7 +54,7 @@ TEST(GLImageReduction, EqualsMagnifiedReducedFrame)
   const double mean = snapshot.Particles.ParticleMass * snapshot.Particles.Size() / (box * box * box);
   engine->SetTransferFunction(DefaultTransferFunction(mean, box / snapshot.Grid.Dims[0]));
   const int w = 90, h = 70, ox = 5, oy = 3;
-  HostTarget host(w + 2 * ox, h + 2 * oy);
+  HostFramebuffer host(w + 2 * ox, h + 2 * oy);
   for (bool parallel : { false, true })
   {
     const Camera camera = MakeCamera(glm::dvec3(0.5 * box), { 1.0, 0.7, 0.5 }, 2.2 * box,
@@ -116,9 +84,8 @@ TEST(GLImageReduction, EqualsMagnifiedReducedFrame)
       engine->SetCamera(camera);
       const glm::dvec2 overhang(0.5 * (rw * r - w), 0.5 * (rh * r - h));
 
-      glBindFramebuffer(GL_FRAMEBUFFER, host.FBO);
-      const GLfloat clear[4] = { 0, 0, 0, 0 };
-      glClearBufferfv(GL_COLOR, 0, clear);
+      const float clear[4] = { 0, 0, 0, 0 };
+      host.BindAndClear(clear);
       GPURenderSettings s = Settings(w, h);
       s.ImageReduction = r;
       s.ViewportX = ox;
@@ -128,11 +95,11 @@ TEST(GLImageReduction, EqualsMagnifiedReducedFrame)
 
       double worst = 0.0, outside = 0.0;
       Image magnified = full;
-      for (int y = 0; y < host.Height; ++y)
+      for (int y = 0; y < host.Height(); ++y)
       {
-        for (int x = 0; x < host.Width; ++x)
+        for (int x = 0; x < host.Width(); ++x)
         {
-          const glm::vec4 g = got[static_cast<std::size_t>(y) * host.Width + x];
+          const glm::vec4 g = got[static_cast<std::size_t>(y) * host.Width() + x];
           const int px = x - ox, py = y - oy;
           if (px < 0 || py < 0 || px >= w || py >= h)
           {
