@@ -4,7 +4,8 @@ LoadPlugin; OpenDataFile on a GADGET snapshot; Show with the new representation;
 colour and opacity maps on Density; SaveScreenshot; the screenshot is compared with the
 exact CPU reference renderer's image of the same camera (DarkSheet's own oracle): at least
 99.9 % of pixels within 2/255 when K covers the depth complexity. Also checks that K and
-the mode reach the mapper and that column-density mode renders.
+the mode reach the mapper, that column-density mode renders, and that the scale settings
+(LOD, interactive image reduction, memory budget) reach the mapper.
 Environment: DARKSHEET_PLUGIN, DARKSHEET_DATA, DARKSHEET_OUTPUT (a directory).
 """
 import math
@@ -120,6 +121,18 @@ fraction = float((lit > 20).mean())
 print(f"default first image: {fraction:.2f} of pixels lit, {float((lit > 250).mean()):.3f} saturated")
 if not (0.2 < fraction and (lit > 250).mean() < 0.2):
     print("FAIL: the default transfer function does not show the web")
+    status = 1
+# The scale settings of the panel reach the mapper.
+display.InteractiveImageReduction = 3
+display.InteractiveLodPixelError = 12.0
+display.LodPixelError = 2.0
+display.MemoryBudgetMiB = 256
+Render(view)
+got = (active.GetInteractiveImageReduction(), active.GetInteractiveLodPixelError(),
+       active.GetLodPixelError(), active.GetMemoryBudgetMiB())
+print("mapper scale settings:", got)
+if got != (3, 12.0, 2.0, 256):
+    print("FAIL: scale settings did not reach the mapper")
     status = 1
 if status:
     sys.exit(status)
