@@ -128,10 +128,14 @@ display.InteractiveLodPixelError = 12.0
 display.LodPixelError = 2.0
 display.MemoryBudgetMiB = 256
 Render(view)
-got = (active.GetInteractiveImageReduction(), active.GetInteractiveLodPixelError(),
-       active.GetLodPixelError(), active.GetMemoryBudgetMiB())
-print("mapper scale settings:", got)
-if got != (3, 12.0, 2.0, 256):
+# The mapper class is not wrapped for Python here (it shows as its VTK base), but its
+# PrintSelf is virtual: read the settings from what it prints.
+printed = str(active)
+expected = ["InteractiveImageReduction: 3 ", "InteractiveLodPixelError: 12", "LodPixelError: 2 ",
+            "MemoryBudgetMiB: 256"]
+missing = [e for e in expected if e not in printed]
+print("mapper scale settings missing from its PrintSelf:", missing)
+if missing:
     print("FAIL: scale settings did not reach the mapper")
     status = 1
 if status:
