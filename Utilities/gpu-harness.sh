@@ -9,7 +9,8 @@
 # glvnd loaders come as Debian packages in .gpu-bundle/debs) into .gpu-bundle/, checked to
 # stay under 64 MiB. `run` then prints one table:
 #   correctness: GPU against the exact CPU reference (Zel'dovich 64^3, K covering the
-#                depth complexity), and a race check (the same frame 10 times);
+#                depth complexity), a race check (the same frame 10 times), and the still
+#                settings' PSNR at 128^3, 1920x1080;
 #   timing:      median frame time at 1920x1080 for 128^3 and 256^3, still (K = 16, 64
 #                slices, full resolution), interactive (K = 4, 16 slices, LOD 8 px) and
 #                interactive on the on-screen path at half resolution (--reduction 2, what
@@ -68,9 +69,12 @@ run()
   local exe="$bundle/bin/darksheet-egl-render" out="${OUT:-/tmp}/darksheet-harness"
   mkdir -p "$out"
   local quick="${DARKSHEET_HARNESS_QUICK:-0}"
-  local cgrid=64 csize="256 256" ck=4096 w=1920 h=1080 grids="128 256" frames=5
+  # budget: GPU memory the engine may use per frame (an H100/H200 has 80+ GiB; the
+  # default 512 MiB would tile 1920x1080 at K = 16 into ~6 tiles).
+  local cgrid=64 csize="256 256" ck=4096 w=1920 h=1080 grids="128 256" frames=5 budget=16384
+  local qgrid=128
   if [ "$quick" = 1 ]; then
-    cgrid=16 csize="64 64" ck=512 w=160 h=90 grids="16 32" frames=2
+    cgrid=16 csize="64 64" ck=512 w=160 h=90 grids="16 32" frames=2 budget=512 qgrid=16
   fi
   echo "## DarkSheet GPU harness"
   echo
@@ -85,6 +89,12 @@ run()
   result=$("$exe" --grid "$cgrid" --size $csize --k 8 --repeat-check 10 --output "$out/race.png" \
     2>"$out/race.log" | grep "repeat check" || echo "FAILED (see race.log)")
   echo "| race check (K=8, grid in use) | same frame 10x | ${result#repeat check: } |"
+  # The still settings' accuracy at full HD (the 40 dB goal), against the CPU reference on
+  # all cores (minutes at 128^3; 256^3 would take too long for one session).
+  result=$("$exe" --grid "$qgrid" --size "$w" "$h" --k 16 --slices 64 --budget-mib "$budget" \
+    --reference --output "$out/quality.png" 2>"$out/quality.log" | grep "reference check" ||
+    echo "FAILED (see quality.log)")
+  echo "| still quality vs reference | Zel'dovich ${qgrid}^3, ${w}x${h}, K=16, 64 slices | ${result#reference check: } |"
   echo
   echo "| particles | image | mode | K | slices | LOD px | reduction | median frame ms |"
   echo "|---|---|---|---|---|---|---|---|"
@@ -95,7 +105,7 @@ run()
       [ "$mode" = interactive-reduced ] && reduction=2
       local ms
       ms=$("$exe" --grid "$g" --size "$w" "$h" --k "$k" --slices "$s" --lod "$lod" --frames "$frames" \
-        --reduction "$reduction" --output "$out/timing-$g-$mode.png" 2>&1 |
+        --reduction "$reduction" --budget-mib "$budget" --output "$out/timing-$g-$mode.png" 2>&1 |
         sed -n 's/.*median \([0-9.]*\) ms.*/\1/p')
       echo "| ${g}^3 | ${w}x${h} | $mode | $k | $s | $lod | $reduction | ${ms:-FAILED} |"
     done
