@@ -186,8 +186,13 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   settings.K = interactive ? std::min(this->K, this->InteractiveK) : this->K;
   settings.GridSlices =
     interactive ? std::min(this->GridSlices, this->InteractiveGridSlices) : this->GridSlices;
-  settings.LodPixelError = interactive ? this->InteractiveLodPixelError : this->LodPixelError;
   settings.ImageReduction = interactive ? this->ChooseInteractiveReduction(window->GetDesiredUpdateRate()) : 1;
+  // A reduced frame cannot show cells under 2 of its own pixels anyway: the LOD error
+  // follows the reduction (unless interactive LOD is off).
+  settings.LodPixelError = !interactive ? this->LodPixelError
+    : this->InteractiveLodPixelError > 0.0
+    ? std::max(this->InteractiveLodPixelError, 2.0 * settings.ImageReduction)
+    : 0.0;
   in.LastReduction = settings.ImageReduction;
   settings.MemoryBudgetBytes = static_cast<std::size_t>(std::max(this->MemoryBudgetMiB, 1)) << 20;
   settings.Mode = this->Mode == ColumnDensity ? darksheet::RenderMode::ColumnDensity

@@ -78,7 +78,8 @@ public:
    * Lagrangian blocks (16^3 cells down to 2^3), the coarsest stride 2^l whose cells
    * project to at most this many (window) pixels.
    * LodPixelError is for still renders (default 0: full resolution), InteractiveLodPixelError
-   * for interactive ones (default 8).
+   * for interactive ones (default 8; at image reduction r at least 2 r, since a reduced
+   * frame cannot show cells under 2 of its pixels; 0 keeps full resolution).
    */
   vtkSetClampMacro(LodPixelError, double, 0.0, 1e6);
   vtkGetMacro(LodPixelError, double);
