@@ -9,7 +9,8 @@
 # glvnd loaders come as Debian packages in .gpu-bundle/debs) into .gpu-bundle/, checked to
 # stay under 64 MiB. `run` then prints one table:
 #   correctness: GPU against the exact CPU reference (Zel'dovich 64^3, K covering the
-#                depth complexity), a race check (the same frame 10 times), and the still
+#                depth complexity), race checks (the same frame 10 times, with the GPU's
+#                synchronisation and with the spin lock forced), and the still
 #                settings' PSNR at 128^3, 1920x1080;
 #   timing:      median frame time at 1920x1080 for 128^3 and 256^3, still (K = 16, 64
 #                slices, full resolution), interactive (K = 4, 16 slices, LOD 8 px) and
@@ -89,6 +90,10 @@ run()
   result=$("$exe" --grid "$cgrid" --size $csize --k 8 --repeat-check 10 --output "$out/race.png" \
     2>"$out/race.log" | grep "repeat check" || echo "FAILED (see race.log)")
   echo "| race check (K=8, grid in use) | same frame 10x | ${result#repeat check: } |"
+  # The same with the atomic spin lock forced (the path of GPUs without interlock).
+  result=$(DARKSHEET_GL_SPINLOCK=1 "$exe" --grid "$cgrid" --size $csize --k 8 --repeat-check 10 \
+    --output "$out/race-spin.png" 2>"$out/race-spin.log" | grep "repeat check" || echo "FAILED (see race-spin.log)")
+  echo "| race check, spin lock forced | same frame 10x | ${result#repeat check: } |"
   # The still settings' accuracy at full HD (the 40 dB goal), against the CPU reference on
   # all cores (minutes at 128^3; 256^3 would take too long for one session).
   result=$("$exe" --grid "$qgrid" --size "$w" "$h" --k 16 --slices 64 --budget-mib "$budget" \
