@@ -36,7 +36,7 @@ set(shader_files
   shaders/fullscreen.vert
   shaders/resolve.frag
   shaders/magnify.frag
-  shaders/knots.frag
+  shaders/slabends.frag
   shaders/slicemap.glsl)
 set(generated_dir "${CMAKE_CURRENT_BINARY_DIR}/generated")
 darksheet_embed_shaders("${generated_dir}/EngineShaders.cxx" "${generated_dir}/EngineShaders.h"

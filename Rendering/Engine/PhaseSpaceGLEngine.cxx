@@ -5,7 +5,7 @@
 //  0. Clear: depth range (tmin = +inf bits, tmax = 0), event counts, overflow grid.
 //  1. Depth range (depthrange.frag): atomicMin/atomicMax of the chord ends per pixel, and
 //     atomic counts of the events per depth bin. Order independent and race free
-//     (atomics). glMemoryBarrier(SHADER_STORAGE). Then the slab-ends pass (knots.frag):
+//     (atomics). glMemoryBarrier(SHADER_STORAGE). Then the slab-ends pass (slabends.frag):
 //     per pixel, the slice boundaries from those counts (see the grid rule below).
 //  2. K-buffer (kbuffer.frag): events inserted inside a per-pixel critical section
 //     (interlock or spin lock; the design and the proof that the kept list is the K nearest
@@ -356,6 +356,18 @@ void SetPassState()
   glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
 }
 
+/// The info log of a shader or program (glGetShaderiv + glGetShaderInfoLog, or the
+/// program pair).
+template <typename GetParameter, typename GetLog>
+std::string InfoLog(GLuint object, GetParameter getParameter, GetLog getLog)
+{
+  GLint length = 0;
+  getParameter(object, GL_INFO_LOG_LENGTH, &length);
+  std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
+  getLog(object, length, nullptr, &log[0]);
+  return log;
+}
+
 /// GLSL has no #include: a line `#pragma darksheet include slicemap.glsl` is replaced by
 /// that embedded file (source string 3 in compiler messages), the line count of the
 /// including file (string 2) resuming after it.
@@ -387,12 +399,9 @@ bool CompileShader(GLenum stage, const std::string& source, const std::string& n
   glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
   if (!ok)
   {
-    GLint length = 0;
-    glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &length);
-    std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
-    glGetShaderInfoLog(shader, length, nullptr, &log[0]);
+    const std::string log = InfoLog(shader, glGetShaderiv, glGetShaderInfoLog);
     error = "PhaseSpaceGLEngine: compiling " + name + " failed (file numbers in #line: 1 "
-            "common.glsl, 2 the stage's file):\n" + log;
+            "common.glsl, 2 the stage's file, 3 slicemap.glsl):\n" + log;
     glDeleteShader(shader);
     shader = 0;
     return false;
@@ -429,7 +438,7 @@ struct PhaseSpaceGLEngine::Internals
   GLuint TetPrograms[2][4] = { { 0 } };
   GLuint ResolveProgram[2] = { 0, 0 }; // [writes column]
   GLuint MagnifyProgram = 0;
-  GLuint KnotsProgram = 0;
+  GLuint SlabEndsProgram = 0;
   // Where the resolve reads the opaque depth texture (RenderReduced): the full-resolution
   // pixel coordinate of a reduced pixel centre c is c * OpaqueScale - OpaqueOffset, of an
   // OpaqueSize image (0: the frame's own size).
@@ -580,11 +589,8 @@ GLuint PhaseSpaceGLEngine::Internals::Link(
     glGetProgramiv(program, GL_LINK_STATUS, &linked);
     if (!linked)
     {
-      GLint length = 0;
-      glGetProgramiv(program, GL_INFO_LOG_LENGTH, &length);
-      std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
-      glGetProgramInfoLog(program, length, nullptr, &log[0]);
-      error = "PhaseSpaceGLEngine: linking " + name + " failed:\n" + log;
+      error = "PhaseSpaceGLEngine: linking " + name + " failed:\n" +
+        InfoLog(program, glGetProgramiv, glGetProgramInfoLog);
       ok = false;
     }
   }
@@ -645,11 +651,11 @@ bool PhaseSpaceGLEngine::Internals::BuildPrograms(std::string& error)
   this->MagnifyProgram = this->Link({ { GL_VERTEX_SHADER, preamble + shaders::fullscreen_vert },
                                       { GL_FRAGMENT_SHADER, preamble + shaders::magnify_frag } },
     "magnify pass", error);
-  this->KnotsProgram = this->MagnifyProgram == 0 ? 0
+  this->SlabEndsProgram = this->MagnifyProgram == 0 ? 0
     : this->Link({ { GL_VERTEX_SHADER, preamble + shaders::fullscreen_vert },
-                   { GL_FRAGMENT_SHADER, preamble + shaders::knots_frag } },
-        "slice-knots pass", error);
-  return this->KnotsProgram != 0;
+                   { GL_FRAGMENT_SHADER, preamble + shaders::slabends_frag } },
+        "slab-ends pass", error);
+  return this->SlabEndsProgram != 0;
 }
 
 bool PhaseSpaceGLEngine::Internals::Upload(GLuint& buffer, std::size_t& held, const void* data,
@@ -1297,10 +1303,10 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
         if (pass == PassDepthRange)
         {
-          // Depth-bin counts -> slice-map knots, per pixel (knots.frag).
-          glUseProgram(this->KnotsProgram);
-          this->SetCameraUniforms(this->KnotsProgram, frame, tile);
-          this->SetSliceUniforms(this->KnotsProgram, settings, frame);
+          // Depth-bin counts -> slice-map knots, per pixel (slabends.frag).
+          glUseProgram(this->SlabEndsProgram);
+          this->SetCameraUniforms(this->SlabEndsProgram, frame, tile);
+          this->SetSliceUniforms(this->SlabEndsProgram, settings, frame);
           glDrawArrays(GL_TRIANGLES, 0, 3);
           glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
           glQueryCounter(this->PassTimers[1], GL_TIMESTAMP);
@@ -1355,7 +1361,6 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
   }
   if (settings.Mode == RenderMode::EmissionAbsorption)
   {
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingRange, this->Range);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingCounts, this->Counts);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingEvents, this->Events);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingGrid, this->Grid);
@@ -2091,7 +2096,7 @@ void PhaseSpaceGLEngine::ReleaseGraphicsResources()
     }
     program = 0;
   }
-  for (GLuint* program : { &d.MagnifyProgram, &d.KnotsProgram })
+  for (GLuint* program : { &d.MagnifyProgram, &d.SlabEndsProgram })
   {
     if (*program)
     {

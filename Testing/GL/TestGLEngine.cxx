@@ -4,6 +4,7 @@
 // mass conservation; determinism; opaque depth; Render() into a host framebuffer with GL
 // state restored; resizes; error paths. Images are small: llvmpipe runs this on 2 cores.
 #include "GLTestUtilities.h"
+#include "HostFramebuffer.h"
 
 #include <epoxy/gl.h>
 
@@ -450,15 +451,11 @@ TEST(GLEngine, RenderBlendsIntoHostFramebufferAndRestoresState)
   const int w = 64, h = 48, ox = 10, oy = 7, fw = 90, fh = 70;
   const Image offscreen = RenderGPU(*engine, Settings(w, h, RenderMode::EmissionAbsorption, 128, 32));
 
-  GLuint texture = 0, fbo = 0, hostProgram = 0, vao = 0, ssbo = 0;
-  glGenTextures(1, &texture);
-  glBindTexture(GL_TEXTURE_2D, texture);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, fw, fh, 0, GL_RGBA, GL_FLOAT, nullptr);
-  glGenFramebuffers(1, &fbo);
-  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, texture, 0);
+  GLuint hostProgram = 0, vao = 0, ssbo = 0;
+  HostFramebuffer host(fw, fh);
+  const GLuint fbo = host.Framebuffer();
   const float background[4] = { 0.2f, 0.4f, 0.6f, 1.0f };
-  glClearBufferfv(GL_COLOR, 0, background);
+  host.BindAndClear(background);
   // Host state the engine must leave alone.
   hostProgram = glCreateProgram();
   glGenVertexArrays(1, &vao);
@@ -509,9 +506,7 @@ TEST(GLEngine, RenderBlendsIntoHostFramebufferAndRestoresState)
   EXPECT_EQ(value, GL_TEXTURE3);
   EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR));
 
-  std::vector<glm::vec4> pixels(static_cast<std::size_t>(fw) * fh);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
-  glReadPixels(0, 0, fw, fh, GL_RGBA, GL_FLOAT, pixels.data());
+  const std::vector<glm::vec4> pixels = host.Read();
   double worst = 0.0;
   for (int y = 0; y < fh; ++y)
   {
@@ -546,8 +541,6 @@ TEST(GLEngine, RenderBlendsIntoHostFramebufferAndRestoresState)
   glDeleteBuffers(1, &ssbo);
   glDeleteVertexArrays(1, &vao);
   glDeleteProgram(hostProgram);
-  glDeleteFramebuffers(1, &fbo);
-  glDeleteTextures(1, &texture);
   engine->ReleaseGraphicsResources();
 }
 

@@ -3,6 +3,7 @@
 // bit-identical on llvmpipe, whose per-pixel fragment order does not depend on the tile),
 // holds no more than the budget, and a budget below one pixel row fails clearly.
 #include "GLTestUtilities.h"
+#include "HostFramebuffer.h"
 
 #include <epoxy/gl.h>
 
@@ -159,17 +160,11 @@ TEST(GLTiles, OnScreenTiledEqualsUntiled)
   engine->SetTransferFunction(SyntheticTransferFunction());
   engine->SetCamera(Perspective());
   const int fw = 120, fh = 100;
-  GLuint texture = 0, fbo = 0;
-  glGenTextures(1, &texture);
-  glBindTexture(GL_TEXTURE_2D, texture);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, fw, fh, 0, GL_RGBA, GL_FLOAT, nullptr);
-  glGenFramebuffers(1, &fbo);
-  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, texture, 0);
+  HostFramebuffer host(fw, fh);
   auto frame = [&](RenderMode mode, bool tiled, int& tiles)
   {
-    const GLfloat grey[4] = { 0.2f, 0.3f, 0.4f, 1.0f };
-    glClearBufferfv(GL_COLOR, 0, grey);
+    const float grey[4] = { 0.2f, 0.3f, 0.4f, 1.0f };
+    host.BindAndClear(grey);
     GPURenderSettings s = Settings(96, 80, mode, 256, 32);
     s.ViewportX = 13;
     s.ViewportY = 7;
@@ -181,25 +176,21 @@ TEST(GLTiles, OnScreenTiledEqualsUntiled)
     EXPECT_TRUE(engine->Render(s, error)) << error;
     tiles = engine->GetLastFrameStats().Tiles;
     EXPECT_LE(engine->GetLastFrameStats().BytesAllocated, s.MemoryBudgetBytes);
-    std::vector<float> pixels(4 * fw * fh);
-    glReadPixels(0, 0, fw, fh, GL_RGBA, GL_FLOAT, pixels.data());
-    return pixels;
+    return host.Read();
   };
   for (RenderMode mode : { RenderMode::EmissionAbsorption, RenderMode::ColumnDensity })
   {
     int wholeTiles = 0, tiles = 0;
-    const std::vector<float> whole = frame(mode, false, wholeTiles);
-    const std::vector<float> tiled = frame(mode, true, tiles);
-    const bool same = std::memcmp(whole.data(), tiled.data(), whole.size() * 4) == 0;
+    const std::vector<glm::vec4> whole = frame(mode, false, wholeTiles);
+    const std::vector<glm::vec4> tiled = frame(mode, true, tiles);
+    const bool same =
+      std::memcmp(whole.data(), tiled.data(), whole.size() * sizeof(glm::vec4)) == 0;
     std::printf("Render() %s: tiles %d vs %d, identical %s\n",
       mode == RenderMode::ColumnDensity ? "column" : "EA", tiles, wholeTiles, same ? "yes" : "no");
     EXPECT_EQ(wholeTiles, 1);
     EXPECT_GE(tiles, 4);
     EXPECT_TRUE(same);
   }
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  glDeleteFramebuffers(1, &fbo);
-  glDeleteTextures(1, &texture);
   engine->ReleaseGraphicsResources();
 }
 

@@ -47,7 +47,6 @@ flat in float gRho;
 layout(pixel_interlock_ordered) in;
 #endif
 
-layout(std430, binding = DS_BINDING_RANGE) readonly buffer Range { uint range[]; };
 layout(std430, binding = DS_BINDING_COUNTS) coherent buffer Counts { uint counts[]; };
 layout(std430, binding = DS_BINDING_EVENTS) coherent buffer Events { vec2 events[]; };
 layout(std430, binding = DS_BINDING_GRID) coherent buffer Grid { float grid[]; };
@@ -59,7 +58,7 @@ uniform int uK;
 
 #pragma darksheet include slicemap.glsl
 
-void ToGrid(uint pixel, float t, float delta, float tmin, float tmax)
+void ToGrid(uint pixel, float t, float delta)
 {
   UseSliceMap(pixel);
   int s = SliceOf(t);
@@ -70,7 +69,7 @@ void ToGrid(uint pixel, float t, float delta, float tmin, float tmax)
   grid[cell + 2u] += delta > 0.0 ? 1.0 : -1.0;
 }
 
-void Insert(uint pixel, float t, float delta, float tmin, float tmax)
+void Insert(uint pixel, float t, float delta)
 {
   uint K = uint(uK);
   uint base = pixel * K;
@@ -82,10 +81,10 @@ void Insert(uint pixel, float t, float delta, float tmin, float tmax)
     vec2 last = events[base + K - 1u];
     if (!(t < last.x))
     {
-      ToGrid(pixel, t, delta, tmin, tmax);
+      ToGrid(pixel, t, delta);
       return;
     }
-    ToGrid(pixel, last.x, last.y, tmin, tmax); // evict the farthest
+    ToGrid(pixel, last.x, last.y); // evict the farthest
     kept = int(K) - 1;
   }
   int i = kept - 1;
@@ -100,10 +99,8 @@ void Insert(uint pixel, float t, float delta, float tmin, float tmax)
 void Section(uint pixel, float tIn, float tOut, float chord)
 {
   counts[2u * pixel + 1u] = floatBitsToUint(uintBitsToFloat(counts[2u * pixel + 1u]) + gRho * chord);
-  float tmin = uintBitsToFloat(range[2u * pixel]);
-  float tmax = uintBitsToFloat(range[2u * pixel + 1u]);
-  Insert(pixel, tIn, gRho, tmin, tmax);
-  Insert(pixel, tOut, -gRho, tmin, tmax);
+  Insert(pixel, tIn, gRho);
+  Insert(pixel, tOut, -gRho);
 }
 
 void main()

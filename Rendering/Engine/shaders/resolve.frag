@@ -38,7 +38,6 @@ uniform vec3 uUpF;
 uniform vec3 uForwardF;
 uniform sampler2D uColumnTexture;
 
-layout(std430, binding = DS_BINDING_RANGE) readonly buffer Range { uint range[]; };
 layout(std430, binding = DS_BINDING_COUNTS) readonly buffer Counts { uint counts[]; };
 layout(std430, binding = DS_BINDING_EVENTS) readonly buffer Events { vec2 events[]; };
 layout(std430, binding = DS_BINDING_GRID) readonly buffer Grid { float grid[]; };

@@ -1,6 +1,6 @@
 // The slice map of one pixel (common.glsl, "Overflow grid"): pasted by the engine where a
 // shader says `#pragma darksheet include slicemap.glsl`, after its declaration of the grid
-// buffer `grid` (floats). The slab ends are in the pixel's record (knots.frag), so both the
+// buffer `grid` (floats). The slab ends are in the pixel's record (slabends.frag), so both the
 // insertion and the resolve read the same numbers: slice s holds the events with
 // end[s-1] <= t < end[s] (the last slice also t = tmax), exactly.
 uint gMapEnds = 0u; // index of the pixel's first slab end in `grid`
