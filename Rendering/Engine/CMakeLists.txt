@@ -37,7 +37,10 @@ set(shader_files
   shaders/resolve.frag
   shaders/magnify.frag
   shaders/slabends.frag
-  shaders/slicemap.glsl)
+  shaders/slicemap.glsl
+  shaders/tetsetup.glsl
+  shaders/tetsetup.comp
+  shaders/tetquad.vert)
 set(generated_dir "${CMAKE_CURRENT_BINARY_DIR}/generated")
 darksheet_embed_shaders("${generated_dir}/EngineShaders.cxx" "${generated_dir}/EngineShaders.h"
   ${shader_files})

@@ -138,7 +138,17 @@ constexpr GLuint BindingTransfer = 7;
 // The LOD draw list shares the connectivity's binding: only Lagrangian meshes use it, and
 // they have no connectivity (GL 4.3 guarantees 8 bindings only).
 constexpr GLuint BindingLodDraws = BindingConnectivity;
-constexpr int SavedBindings = 8;
+// The set-up pre-pass's records and draw commands (DS_BINDING_RECORDS/COMMANDS).
+constexpr GLuint BindingRecords = 8;
+constexpr GLuint BindingCommands = 9;
+constexpr int SavedBindings = 10;
+/// Set-up pre-pass (see "Set-up pre-pass"): tets per work group (DS_SETUP_GROUP), bytes per
+/// record (TetRecord in common.glsl), and the most tets one batch sets up (records for a
+/// batch are held whatever the frame: 48 MiB).
+constexpr std::size_t SetUpGroup = 256;
+constexpr std::size_t SetUpRecordBytes = 96;
+constexpr std::size_t SetUpCommandBytes = 16;
+constexpr std::size_t MaxSetUpBatch = std::size_t(1) << 19;
 constexpr int GridFloatsPerSlice = 3;
 /// Depth bins of the slice placement (DS_HIST_BINS in common.glsl), stored per pixel after
 /// its slices.
@@ -211,7 +221,8 @@ struct SavedGLState
   GLint PolygonMode[2];
   GLint Viewport[4];
   GLint Program, VAO, DrawFBO, ReadFBO;
-  GLint GenericSSBO;
+  GLint GenericSSBO, DrawIndirect;
+  GLint Bindings = SavedBindings; // those of 0..SavedBindings-1 the GL has
   GLint SSBO[SavedBindings];
   GLint64 SSBOStart[SavedBindings], SSBOSize[SavedBindings];
   GLint ImageName, ImageLevel, ImageLayered, ImageLayer, ImageAccess, ImageFormat;
@@ -250,7 +261,11 @@ struct SavedGLState
     glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &this->DrawFBO);
     glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &this->ReadFBO);
     glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &this->GenericSSBO);
-    for (GLuint i = 0; i < SavedBindings; ++i)
+    glGetIntegerv(GL_DRAW_INDIRECT_BUFFER_BINDING, &this->DrawIndirect);
+    GLint bindings = 0;
+    glGetIntegerv(GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS, &bindings);
+    this->Bindings = std::min<GLint>(bindings, SavedBindings);
+    for (GLint i = 0; i < this->Bindings; ++i)
     {
       glGetIntegeri_v(GL_SHADER_STORAGE_BUFFER_BINDING, i, &this->SSBO[i]);
       glGetInteger64i_v(GL_SHADER_STORAGE_BUFFER_START, i, &this->SSBOStart[i]);
@@ -309,7 +324,7 @@ struct SavedGLState
     glBindVertexArray(this->VAO);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->DrawFBO);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, this->ReadFBO);
-    for (GLuint i = 0; i < SavedBindings; ++i)
+    for (GLint i = 0; i < this->Bindings; ++i)
     {
       if (this->SSBO[i] != 0 && this->SSBOSize[i] > 0)
       {
@@ -322,6 +337,7 @@ struct SavedGLState
       }
     }
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->GenericSSBO);
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, this->DrawIndirect);
     glBindImageTexture(0, this->ImageName, this->ImageLevel, this->ImageLayered ? GL_TRUE : GL_FALSE,
       this->ImageLayer, this->ImageAccess, this->ImageName ? this->ImageFormat : GL_R32UI);
     for (int unit = 0; unit < 2; ++unit)
@@ -368,24 +384,37 @@ std::string InfoLog(GLuint object, GetParameter getParameter, GetLog getLog)
   return log;
 }
 
-/// GLSL has no #include: a line `#pragma darksheet include slicemap.glsl` is replaced by
-/// that embedded file (source string 3 in compiler messages), the line count of the
-/// including file (string 2) resuming after it.
-std::string ExpandIncludes(const std::string& source)
+/// GLSL has no #include: a line `#pragma darksheet include NAME` is replaced by that
+/// embedded file (source string 3 for slicemap.glsl, 4 for tetsetup.glsl in compiler
+/// messages), the line count of the including file (string 2) resuming after it.
+std::string ExpandIncludes(std::string source)
 {
-  const std::string directive = "#pragma darksheet include slicemap.glsl";
-  const std::size_t at = source.find(directive);
-  if (at == std::string::npos)
+  const struct
   {
-    return source;
+    const char* Name;
+    const char* Text;
+    int SourceString;
+  } includes[] = { { "slicemap.glsl", shaders::slicemap_glsl, 3 },
+    { "tetsetup.glsl", shaders::tetsetup_glsl, 4 } };
+  for (const auto& include : includes)
+  {
+    const std::string directive = std::string("#pragma darksheet include ") + include.Name;
+    const std::size_t at = source.find(directive);
+    if (at == std::string::npos)
+    {
+      continue;
+    }
+    // Lines of string 2 (the shader file, after the preamble's "#line 1 2") up to the
+    // directive.
+    const std::size_t fileStart = source.rfind("#line 1 2\n", at);
+    const std::size_t from = fileStart == std::string::npos ? 0 : fileStart + 10;
+    const int line =
+      1 + static_cast<int>(std::count(source.begin() + from, source.begin() + at, '\n'));
+    source = source.substr(0, at) + "#line 1 " + std::to_string(include.SourceString) + "\n" +
+      include.Text + "\n#line " + std::to_string(line + 1) + " 2\n" +
+      source.substr(at + directive.size());
   }
-  // Lines of string 2 (the shader file, after the preamble's "#line 1 2") up to the
-  // directive.
-  const std::size_t fileStart = source.rfind("#line 1 2\n", at);
-  const std::size_t from = fileStart == std::string::npos ? 0 : fileStart + 10;
-  const int line = 1 + static_cast<int>(std::count(source.begin() + from, source.begin() + at, '\n'));
-  return source.substr(0, at) + "#line 1 3\n" + shaders::slicemap_glsl + "\n#line " +
-    std::to_string(line + 1) + " 2\n" + source.substr(at + directive.size());
+  return source;
 }
 
 bool CompileShader(GLenum stage, const std::string& source, const std::string& name,
@@ -401,7 +430,7 @@ bool CompileShader(GLenum stage, const std::string& source, const std::string& n
   {
     const std::string log = InfoLog(shader, glGetShaderiv, glGetShaderInfoLog);
     error = "PhaseSpaceGLEngine: compiling " + name + " failed (file numbers in #line: 1 "
-            "common.glsl, 2 the stage's file, 3 slicemap.glsl):\n" + log;
+            "common.glsl, 2 the stage's file, 3 slicemap.glsl, 4 tetsetup.glsl):\n" + log;
     glDeleteShader(shader);
     shader = 0;
     return false;
@@ -439,6 +468,14 @@ struct PhaseSpaceGLEngine::Internals
   GLuint ResolveProgram[2] = { 0, 0 }; // [writes column]
   GLuint MagnifyProgram = 0;
   GLuint SlabEndsProgram = 0;
+  // Set-up pre-pass: [lagrangian] compute programs, and the quad programs of the ray
+  // passes [depth range, k-buffer, column (ray)]; the records and draw commands of one
+  // batch (allocated on first use, SetUpBytes).
+  bool PrePassAvailable = false;
+  GLuint SetUpPrograms[2] = { 0, 0 };
+  GLuint QuadPrograms[3] = { 0, 0, 0 };
+  GLuint SetUpRecords = 0, SetUpCommands = 0;
+  std::size_t SetUpBytes = 0;
   // Where the resolve reads the opaque depth texture (RenderReduced): the full-resolution
   // pixel coordinate of a reduced pixel centre c is c * OpaqueScale - OpaqueOffset, of an
   // OpaqueSize image (0: the frame's own size).
@@ -499,11 +536,12 @@ struct PhaseSpaceGLEngine::Internals
   std::size_t Held() const
   {
     return this->PositionBytes + this->ConnectivityBytes + this->DensityBytes +
-      this->TransferBytes + this->LodDrawBytes + this->EABytes +
+      this->TransferBytes + this->LodDrawBytes + this->EABytes + this->SetUpBytes +
       this->ColumnTarget.Bytes + this->ImageTarget.Bytes + this->ReducedTarget.Bytes;
   }
 
   bool BuildPrograms(std::string& error);
+  bool BuildPrePassPrograms(std::string& error);
   GLuint Link(const std::vector<std::pair<GLenum, std::string>>& stages, const std::string& name,
     std::string& error);
   std::string Preamble(const std::string& defines) const;
@@ -524,6 +562,12 @@ struct PhaseSpaceGLEngine::Internals
     const Tile& tile);
   void DrawLod(GLuint program, std::size_t tets) const;
   void DrawMesh(GLuint program, bool lod, std::size_t lodTets) const;
+  std::size_t TetsPerSetUpItem() const;
+  std::size_t SetUpBatchItems() const;
+  std::size_t SetUpBatchBytes() const;
+  bool EnsureSetUp(std::string& error);
+  void DrawSetUp(GLuint quadProgram, const CameraFrame& frame, const Tile& tile, bool lod,
+    std::size_t tets, bool recordsReady) const;
   bool Validate(const GPURenderSettings& settings, std::string& error) const;
   std::size_t FixedBytes() const;
   std::size_t PixelBytes(const GPURenderSettings& settings, bool offscreen) const;
@@ -555,7 +599,8 @@ std::string PhaseSpaceGLEngine::Internals::Preamble(const std::string& defines) 
   {
     text += "#extension GL_NV_fragment_shader_interlock : require\n";
   }
-  text += "#define DS_INTERLOCK " + std::to_string(this->Interlock) + "\n" + defines;
+  text += "#define DS_INTERLOCK " + std::to_string(this->Interlock) + "\n" +
+    "#define DS_SETUP_GROUP " + std::to_string(SetUpGroup) + "\n" + defines;
   text += "#line 1 1\n";
   text += shaders::common_glsl;
   text += "\n#line 1 2\n";
@@ -574,6 +619,7 @@ GLuint PhaseSpaceGLEngine::Internals::Link(
     GLuint shader = 0;
     const char* stageName = stages[i].first == GL_VERTEX_SHADER ? " (vertex)"
       : stages[i].first == GL_GEOMETRY_SHADER                   ? " (geometry)"
+      : stages[i].first == GL_COMPUTE_SHADER                    ? " (compute)"
                                                                 : " (fragment)";
     ok = CompileShader(stages[i].first, ExpandIncludes(stages[i].second), name + stageName, shader, error);
     if (ok)
@@ -646,6 +692,10 @@ bool PhaseSpaceGLEngine::Internals::BuildPrograms(std::string& error)
       return false;
     }
   }
+  if (this->PrePassAvailable && !this->BuildPrePassPrograms(error))
+  {
+    return false;
+  }
   const std::string preamble =
     this->Preamble("#define DS_LAGRANGIAN 0\n#define DS_PASS 0\n#define DS_WRITE_COLUMN 0\n");
   this->MagnifyProgram = this->Link({ { GL_VERTEX_SHADER, preamble + shaders::fullscreen_vert },
@@ -656,6 +706,39 @@ bool PhaseSpaceGLEngine::Internals::BuildPrograms(std::string& error)
                    { GL_FRAGMENT_SHADER, preamble + shaders::slabends_frag } },
         "slab-ends pass", error);
   return this->SlabEndsProgram != 0;
+}
+
+/// The set-up pre-pass's compute programs (one per mesh kind) and the ray passes' quad
+/// programs (tetquad.vert with the pass's fragment shader).
+bool PhaseSpaceGLEngine::Internals::BuildPrePassPrograms(std::string& error)
+{
+  for (int lagrangian = 0; lagrangian < 2; ++lagrangian)
+  {
+    const std::string preamble = this->Preamble("#define DS_LAGRANGIAN " +
+      std::to_string(lagrangian) + "\n#define DS_PASS 1\n#define DS_WRITE_COLUMN 0\n");
+    this->SetUpPrograms[lagrangian] =
+      this->Link({ { GL_COMPUTE_SHADER, preamble + shaders::tetsetup_comp } },
+        lagrangian ? "set-up pre-pass, Lagrangian mesh" : "set-up pre-pass, generic mesh", error);
+    if (!this->SetUpPrograms[lagrangian])
+    {
+      return false;
+    }
+  }
+  const char* passNames[3] = { "depth-range", "k-buffer", "column (ray)" };
+  const char* fragments[3] = { shaders::depthrange_frag, shaders::kbuffer_frag, shaders::column_frag };
+  for (int pass = 0; pass < 3; ++pass)
+  {
+    const std::string preamble = this->Preamble("#define DS_LAGRANGIAN 0\n#define DS_PASS " +
+      std::to_string(pass) + "\n#define DS_WRITE_COLUMN 0\n");
+    this->QuadPrograms[pass] = this->Link({ { GL_VERTEX_SHADER, preamble + shaders::tetquad_vert },
+                                            { GL_FRAGMENT_SHADER, preamble + fragments[pass] } },
+      std::string(passNames[pass]) + " pass, set-up records", error);
+    if (!this->QuadPrograms[pass])
+    {
+      return false;
+    }
+  }
+  return true;
 }
 
 bool PhaseSpaceGLEngine::Internals::Upload(GLuint& buffer, std::size_t& held, const void* data,
@@ -714,6 +797,10 @@ void PhaseSpaceGLEngine::Internals::ReleaseEA()
 void PhaseSpaceGLEngine::Internals::ReleaseFrameResources()
 {
   this->ReleaseEA();
+  GLuint setUp[2] = { this->SetUpRecords, this->SetUpCommands };
+  glDeleteBuffers(2, setUp);
+  this->SetUpRecords = this->SetUpCommands = 0;
+  this->SetUpBytes = 0;
   this->ColumnTarget.Release();
   this->ImageTarget.Release();
   this->ReducedTarget.Release();
@@ -1121,6 +1208,103 @@ void PhaseSpaceGLEngine::Internals::DrawMesh(GLuint program, bool lod, std::size
   }
 }
 
+// Set-up pre-pass (GPURenderSettings::SetUpPrePass). The ray passes' tets go through the
+// GPU in batches of SetUpBatchItems() items (cells of a Lagrangian mesh, tets otherwise):
+// per batch, one compute dispatch (tetsetup.comp) builds and sets up each tet exactly as
+// the geometry shader would (the same functions, tetsetup.glsl; a cell's six tets share
+// its corners), packs the tets that cover a pixel centre of the tile into records, in tet
+// order within each work group, and writes one draw command per group; then one
+// glMultiDrawArraysIndirect draws a rectangle per record (tetquad.vert), groups in order.
+// So the fragments, and their order per pixel, are the geometry shader's: the images are
+// the same (bit-identical where the per-pixel fragment order is, e.g. llvmpipe). When the
+// tile's tets fit one batch the records of the depth-range pass serve the k-buffer pass
+// too. A memory barrier after each draw keeps the next batch's set-up from overwriting
+// records a draw still reads.
+
+/// Tets one set-up item covers: a cell of a Lagrangian mesh, or a tet.
+std::size_t PhaseSpaceGLEngine::Internals::TetsPerSetUpItem() const
+{
+  return this->Lagrangian ? TetsPerCell : 1;
+}
+
+/// Items per set-up batch: the whole mesh rounded up to work groups, at most MaxSetUpBatch
+/// tets and what one storage buffer of records may hold.
+std::size_t PhaseSpaceGLEngine::Internals::SetUpBatchItems() const
+{
+  const std::size_t perItem = this->TetsPerSetUpItem();
+  const std::size_t limit =
+    std::min(MaxSetUpBatch, this->Caps.MaxShaderStorageBlockSize / SetUpRecordBytes);
+  const std::size_t cap = std::max<std::size_t>(1, limit / (perItem * SetUpGroup)) * SetUpGroup;
+  const std::size_t items = this->NumberOfTets / perItem;
+  const std::size_t whole = std::max<std::size_t>(1, (items + SetUpGroup - 1) / SetUpGroup) * SetUpGroup;
+  return std::min(cap, whole);
+}
+
+/// Bytes of one batch's records and draw commands.
+std::size_t PhaseSpaceGLEngine::Internals::SetUpBatchBytes() const
+{
+  const std::size_t items = this->SetUpBatchItems();
+  return items * this->TetsPerSetUpItem() * SetUpRecordBytes + items / SetUpGroup * SetUpCommandBytes;
+}
+
+bool PhaseSpaceGLEngine::Internals::EnsureSetUp(std::string& error)
+{
+  const std::size_t items = this->SetUpBatchItems();
+  const std::size_t records = items * this->TetsPerSetUpItem() * SetUpRecordBytes;
+  const std::size_t commands = items / SetUpGroup * SetUpCommandBytes;
+  if (this->SetUpRecords && this->SetUpBytes == records + commands)
+  {
+    return true;
+  }
+  std::size_t heldRecords = 0, heldCommands = 0;
+  const bool ok =
+    this->Upload(this->SetUpRecords, heldRecords, nullptr, records, "set-up pre-pass records", error) &&
+    this->Upload(this->SetUpCommands, heldCommands, nullptr, commands, "set-up pre-pass draw commands", error);
+  this->SetUpBytes = heldRecords + heldCommands;
+  return ok;
+}
+
+/// Draws the tile's `tets` (the whole mesh, or the LOD draw list) through the set-up
+/// pre-pass with `quadProgram` (current, its uniforms set). recordsReady: the records of
+/// the previous pass are still those of this tile and all its tets (one batch).
+void PhaseSpaceGLEngine::Internals::DrawSetUp(GLuint quadProgram, const CameraFrame& frame,
+  const Tile& tile, bool lod, std::size_t tets, bool recordsReady) const
+{
+  const std::size_t perItem = this->TetsPerSetUpItem();
+  const std::size_t batch = this->SetUpBatchItems();
+  const std::size_t items = tets / perItem; // Lagrangian draws are whole cells
+  const GLuint setUp = this->SetUpPrograms[this->Lagrangian ? 1 : 0];
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingRecords, this->SetUpRecords);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingCommands, this->SetUpCommands);
+  glBindBuffer(GL_DRAW_INDIRECT_BUFFER, this->SetUpCommands);
+  for (std::size_t first = 0; first < items; first += batch)
+  {
+    const std::size_t count = std::min(batch, items - first);
+    const GLsizei groups = static_cast<GLsizei>((count + SetUpGroup - 1) / SetUpGroup);
+    if (!(recordsReady && items <= batch))
+    {
+      glUseProgram(setUp);
+      this->SetCameraUniforms(setUp, frame, tile);
+      this->SetGeometryUniforms(setUp);
+      if (lod)
+      {
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingLodDraws, this->LodDrawBuffer);
+        glUniform1i(Location(setUp, "uLodBlocks"), 1);
+        glUniform1i(Location(setUp, "uLodDraws"), this->LodDrawCount);
+      }
+      glUniform1ui(Location(setUp, "uBatchFirst"), static_cast<GLuint>(first));
+      glUniform1ui(Location(setUp, "uBatchCount"), static_cast<GLuint>(count));
+      glDispatchCompute(static_cast<GLuint>(groups), 1, 1);
+      glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
+      glUseProgram(quadProgram);
+    }
+    glMultiDrawArraysIndirect(GL_TRIANGLES, nullptr, groups, 0);
+    // The next batch's set-up must not overwrite records this draw still reads.
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+  }
+  glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
+}
+
 bool PhaseSpaceGLEngine::Internals::Validate(
   const GPURenderSettings& settings, std::string& error) const
 {
@@ -1214,6 +1398,12 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
   {
     this->Stats.TetsDrawnPerLevel[0] += this->NumberOfTets;
   }
+  const std::size_t tets = lod ? lodTets : this->NumberOfTets;
+  const bool prePass = this->PrePassAvailable && settings.SetUpPrePass && settings.RectangleCoverage;
+  if (prePass && !this->EnsureSetUp(error))
+  {
+    return false;
+  }
   SetPassState();
   glBindVertexArray(this->EmptyVAO);
   this->BindGeometry();
@@ -1236,8 +1426,9 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
     glClearBufferfv(GL_COLOR, 0, zero);
     if (this->NumberOfTets > 0)
     {
-      const GLuint program =
-        this->TetPrograms[lagrangian][frame.Parallel ? PassColumnParallel : PassColumnRay];
+      const bool quads = prePass && !frame.Parallel;
+      const GLuint program = quads ? this->QuadPrograms[PassColumnRay]
+        : this->TetPrograms[lagrangian][frame.Parallel ? PassColumnParallel : PassColumnRay];
       glUseProgram(program);
       this->SetCameraUniforms(program, frame, tile);
       this->SetGeometryUniforms(program);
@@ -1245,7 +1436,14 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
       glEnable(GL_BLEND);
       glBlendEquation(GL_FUNC_ADD);
       glBlendFunc(GL_ONE, GL_ONE);
-      this->DrawMesh(program, lod, lodTets);
+      if (quads)
+      {
+        this->DrawSetUp(program, frame, tile, lod, tets, false);
+      }
+      else
+      {
+        this->DrawMesh(program, lod, lodTets);
+      }
       glDisable(GL_BLEND);
     }
     glQueryCounter(this->PassTimers[1], GL_TIMESTAMP);
@@ -1292,14 +1490,23 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
     {
       for (int pass : { PassDepthRange, PassKBuffer })
       {
-        const GLuint program = this->TetPrograms[lagrangian][pass];
+        const GLuint program =
+          prePass ? this->QuadPrograms[pass] : this->TetPrograms[lagrangian][pass];
         glUseProgram(program);
         this->SetCameraUniforms(program, frame, tile);
         this->SetGeometryUniforms(program);
         this->SetSliceUniforms(program, settings, frame);
         glUniform1i(Location(program, "uK"), settings.K);
         glUniform1i(Location(program, "uRectCoverage"), settings.RectangleCoverage ? 1 : 0);
-        this->DrawMesh(program, lod, lodTets);
+        if (prePass)
+        {
+          // The k-buffer pass draws the depth-range pass's records when they are all of them.
+          this->DrawSetUp(program, frame, tile, lod, tets, pass == PassKBuffer);
+        }
+        else
+        {
+          this->DrawMesh(program, lod, lodTets);
+        }
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
         if (pass == PassDepthRange)
         {
@@ -1552,6 +1759,16 @@ bool PhaseSpaceGLEngine::Initialize(std::string& error)
     error = s.str();
     return false;
   }
+  // The set-up pre-pass needs bindings 8 and 9 and storage blocks in the vertex and compute
+  // stages (GL 4.3 guarantees 8 bindings and none in the vertex stage); without them the
+  // geometry shader builds the tets in every pass.
+  GLint bindings = 0, vertexBlocks = 0, computeBlocks = 0;
+  glGetIntegerv(GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS, &bindings);
+  glGetIntegerv(GL_MAX_VERTEX_SHADER_STORAGE_BLOCKS, &vertexBlocks);
+  glGetIntegerv(GL_MAX_COMPUTE_SHADER_STORAGE_BLOCKS, &computeBlocks);
+  caps.SetUpPrePass = bindings >= static_cast<GLint>(BindingCommands) + 1 && vertexBlocks >= 1 &&
+    computeBlocks >= 5;
+  d.PrePassAvailable = caps.SetUpPrePass;
   caps.FragmentShaderInterlockARB = epoxy_has_gl_extension("GL_ARB_fragment_shader_interlock");
   caps.FragmentShaderInterlockNV = epoxy_has_gl_extension("GL_NV_fragment_shader_interlock");
   caps.ShaderAtomicFloatNV = epoxy_has_gl_extension("GL_NV_shader_atomic_float");
@@ -1708,10 +1925,12 @@ std::size_t PhaseSpaceGLEngine::EstimateBytes(
   return d.FixedBytes() + pixels * d.PixelBytes(settings, offscreenImage);
 }
 
-/// Bytes held whatever the image size: geometry and transfer function.
+/// Bytes held whatever the image size: geometry, transfer function and (when the GL has it)
+/// one batch of the set-up pre-pass.
 std::size_t PhaseSpaceGLEngine::Internals::FixedBytes() const
 {
-  return this->PositionBytes + this->ConnectivityBytes + this->DensityBytes + this->TransferBytes;
+  return this->PositionBytes + this->ConnectivityBytes + this->DensityBytes +
+    this->TransferBytes + (this->PrePassAvailable ? this->SetUpBatchBytes() : 0);
 }
 
 /// Bytes per pixel of the frame's buffers and targets (Held() counts the same).
@@ -2096,7 +2315,8 @@ void PhaseSpaceGLEngine::ReleaseGraphicsResources()
     }
     program = 0;
   }
-  for (GLuint* program : { &d.MagnifyProgram, &d.SlabEndsProgram })
+  for (GLuint* program : { &d.MagnifyProgram, &d.SlabEndsProgram, &d.SetUpPrograms[0],
+         &d.SetUpPrograms[1], &d.QuadPrograms[0], &d.QuadPrograms[1], &d.QuadPrograms[2] })
   {
     if (*program)
     {

@@ -56,6 +56,9 @@ struct GLCapabilities
   /// "interlock (ARB)", "interlock (NV)" or "atomic spin lock"
   std::string KBufferSynchronisation;
   std::size_t MaxShaderStorageBlockSize = 0; ///< GL_MAX_SHADER_STORAGE_BLOCK_SIZE, bytes
+  /// The set-up pre-pass can run (GPURenderSettings::SetUpPrePass): 10 storage-buffer
+  /// bindings, storage blocks in the vertex and compute stages.
+  bool SetUpPrePass = false;
 };
 
 struct GPURenderSettings
@@ -91,6 +94,14 @@ struct GPURenderSettings
   /// sub-pixel snapping loses thin slivers: measured -2.8e-4 relative column mass on the
   /// z = 0 snapshot against -7e-5 with rectangles).
   bool RectangleCoverage = true;
+  /// With RectangleCoverage, build the tets in a compute pre-pass (tetsetup.comp) that sets
+  /// each one up once per batch of up to 2^19 tets (once per frame and tile when the draw
+  /// fits one batch, for both ray passes), drops those covering no pixel centre, and draws
+  /// the rest as plain rectangles (tetquad.vert): the same fragments in the same order as
+  /// the geometry shader's, so the same image, without the geometry stage's cost (one
+  /// emitted primitive per tet and pass, the double-precision set-up run twice).
+  /// false, or a GL without GLCapabilities::SetUpPrePass: the geometry shader.
+  bool SetUpPrePass = true;
   /// GPU memory the engine may hold for a frame (geometry, transfer function and the
   /// per-pixel buffers and targets). When EstimateBytes() of the whole image exceeds it,
   /// the image is rendered in tiles (rectangles of whole pixels, each with the whole

@@ -4,6 +4,7 @@
 //   DS_PASS              one of the DS_PASS_* values below (what the geometry stage feeds)
 //   DS_INTERLOCK         0: spin lock, 1: GL_ARB_fragment_shader_interlock, 2: NV
 //   DS_WRITE_COLUMN      resolve: also write the column density to location 1
+//   DS_SETUP_GROUP       work-group size of the set-up pre-pass (tetsetup.comp)
 //
 // Coordinates. The CPU subtracts nothing from the mesh; the geometry shader subtracts the
 // eye in double and rotates into the camera frame (right, up, forward), so every float the
@@ -50,6 +51,24 @@ uint TilePixel(vec2 fragCoord)
 #define DS_BINDING_GRID 6
 #define DS_BINDING_TRANSFER 7
 #define DS_BINDING_LOD_DRAWS DS_BINDING_CONNECTIVITY // Lagrangian meshes have no connectivity
+#define DS_BINDING_RECORDS 8   // set-up pre-pass (tetsetup.comp -> tetquad.vert)
+#define DS_BINDING_COMMANDS 9  // its draw commands, written by tetsetup.comp
+
+// One tet set up for the ray passes (tetsetup.comp writes, tetquad.vert reads).
+struct TetRecord
+{
+  vec4 plane[4];   // outward normal, offset relative to corner 0
+  vec4 corner0Rho; // corner 0 in view space, density
+  ivec4 rect;      // tile raster pixels [rect.xy, rect.zw) of its coverage rectangle
+};
+
+// Corner v (0..3: x = v & 1, y = v >> 1) of a coverage rectangle (tetsetup.glsl) in tile NDC.
+vec4 CoverageCorner(ivec4 rect, int v)
+{
+  vec2 ndcLo = vec2(rect.xy) / vec2(uTileSize) * 2.0 - 1.0;
+  vec2 ndcHi = vec2(rect.zw) / vec2(uTileSize) * 2.0 - 1.0;
+  return vec4((v & 1) != 0 ? ndcHi.x : ndcLo.x, (v >> 1) != 0 ? ndcHi.y : ndcLo.y, 0.0, 1.0);
+}
 
 // The ray through the pixel centre `fragCoord` (coordinates in the whole W x H image, so
 // ImageFragCoord(gl_FragCoord.xy) = (px + 0.5, py + 0.5)), in view space.

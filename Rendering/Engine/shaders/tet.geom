@@ -12,47 +12,18 @@
 //  Parallel column density: the tet's screen bounding rectangle grown to whole pixels
 //  (conservative: every pixel whose square the projection touches gets one fragment).
 //
-// Rules copied from the CPU (Core/PhaseSpaceMesh.cxx, Core/ReferenceRenderer.cxx):
-//  - Lagrangian unwrapping: corner c of the cube with base particle b is shifted by
-//    s = round((x_b + offset_c * box / dims - x_c) / box) boxes per axis (round half away
-//    from zero, as std::round), the shifted position rounded to float like the CPU's
-//    periodic copies; tet mass / max(|V|, minimum volume) with V in double, rounded to
-//    float, is the density.
-//  - Tets with rho <= 0 (or not finite), flat tets (|det| <= 1e-12 * |e1||e2||e3|) and
-//    tets entirely behind the eye / the camera plane are dropped.
+// Building and setting up the tet: tetsetup.glsl (shared with the set-up compute shader
+// tetsetup.comp, which serves the same ray passes through tetquad.vert).
 layout(points) in;
 layout(triangle_strip, max_vertices = 9) out;
 
 flat in uint vTet[];
 
-uniform dvec3 uEye;
-uniform dvec3 uRight;
-uniform dvec3 uUp;
-uniform dvec3 uForward;
 uniform int uRectCoverage; // ray passes: 1 = bounding rectangle, 0 = front faces
 uniform vec2 uNdcScale;    // whole-image NDC -> tile NDC: ndc * uNdcScale + uNdcOffset
 uniform vec2 uNdcOffset;
 
-#if DS_LAGRANGIAN
-layout(std430, binding = DS_BINDING_POSITIONS) readonly buffer Positions { float positions[]; };
-uniform ivec3 uDims;
-uniform dvec3 uBox;
-uniform double uTetMass;      // full resolution
-uniform double uMinimumVolume;
-// Level of detail (PhaseSpaceGLEngine.cxx, "Level of detail"). uLodBlocks 0: the tet index
-// runs over the whole grid at full resolution. 1: over the tile's draw list of uLodDraws
-// nodes, one after the other: item d is lodDraws[2d] = (origin, stride = 2^l),
-// lodDraws[2d+1] = (cells per axis at level l, first tet); its cells start at particle
-// origin + stride * (ci, cj, ck) and span `stride` particles per axis, and its tets carry
-// 8^l times the full-resolution mass.
-uniform int uLodBlocks;
-uniform int uLodDraws;
-layout(std430, binding = DS_BINDING_LOD_DRAWS) readonly buffer LodDraws { uvec4 lodDraws[]; };
-#else
-layout(std430, binding = DS_BINDING_POSITIONS) readonly buffer Points { float points[]; };
-layout(std430, binding = DS_BINDING_CONNECTIVITY) readonly buffer Connectivity { uint connectivity[]; };
-layout(std430, binding = DS_BINDING_DENSITY) readonly buffer Density { float density[]; };
-#endif
+#pragma darksheet include tetsetup.glsl
 
 #if DS_PASS == DS_PASS_COLUMN_PARALLEL
 flat out vec3 gCorner[4];     // x, y in pixels relative to gPixelOrigin; z = w - gDepthRef
@@ -66,131 +37,13 @@ flat out vec3 gCorner0;       // view space
 flat out float gRho;
 #endif
 
-#if DS_LAGRANGIAN
-dvec3 Position(uint p)
-{
-  return dvec3(positions[3u * p], positions[3u * p + 1u], positions[3u * p + 2u]);
-}
-
-double RoundHalfAway(double x)
-{
-  return x < 0.0lf ? -floor(-x + 0.5lf) : floor(x + 0.5lf);
-}
-#endif
-
-// Fetches the tet's corners (absolute, float-exact, in double) and density.
-bool FetchTet(uint tet, out dvec3 corners[4], out float rho)
-{
-#if DS_LAGRANGIAN
-  // TetCorners of Core/PhaseSpaceMesh.h: corner number dx + 2 dy + 4 dz.
-  const ivec4 split[6] = ivec4[6](ivec4(0, 1, 3, 7), ivec4(0, 5, 1, 7), ivec4(0, 3, 2, 7),
-    ivec4(0, 2, 6, 7), ivec4(0, 4, 5, 7), ivec4(0, 6, 4, 7));
-  uint cell = tet / 6u;
-  int s = int(tet - 6u * cell);
-  uint nz = uint(uDims.z), ny = uint(uDims.y), nx = uint(uDims.x);
-  uint i, j, k, first;
-  int stride = 1;
-  if (uLodBlocks != 0)
-  {
-    // The last item whose first tet is <= tet (items are in increasing first-tet order).
-    int lo = 0, hi = uLodDraws - 1;
-    while (lo < hi)
-    {
-      int mid = (lo + hi + 1) / 2;
-      if (lodDraws[2 * mid + 1].w <= tet)
-      {
-        lo = mid;
-      }
-      else
-      {
-        hi = mid - 1;
-      }
-    }
-    uvec4 origin = lodDraws[2 * lo];
-    uvec4 cells = lodDraws[2 * lo + 1];
-    stride = int(origin.w);
-    uint local = tet - cells.w;
-    cell = local / 6u;
-    s = int(local - 6u * cell);
-    i = origin.x + (cell / (cells.y * cells.z)) * origin.w;
-    j = origin.y + ((cell / cells.z) % cells.y) * origin.w;
-    k = origin.z + (cell % cells.z) * origin.w;
-    first = (i * ny + j) * nz + k;
-  }
-  else
-  {
-    i = cell / (ny * nz);
-    j = (cell / nz) % ny;
-    k = cell % nz;
-    first = cell;
-  }
-  dvec3 base = Position(first);
-  for (int v = 0; v < 4; ++v)
-  {
-    int c = split[s][v];
-    ivec3 d = ivec3(c & 1, (c >> 1) & 1, (c >> 2) & 1) * stride;
-    uint p = (((i + uint(d.x)) % nx) * ny + (j + uint(d.y)) % ny) * nz + (k + uint(d.z)) % nz;
-    dvec3 x = Position(p);
-    if (c != 0)
-    {
-      for (int a = 0; a < 3; ++a)
-      {
-        // The unwrapping rule with the level's spacing stride * box / dims.
-        precise double expected = base[a] + double(d[a]) * uBox[a] / double(uDims[a]);
-        precise double shift = RoundHalfAway((expected - x[a]) / uBox[a]);
-        if (shift != 0.0lf)
-        {
-          precise double moved = x[a] + shift * uBox[a];
-          x[a] = double(float(moved));
-        }
-      }
-    }
-    corners[v] = x;
-  }
-  // SignedTetVolume of Core/PhaseSpaceMesh.cxx, same operation order.
-  precise dvec3 u = corners[1] - corners[0];
-  precise dvec3 w1 = corners[2] - corners[0];
-  precise dvec3 w2 = corners[3] - corners[0];
-  precise double volume = (u.x * (w1.y * w2.z - w1.z * w2.y) - u.y * (w1.x * w2.z - w1.z * w2.x) +
-                            u.z * (w1.x * w2.y - w1.y * w2.x)) / 6.0lf;
-  double levelMass = double(stride * stride * stride); // 8^l
-  rho = float(uTetMass * levelMass / max(abs(volume), uMinimumVolume * levelMass));
-#else
-  for (int v = 0; v < 4; ++v)
-  {
-    uint p = connectivity[4u * tet + uint(v)];
-    corners[v] = dvec3(points[3u * p], points[3u * p + 1u], points[3u * p + 2u]);
-  }
-  rho = density[tet];
-#endif
-  return rho > 0.0 && rho < 3.0e38;
-}
-
 void main()
 {
   dvec3 world[4];
   float rho;
-  if (!FetchTet(vTet[0], world, rho))
-  {
-    return;
-  }
-  // View space in double, then float relative to the eye (full precision for big boxes).
   dvec3 view[4];
-  for (int v = 0; v < 4; ++v)
-  {
-    dvec3 r = world[v] - uEye;
-    view[v] = dvec3(dot(r, uRight), dot(r, uUp), dot(r, uForward));
-  }
-  // The CPU's flat-tet test (IsFlat in Core/ReferenceRenderer.cxx).
-  dvec3 e1 = view[1] - view[0], e2 = view[2] - view[0], e3 = view[3] - view[0];
-  double det = dot(e1, cross(e2, e3));
-  if (!(abs(det) > 1.0e-12lf * length(e1) * length(e2) * length(e3)))
-  {
-    return;
-  }
-  double wMin = min(min(view[0].z, view[1].z), min(view[2].z, view[3].z));
-  double wMax = max(max(view[0].z, view[1].z), max(view[2].z, view[3].z));
-  if (!(wMax > 0.0lf))
+  double det, wMin;
+  if (!FetchTet(vTet[0], world, rho) || !ViewTet(world, view, det, wMin))
   {
     return;
   }
@@ -245,80 +98,31 @@ void main()
   }
   EndPrimitive();
 #else
-  // Outward planes relative to corner 0 (the CPU's PrepareTet), in float.
-  vec3 local[4];
-  for (int v = 0; v < 4; ++v)
-  {
-    local[v] = vec3(view[v] - view[0]);
-  }
-  vec3 corner0 = vec3(view[0]);
   vec4 planes[4];
+  vec3 corner0;
   bool front[4];
-  int frontCount = 0;
-  for (int f = 0; f < 4; ++f)
+  int frontCount;
+  TetPlanes(view, planes, corner0, front, frontCount);
+  bool bounded;
+  dvec2 first, last;
+  if (!PixelRect(view, wMin, bounded, first, last))
   {
-    vec3 a = local[(f + 1) % 4], b = local[(f + 2) % 4], c = local[(f + 3) % 4];
-    vec3 n = cross(b - a, c - a);
-    float offset = dot(n, a);
-    if (dot(n, local[f]) > offset)
-    {
-      n = -n;
-      offset = -offset;
-    }
-    planes[f] = vec4(n, offset);
-    // Facing: the eye (perspective) lies outside the face's plane, or the view direction
-    // (parallel) runs against its outward normal.
-    float facing = uParallel != 0 ? -n.z : (dot(n, -corner0) - offset);
-    front[f] = facing > 0.0;
-    frontCount += front[f] ? 1 : 0;
-  }
-  // Screen rectangle of the pixel centres (whole-image pixels) the tet's projection may
-  // contain (the CPU's Footprint); unknown for eye-plane straddlers, which cover the tile.
-  bool bounded = uParallel != 0 || wMin > 0.0lf;
-  dvec2 first = dvec2(0.0lf), last = dvec2(0.0lf);
-  dvec2 tileLo = dvec2(uTileOrigin), tileHi = tileLo + dvec2(uTileSize);
-  if (bounded)
-  {
-    dvec2 lo = dvec2(1.0e300), hi = dvec2(-1.0e300);
-    for (int v = 0; v < 4; ++v)
-    {
-      dvec2 ndc = uParallel != 0 ? view[v].xy / dvec2(uHalfExtent)
-                                 : view[v].xy / (view[v].z * dvec2(uHalfExtent));
-      dvec2 pixel = (ndc + 1.0lf) * 0.5lf * dvec2(uImageSize);
-      lo = min(lo, pixel);
-      hi = max(hi, pixel);
-    }
-    first = ceil(lo - 0.5lf - 1.0e-4lf);
-    last = floor(hi - 0.5lf + 1.0e-4lf);
-    // Per-tile culling, before any vertex is emitted: the rectangle misses the tile.
-    if (any(lessThan(last, tileLo)) || any(greaterThanEqual(first, tileHi)))
-    {
-      return;
-    }
+    return;
   }
   if (uRectCoverage != 0)
   {
-    // One quad over the rectangle: exactly one fragment per pixel, the fragment's exact ray
-    // test decides.
-    vec2 ndcLo = vec2(-1.0), ndcHi = vec2(1.0);
-    if (bounded)
+    // One quad over the rectangle (CoverageRect in tetsetup.glsl).
+    ivec4 rect;
+    if (!CoverageRect(bounded, first, last, rect))
     {
-      if (any(greaterThan(first, last)))
-      {
-        return;
-      }
-      first = max(first, tileLo);
-      last = min(last, tileHi - 1.0lf);
-      ndcLo = vec2((first - tileLo) / dvec2(uTileSize) * 2.0lf - 1.0lf);
-      ndcHi = vec2((last + 1.0lf - tileLo) / dvec2(uTileSize) * 2.0lf - 1.0lf);
+      return;
     }
     for (int v = 0; v < 4; ++v)
     {
       gPlane = planes;
       gCorner0 = corner0;
       gRho = rho;
-      gl_Position = vec4((v & 1) != 0 ? ndcHi.x : ndcLo.x, (v >> 1) != 0 ? ndcHi.y : ndcLo.y,
-        0.0, 1.0);
+      gl_Position = CoverageCorner(rect, v);
       EmitVertex();
     }
     EndPrimitive();

@@ -1,0 +1,68 @@
+// Set-up pre-pass of the ray passes (PhaseSpaceGLEngine.cxx, "Set-up pre-pass"). One
+// invocation per item of a batch: a cell of a Lagrangian mesh (its six tets share the
+// fetch, unwrapping and view transform of the cube's corners) or a tet of a generic mesh.
+// It builds the tets with the geometry shader's own functions (tetsetup.glsl), so the
+// results are the same bit for bit, and keeps those that cover a pixel centre of the tile
+// as records; each work group writes the draw command of its records. tetquad.vert then
+// draws one rectangle per record.
+//
+// Order and determinism: a group's kept tets are packed by a prefix sum over the group, in
+// tet order, into the group's own range of records [group * DS_SETUP_GROUP * tets per
+// item, ...), and the draw commands run in group order; so the rectangles are drawn in
+// the tets' order, as the geometry shader draws them, with no atomic counter whose order
+// could vary between runs.
+layout(local_size_x = DS_SETUP_GROUP) in;
+
+#pragma darksheet include tetsetup.glsl
+
+// Items: Lagrangian meshes set up a cell (its six tets) per invocation, generic meshes a tet.
+#if DS_LAGRANGIAN
+#define DS_TETS_PER_ITEM 6
+#else
+#define DS_TETS_PER_ITEM 1
+#endif
+
+layout(std430, binding = DS_BINDING_RECORDS) writeonly buffer Records { TetRecord records[]; };
+// DrawArraysIndirectCommand per group: count, instanceCount, first, baseInstance.
+layout(std430, binding = DS_BINDING_COMMANDS) writeonly buffer Commands { uvec4 commands[]; };
+
+uniform uint uBatchFirst; // first item of the batch (cell, or tet, of the mesh or LOD list)
+uniform uint uBatchCount; // items in the batch
+
+shared uint sPrefix[DS_SETUP_GROUP];
+
+void main()
+{
+  uint local = gl_LocalInvocationID.x;
+  uint slot = gl_GlobalInvocationID.x;
+  TetRecord kept[DS_TETS_PER_ITEM];
+  uint count = 0u;
+  if (slot < uBatchCount)
+  {
+#if DS_LAGRANGIAN
+    count = SetUpCell(uBatchFirst + slot, kept);
+#else
+    count = SetUpTet(uBatchFirst + slot, kept[0]) ? 1u : 0u;
+#endif
+  }
+  // Inclusive prefix sum of the kept counts (Hillis-Steele).
+  sPrefix[local] = count;
+  barrier();
+  for (uint offset = 1u; offset < uint(DS_SETUP_GROUP); offset <<= 1)
+  {
+    uint add = local >= offset ? sPrefix[local - offset] : 0u;
+    barrier();
+    sPrefix[local] += add;
+    barrier();
+  }
+  uint groupFirst = gl_WorkGroupID.x * uint(DS_SETUP_GROUP * DS_TETS_PER_ITEM);
+  uint at = groupFirst + sPrefix[local] - count;
+  for (uint n = 0u; n < count; ++n)
+  {
+    records[at + n] = kept[n];
+  }
+  if (local == uint(DS_SETUP_GROUP) - 1u)
+  {
+    commands[gl_WorkGroupID.x] = uvec4(6u * sPrefix[local], 1u, 6u * groupFirst, 0u);
+  }
+}

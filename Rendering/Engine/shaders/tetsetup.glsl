@@ -1,0 +1,380 @@
+// Building one tet from the mesh buffers and setting it up for the ray passes: pasted by
+// the engine where a shader says `#pragma darksheet include tetsetup.glsl` (the geometry
+// shader tet.geom and the set-up compute shader tetsetup.comp), so both run the same
+// operations and agree bit for bit.
+//
+// Rules copied from the CPU (Core/PhaseSpaceMesh.cxx, Core/ReferenceRenderer.cxx):
+//  - Lagrangian unwrapping: corner c of the cube with base particle b is shifted by
+//    s = round((x_b + offset_c * box / dims - x_c) / box) boxes per axis (round half away
+//    from zero, as std::round), the shifted position rounded to float like the CPU's
+//    periodic copies; tet mass / max(|V|, minimum volume) with V in double, rounded to
+//    float, is the density.
+//  - Tets with rho <= 0 (or not finite), flat tets (|det| <= 1e-12 * |e1||e2||e3|) and
+//    tets entirely behind the eye / the camera plane are dropped.
+uniform dvec3 uEye;
+uniform dvec3 uRight;
+uniform dvec3 uUp;
+uniform dvec3 uForward;
+
+#if DS_LAGRANGIAN
+layout(std430, binding = DS_BINDING_POSITIONS) readonly buffer Positions { float positions[]; };
+uniform ivec3 uDims;
+uniform dvec3 uBox;
+uniform double uTetMass;      // full resolution
+uniform double uMinimumVolume;
+// Level of detail (PhaseSpaceGLEngine.cxx, "Level of detail"). uLodBlocks 0: the tet index
+// runs over the whole grid at full resolution. 1: over the tile's draw list of uLodDraws
+// nodes, one after the other: item d is lodDraws[2d] = (origin, stride = 2^l),
+// lodDraws[2d+1] = (cells per axis at level l, first tet); its cells start at particle
+// origin + stride * (ci, cj, ck) and span `stride` particles per axis, and its tets carry
+// 8^l times the full-resolution mass.
+uniform int uLodBlocks;
+uniform int uLodDraws;
+layout(std430, binding = DS_BINDING_LOD_DRAWS) readonly buffer LodDraws { uvec4 lodDraws[]; };
+
+dvec3 Position(uint p)
+{
+  return dvec3(positions[3u * p], positions[3u * p + 1u], positions[3u * p + 2u]);
+}
+
+double RoundHalfAway(double x)
+{
+  return x < 0.0lf ? -floor(-x + 0.5lf) : floor(x + 0.5lf);
+}
+#else
+layout(std430, binding = DS_BINDING_POSITIONS) readonly buffer Points { float points[]; };
+layout(std430, binding = DS_BINDING_CONNECTIVITY) readonly buffer Connectivity { uint connectivity[]; };
+layout(std430, binding = DS_BINDING_DENSITY) readonly buffer Density { float density[]; };
+#endif
+
+#if DS_LAGRANGIAN
+// TetCorners of Core/PhaseSpaceMesh.h: the corners (number dx + 2 dy + 4 dz of the cube)
+// of the cell's tets 0..5.
+const ivec4 kSplit[6] = ivec4[6](ivec4(0, 1, 3, 7), ivec4(0, 5, 1, 7), ivec4(0, 3, 2, 7),
+  ivec4(0, 2, 6, 7), ivec4(0, 4, 5, 7), ivec4(0, 6, 4, 7));
+
+// A cell of the level drawn: base particle (i, j, k) and spacing `stride` in particles.
+struct Cell
+{
+  uvec3 ijk;
+  int stride;
+};
+
+// Cell `cell` of the whole grid (uLodBlocks 0) or of the LOD draw list.
+Cell FindCell(uint cell)
+{
+  Cell result;
+  uint nz = uint(uDims.z), ny = uint(uDims.y);
+  result.stride = 1;
+  if (uLodBlocks == 0)
+  {
+    result.ijk = uvec3(cell / (ny * nz), (cell / nz) % ny, cell % nz);
+    return result;
+  }
+  // The last item whose first tet is <= the cell's first tet (items are in increasing
+  // first-tet order, each a whole number of cells).
+  uint tet = 6u * cell;
+  int lo = 0, hi = uLodDraws - 1;
+  while (lo < hi)
+  {
+    int mid = (lo + hi + 1) / 2;
+    if (lodDraws[2 * mid + 1].w <= tet)
+    {
+      lo = mid;
+    }
+    else
+    {
+      hi = mid - 1;
+    }
+  }
+  uvec4 origin = lodDraws[2 * lo];
+  uvec4 cells = lodDraws[2 * lo + 1];
+  result.stride = int(origin.w);
+  uint local = (tet - cells.w) / 6u;
+  result.ijk = origin.xyz +
+    uvec3(local / (cells.y * cells.z), (local / cells.z) % cells.y, local % cells.z) * origin.w;
+  return result;
+}
+
+// Corner c of the cell, unwrapped next to the base particle (absolute, float-exact, in
+// double): the unwrapping rule with the level's spacing stride * box / dims.
+dvec3 CellCorner(Cell cell, dvec3 base, int c)
+{
+  if (c == 0)
+  {
+    return base;
+  }
+  uint nz = uint(uDims.z), ny = uint(uDims.y), nx = uint(uDims.x);
+  ivec3 d = ivec3(c & 1, (c >> 1) & 1, (c >> 2) & 1) * cell.stride;
+  uvec3 q = (cell.ijk + uvec3(d)) % uvec3(nx, ny, nz);
+  dvec3 x = Position((q.x * ny + q.y) * nz + q.z);
+  for (int a = 0; a < 3; ++a)
+  {
+    precise double expected = base[a] + double(d[a]) * uBox[a] / double(uDims[a]);
+    precise double shift = RoundHalfAway((expected - x[a]) / uBox[a]);
+    if (shift != 0.0lf)
+    {
+      precise double moved = x[a] + shift * uBox[a];
+      x[a] = double(float(moved));
+    }
+  }
+  return x;
+}
+
+dvec3 CellBase(Cell cell)
+{
+  uint nz = uint(uDims.z), ny = uint(uDims.y);
+  return Position((cell.ijk.x * ny + cell.ijk.y) * nz + cell.ijk.z);
+}
+
+// The tet's density: SignedTetVolume of Core/PhaseSpaceMesh.cxx (same operation order),
+// tet mass 8^l times the full resolution's.
+float TetDensity(dvec3 corners[4], int stride)
+{
+  precise dvec3 u = corners[1] - corners[0];
+  precise dvec3 w1 = corners[2] - corners[0];
+  precise dvec3 w2 = corners[3] - corners[0];
+  precise double volume = (u.x * (w1.y * w2.z - w1.z * w2.y) - u.y * (w1.x * w2.z - w1.z * w2.x) +
+                            u.z * (w1.x * w2.y - w1.y * w2.x)) / 6.0lf;
+  double levelMass = double(stride * stride * stride); // 8^l
+  return float(uTetMass * levelMass / max(abs(volume), uMinimumVolume * levelMass));
+}
+#endif
+
+bool UsableDensity(float rho)
+{
+  return rho > 0.0 && rho < 3.0e38;
+}
+
+// Fetches the tet's corners (absolute, float-exact, in double) and density.
+bool FetchTet(uint tet, out dvec3 corners[4], out float rho)
+{
+#if DS_LAGRANGIAN
+  uint index = tet / 6u;
+  int s = int(tet - 6u * index);
+  Cell cell = FindCell(index);
+  dvec3 base = CellBase(cell);
+  for (int v = 0; v < 4; ++v)
+  {
+    corners[v] = CellCorner(cell, base, kSplit[s][v]);
+  }
+  rho = TetDensity(corners, cell.stride);
+#else
+  for (int v = 0; v < 4; ++v)
+  {
+    uint p = connectivity[4u * tet + uint(v)];
+    corners[v] = dvec3(points[3u * p], points[3u * p + 1u], points[3u * p + 2u]);
+  }
+  rho = density[tet];
+#endif
+  return UsableDensity(rho);
+}
+
+// A point in view space, in double (then float relative to the eye: full precision for
+// big boxes).
+dvec3 ToView(dvec3 world)
+{
+  dvec3 r = world - uEye;
+  return dvec3(dot(r, uRight), dot(r, uUp), dot(r, uForward));
+}
+
+// det = 6 x the tet's signed volume in view space, wMin its nearest depth. False for flat
+// tets (the CPU's IsFlat in Core/ReferenceRenderer.cxx) and tets entirely behind the eye /
+// the camera plane.
+bool KeepTet(dvec3 view[4], out double det, out double wMin)
+{
+  dvec3 e1 = view[1] - view[0], e2 = view[2] - view[0], e3 = view[3] - view[0];
+  det = dot(e1, cross(e2, e3));
+  wMin = min(min(view[0].z, view[1].z), min(view[2].z, view[3].z));
+  double wMax = max(max(view[0].z, view[1].z), max(view[2].z, view[3].z));
+  return abs(det) > 1.0e-12lf * length(e1) * length(e2) * length(e3) && wMax > 0.0lf;
+}
+
+bool ViewTet(dvec3 world[4], out dvec3 view[4], out double det, out double wMin)
+{
+  for (int v = 0; v < 4; ++v)
+  {
+    view[v] = ToView(world[v]);
+  }
+  return KeepTet(view, det, wMin);
+}
+
+#if DS_PASS != DS_PASS_COLUMN_PARALLEL
+// Outward planes relative to corner 0 (the CPU's PrepareTet), in float, and which faces
+// face the camera: the eye (perspective) lies outside the face's plane, or the view
+// direction (parallel) runs against its outward normal.
+void TetPlanes(dvec3 view[4], out vec4 planes[4], out vec3 corner0, out bool front[4],
+  out int frontCount)
+{
+  vec3 local[4];
+  for (int v = 0; v < 4; ++v)
+  {
+    local[v] = vec3(view[v] - view[0]);
+  }
+  corner0 = vec3(view[0]);
+  frontCount = 0;
+  for (int f = 0; f < 4; ++f)
+  {
+    vec3 a = local[(f + 1) % 4], b = local[(f + 2) % 4], c = local[(f + 3) % 4];
+    vec3 n = cross(b - a, c - a);
+    float offset = dot(n, a);
+    if (dot(n, local[f]) > offset)
+    {
+      n = -n;
+      offset = -offset;
+    }
+    planes[f] = vec4(n, offset);
+    float facing = uParallel != 0 ? -n.z : (dot(n, -corner0) - offset);
+    front[f] = facing > 0.0;
+    frontCount += front[f] ? 1 : 0;
+  }
+}
+
+// Whole-image pixel coordinates of a view-space point (in front of the eye).
+dvec2 ImagePixel(dvec3 view)
+{
+  dvec2 ndc = uParallel != 0 ? view.xy / dvec2(uHalfExtent) : view.xy / (view.z * dvec2(uHalfExtent));
+  return (ndc + 1.0lf) * 0.5lf * dvec2(uImageSize);
+}
+
+// The pixel centres [first, last] a projection with bounds [lo, hi] may contain (a margin
+// of 1e-4 pixel against rounding); false when the rectangle misses the tile.
+bool CentresInTile(dvec2 lo, dvec2 hi, out dvec2 first, out dvec2 last)
+{
+  first = ceil(lo - 0.5lf - 1.0e-4lf);
+  last = floor(hi - 0.5lf + 1.0e-4lf);
+  dvec2 tileLo = dvec2(uTileOrigin), tileHi = tileLo + dvec2(uTileSize);
+  return !(any(lessThan(last, tileLo)) || any(greaterThanEqual(first, tileHi)));
+}
+
+// Screen rectangle [first, last] of the pixel centres (whole-image pixels) the tet's
+// projection may contain (the CPU's Footprint); `bounded` false for eye-plane straddlers,
+// whose rectangle is unknown (they may cover the whole tile). False when the rectangle
+// misses the tile (per-tile culling, before anything is drawn).
+bool PixelRect(dvec3 view[4], double wMin, out bool bounded, out dvec2 first, out dvec2 last)
+{
+  bounded = uParallel != 0 || wMin > 0.0lf;
+  first = dvec2(0.0lf);
+  last = dvec2(0.0lf);
+  if (!bounded)
+  {
+    return true;
+  }
+  dvec2 lo = dvec2(1.0e300), hi = dvec2(-1.0e300);
+  for (int v = 0; v < 4; ++v)
+  {
+    dvec2 pixel = ImagePixel(view[v]);
+    lo = min(lo, pixel);
+    hi = max(hi, pixel);
+  }
+  return CentresInTile(lo, hi, first, last);
+}
+
+// Rectangle coverage: the whole pixels [rect.xy, rect.zw) of the tile's raster one quad
+// covers (exactly one fragment per pixel; the fragment's exact ray test decides). The
+// whole tile for unbounded tets; false when no pixel centre is covered.
+bool CoverageRect(bool bounded, dvec2 first, dvec2 last, out ivec4 rect)
+{
+  rect = ivec4(0, 0, uTileSize);
+  if (!bounded)
+  {
+    return true;
+  }
+  if (any(greaterThan(first, last)))
+  {
+    return false;
+  }
+  dvec2 tileLo = dvec2(uTileOrigin), tileHi = tileLo + dvec2(uTileSize);
+  rect = ivec4(ivec2(max(first, tileLo) - tileLo), ivec2(min(last, tileHi - 1.0lf) + 1.0lf - tileLo));
+  return true;
+}
+
+// Everything the ray passes' fragment stage needs of one tet (view-space corners, density)
+// under rectangle coverage; false when the tet is dropped or covers no pixel centre of
+// the tile.
+bool SetUpViewTet(dvec3 view[4], float rho, out TetRecord record)
+{
+  double det, wMin;
+  bool front[4];
+  int frontCount;
+  bool bounded;
+  dvec2 first, last;
+  record.rect = ivec4(0);
+  if (!KeepTet(view, det, wMin))
+  {
+    return false;
+  }
+  vec3 corner0;
+  TetPlanes(view, record.plane, corner0, front, frontCount);
+  record.corner0Rho = vec4(corner0, rho);
+  return PixelRect(view, wMin, bounded, first, last) && CoverageRect(bounded, first, last, record.rect);
+}
+
+// The same for tet `tet` of the mesh (or the LOD draw list).
+bool SetUpTet(uint tet, out TetRecord record)
+{
+  dvec3 world[4];
+  dvec3 view[4];
+  float rho;
+  record.rect = ivec4(0);
+  if (!FetchTet(tet, world, rho))
+  {
+    return false;
+  }
+  for (int v = 0; v < 4; ++v)
+  {
+    view[v] = ToView(world[v]);
+  }
+  return SetUpViewTet(view, rho, record);
+}
+
+#if DS_LAGRANGIAN
+// The same for the six tets of cell `index` (tets 6 index .. 6 index + 5), sharing the
+// fetch, unwrapping and view transform of the cube's eight corners; records[n] for the n
+// kept, in tet order. A cell whose corners' rectangle holds no pixel centre of the tile
+// keeps none (each tet's rectangle lies inside it, so this is the per-tet decision).
+uint SetUpCell(uint index, out TetRecord records[6])
+{
+  Cell cell = FindCell(index);
+  dvec3 base = CellBase(cell);
+  dvec3 world[8];
+  dvec3 view[8];
+  bool inFront = true;
+  dvec2 lo = dvec2(1.0e300), hi = dvec2(-1.0e300);
+  for (int c = 0; c < 8; ++c)
+  {
+    world[c] = CellCorner(cell, base, c);
+    view[c] = ToView(world[c]);
+    inFront = inFront && (uParallel != 0 || view[c].z > 0.0lf);
+    if (inFront)
+    {
+      dvec2 pixel = ImagePixel(view[c]);
+      lo = min(lo, pixel);
+      hi = max(hi, pixel);
+    }
+  }
+  dvec2 first, last;
+  if (inFront && (!CentresInTile(lo, hi, first, last) || any(greaterThan(first, last))))
+  {
+    return 0u;
+  }
+  uint kept = 0u;
+  for (int s = 0; s < 6; ++s)
+  {
+    dvec3 tetWorld[4];
+    dvec3 tetView[4];
+    for (int v = 0; v < 4; ++v)
+    {
+      tetWorld[v] = world[kSplit[s][v]];
+      tetView[v] = view[kSplit[s][v]];
+    }
+    float rho = TetDensity(tetWorld, cell.stride);
+    if (UsableDensity(rho) && SetUpViewTet(tetView, rho, records[kept]))
+    {
+      ++kept;
+    }
+  }
+  return kept;
+}
+#endif
+#endif
