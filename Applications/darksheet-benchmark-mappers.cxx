@@ -5,13 +5,16 @@
 //
 //   darksheet-benchmark-mappers [--grids 32,64] [--size 512] [--frames 5] [--timeout 120]
 //                               [--setup-timeout 600] [--mappers ours,pt,bunyk,resample]
-//                               [--ks 4,8,16,32] [--resample 128]
+//                               [--ks 4,8,16,32] [--resample 128] [--interactive-rate 4]
 //
 // For each n of --grids a vtkZeldovichSource mesh (n^3 particles, z = 1, box 100000 kpc/h,
 // seed 42) is rendered at size x size with one oblique perspective camera and one volume
 // property (vtkPhaseSpaceReferenceRenderer::SetupDefaultTransferFunctions with the mesh's
 // MeanDensity and spacing box/n) by
 //   - vtkPhaseSpaceVolumeMapper at K = 4, 8, 16, 32, 64 grid slices, TF on log10(Density);
+//   - ("ours-interactive", only when asked for) the same mapper's interactive frames, with
+//     the render window's DesiredUpdateRate at --interactive-rate: its defaults and
+//     automatic coarsening, timed after --frames frames to settle;
 //   - vtkProjectedTetrahedraMapper (the factory gives vtkOpenGLProjectedTetrahedraMapper),
 //   - vtkUnstructuredGridVolumeRayCastMapper (Bunyk ray casting, homogeneous integrator),
 //   - ParaView's "Resample To Image" route: vtkResampleToImage to 128^3 (probing the cell
@@ -96,6 +99,7 @@ struct Options
   int Resample = 128;
   double Timeout = 120.0;
   double SetupTimeout = 600.0;
+  double InteractiveRate = 4.0; ///< ours-interactive: the render window's DesiredUpdateRate
   // child mode
   std::string Child; // mapper name
   int Grid = 0;
@@ -205,7 +209,8 @@ int RunChild(const Options& o)
 
   // The VTK mappers see log10(Density) as their raw scalar.
   auto logMesh = vtkSmartPointer<vtkUnstructuredGrid>::New();
-  if (o.Child != "ours")
+  const bool interactive = o.Child == "ours-interactive";
+  if (o.Child != "ours" && !interactive)
   {
     logMesh->ShallowCopy(mesh);
     vtkDataArray* density = mesh->GetCellData()->GetArray("Density");
@@ -230,13 +235,19 @@ int RunChild(const Options& o)
   vtkSmartPointer<vtkPhaseSpaceVolumeMapper> ours;
   vtkSmartPointer<vtkAbstractVolumeMapper> mapper;
   vtkSmartPointer<vtkImageData> resampled;
-  if (o.Child == "ours")
+  if (o.Child == "ours" || interactive)
   {
     ours = vtkSmartPointer<vtkPhaseSpaceVolumeMapper>::New();
     ours->SetInputData(mesh);
     ours->SetK(o.K);
     ours->SetGridSlices(64);
     mapper = ours;
+    if (interactive)
+    {
+      // What a ParaView user gets while dragging: the mapper's interactive defaults, with
+      // its automatic coarsening aiming at 1 / DesiredUpdateRate seconds per frame.
+      window->SetDesiredUpdateRate(o.InteractiveRate);
+    }
   }
   else if (o.Child == "pt")
   {
@@ -302,9 +313,25 @@ int RunChild(const Options& o)
     return 1;
   }
   Say("FIRST " + std::to_string(first));
+  if (interactive)
+  {
+    // The automatic coarsening adapts to the GPU times of the previous frames: let it
+    // settle before the timed frames.
+    for (int f = 0; f < o.Frames; ++f)
+    {
+      Say("SETTLE " + std::to_string(frame()));
+    }
+  }
   for (int f = 0; f < o.Frames; ++f)
   {
     Say("FRAME " + std::to_string(frame()));
+  }
+  if (interactive)
+  {
+    std::ostringstream note;
+    note << "settled at reduction " << ours->GetLastImageReduction() << ", LOD "
+         << ours->GetLastLodPixelError() << " px (" << o.Frames << " frames to settle)";
+    Say("NOTE " + note.str());
   }
 
   vtkNew<vtkWindowToImageFilter> grab;
@@ -426,11 +453,11 @@ Row RunInChild(const std::vector<std::string>& arguments, const Options& o)
         row.PSNR = std::atof(rest.c_str());
         done = true;
       }
-      else if (word == "ERROR")
+      else if (word == "ERROR" || word == "NOTE")
       {
         row.Note = rest;
       }
-      if (word == "READY" || word == "FIRST" || word == "FRAME")
+      if (word == "READY" || word == "FIRST" || word == "FRAME" || word == "SETTLE")
       {
         // After setup, each frame (the warm-up one included) has --timeout seconds; the
         // final read-back re-renders once more.
@@ -564,6 +591,13 @@ int RunParent(const Options& o, const std::string& self)
         {
           name = "DarkSheet vtkPhaseSpaceVolumeMapper, K = " + std::to_string(k) + ", 64 slices";
         }
+        else if (m == "ours-interactive")
+        {
+          args.push_back("--interactive-rate");
+          args.push_back(std::to_string(o.InteractiveRate));
+          name = "DarkSheet vtkPhaseSpaceVolumeMapper, interactive frames (defaults, " +
+            Fixed(1.0 / o.InteractiveRate, 2) + " s asked)";
+        }
         else if (m == "pt")
         {
           name = "vtkProjectedTetrahedraMapper (OpenGL)";
@@ -666,11 +700,15 @@ int main(int argc, char* argv[])
       o.K = std::atoi(next().c_str());
     else if (a == "--reference")
       o.Reference = next();
+    else if (a == "--interactive-rate")
+      o.InteractiveRate = std::atof(next().c_str());
     else
     {
       std::printf("usage: %s [--grids 32,64] [--size 512] [--frames 5] [--timeout 120]\n"
                   "  [--setup-timeout 600] [--mappers ours,pt,bunyk,resample] [--ks 4,8,16,32]\n"
-                  "  [--resample 128]\n",
+                  "  [--resample 128] [--interactive-rate 4]\n"
+                  "  (mapper ours-interactive: the mapper's interactive frames at the render\n"
+                  "   window's DesiredUpdateRate --interactive-rate, timed after they settle)\n",
         argv[0]);
       return a == "--help" ? 0 : 2;
     }

@@ -327,11 +327,23 @@
         <IntRangeDomain name="range" min="0" max="16"/>
         <Documentation>
           While interacting, render at 1/r of the view's resolution per axis and magnify
-          (bilinear). 0: automatic, r follows the previous interactive frame's GPU time so
-          that frames keep up with the interactive update rate (r up to 8); still renders
-          are always full resolution.
+          (bilinear). 0: automatic, following the previous interactive frames' GPU time so
+          that frames keep up with the interactive update rate: r grows up to 8, then the
+          level of detail coarsens (up to Maximum Interactive LOD Pixel Error); still
+          renders are always full resolution.
         </Documentation>
       </IntVectorProperty>
+      <DoubleVectorProperty name="MaximumInteractiveLodPixelError"
+                            label="Maximum Interactive LOD Pixel Error"
+                            command="SetMaximumInteractiveLodPixelError" number_of_elements="1"
+                            default_values="256" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="1024"/>
+        <Documentation>
+          With the automatic Interactive Image Reduction: how coarse (in window pixels per
+          Lagrangian cell) the level of detail of interactive frames may become when the
+          largest reduction alone does not keep up with the interactive update rate.
+        </Documentation>
+      </DoubleVectorProperty>
       <DoubleVectorProperty name="LodPixelError" label="Still LOD Pixel Error"
                             command="SetLodPixelError" number_of_elements="1"
                             default_values="0" panel_visibility="advanced">
@@ -413,6 +425,7 @@
             <Property name="InteractiveGridSlices"/>
             <Property name="InteractiveLodPixelError"/>
             <Property name="InteractiveImageReduction"/>
+            <Property name="MaximumInteractiveLodPixelError"/>
             <Property name="LodPixelError"/>
             <Property name="MemoryBudgetMiB"/>
             <Property name="PhaseSpaceMode"/>

@@ -42,13 +42,14 @@ struct vtkPhaseSpaceVolumeMapper::vtkInternals
   vtkMTimeType TransferFunctionTime = 0;
   int TransferFunctionScale = -1;
   std::vector<float> PointCopy;
-  // Automatic interactive image reduction: the current factor, the reductions of the last
-  // interactive frames by engine frame number (the engine reads a frame's GPU time a frame
-  // or two later), and the frame it last adapted to.
-  double AutoReduction = 1.0;
-  std::deque<std::pair<std::uint64_t, int>> RecentInteractive;
+  // Automatic interactive coarsening (see ChooseInteractiveCoarsening): the current
+  // factor, the factors of the last interactive frames by engine frame number (the engine
+  // reads a frame's GPU time a frame or two later), and the frame it last adapted to.
+  double AutoCoarsening = 1.0;
+  std::deque<std::pair<std::uint64_t, double>> RecentInteractive;
   std::uint64_t AdaptedToFrame = 0;
   int LastReduction = 1;
+  double LastLodPixelError = 0.0;
 };
 
 vtkPhaseSpaceVolumeMapper::vtkPhaseSpaceVolumeMapper()
@@ -186,14 +187,16 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   settings.K = interactive ? std::min(this->K, this->InteractiveK) : this->K;
   settings.GridSlices =
     interactive ? std::min(this->GridSlices, this->InteractiveGridSlices) : this->GridSlices;
-  settings.ImageReduction = interactive ? this->ChooseInteractiveReduction(window->GetDesiredUpdateRate()) : 1;
-  // A reduced frame cannot show cells under 2 of its own pixels anyway: the LOD error
-  // follows the reduction (unless interactive LOD is off).
-  settings.LodPixelError = !interactive ? this->LodPixelError
-    : this->InteractiveLodPixelError > 0.0
-    ? std::max(this->InteractiveLodPixelError, 2.0 * settings.ImageReduction)
-    : 0.0;
+  const double coarsening =
+    interactive ? this->ChooseInteractiveCoarsening(window->GetDesiredUpdateRate()) : 1.0;
+  settings.ImageReduction = 1;
+  settings.LodPixelError = this->LodPixelError;
+  if (interactive)
+  {
+    this->InteractiveLevels(coarsening, settings.ImageReduction, settings.LodPixelError);
+  }
   in.LastReduction = settings.ImageReduction;
+  in.LastLodPixelError = settings.LodPixelError;
   settings.MemoryBudgetBytes = static_cast<std::size_t>(std::max(this->MemoryBudgetMiB, 1)) << 20;
   settings.Mode = this->Mode == ColumnDensity ? darksheet::RenderMode::ColumnDensity
                                               : darksheet::RenderMode::EmissionAbsorption;
@@ -219,7 +222,7 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   const bool ok = in.Engine->Render(settings, error);
   if (interactive)
   {
-    in.RecentInteractive.emplace_back(in.Engine->GetLastFrameStats().FrameNumber, settings.ImageReduction);
+    in.RecentInteractive.emplace_back(in.Engine->GetLastFrameStats().FrameNumber, coarsening);
     if (in.RecentInteractive.size() > 4)
     {
       in.RecentInteractive.pop_front();
@@ -255,12 +258,20 @@ int vtkPhaseSpaceVolumeMapper::GetLastImageReduction() const
   return this->Internals->LastReduction;
 }
 
-/// The fixed InteractiveImageReduction, or the automatic one: the fragment work of a frame
-/// goes as 1/r^2, so when the GPU time t of a recent interactive frame rendered at r_f
-/// becomes known (the engine reads it a frame or two late, without stalling), r becomes
-/// r_f * sqrt(t / target), at most halving or doubling r_f, within
-/// [1, MaximumInteractiveImageReduction].
-int vtkPhaseSpaceVolumeMapper::ChooseInteractiveReduction(double desiredUpdateRate)
+double vtkPhaseSpaceVolumeMapper::GetLastLodPixelError() const
+{
+  return this->Internals->LastLodPixelError;
+}
+
+// Automatic coarsening c >= 1 of interactive frames (InteractiveImageReduction 0): each new
+// GPU time t of an interactive frame rendered at c' moves c to c' sqrt(t / target), at most
+// halving it or multiplying it by 4 per measurement (t goes about as 1 / c^2 while the
+// reduction acts, less steeply through the level of detail, so the square root damps the
+// step), between 1 and the c at which both maxima are reached. Before any interactive
+// frame is measured, the first interactive frames start from the last measured frame
+// (usually a still one, which costs more: a safe start) as if it had c = 1, instead of
+// spending a full-resolution frame to find out.
+double vtkPhaseSpaceVolumeMapper::ChooseInteractiveCoarsening(double desiredUpdateRate)
 {
   if (this->InteractiveImageReduction >= 1)
   {
@@ -268,18 +279,60 @@ int vtkPhaseSpaceVolumeMapper::ChooseInteractiveReduction(double desiredUpdateRa
   }
   vtkInternals& in = *this->Internals;
   const darksheet::GPUFrameStats& stats = in.Engine->GetLastFrameStats();
-  for (const auto& [frame, reduction] : in.RecentInteractive)
+  const double target = 1000.0 / std::max(desiredUpdateRate, 1e-3);
+  auto adapt = [&](double coarsening, std::uint64_t frame)
   {
-    if (stats.MilliSeconds > 0.0 && frame == stats.MilliSecondsFrameNumber && frame > in.AdaptedToFrame)
+    const double scale = std::clamp(std::sqrt(stats.MilliSeconds / target), 0.5, 4.0);
+    in.AutoCoarsening = std::clamp(coarsening * scale, 1.0, this->MaximumInteractiveCoarsening());
+    in.AdaptedToFrame = frame;
+  };
+  if (stats.MilliSeconds <= 0.0)
+  {
+    return in.AutoCoarsening;
+  }
+  if (in.AdaptedToFrame == 0 && in.RecentInteractive.empty())
+  {
+    adapt(1.0, stats.MilliSecondsFrameNumber);
+  }
+  for (const auto& [frame, coarsening] : in.RecentInteractive)
+  {
+    if (frame == stats.MilliSecondsFrameNumber && frame > in.AdaptedToFrame)
     {
-      const double target = 1000.0 / std::max(desiredUpdateRate, 1e-3);
-      const double scale = std::clamp(std::sqrt(stats.MilliSeconds / target), 0.5, 2.0);
-      in.AutoReduction = std::clamp(reduction * scale, 1.0,
-        static_cast<double>(this->MaximumInteractiveImageReduction));
-      in.AdaptedToFrame = frame;
+      adapt(coarsening, frame);
     }
   }
-  return static_cast<int>(std::lround(in.AutoReduction));
+  return in.AutoCoarsening;
+}
+
+// Past the largest reduction only the level of detail coarsens: c / r_max times the error
+// at r_max, up to MaximumInteractiveLodPixelError.
+double vtkPhaseSpaceVolumeMapper::MaximumInteractiveCoarsening() const
+{
+  const double reduction = this->MaximumInteractiveImageReduction;
+  if (this->InteractiveLodPixelError <= 0.0)
+  {
+    return reduction;
+  }
+  const double atMaximum = std::max(this->InteractiveLodPixelError, 2.0 * reduction);
+  return reduction * std::max(1.0, this->MaximumInteractiveLodPixelError / atMaximum);
+}
+
+// Coarsening c -> reduction r = min(round(c), r_max) and LOD error: a reduced frame cannot
+// show cells under 2 of its own pixels anyway, so the error is at least 2 r; beyond r_max
+// (automatic mode) it grows as c / r_max. A fixed InteractiveImageReduction is c = r.
+void vtkPhaseSpaceVolumeMapper::InteractiveLevels(
+  double coarsening, int& reduction, double& lodPixelError) const
+{
+  const int maximum = this->InteractiveImageReduction >= 1 ? this->InteractiveImageReduction
+                                                           : this->MaximumInteractiveImageReduction;
+  reduction = std::clamp(static_cast<int>(std::lround(coarsening)), 1, maximum);
+  lodPixelError = 0.0;
+  if (this->InteractiveLodPixelError > 0.0)
+  {
+    const double beyond = std::max(1.0, coarsening / maximum);
+    lodPixelError = std::min(std::max(this->InteractiveLodPixelError, 2.0 * reduction) * beyond,
+      std::max(this->MaximumInteractiveLodPixelError, this->InteractiveLodPixelError));
+  }
 }
 
 void vtkPhaseSpaceVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)
@@ -308,6 +361,7 @@ void vtkPhaseSpaceVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)
   // The new engine counts frames from 0 again.
   in.RecentInteractive.clear();
   in.AdaptedToFrame = 0;
+  in.AutoCoarsening = 1.0;
 }
 
 void vtkPhaseSpaceVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
@@ -319,7 +373,8 @@ void vtkPhaseSpaceVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
      << " InteractiveLodPixelError: " << this->InteractiveLodPixelError << "\n";
   os << indent << "InteractiveImageReduction: " << this->InteractiveImageReduction
      << " (0: automatic) MaximumInteractiveImageReduction: "
-     << this->MaximumInteractiveImageReduction << "\n";
+     << this->MaximumInteractiveImageReduction
+     << " MaximumInteractiveLodPixelError: " << this->MaximumInteractiveLodPixelError << "\n";
   os << indent << "MemoryBudgetMiB: " << this->MemoryBudgetMiB << "\n";
   os << indent << "InteractiveK: " << this->InteractiveK
      << " InteractiveGridSlices: " << this->InteractiveGridSlices << "\n";

@@ -91,19 +91,26 @@ public:
   /**
    * Interactive renders draw at 1/r of the window's resolution per axis (r x r pixels per
    * rendered pixel, each on its centre's ray) and magnify the result bilinearly, as VTK's
-   * own volume mappers do with their image sample distance. 0 (default): automatic, r
-   * follows the GPU time of the previous interactive frame so that frames take about
-   * 1 / DesiredUpdateRate seconds (r from 1 to MaximumInteractiveImageReduction, 8 by
-   * default); r >= 1: that reduction. Still renders are always full resolution.
+   * own volume mappers do with their image sample distance. r >= 1: that reduction.
+   * 0 (default): automatic. A coarsening factor c follows the GPU time of the previous
+   * interactive frames so that frames take about 1 / DesiredUpdateRate seconds; r = c up
+   * to MaximumInteractiveImageReduction (8 by default), and beyond it the level of detail
+   * coarsens instead: the LOD error, max(InteractiveLodPixelError, 2 r), is multiplied by
+   * c / r_max, up to MaximumInteractiveLodPixelError (256 by default). Still renders are
+   * always full resolution at LodPixelError.
    */
   vtkSetClampMacro(InteractiveImageReduction, int, 0, 64);
   vtkGetMacro(InteractiveImageReduction, int);
   vtkSetClampMacro(MaximumInteractiveImageReduction, int, 1, 64);
   vtkGetMacro(MaximumInteractiveImageReduction, int);
+  vtkSetClampMacro(MaximumInteractiveLodPixelError, double, 0.0, 1e6);
+  vtkGetMacro(MaximumInteractiveLodPixelError, double);
   ///@}
 
-  /// The reduction the last render used (1: full resolution).
+  /// The reduction and LOD pixel error the last render used (1 and LodPixelError for
+  /// still renders).
   int GetLastImageReduction() const;
+  double GetLastLodPixelError() const;
 
   ///@{
   /// GPU memory the k-buffer and voxel grid may take; larger images are rendered tile by
@@ -168,6 +175,7 @@ protected:
   double InteractiveLodPixelError = 8.0;
   int InteractiveImageReduction = 0;
   int MaximumInteractiveImageReduction = 8;
+  double MaximumInteractiveLodPixelError = 256.0;
   int MemoryBudgetMiB = 512;
   int Mode = EmissionAbsorption;
   int ScalarScale = Log10;
@@ -178,7 +186,9 @@ private:
   vtkPhaseSpaceVolumeMapper(const vtkPhaseSpaceVolumeMapper&) = delete;
   void operator=(const vtkPhaseSpaceVolumeMapper&) = delete;
 
-  int ChooseInteractiveReduction(double desiredUpdateRate);
+  double ChooseInteractiveCoarsening(double desiredUpdateRate);
+  double MaximumInteractiveCoarsening() const;
+  void InteractiveLevels(double coarsening, int& reduction, double& lodPixelError) const;
 
   struct vtkInternals;
   std::unique_ptr<vtkInternals> Internals;

@@ -13,7 +13,8 @@
 #                synchronisation and with the spin lock forced), and the still
 #                settings' PSNR at 128^3, 1920x1080;
 #   timing:      median frame time at 1920x1080 for 128^3 and 256^3, still (K = 16, 64
-#                slices, full resolution), interactive (K = 4, 16 slices, LOD 8 px) and
+#                slices, full resolution; also with the tets built in the geometry
+#                shader instead of the set-up pre-pass), interactive (K = 4, 16 slices, LOD 8 px) and
 #                interactive on the on-screen path at half resolution (--reduction 2, what
 #                the VTK mapper's interactive frames do).
 # DARKSHEET_HARNESS_QUICK=1 shrinks everything for a dry run on a CPU (llvmpipe).
@@ -104,13 +105,16 @@ run()
   echo "| particles | image | mode | K | slices | LOD px | reduction | median frame ms |"
   echo "|---|---|---|---|---|---|---|---|"
   for g in $grids; do
-    for mode in still interactive interactive-reduced; do
-      local k=16 s=64 lod=0 reduction=0
-      [ "$mode" != still ] && k=4 && s=16 && lod=8
+    # still-gs: the still frame with the tets built in the geometry shader instead of the
+    # set-up compute pre-pass (the default), to see what the pre-pass gains on a GPU.
+    for mode in still still-gs interactive interactive-reduced; do
+      local k=16 s=64 lod=0 reduction=0 path=""
+      case "$mode" in interactive*) k=4; s=16; lod=8 ;; esac
       [ "$mode" = interactive-reduced ] && reduction=2
+      [ "$mode" = still-gs ] && path=--geometry-shader
       local ms
       ms=$("$exe" --grid "$g" --size "$w" "$h" --k "$k" --slices "$s" --lod "$lod" --frames "$frames" \
-        --reduction "$reduction" --budget-mib "$budget" --output "$out/timing-$g-$mode.png" 2>&1 |
+        --reduction "$reduction" --budget-mib "$budget" $path --output "$out/timing-$g-$mode.png" 2>&1 |
         sed -n 's/.*median \([0-9.]*\) ms.*/\1/p')
       echo "| ${g}^3 | ${w}x${h} | $mode | $k | $s | $lod | $reduction | ${ms:-FAILED} |"
     done

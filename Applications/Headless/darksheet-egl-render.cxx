@@ -67,6 +67,7 @@ struct Options
   int BudgetMiB = 512;
   int RepeatCheck = 0;
   int Reduction = 0; ///< 0: RenderToImage; >= 1: Render() into a framebuffer (interactive path)
+  bool GeometryShader = false; ///< build the tets in the geometry shader, not the set-up pre-pass
 };
 
 [[noreturn]] void Usage(const std::string& message)
@@ -79,7 +80,9 @@ struct Options
                "       [--azimuth DEG] [--elevation DEG] [--distance BOXES] [--frames N]\n"
                "       [--reference] [--repeat-check N] [--lod PIXELS] [--budget-mib MIB]\n"
                "       [--reduction R]   (R >= 1: time the on-screen path, Render() into a\n"
-               "                          framebuffer at 1/R resolution, as interactive frames)\n";
+               "                          framebuffer at 1/R resolution, as interactive frames)\n"
+               "       [--geometry-shader]  (build the tets in the geometry shader instead of\n"
+               "                             the set-up compute pre-pass, for comparison)\n";
   std::exit(2);
 }
 
@@ -117,6 +120,7 @@ Options Parse(int argc, char* argv[])
     else if (a == "--budget-mib") o.BudgetMiB = std::stoi(next(i));
     else if (a == "--repeat-check") o.RepeatCheck = std::stoi(next(i));
     else if (a == "--reduction") o.Reduction = std::stoi(next(i));
+    else if (a == "--geometry-shader") o.GeometryShader = true;
     else if (a == "--help" || a == "-h") Usage("GPU rendering through EGL, no display needed");
     else Usage("unknown option " + a);
   }
@@ -322,6 +326,7 @@ int main(int argc, char* argv[])
   settings.LodPixelError = options.Lod;
   settings.MemoryBudgetBytes = static_cast<std::size_t>(std::max(options.BudgetMiB, 1)) << 20;
   settings.ImageReduction = std::max(options.Reduction, 1);
+  settings.SetUpPrePass = !options.GeometryShader;
   std::unique_ptr<darksheet::HostFramebuffer> onScreen;
   if (options.Reduction > 0)
   {
@@ -353,6 +358,9 @@ int main(int argc, char* argv[])
             << options.Height << ", K = " << options.K << ", LOD " << options.Lod << " px, "
             << (onScreen ? "on-screen path, reduction " + std::to_string(options.Reduction) + ", "
                          : std::string())
+            << (settings.SetUpPrePass && engine.GetCapabilities().SetUpPrePass
+                   ? "set-up pre-pass, "
+                   : "geometry shader, ")
             << stats.Tiles << " tile(s), " << stats.BytesAllocated / (1 << 20) << " MiB: median "
             << 1000.0 * frameSeconds[frameSeconds.size() / 2] << " ms\n";
   std::cerr << "darksheet-egl-render: last frame: GPU passes (ms) depth range "

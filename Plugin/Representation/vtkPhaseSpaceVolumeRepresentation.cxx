@@ -59,6 +59,11 @@ void vtkPhaseSpaceVolumeRepresentation::SetInteractiveImageReduction(int reducti
   this->Mapper->SetInteractiveImageReduction(reduction);
 }
 
+void vtkPhaseSpaceVolumeRepresentation::SetMaximumInteractiveLodPixelError(double pixels)
+{
+  this->Mapper->SetMaximumInteractiveLodPixelError(pixels);
+}
+
 void vtkPhaseSpaceVolumeRepresentation::SetMemoryBudgetMiB(int mib)
 {
   this->Mapper->SetMemoryBudgetMiB(mib);

@@ -45,6 +45,7 @@ public:
   void SetLodPixelError(double pixels);
   void SetInteractiveLodPixelError(double pixels);
   void SetInteractiveImageReduction(int reduction);
+  void SetMaximumInteractiveLodPixelError(double pixels);
   void SetMemoryBudgetMiB(int mib);
   void SetMode(int mode);
   void SetScalarScale(int scale);

@@ -1,7 +1,9 @@
 // DarkSheet GL engine (see PhaseSpaceGLEngine.h for the method in brief).
 //
-// Frame, EmissionAbsorption mode (all passes draw one GL_POINT per tet into the engine's
-// own attachment-less framebuffer of W x H; the geometry shader builds the tet):
+// Frame, EmissionAbsorption mode (the tet passes draw into the engine's own
+// attachment-less framebuffer of W x H; by default a compute pre-pass builds the tets and
+// they are drawn as rectangles, see "Set-up pre-pass"; otherwise one GL_POINT per tet, the
+// geometry shader building it):
 //  0. Clear: depth range (tmin = +inf bits, tmax = 0), event counts, overflow grid.
 //  1. Depth range (depthrange.frag): atomicMin/atomicMax of the chord ends per pixel, and
 //     atomic counts of the events per depth bin. Order independent and race free
@@ -18,11 +20,14 @@
 //
 // Rules (what the passes agree on, so that the GPU matches the CPU reference):
 //  - Rays: through pixel centres, the CPU's CameraFrame/RayThrough, in eye-relative
-//    camera coordinates (the eye is subtracted in double in the geometry shader, so float
-//    precision follows the distance to the eye, not the coordinates' magnitude).
-//  - A tet is rasterised through its front faces only (tet.geom): exactly one fragment per
-//    pixel whose centre ray enters it. Degenerate rays lying in a face plane are treated
-//    as missing the tet (the CPU breaks that tie differently; tests avoid such views).
+//    camera coordinates (the eye is subtracted in double when the tet is built,
+//    tetsetup.glsl, so float precision follows the distance to the eye, not the
+//    coordinates' magnitude).
+//  - A tet is rasterised through the rectangle of pixel centres its projection may contain
+//    (default, GPURenderSettings::RectangleCoverage) or through its front faces only
+//    (tet.geom): one fragment per pixel whose centre ray may enter it, the fragment's exact
+//    ray test deciding. Degenerate rays lying in a face plane are treated as missing the
+//    tet (the CPU breaks that tie differently; tests avoid such views).
 //  - The voxel grid's slice s of a pixel is [end(s-1), end(s)), end(-1) = tmin, the last
 //    slice ending exactly at tmax, with the ends placed at equal shares of a mix (90 : 10)
 //    of the pixel's event distribution (in DS_HIST_BINS = 64 depth bins over the mesh's depth range, common.glsl) and

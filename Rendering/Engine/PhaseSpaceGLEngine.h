@@ -7,8 +7,9 @@
 //
 // The method (see the .cxx for details and why each step is correct):
 //  1. Depth-range pass: per pixel the nearest entry and farthest exit of any tet.
-//  2. Single-pass k-buffer: every tet is rasterised (its front faces, from a geometry
-//     shader that builds the tet from the particle buffer for Lagrangian meshes); each
+//  2. Single-pass k-buffer: every tet is rasterised (the rectangle of pixel centres it may
+//     cover, built by a compute pre-pass from the particle buffer for Lagrangian meshes, or
+//     by a geometry shader); each
 //     fragment computes the exact ray/tet chord [t_in, t_out] and inserts the two events
 //     (t_in, +rho), (t_out, -rho) into the pixel's sorted list of the k nearest events,
 //     inside a per-pixel critical section (fragment-shader interlock where the GPU has

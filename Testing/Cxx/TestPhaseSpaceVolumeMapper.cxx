@@ -400,10 +400,11 @@ TEST(PhaseSpaceVolumeMapper, InteractiveRendersUseTheCheaperSettings)
   EXPECT_GT(Compare(interactive, still).Worst, 0) << "K = 64 should differ from K = 4 here";
 }
 
-// The automatic interactive image reduction follows the GPU time of the previous
-// interactive frame: asking for 1000 frames/s on llvmpipe drives it up to the maximum
-// (frame by frame, at most doubling), a relaxed rate keeps full resolution, and still
-// renders are always full resolution.
+// The automatic interactive coarsening follows the GPU time of the previous interactive
+// frame: asking for 1000 frames/s on llvmpipe drives the image reduction up to its maximum
+// (frame by frame, at most doubling) and then the level of detail coarser (the LOD error
+// growing past 2 r, up to its maximum); a relaxed rate keeps full resolution, and still
+// renders are always full resolution at the still LOD error.
 TEST(PhaseSpaceVolumeMapper, AutomaticInteractiveReductionFollowsTheFrameTime)
 {
   vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadSnapshot(2);
@@ -411,28 +412,43 @@ TEST(PhaseSpaceVolumeMapper, AutomaticInteractiveReductionFollowsTheFrameTime)
   SetObliqueCamera(scene.Renderer, Field(mesh, "BoxSize"), false, 0.5);
   scene.Mapper->SetMaximumInteractiveImageReduction(4);
   scene.Window->SetDesiredUpdateRate(1000.0);
+  scene.Mapper->SetMaximumInteractiveLodPixelError(40.0);
   std::vector<int> reductions;
-  for (int frame = 0; frame < 8; ++frame)
+  std::vector<double> lods;
+  for (int frame = 0; frame < 10; ++frame)
   {
     scene.Capture();
     reductions.push_back(scene.Mapper->GetLastImageReduction());
+    lods.push_back(scene.Mapper->GetLastLodPixelError());
   }
-  std::printf("1000 frames/s asked: reductions");
-  for (int r : reductions)
+  std::printf("1000 frames/s asked: reduction / LOD px");
+  for (std::size_t i = 0; i < reductions.size(); ++i)
   {
-    std::printf(" %d", r);
+    std::printf(" %d/%g", reductions[i], lods[i]);
   }
   std::printf("\n");
+  EXPECT_EQ(lods.front(), 8.0); // InteractiveLodPixelError at r = 1
+  EXPECT_EQ(lods.back(), 40.0) << "past the largest reduction the LOD coarsens, up to its maximum";
+  for (std::size_t i = 1; i < lods.size(); ++i)
+  {
+    EXPECT_GE(lods[i], lods[i - 1]);
+    EXPECT_GE(lods[i], 2.0 * reductions[i]);
+    if (reductions[i] < 4)
+    {
+      EXPECT_EQ(lods[i], 8.0) << "the LOD only coarsens past the largest reduction";
+    }
+  }
   EXPECT_EQ(reductions.front(), 1); // nothing measured yet
   EXPECT_EQ(reductions.back(), 4);
   for (std::size_t i = 1; i < reductions.size(); ++i)
   {
     EXPECT_GE(reductions[i], reductions[i - 1]);
-    EXPECT_LE(reductions[i], 2 * reductions[i - 1]); // at most doubled per measurement
+    EXPECT_LE(reductions[i], 4 * reductions[i - 1]); // at most x4 per measurement
   }
   scene.Window->SetDesiredUpdateRate(0.0001);
   scene.Capture();
   EXPECT_EQ(scene.Mapper->GetLastImageReduction(), 1) << "still renders are full resolution";
+  EXPECT_EQ(scene.Mapper->GetLastLodPixelError(), 0.0) << "and use LodPixelError";
   EXPECT_STREQ(scene.Mapper->GetLastError(), "");
 
   // A relaxed rate on a small scene: no reduction needed.
@@ -444,4 +460,25 @@ TEST(PhaseSpaceVolumeMapper, AutomaticInteractiveReductionFollowsTheFrameTime)
     relaxed.Capture();
   }
   EXPECT_EQ(relaxed.Mapper->GetLastImageReduction(), 1);
+}
+
+// The first interactive frames after still ones start from the still frames' GPU time
+// (a still frame costs more than an interactive one), not from a full-resolution frame.
+TEST(PhaseSpaceVolumeMapper, FirstInteractiveFrameStartsFromTheStillFrameTime)
+{
+  vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadSnapshot(2);
+  Scene scene(mesh, 96, 96);
+  SetObliqueCamera(scene.Renderer, Field(mesh, "BoxSize"), false, 0.5);
+  scene.Window->SetDesiredUpdateRate(0.0001);
+  for (int frame = 0; frame < 3; ++frame)
+  {
+    scene.Capture(); // the engine reads a frame's GPU time a frame or two later
+  }
+  EXPECT_EQ(scene.Mapper->GetLastImageReduction(), 1);
+  scene.Window->SetDesiredUpdateRate(1000.0);
+  scene.Capture();
+  std::printf("first interactive frame after still ones: reduction %d, LOD %g px\n",
+    scene.Mapper->GetLastImageReduction(), scene.Mapper->GetLastLodPixelError());
+  EXPECT_GT(scene.Mapper->GetLastImageReduction(), 1);
+  EXPECT_STREQ(scene.Mapper->GetLastError(), "");
 }

@@ -124,6 +124,7 @@ if not (0.2 < fraction and (lit > 250).mean() < 0.2):
     status = 1
 # The scale settings of the panel reach the mapper.
 display.InteractiveImageReduction = 3
+display.MaximumInteractiveLodPixelError = 64.0
 display.InteractiveLodPixelError = 12.0
 display.LodPixelError = 2.0
 display.MemoryBudgetMiB = 256
@@ -132,7 +133,7 @@ Render(view)
 # PrintSelf is virtual: read the settings from what it prints.
 printed = str(active)
 expected = ["InteractiveImageReduction: 3 ", "InteractiveLodPixelError: 12", "LodPixelError: 2 ",
-            "MemoryBudgetMiB: 256"]
+            "MemoryBudgetMiB: 256", "MaximumInteractiveLodPixelError: 64"]
 missing = [e for e in expected if e not in printed]
 print("mapper scale settings missing from its PrintSelf:", missing)
 if missing:
