@@ -13,8 +13,8 @@
 // MeanDensity and spacing box/n) by
 //   - vtkPhaseSpaceVolumeMapper at K = 4, 8, 16, 32, 64 grid slices, TF on log10(Density);
 //   - ("ours-interactive", only when asked for) the same mapper's interactive frames, with
-//     the render window's DesiredUpdateRate at --interactive-rate: its defaults and
-//     automatic coarsening, timed after --frames frames to settle;
+//     the render window's DesiredUpdateRate at --interactive-rate after the still warm-up
+//     frame: its defaults and automatic coarsening, timed after --frames frames to settle;
 //   - vtkProjectedTetrahedraMapper (the factory gives vtkOpenGLProjectedTetrahedraMapper),
 //   - vtkUnstructuredGridVolumeRayCastMapper (Bunyk ray casting, homogeneous integrator),
 //   - ParaView's "Resample To Image" route: vtkResampleToImage to 128^3 (probing the cell
@@ -242,12 +242,6 @@ int RunChild(const Options& o)
     ours->SetK(o.K);
     ours->SetGridSlices(64);
     mapper = ours;
-    if (interactive)
-    {
-      // What a ParaView user gets while dragging: the mapper's interactive defaults, with
-      // its automatic coarsening aiming at 1 / DesiredUpdateRate seconds per frame.
-      window->SetDesiredUpdateRate(o.InteractiveRate);
-    }
   }
   else if (o.Child == "pt")
   {
@@ -315,8 +309,11 @@ int RunChild(const Options& o)
   Say("FIRST " + std::to_string(first));
   if (interactive)
   {
-    // The automatic coarsening adapts to the GPU times of the previous frames: let it
-    // settle before the timed frames.
+    // What a ParaView user gets while dragging after the still render of the loaded data:
+    // the mapper's interactive defaults, its automatic coarsening aiming at
+    // 1 / DesiredUpdateRate seconds per frame. It adapts to the GPU times of the previous
+    // frames: let it settle before the timed frames.
+    window->SetDesiredUpdateRate(o.InteractiveRate);
     for (int f = 0; f < o.Frames; ++f)
     {
       Say("SETTLE " + std::to_string(frame()));

@@ -267,7 +267,8 @@ double vtkPhaseSpaceVolumeMapper::GetLastLodPixelError() const
 // GPU time t of an interactive frame rendered at c' moves c to c' sqrt(t / target), at most
 // halving it or multiplying it by 4 per measurement (t goes about as 1 / c^2 while the
 // reduction acts, less steeply through the level of detail, so the square root damps the
-// step), between 1 and the c at which both maxima are reached. Before any interactive
+// step), between 1 and the c at which both maxima are reached; the target is 90 % of
+// 1 / DesiredUpdateRate. Before any interactive
 // frame is measured, the first interactive frames start from the last measured frame
 // (usually a still one, which costs more: a safe start) as if it had c = 1, instead of
 // spending a full-resolution frame to find out.
@@ -278,8 +279,10 @@ double vtkPhaseSpaceVolumeMapper::ChooseInteractiveCoarsening(double desiredUpda
     return this->InteractiveImageReduction;
   }
   vtkInternals& in = *this->Internals;
+  in.Engine->PollFrameTime(); // the frame just drawn, if the GPU is done with it
   const darksheet::GPUFrameStats& stats = in.Engine->GetLastFrameStats();
-  const double target = 1000.0 / std::max(desiredUpdateRate, 1e-3);
+  // 90 % of the frame time asked for, so that frame-to-frame variation stays within it.
+  const double target = 0.9 * 1000.0 / std::max(desiredUpdateRate, 1e-3);
   auto adapt = [&](double coarsening, std::uint64_t frame)
   {
     const double scale = std::clamp(std::sqrt(stats.MilliSeconds / target), 0.5, 4.0);
@@ -290,9 +293,11 @@ double vtkPhaseSpaceVolumeMapper::ChooseInteractiveCoarsening(double desiredUpda
   {
     return in.AutoCoarsening;
   }
-  if (in.AdaptedToFrame == 0 && in.RecentInteractive.empty())
+  if (in.AdaptedToFrame == 0 &&
+    std::none_of(in.RecentInteractive.begin(), in.RecentInteractive.end(),
+      [&](const auto& recent) { return recent.first == stats.MilliSecondsFrameNumber; }))
   {
-    adapt(1.0, stats.MilliSecondsFrameNumber);
+    adapt(1.0, stats.MilliSecondsFrameNumber); // a still frame: the start
   }
   for (const auto& [frame, coarsening] : in.RecentInteractive)
   {

@@ -2077,6 +2077,28 @@ void PhaseSpaceGLEngine::Internals::ReleaseUnneeded(
   }
 }
 
+bool PhaseSpaceGLEngine::PollFrameTime()
+{
+  Internals& d = *this->Impl;
+  if (!d.TimerPending)
+  {
+    return false;
+  }
+  GLint available = 0;
+  glGetQueryObjectiv(d.Timers[1], GL_QUERY_RESULT_AVAILABLE, &available);
+  if (!available)
+  {
+    return false;
+  }
+  GLuint64 t0 = 0, t1 = 0;
+  glGetQueryObjectui64v(d.Timers[0], GL_QUERY_RESULT, &t0);
+  glGetQueryObjectui64v(d.Timers[1], GL_QUERY_RESULT, &t1);
+  d.Stats.MilliSeconds = static_cast<double>(t1 - t0) * 1e-6;
+  d.Stats.MilliSecondsFrameNumber = d.TimerFrameNumber;
+  d.TimerPending = false;
+  return true;
+}
+
 bool PhaseSpaceGLEngine::Render(const GPURenderSettings& settings, std::string& error)
 {
   Internals& d = *this->Impl;
@@ -2090,21 +2112,7 @@ bool PhaseSpaceGLEngine::Render(const GPURenderSettings& settings, std::string& 
     return false;
   }
   DrainErrors();
-  // The previous frame's GPU time, if it is ready (never waits).
-  if (d.TimerPending)
-  {
-    GLint available = 0;
-    glGetQueryObjectiv(d.Timers[1], GL_QUERY_RESULT_AVAILABLE, &available);
-    if (available)
-    {
-      GLuint64 t0 = 0, t1 = 0;
-      glGetQueryObjectui64v(d.Timers[0], GL_QUERY_RESULT, &t0);
-      glGetQueryObjectui64v(d.Timers[1], GL_QUERY_RESULT, &t1);
-      d.Stats.MilliSeconds = static_cast<double>(t1 - t0) * 1e-6;
-      d.Stats.MilliSecondsFrameNumber = d.TimerFrameNumber;
-      d.TimerPending = false;
-    }
-  }
+  this->PollFrameTime();
   ++d.Stats.FrameNumber;
   bool ok = true;
   {

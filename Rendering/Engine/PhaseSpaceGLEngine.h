@@ -186,6 +186,11 @@ public:
   /// could not render (not initialised, over the memory budget, GL error).
   bool Render(const GPURenderSettings& settings, std::string& error);
 
+  /// Reads the last Render() frame's GPU time into GetLastFrameStats().MilliSeconds if the
+  /// GPU has finished it (never waits; Render() does this first too). True if it did. Lets
+  /// a caller adapt the next frame to the one just drawn. Needs the context current.
+  bool PollFrameTime();
+
   /// Renders offscreen into the engine's own framebuffer and reads back: RGBA
   /// (premultiplied, EmissionAbsorption) or ColumnDensity, rows bottom to top.
   bool RenderToImage(const GPURenderSettings& settings, Image& image, std::string& error);

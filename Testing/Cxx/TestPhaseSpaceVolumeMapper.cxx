@@ -427,7 +427,7 @@ TEST(PhaseSpaceVolumeMapper, AutomaticInteractiveReductionFollowsTheFrameTime)
     std::printf(" %d/%g", reductions[i], lods[i]);
   }
   std::printf("\n");
-  EXPECT_EQ(lods.front(), 8.0); // InteractiveLodPixelError at r = 1
+  EXPECT_EQ(lods.front(), 8.0); // InteractiveLodPixelError until r reaches its maximum
   EXPECT_EQ(lods.back(), 40.0) << "past the largest reduction the LOD coarsens, up to its maximum";
   for (std::size_t i = 1; i < lods.size(); ++i)
   {
@@ -438,7 +438,6 @@ TEST(PhaseSpaceVolumeMapper, AutomaticInteractiveReductionFollowsTheFrameTime)
       EXPECT_EQ(lods[i], 8.0) << "the LOD only coarsens past the largest reduction";
     }
   }
-  EXPECT_EQ(reductions.front(), 1); // nothing measured yet
   EXPECT_EQ(reductions.back(), 4);
   for (std::size_t i = 1; i < reductions.size(); ++i)
   {
