@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -243,6 +244,35 @@ inline double Sum(const std::vector<float>& values)
     sum += v;
   }
   return sum;
+}
+
+/// Settings of one frame: size, mode, k-buffer depth and grid slices (the rest default).
+inline GPURenderSettings Settings(int w, int h, RenderMode mode, int k, int slices = 64)
+{
+  GPURenderSettings s;
+  s.Width = w;
+  s.Height = h;
+  s.Mode = mode;
+  s.K = k;
+  s.GridSlices = slices;
+  return s;
+}
+
+/// RenderToImage, failing the test (with the engine's message) when it fails.
+inline Image RenderImage(PhaseSpaceGLEngine& engine, const GPURenderSettings& s)
+{
+  Image image;
+  std::string error;
+  EXPECT_TRUE(engine.RenderToImage(s, image, error)) << error;
+  return image;
+}
+
+/// Bit-identical colour and column density.
+inline bool Identical(const Image& a, const Image& b)
+{
+  return a.RGBA.size() == b.RGBA.size() && a.ColumnDensity.size() == b.ColumnDensity.size() &&
+    std::memcmp(a.RGBA.data(), b.RGBA.data(), a.RGBA.size() * sizeof(glm::vec4)) == 0 &&
+    std::memcmp(a.ColumnDensity.data(), b.ColumnDensity.data(), a.ColumnDensity.size() * sizeof(float)) == 0;
 }
 
 inline double Seconds(std::chrono::steady_clock::time_point since)

@@ -28,25 +28,6 @@ Image Reference(const TetMeshView& mesh, const Camera& camera, const TransferFun
   return RenderReference(mesh, camera, tf, rs);
 }
 
-GPURenderSettings Settings(int w, int h, RenderMode mode, int k, int slices = 64)
-{
-  GPURenderSettings s;
-  s.Width = w;
-  s.Height = h;
-  s.Mode = mode;
-  s.K = k;
-  s.GridSlices = slices;
-  return s;
-}
-
-Image RenderGPU(PhaseSpaceGLEngine& engine, const GPURenderSettings& s)
-{
-  Image image;
-  std::string error;
-  EXPECT_TRUE(engine.RenderToImage(s, image, error)) << error;
-  return image;
-}
-
 /// max |gpu - cpu| / max |cpu| over pixels, and the relative difference of the sums.
 void ColumnError(const Image& gpu, const Image& cpu, double& maxRelative, double& sumRelative)
 {
@@ -93,7 +74,7 @@ TEST(GLEngine, SyntheticMatchesReferenceWhenKCoversDepthComplexity)
       }
       const Image cpu = Reference(mesh.View(), scene.Cam, tf, 96, 80, mode);
       const auto start = std::chrono::steady_clock::now();
-      const Image gpu = RenderGPU(*engine, Settings(96, 80, mode, 256, 32));
+      const Image gpu = RenderImage(*engine, Settings(96, 80, mode, 256, 32));
       const double seconds = Seconds(start);
       const GPUFrameStats& stats = engine->GetLastFrameStats();
       double maxRel = 0, sumRel = 0;
@@ -140,7 +121,7 @@ TEST(GLEngine, SyntheticSmallKErrorIsBoundedAndColumnExact)
   {
     GPURenderSettings s = Settings(96, 80, RenderMode::EmissionAbsorption, k, 32);
     s.ColumnFromEvents = true;
-    const Image gpu = RenderGPU(*engine, s);
+    const Image gpu = RenderImage(*engine, s);
     const ImageError e = CompareRGBA(gpu, cpu);
     double maxRel = 0, sumRel = 0;
     ColumnError(gpu, cpu, maxRel, sumRel);
@@ -192,7 +173,7 @@ TEST(GLEngine, SnapshotsMatchReferenceBothPaths)
         }
         engine->SetCamera(camera);
         const auto start = std::chrono::steady_clock::now();
-        const Image gpu = RenderGPU(*engine, Settings(64, 64, RenderMode::EmissionAbsorption, k));
+        const Image gpu = RenderImage(*engine, Settings(64, 64, RenderMode::EmissionAbsorption, k));
         const double seconds = Seconds(start);
         const GPUFrameStats& stats = engine->GetLastFrameStats();
         const ImageError e = CompareRGBA(gpu, cpu);
@@ -231,7 +212,7 @@ TEST(GLEngine, SnapshotErrorVersusK)
   {
     GPURenderSettings s = Settings(96, 96, RenderMode::EmissionAbsorption, k, 64);
     s.ColumnFromEvents = true;
-    const Image gpu = RenderGPU(*engine, s);
+    const Image gpu = RenderImage(*engine, s);
     const ImageError e = CompareRGBA(gpu, cpu);
     double maxRel = 0, sumRel = 0;
     ColumnError(gpu, cpu, maxRel, sumRel);
@@ -245,7 +226,7 @@ TEST(GLEngine, SnapshotErrorVersusK)
   std::printf("K = 16, grid slices varied\n   S   max|err|  mean|err|   PSNR  within1/255   GPU ms\n");
   for (int slices : { 16, 64, 256 })
   {
-    const Image gpu = RenderGPU(*engine, Settings(96, 96, RenderMode::EmissionAbsorption, 16, slices));
+    const Image gpu = RenderImage(*engine, Settings(96, 96, RenderMode::EmissionAbsorption, 16, slices));
     const ImageError e = CompareRGBA(gpu, cpu);
     std::printf("%4d  %9.2e  %9.2e  %5.1f  %11.5f  %8.0f\n", slices, e.MaxAbs, e.MeanAbs, e.PSNR,
       e.FractionWithin1Of255, engine->GetLastFrameStats().MilliSeconds);
@@ -264,7 +245,7 @@ TEST(GLEngine, ParallelColumnDensitySumsToMass)
     SetMesh(*engine, mesh);
     const Camera camera = MakeCamera(glm::dvec3(0.5), { 0.3, -0.5, 0.81 }, 3.0, true, 0.9, 30.0, { 1, 0, 0 });
     engine->SetCamera(camera);
-    const Image gpu = RenderGPU(*engine, Settings(90, 70, RenderMode::ColumnDensity, 1));
+    const Image gpu = RenderImage(*engine, Settings(90, 70, RenderMode::ColumnDensity, 1));
     const Image cpu = Reference(mesh.View(), camera, TransferFunction(), 90, 70, RenderMode::ColumnDensity);
     const double pixel = 2.0 * 0.9 / 70;
     const double mass = Sum(gpu.ColumnDensity) * pixel * pixel;
@@ -298,7 +279,7 @@ TEST(GLEngine, ParallelColumnDensitySumsToMass)
       const Camera camera = MakeCamera(glm::dvec3(0.5 * box), d, 3.0 * box, true, 1.1 * box, 30.0, { 1, 0, 0 });
       engine->SetCamera(camera);
       const auto start = std::chrono::steady_clock::now();
-      const Image gpu = RenderGPU(*engine, Settings(41, 35, RenderMode::ColumnDensity, 1));
+      const Image gpu = RenderImage(*engine, Settings(41, 35, RenderMode::ColumnDensity, 1));
       const double seconds = Seconds(start);
       const double pixel = 2.0 * 1.1 * box / 35;
       const double mass = Sum(gpu.ColumnDensity) * pixel * pixel;
@@ -325,13 +306,13 @@ TEST(GLEngine, RepeatedFramesAreIdentical)
   engine->SetTransferFunction(SyntheticTransferFunction());
   engine->SetCamera(SyntheticScenes()[0].Cam);
   const GPURenderSettings s = Settings(80, 64, RenderMode::EmissionAbsorption, 4, 16);
-  const Image first = RenderGPU(*engine, s);
+  const Image first = RenderImage(*engine, s);
   EXPECT_GT(engine->GetLastFrameStats().EventsOverflowed, 0u);
   const bool ordered = engine->GetCapabilities().KBufferSynchronisation != "atomic spin lock" ||
     engine->GetCapabilities().Renderer.find("llvmpipe") != std::string::npos;
   for (int i = 1; i < 10; ++i)
   {
-    const Image again = RenderGPU(*engine, s);
+    const Image again = RenderImage(*engine, s);
     if (ordered)
     {
       EXPECT_EQ(0, std::memcmp(first.RGBA.data(), again.RGBA.data(), first.RGBA.size() * 16)) << i;
@@ -394,7 +375,7 @@ TEST(GLEngine, OpaqueDepthStopsRays)
     GPURenderSettings s = Settings(w, h, RenderMode::EmissionAbsorption, 256, 32);
     s.OpaqueDepthTexture = texture;
     s.OpaqueViewProjection = viewProjection;
-    const Image gpu = RenderGPU(*engine, s);
+    const Image gpu = RenderImage(*engine, s);
     glDeleteTextures(1, &texture);
 
     // CPU: the events of every tet along each pixel ray, cut at the plane.
@@ -449,7 +430,7 @@ TEST(GLEngine, RenderBlendsIntoHostFramebufferAndRestoresState)
   engine->SetTransferFunction(SyntheticTransferFunction());
   engine->SetCamera(SyntheticScenes()[0].Cam);
   const int w = 64, h = 48, ox = 10, oy = 7, fw = 90, fh = 70;
-  const Image offscreen = RenderGPU(*engine, Settings(w, h, RenderMode::EmissionAbsorption, 128, 32));
+  const Image offscreen = RenderImage(*engine, Settings(w, h, RenderMode::EmissionAbsorption, 128, 32));
 
   GLuint hostProgram = 0, vao = 0, ssbo = 0;
   HostFramebuffer host(fw, fh);
@@ -553,11 +534,11 @@ TEST(GLEngine, ResizesAndRepeatedRenders)
   engine->SetTransferFunction(tf);
   const Camera camera = SyntheticScenes()[1].Cam;
   engine->SetCamera(camera);
-  const Image small = RenderGPU(*engine, Settings(40, 30, RenderMode::EmissionAbsorption, 64, 16));
+  const Image small = RenderImage(*engine, Settings(40, 30, RenderMode::EmissionAbsorption, 64, 16));
   const std::size_t smallBytes = engine->GetLastFrameStats().BytesAllocated;
-  const Image big = RenderGPU(*engine, Settings(100, 75, RenderMode::EmissionAbsorption, 64, 16));
+  const Image big = RenderImage(*engine, Settings(100, 75, RenderMode::EmissionAbsorption, 64, 16));
   const std::size_t bigBytes = engine->GetLastFrameStats().BytesAllocated;
-  const Image smallAgain = RenderGPU(*engine, Settings(40, 30, RenderMode::EmissionAbsorption, 64, 16));
+  const Image smallAgain = RenderImage(*engine, Settings(40, 30, RenderMode::EmissionAbsorption, 64, 16));
   EXPECT_EQ(0, std::memcmp(small.RGBA.data(), smallAgain.RGBA.data(), small.RGBA.size() * 16));
   EXPECT_GT(bigBytes, smallBytes);
   EXPECT_EQ(engine->GetLastFrameStats().BytesAllocated, smallBytes);
@@ -566,7 +547,7 @@ TEST(GLEngine, ResizesAndRepeatedRenders)
   // Geometry replaced between frames.
   const Mesh other = RandomMesh(150, 10, 0.2);
   SetMesh(*engine, other);
-  EXPECT_GE(CompareRGBA(RenderGPU(*engine, Settings(40, 30, RenderMode::EmissionAbsorption, 64, 16)),
+  EXPECT_GE(CompareRGBA(RenderImage(*engine, Settings(40, 30, RenderMode::EmissionAbsorption, 64, 16)),
               Reference(other.View(), camera, tf, 40, 30, RenderMode::EmissionAbsorption)).FractionWithin1Of255, 0.999);
   engine->ReleaseGraphicsResources();
 }

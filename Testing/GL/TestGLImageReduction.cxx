@@ -35,12 +35,7 @@ glm::vec4 Bilinear(const Image& image, glm::dvec2 q)
 
 GPURenderSettings Settings(int w, int h)
 {
-  GPURenderSettings s;
-  s.Width = w;
-  s.Height = h;
-  s.K = 64;
-  s.GridSlices = 32;
-  return s;
+  return dstest::Settings(w, h, RenderMode::EmissionAbsorption, 64, 32);
 }
 
 } // namespace

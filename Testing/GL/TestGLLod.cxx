@@ -76,21 +76,9 @@ void SetMesh(PhaseSpaceGLEngine& engine, const LagrangianMesh& m)
 
 GPURenderSettings Settings(int size, RenderMode mode, double lodPixelError)
 {
-  GPURenderSettings s;
-  s.Width = s.Height = size;
-  s.Mode = mode;
-  s.K = 64;
-  s.GridSlices = 32;
+  GPURenderSettings s = dstest::Settings(size, size, mode, 64, 32);
   s.LodPixelError = lodPixelError;
   return s;
-}
-
-Image Render(PhaseSpaceGLEngine& engine, const GPURenderSettings& s)
-{
-  Image image;
-  std::string error;
-  EXPECT_TRUE(engine.RenderToImage(s, image, error)) << error;
-  return image;
 }
 
 std::string Levels(const GPUFrameStats& stats)
@@ -140,11 +128,11 @@ TEST(GLLod, ZeroPixelErrorIsFullResolution)
   defaults.Width = defaults.Height = 48;
   defaults.K = 64;
   defaults.GridSlices = 32;
-  const Image a = Render(*engine, defaults);
-  const Image b = Render(*engine, s);
+  const Image a = RenderImage(*engine, defaults);
+  const Image b = RenderImage(*engine, s);
   const GPUFrameStats stats = engine->GetLastFrameStats();
   s.LodPixelError = -1.0;
-  const Image c = Render(*engine, s);
+  const Image c = RenderImage(*engine, s);
   const bool same = std::memcmp(a.RGBA.data(), b.RGBA.data(), a.RGBA.size() * 16) == 0 &&
     std::memcmp(a.RGBA.data(), c.RGBA.data(), a.RGBA.size() * 16) == 0 &&
     std::memcmp(a.ColumnDensity.data(), b.ColumnDensity.data(), a.ColumnDensity.size() * 4) == 0;
@@ -172,7 +160,7 @@ TEST(GLLod, MassIsConserved)
     const double pixelArea = std::pow(2.0 * camera.ParallelScale / size, 2);
     auto mass = [&](double error)
     {
-      return Sum(Render(*engine, Settings(size, RenderMode::ColumnDensity, error)).ColumnDensity) *
+      return Sum(RenderImage(*engine, Settings(size, RenderMode::ColumnDensity, error)).ColumnDensity) *
         pixelArea;
     };
     const double full = mass(0.0);
@@ -208,12 +196,12 @@ TEST(GLLod, ImageErrorAgainstFullResolution)
     engine->SetTransferFunction(DefaultTransferFunction(m->MeanDensity, m->Box[0] / m->Dims[0]));
     engine->SetCamera(PerspectiveView(*m));
     const int size = 64;
-    const Image full = Render(*engine, Settings(size, RenderMode::EmissionAbsorption, 0.0));
+    const Image full = RenderImage(*engine, Settings(size, RenderMode::EmissionAbsorption, 0.0));
     std::printf("%s, %d^2 perspective, K 64:\n", m->Name, size);
     for (double error : { 1e-9, 4.0, 8.0, 16.0, 32.0 })
     {
       const auto start = std::chrono::steady_clock::now();
-      const Image lod = Render(*engine, Settings(size, RenderMode::EmissionAbsorption, error));
+      const Image lod = RenderImage(*engine, Settings(size, RenderMode::EmissionAbsorption, error));
       const double seconds = Seconds(start);
       const GPUFrameStats& stats = engine->GetLastFrameStats();
       const ImageError e = CompareRGBA(lod, full);
@@ -244,13 +232,13 @@ TEST(GLLod, TiledEqualsUntiled)
     engine->SetTransferFunction(DefaultTransferFunction(m->MeanDensity, m->Box[0] / m->Dims[0]));
     engine->SetCamera(PerspectiveView(*m));
     GPURenderSettings s = Settings(64, RenderMode::EmissionAbsorption, 16.0);
-    const Image whole = Render(*engine, s);
+    const Image whole = RenderImage(*engine, s);
     const std::string wholeLevels = Levels(engine->GetLastFrameStats());
     GPURenderSettings none = s;
     none.Width = none.Height = 0;
     const std::size_t fixed = engine->EstimateBytes(none, true);
     s.MemoryBudgetBytes = fixed + (engine->EstimateBytes(s, true) - fixed) / 6;
-    const Image tiled = Render(*engine, s);
+    const Image tiled = RenderImage(*engine, s);
     const GPUFrameStats& stats = engine->GetLastFrameStats();
     const bool same =
       std::memcmp(whole.RGBA.data(), tiled.RGBA.data(), whole.RGBA.size() * 16) == 0;

@@ -19,39 +19,17 @@ using namespace dstest;
 namespace
 {
 
-GPURenderSettings Settings(int w, int h, RenderMode mode, int k, int slices)
-{
-  GPURenderSettings s;
-  s.Width = w;
-  s.Height = h;
-  s.Mode = mode;
-  s.K = k;
-  s.GridSlices = slices;
-  return s;
-}
-
-Image Render(PhaseSpaceGLEngine& engine, const GPURenderSettings& s)
-{
-  Image image;
-  std::string error;
-  EXPECT_TRUE(engine.RenderToImage(s, image, error)) << error;
-  return image;
-}
-
 /// Renders with the geometry shader and with the pre-pass; both must agree bit for bit,
 /// and the frame must not be empty (so the comparison means something).
 void ExpectSameAsGeometryShader(PhaseSpaceGLEngine& engine, GPURenderSettings s, const char* what)
 {
   s.SetUpPrePass = false;
-  const Image reference = Render(engine, s);
+  const Image reference = RenderImage(engine, s);
   const GPUFrameStats referenceStats = engine.GetLastFrameStats();
   s.SetUpPrePass = true;
-  const Image image = Render(engine, s);
+  const Image image = RenderImage(engine, s);
   const GPUFrameStats& stats = engine.GetLastFrameStats();
-  const bool same = image.RGBA.size() == reference.RGBA.size() &&
-    std::memcmp(image.RGBA.data(), reference.RGBA.data(), image.RGBA.size() * sizeof(glm::vec4)) == 0 &&
-    std::memcmp(image.ColumnDensity.data(), reference.ColumnDensity.data(),
-      image.ColumnDensity.size() * sizeof(float)) == 0;
+  const bool same = Identical(image, reference);
   const double mass = Sum(image.ColumnDensity);
   std::printf("%-48s tiles %d, fragments %zu, column sum %.6g, identical %s\n", what, stats.Tiles,
     stats.FragmentsTotal, mass, same ? "yes" : "no");

@@ -14,17 +14,6 @@ using namespace dstest;
 namespace
 {
 
-GPURenderSettings Settings(int w, int h, RenderMode mode, int k, int slices)
-{
-  GPURenderSettings s;
-  s.Width = w;
-  s.Height = h;
-  s.Mode = mode;
-  s.K = k;
-  s.GridSlices = slices;
-  return s;
-}
-
 /// A budget that leaves room for about 1/`parts` of the image's per-pixel buffers.
 std::size_t BudgetForParts(const PhaseSpaceGLEngine& engine, GPURenderSettings s, bool offscreen,
   int parts)
@@ -35,31 +24,16 @@ std::size_t BudgetForParts(const PhaseSpaceGLEngine& engine, GPURenderSettings s
   return fixed + (whole - fixed) / parts;
 }
 
-Image Render(PhaseSpaceGLEngine& engine, const GPURenderSettings& s)
-{
-  Image image;
-  std::string error;
-  EXPECT_TRUE(engine.RenderToImage(s, image, error)) << error;
-  return image;
-}
-
-bool Identical(const Image& a, const Image& b)
-{
-  return a.RGBA.size() == b.RGBA.size() && a.ColumnDensity.size() == b.ColumnDensity.size() &&
-    std::memcmp(a.RGBA.data(), b.RGBA.data(), a.RGBA.size() * sizeof(glm::vec4)) == 0 &&
-    std::memcmp(a.ColumnDensity.data(), b.ColumnDensity.data(), a.ColumnDensity.size() * 4) == 0;
-}
-
 /// Renders whole and tiled (budget for ~1/parts of the pixels) and compares.
 void ExpectTiledIdentical(PhaseSpaceGLEngine& engine, const GPURenderSettings& whole,
   int parts, const char* what)
 {
-  const Image reference = Render(engine, whole);
+  const Image reference = RenderImage(engine, whole);
   const GPUFrameStats wholeStats = engine.GetLastFrameStats();
   EXPECT_EQ(wholeStats.Tiles, 1) << what;
   GPURenderSettings tiled = whole;
   tiled.MemoryBudgetBytes = BudgetForParts(engine, whole, true, parts);
-  const Image image = Render(engine, tiled);
+  const Image image = RenderImage(engine, tiled);
   const GPUFrameStats& stats = engine.GetLastFrameStats();
   const bool same = Identical(image, reference);
   std::printf("%-40s tiles %d, bytes %zu (budget %zu, untiled %zu), identical %s\n", what,
@@ -119,9 +93,9 @@ TEST(GLTiles, SyntheticTiledEqualsUntiled)
       (std::string("column density ") + kind).c_str());
     GPURenderSettings faces = Settings(96, 80, RenderMode::EmissionAbsorption, 256, 32);
     faces.RectangleCoverage = false;
-    const Image whole = Render(*engine, faces);
+    const Image whole = RenderImage(*engine, faces);
     faces.MemoryBudgetBytes = BudgetForParts(*engine, faces, true, 6);
-    const Image tiled = Render(*engine, faces);
+    const Image tiled = RenderImage(*engine, faces);
     // Front faces go through the rasteriser's snapping in the tile's coordinates: not
     // promised bit-identical, only equal to within the snapping's slivers.
     const ImageError e = CompareRGBA(tiled, whole);
@@ -219,7 +193,7 @@ TEST(GLTiles, BudgetBelowOneRowFailsClearly)
   EXPECT_EQ(engine->GetLastFrameStats().Tiles, 80);
   GPURenderSettings whole = s;
   whole.MemoryBudgetBytes = GPURenderSettings().MemoryBudgetBytes;
-  EXPECT_TRUE(Identical(image, Render(*engine, whole)));
+  EXPECT_TRUE(Identical(image, RenderImage(*engine, whole)));
   EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR));
   engine->ReleaseGraphicsResources();
 }
