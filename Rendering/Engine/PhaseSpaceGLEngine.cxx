@@ -146,7 +146,11 @@ constexpr GLuint BindingLodDraws = BindingConnectivity;
 // The set-up pre-pass's records and draw commands (DS_BINDING_RECORDS/COMMANDS).
 constexpr GLuint BindingRecords = 8;
 constexpr GLuint BindingCommands = 9;
-constexpr int SavedBindings = 10;
+// Particle positions past one storage buffer's limit: parts 1..3 (part 0 is
+// BindingPositions), DS_BINDING_POSITIONS_1.. in tetsetup.glsl.
+constexpr GLuint BindingPositionParts = 10;
+constexpr int MaxPositionParts = 4;
+constexpr int SavedBindings = 13;
 /// Set-up pre-pass (see "Set-up pre-pass"): tets per work group (DS_SETUP_GROUP), bytes per
 /// record (TetRecord in common.glsl), and the most tets one batch sets up (records for a
 /// batch are held whatever the frame: 48 MiB).
@@ -494,6 +498,14 @@ struct PhaseSpaceGLEngine::Internals
   std::string GeometryError; ///< why the last Set*() upload failed; empty when fine
   GLuint Positions = 0, Connectivity = 0, Density = 0;
   std::size_t PositionBytes = 0, ConnectivityBytes = 0, DensityBytes = 0;
+  // Lagrangian positions over one storage buffer: parts 1..3 of PartParticles particles
+  // each (Positions is part 0; PartParticles 0: one buffer holds them all). PositionParts
+  // is how many the shaders can read (1 where the GL lacks the bindings).
+  GLuint ExtraPositions[MaxPositionParts - 1] = { 0, 0, 0 };
+  std::size_t ExtraPositionBytes[MaxPositionParts - 1] = { 0, 0, 0 };
+  std::size_t PartParticles = 0;
+  int PositionParts = 1;
+  std::size_t StorageLimit = 0; ///< SetMaximumStorageBufferBytes (0: the GL's limit)
   std::size_t NumberOfTets = 0;
   int Dims[3] = { 0, 0, 0 };
   double Box[3] = { 0, 0, 0 };
@@ -540,7 +552,8 @@ struct PhaseSpaceGLEngine::Internals
 
   std::size_t Held() const
   {
-    return this->PositionBytes + this->ConnectivityBytes + this->DensityBytes +
+    return this->PositionBytes + this->ExtraPositionBytes[0] + this->ExtraPositionBytes[1] +
+      this->ExtraPositionBytes[2] + this->ConnectivityBytes + this->DensityBytes +
       this->TransferBytes + this->LodDrawBytes + this->EABytes + this->SetUpBytes +
       this->ColumnTarget.Bytes + this->ImageTarget.Bytes + this->ReducedTarget.Bytes;
   }
@@ -553,6 +566,14 @@ struct PhaseSpaceGLEngine::Internals
 
   bool Upload(GLuint& buffer, std::size_t& held, const void* data, std::size_t bytes,
     const char* what, std::string& error);
+  bool UploadPositions(const float* positions, std::size_t particles, std::string& error);
+  void ReleaseExtraPositions();
+  std::size_t BlockLimit() const
+  {
+    return this->StorageLimit > 0 && this->StorageLimit < this->Caps.MaxShaderStorageBlockSize
+      ? this->StorageLimit
+      : this->Caps.MaxShaderStorageBlockSize;
+  }
   void ReleaseFrameResources();
   void ReleaseEA();
   bool EnsureEA(int width, int height, int k, int slices, std::string& error);
@@ -605,7 +626,8 @@ std::string PhaseSpaceGLEngine::Internals::Preamble(const std::string& defines) 
     text += "#extension GL_NV_fragment_shader_interlock : require\n";
   }
   text += "#define DS_INTERLOCK " + std::to_string(this->Interlock) + "\n" +
-    "#define DS_SETUP_GROUP " + std::to_string(SetUpGroup) + "\n" + defines;
+    "#define DS_SETUP_GROUP " + std::to_string(SetUpGroup) + "\n" +
+    "#define DS_POSITION_PARTS " + std::to_string(this->PositionParts) + "\n" + defines;
   text += "#line 1 1\n";
   text += shaders::common_glsl;
   text += "\n#line 1 2\n";
@@ -749,11 +771,11 @@ bool PhaseSpaceGLEngine::Internals::BuildPrePassPrograms(std::string& error)
 bool PhaseSpaceGLEngine::Internals::Upload(GLuint& buffer, std::size_t& held, const void* data,
   std::size_t bytes, const char* what, std::string& error)
 {
-  if (bytes > this->Caps.MaxShaderStorageBlockSize)
+  if (bytes > this->BlockLimit())
   {
     error = std::string("PhaseSpaceGLEngine: the ") + what + " need " + MiB(bytes) +
       ", more than GL_MAX_SHADER_STORAGE_BLOCK_SIZE (" +
-      MiB(this->Caps.MaxShaderStorageBlockSize) + ")";
+      MiB(this->BlockLimit()) + ")";
     return false;
   }
   DrainErrors();
@@ -779,6 +801,54 @@ bool PhaseSpaceGLEngine::Internals::Upload(GLuint& buffer, std::size_t& held, co
     return false;
   }
   held = std::max<std::size_t>(bytes, 16);
+  return true;
+}
+
+void PhaseSpaceGLEngine::Internals::ReleaseExtraPositions()
+{
+  glDeleteBuffers(MaxPositionParts - 1, this->ExtraPositions);
+  for (int i = 0; i < MaxPositionParts - 1; ++i)
+  {
+    this->ExtraPositions[i] = 0;
+    this->ExtraPositionBytes[i] = 0;
+  }
+  this->PartParticles = 0;
+}
+
+/// Lagrangian positions: one storage buffer, or (over the storage-buffer limit, which is
+/// 128 MiB on llvmpipe and a few GiB on GPUs) up to MaxPositionParts buffers of equal
+/// particle counts, the last one shorter.
+bool PhaseSpaceGLEngine::Internals::UploadPositions(
+  const float* positions, std::size_t particles, std::string& error)
+{
+  this->ReleaseExtraPositions();
+  const std::size_t bytes = 12 * particles;
+  const std::size_t limit = this->BlockLimit();
+  if (bytes <= limit)
+  {
+    return this->Upload(this->Positions, this->PositionBytes, positions, bytes, "particle positions", error);
+  }
+  const std::size_t perPart = limit / 12;
+  const std::size_t parts = perPart > 0 ? (particles + perPart - 1) / perPart : particles;
+  if (perPart == 0 || parts > static_cast<std::size_t>(this->PositionParts))
+  {
+    error = "PhaseSpaceGLEngine: the particle positions need " + MiB(bytes) + ", more than " +
+      std::to_string(this->PositionParts) + " storage buffer(s) of " + MiB(limit) +
+      " (GL_MAX_SHADER_STORAGE_BLOCK_SIZE) can hold";
+    return false;
+  }
+  for (std::size_t part = 0; part < parts; ++part)
+  {
+    const std::size_t count = std::min(perPart, particles - part * perPart);
+    GLuint& buffer = part == 0 ? this->Positions : this->ExtraPositions[part - 1];
+    std::size_t& held = part == 0 ? this->PositionBytes : this->ExtraPositionBytes[part - 1];
+    if (!this->Upload(buffer, held, positions + 3 * part * perPart, 12 * count, "particle positions", error))
+    {
+      this->ReleaseExtraPositions();
+      return false;
+    }
+  }
+  this->PartParticles = perPart;
   return true;
 }
 
@@ -925,13 +995,13 @@ bool PhaseSpaceGLEngine::Internals::EnsureEA(
     "overflow grid" };
   for (int i = 0; i < 4; ++i)
   {
-    if (sizes[i] > this->Caps.MaxShaderStorageBlockSize)
+    if (sizes[i] > this->BlockLimit())
     {
       error = std::string("PhaseSpaceGLEngine: the ") + names[i] + " needs " + MiB(sizes[i]) +
         " for " + std::to_string(width) + " x " + std::to_string(height) + " pixels (K = " +
         std::to_string(k) + ", slices = " + std::to_string(slices) +
         "), more than GL_MAX_SHADER_STORAGE_BLOCK_SIZE (" +
-        MiB(this->Caps.MaxShaderStorageBlockSize) + "); lower K, GridSlices or the image size";
+        MiB(this->BlockLimit()) + "); lower K, GridSlices or the image size";
       return false;
     }
   }
@@ -1065,12 +1135,20 @@ void PhaseSpaceGLEngine::Internals::SetGeometryUniforms(GLuint program) const
     glUniform1d(Location(program, "uTetMass"), this->TetMass);
     glUniform1d(Location(program, "uMinimumVolume"), this->MinimumVolume);
     glUniform1i(Location(program, "uLodBlocks"), 0);
+    glUniform1ui(Location(program, "uPartParticles"),
+      this->PartParticles > 0 ? static_cast<GLuint>(this->PartParticles) : 0xFFFFFFFFu);
   }
 }
 
 void PhaseSpaceGLEngine::Internals::BindGeometry() const
 {
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingPositions, this->Positions);
+  for (int part = 1; part < this->PositionParts; ++part)
+  {
+    // Parts the mesh does not have read nothing; part 0 keeps their bindings valid.
+    const GLuint extra = this->ExtraPositions[part - 1];
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingPositionParts + part - 1, extra ? extra : this->Positions);
+  }
   if (!this->Lagrangian)
   {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingConnectivity, this->Connectivity);
@@ -1238,7 +1316,7 @@ std::size_t PhaseSpaceGLEngine::Internals::SetUpBatchItems() const
 {
   const std::size_t perItem = this->TetsPerSetUpItem();
   const std::size_t limit =
-    std::min(MaxSetUpBatch, this->Caps.MaxShaderStorageBlockSize / SetUpRecordBytes);
+    std::min(MaxSetUpBatch, this->BlockLimit() / SetUpRecordBytes);
   const std::size_t cap = std::max<std::size_t>(1, limit / (perItem * SetUpGroup)) * SetUpGroup;
   const std::size_t items = this->NumberOfTets / perItem;
   const std::size_t whole = std::max<std::size_t>(1, (items + SetUpGroup - 1) / SetUpGroup) * SetUpGroup;
@@ -1404,7 +1482,12 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
     this->Stats.TetsDrawnPerLevel[0] += this->NumberOfTets;
   }
   const std::size_t tets = lod ? lodTets : this->NumberOfTets;
-  const bool prePass = this->PrePassAvailable && settings.SetUpPrePass && settings.RectangleCoverage;
+  // The pre-pass needs one work group's records in a storage buffer (144 KiB for a
+  // Lagrangian mesh); only an artificially small SetMaximumStorageBufferBytes prevents it.
+  const bool groupFits =
+    this->TetsPerSetUpItem() * SetUpGroup * SetUpRecordBytes <= this->BlockLimit();
+  const bool prePass =
+    this->PrePassAvailable && settings.SetUpPrePass && settings.RectangleCoverage && groupFits;
   if (prePass && !this->EnsureSetUp(error))
   {
     return false;
@@ -1684,6 +1767,11 @@ PhaseSpaceGLEngine::PhaseSpaceGLEngine()
 
 PhaseSpaceGLEngine::~PhaseSpaceGLEngine() = default;
 
+void PhaseSpaceGLEngine::SetMaximumStorageBufferBytes(std::size_t bytes)
+{
+  this->Impl->StorageLimit = bytes;
+}
+
 void PhaseSpaceGLEngine::SetForceSpinLock(bool force)
 {
   this->Impl->ForceSpinLock = force;
@@ -1774,6 +1862,13 @@ bool PhaseSpaceGLEngine::Initialize(std::string& error)
   caps.SetUpPrePass = bindings >= static_cast<GLint>(BindingCommands) + 1 && vertexBlocks >= 1 &&
     computeBlocks >= 5;
   d.PrePassAvailable = caps.SetUpPrePass;
+  // Positions in up to 4 storage buffers where the bindings (10..12) and the geometry and
+  // compute stages' block counts allow it.
+  d.PositionParts = bindings >= static_cast<GLint>(BindingPositionParts) + MaxPositionParts - 1 &&
+      geometryBlocks >= MaxPositionParts + 1 && (!caps.SetUpPrePass || computeBlocks >= MaxPositionParts + 3)
+    ? MaxPositionParts
+    : 1;
+  caps.PositionBuffers = d.PositionParts;
   caps.FragmentShaderInterlockARB = epoxy_has_gl_extension("GL_ARB_fragment_shader_interlock");
   caps.FragmentShaderInterlockNV = epoxy_has_gl_extension("GL_NV_fragment_shader_interlock");
   caps.ShaderAtomicFloatNV = epoxy_has_gl_extension("GL_NV_shader_atomic_float");
@@ -1842,8 +1937,7 @@ void PhaseSpaceGLEngine::SetLagrangianParticles(
     d.NumberOfTets = 0;
     return;
   }
-  if (!d.Upload(d.Positions, d.PositionBytes, positions, valid ? 12 * n : 0, "particle positions",
-        error))
+  if (!d.UploadPositions(positions, valid ? n : 0, error))
   {
     d.GeometryError = error;
     d.NumberOfTets = 0;
@@ -1885,6 +1979,7 @@ void PhaseSpaceGLEngine::SetTetrahedra(const float* points, std::size_t numberOf
     d.NumberOfTets = 0;
     return;
   }
+  d.ReleaseExtraPositions();
   if (!d.Upload(d.Positions, d.PositionBytes, points, 12 * numberOfPoints, "mesh points", error) ||
     !d.Upload(d.Connectivity, d.ConnectivityBytes, connectivity, 16 * numberOfTets,
       "mesh connectivity", error) ||
@@ -1934,7 +2029,8 @@ std::size_t PhaseSpaceGLEngine::EstimateBytes(
 /// one batch of the set-up pre-pass.
 std::size_t PhaseSpaceGLEngine::Internals::FixedBytes() const
 {
-  return this->PositionBytes + this->ConnectivityBytes + this->DensityBytes +
+  return this->PositionBytes + this->ExtraPositionBytes[0] + this->ExtraPositionBytes[1] +
+    this->ExtraPositionBytes[2] + this->ConnectivityBytes + this->DensityBytes +
     this->TransferBytes + (this->PrePassAvailable ? this->SetUpBatchBytes() : 0);
 }
 
@@ -1978,7 +2074,7 @@ bool PhaseSpaceGLEngine::Internals::PlanTiles(const GPURenderSettings& settings,
   // Each per-pixel storage buffer must also fit GL_MAX_SHADER_STORAGE_BLOCK_SIZE (128 MiB on
   // llvmpipe, 2 GiB or more on discrete GPUs): its largest per-pixel share caps a tile.
   const std::size_t largestBuffer = this->LargestPixelBuffer(settings);
-  const std::size_t blockLimit = this->Caps.MaxShaderStorageBlockSize;
+  const std::size_t blockLimit = this->BlockLimit();
   const std::size_t blockPixels =
     blockLimit > 0 && largestBuffer > 0 ? blockLimit / largestBuffer : pixels;
   if (fixed + pixels * perPixel <= budget && pixels <= blockPixels)
@@ -2337,6 +2433,7 @@ void PhaseSpaceGLEngine::ReleaseGraphicsResources()
     }
     *program = 0;
   }
+  d.ReleaseExtraPositions();
   GLuint buffers[4] = { d.Positions, d.Connectivity, d.Density, d.TransferBuffer };
   for (GLuint b : buffers)
   {

@@ -60,6 +60,9 @@ struct GLCapabilities
   /// The set-up pre-pass can run (GPURenderSettings::SetUpPrePass): 10 storage-buffer
   /// bindings, storage blocks in the vertex and compute stages.
   bool SetUpPrePass = false;
+  /// Storage buffers the particle positions of a Lagrangian mesh may be split across when
+  /// they exceed MaxShaderStorageBlockSize (4, or 1 where the GL lacks the bindings).
+  int PositionBuffers = 1;
 };
 
 struct GPURenderSettings
@@ -161,6 +164,11 @@ public:
   /// workaround for drivers whose interlock is broken). Call before Initialize(). The
   /// environment variable DARKSHEET_GL_SPINLOCK=1 does the same.
   void SetForceSpinLock(bool force);
+  /// Caps the size of any one storage buffer the engine makes (0, the default: the GL's
+  /// GL_MAX_SHADER_STORAGE_BLOCK_SIZE). Positions over it are split across buffers, and
+  /// tiles and set-up batches get smaller; tests use it to exercise those paths on small
+  /// meshes. Call before setting the geometry.
+  void SetMaximumStorageBufferBytes(std::size_t bytes);
   const GLCapabilities& GetCapabilities() const;
 
   /// Geometry (both forms): needs Initialize() first; an upload failure (too big, out of

@@ -197,3 +197,64 @@ TEST(GLTiles, BudgetBelowOneRowFailsClearly)
   EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR));
   engine->ReleaseGraphicsResources();
 }
+
+// A storage-buffer limit far below the mesh and the image (the llvmpipe limit, 128 MiB, is
+// what stops 256^3 particles in one buffer): the positions are split across buffers, the
+// image is tiled and the set-up pre-pass runs in small batches, and the result is the same
+// image, with the pre-pass and with the geometry shader. Over 4 position buffers the
+// geometry is refused with a message that says why.
+TEST(GLTiles, SmallStorageBuffersGiveTheSameImage)
+{
+  const Snapshot& snap = LoadSnapshot(2);
+  const std::size_t positionBytes = 12 * snap.Particles.Size(); // 384 KiB
+  auto whole = MakeEngine();
+  auto split = MakeEngine();
+  // 2 position buffers; one set-up work group of records (144 KiB) per batch.
+  split->SetMaximumStorageBufferBytes(positionBytes / 2 + 1024);
+  for (PhaseSpaceGLEngine* engine : { whole.get(), split.get() })
+  {
+    SetLagrangian(*engine, snap);
+    engine->SetTransferFunction(DefaultTransferFunction(snap.MeanDensity, snap.Box / 32));
+    engine->SetCamera(MakeCamera(glm::dvec3(0.5 * snap.Box), { 0.6, 1.1, -0.7 }, 2.4 * snap.Box,
+      false, 0.0, 30.0));
+  }
+  for (bool prePass : { true, false })
+  {
+    for (RenderMode mode : { RenderMode::EmissionAbsorption, RenderMode::ColumnDensity })
+    {
+      GPURenderSettings s = Settings(64, 48, mode, 8, 16);
+      s.SetUpPrePass = prePass;
+      const Image reference = RenderImage(*whole, s);
+      const Image image = RenderImage(*split, s);
+      const int tiles = split->GetLastFrameStats().Tiles;
+      const bool same = Identical(image, reference);
+      std::printf("%s, %s: split tiles %d, column sum %.6g, identical %s\n",
+        prePass ? "pre-pass" : "geometry shader", mode == RenderMode::ColumnDensity ? "column" : "EA",
+        tiles, Sum(image.ColumnDensity), same ? "yes" : "no");
+      EXPECT_TRUE(same);
+      EXPECT_GT(Sum(image.ColumnDensity), 0.0);
+      if (mode == RenderMode::EmissionAbsorption)
+      {
+        EXPECT_GE(tiles, 2); // 448 B of grid per pixel: 3 k pixels do not fit 193 KiB
+      }
+    }
+  }
+  EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR));
+
+  auto tooSmall = MakeEngine();
+  tooSmall->SetMaximumStorageBufferBytes(positionBytes / 5); // would need 6 buffers
+  SetLagrangian(*tooSmall, snap);
+  tooSmall->SetTransferFunction(DefaultTransferFunction(snap.MeanDensity, snap.Box / 32));
+  tooSmall->SetCamera(MakeCamera(glm::dvec3(0.5 * snap.Box), { 0.6, 1.1, -0.7 }, 2.4 * snap.Box,
+    false, 0.0, 30.0));
+  Image image;
+  std::string error;
+  EXPECT_FALSE(tooSmall->RenderToImage(Settings(16, 16, RenderMode::ColumnDensity, 8, 16), image, error));
+  std::printf("over 4 buffers: %s\n", error.c_str());
+  EXPECT_NE(error.find("particle positions"), std::string::npos);
+  EXPECT_NE(error.find("storage buffer"), std::string::npos);
+  for (PhaseSpaceGLEngine* engine : { whole.get(), split.get(), tooSmall.get() })
+  {
+    engine->ReleaseGraphicsResources();
+  }
+}

@@ -5,6 +5,7 @@
 //   DS_INTERLOCK         0: spin lock, 1: GL_ARB_fragment_shader_interlock, 2: NV
 //   DS_WRITE_COLUMN      resolve: also write the column density to location 1
 //   DS_SETUP_GROUP       work-group size of the set-up pre-pass (tetsetup.comp)
+//   DS_POSITION_PARTS    storage buffers the Lagrangian positions may be split across
 //
 // Coordinates. The CPU subtracts nothing from the mesh; the geometry shader subtracts the
 // eye in double and rotates into the camera frame (right, up, forward), so every float the
@@ -53,6 +54,9 @@ uint TilePixel(vec2 fragCoord)
 #define DS_BINDING_LOD_DRAWS DS_BINDING_CONNECTIVITY // Lagrangian meshes have no connectivity
 #define DS_BINDING_RECORDS 8   // set-up pre-pass (tetsetup.comp -> tetquad.vert)
 #define DS_BINDING_COMMANDS 9  // its draw commands, written by tetsetup.comp
+#define DS_BINDING_POSITIONS_1 10 // positions split across buffers (tetsetup.glsl)
+#define DS_BINDING_POSITIONS_2 11
+#define DS_BINDING_POSITIONS_3 12
 
 // One tet set up for the ray passes (tetsetup.comp writes, tetquad.vert reads).
 struct TetRecord

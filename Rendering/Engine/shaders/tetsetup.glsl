@@ -17,7 +17,15 @@ uniform dvec3 uUp;
 uniform dvec3 uForward;
 
 #if DS_LAGRANGIAN
+// The positions, split across up to 4 storage buffers of uPartParticles particles each when
+// one buffer cannot hold them (PhaseSpaceGLEngine.cxx, UploadPositions).
 layout(std430, binding = DS_BINDING_POSITIONS) readonly buffer Positions { float positions[]; };
+#if DS_POSITION_PARTS > 1
+layout(std430, binding = DS_BINDING_POSITIONS_1) readonly buffer Positions1 { float positions1[]; };
+layout(std430, binding = DS_BINDING_POSITIONS_2) readonly buffer Positions2 { float positions2[]; };
+layout(std430, binding = DS_BINDING_POSITIONS_3) readonly buffer Positions3 { float positions3[]; };
+#endif
+uniform uint uPartParticles;
 uniform ivec3 uDims;
 uniform dvec3 uBox;
 uniform double uTetMass;      // full resolution
@@ -34,7 +42,25 @@ layout(std430, binding = DS_BINDING_LOD_DRAWS) readonly buffer LodDraws { uvec4 
 
 dvec3 Position(uint p)
 {
+#if DS_POSITION_PARTS > 1
+  uint part = p / uPartParticles;
+  uint i = 3u * (p - part * uPartParticles);
+  if (part == 1u)
+  {
+    return dvec3(positions1[i], positions1[i + 1u], positions1[i + 2u]);
+  }
+  if (part == 2u)
+  {
+    return dvec3(positions2[i], positions2[i + 1u], positions2[i + 2u]);
+  }
+  if (part == 3u)
+  {
+    return dvec3(positions3[i], positions3[i + 1u], positions3[i + 2u]);
+  }
+  return dvec3(positions[i], positions[i + 1u], positions[i + 2u]);
+#else
   return dvec3(positions[3u * p], positions[3u * p + 1u], positions[3u * p + 2u]);
+#endif
 }
 
 double RoundHalfAway(double x)
