@@ -48,10 +48,12 @@ markdown table to stdout (progress goes to stderr).
                          product exceeds P (default 1e12; 0 = never); the table's
                          frames column says how many were rendered
   --max-host-mib M       skip a combination whose estimated host memory (about
-                         300 MiB + 450 bytes per tet + 16 bytes per pixel per K
-                         layer, as measured with llvmpipe) exceeds M (default 80%
-                         of MemAvailable at start; 0 = never skip), so that 256^3
-                         (about 45 GiB) does not wake the OOM killer
+                         300 MiB + 20 bytes per tet + 16 bytes per pixel per K
+                         layer, as measured with llvmpipe and the set-up pre-pass:
+                         256^3 at 256^2 peaked at 1.8 GB) exceeds M (default 80%
+                         of MemAvailable at start; 0 = never skip). The geometry
+                         shader (darksheet-egl-render --geometry-shader) kept about 450 B per
+                         drawn tet on llvmpipe, 45 GB at 256^3.
   --reduction R          time the on-screen path (Render() into a framebuffer, what
                          the VTK mapper runs) at 1/R resolution, as interactive
                          frames do (default 0: the offscreen RenderToImage path,
@@ -248,7 +250,7 @@ for g in $grids; do
     w="${s%x*}" h="${s#*x}"
     pixel_tets=$(awk -v t="$tets" -v w="$w" -v h="$h" 'BEGIN { printf "%.0f", t * w * h }')
     host_mib=$(awk -v t="$tets" -v w="$w" -v h="$h" -v k="$k" \
-      'BEGIN { printf "%d", 300 + (t * 450 + w * h * k * 16) / 1048576 }')
+      'BEGIN { printf "%d", 300 + (t * 20 + w * h * k * 16) / 1048576 }')
     for l in $lods; do
       index=$((index + 1))
       label="[$index/$combos] ${g}^3, ${w}x${h}, LOD $l px"
