@@ -158,7 +158,7 @@ constexpr std::size_t SetUpGroup = 256;
 constexpr std::size_t SetUpRecordBytes = 96;
 constexpr std::size_t SetUpCommandBytes = 16;
 constexpr std::size_t MaxSetUpBatch = std::size_t(1) << 19;
-constexpr int GridFloatsPerSlice = 3;
+constexpr int GridFloatsPerSlice = 5; // DS_SLICE_FLOATS (common.glsl)
 /// Depth bins of the slice placement (DS_HIST_BINS in common.glsl), stored per pixel after
 /// its slices.
 constexpr int SliceHistogramBins = 64;

@@ -161,9 +161,17 @@ uniform float uSliceAdapt;
 
 // Floats per pixel in the grid buffer: 3 per slice (S0, M, N), then the depth-bin counts,
 // which the slab-ends pass (slabends.frag) replaces by the S slab ends.
+#define DS_SLICE_FLOATS 5
+
+// Floats of the slices in a pixel's record (the depth bins / slab ends follow them).
+uint SliceFloats()
+{
+  return uint(DS_SLICE_FLOATS * uSlices);
+}
+
 uint GridRecord()
 {
-  return uint(3 * uSlices + max(uSlices, DS_HIST_BINS));
+  return SliceFloats() + uint(max(uSlices, DS_HIST_BINS));
 }
 
 int HistogramBin(float t)

@@ -22,7 +22,7 @@ void main()
   uint pixel = TilePixel(gl_FragCoord.xy);
   atomicMin(range[2u * pixel], floatBitsToUint(tIn));
   atomicMax(range[2u * pixel + 1u], floatBitsToUint(tOut));
-  uint bins = pixel * GridRecord() + uint(3 * uSlices);
+  uint bins = pixel * GridRecord() + SliceFloats();
   atomicAdd(gridBits[bins + uint(HistogramBin(tIn))], 1u);
   atomicAdd(gridBits[bins + uint(HistogramBin(tOut))], 1u);
 }

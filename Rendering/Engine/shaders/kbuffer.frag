@@ -63,10 +63,14 @@ void ToGrid(uint pixel, float t, float delta)
   UseSliceMap(pixel);
   int s = SliceOf(t);
   float b = SliceEnd(s);
-  uint cell = pixel * GridRecord() + 3u * uint(s);
+  uint cell = pixel * GridRecord() + uint(DS_SLICE_FLOATS * s);
   grid[cell] += delta;
   grid[cell + 1u] += delta * (b - t);
   grid[cell + 2u] += delta > 0.0 ? 1.0 : -1.0;
+  // The same for the tets' squared densities (delta |delta|: +rho^2 in, -rho^2 out).
+  float square = delta * abs(delta);
+  grid[cell + 3u] += square;
+  grid[cell + 4u] += square * (b - t);
 }
 
 void Insert(uint pixel, float t, float delta)

@@ -124,6 +124,15 @@ float Density()
   return max(gSum + gCompensation, 0.0);
 }
 
+// The running sum of the open tets' squared densities (sum rho_i^2 <= (sum rho_i)^2; equal
+// where one stream is open), for the slabs' two-density model.
+precise float gSquares = 0.0;
+
+float Squares()
+{
+  return max(gSquares, 0.0);
+}
+
 void Open(int change)
 {
   gOpen += change;
@@ -132,7 +141,35 @@ void Open(int change)
     gOpen = 0;
     gSum = 0.0;
     gCompensation = 0.0;
+    gSquares = 0.0;
   }
+}
+
+// A slab of `width` with mean density m and mean squared tet density q, entering at rhoIn
+// and leaving at rhoOut, composited over its first `len` (< width where an opaque surface
+// cuts it). Two-density model: the slab is background rho_b = min(rhoIn, rhoOut, m) with
+// a fraction f at rho_h, the two-point distribution with the slab's mean and second
+// moment (f rho_h + (1 - f) rho_b = m, f rho_h^2 + (1 - f) rho_b^2 = q), the dense part
+// in the middle. A thin caustic inside a slab thus keeps its density instead of being
+// smeared to the mean; the column (mass) is m width either way. Where the moments allow
+// no such split (q <= m^2, as in multi-stream regions, where q undercounts), the mean.
+void SlabSegments(float len, float width, float m, float q, float rhoIn, float rhoOut)
+{
+  float rhoB = max(min(min(rhoIn, rhoOut), m), 0.0);
+  float excess = m - rhoB;
+  float rhoH = excess > 1.0e-6 * m ? (q - rhoB * rhoB) / excess - rhoB : 0.0;
+  if (!(rhoH > m) || !(excess > 0.0))
+  {
+    Segment(len, m);
+    return;
+  }
+  float f = clamp(excess / (rhoH - rhoB), 0.0, 1.0);
+  float side = 0.5 * (1.0 - f) * width;
+  float dense = f * width;
+  // In depth order, cut at len.
+  Segment(min(len, side), rhoB);
+  Segment(clamp(len - side, 0.0, dense), rhoH);
+  Segment(clamp(len - side - dense, 0.0, side), rhoB);
 }
 
 void main()
@@ -206,6 +243,7 @@ void main()
     if (e.y > 0.0)
     {
       AddDensity(e.y);
+      gSquares += e.y * e.y;
       Open(1);
     }
     else if (e.y < 0.0)
@@ -214,6 +252,7 @@ void main()
       if (gOpen > 0)
       {
         AddDensity(e.y);
+        gSquares -= e.y * e.y;
       }
     }
     tPrevious = e.x;
@@ -227,20 +266,24 @@ void main()
     for (int s = SliceOf(a); s < uSlices; ++s)
     {
       float b = max(SliceEnd(s), a);
-      uint cell = record + 3u * uint(s);
+      uint cell = record + uint(DS_SLICE_FLOATS * s);
       float width = b - a;
-      // Exact integral of rho over [a, b]: rho_in (b - a) + sum(delta (b - t)).
-      float integral = Density() * width + grid[cell + 1u];
+      // Exact integral of rho over [a, b]: rho_in (b - a) + sum(delta (b - t)); the same for
+      // the sum of the tets' squared densities.
+      float rhoIn = Density();
+      float integral = rhoIn * width + grid[cell + 1u];
+      float squares = Squares() * width + grid[cell + 4u];
       if (width > 0.0 && integral > 0.0)
       {
-        float mean = integral / width;
-        Segment(min(b, tEnd) - a, mean);
+        SlabSegments(min(b, tEnd) - a, width, integral / width, squares / width, rhoIn,
+          rhoIn + grid[cell]);
       }
       if (b >= tEnd)
       {
         break;
       }
       AddDensity(grid[cell]);
+      gSquares += grid[cell + 3u];
       Open(int(grid[cell + 2u]));
       a = b;
     }

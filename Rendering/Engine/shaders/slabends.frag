@@ -10,7 +10,7 @@ void main()
   uint pixel = TilePixel(gl_FragCoord.xy);
   float tmin = uintBitsToFloat(range[2u * pixel]);
   float tmax = uintBitsToFloat(range[2u * pixel + 1u]);
-  uint base = pixel * GridRecord() + uint(3 * uSlices);
+  uint base = pixel * GridRecord() + SliceFloats();
   if (!(tmax > tmin))
   {
     discard; // no events, or all at one depth: the grid is never used

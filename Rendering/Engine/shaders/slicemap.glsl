@@ -7,7 +7,7 @@ uint gMapEnds = 0u; // index of the pixel's first slab end in `grid`
 
 void UseSliceMap(uint pixel)
 {
-  gMapEnds = pixel * GridRecord() + uint(3 * uSlices);
+  gMapEnds = pixel * GridRecord() + SliceFloats();
 }
 
 float SliceEnd(int s)
