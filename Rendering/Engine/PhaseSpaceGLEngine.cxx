@@ -32,13 +32,19 @@
 //    slice ending exactly at tmax, with the ends placed at equal shares of a mix (90 : 10)
 //    of the pixel's event distribution (in DS_HIST_BINS = 64 depth bins over the mesh's depth range, common.glsl) and
 //    the uniform one, so halos and caustics, where the events crowd, get thin slabs:
-//    measured, 64 placed slices are as accurate as 128 uniform ones (37.1 dB against the
-//    reference on Zel'dovich 64^3, z = 1, K = 16), 128 as 256 (40.3 dB). It stores S0 = sum(delta), M = sum(delta (b-t))
-//    (b the slice's far end) and N = sum(sign delta). For a slab [a, b] of slice s with
+//    measured (with one mean density per slab, see below), 64 placed slices are as
+//    accurate as 128 uniform ones (37.1 dB against the reference on Zel'dovich 64^3,
+//    z = 1, K = 16), 128 as 256 (40.3 dB). It stores S0 = sum(delta), M = sum(delta (b-t))
+//    (b the slice's far end), N = sum(sign delta), and the same two sums S2, M2 of
+//    delta |delta| (the tets' squared densities). For a slab [a, b] of slice s with
 //    every event of the slice at t >= a, the exact integral of the density is
 //    rho_in (b - a) + M, rho_in the density entering the slab; so the column density
-//    (mass) is exact for any K, even for thin tets inside one slice, and each slab is
-//    composited with its mean density integral / (b - a). The slab holding t_K starts at
+//    (mass) is exact for any K, even for thin tets inside one slice. The slab is
+//    composited as a two-density slab (resolve.frag, SlabSegments): background plus a
+//    dense part from the two-point distribution with the slab's mean and mean of sum
+//    rho_i^2, so a caustic inside a slab keeps its density instead of being smeared to
+//    the mean (measured, K = 16 and 64 slices against the reference: 64^3 37.1 -> 43.7
+//    dB, 128^3 31.2 -> 39.1 dB, 256^3 27.3 -> 35.3 dB at 256^2). The slab holding t_K starts at
 //    t_K (all overflow events are at t >= t_K). N lets the resolve reset the running
 //    density to exactly 0 where no tet is open (float residue would otherwise give empty
 //    space a tiny density), as the CPU does with its open count.

@@ -16,9 +16,11 @@
 //     it, otherwise an atomic spin lock). Events that do not fit, or are evicted, go to
 //     the pixel's column of a frustum-aligned voxel grid: S slices between the
 //     pixel's depth range, each storing the net density change and the moment
-//     sum(delta * (slice_far - t)), which together conserve the column density exactly.
+//     sum(delta * (slice_far - t)), which together conserve the column density exactly,
+//     and the same two sums of the tets' squared densities.
 //  3. Resolve: front-to-back compositing, exact through the k-buffer intervals, then
-//     slab by slab through the grid with each slab's mean density; early termination;
+//     slab by slab through the grid, each slab as background plus a dense part with the
+//     slab's mean and second moment of density; early termination;
 //     stops at the opaque depth; premultiplied output blended over the framebuffer.
 //  ColumnDensity mode: every tet fragment adds rho * chord (perspective) or, for
 //  parallel cameras, the exact mass of the tet inside the pixel's column / pixel area

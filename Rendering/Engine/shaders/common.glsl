@@ -159,8 +159,9 @@ uniform float uHistNear;
 uniform float uHistFar;
 uniform float uSliceAdapt;
 
-// Floats per pixel in the grid buffer: 3 per slice (S0, M, N), then the depth-bin counts,
-// which the slab-ends pass (slabends.frag) replaces by the S slab ends.
+// Floats per pixel in the grid buffer: DS_SLICE_FLOATS per slice (S0, M, N, S2, M2:
+// kbuffer.frag), then the depth-bin counts, which the slab-ends pass (slabends.frag)
+// replaces by the S slab ends.
 #define DS_SLICE_FLOATS 5
 
 // Floats of the slices in a pixel's record (the depth bins / slab ends follow them).

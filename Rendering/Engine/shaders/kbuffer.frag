@@ -7,8 +7,9 @@
 //   counts[2p+1]           float bits of sum(rho * chord): the column density, summed
 //                          from each fragment's accurate chord (see ClipRay)
 //   events[p*K .. p*K+K-1] the min(counts[p], K) nearest events, sorted by t
-//   grid[p*R + 3s + {0,1,2}]    slice s: S0 = sum(delta), M = sum(delta * (b_s - t)),
-//                              N = sum(sign(delta)) (net number of tets opened);
+//   grid[p*R + 5s + {0..4}]     slice s: S0 = sum(delta), M = sum(delta * (b_s - t)),
+//                              N = sum(sign(delta)) (net number of tets opened), and
+//                              S2, M2: the same sums of delta |delta| (+-rho^2);
 //                              R = GridRecord(), the slice map's knots after the slices
 //
 // Critical section. Every read-modify-write of a pixel's counts/events/grid happens inside

@@ -1,7 +1,7 @@
 // Resolve: a full-screen triangle over the output viewport.
 //  uMode 0 (EmissionAbsorption): front to back, exactly through the k-buffer intervals,
-//    then slab by slab through the overflow grid (mean density per slab; the slab's
-//    integral of rho is exact); early termination at A > 1 - 1e-6 (the column density
+//    then slab by slab through the overflow grid (two densities per slab, SlabSegments;
+//    the slab's integral of rho is exact); early termination at A > 1 - 1e-6 (the column density
 //    output keeps integrating); stops at the opaque depth.
 //  uMode 1 (ColumnDensity shown on screen): the column density texture mapped through the
 //    transfer function: colour(s), alpha = opacity(s), s = column or log10(column).
