@@ -268,10 +268,9 @@ double vtkPhaseSpaceVolumeMapper::GetLastLodPixelError() const
 // halving it or multiplying it by 4 per measurement (t goes about as 1 / c^2 while the
 // reduction acts, less steeply through the level of detail, so the square root damps the
 // step), between 1 and the c at which both maxima are reached; the target is 90 % of
-// 1 / DesiredUpdateRate. Before any interactive
-// frame is measured, the first interactive frames start from the last measured frame
-// (usually a still one, which costs more: a safe start) as if it had c = 1, instead of
-// spending a full-resolution frame to find out.
+// 1 / DesiredUpdateRate. Before any interactive frame is measured, the first interactive
+// frames start from the last measured frame (usually a still one, which costs more: a
+// safe start) as if it had c = 1, instead of spending a full-resolution frame to find out.
 double vtkPhaseSpaceVolumeMapper::ChooseInteractiveCoarsening(double desiredUpdateRate)
 {
   if (this->InteractiveImageReduction >= 1)
@@ -281,6 +280,10 @@ double vtkPhaseSpaceVolumeMapper::ChooseInteractiveCoarsening(double desiredUpda
   vtkInternals& in = *this->Internals;
   in.Engine->PollFrameTime(); // the frame just drawn, if the GPU is done with it
   const darksheet::GPUFrameStats& stats = in.Engine->GetLastFrameStats();
+  if (stats.MilliSeconds <= 0.0)
+  {
+    return in.AutoCoarsening;
+  }
   // 90 % of the frame time asked for, so that frame-to-frame variation stays within it.
   const double target = 0.9 * 1000.0 / std::max(desiredUpdateRate, 1e-3);
   auto adapt = [&](double coarsening, std::uint64_t frame)
@@ -289,10 +292,6 @@ double vtkPhaseSpaceVolumeMapper::ChooseInteractiveCoarsening(double desiredUpda
     in.AutoCoarsening = std::clamp(coarsening * scale, 1.0, this->MaximumInteractiveCoarsening());
     in.AdaptedToFrame = frame;
   };
-  if (stats.MilliSeconds <= 0.0)
-  {
-    return in.AutoCoarsening;
-  }
   if (in.AdaptedToFrame == 0 &&
     std::none_of(in.RecentInteractive.begin(), in.RecentInteractive.end(),
       [&](const auto& recent) { return recent.first == stats.MilliSecondsFrameNumber; }))

@@ -596,7 +596,7 @@ struct PhaseSpaceGLEngine::Internals
   void DrawMesh(GLuint program, bool lod, std::size_t lodTets) const;
   std::size_t TetsPerSetUpItem() const;
   std::size_t SetUpBatchItems() const;
-  std::size_t SetUpBatchBytes() const;
+  void SetUpBatchBytes(std::size_t& records, std::size_t& commands) const;
   bool EnsureSetUp(std::string& error);
   void DrawSetUp(GLuint quadProgram, const CameraFrame& frame, const Tile& tile, bool lod,
     std::size_t tets, bool recordsReady) const;
@@ -1329,18 +1329,18 @@ std::size_t PhaseSpaceGLEngine::Internals::SetUpBatchItems() const
   return std::min(cap, whole);
 }
 
-/// Bytes of one batch's records and draw commands.
-std::size_t PhaseSpaceGLEngine::Internals::SetUpBatchBytes() const
+/// Bytes of one batch's records and of its draw commands.
+void PhaseSpaceGLEngine::Internals::SetUpBatchBytes(std::size_t& records, std::size_t& commands) const
 {
   const std::size_t items = this->SetUpBatchItems();
-  return items * this->TetsPerSetUpItem() * SetUpRecordBytes + items / SetUpGroup * SetUpCommandBytes;
+  records = items * this->TetsPerSetUpItem() * SetUpRecordBytes;
+  commands = items / SetUpGroup * SetUpCommandBytes;
 }
 
 bool PhaseSpaceGLEngine::Internals::EnsureSetUp(std::string& error)
 {
-  const std::size_t items = this->SetUpBatchItems();
-  const std::size_t records = items * this->TetsPerSetUpItem() * SetUpRecordBytes;
-  const std::size_t commands = items / SetUpGroup * SetUpCommandBytes;
+  std::size_t records = 0, commands = 0;
+  this->SetUpBatchBytes(records, commands);
   if (this->SetUpRecords && this->SetUpBytes == records + commands)
   {
     return true;
@@ -1363,24 +1363,31 @@ void PhaseSpaceGLEngine::Internals::DrawSetUp(GLuint quadProgram, const CameraFr
   const std::size_t batch = this->SetUpBatchItems();
   const std::size_t items = tets / perItem; // Lagrangian draws are whole cells
   const GLuint setUp = this->SetUpPrograms[this->Lagrangian ? 1 : 0];
+  const bool setUpAgain = !(recordsReady && items <= batch);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingRecords, this->SetUpRecords);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingCommands, this->SetUpCommands);
   glBindBuffer(GL_DRAW_INDIRECT_BUFFER, this->SetUpCommands);
+  if (setUpAgain)
+  {
+    // The frame's uniforms, once; the batches differ only in their range.
+    glUseProgram(setUp);
+    this->SetCameraUniforms(setUp, frame, tile);
+    this->SetGeometryUniforms(setUp);
+    if (lod)
+    {
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingLodDraws, this->LodDrawBuffer);
+      glUniform1i(Location(setUp, "uLodBlocks"), 1);
+      glUniform1i(Location(setUp, "uLodDraws"), this->LodDrawCount);
+    }
+    glUseProgram(quadProgram);
+  }
   for (std::size_t first = 0; first < items; first += batch)
   {
     const std::size_t count = std::min(batch, items - first);
     const GLsizei groups = static_cast<GLsizei>((count + SetUpGroup - 1) / SetUpGroup);
-    if (!(recordsReady && items <= batch))
+    if (setUpAgain)
     {
       glUseProgram(setUp);
-      this->SetCameraUniforms(setUp, frame, tile);
-      this->SetGeometryUniforms(setUp);
-      if (lod)
-      {
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BindingLodDraws, this->LodDrawBuffer);
-        glUniform1i(Location(setUp, "uLodBlocks"), 1);
-        glUniform1i(Location(setUp, "uLodDraws"), this->LodDrawCount);
-      }
       glUniform1ui(Location(setUp, "uBatchFirst"), static_cast<GLuint>(first));
       glUniform1ui(Location(setUp, "uBatchCount"), static_cast<GLuint>(count));
       glDispatchCompute(static_cast<GLuint>(groups), 1, 1);
@@ -2035,9 +2042,14 @@ std::size_t PhaseSpaceGLEngine::EstimateBytes(
 /// one batch of the set-up pre-pass.
 std::size_t PhaseSpaceGLEngine::Internals::FixedBytes() const
 {
+  std::size_t records = 0, commands = 0;
+  if (this->PrePassAvailable)
+  {
+    this->SetUpBatchBytes(records, commands);
+  }
   return this->PositionBytes + this->ExtraPositionBytes[0] + this->ExtraPositionBytes[1] +
     this->ExtraPositionBytes[2] + this->ConnectivityBytes + this->DensityBytes +
-    this->TransferBytes + (this->PrePassAvailable ? this->SetUpBatchBytes() : 0);
+    this->TransferBytes + records + commands;
 }
 
 /// Bytes per pixel of the frame's buffers and targets (Held() counts the same).

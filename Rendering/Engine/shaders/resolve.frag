@@ -158,7 +158,7 @@ void SlabSegments(float len, float width, float m, float q, float rhoIn, float r
   float rhoB = max(min(min(rhoIn, rhoOut), m), 0.0);
   float excess = m - rhoB;
   float rhoH = excess > 1.0e-6 * m ? (q - rhoB * rhoB) / excess - rhoB : 0.0;
-  if (!(rhoH > m) || !(excess > 0.0))
+  if (!(rhoH > m))
   {
     Segment(len, m);
     return;
