@@ -7,16 +7,18 @@
 # `pack` builds darksheet-egl-render (Release) and copies it with the shared libraries it
 # needs (except libc and the GL/EGL driver stack, which the GPU machine provides; the
 # glvnd loaders come as Debian packages in .gpu-bundle/debs) into .gpu-bundle/, checked to
-# stay under 64 MiB. `run` then prints one table:
+# stay under 64 MiB. `run` then prints its tables, the longest step last:
 #   correctness: GPU against the exact CPU reference (Zel'dovich 64^3, K covering the
 #                depth complexity), race checks (the same frame 10 times, with the GPU's
-#                synchronisation and with the spin lock forced), and the still
-#                settings' PSNR at 128^3, 1920x1080;
+#                synchronisation and with the spin lock forced);
 #   timing:      median frame time at 1920x1080 for 128^3 and 256^3, still (K = 16, 64
-#                slices, full resolution; also with the tets built in the geometry
-#                shader instead of the set-up pre-pass), interactive (K = 4, 16 slices, LOD 8 px) and
-#                interactive on the on-screen path at half resolution (--reduction 2, what
-#                the VTK mapper's interactive frames do).
+#                slices, full resolution; also with the tets built in the geometry shader
+#                instead of the set-up pre-pass, and with 256 slices), interactive (K = 4,
+#                16 slices, LOD 8 px) and interactive on the on-screen path at half
+#                resolution (--reduction 2, what the VTK mapper's interactive frames do);
+#   quality:     the still settings' PSNR against the reference at 128^3, 1920x1080.
+# Each step has a time limit (DARKSHEET_HARNESS_STEP_SECONDS); with $OUT set, the table,
+# the steps' logs and the accuracy checks' images are left there too.
 # DARKSHEET_HARNESS_QUICK=1 shrinks everything for a dry run on a CPU (llvmpipe).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -68,9 +70,13 @@ run()
   fi
   export LD_LIBRARY_PATH="$bundle/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
   unset DISPLAY
-  local exe="$bundle/bin/darksheet-egl-render" out="${OUT:-/tmp}/darksheet-harness"
-  mkdir -p "$out"
+  local exe="$bundle/bin/darksheet-egl-render" work=/tmp/darksheet-harness
+  rm -rf "$work" && mkdir -p "$work"
   local quick="${DARKSHEET_HARNESS_QUICK:-0}"
+  # Every step runs under its own time limit, so one that hangs (a driver fault, a k-buffer
+  # lock that never frees) costs its row, not the rest of the table or the device session.
+  local limit="${DARKSHEET_HARNESS_STEP_SECONDS:-150}"
+  step() { timeout --signal=KILL "$limit" "$@"; }
   # budget: GPU memory the engine may use per frame (an H100/H200 has 80+ GiB; the
   # default 512 MiB would tile 1920x1080 at K = 16 into ~6 tiles).
   local cgrid=64 csize="256 256" ck=4096 w=1920 h=1080 grids="128 256" frames=5 budget=16384
@@ -78,47 +84,68 @@ run()
   if [ "$quick" = 1 ]; then
     cgrid=16 csize="64 64" ck=512 w=160 h=90 grids="16 32" frames=2 budget=512 qgrid=16
   fi
+  tables "$exe" "$work" 2>&1 | tee "$work/harness.md"
+  # What comes back from the device machine ($OUT: at most 8 files): the table, every
+  # step's log in one file, and the images of the two accuracy checks.
+  if [ -n "${OUT:-}" ]; then
+    cp "$work/harness.md" "$work/correctness.png" "$work/quality.png" "$OUT/" 2>/dev/null || true
+    for log in "$work"/*.log; do
+      [ -e "$log" ] && { echo "==> $(basename "$log")"; cat "$log"; }
+    done >"$OUT/harness-logs.txt"
+  fi
+}
+
+# The harness's tables (run() sets the sizes as locals, which bash's dynamic scoping
+# passes on here).
+tables()
+{
+  local exe="$1" out="$2" result
   echo "## DarkSheet GPU harness"
   echo
-  "$exe" --grid 16 --size 8 8 --output "$out/probe.png" 2>&1 | grep "EGL\|GL " | sed 's/^/    /' || true
+  step "$exe" --grid 16 --size 8 8 --output "$out/probe.png" 2>&1 | grep "EGL\|GL " | sed 's/^/    /' || true
   echo
   echo "| check | setting | result |"
   echo "|---|---|---|"
-  local result
-  result=$("$exe" --grid "$cgrid" --box 100000 --size $csize --k "$ck" --slices 64 --reference \
+  result=$(step "$exe" --grid "$cgrid" --box 100000 --size $csize --k "$ck" --slices 64 --reference \
     --output "$out/correctness.png" 2>"$out/correctness.log" | grep "reference check" || echo "FAILED (see correctness.log)")
   echo "| GPU vs exact reference | Zel'dovich ${cgrid}^3, ${csize/ /x}, K=$ck | ${result#reference check: } |"
-  result=$("$exe" --grid "$cgrid" --size $csize --k 8 --repeat-check 10 --output "$out/race.png" \
+  result=$(step "$exe" --grid "$cgrid" --size $csize --k 8 --repeat-check 10 --output "$out/race.png" \
     2>"$out/race.log" | grep "repeat check" || echo "FAILED (see race.log)")
   echo "| race check (K=8, grid in use) | same frame 10x | ${result#repeat check: } |"
   # The same with the atomic spin lock forced (the path of GPUs without interlock).
-  result=$(DARKSHEET_GL_SPINLOCK=1 "$exe" --grid "$cgrid" --size $csize --k 8 --repeat-check 10 \
+  result=$(DARKSHEET_GL_SPINLOCK=1 step "$exe" --grid "$cgrid" --size $csize --k 8 --repeat-check 10 \
     --output "$out/race-spin.png" 2>"$out/race-spin.log" | grep "repeat check" || echo "FAILED (see race-spin.log)")
   echo "| race check, spin lock forced | same frame 10x | ${result#repeat check: } |"
-  # The still settings' accuracy at full HD (the 40 dB goal), against the CPU reference on
-  # all cores (minutes at 128^3; 256^3 would take too long for one session).
-  result=$("$exe" --grid "$qgrid" --size "$w" "$h" --k 16 --slices 64 --budget-mib "$budget" \
-    --reference --output "$out/quality.png" 2>"$out/quality.log" | grep "reference check" ||
-    echo "FAILED (see quality.log)")
-  echo "| still quality vs reference | Zel'dovich ${qgrid}^3, ${w}x${h}, K=16, 64 slices | ${result#reference check: } |"
   echo
   echo "| particles | image | mode | K | slices | LOD px | reduction | median frame ms |"
   echo "|---|---|---|---|---|---|---|---|"
   for g in $grids; do
     # still-gs: the still frame with the tets built in the geometry shader instead of the
     # set-up compute pre-pass (the default), to see what the pre-pass gains on a GPU.
-    for mode in still still-gs interactive interactive-reduced; do
+    # still-256: 256 slices, what 40 dB at 256^3 takes (Documentation/benchmarks.md).
+    for mode in still still-gs still-256 interactive interactive-reduced; do
       local k=16 s=64 lod=0 reduction=0 path=""
       case "$mode" in interactive*) k=4; s=16; lod=8 ;; esac
       [ "$mode" = interactive-reduced ] && reduction=2
       [ "$mode" = still-gs ] && path=--geometry-shader
+      [ "$mode" = still-256 ] && s=256
       local ms
-      ms=$("$exe" --grid "$g" --size "$w" "$h" --k "$k" --slices "$s" --lod "$lod" --frames "$frames" \
-        --reduction "$reduction" --budget-mib "$budget" $path --output "$out/timing-$g-$mode.png" 2>&1 |
-        sed -n 's/.*median \([0-9.]*\) ms.*/\1/p')
+      ms=$(step "$exe" --grid "$g" --size "$w" "$h" --k "$k" --slices "$s" --lod "$lod" --frames "$frames" \
+        --reduction "$reduction" --budget-mib "$budget" $path --output "$out/timing-$g-$mode.png" >/dev/null \
+        2>"$out/timing-$g-$mode.log"; sed -n 's/.*median \([0-9.]*\) ms.*/\1/p' "$out/timing-$g-$mode.log")
       echo "| ${g}^3 | ${w}x${h} | $mode | $k | $s | $lod | $reduction | ${ms:-FAILED} |"
     done
   done
+  # Last, as the longest step: the still settings' accuracy at full HD (the 40 dB goal)
+  # against the CPU reference on all cores (a minute or two at 128^3; 256^3 would take
+  # too long for one session).
+  echo
+  echo "| check | setting | result |"
+  echo "|---|---|---|"
+  result=$(limit=$((2 * limit)) step "$exe" --grid "$qgrid" --size "$w" "$h" --k 16 --slices 64 \
+    --budget-mib "$budget" --reference --output "$out/quality.png" 2>"$out/quality.log" |
+    grep "reference check" || echo "FAILED (see quality.log)")
+  echo "| still quality vs reference | Zel'dovich ${qgrid}^3, ${w}x${h}, K=16, 64 slices | ${result#reference check: } |"
 }
 
 case "${1:-}" in
