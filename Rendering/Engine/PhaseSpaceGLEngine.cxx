@@ -30,11 +30,13 @@
 //    tet (the CPU breaks that tie differently; tests avoid such views).
 //  - The voxel grid's slice s of a pixel is [end(s-1), end(s)), end(-1) = tmin, the last
 //    slice ending exactly at tmax, with the ends placed at equal shares of a mix (90 : 10)
-//    of the pixel's event distribution (in DS_HIST_BINS = 64 depth bins over the mesh's depth range, common.glsl) and
-//    the uniform one, so halos and caustics, where the events crowd, get thin slabs:
-//    measured (with one mean density per slab, see below), 64 placed slices are as
-//    accurate as 128 uniform ones (37.1 dB against the reference on Zel'dovich 64^3,
-//    z = 1, K = 16), 128 as 256 (40.3 dB). It stores S0 = sum(delta), M = sum(delta (b-t))
+//    of the pixel's mass distribution (rho times chord length in DS_HIST_BINS = 64 depth
+//    bins over the mesh's depth range, fixed point, common.glsl) and the uniform one, so
+//    halos and caustics get thin slabs: measured (with one mean density per slab, see
+//    below, and placed by the events' count), 64 placed slices are as accurate as 128
+//    uniform ones (37.1 dB against the reference on Zel'dovich 64^3, z = 1, K = 16), 128
+//    as 256 (40.3 dB); by mass rather than count gains 0.4 to 1.4 dB more up to a few
+//    thousand events per pixel (64^3, 128^3, the snapshots), nothing at 256^3. It stores S0 = sum(delta), M = sum(delta (b-t))
 //    (b the slice's far end), N = sum(sign delta), and the same two sums S2, M2 of
 //    delta |delta| (the tets' squared densities). For a slab [a, b] of slice s with
 //    every event of the slice at t >= a, the exact integral of the density is
@@ -42,9 +44,11 @@
 //    (mass) is exact for any K, even for thin tets inside one slice. The slab is
 //    composited as a two-density slab (resolve.frag, SlabSegments): background plus a
 //    dense part from the two-point distribution with the slab's mean and mean of sum
-//    rho_i^2, so a caustic inside a slab keeps its density instead of being smeared to
-//    the mean (measured, K = 16 and 64 slices against the reference: 64^3 37.1 -> 43.7
-//    dB, 128^3 31.2 -> 39.1 dB, 256^3 27.3 -> 35.3 dB at 256^2). The slab holding t_K starts at
+//    rho_i^2 (scaled by the stream factor rho^2 / sum rho_i^2 at the slab's ends, since
+//    sum rho_i^2 undercounts rho^2 where streams overlap), so a caustic inside a slab
+//    keeps its density instead of being smeared to the mean (measured, K = 16 and 64
+//    slices against the reference at 256^2, one mean -> two densities -> stream factor ->
+//    placed by mass: 64^3 37.1 -> 43.7 -> 44.6 -> 45.4 dB; README). The slab holding t_K starts at
 //    t_K (all overflow events are at t >= t_K). N lets the resolve reset the running
 //    density to exactly 0 where no tet is open (float residue would otherwise give empty
 //    space a tiny density), as the CPU does with its open count.
@@ -517,6 +521,10 @@ struct PhaseSpaceGLEngine::Internals
   double Box[3] = { 0, 0, 0 };
   double TetMass = 0.0;
   double MinimumVolume = 0.0;
+  /// The mesh's typical density, the scale of the slice placement's fixed-point masses
+  /// (uMassUnit): Lagrangian, the mean (mass / box volume); tets, the geometric mean of
+  /// their densities (no volumes needed, and a few caustic tets cannot dominate it).
+  double TypicalDensity = 1.0;
 
   // Level of detail (Lagrangian only), see "Level of detail": the node tree, and the
   // tile's draw list (LodDrawBuffer: per item uvec4(origin, stride), uvec4(cells at the
@@ -1073,6 +1081,22 @@ GLint Location(GLuint program, const char* name)
 {
   return glGetUniformLocation(program, name);
 }
+
+/// exp(mean log rho) over the positive finite densities; 1 when there are none.
+double GeometricMeanDensity(const float* density, std::size_t count)
+{
+  double sum = 0.0;
+  std::size_t used = 0;
+  for (std::size_t i = 0; density && i < count; ++i)
+  {
+    if (density[i] > 0.0f && std::isfinite(density[i]))
+    {
+      sum += std::log(static_cast<double>(density[i]));
+      ++used;
+    }
+  }
+  return used ? std::exp(sum / static_cast<double>(used)) : 1.0;
+}
 } // namespace
 
 void PhaseSpaceGLEngine::Internals::SetCameraUniforms(
@@ -1130,6 +1154,11 @@ void PhaseSpaceGLEngine::Internals::SetSliceUniforms(
   glUniform1f(Location(program, "uHistNear"), static_cast<float>(nearest));
   glUniform1f(Location(program, "uHistFar"), static_cast<float>(farthest));
   glUniform1f(Location(program, "uSliceAdapt"), SliceAdaptation);
+  // depthrange.frag's fixed-point mass unit: 2^-16 of the typical density's column over
+  // the depth range (a typical bin sums ~1000 units; sums wrap only far beyond any halo).
+  const double unit = this->TypicalDensity * (farthest - nearest) / 65536.0;
+  glUniform1f(Location(program, "uMassUnit"),
+    static_cast<float>(std::isfinite(unit) && unit > 1e-30 ? unit : 1e-30));
 }
 
 void PhaseSpaceGLEngine::Internals::SetGeometryUniforms(GLuint program) const
@@ -1928,6 +1957,7 @@ void PhaseSpaceGLEngine::SetLagrangianParticles(
   }
   d.TetMass = tetMass;
   const double cellVolume = boxSize[0] * boxSize[1] * boxSize[2] / static_cast<double>(n);
+  d.TypicalDensity = TetsPerCell * tetMass / cellVolume;
   d.MinimumVolume = MinimumRelativeTetVolume * cellVolume / TetsPerCell;
   if (d.Connectivity)
   {
@@ -1985,6 +2015,7 @@ void PhaseSpaceGLEngine::SetTetrahedra(const float* points, std::size_t numberOf
     d.MeshLo = glm::min(d.MeshLo, x);
     d.MeshHi = glm::max(d.MeshHi, x);
   }
+  d.TypicalDensity = GeometricMeanDensity(density, numberOfTets);
   d.GeometryError.clear();
   if (!d.Initialized)
   {

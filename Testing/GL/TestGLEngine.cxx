@@ -231,10 +231,11 @@ TEST(GLEngine, SnapshotErrorVersusK)
     std::printf("%4d  %9.2e  %9.2e  %5.1f  %11.5f  %8.0f\n", slices, e.MaxAbs, e.MeanAbs, e.PSNR,
       e.FractionWithin1Of255, engine->GetLastFrameStats().MilliSeconds);
     EXPECT_LE(e.MeanAbs, 0.02) << "S = " << slices;
-    // The slabs' two-density model (resolve.frag, SlabSegments) with q scaled by the stream
-    // factor: 41.4 / 48.9 / 57.3 dB measured; without the factor 41.4 / 48.1 / 55.4 dB, with
+    // Measured 42.6 / 50.3 / 58.2 dB: slices placed by mass, the slabs' two-density model
+    // (resolve.frag, SlabSegments) with q scaled by the stream factor. Placed by the events'
+    // count 41.4 / 48.9 / 57.3 dB; without the stream factor too 41.4 / 48.1 / 55.4 dB; with
     // one mean density per slab 40.2 dB at 64 slices.
-    EXPECT_GE(e.PSNR, slices == 16 ? 39.0 : slices == 64 ? 46.0 : 56.0) << "S = " << slices;
+    EXPECT_GE(e.PSNR, slices == 16 ? 40.0 : slices == 64 ? 49.5 : 56.5) << "S = " << slices;
   }
   engine->ReleaseGraphicsResources();
 }

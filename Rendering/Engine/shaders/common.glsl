@@ -142,14 +142,17 @@ bool ClipRay(vec4 planes[4], vec3 corner0, vec3 origin, vec3 direction, out floa
 }
 
 // Overflow grid: S slices per pixel over its depth range [tmin, tmax], placed where the
-// pixel's events are. The depth-range pass also counts the pixel's events in
-// DS_HIST_BINS equal bins over the scene's depth range [uHistNear, uHistFar] (the mesh
-// bounds seen from the camera); the slab-ends pass (slabends.frag) turns the counts into the
-// cumulative distribution C(t) on [tmin, tmax]: a mix, uSliceAdapt : 1 - uSliceAdapt, of
-// the events' distribution (each bin's count spread evenly over its width) and the uniform
-// one, piecewise linear between the bin edges, C(tmin) = 0, C(tmax) = 1. Slice s covers
-// C^-1([s/S, (s+1)/S]): equal shares of the events, so dense stretches of the ray (halos,
-// caustics) get thin slabs. uSliceAdapt 0 gives S slices of equal width.
+// pixel's mass is. The depth-range pass also sums the pixel's mass (rho times chord length,
+// in fixed point) in DS_HIST_BINS equal bins over the scene's depth range [uHistNear,
+// uHistFar] (the mesh bounds seen from the camera); the slab-ends pass (slabends.frag)
+// turns the masses into the cumulative distribution C(t) on [tmin, tmax]: a mix,
+// uSliceAdapt : 1 - uSliceAdapt, of the mass's distribution (each bin's mass spread evenly
+// over its width) and the uniform one, piecewise linear between the bin edges, C(tmin) = 0,
+// C(tmax) = 1. Slice s covers C^-1([s/S, (s+1)/S]): equal shares of the mass, so dense
+// stretches of the ray (halos, caustics) get thin slabs. uSliceAdapt 0 gives S slices of
+// equal width. (Placing by the events' count instead, as before, gave 0.1 to 1.5 dB less
+// against the reference: mass follows the density, which the transfer function shows,
+// while the count follows it only as the tets' size does.)
 // The slab ends C^-1((s+1)/S) are computed once per pixel (slabends.frag) and stored after its
 // slices (GridRecord); insertion (kbuffer.frag) and the resolve read the same ends
 // (slicemap.glsl), so they agree on every event's slice exactly.
@@ -160,7 +163,7 @@ uniform float uHistFar;
 uniform float uSliceAdapt;
 
 // Floats per pixel in the grid buffer: DS_SLICE_FLOATS per slice (S0, M, N, S2, M2:
-// kbuffer.frag), then the depth-bin counts, which the slab-ends pass (slabends.frag)
+// kbuffer.frag), then the depth-bin masses, which the slab-ends pass (slabends.frag)
 // replaces by the S slab ends.
 #define DS_SLICE_FLOATS 5
 

@@ -1,14 +1,27 @@
 // Depth-range pre-pass: per pixel the nearest chord entry and farthest chord exit, as
 // float bits in a uint (t >= 0, and non-negative IEEE floats order like their bit patterns),
-// so atomicMin/atomicMax make it order independent and race free; and the number of events
-// per depth bin (atomic counts, also order independent), for the slice placement.
+// so atomicMin/atomicMax make it order independent and race free; and the mass per depth
+// bin, for the slice placement (common.glsl, "Overflow grid"): each chord's rho times its
+// length inside each bin it crosses, in fixed point (units of uMassUnit) so that integer
+// atomics sum it in any order to the same bits.
 flat in vec4 gPlane[4];
 flat in vec3 gCorner0;
 flat in float gRho;
 
 layout(std430, binding = DS_BINDING_RANGE) coherent buffer Range { uint range[]; };
-// The pixel's grid record: its depth-bin counts follow the slices (common.glsl).
+// The pixel's grid record: its depth-bin masses follow the slices (common.glsl).
 layout(std430, binding = DS_BINDING_GRID) coherent buffer Grid { uint gridBits[]; };
+
+uniform float uMassUnit;
+
+// A mass in whole units, rounded (uMassUnit: 2^-16 of the mean density's column over the
+// scene's depth range). One chord adds at most 2^24 units, so a bin wraps only after 256
+// chords each as heavy as 256 such columns; a wrapped sum would only misplace slices (the
+// slabs' masses come from the grid, not from these bins).
+uint MassUnits(float mass)
+{
+  return uint(clamp(mass / uMassUnit + 0.5, 0.0, 16777216.0));
+}
 
 void main()
 {
@@ -23,6 +36,17 @@ void main()
   atomicMin(range[2u * pixel], floatBitsToUint(tIn));
   atomicMax(range[2u * pixel + 1u], floatBitsToUint(tOut));
   uint bins = pixel * GridRecord() + SliceFloats();
-  atomicAdd(gridBits[bins + uint(HistogramBin(tIn))], 1u);
-  atomicAdd(gridBits[bins + uint(HistogramBin(tOut))], 1u);
+  int first = HistogramBin(tIn);
+  int last = HistogramBin(tOut);
+  if (first == last)
+  {
+    atomicAdd(gridBits[bins + uint(first)], MassUnits(gRho * chord));
+    return;
+  }
+  for (int j = first; j <= last; ++j)
+  {
+    float lo, hi;
+    BinSegment(j, tIn, tOut, lo, hi);
+    atomicAdd(gridBits[bins + uint(j)], MassUnits(gRho * (hi - lo)));
+  }
 }

@@ -1,7 +1,7 @@
 // Slab-ends pass (after the depth-range pass, before the k-buffer pass): per pixel, turns
-// the event counts of its DS_HIST_BINS depth bins into the cumulative distribution C of the
+// the masses of its DS_HIST_BINS depth bins into the cumulative distribution C of the
 // slice placement (common.glsl, "Overflow grid") and writes the S slab ends
-// C^-1((s + 1) / S) in place of the counts. A full-screen triangle over the tile's raster.
+// C^-1((s + 1) / S) in place of the masses. A full-screen triangle over the tile's raster.
 layout(std430, binding = DS_BINDING_RANGE) readonly buffer Range { uint range[]; };
 layout(std430, binding = DS_BINDING_GRID) coherent buffer Grid { uint gridBits[]; };
 
@@ -15,7 +15,7 @@ void main()
   {
     discard; // no events, or all at one depth: the grid is never used
   }
-  // Each bin's count spread evenly over its width; the share inside [tmin, tmax].
+  // Each bin's mass spread evenly over its width; the share inside [tmin, tmax].
   float weight[DS_HIST_BINS];
   float share[DS_HIST_BINS];
   float total = 0.0;
