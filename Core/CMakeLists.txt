@@ -23,6 +23,7 @@ set(core_sources
   Cosmology.cxx
   ZeldovichGenerator.cxx
   ReferenceRenderer.cxx
+  OverflowGridModel.cxx
   ConvexClip.cxx
   TransferFunctionPresets.cxx
 )

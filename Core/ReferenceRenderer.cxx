@@ -14,6 +14,7 @@
 #include "ConvexClip.h"
 #include "Error.h"
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 
@@ -191,6 +192,8 @@ struct Scene
   int TilesY = 0;
   std::vector<glm::dvec3> ViewPoints;
   double PixelSize = 1.0; ///< world units per pixel (parallel)
+  /// ReferenceRenderSettings::PixelEvents, or null.
+  const std::function<void(int, int, const std::vector<DensityEvent>&)>* PixelEvents = nullptr;
 
   void Corners(std::size_t tet, glm::dvec3 corners[4]) const
   {
@@ -623,6 +626,10 @@ void RenderRayTile(const Scene& scene, const Tile& tile, const std::uint32_t* te
       if (composite)
       {
         image.RGBA[pixel] = CompositeEvents(scratch.Events[local], *scene.Transfer);
+        if (scene.PixelEvents)
+        {
+          (*scene.PixelEvents)(px, py, scratch.Events[local]);
+        }
       }
     }
   }
@@ -1070,6 +1077,84 @@ void LookupTransferFunction(
   opacity = Interpolate(tf.Opacities, TableCoordinate(tf, scalar, tf.Opacities.size()));
 }
 
+void CompositeInterval(
+  double length, double rho, const TransferFunction& tf, glm::dvec3& color, double& alpha)
+{
+  if (!(length > 0.0) || !(rho > 0.0))
+  {
+    return;
+  }
+  glm::dvec3 c;
+  double o = 0.0;
+  LookupTransferFunction(tf, rho, c, o);
+  const double segmentAlpha = o >= 1.0 ? 1.0
+    : o <= 0.0                         ? 0.0
+                                       : 1.0 - std::pow(1.0 - o, length / tf.ScalarOpacityUnitDistance);
+  const double weight = (1.0 - alpha) * segmentAlpha;
+  color += weight * c;
+  alpha += weight;
+}
+
+bool IsOpaque(double alpha)
+{
+  return alpha > OpaqueThreshold;
+}
+
+void BoxDepthRange(const CameraFrame& frame, const glm::dvec3& lo, const glm::dvec3& hi,
+  double& nearest, double& farthest)
+{
+  nearest = 1e300;
+  farthest = 0.0;
+  for (int c = 0; c < 8; ++c)
+  {
+    const glm::dvec3 corner((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
+    const glm::dvec3 r = corner - frame.Eye;
+    const double t = frame.Parallel ? glm::dot(r, frame.Forward) : glm::length(r);
+    farthest = std::max(farthest, t);
+    nearest = std::min(nearest, t);
+  }
+  if (!frame.Parallel)
+  {
+    // The nearest point of the box, not of its corners (0 with the eye inside).
+    nearest = glm::length(glm::clamp(frame.Eye, lo, hi) - frame.Eye);
+  }
+  nearest = std::max(nearest, 0.0);
+  if (!(farthest > nearest))
+  {
+    farthest = nearest + 1.0;
+  }
+}
+
+ColorAgreement CompareColors(const Image& a, const Image& b)
+{
+  if (a.RGBA.size() != b.RGBA.size())
+  {
+    throw Error("CompareColors: the images differ in size");
+  }
+  auto byte = [](float v) { return static_cast<int>(std::lround(255.0 * std::clamp(v, 0.0f, 1.0f))); };
+  double squared = 0.0;
+  std::size_t within = 0;
+  for (std::size_t p = 0; p < a.RGBA.size(); ++p)
+  {
+    int worst = 0;
+    for (int c = 0; c < 3; ++c)
+    {
+      const int d = std::abs(byte(a.RGBA[p][c]) - byte(b.RGBA[p][c]));
+      worst = std::max(worst, d);
+      squared += d * d;
+    }
+    within += worst <= 1;
+  }
+  ColorAgreement agreement;
+  if (!a.RGBA.empty())
+  {
+    const double mse = squared / (3.0 * a.RGBA.size());
+    agreement.PSNR = mse > 0.0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : 99.0;
+    agreement.FractionWithin1Of255 = static_cast<double>(within) / a.RGBA.size();
+  }
+  return agreement;
+}
+
 glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, const TransferFunction& tf)
 {
   std::sort(events.begin(), events.end(), [](const DensityEvent& a, const DensityEvent& b) {
@@ -1087,15 +1172,7 @@ glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, const TransferFunc
       const double rho = std::max(density.Value(), 0.0); // clamp rounding residue
       if (length > 0.0 && rho > 0.0)
       {
-        glm::dvec3 c;
-        double o = 0.0;
-        LookupTransferFunction(tf, rho, c, o);
-        const double segmentAlpha = o >= 1.0 ? 1.0
-          : o <= 0.0                         ? 0.0
-                             : 1.0 - std::pow(1.0 - o, length / tf.ScalarOpacityUnitDistance);
-        const double weight = (1.0 - alpha) * segmentAlpha;
-        color += weight * c;
-        alpha += weight;
+        CompositeInterval(length, rho, tf, color, alpha);
         if (alpha > OpaqueThreshold)
         {
           break;
@@ -1138,6 +1215,7 @@ ReferenceImage RenderReferenceExact(const TetMeshView& mesh, const Camera& camer
   const TransferFunction& transferFunction, const ReferenceRenderSettings& settings)
 {
   Scene scene = PrepareScene(mesh, camera, transferFunction, settings);
+  scene.PixelEvents = settings.PixelEvents ? &settings.PixelEvents : nullptr;
   const int threadCount = ResolveThreadCount(settings.NumberOfThreads);
   if (settings.Progress)
   {

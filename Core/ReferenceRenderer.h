@@ -60,6 +60,8 @@
 namespace darksheet
 {
 
+struct DensityEvent;
+
 struct ReferenceRenderSettings
 {
   int Width = 256;
@@ -69,6 +71,11 @@ struct ReferenceRenderSettings
   /// Called with the fraction done in [0, 1], non-decreasing, always from the thread that
   /// called RenderReference (never from a worker), ending with 1.
   std::function<void(double)> Progress;
+  /// EmissionAbsorption only: called once per pixel with its events, sorted as
+  /// CompositeEvents sorts them, from the worker threads (each pixel once, so a callback
+  /// writing only that pixel's slot needs no lock). For models of the GPU's approximation
+  /// (OverflowGridModel.h), measured against the exact image of the same pass.
+  std::function<void(int px, int py, const std::vector<DensityEvent>& events)> PixelEvents;
 };
 
 /// The renderer's double-precision result (Image holds floats). Same layout as Image.
@@ -144,6 +151,31 @@ void ValidateTransferFunction(const TransferFunction& transferFunction);
 /// Colour and opacity for a (summed) density rho > 0, per the file comment.
 void LookupTransferFunction(
   const TransferFunction& transferFunction, double density, glm::dvec3& color, double& opacity);
+
+/// One front-to-back step (file comment): an interval of `length` at density `rho` over the
+/// premultiplied (color, alpha) so far. Nothing for length <= 0 or rho <= 0.
+void CompositeInterval(double length, double rho, const TransferFunction& transferFunction,
+  glm::dvec3& color, double& alpha);
+
+/// True once alpha is past the early-termination threshold (file comment).
+bool IsOpaque(double alpha);
+
+/// The ray parameters [nearest, farthest] at which a box [lo, hi] lies from the camera
+/// (perspective: distance from the eye, 0 inside the box; parallel: depth from the camera
+/// plane), farthest > nearest. The GPU engine's depth bins for the slice placement span it.
+void BoxDepthRange(const CameraFrame& frame, const glm::dvec3& lo, const glm::dvec3& hi,
+  double& nearest, double& farthest);
+
+/// How closely two images' colours agree as 8-bit RGB (each channel clamped to [0, 1] and
+/// rounded to 1/255, as a PNG holds them, premultiplied over black).
+struct ColorAgreement
+{
+  double PSNR = 99.0;                ///< dB over all pixels and channels; 99 when identical
+  double FractionWithin1Of255 = 1.0; ///< pixels whose worst channel differs by <= 1/255
+};
+
+/// `a` against `b`; throws darksheet::Error when their sizes differ.
+ColorAgreement CompareColors(const Image& a, const Image& b);
 
 /// Sorts `events` in place and composites them front to back (file comment); returns the
 /// premultiplied RGBA. The transfer function must be valid.

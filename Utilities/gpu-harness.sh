@@ -9,7 +9,8 @@
 # glvnd loaders come as Debian packages in .gpu-bundle/debs) into .gpu-bundle/, checked to
 # stay under 64 MiB. `run` then prints its tables, the longest step last:
 #   correctness: GPU against the exact CPU reference (Zel'dovich 64^3, K covering the
-#                depth complexity), race checks (the same frame 10 times, with the GPU's
+#                depth complexity), against the CPU model of its overflow grid (K = 16,
+#                64 slices), race checks (the same frame 10 times, with the GPU's
 #                synchronisation and with the spin lock forced);
 #   timing:      median frame time at 1920x1080 for 128^3 and 256^3, still (K = 16, 64
 #                slices, full resolution; also with the tets built in the geometry shader
@@ -109,6 +110,11 @@ tables()
   result=$(step "$exe" --grid "$cgrid" --box 100000 --size $csize --k "$ck" --slices 64 --reference \
     --output "$out/correctness.png" 2>"$out/correctness.log" | grep "reference check" || echo "FAILED (see correctness.log)")
   echo "| GPU vs exact reference | Zel'dovich ${cgrid}^3, ${csize/ /x}, K=$ck | ${result#reference check: } |"
+  # The still settings against the CPU model of the overflow grid (OverflowGridModel.h):
+  # the GPU should follow the model's rules up to float rounding.
+  result=$(step "$exe" --grid "$cgrid" --box 100000 --size $csize --k 16 --slices 64 --model \
+    --output "$out/model.png" 2>"$out/model.log" | grep "model check" || echo "FAILED (see model.log)")
+  echo "| GPU vs CPU model of its grid | Zel'dovich ${cgrid}^3, ${csize/ /x}, K=16, 64 slices | ${result#model check: } |"
   result=$(step "$exe" --grid "$cgrid" --size $csize --k 8 --repeat-check 10 --output "$out/race.png" \
     2>"$out/race.log" | grep "repeat check" || echo "FAILED (see race.log)")
   echo "| race check (K=8, grid in use) | same frame 10x | ${result#repeat check: } |"

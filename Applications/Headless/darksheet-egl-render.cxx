@@ -12,6 +12,10 @@
 // the fraction of pixels within 1/255 and the column-density mass error (a GPU check).
 // --repeat-check N: renders the same frame N times and prints the largest difference
 // between any of them and the first (race check: 0 means bit-identical).
+// --model: with the reference, also the CPU model of what the GPU does beyond the
+// k-buffer (OverflowGridModel.h) on the reference's exact events: PSNR of the model against
+// the reference and of the GPU against the model. With --frames 0 only the model runs
+// (seconds instead of minutes on llvmpipe, to try a change to the grid's rules).
 //
 // Renders emission-absorption to PNG (over black) and, with --column-output, the column
 // density as raw little-endian float32, rows bottom to top, preceded by a 16-byte header
@@ -21,6 +25,7 @@
 #include "HeadlessEGLContext.h"
 #include "HostFramebuffer.h"
 #include "LagrangianGrid.h"
+#include "OverflowGridModel.h"
 #include "PhaseSpaceGLEngine.h"
 #include "PhaseSpaceMesh.h"
 #include "ReferenceRenderer.h"
@@ -36,6 +41,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -68,6 +74,7 @@ struct Options
   int RepeatCheck = 0;
   int Reduction = 0; ///< 0: RenderToImage; >= 1: Render() into a framebuffer (interactive path)
   bool GeometryShader = false; ///< build the tets in the geometry shader, not the set-up pre-pass
+  bool Model = false; ///< with --reference: also the CPU model of the overflow grid
 };
 
 [[noreturn]] void Usage(const std::string& message)
@@ -82,7 +89,10 @@ struct Options
                "       [--reduction R]   (R >= 1: time the on-screen path, Render() into a\n"
                "                          framebuffer at 1/R resolution, as interactive frames)\n"
                "       [--geometry-shader]  (build the tets in the geometry shader instead of\n"
-               "                             the set-up compute pre-pass, for comparison)\n";
+               "                             the set-up compute pre-pass, for comparison)\n"
+               "       [--model]  (with the reference, the CPU model of the overflow grid too:\n"
+               "                   model vs reference and GPU vs model; --frames 0 skips the\n"
+               "                   GPU frames, to measure the model alone)\n";
   std::exit(2);
 }
 
@@ -121,13 +131,15 @@ Options Parse(int argc, char* argv[])
     else if (a == "--repeat-check") o.RepeatCheck = std::stoi(next(i));
     else if (a == "--reduction") o.Reduction = std::stoi(next(i));
     else if (a == "--geometry-shader") o.GeometryShader = true;
+    else if (a == "--model") { o.Model = true; o.Reference = true; }
     else if (a == "--help" || a == "-h") Usage("GPU rendering through EGL, no display needed");
     else Usage("unknown option " + a);
   }
-  if (o.Width <= 0 || o.Height <= 0 || o.Grid < 2 || o.K < 1 || o.Slices < 1 || o.Frames < 1 ||
-    o.Reduction < 0)
+  if (o.Width <= 0 || o.Height <= 0 || o.Grid < 2 || o.K < 1 || o.Slices < 1 || o.Frames < 0 ||
+    (o.Frames == 0 && !o.Model) || o.Reduction < 0)
   {
-    Usage("sizes, grid, k, slices and frames must be positive (grid at least 2)");
+    Usage("sizes, grid, k, slices and frames must be positive (grid at least 2; frames 0 only "
+          "with --model)");
   }
   return o;
 }
@@ -207,29 +219,132 @@ bool WriteColumn(const std::string& file, const darksheet::Image& image, float p
 // 8-bit RGB error of `gpu` against `cpu` (both premultiplied over black).
 void PrintImageError(const darksheet::Image& gpu, const darksheet::Image& cpu)
 {
-  double squared = 0.0;
-  std::size_t within = 0;
-  for (std::size_t p = 0; p < gpu.RGBA.size(); ++p)
-  {
-    int worst = 0;
-    for (int c = 0; c < 3; ++c)
-    {
-      auto byte = [](float v) { return static_cast<int>(std::lround(255.0 * std::clamp(v, 0.0f, 1.0f))); };
-      const int d = std::abs(byte(gpu.RGBA[p][c]) - byte(cpu.RGBA[p][c]));
-      worst = std::max(worst, d);
-      squared += d * d;
-    }
-    within += worst <= 1;
-  }
-  const double mse = squared / (3.0 * gpu.RGBA.size());
-  std::printf("reference check: PSNR %.1f dB, %.4f of pixels within 1/255\n",
-    mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : 99.0,
-    static_cast<double>(within) / gpu.RGBA.size());
+  const darksheet::ColorAgreement e = darksheet::CompareColors(gpu, cpu);
+  std::printf("reference check: PSNR %.1f dB, %.4f of pixels within 1/255\n", e.PSNR,
+    e.FractionWithin1Of255);
 }
 
 double Seconds(std::chrono::steady_clock::time_point since)
 {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+/// Prints the frames' median time and the last frame's passes, and writes the PNG.
+bool ReportFrames(const Options& options, const darksheet::GPURenderSettings& settings,
+  const darksheet::PhaseSpaceGLEngine& engine, std::vector<double> frameSeconds,
+  const darksheet::Image& image)
+{
+  std::sort(frameSeconds.begin(), frameSeconds.end());
+  const darksheet::GPUFrameStats& stats = engine.GetLastFrameStats();
+  std::cerr << "darksheet-egl-render: " << options.Frames << " frame(s) at " << options.Width << "x"
+            << options.Height << ", K = " << options.K << ", LOD " << options.Lod << " px, "
+            << (options.Reduction > 0
+                   ? "on-screen path, reduction " + std::to_string(options.Reduction) + ", "
+                   : std::string())
+            << (settings.SetUpPrePass && engine.GetCapabilities().SetUpPrePass
+                   ? "set-up pre-pass, "
+                   : "geometry shader, ")
+            << stats.Tiles << " tile(s), " << stats.BytesAllocated / (1 << 20) << " MiB: median "
+            << 1000.0 * frameSeconds[frameSeconds.size() / 2] << " ms\n";
+  std::cerr << "darksheet-egl-render: last frame: GPU passes (ms) depth range "
+            << stats.PassMilliSeconds[0] << ", k-buffer " << stats.PassMilliSeconds[1]
+            << ", resolve " << stats.PassMilliSeconds[2] << "; tets drawn per level";
+  for (std::size_t level = 0; level < stats.TetsDrawnPerLevel.size(); ++level)
+  {
+    std::cerr << " " << stats.TetsDrawnPerLevel[level];
+  }
+  std::cerr << "; fragments " << stats.FragmentsTotal << ", max events per pixel "
+            << stats.MaxEventsPerPixel << "\n";
+  if (!WritePNG(options.Output, image))
+  {
+    return false;
+  }
+  std::cout << "darksheet-egl-render: wrote " << options.Output << "\n";
+  return true;
+}
+
+/// Renders the frame RepeatCheck more times and prints the largest difference from `first`.
+bool RepeatCheck(const Options& options, const std::function<bool(darksheet::Image&)>& render,
+  const darksheet::Image& first, const std::string& error)
+{
+  float worst = 0.0f;
+  for (int r = 0; r < options.RepeatCheck; ++r)
+  {
+    darksheet::Image again;
+    if (!render(again))
+    {
+      std::cerr << "darksheet-egl-render: rendering failed: " << error << "\n";
+      return false;
+    }
+    for (std::size_t p = 0; p < again.RGBA.size(); ++p)
+    {
+      for (int c = 0; c < 4; ++c)
+      {
+        worst = std::max(worst, std::abs(again.RGBA[p][c] - first.RGBA[p][c]));
+      }
+    }
+  }
+  std::printf("repeat check: %d renders, largest difference from the first %.3g\n",
+    options.RepeatCheck, worst);
+  return true;
+}
+
+/// The exact CPU reference of the same view against the GPU's image (when there is one)
+/// and, with --model, the CPU model of the overflow grid (OverflowGridModel.h) on the
+/// reference's exact events, against both: how far the GPU is from the rules it follows,
+/// and how far those rules are from the exact image.
+bool CheckAgainstReference(const Options& options, const darksheet::ParticleSet& particles,
+  const darksheet::LagrangianGrid& grid, const darksheet::Camera& camera,
+  const darksheet::TransferFunction& tf, const darksheet::PhaseSpaceGLEngine& engine,
+  const darksheet::Image* gpu)
+{
+  const darksheet::PhaseSpaceMesh mesh = darksheet::BuildPhaseSpaceMesh(particles, grid);
+  darksheet::ReferenceRenderSettings reference;
+  reference.Width = options.Width;
+  reference.Height = options.Height;
+  darksheet::Image model;
+  model.RGBA.assign(static_cast<std::size_t>(options.Width) * options.Height, glm::vec4(0.0f));
+  try
+  {
+    if (options.Model)
+    {
+      darksheet::OverflowGridSettings overflow;
+      overflow.K = options.K;
+      overflow.Slices = options.Slices;
+      glm::dvec3 lo, hi;
+      engine.GetMeshBounds(&lo.x, &hi.x);
+      darksheet::BoxDepthRange(darksheet::CameraFrame::Make(camera, options.Width, options.Height),
+        lo, hi, overflow.HistogramNear, overflow.HistogramFar);
+      reference.PixelEvents = [&](int px, int py, const std::vector<darksheet::DensityEvent>& events) {
+        model.RGBA[static_cast<std::size_t>(py) * options.Width + px] =
+          glm::vec4(darksheet::CompositeWithOverflowGrid(events, tf, overflow).RGBA);
+      };
+    }
+    const darksheet::Image cpu = darksheet::RenderReference(mesh.View(), camera, tf, reference);
+    if (gpu)
+    {
+      PrintImageError(*gpu, cpu);
+    }
+    if (options.Model)
+    {
+      const darksheet::ColorAgreement toReference = darksheet::CompareColors(model, cpu);
+      std::printf("model check: the CPU model against the reference PSNR %.1f dB (%.4f of "
+                  "pixels within 1/255)", toReference.PSNR, toReference.FractionWithin1Of255);
+      if (gpu)
+      {
+        const darksheet::ColorAgreement toGPU = darksheet::CompareColors(*gpu, model);
+        std::printf("; the GPU against the model PSNR %.1f dB (%.4f within 1/255)", toGPU.PSNR,
+          toGPU.FractionWithin1Of255);
+      }
+      std::printf("\n");
+    }
+  }
+  catch (const darksheet::Error& e)
+  {
+    std::cerr << "darksheet-egl-render: reference failed: " << e.what() << "\n";
+    return false;
+  }
+  return true;
 }
 
 } // namespace
@@ -297,10 +412,11 @@ int main(int argc, char* argv[])
     (particles.BoxSize[0] * particles.BoxSize[1] * particles.BoxSize[2]);
   engine.SetLagrangianParticles(reinterpret_cast<const float*>(particles.Positions.data()),
     grid.Dims.data(), particles.BoxSize, particles.ParticleMass / darksheet::TetsPerCell);
+  darksheet::TransferFunction tf;
   try
   {
-    engine.SetTransferFunction(darksheet::SampleTransferFunctionPreset(
-      options.Preset, meanDensity, box / grid.Dims[0]));
+    tf = darksheet::SampleTransferFunctionPreset(options.Preset, meanDensity, box / grid.Dims[0]);
+    engine.SetTransferFunction(tf);
   }
   catch (const darksheet::Error& e)
   {
@@ -352,73 +468,20 @@ int main(int argc, char* argv[])
     }
     frameSeconds.push_back(Seconds(start));
   }
-  std::sort(frameSeconds.begin(), frameSeconds.end());
-  const darksheet::GPUFrameStats& stats = engine.GetLastFrameStats();
-  std::cerr << "darksheet-egl-render: " << options.Frames << " frame(s) at " << options.Width << "x"
-            << options.Height << ", K = " << options.K << ", LOD " << options.Lod << " px, "
-            << (onScreen ? "on-screen path, reduction " + std::to_string(options.Reduction) + ", "
-                         : std::string())
-            << (settings.SetUpPrePass && engine.GetCapabilities().SetUpPrePass
-                   ? "set-up pre-pass, "
-                   : "geometry shader, ")
-            << stats.Tiles << " tile(s), " << stats.BytesAllocated / (1 << 20) << " MiB: median "
-            << 1000.0 * frameSeconds[frameSeconds.size() / 2] << " ms\n";
-  std::cerr << "darksheet-egl-render: last frame: GPU passes (ms) depth range "
-            << stats.PassMilliSeconds[0] << ", k-buffer " << stats.PassMilliSeconds[1]
-            << ", resolve " << stats.PassMilliSeconds[2] << "; tets drawn per level";
-  for (std::size_t level = 0; level < stats.TetsDrawnPerLevel.size(); ++level)
-  {
-    std::cerr << " " << stats.TetsDrawnPerLevel[level];
-  }
-  std::cerr << "; fragments " << stats.FragmentsTotal << ", max events per pixel "
-            << stats.MaxEventsPerPixel << "\n";
-  if (!WritePNG(options.Output, image))
+  if (options.Frames > 0 && !ReportFrames(options, settings, engine, frameSeconds, image))
   {
     return 1;
   }
-  std::cout << "darksheet-egl-render: wrote " << options.Output << "\n";
-  if (options.RepeatCheck > 0)
+  if (options.Frames > 0 && options.RepeatCheck > 0 && !RepeatCheck(options, render, image, error))
   {
-    float worst = 0.0f;
-    for (int r = 0; r < options.RepeatCheck; ++r)
-    {
-      darksheet::Image again;
-      if (!render(again))
-      {
-        std::cerr << "darksheet-egl-render: rendering failed: " << error << "\n";
-        return 1;
-      }
-      for (std::size_t p = 0; p < again.RGBA.size(); ++p)
-      {
-        for (int c = 0; c < 4; ++c)
-        {
-          worst = std::max(worst, std::abs(again.RGBA[p][c] - image.RGBA[p][c]));
-        }
-      }
-    }
-    std::printf("repeat check: %d renders, largest difference from the first %.3g\n",
-      options.RepeatCheck, worst);
+    return 1;
   }
-  if (options.Reference)
+  if (options.Reference && !CheckAgainstReference(options, particles, grid, camera, tf, engine,
+                             options.Frames > 0 ? &image : nullptr))
   {
-    const darksheet::PhaseSpaceMesh mesh = darksheet::BuildPhaseSpaceMesh(particles, grid);
-    darksheet::ReferenceRenderSettings reference;
-    reference.Width = options.Width;
-    reference.Height = options.Height;
-    try
-    {
-      const darksheet::Image cpu = darksheet::RenderReference(mesh.View(), camera,
-        darksheet::SampleTransferFunctionPreset(options.Preset, meanDensity, box / grid.Dims[0]),
-        reference);
-      PrintImageError(image, cpu);
-    }
-    catch (const darksheet::Error& e)
-    {
-      std::cerr << "darksheet-egl-render: reference failed: " << e.what() << "\n";
-      return 1;
-    }
+    return 1;
   }
-  if (!options.ColumnOutput.empty())
+  if (options.Frames > 0 && !options.ColumnOutput.empty())
   {
     settings.Mode = darksheet::RenderMode::ColumnDensity;
     darksheet::Image column;

@@ -1127,29 +1127,8 @@ void PhaseSpaceGLEngine::Internals::SetCameraUniforms(
 void PhaseSpaceGLEngine::Internals::SetSliceUniforms(
   GLuint program, const GPURenderSettings& settings, const CameraFrame& frame) const
 {
-  double nearest = 1e300, farthest = 0.0;
-  const bool inside = glm::all(glm::greaterThanEqual(frame.Eye, this->MeshLo)) &&
-    glm::all(glm::lessThanEqual(frame.Eye, this->MeshHi));
-  for (int c = 0; c < 8; ++c)
-  {
-    const glm::dvec3 corner((c & 1) ? this->MeshHi.x : this->MeshLo.x,
-      (c & 2) ? this->MeshHi.y : this->MeshLo.y, (c & 4) ? this->MeshHi.z : this->MeshLo.z);
-    const glm::dvec3 r = corner - frame.Eye;
-    const double t = frame.Parallel ? glm::dot(r, frame.Forward) : glm::length(r);
-    farthest = std::max(farthest, t);
-    nearest = std::min(nearest, t);
-  }
-  if (!frame.Parallel)
-  {
-    // The nearest point of the box, not of its corners.
-    const glm::dvec3 closest = glm::clamp(frame.Eye, this->MeshLo, this->MeshHi);
-    nearest = inside ? 0.0 : glm::length(closest - frame.Eye);
-  }
-  nearest = std::max(nearest, 0.0);
-  if (!(farthest > nearest))
-  {
-    farthest = nearest + 1.0;
-  }
+  double nearest = 0.0, farthest = 1.0;
+  BoxDepthRange(frame, this->MeshLo, this->MeshHi, nearest, farthest);
   glUniform1i(Location(program, "uSlices"), settings.GridSlices);
   glUniform1f(Location(program, "uHistNear"), static_cast<float>(nearest));
   glUniform1f(Location(program, "uHistFar"), static_cast<float>(farthest));
@@ -2448,6 +2427,15 @@ bool PhaseSpaceGLEngine::RenderToImage(
 const GPUFrameStats& PhaseSpaceGLEngine::GetLastFrameStats() const
 {
   return this->Impl->Stats;
+}
+
+void PhaseSpaceGLEngine::GetMeshBounds(double lo[3], double hi[3]) const
+{
+  for (int a = 0; a < 3; ++a)
+  {
+    lo[a] = this->Impl->MeshLo[a];
+    hi[a] = this->Impl->MeshHi[a];
+  }
 }
 
 void PhaseSpaceGLEngine::ReleaseGraphicsResources()

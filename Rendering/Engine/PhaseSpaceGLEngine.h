@@ -207,8 +207,13 @@ public:
 
   const GPUFrameStats& GetLastFrameStats() const;
 
+  /// The bounds of every tet corner of the mesh set last (Lagrangian: the unwrapped cells
+  /// of every level), whose depth range the slice placement's bins span (BoxDepthRange);
+  /// for the CPU model of the overflow grid (OverflowGridModel.h).
+  void GetMeshBounds(double lo[3], double hi[3]) const;
+
   /// Bytes RenderToImage/Render would hold for these settings (geometry, transfer
-  /// function, k-buffer W*H*K*8, grid W*H*(3S+max(S,64))*4, counts, depth range, lock, targets).
+  /// function, k-buffer W*H*K*8, grid W*H*(5S+max(S,64))*4, counts, depth range, lock, targets).
   std::size_t EstimateBytes(const GPURenderSettings& settings, bool offscreenImage) const;
 
   /// Frees every GL object (the owning context must be current). Initialize() again

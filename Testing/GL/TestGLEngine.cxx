@@ -5,6 +5,7 @@
 // state restored; resizes; error paths. Images are small: llvmpipe runs this on 2 cores.
 #include "GLTestUtilities.h"
 #include "HostFramebuffer.h"
+#include "OverflowGridModel.h"
 
 #include <epoxy/gl.h>
 
@@ -190,6 +191,56 @@ TEST(GLEngine, SnapshotsMatchReferenceBothPaths)
         // Float chords of thin caustic tets: see ClipRay; measured <= 1.6e-4 on z = 0.
         EXPECT_LT(std::abs(sumRel), number == 1 ? 1e-4 : 5e-4);
       }
+    }
+  }
+  engine->ReleaseGraphicsResources();
+}
+
+// The GPU against the CPU model of its overflow grid (OverflowGridModel.h) on the real z = 0
+// snapshot: the same rules on the reference's exact events, so the two differ only by the
+// GPU's float rounding (an event within rounding of a slab end can land in the other slab).
+// Far closer than either is to the exact image: the GPU does what the model says.
+TEST(GLEngine, SnapshotMatchesTheCPUModelOfItsGrid)
+{
+  auto engine = MakeEngine();
+  const Snapshot& snap = LoadSnapshot(3);
+  const TransferFunction tf = DefaultTransferFunction(snap.MeanDensity, snap.Box / 32);
+  engine->SetTransferFunction(tf);
+  SetLagrangian(*engine, snap);
+  const Camera camera = MakeCamera(glm::dvec3(0.5 * snap.Box), { 1.7, 1.2, 1.4 }, 2.6 * snap.Box, false, 0.0, 30.0);
+  engine->SetCamera(camera);
+  const int size = 96;
+  std::vector<std::vector<DensityEvent>> events(size * size);
+  ReferenceRenderSettings rs;
+  rs.Width = rs.Height = size;
+  rs.PixelEvents = [&](int px, int py, const std::vector<DensityEvent>& pixel) {
+    events[py * size + px] = pixel;
+  };
+  const Image exact = RenderReference(snap.Tets.View(), camera, tf, rs);
+  OverflowGridSettings overflow;
+  glm::dvec3 lo, hi;
+  engine->GetMeshBounds(&lo.x, &hi.x);
+  BoxDepthRange(CameraFrame::Make(camera, size, size), lo, hi, overflow.HistogramNear,
+    overflow.HistogramFar);
+  for (int k : { 4, 16 })
+  {
+    for (int slices : { 16, 64 })
+    {
+      overflow.K = k;
+      overflow.Slices = slices;
+      Image model = exact;
+      for (std::size_t p = 0; p < events.size(); ++p)
+      {
+        model.RGBA[p] = glm::vec4(CompositeWithOverflowGrid(events[p], tf, overflow).RGBA);
+      }
+      const Image gpu = RenderImage(*engine, Settings(size, size, RenderMode::EmissionAbsorption, k, slices));
+      const ColorAgreement toModel = CompareColors(gpu, model);
+      const ColorAgreement toExact = CompareColors(gpu, exact);
+      std::printf("K = %2d, %2d slices: GPU vs model %.1f dB (%.4f within 1/255), GPU vs exact "
+                  "%.1f dB, model vs exact %.1f dB\n", k, slices, toModel.PSNR,
+        toModel.FractionWithin1Of255, toExact.PSNR, CompareColors(model, exact).PSNR);
+      EXPECT_GE(toModel.FractionWithin1Of255, 0.95) << "K = " << k << ", " << slices << " slices";
+      EXPECT_GT(toModel.PSNR, toExact.PSNR + 5.0) << "K = " << k << ", " << slices << " slices";
     }
   }
   engine->ReleaseGraphicsResources();
