@@ -362,9 +362,9 @@
         <IntRangeDomain name="range" min="1" max="512"/>
         <Documentation>
           Depth slices of the overflow voxel grid behind the k-buffer, placed where each
-          pixel's events crowd (halos, caustics). More slices average less: 64 give about
-          37 dB against the exact reference on a 64^3 z = 1 run, 128 about 40 dB; each
-          slice takes W x H x 16 bytes of GPU memory.
+          pixel's mass lies (halos, caustics). More slices average less: against the exact
+          reference at z = 1, 64 give about 45 dB on a 64^3 run and 36 dB on 256^3, 192
+          give 40 dB on 256^3; each slice takes W x H x 24 bytes of GPU memory.
         </Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="PhaseSpaceMode" label="Mode" command="SetMode"

@@ -55,7 +55,9 @@ public:
   ///@}
 
   ///@{
-  /// Depth slices of the overflow voxel grid. Default 64.
+  /// Depth slices of the overflow voxel grid (W x H x 24 bytes each). Default 64: about
+  /// 45 dB against the exact reference on a 64^3 z = 1 run, 36 dB on 256^3; 192 slices
+  /// give 40 dB on 256^3.
   vtkSetClampMacro(GridSlices, int, 1, 1024);
   vtkGetMacro(GridSlices, int);
   ///@}
