@@ -196,19 +196,34 @@ TEST(GLEngine, SnapshotsMatchReferenceBothPaths)
   engine->ReleaseGraphicsResources();
 }
 
+// The real z = 0 snapshot seen from outside (up to ~2400 events per pixel, so the grid
+// does most of the work at small K), on a new engine with the default transfer function.
+struct DeepSnapshotView
+{
+  std::unique_ptr<PhaseSpaceGLEngine> Engine = MakeEngine();
+  const Snapshot* Snap = &LoadSnapshot(3);
+  TransferFunction Transfer = DefaultTransferFunction(Snap->MeanDensity, Snap->Box / 32);
+  Camera View = MakeCamera(glm::dvec3(0.5 * Snap->Box), { 1.7, 1.2, 1.4 }, 2.6 * Snap->Box, false, 0.0, 30.0);
+
+  DeepSnapshotView()
+  {
+    this->Engine->SetTransferFunction(this->Transfer);
+    SetLagrangian(*this->Engine, *this->Snap);
+    this->Engine->SetCamera(this->View);
+  }
+};
+
 // The GPU against the CPU model of its overflow grid (OverflowGridModel.h) on the real z = 0
 // snapshot: the same rules on the reference's exact events, so the two differ only by the
 // GPU's float rounding (an event within rounding of a slab end can land in the other slab).
 // Far closer than either is to the exact image: the GPU does what the model says.
 TEST(GLEngine, SnapshotMatchesTheCPUModelOfItsGrid)
 {
-  auto engine = MakeEngine();
-  const Snapshot& snap = LoadSnapshot(3);
-  const TransferFunction tf = DefaultTransferFunction(snap.MeanDensity, snap.Box / 32);
-  engine->SetTransferFunction(tf);
-  SetLagrangian(*engine, snap);
-  const Camera camera = MakeCamera(glm::dvec3(0.5 * snap.Box), { 1.7, 1.2, 1.4 }, 2.6 * snap.Box, false, 0.0, 30.0);
-  engine->SetCamera(camera);
+  DeepSnapshotView view;
+  PhaseSpaceGLEngine* engine = view.Engine.get();
+  const Snapshot& snap = *view.Snap;
+  const TransferFunction& tf = view.Transfer;
+  const Camera& camera = view.View;
   const int size = 96;
   std::vector<std::vector<DensityEvent>> events(size * size);
   ReferenceRenderSettings rs;
@@ -249,13 +264,11 @@ TEST(GLEngine, SnapshotMatchesTheCPUModelOfItsGrid)
 // Error vs K on the real z = 0 snapshot (how the default K was chosen).
 TEST(GLEngine, SnapshotErrorVersusK)
 {
-  auto engine = MakeEngine();
-  const Snapshot& snap = LoadSnapshot(3);
-  const TransferFunction tf = DefaultTransferFunction(snap.MeanDensity, snap.Box / 32);
-  engine->SetTransferFunction(tf);
-  SetLagrangian(*engine, snap);
-  const Camera camera = MakeCamera(glm::dvec3(0.5 * snap.Box), { 1.7, 1.2, 1.4 }, 2.6 * snap.Box, false, 0.0, 30.0);
-  engine->SetCamera(camera);
+  DeepSnapshotView view;
+  PhaseSpaceGLEngine* engine = view.Engine.get();
+  const Snapshot& snap = *view.Snap;
+  const TransferFunction& tf = view.Transfer;
+  const Camera& camera = view.View;
   const Image cpu = Reference(snap.Tets.View(), camera, tf, 96, 96, RenderMode::EmissionAbsorption);
   std::printf("snapshot_003, 96x96 perspective, 64 slices\n   K  overflowed   max|err|  "
               "mean|err|   PSNR  within1/255  column sum rel (events)   GPU ms\n");
