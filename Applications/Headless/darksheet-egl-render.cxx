@@ -330,7 +330,12 @@ bool CheckAgainstReference(const Options& options, const darksheet::ParticleSet&
       const darksheet::ColorAgreement toReference = darksheet::CompareColors(model, cpu);
       std::printf("model check: the CPU model against the reference PSNR %.1f dB (%.4f of "
                   "pixels within 1/255)", toReference.PSNR, toReference.FractionWithin1Of255);
-      if (gpu)
+      if (gpu && (options.Lod > 0.0 || options.Reduction > 1))
+      {
+        // Coarser tets or fewer rays than the reference's: not the model's events.
+        std::printf("; no GPU comparison (the model has no level of detail or reduction)");
+      }
+      else if (gpu)
       {
         const darksheet::ColorAgreement toGPU = darksheet::CompareColors(*gpu, model);
         std::printf("; the GPU against the model PSNR %.1f dB (%.4f within 1/255)", toGPU.PSNR,

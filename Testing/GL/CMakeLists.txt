@@ -35,6 +35,15 @@ add_test(NAME GL.HeadlessRenderer.BadInput
   COMMAND bash -c "unset DISPLAY; out=$(\"$0\" --snapshot \"$1\" --size 32 32 2>&1); rc=$?; echo \"$out\"; [ $rc -eq 1 ] && [[ $out == *README.md* ]]"
     "$<TARGET_FILE:darksheet-egl-render>"
     "${PROJECT_SOURCE_DIR}/Testing/Data/gadget4-n32/README.md")
+# --model: the GPU within 1/255 of the CPU model of its overflow grid on >= 95 % of pixels
+# (measured 53.4 dB, 0.978), far closer than to the exact image (44.3 dB).
+add_test(NAME GL.HeadlessRenderer.Model
+  COMMAND "${CMAKE_COMMAND}" -E env --unset=DISPLAY "$<TARGET_FILE:darksheet-egl-render>"
+    --snapshot "${PROJECT_SOURCE_DIR}/Testing/Data/gadget4-n32/hdf5/snapshot_002.hdf5"
+    --size 48 48 --k 8 --slices 16 --model
+    --output "${CMAKE_BINARY_DIR}/Testing/Temporary/egl-model.png")
+set_tests_properties(GL.HeadlessRenderer.Model PROPERTIES LABELS gl
+  PASS_REGULAR_EXPRESSION "GPU against the model PSNR [0-9.]+ dB \\(0\\.9[5-9]")
 set_tests_properties(GL.HeadlessRenderer.Snapshot GL.HeadlessRenderer.Zeldovich PROPERTIES
   LABELS gl PASS_REGULAR_EXPRESSION "wrote .*png")
 set_tests_properties(GL.HeadlessRenderer.BadInput PROPERTIES LABELS gl)
