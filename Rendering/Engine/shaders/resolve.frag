@@ -177,10 +177,10 @@ void SlabSegments(float len, float width, float m, float q, float rhoIn, float r
 // undercounts rho^2 there (1 in one stream; at most the number of open tets, by
 // Cauchy-Schwarz, which the clamp also uses to keep float residue from mattering). A slab's
 // q is scaled by the smaller of its two ends' factors: measured on Zel'dovich 64^3 to
-// 256^3 and the z = 0 and z = 1 snapshots (K = 16, 16-64 slices), +0.2 to +1.0 dB against
+// 256^3 and the z = 0 and z = 1 snapshots (K = 16, 16-256 slices), +0.2 to +1.9 dB against
 // the reference over q as it is; the larger end, the mean of the two, or the exact mean
 // of rho^2 (known on the CPU) all did worse there, which says the two-point model, not q,
-// is the limit.
+// is the limit (Documentation/benchmarks.md).
 float StreamFactor(float rho, float squares, int open)
 {
   if (open <= 0 || !(squares > 0.0))
