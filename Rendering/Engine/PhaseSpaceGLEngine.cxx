@@ -516,6 +516,7 @@ struct PhaseSpaceGLEngine::Internals
   std::size_t PartParticles = 0;
   int PositionParts = 1;
   std::size_t StorageLimit = 0; ///< SetMaximumStorageBufferBytes (0: the GL's limit)
+  std::uint64_t IndexRange = std::uint64_t(1) << 32; ///< SetIndexRangeForTesting
   std::size_t NumberOfTets = 0;
   int Dims[3] = { 0, 0, 0 };
   double Box[3] = { 0, 0, 0 };
@@ -594,6 +595,7 @@ struct PhaseSpaceGLEngine::Internals
 
   void SetCameraUniforms(GLuint program, const CameraFrame& frame, const Tile& tile) const;
   void SetGeometryUniforms(GLuint program) const;
+  bool IndicesFit(std::size_t tets, bool geometryShader, std::string& error) const;
   void SetSliceUniforms(GLuint program, const GPURenderSettings& settings,
     const CameraFrame& frame) const;
   void BindGeometry() const;
@@ -1338,6 +1340,41 @@ std::size_t PhaseSpaceGLEngine::Internals::SetUpBatchItems() const
 }
 
 /// Bytes of one batch's records and of its draw commands.
+/// The shaders' 32-bit index arithmetic (SetIndexRangeForTesting): tetsetup.glsl's 6 * cell
+/// and 4 * tet, Position's particle index, and the geometry-shader path's signed first
+/// vertex (DrawPoints).
+bool PhaseSpaceGLEngine::Internals::IndicesFit(
+  std::size_t tets, bool geometryShader, std::string& error) const
+{
+  const std::uint64_t range = this->IndexRange;
+  const std::uint64_t particles =
+    static_cast<std::uint64_t>(this->Dims[0]) * this->Dims[1] * this->Dims[2];
+  const std::uint64_t tetLimit = !this->Lagrangian ? range / 4 : geometryShader ? range / 2 : range;
+  std::ostringstream message;
+  if (this->Lagrangian && particles > range)
+  {
+    message << "PhaseSpaceGLEngine: " << particles << " particles are more than the " << range
+            << " the GPU's 32-bit particle indices address";
+  }
+  else if (static_cast<std::uint64_t>(tets) > tetLimit)
+  {
+    message << "PhaseSpaceGLEngine: the frame draws " << tets << " tets, more than the "
+            << tetLimit << " that "
+            << (!this->Lagrangian ? "a generic mesh's 32-bit connectivity indices"
+                 : geometryShader ? "the geometry shader's 32-bit (signed) vertex ids"
+                                  : "the set-up pre-pass's 32-bit tet indices")
+            << " address; "
+            << (this->Lagrangian ? "a level of detail (LodPixelError > 0) draws fewer"
+                                 : "split the mesh");
+  }
+  else
+  {
+    return true;
+  }
+  error = message.str();
+  return false;
+}
+
 void PhaseSpaceGLEngine::Internals::SetUpBatchBytes(std::size_t& records, std::size_t& commands) const
 {
   const std::size_t items = this->SetUpBatchItems();
@@ -1509,6 +1546,12 @@ bool PhaseSpaceGLEngine::Internals::RenderFrame(const GPURenderSettings& setting
     this->TetsPerSetUpItem() * SetUpGroup * SetUpRecordBytes <= this->BlockLimit();
   const bool prePass =
     this->PrePassAvailable && settings.SetUpPrePass && settings.RectangleCoverage && groupFits;
+  const bool geometryShader =
+    !prePass || (settings.Mode == RenderMode::ColumnDensity && frame.Parallel);
+  if (!this->IndicesFit(tets, geometryShader, error))
+  {
+    return false;
+  }
   if (prePass && !this->EnsureSetUp(error))
   {
     return false;
@@ -1787,6 +1830,11 @@ PhaseSpaceGLEngine::PhaseSpaceGLEngine()
 }
 
 PhaseSpaceGLEngine::~PhaseSpaceGLEngine() = default;
+
+void PhaseSpaceGLEngine::SetIndexRangeForTesting(std::uint64_t range)
+{
+  this->Impl->IndexRange = range > 0 ? range : std::uint64_t(1) << 32;
+}
 
 void PhaseSpaceGLEngine::SetMaximumStorageBufferBytes(std::size_t bytes)
 {

@@ -171,6 +171,13 @@ public:
   /// tiles and set-up batches get smaller; tests use it to exercise those paths on small
   /// meshes. Call before setting the geometry.
   void SetMaximumStorageBufferBytes(std::size_t bytes);
+  /// The shaders index tets and particles with 32-bit unsigned arithmetic: a frame may
+  /// draw at most 2^32 tets of a Lagrangian mesh with the set-up pre-pass (6 per cell),
+  /// 2^31 with the geometry shader (a signed first vertex), 2^30 of a generic mesh (4
+  /// indices per tet), from at most 2^32 particles; a frame over that fails with a message
+  /// saying so. Tests replace 2^32 by a small `range` to reach these limits with small
+  /// meshes (0 restores 2^32).
+  void SetIndexRangeForTesting(std::uint64_t range);
   const GLCapabilities& GetCapabilities() const;
 
   /// Geometry (both forms): needs Initialize() first; an upload failure (too big, out of

@@ -621,6 +621,56 @@ TEST(GLEngine, ResizesAndRepeatedRenders)
   engine->ReleaseGraphicsResources();
 }
 
+// Meshes past the shaders' 32-bit index arithmetic (SetIndexRangeForTesting scales the
+// limits down to these small meshes): a clear error naming the limit, nothing drawn, and
+// a level of detail, which draws fewer tets, as the way out.
+TEST(GLEngine, MeshesPastTheIndexRangeFailWithAClearMessage)
+{
+  auto engine = MakeEngine();
+  const Snapshot& snap = LoadSnapshot(2); // 32^3 particles, 196608 tets
+  engine->SetTransferFunction(DefaultTransferFunction(snap.MeanDensity, snap.Box / 32));
+  SetLagrangian(*engine, snap);
+  engine->SetCamera(MakeCamera(glm::dvec3(0.5 * snap.Box), { 1.7, 1.2, 1.4 }, 2.6 * snap.Box, false, 0.0, 30.0));
+  GPURenderSettings s = Settings(48, 48, RenderMode::EmissionAbsorption, 8, 16);
+  Image image;
+  std::string error;
+  auto expectFailure = [&](const GPURenderSettings& settings, const char* words) {
+    EXPECT_FALSE(engine->RenderToImage(settings, image, error));
+    std::printf("error: %s\n", error.c_str());
+    EXPECT_NE(error.find(words), std::string::npos) << error;
+    error.clear();
+  };
+  // Room for 200000 tets through the pre-pass, 100000 through the geometry shader.
+  engine->SetIndexRangeForTesting(200000);
+  EXPECT_TRUE(engine->RenderToImage(s, image, error)) << error;
+  GPURenderSettings geometryShader = s;
+  geometryShader.SetUpPrePass = false;
+  expectFailure(geometryShader, "196608 tets, more than the 100000 that the geometry shader");
+  // Room for 150000: the pre-pass fails too, the coarsest level of detail fits.
+  engine->SetIndexRangeForTesting(150000);
+  expectFailure(s, "196608 tets, more than the 150000 that the set-up pre-pass");
+  GPURenderSettings coarse = s;
+  coarse.LodPixelError = 1e6;
+  EXPECT_TRUE(engine->RenderToImage(coarse, image, error)) << error;
+  // Fewer particle indices than particles.
+  engine->SetIndexRangeForTesting(30000);
+  expectFailure(coarse, "32768 particles are more than the 30000");
+  // A generic mesh: 4 connectivity indices per tet.
+  const Mesh mesh = RandomMesh(10, 9, 0.15);
+  const std::size_t tets = mesh.Density.size();
+  SetMesh(*engine, mesh);
+  engine->SetIndexRangeForTesting(4 * tets - 4);
+  expectFailure(s, "generic mesh's 32-bit connectivity indices");
+  engine->SetIndexRangeForTesting(4 * tets);
+  EXPECT_TRUE(engine->RenderToImage(s, image, error)) << error;
+  // The usual range again.
+  engine->SetIndexRangeForTesting(0);
+  SetLagrangian(*engine, snap);
+  EXPECT_TRUE(engine->RenderToImage(geometryShader, image, error)) << error;
+  EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR));
+  engine->ReleaseGraphicsResources();
+}
+
 TEST(GLEngine, OversizedBuffersFailWithAClearMessage)
 {
   auto engine = MakeEngine();
