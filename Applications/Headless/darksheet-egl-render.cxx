@@ -303,11 +303,11 @@ bool CheckAgainstReference(const Options& options, const darksheet::ParticleSet&
   reference.Width = options.Width;
   reference.Height = options.Height;
   darksheet::Image model;
-  model.RGBA.assign(static_cast<std::size_t>(options.Width) * options.Height, glm::vec4(0.0f));
   try
   {
     if (options.Model)
     {
+      model.RGBA.assign(static_cast<std::size_t>(options.Width) * options.Height, glm::vec4(0.0f));
       darksheet::OverflowGridSettings overflow;
       overflow.K = options.K;
       overflow.Slices = options.Slices;

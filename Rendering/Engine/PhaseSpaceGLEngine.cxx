@@ -1084,12 +1084,15 @@ GLint Location(GLuint program, const char* name)
   return glGetUniformLocation(program, name);
 }
 
-/// exp(mean log rho) over the positive finite densities; 1 when there are none.
+/// exp(mean log rho) over the positive finite densities of at most 65536 tets spread
+/// evenly over the mesh (a scale, so a sample does; a log per tet would slow the upload of
+/// big meshes); 1 when there are none.
 double GeometricMeanDensity(const float* density, std::size_t count)
 {
   double sum = 0.0;
   std::size_t used = 0;
-  for (std::size_t i = 0; density && i < count; ++i)
+  const std::size_t stride = std::max<std::size_t>(count / 65536, 1);
+  for (std::size_t i = 0; density && i < count; i += stride)
   {
     if (density[i] > 0.0f && std::isfinite(density[i]))
     {

@@ -304,6 +304,20 @@ inline void SetLagrangian(PhaseSpaceGLEngine& engine, const Snapshot& s)
     s.Particles.BoxSize, s.TetMass);
 }
 
+/// The snapshot on the engine as a Lagrangian mesh with the default transfer function,
+/// seen from `direction` at `boxes` box sizes from its centre (perspective, 30 degrees);
+/// returns that camera.
+inline Camera ShowSnapshot(
+  PhaseSpaceGLEngine& engine, const Snapshot& s, const glm::dvec3& direction, double boxes)
+{
+  SetLagrangian(engine, s);
+  engine.SetTransferFunction(DefaultTransferFunction(s.MeanDensity, s.Box / 32));
+  const Camera camera =
+    MakeCamera(glm::dvec3(0.5 * s.Box), direction, boxes * s.Box, false, 0.0, 30.0);
+  engine.SetCamera(camera);
+  return camera;
+}
+
 inline void SetGeneric(PhaseSpaceGLEngine& engine, const Snapshot& s)
 {
   engine.SetTetrahedra(s.Tets.Points.data(), s.Tets.Points.size() / 3, s.Tets.Connectivity.data(),

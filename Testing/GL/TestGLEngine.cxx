@@ -202,15 +202,8 @@ struct DeepSnapshotView
 {
   std::unique_ptr<PhaseSpaceGLEngine> Engine = MakeEngine();
   const Snapshot* Snap = &LoadSnapshot(3);
+  Camera View = ShowSnapshot(*Engine, *Snap, { 1.7, 1.2, 1.4 }, 2.6);
   TransferFunction Transfer = DefaultTransferFunction(Snap->MeanDensity, Snap->Box / 32);
-  Camera View = MakeCamera(glm::dvec3(0.5 * Snap->Box), { 1.7, 1.2, 1.4 }, 2.6 * Snap->Box, false, 0.0, 30.0);
-
-  DeepSnapshotView()
-  {
-    this->Engine->SetTransferFunction(this->Transfer);
-    SetLagrangian(*this->Engine, *this->Snap);
-    this->Engine->SetCamera(this->View);
-  }
 };
 
 // The GPU against the CPU model of its overflow grid (OverflowGridModel.h) on the real z = 0
@@ -628,9 +621,7 @@ TEST(GLEngine, MeshesPastTheIndexRangeFailWithAClearMessage)
 {
   auto engine = MakeEngine();
   const Snapshot& snap = LoadSnapshot(2); // 32^3 particles, 196608 tets
-  engine->SetTransferFunction(DefaultTransferFunction(snap.MeanDensity, snap.Box / 32));
-  SetLagrangian(*engine, snap);
-  engine->SetCamera(MakeCamera(glm::dvec3(0.5 * snap.Box), { 1.7, 1.2, 1.4 }, 2.6 * snap.Box, false, 0.0, 30.0));
+  ShowSnapshot(*engine, snap, { 1.7, 1.2, 1.4 }, 2.6);
   GPURenderSettings s = Settings(48, 48, RenderMode::EmissionAbsorption, 8, 16);
   Image image;
   std::string error;

@@ -101,10 +101,7 @@ TEST(GLSetUpPrePass, TilesAndLevelOfDetailMatchGeometryShader)
 {
   auto engine = MakeEngine();
   const Snapshot& snap = LoadSnapshot(2);
-  SetLagrangian(*engine, snap);
-  engine->SetTransferFunction(DefaultTransferFunction(snap.MeanDensity, snap.Box / 32));
-  const glm::dvec3 centre(0.5 * snap.Box);
-  engine->SetCamera(MakeCamera(centre, { 0.6, 1.1, -0.7 }, 2.4 * snap.Box, false, 0.0, 30.0));
+  ShowSnapshot(*engine, snap, { 0.6, 1.1, -0.7 }, 2.4);
   GPURenderSettings s = Settings(80, 64, RenderMode::EmissionAbsorption, 8, 16);
   GPURenderSettings none = s;
   none.Width = none.Height = 0;

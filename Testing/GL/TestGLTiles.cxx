@@ -111,10 +111,8 @@ TEST(GLTiles, SnapshotLagrangianTiledEqualsUntiled)
 {
   auto engine = MakeEngine();
   const Snapshot& snap = LoadSnapshot(1);
-  SetLagrangian(*engine, snap);
-  engine->SetTransferFunction(DefaultTransferFunction(snap.MeanDensity, snap.Box / 32));
+  ShowSnapshot(*engine, snap, { 1.7, 1.2, 1.4 }, 2.6);
   const glm::dvec3 centre(0.5 * snap.Box);
-  engine->SetCamera(MakeCamera(centre, { 1.7, 1.2, 1.4 }, 2.6 * snap.Box, false, 0.0, 30.0));
   ExpectTiledIdentical(*engine, Settings(48, 40, RenderMode::EmissionAbsorption, 512, 32), 8,
     "snapshot_001 Lagrangian EA K=512");
   engine->SetCamera(
@@ -213,10 +211,7 @@ TEST(GLTiles, SmallStorageBuffersGiveTheSameImage)
   split->SetMaximumStorageBufferBytes(positionBytes / 2 + 1024);
   for (PhaseSpaceGLEngine* engine : { whole.get(), split.get() })
   {
-    SetLagrangian(*engine, snap);
-    engine->SetTransferFunction(DefaultTransferFunction(snap.MeanDensity, snap.Box / 32));
-    engine->SetCamera(MakeCamera(glm::dvec3(0.5 * snap.Box), { 0.6, 1.1, -0.7 }, 2.4 * snap.Box,
-      false, 0.0, 30.0));
+    ShowSnapshot(*engine, snap, { 0.6, 1.1, -0.7 }, 2.4);
   }
   for (bool prePass : { true, false })
   {
