@@ -13,7 +13,8 @@ option(DARKSHEET_BUILD_PARAVIEW_PLUGIN "Build the VTK modules and the ParaView p
 include(CTest)
 
 add_subdirectory(Core)
-add_subdirectory(Rendering/Engine)
+add_subdirectory(Engine)
+add_subdirectory(Headless)
 add_subdirectory(Applications/Headless)
 
 if(BUILD_TESTING)

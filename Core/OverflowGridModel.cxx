@@ -3,6 +3,7 @@
 #include "OverflowGridModel.h"
 
 #include "Error.h"
+#include "OverflowGridRules.h"
 
 #include <algorithm>
 #include <array>
@@ -13,8 +14,8 @@ namespace darksheet
 namespace
 {
 
-constexpr int Bins = 64;                  ///< DS_HIST_BINS (common.glsl)
-constexpr double SliceAdaptation = 0.9;   ///< uSliceAdapt (PhaseSpaceGLEngine.cxx)
+constexpr int Bins = overflow::DepthBins;
+constexpr double SliceAdaptation = overflow::SliceAdaptation;
 
 /// One slice's sums (kbuffer.frag, ToGrid).
 struct SliceSums

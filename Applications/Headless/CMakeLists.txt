@@ -2,6 +2,6 @@
 # runs on GPU servers where only a driver is installed (issue: headless EGL renderer).
 find_package(PNG REQUIRED)
 add_executable(darksheet-egl-render darksheet-egl-render.cxx)
-target_link_libraries(darksheet-egl-render PRIVATE DarkSheetGLEngine DarkSheetCore PNG::PNG)
+target_link_libraries(darksheet-egl-render PRIVATE DarkSheetGLEngine DarkSheetHeadless DarkSheetCore PNG::PNG)
 set_target_properties(darksheet-egl-render PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")

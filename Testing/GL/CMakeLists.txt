@@ -9,7 +9,7 @@ file(GLOB gl_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/Test*.cxx")
 foreach(test_source IN LISTS gl_tests)
   get_filename_component(test_name "${test_source}" NAME_WE)
   add_executable(${test_name} "${test_source}")
-  target_link_libraries(${test_name} PRIVATE DarkSheetGLEngine DarkSheetCore GTest::gtest
+  target_link_libraries(${test_name} PRIVATE DarkSheetGLEngine DarkSheetHeadless DarkSheetCore GTest::gtest
     GTest::gtest_main)
   target_include_directories(${test_name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   target_compile_definitions(${test_name} PRIVATE

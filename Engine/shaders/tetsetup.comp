@@ -17,7 +17,7 @@ layout(local_size_x = DS_SETUP_GROUP) in;
 
 // Items: Lagrangian meshes set up a cell (its six tets) per invocation, generic meshes a tet.
 #if DS_LAGRANGIAN
-#define DS_TETS_PER_ITEM 6
+#define DS_TETS_PER_ITEM DS_TETS_PER_CELL
 #else
 #define DS_TETS_PER_ITEM 1
 #endif

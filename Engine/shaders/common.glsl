@@ -4,19 +4,17 @@
 //   DS_PASS              one of the DS_PASS_* values below (what the geometry stage feeds)
 //   DS_INTERLOCK         0: spin lock, 1: GL_ARB_fragment_shader_interlock, 2: NV
 //   DS_WRITE_COLUMN      resolve: also write the column density to location 1
-//   DS_SETUP_GROUP       work-group size of the set-up pre-pass (tetsetup.comp)
 //   DS_POSITION_PARTS    storage buffers the Lagrangian positions may be split across
+// and every number the C++ side shares with the shaders (Engine/EngineLayout.h, written
+// once there): the DS_BINDING_* binding points, DS_IMAGE_UNIT_LOCK, the DS_PASS_* values,
+// DS_SETUP_GROUP (work-group size of the set-up pre-pass), DS_TETS_PER_CELL, DS_HIST_BINS
+// and DS_SLICE_FLOATS (the overflow grid, below).
 //
 // Coordinates. The CPU subtracts nothing from the mesh; the geometry shader subtracts the
 // eye in double and rotates into the camera frame (right, up, forward), so every float the
 // fragment stages see is relative to the eye ("view space"): rays of a perspective camera
 // start at the origin, with t the world distance; parallel rays start on the plane w = 0.
 // For the parallel column-density pass x and y are in pixel units instead (see tet.geom).
-
-#define DS_PASS_DEPTH_RANGE 0
-#define DS_PASS_KBUFFER 1
-#define DS_PASS_COLUMN_RAY 2
-#define DS_PASS_COLUMN_PARALLEL 3
 
 // Camera, same meaning as darksheet::CameraFrame.
 uniform ivec2 uImageSize;
@@ -42,21 +40,10 @@ uint TilePixel(vec2 fragCoord)
   return uint(fragCoord.y) * uint(uTileSize.x) + uint(fragCoord.x);
 }
 
-// Buffer binding points.
-#define DS_BINDING_POSITIONS 0
-#define DS_BINDING_CONNECTIVITY 1
-#define DS_BINDING_DENSITY 2
-#define DS_BINDING_RANGE 3
-#define DS_BINDING_COUNTS 4
-#define DS_BINDING_EVENTS 5
-#define DS_BINDING_GRID 6
-#define DS_BINDING_TRANSFER 7
-#define DS_BINDING_LOD_DRAWS DS_BINDING_CONNECTIVITY // Lagrangian meshes have no connectivity
-#define DS_BINDING_RECORDS 8   // set-up pre-pass (tetsetup.comp -> tetquad.vert)
-#define DS_BINDING_COMMANDS 9  // its draw commands, written by tetsetup.comp
-#define DS_BINDING_POSITIONS_1 10 // positions split across buffers (tetsetup.glsl)
-#define DS_BINDING_POSITIONS_2 11
-#define DS_BINDING_POSITIONS_3 12
+// Buffer binding points: DS_BINDING_* (EngineLayout.h). DS_BINDING_LOD_DRAWS shares the
+// connectivity's (Lagrangian meshes have none); DS_BINDING_RECORDS / _COMMANDS carry the
+// set-up pre-pass (tetsetup.comp -> tetquad.vert); DS_BINDING_POSITIONS_1.. the positions
+// split across buffers (tetsetup.glsl).
 
 // One tet set up for the ray passes (tetsetup.comp writes, tetquad.vert reads).
 struct TetRecord
@@ -156,16 +143,14 @@ bool ClipRay(vec4 planes[4], vec3 corner0, vec3 origin, vec3 direction, out floa
 // The slab ends C^-1((s+1)/S) are computed once per pixel (slabends.frag) and stored after its
 // slices (GridRecord); insertion (kbuffer.frag) and the resolve read the same ends
 // (slicemap.glsl), so they agree on every event's slice exactly.
-#define DS_HIST_BINS 64
 uniform int uSlices;
 uniform float uHistNear;
 uniform float uHistFar;
 uniform float uSliceAdapt;
 
 // Floats per pixel in the grid buffer: DS_SLICE_FLOATS per slice (S0, M, N, S2, M2:
-// kbuffer.frag), then the depth-bin masses, which the slab-ends pass (slabends.frag)
-// replaces by the S slab ends.
-#define DS_SLICE_FLOATS 5
+// kbuffer.frag), then the DS_HIST_BINS depth-bin masses, which the slab-ends pass
+// (slabends.frag) replaces by the S slab ends.
 
 // Floats of the slices in a pixel's record (the depth bins / slab ends follow them).
 uint SliceFloats()

@@ -52,7 +52,7 @@ layout(std430, binding = DS_BINDING_COUNTS) coherent buffer Counts { uint counts
 layout(std430, binding = DS_BINDING_EVENTS) coherent buffer Events { vec2 events[]; };
 layout(std430, binding = DS_BINDING_GRID) coherent buffer Grid { float grid[]; };
 #if DS_INTERLOCK == 0
-layout(r32ui, binding = 0) coherent uniform uimage2D uLock;
+layout(r32ui, binding = DS_IMAGE_UNIT_LOCK) coherent uniform uimage2D uLock;
 #endif
 
 uniform int uK;

@@ -1,11 +1,11 @@
-# DarkSheet GL engine: plain C++17 + OpenGL 4.3 core (libepoxy) + GLM, no VTK.
+# DarkSheet GL engine: plain C++17 + OpenGL 4.3 core (libepoxy) + GLM, no VTK, no window
+# system (the EGL context of the headless programs is Headless/).
 # A static PIC library, so it can go into the VTK mapper's shared module and into the
 # headless renderer alike. Shaders live one per file in shaders/ and are embedded at build
 # time (darksheet_embed_shaders below), so the library needs no files at run time.
 find_package(PkgConfig REQUIRED)
 # GLOBAL: the GL tests call GL directly too.
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET GLOBAL epoxy)
-pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 
 # darksheet_embed_shaders(<output .cxx> <output .h> <files...>)
 # Turns each file shaders/<name>.<ext> into `extern const char* const <name>_<ext>;` in
@@ -45,11 +45,28 @@ set(generated_dir "${CMAKE_CURRENT_BINARY_DIR}/generated")
 darksheet_embed_shaders("${generated_dir}/EngineShaders.cxx" "${generated_dir}/EngineShaders.h"
   ${shader_files})
 
+# Documentation/engine.md maps these files to the method.
 add_library(DarkSheetGLEngine STATIC
   PhaseSpaceGLEngine.cxx
+  EngineLayout.cxx
+  FramePlan.cxx
+  FrameUniforms.cxx
+  TetGeometry.cxx
+  TetRasterizer.cxx
   LagrangianLod.cxx
-  HostFramebuffer.cxx
-  HeadlessEGLContext.cxx
+  GL/GLCapabilityProbe.cxx
+  GL/GLDebug.cxx
+  GL/GLResources.cxx
+  GL/GLStateGuard.cxx
+  GL/GLTimers.cxx
+  GL/ShaderLibrary.cxx
+  Passes/PassFrame.cxx
+  Passes/RayBuffers.cxx
+  Passes/DepthRangePass.cxx
+  Passes/KBufferPass.cxx
+  Passes/ColumnPass.cxx
+  Passes/ResolvePass.cxx
+  Passes/MagnifyPass.cxx
   "${generated_dir}/EngineShaders.cxx")
 set_target_properties(DarkSheetGLEngine PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(DarkSheetGLEngine
@@ -57,4 +74,4 @@ target_include_directories(DarkSheetGLEngine
   PRIVATE "${generated_dir}")
 target_link_libraries(DarkSheetGLEngine
   PUBLIC DarkSheetCore
-  PRIVATE PkgConfig::EPOXY PkgConfig::EGL)
+  PRIVATE PkgConfig::EPOXY)

@@ -1,0 +1,45 @@
+// DarkSheet GL engine: the shaders' view of EngineLayout.h.
+#include "EngineLayout.h"
+
+#include "PhaseSpaceMesh.h"
+
+#include <sstream>
+
+namespace darksheet
+{
+namespace layout
+{
+
+std::string ShaderDefines()
+{
+  std::ostringstream s;
+  const auto define = [&s](const char* name, auto value) { s << "#define " << name << ' ' << value << '\n'; };
+  define("DS_BINDING_POSITIONS", BindingPositions);
+  define("DS_BINDING_CONNECTIVITY", BindingConnectivity);
+  define("DS_BINDING_DENSITY", BindingDensity);
+  define("DS_BINDING_RANGE", BindingRange);
+  define("DS_BINDING_COUNTS", BindingCounts);
+  define("DS_BINDING_EVENTS", BindingEvents);
+  define("DS_BINDING_GRID", BindingGrid);
+  define("DS_BINDING_TRANSFER", BindingTransfer);
+  define("DS_BINDING_LOD_DRAWS", BindingLodDraws);
+  define("DS_BINDING_RECORDS", BindingRecords);
+  define("DS_BINDING_COMMANDS", BindingCommands);
+  for (int part = 1; part < MaxPositionParts; ++part)
+  {
+    s << "#define DS_BINDING_POSITIONS_" << part << ' ' << BindingPositionParts + part - 1 << '\n';
+  }
+  define("DS_IMAGE_UNIT_LOCK", ImageUnitLock);
+  define("DS_PASS_DEPTH_RANGE", static_cast<int>(TetPass::DepthRange));
+  define("DS_PASS_KBUFFER", static_cast<int>(TetPass::KBuffer));
+  define("DS_PASS_COLUMN_RAY", static_cast<int>(TetPass::ColumnRay));
+  define("DS_PASS_COLUMN_PARALLEL", static_cast<int>(TetPass::ColumnParallel));
+  define("DS_SETUP_GROUP", SetUpGroup);
+  define("DS_TETS_PER_CELL", TetsPerCell);
+  define("DS_HIST_BINS", overflow::DepthBins);
+  define("DS_SLICE_FLOATS", overflow::FloatsPerSlice);
+  return s.str();
+}
+
+} // namespace layout
+} // namespace darksheet

@@ -1,0 +1,88 @@
+// DarkSheet GL engine: every number the C++ side and the shaders must agree on, written
+// once. ShaderDefines() emits them as #defines into each shader's preamble (common.glsl
+// documents their use), so a shader never repeats a value the C++ side holds.
+// No GL types: the GL-free frame plan (FramePlan.h) and its tests use these too.
+#pragma once
+
+#include "OverflowGridRules.h"
+
+#include <cstddef>
+#include <string>
+
+namespace darksheet
+{
+namespace layout
+{
+
+/// Storage-buffer binding points (DS_BINDING_*).
+constexpr unsigned BindingPositions = 0;
+constexpr unsigned BindingConnectivity = 1;
+constexpr unsigned BindingDensity = 2;
+constexpr unsigned BindingRange = 3;
+constexpr unsigned BindingCounts = 4;
+constexpr unsigned BindingEvents = 5;
+constexpr unsigned BindingGrid = 6;
+constexpr unsigned BindingTransfer = 7;
+/// The LOD draw list shares the connectivity's binding: only Lagrangian meshes use it, and
+/// they have no connectivity (GL 4.3 guarantees 8 bindings only).
+constexpr unsigned BindingLodDraws = BindingConnectivity;
+/// The set-up pre-pass's records (tetsetup.comp -> tetquad.vert) and draw commands.
+constexpr unsigned BindingRecords = 8;
+constexpr unsigned BindingCommands = 9;
+/// Particle positions past one storage buffer's limit: parts 1..3 (part 0 is
+/// BindingPositions), DS_BINDING_POSITIONS_1.. in tetsetup.glsl.
+constexpr unsigned BindingPositionParts = 10;
+constexpr int MaxPositionParts = 4;
+/// Indexed bindings the engine may change, so the state guard saves 0..SavedBindings-1.
+constexpr int SavedBindings = BindingPositionParts + MaxPositionParts - 1;
+/// Image unit of the k-buffer's spin-lock image.
+constexpr unsigned ImageUnitLock = 0;
+
+/// What the tet stages feed (DS_PASS_*): the ray passes and the two column passes.
+enum class TetPass : int
+{
+  DepthRange = 0,
+  KBuffer = 1,
+  ColumnRay = 2,
+  ColumnParallel = 3
+};
+constexpr int TetPassCount = 4;
+/// The ray passes the set-up pre-pass feeds (no parallel column: it clips in the
+/// geometry shader).
+constexpr int QuadPassCount = 3;
+
+/// Set-up pre-pass: tets per work group (DS_SETUP_GROUP), bytes per record (TetRecord in
+/// common.glsl; checked against the linked program), bytes per draw command (a
+/// DrawArraysIndirectCommand), and the most tets one batch sets up (records for a batch are
+/// held whatever the frame: 48 MiB).
+constexpr std::size_t SetUpGroup = 256;
+constexpr std::size_t SetUpRecordBytes = 96;
+constexpr std::size_t SetUpCommandBytes = 16;
+constexpr std::size_t MaxSetUpBatch = std::size_t(1) << 19;
+
+/// Per-pixel buffers of the ray passes, bytes per pixel: depth range (tmin, tmax bits),
+/// event counts (count, spare), one k-buffer event (depth, density), the spin lock.
+constexpr std::size_t RangeBytesPerPixel = 8;
+constexpr std::size_t CountBytesPerPixel = 8;
+constexpr std::size_t EventBytes = 8;
+constexpr std::size_t LockBytesPerPixel = 4;
+/// Offscreen image targets per pixel: RGBA32F colour and R32F column; the column target.
+constexpr std::size_t OffscreenBytesPerPixel = 16 + 4;
+constexpr std::size_t ColumnBytesPerPixel = 4;
+
+/// Floats per pixel in the grid buffer: the slices, then the depth bins / slab ends.
+constexpr std::size_t GridFloatsPerPixel(int slices)
+{
+  const std::size_t s = static_cast<std::size_t>(slices > 0 ? slices : 0);
+  const std::size_t bins = static_cast<std::size_t>(overflow::DepthBins);
+  return static_cast<std::size_t>(overflow::FloatsPerSlice) * s + (s > bins ? s : bins);
+}
+
+/// Level-of-detail roots: full-resolution cells per axis.
+constexpr int LodRootCells = 16;
+
+/// The #define lines of all the above that the shaders use.
+std::string ShaderDefines();
+
+} // namespace layout
+} // namespace darksheet

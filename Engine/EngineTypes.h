@@ -1,0 +1,120 @@
+// DarkSheet GL engine: the plain types of its interface (capabilities, frame settings,
+// frame statistics). No GL, no VTK.
+#pragma once
+
+#include "RenderTypes.h"
+
+#include <glm/mat4x4.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace darksheet
+{
+
+/// GL capabilities the engine found, for logging and tests.
+struct GLCapabilities
+{
+  int Major = 0;
+  int Minor = 0;
+  bool FragmentShaderInterlockARB = false;
+  bool FragmentShaderInterlockNV = false;
+  bool ShaderAtomicFloatNV = false;
+  std::string Renderer;
+  std::string Version;
+  /// "interlock (ARB)", "interlock (NV)" or "atomic spin lock"
+  std::string KBufferSynchronisation;
+  std::size_t MaxShaderStorageBlockSize = 0; ///< GL_MAX_SHADER_STORAGE_BLOCK_SIZE, bytes
+  /// The set-up pre-pass can run (GPURenderSettings::SetUpPrePass): 10 storage-buffer
+  /// bindings, storage blocks in the vertex and compute stages.
+  bool SetUpPrePass = false;
+  /// Storage buffers the particle positions of a Lagrangian mesh may be split across when
+  /// they exceed MaxShaderStorageBlockSize (4, or 1 where the GL lacks the bindings).
+  int PositionBuffers = 1;
+};
+
+struct GPURenderSettings
+{
+  int Width = 512;
+  int Height = 512;
+  RenderMode Mode = RenderMode::EmissionAbsorption;
+  int K = 16;                 ///< k-buffer depth in events (2 per tet chord); >= 1
+  int GridSlices = 64;        ///< depth slices of the overflow voxel grid; >= 1
+  /// Optional GL depth texture of the opaque scene already drawn (window depth values in
+  /// [0,1], same size as the image); 0 = none. Rays stop there.
+  unsigned int OpaqueDepthTexture = 0;
+  /// glm::mat4 projection * view of the camera that made OpaqueDepthTexture (to turn its
+  /// window depths into ray distances); only read when OpaqueDepthTexture != 0.
+  glm::dmat4 OpaqueViewProjection{ 1.0 };
+  /// Viewport origin in the currently bound draw framebuffer (for Render()).
+  int ViewportX = 0;
+  int ViewportY = 0;
+  /// Read back per-pixel event counts after the frame to fill GPUFrameStats'
+  /// FragmentsTotal / EventsOverflowed / MaxEventsPerPixel (a W*H*4-byte read that
+  /// stalls the pipeline). RenderToImage always collects them.
+  bool CollectStatistics = false;
+  /// EmissionAbsorption RenderToImage: take Image::ColumnDensity from the resolve's
+  /// integral through the k-buffer intervals and grid slabs (exact for any K in exact
+  /// arithmetic; its float event depths limit it to ~eps * t * rho per thin tet) instead of
+  /// the per-fragment sum of rho * chord (the default, accurate to ~eps * tet size).
+  /// With an opaque depth texture the integral is always used (it stops there).
+  bool ColumnFromEvents = false;
+  /// How the ray passes find a tet's pixels. true (default): one quad over the screen
+  /// rectangle of pixel centres its projection may contain, the fragment's exact ray/tet
+  /// test deciding (exact coverage; ~2x the fragments). false: the tet's front faces only
+  /// (one fragment per covered pixel centre in exact arithmetic, but the rasteriser's
+  /// sub-pixel snapping loses thin slivers: measured -2.8e-4 relative column mass on the
+  /// z = 0 snapshot against -7e-5 with rectangles).
+  bool RectangleCoverage = true;
+  /// With RectangleCoverage, build the tets in a compute pre-pass (tetsetup.comp) that sets
+  /// each one up once per batch of up to 2^19 tets (once per frame and tile when the draw
+  /// fits one batch, for both ray passes), drops those covering no pixel centre, and draws
+  /// the rest as plain rectangles (tetquad.vert): the same fragments in the same order as
+  /// the geometry shader's, so the same image, without the geometry stage's cost (one
+  /// emitted primitive per tet and pass, the double-precision set-up run twice).
+  /// false, or a GL without GLCapabilities::SetUpPrePass: the geometry shader.
+  bool SetUpPrePass = true;
+  /// GPU memory the engine may hold for a frame (geometry, transfer function and the
+  /// per-pixel buffers and targets). When EstimateBytes() of the whole image exceeds it,
+  /// the image is rendered in tiles (rectangles of whole pixels, each with the whole
+  /// image's rays, so the result is the same) whose buffers fit; a frame whose geometry
+  /// plus one pixel row does not fit fails with a message saying so.
+  std::size_t MemoryBudgetBytes = 512ull << 20;
+  /// View-dependent level of detail for Lagrangian meshes (SetLagrangianParticles): the
+  /// grid is drawn in blocks, each at the coarsest level l (every 2^l-th particle per axis,
+  /// tet mass 8^l times) whose largest cell projects to at most this many pixels; blocks
+  /// outside the view are skipped. 0 (default): full resolution, the exact mesh.
+  double LodPixelError = 0.0;
+  /// Render() only: draw the frame at 1/r of the resolution per axis (r x r output pixels
+  /// per rendered pixel, same rays through their centres) and magnify it bilinearly over
+  /// the viewport, for interactive frames: about r^2 fewer fragments. The LOD pixel error
+  /// stays in output pixels. 1 (default): full resolution. RenderToImage ignores it.
+  int ImageReduction = 1;
+};
+
+/// Statistics of the last frame (for tests and benchmarks).
+struct GPUFrameStats
+{
+  std::size_t FragmentsTotal = 0;      ///< tet chords rasterised (if counted)
+  std::size_t EventsOverflowed = 0;    ///< events that went to the voxel grid
+  std::size_t MaxEventsPerPixel = 0;   ///< depth complexity: events (2 per chord), max pixel
+  std::size_t BytesAllocated = 0;      ///< GPU buffers and textures held by the engine
+  int Tiles = 0;                       ///< tiles the frame was rendered in (1: whole image)
+  /// Tets submitted per level of detail ([0]: full resolution), summed over the tiles (a
+  /// tet drawn in two tiles counts twice); without LOD all of them at level 0.
+  std::vector<std::size_t> TetsDrawnPerLevel;
+  /// GPU time of the frame (GL_TIMESTAMP queries). RenderToImage: this frame; Render():
+  /// the previous frame's, once available (never stalls); -1 if unknown.
+  double MilliSeconds = -1.0;
+  /// Render() calls so far (this one included), and which of them MilliSeconds timed (0:
+  /// none yet), so a caller adapting to the GPU time can tell a new measurement from an old.
+  std::uint64_t FrameNumber = 0;
+  std::uint64_t MilliSecondsFrameNumber = 0;
+  /// RenderToImage only: GPU time of the passes, summed over the tiles: [0] depth range
+  /// (0 in ColumnDensity mode), [1] k-buffer (or the column pass), [2] resolve.
+  double PassMilliSeconds[3] = { -1.0, -1.0, -1.0 };
+};
+
+} // namespace darksheet

@@ -1,0 +1,31 @@
+// DarkSheet GL engine: the uniforms every pass shares: the camera and tile, and the
+// overflow grid's slices and depth bins.
+#pragma once
+
+#include "FramePlan.h"
+#include "ReferenceRenderer.h"
+
+#include <glm/vec3.hpp>
+
+namespace darksheet
+{
+
+class ShaderProgram;
+
+/// The whole image's camera (rays through its pixel centres) and the tile the raster
+/// covers (Documentation/engine.md, "Tiles").
+void SetCameraUniforms(const ShaderProgram& program, const CameraFrame& frame, const Tile& tile);
+
+/// What the slice placement needs besides the slice count: the mesh bounds, whose depth
+/// range the bins span, and its typical density, the fixed-point mass unit's scale.
+struct SliceScene
+{
+  glm::dvec3 Lo{ 0.0 }, Hi{ 0.0 };
+  double TypicalDensity = 1.0;
+};
+
+/// Slices and the slice placement's depth bins: the mesh bounds' range of ray parameters
+/// (perspective: distance from the eye; parallel: depth from the camera plane).
+void SetSliceUniforms(const ShaderProgram& program, int slices, const CameraFrame& frame, const SliceScene& scene);
+
+} // namespace darksheet

@@ -1,0 +1,27 @@
+// DarkSheet GL engine: what the current GL context offers, found from its version,
+// extensions and limits only (no shader is compiled), so asking whether the engine can run
+// is cheap.
+#pragma once
+
+#include "EngineTypes.h"
+
+#include <string>
+
+namespace darksheet
+{
+
+/// How the k-buffer pass serialises one pixel's fragments (DS_INTERLOCK).
+enum class KBufferLock : int
+{
+  SpinLock = 0,
+  InterlockARB = 1,
+  InterlockNV = 2
+};
+
+/// With a context current: fills `caps` and the k-buffer's `lock` (the spin lock when
+/// `forceSpinLock` or DARKSHEET_GL_SPINLOCK is set). Returns false with `error` naming
+/// each missing feature (e.g. "OpenGL 4.3 required, context is 3.3";
+/// "GL_ARB_shader_storage_buffer_object missing").
+bool ProbeCapabilities(bool forceSpinLock, GLCapabilities& caps, KBufferLock& lock, std::string& error);
+
+} // namespace darksheet

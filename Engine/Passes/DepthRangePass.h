@@ -1,0 +1,17 @@
+// DarkSheet GL engine, pass 1 of emission-absorption (depthrange.frag, then
+// slabends.frag): per pixel the nearest entry and farthest exit of any tet (atomicMin /
+// atomicMax of the chord ends) and the pixel's mass in the depth bins (fixed-point atomic
+// sums, so order independent and bit-identical); then, per pixel, the overflow grid's slab
+// ends placed at equal shares of that mass (Documentation/engine.md, "Overflow grid").
+#pragma once
+
+#include "PassFrame.h"
+
+namespace darksheet
+{
+
+/// Draws the tile's tets into the depth range and bins, then the slab ends. The ray
+/// buffers are bound (RayBuffers::BindForTetPasses).
+void DrawDepthRangePass(const PassFrame& frame, const ShaderLibrary& shaders);
+
+} // namespace darksheet

@@ -1,0 +1,108 @@
+// DarkSheet GL engine: see ResolvePass.h.
+#include "ResolvePass.h"
+
+#include "GL/ShaderLibrary.h"
+#include "RayBuffers.h"
+
+#include <glm/gtc/matrix_inverse.hpp>
+#include <glm/mat4x4.hpp>
+
+#include <vector>
+
+namespace darksheet
+{
+
+ResolvePass::ResolvePass(EngineContext& context)
+  : Context(context)
+  , Tables(context.Registry)
+{
+}
+
+bool ResolvePass::SetTransferFunction(const TransferFunction& transferFunction, std::string& error)
+{
+  this->Transfer = transferFunction;
+  std::vector<float> table;
+  for (const glm::vec3& c : transferFunction.Colors)
+  {
+    table.insert(table.end(), { c.x, c.y, c.z });
+  }
+  table.insert(table.end(), transferFunction.Opacities.begin(), transferFunction.Opacities.end());
+  return this->Tables.AllocateStorage(table.size() * 4, table.data(), this->Context.BlockLimit(),
+    "transfer-function tables", error);
+}
+
+void ResolvePass::SetTransferUniforms(const ShaderProgram& program) const
+{
+  const TransferFunction& tf = this->Transfer;
+  glUniform1f(program.Uniform("uRangeMin"), static_cast<float>(tf.RangeMin));
+  glUniform1f(program.Uniform("uRangeMax"), static_cast<float>(tf.RangeMax));
+  glUniform1i(program.Uniform("uLog10"), tf.Scale == ScalarScale::Log10 ? 1 : 0);
+  glUniform1i(program.Uniform("uNumColors"), static_cast<GLint>(tf.Colors.size()));
+  glUniform1i(program.Uniform("uNumOpacities"), static_cast<GLint>(tf.Opacities.size()));
+  glUniform1f(program.Uniform("uUnitDistance"), static_cast<float>(tf.ScalarOpacityUnitDistance));
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingTransfer, this->Tables.Name());
+}
+
+/// Opaque depth: window depth d -> NDC (x, y, 2d - 1) -> eye-relative world point through
+/// inverse(OpaqueViewProjection), composed with the eye translation in double -> t along
+/// the pixel ray (resolve.frag). Binds the opaque depth to unit 0.
+void ResolvePass::SetOpaqueUniforms(
+  const ShaderProgram& program, const PassFrame& frame, const ResolveTarget& target) const
+{
+  const GPURenderSettings& settings = frame.Settings;
+  const bool opaque =
+    settings.OpaqueDepthTexture != 0 && settings.Mode == RenderMode::EmissionAbsorption;
+  glUniform1i(program.Uniform("uHasOpaque"), opaque ? 1 : 0);
+  glUniform1f(program.Uniform("uOpaqueScale"), target.OpaqueScale);
+  glUniform2f(program.Uniform("uOpaqueOffset"), target.OpaqueOffset.x, target.OpaqueOffset.y);
+  glUniform2i(program.Uniform("uOpaqueSize"), target.OpaqueSize.x > 0 ? target.OpaqueSize.x : settings.Width,
+    target.OpaqueSize.y > 0 ? target.OpaqueSize.y : settings.Height);
+  glUniform1i(program.Uniform("uOpaqueDepth"), 0);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, opaque ? settings.OpaqueDepthTexture : 0);
+  if (opaque)
+  {
+    const glm::dmat4 inverse = glm::inverse(settings.OpaqueViewProjection);
+    glm::dmat4 translate(1.0);
+    translate[3] = glm::dvec4(-frame.Camera.Eye, 1.0);
+    const glm::mat4 relative(translate * inverse);
+    glUniformMatrix4fv(program.Uniform("uOpaqueInverse"), 1, GL_FALSE, &relative[0][0]);
+  }
+}
+
+void ResolvePass::Draw(const PassFrame& frame, const ResolveTarget& target, const RayBuffers& rays,
+  GLuint columnTexture) const
+{
+  const GPURenderSettings& settings = frame.Settings;
+  const bool column = settings.Mode == RenderMode::ColumnDensity;
+  const ShaderProgram& program = this->Context.Shaders.Get(
+    target.Offscreen ? ProgramKind::ResolveWithColumn : ProgramKind::Resolve);
+  program.Use();
+  SetCameraUniforms(program, frame.Camera, frame.Area);
+  glUniform1i(program.Uniform("uMode"), column ? 1 : 0);
+  glUniform1i(program.Uniform("uColumnFromEvents"), settings.ColumnFromEvents ? 1 : 0);
+  glUniform1i(program.Uniform("uK"), settings.K);
+  SetSliceUniforms(program, settings.GridSlices, frame.Camera, frame.Scene);
+  glUniform2i(program.Uniform("uViewportOrigin"), target.ViewportX, target.ViewportY);
+  this->SetTransferUniforms(program);
+  const glm::vec3 rightF(frame.Camera.Right), upF(frame.Camera.Up), forwardF(frame.Camera.Forward);
+  glUniform3f(program.Uniform("uRightF"), rightF.x, rightF.y, rightF.z);
+  glUniform3f(program.Uniform("uUpF"), upF.x, upF.y, upF.z);
+  glUniform3f(program.Uniform("uForwardF"), forwardF.x, forwardF.y, forwardF.z);
+  glUniform1i(program.Uniform("uColumnTexture"), 1);
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_2D, column ? columnTexture : 0);
+  this->SetOpaqueUniforms(program, frame, target);
+  if (!column)
+  {
+    rays.BindForResolve();
+  }
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, target.Framebuffer);
+  glViewport(target.ViewportX, target.ViewportY, frame.Area.Width, frame.Area.Height);
+  glEnable(GL_BLEND);
+  glBlendEquation(GL_FUNC_ADD);
+  glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+}
+
+} // namespace darksheet

@@ -1,0 +1,688 @@
+// DarkSheet GL engine: the facade. It owns the parts (Documentation/engine.md, "Where
+// things live") and runs a frame: the tile plan (FramePlan.h), then per tile the passes
+// (Passes/), then the readback or the magnification. One tile loop serves Render() and
+// RenderToImage(); a frame is described by value (FrameDescription), so a reduced
+// interactive frame is a different description, not a change of the engine's members.
+#include "PhaseSpaceGLEngine.h"
+
+#include "EngineContext.h"
+#include "FramePlan.h"
+#include "GL/GLDebug.h"
+#include "GL/GLStateGuard.h"
+#include "GL/GLTimers.h"
+#include "Passes/ColumnPass.h"
+#include "Passes/DepthRangePass.h"
+#include "Passes/KBufferPass.h"
+#include "Passes/MagnifyPass.h"
+#include "Passes/RayBuffers.h"
+#include "Passes/ResolvePass.h"
+#include "TetGeometry.h"
+#include "TetRasterizer.h"
+
+#include <glm/trigonometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace darksheet
+{
+namespace
+{
+
+/// One frame: its settings and camera, and where its tiles resolve to.
+struct FrameDescription
+{
+  GPURenderSettings Settings;
+  Camera View;
+  /// Target.ViewportX/Y: the whole image's origin in the output; each tile adds its own.
+  /// Offscreen frames resolve into the engine's image target (RenderTiles).
+  ResolveTarget Target;
+};
+
+} // namespace
+
+struct PhaseSpaceGLEngine::Internals
+{
+  // The context first: the parts register their GL objects with its registry.
+  EngineContext Context;
+  bool ForceSpinLock = false;
+  TetGeometry Geometry{ Context };
+  TetRasterizer Rasterizer{ Context, Geometry };
+  RayBuffers Rays{ Context };
+  ColumnPass Column{ Context };
+  ResolvePass Resolve{ Context };
+  MagnifyPass Magnify{ Context };
+  /// Offscreen RGBA + column (RenderToImage, emission-absorption).
+  ColorTarget ImageTarget{ Context.Registry };
+  GLuint EmptyVAO = 0;
+  FrameTimer Timer;
+  PassTimers TileTimers;
+
+  TransferFunction Transfer;
+  bool HasTransfer = false;
+  std::string TransferError; ///< why the tables' last upload failed
+  Camera View;
+  bool HasCamera = false;
+  GPUFrameStats Stats;
+
+  /// The engine may outlive its context: its GL objects are then the context's to free.
+  ~Internals()
+  {
+    this->Context.Registry.AbandonAll();
+    this->Context.Shaders.Abandon();
+  }
+
+  bool Validate(const GPURenderSettings& settings, std::string& error) const;
+  std::size_t FixedBytes() const;
+  TilePlanRequest PlanRequest(const GPURenderSettings& settings, bool offscreen) const;
+  void ReleaseUnneeded(const GPURenderSettings& settings, bool offscreen, const Tile& tile);
+  std::vector<LodDrawItem> SelectLodItems(const FrameDescription& frame) const;
+  bool RenderTiles(const FrameDescription& frame, Image* image, std::string& error);
+  bool RenderTile(const FrameDescription& frame, const ResolveTarget& target,
+    const std::vector<LodDrawItem>& lodItems, const Tile& tile, bool firstTile, std::string& error);
+  bool RenderReduced(const FrameDescription& full, std::string& error);
+  void CollectStats(const GPURenderSettings& settings, const Tile& tile, bool accumulate);
+  void ReadTile(bool emissionAbsorption, const Tile& tile, Image& image) const;
+  bool UploadTransferFunction();
+};
+
+bool PhaseSpaceGLEngine::Internals::Validate(
+  const GPURenderSettings& settings, std::string& error) const
+{
+  if (!this->Context.Initialized)
+  {
+    error = "PhaseSpaceGLEngine: not initialised (call Initialize with a current context)";
+  }
+  else if (settings.Width <= 0 || settings.Height <= 0 || settings.K < 1 || settings.GridSlices < 1)
+  {
+    error = "PhaseSpaceGLEngine: need Width, Height, K, GridSlices >= 1";
+  }
+  else if (settings.ImageReduction < 1)
+  {
+    error = "PhaseSpaceGLEngine: need ImageReduction >= 1 (1: full resolution)";
+  }
+  else if (!this->HasCamera)
+  {
+    error = "PhaseSpaceGLEngine: no camera set";
+  }
+  else if (!this->HasTransfer && settings.Mode == RenderMode::EmissionAbsorption)
+  {
+    error = "PhaseSpaceGLEngine: no transfer function set";
+  }
+  else if (!this->Geometry.Error().empty())
+  {
+    error = this->Geometry.Error();
+  }
+  else if (!this->TransferError.empty())
+  {
+    error = this->TransferError;
+  }
+  else
+  {
+    return true;
+  }
+  return false;
+}
+
+/// Bytes held whatever the image size: geometry, transfer function and (when the GL has it)
+/// one batch of the set-up pre-pass.
+std::size_t PhaseSpaceGLEngine::Internals::FixedBytes() const
+{
+  return this->Geometry.Bytes() + this->Resolve.Bytes() +
+    (this->Context.Caps.SetUpPrePass ? this->Rasterizer.SetUpBytes() : 0);
+}
+
+TilePlanRequest PhaseSpaceGLEngine::Internals::PlanRequest(
+  const GPURenderSettings& settings, bool offscreen) const
+{
+  TilePlanRequest request;
+  request.Width = settings.Width;
+  request.Height = settings.Height;
+  request.Mode = settings.Mode;
+  request.K = settings.K;
+  request.GridSlices = settings.GridSlices;
+  request.SpinLock = this->Context.SpinLock();
+  request.Offscreen = offscreen;
+  request.FixedBytes = this->FixedBytes();
+  request.BudgetBytes = settings.MemoryBudgetBytes;
+  request.BlockLimit = this->Context.BlockLimit();
+  return request;
+}
+
+/// Frees the targets of the other mode / the offscreen image when keeping them would take
+/// the frame over the budget (the engine otherwise keeps them for the next frame).
+void PhaseSpaceGLEngine::Internals::ReleaseUnneeded(
+  const GPURenderSettings& settings, bool offscreen, const Tile& tile)
+{
+  const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
+  const std::size_t needed = this->FixedBytes() +
+    static_cast<std::size_t>(tile.BufferWidth) * tile.BufferHeight *
+      PixelBytes(settings.Mode, settings.K, settings.GridSlices, this->Context.SpinLock(), offscreen);
+  const std::size_t column = this->Column.Bytes();
+  const std::size_t image = this->ImageTarget.Bytes();
+  const std::size_t unused = ea ? column + (offscreen ? 0 : image) : this->Rays.Bytes() + image;
+  if (needed + unused <= settings.MemoryBudgetBytes)
+  {
+    return;
+  }
+  if (ea)
+  {
+    this->Column.Release();
+    if (!offscreen)
+    {
+      this->ImageTarget.Release();
+    }
+  }
+  else
+  {
+    this->Rays.Release();
+    this->ImageTarget.Release();
+  }
+}
+
+/// The frame's levels of detail (camera only, so every tile draws the same levels); empty
+/// without LOD.
+std::vector<LodDrawItem> PhaseSpaceGLEngine::Internals::SelectLodItems(const FrameDescription& frame) const
+{
+  const GPURenderSettings& settings = frame.Settings;
+  if (settings.LodPixelError <= 0.0 || !this->Geometry.HasLod())
+  {
+    return {};
+  }
+  CameraFrame camera;
+  try
+  {
+    camera = CameraFrame::Make(frame.View, settings.Width, settings.Height);
+  }
+  catch (const std::exception&)
+  {
+    return {}; // RenderTile reports the camera's error
+  }
+  LodProjection projection;
+  projection.Eye = camera.Eye;
+  projection.Forward = camera.Forward;
+  projection.Parallel = camera.Parallel;
+  projection.PixelsPerUnit = camera.Height / (2.0 * camera.HalfHeight);
+  return SelectLod(this->Geometry.Lod(), projection, settings.LodPixelError);
+}
+
+/// The one tile loop: plans the tiles, renders each, and (with `image`, offscreen) reads
+/// each back into its rectangle of the image.
+bool PhaseSpaceGLEngine::Internals::RenderTiles(
+  const FrameDescription& frame, Image* image, std::string& error)
+{
+  const GPURenderSettings& settings = frame.Settings;
+  const bool offscreen = image != nullptr;
+  std::vector<Tile> tiles;
+  if (!PlanTiles(this->PlanRequest(settings, offscreen), tiles, error))
+  {
+    return false;
+  }
+  this->Stats.Tiles = static_cast<int>(tiles.size());
+  this->Stats.TetsDrawnPerLevel.assign(this->Geometry.Lagrangian() ? this->Geometry.Lod().MaxLevel + 1 : 1, 0);
+  const std::vector<LodDrawItem> lodItems = this->SelectLodItems(frame);
+  const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
+  this->ReleaseUnneeded(settings, offscreen, tiles[0]);
+  for (std::size_t i = 0; i < tiles.size(); ++i)
+  {
+    const Tile& tile = tiles[i];
+    ResolveTarget target = frame.Target;
+    target.ViewportX += tile.X;
+    target.ViewportY += tile.Y;
+    if (offscreen && ea)
+    {
+      if (!this->ImageTarget.Ensure(tile.BufferWidth, tile.BufferHeight, { GL_RGBA32F, GL_R32F },
+            false, "offscreen image", error))
+      {
+        return false;
+      }
+      target.Framebuffer = this->ImageTarget.Framebuffer();
+      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, target.Framebuffer);
+      const GLfloat zero[4] = { 0, 0, 0, 0 };
+      glClearBufferfv(GL_COLOR, 0, zero);
+      glClearBufferfv(GL_COLOR, 1, zero);
+    }
+    if (!this->RenderTile(frame, target, lodItems, tile, i == 0, error))
+    {
+      return false;
+    }
+    if (offscreen)
+    {
+      this->ReadTile(ea, tile, *image);
+    }
+    if (offscreen || settings.CollectStatistics)
+    {
+      this->CollectStats(settings, tile, i > 0);
+    }
+    if (offscreen)
+    {
+      this->TileTimers.Accumulate(i == 0, this->Stats.PassMilliSeconds);
+    }
+  }
+  return true;
+}
+
+/// One tile's passes: emission-absorption depth range, k-buffer, resolve; column mode the
+/// column pass, and on screen its resolve. The raster, buffers and targets are the tile's;
+/// the camera stays the whole image's.
+bool PhaseSpaceGLEngine::Internals::RenderTile(const FrameDescription& frame,
+  const ResolveTarget& target, const std::vector<LodDrawItem>& lodItems, const Tile& tile,
+  bool firstTile, std::string& error)
+{
+  const GPURenderSettings& settings = frame.Settings;
+  const bool offscreen = frame.Target.Offscreen;
+  const bool column = settings.Mode == RenderMode::ColumnDensity;
+  CameraFrame camera;
+  try
+  {
+    camera = CameraFrame::Make(frame.View, settings.Width, settings.Height);
+    if ((!column || !offscreen) && this->HasTransfer)
+    {
+      ValidateTransferFunction(this->Transfer);
+    }
+  }
+  catch (const std::exception& e)
+  {
+    error = std::string("PhaseSpaceGLEngine: ") + e.what();
+    return false;
+  }
+  const bool lod = settings.LodPixelError > 0.0 && this->Geometry.HasLod();
+  TileDraw draw;
+  if (!this->Rasterizer.Plan(lod, lodItems, camera, tile, settings.SetUpPrePass && settings.RectangleCoverage,
+        column && camera.Parallel, this->Stats.TetsDrawnPerLevel, draw, error))
+  {
+    return false;
+  }
+  const PassFrame pass{ settings, camera, tile, draw, this->Geometry, this->Rasterizer,
+    SliceScene{ this->Geometry.Lo(), this->Geometry.Hi(), this->Geometry.TypicalDensity() } };
+  SetPassState();
+  glBindVertexArray(this->EmptyVAO);
+  this->Geometry.Bind();
+  if (firstTile)
+  {
+    this->Timer.MarkStart();
+  }
+  this->TileTimers.Mark(0);
+  if (column)
+  {
+    if (!this->Column.Draw(pass, error))
+    {
+      return false;
+    }
+    this->TileTimers.Mark(1);
+    this->TileTimers.Mark(2);
+    if (offscreen)
+    {
+      this->Timer.MarkEnd();
+      this->TileTimers.Mark(3);
+      return true;
+    }
+    // On screen: the resolve maps the column density through the transfer function.
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
+  }
+  else
+  {
+    if (!this->Rays.Ensure(tile.BufferWidth, tile.BufferHeight, settings.K, settings.GridSlices, error))
+    {
+      return false;
+    }
+    this->Rays.Clear();
+    this->Rays.BindForTetPasses();
+    glViewport(0, 0, tile.Width, tile.Height);
+    if (this->Geometry.NumberOfTets() > 0)
+    {
+      DrawDepthRangePass(pass, this->Context.Shaders);
+      this->TileTimers.Mark(1);
+      DrawKBufferPass(pass);
+    }
+    else
+    {
+      this->TileTimers.Mark(1);
+    }
+    this->TileTimers.Mark(2);
+  }
+  this->Resolve.Draw(pass, target, this->Rays, this->Column.Texture());
+  this->Timer.MarkEnd();
+  this->TileTimers.Mark(3);
+  return true;
+}
+
+/// Render()'s frame at 1/r resolution (r = ImageReduction): the image of ceil(W/r) x
+/// ceil(H/r) pixels of r x r output pixels each, centred on the viewport (its camera's view
+/// is widened by the overhang, so every reduced pixel's ray is the output image's ray
+/// through that pixel's centre), rendered into the magnify pass's target and magnified
+/// bilinearly over the output. The LOD pixel error stays in output pixels; opaque depths
+/// are read at each reduced pixel's centre.
+bool PhaseSpaceGLEngine::Internals::RenderReduced(const FrameDescription& full, std::string& error)
+{
+  const GPURenderSettings& settings = full.Settings;
+  const int r = settings.ImageReduction;
+  FrameDescription reduced = full;
+  reduced.Settings.ImageReduction = 1;
+  reduced.Settings.ViewportX = reduced.Settings.ViewportY = 0;
+  reduced.Settings.Width = (settings.Width + r - 1) / r;
+  reduced.Settings.Height = (settings.Height + r - 1) / r;
+  reduced.Settings.LodPixelError = settings.LodPixelError / r;
+  const double grow = static_cast<double>(reduced.Settings.Height) * r / settings.Height;
+  if (full.View.Parallel)
+  {
+    reduced.View.ParallelScale *= grow;
+  }
+  else
+  {
+    const double halfAngle = 0.5 * glm::radians(full.View.ViewAngleDegrees);
+    reduced.View.ViewAngleDegrees = 2.0 * glm::degrees(std::atan(std::tan(halfAngle) * grow));
+  }
+  const glm::vec2 overhang(0.5f * static_cast<float>(reduced.Settings.Width * r - settings.Width),
+    0.5f * static_cast<float>(reduced.Settings.Height * r - settings.Height));
+  if (!this->Magnify.Prepare(reduced.Settings.Width, reduced.Settings.Height, error))
+  {
+    return false;
+  }
+  reduced.Target.Framebuffer = this->Magnify.Framebuffer();
+  reduced.Target.ViewportX = reduced.Target.ViewportY = 0;
+  reduced.Target.OpaqueScale = static_cast<float>(r);
+  reduced.Target.OpaqueOffset = overhang;
+  reduced.Target.OpaqueSize = glm::ivec2(settings.Width, settings.Height);
+  if (!this->RenderTiles(reduced, nullptr, error))
+  {
+    return false;
+  }
+  this->Magnify.Draw(full.Target.Framebuffer, settings.ViewportX, settings.ViewportY, settings.Width,
+    settings.Height, r, overhang, reduced.Settings.Width, reduced.Settings.Height);
+  this->Timer.MarkEnd();
+  return true;
+}
+
+void PhaseSpaceGLEngine::Internals::CollectStats(
+  const GPURenderSettings& settings, const Tile& tile, bool accumulate)
+{
+  if (!accumulate)
+  {
+    this->Stats.FragmentsTotal = 0;
+    this->Stats.EventsOverflowed = 0;
+    this->Stats.MaxEventsPerPixel = 0;
+  }
+  if (settings.Mode != RenderMode::EmissionAbsorption)
+  {
+    return;
+  }
+  const EventCounts counts = this->Rays.CountEvents(tile, settings.K);
+  this->Stats.FragmentsTotal += counts.Fragments;
+  this->Stats.EventsOverflowed += counts.Overflowed;
+  this->Stats.MaxEventsPerPixel = std::max(this->Stats.MaxEventsPerPixel, counts.Worst);
+}
+
+/// Reads the tile's targets back into its rectangle of `image` (sized already). Through a
+/// scratch copy rather than GL_PACK_ROW_LENGTH, which the host's state would then need
+/// saving for.
+void PhaseSpaceGLEngine::Internals::ReadTile(bool emissionAbsorption, const Tile& tile, Image& image) const
+{
+  glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  std::vector<glm::vec4> rgba(emissionAbsorption ? tile.Pixels() : 0);
+  std::vector<float> column(tile.Pixels());
+  glBindFramebuffer(GL_READ_FRAMEBUFFER,
+    emissionAbsorption ? this->ImageTarget.Framebuffer() : this->Column.Framebuffer());
+  if (emissionAbsorption)
+  {
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glReadPixels(0, 0, tile.Width, tile.Height, GL_RGBA, GL_FLOAT, rgba.data());
+    glReadBuffer(GL_COLOR_ATTACHMENT1);
+    glReadPixels(0, 0, tile.Width, tile.Height, GL_RED, GL_FLOAT, column.data());
+  }
+  else
+  {
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glReadPixels(0, 0, tile.Width, tile.Height, GL_RED, GL_FLOAT, column.data());
+  }
+  glReadBuffer(GL_COLOR_ATTACHMENT0);
+  for (int y = 0; y < tile.Height; ++y)
+  {
+    const std::size_t from = static_cast<std::size_t>(y) * tile.Width;
+    const std::size_t to = static_cast<std::size_t>(tile.Y + y) * image.Width + tile.X;
+    if (emissionAbsorption)
+    {
+      std::copy(rgba.begin() + from, rgba.begin() + from + tile.Width, image.RGBA.begin() + to);
+    }
+    std::copy(column.begin() + from, column.begin() + from + tile.Width, image.ColumnDensity.begin() + to);
+  }
+}
+
+bool PhaseSpaceGLEngine::Internals::UploadTransferFunction()
+{
+  this->TransferError.clear();
+  return this->Resolve.SetTransferFunction(this->Transfer, this->TransferError);
+}
+
+// ---------------------------------------------------------------------------------------
+
+PhaseSpaceGLEngine::PhaseSpaceGLEngine()
+  : Impl(new Internals)
+{
+}
+
+PhaseSpaceGLEngine::~PhaseSpaceGLEngine() = default;
+
+void PhaseSpaceGLEngine::SetIndexRangeForTesting(std::uint64_t range)
+{
+  this->Impl->Context.IndexRange = range > 0 ? range : std::uint64_t(1) << 32;
+}
+
+void PhaseSpaceGLEngine::SetMaximumStorageBufferBytes(std::size_t bytes)
+{
+  this->Impl->Context.StorageLimit = bytes;
+}
+
+void PhaseSpaceGLEngine::SetForceSpinLock(bool force)
+{
+  this->Impl->ForceSpinLock = force;
+}
+
+bool PhaseSpaceGLEngine::IsSupported(std::string& error)
+{
+  GLCapabilities caps;
+  KBufferLock lock = KBufferLock::SpinLock;
+  return ProbeCapabilities(false, caps, lock, error);
+}
+
+bool PhaseSpaceGLEngine::Initialize(std::string& error)
+{
+  Internals& d = *this->Impl;
+  if (d.Context.Initialized)
+  {
+    return true;
+  }
+  if (!ProbeCapabilities(d.ForceSpinLock, d.Context.Caps, d.Context.Lock, error))
+  {
+    return false;
+  }
+  if (!d.Context.Shaders.Build(d.Context.Caps, d.Context.Lock, error))
+  {
+    this->ReleaseGraphicsResources();
+    return false;
+  }
+  glGenVertexArrays(1, &d.EmptyVAO);
+  d.Timer.Create();
+  d.TileTimers.Create();
+  d.Context.Initialized = true;
+  if (d.HasTransfer)
+  {
+    d.UploadTransferFunction(); // set before Initialize()
+  }
+  return true;
+}
+
+const GLCapabilities& PhaseSpaceGLEngine::GetCapabilities() const
+{
+  return this->Impl->Context.Caps;
+}
+
+void PhaseSpaceGLEngine::SetLagrangianParticles(
+  const float* positions, const int dims[3], const double boxSize[3], double tetMass)
+{
+  this->Impl->Geometry.SetLagrangian(positions, dims, boxSize, tetMass);
+}
+
+void PhaseSpaceGLEngine::SetTetrahedra(const float* points, std::size_t numberOfPoints,
+  const std::uint32_t* connectivity, const float* density, std::size_t numberOfTets)
+{
+  this->Impl->Geometry.SetTetrahedra(points, numberOfPoints, connectivity, density, numberOfTets);
+}
+
+void PhaseSpaceGLEngine::SetTransferFunction(const TransferFunction& transferFunction)
+{
+  Internals& d = *this->Impl;
+  d.Transfer = transferFunction;
+  d.HasTransfer = true;
+  if (d.Context.Initialized)
+  {
+    d.UploadTransferFunction();
+  }
+}
+
+void PhaseSpaceGLEngine::SetCamera(const Camera& camera)
+{
+  this->Impl->View = camera;
+  this->Impl->HasCamera = true;
+}
+
+std::size_t PhaseSpaceGLEngine::EstimateBytes(const GPURenderSettings& settings, bool offscreenImage) const
+{
+  const Internals& d = *this->Impl;
+  const std::size_t pixels = static_cast<std::size_t>(std::max(settings.Width, 0)) *
+    static_cast<std::size_t>(std::max(settings.Height, 0));
+  return d.FixedBytes() +
+    pixels * PixelBytes(settings.Mode, settings.K, settings.GridSlices, d.Context.SpinLock(), offscreenImage);
+}
+
+bool PhaseSpaceGLEngine::PollFrameTime()
+{
+  Internals& d = *this->Impl;
+  double milliSeconds = 0.0;
+  if (!d.Timer.Poll(milliSeconds))
+  {
+    return false;
+  }
+  d.Stats.MilliSeconds = milliSeconds;
+  d.Stats.MilliSecondsFrameNumber = d.Timer.Frame();
+  return true;
+}
+
+namespace
+{
+/// The frame's GL error, if it left one, as the engine's error.
+bool CheckFrameErrors(bool ok, std::string& error)
+{
+  const GLenum code = glGetError();
+  if (ok && code != GL_NO_ERROR)
+  {
+    error = std::string("PhaseSpaceGLEngine: GL error during the frame: ") + GLErrorName(code);
+    return false;
+  }
+  return ok;
+}
+} // namespace
+
+bool PhaseSpaceGLEngine::Render(const GPURenderSettings& settings, std::string& error)
+{
+  Internals& d = *this->Impl;
+  if (!d.Validate(settings, error))
+  {
+    return false;
+  }
+  if (!d.HasTransfer)
+  {
+    error = "PhaseSpaceGLEngine: no transfer function set";
+    return false;
+  }
+  DrainErrors();
+  this->PollFrameTime();
+  ++d.Stats.FrameNumber;
+  bool ok = true;
+  try
+  {
+    GLStateGuard saved;
+    const FrameDescription frame{ settings, d.View,
+      ResolveTarget{ saved.DrawFramebuffer(), settings.ViewportX, settings.ViewportY, false } };
+    ok = settings.ImageReduction > 1 ? d.RenderReduced(frame, error) : d.RenderTiles(frame, nullptr, error);
+  }
+  catch (const std::logic_error& e)
+  {
+    error = e.what();
+    ok = false;
+  }
+  d.Timer.SetPending(ok, d.Stats.FrameNumber);
+  d.Stats.BytesAllocated = d.Context.Registry.HeldBytes();
+  return CheckFrameErrors(ok, error);
+}
+
+bool PhaseSpaceGLEngine::RenderToImage(const GPURenderSettings& settings, Image& image, std::string& error)
+{
+  Internals& d = *this->Impl;
+  if (!d.Validate(settings, error))
+  {
+    return false;
+  }
+  DrainErrors();
+  const std::size_t pixels = static_cast<std::size_t>(settings.Width) * settings.Height;
+  image.Width = settings.Width;
+  image.Height = settings.Height;
+  image.RGBA.assign(pixels, glm::vec4(0.0f));
+  image.ColumnDensity.assign(pixels, 0.0f);
+  bool ok = true;
+  try
+  {
+    GLStateGuard saved;
+    FrameDescription frame{ settings, d.View, ResolveTarget{} };
+    frame.Target.Offscreen = true;
+    ok = d.RenderTiles(frame, &image, error);
+    if (ok)
+    {
+      d.Stats.MilliSeconds = d.Timer.Wait();
+    }
+  }
+  catch (const std::logic_error& e)
+  {
+    error = e.what();
+    ok = false;
+  }
+  d.Stats.BytesAllocated = d.Context.Registry.HeldBytes();
+  return CheckFrameErrors(ok, error);
+}
+
+const GPUFrameStats& PhaseSpaceGLEngine::GetLastFrameStats() const
+{
+  return this->Impl->Stats;
+}
+
+void PhaseSpaceGLEngine::GetMeshBounds(double lo[3], double hi[3]) const
+{
+  for (int a = 0; a < 3; ++a)
+  {
+    lo[a] = this->Impl->Geometry.Lo()[a];
+    hi[a] = this->Impl->Geometry.Hi()[a];
+  }
+}
+
+void PhaseSpaceGLEngine::ReleaseGraphicsResources()
+{
+  Internals& d = *this->Impl;
+  d.Geometry.Release();
+  d.Rasterizer.ReleaseSetUp();
+  d.Rays.Release();
+  d.Context.Registry.ReleaseAll();
+  d.Context.Shaders.Release();
+  if (d.EmptyVAO)
+  {
+    glDeleteVertexArrays(1, &d.EmptyVAO);
+    d.EmptyVAO = 0;
+  }
+  d.Timer.Release();
+  d.TileTimers.Release();
+  d.Context.Initialized = false;
+  d.Stats = GPUFrameStats();
+}
+
+} // namespace darksheet

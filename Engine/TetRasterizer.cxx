@@ -1,0 +1,281 @@
+// DarkSheet GL engine: see TetRasterizer.h.
+#include "TetRasterizer.h"
+
+#include "FrameUniforms.h"
+#include "GL/ShaderLibrary.h"
+#include "PhaseSpaceMesh.h"
+#include "TetGeometry.h"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+
+namespace darksheet
+{
+namespace
+{
+
+/// Smallest depth (distance along the view direction) of the box's corners, and whether
+/// its screen rectangle (pixel units of the whole image) may touch the tile's pixel
+/// centres. Corners behind the eye make it conservatively visible unless all are.
+bool BoxVisible(const glm::dvec3& lo, const glm::dvec3& hi, const CameraFrame& f, const Tile& tile)
+{
+  glm::dvec2 pixelLo(1e300), pixelHi(-1e300);
+  int behind = 0;
+  for (int c = 0; c < 8; ++c)
+  {
+    const glm::dvec3 corner((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
+    const glm::dvec3 r = corner - f.Eye;
+    const double w = glm::dot(r, f.Forward);
+    if (!f.Parallel && w <= 0.0)
+    {
+      ++behind;
+      continue;
+    }
+    const double scale = f.Parallel ? 1.0 : 1.0 / w;
+    const glm::dvec2 ndc(glm::dot(r, f.Right) * scale / f.HalfWidth,
+      glm::dot(r, f.Up) * scale / f.HalfHeight);
+    const glm::dvec2 pixel = (ndc + 1.0) * 0.5 * glm::dvec2(f.Width, f.Height);
+    pixelLo = glm::min(pixelLo, pixel);
+    pixelHi = glm::max(pixelHi, pixel);
+  }
+  if (behind == 8)
+  {
+    return false;
+  }
+  if (behind > 0)
+  {
+    return true;
+  }
+  // Pixel centres of the tile: [x0 + 0.5, x0 + w - 0.5]; one pixel of margin.
+  return pixelHi.x >= tile.X - 0.5 && pixelLo.x <= tile.X + tile.Width + 0.5 &&
+    pixelHi.y >= tile.Y - 0.5 && pixelLo.y <= tile.Y + tile.Height + 0.5;
+}
+
+/// Draws points [first, first + count) in chunks: gl_VertexID includes the chunk's first,
+/// so big meshes need no offset uniform.
+void DrawPointRange(std::size_t count)
+{
+  const std::size_t chunk = std::size_t(1) << 28;
+  for (std::size_t first = 0; first < count; first += chunk)
+  {
+    glDrawArrays(GL_POINTS, static_cast<GLint>(first), static_cast<GLsizei>(std::min(chunk, count - first)));
+  }
+}
+
+} // namespace
+
+TetRasterizer::TetRasterizer(EngineContext& context, const TetGeometry& geometry)
+  : Context(context)
+  , Geometry(geometry)
+  , LodDraws(context.Registry)
+  , SetUpRecords(context.Registry)
+  , SetUpCommands(context.Registry)
+{
+}
+
+std::size_t TetRasterizer::TetsPerItem() const
+{
+  return this->Geometry.Lagrangian() ? TetsPerCell : 1;
+}
+
+std::size_t TetRasterizer::SetUpBytes() const
+{
+  std::size_t records = 0, commands = 0;
+  SetUpBatchBytes(this->TetsPerItem(), this->Geometry.NumberOfTets(), this->Context.BlockLimit(),
+    records, commands);
+  return records + commands;
+}
+
+void TetRasterizer::ReleaseSetUp()
+{
+  this->SetUpRecords.Release();
+  this->SetUpCommands.Release();
+  this->SetUpRecordBytes = this->SetUpCommandBytes = 0;
+}
+
+/// The camera-only choice of levels (SelectLod) culled to the tile: uploads the tile's draw
+/// list and returns its number of tets.
+std::size_t TetRasterizer::PlanLod(const std::vector<LodDrawItem>& items, const CameraFrame& frame,
+  const Tile& tile, std::vector<std::size_t>& tetsPerLevel)
+{
+  std::vector<std::uint32_t> list;
+  std::size_t tets = 0;
+  const LodTree& tree = this->Geometry.Lod();
+  for (const LodDrawItem& item : items)
+  {
+    const LodNode& node = tree.Nodes[item.Node];
+    if (!BoxVisible(node.Lo, node.Hi, frame, tile))
+    {
+      continue;
+    }
+    const int stride = 1 << item.Level;
+    const std::uint32_t cells[3] = { static_cast<std::uint32_t>(node.Cells[0] / stride),
+      static_cast<std::uint32_t>(node.Cells[1] / stride),
+      static_cast<std::uint32_t>(node.Cells[2] / stride) };
+    list.insert(list.end(),
+      { static_cast<std::uint32_t>(node.Origin[0]), static_cast<std::uint32_t>(node.Origin[1]),
+        static_cast<std::uint32_t>(node.Origin[2]), static_cast<std::uint32_t>(stride), cells[0],
+        cells[1], cells[2], static_cast<std::uint32_t>(tets) });
+    const std::size_t count = TetsPerCell * cells[0] * cells[1] * cells[2];
+    tets += count;
+    tetsPerLevel[item.Level] += count;
+  }
+  if (tets > 0)
+  {
+    // Grows only (the list is small: 32 bytes per node drawn).
+    this->LodDraws.Write(list.data(), list.size() * sizeof(std::uint32_t), GL_DYNAMIC_DRAW);
+  }
+  this->LodDrawCount = static_cast<int>(list.size() / 8);
+  return tets;
+}
+
+bool TetRasterizer::EnsureSetUp(std::string& error)
+{
+  std::size_t records = 0, commands = 0;
+  SetUpBatchBytes(this->TetsPerItem(), this->Geometry.NumberOfTets(), this->Context.BlockLimit(),
+    records, commands);
+  if (this->SetUpRecords && this->SetUpRecordBytes == records && this->SetUpCommandBytes == commands)
+  {
+    return true;
+  }
+  this->ReleaseSetUp();
+  const auto allocate = [this, &error](GLBuffer& buffer, std::size_t bytes, const char* what) {
+    return buffer.AllocateStorage(bytes, nullptr, this->Context.BlockLimit(), what, error);
+  };
+  if (!allocate(this->SetUpRecords, records, "set-up pre-pass records") ||
+    !allocate(this->SetUpCommands, commands, "set-up pre-pass draw commands"))
+  {
+    this->ReleaseSetUp();
+    return false;
+  }
+  this->SetUpRecordBytes = records;
+  this->SetUpCommandBytes = commands;
+  return true;
+}
+
+bool TetRasterizer::Plan(bool lod, const std::vector<LodDrawItem>& lodItems, const CameraFrame& frame,
+  const Tile& tile, bool prePass, bool columnParallel, std::vector<std::size_t>& tetsPerLevel,
+  TileDraw& draw, std::string& error)
+{
+  draw = TileDraw();
+  draw.Lod = lod;
+  draw.Parallel = frame.Parallel;
+  draw.Tets = lod ? this->PlanLod(lodItems, frame, tile, tetsPerLevel) : this->Geometry.NumberOfTets();
+  if (!lod)
+  {
+    tetsPerLevel[0] += this->Geometry.NumberOfTets();
+  }
+  // The pre-pass needs one work group's records in a storage buffer (144 KiB for a
+  // Lagrangian mesh); only an artificially small SetMaximumStorageBufferBytes prevents it.
+  draw.PrePass = prePass && this->Context.Caps.SetUpPrePass &&
+    SetUpGroupFits(this->TetsPerItem(), this->Context.BlockLimit());
+  const bool geometryShader = !draw.PrePass || columnParallel;
+  if (!IndicesFit(this->Geometry.Lagrangian(), this->Geometry.NumberOfParticles(), draw.Tets,
+        geometryShader, this->Context.IndexRange, error))
+  {
+    return false;
+  }
+  return !draw.PrePass || this->EnsureSetUp(error);
+}
+
+const ShaderProgram& TetRasterizer::Program(layout::TetPass pass, const TileDraw& draw) const
+{
+  const ShaderLibrary& shaders = this->Context.Shaders;
+  const MeshKind mesh = this->Geometry.Lagrangian() ? MeshKind::Lagrangian : MeshKind::Generic;
+  switch (pass)
+  {
+    case layout::TetPass::DepthRange:
+      return draw.PrePass ? shaders.Get(ProgramKind::QuadDepthRange) : shaders.Get(ProgramKind::TetDepthRange, mesh);
+    case layout::TetPass::KBuffer:
+      return draw.PrePass ? shaders.Get(ProgramKind::QuadKBuffer) : shaders.Get(ProgramKind::TetKBuffer, mesh);
+    case layout::TetPass::ColumnRay:
+      return draw.PrePass ? shaders.Get(ProgramKind::QuadColumnRay) : shaders.Get(ProgramKind::TetColumnRay, mesh);
+    case layout::TetPass::ColumnParallel:
+      break;
+  }
+  return shaders.Get(ProgramKind::TetColumnParallel, mesh);
+}
+
+void TetRasterizer::Draw(layout::TetPass pass, const TileDraw& draw, const CameraFrame& frame,
+  const Tile& tile, bool reuseRecords) const
+{
+  const ShaderProgram& program = this->Program(pass, draw);
+  if (draw.PrePass && pass != layout::TetPass::ColumnParallel)
+  {
+    this->DrawSetUp(program, draw, frame, tile, reuseRecords);
+  }
+  else
+  {
+    this->DrawPoints(program, draw);
+  }
+}
+
+/// The geometry shader's path: one point per tet; with LOD, one draw over the tile's list,
+/// the geometry shader finding each tet's node by binary search.
+void TetRasterizer::DrawPoints(const ShaderProgram& program, const TileDraw& draw) const
+{
+  if (!draw.Lod)
+  {
+    DrawPointRange(this->Geometry.NumberOfTets());
+    return;
+  }
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingLodDraws, this->LodDraws.Name());
+  glUniform1i(program.Uniform("uLodBlocks"), 1);
+  glUniform1i(program.Uniform("uLodDraws"), this->LodDrawCount);
+  DrawPointRange(draw.Tets);
+  glUniform1i(program.Uniform("uLodBlocks"), 0);
+}
+
+/// The set-up pre-pass's path (Documentation/engine.md, "Set-up pre-pass"): per batch, one
+/// compute dispatch sets up the batch's tets into records, in tet order within each work
+/// group, and writes a draw command per group; one glMultiDrawArraysIndirect then draws a
+/// rectangle per record, groups in order: the geometry shader's fragments in its order.
+void TetRasterizer::DrawSetUp(const ShaderProgram& quads, const TileDraw& draw,
+  const CameraFrame& frame, const Tile& tile, bool reuseRecords) const
+{
+  const std::size_t perItem = this->TetsPerItem();
+  const std::size_t batch =
+    SetUpBatchItems(perItem, this->Geometry.NumberOfTets(), this->Context.BlockLimit());
+  const std::size_t items = draw.Tets / perItem; // Lagrangian draws are whole cells
+  const ShaderProgram& setUp = this->Context.Shaders.Get(ProgramKind::SetUp,
+    this->Geometry.Lagrangian() ? MeshKind::Lagrangian : MeshKind::Generic);
+  const bool setUpAgain = !(reuseRecords && items <= batch);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingRecords, this->SetUpRecords.Name());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingCommands, this->SetUpCommands.Name());
+  glBindBuffer(GL_DRAW_INDIRECT_BUFFER, this->SetUpCommands.Name());
+  if (setUpAgain)
+  {
+    // The frame's uniforms, once; the batches differ only in their range.
+    setUp.Use();
+    SetCameraUniforms(setUp, frame, tile);
+    this->Geometry.SetUniforms(setUp);
+    if (draw.Lod)
+    {
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingLodDraws, this->LodDraws.Name());
+      glUniform1i(setUp.Uniform("uLodBlocks"), 1);
+      glUniform1i(setUp.Uniform("uLodDraws"), this->LodDrawCount);
+    }
+    quads.Use();
+  }
+  for (std::size_t first = 0; first < items; first += batch)
+  {
+    const std::size_t count = std::min(batch, items - first);
+    const GLsizei groups = static_cast<GLsizei>((count + layout::SetUpGroup - 1) / layout::SetUpGroup);
+    if (setUpAgain)
+    {
+      setUp.Use();
+      glUniform1ui(setUp.Uniform("uBatchFirst"), static_cast<GLuint>(first));
+      glUniform1ui(setUp.Uniform("uBatchCount"), static_cast<GLuint>(count));
+      glDispatchCompute(static_cast<GLuint>(groups), 1, 1);
+      glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
+      quads.Use();
+    }
+    glMultiDrawArraysIndirect(GL_TRIANGLES, nullptr, groups, 0);
+    // The next batch's set-up must not overwrite records this draw still reads.
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+  }
+  glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
+}
+
+} // namespace darksheet

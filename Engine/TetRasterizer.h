@@ -1,0 +1,76 @@
+// DarkSheet GL engine: the tets of one tile onto the raster, behind one Draw. Per tile,
+// Plan picks the tets (the whole mesh, or the level-of-detail draw list culled to the
+// tile) and the way they are built: the set-up pre-pass (a compute pass builds each tet
+// once per batch and draws the ones covering a pixel centre as rectangles) or the geometry
+// shader (one point per tet). Documentation/engine.md, "Set-up pre-pass" and "Level of
+// detail", explains both.
+#pragma once
+
+#include "EngineContext.h"
+#include "FramePlan.h"
+#include "LagrangianLod.h"
+#include "ReferenceRenderer.h"
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace darksheet
+{
+
+class TetGeometry;
+
+/// What a tile draws.
+struct TileDraw
+{
+  bool Lod = false;           ///< the LOD draw list rather than the whole mesh
+  std::size_t Tets = 0;       ///< tets submitted
+  bool PrePass = false;       ///< the ray passes go through the set-up pre-pass
+  bool Parallel = false;      ///< parallel camera (the column pass clips per fragment then)
+};
+
+class TetRasterizer
+{
+public:
+  TetRasterizer(EngineContext& context, const TetGeometry& geometry);
+
+  /// The tile's tets and how they are built; counts them into `tetsPerLevel`. `lod`: draw
+  /// `lodItems` (the frame's levels, SelectLod) culled to the tile. `prePass`:
+  /// the settings ask for the pre-pass (and rectangle coverage); `columnParallel`: the
+  /// parallel column pass, which only the geometry shader draws. False with `error` when
+  /// the tets exceed the shaders' index range or the pre-pass's buffers cannot be made.
+  bool Plan(bool lod, const std::vector<LodDrawItem>& lodItems, const CameraFrame& frame, const Tile& tile,
+    bool prePass, bool columnParallel, std::vector<std::size_t>& tetsPerLevel, TileDraw& draw,
+    std::string& error);
+  /// The program that draws `pass` for this tile (the parallel column pass always through
+  /// the geometry shader).
+  const ShaderProgram& Program(layout::TetPass pass, const TileDraw& draw) const;
+  /// The tile's tets through Program(pass, draw) (current, its frame uniforms set).
+  /// reuseRecords: the previous Draw of this tile set up all of them (one batch), so the
+  /// records still hold.
+  void Draw(layout::TetPass pass, const TileDraw& draw, const CameraFrame& frame, const Tile& tile,
+    bool reuseRecords) const;
+  /// Bytes of one set-up batch (held whatever the image where the GL has the pre-pass).
+  std::size_t SetUpBytes() const;
+  void ReleaseSetUp();
+
+private:
+  std::size_t TetsPerItem() const;
+  std::size_t PlanLod(const std::vector<LodDrawItem>& items, const CameraFrame& frame,
+    const Tile& tile, std::vector<std::size_t>& tetsPerLevel);
+  bool EnsureSetUp(std::string& error);
+  void DrawPoints(const ShaderProgram& program, const TileDraw& draw) const;
+  void DrawSetUp(const ShaderProgram& quads, const TileDraw& draw, const CameraFrame& frame,
+    const Tile& tile, bool reuseRecords) const;
+
+  EngineContext& Context;
+  const TetGeometry& Geometry;
+  /// The tile's LOD draw list: per item uvec4(origin, stride), uvec4(cells at the level,
+  /// first tet).
+  GLBuffer LodDraws;
+  int LodDrawCount = 0;
+  GLBuffer SetUpRecords, SetUpCommands;
+  std::size_t SetUpRecordBytes = 0, SetUpCommandBytes = 0; ///< what they were made for
+};
+
+} // namespace darksheet
