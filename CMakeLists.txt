@@ -14,6 +14,7 @@ include(CTest)
 
 add_subdirectory(Core)
 add_subdirectory(Rendering/Engine)
+add_subdirectory(Engine/Control)
 add_subdirectory(Applications/Headless)
 
 if(BUILD_TESTING)
