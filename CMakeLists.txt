@@ -20,6 +20,7 @@ add_subdirectory(Applications/Headless)
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)
   add_subdirectory(Testing/Core)
+  add_subdirectory(Testing/Engine)
   add_subdirectory(Testing/GL)
 endif()
 

@@ -1,0 +1,13 @@
+# Unit tests of the engine's GL-free control code (Engine/Control, GoogleTest): no context,
+# no display, so they are labelled core like Testing/Core's. Each TestX.cxx is one
+# executable; every test case is registered with ctest.
+include(GoogleTest)
+
+file(GLOB engine_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/Test*.cxx")
+foreach(test_source IN LISTS engine_tests)
+  get_filename_component(test_name "${test_source}" NAME_WE)
+  add_executable(${test_name} "${test_source}")
+  target_link_libraries(${test_name} PRIVATE DarkSheetEngineControl GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${test_name} TEST_PREFIX "Engine." DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS core)
+endforeach()
