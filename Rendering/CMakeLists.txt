@@ -9,4 +9,4 @@ set(private_classes
 vtk_module_add_module(DarkSheet::Rendering
   CLASSES ${classes}
   PRIVATE_CLASSES ${private_classes})
-vtk_module_link(DarkSheet::Rendering PRIVATE DarkSheetCore DarkSheetGLEngine)
+vtk_module_link(DarkSheet::Rendering PRIVATE DarkSheetCore DarkSheetGLEngine DarkSheetEngineControl)

@@ -20,13 +20,10 @@
 #include "vtk_glew.h" // only for the GL enum names passed to vtkOpenGLState
 
 #include "Error.h"
+#include "InteractiveCoarsening.h"
 #include "PhaseSpaceGLEngine.h"
 
 #include <algorithm>
-#include <cmath>
-#include <cstdint>
-#include <deque>
-#include <utility>
 #include <vector>
 
 vtkStandardNewMacro(vtkPhaseSpaceVolumeMapper);
@@ -42,14 +39,10 @@ struct vtkPhaseSpaceVolumeMapper::vtkInternals
   vtkMTimeType TransferFunctionTime = 0;
   int TransferFunctionScale = -1;
   std::vector<float> PointCopy;
-  // Automatic interactive coarsening (see ChooseInteractiveCoarsening): the current
-  // factor, the factors of the last interactive frames by engine frame number (the engine
-  // reads a frame's GPU time a frame or two later), and the frame it last adapted to.
-  double AutoCoarsening = 1.0;
-  std::deque<std::pair<std::uint64_t, double>> RecentInteractive;
-  std::uint64_t AdaptedToFrame = 0;
-  int LastReduction = 1;
-  double LastLodPixelError = 0.0;
+  // Image reduction and LOD error of each frame (Engine/Control/InteractiveCoarsening.h):
+  // it remembers the coarsening of the last interactive frames by engine frame number, as
+  // the engine reads a frame's GPU time a frame or two later.
+  darksheet::InteractiveCoarsening Coarsening;
 };
 
 vtkPhaseSpaceVolumeMapper::vtkPhaseSpaceVolumeMapper()
@@ -87,6 +80,15 @@ glm::dmat4 ToGlm(vtkMatrix4x4* m)
     }
   }
   return out;
+}
+
+darksheet::FrameTiming FrameTimingOf(const darksheet::GPUFrameStats& stats)
+{
+  darksheet::FrameTiming timing;
+  timing.FrameNumber = stats.FrameNumber;
+  timing.MilliSeconds = stats.MilliSeconds;
+  timing.MilliSecondsFrameNumber = stats.MilliSecondsFrameNumber;
+  return timing;
 }
 
 } // namespace
@@ -187,16 +189,32 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   settings.K = interactive ? std::min(this->K, this->InteractiveK) : this->K;
   settings.GridSlices =
     interactive ? std::min(this->GridSlices, this->InteractiveGridSlices) : this->GridSlices;
-  const double coarsening =
-    interactive ? this->ChooseInteractiveCoarsening(window->GetDesiredUpdateRate()) : 1.0;
-  settings.ImageReduction = 1;
-  settings.LodPixelError = this->LodPixelError;
+  // Still renders are full resolution at LodPixelError; interactive ones coarsen to the
+  // fixed InteractiveImageReduction or, automatically, to the GPU time of earlier frames.
+  darksheet::CoarseningSettings coarseningSettings;
+  coarseningSettings.InteractiveImageReduction = this->InteractiveImageReduction;
+  coarseningSettings.MaximumInteractiveImageReduction = this->MaximumInteractiveImageReduction;
+  coarseningSettings.InteractiveLodPixelError = this->InteractiveLodPixelError;
+  coarseningSettings.MaximumInteractiveLodPixelError = this->MaximumInteractiveLodPixelError;
+  coarseningSettings.LodPixelError = this->LodPixelError;
+  darksheet::CoarseningLevels levels;
   if (interactive)
   {
-    this->InteractiveLevels(coarsening, settings.ImageReduction, settings.LodPixelError);
+    darksheet::FrameTiming measured;
+    if (coarseningSettings.IsAutomatic())
+    {
+      in.Engine->PollFrameTime(); // the frame just drawn, if the GPU is done with it
+      measured = FrameTimingOf(in.Engine->GetLastFrameStats());
+    }
+    levels = in.Coarsening.ChooseInteractive(
+      coarseningSettings, window->GetDesiredUpdateRate(), measured);
   }
-  in.LastReduction = settings.ImageReduction;
-  in.LastLodPixelError = settings.LodPixelError;
+  else
+  {
+    levels = in.Coarsening.ChooseStill(coarseningSettings);
+  }
+  settings.ImageReduction = levels.ImageReduction;
+  settings.LodPixelError = levels.LodPixelError;
   settings.MemoryBudgetBytes = static_cast<std::size_t>(std::max(this->MemoryBudgetMiB, 1)) << 20;
   settings.Mode = this->Mode == ColumnDensity ? darksheet::RenderMode::ColumnDensity
                                               : darksheet::RenderMode::EmissionAbsorption;
@@ -220,14 +238,8 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   settings.OpaqueViewProjection = ToGlm(viewProjection);
 
   const bool ok = in.Engine->Render(settings, error);
-  if (interactive)
-  {
-    in.RecentInteractive.emplace_back(in.Engine->GetLastFrameStats().FrameNumber, coarsening);
-    if (in.RecentInteractive.size() > 4)
-    {
-      in.RecentInteractive.pop_front();
-    }
-  }
+  // So that this frame's GPU time, read a frame or two later, is put down to its levels.
+  in.Coarsening.FrameRendered(FrameTimingOf(in.Engine->GetLastFrameStats()));
   vtkOpenGLClearErrorMacro();
   // The engine restores what it changes; re-read VTK's cache of the state it touched
   // anyway so that raw GL in the engine can never leave VTK's view of it stale.
@@ -255,88 +267,12 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
 
 int vtkPhaseSpaceVolumeMapper::GetLastImageReduction() const
 {
-  return this->Internals->LastReduction;
+  return this->Internals->Coarsening.GetLast().ImageReduction;
 }
 
 double vtkPhaseSpaceVolumeMapper::GetLastLodPixelError() const
 {
-  return this->Internals->LastLodPixelError;
-}
-
-// Automatic coarsening c >= 1 of interactive frames (InteractiveImageReduction 0): each new
-// GPU time t of an interactive frame rendered at c' moves c to c' sqrt(t / target), at most
-// halving it or multiplying it by 4 per measurement (t goes about as 1 / c^2 while the
-// reduction acts, less steeply through the level of detail, so the square root damps the
-// step), between 1 and the c at which both maxima are reached; the target is 90 % of
-// 1 / DesiredUpdateRate. Before any interactive frame is measured, the first interactive
-// frames start from the last measured frame (usually a still one, which costs more: a
-// safe start) as if it had c = 1, instead of spending a full-resolution frame to find out.
-double vtkPhaseSpaceVolumeMapper::ChooseInteractiveCoarsening(double desiredUpdateRate)
-{
-  if (this->InteractiveImageReduction >= 1)
-  {
-    return this->InteractiveImageReduction;
-  }
-  vtkInternals& in = *this->Internals;
-  in.Engine->PollFrameTime(); // the frame just drawn, if the GPU is done with it
-  const darksheet::GPUFrameStats& stats = in.Engine->GetLastFrameStats();
-  if (stats.MilliSeconds <= 0.0)
-  {
-    return in.AutoCoarsening;
-  }
-  // 90 % of the frame time asked for, so that frame-to-frame variation stays within it.
-  const double target = 0.9 * 1000.0 / std::max(desiredUpdateRate, 1e-3);
-  auto adapt = [&](double coarsening, std::uint64_t frame)
-  {
-    const double scale = std::clamp(std::sqrt(stats.MilliSeconds / target), 0.5, 4.0);
-    in.AutoCoarsening = std::clamp(coarsening * scale, 1.0, this->MaximumInteractiveCoarsening());
-    in.AdaptedToFrame = frame;
-  };
-  if (in.AdaptedToFrame == 0 &&
-    std::none_of(in.RecentInteractive.begin(), in.RecentInteractive.end(),
-      [&](const auto& recent) { return recent.first == stats.MilliSecondsFrameNumber; }))
-  {
-    adapt(1.0, stats.MilliSecondsFrameNumber); // a still frame: the start
-  }
-  for (const auto& [frame, coarsening] : in.RecentInteractive)
-  {
-    if (frame == stats.MilliSecondsFrameNumber && frame > in.AdaptedToFrame)
-    {
-      adapt(coarsening, frame);
-    }
-  }
-  return in.AutoCoarsening;
-}
-
-// Past the largest reduction only the level of detail coarsens: c / r_max times the error
-// at r_max, up to MaximumInteractiveLodPixelError.
-double vtkPhaseSpaceVolumeMapper::MaximumInteractiveCoarsening() const
-{
-  const double reduction = this->MaximumInteractiveImageReduction;
-  if (this->InteractiveLodPixelError <= 0.0)
-  {
-    return reduction;
-  }
-  const double atMaximum = std::max(this->InteractiveLodPixelError, 2.0 * reduction);
-  return reduction * std::max(1.0, this->MaximumInteractiveLodPixelError / atMaximum);
-}
-
-// Coarsening c -> reduction r = min(round(c), r_max) and LOD error: a reduced frame cannot
-// show cells under 2 of its own pixels anyway, so the error is at least 2 r; beyond r_max
-// (automatic mode) it grows as c / r_max. A fixed InteractiveImageReduction is c = r.
-void vtkPhaseSpaceVolumeMapper::InteractiveLevels(
-  double coarsening, int& reduction, double& lodPixelError) const
-{
-  const int maximum = this->InteractiveImageReduction >= 1 ? this->InteractiveImageReduction
-                                                           : this->MaximumInteractiveImageReduction;
-  reduction = std::clamp(static_cast<int>(std::lround(coarsening)), 1, maximum);
-  lodPixelError = 0.0;
-  if (this->InteractiveLodPixelError > 0.0)
-  {
-    const double beyond = std::max(1.0, coarsening / maximum);
-    lodPixelError = std::min(std::max(this->InteractiveLodPixelError, 2.0 * reduction) * beyond,
-      std::max(this->MaximumInteractiveLodPixelError, this->InteractiveLodPixelError));
-  }
+  return this->Internals->Coarsening.GetLast().LodPixelError;
 }
 
 void vtkPhaseSpaceVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)
@@ -363,9 +299,7 @@ void vtkPhaseSpaceVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)
   in.TransferFunctionTime = 0;
   in.TransferFunctionScale = -1;
   // The new engine counts frames from 0 again.
-  in.RecentInteractive.clear();
-  in.AdaptedToFrame = 0;
-  in.AutoCoarsening = 1.0;
+  in.Coarsening.Restart();
 }
 
 void vtkPhaseSpaceVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)

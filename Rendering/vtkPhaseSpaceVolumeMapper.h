@@ -188,10 +188,6 @@ private:
   vtkPhaseSpaceVolumeMapper(const vtkPhaseSpaceVolumeMapper&) = delete;
   void operator=(const vtkPhaseSpaceVolumeMapper&) = delete;
 
-  double ChooseInteractiveCoarsening(double desiredUpdateRate);
-  double MaximumInteractiveCoarsening() const;
-  void InteractiveLevels(double coarsening, int& reduction, double& lodPixelError) const;
-
   struct vtkInternals;
   std::unique_ptr<vtkInternals> Internals;
   std::string LastError;
