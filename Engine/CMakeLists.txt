@@ -75,3 +75,6 @@ target_include_directories(DarkSheetGLEngine
 target_link_libraries(DarkSheetGLEngine
   PUBLIC DarkSheetCore
   PRIVATE PkgConfig::EPOXY)
+
+# The interactive-coarsening controller: no GL, no VTK (the mapper drives it).
+add_subdirectory(Control)

@@ -1,8 +1,15 @@
-# Unit tests of the engine's GL-free parts (GoogleTest, no GL, no display): the frame plan
-# and the layout's shader defines. Label `core`, like the other tests that need no GL.
+# Unit tests of the engine's GL-free parts (GoogleTest, no context, no display): the frame
+# plan and the layout's shader defines (Engine/), the interactive-coarsening controller
+# (Engine/Control). Labelled core like Testing/Core's. Each TestX.cxx is one executable;
+# every test case is registered with ctest.
 include(GoogleTest)
 
-add_executable(TestFramePlan TestFramePlan.cxx)
-target_link_libraries(TestFramePlan PRIVATE DarkSheetGLEngine GTest::gtest GTest::gtest_main)
-gtest_discover_tests(TestFramePlan TEST_PREFIX "Engine." DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS core)
+file(GLOB engine_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/Test*.cxx")
+foreach(test_source IN LISTS engine_tests)
+  get_filename_component(test_name "${test_source}" NAME_WE)
+  add_executable(${test_name} "${test_source}")
+  target_link_libraries(${test_name} PRIVATE DarkSheetGLEngine DarkSheetEngineControl
+    GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${test_name} TEST_PREFIX "Engine." DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS core)
+endforeach()
