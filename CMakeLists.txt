@@ -8,6 +8,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
+# Our code builds without warnings at -Wall -Wextra (keep it so).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_compile_options(-Wall -Wextra)
+endif()
 
 option(DARKSHEET_BUILD_PARAVIEW_PLUGIN "Build the VTK modules and the ParaView plugin" ON)
 include(CTest)

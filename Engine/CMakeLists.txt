@@ -51,6 +51,7 @@ add_library(DarkSheetGLEngine STATIC
   EngineLayout.cxx
   FramePlan.cxx
   FrameUniforms.cxx
+  ImageReadback.cxx
   TetGeometry.cxx
   TetRasterizer.cxx
   LagrangianLod.cxx

@@ -10,6 +10,7 @@
 #include "GL/GLDebug.h"
 #include "GL/GLStateGuard.h"
 #include "GL/GLTimers.h"
+#include "ImageReadback.h"
 #include "Passes/ColumnPass.h"
 #include "Passes/DepthRangePass.h"
 #include "Passes/KBufferPass.h"
@@ -83,7 +84,6 @@ struct PhaseSpaceGLEngine::Internals
     const std::vector<LodDrawItem>& lodItems, const Tile& tile, bool firstTile, std::string& error);
   bool RenderReduced(const FrameDescription& full, std::string& error);
   void CollectStats(const GPURenderSettings& settings, const Tile& tile, bool accumulate);
-  void ReadTile(bool emissionAbsorption, const Tile& tile, Image& image) const;
   bool UploadTransferFunction();
 };
 
@@ -227,9 +227,11 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
   for (std::size_t i = 0; i < tiles.size(); ++i)
   {
     const Tile& tile = tiles[i];
+    // On screen each tile resolves into its rectangle of the output; offscreen into the
+    // image target's corner, read back into its rectangle of the image.
     ResolveTarget target = frame.Target;
-    target.ViewportX += tile.X;
-    target.ViewportY += tile.Y;
+    target.ViewportX += offscreen ? 0 : tile.X;
+    target.ViewportY += offscreen ? 0 : tile.Y;
     if (offscreen && ea)
     {
       if (!this->ImageTarget.Ensure(tile.BufferWidth, tile.BufferHeight, { GL_RGBA32F, GL_R32F },
@@ -249,7 +251,7 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
     }
     if (offscreen)
     {
-      this->ReadTile(ea, tile, *image);
+      ReadTile(ea ? this->ImageTarget.Framebuffer() : this->Column.Framebuffer(), ea, tile, *image);
     }
     if (offscreen || settings.CollectStatistics)
     {
@@ -412,42 +414,6 @@ void PhaseSpaceGLEngine::Internals::CollectStats(
   this->Stats.FragmentsTotal += counts.Fragments;
   this->Stats.EventsOverflowed += counts.Overflowed;
   this->Stats.MaxEventsPerPixel = std::max(this->Stats.MaxEventsPerPixel, counts.Worst);
-}
-
-/// Reads the tile's targets back into its rectangle of `image` (sized already). Through a
-/// scratch copy rather than GL_PACK_ROW_LENGTH, which the host's state would then need
-/// saving for.
-void PhaseSpaceGLEngine::Internals::ReadTile(bool emissionAbsorption, const Tile& tile, Image& image) const
-{
-  glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
-  glPixelStorei(GL_PACK_ALIGNMENT, 4);
-  std::vector<glm::vec4> rgba(emissionAbsorption ? tile.Pixels() : 0);
-  std::vector<float> column(tile.Pixels());
-  glBindFramebuffer(GL_READ_FRAMEBUFFER,
-    emissionAbsorption ? this->ImageTarget.Framebuffer() : this->Column.Framebuffer());
-  if (emissionAbsorption)
-  {
-    glReadBuffer(GL_COLOR_ATTACHMENT0);
-    glReadPixels(0, 0, tile.Width, tile.Height, GL_RGBA, GL_FLOAT, rgba.data());
-    glReadBuffer(GL_COLOR_ATTACHMENT1);
-    glReadPixels(0, 0, tile.Width, tile.Height, GL_RED, GL_FLOAT, column.data());
-  }
-  else
-  {
-    glReadBuffer(GL_COLOR_ATTACHMENT0);
-    glReadPixels(0, 0, tile.Width, tile.Height, GL_RED, GL_FLOAT, column.data());
-  }
-  glReadBuffer(GL_COLOR_ATTACHMENT0);
-  for (int y = 0; y < tile.Height; ++y)
-  {
-    const std::size_t from = static_cast<std::size_t>(y) * tile.Width;
-    const std::size_t to = static_cast<std::size_t>(tile.Y + y) * image.Width + tile.X;
-    if (emissionAbsorption)
-    {
-      std::copy(rgba.begin() + from, rgba.begin() + from + tile.Width, image.RGBA.begin() + to);
-    }
-    std::copy(column.begin() + from, column.begin() + from + tile.Width, image.ColumnDensity.begin() + to);
-  }
 }
 
 bool PhaseSpaceGLEngine::Internals::UploadTransferFunction()

@@ -101,10 +101,12 @@ int vtkPhaseSpaceVolumeMapper::IsSupported(vtkRenderWindow* window)
     return 0;
   }
   glWindow->MakeCurrent();
-  darksheet::PhaseSpaceGLEngine probe;
+  // The engine's capability probe reads the GL's version, extensions and limits only (no
+  // shader is compiled). It may leave GL errors queued (limits a GL lacks), which VTK would
+  // blame on its next call.
   std::string error;
-  const bool ok = probe.Initialize(error);
-  probe.ReleaseGraphicsResources();
+  const bool ok = darksheet::PhaseSpaceGLEngine::IsSupported(error);
+  vtkOpenGLClearErrorMacro();
   return ok ? 1 : 0;
 }
 

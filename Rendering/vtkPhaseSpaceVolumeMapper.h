@@ -5,7 +5,7 @@
  * Renders a tetrahedral vtkUnstructuredGrid whose cells carry a constant `Density` and may
  * overlap arbitrarily (the multi-stream dark-matter sheet): the density at a point is the
  * sum over all covering tets, which ordinary unstructured volume mappers get wrong. The
- * work is done by DarkSheet's VTK-free GL engine (Rendering/Engine/PhaseSpaceGLEngine.h):
+ * work is done by DarkSheet's VTK-free GL engine (Engine/PhaseSpaceGLEngine.h):
  * a single-pass k-buffer keeps the K nearest ray/tet events per pixel exactly, events
  * beyond K go into a mass-conserving frustum-aligned voxel grid of GridSlices slices, and
  * a resolve pass composites front to back with the volume property's transfer functions

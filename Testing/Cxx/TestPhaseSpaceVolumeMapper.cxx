@@ -371,7 +371,7 @@ TEST(PhaseSpaceVolumeMapper, RegressionImage)
   testing->AddArgument("-T");
   testing->AddArgument(OutputDir.c_str());
   testing->AddArgument("-V");
-  const std::string baseline = DataDir + "/Baseline/TestPhaseSpaceVolumeMapper.png";
+  const std::string baseline = DataDir + "/Baseline/PhaseSpaceVolumeMapper.RegressionImage.png";
   testing->AddArgument(baseline.c_str());
   testing->SetRenderWindow(scene.Window);
   EXPECT_EQ(testing->RegressionTest(10.0), vtkTesting::PASSED);

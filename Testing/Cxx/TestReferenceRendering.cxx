@@ -174,9 +174,9 @@ TEST(ReferenceRendering, RegressionImageOfRealSnapshot)
   renderer->SetVolumeProperty(property);
   renderer->SetImageSize(256, 256);
   renderer->Update();
-  const std::string output = DARKSHEET_TEST_OUTPUT_DIR "/TestReferenceSnapshot003.png";
+  const std::string output = DARKSHEET_TEST_OUTPUT_DIR "/ReferenceRendering.RegressionImageOfRealSnapshot.png";
   ASSERT_TRUE(renderer->WritePNG(output.c_str()));
-  const std::string baseline = DataDir + "/Baseline/TestReferenceSnapshot003.png";
+  const std::string baseline = DataDir + "/Baseline/ReferenceRendering.RegressionImageOfRealSnapshot.png";
   ASSERT_TRUE(std::filesystem::exists(baseline))
     << "no baseline; the test image is " << output << " (look at it before committing it)";
   vtkNew<vtkPNGReader> a, b;
