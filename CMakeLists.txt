@@ -25,7 +25,6 @@ if(BUILD_TESTING)
   find_package(GTest REQUIRED)
   add_subdirectory(Testing/Core)
   add_subdirectory(Testing/Engine)
-  add_subdirectory(Testing/GL)
 endif()
 
 if(NOT DARKSHEET_BUILD_PARAVIEW_PLUGIN)

@@ -13,3 +13,6 @@ foreach(test_source IN LISTS engine_tests)
   gtest_discover_tests(${test_name} TEST_PREFIX "Engine." DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS core)
 endforeach()
+
+# The engine's GL tests (a headless EGL context, label gl).
+add_subdirectory(GL)
