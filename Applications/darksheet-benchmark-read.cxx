@@ -31,12 +31,12 @@
 #include "vtkUnstructuredGrid.h"
 #include "vtkVolumeProperty.h"
 
-#include "Error.h"
-#include "LagrangianGrid.h"
-#include "ParticleSet.h"
-#include "PhaseSpaceMesh.h"
-#include "SnapshotIO.h"
-#include "ZeldovichGenerator.h"
+#include "Core/Common/Error.h"
+#include "Core/Mesh/LagrangianGrid.h"
+#include "Core/IO/ParticleSet.h"
+#include "Core/Mesh/PhaseSpaceMesh.h"
+#include "Core/IO/SnapshotIO.h"
+#include "Core/ICs/ZeldovichGenerator.h"
 
 #include <malloc.h>
 #include <sys/wait.h>

@@ -1,6 +1,11 @@
-# DarkSheet core: plain C++17 numerics with GLM, no VTK types (the TTK way).
-# Snapshot decoding, Lagrangian indexing, tessellation, the Zel'dovich generator and the
-# exact reference renderer live here and are unit-tested without VTK or OpenGL.
+# DarkSheet core: plain C++17 numerics with GLM, no VTK types (the TTK way), unit-tested
+# without VTK or OpenGL (Testing/Core mirrors the folders). One folder per pipeline stage:
+#   Common/  the error type and the parallel-for that every module uses
+#   IO/      GADGET legacy and HDF5 snapshots read into (and written from) a ParticleSet
+#   ICs/     the Zel'dovich generator and its cosmology: synthetic particle sets
+#   Mesh/    particles on the Lagrangian grid and their phase-space tessellation
+#   Render/  camera, transfer function, the exact reference renderer (the oracle GPU images
+#            are judged against) and the CPU model of the GPU engine's overflow grid
 
 find_path(GLM_INCLUDE_DIR glm/glm.hpp REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -15,32 +20,47 @@ find_library(DARKSHEET_HDF5_LIBRARY hdf5 PATHS "${DARKSHEET_HDF5_ROOT}" NO_DEFAU
 find_path(DARKSHEET_HDF5_INCLUDE_DIR hdf5.h PATHS /usr/include/hdf5/openmpi NO_DEFAULT_PATH REQUIRED)
 find_package(MPI REQUIRED COMPONENTS C)
 
-set(core_sources
-  GadgetLegacyIO.cxx
-  GadgetHDF5IO.cxx
-  LagrangianGrid.cxx
-  PhaseSpaceMesh.cxx
-  Cosmology.cxx
-  ZeldovichGenerator.cxx
-  ReferenceRenderer.cxx
-  OverflowGridModel.cxx
-  ConvexClip.cxx
-  TransferFunctionPresets.cxx
-)
-# Helpers add their files to the list above as they land; tolerate missing ones while
-# the core is being built up.
-set(existing_sources)
-foreach(src IN LISTS core_sources)
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${src}")
-    list(APPEND existing_sources "${src}")
-  endif()
-endforeach()
+# One list per module, in pipeline order; headers are listed so that IDEs show them.
+set(common_sources
+  Common/Error.h
+  Common/Parallel.h)
+set(io_sources
+  IO/ParticleSet.h
+  IO/SnapshotIO.h
+  IO/GadgetIOCommon.h
+  IO/GadgetLegacyIO.cxx
+  IO/GadgetHDF5IO.cxx)
+set(ics_sources
+  ICs/Cosmology.h
+  ICs/Cosmology.cxx
+  ICs/ZeldovichGenerator.h
+  ICs/ZeldovichGenerator.cxx)
+set(mesh_sources
+  Mesh/LagrangianGrid.h
+  Mesh/LagrangianGrid.cxx
+  Mesh/TetMeshView.h
+  Mesh/PhaseSpaceMesh.h
+  Mesh/PhaseSpaceMesh.cxx)
+set(render_sources
+  Render/RenderTypes.h
+  Render/TransferFunctionPresets.h
+  Render/TransferFunctionPresets.cxx
+  Render/ConvexClip.h
+  Render/ConvexClip.cxx
+  Render/ReferenceRenderer.h
+  Render/ReferenceRenderer.cxx
+  Render/OverflowGridModel.h
+  Render/OverflowGridModel.cxx)
 
-add_library(DarkSheetCore STATIC ${existing_sources})
+add_library(DarkSheetCore STATIC
+  ${common_sources} ${io_sources} ${ics_sources} ${mesh_sources} ${render_sources})
 set_target_properties(DarkSheetCore PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_features(DarkSheetCore PUBLIC cxx_std_17)
+# The repository root, not Core/: every include names its module, "Core/IO/SnapshotIO.h",
+# so that generic names (Error.h, Parallel.h) never land on the include path of ParaView's
+# process or of the code around the core.
 target_include_directories(DarkSheetCore
-  PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}" "${GLM_INCLUDE_DIR}"
+  PUBLIC "${PROJECT_SOURCE_DIR}" "${GLM_INCLUDE_DIR}"
   PRIVATE "${DARKSHEET_HDF5_INCLUDE_DIR}")
 target_link_libraries(DarkSheetCore
   PUBLIC Threads::Threads

@@ -8,8 +8,8 @@
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkUnstructuredGrid.h"
 
-#include "Error.h"
-#include "SnapshotIO.h"
+#include "Core/Common/Error.h"
+#include "Core/IO/SnapshotIO.h"
 
 #include <algorithm>
 #include <utility>

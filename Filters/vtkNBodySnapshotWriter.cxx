@@ -8,8 +8,8 @@
 #include "vtkPointSet.h"
 #include "vtkStringArray.h"
 
-#include "Error.h"
-#include "SnapshotIO.h"
+#include "Core/Common/Error.h"
+#include "Core/IO/SnapshotIO.h"
 
 #include <cmath>
 

@@ -22,10 +22,10 @@
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGrid.h"
 
-#include "Error.h"
-#include "LagrangianGrid.h"
-#include "ParticleSet.h"
-#include "PhaseSpaceMesh.h"
+#include "Core/Common/Error.h"
+#include "Core/Mesh/LagrangianGrid.h"
+#include "Core/IO/ParticleSet.h"
+#include "Core/Mesh/PhaseSpaceMesh.h"
 
 #include <algorithm>
 #include <cstdlib>

@@ -7,8 +7,8 @@
 #include "vtkPolyData.h"
 #include "vtkUnstructuredGrid.h"
 
-#include "Error.h"
-#include "ZeldovichGenerator.h"
+#include "Core/Common/Error.h"
+#include "Core/ICs/ZeldovichGenerator.h"
 
 #include <sstream>
 

@@ -17,7 +17,7 @@
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkUnstructuredGrid.h"
 
-#include "Error.h"
+#include "Core/Common/Error.h"
 #include "PhaseSpaceGLEngine.h"
 
 #include <algorithm>

@@ -17,9 +17,9 @@
 #include "vtkUnstructuredGrid.h"
 #include "vtkVolumeProperty.h"
 
-#include "Error.h"
+#include "Core/Common/Error.h"
 #include "PhaseSpaceGLEngine.h"
-#include "TransferFunctionPresets.h"
+#include "Core/Render/TransferFunctionPresets.h"
 
 #include <algorithm>
 #include <cmath>

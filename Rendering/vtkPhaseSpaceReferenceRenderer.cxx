@@ -25,9 +25,9 @@
 #include "vtkUnstructuredGrid.h"
 #include "vtkVolumeProperty.h"
 
-#include "Error.h"
-#include "ReferenceRenderer.h"
-#include "TransferFunctionPresets.h"
+#include "Core/Common/Error.h"
+#include "Core/Render/ReferenceRenderer.h"
+#include "Core/Render/TransferFunctionPresets.h"
 
 #include <algorithm>
 #include <cmath>

@@ -19,7 +19,7 @@
 #include "vtkVolumeProperty.h"
 #include "vtk_glew.h" // only for the GL enum names passed to vtkOpenGLState
 
-#include "Error.h"
+#include "Core/Common/Error.h"
 #include "PhaseSpaceGLEngine.h"
 
 #include <algorithm>

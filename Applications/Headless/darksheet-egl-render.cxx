@@ -21,17 +21,17 @@
 // density as raw little-endian float32, rows bottom to top, preceded by a 16-byte header
 // "DSCD" uint32 width uint32 height float32 pixel-area (0 for perspective). Progress on
 // stderr; bad input or a missing GL feature: a message and exit code 1 (2 for usage).
-#include "Error.h"
+#include "Core/Common/Error.h"
 #include "HeadlessEGLContext.h"
 #include "HostFramebuffer.h"
-#include "LagrangianGrid.h"
-#include "OverflowGridModel.h"
+#include "Core/Mesh/LagrangianGrid.h"
+#include "Core/Render/OverflowGridModel.h"
 #include "PhaseSpaceGLEngine.h"
-#include "PhaseSpaceMesh.h"
-#include "ReferenceRenderer.h"
-#include "SnapshotIO.h"
-#include "TransferFunctionPresets.h"
-#include "ZeldovichGenerator.h"
+#include "Core/Mesh/PhaseSpaceMesh.h"
+#include "Core/Render/ReferenceRenderer.h"
+#include "Core/IO/SnapshotIO.h"
+#include "Core/Render/TransferFunctionPresets.h"
+#include "Core/ICs/ZeldovichGenerator.h"
 
 #include <png.h>
 

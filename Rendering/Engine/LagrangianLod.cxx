@@ -1,6 +1,6 @@
 #include "LagrangianLod.h"
 
-#include "Parallel.h"
+#include "Core/Common/Parallel.h"
 
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>

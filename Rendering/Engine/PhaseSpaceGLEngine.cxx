@@ -115,8 +115,8 @@
 #include "LagrangianLod.h"
 
 #include "EngineShaders.h"
-#include "PhaseSpaceMesh.h"
-#include "ReferenceRenderer.h"
+#include "Core/Mesh/PhaseSpaceMesh.h"
+#include "Core/Render/ReferenceRenderer.h"
 
 #include <epoxy/gl.h>
 

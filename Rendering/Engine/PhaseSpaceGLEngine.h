@@ -34,7 +34,7 @@
 // default (GPURenderSettings::RectangleCoverage), the fragment's exact ray test deciding.
 #pragma once
 
-#include "RenderTypes.h"
+#include "Core/Render/RenderTypes.h"
 
 #include <glm/mat4x4.hpp>
 

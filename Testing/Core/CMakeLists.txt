@@ -15,7 +15,7 @@ foreach(test_source IN LISTS core_tests)
     PROPERTIES LABELS core)
 endforeach()
 
-# --- Snapshot I/O (Core/GadgetLegacyIO.cxx, Core/GadgetHDF5IO.cxx) ---------------------------
+# --- Snapshot I/O (Core/IO/GadgetLegacyIO.cxx, Core/IO/GadgetHDF5IO.cxx) -----------------------
 # TestSnapshotIO builds odd HDF5 files itself (SWIFT layout, missing groups), so it needs the
 # same HDF5 as the core; hdf5.h of the OpenMPI build includes mpi.h.
 if(TARGET TestSnapshotIO)

@@ -3,8 +3,8 @@
 // byte order, file order. Testing/Python/TestReaderAgainstYt.py compares this with yt.
 // DumpSnapshot --convert <snapshot> <out> hdf5|format2: rewrites the snapshot with our
 // writer (GADGET-4 HDF5, or format 2 with the GADGET-2 header), so yt can check the writer.
-#include "Error.h"
-#include "SnapshotIO.h"
+#include "Core/Common/Error.h"
+#include "Core/IO/SnapshotIO.h"
 
 #include <cstdint>
 #include <cstdio>

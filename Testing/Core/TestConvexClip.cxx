@@ -1,5 +1,5 @@
 // Unit tests of the convex polyhedron clipper behind the exact column-density renderer.
-#include "ConvexClip.h"
+#include "Core/Render/ConvexClip.h"
 
 #include <gtest/gtest.h>
 

@@ -1,13 +1,13 @@
 // Unit tests of the CPU model of the GPU's overflow grid (OverflowGridModel.h) on the real
 // z = 0 snapshot's exact per-pixel events: exact where K holds every event, mass conserved
 // for any K and slice count, and closer to the exact image as the slices grow.
-#include "Error.h"
-#include "LagrangianGrid.h"
-#include "OverflowGridModel.h"
-#include "PhaseSpaceMesh.h"
-#include "ReferenceRenderer.h"
-#include "SnapshotIO.h"
-#include "TransferFunctionPresets.h"
+#include "Core/Common/Error.h"
+#include "Core/IO/SnapshotIO.h"
+#include "Core/Mesh/LagrangianGrid.h"
+#include "Core/Mesh/PhaseSpaceMesh.h"
+#include "Core/Render/OverflowGridModel.h"
+#include "Core/Render/ReferenceRenderer.h"
+#include "Core/Render/TransferFunctionPresets.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // Mesh invariants of the Lagrangian tessellation on synthetic particle sets.
-#include "Error.h"
-#include "LagrangianGrid.h"
-#include "PhaseSpaceMesh.h"
+#include "Core/Common/Error.h"
+#include "Core/Mesh/LagrangianGrid.h"
+#include "Core/Mesh/PhaseSpaceMesh.h"
 
 #include <gtest/gtest.h>
 

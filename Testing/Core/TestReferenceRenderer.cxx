@@ -1,8 +1,8 @@
 // Unit tests of the exact CPU reference renderer: analytic single-tet cases, multi-stream
 // summation, mass conservation, perspective rays, compositing order and threading.
-#include "ConvexClip.h"
-#include "Error.h"
-#include "ReferenceRenderer.h"
+#include "Core/Common/Error.h"
+#include "Core/Render/ConvexClip.h"
+#include "Core/Render/ReferenceRenderer.h"
 
 #include <gtest/gtest.h>
 

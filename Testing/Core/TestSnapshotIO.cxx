@@ -1,12 +1,12 @@
-// Tests of the snapshot readers and writers (Core/GadgetLegacyIO.cxx, Core/GadgetHDF5IO.cxx)
+// Tests of the snapshot readers and writers (Core/IO/GadgetLegacyIO.cxx, Core/IO/GadgetHDF5IO.cxx)
 // against the real GADGET-4 files in Testing/Data/gadget4-n32 (see its README.md) and
 // against variants made from them here: byte-swapped, label-stripped, split into files,
 // re-precisioned, rewritten, and broken in the ways real files break.
 //
 // The byte-level helpers below parse and build GADGET files independently of the reader,
 // so that a shared misunderstanding cannot make both sides agree.
-#include "Error.h"
-#include "SnapshotIO.h"
+#include "Core/Common/Error.h"
+#include "Core/IO/SnapshotIO.h"
 
 #include <gtest/gtest.h>
 #include <hdf5.h>

@@ -1,9 +1,9 @@
 // Tests of the Zel'dovich generator and its cosmology: growth, the Eisenstein & Hu spectrum,
 // the Gaussian random field's power spectrum, the displacements and velocities, and the
 // analytic pancake.
-#include "Cosmology.h"
-#include "Error.h"
-#include "ZeldovichGenerator.h"
+#include "Core/Common/Error.h"
+#include "Core/ICs/Cosmology.h"
+#include "Core/ICs/ZeldovichGenerator.h"
 
 #include <gtest/gtest.h>
 

@@ -15,7 +15,7 @@
 #include "vtkVolumeProperty.h"
 #include "vtkZeldovichSource.h"
 
-#include "ZeldovichGenerator.h"
+#include "Core/ICs/ZeldovichGenerator.h"
 
 #include <gtest/gtest.h>
 

@@ -3,11 +3,11 @@
 #pragma once
 
 #include "HeadlessEGLContext.h"
-#include "LagrangianGrid.h"
+#include "Core/Mesh/LagrangianGrid.h"
 #include "PhaseSpaceGLEngine.h"
-#include "PhaseSpaceMesh.h"
-#include "ReferenceRenderer.h"
-#include "SnapshotIO.h"
+#include "Core/Mesh/PhaseSpaceMesh.h"
+#include "Core/Render/ReferenceRenderer.h"
+#include "Core/IO/SnapshotIO.h"
 
 #include <gtest/gtest.h>
 

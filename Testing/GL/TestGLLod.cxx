@@ -5,7 +5,7 @@
 // full-resolution path (bit-identical).
 #include "GLTestUtilities.h"
 
-#include "ZeldovichGenerator.h"
+#include "Core/ICs/ZeldovichGenerator.h"
 
 #include <cstring>
 

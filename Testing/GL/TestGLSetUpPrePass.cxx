@@ -8,7 +8,7 @@
 // tiles, level of detail, and a mesh big enough to need several set-up batches.
 #include "GLTestUtilities.h"
 
-#include "ZeldovichGenerator.h"
+#include "Core/ICs/ZeldovichGenerator.h"
 
 #include <epoxy/gl.h>
 

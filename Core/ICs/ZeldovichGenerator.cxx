@@ -1,7 +1,7 @@
-#include "ZeldovichGenerator.h"
+#include "Core/ICs/ZeldovichGenerator.h"
 
-#include "Cosmology.h"
-#include "Error.h"
+#include "Core/Common/Error.h"
+#include "Core/ICs/Cosmology.h"
 
 #include <fftw3.h>
 

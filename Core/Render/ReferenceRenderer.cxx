@@ -9,10 +9,10 @@
 //    axis-aligned boxes and a volume in these units times rho is directly the pixel value;
 //  - perspective camera: world units in the camera frame (right, up, forward) relative to
 //    the eye, so rays start at the origin.
-#include "ReferenceRenderer.h"
+#include "Core/Render/ReferenceRenderer.h"
 
-#include "ConvexClip.h"
-#include "Error.h"
+#include "Core/Common/Error.h"
+#include "Core/Render/ConvexClip.h"
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>

@@ -1,6 +1,6 @@
-#include "TransferFunctionPresets.h"
+#include "Core/Render/TransferFunctionPresets.h"
 
-#include "Error.h"
+#include "Core/Common/Error.h"
 
 #include <cmath>
 

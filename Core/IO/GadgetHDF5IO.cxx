@@ -2,9 +2,9 @@
 // single or multi-file, and a GADGET-4 style writer. HDF5 C API; every handle is owned by
 // an RAII wrapper, HDF5's own error printing is off while we work and every failure turns
 // into a darksheet::Error that names the file.
-#include "SnapshotIO.h"
+#include "Core/IO/SnapshotIO.h"
 
-#include "GadgetIOCommon.h"
+#include "Core/IO/GadgetIOCommon.h"
 
 #include <hdf5.h>
 

@@ -18,7 +18,7 @@
 // `darksheet-grid-model` prints the PSNR).
 #pragma once
 
-#include "ReferenceRenderer.h"
+#include "Core/Render/ReferenceRenderer.h"
 
 #include <glm/vec4.hpp>
 

@@ -1,11 +1,11 @@
 // DarkSheet core, private: helpers shared by the GADGET legacy and HDF5 snapshot readers
 // and writers (file names of multi-file snapshots, unit names, final checks of a particle
-// set) and the header-only readers. Not installed; include only from Core/Gadget*.cxx.
+// set) and the header-only readers. Not installed; include only from Core/IO/Gadget*.cxx.
 #pragma once
 
-#include "Error.h"
-#include "ParticleSet.h"
-#include "SnapshotIO.h"
+#include "Core/Common/Error.h"
+#include "Core/IO/ParticleSet.h"
+#include "Core/IO/SnapshotIO.h"
 
 #include <cmath>
 #include <cstdint>

@@ -1,5 +1,5 @@
 // DarkSheet core: convex polyhedron clipping (see ConvexClip.h).
-#include "ConvexClip.h"
+#include "Core/Render/ConvexClip.h"
 
 #include <glm/geometric.hpp>
 

@@ -3,7 +3,7 @@
 // them on the Lagrangian grid is LagrangianGrid's job.
 #pragma once
 
-#include "ParticleSet.h"
+#include "Core/IO/ParticleSet.h"
 
 #include <functional>
 #include <string>

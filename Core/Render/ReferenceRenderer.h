@@ -48,8 +48,8 @@
 // are therefore bit-identical for any number of threads.
 #pragma once
 
-#include "RenderTypes.h"
-#include "TetMeshView.h"
+#include "Core/Mesh/TetMeshView.h"
+#include "Core/Render/RenderTypes.h"
 
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>

@@ -1,8 +1,8 @@
 // DarkSheet core: the CPU model of the GPU's overflow grid (see OverflowGridModel.h). Each
 // function mirrors one shader step, named in its comment.
-#include "OverflowGridModel.h"
+#include "Core/Render/OverflowGridModel.h"
 
-#include "Error.h"
+#include "Core/Common/Error.h"
 
 #include <algorithm>
 #include <array>

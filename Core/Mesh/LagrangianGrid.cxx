@@ -1,6 +1,6 @@
-#include "LagrangianGrid.h"
+#include "Core/Mesh/LagrangianGrid.h"
 
-#include "Error.h"
+#include "Core/Common/Error.h"
 
 #include <algorithm>
 #include <cmath>

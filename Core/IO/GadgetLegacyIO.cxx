@@ -5,9 +5,9 @@
 // Every size in a file is checked before it is used: record markers against the file size
 // and against each other, header particle counts against the file size and the block sizes.
 // Nothing is allocated from a count that the file's size has not already vouched for.
-#include "SnapshotIO.h"
+#include "Core/IO/SnapshotIO.h"
 
-#include "GadgetIOCommon.h"
+#include "Core/IO/GadgetIOCommon.h"
 
 #include <algorithm>
 #include <cerrno>

@@ -1,6 +1,6 @@
-#include "Cosmology.h"
+#include "Core/ICs/Cosmology.h"
 
-#include "Error.h"
+#include "Core/Common/Error.h"
 
 #include <algorithm>
 #include <array>

@@ -9,7 +9,7 @@
 // arrays and ID index + 1. Every function throws darksheet::Error on bad parameters.
 #pragma once
 
-#include "ParticleSet.h"
+#include "Core/IO/ParticleSet.h"
 
 #include <cstdint>
 #include <vector>

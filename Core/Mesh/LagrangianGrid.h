@@ -6,7 +6,7 @@
 // i along x, k along z (fastest). The offset (1 for N-GenIC) is detected as the smallest ID.
 #pragma once
 
-#include "ParticleSet.h"
+#include "Core/IO/ParticleSet.h"
 
 #include <array>
 #include <cstdint>

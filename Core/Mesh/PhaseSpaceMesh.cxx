@@ -1,6 +1,6 @@
-#include "PhaseSpaceMesh.h"
+#include "Core/Mesh/PhaseSpaceMesh.h"
 
-#include "Error.h"
+#include "Core/Common/Error.h"
 
 #include <algorithm>
 #include <cmath>

@@ -21,9 +21,9 @@
 // the split number in TetCorners.
 #pragma once
 
-#include "LagrangianGrid.h"
-#include "Parallel.h"
-#include "TetMeshView.h"
+#include "Core/Common/Parallel.h"
+#include "Core/Mesh/LagrangianGrid.h"
+#include "Core/Mesh/TetMeshView.h"
 
 #include <glm/gtc/type_precision.hpp>
 #include <glm/vec3.hpp>
