@@ -42,7 +42,15 @@ set(mesh_sources
   Mesh/PhaseSpaceMesh.h
   Mesh/PhaseSpaceMesh.cxx)
 set(render_sources
+  Render/Camera.h
+  Render/Camera.cxx
+  Render/TransferFunction.h
+  Render/TransferFunction.cxx
   Render/RenderTypes.h
+  Render/Compositing.h
+  Render/Compositing.cxx
+  Render/ImageCompare.h
+  Render/ImageCompare.cxx
   Render/TransferFunctionPresets.h
   Render/TransferFunctionPresets.cxx
   Render/ConvexClip.h

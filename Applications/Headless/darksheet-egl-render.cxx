@@ -28,6 +28,8 @@
 #include "Core/Render/OverflowGridModel.h"
 #include "PhaseSpaceGLEngine.h"
 #include "Core/Mesh/PhaseSpaceMesh.h"
+#include "Core/Render/Camera.h"
+#include "Core/Render/ImageCompare.h"
 #include "Core/Render/ReferenceRenderer.h"
 #include "Core/IO/SnapshotIO.h"
 #include "Core/Render/TransferFunctionPresets.h"

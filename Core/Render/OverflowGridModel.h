@@ -18,7 +18,8 @@
 // `darksheet-grid-model` prints the PSNR).
 #pragma once
 
-#include "Core/Render/ReferenceRenderer.h"
+#include "Core/Render/Compositing.h"
+#include "Core/Render/TransferFunction.h"
 
 #include <glm/vec4.hpp>
 

@@ -27,7 +27,7 @@
 #include <exception>
 #include <limits>
 #include <mutex>
-#include <sstream>
+#include <string>
 #include <thread>
 
 namespace darksheet
@@ -40,9 +40,6 @@ namespace
 constexpr int RayTileSize = 16;
 constexpr int ColumnTileSize = 32;
 
-/// Compositing stops once the accumulated opacity exceeds this (see the header).
-constexpr double OpaqueThreshold = 1.0 - 1e-6;
-
 /// A tet is ignored as flat when |det| <= this times the product of its edge lengths from
 /// corner 0 (a scale-free sliver test: such a tet has no meaningful volume or density).
 constexpr double FlatTetTolerance = 1e-12;
@@ -50,18 +47,6 @@ constexpr double FlatTetTolerance = 1e-12;
 /// Slack, in pixels, when deciding which pixel centres a tet's projection may cover; the
 /// exact ray/tet test decides, this only keeps rounding from dropping a grazed pixel.
 constexpr double FootprintSlack = 1e-7;
-
-std::string Describe(double value)
-{
-  std::ostringstream stream;
-  stream << value;
-  return stream.str();
-}
-
-bool IsFinite(const glm::dvec3& v)
-{
-  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
 
 // ---------------------------------------------------------------------------------------
 // Ray / tetrahedron clipping.
@@ -906,140 +891,10 @@ Scene PrepareScene(const TetMeshView& mesh, const Camera& camera,
   return scene;
 }
 
-double Interpolate(const std::vector<float>& table, double x)
-{
-  const int last = static_cast<int>(table.size()) - 1;
-  const int index = std::min(static_cast<int>(x), last - 1);
-  const double fraction = x - index;
-  return table[index] * (1.0 - fraction) + table[index + 1] * fraction;
-}
-
-glm::dvec3 Interpolate(const std::vector<glm::vec3>& table, double x)
-{
-  const int last = static_cast<int>(table.size()) - 1;
-  const int index = std::min(static_cast<int>(x), last - 1);
-  const double fraction = x - index;
-  return glm::dvec3(table[index]) * (1.0 - fraction) +
-    glm::dvec3(table[index + 1]) * fraction;
-}
-
-/// Maps scalar s to a clamped table coordinate in [0, size - 1].
-double TableCoordinate(const TransferFunction& tf, double scalar, std::size_t size)
-{
-  const double unit = (scalar - tf.RangeMin) / (tf.RangeMax - tf.RangeMin);
-  const double x = unit * static_cast<double>(size - 1);
-  if (!(x > 0.0)) // also catches NaN and -inf (log10 of 0)
-  {
-    return 0.0;
-  }
-  return std::min(x, static_cast<double>(size - 1));
-}
-
-/// Running sum with Neumaier compensation: densities across caustics span many decades,
-/// and a plain sum would lose a small stream after a huge one entered and left.
-struct CompensatedSum
-{
-  double Sum = 0.0;
-  double Compensation = 0.0;
-
-  void Add(double value)
-  {
-    const double total = this->Sum + value;
-    if (std::abs(this->Sum) >= std::abs(value))
-    {
-      this->Compensation += (this->Sum - total) + value;
-    }
-    else
-    {
-      this->Compensation += (value - total) + this->Sum;
-    }
-    this->Sum = total;
-  }
-  double Value() const { return this->Sum + this->Compensation; }
-};
-
 } // namespace
 
 // -----------------------------------------------------------------------------------------
 // Public building blocks.
-
-CameraFrame CameraFrame::Make(const Camera& camera, int width, int height)
-{
-  if (width <= 0 || height <= 0)
-  {
-    throw Error("RenderReference: image size must be positive, got " + std::to_string(width) +
-      " x " + std::to_string(height));
-  }
-  if (!IsFinite(camera.Position) || !IsFinite(camera.FocalPoint) || !IsFinite(camera.ViewUp))
-  {
-    throw Error("RenderReference: camera position, focal point and view up must be finite");
-  }
-  const glm::dvec3 view = camera.FocalPoint - camera.Position;
-  const double distance = glm::length(view);
-  if (!(distance > 0.0))
-  {
-    throw Error("RenderReference: degenerate camera, the position equals the focal point");
-  }
-  CameraFrame frame;
-  frame.Eye = camera.Position;
-  frame.Forward = view / distance;
-  const glm::dvec3 right = glm::cross(frame.Forward, camera.ViewUp);
-  const double upLength = glm::length(camera.ViewUp);
-  if (!(glm::length(right) > 1e-12 * upLength) || !(upLength > 0.0))
-  {
-    throw Error("RenderReference: degenerate camera, ViewUp is zero or parallel to the view "
-                "direction");
-  }
-  frame.Right = glm::normalize(right);
-  frame.Up = glm::cross(frame.Right, frame.Forward);
-  frame.Parallel = camera.Parallel;
-  frame.Width = width;
-  frame.Height = height;
-  const double aspect = static_cast<double>(width) / height;
-  if (camera.Parallel)
-  {
-    if (!(camera.ParallelScale > 0.0) || !std::isfinite(camera.ParallelScale))
-    {
-      throw Error("RenderReference: ParallelScale must be positive and finite, got " +
-        Describe(camera.ParallelScale));
-    }
-    frame.HalfHeight = camera.ParallelScale;
-  }
-  else
-  {
-    if (!(camera.ViewAngleDegrees > 0.0 && camera.ViewAngleDegrees < 180.0))
-    {
-      throw Error("RenderReference: ViewAngle must be in (0, 180) degrees, got " +
-        Describe(camera.ViewAngleDegrees));
-    }
-    frame.HalfHeight = std::tan(0.5 * camera.ViewAngleDegrees * 3.14159265358979323846 / 180.0);
-  }
-  frame.HalfWidth = frame.HalfHeight * aspect;
-  return frame;
-}
-
-Ray CameraFrame::RayThrough(double x, double y) const
-{
-  const double a = (2.0 * x / this->Width - 1.0) * this->HalfWidth;
-  const double b = (2.0 * y / this->Height - 1.0) * this->HalfHeight;
-  Ray ray;
-  if (this->Parallel)
-  {
-    ray.Origin = this->Eye + a * this->Right + b * this->Up;
-    ray.Direction = this->Forward;
-  }
-  else
-  {
-    ray.Origin = this->Eye;
-    ray.Direction = glm::normalize(this->Forward + a * this->Right + b * this->Up);
-  }
-  return ray;
-}
-
-Ray GeneratePixelRay(const Camera& camera, int width, int height, int px, int py)
-{
-  return CameraFrame::Make(camera, width, height).RayThrough(px + 0.5, py + 0.5);
-}
 
 bool IntersectRayTetrahedron(
   const Ray& ray, const glm::dvec3 corners[4], double& tIn, double& tOut)
@@ -1047,150 +902,6 @@ bool IntersectRayTetrahedron(
   PreparedTet prepared;
   return PrepareTet(corners, prepared) &&
     ClipRay(prepared, ray.Origin, ray.Direction, tIn, tOut);
-}
-
-void ValidateTransferFunction(const TransferFunction& tf)
-{
-  if (tf.Colors.size() < 2 || tf.Opacities.size() < 2)
-  {
-    throw Error("RenderReference: the transfer function needs at least 2 colour and 2 opacity "
-                "entries, got " + std::to_string(tf.Colors.size()) + " and " +
-      std::to_string(tf.Opacities.size()));
-  }
-  if (!std::isfinite(tf.RangeMin) || !std::isfinite(tf.RangeMax) || !(tf.RangeMax > tf.RangeMin))
-  {
-    throw Error("RenderReference: the transfer function range must be finite with max > min, "
-                "got [" + Describe(tf.RangeMin) + ", " + Describe(tf.RangeMax) + "]");
-  }
-  if (!(tf.ScalarOpacityUnitDistance > 0.0) || !std::isfinite(tf.ScalarOpacityUnitDistance))
-  {
-    throw Error("RenderReference: ScalarOpacityUnitDistance must be positive, got " +
-      Describe(tf.ScalarOpacityUnitDistance));
-  }
-}
-
-void LookupTransferFunction(
-  const TransferFunction& tf, double density, glm::dvec3& color, double& opacity)
-{
-  const double scalar = tf.Scale == ScalarScale::Log10 ? std::log10(density) : density;
-  color = Interpolate(tf.Colors, TableCoordinate(tf, scalar, tf.Colors.size()));
-  opacity = Interpolate(tf.Opacities, TableCoordinate(tf, scalar, tf.Opacities.size()));
-}
-
-void CompositeInterval(
-  double length, double rho, const TransferFunction& tf, glm::dvec3& color, double& alpha)
-{
-  if (!(length > 0.0) || !(rho > 0.0))
-  {
-    return;
-  }
-  glm::dvec3 c;
-  double o = 0.0;
-  LookupTransferFunction(tf, rho, c, o);
-  const double segmentAlpha = o >= 1.0 ? 1.0
-    : o <= 0.0                         ? 0.0
-                                       : 1.0 - std::pow(1.0 - o, length / tf.ScalarOpacityUnitDistance);
-  const double weight = (1.0 - alpha) * segmentAlpha;
-  color += weight * c;
-  alpha += weight;
-}
-
-bool IsOpaque(double alpha)
-{
-  return alpha > OpaqueThreshold;
-}
-
-void BoxDepthRange(const CameraFrame& frame, const glm::dvec3& lo, const glm::dvec3& hi,
-  double& nearest, double& farthest)
-{
-  nearest = 1e300;
-  farthest = 0.0;
-  for (int c = 0; c < 8; ++c)
-  {
-    const glm::dvec3 corner((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
-    const glm::dvec3 r = corner - frame.Eye;
-    const double t = frame.Parallel ? glm::dot(r, frame.Forward) : glm::length(r);
-    farthest = std::max(farthest, t);
-    nearest = std::min(nearest, t);
-  }
-  if (!frame.Parallel)
-  {
-    // The nearest point of the box, not of its corners (0 with the eye inside).
-    nearest = glm::length(glm::clamp(frame.Eye, lo, hi) - frame.Eye);
-  }
-  nearest = std::max(nearest, 0.0);
-  if (!(farthest > nearest))
-  {
-    farthest = nearest + 1.0;
-  }
-}
-
-ColorAgreement CompareColors(const Image& a, const Image& b)
-{
-  if (a.RGBA.size() != b.RGBA.size())
-  {
-    throw Error("CompareColors: the images differ in size");
-  }
-  auto byte = [](float v) { return static_cast<int>(std::lround(255.0 * std::clamp(v, 0.0f, 1.0f))); };
-  double squared = 0.0;
-  std::size_t within = 0;
-  for (std::size_t p = 0; p < a.RGBA.size(); ++p)
-  {
-    int worst = 0;
-    for (int c = 0; c < 3; ++c)
-    {
-      const int d = std::abs(byte(a.RGBA[p][c]) - byte(b.RGBA[p][c]));
-      worst = std::max(worst, d);
-      squared += d * d;
-    }
-    within += worst <= 1;
-  }
-  ColorAgreement agreement;
-  if (!a.RGBA.empty())
-  {
-    const double mse = squared / (3.0 * a.RGBA.size());
-    agreement.PSNR = mse > 0.0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : 99.0;
-    agreement.FractionWithin1Of255 = static_cast<double>(within) / a.RGBA.size();
-  }
-  return agreement;
-}
-
-glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, const TransferFunction& tf)
-{
-  std::sort(events.begin(), events.end(), [](const DensityEvent& a, const DensityEvent& b) {
-    return a.T < b.T || (a.T == b.T && a.Delta < b.Delta);
-  });
-  glm::dvec3 color(0.0);
-  double alpha = 0.0;
-  CompensatedSum density;
-  int open = 0; // tets the ray is inside: at zero the sum is reset to exactly zero
-  for (std::size_t k = 0; k < events.size(); ++k)
-  {
-    if (k > 0 && open > 0)
-    {
-      const double length = events[k].T - events[k - 1].T;
-      const double rho = std::max(density.Value(), 0.0); // clamp rounding residue
-      if (length > 0.0 && rho > 0.0)
-      {
-        CompositeInterval(length, rho, tf, color, alpha);
-        if (alpha > OpaqueThreshold)
-        {
-          break;
-        }
-      }
-    }
-    open += events[k].Delta > 0.0 ? 1 : (events[k].Delta < 0.0 ? -1 : 0);
-    if (open <= 0)
-    {
-      open = 0;
-      density = CompensatedSum();
-    }
-    else
-    {
-      density.Add(events[k].Delta);
-    }
-  }
-  return { color, alpha };
 }
 
 Image ReferenceImage::ToImage() const

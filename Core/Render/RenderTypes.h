@@ -1,49 +1,18 @@
-// DarkSheet core: camera, transfer function and image types shared by the exact CPU
-// reference renderer and (later) the GPU engine. No VTK types: the VTK adapters fill these
-// from vtkCamera and vtkVolumeProperty.
+// DarkSheet core: what a render computes (RenderMode) and produces (Image), shared by the
+// exact CPU reference renderer and the GPU engine. It includes the two inputs of every
+// render, the camera (Camera.h) and the transfer function (TransferFunction.h). No VTK
+// types: the VTK adapters fill these from vtkCamera and vtkVolumeProperty.
 #pragma once
 
-#include <glm/vec3.hpp>
+#include "Core/Render/Camera.h"
+#include "Core/Render/TransferFunction.h"
+
 #include <glm/vec4.hpp>
 
 #include <vector>
 
 namespace darksheet
 {
-
-/// A camera with vtkCamera's meaning of each field.
-struct Camera
-{
-  glm::dvec3 Position{ 0.0, 0.0, 1.0 };
-  glm::dvec3 FocalPoint{ 0.0, 0.0, 0.0 };
-  glm::dvec3 ViewUp{ 0.0, 1.0, 0.0 };
-  double ViewAngleDegrees = 30.0; ///< full vertical view angle (perspective)
-  bool Parallel = false;
-  double ParallelScale = 1.0;     ///< half the image height in world units (parallel)
-};
-
-/// The scalar a transfer function is applied to.
-enum class ScalarScale
-{
-  Linear, ///< the summed multi-stream density rho
-  Log10   ///< log10(rho)
-};
-
-/// A colour and a scalar-opacity transfer function sampled into equally spaced tables over
-/// [RangeMin, RangeMax] of the scalar (rho or log10 rho), linearly interpolated between
-/// entries and clamped outside the range, as VTK's GPU mappers do with their lookup tables.
-///
-/// Opacity has VTK's meaning: the opacity of a slab ScalarOpacityUnitDistance thick, so a
-/// segment of length l at constant density has alpha = 1 - (1 - o)^(l / unitDistance).
-struct TransferFunction
-{
-  double RangeMin = 0.0;
-  double RangeMax = 1.0;
-  ScalarScale Scale = ScalarScale::Log10;
-  std::vector<glm::vec3> Colors;  ///< RGB in [0,1], at least 2 entries
-  std::vector<float> Opacities;   ///< in [0,1], at least 2 entries
-  double ScalarOpacityUnitDistance = 1.0;
-};
 
 /// What a render computes per pixel.
 enum class RenderMode

@@ -2,7 +2,7 @@
 // headless renderer so that every front end shows the same default image.
 #pragma once
 
-#include "Core/Render/RenderTypes.h"
+#include "Core/Render/TransferFunction.h"
 
 #include <string>
 #include <vector>

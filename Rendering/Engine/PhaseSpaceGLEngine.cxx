@@ -116,7 +116,8 @@
 
 #include "EngineShaders.h"
 #include "Core/Mesh/PhaseSpaceMesh.h"
-#include "Core/Render/ReferenceRenderer.h"
+#include "Core/Render/Camera.h"
+#include "Core/Render/TransferFunction.h"
 
 #include <epoxy/gl.h>
 

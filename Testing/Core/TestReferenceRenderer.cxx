@@ -1,8 +1,11 @@
 // Unit tests of the exact CPU reference renderer: analytic single-tet cases, multi-stream
 // summation, mass conservation, perspective rays, compositing order and threading.
 #include "Core/Common/Error.h"
+#include "Core/Render/Camera.h"
+#include "Core/Render/Compositing.h"
 #include "Core/Render/ConvexClip.h"
 #include "Core/Render/ReferenceRenderer.h"
+#include "Core/Render/TransferFunction.h"
 
 #include <gtest/gtest.h>
 

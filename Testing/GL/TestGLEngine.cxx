@@ -5,6 +5,7 @@
 // state restored; resizes; error paths. Images are small: llvmpipe runs this on 2 cores.
 #include "GLTestUtilities.h"
 #include "HostFramebuffer.h"
+#include "Core/Render/ImageCompare.h"
 #include "Core/Render/OverflowGridModel.h"
 
 #include <epoxy/gl.h>

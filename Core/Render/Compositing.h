@@ -1,0 +1,45 @@
+// DarkSheet core: emission-absorption compositing of a ray's density events, exact up to
+// floating-point rounding (double precision throughout); the reference renderer composites
+// every pixel this way, and the CPU model of the GPU's overflow grid builds on its steps.
+//
+// Each tet the ray crosses gives events (t_in, +rho) and (t_out, -rho). Sorted, their
+// running sum is the exact piecewise-constant multi-stream density on each interval;
+// intervals with density <= 0 are empty space. Per non-empty interval of length l and
+// density rho, the colour c and opacity o come from the transfer function
+// (LookupTransferFunction), alpha = 1 - (1 - o)^(l / ScalarOpacityUnitDistance) (alpha = 1
+// when o >= 1), composited front to back: C += (1 - A) c alpha, A += (1 - A) alpha.
+// Compositing stops once A > 1 - 1e-6, where everything behind can change a channel by less
+// than 1e-6. RGBA is premultiplied.
+#pragma once
+
+#include "Core/Render/TransferFunction.h"
+
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+
+#include <vector>
+
+namespace darksheet
+{
+
+/// One end of a ray/tet chord: the density changes by Delta at parameter T.
+struct DensityEvent
+{
+  double T;
+  double Delta;
+};
+
+/// One front-to-back step (file comment): an interval of `length` at density `rho` over the
+/// premultiplied (color, alpha) so far. Nothing for length <= 0 or rho <= 0.
+void CompositeInterval(double length, double rho, const TransferFunction& transferFunction,
+  glm::dvec3& color, double& alpha);
+
+/// True once alpha is past the early-termination threshold (file comment).
+bool IsOpaque(double alpha);
+
+/// Sorts `events` in place and composites them front to back (file comment); returns the
+/// premultiplied RGBA. The transfer function must be valid.
+glm::dvec4 CompositeEvents(
+  std::vector<DensityEvent>& events, const TransferFunction& transferFunction);
+
+} // namespace darksheet

@@ -1,0 +1,82 @@
+// DarkSheet core: transfer-function validation and lookup (see TransferFunction.h).
+#include "Core/Render/TransferFunction.h"
+
+#include "Core/Common/Error.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+namespace darksheet
+{
+namespace
+{
+
+std::string Describe(double value)
+{
+  std::ostringstream stream;
+  stream << value;
+  return stream.str();
+}
+
+double Interpolate(const std::vector<float>& table, double x)
+{
+  const int last = static_cast<int>(table.size()) - 1;
+  const int index = std::min(static_cast<int>(x), last - 1);
+  const double fraction = x - index;
+  return table[index] * (1.0 - fraction) + table[index + 1] * fraction;
+}
+
+glm::dvec3 Interpolate(const std::vector<glm::vec3>& table, double x)
+{
+  const int last = static_cast<int>(table.size()) - 1;
+  const int index = std::min(static_cast<int>(x), last - 1);
+  const double fraction = x - index;
+  return glm::dvec3(table[index]) * (1.0 - fraction) +
+    glm::dvec3(table[index + 1]) * fraction;
+}
+
+/// Maps scalar s to a clamped table coordinate in [0, size - 1].
+double TableCoordinate(const TransferFunction& tf, double scalar, std::size_t size)
+{
+  const double unit = (scalar - tf.RangeMin) / (tf.RangeMax - tf.RangeMin);
+  const double x = unit * static_cast<double>(size - 1);
+  if (!(x > 0.0)) // also catches NaN and -inf (log10 of 0)
+  {
+    return 0.0;
+  }
+  return std::min(x, static_cast<double>(size - 1));
+}
+
+} // namespace
+
+void ValidateTransferFunction(const TransferFunction& tf)
+{
+  if (tf.Colors.size() < 2 || tf.Opacities.size() < 2)
+  {
+    throw Error("RenderReference: the transfer function needs at least 2 colour and 2 opacity "
+                "entries, got " + std::to_string(tf.Colors.size()) + " and " +
+      std::to_string(tf.Opacities.size()));
+  }
+  if (!std::isfinite(tf.RangeMin) || !std::isfinite(tf.RangeMax) || !(tf.RangeMax > tf.RangeMin))
+  {
+    throw Error("RenderReference: the transfer function range must be finite with max > min, "
+                "got [" + Describe(tf.RangeMin) + ", " + Describe(tf.RangeMax) + "]");
+  }
+  if (!(tf.ScalarOpacityUnitDistance > 0.0) || !std::isfinite(tf.ScalarOpacityUnitDistance))
+  {
+    throw Error("RenderReference: ScalarOpacityUnitDistance must be positive, got " +
+      Describe(tf.ScalarOpacityUnitDistance));
+  }
+}
+
+void LookupTransferFunction(
+  const TransferFunction& tf, double density, glm::dvec3& color, double& opacity)
+{
+  const double scalar = tf.Scale == ScalarScale::Log10 ? std::log10(density) : density;
+  color = Interpolate(tf.Colors, TableCoordinate(tf, scalar, tf.Colors.size()));
+  opacity = Interpolate(tf.Opacities, TableCoordinate(tf, scalar, tf.Opacities.size()));
+}
+
+} // namespace darksheet
