@@ -12,6 +12,15 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 option(DARKSHEET_BUILD_PARAVIEW_PLUGIN "Build the VTK modules and the ParaView plugin" ON)
 include(CTest)
 
+# The core must link the HDF5 that ParaView's VTK links, Debian's parallel (OpenMPI) build
+# (Core/CMakeLists.txt checks it). ParaView's config finds HDF5 again for VTK::hdf5, and
+# would pick the serial one, so it runs first, with the parallel one preferred; the core's
+# own search (also without the plugin) prefers it too and finds the same.
+set(HDF5_PREFER_PARALLEL ON)
+if(DARKSHEET_BUILD_PARAVIEW_PLUGIN)
+  find_package(ParaView REQUIRED)
+endif()
+
 add_subdirectory(Core)
 add_subdirectory(Rendering/Engine)
 add_subdirectory(Applications/Headless)
@@ -26,7 +35,6 @@ if(NOT DARKSHEET_BUILD_PARAVIEW_PLUGIN)
   return()
 endif()
 
-find_package(ParaView REQUIRED)
 # Without this the plugin comes out as a static archive that LoadPlugin cannot load.
 option(BUILD_SHARED_LIBS "Build shared libraries" ON)
 include(GNUInstallDirs)

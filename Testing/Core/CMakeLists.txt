@@ -17,11 +17,10 @@ endforeach()
 
 # --- Snapshot I/O (Core/IO/GadgetLegacyIO.cxx, Core/IO/GadgetHDF5IO.cxx) -----------------------
 # TestSnapshotIO builds odd HDF5 files itself (SWIFT layout, missing groups), so it needs the
-# same HDF5 as the core; hdf5.h of the OpenMPI build includes mpi.h.
+# same HDF5 as the core (DarkSheetHDF5: hdf5::hdf5 and MPI, as hdf5.h of the parallel build
+# includes mpi.h).
 if(TARGET TestSnapshotIO)
-  find_package(MPI REQUIRED COMPONENTS C)
-  target_include_directories(TestSnapshotIO PRIVATE "${DARKSHEET_HDF5_INCLUDE_DIR}")
-  target_link_libraries(TestSnapshotIO PRIVATE "${DARKSHEET_HDF5_LIBRARY}" MPI::MPI_C)
+  target_link_libraries(TestSnapshotIO PRIVATE DarkSheetHDF5)
 endif()
 
 # DumpSnapshot writes what our reader sees in a plain binary layout, so that the yt check
@@ -32,3 +31,17 @@ add_test(NAME Reader.AgainstYt
   COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/Testing/Python/TestReaderAgainstYt.py"
     "$<TARGET_FILE:DumpSnapshot>" "${DARKSHEET_TEST_DATA_DIR}/gadget4-n32")
 set_tests_properties(Reader.AgainstYt PROPERTIES LABELS "core;python" TIMEOUT 600)
+
+# What the binaries load: only the parallel HDF5 that ParaView's VTK links, the one the core
+# was configured with (Core/CMakeLists.txt), never a second one.
+if(DARKSHEET_HDF5_SONAME)
+  set(hdf5_users "$<TARGET_FILE:TestSnapshotIO>|$<TARGET_FILE:DumpSnapshot>")
+  string(APPEND hdf5_users "|$<TARGET_FILE:darksheet-egl-render>")
+  if(DARKSHEET_BUILD_PARAVIEW_PLUGIN)
+    string(APPEND hdf5_users "|$<TARGET_FILE:DarkSheet>|$<TARGET_FILE:darksheet-render>")
+  endif()
+  add_test(NAME Core.HDF5.OnlyParaViewsHDF5
+    COMMAND "${CMAKE_COMMAND}" "-DSONAME=${DARKSHEET_HDF5_SONAME}" "-DFILES=${hdf5_users}"
+      -P "${CMAKE_CURRENT_SOURCE_DIR}/CheckHDF5Linkage.cmake")
+  set_tests_properties(Core.HDF5.OnlyParaViewsHDF5 PROPERTIES LABELS core)
+endif()
