@@ -4,33 +4,44 @@ include(GoogleTest)
 
 set(DARKSHEET_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/Testing/Data")
 
-file(GLOB core_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/Test*.cxx")
-foreach(test_source IN LISTS core_tests)
-  get_filename_component(test_name "${test_source}" NAME_WE)
-  add_executable(${test_name} "${test_source}")
+# One folder per core module (Core/IO, ICs, Mesh, Render). The executables stay in this
+# folder's build directory; ctest names are Core.<suite>.<case>.
+function(darksheet_core_test source)
+  get_filename_component(test_name "${source}" NAME_WE)
+  add_executable(${test_name} "${source}")
   target_link_libraries(${test_name} PRIVATE DarkSheetCore GTest::gtest GTest::gtest_main)
   target_compile_definitions(${test_name} PRIVATE
     DARKSHEET_TEST_DATA_DIR="${DARKSHEET_TEST_DATA_DIR}")
   gtest_discover_tests(${test_name} TEST_PREFIX "Core." DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS core)
-endforeach()
+endfunction()
 
-# --- Snapshot I/O (Core/IO/GadgetLegacyIO.cxx, Core/IO/GadgetHDF5IO.cxx) -----------------------
+# --- IO: the snapshot readers and writers (Core/IO/GadgetLegacyIO.cxx, GadgetHDF5IO.cxx) ---
+darksheet_core_test(IO/TestSnapshotIO.cxx)
 # TestSnapshotIO builds odd HDF5 files itself (SWIFT layout, missing groups), so it needs the
 # same HDF5 as the core (DarkSheetHDF5: hdf5::hdf5 and MPI, as hdf5.h of the parallel build
 # includes mpi.h).
-if(TARGET TestSnapshotIO)
-  target_link_libraries(TestSnapshotIO PRIVATE DarkSheetHDF5)
-endif()
+target_link_libraries(TestSnapshotIO PRIVATE DarkSheetHDF5)
 
 # DumpSnapshot writes what our reader sees in a plain binary layout, so that the yt check
 # below compares our reader with an independent one.
-add_executable(DumpSnapshot DumpSnapshot.cxx)
+add_executable(DumpSnapshot IO/DumpSnapshot.cxx)
 target_link_libraries(DumpSnapshot PRIVATE DarkSheetCore)
 add_test(NAME Reader.AgainstYt
   COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/Testing/Python/TestReaderAgainstYt.py"
     "$<TARGET_FILE:DumpSnapshot>" "${DARKSHEET_TEST_DATA_DIR}/gadget4-n32")
 set_tests_properties(Reader.AgainstYt PROPERTIES LABELS "core;python" TIMEOUT 600)
+
+# --- ICs: the Zel'dovich generator and its cosmology -----------------------------------------
+darksheet_core_test(ICs/TestZeldovich.cxx)
+
+# --- Mesh: the Lagrangian grid and the phase-space tessellation -----------------------------
+darksheet_core_test(Mesh/TestPhaseSpaceMesh.cxx)
+
+# --- Render: convex clipping, the exact reference renderer, the overflow-grid model ---------
+darksheet_core_test(Render/TestConvexClip.cxx)
+darksheet_core_test(Render/TestReferenceRenderer.cxx)
+darksheet_core_test(Render/TestOverflowGridModel.cxx)
 
 # What the binaries load: only the parallel HDF5 that ParaView's VTK links, the one the core
 # was configured with (Core/CMakeLists.txt), never a second one.
