@@ -1,7 +1,7 @@
 // DarkSheet GL engine: the shaders' view of EngineLayout.h.
 #include "EngineLayout.h"
 
-#include "PhaseSpaceMesh.h"
+#include "Core/Mesh/PhaseSpaceMesh.h"
 
 #include <sstream>
 

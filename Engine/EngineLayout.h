@@ -4,7 +4,7 @@
 // No GL types: the GL-free frame plan (FramePlan.h) and its tests use these too.
 #pragma once
 
-#include "OverflowGridRules.h"
+#include "Core/Render/OverflowGridRules.h"
 
 #include <cstddef>
 #include <string>

@@ -2,7 +2,7 @@
 // frame statistics). No GL, no VTK.
 #pragma once
 
-#include "RenderTypes.h"
+#include "Core/Render/RenderTypes.h"
 
 #include <glm/mat4x4.hpp>
 

@@ -4,7 +4,7 @@
 // (Testing/Engine/TestFramePlan.cxx).
 #pragma once
 
-#include "RenderTypes.h"
+#include "Core/Render/RenderTypes.h"
 
 #include <cstddef>
 #include <cstdint>

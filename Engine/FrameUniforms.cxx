@@ -2,7 +2,7 @@
 #include "FrameUniforms.h"
 
 #include "GL/ShaderLibrary.h"
-#include "OverflowGridRules.h"
+#include "Core/Render/OverflowGridRules.h"
 
 #include <cmath>
 

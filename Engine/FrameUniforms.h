@@ -3,7 +3,7 @@
 #pragma once
 
 #include "FramePlan.h"
-#include "ReferenceRenderer.h"
+#include "Core/Render/Camera.h"
 
 #include <glm/vec3.hpp>
 

@@ -2,7 +2,7 @@
 #pragma once
 
 #include "FramePlan.h"
-#include "RenderTypes.h"
+#include "Core/Render/RenderTypes.h"
 
 #include <epoxy/gl.h>
 

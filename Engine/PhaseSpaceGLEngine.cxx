@@ -5,6 +5,7 @@
 // interactive frame is a different description, not a change of the engine's members.
 #include "PhaseSpaceGLEngine.h"
 
+#include "Core/Render/TransferFunction.h"
 #include "EngineContext.h"
 #include "FramePlan.h"
 #include "GL/GLDebug.h"

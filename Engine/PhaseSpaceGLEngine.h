@@ -12,7 +12,7 @@
 #pragma once
 
 #include "EngineTypes.h"
-#include "RenderTypes.h"
+#include "Core/Render/RenderTypes.h"
 
 #include <cstdint>
 #include <memory>

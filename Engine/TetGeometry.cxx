@@ -3,7 +3,7 @@
 
 #include "GL/GLDebug.h"
 #include "GL/ShaderLibrary.h"
-#include "PhaseSpaceMesh.h"
+#include "Core/Mesh/PhaseSpaceMesh.h"
 
 #include <algorithm>
 #include <cmath>

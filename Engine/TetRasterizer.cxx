@@ -3,7 +3,7 @@
 
 #include "FrameUniforms.h"
 #include "GL/ShaderLibrary.h"
-#include "PhaseSpaceMesh.h"
+#include "Core/Mesh/PhaseSpaceMesh.h"
 #include "TetGeometry.h"
 
 #include <glm/geometric.hpp>

@@ -9,7 +9,7 @@
 #include "EngineContext.h"
 #include "FramePlan.h"
 #include "LagrangianLod.h"
-#include "ReferenceRenderer.h"
+#include "Core/Render/Camera.h"
 
 #include <cstddef>
 #include <string>

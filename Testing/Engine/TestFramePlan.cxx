@@ -3,7 +3,7 @@
 // shader defines.
 #include "EngineLayout.h"
 #include "FramePlan.h"
-#include "PhaseSpaceMesh.h"
+#include "Core/Mesh/PhaseSpaceMesh.h"
 
 #include <gtest/gtest.h>
 

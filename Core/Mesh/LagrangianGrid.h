@@ -1,0 +1,49 @@
+// DarkSheet core: from particle IDs to positions on the Lagrangian (initial) grid.
+//
+// Particles of an N-body run start on a regular grid; the ID encodes the grid position.
+// The default rule is N-GenIC's (verified on real GADGET-4 output, see
+// Testing/Data/gadget4-n32/README.md):  ID - offset = (i * ny + j) * nz + k,
+// i along x, k along z (fastest). The offset (1 for N-GenIC) is detected as the smallest ID.
+#pragma once
+
+#include "Core/IO/ParticleSet.h"
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace darksheet
+{
+
+struct LagrangianGrid
+{
+  std::array<int, 3> Dims{ 0, 0, 0 };
+  std::uint64_t IdOffset = 0;
+
+  std::size_t NumberOfPoints() const
+  {
+    return static_cast<std::size_t>(this->Dims[0]) * this->Dims[1] * this->Dims[2];
+  }
+  /// Lagrangian index of grid point (i, j, k); indices are taken periodically.
+  std::size_t Index(int i, int j, int k) const;
+};
+
+/// Chooses the grid for a set of IDs: `requestedDims` all zero means "the count must be a
+/// perfect cube n^3"; otherwise their product must equal the count. Throws darksheet::Error
+/// naming `sourceName` when the count does not fit.
+LagrangianGrid ChooseLagrangianGrid(const std::vector<std::uint64_t>& ids,
+  const std::array<int, 3>& requestedDims, const std::string& sourceName);
+
+/// Returns `order` with order[lagrangianIndex] = index of that particle in `ids`.
+/// Throws darksheet::Error naming `sourceName` on duplicate IDs, missing IDs or IDs outside
+/// the grid, quoting the first offending ID.
+std::vector<std::uint32_t> LagrangianOrder(const std::vector<std::uint64_t>& ids,
+  const LagrangianGrid& grid, const std::string& sourceName);
+
+/// Puts a particle set into Lagrangian order in place (positions, velocities, IDs and
+/// masses permuted together) and returns the grid. Also rejects non-finite positions.
+LagrangianGrid SortIntoLagrangianOrder(ParticleSet& particles,
+  const std::array<int, 3>& requestedDims, const std::string& sourceName);
+
+} // namespace darksheet
