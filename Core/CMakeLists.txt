@@ -94,7 +94,9 @@ set(mesh_sources
   Mesh/LagrangianGrid.cxx
   Mesh/TetMeshView.h
   Mesh/PhaseSpaceMesh.h
-  Mesh/PhaseSpaceMesh.cxx)
+  Mesh/PhaseSpaceMesh.cxx
+  Mesh/LagrangianLod.h
+  Mesh/LagrangianLod.cxx)
 set(render_sources
   Render/Camera.h
   Render/Camera.cxx

@@ -54,7 +54,6 @@ add_library(DarkSheetGLEngine STATIC
   ImageReadback.cxx
   TetGeometry.cxx
   TetRasterizer.cxx
-  LagrangianLod.cxx
   GL/GLCapabilityProbe.cxx
   GL/GLDebug.cxx
   GL/GLResources.cxx

@@ -5,7 +5,7 @@
 #pragma once
 
 #include "EngineContext.h"
-#include "LagrangianLod.h"
+#include "Core/Mesh/LagrangianLod.h"
 
 #include <glm/vec3.hpp>
 

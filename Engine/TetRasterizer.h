@@ -8,7 +8,7 @@
 
 #include "EngineContext.h"
 #include "FramePlan.h"
-#include "LagrangianLod.h"
+#include "Core/Mesh/LagrangianLod.h"
 #include "Core/Render/Camera.h"
 
 #include <cstddef>

@@ -9,6 +9,7 @@
 #include "Core/IO/ParticleSet.h"
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -28,6 +29,19 @@ struct LagrangianGrid
   /// Lagrangian index of grid point (i, j, k); indices are taken periodically.
   std::size_t Index(int i, int j, int k) const;
 };
+
+/// The periodic unwrapping rule of every tessellation (the CPU mesh, the GPU's tets, the
+/// level-of-detail bounds): the whole boxes to add to coordinate `x` of a cell's corner to
+/// bring it nearest `expected`, where its Lagrangian offset from the cell's base corner
+/// puts it: round((expected - x) / box). Comparing with the expected offset rather than
+/// with the base alone keeps this right for strongly sheared cells, as long as no edge is
+/// stretched by more than half the box. Within 0.49 box the quotient rounds to 0 for
+/// certain, so the division is skipped (the same result bit for bit).
+inline double PeriodicShift(double expected, double x, double box)
+{
+  const double difference = expected - x;
+  return std::abs(difference) < 0.49 * box ? 0.0 : std::round(difference / box);
+}
 
 /// Chooses the grid for a set of IDs: `requestedDims` all zero means "the count must be a
 /// perfect cube n^3"; otherwise their product must equal the count. Throws darksheet::Error

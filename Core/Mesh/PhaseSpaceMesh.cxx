@@ -119,9 +119,7 @@ PhaseSpaceTessellation::PhaseSpaceTessellation(const glm::vec3* positions,
 }
 
 // The multiple of the box that moves particle `corner` closest to where its Lagrangian
-// offset (dx, dy, dz) from the cube's base particle says it should be. Comparing with the
-// expected offset rather than with the base alone keeps this right for cubes that are
-// strongly sheared, as long as no edge is stretched by more than half the box.
+// offset (dx, dy, dz) from the cube's base particle says it should be (PeriodicShift).
 glm::i8vec3 PhaseSpaceTessellation::CornerShift(
   std::size_t base, std::size_t corner, int dx, int dy, int dz) const
 {
@@ -130,14 +128,8 @@ glm::i8vec3 PhaseSpaceTessellation::CornerShift(
   for (int a = 0; a < 3; ++a)
   {
     const double spacing = offset[a] ? this->Box[a] / this->Grid.Dims[a] : 0.0;
-    const double difference = this->Positions[base][a] + spacing - this->Positions[corner][a];
-    // The common case, a corner in its base's periodic image: below 0.49 box the quotient
-    // rounds to 0 for certain, so the division can be skipped (same result bit for bit).
-    if (std::abs(difference) < 0.49 * this->Box[a])
-    {
-      continue;
-    }
-    const double s = std::round(difference / this->Box[a]);
+    const double s =
+      PeriodicShift(this->Positions[base][a] + spacing, this->Positions[corner][a], this->Box[a]);
     if (s < -1.0 || s > 1.0)
     {
       std::ostringstream msg;

@@ -1,4 +1,5 @@
-// DarkSheet GL engine: view-dependent level of detail of a Lagrangian mesh (no GL, no VTK).
+// DarkSheet core: view-dependent level of detail of a Lagrangian mesh (no GL, no VTK; the
+// GL engine draws it).
 //
 // Level l of an n0 x n1 x n2 particle grid is the mesh of every 2^l-th particle along each
 // Lagrangian axis (the same Freudenthal split and periodic unwrapping with spacing

@@ -1,4 +1,6 @@
-#include "LagrangianLod.h"
+#include "Core/Mesh/LagrangianLod.h"
+
+#include "Core/Mesh/LagrangianGrid.h"
 
 #include "Core/Common/Parallel.h"
 
@@ -14,7 +16,7 @@ namespace darksheet
 namespace
 {
 
-/// The particle grid and the unwrapping rule of tet.geom and Core/PhaseSpaceMesh.
+/// The particle grid and the unwrapping rule (PeriodicShift) of tet.geom and the CPU mesh.
 class ParticleGrid
 {
 public:
@@ -39,8 +41,8 @@ public:
     glm::dvec3 x(this->Positions[3 * p], this->Positions[3 * p + 1], this->Positions[3 * p + 2]);
     for (int a = 0; a < 3; ++a)
     {
-      const double expected = base[a] + offset[a] * this->Box[a] / this->Dims[a];
-      const double shift = std::round((expected - x[a]) / this->Box[a]);
+      const double shift =
+        PeriodicShift(base[a] + offset[a] * this->Box[a] / this->Dims[a], x[a], this->Box[a]);
       if (shift != 0.0)
       {
         x[a] = static_cast<float>(x[a] + shift * this->Box[a]);

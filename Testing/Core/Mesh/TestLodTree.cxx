@@ -3,7 +3,7 @@
 // mesh carries the whole mass: each node at level l has (cells / 2^l)^3 cells of 8^l times
 // the mass), each at a level its cell counts allow; a pixel error of 0 keeps everything at
 // full resolution; and a far camera coarsens.
-#include "LagrangianLod.h"
+#include "Core/Mesh/LagrangianLod.h"
 
 #include <gtest/gtest.h>
 
