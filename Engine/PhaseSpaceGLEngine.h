@@ -62,7 +62,7 @@ public:
   /// failure: too big, out of memory, is reported by the next Render()/RenderToImage()).
   /// Geometry, Lagrangian form: positions (xyz floats) of the n = dims product particles
   /// in Lagrangian order, index (i*ny + j)*nz + k; tets are rebuilt on the GPU exactly as
-  /// Core/PhaseSpaceMesh.h does (Freudenthal split, periodic unwrapping relative to each
+  /// Core/Mesh/PhaseSpaceMesh.h does (Freudenthal split, periodic unwrapping relative to each
   /// cube's corner 0, density = tetMass / |V|). Uploaded once; call again when they change.
   void SetLagrangianParticles(const float* positions, const int dims[3], const double boxSize[3],
     double tetMass);

@@ -4,7 +4,7 @@
  *
  * Shared by vtkNBodySnapshotReader and vtkZeldovichSource so that everything downstream
  * sees one layout. The mesh is a vtkUnstructuredGrid of tetrahedra, 6 per Lagrangian cube
- * (see Core/PhaseSpaceMesh.h for the split, orientation and periodic handling), with
+ * (see Core/Mesh/PhaseSpaceMesh.h for the split, orientation and periodic handling), with
  *
  * - cell data `Density` (float, m_tet / |V| in code mass per code length cubed, e.g.
  *   1e10 Msun/h / (kpc/h)^3) and `StreamParity` (signed char, the sign of V: -1 where the

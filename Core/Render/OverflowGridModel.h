@@ -15,7 +15,7 @@
 // The same rules on the exact events let tests check the GPU against them (the GPU differs
 // only by float rounding), and let a change to the rules be measured against the exact
 // reference in seconds, without a GL (ReferenceRenderSettings::PixelEvents gives the events;
-// `darksheet-grid-model` prints the PSNR).
+// `darksheet-egl-render --model --frames 0` prints the PSNR).
 #pragma once
 
 #include "Core/Render/Compositing.h"

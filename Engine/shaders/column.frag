@@ -3,7 +3,7 @@
 // only nondeterminism on GPUs that blend out of primitive order).
 //  DS_PASS_COLUMN_RAY (perspective): rho * chord of the ray through the pixel centre.
 //  DS_PASS_COLUMN_PARALLEL: rho * volume(tet ∩ pixel column ∩ {w >= 0}) / pixel area, by
-//  the divergence theorem (Core/ReferenceRenderer.cxx, "Column masses"): the sum over the
+//  the divergence theorem (Core/Render/ReferenceRenderer.cxx, "Column masses"): the sum over the
 //  tet's outward-wound faces of the signed (by projected winding) integral of the depth
 //  over the face's projection clipped to the pixel square. Depth is measured from corner
 //  0 (exact: the projected areas of a closed surface cancel) except for tets straddling

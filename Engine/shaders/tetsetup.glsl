@@ -3,7 +3,7 @@
 // shader tet.geom and the set-up compute shader tetsetup.comp), so both run the same
 // operations and agree bit for bit.
 //
-// Rules copied from the CPU (Core/PhaseSpaceMesh.cxx, Core/ReferenceRenderer.cxx):
+// Rules copied from the CPU (Core/Mesh/PhaseSpaceMesh.cxx, Core/Render/ReferenceRenderer.cxx):
 //  - Lagrangian unwrapping: corner c of the cube with base particle b is shifted by
 //    s = round((x_b + offset_c * box / dims - x_c) / box) boxes per axis (round half away
 //    from zero, as std::round), the shifted position rounded to float like the CPU's
@@ -74,7 +74,7 @@ layout(std430, binding = DS_BINDING_DENSITY) readonly buffer Density { float den
 #endif
 
 #if DS_LAGRANGIAN
-// TetCorners of Core/PhaseSpaceMesh.h: the corners (number dx + 2 dy + 4 dz of the cube)
+// TetCorners of Core/Mesh/PhaseSpaceMesh.h: the corners (number dx + 2 dy + 4 dz of the cube)
 // of the cell's tets 0..5.
 const ivec4 kSplit[6] = ivec4[6](ivec4(0, 1, 3, 7), ivec4(0, 5, 1, 7), ivec4(0, 3, 2, 7),
   ivec4(0, 2, 6, 7), ivec4(0, 4, 5, 7), ivec4(0, 6, 4, 7));
@@ -153,7 +153,7 @@ dvec3 CellBase(Cell cell)
   return Position((cell.ijk.x * ny + cell.ijk.y) * nz + cell.ijk.z);
 }
 
-// The tet's density: SignedTetVolume of Core/PhaseSpaceMesh.cxx (same operation order),
+// The tet's density: SignedTetVolume of Core/Mesh/PhaseSpaceMesh.cxx (same operation order),
 // tet mass 8^l times the full resolution's.
 float TetDensity(dvec3 corners[4], int stride)
 {
@@ -205,7 +205,7 @@ dvec3 ToView(dvec3 world)
 }
 
 // det = 6 x the tet's signed volume in view space, wMin its nearest depth. False for flat
-// tets (the CPU's IsFlat in Core/ReferenceRenderer.cxx) and tets entirely behind the eye /
+// tets (the CPU's IsFlat in Core/Render/ReferenceRenderer.cxx) and tets entirely behind the eye /
 // the camera plane.
 bool KeepTet(dvec3 view[4], out double det, out double wMin)
 {
