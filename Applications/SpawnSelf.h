@@ -15,8 +15,8 @@ extern char** environ;
 struct SpawnedChild
 {
   pid_t Pid = -1;
-  int StdoutFd = -1;  ///< read end of the child's stdout; the caller closes it
-  std::string Error;  ///< set when Pid < 0
+  int StdoutFd = -1; ///< read end of the child's stdout; the caller closes it
+  std::string Error; ///< set when Pid < 0
 };
 
 /// Starts /proc/self/exe with `arguments` (argv[0] added).

@@ -78,7 +78,6 @@
 #include <thread>
 #include <vector>
 
-
 namespace
 {
 
@@ -146,7 +145,8 @@ vtkSmartPointer<vtkUnstructuredGrid> MakeMesh(int n)
   source->SetRedshift(1.0);
   source->SetSeed(42);
   source->Update();
-  vtkSmartPointer<vtkUnstructuredGrid> mesh = vtkUnstructuredGrid::SafeDownCast(source->GetOutput());
+  vtkSmartPointer<vtkUnstructuredGrid> mesh =
+    vtkUnstructuredGrid::SafeDownCast(source->GetOutput());
   return mesh;
 }
 
@@ -156,7 +156,8 @@ void SetObliqueCamera(vtkCamera* camera, double box)
   const double c = 0.5 * box;
   const double turn = 0.4;
   camera->SetFocalPoint(c, c, c);
-  camera->SetPosition(c + 2.1 * box * std::cos(turn), c + 1.3 * box * std::sin(turn), c + 1.1 * box);
+  camera->SetPosition(
+    c + 2.1 * box * std::cos(turn), c + 1.3 * box * std::sin(turn), c + 1.1 * box);
   camera->SetViewUp(0.0, 0.0, 1.0);
   camera->SetViewAngle(30.0);
   camera->SetParallelProjection(0);
@@ -279,7 +280,8 @@ int RunChild(const Options& o)
     smart->AutoAdjustSampleDistancesOff();
     double spacing[3];
     resampled->GetSpacing(spacing);
-    smart->SetSampleDistance(static_cast<float>(0.5 * std::min({ spacing[0], spacing[1], spacing[2] })));
+    smart->SetSampleDistance(
+      static_cast<float>(0.5 * std::min({ spacing[0], spacing[1], spacing[2] })));
     mapper = smart;
   }
   else
@@ -293,7 +295,8 @@ int RunChild(const Options& o)
   renderer->ResetCameraClippingRange();
   Say("READY " + std::to_string(Seconds(setupStart, Clock::now())));
 
-  auto frame = [&]() {
+  auto frame = [&]()
+  {
     const auto t0 = Clock::now();
     window->Render();
     window->WaitForCompletion();
@@ -339,7 +342,8 @@ int RunChild(const Options& o)
   vtkImageData* image = grab->GetOutput();
   std::vector<unsigned char> reference(static_cast<std::size_t>(3) * o.Size * o.Size);
   std::ifstream in(o.Reference, std::ios::binary);
-  in.read(reinterpret_cast<char*>(reference.data()), static_cast<std::streamsize>(reference.size()));
+  in.read(
+    reinterpret_cast<char*>(reference.data()), static_cast<std::streamsize>(reference.size()));
   if (!in || image->GetNumberOfPoints() != static_cast<vtkIdType>(o.Size) * o.Size)
   {
     Say("ERROR cannot compare with the reference image");
@@ -393,7 +397,8 @@ Row RunInChild(const std::vector<std::string>& arguments, const Options& o)
   std::vector<double> frames;
   std::string pending;
   bool ready = false, done = false, killed = false;
-  auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.SetupTimeout));
+  auto deadline = Clock::now() +
+    std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.SetupTimeout));
   while (true)
   {
     const double left = Seconds(Clock::now(), deadline);
@@ -458,7 +463,8 @@ Row RunInChild(const std::vector<std::string>& arguments, const Options& o)
       {
         // After setup, each frame (the warm-up one included) has --timeout seconds; the
         // final read-back re-renders once more.
-        deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.Timeout));
+        deadline = Clock::now() +
+          std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.Timeout));
       }
     }
   }
@@ -531,8 +537,8 @@ int RunParent(const Options& o, const std::string& self)
   for (int n : o.Grids)
   {
     vtkSmartPointer<vtkUnstructuredGrid> mesh = MakeMesh(n);
-    const std::string meshName = std::to_string(n) + "³ (" +
-      Fixed(mesh->GetNumberOfCells() / 1e6, 2) + " M tets)";
+    const std::string meshName =
+      std::to_string(n) + "³ (" + Fixed(mesh->GetNumberOfCells() / 1e6, 2) + " M tets)";
     std::fprintf(stderr, "mesh %s: reference image %d x %d\n", meshName.c_str(), o.Size, o.Size);
     // The exact reference, same camera and TF (it ignores the clipping range).
     vtkNew<vtkCamera> camera;
@@ -605,7 +611,8 @@ int RunParent(const Options& o, const std::string& self)
         }
         else
         {
-          name = "vtkResampleToImage " + std::to_string(o.Resample) + "³ + vtkSmartVolumeMapper (GPU ray cast)";
+          name = "vtkResampleToImage " + std::to_string(o.Resample) +
+            "³ + vtkSmartVolumeMapper (GPU ray cast)";
         }
         std::fprintf(stderr, "  %s\n", name.c_str());
         Row row = RunInChild(args, o);
@@ -622,8 +629,8 @@ int RunParent(const Options& o, const std::string& self)
   }
 
   std::printf("## Unstructured-grid volume mappers on phase-space meshes\n\n");
-  std::printf("Machine: %s, %u hardware threads (nproc). OpenGL renderer: %s.\n\n", CPUName().c_str(),
-    std::thread::hardware_concurrency(), gl.empty() ? "unknown" : gl.c_str());
+  std::printf("Machine: %s, %u hardware threads (nproc). OpenGL renderer: %s.\n\n",
+    CPUName().c_str(), std::thread::hardware_concurrency(), gl.empty() ? "unknown" : gl.c_str());
   std::printf("Debian's ParaView/VTK is built -O0 (Debug): the VTK mappers' times are "
               "pessimistic; ours is built Release.\n\n");
   std::printf("Goal: at least 40 dB PSNR against the reference in no more than 1.0x the "
@@ -647,8 +654,8 @@ int RunParent(const Options& o, const std::string& self)
       }
     }
     const bool isRef = r.Mapper.rfind("exact", 0) == 0;
-    std::printf("| %s | %s | %s | %s | %s | %d | %s | %s | %s |\n", r.Mesh.c_str(), r.Mapper.c_str(),
-      isRef ? "–" : Time(r.Setup).c_str(), isRef ? "–" : Time(r.First).c_str(),
+    std::printf("| %s | %s | %s | %s | %s | %d | %s | %s | %s |\n", r.Mesh.c_str(),
+      r.Mapper.c_str(), isRef ? "–" : Time(r.Setup).c_str(), isRef ? "–" : Time(r.First).c_str(),
       Time(r.Median).c_str(), r.Frames, isRef ? "(exact)" : Fixed(r.PSNR, 1).c_str(),
       isRef || std::isnan(pt) || std::isnan(r.Median) ? "–" : Fixed(r.Median / pt, 2).c_str(),
       r.Note.c_str());
@@ -665,7 +672,8 @@ int main(int argc, char* argv[])
   for (int i = 1; i < argc; ++i)
   {
     const std::string a = argv[i];
-    auto next = [&]() -> std::string {
+    auto next = [&]() -> std::string
+    {
       if (i + 1 >= argc)
       {
         std::fprintf(stderr, "%s needs a value\n", a.c_str());

@@ -17,11 +17,11 @@
 // before each measurement). Every size runs in its own child process, so sizes do not
 // share heaps; big arrays are mmap-allocated (M_MMAP_THRESHOLD 1 MiB) so that freed
 // memory leaves the RSS between measurements.
+#include "SpawnSelf.h"
 #include "vtkCamera.h"
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
 #include "vtkImageData.h"
-#include "SpawnSelf.h"
 #include "vtkNBodySnapshotReader.h"
 #include "vtkNew.h"
 #include "vtkPhaseSpaceMeshBuilder.h"
@@ -32,11 +32,11 @@
 #include "vtkVolumeProperty.h"
 
 #include "Core/Common/Error.h"
-#include "Core/Mesh/LagrangianGrid.h"
-#include "Core/IO/ParticleSet.h"
-#include "Core/Mesh/PhaseSpaceMesh.h"
-#include "Core/IO/SnapshotIO.h"
 #include "Core/ICs/ZeldovichGenerator.h"
+#include "Core/IO/ParticleSet.h"
+#include "Core/IO/SnapshotIO.h"
+#include "Core/Mesh/LagrangianGrid.h"
+#include "Core/Mesh/PhaseSpaceMesh.h"
 
 #include <malloc.h>
 #include <sys/wait.h>
@@ -58,12 +58,11 @@
 #include <thread>
 #include <vector>
 
-
 namespace
 {
 
 constexpr double BoxKpcPerH = 100000.0;
-constexpr double GoalSeconds = 3.0;        // 128^3 read + meshed
+constexpr double GoalSeconds = 3.0; // 128^3 read + meshed
 constexpr double GoalBytesPerParticle = 200.0;
 
 struct Options
@@ -110,7 +109,8 @@ std::vector<int> ParseList(const std::string& text)
 Options Parse(int argc, char* argv[])
 {
   Options o;
-  auto next = [&](int& i) -> std::string {
+  auto next = [&](int& i) -> std::string
+  {
     if (i + 1 >= argc)
     {
       Usage(std::string(argv[i]) + " needs a value");
@@ -120,18 +120,30 @@ Options Parse(int argc, char* argv[])
   for (int i = 1; i < argc; ++i)
   {
     const std::string a = argv[i];
-    if (a == "--sizes") o.Sizes = ParseList(next(i));
-    else if (a == "--render-grids") o.RenderGrids = ParseList(next(i));
-    else if (a == "--images") o.Images = ParseList(next(i));
-    else if (a == "--runs") o.Runs = std::atoi(next(i).c_str());
-    else if (a == "--part") o.Part = next(i);
-    else if (a == "--no-shuffle") o.Shuffle = false;
-    else if (a == "--smp") o.SMPBackend = next(i);
-    else if (a == "--tmp") o.TempDir = next(i);
-    else if (a == "--child-read") o.ChildRead = std::atoi(next(i).c_str());
-    else if (a == "--child-render") o.ChildRender = true;
-    else if (a == "--help" || a == "-h") Usage("read/mesh/render benchmark");
-    else Usage("unknown option " + a);
+    if (a == "--sizes")
+      o.Sizes = ParseList(next(i));
+    else if (a == "--render-grids")
+      o.RenderGrids = ParseList(next(i));
+    else if (a == "--images")
+      o.Images = ParseList(next(i));
+    else if (a == "--runs")
+      o.Runs = std::atoi(next(i).c_str());
+    else if (a == "--part")
+      o.Part = next(i);
+    else if (a == "--no-shuffle")
+      o.Shuffle = false;
+    else if (a == "--smp")
+      o.SMPBackend = next(i);
+    else if (a == "--tmp")
+      o.TempDir = next(i);
+    else if (a == "--child-read")
+      o.ChildRead = std::atoi(next(i).c_str());
+    else if (a == "--child-render")
+      o.ChildRender = true;
+    else if (a == "--help" || a == "-h")
+      Usage("read/mesh/render benchmark");
+    else
+      Usage("unknown option " + a);
   }
   if (o.Part != "all" && o.Part != "read" && o.Part != "render")
   {
@@ -145,8 +157,7 @@ Options Parse(int argc, char* argv[])
 
 double Now()
 {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-    .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 double Median(std::vector<double> values)
@@ -312,7 +323,8 @@ int ChildRead(const Options& o)
     tRead = Now() - start;
     darksheet::ParticleSet copy = set;
     start = Now();
-    const darksheet::LagrangianGrid grid = darksheet::SortIntoLagrangianOrder(copy, { 0, 0, 0 }, path);
+    const darksheet::LagrangianGrid grid =
+      darksheet::SortIntoLagrangianOrder(copy, { 0, 0, 0 }, path);
     tSort = Now() - start;
     start = Now();
     const darksheet::PhaseSpaceTessellation tessellation(copy.Positions.data(), grid, copy.BoxSize);
@@ -346,16 +358,15 @@ int ChildRead(const Options& o)
   }
   const std::string memoryGoal = meshPerParticle <= GoalBytesPerParticle ? "met" : "MISSED";
   std::cout << "R|| " << n << "^3 | " << Fixed(particles / 1e6, 2) << " M | "
-            << Fixed(tets / 1e6, 1) << " M | " << runs << " | "
-            << Fixed(Median(readTimes), 3) << " | " << Fixed(meshMedian, 2) << " | " << timeGoal
-            << " | " << Fixed(meshPerParticle, 1) << " | " << memoryGoal << " | "
-            << Fixed(pointsBytes / particles, 1) << " | " << MiB(readPeak) << " | "
-            << MiB(meshPeak) << " (" << Fixed(meshPeak / particles, 0) << " B/p) | "
-            << Fixed(100.0 * copies / particles, 2) << " % | " << Fixed(setupSeconds, 1)
-            << " |\n";
+            << Fixed(tets / 1e6, 1) << " M | " << runs << " | " << Fixed(Median(readTimes), 3)
+            << " | " << Fixed(meshMedian, 2) << " | " << timeGoal << " | "
+            << Fixed(meshPerParticle, 1) << " | " << memoryGoal << " | "
+            << Fixed(pointsBytes / particles, 1) << " | " << MiB(readPeak) << " | " << MiB(meshPeak)
+            << " (" << Fixed(meshPeak / particles, 0) << " B/p) | "
+            << Fixed(100.0 * copies / particles, 2) << " % | " << Fixed(setupSeconds, 1) << " |\n";
   std::cout << "P|| " << n << "^3 | " << Fixed(tRead, 3) << " | " << Fixed(tSort, 3) << " | "
-            << Fixed(tPlan, 3) << " | " << Fixed(tCells, 3) << " | " << Fixed(tBuild, 3)
-            << " | " << Fixed(tRead + tBuild, 3) << " |\n";
+            << Fixed(tPlan, 3) << " | " << Fixed(tCells, 3) << " | " << Fixed(tBuild, 3) << " | "
+            << Fixed(tRead + tBuild, 3) << " |\n";
   return 0;
 }
 
@@ -414,8 +425,8 @@ int ChildRender(const Options& o)
         const double seconds = Now() - start;
         vtkImageData* image = renderer->GetOutput();
         const bool ok = image && image->GetNumberOfPoints() == vtkIdType(size) * size;
-        std::cout << "X|| " << n << "^3 | " << Fixed(mesh->GetNumberOfCells() / 1e6, 1)
-                  << " M | " << size << "^2 | "
+        std::cout << "X|| " << n << "^3 | " << Fixed(mesh->GetNumberOfCells() / 1e6, 1) << " M | "
+                  << size << "^2 | "
                   << (column ? "ColumnDensity, parallel" : "EmissionAbsorption, perspective")
                   << " | " << (ok ? Fixed(seconds, 2) : std::string("failed")) << " |\n";
         std::cout.flush();
@@ -547,8 +558,9 @@ int Parent(Options o)
   std::cout << "## DarkSheet read / mesh / render benchmark\n\n"
             << "Machine: " << std::thread::hardware_concurrency() << " hardware threads (nproc "
             << sysconf(_SC_NPROCESSORS_ONLN) << "), CPU \"" << CPUModel() << "\", "
-            << Fixed(memKiB / 1048576.0, 1) << " GiB RAM. VTK SMP backend: "
-            << vtkSMPTools::GetBackend() << " (" << vtkSMPTools::GetEstimatedNumberOfThreads()
+            << Fixed(memKiB / 1048576.0, 1)
+            << " GiB RAM. VTK SMP backend: " << vtkSMPTools::GetBackend() << " ("
+            << vtkSMPTools::GetEstimatedNumberOfThreads()
             << " threads); reference renderer: all hardware threads. Load average at start: "
             << LoadAverage() << ".\n\n"
             << "Input: Zel'dovich snapshot (darksheet::GenerateZeldovich, box 100 Mpc/h, z = 0, "
@@ -577,8 +589,8 @@ int Parent(Options o)
       if (!status.empty() || r.empty())
       {
         ++failures;
-        readRows.push_back("| " + std::to_string(n) + "^3 | failed: " +
-                           (status.empty() ? "no result" : status) + " |");
+        readRows.push_back("| " + std::to_string(n) +
+          "^3 | failed: " + (status.empty() ? "no result" : status) + " |");
         continue;
       }
       readRows.insert(readRows.end(), r.begin(), r.end());
@@ -601,14 +613,15 @@ int Parent(Options o)
     {
       std::cout << row << "\n";
     }
-    std::cout << "\n### Where the time of (b) goes (one run each)\n\n"
-              << "Core phases with the core's own std::thread executor; Build = "
-                 "vtkPhaseSpaceMeshBuilder::Build (sort + tessellation + VTK arrays of both "
-                 "outputs, VTK SMP backend), which with ReadSnapshot is what the reader runs.\n\n"
-              << "| n^3 | ReadSnapshot s | SortIntoLagrangianOrder s | PhaseSpaceTessellation "
-                 "(periodic copies) s | FillPoints + FillCells s | vtkPhaseSpaceMeshBuilder::Build s "
-                 "| ReadSnapshot + Build s |\n"
-              << "|---|---|---|---|---|---|---|\n";
+    std::cout
+      << "\n### Where the time of (b) goes (one run each)\n\n"
+      << "Core phases with the core's own std::thread executor; Build = "
+         "vtkPhaseSpaceMeshBuilder::Build (sort + tessellation + VTK arrays of both "
+         "outputs, VTK SMP backend), which with ReadSnapshot is what the reader runs.\n\n"
+      << "| n^3 | ReadSnapshot s | SortIntoLagrangianOrder s | PhaseSpaceTessellation "
+         "(periodic copies) s | FillPoints + FillCells s | vtkPhaseSpaceMeshBuilder::Build s "
+         "| ReadSnapshot + Build s |\n"
+      << "|---|---|---|---|---|---|---|\n";
     for (const std::string& row : phaseRows)
     {
       std::cout << row << "\n";

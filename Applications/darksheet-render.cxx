@@ -36,7 +36,8 @@ struct Options
   int Grid = 64;
   double Box = 100000.0;
   int Seed = 42;
-  double Redshift = 1.0; // z = 1: sheets and filaments before the Zel'dovich approximation smears them
+  double Redshift =
+    1.0; // z = 1: sheets and filaments before the Zel'dovich approximation smears them
   bool ColumnDensity = false;
   int Threads = 0;
 };
@@ -53,7 +54,8 @@ struct Options
 Options Parse(int argc, char* argv[])
 {
   Options o;
-  auto next = [&](int& i) -> const char* {
+  auto next = [&](int& i) -> const char*
+  {
     if (i + 1 >= argc)
     {
       Usage((std::string(argv[i]) + " needs a value").c_str());
@@ -63,17 +65,31 @@ Options Parse(int argc, char* argv[])
   for (int i = 1; i < argc; ++i)
   {
     const std::string a = argv[i];
-    if (a == "--snapshot") o.Snapshot = next(i);
-    else if (a == "--output") o.Output = next(i);
-    else if (a == "--size") { o.Width = std::atoi(next(i)); o.Height = std::atoi(next(i)); }
-    else if (a == "--grid") o.Grid = std::atoi(next(i));
-    else if (a == "--box") o.Box = std::atof(next(i));
-    else if (a == "--seed") o.Seed = std::atoi(next(i));
-    else if (a == "--redshift") o.Redshift = std::atof(next(i));
-    else if (a == "--column-density") o.ColumnDensity = true;
-    else if (a == "--threads") o.Threads = std::atoi(next(i));
-    else if (a == "--help" || a == "-h") Usage("exact reference rendering to PNG");
-    else Usage(("unknown option " + a).c_str());
+    if (a == "--snapshot")
+      o.Snapshot = next(i);
+    else if (a == "--output")
+      o.Output = next(i);
+    else if (a == "--size")
+    {
+      o.Width = std::atoi(next(i));
+      o.Height = std::atoi(next(i));
+    }
+    else if (a == "--grid")
+      o.Grid = std::atoi(next(i));
+    else if (a == "--box")
+      o.Box = std::atof(next(i));
+    else if (a == "--seed")
+      o.Seed = std::atoi(next(i));
+    else if (a == "--redshift")
+      o.Redshift = std::atof(next(i));
+    else if (a == "--column-density")
+      o.ColumnDensity = true;
+    else if (a == "--threads")
+      o.Threads = std::atoi(next(i));
+    else if (a == "--help" || a == "-h")
+      Usage("exact reference rendering to PNG");
+    else
+      Usage(("unknown option " + a).c_str());
   }
   if (o.Width <= 0 || o.Height <= 0 || o.Grid < 2)
   {

@@ -13,7 +13,8 @@ namespace layout
 std::string ShaderDefines()
 {
   std::ostringstream s;
-  const auto define = [&s](const char* name, auto value) { s << "#define " << name << ' ' << value << '\n'; };
+  const auto define = [&s](const char* name, auto value)
+  { s << "#define " << name << ' ' << value << '\n'; };
   define("DS_BINDING_POSITIONS", BindingPositions);
   define("DS_BINDING_CONNECTIVITY", BindingConnectivity);
   define("DS_BINDING_DENSITY", BindingDensity);

@@ -40,8 +40,8 @@ struct GPURenderSettings
   int Width = 512;
   int Height = 512;
   RenderMode Mode = RenderMode::EmissionAbsorption;
-  int K = 16;                 ///< k-buffer depth in events (2 per tet chord); >= 1
-  int GridSlices = 64;        ///< depth slices of the overflow voxel grid; >= 1
+  int K = 16;          ///< k-buffer depth in events (2 per tet chord); >= 1
+  int GridSlices = 64; ///< depth slices of the overflow voxel grid; >= 1
   /// Optional GL depth texture of the opaque scene already drawn (window depth values in
   /// [0,1], same size as the image); 0 = none. Rays stop there.
   unsigned int OpaqueDepthTexture = 0;
@@ -97,11 +97,11 @@ struct GPURenderSettings
 /// Statistics of the last frame (for tests and benchmarks).
 struct GPUFrameStats
 {
-  std::size_t FragmentsTotal = 0;      ///< tet chords rasterised (if counted)
-  std::size_t EventsOverflowed = 0;    ///< events that went to the voxel grid
-  std::size_t MaxEventsPerPixel = 0;   ///< depth complexity: events (2 per chord), max pixel
-  std::size_t BytesAllocated = 0;      ///< GPU buffers and textures held by the engine
-  int Tiles = 0;                       ///< tiles the frame was rendered in (1: whole image)
+  std::size_t FragmentsTotal = 0;    ///< tet chords rasterised (if counted)
+  std::size_t EventsOverflowed = 0;  ///< events that went to the voxel grid
+  std::size_t MaxEventsPerPixel = 0; ///< depth complexity: events (2 per chord), max pixel
+  std::size_t BytesAllocated = 0;    ///< GPU buffers and textures held by the engine
+  int Tiles = 0;                     ///< tiles the frame was rendered in (1: whole image)
   /// Tets submitted per level of detail ([0]: full resolution), summed over the tiles (a
   /// tet drawn in two tiles counts twice); without LOD all of them at level 0.
   std::vector<std::size_t> TetsDrawnPerLevel;

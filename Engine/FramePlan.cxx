@@ -35,7 +35,8 @@ bool PlanTiles(const TilePlanRequest& request, std::vector<Tile>& tiles, std::st
 {
   const int width = request.Width, height = request.Height;
   const std::size_t fixed = request.FixedBytes;
-  const std::size_t perPixel = PixelBytes(request.Mode, request.K, request.GridSlices, request.SpinLock, request.Offscreen);
+  const std::size_t perPixel =
+    PixelBytes(request.Mode, request.K, request.GridSlices, request.SpinLock, request.Offscreen);
   const std::size_t budget = request.BudgetBytes;
   tiles.clear();
   const std::size_t pixels = static_cast<std::size_t>(width) * height;
@@ -61,16 +62,15 @@ bool PlanTiles(const TilePlanRequest& request, std::vector<Tile>& tiles, std::st
     error = s.str();
     return false;
   }
-  const std::size_t room =
-    std::min(budget > fixed ? (budget - fixed) / perPixel : 0, blockPixels);
+  const std::size_t room = std::min(budget > fixed ? (budget - fixed) / perPixel : 0, blockPixels);
   if (room < static_cast<std::size_t>(width))
   {
     std::ostringstream s;
     s << "PhaseSpaceGLEngine: GPURenderSettings::MemoryBudgetBytes (" << MiB(budget)
       << ") is too small: the geometry and transfer function take " << MiB(fixed)
-      << " and one pixel row of " << width << " pixels needs " << MiB(width * perPixel)
-      << " (" << perPixel << " B per pixel at K = " << request.K << ", GridSlices = "
-      << request.GridSlices << "); raise the budget or lower K, GridSlices or the width";
+      << " and one pixel row of " << width << " pixels needs " << MiB(width * perPixel) << " ("
+      << perPixel << " B per pixel at K = " << request.K << ", GridSlices = " << request.GridSlices
+      << "); raise the budget or lower K, GridSlices or the width";
     error = s.str();
     return false;
   }
@@ -87,8 +87,8 @@ bool PlanTiles(const TilePlanRequest& request, std::vector<Tile>& tiles, std::st
     }
     const int rows = (height + tileHeight - 1) / tileHeight;
     const std::size_t count = static_cast<std::size_t>(columns) * rows;
-    const double aspect = static_cast<double>(std::min(tileWidth, tileHeight)) /
-      std::max(tileWidth, tileHeight);
+    const double aspect =
+      static_cast<double>(std::min(tileWidth, tileHeight)) / std::max(tileWidth, tileHeight);
     if (count < bestCount || (count == bestCount && aspect > bestAspect))
     {
       bestCount = count;
@@ -122,13 +122,14 @@ bool IndicesFit(bool lagrangian, std::uint64_t particles, std::size_t tets, bool
   }
   else if (static_cast<std::uint64_t>(tets) > tetLimit)
   {
-    message << "PhaseSpaceGLEngine: the frame draws " << tets << " tets, more than the "
-            << tetLimit << " that "
-            << (!lagrangian     ? "a generic mesh's 32-bit connectivity indices"
-                 : geometryShader ? "the geometry shader's 32-bit (signed) vertex ids"
-                                  : "the set-up pre-pass's 32-bit tet indices")
+    message << "PhaseSpaceGLEngine: the frame draws " << tets << " tets, more than the " << tetLimit
+            << " that "
+            << (!lagrangian         ? "a generic mesh's 32-bit connectivity indices"
+                   : geometryShader ? "the geometry shader's 32-bit (signed) vertex ids"
+                                    : "the set-up pre-pass's 32-bit tet indices")
             << " address; "
-            << (lagrangian ? "a level of detail (LodPixelError > 0) draws fewer" : "split the mesh");
+            << (lagrangian ? "a level of detail (LodPixelError > 0) draws fewer"
+                           : "split the mesh");
   }
   else
   {
@@ -138,7 +139,8 @@ bool IndicesFit(bool lagrangian, std::uint64_t particles, std::size_t tets, bool
   return false;
 }
 
-std::size_t SetUpBatchItems(std::size_t tetsPerItem, std::size_t numberOfTets, std::size_t blockLimit)
+std::size_t SetUpBatchItems(
+  std::size_t tetsPerItem, std::size_t numberOfTets, std::size_t blockLimit)
 {
   const std::size_t group = layout::SetUpGroup;
   const std::size_t limit = std::min(layout::MaxSetUpBatch, blockLimit / layout::SetUpRecordBytes);

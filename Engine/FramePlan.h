@@ -67,7 +67,8 @@ bool IndicesFit(bool lagrangian, std::uint64_t particles, std::size_t tets, bool
 /// Set-up pre-pass batches. An item is a Lagrangian cell (TetsPerCell tets) or a tet.
 /// Items per batch: the whole mesh rounded up to work groups, at most MaxSetUpBatch tets
 /// and what one storage buffer of records may hold.
-std::size_t SetUpBatchItems(std::size_t tetsPerItem, std::size_t numberOfTets, std::size_t blockLimit);
+std::size_t SetUpBatchItems(
+  std::size_t tetsPerItem, std::size_t numberOfTets, std::size_t blockLimit);
 /// Bytes of one batch's records and of its draw commands.
 void SetUpBatchBytes(std::size_t tetsPerItem, std::size_t numberOfTets, std::size_t blockLimit,
   std::size_t& records, std::size_t& commands);

@@ -1,8 +1,8 @@
 // DarkSheet GL engine: see FrameUniforms.h.
 #include "FrameUniforms.h"
 
-#include "GL/ShaderLibrary.h"
 #include "Core/Render/OverflowGridRules.h"
+#include "GL/ShaderLibrary.h"
 
 #include <cmath>
 
@@ -31,7 +31,8 @@ void SetCameraUniforms(const ShaderProgram& program, const CameraFrame& f, const
   glUniform1f(program.Uniform("uPixelSize"), static_cast<float>(2.0 * f.HalfHeight / f.Height));
 }
 
-void SetSliceUniforms(const ShaderProgram& program, int slices, const CameraFrame& frame, const SliceScene& scene)
+void SetSliceUniforms(
+  const ShaderProgram& program, int slices, const CameraFrame& frame, const SliceScene& scene)
 {
   double nearest = 0.0, farthest = 1.0;
   BoxDepthRange(frame, scene.Lo, scene.Hi, nearest, farthest);

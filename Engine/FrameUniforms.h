@@ -2,8 +2,8 @@
 // overflow grid's slices and depth bins.
 #pragma once
 
-#include "FramePlan.h"
 #include "Core/Render/Camera.h"
+#include "FramePlan.h"
 
 #include <glm/vec3.hpp>
 
@@ -26,6 +26,7 @@ struct SliceScene
 
 /// Slices and the slice placement's depth bins: the mesh bounds' range of ray parameters
 /// (perspective: distance from the eye; parallel: depth from the camera plane).
-void SetSliceUniforms(const ShaderProgram& program, int slices, const CameraFrame& frame, const SliceScene& scene);
+void SetSliceUniforms(
+  const ShaderProgram& program, int slices, const CameraFrame& frame, const SliceScene& scene);
 
 } // namespace darksheet

@@ -38,7 +38,8 @@ void ReadTile(GLuint framebuffer, bool emissionAbsorption, const Tile& tile, Ima
     {
       std::copy(rgba.begin() + from, rgba.begin() + from + tile.Width, image.RGBA.begin() + to);
     }
-    std::copy(column.begin() + from, column.begin() + from + tile.Width, image.ColumnDensity.begin() + to);
+    std::copy(
+      column.begin() + from, column.begin() + from + tile.Width, image.ColumnDensity.begin() + to);
   }
 }
 

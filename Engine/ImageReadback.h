@@ -1,8 +1,8 @@
 // DarkSheet GL engine: offscreen tiles read back into the caller's image.
 #pragma once
 
-#include "FramePlan.h"
 #include "Core/Render/RenderTypes.h"
+#include "FramePlan.h"
 
 #include <epoxy/gl.h>
 

@@ -159,7 +159,8 @@ void PhaseSpaceGLEngine::Internals::ReleaseUnneeded(
   const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
   const std::size_t needed = this->FixedBytes() +
     static_cast<std::size_t>(tile.BufferWidth) * tile.BufferHeight *
-      PixelBytes(settings.Mode, settings.K, settings.GridSlices, this->Context.SpinLock(), offscreen);
+      PixelBytes(
+        settings.Mode, settings.K, settings.GridSlices, this->Context.SpinLock(), offscreen);
   const std::size_t column = this->Column.Bytes();
   const std::size_t image = this->ImageTarget.Bytes();
   const std::size_t unused = ea ? column + (offscreen ? 0 : image) : this->Rays.Bytes() + image;
@@ -184,7 +185,8 @@ void PhaseSpaceGLEngine::Internals::ReleaseUnneeded(
 
 /// The frame's levels of detail (camera only, so every tile draws the same levels); empty
 /// without LOD.
-std::vector<LodDrawItem> PhaseSpaceGLEngine::Internals::SelectLodItems(const FrameDescription& frame) const
+std::vector<LodDrawItem> PhaseSpaceGLEngine::Internals::SelectLodItems(
+  const FrameDescription& frame) const
 {
   const GPURenderSettings& settings = frame.Settings;
   if (settings.LodPixelError <= 0.0 || !this->Geometry.HasLod())
@@ -221,7 +223,8 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
     return false;
   }
   this->Stats.Tiles = static_cast<int>(tiles.size());
-  this->Stats.TetsDrawnPerLevel.assign(this->Geometry.Lagrangian() ? this->Geometry.Lod().MaxLevel + 1 : 1, 0);
+  this->Stats.TetsDrawnPerLevel.assign(
+    this->Geometry.Lagrangian() ? this->Geometry.Lod().MaxLevel + 1 : 1, 0);
   const std::vector<LodDrawItem> lodItems = this->SelectLodItems(frame);
   const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
   this->ReleaseUnneeded(settings, offscreen, tiles[0]);
@@ -292,8 +295,9 @@ bool PhaseSpaceGLEngine::Internals::RenderTile(const FrameDescription& frame,
   }
   const bool lod = settings.LodPixelError > 0.0 && this->Geometry.HasLod();
   TileDraw draw;
-  if (!this->Rasterizer.Plan(lod, lodItems, camera, tile, settings.SetUpPrePass && settings.RectangleCoverage,
-        column && camera.Parallel, this->Stats.TetsDrawnPerLevel, draw, error))
+  if (!this->Rasterizer.Plan(lod, lodItems, camera, tile,
+        settings.SetUpPrePass && settings.RectangleCoverage, column && camera.Parallel,
+        this->Stats.TetsDrawnPerLevel, draw, error))
   {
     return false;
   }
@@ -326,7 +330,8 @@ bool PhaseSpaceGLEngine::Internals::RenderTile(const FrameDescription& frame,
   }
   else
   {
-    if (!this->Rays.Ensure(tile.BufferWidth, tile.BufferHeight, settings.K, settings.GridSlices, error))
+    if (!this->Rays.Ensure(
+          tile.BufferWidth, tile.BufferHeight, settings.K, settings.GridSlices, error))
     {
       return false;
     }
@@ -392,8 +397,8 @@ bool PhaseSpaceGLEngine::Internals::RenderReduced(const FrameDescription& full, 
   {
     return false;
   }
-  this->Magnify.Draw(full.Target.Framebuffer, settings.ViewportX, settings.ViewportY, settings.Width,
-    settings.Height, r, overhang, reduced.Settings.Width, reduced.Settings.Height);
+  this->Magnify.Draw(full.Target.Framebuffer, settings.ViewportX, settings.ViewportY,
+    settings.Width, settings.Height, r, overhang, reduced.Settings.Width, reduced.Settings.Height);
   this->Timer.MarkEnd();
   return true;
 }
@@ -515,13 +520,16 @@ void PhaseSpaceGLEngine::SetCamera(const Camera& camera)
   this->Impl->HasCamera = true;
 }
 
-std::size_t PhaseSpaceGLEngine::EstimateBytes(const GPURenderSettings& settings, bool offscreenImage) const
+std::size_t PhaseSpaceGLEngine::EstimateBytes(
+  const GPURenderSettings& settings, bool offscreenImage) const
 {
   const Internals& d = *this->Impl;
   const std::size_t pixels = static_cast<std::size_t>(std::max(settings.Width, 0)) *
     static_cast<std::size_t>(std::max(settings.Height, 0));
   return d.FixedBytes() +
-    pixels * PixelBytes(settings.Mode, settings.K, settings.GridSlices, d.Context.SpinLock(), offscreenImage);
+    pixels *
+    PixelBytes(
+      settings.Mode, settings.K, settings.GridSlices, d.Context.SpinLock(), offscreenImage);
 }
 
 bool PhaseSpaceGLEngine::PollFrameTime()
@@ -573,7 +581,8 @@ bool PhaseSpaceGLEngine::Render(const GPURenderSettings& settings, std::string& 
     GLStateGuard saved;
     const FrameDescription frame{ settings, d.View,
       ResolveTarget{ saved.DrawFramebuffer(), settings.ViewportX, settings.ViewportY, false } };
-    ok = settings.ImageReduction > 1 ? d.RenderReduced(frame, error) : d.RenderTiles(frame, nullptr, error);
+    ok = settings.ImageReduction > 1 ? d.RenderReduced(frame, error)
+                                     : d.RenderTiles(frame, nullptr, error);
   }
   catch (const std::logic_error& e)
   {
@@ -585,7 +594,8 @@ bool PhaseSpaceGLEngine::Render(const GPURenderSettings& settings, std::string& 
   return CheckFrameErrors(ok, error);
 }
 
-bool PhaseSpaceGLEngine::RenderToImage(const GPURenderSettings& settings, Image& image, std::string& error)
+bool PhaseSpaceGLEngine::RenderToImage(
+  const GPURenderSettings& settings, Image& image, std::string& error)
 {
   Internals& d = *this->Impl;
   if (!d.Validate(settings, error))

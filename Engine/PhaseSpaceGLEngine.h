@@ -11,8 +11,8 @@
 // context goes away.
 #pragma once
 
-#include "EngineTypes.h"
 #include "Core/Render/RenderTypes.h"
+#include "EngineTypes.h"
 
 #include <cstdint>
 #include <memory>
@@ -64,8 +64,8 @@ public:
   /// in Lagrangian order, index (i*ny + j)*nz + k; tets are rebuilt on the GPU exactly as
   /// Core/Mesh/PhaseSpaceMesh.h does (Freudenthal split, periodic unwrapping relative to each
   /// cube's corner 0, density = tetMass / |V|). Uploaded once; call again when they change.
-  void SetLagrangianParticles(const float* positions, const int dims[3], const double boxSize[3],
-    double tetMass);
+  void SetLagrangianParticles(
+    const float* positions, const int dims[3], const double boxSize[3], double tetMass);
 
   /// Geometry, generic form: any tetrahedral mesh with a density per tet.
   void SetTetrahedra(const float* points, std::size_t numberOfPoints,

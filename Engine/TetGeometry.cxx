@@ -1,9 +1,9 @@
 // DarkSheet GL engine: see TetGeometry.h.
 #include "TetGeometry.h"
 
+#include "Core/Mesh/PhaseSpaceMesh.h"
 #include "GL/GLDebug.h"
 #include "GL/ShaderLibrary.h"
-#include "Core/Mesh/PhaseSpaceMesh.h"
 
 #include <algorithm>
 #include <cmath>
@@ -41,7 +41,8 @@ TetGeometry::TetGeometry(EngineContext& context)
   , Positions(context.Registry)
   , Connectivity(context.Registry)
   , Density(context.Registry)
-  , ExtraPositions{ GLBuffer(context.Registry), GLBuffer(context.Registry), GLBuffer(context.Registry) }
+  , ExtraPositions{ GLBuffer(context.Registry), GLBuffer(context.Registry),
+    GLBuffer(context.Registry) }
 {
 }
 
@@ -110,7 +111,8 @@ bool TetGeometry::UploadPositions(const float* positions, std::size_t particles,
   {
     const std::size_t count = std::min(perPart, particles - part * perPart);
     GLBuffer& buffer = part == 0 ? this->Positions : this->ExtraPositions[part - 1];
-    if (!this->Upload(buffer, positions + 3 * part * perPart, 12 * count, "particle positions", error))
+    if (!this->Upload(
+          buffer, positions + 3 * part * perPart, 12 * count, "particle positions", error))
     {
       this->ReleaseExtraPositions();
       return false;
@@ -188,7 +190,8 @@ void TetGeometry::SetTetrahedra(const float* points, std::size_t numberOfPoints,
   this->ReleaseExtraPositions();
   std::string& error = this->UploadError;
   if (!this->Upload(this->Positions, points, 12 * numberOfPoints, "mesh points", error) ||
-    !this->Upload(this->Connectivity, connectivity, 16 * numberOfTets, "mesh connectivity", error) ||
+    !this->Upload(
+      this->Connectivity, connectivity, 16 * numberOfTets, "mesh connectivity", error) ||
     !this->Upload(this->Density, density, 4 * numberOfTets, "tet densities", error))
   {
     this->Tets = 0;
@@ -207,7 +210,8 @@ void TetGeometry::Bind() const
   }
   if (!this->IsLagrangian)
   {
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingConnectivity, this->Connectivity.Name());
+    glBindBufferBase(
+      GL_SHADER_STORAGE_BUFFER, layout::BindingConnectivity, this->Connectivity.Name());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingDensity, this->Density.Name());
   }
 }

@@ -4,8 +4,8 @@
 // points, connectivity and one density per tet.
 #pragma once
 
-#include "EngineContext.h"
 #include "Core/Mesh/LagrangianLod.h"
+#include "EngineContext.h"
 
 #include <glm/vec3.hpp>
 
@@ -25,9 +25,10 @@ public:
 
   /// Uploads the mesh (PhaseSpaceGLEngine::SetLagrangianParticles / SetTetrahedra); a
   /// failure is kept in Error() for the next frame to report.
-  void SetLagrangian(const float* positions, const int dims[3], const double boxSize[3], double tetMass);
-  void SetTetrahedra(const float* points, std::size_t numberOfPoints, const std::uint32_t* connectivity,
-    const float* density, std::size_t numberOfTets);
+  void SetLagrangian(
+    const float* positions, const int dims[3], const double boxSize[3], double tetMass);
+  void SetTetrahedra(const float* points, std::size_t numberOfPoints,
+    const std::uint32_t* connectivity, const float* density, std::size_t numberOfTets);
   /// Why the last upload failed (geometry set before Initialize, over a buffer limit, out
   /// of memory); empty when fine.
   const std::string& Error() const { return this->UploadError; }
@@ -56,7 +57,8 @@ public:
   void SetUniforms(const ShaderProgram& program) const;
 
 private:
-  bool Upload(GLBuffer& buffer, const void* data, std::size_t bytes, const char* what, std::string& error);
+  bool Upload(
+    GLBuffer& buffer, const void* data, std::size_t bytes, const char* what, std::string& error);
   bool UploadPositions(const float* positions, std::size_t particles, std::string& error);
   void ReleaseExtraPositions();
   void ResetTo(bool lagrangian);

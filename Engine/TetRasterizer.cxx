@@ -1,9 +1,9 @@
 // DarkSheet GL engine: see TetRasterizer.h.
 #include "TetRasterizer.h"
 
+#include "Core/Mesh/PhaseSpaceMesh.h"
 #include "FrameUniforms.h"
 #include "GL/ShaderLibrary.h"
-#include "Core/Mesh/PhaseSpaceMesh.h"
 #include "TetGeometry.h"
 
 #include <glm/geometric.hpp>
@@ -33,8 +33,8 @@ bool BoxVisible(const glm::dvec3& lo, const glm::dvec3& hi, const CameraFrame& f
       continue;
     }
     const double scale = f.Parallel ? 1.0 : 1.0 / w;
-    const glm::dvec2 ndc(glm::dot(r, f.Right) * scale / f.HalfWidth,
-      glm::dot(r, f.Up) * scale / f.HalfHeight);
+    const glm::dvec2 ndc(
+      glm::dot(r, f.Right) * scale / f.HalfWidth, glm::dot(r, f.Up) * scale / f.HalfHeight);
     const glm::dvec2 pixel = (ndc + 1.0) * 0.5 * glm::dvec2(f.Width, f.Height);
     pixelLo = glm::min(pixelLo, pixel);
     pixelHi = glm::max(pixelHi, pixel);
@@ -59,7 +59,8 @@ void DrawPointRange(std::size_t count)
   const std::size_t chunk = std::size_t(1) << 28;
   for (std::size_t first = 0; first < count; first += chunk)
   {
-    glDrawArrays(GL_POINTS, static_cast<GLint>(first), static_cast<GLsizei>(std::min(chunk, count - first)));
+    glDrawArrays(
+      GL_POINTS, static_cast<GLint>(first), static_cast<GLsizei>(std::min(chunk, count - first)));
   }
 }
 
@@ -135,14 +136,14 @@ bool TetRasterizer::EnsureSetUp(std::string& error)
   std::size_t records = 0, commands = 0;
   SetUpBatchBytes(this->TetsPerItem(), this->Geometry.NumberOfTets(), this->Context.BlockLimit(),
     records, commands);
-  if (this->SetUpRecords && this->SetUpRecordBytes == records && this->SetUpCommandBytes == commands)
+  if (this->SetUpRecords && this->SetUpRecordBytes == records &&
+    this->SetUpCommandBytes == commands)
   {
     return true;
   }
   this->ReleaseSetUp();
-  const auto allocate = [this, &error](GLBuffer& buffer, std::size_t bytes, const char* what) {
-    return buffer.AllocateStorage(bytes, nullptr, this->Context.BlockLimit(), what, error);
-  };
+  const auto allocate = [this, &error](GLBuffer& buffer, std::size_t bytes, const char* what)
+  { return buffer.AllocateStorage(bytes, nullptr, this->Context.BlockLimit(), what, error); };
   if (!allocate(this->SetUpRecords, records, "set-up pre-pass records") ||
     !allocate(this->SetUpCommands, commands, "set-up pre-pass draw commands"))
   {
@@ -154,14 +155,15 @@ bool TetRasterizer::EnsureSetUp(std::string& error)
   return true;
 }
 
-bool TetRasterizer::Plan(bool lod, const std::vector<LodDrawItem>& lodItems, const CameraFrame& frame,
-  const Tile& tile, bool prePass, bool columnParallel, std::vector<std::size_t>& tetsPerLevel,
-  TileDraw& draw, std::string& error)
+bool TetRasterizer::Plan(bool lod, const std::vector<LodDrawItem>& lodItems,
+  const CameraFrame& frame, const Tile& tile, bool prePass, bool columnParallel,
+  std::vector<std::size_t>& tetsPerLevel, TileDraw& draw, std::string& error)
 {
   draw = TileDraw();
   draw.Lod = lod;
   draw.Parallel = frame.Parallel;
-  draw.Tets = lod ? this->PlanLod(lodItems, frame, tile, tetsPerLevel) : this->Geometry.NumberOfTets();
+  draw.Tets =
+    lod ? this->PlanLod(lodItems, frame, tile, tetsPerLevel) : this->Geometry.NumberOfTets();
   if (!lod)
   {
     tetsPerLevel[0] += this->Geometry.NumberOfTets();
@@ -186,11 +188,14 @@ const ShaderProgram& TetRasterizer::Program(layout::TetPass pass, const TileDraw
   switch (pass)
   {
     case layout::TetPass::DepthRange:
-      return draw.PrePass ? shaders.Get(ProgramKind::QuadDepthRange) : shaders.Get(ProgramKind::TetDepthRange, mesh);
+      return draw.PrePass ? shaders.Get(ProgramKind::QuadDepthRange)
+                          : shaders.Get(ProgramKind::TetDepthRange, mesh);
     case layout::TetPass::KBuffer:
-      return draw.PrePass ? shaders.Get(ProgramKind::QuadKBuffer) : shaders.Get(ProgramKind::TetKBuffer, mesh);
+      return draw.PrePass ? shaders.Get(ProgramKind::QuadKBuffer)
+                          : shaders.Get(ProgramKind::TetKBuffer, mesh);
     case layout::TetPass::ColumnRay:
-      return draw.PrePass ? shaders.Get(ProgramKind::QuadColumnRay) : shaders.Get(ProgramKind::TetColumnRay, mesh);
+      return draw.PrePass ? shaders.Get(ProgramKind::QuadColumnRay)
+                          : shaders.Get(ProgramKind::TetColumnRay, mesh);
     case layout::TetPass::ColumnParallel:
       break;
   }
@@ -238,8 +243,8 @@ void TetRasterizer::DrawSetUp(const ShaderProgram& quads, const TileDraw& draw,
   const std::size_t batch =
     SetUpBatchItems(perItem, this->Geometry.NumberOfTets(), this->Context.BlockLimit());
   const std::size_t items = draw.Tets / perItem; // Lagrangian draws are whole cells
-  const ShaderProgram& setUp = this->Context.Shaders.Get(ProgramKind::SetUp,
-    this->Geometry.Lagrangian() ? MeshKind::Lagrangian : MeshKind::Generic);
+  const ShaderProgram& setUp = this->Context.Shaders.Get(
+    ProgramKind::SetUp, this->Geometry.Lagrangian() ? MeshKind::Lagrangian : MeshKind::Generic);
   const bool setUpAgain = !(reuseRecords && items <= batch);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingRecords, this->SetUpRecords.Name());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingCommands, this->SetUpCommands.Name());
@@ -261,7 +266,8 @@ void TetRasterizer::DrawSetUp(const ShaderProgram& quads, const TileDraw& draw,
   for (std::size_t first = 0; first < items; first += batch)
   {
     const std::size_t count = std::min(batch, items - first);
-    const GLsizei groups = static_cast<GLsizei>((count + layout::SetUpGroup - 1) / layout::SetUpGroup);
+    const GLsizei groups =
+      static_cast<GLsizei>((count + layout::SetUpGroup - 1) / layout::SetUpGroup);
     if (setUpAgain)
     {
       setUp.Use();

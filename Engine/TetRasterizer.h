@@ -6,10 +6,10 @@
 // detail", explains both.
 #pragma once
 
-#include "EngineContext.h"
-#include "FramePlan.h"
 #include "Core/Mesh/LagrangianLod.h"
 #include "Core/Render/Camera.h"
+#include "EngineContext.h"
+#include "FramePlan.h"
 
 #include <cstddef>
 #include <string>
@@ -23,10 +23,10 @@ class TetGeometry;
 /// What a tile draws.
 struct TileDraw
 {
-  bool Lod = false;           ///< the LOD draw list rather than the whole mesh
-  std::size_t Tets = 0;       ///< tets submitted
-  bool PrePass = false;       ///< the ray passes go through the set-up pre-pass
-  bool Parallel = false;      ///< parallel camera (the column pass clips per fragment then)
+  bool Lod = false;      ///< the LOD draw list rather than the whole mesh
+  std::size_t Tets = 0;  ///< tets submitted
+  bool PrePass = false;  ///< the ray passes go through the set-up pre-pass
+  bool Parallel = false; ///< parallel camera (the column pass clips per fragment then)
 };
 
 class TetRasterizer
@@ -39,9 +39,9 @@ public:
   /// the settings ask for the pre-pass (and rectangle coverage); `columnParallel`: the
   /// parallel column pass, which only the geometry shader draws. False with `error` when
   /// the tets exceed the shaders' index range or the pre-pass's buffers cannot be made.
-  bool Plan(bool lod, const std::vector<LodDrawItem>& lodItems, const CameraFrame& frame, const Tile& tile,
-    bool prePass, bool columnParallel, std::vector<std::size_t>& tetsPerLevel, TileDraw& draw,
-    std::string& error);
+  bool Plan(bool lod, const std::vector<LodDrawItem>& lodItems, const CameraFrame& frame,
+    const Tile& tile, bool prePass, bool columnParallel, std::vector<std::size_t>& tetsPerLevel,
+    TileDraw& draw, std::string& error);
   /// The program that draws `pass` for this tile (the parallel column pass always through
   /// the geometry shader).
   const ShaderProgram& Program(layout::TetPass pass, const TileDraw& draw) const;

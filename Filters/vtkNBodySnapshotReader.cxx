@@ -109,8 +109,8 @@ void vtkNBodySnapshotReader::UpdateScaleFactors()
   {
     files.emplace_back(darksheet::ReadSnapshotHeader(name, options).ScaleFactor, name);
   }
-  std::stable_sort(files.begin(), files.end(),
-    [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::stable_sort(
+    files.begin(), files.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   this->ScaleFactors.clear();
   this->FileNames.clear();
   for (const auto& f : files)
@@ -190,10 +190,10 @@ int vtkNBodySnapshotReader::RequestData(
     darksheet::ParticleSet particles = darksheet::ReadSnapshot(fileName, options);
     const std::array<int, 3> dims{ this->LagrangianDimensions[0], this->LagrangianDimensions[1],
       this->LagrangianDimensions[2] };
-    vtkPhaseSpaceMeshBuilder::Build(particles, dims, fileName,
-      this->BuildMesh ? mesh : nullptr, particlesOut,
-      [this](double f) { this->UpdateProgress(0.5 + 0.5 * f); });
-    for (vtkDataObject* out : { static_cast<vtkDataObject*>(mesh), static_cast<vtkDataObject*>(particlesOut) })
+    vtkPhaseSpaceMeshBuilder::Build(particles, dims, fileName, this->BuildMesh ? mesh : nullptr,
+      particlesOut, [this](double f) { this->UpdateProgress(0.5 + 0.5 * f); });
+    for (vtkDataObject* out :
+      { static_cast<vtkDataObject*>(mesh), static_cast<vtkDataObject*>(particlesOut) })
     {
       out->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), particles.ScaleFactor);
     }

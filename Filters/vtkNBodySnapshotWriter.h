@@ -26,9 +26,9 @@ public:
 
   enum Formats
   {
-    GadgetFormat2 = 0,      ///< legacy format 2, GADGET-2 256-byte header
+    GadgetFormat2 = 0,       ///< legacy format 2, GADGET-2 256-byte header
     GadgetFormat2Native = 1, ///< legacy format 2, GADGET-4 192-byte header
-    GadgetHDF5 = 2          ///< GADGET-4 HDF5 layout
+    GadgetHDF5 = 2           ///< GADGET-4 HDF5 layout
   };
 
   ///@{

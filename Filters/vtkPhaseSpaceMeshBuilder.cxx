@@ -23,8 +23,8 @@
 #include "vtkUnstructuredGrid.h"
 
 #include "Core/Common/Error.h"
-#include "Core/Mesh/LagrangianGrid.h"
 #include "Core/IO/ParticleSet.h"
+#include "Core/Mesh/LagrangianGrid.h"
 #include "Core/Mesh/PhaseSpaceMesh.h"
 
 #include <algorithm>
@@ -52,8 +52,8 @@ void SMPParallelFor(std::size_t count, const std::function<void(std::size_t, std
     darksheet::StdThreadParallelFor(count, body);
     return;
   }
-  vtkSMPTools::For(0, static_cast<vtkIdType>(count),
-    [&](vtkIdType begin, vtkIdType end) { body(begin, end); });
+  vtkSMPTools::For(
+    0, static_cast<vtkIdType>(count), [&](vtkIdType begin, vtkIdType end) { body(begin, end); });
 }
 
 /// Storage for an output array that VTK will release with free(). Arrays of megabytes are
@@ -169,16 +169,19 @@ vtkSmartPointer<vtkCellArray> MakeTetCells(
 {
   const auto tets = static_cast<vtkIdType>(tessellation.NumberOfTets());
   auto cells = vtkSmartPointer<vtkCellArray>::New();
-  if (tessellation.NumberOfPoints() < 0x7FFFFFFFull && 4 * tessellation.NumberOfTets() < 0x7FFFFFFFull)
+  if (tessellation.NumberOfPoints() < 0x7FFFFFFFull &&
+    4 * tessellation.NumberOfTets() < 0x7FFFFFFFull)
   {
     auto offsets = MakeArray<vtkTypeInt32Array>(nullptr, 1, tets + 1);
     auto* o = offsets->GetPointer(0);
-    vtkSMPTools::For(0, tets + 1, [&](vtkIdType b, vtkIdType e) {
-      for (vtkIdType t = b; t < e; ++t)
+    vtkSMPTools::For(0, tets + 1,
+      [&](vtkIdType b, vtkIdType e)
       {
-        o[t] = static_cast<vtkTypeInt32>(4 * t);
-      }
-    });
+        for (vtkIdType t = b; t < e; ++t)
+        {
+          o[t] = static_cast<vtkTypeInt32>(4 * t);
+        }
+      });
     vtkNew<vtkTypeInt32Array> conn;
     // The connectivity was written in place as uint32 values below 2^31.
     conn->SetArray(reinterpret_cast<vtkTypeInt32*>(const_cast<std::uint32_t*>(connectivity)),

@@ -17,17 +17,28 @@ std::string EGLErrorName(EGLint code)
 {
   switch (code)
   {
-    case EGL_SUCCESS: return "EGL_SUCCESS";
-    case EGL_NOT_INITIALIZED: return "EGL_NOT_INITIALIZED";
-    case EGL_BAD_ACCESS: return "EGL_BAD_ACCESS";
-    case EGL_BAD_ALLOC: return "EGL_BAD_ALLOC";
-    case EGL_BAD_ATTRIBUTE: return "EGL_BAD_ATTRIBUTE";
-    case EGL_BAD_CONFIG: return "EGL_BAD_CONFIG";
-    case EGL_BAD_CONTEXT: return "EGL_BAD_CONTEXT";
-    case EGL_BAD_DISPLAY: return "EGL_BAD_DISPLAY";
-    case EGL_BAD_MATCH: return "EGL_BAD_MATCH";
-    case EGL_BAD_PARAMETER: return "EGL_BAD_PARAMETER";
-    case EGL_BAD_SURFACE: return "EGL_BAD_SURFACE";
+    case EGL_SUCCESS:
+      return "EGL_SUCCESS";
+    case EGL_NOT_INITIALIZED:
+      return "EGL_NOT_INITIALIZED";
+    case EGL_BAD_ACCESS:
+      return "EGL_BAD_ACCESS";
+    case EGL_BAD_ALLOC:
+      return "EGL_BAD_ALLOC";
+    case EGL_BAD_ATTRIBUTE:
+      return "EGL_BAD_ATTRIBUTE";
+    case EGL_BAD_CONFIG:
+      return "EGL_BAD_CONFIG";
+    case EGL_BAD_CONTEXT:
+      return "EGL_BAD_CONTEXT";
+    case EGL_BAD_DISPLAY:
+      return "EGL_BAD_DISPLAY";
+    case EGL_BAD_MATCH:
+      return "EGL_BAD_MATCH";
+    case EGL_BAD_PARAMETER:
+      return "EGL_BAD_PARAMETER";
+    case EGL_BAD_SURFACE:
+      return "EGL_BAD_SURFACE";
     default:
     {
       std::ostringstream s;
@@ -82,8 +93,9 @@ bool TryDisplay(EGLDisplay display, const std::string& name,
   }
   if (!eglBindAPI(options.OpenGLES ? EGL_OPENGL_ES_API : EGL_OPENGL_API))
   {
-    log += name + (options.OpenGLES ? ": eglBindAPI(EGL_OPENGL_ES_API) failed; "
-                                    : ": eglBindAPI(EGL_OPENGL_API) failed, no desktop OpenGL; ");
+    log += name +
+      (options.OpenGLES ? ": eglBindAPI(EGL_OPENGL_ES_API) failed; "
+                        : ": eglBindAPI(EGL_OPENGL_API) failed, no desktop OpenGL; ");
     // No eglTerminate: the display is shared with any other context on it.
     return false;
   }
@@ -91,7 +103,8 @@ bool TryDisplay(EGLDisplay display, const std::string& name,
   // (older NVIDIA drivers lack EGL_KHR_no_config_context).
   EGLConfig config = nullptr;
   const EGLint configAttributes[] = { EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE,
-    options.OpenGLES ? EGL_OPENGL_ES3_BIT : EGL_OPENGL_BIT, EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_NONE };
+    options.OpenGLES ? EGL_OPENGL_ES3_BIT : EGL_OPENGL_BIT, EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8,
+    EGL_BLUE_SIZE, 8, EGL_NONE };
   EGLint configCount = 0;
   if (!eglChooseConfig(display, configAttributes, &config, 1, &configCount) || configCount < 1)
   {
@@ -134,8 +147,7 @@ bool TryDisplay(EGLDisplay display, const std::string& name,
     {
       if (!eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context))
       {
-        log += name + ": eglMakeCurrent(no surface) failed (" + EGLErrorName(eglGetError()) +
-          "); ";
+        log += name + ": eglMakeCurrent(no surface) failed (" + EGLErrorName(eglGetError()) + "); ";
         eglDestroyContext(display, context);
         context = EGL_NO_CONTEXT;
         continue;
@@ -146,8 +158,10 @@ bool TryDisplay(EGLDisplay display, const std::string& name,
     }
     std::ostringstream s;
     s << name << ": eglCreateContext(" << version.first << "." << version.second
-      << (options.OpenGLES ? " ES" : options.CoreProfile ? " core" : " compatibility") << ") failed ("
-      << EGLErrorName(eglGetError()) << "); ";
+      << (options.OpenGLES         ? " ES"
+             : options.CoreProfile ? " core"
+                                   : " compatibility")
+      << ") failed (" << EGLErrorName(eglGetError()) << "); ";
     log += s.str();
   }
   // No eglTerminate: the display is shared with any other context on it.
@@ -210,8 +224,8 @@ bool HeadlessEGLContext::Create(const Options& options, std::string& error)
   if (options.TrySurfacelessPlatform && getPlatformDisplay &&
     HasExtension(client, "EGL_MESA_platform_surfaceless"))
   {
-    EGLDisplay display = getPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY,
-      nullptr);
+    EGLDisplay display =
+      getPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
     if (TryDisplay(display, "Mesa surfaceless", options, context, this->Major, this->Minor, log))
     {
       this->Display = display;

@@ -26,7 +26,7 @@ public:
     int Major = 0;
     int Minor = 0;
     bool CoreProfile = true;
-    bool Debug = false;        ///< EGL_CONTEXT_OPENGL_DEBUG
+    bool Debug = false; ///< EGL_CONTEXT_OPENGL_DEBUG
     /// An OpenGL ES context instead (eglBindAPI(EGL_OPENGL_ES_API); Major = 0 tries 3.2,
     /// 3.1, 3.0). Mostly for tests of what a GL-4.3 engine says on a context it cannot use.
     bool OpenGLES = false;
@@ -45,8 +45,8 @@ public:
   bool Create(const Options& options, std::string& error);
   bool Create(std::string& error) { return this->Create(Options(), error); }
 
-  bool MakeCurrent();     ///< on the calling thread (binds this context's client API first)
-  void ReleaseCurrent();  ///< leaves no context current on the calling thread
+  bool MakeCurrent();    ///< on the calling thread (binds this context's client API first)
+  void ReleaseCurrent(); ///< leaves no context current on the calling thread
   void Destroy();
   bool IsValid() const { return this->Context != nullptr; }
 

@@ -18,8 +18,8 @@
 #include "vtkVolumeProperty.h"
 
 #include "Core/Common/Error.h"
-#include "PhaseSpaceGLEngine.h"
 #include "Core/Render/TransferFunctionPresets.h"
+#include "PhaseSpaceGLEngine.h"
 
 #include <algorithm>
 #include <cmath>
@@ -160,9 +160,8 @@ vtkPhaseSpaceCoreBridge::LagrangianInfo vtkPhaseSpaceCoreBridge::GetLagrangianIn
 {
   LagrangianInfo info;
   vtkFieldData* fd = input ? input->GetFieldData() : nullptr;
-  auto array = [&](const char* name) {
-    return fd ? vtkDataArray::SafeDownCast(fd->GetAbstractArray(name)) : nullptr;
-  };
+  auto array = [&](const char* name)
+  { return fd ? vtkDataArray::SafeDownCast(fd->GetAbstractArray(name)) : nullptr; };
   vtkDataArray* dims = array("LagrangianDimensions");
   vtkDataArray* box = array("BoxSize");
   vtkDataArray* mass = array("TetrahedronMass");
@@ -212,7 +211,8 @@ darksheet::TransferFunction vtkPhaseSpaceCoreBridge::PresetTransferFunction(
   vtkUnstructuredGrid* input, const std::string& densityName)
 {
   vtkFieldData* fd = input->GetFieldData();
-  auto field = [&](const char* name, int index) {
+  auto field = [&](const char* name, int index)
+  {
     auto* a = vtkDataArray::SafeDownCast(fd->GetAbstractArray(name));
     return a && a->GetNumberOfValues() > index ? a->GetComponent(index, 0) : -1.0;
   };
@@ -220,12 +220,14 @@ darksheet::TransferFunction vtkPhaseSpaceCoreBridge::PresetTransferFunction(
   double spacing = field("BoxSize", 0) / field("LagrangianDimensions", 0);
   if (!(mean > 0.0))
   {
-    auto* density = vtkFloatArray::SafeDownCast(input->GetCellData()->GetArray(densityName.c_str()));
+    auto* density =
+      vtkFloatArray::SafeDownCast(input->GetCellData()->GetArray(densityName.c_str()));
     if (!density || density->GetNumberOfTuples() == 0)
     {
       throw darksheet::Error("input has no float cell array '" + densityName + "'");
     }
-    std::vector<float> values(density->GetPointer(0), density->GetPointer(0) + density->GetNumberOfTuples());
+    std::vector<float> values(
+      density->GetPointer(0), density->GetPointer(0) + density->GetNumberOfTuples());
     std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
     mean = values[values.size() / 2];
   }

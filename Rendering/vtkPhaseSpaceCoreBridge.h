@@ -15,8 +15,8 @@
 #include "DarkSheetRenderingModule.h" // for export macro
 #include "vtkObject.h"
 
-#include "Core/Render/RenderTypes.h"  // for darksheet::Camera, TransferFunction
-#include "Core/Mesh/TetMeshView.h"  // for darksheet::TetMeshView
+#include "Core/Mesh/TetMeshView.h"   // for darksheet::TetMeshView
+#include "Core/Render/RenderTypes.h" // for darksheet::Camera, TransferFunction
 
 #include <array>
 #include <string>

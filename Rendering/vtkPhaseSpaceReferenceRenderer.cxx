@@ -41,7 +41,8 @@ namespace
 {
 
 template <typename T>
-vtkNew<vtkFloatArray> MakeImageArray(const char* name, int components, const std::vector<T>& values, vtkIdType pixels)
+vtkNew<vtkFloatArray> MakeImageArray(
+  const char* name, int components, const std::vector<T>& values, vtkIdType pixels)
 {
   vtkNew<vtkFloatArray> a;
   a->SetName(name);
@@ -193,7 +194,8 @@ int vtkPhaseSpaceReferenceRenderer::RequestData(
     if (this->VolumeProperty)
     {
       tf = vtkPhaseSpaceCoreBridge::ConvertTransferFunction(this->VolumeProperty,
-        this->ScalarScale == Log10 ? darksheet::ScalarScale::Log10 : darksheet::ScalarScale::Linear);
+        this->ScalarScale == Log10 ? darksheet::ScalarScale::Log10
+                                   : darksheet::ScalarScale::Linear);
     }
     darksheet::ReferenceRenderSettings settings;
     settings.Width = this->ImageSize[0];

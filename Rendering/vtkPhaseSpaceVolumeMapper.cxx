@@ -2,6 +2,7 @@
 
 #include "vtkCamera.h"
 #include "vtkColorTransferFunction.h"
+#include "vtkFloatArray.h"
 #include "vtkLogger.h"
 #include "vtkMatrix4x4.h"
 #include "vtkObjectFactory.h"
@@ -11,7 +12,6 @@
 #include "vtkPhaseSpaceCoreBridge.h"
 #include "vtkPiecewiseFunction.h"
 #include "vtkPoints.h"
-#include "vtkFloatArray.h"
 #include "vtkRenderer.h"
 #include "vtkTextureObject.h"
 #include "vtkUnstructuredGrid.h"
@@ -139,8 +139,10 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
     }
     in.Initialized = true;
     this->Synchronisation = in.Engine->GetCapabilities().KBufferSynchronisation;
-    vtkLog(INFO, "DarkSheet phase-space mapper on " << in.Engine->GetCapabilities().Renderer
-                   << ", k-buffer synchronisation: " << this->Synchronisation);
+    vtkLog(INFO,
+      "DarkSheet phase-space mapper on "
+        << in.Engine->GetCapabilities().Renderer
+        << ", k-buffer synchronisation: " << this->Synchronisation);
   }
 
   try
@@ -148,7 +150,8 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
     // Geometry: upload only when the input changed.
     if (in.GeometryInput != input || in.GeometryTime < input->GetMTime())
     {
-      vtkPhaseSpaceCoreBridge::UploadGeometry(*in.Engine, input, this->DensityArrayName, in.PointCopy);
+      vtkPhaseSpaceCoreBridge::UploadGeometry(
+        *in.Engine, input, this->DensityArrayName, in.PointCopy);
       in.GeometryInput = input;
       in.GeometryTime = input->GetMTime();
     }
@@ -208,8 +211,8 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
       in.Engine->PollFrameTime(); // the frame just drawn, if the GPU is done with it
       measured = FrameTimingOf(in.Engine->GetLastFrameStats());
     }
-    levels = in.Coarsening.ChooseInteractive(
-      coarseningSettings, window->GetDesiredUpdateRate(), measured);
+    levels =
+      in.Coarsening.ChooseInteractive(coarseningSettings, window->GetDesiredUpdateRate(), measured);
   }
   else
   {
@@ -235,8 +238,7 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   }
   in.OpaqueDepth->CopyFromFrameBuffer(x, y, 0, 0, width, height);
   settings.OpaqueDepthTexture = in.OpaqueDepth->GetHandle();
-  vtkMatrix4x4* viewProjection =
-    camera->GetCompositeProjectionTransformMatrix(aspect, -1.0, 1.0);
+  vtkMatrix4x4* viewProjection = camera->GetCompositeProjectionTransformMatrix(aspect, -1.0, 1.0);
   settings.OpaqueViewProjection = ToGlm(viewProjection);
 
   const bool ok = in.Engine->Render(settings, error);

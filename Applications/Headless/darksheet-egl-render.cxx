@@ -22,18 +22,18 @@
 // "DSCD" uint32 width uint32 height float32 pixel-area (0 for perspective). Progress on
 // stderr; bad input or a missing GL feature: a message and exit code 1 (2 for usage).
 #include "Core/Common/Error.h"
-#include "HeadlessEGLContext.h"
-#include "HostFramebuffer.h"
+#include "Core/ICs/ZeldovichGenerator.h"
+#include "Core/IO/SnapshotIO.h"
 #include "Core/Mesh/LagrangianGrid.h"
-#include "Core/Render/OverflowGridModel.h"
-#include "PhaseSpaceGLEngine.h"
 #include "Core/Mesh/PhaseSpaceMesh.h"
 #include "Core/Render/Camera.h"
 #include "Core/Render/ImageCompare.h"
+#include "Core/Render/OverflowGridModel.h"
 #include "Core/Render/ReferenceRenderer.h"
-#include "Core/IO/SnapshotIO.h"
 #include "Core/Render/TransferFunctionPresets.h"
-#include "Core/ICs/ZeldovichGenerator.h"
+#include "HeadlessEGLContext.h"
+#include "HostFramebuffer.h"
+#include "PhaseSpaceGLEngine.h"
 
 #include <png.h>
 
@@ -76,7 +76,7 @@ struct Options
   int RepeatCheck = 0;
   int Reduction = 0; ///< 0: RenderToImage; >= 1: Render() into a framebuffer (interactive path)
   bool GeometryShader = false; ///< build the tets in the geometry shader, not the set-up pre-pass
-  bool Model = false; ///< with --reference: also the CPU model of the overflow grid
+  bool Model = false;          ///< with --reference: also the CPU model of the overflow grid
 };
 
 [[noreturn]] void Usage(const std::string& message)
@@ -101,7 +101,8 @@ struct Options
 Options Parse(int argc, char* argv[])
 {
   Options o;
-  auto next = [&](int& i) -> std::string {
+  auto next = [&](int& i) -> std::string
+  {
     if (i + 1 >= argc)
     {
       Usage(std::string(argv[i]) + " needs a value");
@@ -111,31 +112,62 @@ Options Parse(int argc, char* argv[])
   for (int i = 1; i < argc; ++i)
   {
     const std::string a = argv[i];
-    if (a == "--snapshot") o.Snapshot = next(i);
-    else if (a == "--output") o.Output = next(i);
-    else if (a == "--column-output") o.ColumnOutput = next(i);
-    else if (a == "--size") { o.Width = std::stoi(next(i)); o.Height = std::stoi(next(i)); }
-    else if (a == "--grid") o.Grid = std::stoi(next(i));
-    else if (a == "--box") o.Box = std::stod(next(i));
-    else if (a == "--seed") o.Seed = std::stoi(next(i));
-    else if (a == "--redshift") o.Redshift = std::stod(next(i));
-    else if (a == "--k") o.K = std::stoi(next(i));
-    else if (a == "--slices") o.Slices = std::stoi(next(i));
-    else if (a == "--preset") o.Preset = next(i);
-    else if (a == "--parallel") o.Parallel = true;
-    else if (a == "--azimuth") o.Azimuth = std::stod(next(i));
-    else if (a == "--elevation") o.Elevation = std::stod(next(i));
-    else if (a == "--distance") o.Distance = std::stod(next(i));
-    else if (a == "--frames") o.Frames = std::stoi(next(i));
-    else if (a == "--reference") o.Reference = true;
-    else if (a == "--lod") o.Lod = std::stod(next(i));
-    else if (a == "--budget-mib") o.BudgetMiB = std::stoi(next(i));
-    else if (a == "--repeat-check") o.RepeatCheck = std::stoi(next(i));
-    else if (a == "--reduction") o.Reduction = std::stoi(next(i));
-    else if (a == "--geometry-shader") o.GeometryShader = true;
-    else if (a == "--model") { o.Model = true; o.Reference = true; }
-    else if (a == "--help" || a == "-h") Usage("GPU rendering through EGL, no display needed");
-    else Usage("unknown option " + a);
+    if (a == "--snapshot")
+      o.Snapshot = next(i);
+    else if (a == "--output")
+      o.Output = next(i);
+    else if (a == "--column-output")
+      o.ColumnOutput = next(i);
+    else if (a == "--size")
+    {
+      o.Width = std::stoi(next(i));
+      o.Height = std::stoi(next(i));
+    }
+    else if (a == "--grid")
+      o.Grid = std::stoi(next(i));
+    else if (a == "--box")
+      o.Box = std::stod(next(i));
+    else if (a == "--seed")
+      o.Seed = std::stoi(next(i));
+    else if (a == "--redshift")
+      o.Redshift = std::stod(next(i));
+    else if (a == "--k")
+      o.K = std::stoi(next(i));
+    else if (a == "--slices")
+      o.Slices = std::stoi(next(i));
+    else if (a == "--preset")
+      o.Preset = next(i);
+    else if (a == "--parallel")
+      o.Parallel = true;
+    else if (a == "--azimuth")
+      o.Azimuth = std::stod(next(i));
+    else if (a == "--elevation")
+      o.Elevation = std::stod(next(i));
+    else if (a == "--distance")
+      o.Distance = std::stod(next(i));
+    else if (a == "--frames")
+      o.Frames = std::stoi(next(i));
+    else if (a == "--reference")
+      o.Reference = true;
+    else if (a == "--lod")
+      o.Lod = std::stod(next(i));
+    else if (a == "--budget-mib")
+      o.BudgetMiB = std::stoi(next(i));
+    else if (a == "--repeat-check")
+      o.RepeatCheck = std::stoi(next(i));
+    else if (a == "--reduction")
+      o.Reduction = std::stoi(next(i));
+    else if (a == "--geometry-shader")
+      o.GeometryShader = true;
+    else if (a == "--model")
+    {
+      o.Model = true;
+      o.Reference = true;
+    }
+    else if (a == "--help" || a == "-h")
+      Usage("GPU rendering through EGL, no display needed");
+    else
+      Usage("unknown option " + a);
   }
   if (o.Width <= 0 || o.Height <= 0 || o.Grid < 2 || o.K < 1 || o.Slices < 1 || o.Frames < 0 ||
     (o.Frames == 0 && !o.Model) || o.Reduction < 0)
@@ -190,7 +222,8 @@ bool WritePNG(const std::string& file, const darksheet::Image& image)
       const glm::vec4& c = image.RGBA[static_cast<std::size_t>(y) * image.Width + x];
       for (int ch = 0; ch < 3; ++ch)
       {
-        row[3 * x + ch] = static_cast<unsigned char>(std::lround(255.0 * std::clamp(c[ch], 0.0f, 1.0f)));
+        row[3 * x + ch] =
+          static_cast<unsigned char>(std::lround(255.0 * std::clamp(c[ch], 0.0f, 1.0f)));
       }
     }
     png_write_row(png, row.data());
@@ -204,8 +237,8 @@ bool WritePNG(const std::string& file, const darksheet::Image& image)
 bool WriteColumn(const std::string& file, const darksheet::Image& image, float pixelArea)
 {
   std::ofstream out(file, std::ios::binary);
-  const std::uint32_t header[3] = { 0x44434453u /* "DSCD" */, static_cast<std::uint32_t>(image.Width),
-    static_cast<std::uint32_t>(image.Height) };
+  const std::uint32_t header[3] = { 0x44434453u /* "DSCD" */,
+    static_cast<std::uint32_t>(image.Width), static_cast<std::uint32_t>(image.Height) };
   out.write(reinterpret_cast<const char*>(header), sizeof(header));
   out.write(reinterpret_cast<const char*>(&pixelArea), sizeof(pixelArea));
   out.write(reinterpret_cast<const char*>(image.ColumnDensity.data()),
@@ -222,8 +255,8 @@ bool WriteColumn(const std::string& file, const darksheet::Image& image, float p
 void PrintImageError(const darksheet::Image& gpu, const darksheet::Image& cpu)
 {
   const darksheet::ColorAgreement e = darksheet::CompareColors(gpu, cpu);
-  std::printf("reference check: PSNR %.1f dB, %.4f of pixels within 1/255\n", e.PSNR,
-    e.FractionWithin1Of255);
+  std::printf(
+    "reference check: PSNR %.1f dB, %.4f of pixels within 1/255\n", e.PSNR, e.FractionWithin1Of255);
 }
 
 double Seconds(std::chrono::steady_clock::time_point since)
@@ -317,7 +350,9 @@ bool CheckAgainstReference(const Options& options, const darksheet::ParticleSet&
       engine.GetMeshBounds(&lo.x, &hi.x);
       darksheet::BoxDepthRange(darksheet::CameraFrame::Make(camera, options.Width, options.Height),
         lo, hi, overflow.HistogramNear, overflow.HistogramFar);
-      reference.PixelEvents = [&](int px, int py, const std::vector<darksheet::DensityEvent>& events) {
+      reference.PixelEvents = [&](
+                                int px, int py, const std::vector<darksheet::DensityEvent>& events)
+      {
         model.RGBA[static_cast<std::size_t>(py) * options.Width + px] =
           glm::vec4(darksheet::CompositeWithOverflowGrid(events, tf, overflow).RGBA);
       };
@@ -331,7 +366,8 @@ bool CheckAgainstReference(const Options& options, const darksheet::ParticleSet&
     {
       const darksheet::ColorAgreement toReference = darksheet::CompareColors(model, cpu);
       std::printf("model check: the CPU model against the reference PSNR %.1f dB (%.4f of "
-                  "pixels within 1/255)", toReference.PSNR, toReference.FractionWithin1Of255);
+                  "pixels within 1/255)",
+        toReference.PSNR, toReference.FractionWithin1Of255);
       if (gpu && (options.Lod > 0.0 || options.Reduction > 1))
       {
         // Coarser tets or fewer rays than the reference's: not the model's events.
@@ -412,7 +448,8 @@ int main(int argc, char* argv[])
   }
   const darksheet::GLCapabilities& caps = engine.GetCapabilities();
   std::cerr << "darksheet-egl-render: " << context.GetPlatformDescription() << ", " << caps.Renderer
-            << ", GL " << caps.Version << ", k-buffer sync: " << caps.KBufferSynchronisation << "\n";
+            << ", GL " << caps.Version << ", k-buffer sync: " << caps.KBufferSynchronisation
+            << "\n";
 
   const double box = particles.BoxSize[0];
   const double meanDensity = particles.ParticleMass * particles.Size() /
@@ -435,7 +472,8 @@ int main(int argc, char* argv[])
   const glm::dvec3 centre(0.5 * box);
   camera.FocalPoint = centre;
   camera.Position = centre +
-    options.Distance * box * glm::dvec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+    options.Distance * box *
+      glm::dvec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
   camera.ViewUp = glm::dvec3(0.0, 0.0, 1.0);
   camera.Parallel = options.Parallel;
   camera.ParallelScale = 0.75 * box;
@@ -483,8 +521,9 @@ int main(int argc, char* argv[])
   {
     return 1;
   }
-  if (options.Reference && !CheckAgainstReference(options, particles, grid, camera, tf, engine,
-                             options.Frames > 0 ? &image : nullptr))
+  if (options.Reference &&
+    !CheckAgainstReference(
+      options, particles, grid, camera, tf, engine, options.Frames > 0 ? &image : nullptr))
   {
     return 1;
   }

@@ -35,8 +35,8 @@ struct GaussLegendreRule
         double current = x;
         for (int degree = 2; degree <= Order; ++degree)
         {
-          const double next = ((2.0 * degree - 1.0) * x * current - (degree - 1.0) * previous) /
-            degree;
+          const double next =
+            ((2.0 * degree - 1.0) * x * current - (degree - 1.0) * previous) / degree;
           previous = current;
           current = next;
         }
@@ -84,8 +84,8 @@ void RequireScaleFactor(double a)
 {
   if (!(a > 0.0) || !std::isfinite(a))
   {
-    throw Error("Cosmology: the scale factor must be positive and finite, got " +
-      std::to_string(a));
+    throw Error(
+      "Cosmology: the scale factor must be positive and finite, got " + std::to_string(a));
   }
 }
 
@@ -188,8 +188,7 @@ EisensteinHuTransfer::EisensteinHuTransfer(
                 "Omega_m = " +
       std::to_string(omegaMatter) + ", Omega_b = " + std::to_string(omegaBaryon));
   }
-  if (!(hubbleParam > 0.0) || !std::isfinite(hubbleParam) || !(tcmb > 0.0) ||
-    !std::isfinite(tcmb))
+  if (!(hubbleParam > 0.0) || !std::isfinite(hubbleParam) || !(tcmb > 0.0) || !std::isfinite(tcmb))
   {
     throw Error("Eisenstein & Hu transfer function: h and T_CMB must be positive, got h = " +
       std::to_string(hubbleParam) + ", T_CMB = " + std::to_string(tcmb));
@@ -248,10 +247,10 @@ EisensteinHuTransfer::EisensteinHuTransfer(
   const double g = y *
     (-6.0 * sqrtOnePlusY +
       (2.0 + 3.0 * y) * std::log((sqrtOnePlusY + 1.0) / (sqrtOnePlusY - 1.0))); // eq. 15
-  this->AlphaB = 2.07 * this->KEquality * this->SoundHorizonMpc * std::pow(1.0 + rDrag, -0.75) *
-    g; // eq. 14
+  this->AlphaB =
+    2.07 * this->KEquality * this->SoundHorizonMpc * std::pow(1.0 + rDrag, -0.75) * g; // eq. 14
 
-  this->BetaNode = 8.41 * std::pow(omhh, 0.435); // eq. 23
+  this->BetaNode = 8.41 * std::pow(omhh, 0.435);                                         // eq. 23
   this->BetaB = 0.5 + fb + (3.0 - 2.0 * fb) * std::sqrt(std::pow(17.2 * omhh, 2) + 1.0); // eq. 24
 }
 
@@ -269,7 +268,7 @@ double EisensteinHuTransfer::operator()(double kHOverMpc) const
     return 1.0;
   }
   const double k = kHOverMpc * this->HubbleParam; // Mpc^-1
-  const double q = k / (13.41 * this->KEquality);  // eq. 10
+  const double q = k / (13.41 * this->KEquality); // eq. 10
   if (this->BaryonFraction == 0.0)
   {
     return Pressureless(q, 1.0, 1.0);

@@ -66,8 +66,7 @@ public:
 
   /// The paper's zero-baryon fit, eq. 29 with alpha_Gamma = 1 (all matter cold dark matter):
   /// the reference the full fit must approach for Omega_b -> 0.
-  static double ZeroBaryon(double kHOverMpc, double omegaMatter, double hubbleParam,
-    double tcmb);
+  static double ZeroBaryon(double kHOverMpc, double omegaMatter, double hubbleParam, double tcmb);
 
   /// Sound horizon at the drag epoch (eq. 6), Mpc (no h).
   double SoundHorizon() const { return this->SoundHorizonMpc; }
@@ -93,8 +92,8 @@ private:
 class LinearPowerSpectrumModel
 {
 public:
-  LinearPowerSpectrumModel(double omegaMatter, double omegaBaryon, double hubbleParam,
-    double tcmb, double spectralIndex, double sigma8);
+  LinearPowerSpectrumModel(double omegaMatter, double omegaBaryon, double hubbleParam, double tcmb,
+    double spectralIndex, double sigma8);
 
   /// P(k) in (kpc/h)^3 for k in h/kpc; P(0) = 0.
   double operator()(double kHOverKpc) const;

@@ -52,11 +52,10 @@ void ValidateZeldovich(const ZeldovichParameters& parameters)
   RequireGridSize(parameters.GridSize, context);
   RequirePositiveFinite(parameters.BoxSize, "the box size", context);
   RequirePositiveFinite(parameters.ScaleFactor, "the scale factor", context);
-  if (!(parameters.ParticleMassOverride >= 0.0) ||
-    !std::isfinite(parameters.ParticleMassOverride))
+  if (!(parameters.ParticleMassOverride >= 0.0) || !std::isfinite(parameters.ParticleMassOverride))
   {
-    throw Error(std::string(context) +
-      ": the particle mass override must be 0 (derive it) or positive");
+    throw Error(
+      std::string(context) + ": the particle mass override must be 0 (derive it) or positive");
   }
 }
 
@@ -86,8 +85,8 @@ void ParallelFor(std::size_t count, const Body& body)
   std::vector<std::thread> workers;
   for (std::size_t begin = 0; begin < count; begin += chunk)
   {
-    workers.emplace_back([&body, begin, chunk, count]()
-      { body(begin, std::min(count, begin + chunk)); });
+    workers.emplace_back(
+      [&body, begin, chunk, count]() { body(begin, std::min(count, begin + chunk)); });
   }
   for (std::thread& worker : workers)
   {
@@ -193,8 +192,8 @@ RealBuffer AllocateReal(std::size_t count)
   auto* pointer = static_cast<double*>(fftw_malloc(sizeof(double) * count));
   if (pointer == nullptr)
   {
-    throw Error("Zel'dovich generator: out of memory for " + std::to_string(count) +
-      " grid values");
+    throw Error(
+      "Zel'dovich generator: out of memory for " + std::to_string(count) + " grid values");
   }
   return RealBuffer(pointer);
 }
@@ -204,8 +203,8 @@ ComplexBuffer AllocateComplex(std::size_t count)
   auto* pointer = static_cast<fftw_complex*>(fftw_malloc(sizeof(fftw_complex) * count));
   if (pointer == nullptr)
   {
-    throw Error("Zel'dovich generator: out of memory for " + std::to_string(count) +
-      " Fourier modes");
+    throw Error(
+      "Zel'dovich generator: out of memory for " + std::to_string(count) + " Fourier modes");
   }
   return ComplexBuffer(pointer);
 }
@@ -285,8 +284,8 @@ void ForEachMode(const FourierGrid& grid, const Visit& visit)
 /// White noise has <|w_k|^2> = N, so the product has <|.|^2> = P/V and the unnormalised c2r
 /// returns delta itself with <|DFT(delta)_k|^2> = N^2 P(k) / V. P depends on |m|^2 only, so
 /// one spectrum evaluation per integer |m|^2 replaces one per mode.
-std::vector<double> AmplitudeTable(const FourierGrid& grid,
-  const LinearPowerSpectrumModel& spectrum)
+std::vector<double> AmplitudeTable(
+  const FourierGrid& grid, const LinearPowerSpectrumModel& spectrum)
 {
   const std::size_t half = std::size_t(grid.N) / 2;
   std::vector<double> table(3 * half * half + 1, 0.0);
@@ -330,16 +329,15 @@ ComplexBuffer DensityModes(const FourierGrid& grid, const LinearPowerSpectrumMod
 }
 
 /// psi_axis(k) = i k_axis / k^2 delta(k), so that delta = -div psi.
-void DisplacementModes(const FourierGrid& grid, const fftw_complex* density, int axis,
-  fftw_complex* displacement)
+void DisplacementModes(
+  const FourierGrid& grid, const fftw_complex* density, int axis, fftw_complex* displacement)
 {
   const double kf = grid.FundamentalMode();
   ForEachMode(grid,
     [&grid, density, axis, displacement, kf](
       std::size_t index, std::size_t i, std::size_t j, std::size_t k)
     {
-      const long long m[3] = { grid.WaveNumber(i), grid.WaveNumber(j),
-        static_cast<long long>(k) };
+      const long long m[3] = { grid.WaveNumber(i), grid.WaveNumber(j), static_cast<long long>(k) };
       const long long m2 = m[0] * m[0] + m[1] * m[1] + m[2] * m[2];
       // The density is already zero at k = 0 and on the Nyquist planes.
       const double scale = m2 == 0 ? 0.0 : m[axis] / (kf * static_cast<double>(m2));
@@ -396,8 +394,8 @@ void InitialiseLagrangianGrid(ParticleSet& particles, int n, double boxSize)
 }
 
 /// Sets component axis of positions (q + growth * psi) and velocities (velocityFactor * psi).
-void ApplyDisplacement(ParticleSet& particles, const FourierGrid& grid, const double* psi,
-  int axis, double growth, double velocityFactor)
+void ApplyDisplacement(ParticleSet& particles, const FourierGrid& grid, const double* psi, int axis,
+  double growth, double velocityFactor)
 {
   const int n = grid.N;
   const double spacing = grid.BoxSize / n;
@@ -428,8 +426,7 @@ std::string Describe(const ZeldovichParameters& p)
   text << "Zel'dovich approximation, n=" << p.GridSize << ", seed=" << p.Seed
        << ", box=" << p.BoxSize << " kpc/h, a=" << p.ScaleFactor << ", sigma8=" << p.Sigma8
        << ", ns=" << p.SpectralIndex << ", Omega_m=" << p.OmegaMatter
-       << ", Omega_b=" << p.OmegaBaryon << ", h=" << p.HubbleParam
-       << ", Eisenstein & Hu 1998 P(k)";
+       << ", Omega_b=" << p.OmegaBaryon << ", h=" << p.HubbleParam << ", Eisenstein & Hu 1998 P(k)";
   return text.str();
 }
 
@@ -684,8 +681,8 @@ double PancakeMeanDensity(double x0, double x1, double amplitude, double boxSize
   const double shift = boxSize * std::floor(x0 / boxSize);
   const double phase0 = TwoPi * (x0 - shift) / boxSize;
   const double phase1 = TwoPi * (x1 - shift) / boxSize;
-  const double lagrangianMeasure = SignedRootSum(phase1, amplitude) -
-    SignedRootSum(phase0, amplitude);
+  const double lagrangianMeasure =
+    SignedRootSum(phase1, amplitude) - SignedRootSum(phase0, amplitude);
   return lagrangianMeasure / (phase1 - phase0);
 }
 

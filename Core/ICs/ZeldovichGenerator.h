@@ -19,16 +19,16 @@ namespace darksheet
 
 struct ZeldovichParameters
 {
-  int GridSize = 64;              ///< n: n^3 particles on the Lagrangian grid, 2 <= n <= 4096
-  double BoxSize = 100000.0;      ///< comoving box edge, kpc/h (GADGET code units)
+  int GridSize = 64;         ///< n: n^3 particles on the Lagrangian grid, 2 <= n <= 4096
+  double BoxSize = 100000.0; ///< comoving box edge, kpc/h (GADGET code units)
   std::uint64_t Seed = 42;
-  double ScaleFactor = 1.0;       ///< a = 1/(1+z) of the output
-  double Sigma8 = 0.8;            ///< at z = 0, top-hat of radius 8 Mpc/h
-  double SpectralIndex = 0.96;    ///< n_s
-  double OmegaMatter = 0.3;       ///< flat: Omega_Lambda = 1 - Omega_m; 0 < Omega_m <= 1
-  double OmegaBaryon = 0.045;     ///< enters the Eisenstein & Hu transfer function only
-  double HubbleParam = 0.7;       ///< little h
-  double TCMB = 2.7255;           ///< K, for the Eisenstein & Hu fit
+  double ScaleFactor = 1.0;          ///< a = 1/(1+z) of the output
+  double Sigma8 = 0.8;               ///< at z = 0, top-hat of radius 8 Mpc/h
+  double SpectralIndex = 0.96;       ///< n_s
+  double OmegaMatter = 0.3;          ///< flat: Omega_Lambda = 1 - Omega_m; 0 < Omega_m <= 1
+  double OmegaBaryon = 0.045;        ///< enters the Eisenstein & Hu transfer function only
+  double HubbleParam = 0.7;          ///< little h
+  double TCMB = 2.7255;              ///< K, for the Eisenstein & Hu fit
   double ParticleMassOverride = 0.0; ///< 0: from Omega_m * rho_crit * box^3 / n^3
 };
 
@@ -53,8 +53,8 @@ struct PancakeParameters
   double Amplitude = 2.0;    ///< A above, any finite value (-A: the same pancake shifted L/2)
   double ParticleMass = 1.0; ///< code mass units
   double ScaleFactor = 1.0;
-  double OmegaMatter = 0.3;  ///< for the velocities only (and ParticleSet::Cosmo)
-  double HubbleParam = 0.7;  ///< for ParticleSet::Cosmo only: velocities in km/s need no h
+  double OmegaMatter = 0.3; ///< for the velocities only (and ParticleSet::Cosmo)
+  double HubbleParam = 0.7; ///< for ParticleSet::Cosmo only: velocities in km/s need no h
 };
 
 ParticleSet GeneratePancake(const PancakeParameters& parameters);

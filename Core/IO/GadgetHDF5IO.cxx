@@ -130,13 +130,13 @@ Handle OpenGroupIfPresent(hid_t file, const char* name)
 
 /// All values of a numeric attribute, converted to `memoryType` by HDF5.
 template <typename T>
-std::vector<T> ReadNumericAttribute(hid_t object, const char* name, hid_t memoryType,
-                                    const std::string& path)
+std::vector<T> ReadNumericAttribute(
+  hid_t object, const char* name, hid_t memoryType, const std::string& path)
 {
-  const Handle attribute = Checked(H5Aopen(object, name, H5P_DEFAULT), H5Aclose, path,
-                                   "opening attribute " + std::string(name));
-  const Handle space = Checked(H5Aget_space(attribute.Get()), H5Sclose, path,
-                               "reading attribute " + std::string(name));
+  const Handle attribute = Checked(
+    H5Aopen(object, name, H5P_DEFAULT), H5Aclose, path, "opening attribute " + std::string(name));
+  const Handle space = Checked(
+    H5Aget_space(attribute.Get()), H5Sclose, path, "reading attribute " + std::string(name));
   const Handle type =
     Checked(H5Aget_type(attribute.Get()), H5Tclose, path, "reading attribute " + std::string(name));
   const H5T_class_t typeClass = H5Tget_class(type.Get());
@@ -147,7 +147,7 @@ std::vector<T> ReadNumericAttribute(hid_t object, const char* name, hid_t memory
   }
   std::vector<T> values(static_cast<std::size_t>(count));
   CheckStatus(H5Aread(attribute.Get(), memoryType, values.data()), path,
-              "reading attribute " + std::string(name));
+    "reading attribute " + std::string(name));
   return values;
 }
 
@@ -172,8 +172,8 @@ std::optional<double> ReadOptionalDouble(hid_t object, const char* name, const s
 
 /// Exactly six per-type values of an attribute such as NumPart_ThisFile or MassTable.
 template <typename T>
-std::vector<T> ReadPerType(hid_t header, const char* name, hid_t memoryType,
-                           const std::string& path)
+std::vector<T> ReadPerType(
+  hid_t header, const char* name, hid_t memoryType, const std::string& path)
 {
   if (!HasAttribute(header, name))
   {
@@ -183,7 +183,7 @@ std::vector<T> ReadPerType(hid_t header, const char* name, hid_t memoryType,
   if (values.size() < GadgetNumTypes)
   {
     throw Error(path + ": /Header attribute " + name + " has " + std::to_string(values.size()) +
-                " values, expected 6 (one per particle type)");
+      " values, expected 6 (one per particle type)");
   }
   values.resize(GadgetNumTypes);
   return values;
@@ -245,8 +245,8 @@ DatasetInfo InspectDataset(hid_t dataset, const std::string& where, const std::s
   info.Rank = H5Sget_simple_extent_ndims(space.Get());
   if (info.Rank < 1 || info.Rank > 2)
   {
-    throw Error(path + ": dataset " + where + " has rank " + std::to_string(info.Rank) +
-                ", expected 1 or 2");
+    throw Error(
+      path + ": dataset " + where + " has rank " + std::to_string(info.Rank) + ", expected 1 or 2");
   }
   H5Sget_simple_extent_dims(space.Get(), info.Dims, nullptr);
   info.TypeClass = H5Tget_class(type.Get());
@@ -270,7 +270,7 @@ std::string ShapeText(const DatasetInfo& info)
 
 /// Opens `group/name` and checks that it holds `count` rows of `components` values.
 Handle OpenParticleDataset(hid_t group, const std::string& groupName, const char* name,
-                           std::uint64_t count, int components, const std::string& path)
+  std::uint64_t count, int components, const std::string& path)
 {
   const std::string where = groupName + "/" + name;
   if (!HasLink(group, name))
@@ -281,21 +281,20 @@ Handle OpenParticleDataset(hid_t group, const std::string& groupName, const char
   const DatasetInfo info = InspectDataset(dataset.Get(), where, path);
   const bool shapeMatches = info.Dims[0] == count &&
     ((components == 1 && (info.Rank == 1 || info.Dims[1] == 1)) ||
-     (components > 1 && info.Rank == 2 && info.Dims[1] == hsize_t(components)));
+      (components > 1 && info.Rank == 2 && info.Dims[1] == hsize_t(components)));
   if (!shapeMatches)
   {
     throw Error(path + ": dataset " + where + " has shape " + ShapeText(info) + ", header says " +
-                std::to_string(count) + " particles of " + std::to_string(components) +
-                " value(s)");
+      std::to_string(count) + " particles of " + std::to_string(components) + " value(s)");
   }
   return dataset;
 }
 
-void ReadWholeDataset(hid_t dataset, hid_t memoryType, void* out, const std::string& where,
-                      const std::string& path)
+void ReadWholeDataset(
+  hid_t dataset, hid_t memoryType, void* out, const std::string& where, const std::string& path)
 {
   CheckStatus(H5Dread(dataset, memoryType, H5S_ALL, H5S_ALL, H5P_DEFAULT, out), path,
-              "reading dataset " + where + " (truncated or corrupt file?)");
+    "reading dataset " + where + " (truncated or corrupt file?)");
 }
 
 // ---------------------------------------------------------------------------------------
@@ -336,7 +335,7 @@ Handle OpenHDF5File(const std::string& path)
 
 /// The first of the attributes `names` found on any of `objects`.
 std::optional<double> FindDouble(std::initializer_list<hid_t> objects,
-                                 std::initializer_list<const char*> names, const std::string& path)
+  std::initializer_list<const char*> names, const std::string& path)
 {
   for (hid_t object : objects)
   {
@@ -473,18 +472,18 @@ void CheckParticleDatasets(hid_t file, const HDF5FilePlan& plan, int particleTyp
   if (!HasLink(file, groupName.c_str()))
   {
     throw Error(plan.Path + ": header says " + std::to_string(plan.Count) + " particles of " +
-                detail::TypeName(particleType) + " but the file has no group " + groupName);
+      detail::TypeName(particleType) + " but the file has no group " + groupName);
   }
-  const Handle group = Checked(H5Gopen2(file, groupName.c_str(), H5P_DEFAULT), H5Gclose, plan.Path,
-                               "opening " + groupName);
+  const Handle group = Checked(
+    H5Gopen2(file, groupName.c_str(), H5P_DEFAULT), H5Gclose, plan.Path, "opening " + groupName);
   const Handle coordinates =
     OpenParticleDataset(group.Get(), groupName, "Coordinates", plan.Count, 3, plan.Path);
   const hsize_t storage = H5Dget_storage_size(coordinates.Get());
   if (storage == 0 || plan.Count * 12 / 64 > storage)
   {
     throw Error(plan.Path + ": dataset " + groupName + "/Coordinates stores only " +
-                std::to_string(storage) + " bytes for " + std::to_string(plan.Count) +
-                " particles (truncated or corrupt file)");
+      std::to_string(storage) + " bytes for " + std::to_string(plan.Count) +
+      " particles (truncated or corrupt file)");
   }
   OpenParticleDataset(group.Get(), groupName, "Velocities", plan.Count, 3, plan.Path);
   OpenParticleDataset(group.Get(), groupName, "ParticleIDs", plan.Count, 1, plan.Path);
@@ -495,8 +494,8 @@ void CheckParticleDatasets(hid_t file, const HDF5FilePlan& plan, int particleTyp
 }
 
 /// One file's header; with `checkDatasets` also its particle datasets of the type.
-HDF5FilePlan PlanFile(const std::string& path, int particleType, bool needMasses,
-                      bool checkDatasets = true)
+HDF5FilePlan PlanFile(
+  const std::string& path, int particleType, bool needMasses, bool checkDatasets = true)
 {
   HDF5FilePlan plan;
   plan.Path = path;
@@ -523,21 +522,21 @@ double VelocityFactor(hid_t velocities, const HDF5Header& header, const std::str
 }
 
 void ReadFileParticles(const HDF5FilePlan& plan, int particleType, bool readMasses,
-                       std::size_t offset, ParticleSet& particles)
+  std::size_t offset, ParticleSet& particles)
 {
   const Handle file = OpenHDF5File(plan.Path);
   const std::string groupName = GroupName(particleType);
   const Handle group = Checked(H5Gopen2(file.Get(), groupName.c_str(), H5P_DEFAULT), H5Gclose,
-                               plan.Path, "opening " + groupName);
+    plan.Path, "opening " + groupName);
   const auto open = [&](const char* name, int components)
   { return OpenParticleDataset(group.Get(), groupName, name, plan.Count, components, plan.Path); };
 
   const Handle coordinates = open("Coordinates", 3);
   ReadWholeDataset(coordinates.Get(), H5T_NATIVE_FLOAT, &particles.Positions[offset][0],
-                   groupName + "/Coordinates", plan.Path);
+    groupName + "/Coordinates", plan.Path);
   const Handle velocities = open("Velocities", 3);
   ReadWholeDataset(velocities.Get(), H5T_NATIVE_FLOAT, &particles.Velocities[offset][0],
-                   groupName + "/Velocities", plan.Path);
+    groupName + "/Velocities", plan.Path);
   const double factor = VelocityFactor(velocities.Get(), plan.Header, plan.Path);
   for (std::uint64_t i = 0; i < plan.Count; ++i)
   {
@@ -545,13 +544,13 @@ void ReadFileParticles(const HDF5FilePlan& plan, int particleType, bool readMass
     v = glm::vec3(float(v.x * factor), float(v.y * factor), float(v.z * factor));
   }
   const Handle ids = open("ParticleIDs", 1);
-  ReadWholeDataset(ids.Get(), H5T_NATIVE_UINT64, &particles.IDs[offset], groupName + "/ParticleIDs",
-                   plan.Path);
+  ReadWholeDataset(
+    ids.Get(), H5T_NATIVE_UINT64, &particles.IDs[offset], groupName + "/ParticleIDs", plan.Path);
   if (readMasses)
   {
     const Handle masses = open("Masses", 1);
-    ReadWholeDataset(masses.Get(), H5T_NATIVE_FLOAT, &particles.Masses[offset],
-                     groupName + "/Masses", plan.Path);
+    ReadWholeDataset(
+      masses.Get(), H5T_NATIVE_FLOAT, &particles.Masses[offset], groupName + "/Masses", plan.Path);
   }
 }
 
@@ -567,7 +566,7 @@ std::vector<HDF5FilePlan> PlanAllFiles(const std::string& anyPath, int particleT
     if (!detail::IsRegularFile(path))
     {
       throw Error(anyPath + ": header says the snapshot has " + std::to_string(numFiles) +
-                  " files, but " + path + " does not exist");
+        " files, but " + path + " does not exist");
     }
     plans.push_back(PlanFile(path, particleType, needMasses));
   }
@@ -587,8 +586,8 @@ std::uint64_t CheckPlans(const std::vector<HDF5FilePlan>& plans, int particleTyp
   if (sum != expected)
   {
     throw Error(path + ": the " + std::to_string(plans.size()) + " file(s) hold " +
-                std::to_string(sum) + " particles of " + detail::TypeName(particleType) +
-                ", header NumPart_Total says " + std::to_string(expected));
+      std::to_string(sum) + " particles of " + detail::TypeName(particleType) +
+      ", header NumPart_Total says " + std::to_string(expected));
   }
   return sum;
 }
@@ -613,8 +612,7 @@ HDF5FilePlan PlanSnapshotHeader(const std::string& anyPath, int particleType)
   if (!detail::IsRegularFile(first))
   {
     throw Error(anyPath + ": header says the snapshot has " +
-                std::to_string(given.Header.NumFiles) + " files, but " + first +
-                " does not exist");
+      std::to_string(given.Header.NumFiles) + " files, but " + first + " does not exist");
   }
   return PlanFile(first, particleType, false, false);
 }
@@ -636,16 +634,16 @@ void SetHeaderFields(ParticleSet& particles, const HDF5Header& header, int parti
 // Writing
 
 void WriteAttribute(hid_t object, const char* name, hid_t fileType, hid_t memoryType,
-                    const void* values, hsize_t count, bool scalar, const std::string& path)
+  const void* values, hsize_t count, bool scalar, const std::string& path)
 {
   const Handle space =
     Checked(scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &count, nullptr), H5Sclose, path,
-            "creating attribute " + std::string(name));
+      "creating attribute " + std::string(name));
   const Handle attribute =
     Checked(H5Acreate2(object, name, fileType, space.Get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
-            path, "creating attribute " + std::string(name));
-  CheckStatus(H5Awrite(attribute.Get(), memoryType, values), path,
-              "writing attribute " + std::string(name));
+      path, "creating attribute " + std::string(name));
+  CheckStatus(
+    H5Awrite(attribute.Get(), memoryType, values), path, "writing attribute " + std::string(name));
 }
 
 void WriteDoubleAttribute(hid_t object, const char* name, double value, const std::string& path)
@@ -653,8 +651,8 @@ void WriteDoubleAttribute(hid_t object, const char* name, double value, const st
   WriteAttribute(object, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &value, 1, true, path);
 }
 
-void WriteOptionalDoubleAttribute(hid_t object, const char* name, double value,
-                                  const std::string& path)
+void WriteOptionalDoubleAttribute(
+  hid_t object, const char* name, double value, const std::string& path)
 {
   if (!std::isnan(value))
   {
@@ -662,11 +660,11 @@ void WriteOptionalDoubleAttribute(hid_t object, const char* name, double value,
   }
 }
 
-void WriteHeader(hid_t file, const ParticleSet& particles, int particleType,
-                 const std::string& path)
+void WriteHeader(
+  hid_t file, const ParticleSet& particles, int particleType, const std::string& path)
 {
   const Handle header = Checked(H5Gcreate2(file, "Header", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                                H5Gclose, path, "creating /Header");
+    H5Gclose, path, "creating /Header");
   std::uint64_t numPart[GadgetNumTypes] = {};
   numPart[particleType] = particles.Size();
   double massTable[GadgetNumTypes] = {};
@@ -679,11 +677,11 @@ void WriteHeader(hid_t file, const ParticleSet& particles, int particleType,
   WriteDoubleAttribute(h, "Redshift", particles.Redshift, path);
   const bool cubic =
     particles.BoxSize[0] == particles.BoxSize[1] && particles.BoxSize[0] == particles.BoxSize[2];
-  WriteAttribute(h, "BoxSize", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, particles.BoxSize, cubic ? 1 : 3,
-                 cubic, path);
+  WriteAttribute(
+    h, "BoxSize", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, particles.BoxSize, cubic ? 1 : 3, cubic, path);
   const std::int32_t numFiles = 1;
-  WriteAttribute(h, "NumFilesPerSnapshot", H5T_STD_I32LE, H5T_NATIVE_INT32, &numFiles, 1, true,
-                 path);
+  WriteAttribute(
+    h, "NumFilesPerSnapshot", H5T_STD_I32LE, H5T_NATIVE_INT32, &numFiles, 1, true, path);
   WriteOptionalDoubleAttribute(h, "Omega0", particles.Cosmo.OmegaMatter, path);
   WriteOptionalDoubleAttribute(h, "OmegaLambda", particles.Cosmo.OmegaLambda, path);
   WriteOptionalDoubleAttribute(h, "HubbleParam", particles.Cosmo.HubbleParam, path);
@@ -693,7 +691,7 @@ void WriteParameters(hid_t file, const ParticleSet& particles, const std::string
 {
   const Handle parameters =
     Checked(H5Gcreate2(file, "Parameters", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, path,
-            "creating /Parameters");
+      "creating /Parameters");
   const hid_t p = parameters.Get();
   WriteDoubleAttribute(p, "UnitLength_in_cm", particles.CodeUnits.LengthInCm, path);
   WriteDoubleAttribute(p, "UnitMass_in_g", particles.CodeUnits.MassInG, path);
@@ -722,36 +720,35 @@ void WriteScalingAttributes(hid_t dataset, const DatasetScaling& s, const std::s
 }
 
 void WriteDataset(hid_t group, const char* name, hid_t fileType, hid_t memoryType, const void* data,
-                  hsize_t rows, hsize_t columns, const DatasetScaling* scaling,
-                  const std::string& path)
+  hsize_t rows, hsize_t columns, const DatasetScaling* scaling, const std::string& path)
 {
   const hsize_t dims[2] = { rows, columns };
   const Handle space = Checked(H5Screate_simple(columns > 1 ? 2 : 1, dims, nullptr), H5Sclose, path,
-                               "creating dataset " + std::string(name));
+    "creating dataset " + std::string(name));
   const Handle dataset =
     Checked(H5Dcreate2(group, name, fileType, space.Get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-            H5Dclose, path, "creating dataset " + std::string(name));
+      H5Dclose, path, "creating dataset " + std::string(name));
   CheckStatus(H5Dwrite(dataset.Get(), memoryType, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), path,
-              "writing dataset " + std::string(name));
+    "writing dataset " + std::string(name));
   if (scaling)
   {
     WriteScalingAttributes(dataset.Get(), *scaling, path);
   }
 }
 
-void WriteParticles(hid_t file, const ParticleSet& particles, int particleType,
-                    const std::string& path)
+void WriteParticles(
+  hid_t file, const ParticleSet& particles, int particleType, const std::string& path)
 {
   const std::string groupName = GroupName(particleType);
   const Handle group =
     Checked(H5Gcreate2(file, groupName.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
-            path, "creating " + groupName);
+      path, "creating " + groupName);
   const hid_t g = group.Get();
   const hsize_t n = particles.Size();
   const Units& units = particles.CodeUnits;
   const DatasetScaling positionScaling{ units.LengthInCm, 1.0, -1.0, 1.0, 0.0, 0.0 };
   WriteDataset(g, "Coordinates", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, particles.Positions.data(), n, 3,
-               &positionScaling, path);
+    &positionScaling, path);
 
   const double inverseSqrtA = 1.0 / std::sqrt(particles.ScaleFactor);
   std::vector<glm::vec3> u(particles.Velocities.size());
@@ -762,17 +759,17 @@ void WriteParticles(hid_t file, const ParticleSet& particles, int particleType,
       glm::vec3(float(v.x * inverseSqrtA), float(v.y * inverseSqrtA), float(v.z * inverseSqrtA));
   }
   const DatasetScaling velocityScaling{ units.VelocityInCmPerS, 0.5, 0.0, 0.0, 0.0, 1.0 };
-  WriteDataset(g, "Velocities", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, u.data(), n, 3, &velocityScaling,
-               path);
+  WriteDataset(
+    g, "Velocities", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, u.data(), n, 3, &velocityScaling, path);
 
   const bool ids32 = detail::AllIDsFit32Bits(particles.IDs);
   WriteDataset(g, "ParticleIDs", ids32 ? H5T_STD_U32LE : H5T_STD_U64LE, H5T_NATIVE_UINT64,
-               particles.IDs.data(), n, 1, nullptr, path);
+    particles.IDs.data(), n, 1, nullptr, path);
   if (!particles.Masses.empty())
   {
     const DatasetScaling massScaling{ units.MassInG, 0.0, -1.0, 0.0, 1.0, 0.0 };
     WriteDataset(g, "Masses", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, particles.Masses.data(), n, 1,
-                 &massScaling, path);
+      &massScaling, path);
   }
 }
 
@@ -847,7 +844,7 @@ void WriteGadgetHDF5(const std::string& path, const ParticleSet& particles, int 
   try
   {
     const Handle file = Checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
-                                H5Fclose, path, "creating the file");
+      H5Fclose, path, "creating the file");
     WriteHeader(file.Get(), particles, particleType, path);
     WriteParameters(file.Get(), particles, path);
     if (particles.Size() > 0)

@@ -32,7 +32,7 @@ inline void CheckParticleType(int particleType, const std::string& path)
   if (particleType < 0 || particleType >= GadgetNumTypes)
   {
     throw Error(path + ": particle type " + std::to_string(particleType) +
-                " is outside the GADGET range 0..5");
+      " is outside the GADGET range 0..5");
   }
 }
 
@@ -85,7 +85,7 @@ inline MultiFileName SplitMultiFileName(const std::string& path)
   const std::size_t dot = withoutSuffix.find_last_of('.');
   const std::size_t slash = withoutSuffix.find_last_of('/');
   if (dot == std::string::npos || dot + 1 == withoutSuffix.size() ||
-      (slash != std::string::npos && slash > dot))
+    (slash != std::string::npos && slash > dot))
   {
     return name;
   }
@@ -112,7 +112,7 @@ inline std::string SnapshotFilePath(const std::string& anyFile, int index, int n
   if (!name.HasIndex)
   {
     throw Error(anyFile + ": header says the snapshot has " + std::to_string(numFiles) +
-                " files, but the name does not end in a file number (\".0\", \".0.hdf5\")");
+      " files, but the name does not end in a file number (\".0\", \".0.hdf5\")");
   }
   return name.Stem + "." + std::to_string(index) + name.Suffix;
 }
@@ -129,8 +129,8 @@ inline std::string ResolveFirstSnapshotFile(const std::string& path)
   const std::string suffix = HDF5SuffixOf(path);
   if (!suffix.empty())
   {
-    candidates.insert(candidates.begin(),
-                      path.substr(0, path.size() - suffix.size()) + ".0" + suffix);
+    candidates.insert(
+      candidates.begin(), path.substr(0, path.size() - suffix.size()) + ".0" + suffix);
   }
   for (const std::string& candidate : candidates)
   {
@@ -150,8 +150,7 @@ inline std::string ResolveFirstSnapshotFile(const std::string& path)
 /// A readable name for a unit given in cgs: the usual GADGET/SWIFT choices by name, anything
 /// else as "<value> <cgs unit>". `perH` appends "/h" (GADGET's units carry h, SWIFT's not).
 inline std::string UnitName(double valueInCgs, const char* cgsName,
-                            const std::vector<std::pair<double, std::string>>& knownUnits,
-                            bool perH)
+  const std::vector<std::pair<double, std::string>>& knownUnits, bool perH)
 {
   for (const auto& known : knownUnits)
   {
@@ -172,9 +171,8 @@ inline Units MakeUnits(double lengthInCm, double massInG, double velocityInCmPer
   units.LengthInCm = lengthInCm;
   units.MassInG = massInG;
   units.VelocityInCmPerS = velocityInCmPerS;
-  units.LengthName =
-    UnitName(lengthInCm, "cm",
-             { { 3.085678e18, "pc" }, { 3.085678e21, "kpc" }, { 3.085678e24, "Mpc" } }, perH);
+  units.LengthName = UnitName(lengthInCm, "cm",
+    { { 3.085678e18, "pc" }, { 3.085678e21, "kpc" }, { 3.085678e24, "Mpc" } }, perH);
   units.MassName =
     UnitName(massInG, "g", { { 1.989e33, "Msun" }, { 1.989e43, "1e10 Msun" } }, perH);
   units.VelocityName = UnitName(velocityInCmPerS, "cm/s", { { 1e5, "km/s" } }, false);
@@ -190,7 +188,7 @@ inline void FinishParticleSet(ParticleSet& particles, const std::string& path)
     if (!std::isfinite(particles.BoxSize[axis]) || particles.BoxSize[axis] < 0.0)
     {
       throw Error(path + ": header BoxSize " + std::to_string(particles.BoxSize[axis]) +
-                  " is not a finite non-negative length");
+        " is not a finite non-negative length");
     }
   }
   const std::size_t count = particles.Positions.size();
@@ -203,12 +201,12 @@ inline void FinishParticleSet(ParticleSet& particles, const std::string& path)
       if (!std::isfinite(position[axis]))
       {
         throw Error(path + ": particle ID " + std::to_string(particles.IDs[i]) +
-                    " has a non-finite position");
+          " has a non-finite position");
       }
       if (!std::isfinite(velocity[axis]))
       {
         throw Error(path + ": particle ID " + std::to_string(particles.IDs[i]) +
-                    " has a non-finite velocity");
+          " has a non-finite velocity");
       }
       const float box = static_cast<float>(particles.BoxSize[axis]);
       // GADGET wraps its output already; this only catches writers that do not (or a
@@ -228,7 +226,7 @@ inline void FinishParticleSet(ParticleSet& particles, const std::string& path)
       if (!std::isfinite(particles.Masses[i]) || particles.Masses[i] < 0.0f)
       {
         throw Error(path + ": particle ID " + std::to_string(particles.IDs[i]) +
-                    " has a non-finite or negative mass");
+          " has a non-finite or negative mass");
       }
       sum += particles.Masses[i];
     }
@@ -242,7 +240,7 @@ inline void CheckScaleFactor(double scaleFactor, const std::string& path)
   if (!std::isfinite(scaleFactor) || scaleFactor <= 0.0)
   {
     throw Error(path + ": header Time (scale factor a) is " + std::to_string(scaleFactor) +
-                "; a cosmological snapshot needs a > 0");
+      "; a cosmological snapshot needs a > 0");
   }
 }
 
@@ -259,23 +257,23 @@ inline bool AllIDsFit32Bits(const std::vector<std::uint64_t>& ids)
   return true;
 }
 
-inline void CheckWritableParticleSet(const ParticleSet& particles, int particleType,
-                                     const std::string& path)
+inline void CheckWritableParticleSet(
+  const ParticleSet& particles, int particleType, const std::string& path)
 {
   CheckParticleType(particleType, path);
   const std::size_t count = particles.Positions.size();
   if (particles.Velocities.size() != count || particles.IDs.size() != count ||
-      (!particles.Masses.empty() && particles.Masses.size() != count))
+    (!particles.Masses.empty() && particles.Masses.size() != count))
   {
     throw Error(path + ": cannot write particles with " + std::to_string(count) +
-                " positions but " + std::to_string(particles.Velocities.size()) + " velocities, " +
-                std::to_string(particles.IDs.size()) + " IDs and " +
-                std::to_string(particles.Masses.size()) + " masses");
+      " positions but " + std::to_string(particles.Velocities.size()) + " velocities, " +
+      std::to_string(particles.IDs.size()) + " IDs and " + std::to_string(particles.Masses.size()) +
+      " masses");
   }
   if (!std::isfinite(particles.ScaleFactor) || particles.ScaleFactor <= 0.0)
   {
     throw Error(path + ": cannot write a snapshot with scale factor " +
-                std::to_string(particles.ScaleFactor) + " (need a > 0 for u = v/sqrt(a))");
+      std::to_string(particles.ScaleFactor) + " (need a > 0 for u = v/sqrt(a))");
   }
 }
 

@@ -108,15 +108,14 @@ public:
     if (offset > this->FileSize || bytes > this->FileSize - offset)
     {
       throw Error(this->Path + ": file is truncated: need bytes " + std::to_string(offset) + ".." +
-                  std::to_string(offset + bytes) + " of a " + std::to_string(this->FileSize) +
-                  "-byte file");
+        std::to_string(offset + bytes) + " of a " + std::to_string(this->FileSize) + "-byte file");
     }
     if (bytes == 0)
     {
       return;
     }
     if (fseeko(this->Handle, static_cast<off_t>(offset), SEEK_SET) != 0 ||
-        std::fread(buffer, 1, bytes, this->Handle) != bytes)
+      std::fread(buffer, 1, bytes, this->Handle) != bytes)
     {
       throw Error(this->Path + ": read error at byte " + std::to_string(offset));
     }
@@ -166,7 +165,7 @@ Record ReadRecordAt(const InputFile& file, std::uint64_t offset, bool swap)
   if (offset + 4 > file.Size())
   {
     throw Error(file.Name() + ": file is truncated: record marker expected at byte " +
-                std::to_string(offset) + " of a " + std::to_string(file.Size()) + "-byte file");
+      std::to_string(offset) + " of a " + std::to_string(file.Size()) + "-byte file");
   }
   std::uint32_t begin = 0;
   file.ReadAt(offset, &begin, 4);
@@ -178,8 +177,8 @@ Record ReadRecordAt(const InputFile& file, std::uint64_t offset, bool swap)
   if (record.End() > file.Size())
   {
     throw Error(file.Name() + ": file is truncated: record at byte " + std::to_string(offset) +
-                " holds " + std::to_string(begin) + " bytes but the file has only " +
-                std::to_string(file.Size()) + " bytes (or corrupt record marker)");
+      " holds " + std::to_string(begin) + " bytes but the file has only " +
+      std::to_string(file.Size()) + " bytes (or corrupt record marker)");
   }
   std::uint32_t end = 0;
   file.ReadAt(record.PayloadOffset + record.Size, &end, 4);
@@ -187,8 +186,7 @@ Record ReadRecordAt(const InputFile& file, std::uint64_t offset, bool swap)
   if (end != begin)
   {
     throw Error(file.Name() + ": corrupt record marker: record at byte " + std::to_string(offset) +
-                " begins with size " + std::to_string(begin) + " but ends with " +
-                std::to_string(end));
+      " begins with size " + std::to_string(begin) + " but ends with " + std::to_string(end));
   }
   return record;
 }
@@ -239,7 +237,7 @@ std::uint64_t CheckedCount(std::int64_t count, const char* field, int type, cons
   if (count < 0)
   {
     throw Error(path + ": header " + field + "[" + std::to_string(type) + "] is negative (" +
-                std::to_string(count) + ")");
+      std::to_string(count) + ")");
   }
   return static_cast<std::uint64_t>(count);
 }
@@ -290,7 +288,7 @@ LegacyHeader ReadHeader(const InputFile& file, const Record& record, bool swap)
   if (record.Size != Gadget2HeaderBytes && record.Size != Gadget4HeaderBytes)
   {
     throw Error(file.Name() + ": header block HEAD has " + std::to_string(record.Size) +
-                " bytes, expected 256 (GADGET-2 header) or 192 (GADGET-4 header)");
+      " bytes, expected 256 (GADGET-2 header) or 192 (GADGET-4 header)");
   }
   std::vector<unsigned char> bytes(record.Size);
   file.ReadAt(record.PayloadOffset, bytes.data(), record.Size);
@@ -316,8 +314,8 @@ void CheckCountsFitFile(const InputFile& file, const LegacyHeader& header)
     if (header.NumPartThisFile[t] > file.Size() / 12)
     {
       throw Error(file.Name() + ": header says " + std::to_string(header.NumPartThisFile[t]) +
-                  " particles of " + detail::TypeName(t) + " but the file has only " +
-                  std::to_string(file.Size()) + " bytes (truncated file or corrupt header)");
+        " particles of " + detail::TypeName(t) + " but the file has only " +
+        std::to_string(file.Size()) + " bytes (truncated file or corrupt header)");
     }
   }
 }
@@ -385,7 +383,7 @@ void LocateFormat2Blocks(const InputFile& file, LegacyFile& layout, std::uint64_
   while (offset < file.Size())
   {
     if (layout.Pos.Present && layout.Vel.Present && layout.Id.Present &&
-        (layout.Mass.Present || !needMass))
+      (layout.Mass.Present || !needMass))
     {
       return;
     }
@@ -393,8 +391,8 @@ void LocateFormat2Blocks(const InputFile& file, LegacyFile& layout, std::uint64_
     if (labelRecord.Size != 8)
     {
       throw Error(file.Name() + ": format 2 block label record at byte " + std::to_string(offset) +
-                  " has " + std::to_string(labelRecord.Size) +
-                  " bytes instead of 8 (corrupt file or mixed formats)");
+        " has " + std::to_string(labelRecord.Size) +
+        " bytes instead of 8 (corrupt file or mixed formats)");
     }
     char label[4];
     file.ReadAt(labelRecord.PayloadOffset, label, 4);
@@ -429,8 +427,8 @@ void LocateFormat1Blocks(const InputFile& file, LegacyFile& layout, std::uint64_
 
 /// Sets block.ElementSize from the block size, or throws when the size fits neither 4- nor
 /// 8-byte elements for `count` particles of `components` values each.
-void CheckBlockSize(Block& block, const char* label, std::uint64_t count, int components,
-                    const std::string& path)
+void CheckBlockSize(
+  Block& block, const char* label, std::uint64_t count, int components, const std::string& path)
 {
   if (!block.Present)
   {
@@ -445,8 +443,8 @@ void CheckBlockSize(Block& block, const char* label, std::uint64_t count, int co
     }
   }
   throw Error(path + ": block " + label + " has " + std::to_string(block.Size) +
-              " bytes, header says " + std::to_string(count) + " particles of " +
-              std::to_string(4 * components) + " or " + std::to_string(8 * components) + " bytes");
+    " bytes, header says " + std::to_string(count) + " particles of " +
+    std::to_string(4 * components) + " or " + std::to_string(8 * components) + " bytes");
 }
 
 void ValidateBlockSizes(LegacyFile& layout, int particleType)
@@ -476,14 +474,14 @@ LegacyFile ScanLegacyHeader(const InputFile& file, std::uint64_t& afterHeader)
   if (file.Size() < 4)
   {
     throw Error(path + ": file is truncated (" + std::to_string(file.Size()) +
-                " bytes), too short for a GADGET snapshot");
+      " bytes), too short for a GADGET snapshot");
   }
   std::uint32_t firstMarker = 0;
   file.ReadAt(0, &firstMarker, 4);
   if (!DetectLegacyByteOrder(firstMarker, layout.Swap))
   {
     throw Error(path + ": not a GADGET legacy snapshot (first record marker " +
-                std::to_string(firstMarker) + " is neither 256, 192 nor 8 in either byte order)");
+      std::to_string(firstMarker) + " is neither 256, 192 nor 8 in either byte order)");
   }
   Record headRecord = ReadRecordAt(file, 0, layout.Swap);
   layout.Format2 = headRecord.Size == 8;
@@ -493,8 +491,8 @@ LegacyFile ScanLegacyHeader(const InputFile& file, std::uint64_t& afterHeader)
     file.ReadAt(headRecord.PayloadOffset, label, 4);
     if (LabelName(label) != "HEAD")
     {
-      throw Error(path + ": format 2 snapshot starts with block '" + LabelName(label) +
-                  "' instead of HEAD");
+      throw Error(
+        path + ": format 2 snapshot starts with block '" + LabelName(label) + "' instead of HEAD");
     }
     headRecord = ReadRecordAt(file, headRecord.End(), layout.Swap);
   }
@@ -540,15 +538,15 @@ LegacyFile ScanLegacyFile(const std::string& path, int particleType, ScanDepth d
 /// buffer.
 template <typename Source, typename Target>
 void ReadConverted(const InputFile& file, const Block& block, std::uint64_t first,
-                   std::uint64_t count, bool swap, Target* out)
+  std::uint64_t count, bool swap, Target* out)
 {
   constexpr std::uint64_t chunk = 1 << 20;
   std::vector<Source> buffer(std::min(count, chunk));
   for (std::uint64_t done = 0; done < count; done += chunk)
   {
     const std::uint64_t n = std::min(chunk, count - done);
-    file.ReadAt(block.PayloadOffset + (first + done) * sizeof(Source), buffer.data(),
-                n * sizeof(Source));
+    file.ReadAt(
+      block.PayloadOffset + (first + done) * sizeof(Source), buffer.data(), n * sizeof(Source));
     if (swap)
     {
       SwapBytesInPlace(buffer.data(), n, sizeof(Source));
@@ -564,7 +562,7 @@ void ReadConverted(const InputFile& file, const Block& block, std::uint64_t firs
 /// into `out`. Same-size data goes straight from one fread into the destination.
 template <typename Target, typename Source4, typename Source8>
 void ReadScalars(const InputFile& file, const Block& block, std::uint64_t first,
-                 std::uint64_t count, bool swap, Target* out)
+  std::uint64_t count, bool swap, Target* out)
 {
   if (sizeof(Target) == block.ElementSize)
   {
@@ -610,7 +608,7 @@ void ScaleVelocities(glm::vec3* velocities, std::uint64_t count, double factor)
 
 /// Reads this file's particles of the requested type into the arrays at `offset`.
 void ReadLegacyFileParticles(const LegacyFile& layout, int particleType, std::size_t offset,
-                             ParticleSet& particles, const std::function<void()>& blockDone)
+  ParticleSet& particles, const std::function<void()>& blockDone)
 {
   const std::uint64_t count = layout.Header.NumPartThisFile[particleType];
   if (count == 0)
@@ -623,17 +621,17 @@ void ReadLegacyFileParticles(const LegacyFile& layout, int particleType, std::si
   ReadScalars<float, float, double>(file, layout.Pos, 3 * first, 3 * count, layout.Swap, positions);
   blockDone();
   float* velocities = &particles.Velocities[offset][0];
-  ReadScalars<float, float, double>(file, layout.Vel, 3 * first, 3 * count, layout.Swap,
-                                    velocities);
+  ReadScalars<float, float, double>(
+    file, layout.Vel, 3 * first, 3 * count, layout.Swap, velocities);
   ScaleVelocities(&particles.Velocities[offset], count, std::sqrt(layout.Header.Time));
   blockDone();
-  ReadScalars<std::uint64_t, std::uint32_t, std::uint64_t>(file, layout.Id, first, count,
-                                                           layout.Swap, &particles.IDs[offset]);
+  ReadScalars<std::uint64_t, std::uint32_t, std::uint64_t>(
+    file, layout.Id, first, count, layout.Swap, &particles.IDs[offset]);
   blockDone();
   if (layout.TypeHasMassBlockEntries(particleType))
   {
     ReadScalars<float, float, double>(file, layout.Mass, FirstOfType(layout, particleType, true),
-                                      count, layout.Swap, &particles.Masses[offset]);
+      count, layout.Swap, &particles.Masses[offset]);
     blockDone();
   }
 }
@@ -672,8 +670,8 @@ std::uint64_t CheckFileSet(const std::vector<LegacyFile>& files, int particleTyp
   if (sum != expected)
   {
     throw Error(files.front().Path + ": the " + std::to_string(files.size()) + " file(s) hold " +
-                std::to_string(sum) + " particles of " + detail::TypeName(particleType) +
-                ", header npartTotal says " + std::to_string(expected));
+      std::to_string(sum) + " particles of " + detail::TypeName(particleType) +
+      ", header npartTotal says " + std::to_string(expected));
   }
   return sum;
 }
@@ -681,7 +679,7 @@ std::uint64_t CheckFileSet(const std::vector<LegacyFile>& files, int particleTyp
 /// Scans files `begin`..`end`-1 of the snapshot whose file `anyPath` (already scanned as
 /// `given`, which may be any of them) says how many files there are.
 std::vector<LegacyFile> ScanFiles(const std::string& anyPath, LegacyFile given, int begin, int end,
-                                  int particleType, ScanDepth depth)
+  int particleType, ScanDepth depth)
 {
   const int numFiles = given.Header.NumFiles;
   std::vector<LegacyFile> files;
@@ -696,7 +694,7 @@ std::vector<LegacyFile> ScanFiles(const std::string& anyPath, LegacyFile given, 
     if (!detail::IsRegularFile(path))
     {
       throw Error(anyPath + ": header says the snapshot has " + std::to_string(numFiles) +
-                  " files, but " + path + " does not exist");
+        " files, but " + path + " does not exist");
     }
     files.push_back(ScanLegacyFile(path, particleType, depth));
   }
@@ -735,8 +733,8 @@ LegacyFile ScanSnapshotHeader(const std::string& anyPath, int particleType, int&
 
 /// The header fields of the particle set from file 0's header; shared by the full and the
 /// header-only read. ParticleMass is the MassTable entry (0 for per-particle masses).
-void SetHeaderFields(ParticleSet& particles, const LegacyFile& first, int numFiles,
-                     int particleType)
+void SetHeaderFields(
+  ParticleSet& particles, const LegacyFile& first, int numFiles, int particleType)
 {
   const LegacyHeader& header = first.Header;
   particles.ParticleMass = header.MassTable[particleType];
@@ -836,8 +834,8 @@ double ZeroIfNaN(double value)
   return std::isnan(value) ? 0.0 : value;
 }
 
-std::vector<unsigned char> BuildGadget2Header(const ParticleSet& particles, int type,
-                                              double massTableEntry)
+std::vector<unsigned char> BuildGadget2Header(
+  const ParticleSet& particles, int type, double massTableEntry)
 {
   const std::uint64_t count = particles.Size();
   HeaderBuilder header(Gadget2HeaderBytes);
@@ -856,8 +854,8 @@ std::vector<unsigned char> BuildGadget2Header(const ParticleSet& particles, int 
   return header.Data();
 }
 
-std::vector<unsigned char> BuildGadget4Header(const ParticleSet& particles, int type,
-                                              double massTableEntry)
+std::vector<unsigned char> BuildGadget4Header(
+  const ParticleSet& particles, int type, double massTableEntry)
 {
   const std::int64_t count = static_cast<std::int64_t>(particles.Size());
   HeaderBuilder header(Gadget4HeaderBytes);
@@ -947,8 +945,8 @@ namespace
 
 /// Reads `path` with the legacy or the HDF5 reader by its content.
 ParticleSet ReadByFormat(const std::string& path, const ReadOptions& options,
-                         ParticleSet (*readLegacy)(const std::string&, const ReadOptions&),
-                         ParticleSet (*readHDF5)(const std::string&, const ReadOptions&))
+  ParticleSet (*readLegacy)(const std::string&, const ReadOptions&),
+  ParticleSet (*readHDF5)(const std::string&, const ReadOptions&))
 {
   const std::string first = detail::ResolveFirstSnapshotFile(path);
   switch (DetectSnapshotFormat(first))
@@ -965,11 +963,11 @@ ParticleSet ReadByFormat(const std::string& path, const ReadOptions& options,
   if (!error && size < 4)
   {
     throw Error(first + ": file is truncated (" + std::to_string(size) +
-                " bytes), too short to be a snapshot");
+      " bytes), too short to be a snapshot");
   }
   throw Error(first +
-              ": not a recognised snapshot format (neither HDF5 nor GADGET format "
-              "1/2: first record marker is not 256, 192 or 8)");
+    ": not a recognised snapshot format (neither HDF5 nor GADGET format "
+    "1/2: first record marker is not 256, 192 or 8)");
 }
 
 } // namespace
@@ -1050,7 +1048,7 @@ ParticleSet ReadGadgetLegacyHeader(const std::string& path, const ReadOptions& o
 } // namespace detail
 
 void WriteGadgetFormat2(const std::string& path, const ParticleSet& particles,
-                        GadgetHeaderVariant headerVariant, int particleType)
+  GadgetHeaderVariant headerVariant, int particleType)
 {
   detail::CheckWritableParticleSet(particles, particleType, path);
   const std::size_t count = particles.Size();
@@ -1058,7 +1056,7 @@ void WriteGadgetFormat2(const std::string& path, const ParticleSet& particles,
   if (count > (0x7fffffffull - 8) / 12)
   {
     throw Error(path + ": " + std::to_string(count) +
-                " particles do not fit in one legacy GADGET file (record size limit)");
+      " particles do not fit in one legacy GADGET file (record size limit)");
   }
   const bool individualMasses = !particles.Masses.empty();
   const double massTableEntry = individualMasses ? 0.0 : particles.ParticleMass;
@@ -1077,13 +1075,12 @@ void WriteGadgetFormat2(const std::string& path, const ParticleSet& particles,
   const double inverseSqrtA = 1.0 / std::sqrt(particles.ScaleFactor);
   const auto& velocities = particles.Velocities;
   WriteBlock<float>(out, "VEL ", 3 * count,
-                    [&](std::size_t i)
-                    { return static_cast<float>(velocities[i / 3][i % 3] * inverseSqrtA); });
+    [&](std::size_t i) { return static_cast<float>(velocities[i / 3][i % 3] * inverseSqrtA); });
   const auto& ids = particles.IDs;
   if (detail::AllIDsFit32Bits(ids))
   {
-    WriteBlock<std::uint32_t>(out, "ID  ", count,
-                              [&](std::size_t i) { return static_cast<std::uint32_t>(ids[i]); });
+    WriteBlock<std::uint32_t>(
+      out, "ID  ", count, [&](std::size_t i) { return static_cast<std::uint32_t>(ids[i]); });
   }
   else
   {

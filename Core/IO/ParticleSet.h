@@ -19,7 +19,7 @@ struct Units
   double LengthInCm = 3.085678e21;
   double MassInG = 1.989e43;
   double VelocityInCmPerS = 1e5;
-  std::string LengthName = "kpc/h";   ///< human-readable, for field data and labels
+  std::string LengthName = "kpc/h"; ///< human-readable, for field data and labels
   std::string MassName = "1e10 Msun/h";
   std::string VelocityName = "km/s";
 };

@@ -67,7 +67,6 @@ void WriteGadgetFormat2(const std::string& path, const ParticleSet& particles,
 
 /// Writes a GADGET-4 style HDF5 snapshot (Header attributes, PartType<t>/Coordinates,
 /// Velocities, ParticleIDs, and Masses only when masses differ).
-void WriteGadgetHDF5(
-  const std::string& path, const ParticleSet& particles, int particleType = 1);
+void WriteGadgetHDF5(const std::string& path, const ParticleSet& particles, int particleType = 1);
 
 } // namespace darksheet

@@ -95,8 +95,8 @@ LagrangianGrid ChooseLagrangianGrid(const std::vector<std::uint64_t>& ids,
   return grid;
 }
 
-std::vector<std::uint32_t> LagrangianOrder(const std::vector<std::uint64_t>& ids,
-  const LagrangianGrid& grid, const std::string& sourceName)
+std::vector<std::uint32_t> LagrangianOrder(
+  const std::vector<std::uint64_t>& ids, const LagrangianGrid& grid, const std::string& sourceName)
 {
   const std::size_t count = grid.NumberOfPoints();
   if (ids.size() != count)
@@ -128,11 +128,12 @@ std::vector<std::uint32_t> LagrangianOrder(const std::vector<std::uint64_t>& ids
   return order;
 }
 
-LagrangianGrid SortIntoLagrangianOrder(ParticleSet& particles,
-  const std::array<int, 3>& requestedDims, const std::string& sourceName)
+LagrangianGrid SortIntoLagrangianOrder(
+  ParticleSet& particles, const std::array<int, 3>& requestedDims, const std::string& sourceName)
 {
   const std::size_t n = particles.Size();
-  if (particles.IDs.size() != n || (!particles.Velocities.empty() && particles.Velocities.size() != n) ||
+  if (particles.IDs.size() != n ||
+    (!particles.Velocities.empty() && particles.Velocities.size() != n) ||
     (!particles.Masses.empty() && particles.Masses.size() != n))
   {
     throw Error(sourceName + ": positions, velocities, IDs and masses differ in count");

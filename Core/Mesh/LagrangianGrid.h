@@ -52,12 +52,12 @@ LagrangianGrid ChooseLagrangianGrid(const std::vector<std::uint64_t>& ids,
 /// Returns `order` with order[lagrangianIndex] = index of that particle in `ids`.
 /// Throws darksheet::Error naming `sourceName` on duplicate IDs, missing IDs or IDs outside
 /// the grid, quoting the first offending ID.
-std::vector<std::uint32_t> LagrangianOrder(const std::vector<std::uint64_t>& ids,
-  const LagrangianGrid& grid, const std::string& sourceName);
+std::vector<std::uint32_t> LagrangianOrder(
+  const std::vector<std::uint64_t>& ids, const LagrangianGrid& grid, const std::string& sourceName);
 
 /// Puts a particle set into Lagrangian order in place (positions, velocities, IDs and
 /// masses permuted together) and returns the grid. Also rejects non-finite positions.
-LagrangianGrid SortIntoLagrangianOrder(ParticleSet& particles,
-  const std::array<int, 3>& requestedDims, const std::string& sourceName);
+LagrangianGrid SortIntoLagrangianOrder(
+  ParticleSet& particles, const std::array<int, 3>& requestedDims, const std::string& sourceName);
 
 } // namespace darksheet

@@ -37,7 +37,9 @@ public:
   {
     const std::size_t p =
       (static_cast<std::size_t>((ijk[0] + offset[0]) % this->Dims[0]) * this->Dims[1] +
-        (ijk[1] + offset[1]) % this->Dims[1]) * this->Dims[2] + (ijk[2] + offset[2]) % this->Dims[2];
+        (ijk[1] + offset[1]) % this->Dims[1]) *
+        this->Dims[2] +
+      (ijk[2] + offset[2]) % this->Dims[2];
     glm::dvec3 x(this->Positions[3 * p], this->Positions[3 * p + 1], this->Positions[3 * p + 2]);
     for (int a = 0; a < 3; ++a)
     {
@@ -53,8 +55,10 @@ public:
 
   glm::dvec3 At(const int ijk[3]) const
   {
-    const std::size_t p = (static_cast<std::size_t>(ijk[0]) * this->Dims[1] + ijk[1]) * this->Dims[2] + ijk[2];
-    return glm::dvec3(this->Positions[3 * p], this->Positions[3 * p + 1], this->Positions[3 * p + 2]);
+    const std::size_t p =
+      (static_cast<std::size_t>(ijk[0]) * this->Dims[1] + ijk[1]) * this->Dims[2] + ijk[2];
+    return glm::dvec3(
+      this->Positions[3 * p], this->Positions[3 * p + 1], this->Positions[3 * p + 2]);
   }
 
 private:

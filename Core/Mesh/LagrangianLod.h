@@ -36,9 +36,9 @@ constexpr int MaxLodLevels = 4;
 
 struct LodNode
 {
-  int Origin[3] = { 0, 0, 0 }; ///< first particle per axis
-  int Cells[3] = { 0, 0, 0 };  ///< full-resolution cells per axis
-  int MaxLevel = 0;            ///< coarsest level the node can be drawn at
+  int Origin[3] = { 0, 0, 0 };     ///< first particle per axis
+  int Cells[3] = { 0, 0, 0 };      ///< full-resolution cells per axis
+  int MaxLevel = 0;                ///< coarsest level the node can be drawn at
   glm::dvec3 Lo{ 0.0 }, Hi{ 0.0 }; ///< AABB of its cells' unwrapped corners, all levels
   /// CellExtent[l], l <= MaxLevel: the largest AABB side of one of the node's cells at
   /// level l (world units).
@@ -83,7 +83,7 @@ struct LodDrawItem
 /// Nodes to draw and their levels, covering the grid exactly once, in a fixed order that
 /// depends on the camera only (not on tiles: callers cull the items per tile). A node that
 /// reaches the eye plane (perspective) is drawn at full resolution.
-std::vector<LodDrawItem> SelectLod(const LodTree& tree, const LodProjection& projection,
-  double pixelError);
+std::vector<LodDrawItem> SelectLod(
+  const LodTree& tree, const LodProjection& projection, double pixelError);
 
 } // namespace darksheet

@@ -82,25 +82,27 @@ PhaseSpaceTessellation::PhaseSpaceTessellation(const glm::vec3* positions,
   // each chunk collects its keys privately and the lists are merged once.
   std::mutex merge;
   const std::size_t cells = this->NumberOfParticles();
-  this->Executor(cells, [&](std::size_t begin, std::size_t end) {
-    std::vector<std::uint64_t> keys;
-    for (std::size_t cell = begin; cell < end; ++cell)
+  this->Executor(cells,
+    [&](std::size_t begin, std::size_t end)
     {
-      const std::array<std::size_t, 8> particles = CornerParticles(this->Grid, cell);
-      for (int corner = 1; corner < 8; ++corner)
+      std::vector<std::uint64_t> keys;
+      for (std::size_t cell = begin; cell < end; ++cell)
       {
-        const int dx = corner & 1, dy = (corner >> 1) & 1, dz = (corner >> 2) & 1;
-        const std::size_t p = particles[corner];
-        const glm::i8vec3 shift = this->CornerShift(cell, p, dx, dy, dz);
-        if (!IsZero(shift))
+        const std::array<std::size_t, 8> particles = CornerParticles(this->Grid, cell);
+        for (int corner = 1; corner < 8; ++corner)
         {
-          keys.push_back(CopyKey(static_cast<std::uint32_t>(p), shift));
+          const int dx = corner & 1, dy = (corner >> 1) & 1, dz = (corner >> 2) & 1;
+          const std::size_t p = particles[corner];
+          const glm::i8vec3 shift = this->CornerShift(cell, p, dx, dy, dz);
+          if (!IsZero(shift))
+          {
+            keys.push_back(CopyKey(static_cast<std::uint32_t>(p), shift));
+          }
         }
       }
-    }
-    std::lock_guard<std::mutex> lock(merge);
-    this->CopyKeys.insert(this->CopyKeys.end(), keys.begin(), keys.end());
-  });
+      std::lock_guard<std::mutex> lock(merge);
+      this->CopyKeys.insert(this->CopyKeys.end(), keys.begin(), keys.end());
+    });
   std::sort(this->CopyKeys.begin(), this->CopyKeys.end());
   this->CopyKeys.erase(
     std::unique(this->CopyKeys.begin(), this->CopyKeys.end()), this->CopyKeys.end());
@@ -168,15 +170,17 @@ PhaseSpaceTessellation::CellCorners PhaseSpaceTessellation::Corners(std::size_t 
 void PhaseSpaceTessellation::FillPoints(float* xyz) const
 {
   const std::size_t n = this->NumberOfParticles();
-  this->Executor(n, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t p = begin; p < end; ++p)
+  this->Executor(n,
+    [&](std::size_t begin, std::size_t end)
     {
-      for (int a = 0; a < 3; ++a)
+      for (std::size_t p = begin; p < end; ++p)
       {
-        xyz[3 * p + a] = this->Positions[p][a];
+        for (int a = 0; a < 3; ++a)
+        {
+          xyz[3 * p + a] = this->Positions[p][a];
+        }
       }
-    }
-  });
+    });
   for (std::size_t c = 0; c < this->CopySource.size(); ++c)
   {
     for (int a = 0; a < 3; ++a)
@@ -193,7 +197,8 @@ void PhaseSpaceTessellation::FillCells(std::uint32_t* connectivity, float* densi
   const std::size_t n = this->NumberOfParticles();
   const double cellVolume = this->Box[0] * this->Box[1] * this->Box[2] / static_cast<double>(n);
   const double minimumVolume = MinimumRelativeTetVolume * cellVolume / TetsPerCell;
-  auto pointXYZ = [&](std::uint32_t point, float* out) {
+  auto pointXYZ = [&](std::uint32_t point, float* out)
+  {
     const std::uint32_t source = point < n ? point : this->CopySource[point - n];
     for (int a = 0; a < 3; ++a)
     {
@@ -203,34 +208,36 @@ void PhaseSpaceTessellation::FillCells(std::uint32_t* connectivity, float* densi
     }
     return source;
   };
-  this->Executor(n, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t cell = begin; cell < end; ++cell)
+  this->Executor(n,
+    [&](std::size_t begin, std::size_t end)
     {
-      // The 8 corners' coordinates and particles once per cube, shared by its 6 tets.
-      const CellCorners corners = this->Corners(cell);
-      float x[8][3];
-      std::uint32_t source[8];
-      for (int corner = 0; corner < 8; ++corner)
+      for (std::size_t cell = begin; cell < end; ++cell)
       {
-        source[corner] = pointXYZ(corners.Point[corner], x[corner]);
-      }
-      for (int s = 0; s < TetsPerCell; ++s)
-      {
-        const std::size_t tet = TetsPerCell * cell + s;
-        const std::array<int, 4>& c = TetCorners[s];
-        double mass = 0.0;
-        for (int v = 0; v < 4; ++v)
+        // The 8 corners' coordinates and particles once per cube, shared by its 6 tets.
+        const CellCorners corners = this->Corners(cell);
+        float x[8][3];
+        std::uint32_t source[8];
+        for (int corner = 0; corner < 8; ++corner)
         {
-          connectivity[4 * tet + v] = corners.Point[c[v]];
-          mass += masses ? masses[source[c[v]]] : particleMass;
+          source[corner] = pointXYZ(corners.Point[corner], x[corner]);
         }
-        const double volume = SignedTetVolume(x[c[0]], x[c[1]], x[c[2]], x[c[3]]);
-        density[tet] = static_cast<float>(
-          mass / (4.0 * TetsPerCell) / std::max(std::abs(volume), minimumVolume));
-        parity[tet] = volume < 0.0 ? -1 : 1;
+        for (int s = 0; s < TetsPerCell; ++s)
+        {
+          const std::size_t tet = TetsPerCell * cell + s;
+          const std::array<int, 4>& c = TetCorners[s];
+          double mass = 0.0;
+          for (int v = 0; v < 4; ++v)
+          {
+            connectivity[4 * tet + v] = corners.Point[c[v]];
+            mass += masses ? masses[source[c[v]]] : particleMass;
+          }
+          const double volume = SignedTetVolume(x[c[0]], x[c[1]], x[c[2]], x[c[3]]);
+          density[tet] = static_cast<float>(
+            mass / (4.0 * TetsPerCell) / std::max(std::abs(volume), minimumVolume));
+          parity[tet] = volume < 0.0 ? -1 : 1;
+        }
       }
-    }
-  });
+    });
 }
 
 TetMeshView PhaseSpaceMesh::View() const

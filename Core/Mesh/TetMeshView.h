@@ -13,12 +13,12 @@ namespace darksheet
 
 struct TetMeshView
 {
-  const float* Points = nullptr;        ///< xyz per point
+  const float* Points = nullptr; ///< xyz per point
   std::size_t NumberOfPoints = 0;
   /// 4 point indices per tet; exactly one of the two pointers is set.
   const std::uint32_t* Connectivity32 = nullptr;
   const std::int64_t* Connectivity64 = nullptr;
-  const float* Density = nullptr;       ///< one value per tet (mass / |volume|), >= 0
+  const float* Density = nullptr; ///< one value per tet (mass / |volume|), >= 0
   std::size_t NumberOfTets = 0;
 
   std::int64_t Vertex(std::size_t tet, int corner) const

@@ -25,7 +25,7 @@ struct Camera
   glm::dvec3 ViewUp{ 0.0, 1.0, 0.0 };
   double ViewAngleDegrees = 30.0; ///< full vertical view angle (perspective)
   bool Parallel = false;
-  double ParallelScale = 1.0;     ///< half the image height in world units (parallel)
+  double ParallelScale = 1.0; ///< half the image height in world units (parallel)
 };
 
 /// A world-space ray; Direction is unit length for perspective cameras and the view

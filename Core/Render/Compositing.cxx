@@ -49,7 +49,7 @@ void CompositeInterval(
   LookupTransferFunction(tf, rho, c, o);
   const double segmentAlpha = o >= 1.0 ? 1.0
     : o <= 0.0                         ? 0.0
-                                       : 1.0 - std::pow(1.0 - o, length / tf.ScalarOpacityUnitDistance);
+               : 1.0 - std::pow(1.0 - o, length / tf.ScalarOpacityUnitDistance);
   const double weight = (1.0 - alpha) * segmentAlpha;
   color += weight * c;
   alpha += weight;
@@ -62,9 +62,9 @@ bool IsOpaque(double alpha)
 
 glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, const TransferFunction& tf)
 {
-  std::sort(events.begin(), events.end(), [](const DensityEvent& a, const DensityEvent& b) {
-    return a.T < b.T || (a.T == b.T && a.Delta < b.Delta);
-  });
+  std::sort(events.begin(), events.end(),
+    [](const DensityEvent& a, const DensityEvent& b)
+    { return a.T < b.T || (a.T == b.T && a.Delta < b.Delta); });
   glm::dvec3 color(0.0);
   double alpha = 0.0;
   CompensatedSum density;

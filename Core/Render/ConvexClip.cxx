@@ -15,8 +15,8 @@ namespace
 /// Per-thread scratch, so that clipping millions of tets allocates nothing once warm.
 struct ClipScratch
 {
-  std::vector<double> Distance;  ///< signed distance of each input vertex
-  std::vector<int> Remap;        ///< input vertex -> output vertex, -1 when dropped
+  std::vector<double> Distance; ///< signed distance of each input vertex
+  std::vector<int> Remap;       ///< input vertex -> output vertex, -1 when dropped
   struct Crossing
   {
     int A, B, Output;
@@ -228,8 +228,8 @@ ConvexPolyhedron ConvexPolyhedron::Box(const glm::dvec3& lo, const glm::dvec3& h
   ConvexPolyhedron box;
   for (int corner = 0; corner < 8; ++corner)
   {
-    box.Vertices.emplace_back(corner & 1 ? hi.x : lo.x, corner & 2 ? hi.y : lo.y,
-      corner & 4 ? hi.z : lo.z);
+    box.Vertices.emplace_back(
+      corner & 1 ? hi.x : lo.x, corner & 2 ? hi.y : lo.y, corner & 4 ? hi.z : lo.z);
   }
   box.FaceVertices = { 0, 2, 3, 1, 4, 5, 7, 6, 0, 1, 5, 4, 2, 6, 7, 3, 0, 4, 6, 2, 1, 3, 7, 5 };
   box.FaceOffsets = { 0, 4, 8, 12, 16, 20, 24 };

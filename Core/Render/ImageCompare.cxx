@@ -16,7 +16,8 @@ ColorAgreement CompareColors(const Image& a, const Image& b)
   {
     throw Error("CompareColors: the images differ in size");
   }
-  auto byte = [](float v) { return static_cast<int>(std::lround(255.0 * std::clamp(v, 0.0f, 1.0f))); };
+  auto byte = [](float v)
+  { return static_cast<int>(std::lround(255.0 * std::clamp(v, 0.0f, 1.0f))); };
   double squared = 0.0;
   std::size_t within = 0;
   for (std::size_t p = 0; p < a.RGBA.size(); ++p)

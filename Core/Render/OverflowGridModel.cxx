@@ -119,7 +119,8 @@ std::vector<double> SlabEnds(const std::array<double, Bins>& mass, double tmin, 
   const OverflowGridSettings& settings)
 {
   const double binWidth = (settings.HistogramFar - settings.HistogramNear) / Bins;
-  auto segment = [&](int j, double& lo, double& hi) {
+  auto segment = [&](int j, double& lo, double& hi)
+  {
     BinEdges(settings, j, lo, hi);
     lo = j == 0 ? tmin : std::clamp(lo, tmin, tmax);
     hi = j == Bins - 1 ? tmax : std::clamp(hi, tmin, tmax);

@@ -30,8 +30,8 @@ namespace darksheet
 
 struct OverflowGridSettings
 {
-  int K = 16;       ///< events kept exactly (GPURenderSettings::K)
-  int Slices = 64;  ///< GPURenderSettings::GridSlices
+  int K = 16;      ///< events kept exactly (GPURenderSettings::K)
+  int Slices = 64; ///< GPURenderSettings::GridSlices
   /// The scene's depth range the placement's bins span (BoxDepthRange of the mesh bounds).
   double HistogramNear = 0.0;
   double HistogramFar = 1.0;
@@ -39,8 +39,8 @@ struct OverflowGridSettings
 
 struct OverflowGridPixel
 {
-  glm::dvec4 RGBA{ 0.0 };  ///< premultiplied
-  double Column = 0.0;     ///< integral of rho through the intervals and slabs (the mass)
+  glm::dvec4 RGBA{ 0.0 }; ///< premultiplied
+  double Column = 0.0;    ///< integral of rho through the intervals and slabs (the mass)
 };
 
 /// The GPU's approximation of one pixel from its events sorted by t (as CompositeEvents

@@ -61,14 +61,14 @@ struct PreparedTet
 
 double Determinant(const glm::dvec3 corners[4])
 {
-  return glm::dot(corners[1] - corners[0],
-    glm::cross(corners[2] - corners[0], corners[3] - corners[0]));
+  return glm::dot(
+    corners[1] - corners[0], glm::cross(corners[2] - corners[0], corners[3] - corners[0]));
 }
 
 bool IsFlat(const glm::dvec3 corners[4], double determinant)
 {
-  const double scale = glm::length(corners[1] - corners[0]) *
-    glm::length(corners[2] - corners[0]) * glm::length(corners[3] - corners[0]);
+  const double scale = glm::length(corners[1] - corners[0]) * glm::length(corners[2] - corners[0]) *
+    glm::length(corners[3] - corners[0]);
   return !(std::abs(determinant) > FlatTetTolerance * scale);
 }
 
@@ -361,7 +361,8 @@ void RunChunks(std::size_t chunkCount, int threadCount, Body&& body,
   std::condition_variable wake;
   std::exception_ptr failure;
 
-  auto worker = [&]() {
+  auto worker = [&]()
+  {
     for (std::size_t chunk = next++; chunk < chunkCount; chunk = next++)
     {
       try
@@ -437,21 +438,24 @@ void ProjectPoints(Scene& scene, int threadCount)
   const std::size_t count = scene.ViewPoints.size();
   const std::size_t chunkSize = 1 << 16;
   const std::size_t chunks = (count + chunkSize - 1) / chunkSize;
-  RunChunks(chunks, threadCount, [&](std::size_t chunk) {
-    const std::size_t end = std::min(count, (chunk + 1) * chunkSize);
-    for (std::size_t i = chunk * chunkSize; i < end; ++i)
+  RunChunks(chunks, threadCount,
+    [&](std::size_t chunk)
     {
-      const glm::dvec3 p(mesh.Points[3 * i], mesh.Points[3 * i + 1], mesh.Points[3 * i + 2]);
-      const glm::dvec3 d = p - frame.Eye;
-      glm::dvec3 view(glm::dot(d, frame.Right), glm::dot(d, frame.Up), glm::dot(d, frame.Forward));
-      if (frame.Parallel)
+      const std::size_t end = std::min(count, (chunk + 1) * chunkSize);
+      for (std::size_t i = chunk * chunkSize; i < end; ++i)
       {
-        view.x = (view.x + frame.HalfWidth) / scene.PixelSize;
-        view.y = (view.y + frame.HalfHeight) / scene.PixelSize;
+        const glm::dvec3 p(mesh.Points[3 * i], mesh.Points[3 * i + 1], mesh.Points[3 * i + 2]);
+        const glm::dvec3 d = p - frame.Eye;
+        glm::dvec3 view(
+          glm::dot(d, frame.Right), glm::dot(d, frame.Up), glm::dot(d, frame.Forward));
+        if (frame.Parallel)
+        {
+          view.x = (view.x + frame.HalfWidth) / scene.PixelSize;
+          view.y = (view.y + frame.HalfHeight) / scene.PixelSize;
+        }
+        scene.ViewPoints[i] = view;
       }
-      scene.ViewPoints[i] = view;
-    }
-  });
+    });
 }
 
 // ---------------------------------------------------------------------------------------
@@ -490,14 +494,16 @@ TileLists BinTets(const Scene& scene, int threadCount)
   const std::size_t chunkSize = 1 << 18;
   const std::size_t chunks = std::max<std::size_t>(1, (tetCount + chunkSize - 1) / chunkSize);
   std::vector<std::size_t> counts(chunks * tileCount, 0);
-  RunChunks(chunks, threadCount, [&](std::size_t chunk) {
-    std::size_t* chunkCounts = &counts[chunk * tileCount];
-    const std::size_t end = std::min(tetCount, (chunk + 1) * chunkSize);
-    for (std::size_t tet = chunk * chunkSize; tet < end; ++tet)
+  RunChunks(chunks, threadCount,
+    [&](std::size_t chunk)
     {
-      ForEachTileOfTet(scene, tet, [&](std::size_t tile) { ++chunkCounts[tile]; });
-    }
-  });
+      std::size_t* chunkCounts = &counts[chunk * tileCount];
+      const std::size_t end = std::min(tetCount, (chunk + 1) * chunkSize);
+      for (std::size_t tet = chunk * chunkSize; tet < end; ++tet)
+      {
+        ForEachTileOfTet(scene, tet, [&](std::size_t tile) { ++chunkCounts[tile]; });
+      }
+    });
 
   // Turn counts into per-(chunk, tile) write positions: tiles in order, chunks in order.
   TileLists lists;
@@ -516,15 +522,17 @@ TileLists BinTets(const Scene& scene, int threadCount)
   lists.Offsets[tileCount] = position;
   lists.Tets.resize(position);
 
-  RunChunks(chunks, threadCount, [&](std::size_t chunk) {
-    std::size_t* cursor = &counts[chunk * tileCount];
-    const std::size_t end = std::min(tetCount, (chunk + 1) * chunkSize);
-    for (std::size_t tet = chunk * chunkSize; tet < end; ++tet)
+  RunChunks(chunks, threadCount,
+    [&](std::size_t chunk)
     {
-      ForEachTileOfTet(scene, tet,
-        [&](std::size_t tile) { lists.Tets[cursor[tile]++] = static_cast<std::uint32_t>(tet); });
-    }
-  });
+      std::size_t* cursor = &counts[chunk * tileCount];
+      const std::size_t end = std::min(tetCount, (chunk + 1) * chunkSize);
+      for (std::size_t tet = chunk * chunkSize; tet < end; ++tet)
+      {
+        ForEachTileOfTet(scene, tet,
+          [&](std::size_t tile) { lists.Tets[cursor[tile]++] = static_cast<std::uint32_t>(tet); });
+      }
+    });
   return lists;
 }
 
@@ -744,12 +752,16 @@ void SlicePolygon(const Polygon& input, int axis, int shift, int first, int last
 void DepositFace(const Polygon& face, const PixelRange& shift, const Tile& tile, double density,
   int width, ReferenceImage& image)
 {
-  SlicePolygon(face, 0, shift.X0, tile.X0, tile.X1, [&](int column, const Polygon& strip) {
-    SlicePolygon(strip, 1, shift.Y0, tile.Y0, tile.Y1, [&](int row, const Polygon& piece) {
-      image.ColumnDensity[static_cast<std::size_t>(row) * width + column] +=
-        density * SignedDepthIntegral(piece);
+  SlicePolygon(face, 0, shift.X0, tile.X0, tile.X1,
+    [&](int column, const Polygon& strip)
+    {
+      SlicePolygon(strip, 1, shift.Y0, tile.Y0, tile.Y1,
+        [&](int row, const Polygon& piece)
+        {
+          image.ColumnDensity[static_cast<std::size_t>(row) * width + column] +=
+            density * SignedDepthIntegral(piece);
+        });
     });
-  });
 }
 
 /// A tet's four faces wound so that their normals point out of the tet.
@@ -896,12 +908,10 @@ Scene PrepareScene(const TetMeshView& mesh, const Camera& camera,
 // -----------------------------------------------------------------------------------------
 // Public building blocks.
 
-bool IntersectRayTetrahedron(
-  const Ray& ray, const glm::dvec3 corners[4], double& tIn, double& tOut)
+bool IntersectRayTetrahedron(const Ray& ray, const glm::dvec3 corners[4], double& tIn, double& tOut)
 {
   PreparedTet prepared;
-  return PrepareTet(corners, prepared) &&
-    ClipRay(prepared, ray.Origin, ray.Direction, tIn, tOut);
+  return PrepareTet(corners, prepared) && ClipRay(prepared, ray.Origin, ray.Direction, tIn, tOut);
 }
 
 Image ReferenceImage::ToImage() const
@@ -947,14 +957,14 @@ ReferenceImage RenderReferenceExact(const TetMeshView& mesh, const Camera& camer
   if (settings.Progress)
   {
     // Binning is cheap next to rendering; count it as the first 5 %.
-    report = [&](std::size_t done) {
-      settings.Progress(0.05 + 0.95 * static_cast<double>(done) / tileCount);
-    };
+    report = [&](std::size_t done)
+    { settings.Progress(0.05 + 0.95 * static_cast<double>(done) / tileCount); };
     settings.Progress(0.05);
   }
   RunChunks(
     tileCount, threadCount,
-    [&](std::size_t tile) {
+    [&](std::size_t tile)
+    {
       thread_local RayScratch rayScratch;
       thread_local ColumnScratch columnScratch;
       const Tile bounds = TileBounds(scene, tile);

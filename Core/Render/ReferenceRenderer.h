@@ -73,8 +73,8 @@ struct ReferenceImage
 {
   int Width = 0;
   int Height = 0;
-  std::vector<glm::dvec4> RGBA;       ///< premultiplied; zero in ColumnDensity mode
-  std::vector<double> ColumnDensity;  ///< mass / length^2
+  std::vector<glm::dvec4> RGBA;      ///< premultiplied; zero in ColumnDensity mode
+  std::vector<double> ColumnDensity; ///< mass / length^2
   Image ToImage() const;
 };
 
@@ -92,7 +92,7 @@ Image RenderReference(const TetMeshView& mesh, const Camera& camera,
 
 /// Clips the ray to the tetrahedron (corners in any order) and to t >= 0. Returns false
 /// when it misses, only grazes it (tOut <= tIn) or the tet has (near) zero volume.
-bool IntersectRayTetrahedron(const Ray& ray, const glm::dvec3 corners[4], double& tIn,
-  double& tOut);
+bool IntersectRayTetrahedron(
+  const Ray& ray, const glm::dvec3 corners[4], double& tIn, double& tOut);
 
 } // namespace darksheet

@@ -33,8 +33,7 @@ glm::dvec3 Interpolate(const std::vector<glm::vec3>& table, double x)
   const int last = static_cast<int>(table.size()) - 1;
   const int index = std::min(static_cast<int>(x), last - 1);
   const double fraction = x - index;
-  return glm::dvec3(table[index]) * (1.0 - fraction) +
-    glm::dvec3(table[index + 1]) * fraction;
+  return glm::dvec3(table[index]) * (1.0 - fraction) + glm::dvec3(table[index + 1]) * fraction;
 }
 
 /// Maps scalar s to a clamped table coordinate in [0, size - 1].
@@ -56,13 +55,14 @@ void ValidateTransferFunction(const TransferFunction& tf)
   if (tf.Colors.size() < 2 || tf.Opacities.size() < 2)
   {
     throw Error("RenderReference: the transfer function needs at least 2 colour and 2 opacity "
-                "entries, got " + std::to_string(tf.Colors.size()) + " and " +
-      std::to_string(tf.Opacities.size()));
+                "entries, got " +
+      std::to_string(tf.Colors.size()) + " and " + std::to_string(tf.Opacities.size()));
   }
   if (!std::isfinite(tf.RangeMin) || !std::isfinite(tf.RangeMax) || !(tf.RangeMax > tf.RangeMin))
   {
     throw Error("RenderReference: the transfer function range must be finite with max > min, "
-                "got [" + Describe(tf.RangeMin) + ", " + Describe(tf.RangeMax) + "]");
+                "got [" +
+      Describe(tf.RangeMin) + ", " + Describe(tf.RangeMax) + "]");
   }
   if (!(tf.ScalarOpacityUnitDistance > 0.0) || !std::isfinite(tf.ScalarOpacityUnitDistance))
   {

@@ -28,8 +28,8 @@ struct TransferFunction
   double RangeMin = 0.0;
   double RangeMax = 1.0;
   ScalarScale Scale = ScalarScale::Log10;
-  std::vector<glm::vec3> Colors;  ///< RGB in [0,1], at least 2 entries
-  std::vector<float> Opacities;   ///< in [0,1], at least 2 entries
+  std::vector<glm::vec3> Colors; ///< RGB in [0,1], at least 2 entries
+  std::vector<float> Opacities;  ///< in [0,1], at least 2 entries
   double ScalarOpacityUnitDistance = 1.0;
 };
 

@@ -58,7 +58,8 @@ TransferFunction SampleTransferFunctionPreset(
     }
     const PresetNode& a = nodes[segment];
     const PresetNode& b = nodes[segment + 1];
-    const double w = std::min(1.0, std::max(0.0, (s - a.LogOverdensity) / (b.LogOverdensity - a.LogOverdensity)));
+    const double w =
+      std::min(1.0, std::max(0.0, (s - a.LogOverdensity) / (b.LogOverdensity - a.LogOverdensity)));
     tf.Colors[i] = glm::vec3(a.R + w * (b.R - a.R), a.G + w * (b.G - a.G), a.B + w * (b.B - a.B));
     tf.Opacities[i] = static_cast<float>(a.Opacity + w * (b.Opacity - a.Opacity));
   }

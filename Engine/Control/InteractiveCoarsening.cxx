@@ -104,10 +104,8 @@ bool InteractiveCoarsening::IsRecent(std::uint64_t frame) const
 void InteractiveCoarsening::AdaptTo(const CoarseningSettings& settings, double targetMilliSeconds,
   const FrameTiming& measured, double coarseningOfTimedFrame)
 {
-  const double scale =
-    std::clamp(std::sqrt(measured.MilliSeconds / targetMilliSeconds), 0.5, 4.0);
-  this->Coarsening =
-    std::clamp(coarseningOfTimedFrame * scale, 1.0, MaximumCoarsening(settings));
+  const double scale = std::clamp(std::sqrt(measured.MilliSeconds / targetMilliSeconds), 0.5, 4.0);
+  this->Coarsening = std::clamp(coarseningOfTimedFrame * scale, 1.0, MaximumCoarsening(settings));
   this->AdaptedToFrame = measured.MilliSecondsFrameNumber;
 }
 

@@ -100,8 +100,8 @@ public:
   static constexpr std::size_t RecentFrames = 4;
 
 private:
-  double AutomaticCoarsening(const CoarseningSettings& settings, double desiredUpdateRate,
-    const FrameTiming& measured);
+  double AutomaticCoarsening(
+    const CoarseningSettings& settings, double desiredUpdateRate, const FrameTiming& measured);
   bool IsRecent(std::uint64_t frame) const;
   void AdaptTo(const CoarseningSettings& settings, double targetMilliSeconds,
     const FrameTiming& measured, double coarseningOfTimedFrame);

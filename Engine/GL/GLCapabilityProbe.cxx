@@ -14,7 +14,8 @@
 namespace darksheet
 {
 
-bool ProbeCapabilities(bool forceSpinLock, GLCapabilities& caps, KBufferLock& lock, std::string& error)
+bool ProbeCapabilities(
+  bool forceSpinLock, GLCapabilities& caps, KBufferLock& lock, std::string& error)
 {
   caps = GLCapabilities();
   int interlock = 0;
@@ -92,12 +93,14 @@ bool ProbeCapabilities(bool forceSpinLock, GLCapabilities& caps, KBufferLock& lo
   glGetIntegerv(GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS, &bindings);
   glGetIntegerv(GL_MAX_VERTEX_SHADER_STORAGE_BLOCKS, &vertexBlocks);
   glGetIntegerv(GL_MAX_COMPUTE_SHADER_STORAGE_BLOCKS, &computeBlocks);
-  caps.SetUpPrePass = bindings >= static_cast<GLint>(layout::BindingCommands) + 1 && vertexBlocks >= 1 &&
-    computeBlocks >= 5;
-    // Positions in up to 4 storage buffers where the bindings (10..12) and the geometry and
+  caps.SetUpPrePass = bindings >= static_cast<GLint>(layout::BindingCommands) + 1 &&
+    vertexBlocks >= 1 && computeBlocks >= 5;
+  // Positions in up to 4 storage buffers where the bindings (10..12) and the geometry and
   // compute stages' block counts allow it.
-  caps.PositionBuffers = bindings >= static_cast<GLint>(layout::BindingPositionParts) + layout::MaxPositionParts - 1 &&
-      geometryBlocks >= layout::MaxPositionParts + 1 && (!caps.SetUpPrePass || computeBlocks >= layout::MaxPositionParts + 3)
+  caps.PositionBuffers =
+    bindings >= static_cast<GLint>(layout::BindingPositionParts) + layout::MaxPositionParts - 1 &&
+      geometryBlocks >= layout::MaxPositionParts + 1 &&
+      (!caps.SetUpPrePass || computeBlocks >= layout::MaxPositionParts + 3)
     ? layout::MaxPositionParts
     : 1;
   caps.FragmentShaderInterlockARB = epoxy_has_gl_extension("GL_ARB_fragment_shader_interlock");
@@ -105,10 +108,13 @@ bool ProbeCapabilities(bool forceSpinLock, GLCapabilities& caps, KBufferLock& lo
   caps.ShaderAtomicFloatNV = epoxy_has_gl_extension("GL_NV_shader_atomic_float");
   const char* env = std::getenv("DARKSHEET_GL_SPINLOCK");
   const bool spin = forceSpinLock || (env && std::strcmp(env, "0") != 0 && env[0] != '\0');
-  interlock = spin ? 0 : caps.FragmentShaderInterlockARB ? 1 : caps.FragmentShaderInterlockNV ? 2 : 0;
+  interlock = spin                    ? 0
+    : caps.FragmentShaderInterlockARB ? 1
+    : caps.FragmentShaderInterlockNV  ? 2
+                                      : 0;
   caps.KBufferSynchronisation = interlock == 1 ? "interlock (ARB)"
-    : interlock == 2                          ? "interlock (NV)"
-                                                : "atomic spin lock";
+    : interlock == 2                           ? "interlock (NV)"
+                                               : "atomic spin lock";
   lock = static_cast<KBufferLock>(interlock);
   return true;
 }

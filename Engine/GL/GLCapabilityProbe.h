@@ -22,6 +22,7 @@ enum class KBufferLock : int
 /// `forceSpinLock` or DARKSHEET_GL_SPINLOCK is set). Returns false with `error` naming
 /// each missing feature (e.g. "OpenGL 4.3 required, context is 3.3";
 /// "GL_ARB_shader_storage_buffer_object missing").
-bool ProbeCapabilities(bool forceSpinLock, GLCapabilities& caps, KBufferLock& lock, std::string& error);
+bool ProbeCapabilities(
+  bool forceSpinLock, GLCapabilities& caps, KBufferLock& lock, std::string& error);
 
 } // namespace darksheet

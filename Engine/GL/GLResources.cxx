@@ -57,8 +57,8 @@ void GLResource::Release()
   this->Held = 0;
 }
 
-bool GLBuffer::Allocate(std::size_t bytes, const void* data, GLenum usage,
-  const std::string& what, std::string& error)
+bool GLBuffer::Allocate(
+  std::size_t bytes, const void* data, GLenum usage, const std::string& what, std::string& error)
 {
   DrainErrors();
   if (!this->Object)
@@ -69,14 +69,15 @@ bool GLBuffer::Allocate(std::size_t bytes, const void* data, GLenum usage,
   glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &previous);
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Object);
   const std::size_t size = std::max<std::size_t>(bytes, 16);
-  glBufferData(GL_SHADER_STORAGE_BUFFER, static_cast<GLsizeiptr>(size), bytes ? data : nullptr, usage);
+  glBufferData(
+    GL_SHADER_STORAGE_BUFFER, static_cast<GLsizeiptr>(size), bytes ? data : nullptr, usage);
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(previous));
   const GLenum code = glGetError();
   if (code != GL_NO_ERROR)
   {
     this->Release();
-    error = "PhaseSpaceGLEngine: allocating the " + what + " (" + MiB(bytes) + ") failed: " +
-      GLErrorName(code);
+    error = "PhaseSpaceGLEngine: allocating the " + what + " (" + MiB(bytes) +
+      ") failed: " + GLErrorName(code);
     return false;
   }
   this->Held = size;
@@ -119,8 +120,8 @@ void GLBuffer::Delete(GLuint name)
   glDeleteBuffers(1, &name);
 }
 
-GLenum GLTexture::Allocate(GLenum internalFormat, GLenum format, GLenum type, int width,
-  int height, const void* data, std::size_t bytesPerPixel)
+GLenum GLTexture::Allocate(GLenum internalFormat, GLenum format, GLenum type, int width, int height,
+  const void* data, std::size_t bytesPerPixel)
 {
   this->Release();
   glGenTextures(1, &this->Object);
@@ -128,8 +129,8 @@ GLenum GLTexture::Allocate(GLenum internalFormat, GLenum format, GLenum type, in
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
-  glTexImage2D(GL_TEXTURE_2D, 0, static_cast<GLint>(internalFormat), width, height, 0, format,
-    type, data);
+  glTexImage2D(
+    GL_TEXTURE_2D, 0, static_cast<GLint>(internalFormat), width, height, 0, format, type, data);
   this->Held = static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * bytesPerPixel;
   return glGetError();
 }
@@ -167,8 +168,8 @@ void ColorTarget::Release()
   this->Width = this->Height = 0;
 }
 
-bool ColorTarget::Ensure(int width, int height, std::initializer_list<GLenum> formats,
-  bool linear, const char* what, std::string& error)
+bool ColorTarget::Ensure(int width, int height, std::initializer_list<GLenum> formats, bool linear,
+  const char* what, std::string& error)
 {
   if (this->Width == width && this->Height == height && this->FBO)
   {
@@ -183,7 +184,10 @@ bool ColorTarget::Ensure(int width, int height, std::initializer_list<GLenum> fo
   {
     const bool single = format == GL_R32F;
     code = this->Textures[count].Allocate(format, single ? GL_RED : GL_RGBA, GL_FLOAT, width,
-      height, nullptr, single ? 4 : format == GL_RGBA16F ? 8 : 16);
+      height, nullptr,
+      single                   ? 4
+        : format == GL_RGBA16F ? 8
+                               : 16);
     if (linear)
     {
       this->Textures[count].SetLinear();
@@ -197,15 +201,15 @@ bool ColorTarget::Ensure(int width, int height, std::initializer_list<GLenum> fo
   if (code != GL_NO_ERROR)
   {
     this->Release();
-    error = std::string("PhaseSpaceGLEngine: allocating the ") + what + " target failed: " +
-      GLErrorName(code);
+    error = std::string("PhaseSpaceGLEngine: allocating the ") + what +
+      " target failed: " + GLErrorName(code);
     return false;
   }
   this->FBO.CreateAndBind();
   for (int i = 0; i < count; ++i)
   {
-    glFramebufferTexture2D(GL_DRAW_FRAMEBUFFER, attachments[i], GL_TEXTURE_2D,
-      this->Textures[i].Name(), 0);
+    glFramebufferTexture2D(
+      GL_DRAW_FRAMEBUFFER, attachments[i], GL_TEXTURE_2D, this->Textures[i].Name(), 0);
   }
   glDrawBuffers(count, attachments);
   const GLenum status = glCheckFramebufferStatus(GL_DRAW_FRAMEBUFFER);

@@ -75,8 +75,8 @@ public:
   /// some drivers) from `data` (may be null). The generic GL_SHADER_STORAGE_BUFFER binding
   /// is kept. On a GL error the buffer is freed and `error` says "allocating the <what>
   /// (<size>) failed: <GL error>".
-  bool Allocate(std::size_t bytes, const void* data, GLenum usage, const std::string& what,
-    std::string& error);
+  bool Allocate(
+    std::size_t bytes, const void* data, GLenum usage, const std::string& what, std::string& error);
   /// Allocate(GL_STATIC_DRAW) of a storage buffer, refused with "the <what> need <size>,
   /// more than GL_MAX_SHADER_STORAGE_BLOCK_SIZE (<limit>)" past `limit`.
   bool AllocateStorage(std::size_t bytes, const void* data, std::size_t limit,

@@ -92,8 +92,8 @@ GLStateGuard::~GLStateGuard()
   {
     Set(GL_CLIP_DISTANCE0 + i, this->ClipDistance[i]);
   }
-  glBlendFuncSeparate(this->BlendSrcRGB, this->BlendDstRGB, this->BlendSrcAlpha,
-    this->BlendDstAlpha);
+  glBlendFuncSeparate(
+    this->BlendSrcRGB, this->BlendDstRGB, this->BlendSrcAlpha, this->BlendDstAlpha);
   glBlendEquationSeparate(this->BlendEqRGB, this->BlendEqAlpha);
   glDepthMask(this->DepthMask);
   glColorMask(this->ColorMask[0], this->ColorMask[1], this->ColorMask[2], this->ColorMask[3]);
@@ -107,8 +107,8 @@ GLStateGuard::~GLStateGuard()
   {
     if (this->SSBO[i] != 0 && this->SSBOSize[i] > 0)
     {
-      glBindBufferRange(GL_SHADER_STORAGE_BUFFER, i, this->SSBO[i], this->SSBOStart[i],
-        this->SSBOSize[i]);
+      glBindBufferRange(
+        GL_SHADER_STORAGE_BUFFER, i, this->SSBO[i], this->SSBOStart[i], this->SSBOSize[i]);
     }
     else
     {

@@ -52,14 +52,19 @@ const char* StageName(GLenum stage)
 {
   switch (stage)
   {
-    case GL_VERTEX_SHADER: return " (vertex)";
-    case GL_GEOMETRY_SHADER: return " (geometry)";
-    case GL_COMPUTE_SHADER: return " (compute)";
-    default: return " (fragment)";
+    case GL_VERTEX_SHADER:
+      return " (vertex)";
+    case GL_GEOMETRY_SHADER:
+      return " (geometry)";
+    case GL_COMPUTE_SHADER:
+      return " (compute)";
+    default:
+      return " (fragment)";
   }
 }
 
-GLuint CompileShader(GLenum stage, const std::string& source, const std::string& name, std::string& error)
+GLuint CompileShader(
+  GLenum stage, const std::string& source, const std::string& name, std::string& error)
 {
   GLuint shader = glCreateShader(stage);
   const char* text = source.c_str();
@@ -69,8 +74,10 @@ GLuint CompileShader(GLenum stage, const std::string& source, const std::string&
   glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
   if (!ok)
   {
-    error = "PhaseSpaceGLEngine: compiling " + name + " failed (file numbers in #line: 1 "
-            "common.glsl, 2 the stage's file, 3 slicemap.glsl, 4 tetsetup.glsl):\n" + ShaderInfoLog(shader);
+    error = "PhaseSpaceGLEngine: compiling " + name +
+      " failed (file numbers in #line: 1 "
+      "common.glsl, 2 the stage's file, 3 slicemap.glsl, 4 tetsetup.glsl):\n" +
+      ShaderInfoLog(shader);
     glDeleteShader(shader);
     return 0;
   }
@@ -80,7 +87,8 @@ GLuint CompileShader(GLenum stage, const std::string& source, const std::string&
 using Stages = std::vector<std::pair<GLenum, const char*>>;
 
 /// Links the stages (each behind `preamble`); 0 with `error` set on failure.
-GLuint Link(const Stages& stages, const std::string& preamble, const std::string& name, std::string& error)
+GLuint Link(
+  const Stages& stages, const std::string& preamble, const std::string& name, std::string& error)
 {
   GLuint program = glCreateProgram();
   std::vector<GLuint> compiled;
@@ -135,36 +143,49 @@ struct Recipe
 Recipe RecipeFor(ProgramKind kind)
 {
   using namespace shaders;
-  const auto tet = [](const char* fragment, layout::TetPass pass, const char* label) {
+  const auto tet = [](const char* fragment, layout::TetPass pass, const char* label)
+  {
     return Recipe{ { { GL_VERTEX_SHADER, tet_vert }, { GL_GEOMETRY_SHADER, tet_geom },
                      { GL_FRAGMENT_SHADER, fragment } },
       static_cast<int>(pass), false, label, true };
   };
-  const auto quad = [](const char* fragment, layout::TetPass pass, const char* label) {
+  const auto quad = [](const char* fragment, layout::TetPass pass, const char* label)
+  {
     return Recipe{ { { GL_VERTEX_SHADER, tetquad_vert }, { GL_FRAGMENT_SHADER, fragment } },
       static_cast<int>(pass), false, std::string(label) + " pass, set-up records", false };
   };
-  const auto screen = [](const char* fragment, bool column, const char* label) {
+  const auto screen = [](const char* fragment, bool column, const char* label)
+  {
     return Recipe{ { { GL_VERTEX_SHADER, fullscreen_vert }, { GL_FRAGMENT_SHADER, fragment } }, 0,
       column, label, false };
   };
   switch (kind)
   {
-    case ProgramKind::TetDepthRange: return tet(depthrange_frag, layout::TetPass::DepthRange, "depth-range");
-    case ProgramKind::TetKBuffer: return tet(kbuffer_frag, layout::TetPass::KBuffer, "k-buffer");
-    case ProgramKind::TetColumnRay: return tet(column_frag, layout::TetPass::ColumnRay, "column (ray)");
+    case ProgramKind::TetDepthRange:
+      return tet(depthrange_frag, layout::TetPass::DepthRange, "depth-range");
+    case ProgramKind::TetKBuffer:
+      return tet(kbuffer_frag, layout::TetPass::KBuffer, "k-buffer");
+    case ProgramKind::TetColumnRay:
+      return tet(column_frag, layout::TetPass::ColumnRay, "column (ray)");
     case ProgramKind::TetColumnParallel:
       return tet(column_frag, layout::TetPass::ColumnParallel, "column (parallel)");
-    case ProgramKind::QuadDepthRange: return quad(depthrange_frag, layout::TetPass::DepthRange, "depth-range");
-    case ProgramKind::QuadKBuffer: return quad(kbuffer_frag, layout::TetPass::KBuffer, "k-buffer");
-    case ProgramKind::QuadColumnRay: return quad(column_frag, layout::TetPass::ColumnRay, "column (ray)");
+    case ProgramKind::QuadDepthRange:
+      return quad(depthrange_frag, layout::TetPass::DepthRange, "depth-range");
+    case ProgramKind::QuadKBuffer:
+      return quad(kbuffer_frag, layout::TetPass::KBuffer, "k-buffer");
+    case ProgramKind::QuadColumnRay:
+      return quad(column_frag, layout::TetPass::ColumnRay, "column (ray)");
     case ProgramKind::SetUp:
-      return Recipe{ { { GL_COMPUTE_SHADER, tetsetup_comp } }, static_cast<int>(layout::TetPass::KBuffer),
-        false, "set-up pre-pass", true };
-    case ProgramKind::SlabEnds: return screen(slabends_frag, false, "slab-ends pass");
-    case ProgramKind::Resolve: return screen(resolve_frag, false, "resolve pass");
-    case ProgramKind::ResolveWithColumn: return screen(resolve_frag, true, "resolve pass");
-    case ProgramKind::Magnify: return screen(magnify_frag, false, "magnify pass");
+      return Recipe{ { { GL_COMPUTE_SHADER, tetsetup_comp } },
+        static_cast<int>(layout::TetPass::KBuffer), false, "set-up pre-pass", true };
+    case ProgramKind::SlabEnds:
+      return screen(slabends_frag, false, "slab-ends pass");
+    case ProgramKind::Resolve:
+      return screen(resolve_frag, false, "resolve pass");
+    case ProgramKind::ResolveWithColumn:
+      return screen(resolve_frag, true, "resolve pass");
+    case ProgramKind::Magnify:
+      return screen(magnify_frag, false, "magnify pass");
   }
   throw std::logic_error("PhaseSpaceGLEngine: unknown program kind");
 }
@@ -178,7 +199,8 @@ bool IsPrePassProgram(ProgramKind kind)
 /// `name` occurs in `text` as a whole identifier.
 bool Mentions(const std::string& text, const std::string& name)
 {
-  const auto identifier = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+  const auto identifier = [](char c)
+  { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
   for (std::size_t at = text.find(name); at != std::string::npos; at = text.find(name, at + 1))
   {
     const bool startsWord = at == 0 || !identifier(text[at - 1]);
@@ -196,7 +218,8 @@ bool Mentions(const std::string& text, const std::string& name)
 /// every program, and a program that does not declare some of them ignores them.)
 const std::string& AllShaderText()
 {
-  static const std::string text = [] {
+  static const std::string text = []
+  {
     using namespace shaders;
     std::string all;
     for (const char* file : { common_glsl, tet_vert, tet_geom, depthrange_frag, kbuffer_frag,
@@ -261,9 +284,10 @@ bool ShaderLibrary::Add(ProgramKind kind, MeshKind mesh, std::string& error)
   preamble += shaders::common_glsl;
   preamble += "\n#line 1 2\n";
   const std::string label = recipe.Label +
-    (!recipe.PerMesh                ? ""
-        : kind == ProgramKind::SetUp ? (mesh == MeshKind::Lagrangian ? ", Lagrangian mesh" : ", generic mesh")
-                                     : (mesh == MeshKind::Lagrangian ? " pass, Lagrangian mesh" : " pass, generic mesh"));
+    (!recipe.PerMesh ? ""
+        : kind == ProgramKind::SetUp
+        ? (mesh == MeshKind::Lagrangian ? ", Lagrangian mesh" : ", generic mesh")
+        : (mesh == MeshKind::Lagrangian ? " pass, Lagrangian mesh" : " pass, generic mesh"));
   const GLuint program = Link(recipe.StageFiles, preamble, label, error);
   if (!program)
   {
@@ -313,7 +337,8 @@ bool ShaderLibrary::Build(const GLCapabilities& caps, KBufferLock lock, std::str
 bool ShaderLibrary::RecordStrideMatches(std::string& error) const
 {
   const GLuint program = this->Get(ProgramKind::SetUp, MeshKind::Generic).Name();
-  const GLuint index = glGetProgramResourceIndex(program, GL_BUFFER_VARIABLE, "records[0].plane[0]");
+  const GLuint index =
+    glGetProgramResourceIndex(program, GL_BUFFER_VARIABLE, "records[0].plane[0]");
   if (index == GL_INVALID_INDEX)
   {
     return true; // a driver that names the variable otherwise: nothing to compare

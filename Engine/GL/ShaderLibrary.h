@@ -19,18 +19,18 @@ namespace darksheet
 
 enum class ProgramKind : int
 {
-  TetDepthRange,      ///< geometry shader -> depthrange.frag
-  TetKBuffer,         ///< geometry shader -> kbuffer.frag
-  TetColumnRay,       ///< geometry shader -> column.frag, perspective
-  TetColumnParallel,  ///< geometry shader -> column.frag, parallel (clipped columns)
-  QuadDepthRange,     ///< set-up records (tetquad.vert) -> depthrange.frag
-  QuadKBuffer,        ///< set-up records -> kbuffer.frag
-  QuadColumnRay,      ///< set-up records -> column.frag
-  SetUp,              ///< tetsetup.comp, the set-up pre-pass
-  SlabEnds,           ///< slabends.frag
-  Resolve,            ///< resolve.frag onto the host's framebuffer
-  ResolveWithColumn,  ///< resolve.frag into the offscreen image and its column
-  Magnify             ///< magnify.frag
+  TetDepthRange,     ///< geometry shader -> depthrange.frag
+  TetKBuffer,        ///< geometry shader -> kbuffer.frag
+  TetColumnRay,      ///< geometry shader -> column.frag, perspective
+  TetColumnParallel, ///< geometry shader -> column.frag, parallel (clipped columns)
+  QuadDepthRange,    ///< set-up records (tetquad.vert) -> depthrange.frag
+  QuadKBuffer,       ///< set-up records -> kbuffer.frag
+  QuadColumnRay,     ///< set-up records -> column.frag
+  SetUp,             ///< tetsetup.comp, the set-up pre-pass
+  SlabEnds,          ///< slabends.frag
+  Resolve,           ///< resolve.frag onto the host's framebuffer
+  ResolveWithColumn, ///< resolve.frag into the offscreen image and its column
+  Magnify            ///< magnify.frag
 };
 constexpr int ProgramKindCount = static_cast<int>(ProgramKind::Magnify) + 1;
 

@@ -27,8 +27,8 @@ std::size_t RayBuffers::Bytes() const
 
 void RayBuffers::Release()
 {
-  for (GLResource* resource : std::initializer_list<GLResource*>{ &this->Range, &this->Counts,
-         &this->Events, &this->Grid, &this->Lock, &this->Raster })
+  for (GLResource* resource : std::initializer_list<GLResource*>{
+         &this->Range, &this->Counts, &this->Events, &this->Grid, &this->Lock, &this->Raster })
   {
     resource->Release();
   }
@@ -48,14 +48,15 @@ bool RayBuffers::Ensure(int width, int height, int k, int slices, std::string& e
   const std::size_t sizes[4] = { pixels * layout::RangeBytesPerPixel,
     pixels * layout::CountBytesPerPixel, pixels * k * layout::EventBytes,
     pixels * layout::GridFloatsPerPixel(slices) * 4 };
-  const char* names[4] = { "depth-range buffer", "event-count buffer", "k-buffer", "overflow grid" };
+  const char* names[4] = { "depth-range buffer", "event-count buffer", "k-buffer",
+    "overflow grid" };
   for (int i = 0; i < 4; ++i)
   {
     if (sizes[i] > this->Context.BlockLimit())
     {
       error = std::string("PhaseSpaceGLEngine: the ") + names[i] + " needs " + MiB(sizes[i]) +
-        " for " + std::to_string(width) + " x " + std::to_string(height) + " pixels (K = " +
-        std::to_string(k) + ", slices = " + std::to_string(slices) +
+        " for " + std::to_string(width) + " x " + std::to_string(height) +
+        " pixels (K = " + std::to_string(k) + ", slices = " + std::to_string(slices) +
         "), more than GL_MAX_SHADER_STORAGE_BLOCK_SIZE (" + MiB(this->Context.BlockLimit()) +
         "); lower K, GridSlices or the image size";
       return false;
@@ -78,7 +79,8 @@ bool RayBuffers::Ensure(int width, int height, int k, int slices, std::string& e
     if (code != GL_NO_ERROR)
     {
       this->Release();
-      error = std::string("PhaseSpaceGLEngine: allocating the lock image failed: ") + GLErrorName(code);
+      error =
+        std::string("PhaseSpaceGLEngine: allocating the lock image failed: ") + GLErrorName(code);
       return false;
     }
   }
@@ -120,7 +122,8 @@ void RayBuffers::BindForTetPasses() const
   this->BindForResolve();
   if (this->Context.SpinLock())
   {
-    glBindImageTexture(layout::ImageUnitLock, this->Lock.Name(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
+    glBindImageTexture(
+      layout::ImageUnitLock, this->Lock.Name(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
   }
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->Raster.Name());
 }
@@ -145,7 +148,8 @@ EventCounts RayBuffers::CountEvents(const Tile& tile, int k) const
   glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &previous);
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Counts.Name());
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-  glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, static_cast<GLsizeiptr>(pixels * 8), counts.data());
+  glGetBufferSubData(
+    GL_SHADER_STORAGE_BUFFER, 0, static_cast<GLsizeiptr>(pixels * 8), counts.data());
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(previous));
   std::size_t total = 0;
   for (std::size_t p = 0; p < pixels; ++p)

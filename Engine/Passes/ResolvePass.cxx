@@ -27,8 +27,8 @@ bool ResolvePass::SetTransferFunction(const TransferFunction& transferFunction, 
     table.insert(table.end(), { c.x, c.y, c.z });
   }
   table.insert(table.end(), transferFunction.Opacities.begin(), transferFunction.Opacities.end());
-  return this->Tables.AllocateStorage(table.size() * 4, table.data(), this->Context.BlockLimit(),
-    "transfer-function tables", error);
+  return this->Tables.AllocateStorage(
+    table.size() * 4, table.data(), this->Context.BlockLimit(), "transfer-function tables", error);
 }
 
 void ResolvePass::SetTransferUniforms(const ShaderProgram& program) const
@@ -55,7 +55,8 @@ void ResolvePass::SetOpaqueUniforms(
   glUniform1i(program.Uniform("uHasOpaque"), opaque ? 1 : 0);
   glUniform1f(program.Uniform("uOpaqueScale"), target.OpaqueScale);
   glUniform2f(program.Uniform("uOpaqueOffset"), target.OpaqueOffset.x, target.OpaqueOffset.y);
-  glUniform2i(program.Uniform("uOpaqueSize"), target.OpaqueSize.x > 0 ? target.OpaqueSize.x : settings.Width,
+  glUniform2i(program.Uniform("uOpaqueSize"),
+    target.OpaqueSize.x > 0 ? target.OpaqueSize.x : settings.Width,
     target.OpaqueSize.y > 0 ? target.OpaqueSize.y : settings.Height);
   glUniform1i(program.Uniform("uOpaqueDepth"), 0);
   glActiveTexture(GL_TEXTURE0);

@@ -46,8 +46,8 @@ public:
 
 private:
   void SetTransferUniforms(const ShaderProgram& program) const;
-  void SetOpaqueUniforms(const ShaderProgram& program, const PassFrame& frame,
-    const ResolveTarget& target) const;
+  void SetOpaqueUniforms(
+    const ShaderProgram& program, const PassFrame& frame, const ResolveTarget& target) const;
 
   EngineContext& Context;
   GLBuffer Tables;

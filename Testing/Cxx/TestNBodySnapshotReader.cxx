@@ -2,8 +2,8 @@
 // one mesh, and the mesh satisfies the tessellation's invariants.
 #include "vtkCallbackCommand.h"
 #include "vtkCellArray.h"
-#include "vtkCommand.h"
 #include "vtkCellData.h"
+#include "vtkCommand.h"
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
@@ -92,9 +92,8 @@ struct ErrorCatcher
   explicit ErrorCatcher(vtkObject* observed)
   {
     this->Callback->SetClientData(this);
-    this->Callback->SetCallback([](vtkObject*, unsigned long, void* self, void* data) {
-      static_cast<ErrorCatcher*>(self)->Messages += static_cast<const char*>(data);
-    });
+    this->Callback->SetCallback([](vtkObject*, unsigned long, void* self, void* data)
+      { static_cast<ErrorCatcher*>(self)->Messages += static_cast<const char*>(data); });
     observed->AddObserver(vtkCommand::ErrorEvent, this->Callback);
   }
 };
@@ -206,7 +205,8 @@ TEST(NBodySnapshotReader, BadInputGivesEmptyOutputAndNoCrash)
   std::filesystem::create_directories(dir);
   std::ifstream in(Snapshot("format2", 0), std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  auto expectCleanFailure = [](const std::filesystem::path& file, const std::string& what) {
+  auto expectCleanFailure = [](const std::filesystem::path& file, const std::string& what)
+  {
     vtkNew<vtkNBodySnapshotReader> reader;
     ErrorCatcher errors(reader);
     reader->SetFileName(file.string().c_str());
@@ -229,7 +229,8 @@ TEST(NBodySnapshotReader, BadInputGivesEmptyOutputAndNoCrash)
     const std::size_t idPayload = dup.size() - 4 - 4 * 32768;
     std::copy_n(dup.data() + idPayload, 4, dup.data() + idPayload + 4);
     const auto file = dir / "duplicate_id";
-    std::ofstream(file, std::ios::binary).write(dup.data(), static_cast<std::streamsize>(dup.size()));
+    std::ofstream(file, std::ios::binary)
+      .write(dup.data(), static_cast<std::streamsize>(dup.size()));
     const std::string message = expectCleanFailure(file, "duplicate ID");
     EXPECT_NE(message.find("duplicate particle ID"), std::string::npos) << message;
   }
@@ -240,7 +241,8 @@ TEST(NBodySnapshotReader, BadInputGivesEmptyOutputAndNoCrash)
     const float value = std::nanf("");
     std::memcpy(nan.data() + 192 + 8 + 16 + 16 + 4 + 4, &value, 4);
     const auto file = dir / "nan_position";
-    std::ofstream(file, std::ios::binary).write(nan.data(), static_cast<std::streamsize>(nan.size()));
+    std::ofstream(file, std::ios::binary)
+      .write(nan.data(), static_cast<std::streamsize>(nan.size()));
     const std::string message = expectCleanFailure(file, "NaN position");
     EXPECT_NE(message.find("non-finite"), std::string::npos) << message;
   }

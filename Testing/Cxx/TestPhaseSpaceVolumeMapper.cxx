@@ -49,7 +49,8 @@ double Field(vtkDataObject* data, const char* name, int index = 0)
 vtkSmartPointer<vtkUnstructuredGrid> ReadSnapshot(int number)
 {
   vtkNew<vtkNBodySnapshotReader> reader;
-  const std::string file = DataDir + "/gadget4-n32/hdf5/snapshot_00" + std::to_string(number) + ".hdf5";
+  const std::string file =
+    DataDir + "/gadget4-n32/hdf5/snapshot_00" + std::to_string(number) + ".hdf5";
   reader->SetFileName(file.c_str());
   reader->Update();
   return reader->GetOutput();
@@ -176,7 +177,8 @@ void SetObliqueCamera(vtkRenderer* renderer, double box, bool parallel, double t
   vtkCamera* camera = renderer->GetActiveCamera();
   const double c = 0.5 * box;
   camera->SetFocalPoint(c, c, c);
-  camera->SetPosition(c + 2.1 * box * std::cos(turn), c + 1.3 * box * std::sin(turn), c + 1.1 * box);
+  camera->SetPosition(
+    c + 2.1 * box * std::cos(turn), c + 1.3 * box * std::sin(turn), c + 1.1 * box);
   camera->SetViewUp(0.0, 0.0, 1.0);
   camera->SetViewAngle(30.0);
   camera->SetParallelProjection(parallel);
@@ -202,7 +204,8 @@ TEST(PhaseSpaceVolumeMapper, MatchesReferenceWhenKCoversDepthComplexity)
     vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadSnapshot(snapshot);
     for (bool generic : { false, true })
     {
-      vtkSmartPointer<vtkUnstructuredGrid> input = generic ? WithoutLagrangianFieldData(mesh) : mesh;
+      vtkSmartPointer<vtkUnstructuredGrid> input =
+        generic ? WithoutLagrangianFieldData(mesh) : mesh;
       Scene scene(input, c.Width, c.Height, mesh);
       scene.Mapper->SetK(c.K);
       int view = 0;
@@ -216,7 +219,8 @@ TEST(PhaseSpaceVolumeMapper, MatchesReferenceWhenKCoversDepthComplexity)
         std::printf("snapshot %d %s %s: %.4f of pixels within 1/255, worst %d, PSNR %.1f dB\n",
           snapshot, generic ? "generic" : "lagrangian", parallel ? "parallel" : "perspective",
           d.FractionWithin1, d.Worst, d.PSNR);
-        const std::string tag = std::to_string(snapshot) + (generic ? "g" : "l") + (parallel ? "p" : "s");
+        const std::string tag =
+          std::to_string(snapshot) + (generic ? "g" : "l") + (parallel ? "p" : "s");
         WritePNG(gpu, "mapper-gpu-" + tag + ".png");
         WritePNG(cpu, "mapper-cpu-" + tag + ".png");
         EXPECT_GE(d.FractionWithin1, 0.999) << tag;
@@ -250,9 +254,10 @@ TEST(PhaseSpaceVolumeMapper, OpaqueObjectInFrontHidesTheVolume)
   double center[3], p1[3], p2[3], origin[3];
   for (int a = 0; a < 3; ++a)
   {
-    center[a] = position[a] + 0.5 * direction[a] * std::sqrt(vtkMath::Distance2BetweenPoints(position, focal));
+    center[a] = position[a] +
+      0.5 * direction[a] * std::sqrt(vtkMath::Distance2BetweenPoints(position, focal));
     origin[a] = center[a] - 2.0 * box * right[a] - 2.0 * box * up[a];
-    p1[a] = center[a] - 2.0 * box * up[a];          // right edge at the view's centre line
+    p1[a] = center[a] - 2.0 * box * up[a]; // right edge at the view's centre line
     p2[a] = origin[a] + 4.0 * box * up[a];
   }
   vtkNew<vtkPlaneSource> plane;
@@ -286,8 +291,8 @@ TEST(PhaseSpaceVolumeMapper, OpaqueObjectInFrontHidesTheVolume)
       else if (x > dims[0] / 2 + 1)
       {
         ++rightPixels;
-        rightWrong += std::abs(a[p] - b[p]) + std::abs(a[p + 1] - b[p + 1]) +
-            std::abs(a[p + 2] - b[p + 2]) > 0;
+        rightWrong +=
+          std::abs(a[p] - b[p]) + std::abs(a[p + 1] - b[p + 1]) + std::abs(a[p + 2] - b[p + 2]) > 0;
       }
     }
   }
@@ -378,8 +383,8 @@ TEST(PhaseSpaceVolumeMapper, RegressionImage)
 }
 
 // Interactive renders (the window asks for >= 1 frame/s) use InteractiveK,
-// InteractiveGridSlices and InteractiveLodPixelError; still renders the full settings. The interactive frame must equal a still
-// frame rendered with those settings.
+// InteractiveGridSlices and InteractiveLodPixelError; still renders the full settings. The
+// interactive frame must equal a still frame rendered with those settings.
 TEST(PhaseSpaceVolumeMapper, InteractiveRendersUseTheCheaperSettings)
 {
   vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadSnapshot(2);

@@ -174,9 +174,11 @@ TEST(ReferenceRendering, RegressionImageOfRealSnapshot)
   renderer->SetVolumeProperty(property);
   renderer->SetImageSize(256, 256);
   renderer->Update();
-  const std::string output = DARKSHEET_TEST_OUTPUT_DIR "/ReferenceRendering.RegressionImageOfRealSnapshot.png";
+  const std::string output =
+    DARKSHEET_TEST_OUTPUT_DIR "/ReferenceRendering.RegressionImageOfRealSnapshot.png";
   ASSERT_TRUE(renderer->WritePNG(output.c_str()));
-  const std::string baseline = DataDir + "/Baseline/ReferenceRendering.RegressionImageOfRealSnapshot.png";
+  const std::string baseline =
+    DataDir + "/Baseline/ReferenceRendering.RegressionImageOfRealSnapshot.png";
   ASSERT_TRUE(std::filesystem::exists(baseline))
     << "no baseline; the test image is " << output << " (look at it before committing it)";
   vtkNew<vtkPNGReader> a, b;
@@ -194,7 +196,8 @@ TEST(ReferenceRendering, RegressionImageOfRealSnapshot)
     int diff = 0;
     for (int ch = 0; ch < 3; ++ch)
     {
-      diff = std::max(diff, std::abs(int(pa->GetValue(3 * p + ch)) - int(pb->GetValue(3 * p + ch))));
+      diff =
+        std::max(diff, std::abs(int(pa->GetValue(3 * p + ch)) - int(pb->GetValue(3 * p + ch))));
     }
     worst = std::max(worst, diff);
     bad += diff > 2;

@@ -1,9 +1,9 @@
 // The engine's frame plan without GL: bytes per pixel, tiles under the budget and the
 // storage-buffer limit, the shaders' index limits, set-up batches, and the layout's
 // shader defines.
+#include "Core/Mesh/PhaseSpaceMesh.h"
 #include "EngineLayout.h"
 #include "FramePlan.h"
-#include "Core/Mesh/PhaseSpaceMesh.h"
 
 #include <gtest/gtest.h>
 
@@ -17,7 +17,8 @@ namespace
 
 constexpr std::size_t MiB = 1024 * 1024;
 
-TilePlanRequest Request(int width, int height, std::size_t budget, std::size_t blockLimit = 128 * MiB)
+TilePlanRequest Request(
+  int width, int height, std::size_t budget, std::size_t blockLimit = 128 * MiB)
 {
   TilePlanRequest r;
   r.Width = width;
@@ -63,8 +64,10 @@ void ExpectPartition(const std::vector<Tile>& tiles, int width, int height)
 TEST(FramePlan, PixelBytesCountEveryBuffer)
 {
   const std::size_t grid = 4 * (5 * 64 + 64);
-  EXPECT_EQ(PixelBytes(RenderMode::EmissionAbsorption, 16, 64, false, false), 8 + 8 + 8 * 16 + grid);
-  EXPECT_EQ(PixelBytes(RenderMode::EmissionAbsorption, 16, 64, true, true), 8 + 8 + 8 * 16 + grid + 4 + 20);
+  EXPECT_EQ(
+    PixelBytes(RenderMode::EmissionAbsorption, 16, 64, false, false), 8 + 8 + 8 * 16 + grid);
+  EXPECT_EQ(
+    PixelBytes(RenderMode::EmissionAbsorption, 16, 64, true, true), 8 + 8 + 8 * 16 + grid + 4 + 20);
   // Fewer slices than depth bins: the bins still take their 64 floats.
   EXPECT_EQ(layout::GridFloatsPerPixel(16), 5u * 16 + 64);
   EXPECT_EQ(layout::GridFloatsPerPixel(192), 5u * 192 + 192);
@@ -94,7 +97,8 @@ TEST(FramePlan, TilesPartitionTheImageAndFitTheBudget)
     ASSERT_TRUE(PlanTiles(r, tiles, error)) << error;
     ExpectPartition(tiles, r.Width, r.Height);
     const std::size_t perPixel = PixelBytes(r.Mode, r.K, r.GridSlices, r.SpinLock, r.Offscreen);
-    const std::size_t bufferPixels = static_cast<std::size_t>(tiles[0].BufferWidth) * tiles[0].BufferHeight;
+    const std::size_t bufferPixels =
+      static_cast<std::size_t>(tiles[0].BufferWidth) * tiles[0].BufferHeight;
     EXPECT_LE(r.FixedBytes + bufferPixels * perPixel, budget);
     // No plan can use fewer tiles than the pixels over what one tile holds.
     const std::size_t room = (budget - r.FixedBytes) / perPixel;
@@ -112,7 +116,8 @@ TEST(FramePlan, StorageBufferLimitCapsATile)
   ASSERT_TRUE(PlanTiles(r, tiles, error)) << error;
   ExpectPartition(tiles, r.Width, r.Height);
   const std::size_t largest = LargestPixelBuffer(r.Mode, r.K, r.GridSlices);
-  EXPECT_LE(static_cast<std::size_t>(tiles[0].BufferWidth) * tiles[0].BufferHeight * largest, r.BlockLimit);
+  EXPECT_LE(
+    static_cast<std::size_t>(tiles[0].BufferWidth) * tiles[0].BufferHeight * largest, r.BlockLimit);
   EXPECT_GT(tiles.size(), 1u);
 }
 
@@ -154,9 +159,11 @@ TEST(FramePlan, SetUpBatchesAreWholeGroupsWithinTheLimits)
   const std::size_t group = layout::SetUpGroup;
   // A small mesh: one batch, rounded up to whole work groups.
   const std::size_t cells = 1000;
-  EXPECT_EQ(SetUpBatchItems(TetsPerCell, TetsPerCell * cells, 128 * MiB), (cells + group - 1) / group * group);
+  EXPECT_EQ(SetUpBatchItems(TetsPerCell, TetsPerCell * cells, 128 * MiB),
+    (cells + group - 1) / group * group);
   // A big one: at most MaxSetUpBatch tets, whole groups.
-  const std::size_t big = SetUpBatchItems(TetsPerCell, TetsPerCell * (std::size_t(1) << 24), 4096 * MiB);
+  const std::size_t big =
+    SetUpBatchItems(TetsPerCell, TetsPerCell * (std::size_t(1) << 24), 4096 * MiB);
   EXPECT_EQ(big % group, 0u);
   EXPECT_LE(big * TetsPerCell, layout::MaxSetUpBatch);
   // A small storage-buffer limit: one batch's records fit it.
@@ -174,14 +181,16 @@ TEST(FramePlan, SetUpBatchesAreWholeGroupsWithinTheLimits)
 TEST(FramePlan, ShaderDefinesCarryTheLayout)
 {
   const std::string defines = layout::ShaderDefines();
-  const auto has = [&defines](const std::string& line) { return defines.find(line + "\n") != std::string::npos; };
+  const auto has = [&defines](const std::string& line)
+  { return defines.find(line + "\n") != std::string::npos; };
   EXPECT_TRUE(has("#define DS_HIST_BINS " + std::to_string(overflow::DepthBins)));
   EXPECT_TRUE(has("#define DS_SLICE_FLOATS " + std::to_string(overflow::FloatsPerSlice)));
   EXPECT_TRUE(has("#define DS_SETUP_GROUP " + std::to_string(layout::SetUpGroup)));
   EXPECT_TRUE(has("#define DS_TETS_PER_CELL " + std::to_string(TetsPerCell)));
   EXPECT_TRUE(has("#define DS_BINDING_GRID " + std::to_string(layout::BindingGrid)));
   EXPECT_TRUE(has("#define DS_BINDING_LOD_DRAWS " + std::to_string(layout::BindingConnectivity)));
-  EXPECT_TRUE(has("#define DS_BINDING_POSITIONS_3 " + std::to_string(layout::BindingPositionParts + 2)));
+  EXPECT_TRUE(
+    has("#define DS_BINDING_POSITIONS_3 " + std::to_string(layout::BindingPositionParts + 2)));
   EXPECT_TRUE(has("#define DS_PASS_COLUMN_PARALLEL 3"));
   // The state guard saves every indexed binding the engine uses.
   EXPECT_EQ(layout::SavedBindings, static_cast<int>(layout::BindingPositionParts + 3));

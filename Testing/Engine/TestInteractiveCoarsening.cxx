@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <iterator>
 #include <vector>
@@ -292,7 +292,8 @@ TEST(InteractiveCoarsening, AMeasurementIsUsedOnce)
 TEST(InteractiveCoarsening, WithoutAMeasurementCoarseningStaysWhereItIs)
 {
   InteractiveCoarsening controller = AdaptedOnce(16.0 * Target); // c = 4
-  const CoarseningLevels levels = controller.ChooseInteractive(Automatic(), Rate, NothingMeasured());
+  const CoarseningLevels levels =
+    controller.ChooseInteractive(Automatic(), Rate, NothingMeasured());
   EXPECT_DOUBLE_EQ(levels.Coarsening, 4.0);
   EXPECT_EQ(levels.ImageReduction, 4);
 }
@@ -300,7 +301,7 @@ TEST(InteractiveCoarsening, WithoutAMeasurementCoarseningStaysWhereItIs)
 TEST(InteractiveCoarsening, AnOldFrameIsAttributedToTheCoarseningItUsed)
 {
   InteractiveCoarsening controller;
-  Interactive(controller, Automatic(), NothingMeasured(), 1);            // c = 1
+  Interactive(controller, Automatic(), NothingMeasured(), 1);             // c = 1
   Interactive(controller, Automatic(), Measured(1, 16.0 * Target, 1), 2); // c = 4
   Interactive(controller, Automatic(), Measured(1, 16.0 * Target, 2), 3); // c = 4
   Interactive(controller, Automatic(), Measured(2, Target / 4.0, 3), 4);  // c = 2

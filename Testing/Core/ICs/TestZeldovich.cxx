@@ -47,8 +47,8 @@ double HypergeometricGrowth(double a, double omegaMatter)
 }
 
 /// Eisenstein & Hu 1998 eqs. 29-31, the "no wiggle" shape fit, k in h/Mpc.
-double NoWiggleTransfer(double kHOverMpc, double omegaMatter, double omegaBaryon, double h,
-  double tcmb)
+double NoWiggleTransfer(
+  double kHOverMpc, double omegaMatter, double omegaBaryon, double h, double tcmb)
 {
   const double omhh = omegaMatter * h * h;
   const double fb = omegaBaryon / omegaMatter;
@@ -121,8 +121,8 @@ double MinimumImage(double d, double boxSize)
 }
 
 /// psi = (x - q) / D per particle and axis, minimum image, as n^3 fields.
-std::vector<std::vector<double>> Displacements(const darksheet::ParticleSet& particles, int n,
-  double boxSize)
+std::vector<std::vector<double>> Displacements(
+  const darksheet::ParticleSet& particles, int n, double boxSize)
 {
   std::vector<std::vector<double>> psi(3, std::vector<double>(particles.Size()));
   for (int i = 0; i < n; ++i)
@@ -624,10 +624,10 @@ TEST(ZeldovichPancake, MeanDensityIntegratesToOne)
     EXPECT_NEAR(mass, 1.0, 1e-10) << "A = " << amplitude;
     // The whole box in one interval, and one that wraps, and one longer than the box.
     EXPECT_NEAR(darksheet::PancakeMeanDensity(0.0, boxSize, amplitude, boxSize), 1.0, 1e-12);
-    EXPECT_NEAR(darksheet::PancakeMeanDensity(-0.3 * boxSize, 0.7 * boxSize, amplitude, boxSize),
-      1.0, 1e-12);
-    EXPECT_NEAR(darksheet::PancakeMeanDensity(0.2 * boxSize, 3.2 * boxSize, amplitude, boxSize),
-      1.0, 1e-12);
+    EXPECT_NEAR(
+      darksheet::PancakeMeanDensity(-0.3 * boxSize, 0.7 * boxSize, amplitude, boxSize), 1.0, 1e-12);
+    EXPECT_NEAR(
+      darksheet::PancakeMeanDensity(0.2 * boxSize, 3.2 * boxSize, amplitude, boxSize), 1.0, 1e-12);
   }
 }
 
@@ -662,8 +662,8 @@ TEST(ZeldovichPancake, ThreeStreamsBetweenCaustics)
     {
       EXPECT_GE(q, 0.0);
       EXPECT_LT(q, boxSize);
-      EXPECT_NEAR(MinimumImage(PancakeMap(q, amplitude, boxSize) - x, boxSize), 0.0,
-        1e-10 * boxSize);
+      EXPECT_NEAR(
+        MinimumImage(PancakeMap(q, amplitude, boxSize) - x, boxSize), 0.0, 1e-10 * boxSize);
       density += 1.0 / std::abs(1.0 - amplitude * std::cos(TwoPi * q / boxSize));
     }
     EXPECT_NEAR(darksheet::PancakeDensity(x, amplitude, boxSize) / density, 1.0, 1e-12);
@@ -707,8 +707,8 @@ TEST(ZeldovichPancake, MeanDensityIsIntegralOfDensity)
   const double simpson = sum / (3.0 * intervals);
   EXPECT_NEAR(darksheet::PancakeMeanDensity(x0, x1, amplitude, boxSize) / simpson, 1.0, 1e-10);
   // Across a caustic the mean stays finite although the density diverges there.
-  const double across = darksheet::PancakeMeanDensity(-0.2 * boxSize, 0.2 * boxSize, amplitude,
-    boxSize);
+  const double across =
+    darksheet::PancakeMeanDensity(-0.2 * boxSize, 0.2 * boxSize, amplitude, boxSize);
   EXPECT_TRUE(std::isfinite(across));
   EXPECT_GT(across, 1.0);
 }
@@ -741,8 +741,7 @@ TEST(ZeldovichPancake, ParticlesFollowTheMap)
         EXPECT_LT(static_cast<double>(position.x), boxSize);
         EXPECT_FLOAT_EQ(position.y, static_cast<float>(q[1]));
         EXPECT_FLOAT_EQ(position.z, static_cast<float>(q[2]));
-        EXPECT_NEAR(particles.Velocities[index].x, factor * (x - q[0]),
-          1e-5 * factor * boxSize);
+        EXPECT_NEAR(particles.Velocities[index].x, factor * (x - q[0]), 1e-5 * factor * boxSize);
         EXPECT_EQ(particles.Velocities[index].y, 0.0f);
         EXPECT_EQ(particles.Velocities[index].z, 0.0f);
         EXPECT_EQ(particles.IDs[index], index + 1);

@@ -90,8 +90,8 @@ int main(int argc, char* argv[])
       std::fprintf(stderr, "%s: write failed\n", argv[2]);
       return 1;
     }
-    std::printf("%s\t%zu particles\t%s\n", argv[1], particles.Size(),
-                particles.SourceDescription.c_str());
+    std::printf(
+      "%s\t%zu particles\t%s\n", argv[1], particles.Size(), particles.SourceDescription.c_str());
   }
   catch (const darksheet::Error& error)
   {

@@ -109,7 +109,7 @@ protected:
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     this->Dir = fs::temp_directory_path() /
       ("darksheet_snapio_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + "_" +
-       info->name());
+        info->name());
     fs::create_directories(this->Dir);
   }
   void TearDown() override
@@ -296,8 +296,8 @@ Bytes WithoutLabels(const Bytes& format2)
   const std::vector<RawRecord> records = ParseRecords(format2);
   for (std::size_t i = 1; i < records.size(); i += 2)
   {
-    format1.insert(format1.end(), format2.begin() + records[i].Offset,
-                   format2.begin() + records[i].End());
+    format1.insert(
+      format1.end(), format2.begin() + records[i].Offset, format2.begin() + records[i].End());
   }
   return format1;
 }
@@ -320,7 +320,7 @@ void ExpectSameHeader(const ParticleSet& a, const ParticleSet& b)
 /// Same particles in the same order. Velocities compare to within `velocityUlps` float
 /// ulps (0: bitwise), positions within `positionTolerance` absolute (0: bitwise).
 void ExpectSameParticles(const ParticleSet& a, const ParticleSet& b, double positionTolerance = 0.0,
-                         double velocityRelative = 0.0)
+  double velocityRelative = 0.0)
 {
   ExpectSameHeader(a, b);
   ASSERT_EQ(a.Size(), b.Size());
@@ -344,8 +344,8 @@ void ExpectSameParticles(const ParticleSet& a, const ParticleSet& b, double posi
 }
 
 /// Runs `read` and expects a darksheet::Error whose message names `file` and says `phrase`.
-void ExpectError(const std::function<void()>& read, const std::string& file,
-                 const std::string& phrase)
+void ExpectError(
+  const std::function<void()>& read, const std::string& file, const std::string& phrase)
 {
   try
   {
@@ -413,8 +413,8 @@ void ExpectHeaderOf(const ParticleSet& h, const ParticleSet& full)
   std::string expected = full.SourceDescription;
   if (expected.rfind("GADGET format", 0) == 0)
   {
-    for (const char* precision : { "float positions, ", "double positions, ", "32-bit IDs, ",
-                                   "64-bit IDs, " })
+    for (const char* precision :
+      { "float positions, ", "double positions, ", "32-bit IDs, ", "64-bit IDs, " })
     {
       const std::size_t at = expected.find(precision);
       if (at != std::string::npos)
@@ -454,10 +454,10 @@ TEST(SnapshotIO, DetectsFormatsByContent)
   for (int i = 0; i < 4; ++i)
   {
     EXPECT_EQ(darksheet::DetectSnapshotFormat(RealSnapshot("hdf5", i)), SnapshotFormat::HDF5);
-    EXPECT_EQ(darksheet::DetectSnapshotFormat(RealSnapshot("format2", i)),
-              SnapshotFormat::GadgetLegacy);
+    EXPECT_EQ(
+      darksheet::DetectSnapshotFormat(RealSnapshot("format2", i)), SnapshotFormat::GadgetLegacy);
     EXPECT_EQ(darksheet::DetectSnapshotFormat(RealSnapshot("format2_gadget2header", i)),
-              SnapshotFormat::GadgetLegacy);
+      SnapshotFormat::GadgetLegacy);
   }
   EXPECT_EQ(darksheet::DetectSnapshotFormat(DataDir() + "/README.md"), SnapshotFormat::Unknown);
 }
@@ -529,9 +529,9 @@ TEST(SnapshotIO, HeaderDetailsPerVariant)
   EXPECT_EQ(g2.Cosmo.HubbleParam, 0.7);
   EXPECT_TRUE(std::isnan(g4.Cosmo.OmegaMatter));
   EXPECT_EQ(g4.SourceDescription,
-            "GADGET format 2, GADGET-4 header, little-endian, float positions, 32-bit IDs, 1 file");
+    "GADGET format 2, GADGET-4 header, little-endian, float positions, 32-bit IDs, 1 file");
   EXPECT_EQ(g2.SourceDescription,
-            "GADGET format 2, GADGET-2 header, little-endian, float positions, 32-bit IDs, 1 file");
+    "GADGET format 2, GADGET-2 header, little-endian, float positions, 32-bit IDs, 1 file");
   EXPECT_NE(hdf5.SourceDescription.find("HDF5"), std::string::npos);
 }
 
@@ -545,7 +545,7 @@ TEST(SnapshotIO, VelocitiesArePeculiarUTimesSqrtA)
   const double a = Get<double>(bytes, head.PayloadOffset + 72);
   ASSERT_EQ(a, 0.25083466607680804);
   EXPECT_EQ(Real("format2_gadget2header", 1).ParticleMass,
-            Get<double>(bytes, head.PayloadOffset + 24 + 8)); // MassTable[1]
+    Get<double>(bytes, head.PayloadOffset + 24 + 8)); // MassTable[1]
   const RawRecord vel = FindBlock(bytes, "VEL ");
   const RawRecord ids = FindBlock(bytes, "ID  ");
   const ParticleSet& p = Real("format2_gadget2header", 1);
@@ -670,10 +670,8 @@ MixedFile MakeMixedFile(const ParticleSet& real, bool format2)
   m.Spec.Redshift = 3.0;
   m.Spec.BoxSize = 50000.0;
   m.Spec.Format2 = format2;
-  m.Spec.Blocks = { { "POS ", PayloadOf(m.Positions) },
-                    { "VEL ", PayloadOf(m.Velocities) },
-                    { "ID  ", PayloadOf(m.IDs) },
-                    { "MASS", PayloadOf(m.Masses) } };
+  m.Spec.Blocks = { { "POS ", PayloadOf(m.Positions) }, { "VEL ", PayloadOf(m.Velocities) },
+    { "ID  ", PayloadOf(m.IDs) }, { "MASS", PayloadOf(m.Masses) } };
   return m;
 }
 
@@ -773,9 +771,8 @@ void WriteSplitLegacy(const ParticleSet& p, const std::string& base, std::size_t
       }
       ids.push_back(std::uint32_t(p.IDs[i]));
     }
-    spec.Blocks = { { "POS ", PayloadOf(x) },
-                    { "VEL ", PayloadOf(u) },
-                    { "ID  ", PayloadOf(ids) } };
+    spec.Blocks = { { "POS ", PayloadOf(x) }, { "VEL ", PayloadOf(u) },
+      { "ID  ", PayloadOf(ids) } };
     WriteFileBytes(base + "." + std::to_string(file), BuildLegacyFile(spec));
   }
 }
@@ -875,7 +872,7 @@ TEST_F(SnapshotIOTest, WriterRoundTrips)
   const RawRecord vel = FindBlock(original, "VEL ");
   ASSERT_EQ(rewritten.size(), original.size());
   EXPECT_TRUE(std::equal(original.begin() + vel.PayloadOffset, original.begin() + vel.End(),
-                         rewritten.begin() + vel.PayloadOffset));
+    rewritten.begin() + vel.PayloadOffset));
 }
 
 TEST_F(SnapshotIOTest, WriterKeepsMassesAndLargeIDs)
@@ -1044,7 +1041,7 @@ TEST_F(SnapshotIOTest, TruncatedLegacyFiles)
     const Bytes bytes = ReadFileBytes(RealSnapshot(variant, 0));
     const std::size_t pos = FindBlock(bytes, "POS ").PayloadOffset;
     for (std::size_t size : { std::size_t(0), std::size_t(3), std::size_t(10), std::size_t(100),
-                              pos + 1000, bytes.size() / 2, bytes.size() - 1 })
+           pos + 1000, bytes.size() / 2, bytes.size() - 1 })
     {
       SCOPED_TRACE(size);
       const std::string path = this->Temp(std::string(variant) + "_cut" + std::to_string(size));
@@ -1064,7 +1061,7 @@ TEST_F(SnapshotIOTest, TruncatedHDF5File)
 {
   const Bytes bytes = ReadFileBytes(RealSnapshot("hdf5", 0));
   for (std::size_t size :
-       { std::size_t(10), std::size_t(5000), bytes.size() / 2, bytes.size() - 1 })
+    { std::size_t(10), std::size_t(5000), bytes.size() / 2, bytes.size() - 1 })
   {
     SCOPED_TRACE(size);
     const std::string path = this->Temp("cut" + std::to_string(size) + ".hdf5");
@@ -1151,7 +1148,7 @@ TEST_F(SnapshotIOTest, MissingParticleTypesAndFiles)
   ExpectReadError(RealSnapshot("format2", 0), "particle type -1 is outside", -1);
   ExpectReadError(this->Temp("snapshot_999"), "no such file");
   ExpectError([&]() { darksheet::DetectSnapshotFormat(this->Temp("nothing.hdf5")); },
-              "nothing.hdf5", "no such file");
+    "nothing.hdf5", "no such file");
 }
 
 TEST_F(SnapshotIOTest, HDF5WithoutPartType1)
@@ -1178,8 +1175,8 @@ TEST_F(SnapshotIOTest, HDF5WithoutPartType1)
   ASSERT_GE(H5Ldelete(file2, "PartType1/ParticleIDs", H5P_DEFAULT), 0);
   const hsize_t dims = 99;
   const hid_t space = H5Screate_simple(1, &dims, nullptr);
-  const hid_t dataset = H5Dcreate2(file2, "PartType1/ParticleIDs", H5T_STD_U32LE, space,
-                                   H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t dataset = H5Dcreate2(
+    file2, "PartType1/ParticleIDs", H5T_STD_U32LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   std::vector<std::uint32_t> ids(99, 1);
   H5Dwrite(dataset, H5T_NATIVE_UINT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, ids.data());
   H5Dclose(dataset);
@@ -1268,8 +1265,7 @@ TEST(SnapshotIO, HeaderReadMatchesFullReadOfRealSnapshots)
   EXPECT_TRUE(std::isnan(g4.Cosmo.OmegaMatter));
   const ParticleSet g2 = HeaderOf(RealSnapshot("format2_gadget2header", 1));
   EXPECT_EQ(g2.Cosmo.OmegaLambda, 0.7);
-  EXPECT_EQ(HeaderOf(RealSnapshot("hdf5", 1)).SourceDescription,
-            Real("hdf5", 1).SourceDescription);
+  EXPECT_EQ(HeaderOf(RealSnapshot("hdf5", 1)).SourceDescription, Real("hdf5", 1).SourceDescription);
 }
 
 TEST_F(SnapshotIOTest, HeaderReadMatchesFullReadOfVariants)
@@ -1361,8 +1357,7 @@ TEST_F(SnapshotIOTest, HeaderReadOfMultiFileSnapshots)
   // HDF5: by any name; file 0 must exist.
   const ParticleSet& realHDF5 = Real("hdf5", 2);
   darksheet::WriteGadgetHDF5(this->Temp("multi.0.hdf5"), Slice(realHDF5, 0, 20000));
-  darksheet::WriteGadgetHDF5(this->Temp("multi.1.hdf5"),
-                             Slice(realHDF5, 20000, realHDF5.Size()));
+  darksheet::WriteGadgetHDF5(this->Temp("multi.1.hdf5"), Slice(realHDF5, 20000, realHDF5.Size()));
   MakePartOfMultiFile(this->Temp("multi.0.hdf5"), realHDF5.Size(), 2);
   MakePartOfMultiFile(this->Temp("multi.1.hdf5"), realHDF5.Size(), 2);
   const ParticleSet fullHDF5 = darksheet::ReadSnapshot(this->Temp("multi.hdf5"));
@@ -1398,12 +1393,9 @@ TEST_F(SnapshotIOTest, HeaderOfFileTruncatedAfterHeader)
       std::size_t Size;
       const ParticleSet* Full;
     };
-    const Cut cuts[] = { { &format2, headEnd2, &full2 },
-                         { &format2, headEnd2 + 10, &full2 },
-                         { &format2, pos + 1000, &full2 },
-                         { &format2, format2.size() - 1, &full2 },
-                         { &format1, headEnd1, &full1 },
-                         { &format1, headEnd1 + 7, &full1 } };
+    const Cut cuts[] = { { &format2, headEnd2, &full2 }, { &format2, headEnd2 + 10, &full2 },
+      { &format2, pos + 1000, &full2 }, { &format2, format2.size() - 1, &full2 },
+      { &format1, headEnd1, &full1 }, { &format1, headEnd1 + 7, &full1 } };
     for (const Cut& cut : cuts)
     {
       SCOPED_TRACE(cut.Size);

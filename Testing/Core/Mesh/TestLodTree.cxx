@@ -68,8 +68,10 @@ std::vector<int> Coverage(const LodTree& tree, const std::vector<LodDrawItem>& i
       {
         for (int k = 0; k < node.Cells[2]; ++k)
         {
-          const std::size_t c = (static_cast<std::size_t>(node.Origin[0] + i) * dims[1] +
-                                  node.Origin[1] + j) * dims[2] + node.Origin[2] + k;
+          const std::size_t c =
+            (static_cast<std::size_t>(node.Origin[0] + i) * dims[1] + node.Origin[1] + j) *
+              dims[2] +
+            node.Origin[2] + k;
           ++covered[c];
         }
       }

@@ -83,7 +83,8 @@ MeshSums Sum(const PhaseSpaceMesh& mesh)
       {
         for (int d = 0; d < 3; ++d)
         {
-          sums.MaxEdge = std::max<double>(sums.MaxEdge, std::abs(p[3 * c[a] + d] - p[3 * c[b] + d]));
+          sums.MaxEdge =
+            std::max<double>(sums.MaxEdge, std::abs(p[3 * c[a] + d] - p[3 * c[b] + d]));
         }
       }
     }

@@ -14,8 +14,8 @@ using darksheet::Plane;
 namespace
 {
 
-double SignedTetVolume(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c,
-  const glm::dvec3& d)
+double SignedTetVolume(
+  const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, const glm::dvec3& d)
 {
   return glm::dot(b - a, glm::cross(c - a, d - a)) / 6.0;
 }

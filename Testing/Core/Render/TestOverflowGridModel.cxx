@@ -39,7 +39,8 @@ struct Scene
 
 const Scene& LoadScene()
 {
-  static const Scene scene = [] {
+  static const Scene scene = []
+  {
     Scene s;
     ParticleSet particles =
       ReadSnapshot(std::string(DARKSHEET_TEST_DATA_DIR) + "/gadget4-n32/hdf5/snapshot_003.hdf5");
@@ -54,9 +55,8 @@ const Scene& LoadScene()
     s.Events.resize(static_cast<std::size_t>(s.Size) * s.Size);
     ReferenceRenderSettings settings;
     settings.Width = settings.Height = s.Size;
-    settings.PixelEvents = [&s](int px, int py, const std::vector<DensityEvent>& events) {
-      s.Events[static_cast<std::size_t>(py) * s.Size + px] = events;
-    };
+    settings.PixelEvents = [&s](int px, int py, const std::vector<DensityEvent>& events)
+    { s.Events[static_cast<std::size_t>(py) * s.Size + px] = events; };
     s.Exact = RenderReference(mesh.View(), s.View, s.Transfer, settings);
     glm::dvec3 lo(1e300), hi(-1e300);
     for (std::size_t p = 0; p + 2 < mesh.Points.size(); p += 3)
@@ -95,7 +95,8 @@ Image ModelImage(const Scene& scene, int k, int slices)
   image.Width = image.Height = scene.Size;
   for (const std::vector<DensityEvent>& events : scene.Events)
   {
-    image.RGBA.push_back(glm::vec4(CompositeWithOverflowGrid(events, scene.Transfer, settings).RGBA));
+    image.RGBA.push_back(
+      glm::vec4(CompositeWithOverflowGrid(events, scene.Transfer, settings).RGBA));
   }
   return image;
 }

@@ -53,7 +53,8 @@ struct TestMesh
   {
     const glm::dvec3 a = this->Corner(tet, 0);
     return std::abs(glm::dot(this->Corner(tet, 1) - a,
-             glm::cross(this->Corner(tet, 2) - a, this->Corner(tet, 3) - a))) / 6.0;
+             glm::cross(this->Corner(tet, 2) - a, this->Corner(tet, 3) - a))) /
+      6.0;
   }
 
   TetMeshView View() const
@@ -170,8 +171,8 @@ double IndependentChord(const glm::dvec3& origin, const glm::dvec3& direction,
   std::vector<double> hits;
   for (int face = 0; face < 4; ++face)
   {
-    const double t = RayTriangle(origin, direction, corners[(face + 1) % 4],
-      corners[(face + 2) % 4], corners[(face + 3) % 4]);
+    const double t = RayTriangle(
+      origin, direction, corners[(face + 1) % 4], corners[(face + 2) % 4], corners[(face + 3) % 4]);
     if (!std::isnan(t) && t >= 0.0)
     {
       hits.push_back(t);
@@ -185,8 +186,7 @@ double IndependentChord(const glm::dvec3& origin, const glm::dvec3& direction,
   {
     return 0.0;
   }
-  return *std::max_element(hits.begin(), hits.end()) -
-    *std::min_element(hits.begin(), hits.end());
+  return *std::max_element(hits.begin(), hits.end()) - *std::min_element(hits.begin(), hits.end());
 }
 
 } // namespace
@@ -267,8 +267,8 @@ TEST(ReferenceRenderer, SingleTetAnalytic)
   Camera perspective = camera;
   perspective.Parallel = false;
   perspective.ViewAngleDegrees = 1.0;
-  const ReferenceImage ray = RenderReferenceExact(
-    mesh.View(), perspective, tf, Settings(1, 1, RenderMode::ColumnDensity));
+  const ReferenceImage ray =
+    RenderReferenceExact(mesh.View(), perspective, tf, Settings(1, 1, RenderMode::ColumnDensity));
   EXPECT_NEAR(ray.ColumnDensity[0], rho * chord, 1e-13);
 
   // The float Image carries the same values.
@@ -338,8 +338,8 @@ TEST(ReferenceRenderer, EmptyGapsStayEmpty)
   TransferFunction tf = ConstantTransferFunction({ 1, 1, 1 }, 0.0f, 1.0);
   tf.RangeMax = 0.1;
   tf.Opacities = { 1.0f, 0.0f }; // transparent for rho >= 0.1
-  std::vector<DensityEvent> events = { { 0.0, 0.1 }, { 1.0, -0.1 }, { 0.0, 0.2 },
-    { 1.0, -0.2 }, { 2.0, 0.15 }, { 3.0, -0.15 } };
+  std::vector<DensityEvent> events = { { 0.0, 0.1 }, { 1.0, -0.1 }, { 0.0, 0.2 }, { 1.0, -0.2 },
+    { 2.0, 0.15 }, { 3.0, -0.15 } };
   const glm::dvec4 rgba = CompositeEvents(events, tf);
   EXPECT_EQ(rgba.w, 0.0);
 }
@@ -348,8 +348,8 @@ TEST(ReferenceRenderer, RayInSharedFaceCountsOnce)
 {
   // The 6 Kuhn tets of the unit cube; the ray at (0.5, 0.5) lies exactly in their shared
   // faces x = y: the cube is 1 thick there, neither 2 (both neighbours) nor 0 (neither).
-  static const int kuhn[6][3] = { { 0, 1, 2 }, { 0, 2, 1 }, { 1, 0, 2 }, { 1, 2, 0 },
-    { 2, 0, 1 }, { 2, 1, 0 } };
+  static const int kuhn[6][3] = { { 0, 1, 2 }, { 0, 2, 1 }, { 1, 0, 2 }, { 1, 2, 0 }, { 2, 0, 1 },
+    { 2, 1, 0 } };
   TestMesh mesh;
   for (const auto& order : kuhn)
   {
@@ -363,18 +363,18 @@ TEST(ReferenceRenderer, RayInSharedFaceCountsOnce)
     mesh.AddTet(corners, 1.0);
   }
   const TransferFunction tf = ConstantTransferFunction({ 1, 1, 1 }, 0.5f, 1.0);
-  const ReferenceImage image = RenderReferenceExact(mesh.View(), DownCamera(0.5, 0.5, 0.5), tf,
-    Settings(1, 1, RenderMode::EmissionAbsorption));
+  const ReferenceImage image = RenderReferenceExact(
+    mesh.View(), DownCamera(0.5, 0.5, 0.5), tf, Settings(1, 1, RenderMode::EmissionAbsorption));
   EXPECT_NEAR(image.ColumnDensity[0], 1.0, 1e-14);
   EXPECT_NEAR(image.RGBA[0].w, 0.5, 1e-14);
   // The ray along the cube's edge x = y = 0 lies in boundary faces only; the tie-break
   // (a shift towards -x) puts it outside, consistently.
-  const ReferenceImage edge = RenderReferenceExact(mesh.View(), DownCamera(0.0, 0.0, 0.5), tf,
-    Settings(1, 1, RenderMode::EmissionAbsorption));
+  const ReferenceImage edge = RenderReferenceExact(
+    mesh.View(), DownCamera(0.0, 0.0, 0.5), tf, Settings(1, 1, RenderMode::EmissionAbsorption));
   EXPECT_EQ(edge.ColumnDensity[0], 0.0);
   // And the one along x = 1, y = 0.5 (a boundary face with outward normal +x) inside.
-  const ReferenceImage side = RenderReferenceExact(mesh.View(), DownCamera(1.0, 0.5, 0.5), tf,
-    Settings(1, 1, RenderMode::EmissionAbsorption));
+  const ReferenceImage side = RenderReferenceExact(
+    mesh.View(), DownCamera(1.0, 0.5, 0.5), tf, Settings(1, 1, RenderMode::EmissionAbsorption));
   EXPECT_NEAR(side.ColumnDensity[0], 1.0, 1e-14);
 }
 
@@ -678,10 +678,11 @@ TEST(ReferenceRenderer, ThreadCountDoesNotChangeBits)
       const ReferenceImage many =
         RenderReferenceExact(mesh.View(), camera, tf, Settings(70, 45, mode, 5));
       ASSERT_EQ(one.ColumnDensity.size(), many.ColumnDensity.size());
-      EXPECT_EQ(0, std::memcmp(one.ColumnDensity.data(), many.ColumnDensity.data(),
-                     one.ColumnDensity.size() * sizeof(double)));
-      EXPECT_EQ(0, std::memcmp(one.RGBA.data(), many.RGBA.data(),
-                     one.RGBA.size() * sizeof(glm::dvec4)));
+      EXPECT_EQ(0,
+        std::memcmp(one.ColumnDensity.data(), many.ColumnDensity.data(),
+          one.ColumnDensity.size() * sizeof(double)));
+      EXPECT_EQ(
+        0, std::memcmp(one.RGBA.data(), many.RGBA.data(), one.RGBA.size() * sizeof(glm::dvec4)));
       EXPECT_GT(Sum(one.ColumnDensity), 0.0);
     }
   }
@@ -693,8 +694,7 @@ TEST(ReferenceRenderer, ProgressIsMonotonicAndEndsAtOne)
   auto settings = Settings(100, 60, RenderMode::ColumnDensity, 3);
   std::vector<double> reported;
   settings.Progress = [&](double fraction) { reported.push_back(fraction); };
-  RenderReferenceExact(mesh.View(), SkewCamera(0.8, glm::dvec3(0.5)), TransferFunction(),
-    settings);
+  RenderReferenceExact(mesh.View(), SkewCamera(0.8, glm::dvec3(0.5)), TransferFunction(), settings);
   ASSERT_GE(reported.size(), 2u);
   EXPECT_EQ(reported.back(), 1.0);
   for (std::size_t i = 1; i < reported.size(); ++i)
@@ -737,6 +737,5 @@ TEST(ReferenceRenderer, BadSettingsThrow)
   TestMesh broken = mesh;
   broken.Connectivity[2] = 99;
   EXPECT_THROW(RenderReference(broken.View(), camera, tf, ea), Error);
-  EXPECT_THROW(
-    RenderReference(mesh.View(), camera, tf, Settings(4, 4, ea.Mode, -2)), Error);
+  EXPECT_THROW(RenderReference(mesh.View(), camera, tf, Settings(4, 4, ea.Mode, -2)), Error);
 }

@@ -2,12 +2,12 @@
 // (synthetic and the real GADGET-4 snapshots), transfer functions and image comparison.
 #pragma once
 
-#include "HeadlessEGLContext.h"
+#include "Core/IO/SnapshotIO.h"
 #include "Core/Mesh/LagrangianGrid.h"
-#include "PhaseSpaceGLEngine.h"
 #include "Core/Mesh/PhaseSpaceMesh.h"
 #include "Core/Render/ReferenceRenderer.h"
-#include "Core/IO/SnapshotIO.h"
+#include "HeadlessEGLContext.h"
+#include "PhaseSpaceGLEngine.h"
 
 #include <gtest/gtest.h>
 
@@ -15,9 +15,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstring>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <random>
 #include <string>
@@ -88,14 +88,16 @@ struct Mesh
         const std::size_t p = this->Connectivity[4 * t + k];
         c[k] = { this->Points[3 * p], this->Points[3 * p + 1], this->Points[3 * p + 2] };
       }
-      mass += this->Density[t] * std::abs(glm::dot(c[1] - c[0], glm::cross(c[2] - c[0], c[3] - c[0]))) / 6.0;
+      mass += this->Density[t] *
+        std::abs(glm::dot(c[1] - c[0], glm::cross(c[2] - c[0], c[3] - c[0]))) / 6.0;
     }
     return mass;
   }
 };
 
 /// Random overlapping tets in [0.1, 0.9]^3 (+ offset), densities over two decades.
-inline Mesh RandomMesh(int count, unsigned seed, double size = 0.12, glm::dvec3 offset = glm::dvec3(0.0))
+inline Mesh RandomMesh(
+  int count, unsigned seed, double size = 0.12, glm::dvec3 offset = glm::dvec3(0.0))
 {
   std::mt19937_64 random(seed);
   std::uniform_real_distribution<double> centre(0.1, 0.9), jitter(-size, size), logRho(-1.0, 1.0);
@@ -182,7 +184,8 @@ inline TransferFunction SyntheticTransferFunction()
   tf.RangeMin = -1.0;
   tf.RangeMax = 1.5;
   tf.Scale = ScalarScale::Log10;
-  tf.Colors = { { 0.1f, 0.2f, 1.0f }, { 0.2f, 1.0f, 0.3f }, { 1.0f, 0.9f, 0.1f }, { 1.0f, 0.1f, 0.1f } };
+  tf.Colors = { { 0.1f, 0.2f, 1.0f }, { 0.2f, 1.0f, 0.3f }, { 1.0f, 0.9f, 0.1f },
+    { 1.0f, 0.1f, 0.1f } };
   tf.Opacities = { 0.05f, 0.2f, 0.5f, 0.9f };
   tf.ScalarOpacityUnitDistance = 0.1;
   return tf;
@@ -272,7 +275,8 @@ inline bool Identical(const Image& a, const Image& b)
 {
   return a.RGBA.size() == b.RGBA.size() && a.ColumnDensity.size() == b.ColumnDensity.size() &&
     std::memcmp(a.RGBA.data(), b.RGBA.data(), a.RGBA.size() * sizeof(glm::vec4)) == 0 &&
-    std::memcmp(a.ColumnDensity.data(), b.ColumnDensity.data(), a.ColumnDensity.size() * sizeof(float)) == 0;
+    std::memcmp(
+      a.ColumnDensity.data(), b.ColumnDensity.data(), a.ColumnDensity.size() * sizeof(float)) == 0;
 }
 
 inline double Seconds(std::chrono::steady_clock::time_point since)

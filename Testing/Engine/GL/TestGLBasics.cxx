@@ -28,11 +28,13 @@ TEST(GLBasics, TriangleThroughEGL)
   glBindFramebuffer(GL_FRAMEBUFFER, fbo);
   glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, texture, 0);
   ASSERT_EQ(glCheckFramebufferStatus(GL_FRAMEBUFFER), GLenum(GL_FRAMEBUFFER_COMPLETE));
-  const char* vs = "#version 430 core\nvoid main(){ vec2 p = vec2(float((gl_VertexID & 1) * 4 - 1), "
-                   "float((gl_VertexID >> 1) * 4 - 1)); gl_Position = vec4(p, 0, 1); }";
+  const char* vs =
+    "#version 430 core\nvoid main(){ vec2 p = vec2(float((gl_VertexID & 1) * 4 - 1), "
+    "float((gl_VertexID >> 1) * 4 - 1)); gl_Position = vec4(p, 0, 1); }";
   const char* fs = "#version 430 core\nout vec4 c; void main(){ c = vec4(1, 0, 0, 1); }";
   GLuint program = glCreateProgram();
-  for (auto [stage, text] : { std::pair<GLenum, const char*>{ GL_VERTEX_SHADER, vs }, { GL_FRAGMENT_SHADER, fs } })
+  for (auto [stage, text] :
+    { std::pair<GLenum, const char*>{ GL_VERTEX_SHADER, vs }, { GL_FRAGMENT_SHADER, fs } })
   {
     GLuint shader = glCreateShader(stage);
     glShaderSource(shader, 1, &text, nullptr);

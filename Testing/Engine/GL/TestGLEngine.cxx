@@ -3,10 +3,10 @@
 // through both geometry paths, both camera kinds, both modes; k-buffer overflow error vs K;
 // mass conservation; determinism; opaque depth; Render() into a host framebuffer with GL
 // state restored; resizes; error paths. Images are small: llvmpipe runs this on 2 cores.
-#include "GLTestUtilities.h"
-#include "HostFramebuffer.h"
 #include "Core/Render/ImageCompare.h"
 #include "Core/Render/OverflowGridModel.h"
+#include "GLTestUtilities.h"
+#include "HostFramebuffer.h"
 
 #include <epoxy/gl.h>
 
@@ -37,7 +37,8 @@ void ColumnError(const Image& gpu, const Image& cpu, double& maxRelative, double
   for (std::size_t p = 0; p < cpu.ColumnDensity.size(); ++p)
   {
     peak = std::max(peak, std::abs(static_cast<double>(cpu.ColumnDensity[p])));
-    worst = std::max(worst, std::abs(static_cast<double>(gpu.ColumnDensity[p]) - cpu.ColumnDensity[p]));
+    worst =
+      std::max(worst, std::abs(static_cast<double>(gpu.ColumnDensity[p]) - cpu.ColumnDensity[p]));
   }
   maxRelative = worst / peak;
   sumRelative = Sum(gpu.ColumnDensity) / Sum(cpu.ColumnDensity) - 1.0;
@@ -51,9 +52,12 @@ struct Scene
 
 std::vector<Scene> SyntheticScenes()
 {
-  return { { "perspective oblique", MakeCamera(glm::dvec3(0.5), { 0.8, -0.55, 0.43 }, 2.5, false, 0.6, 35.0) },
-    { "parallel oblique", MakeCamera(glm::dvec3(0.5), { -0.3, 0.7, 0.61 }, 2.0, true, 0.62, 30.0, { 0.1, 0.0, 1.0 }) },
-    { "perspective, eye inside the cloud", MakeCamera(glm::dvec3(0.45, 0.52, 0.5), { 0.31, 0.2, -0.17 }, 0.33, false, 0.5, 70.0) } };
+  return { { "perspective oblique",
+             MakeCamera(glm::dvec3(0.5), { 0.8, -0.55, 0.43 }, 2.5, false, 0.6, 35.0) },
+    { "parallel oblique",
+      MakeCamera(glm::dvec3(0.5), { -0.3, 0.7, 0.61 }, 2.0, true, 0.62, 30.0, { 0.1, 0.0, 1.0 }) },
+    { "perspective, eye inside the cloud",
+      MakeCamera(glm::dvec3(0.45, 0.52, 0.5), { 0.31, 0.2, -0.17 }, 0.33, false, 0.5, 70.0) } };
 }
 
 } // namespace
@@ -117,7 +121,8 @@ TEST(GLEngine, SyntheticSmallKErrorIsBoundedAndColumnExact)
   const Camera camera = SyntheticScenes()[0].Cam;
   engine->SetCamera(camera);
   const Image cpu = Reference(mesh.View(), camera, tf, 96, 80, RenderMode::EmissionAbsorption);
-  std::printf("   K  overflowed   max|err|  mean|err|   PSNR  within1/255  column sum rel (events)\n");
+  std::printf(
+    "   K  overflowed   max|err|  mean|err|   PSNR  within1/255  column sum rel (events)\n");
   double previousMean = 1.0;
   for (int k : { 1, 2, 4, 8, 16, 32, 64 })
   {
@@ -162,7 +167,8 @@ TEST(GLEngine, SnapshotsMatchReferenceBothPaths)
     };
     for (const Camera& camera : cameras)
     {
-      const Image cpu = Reference(snap.Tets.View(), camera, tf, 64, 64, RenderMode::EmissionAbsorption);
+      const Image cpu =
+        Reference(snap.Tets.View(), camera, tf, 64, 64, RenderMode::EmissionAbsorption);
       for (int generic : { 0, 1 })
       {
         if (generic)
@@ -222,15 +228,14 @@ TEST(GLEngine, SnapshotMatchesTheCPUModelOfItsGrid)
   std::vector<std::vector<DensityEvent>> events(size * size);
   ReferenceRenderSettings rs;
   rs.Width = rs.Height = size;
-  rs.PixelEvents = [&](int px, int py, const std::vector<DensityEvent>& pixel) {
-    events[py * size + px] = pixel;
-  };
+  rs.PixelEvents = [&](int px, int py, const std::vector<DensityEvent>& pixel)
+  { events[py * size + px] = pixel; };
   const Image exact = RenderReference(snap.Tets.View(), camera, tf, rs);
   OverflowGridSettings overflow;
   glm::dvec3 lo, hi;
   engine->GetMeshBounds(&lo.x, &hi.x);
-  BoxDepthRange(CameraFrame::Make(camera, size, size), lo, hi, overflow.HistogramNear,
-    overflow.HistogramFar);
+  BoxDepthRange(
+    CameraFrame::Make(camera, size, size), lo, hi, overflow.HistogramNear, overflow.HistogramFar);
   for (int k : { 4, 16 })
   {
     for (int slices : { 16, 64 })
@@ -242,12 +247,14 @@ TEST(GLEngine, SnapshotMatchesTheCPUModelOfItsGrid)
       {
         model.RGBA[p] = glm::vec4(CompositeWithOverflowGrid(events[p], tf, overflow).RGBA);
       }
-      const Image gpu = RenderImage(*engine, Settings(size, size, RenderMode::EmissionAbsorption, k, slices));
+      const Image gpu =
+        RenderImage(*engine, Settings(size, size, RenderMode::EmissionAbsorption, k, slices));
       const ColorAgreement toModel = CompareColors(gpu, model);
       const ColorAgreement toExact = CompareColors(gpu, exact);
       std::printf("K = %2d, %2d slices: GPU vs model %.1f dB (%.4f within 1/255), GPU vs exact "
-                  "%.1f dB, model vs exact %.1f dB\n", k, slices, toModel.PSNR,
-        toModel.FractionWithin1Of255, toExact.PSNR, CompareColors(model, exact).PSNR);
+                  "%.1f dB, model vs exact %.1f dB\n",
+        k, slices, toModel.PSNR, toModel.FractionWithin1Of255, toExact.PSNR,
+        CompareColors(model, exact).PSNR);
       EXPECT_GE(toModel.FractionWithin1Of255, 0.95) << "K = " << k << ", " << slices << " slices";
       EXPECT_GT(toModel.PSNR, toExact.PSNR + 5.0) << "K = " << k << ", " << slices << " slices";
     }
@@ -281,10 +288,12 @@ TEST(GLEngine, SnapshotErrorVersusK)
     EXPECT_LE(e.MeanAbs, 0.02) << "K = " << k;
     EXPECT_LE(e.MaxAbs, 0.3) << "K = " << k;
   }
-  std::printf("K = 16, grid slices varied\n   S   max|err|  mean|err|   PSNR  within1/255   GPU ms\n");
+  std::printf(
+    "K = 16, grid slices varied\n   S   max|err|  mean|err|   PSNR  within1/255   GPU ms\n");
   for (int slices : { 16, 64, 256 })
   {
-    const Image gpu = RenderImage(*engine, Settings(96, 96, RenderMode::EmissionAbsorption, 16, slices));
+    const Image gpu =
+      RenderImage(*engine, Settings(96, 96, RenderMode::EmissionAbsorption, 16, slices));
     const ImageError e = CompareRGBA(gpu, cpu);
     std::printf("%4d  %9.2e  %9.2e  %5.1f  %11.5f  %8.0f\n", slices, e.MaxAbs, e.MeanAbs, e.PSNR,
       e.FractionWithin1Of255, engine->GetLastFrameStats().MilliSeconds);
@@ -306,10 +315,12 @@ TEST(GLEngine, ParallelColumnDensitySumsToMass)
   {
     const Mesh mesh = RandomMesh(400, 11, 0.15);
     SetMesh(*engine, mesh);
-    const Camera camera = MakeCamera(glm::dvec3(0.5), { 0.3, -0.5, 0.81 }, 3.0, true, 0.9, 30.0, { 1, 0, 0 });
+    const Camera camera =
+      MakeCamera(glm::dvec3(0.5), { 0.3, -0.5, 0.81 }, 3.0, true, 0.9, 30.0, { 1, 0, 0 });
     engine->SetCamera(camera);
     const Image gpu = RenderImage(*engine, Settings(90, 70, RenderMode::ColumnDensity, 1));
-    const Image cpu = Reference(mesh.View(), camera, TransferFunction(), 90, 70, RenderMode::ColumnDensity);
+    const Image cpu =
+      Reference(mesh.View(), camera, TransferFunction(), 90, 70, RenderMode::ColumnDensity);
     const double pixel = 2.0 * 0.9 / 70;
     const double mass = Sum(gpu.ColumnDensity) * pixel * pixel;
     double maxRel = 0, sumRel = 0;
@@ -339,7 +350,8 @@ TEST(GLEngine, ParallelColumnDensitySumsToMass)
       {
         continue; // each path once, each direction once (~10 s a frame on llvmpipe)
       }
-      const Camera camera = MakeCamera(glm::dvec3(0.5 * box), d, 3.0 * box, true, 1.1 * box, 30.0, { 1, 0, 0 });
+      const Camera camera =
+        MakeCamera(glm::dvec3(0.5 * box), d, 3.0 * box, true, 1.1 * box, 30.0, { 1, 0, 0 });
       engine->SetCamera(camera);
       const auto start = std::chrono::steady_clock::now();
       const Image gpu = RenderImage(*engine, Settings(41, 35, RenderMode::ColumnDensity, 1));
@@ -379,8 +391,10 @@ TEST(GLEngine, RepeatedFramesAreIdentical)
     if (ordered)
     {
       EXPECT_EQ(0, std::memcmp(first.RGBA.data(), again.RGBA.data(), first.RGBA.size() * 16)) << i;
-      EXPECT_EQ(0, std::memcmp(first.ColumnDensity.data(), again.ColumnDensity.data(),
-                     first.ColumnDensity.size() * 4)) << i;
+      EXPECT_EQ(0,
+        std::memcmp(
+          first.ColumnDensity.data(), again.ColumnDensity.data(), first.ColumnDensity.size() * 4))
+        << i;
     }
     else
     {
@@ -423,7 +437,8 @@ TEST(GLEngine, OpaqueDepthStopsRays)
       for (int px = 0; px < w / 2; ++px)
       {
         const Ray ray = frame.RayThrough(px + 0.5, py + 0.5);
-        const glm::dvec4 clip = viewProjection * glm::dvec4(ray.Origin + distance * ray.Direction, 1.0);
+        const glm::dvec4 clip =
+          viewProjection * glm::dvec4(ray.Origin + distance * ray.Direction, 1.0);
         depth[py * w + px] = static_cast<float>(0.5 * clip.z / clip.w + 0.5);
         tPlane[py * w + px] = distance;
       }
@@ -433,7 +448,8 @@ TEST(GLEngine, OpaqueDepthStopsRays)
     glBindTexture(GL_TEXTURE_2D, texture);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT32F, w, h, 0, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
+    glTexImage2D(
+      GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT32F, w, h, 0, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
     glBindTexture(GL_TEXTURE_2D, 0);
     GPURenderSettings s = Settings(w, h, RenderMode::EmissionAbsorption, 256, 32);
     s.OpaqueDepthTexture = texture;
@@ -493,7 +509,8 @@ TEST(GLEngine, RenderBlendsIntoHostFramebufferAndRestoresState)
   engine->SetTransferFunction(SyntheticTransferFunction());
   engine->SetCamera(SyntheticScenes()[0].Cam);
   const int w = 64, h = 48, ox = 10, oy = 7, fw = 90, fh = 70;
-  const Image offscreen = RenderImage(*engine, Settings(w, h, RenderMode::EmissionAbsorption, 128, 32));
+  const Image offscreen =
+    RenderImage(*engine, Settings(w, h, RenderMode::EmissionAbsorption, 128, 32));
 
   GLuint hostProgram = 0, vao = 0, ssbo = 0;
   HostFramebuffer host(fw, fh);
@@ -597,21 +614,30 @@ TEST(GLEngine, ResizesAndRepeatedRenders)
   engine->SetTransferFunction(tf);
   const Camera camera = SyntheticScenes()[1].Cam;
   engine->SetCamera(camera);
-  const Image small = RenderImage(*engine, Settings(40, 30, RenderMode::EmissionAbsorption, 64, 16));
+  const Image small =
+    RenderImage(*engine, Settings(40, 30, RenderMode::EmissionAbsorption, 64, 16));
   const std::size_t smallBytes = engine->GetLastFrameStats().BytesAllocated;
   const Image big = RenderImage(*engine, Settings(100, 75, RenderMode::EmissionAbsorption, 64, 16));
   const std::size_t bigBytes = engine->GetLastFrameStats().BytesAllocated;
-  const Image smallAgain = RenderImage(*engine, Settings(40, 30, RenderMode::EmissionAbsorption, 64, 16));
+  const Image smallAgain =
+    RenderImage(*engine, Settings(40, 30, RenderMode::EmissionAbsorption, 64, 16));
   EXPECT_EQ(0, std::memcmp(small.RGBA.data(), smallAgain.RGBA.data(), small.RGBA.size() * 16));
   EXPECT_GT(bigBytes, smallBytes);
   EXPECT_EQ(engine->GetLastFrameStats().BytesAllocated, smallBytes);
-  EXPECT_EQ(engine->EstimateBytes(Settings(40, 30, RenderMode::EmissionAbsorption, 64, 16), true), smallBytes);
-  EXPECT_GE(CompareRGBA(big, Reference(mesh.View(), camera, tf, 100, 75, RenderMode::EmissionAbsorption)).FractionWithin1Of255, 0.999);
+  EXPECT_EQ(engine->EstimateBytes(Settings(40, 30, RenderMode::EmissionAbsorption, 64, 16), true),
+    smallBytes);
+  EXPECT_GE(
+    CompareRGBA(big, Reference(mesh.View(), camera, tf, 100, 75, RenderMode::EmissionAbsorption))
+      .FractionWithin1Of255,
+    0.999);
   // Geometry replaced between frames.
   const Mesh other = RandomMesh(150, 10, 0.2);
   SetMesh(*engine, other);
-  EXPECT_GE(CompareRGBA(RenderImage(*engine, Settings(40, 30, RenderMode::EmissionAbsorption, 64, 16)),
-              Reference(other.View(), camera, tf, 40, 30, RenderMode::EmissionAbsorption)).FractionWithin1Of255, 0.999);
+  EXPECT_GE(
+    CompareRGBA(RenderImage(*engine, Settings(40, 30, RenderMode::EmissionAbsorption, 64, 16)),
+      Reference(other.View(), camera, tf, 40, 30, RenderMode::EmissionAbsorption))
+      .FractionWithin1Of255,
+    0.999);
   engine->ReleaseGraphicsResources();
 }
 
@@ -626,7 +652,8 @@ TEST(GLEngine, MeshesPastTheIndexRangeFailWithAClearMessage)
   GPURenderSettings s = Settings(48, 48, RenderMode::EmissionAbsorption, 8, 16);
   Image image;
   std::string error;
-  auto expectFailure = [&](const GPURenderSettings& settings, const char* words) {
+  auto expectFailure = [&](const GPURenderSettings& settings, const char* words)
+  {
     EXPECT_FALSE(engine->RenderToImage(settings, image, error));
     std::printf("error: %s\n", error.c_str());
     EXPECT_NE(error.find(words), std::string::npos) << error;
@@ -687,7 +714,9 @@ TEST(GLEngine, OversizedBuffersFailWithAClearMessage)
   EXPECT_NE(error.find("pixel row"), std::string::npos);
   EXPECT_NE(error.find("GL_MAX_SHADER_STORAGE_BLOCK_SIZE"), std::string::npos);
   // The engine still works afterwards.
-  EXPECT_TRUE(engine->RenderToImage(Settings(32, 32, RenderMode::EmissionAbsorption, 8), image, error)) << error;
+  EXPECT_TRUE(
+    engine->RenderToImage(Settings(32, 32, RenderMode::EmissionAbsorption, 8), image, error))
+    << error;
   EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR));
   engine->ReleaseGraphicsResources();
 }

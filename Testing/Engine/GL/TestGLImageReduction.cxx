@@ -46,14 +46,15 @@ TEST(GLImageReduction, EqualsMagnifiedReducedFrame)
   const Snapshot& snapshot = LoadSnapshot(2);
   SetLagrangian(*engine, snapshot);
   const double box = snapshot.Particles.BoxSize[0];
-  const double mean = snapshot.Particles.ParticleMass * snapshot.Particles.Size() / (box * box * box);
+  const double mean =
+    snapshot.Particles.ParticleMass * snapshot.Particles.Size() / (box * box * box);
   engine->SetTransferFunction(DefaultTransferFunction(mean, box / snapshot.Grid.Dims[0]));
   const int w = 90, h = 70, ox = 5, oy = 3;
   HostFramebuffer host(w + 2 * ox, h + 2 * oy);
   for (bool parallel : { false, true })
   {
-    const Camera camera = MakeCamera(glm::dvec3(0.5 * box), { 1.0, 0.7, 0.5 }, 2.2 * box,
-      parallel, 0.7 * box, 30.0);
+    const Camera camera =
+      MakeCamera(glm::dvec3(0.5 * box), { 1.0, 0.7, 0.5 }, 2.2 * box, parallel, 0.7 * box, 30.0);
     engine->SetCamera(camera);
     Image full;
     std::string error;
@@ -70,8 +71,8 @@ TEST(GLImageReduction, EqualsMagnifiedReducedFrame)
       }
       else
       {
-        widened.ViewAngleDegrees =
-          2.0 * glm::degrees(std::atan(std::tan(glm::radians(0.5 * camera.ViewAngleDegrees)) * grow));
+        widened.ViewAngleDegrees = 2.0 *
+          glm::degrees(std::atan(std::tan(glm::radians(0.5 * camera.ViewAngleDegrees)) * grow));
       }
       engine->SetCamera(widened);
       Image reduced;

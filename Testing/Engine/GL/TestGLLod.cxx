@@ -110,8 +110,8 @@ Camera PerspectiveView(const LagrangianMesh& m)
 /// Parallel view whose image holds the whole mesh (box diagonal plus unwrapped cells).
 Camera WholeParallelView(const LagrangianMesh& m)
 {
-  return MakeCamera(glm::dvec3(0.5 * m.Box[0]), { -0.45, 0.8, 0.35 }, 2.5 * m.Box[0], true,
-    1.1 * m.Box[0], 30.0);
+  return MakeCamera(
+    glm::dvec3(0.5 * m.Box[0]), { -0.45, 0.8, 0.35 }, 2.5 * m.Box[0], true, 1.1 * m.Box[0], 30.0);
 }
 
 } // namespace
@@ -160,7 +160,8 @@ TEST(GLLod, MassIsConserved)
     const double pixelArea = std::pow(2.0 * camera.ParallelScale / size, 2);
     auto mass = [&](double error)
     {
-      return Sum(RenderImage(*engine, Settings(size, RenderMode::ColumnDensity, error)).ColumnDensity) *
+      return Sum(RenderImage(*engine, Settings(size, RenderMode::ColumnDensity, error))
+                   .ColumnDensity) *
         pixelArea;
     };
     const double full = mass(0.0);

@@ -142,8 +142,9 @@ TEST(GLSetUpPrePass, SeveralBatchesMatchGeometryShader)
     reinterpret_cast<const float*>(particles.Positions.data()), dims, particles.BoxSize, tetMass);
   const double mean = particles.ParticleMass * particles.Size() / (box * box * box);
   engine->SetTransferFunction(DefaultTransferFunction(mean, box / 64));
-  engine->SetCamera(MakeCamera(glm::dvec3(0.5 * box), { 0.8, -0.55, 0.43 }, 2.5 * box, false, 0.0, 30.0));
-  ExpectSameAsGeometryShader(*engine, Settings(32, 24, RenderMode::EmissionAbsorption, 4, 16),
-    "Zel'dovich 64^3, EA K=4");
+  engine->SetCamera(
+    MakeCamera(glm::dvec3(0.5 * box), { 0.8, -0.55, 0.43 }, 2.5 * box, false, 0.0, 30.0));
+  ExpectSameAsGeometryShader(
+    *engine, Settings(32, 24, RenderMode::EmissionAbsorption, 4, 16), "Zel'dovich 64^3, EA K=4");
   engine->ReleaseGraphicsResources();
 }

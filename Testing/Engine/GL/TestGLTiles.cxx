@@ -15,8 +15,8 @@ namespace
 {
 
 /// A budget that leaves room for about 1/`parts` of the image's per-pixel buffers.
-std::size_t BudgetForParts(const PhaseSpaceGLEngine& engine, GPURenderSettings s, bool offscreen,
-  int parts)
+std::size_t BudgetForParts(
+  const PhaseSpaceGLEngine& engine, GPURenderSettings s, bool offscreen, int parts)
 {
   const std::size_t whole = engine.EstimateBytes(s, offscreen);
   s.Width = s.Height = 0;
@@ -25,8 +25,8 @@ std::size_t BudgetForParts(const PhaseSpaceGLEngine& engine, GPURenderSettings s
 }
 
 /// Renders whole and tiled (budget for ~1/parts of the pixels) and compares.
-void ExpectTiledIdentical(PhaseSpaceGLEngine& engine, const GPURenderSettings& whole,
-  int parts, const char* what)
+void ExpectTiledIdentical(
+  PhaseSpaceGLEngine& engine, const GPURenderSettings& whole, int parts, const char* what)
 {
   const Image reference = RenderImage(engine, whole);
   const GPUFrameStats wholeStats = engine.GetLastFrameStats();
@@ -54,11 +54,11 @@ void ExpectTiledIdentical(PhaseSpaceGLEngine& engine, const GPURenderSettings& w
     double worst = 0.0;
     for (std::size_t p = 0; p < image.ColumnDensity.size(); ++p)
     {
-      worst = std::max(
-        worst, std::abs(double(image.ColumnDensity[p]) - reference.ColumnDensity[p]));
+      worst =
+        std::max(worst, std::abs(double(image.ColumnDensity[p]) - reference.ColumnDensity[p]));
     }
-    std::printf("  max column difference %.3e, RGBA PSNR %.1f\n", worst,
-      CompareRGBA(image, reference).PSNR);
+    std::printf(
+      "  max column difference %.3e, RGBA PSNR %.1f\n", worst, CompareRGBA(image, reference).PSNR);
   }
 }
 
@@ -99,8 +99,8 @@ TEST(GLTiles, SyntheticTiledEqualsUntiled)
     // Front faces go through the rasteriser's snapping in the tile's coordinates: not
     // promised bit-identical, only equal to within the snapping's slivers.
     const ImageError e = CompareRGBA(tiled, whole);
-    std::printf("front faces %-12s: tiles %d, identical %s, PSNR %.1f, within 1/255 %.5f\n",
-      kind, engine->GetLastFrameStats().Tiles, Identical(tiled, whole) ? "yes" : "no", e.PSNR,
+    std::printf("front faces %-12s: tiles %d, identical %s, PSNR %.1f, within 1/255 %.5f\n", kind,
+      engine->GetLastFrameStats().Tiles, Identical(tiled, whole) ? "yes" : "no", e.PSNR,
       e.FractionWithin1Of255);
     EXPECT_GE(e.FractionWithin1Of255, 0.999);
   }
@@ -224,8 +224,9 @@ TEST(GLTiles, SmallStorageBuffersGiveTheSameImage)
       const int tiles = split->GetLastFrameStats().Tiles;
       const bool same = Identical(image, reference);
       std::printf("%s, %s: split tiles %d, column sum %.6g, identical %s\n",
-        prePass ? "pre-pass" : "geometry shader", mode == RenderMode::ColumnDensity ? "column" : "EA",
-        tiles, Sum(image.ColumnDensity), same ? "yes" : "no");
+        prePass ? "pre-pass" : "geometry shader",
+        mode == RenderMode::ColumnDensity ? "column" : "EA", tiles, Sum(image.ColumnDensity),
+        same ? "yes" : "no");
       EXPECT_TRUE(same);
       EXPECT_GT(Sum(image.ColumnDensity), 0.0);
       if (mode == RenderMode::EmissionAbsorption)
@@ -240,11 +241,12 @@ TEST(GLTiles, SmallStorageBuffersGiveTheSameImage)
   tooSmall->SetMaximumStorageBufferBytes(positionBytes / 5); // would need 6 buffers
   SetLagrangian(*tooSmall, snap);
   tooSmall->SetTransferFunction(DefaultTransferFunction(snap.MeanDensity, snap.Box / 32));
-  tooSmall->SetCamera(MakeCamera(glm::dvec3(0.5 * snap.Box), { 0.6, 1.1, -0.7 }, 2.4 * snap.Box,
-    false, 0.0, 30.0));
+  tooSmall->SetCamera(
+    MakeCamera(glm::dvec3(0.5 * snap.Box), { 0.6, 1.1, -0.7 }, 2.4 * snap.Box, false, 0.0, 30.0));
   Image image;
   std::string error;
-  EXPECT_FALSE(tooSmall->RenderToImage(Settings(16, 16, RenderMode::ColumnDensity, 8, 16), image, error));
+  EXPECT_FALSE(
+    tooSmall->RenderToImage(Settings(16, 16, RenderMode::ColumnDensity, 8, 16), image, error));
   std::printf("over 4 buffers: %s\n", error.c_str());
   EXPECT_NE(error.find("particle positions"), std::string::npos);
   EXPECT_NE(error.find("storage buffer"), std::string::npos);
