@@ -5,6 +5,7 @@
 // vtkErrorMacro and produce an empty output, so bad input never crashes ParaView.
 #pragma once
 
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -19,5 +20,13 @@ public:
   {
   }
 };
+
+/// A number as error messages quote it (the stream's default form, e.g. "nan", "1e+300").
+inline std::string DescribeNumber(double value)
+{
+  std::ostringstream stream;
+  stream << value;
+  return stream.str();
+}
 
 } // namespace darksheet

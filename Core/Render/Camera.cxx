@@ -16,13 +16,6 @@ namespace darksheet
 namespace
 {
 
-std::string Describe(double value)
-{
-  std::ostringstream stream;
-  stream << value;
-  return stream.str();
-}
-
 bool IsFinite(const glm::dvec3& v)
 {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
@@ -68,7 +61,7 @@ CameraFrame CameraFrame::Make(const Camera& camera, int width, int height)
     if (!(camera.ParallelScale > 0.0) || !std::isfinite(camera.ParallelScale))
     {
       throw Error("RenderReference: ParallelScale must be positive and finite, got " +
-        Describe(camera.ParallelScale));
+        DescribeNumber(camera.ParallelScale));
     }
     frame.HalfHeight = camera.ParallelScale;
   }
@@ -77,7 +70,7 @@ CameraFrame CameraFrame::Make(const Camera& camera, int width, int height)
     if (!(camera.ViewAngleDegrees > 0.0 && camera.ViewAngleDegrees < 180.0))
     {
       throw Error("RenderReference: ViewAngle must be in (0, 180) degrees, got " +
-        Describe(camera.ViewAngleDegrees));
+        DescribeNumber(camera.ViewAngleDegrees));
     }
     frame.HalfHeight = std::tan(0.5 * camera.ViewAngleDegrees * 3.14159265358979323846 / 180.0);
   }

@@ -13,13 +13,6 @@ namespace darksheet
 namespace
 {
 
-std::string Describe(double value)
-{
-  std::ostringstream stream;
-  stream << value;
-  return stream.str();
-}
-
 double Interpolate(const std::vector<float>& table, double x)
 {
   const int last = static_cast<int>(table.size()) - 1;
@@ -62,12 +55,12 @@ void ValidateTransferFunction(const TransferFunction& tf)
   {
     throw Error("RenderReference: the transfer function range must be finite with max > min, "
                 "got [" +
-      Describe(tf.RangeMin) + ", " + Describe(tf.RangeMax) + "]");
+      DescribeNumber(tf.RangeMin) + ", " + DescribeNumber(tf.RangeMax) + "]");
   }
   if (!(tf.ScalarOpacityUnitDistance > 0.0) || !std::isfinite(tf.ScalarOpacityUnitDistance))
   {
     throw Error("RenderReference: ScalarOpacityUnitDistance must be positive, got " +
-      Describe(tf.ScalarOpacityUnitDistance));
+      DescribeNumber(tf.ScalarOpacityUnitDistance));
   }
 }
 
