@@ -245,8 +245,11 @@
         <Documentation>Thickness over which the opacity map's opacity is reached.</Documentation>
       </DoubleVectorProperty>
     </SourceProxy>
+    <!-- paraview.simple names a proxy's function after its label with everything but
+         letters, digits and _ removed: this label gives PhaseSpaceColumnDensity(...), the
+         name the README uses. "(GPU)" in the label made it PhaseSpaceColumnDensityGPU. -->
     <SourceProxy name="PhaseSpaceColumnDensity" class="vtkPhaseSpaceColumnDensity"
-                 label="Phase Space Column Density (GPU)">
+                 label="Phase Space Column Density">
       <Documentation short_help="Mass map of a phase-space mesh as float image data, on the GPU.">
         Projects a tetrahedral mesh with a cell Density (overlapping tets add up) along
         ViewDirection with a parallel view fitted to its bounds and outputs an image whose
