@@ -54,3 +54,30 @@ set_tests_properties(GUI.PhaseSpaceRepresentation PROPERTIES
   PASS_REGULAR_EXPRESSION "DarkSheet representation matches the reference"
   FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL"
   LABELS python TIMEOUT 600)
+
+# Every fenced code block of README.md runs (TestReadmeExamples.py explains how: python
+# blocks in pvpython, sh blocks in bash, cpp blocks compiled as ReadmeExample below, all
+# from a scratch directory that looks like the repository root with the build in ./build;
+# blocks marked <!-- readme-test: skip (reason) --> are listed, not run).
+# ReadmeExample: its source is the README's C++ example, which the test writes into the
+# build tree before it builds this target; it is not part of `all`.
+set(readme_cpp "${CMAKE_CURRENT_BINARY_DIR}/ReadmeExample.cxx")
+if(NOT EXISTS "${readme_cpp}")
+  file(WRITE "${readme_cpp}" "// Replaced by the README's C++ example when Python.ReadmeExamples runs.\nint main() { return 0; }\n")
+endif()
+add_executable(ReadmeExample EXCLUDE_FROM_ALL "${readme_cpp}")
+# What the README tells a C++ user to link.
+target_link_libraries(ReadmeExample PRIVATE
+  DarkSheet::Filters DarkSheet::Rendering
+  VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore)
+set_target_properties(ReadmeExample PROPERTIES BUILD_RPATH "${DARKSHEET_PLUGIN_DIR}")
+add_test(NAME Python.ReadmeExamples
+  COMMAND "${PVPYTHON_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/TestReadmeExamples.py"
+    --source "${PROJECT_SOURCE_DIR}"
+    --build "${CMAKE_BINARY_DIR}"
+    --pvpython "${PVPYTHON_EXECUTABLE}"
+    --cmake "${CMAKE_COMMAND}"
+    --cpp-source "${readme_cpp}"
+    --cpp-target ReadmeExample
+    --cpp-executable "$<TARGET_FILE:ReadmeExample>")
+set_tests_properties(Python.ReadmeExamples PROPERTIES LABELS python TIMEOUT 900)
