@@ -26,15 +26,17 @@ add_test(NAME GUI.PluginLoads
 foreach(client IN ITEMS pvpython pvbatch gui)
   if(client STREQUAL "gui")
     set(test_name GUI.PluginLoads)
+    set(labels python gui)
   else()
     set(test_name Python.PluginLoads.${client})
+    set(labels python)
   endif()
   set_tests_properties(${test_name} PROPERTIES
     ENVIRONMENT "${smoke_env};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}/PluginLoads-${client}.png"
     # The GUI exits 0 even when a --script fails, so success is what the script prints.
     PASS_REGULAR_EXPRESSION "DarkSheet plugin loaded, 196608 tetrahedra"
     FAIL_REGULAR_EXPRESSION "Traceback|AssertionError"
-    LABELS python TIMEOUT 300)
+    LABELS "${labels}" TIMEOUT 300)
 endforeach()
 
 # The "Phase Space Volume" representation in pvpython, compared with the exact reference.
@@ -53,7 +55,7 @@ set_tests_properties(GUI.PhaseSpaceRepresentation PROPERTIES
   ENVIRONMENT "${smoke_env};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}/gui"
   PASS_REGULAR_EXPRESSION "DarkSheet representation matches the reference"
   FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL"
-  LABELS python TIMEOUT 600)
+  LABELS "python;gui" TIMEOUT 600)
 
 # Every fenced code block of README.md runs (TestReadmeExamples.py explains how: python
 # blocks in pvpython, sh blocks in bash, cpp blocks compiled as ReadmeExample below, all
