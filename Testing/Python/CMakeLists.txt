@@ -26,15 +26,17 @@ add_test(NAME GUI.PluginLoads
 foreach(client IN ITEMS pvpython pvbatch gui)
   if(client STREQUAL "gui")
     set(test_name GUI.PluginLoads)
+    set(labels python gui)
   else()
     set(test_name Python.PluginLoads.${client})
+    set(labels python)
   endif()
   set_tests_properties(${test_name} PROPERTIES
     ENVIRONMENT "${smoke_env};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}/PluginLoads-${client}.png"
     # The GUI exits 0 even when a --script fails, so success is what the script prints.
     PASS_REGULAR_EXPRESSION "DarkSheet plugin loaded, 196608 tetrahedra"
     FAIL_REGULAR_EXPRESSION "Traceback|AssertionError"
-    LABELS python TIMEOUT 300)
+    LABELS "${labels}" TIMEOUT 300)
 endforeach()
 
 # The "Phase Space Volume" representation in pvpython, compared with the exact reference.
@@ -53,4 +55,31 @@ set_tests_properties(GUI.PhaseSpaceRepresentation PROPERTIES
   ENVIRONMENT "${smoke_env};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}/gui"
   PASS_REGULAR_EXPRESSION "DarkSheet representation matches the reference"
   FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL"
-  LABELS python TIMEOUT 600)
+  LABELS "python;gui" TIMEOUT 600)
+
+# Every fenced code block of README.md runs (TestReadmeExamples.py explains how: python
+# blocks in pvpython, sh blocks in bash, cpp blocks compiled as ReadmeExample below, all
+# from a scratch directory that looks like the repository root with the build in ./build;
+# blocks marked <!-- readme-test: skip (reason) --> are listed, not run).
+# ReadmeExample: its source is the README's C++ example, which the test writes into the
+# build tree before it builds this target; it is not part of `all`.
+set(readme_cpp "${CMAKE_CURRENT_BINARY_DIR}/ReadmeExample.cxx")
+if(NOT EXISTS "${readme_cpp}")
+  file(WRITE "${readme_cpp}" "// Replaced by the README's C++ example when Python.ReadmeExamples runs.\nint main() { return 0; }\n")
+endif()
+add_executable(ReadmeExample EXCLUDE_FROM_ALL "${readme_cpp}")
+# What the README tells a C++ user to link.
+target_link_libraries(ReadmeExample PRIVATE
+  DarkSheet::Filters DarkSheet::Rendering
+  VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore)
+set_target_properties(ReadmeExample PROPERTIES BUILD_RPATH "${DARKSHEET_PLUGIN_DIR}")
+add_test(NAME Python.ReadmeExamples
+  COMMAND "${PVPYTHON_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/TestReadmeExamples.py"
+    --source "${PROJECT_SOURCE_DIR}"
+    --build "${CMAKE_BINARY_DIR}"
+    --pvpython "${PVPYTHON_EXECUTABLE}"
+    --cmake "${CMAKE_COMMAND}"
+    --cpp-source "${readme_cpp}"
+    --cpp-target ReadmeExample
+    --cpp-executable "$<TARGET_FILE:ReadmeExample>")
+set_tests_properties(Python.ReadmeExamples PROPERTIES LABELS python TIMEOUT 900)
