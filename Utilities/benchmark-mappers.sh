@@ -12,6 +12,7 @@ build="${DARKSHEET_BUILD_DIR:-$here/build}"
 cmake --build "$build" -j "${DARKSHEET_BUILD_JOBS:-2}" --target darksheet-benchmark-mappers >&2
 program="$build/bin/darksheet-benchmark-mappers"
 if [ -z "${DISPLAY:-}" ]; then
-  exec xvfb-run -a -s '-screen 0 1280x1024x24' "$program" "$@"
+  # -noreset: Utilities/run-tests.sh says why (clients that reconnect lose to a server reset).
+  exec xvfb-run -a -s '-screen 0 1280x1024x24 -noreset' "$program" "$@"
 fi
 exec "$program" "$@"
