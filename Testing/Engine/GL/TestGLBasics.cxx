@@ -130,3 +130,25 @@ TEST(GLBasics, RenderBeforeInitializeFails)
   EXPECT_FALSE(engine.RenderToImage(GPURenderSettings(), image, error));
   EXPECT_NE(error.find("not initialised"), std::string::npos) << error;
 }
+
+TEST(GLBasics, TransferFunctionUploadFailureIsReported)
+{
+  auto engine = MakeEngine();
+  engine->SetCamera(MakeCamera(glm::dvec3(0.5), glm::dvec3(1.0, 0.3, 0.2), 3.0, false, 1.0));
+  // 4 colours and 4 opacities are 64 bytes of tables: over a 32-byte storage buffer.
+  engine->SetMaximumStorageBufferBytes(32);
+  engine->SetTransferFunction(SyntheticTransferFunction());
+  Image image;
+  std::string error;
+  EXPECT_FALSE(
+    engine->RenderToImage(Settings(8, 8, RenderMode::EmissionAbsorption, 4), image, error));
+  EXPECT_NE(error.find("transfer-function tables"), std::string::npos) << error;
+  // Within the limit the same tables upload, and the error is gone.
+  engine->SetMaximumStorageBufferBytes(0);
+  engine->SetTransferFunction(SyntheticTransferFunction());
+  error.clear();
+  EXPECT_TRUE(
+    engine->RenderToImage(Settings(8, 8, RenderMode::EmissionAbsorption, 4), image, error))
+    << error;
+  engine->ReleaseGraphicsResources();
+}

@@ -50,6 +50,11 @@ TEST(GLShaderLibrary, EveryProgramBuildsAndMisspeltUniformsAreErrors)
   EXPECT_TRUE(shaders.Has(ProgramKind::TetKBuffer, MeshKind::Lagrangian));
   EXPECT_TRUE(shaders.Has(ProgramKind::SetUp, MeshKind::Lagrangian));
   EXPECT_FALSE(shaders.Has(ProgramKind::Resolve, MeshKind::Lagrangian)); // one mesh kind only
+  // The records' stride check (EngineLayout's SetUpRecordBytes against the compiled
+  // TetRecord) finds its variable here, so it runs.
+  EXPECT_NE(glGetProgramResourceIndex(
+              shaders.Get(ProgramKind::SetUp).Name(), GL_BUFFER_VARIABLE, "records[0].plane[0]"),
+    GL_INVALID_INDEX);
   const ShaderProgram& resolve = shaders.Get(ProgramKind::Resolve);
   EXPECT_GE(resolve.Uniform("uRangeMin"), 0);
   // Declared by a shader the resolve does not use (tet.geom): ignored, not an error.
