@@ -77,6 +77,8 @@ struct PhaseSpaceGLEngine::Internals
 
   bool Validate(const GPURenderSettings& settings, std::string& error) const;
   std::size_t FixedBytes() const;
+  std::size_t FrameBytes(
+    const GPURenderSettings& settings, bool offscreen, std::size_t pixels) const;
   TilePlanRequest PlanRequest(const GPURenderSettings& settings, bool offscreen) const;
   void ReleaseUnneeded(const GPURenderSettings& settings, bool offscreen, const Tile& tile);
   std::vector<LodDrawItem> SelectLodItems(const FrameDescription& frame) const;
@@ -134,6 +136,15 @@ std::size_t PhaseSpaceGLEngine::Internals::FixedBytes() const
     (this->Context.Caps.SetUpPrePass ? this->Rasterizer.SetUpBytes() : 0);
 }
 
+/// What a frame of `pixels` holds: the fixed bytes and its per-pixel buffers and targets.
+std::size_t PhaseSpaceGLEngine::Internals::FrameBytes(
+  const GPURenderSettings& settings, bool offscreen, std::size_t pixels) const
+{
+  return this->FixedBytes() +
+    pixels *
+    PixelBytes(settings.Mode, settings.K, settings.GridSlices, this->Context.SpinLock(), offscreen);
+}
+
 TilePlanRequest PhaseSpaceGLEngine::Internals::PlanRequest(
   const GPURenderSettings& settings, bool offscreen) const
 {
@@ -157,10 +168,8 @@ void PhaseSpaceGLEngine::Internals::ReleaseUnneeded(
   const GPURenderSettings& settings, bool offscreen, const Tile& tile)
 {
   const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
-  const std::size_t needed = this->FixedBytes() +
-    static_cast<std::size_t>(tile.BufferWidth) * tile.BufferHeight *
-      PixelBytes(
-        settings.Mode, settings.K, settings.GridSlices, this->Context.SpinLock(), offscreen);
+  const std::size_t needed = this->FrameBytes(
+    settings, offscreen, static_cast<std::size_t>(tile.BufferWidth) * tile.BufferHeight);
   const std::size_t column = this->Column.Bytes();
   const std::size_t image = this->ImageTarget.Bytes();
   const std::size_t unused = ea ? column + (offscreen ? 0 : image) : this->Rays.Bytes() + image;
@@ -350,7 +359,7 @@ bool PhaseSpaceGLEngine::Internals::RenderTile(const FrameDescription& frame,
     }
     this->TileTimers.Mark(2);
   }
-  this->Resolve.Draw(pass, target, this->Rays, this->Column.Texture());
+  this->Resolve.Draw(pass, this->Transfer, target, this->Rays, this->Column.Texture());
   this->Timer.MarkEnd();
   this->TileTimers.Mark(3);
   return true;
@@ -526,10 +535,7 @@ std::size_t PhaseSpaceGLEngine::EstimateBytes(
   const Internals& d = *this->Impl;
   const std::size_t pixels = static_cast<std::size_t>(std::max(settings.Width, 0)) *
     static_cast<std::size_t>(std::max(settings.Height, 0));
-  return d.FixedBytes() +
-    pixels *
-    PixelBytes(
-      settings.Mode, settings.K, settings.GridSlices, d.Context.SpinLock(), offscreenImage);
+  return d.FrameBytes(settings, offscreenImage, pixels);
 }
 
 bool PhaseSpaceGLEngine::PollFrameTime()

@@ -32,7 +32,6 @@ public:
   /// Why the last upload failed (geometry set before Initialize, over a buffer limit, out
   /// of memory); empty when fine.
   const std::string& Error() const { return this->UploadError; }
-  void SetError(const std::string& error) { this->UploadError = error; }
   void Release();
 
   bool Lagrangian() const { return this->IsLagrangian; }

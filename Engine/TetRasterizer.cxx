@@ -161,7 +161,6 @@ bool TetRasterizer::Plan(bool lod, const std::vector<LodDrawItem>& lodItems,
 {
   draw = TileDraw();
   draw.Lod = lod;
-  draw.Parallel = frame.Parallel;
   draw.Tets =
     lod ? this->PlanLod(lodItems, frame, tile, tetsPerLevel) : this->Geometry.NumberOfTets();
   if (!lod)

@@ -23,10 +23,9 @@ class TetGeometry;
 /// What a tile draws.
 struct TileDraw
 {
-  bool Lod = false;      ///< the LOD draw list rather than the whole mesh
-  std::size_t Tets = 0;  ///< tets submitted
-  bool PrePass = false;  ///< the ray passes go through the set-up pre-pass
-  bool Parallel = false; ///< parallel camera (the column pass clips per fragment then)
+  bool Lod = false;     ///< the LOD draw list rather than the whole mesh
+  std::size_t Tets = 0; ///< tets submitted
+  bool PrePass = false; ///< the ray passes go through the set-up pre-pass
 };
 
 class TetRasterizer

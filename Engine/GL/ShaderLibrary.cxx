@@ -147,7 +147,7 @@ Recipe RecipeFor(ProgramKind kind)
   {
     return Recipe{ { { GL_VERTEX_SHADER, tet_vert }, { GL_GEOMETRY_SHADER, tet_geom },
                      { GL_FRAGMENT_SHADER, fragment } },
-      static_cast<int>(pass), false, label, true };
+      static_cast<int>(pass), false, std::string(label) + " pass", true };
   };
   const auto quad = [](const char* fragment, layout::TetPass pass, const char* label)
   {
@@ -284,10 +284,9 @@ bool ShaderLibrary::Add(ProgramKind kind, MeshKind mesh, std::string& error)
   preamble += shaders::common_glsl;
   preamble += "\n#line 1 2\n";
   const std::string label = recipe.Label +
-    (!recipe.PerMesh ? ""
-        : kind == ProgramKind::SetUp
-        ? (mesh == MeshKind::Lagrangian ? ", Lagrangian mesh" : ", generic mesh")
-        : (mesh == MeshKind::Lagrangian ? " pass, Lagrangian mesh" : " pass, generic mesh"));
+    (!recipe.PerMesh                   ? ""
+        : mesh == MeshKind::Lagrangian ? ", Lagrangian mesh"
+                                       : ", generic mesh");
   const GLuint program = Link(recipe.StageFiles, preamble, label, error);
   if (!program)
   {

@@ -20,7 +20,6 @@ ResolvePass::ResolvePass(EngineContext& context)
 
 bool ResolvePass::SetTransferFunction(const TransferFunction& transferFunction, std::string& error)
 {
-  this->Transfer = transferFunction;
   std::vector<float> table;
   for (const glm::vec3& c : transferFunction.Colors)
   {
@@ -31,9 +30,9 @@ bool ResolvePass::SetTransferFunction(const TransferFunction& transferFunction, 
     table.size() * 4, table.data(), this->Context.BlockLimit(), "transfer-function tables", error);
 }
 
-void ResolvePass::SetTransferUniforms(const ShaderProgram& program) const
+void ResolvePass::SetTransferUniforms(
+  const ShaderProgram& program, const TransferFunction& tf) const
 {
-  const TransferFunction& tf = this->Transfer;
   glUniform1f(program.Uniform("uRangeMin"), static_cast<float>(tf.RangeMin));
   glUniform1f(program.Uniform("uRangeMax"), static_cast<float>(tf.RangeMax));
   glUniform1i(program.Uniform("uLog10"), tf.Scale == ScalarScale::Log10 ? 1 : 0);
@@ -71,8 +70,8 @@ void ResolvePass::SetOpaqueUniforms(
   }
 }
 
-void ResolvePass::Draw(const PassFrame& frame, const ResolveTarget& target, const RayBuffers& rays,
-  GLuint columnTexture) const
+void ResolvePass::Draw(const PassFrame& frame, const TransferFunction& transfer,
+  const ResolveTarget& target, const RayBuffers& rays, GLuint columnTexture) const
 {
   const GPURenderSettings& settings = frame.Settings;
   const bool column = settings.Mode == RenderMode::ColumnDensity;
@@ -85,7 +84,7 @@ void ResolvePass::Draw(const PassFrame& frame, const ResolveTarget& target, cons
   glUniform1i(program.Uniform("uK"), settings.K);
   SetSliceUniforms(program, settings.GridSlices, frame.Camera, frame.Scene);
   glUniform2i(program.Uniform("uViewportOrigin"), target.ViewportX, target.ViewportY);
-  this->SetTransferUniforms(program);
+  this->SetTransferUniforms(program, transfer);
   const glm::vec3 rightF(frame.Camera.Right), upF(frame.Camera.Up), forwardF(frame.Camera.Forward);
   glUniform3f(program.Uniform("uRightF"), rightF.x, rightF.y, rightF.z);
   glUniform3f(program.Uniform("uUpF"), upF.x, upF.y, upF.z);

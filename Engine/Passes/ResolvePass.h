@@ -35,23 +35,23 @@ class ResolvePass
 public:
   explicit ResolvePass(EngineContext& context);
 
-  /// Uploads the tables (the CPU reference's layout: RGB entries, then opacities).
+  /// Uploads the tables (the CPU reference's layout: RGB entries, then opacities); Draw
+  /// is then given the same transfer function for their sizes and range.
   bool SetTransferFunction(const TransferFunction& transferFunction, std::string& error);
   std::size_t Bytes() const { return this->Tables.Bytes(); }
   void Release() { this->Tables.Release(); }
 
   /// `rays` (emission-absorption) or `columnTexture` (column mode) hold the tile's data.
-  void Draw(const PassFrame& frame, const ResolveTarget& target, const RayBuffers& rays,
-    GLuint columnTexture) const;
+  void Draw(const PassFrame& frame, const TransferFunction& transfer, const ResolveTarget& target,
+    const RayBuffers& rays, GLuint columnTexture) const;
 
 private:
-  void SetTransferUniforms(const ShaderProgram& program) const;
+  void SetTransferUniforms(const ShaderProgram& program, const TransferFunction& tf) const;
   void SetOpaqueUniforms(
     const ShaderProgram& program, const PassFrame& frame, const ResolveTarget& target) const;
 
   EngineContext& Context;
   GLBuffer Tables;
-  TransferFunction Transfer;
 };
 
 } // namespace darksheet
