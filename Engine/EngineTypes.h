@@ -90,7 +90,8 @@ struct GPURenderSettings
   /// Render() only: draw the frame at 1/r of the resolution per axis (r x r output pixels
   /// per rendered pixel, same rays through their centres) and magnify it bilinearly over
   /// the viewport, for interactive frames: about r^2 fewer fragments. The LOD pixel error
-  /// stays in output pixels. 1 (default): full resolution. RenderToImage ignores it.
+  /// stays in output pixels. 1 (default): full resolution. RenderToImage ignores it, and
+  /// so does a frame whose camera has a WindowCenter (a tile of a magnified screenshot).
   int ImageReduction = 1;
 };
 

@@ -40,7 +40,44 @@ struct FrameDescription
   /// Target.ViewportX/Y: the whole image's origin in the output; each tile adds its own.
   /// Offscreen frames resolve into the engine's image target (RenderTiles).
   ResolveTarget Target;
+  /// The pixels drawn: [RegionX, RegionX + RegionWidth) x [RegionY, ...) of the
+  /// Settings.Width x Settings.Height image (the whole image but for an off-axis camera).
+  int RegionX = 0;
+  int RegionY = 0;
+  int RegionWidth = 0;
+  int RegionHeight = 0;
 };
+
+/// The frame of `settings` seen by `camera`. An off-axis camera (vtkCamera's WindowCenter,
+/// e.g. a tile of a magnified screenshot) is drawn as its region of the on-axis image that
+/// contains it (UnfoldWindowCenter): every pass keeps its on-axis projection, each pixel
+/// its ray, and the opaque depth texture (the output's size) is read at region pixels.
+FrameDescription DescribeFrame(
+  const GPURenderSettings& settings, const Camera& camera, const ResolveTarget& target)
+{
+  FrameDescription frame{ settings, camera, target };
+  frame.RegionWidth = settings.Width;
+  frame.RegionHeight = settings.Height;
+  if (camera.WindowCenter == glm::dvec2(0.0))
+  {
+    return frame;
+  }
+  const UnfoldedCamera unfolded = UnfoldWindowCenter(camera, settings.Width, settings.Height);
+  frame.View = unfolded.View;
+  frame.Settings.Width = unfolded.Width;
+  frame.Settings.Height = unfolded.Height;
+  frame.Settings.ImageReduction = 1; // reduced frames are on-axis only (EngineTypes.h)
+  frame.RegionX = unfolded.RegionX;
+  frame.RegionY = unfolded.RegionY;
+  if (!target.Offscreen) // offscreen tiles resolve into the image target's corner
+  {
+    frame.Target.ViewportX -= unfolded.RegionX;
+    frame.Target.ViewportY -= unfolded.RegionY;
+  }
+  frame.Target.OpaqueOffset = glm::vec2(unfolded.RegionX, unfolded.RegionY);
+  frame.Target.OpaqueSize = glm::ivec2(settings.Width, settings.Height);
+  return frame;
+}
 
 } // namespace
 
@@ -226,10 +263,18 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
 {
   const GPURenderSettings& settings = frame.Settings;
   const bool offscreen = image != nullptr;
+  GPURenderSettings region = settings;
+  region.Width = frame.RegionWidth;
+  region.Height = frame.RegionHeight;
   std::vector<Tile> tiles;
-  if (!PlanTiles(this->PlanRequest(settings, offscreen), tiles, error))
+  if (!PlanTiles(this->PlanRequest(region, offscreen), tiles, error))
   {
     return false;
+  }
+  for (Tile& tile : tiles)
+  {
+    tile.X += frame.RegionX;
+    tile.Y += frame.RegionY;
   }
   this->Stats.Tiles = static_cast<int>(tiles.size());
   this->Stats.TetsDrawnPerLevel.assign(
@@ -264,7 +309,11 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
     }
     if (offscreen)
     {
-      ReadTile(ea ? this->ImageTarget.Framebuffer() : this->Column.Framebuffer(), ea, tile, *image);
+      Tile inImage = tile; // the image holds the region only
+      inImage.X -= frame.RegionX;
+      inImage.Y -= frame.RegionY;
+      ReadTile(
+        ea ? this->ImageTarget.Framebuffer() : this->Column.Framebuffer(), ea, inImage, *image);
     }
     if (offscreen || settings.CollectStatistics)
     {
@@ -381,6 +430,8 @@ bool PhaseSpaceGLEngine::Internals::RenderReduced(const FrameDescription& full, 
   reduced.Settings.Width = (settings.Width + r - 1) / r;
   reduced.Settings.Height = (settings.Height + r - 1) / r;
   reduced.Settings.LodPixelError = settings.LodPixelError / r;
+  reduced.RegionWidth = reduced.Settings.Width;
+  reduced.RegionHeight = reduced.Settings.Height;
   const double grow = static_cast<double>(reduced.Settings.Height) * r / settings.Height;
   if (full.View.Parallel)
   {
@@ -585,12 +636,12 @@ bool PhaseSpaceGLEngine::Render(const GPURenderSettings& settings, std::string& 
   try
   {
     GLStateGuard saved;
-    const FrameDescription frame{ settings, d.View,
-      ResolveTarget{ saved.DrawFramebuffer(), settings.ViewportX, settings.ViewportY, false } };
-    ok = settings.ImageReduction > 1 ? d.RenderReduced(frame, error)
-                                     : d.RenderTiles(frame, nullptr, error);
+    const FrameDescription frame = DescribeFrame(settings, d.View,
+      ResolveTarget{ saved.DrawFramebuffer(), settings.ViewportX, settings.ViewportY, false });
+    ok = frame.Settings.ImageReduction > 1 ? d.RenderReduced(frame, error)
+                                           : d.RenderTiles(frame, nullptr, error);
   }
-  catch (const std::logic_error& e)
+  catch (const std::exception& e) // logic errors, a bad WindowCenter (darksheet::Error)
   {
     error = e.what();
     ok = false;
@@ -618,15 +669,16 @@ bool PhaseSpaceGLEngine::RenderToImage(
   try
   {
     GLStateGuard saved;
-    FrameDescription frame{ settings, d.View, ResolveTarget{} };
-    frame.Target.Offscreen = true;
+    ResolveTarget offscreen;
+    offscreen.Offscreen = true;
+    const FrameDescription frame = DescribeFrame(settings, d.View, offscreen);
     ok = d.RenderTiles(frame, &image, error);
     if (ok)
     {
       d.Stats.MilliSeconds = d.Timer.Wait();
     }
   }
-  catch (const std::logic_error& e)
+  catch (const std::exception& e) // logic errors, a bad WindowCenter (darksheet::Error)
   {
     error = e.what();
     ok = false;

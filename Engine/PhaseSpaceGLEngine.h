@@ -74,6 +74,9 @@ public:
   /// Kept, and uploaded when initialised (else by Initialize()); an upload failure is
   /// reported by the next frame.
   void SetTransferFunction(const TransferFunction& transferFunction);
+  /// vtkCamera's meaning, WindowCenter included: an off-axis camera (each tile of a
+  /// magnified VTK screenshot) is drawn as its rectangle of the larger on-axis image
+  /// (UnfoldWindowCenter, Camera.h), so its pixels get exactly the rays VTK projects them by.
   void SetCamera(const Camera& camera);
 
   /// Renders into the currently bound draw framebuffer at the settings' viewport, blending

@@ -43,6 +43,9 @@ darksheet::Camera vtkPhaseSpaceCoreBridge::ConvertCamera(vtkCamera* camera, doub
   }
   c.Parallel = camera->GetParallelProjection() != 0;
   c.ParallelScale = camera->GetParallelScale();
+  // A tile of a magnified screenshot (vtkWindowToImageFilter) is an off-axis window.
+  const double* windowCenter = camera->GetWindowCenter();
+  c.WindowCenter = glm::dvec2(windowCenter[0], windowCenter[1]);
   return c;
 }
 

@@ -75,13 +75,19 @@ CameraFrame CameraFrame::Make(const Camera& camera, int width, int height)
     frame.HalfHeight = std::tan(0.5 * camera.ViewAngleDegrees * 3.14159265358979323846 / 180.0);
   }
   frame.HalfWidth = frame.HalfHeight * aspect;
+  if (!std::isfinite(camera.WindowCenter.x) || !std::isfinite(camera.WindowCenter.y))
+  {
+    throw Error("RenderReference: camera WindowCenter must be finite");
+  }
+  frame.WindowCenter = camera.WindowCenter;
   return frame;
 }
 
 Ray CameraFrame::RayThrough(double x, double y) const
 {
-  const double a = (2.0 * x / this->Width - 1.0) * this->HalfWidth;
-  const double b = (2.0 * y / this->Height - 1.0) * this->HalfHeight;
+  // vtkCamera's off-axis frustum: normalized image coordinate u maps to u + WindowCenter.
+  const double a = (2.0 * x / this->Width - 1.0 + this->WindowCenter.x) * this->HalfWidth;
+  const double b = (2.0 * y / this->Height - 1.0 + this->WindowCenter.y) * this->HalfHeight;
   Ray ray;
   if (this->Parallel)
   {
@@ -94,6 +100,64 @@ Ray CameraFrame::RayThrough(double x, double y) const
     ray.Direction = glm::normalize(this->Forward + a * this->Right + b * this->Up);
   }
   return ray;
+}
+
+namespace
+{
+
+/// One axis of UnfoldWindowCenter: the off-axis image of n pixels has the on-axis image's
+/// centre at c2 / 2 pixels from its low edge, c2 = n (1 - windowCenter); the on-axis image
+/// of `unfolded` pixels centred there that contains it starts `origin` pixels before it.
+bool UnfoldAxis(int n, double windowCenter, int& unfolded, int& origin)
+{
+  const double c2 = n * (1.0 - windowCenter);
+  const double limit = double(1 << 24);
+  if (!(std::abs(c2) < limit))
+  {
+    throw Error("RenderReference: camera WindowCenter " + DescribeNumber(windowCenter) +
+      " puts the image centre too far outside the image");
+  }
+  const double rounded = std::round(c2);
+  const int centre2 = static_cast<int>(rounded);
+  const int low = std::min(0, centre2 - n); // the on-axis image's low edge, <= 0
+  origin = -low;
+  unfolded = centre2 - 2 * low;
+  return std::abs(c2 - rounded) <= 1e-9 * std::max(1.0, std::abs(c2));
+}
+
+} // namespace
+
+UnfoldedCamera UnfoldWindowCenter(const Camera& camera, int width, int height)
+{
+  UnfoldedCamera out;
+  out.View = camera;
+  out.Width = width;
+  out.Height = height;
+  if (camera.WindowCenter == glm::dvec2(0.0))
+  {
+    return out;
+  }
+  if (!std::isfinite(camera.WindowCenter.x) || !std::isfinite(camera.WindowCenter.y))
+  {
+    throw Error("RenderReference: camera WindowCenter must be finite");
+  }
+  const bool exactX = UnfoldAxis(width, camera.WindowCenter.x, out.Width, out.RegionX);
+  const bool exactY = UnfoldAxis(height, camera.WindowCenter.y, out.Height, out.RegionY);
+  out.Exact = exactX && exactY;
+  out.View.WindowCenter = glm::dvec2(0.0);
+  // Same pixel size: the half height grows with the image height.
+  const double grow = static_cast<double>(out.Height) / height;
+  if (camera.Parallel)
+  {
+    out.View.ParallelScale = camera.ParallelScale * grow;
+  }
+  else
+  {
+    const double pi = 3.14159265358979323846;
+    const double half = std::tan(0.5 * camera.ViewAngleDegrees * pi / 180.0) * grow;
+    out.View.ViewAngleDegrees = 2.0 * std::atan(half) * 180.0 / pi;
+  }
+  return out;
 }
 
 Ray GeneratePixelRay(const Camera& camera, int width, int height, int px, int py)

@@ -10,8 +10,14 @@
 //  - Parallel: ParallelScale is half the image height in world units. Rays start on the
 //    plane through Position perpendicular to the view direction, t >= 0 only, so geometry
 //    behind that plane is clipped (as VTK's near plane would clip it).
+//  - WindowCenter (vtkCamera's): the image window shifted by WindowCenter in normalized
+//    [-1, 1] image coordinates, an off-axis frustum. vtkWindowToImageFilter renders each
+//    tile of a magnified screenshot with it (and the view angle / parallel scale shrunk).
+//    RayThrough honours it; renderers that project geometry to pixels assuming an on-axis
+//    frame render such a camera as a region of a larger on-axis image (UnfoldWindowCenter).
 #pragma once
 
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 namespace darksheet
@@ -25,7 +31,8 @@ struct Camera
   glm::dvec3 ViewUp{ 0.0, 1.0, 0.0 };
   double ViewAngleDegrees = 30.0; ///< full vertical view angle (perspective)
   bool Parallel = false;
-  double ParallelScale = 1.0; ///< half the image height in world units (parallel)
+  double ParallelScale = 1.0;          ///< half the image height in world units (parallel)
+  glm::dvec2 WindowCenter{ 0.0, 0.0 }; ///< off-axis shift, normalized image coordinates
 };
 
 /// A world-space ray; Direction is unit length for perspective cameras and the view
@@ -51,11 +58,33 @@ struct CameraFrame
   /// Perspective: tan(ViewAngle / 2) * (aspect, 1); parallel: half extent in world units.
   double HalfWidth = 1.0;
   double HalfHeight = 1.0;
+  glm::dvec2 WindowCenter{ 0.0, 0.0 }; ///< Camera::WindowCenter
 
   static CameraFrame Make(const Camera& camera, int width, int height);
   /// The ray through image point (x, y) in pixel units (pixel centres at +0.5).
   Ray RayThrough(double x, double y) const;
 };
+
+/// An off-axis camera's image as a rectangle of whole pixels of a larger on-axis image:
+/// View is the camera with WindowCenter 0 and its view angle (parallel scale) grown so that
+/// pixels keep their size, Width x Height the on-axis image, [RegionX, RegionX + width) x
+/// [RegionY, RegionY + height) the pixels of the off-axis image. Each pixel's ray is then
+/// the off-axis camera's ray through it. Exact when width * (1 - WindowCenter.x) and
+/// height * (1 - WindowCenter.y) are integers (every tile of vtkWindowToImageFilter's
+/// magnification: WindowCenter = 2 i + 1 - scale); otherwise the image centre is rounded to
+/// the nearest half pixel and Exact is false. A camera without WindowCenter comes back as
+/// it is (region = whole image). Throws darksheet::Error for a non-finite WindowCenter or
+/// an on-axis image over 2^24 pixels on a side.
+struct UnfoldedCamera
+{
+  Camera View;
+  int Width = 1;
+  int Height = 1;
+  int RegionX = 0;
+  int RegionY = 0;
+  bool Exact = true;
+};
+UnfoldedCamera UnfoldWindowCenter(const Camera& camera, int width, int height);
 
 /// The ray through the centre of pixel (px, py).
 Ray GeneratePixelRay(const Camera& camera, int width, int height, int px, int py);
