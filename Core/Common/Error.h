@@ -21,6 +21,17 @@ public:
   }
 };
 
+/// Thrown when a caller-supplied cancellation callback asked a computation to stop; the
+/// computation's outputs are then incomplete and must be discarded.
+class Cancelled : public Error
+{
+public:
+  explicit Cancelled(const std::string& message)
+    : Error(message)
+  {
+  }
+};
+
 /// A number as error messages quote it (the stream's default form, e.g. "nan", "1e+300").
 inline std::string DescribeNumber(double value)
 {

@@ -177,6 +177,13 @@ struct Scene
   int TilesY = 0;
   std::vector<glm::dvec3> ViewPoints;
   double PixelSize = 1.0; ///< world units per pixel (parallel)
+  /// The rendered pixels (inclusive, whole-image coordinates) and the first tile of the
+  /// whole image's tile grid that they touch: tiles stay anchored to the whole image, so a
+  /// region computes every pixel exactly as the whole image does.
+  int RegionX0 = 0, RegionY0 = 0, RegionX1 = -1, RegionY1 = -1;
+  int FirstTileX = 0, FirstTileY = 0;
+  /// ReferenceRenderSettings::RayEnd (per region pixel), or null.
+  const float* RayEnd = nullptr;
   /// ReferenceRenderSettings::PixelEvents, or null.
   const std::function<void(int, int, const std::vector<DensityEvent>&)>* PixelEvents = nullptr;
 
@@ -186,6 +193,25 @@ struct Scene
     {
       corners[k] = this->ViewPoints[static_cast<std::size_t>(this->Mesh->Vertex(tet, k))];
     }
+  }
+
+  int RegionWidth() const { return this->RegionX1 - this->RegionX0 + 1; }
+
+  /// Index in the output (region) image of pixel (px, py) of the whole image.
+  std::size_t OutputIndex(int px, int py) const
+  {
+    return static_cast<std::size_t>(py - this->RegionY0) * this->RegionWidth() +
+      (px - this->RegionX0);
+  }
+
+  /// The ray end of pixel (px, py) of the whole image, +inf without RayEnd.
+  double RayEndAt(int px, int py) const
+  {
+    if (!this->RayEnd)
+    {
+      return std::numeric_limits<double>::infinity();
+    }
+    return this->RayEnd[this->OutputIndex(px, py)];
   }
 
   /// Pixel coordinates of a view-space point (w > 0 for perspective).
@@ -294,10 +320,10 @@ PixelRange Footprint(const Scene& scene, std::size_t tet, PixelRange* unclamped 
   {
     *unclamped = range;
   }
-  range.X0 = std::max(range.X0, 0);
-  range.Y0 = std::max(range.Y0, 0);
-  range.X1 = std::min(range.X1, width - 1);
-  range.Y1 = std::min(range.Y1, height - 1);
+  range.X0 = std::max(range.X0, scene.RegionX0);
+  range.Y0 = std::max(range.Y0, scene.RegionY0);
+  range.X1 = std::min(range.X1, scene.RegionX1);
+  range.Y1 = std::min(range.Y1, scene.RegionY1);
   return range;
 }
 
@@ -348,73 +374,147 @@ int ResolveThreadCount(int requested)
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
-/// Runs body(chunk) for chunk in [0, chunkCount) on up to threadCount threads and
-/// rethrows the first exception. `onChunkDone(done)` runs on the calling thread, which
-/// only waits and reports (so progress callbacks never come from a worker).
-template <typename Body>
-void RunChunks(std::size_t chunkCount, int threadCount, Body&& body,
-  const std::function<void(std::size_t)>& onChunkDone = nullptr)
+/// Runs a frame's work items: on the settings' executor or on our own threads, polling the
+/// cancellation callback between items, rethrowing the first failure, and reporting
+/// progress only from the thread that called RenderReference.
+class WorkRunner
+{
+public:
+  explicit WorkRunner(const ReferenceRenderSettings& settings)
+    : ThreadCount(ResolveThreadCount(settings.NumberOfThreads))
+    , Executor(settings.ParallelFor ? &settings.ParallelFor : nullptr)
+    , Cancel(settings.Cancel ? &settings.Cancel : nullptr)
+  {
+  }
+
+  /// body(item) for item in [0, count); onDone(done) reports progress (calling thread).
+  void Run(std::size_t count, const std::function<void(std::size_t)>& body,
+    const std::function<void(std::size_t)>& onDone = nullptr);
+
+private:
+  struct Batch;
+  void RunOnOwnThreads(Batch& batch, const std::function<void(std::size_t)>& onDone);
+  void RunOnExecutor(Batch& batch, const std::function<void(std::size_t)>& onDone);
+
+  int ThreadCount;
+  const std::function<void(int, const std::function<void(int)>&)>* Executor;
+  const std::function<bool()>* Cancel;
+};
+
+/// The shared state of one Run.
+struct WorkRunner::Batch
+{
+  std::size_t Count = 0;
+  const std::function<void(std::size_t)>* Body = nullptr;
+  const std::function<bool()>* Cancel = nullptr;
+  std::atomic<std::size_t> Done{ 0 };
+  std::atomic<bool> Stop{ false };
+  bool Cancelled = false;     ///< under Mutex
+  std::exception_ptr Failure; ///< under Mutex
+  std::mutex Mutex;
+  std::condition_variable Wake;
+
+  void Fail(std::exception_ptr failure)
+  {
+    std::lock_guard<std::mutex> lock(this->Mutex);
+    if (!this->Failure)
+    {
+      this->Failure = failure;
+    }
+    this->Stop = true;
+  }
+
+  /// One work item, unless the batch stopped or the caller asks to cancel.
+  void Item(std::size_t item)
+  {
+    if (this->Stop)
+    {
+      return;
+    }
+    try
+    {
+      if (this->Cancel && (*this->Cancel)())
+      {
+        std::lock_guard<std::mutex> lock(this->Mutex);
+        this->Cancelled = true;
+        this->Stop = true;
+        return;
+      }
+      (*this->Body)(item);
+    }
+    catch (...)
+    {
+      this->Fail(std::current_exception());
+    }
+    {
+      std::lock_guard<std::mutex> lock(this->Mutex);
+      ++this->Done;
+    }
+    this->Wake.notify_one();
+  }
+};
+
+void WorkRunner::Run(std::size_t count, const std::function<void(std::size_t)>& body,
+  const std::function<void(std::size_t)>& onDone)
+{
+  Batch batch;
+  batch.Count = count;
+  batch.Body = &body;
+  batch.Cancel = this->Cancel;
+  if (this->Executor)
+  {
+    this->RunOnExecutor(batch, onDone);
+  }
+  else
+  {
+    this->RunOnOwnThreads(batch, onDone);
+  }
+  if (batch.Failure)
+  {
+    std::rethrow_exception(batch.Failure);
+  }
+  if (batch.Cancelled)
+  {
+    throw Cancelled("RenderReference: cancelled by the caller");
+  }
+}
+
+void WorkRunner::RunOnOwnThreads(Batch& batch, const std::function<void(std::size_t)>& onDone)
 {
   std::atomic<std::size_t> next{ 0 };
-  std::atomic<std::size_t> done{ 0 };
-  std::mutex mutex;
-  std::condition_variable wake;
-  std::exception_ptr failure;
-
   auto worker = [&]()
   {
-    for (std::size_t chunk = next++; chunk < chunkCount; chunk = next++)
+    for (std::size_t item = next++; item < batch.Count && !batch.Stop; item = next++)
     {
-      try
-      {
-        body(chunk);
-      }
-      catch (...)
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!failure)
-        {
-          failure = std::current_exception();
-        }
-        next = chunkCount; // abandon the rest
-      }
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        ++done;
-      }
-      wake.notify_one();
+      batch.Item(item);
     }
   };
-
   const std::size_t workers =
-    std::max<std::size_t>(1, std::min<std::size_t>(threadCount, chunkCount));
+    std::max<std::size_t>(1, std::min<std::size_t>(this->ThreadCount, batch.Count));
   std::vector<std::thread> threads;
   threads.reserve(workers);
   for (std::size_t i = 0; i < workers; ++i)
   {
     threads.emplace_back(worker);
   }
-  if (onChunkDone)
+  if (onDone)
   {
     std::size_t reported = 0;
-    std::unique_lock<std::mutex> lock(mutex);
-    while (reported < chunkCount && !failure)
+    std::unique_lock<std::mutex> lock(batch.Mutex);
+    while (reported < batch.Count && !batch.Stop)
     {
-      wake.wait_for(lock, std::chrono::milliseconds(100));
-      if (done != reported)
+      batch.Wake.wait_for(lock, std::chrono::milliseconds(100));
+      if (batch.Done != reported)
       {
-        reported = done;
+        reported = batch.Done;
         lock.unlock();
         try
         {
-          onChunkDone(reported); // a throwing callback must not leave threads unjoined
+          onDone(reported); // a throwing callback must not leave threads unjoined
         }
         catch (...)
         {
-          lock.lock();
-          failure = std::current_exception();
-          next = chunkCount;
-          break;
+          batch.Fail(std::current_exception());
         }
         lock.lock();
       }
@@ -424,13 +524,41 @@ void RunChunks(std::size_t chunkCount, int threadCount, Body&& body,
   {
     thread.join();
   }
-  if (failure)
-  {
-    std::rethrow_exception(failure);
-  }
 }
 
-void ProjectPoints(Scene& scene, int threadCount)
+void WorkRunner::RunOnExecutor(Batch& batch, const std::function<void(std::size_t)>& onDone)
+{
+  if (batch.Count > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+  {
+    throw Error(
+      "RenderReference: too many work items for ParallelFor (" + std::to_string(batch.Count) + ")");
+  }
+  const std::thread::id caller = std::this_thread::get_id();
+  std::size_t reported = 0; // only touched on the calling thread
+  (*this->Executor)(static_cast<int>(batch.Count),
+    [&](int item)
+    {
+      batch.Item(static_cast<std::size_t>(item));
+      if (onDone && !batch.Stop && std::this_thread::get_id() == caller)
+      {
+        const std::size_t done = batch.Done;
+        if (done > reported)
+        {
+          reported = done;
+          try
+          {
+            onDone(done);
+          }
+          catch (...)
+          {
+            batch.Fail(std::current_exception());
+          }
+        }
+      }
+    });
+}
+
+void ProjectPoints(Scene& scene, WorkRunner& runner)
 {
   const TetMeshView& mesh = *scene.Mesh;
   const CameraFrame& frame = scene.Frame;
@@ -438,7 +566,7 @@ void ProjectPoints(Scene& scene, int threadCount)
   const std::size_t count = scene.ViewPoints.size();
   const std::size_t chunkSize = 1 << 16;
   const std::size_t chunks = (count + chunkSize - 1) / chunkSize;
-  RunChunks(chunks, threadCount,
+  runner.Run(chunks,
     [&](std::size_t chunk)
     {
       const std::size_t end = std::min(count, (chunk + 1) * chunkSize);
@@ -480,12 +608,13 @@ void ForEachTileOfTet(const Scene& scene, std::size_t tet, Visit&& visit)
   {
     for (int tx = range.X0 / size; tx <= range.X1 / size; ++tx)
     {
-      visit(static_cast<std::size_t>(ty) * scene.TilesX + tx);
+      visit(
+        static_cast<std::size_t>(ty - scene.FirstTileY) * scene.TilesX + (tx - scene.FirstTileX));
     }
   }
 }
 
-TileLists BinTets(const Scene& scene, int threadCount)
+TileLists BinTets(const Scene& scene, WorkRunner& runner)
 {
   const std::size_t tetCount = scene.Mesh->NumberOfTets;
   const std::size_t tileCount = static_cast<std::size_t>(scene.TilesX) * scene.TilesY;
@@ -494,7 +623,7 @@ TileLists BinTets(const Scene& scene, int threadCount)
   const std::size_t chunkSize = 1 << 18;
   const std::size_t chunks = std::max<std::size_t>(1, (tetCount + chunkSize - 1) / chunkSize);
   std::vector<std::size_t> counts(chunks * tileCount, 0);
-  RunChunks(chunks, threadCount,
+  runner.Run(chunks,
     [&](std::size_t chunk)
     {
       std::size_t* chunkCounts = &counts[chunk * tileCount];
@@ -522,7 +651,7 @@ TileLists BinTets(const Scene& scene, int threadCount)
   lists.Offsets[tileCount] = position;
   lists.Tets.resize(position);
 
-  RunChunks(chunks, threadCount,
+  runner.Run(chunks,
     [&](std::size_t chunk)
     {
       std::size_t* cursor = &counts[chunk * tileCount];
@@ -547,8 +676,8 @@ struct Tile
 Tile TileBounds(const Scene& scene, std::size_t tile)
 {
   const int size = scene.TileSize;
-  const int tx = static_cast<int>(tile % scene.TilesX);
-  const int ty = static_cast<int>(tile / scene.TilesX);
+  const int tx = static_cast<int>(tile % scene.TilesX) + scene.FirstTileX;
+  const int ty = static_cast<int>(tile / scene.TilesX) + scene.FirstTileY;
   return { tx * size, ty * size, std::min(scene.Frame.Width, (tx + 1) * size) - 1,
     std::min(scene.Frame.Height, (ty + 1) * size) - 1 };
 }
@@ -598,6 +727,12 @@ void RenderRayTile(const Scene& scene, const Tile& tile, const std::uint32_t* te
         {
           continue;
         }
+        const double end = scene.RayEndAt(px, py);
+        if (!(tIn < end))
+        {
+          continue; // behind the opaque geometry
+        }
+        tOut = std::min(tOut, end);
         const int local = (py - tile.Y0) * tileWidth + (px - tile.X0);
         scratch.Column[local] += density * (tOut - tIn);
         if (composite)
@@ -609,12 +744,12 @@ void RenderRayTile(const Scene& scene, const Tile& tile, const std::uint32_t* te
     }
   }
 
-  for (int py = tile.Y0; py <= tile.Y1; ++py)
+  for (int py = std::max(tile.Y0, scene.RegionY0); py <= std::min(tile.Y1, scene.RegionY1); ++py)
   {
-    for (int px = tile.X0; px <= tile.X1; ++px)
+    for (int px = std::max(tile.X0, scene.RegionX0); px <= std::min(tile.X1, scene.RegionX1); ++px)
     {
       const int local = (py - tile.Y0) * tileWidth + (px - tile.X0);
-      const std::size_t pixel = static_cast<std::size_t>(py) * scene.Frame.Width + px;
+      const std::size_t pixel = scene.OutputIndex(px, py);
       image.ColumnDensity[pixel] = scratch.Column[local];
       if (composite)
       {
@@ -748,25 +883,92 @@ void SlicePolygon(const Polygon& input, int axis, int shift, int first, int last
   }
 }
 
-/// Adds rho * sign * ∫ w dA of one outward-wound projected face to the tile's pixels.
-void DepositFace(const Polygon& face, const PixelRange& shift, const Tile& tile, double density,
-  int width, ReferenceImage& image)
+/// The polygon's area, signed by its winding (counter-clockwise positive).
+double SignedArea(const Polygon& polygon)
 {
-  SlicePolygon(face, 0, shift.X0, tile.X0, tile.X1,
+  double area2 = 0.0;
+  const glm::dvec3& first = polygon.Vertices[0];
+  for (int k = 1; k + 1 < polygon.Count; ++k)
+  {
+    const glm::dvec3& b = polygon.Vertices[k];
+    const glm::dvec3& c = polygon.Vertices[k + 1];
+    area2 += (b.x - first.x) * (c.y - first.y) - (b.y - first.y) * (c.x - first.x);
+  }
+  return area2 / 2.0;
+}
+
+/// ∫ min(w, end) dA over the polygon, signed by its winding: the face integral of a body
+/// cut by the plane w = end (the volume below a face and above the plane is not counted).
+double SignedClampedDepthIntegral(const Polygon& polygon, double end)
+{
+  double wMax = polygon.Vertices[0].z;
+  for (int k = 1; k < polygon.Count; ++k)
+  {
+    wMax = std::max(wMax, polygon.Vertices[k].z);
+  }
+  if (!(wMax > end))
+  {
+    return SignedDepthIntegral(polygon);
+  }
+  Polygon below, above;
+  SplitPolygon(polygon, 2, end, below, above);
+  return (below.Count > 0 ? SignedDepthIntegral(below) : 0.0) +
+    (above.Count > 0 ? end * SignedArea(above) : 0.0);
+}
+
+/// Where one tet's column pieces go: the tile being rendered, the tet's depth shift (for
+/// RayEnd) and the output image.
+struct ColumnTarget
+{
+  const Scene* View = nullptr;
+  const Tile* Bounds = nullptr;
+  double DepthShift = 0.0; ///< view depth of the tet's local w = 0
+  double Density = 0.0;
+  ReferenceImage* Image = nullptr;
+};
+
+/// Adds rho * sign * ∫ w dA of one outward-wound projected face to the tile's pixels. The
+/// slicing starts at the tile's first column and row (not the region's), so the pieces
+/// and their rounding are those of the whole image.
+void DepositFace(const Polygon& face, const PixelRange& shift, const ColumnTarget& target)
+{
+  const Scene& scene = *target.View;
+  const Tile& tile = *target.Bounds;
+  SlicePolygon(face, 0, shift.X0, tile.X0, std::min(tile.X1, scene.RegionX1),
     [&](int column, const Polygon& strip)
     {
-      SlicePolygon(strip, 1, shift.Y0, tile.Y0, tile.Y1,
+      if (column < scene.RegionX0)
+      {
+        return;
+      }
+      SlicePolygon(strip, 1, shift.Y0, tile.Y0, std::min(tile.Y1, scene.RegionY1),
         [&](int row, const Polygon& piece)
         {
-          image.ColumnDensity[static_cast<std::size_t>(row) * width + column] +=
-            density * SignedDepthIntegral(piece);
+          if (row < scene.RegionY0)
+          {
+            return;
+          }
+          double integral = 0.0;
+          if (scene.RayEnd)
+          {
+            const double end = scene.RayEndAt(column, row);
+            if (!(end > 0.0))
+            {
+              return;
+            }
+            integral = SignedClampedDepthIntegral(piece, end - target.DepthShift);
+          }
+          else
+          {
+            integral = SignedDepthIntegral(piece);
+          }
+          target.Image->ColumnDensity[scene.OutputIndex(column, row)] += target.Density * integral;
         });
     });
 }
 
 /// A tet's four faces wound so that their normals point out of the tet.
-void DepositTet(const glm::dvec3 corners[4], const PixelRange& shift, const Tile& tile,
-  double density, int width, ReferenceImage& image)
+void DepositTet(const glm::dvec3 corners[4], const PixelRange& shift, const ColumnTarget& target)
 {
   for (int face = 0; face < 4; ++face)
   {
@@ -782,15 +984,15 @@ void DepositTet(const glm::dvec3 corners[4], const PixelRange& shift, const Tile
     polygon.Vertices[0] = a;
     polygon.Vertices[1] = b;
     polygon.Vertices[2] = c;
-    DepositFace(polygon, shift, tile, density, width, image);
+    DepositFace(polygon, shift, target);
   }
 }
 
 /// The same for a clipped tet (a convex polyhedron whose faces have arbitrary winding):
 /// each face is wound outward (Newell normal against the vertex mean) and fanned into
 /// triangles, which keeps every projected piece within MaxPolygonVertices.
-void DepositPolyhedron(const ConvexPolyhedron& body, const PixelRange& shift, const Tile& tile,
-  double density, int width, ReferenceImage& image)
+void DepositPolyhedron(
+  const ConvexPolyhedron& body, const PixelRange& shift, const ColumnTarget& target)
 {
   glm::dvec3 mean(0.0);
   for (const glm::dvec3& vertex : body.Vertices)
@@ -818,7 +1020,7 @@ void DepositPolyhedron(const ConvexPolyhedron& body, const PixelRange& shift, co
       triangle.Vertices[0] = anchor;
       triangle.Vertices[1] = body.Vertices[body.FaceVertices[reversed ? k + 1 : k]];
       triangle.Vertices[2] = body.Vertices[body.FaceVertices[reversed ? k : k + 1]];
-      DepositFace(triangle, shift, tile, density, width, image);
+      DepositFace(triangle, shift, target);
     }
   }
 }
@@ -835,7 +1037,6 @@ struct ColumnScratch
 void RenderColumnTile(const Scene& scene, const Tile& tile, const std::uint32_t* tets,
   std::size_t tetCount, ColumnScratch& scratch, ReferenceImage& image)
 {
-  const int width = scene.Frame.Width;
   for (std::size_t n = 0; n < tetCount; ++n)
   {
     const std::size_t tet = tets[n];
@@ -849,21 +1050,31 @@ void RenderColumnTile(const Scene& scene, const Tile& tile, const std::uint32_t*
     const double w0 = corners[0].z;
     const glm::dvec3 shift(cells.X0, cells.Y0, w0);
     double wMin = std::numeric_limits<double>::infinity();
+    double wMax = -std::numeric_limits<double>::infinity();
     for (glm::dvec3& corner : corners)
     {
       wMin = std::min(wMin, corner.z);
+      wMax = std::max(wMax, corner.z);
       corner -= shift;
     }
+    ColumnTarget target;
+    target.View = &scene;
+    target.Bounds = &tile;
+    target.DepthShift = w0;
+    target.Density = density;
+    target.Image = &image;
 
-    if (cells.X0 == cells.X1 && cells.Y0 == cells.Y1 && wMin >= 0.0)
+    if (cells.X0 == cells.X1 && cells.Y0 == cells.Y1 && wMin >= 0.0 &&
+      wMax <= scene.RayEndAt(cells.X0, cells.Y0))
     {
-      // Inside one column (and so inside this tile, by binning): the whole mass.
-      image.ColumnDensity[static_cast<std::size_t>(cells.Y0) * width + cells.X0] +=
+      // Inside one column (and so inside this tile and the region, by binning) and in
+      // front of its ray end: the whole mass.
+      image.ColumnDensity[scene.OutputIndex(cells.X0, cells.Y0)] +=
         density * std::abs(Determinant(corners)) / 6.0;
     }
     else if (wMin >= 0.0)
     {
-      DepositTet(corners, cells, tile, density, width, image);
+      DepositTet(corners, cells, target);
     }
     else
     {
@@ -873,8 +1084,59 @@ void RenderColumnTile(const Scene& scene, const Tile& tile, const std::uint32_t*
       front.Normal = { 0.0, 0.0, -1.0 };
       front.Offset = w0;
       ClipConvexPolyhedron(scratch.Tet, front, scratch.Front);
-      DepositPolyhedron(scratch.Front, cells, tile, density, width, image);
+      DepositPolyhedron(scratch.Front, cells, target);
     }
+  }
+}
+
+/// The region's pixels and tiles (tiles of the whole image's grid), RayEnd's size and values.
+void SetRegion(Scene& scene, const ReferenceRenderSettings& settings)
+{
+  const bool whole = settings.RegionWidth == 0 || settings.RegionHeight == 0;
+  if (!whole)
+  {
+    const std::int64_t x = settings.RegionX, y = settings.RegionY;
+    const std::int64_t w = settings.RegionWidth, h = settings.RegionHeight;
+    if (x < 0 || y < 0 || w < 0 || h < 0 || x + w > settings.Width || y + h > settings.Height)
+    {
+      throw Error("RenderReference: the region " + std::to_string(w) + " x " + std::to_string(h) +
+        " at (" + std::to_string(x) + ", " + std::to_string(y) + ") is not inside the " +
+        std::to_string(settings.Width) + " x " + std::to_string(settings.Height) + " image");
+    }
+  }
+  else if (settings.RegionWidth < 0 || settings.RegionHeight < 0)
+  {
+    throw Error("RenderReference: the region size must not be negative, got " +
+      std::to_string(settings.RegionWidth) + " x " + std::to_string(settings.RegionHeight));
+  }
+  scene.RegionX0 = whole ? 0 : settings.RegionX;
+  scene.RegionY0 = whole ? 0 : settings.RegionY;
+  scene.RegionX1 = (whole ? settings.Width : settings.RegionX + settings.RegionWidth) - 1;
+  scene.RegionY1 = (whole ? settings.Height : settings.RegionY + settings.RegionHeight) - 1;
+  const int size = scene.TileSize;
+  scene.FirstTileX = scene.RegionX0 / size;
+  scene.FirstTileY = scene.RegionY0 / size;
+  scene.TilesX = scene.RegionX1 / size - scene.FirstTileX + 1;
+  scene.TilesY = scene.RegionY1 / size - scene.FirstTileY + 1;
+
+  if (!settings.RayEnd.empty())
+  {
+    const std::size_t expected =
+      static_cast<std::size_t>(scene.RegionWidth()) * (scene.RegionY1 - scene.RegionY0 + 1);
+    if (settings.RayEnd.size() != expected)
+    {
+      throw Error("RenderReference: RayEnd has " + std::to_string(settings.RayEnd.size()) +
+        " values, expected one per pixel of the " + std::to_string(scene.RegionWidth()) + " x " +
+        std::to_string(scene.RegionY1 - scene.RegionY0 + 1) + (whole ? " image" : " region"));
+    }
+    for (std::size_t i = 0; i < expected; ++i)
+    {
+      if (std::isnan(settings.RayEnd[i]))
+      {
+        throw Error("RenderReference: RayEnd[" + std::to_string(i) + "] is NaN");
+      }
+    }
+    scene.RayEnd = settings.RayEnd.data();
   }
 }
 
@@ -897,8 +1159,7 @@ Scene PrepareScene(const TetMeshView& mesh, const Camera& camera,
   ValidateMesh(mesh);
   scene.ClipColumns = settings.Mode == RenderMode::ColumnDensity && scene.Frame.Parallel;
   scene.TileSize = scene.ClipColumns ? ColumnTileSize : RayTileSize;
-  scene.TilesX = (settings.Width + scene.TileSize - 1) / scene.TileSize;
-  scene.TilesY = (settings.Height + scene.TileSize - 1) / scene.TileSize;
+  SetRegion(scene, settings);
   scene.PixelSize = 2.0 * scene.Frame.HalfHeight / settings.Height;
   return scene;
 }
@@ -937,18 +1198,18 @@ ReferenceImage RenderReferenceExact(const TetMeshView& mesh, const Camera& camer
 {
   Scene scene = PrepareScene(mesh, camera, transferFunction, settings);
   scene.PixelEvents = settings.PixelEvents ? &settings.PixelEvents : nullptr;
-  const int threadCount = ResolveThreadCount(settings.NumberOfThreads);
+  WorkRunner runner(settings);
   if (settings.Progress)
   {
     settings.Progress(0.0);
   }
-  ProjectPoints(scene, threadCount);
-  const TileLists lists = BinTets(scene, threadCount);
+  ProjectPoints(scene, runner);
+  const TileLists lists = BinTets(scene, runner);
 
   ReferenceImage image;
-  image.Width = settings.Width;
-  image.Height = settings.Height;
-  const std::size_t pixelCount = static_cast<std::size_t>(settings.Width) * settings.Height;
+  image.Width = scene.RegionWidth();
+  image.Height = scene.RegionY1 - scene.RegionY0 + 1;
+  const std::size_t pixelCount = static_cast<std::size_t>(image.Width) * image.Height;
   image.RGBA.assign(pixelCount, glm::dvec4(0.0));
   image.ColumnDensity.assign(pixelCount, 0.0);
 
@@ -961,8 +1222,8 @@ ReferenceImage RenderReferenceExact(const TetMeshView& mesh, const Camera& camer
     { settings.Progress(0.05 + 0.95 * static_cast<double>(done) / tileCount); };
     settings.Progress(0.05);
   }
-  RunChunks(
-    tileCount, threadCount,
+  runner.Run(
+    tileCount,
     [&](std::size_t tile)
     {
       thread_local RayScratch rayScratch;

@@ -65,7 +65,39 @@ struct ReferenceRenderSettings
   /// CompositeEvents sorts them, from the worker threads (each pixel once, so a callback
   /// writing only that pixel's slot needs no lock). For models of the GPU's approximation
   /// (OverflowGridModel.h), measured against the exact image of the same pass.
+  /// px, py are pixel coordinates in the whole Width x Height image (also with a region).
   std::function<void(int px, int py, const std::vector<DensityEvent>& events)> PixelEvents;
+
+  /// Only the pixels [RegionX, RegionX + RegionWidth) x [RegionY, RegionY + RegionHeight)
+  /// of the Width x Height image are rendered, each with its ray in the whole image, so a
+  /// region is bit-identical to the same pixels of the whole image. The ReferenceImage is
+  /// then RegionWidth x RegionHeight (rows bottom to top). RegionWidth or RegionHeight 0
+  /// (default): the whole image. A region outside the image throws darksheet::Error.
+  int RegionX = 0;
+  int RegionY = 0;
+  int RegionWidth = 0;
+  int RegionHeight = 0;
+
+  /// Optional opaque geometry: per pixel of the region (or of the image when no region),
+  /// rows bottom to top, the ray parameter t (Camera.h's units: world distance from the eye
+  /// for perspective, depth from the camera plane for parallel) where the ray stops; the
+  /// ray's events beyond it are dropped (an interval crossing it is cut there). Parallel
+  /// ColumnDensity: the mass of the pixel's column in front of the plane at that depth.
+  /// +infinity: unbounded; <= 0: nothing. Empty (default): unbounded rays. A size that does
+  /// not match, or a NaN, throws darksheet::Error.
+  std::vector<float> RayEnd;
+
+  /// Optional executor for the work items (tiles) of a frame: must call work(i) exactly once
+  /// for every i in [0, count), on any threads, and return when all are done (the VTK
+  /// mapper passes vtkSMPTools::For). Empty (default): the renderer's own std::threads
+  /// (NumberOfThreads). Results are bit-identical whichever executor runs them. Progress is
+  /// then reported only while the calling thread runs work items (and at the start/end).
+  std::function<void(int count, const std::function<void(int)>& work)> ParallelFor;
+
+  /// Optional cancellation, polled between work items: when it returns true the renderer
+  /// stops early and throws darksheet::Cancelled (Core/Common/Error.h). It is called from
+  /// the worker threads too, so it must be safe to call concurrently (e.g. read an atomic).
+  std::function<bool()> Cancel;
 };
 
 /// The renderer's double-precision result (Image holds floats). Same layout as Image.
@@ -78,9 +110,10 @@ struct ReferenceImage
   Image ToImage() const;
 };
 
-/// Renders `mesh` exactly (see the file comment). Throws darksheet::Error for bad settings,
-/// a degenerate camera, an invalid transfer function (only checked in EmissionAbsorption
-/// mode) or a mesh index out of range.
+/// Renders `mesh` exactly (see the file comment). Throws darksheet::Error for bad settings
+/// (sizes, region, RayEnd), a degenerate camera, an invalid transfer function (only checked
+/// in EmissionAbsorption mode) or a mesh index out of range, and darksheet::Cancelled when
+/// settings.Cancel asked to stop.
 ReferenceImage RenderReferenceExact(const TetMeshView& mesh, const Camera& camera,
   const TransferFunction& transferFunction, const ReferenceRenderSettings& settings);
 

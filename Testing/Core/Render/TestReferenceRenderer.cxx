@@ -1,5 +1,6 @@
 // Unit tests of the exact CPU reference renderer: analytic single-tet cases, multi-stream
-// summation, mass conservation, perspective rays, compositing order and threading.
+// summation, mass conservation, perspective rays, compositing order, threading, and the
+// settings the VTK mapper uses (region, ray ends, executor, cancellation).
 #include "Core/Common/Error.h"
 #include "Core/Render/Camera.h"
 #include "Core/Render/Compositing.h"
@@ -12,9 +13,14 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
+#include <string>
+#include <thread>
+#include <type_traits>
 #include <vector>
 
 using namespace darksheet;
@@ -738,4 +744,403 @@ TEST(ReferenceRenderer, BadSettingsThrow)
   broken.Connectivity[2] = 99;
   EXPECT_THROW(RenderReference(broken.View(), camera, tf, ea), Error);
   EXPECT_THROW(RenderReference(mesh.View(), camera, tf, Settings(4, 4, ea.Mode, -2)), Error);
+}
+
+// ---- Settings the VTK mapper uses: region, ray ends, executor, cancellation. ----
+
+namespace
+{
+
+/// A transfer function whose opacity and colour vary with the density (so compositing
+/// order and interval lengths all show in the result).
+TransferFunction VaryingTransferFunction()
+{
+  TransferFunction tf;
+  tf.RangeMin = -0.5;
+  tf.RangeMax = 1.0;
+  tf.Colors = { { 0, 0, 1 }, { 1, 0, 0 }, { 1, 1, 1 } };
+  tf.Opacities = { 0.0f, 0.3f, 0.8f };
+  tf.ScalarOpacityUnitDistance = 0.1;
+  return tf;
+}
+
+/// The four views the renderer handles differently: ray casting (emission-absorption,
+/// parallel or perspective; perspective column density) and parallel column clipping.
+struct ViewKind
+{
+  RenderMode Mode;
+  bool Parallel;
+};
+const ViewKind AllViews[] = { { RenderMode::EmissionAbsorption, true },
+  { RenderMode::EmissionAbsorption, false }, { RenderMode::ColumnDensity, true },
+  { RenderMode::ColumnDensity, false } };
+
+Camera ViewCamera(const ViewKind& view)
+{
+  Camera camera = SkewCamera(0.8, glm::dvec3(0.5));
+  camera.Parallel = view.Parallel;
+  camera.ViewAngleDegrees = 25.0;
+  return camera;
+}
+
+std::string Describe(const ViewKind& view)
+{
+  return std::string(view.Mode == RenderMode::EmissionAbsorption ? "EA" : "column") +
+    (view.Parallel ? " parallel" : " perspective");
+}
+
+/// Pixel (px, py) of `whole` equals pixel (px - x0, py - y0) of `part`, bit for bit.
+void ExpectSamePixels(
+  const ReferenceImage& whole, const ReferenceImage& part, int x0, int y0, const std::string& what)
+{
+  for (int py = 0; py < part.Height; ++py)
+  {
+    for (int px = 0; px < part.Width; ++px)
+    {
+      const std::size_t w = static_cast<std::size_t>(py + y0) * whole.Width + (px + x0);
+      const std::size_t p = static_cast<std::size_t>(py) * part.Width + px;
+      ASSERT_EQ(0, std::memcmp(&whole.RGBA[w], &part.RGBA[p], sizeof(glm::dvec4)))
+        << what << ": pixel " << px + x0 << ", " << py + y0;
+      ASSERT_EQ(0, std::memcmp(&whole.ColumnDensity[w], &part.ColumnDensity[p], sizeof(double)))
+        << what << ": pixel " << px + x0 << ", " << py + y0;
+    }
+  }
+}
+
+bool SameBits(const ReferenceImage& a, const ReferenceImage& b)
+{
+  return a.Width == b.Width && a.Height == b.Height &&
+    std::memcmp(a.RGBA.data(), b.RGBA.data(), a.RGBA.size() * sizeof(glm::dvec4)) == 0 &&
+    std::memcmp(
+      a.ColumnDensity.data(), b.ColumnDensity.data(), a.ColumnDensity.size() * sizeof(double)) == 0;
+}
+
+} // namespace
+
+TEST(ReferenceRenderer, RegionIsBitIdenticalToTheWholeImage)
+{
+  // Regions that start and end inside tiles, span several tiles, or are one pixel; tets
+  // larger than a pixel straddle the region's edges.
+  const TestMesh mesh = RandomMesh(3000, 7, 0.15);
+  const TransferFunction tf = VaryingTransferFunction();
+  const int width = 83, height = 61;
+  struct Region
+  {
+    int X, Y, Width, Height;
+  };
+  const Region regions[] = { { 13, 7, 41, 37 }, { 0, 0, 83, 61 }, { 40, 30, 1, 1 },
+    { 33, 0, 50, 61 }, { 0, 47, 17, 14 } };
+  for (const ViewKind& view : AllViews)
+  {
+    const Camera camera = ViewCamera(view);
+    const ReferenceImage whole =
+      RenderReferenceExact(mesh.View(), camera, tf, Settings(width, height, view.Mode));
+    EXPECT_GT(Sum(whole.ColumnDensity), 0.0);
+    for (const Region& region : regions)
+    {
+      auto settings = Settings(width, height, view.Mode);
+      settings.RegionX = region.X;
+      settings.RegionY = region.Y;
+      settings.RegionWidth = region.Width;
+      settings.RegionHeight = region.Height;
+      const ReferenceImage part = RenderReferenceExact(mesh.View(), camera, tf, settings);
+      ASSERT_EQ(part.Width, region.Width);
+      ASSERT_EQ(part.Height, region.Height);
+      ASSERT_EQ(part.ColumnDensity.size(), static_cast<std::size_t>(region.Width) * region.Height);
+      ExpectSamePixels(whole, part, region.X, region.Y, Describe(view));
+    }
+  }
+}
+
+TEST(ReferenceRenderer, RayEndBeyondEveryTetGivesTheUnboundedImage)
+{
+  const TestMesh mesh = RandomMesh(2000, 8, 0.15);
+  const TransferFunction tf = VaryingTransferFunction();
+  const int width = 47, height = 33;
+  for (const ViewKind& view : AllViews)
+  {
+    const Camera camera = ViewCamera(view);
+    const ReferenceImage unbounded =
+      RenderReferenceExact(mesh.View(), camera, tf, Settings(width, height, view.Mode));
+    for (float end : { 1e30f, std::numeric_limits<float>::infinity() })
+    {
+      auto settings = Settings(width, height, view.Mode);
+      settings.RayEnd.assign(static_cast<std::size_t>(width) * height, end);
+      EXPECT_TRUE(SameBits(unbounded, RenderReferenceExact(mesh.View(), camera, tf, settings)))
+        << Describe(view) << ", end " << end;
+    }
+  }
+}
+
+TEST(ReferenceRenderer, RayEndCutsTheRays)
+{
+  // Per pixel a different end: every ray's integral and events against an independent
+  // chord clip, with ends before, inside and behind the mesh.
+  const TestMesh mesh = RandomMesh(400, 9, 0.25);
+  const TransferFunction tf = VaryingTransferFunction();
+  const int width = 21, height = 17;
+  for (bool parallel : { true, false })
+  {
+    const Camera camera = ViewCamera({ RenderMode::EmissionAbsorption, parallel });
+    auto settings = Settings(width, height, RenderMode::EmissionAbsorption);
+    std::mt19937_64 random(3);
+    std::uniform_real_distribution<float> depth(3.6f, 4.4f); // through the mesh, ~4 away
+    settings.RayEnd.resize(static_cast<std::size_t>(width) * height);
+    for (float& end : settings.RayEnd)
+    {
+      end = depth(random);
+    }
+    settings.RayEnd[0] = 0.0f;
+    std::vector<double> lastEvent(settings.RayEnd.size(), -1.0);
+    settings.PixelEvents = [&](int px, int py, const std::vector<DensityEvent>& events)
+    {
+      for (const DensityEvent& event : events)
+      {
+        lastEvent[py * width + px] = std::max(lastEvent[py * width + px], event.T);
+      }
+    };
+    const ReferenceImage image = RenderReferenceExact(mesh.View(), camera, tf, settings);
+    int cut = 0;
+    for (int py = 0; py < height; ++py)
+    {
+      for (int px = 0; px < width; ++px)
+      {
+        const std::size_t pixel = static_cast<std::size_t>(py) * width + px;
+        const double end = settings.RayEnd[pixel];
+        const Ray ray = GeneratePixelRay(camera, width, height, px, py);
+        double expected = 0.0;
+        for (std::size_t t = 0; t < mesh.Density.size(); ++t)
+        {
+          glm::dvec3 corners[4];
+          for (int k = 0; k < 4; ++k)
+          {
+            corners[k] = mesh.Corner(t, k);
+          }
+          double tIn = 0.0, tOut = 0.0;
+          if (IntersectRayTetrahedron(ray, corners, tIn, tOut))
+          {
+            cut += tIn < end && tOut > end;
+            expected += mesh.Density[t] * std::max(0.0, std::min(tOut, end) - tIn);
+          }
+        }
+        EXPECT_NEAR(image.ColumnDensity[pixel], expected, 1e-9 * (1.0 + expected))
+          << "pixel " << px << ", " << py << (parallel ? " parallel" : " perspective");
+        EXPECT_LE(lastEvent[pixel], end);
+      }
+    }
+    EXPECT_GT(cut, 40); // many chords really cross their ray's end
+    EXPECT_EQ(image.RGBA[0], glm::dvec4(0.0));
+    EXPECT_EQ(image.ColumnDensity[0], 0.0);
+  }
+}
+
+TEST(ReferenceRenderer, RayEndCutsTheColumns)
+{
+  // Parallel column density: each pixel's mass in front of its end plane, against an
+  // independent 3D clip of every tet by the pixel's column, the camera plane and that plane.
+  const TestMesh mesh = RandomMesh(60, 21, 0.2);
+  const int width = 13, height = 9;
+  const Camera camera = SkewCamera(0.35, glm::dvec3(0.5));
+  const glm::dvec3 forward = glm::normalize(camera.FocalPoint - camera.Position);
+  auto settings = Settings(width, height, RenderMode::ColumnDensity);
+  std::mt19937_64 random(4);
+  std::uniform_real_distribution<float> depth(3.7f, 4.3f); // through the mesh
+  settings.RayEnd.resize(static_cast<std::size_t>(width) * height);
+  for (float& end : settings.RayEnd)
+  {
+    end = depth(random);
+  }
+  settings.RayEnd[5] = -1.0f;
+  const ReferenceImage image =
+    RenderReferenceExact(mesh.View(), camera, TransferFunction(), settings);
+  const ReferenceImage unbounded = RenderReferenceExact(
+    mesh.View(), camera, TransferFunction(), Settings(width, height, RenderMode::ColumnDensity));
+
+  const glm::dvec3 right = glm::normalize(glm::cross(forward, camera.ViewUp));
+  const glm::dvec3 up = glm::cross(right, forward);
+  const double pixel = 2.0 * camera.ParallelScale / height;
+  const double left = -0.5 * width * pixel, bottom = -camera.ParallelScale;
+  const double eyeRight = glm::dot(right, camera.Position);
+  const double eyeUp = glm::dot(up, camera.Position);
+  const double eyeDepth = glm::dot(forward, camera.Position);
+  int reduced = 0;
+  ConvexPolyhedron a, b;
+  for (int py = 0; py < height; ++py)
+  {
+    for (int px = 0; px < width; ++px)
+    {
+      const std::size_t index = static_cast<std::size_t>(py) * width + px;
+      const double u0 = eyeRight + left + px * pixel, v0 = eyeUp + bottom + py * pixel;
+      const Plane planes[6] = { { right, u0 + pixel }, { -right, -u0 }, { up, v0 + pixel },
+        { -up, -v0 }, { -forward, -eyeDepth }, { forward, eyeDepth + settings.RayEnd[index] } };
+      double mass = 0.0;
+      for (std::size_t t = 0; t < mesh.Density.size(); ++t)
+      {
+        a = ConvexPolyhedron::Tetrahedron(
+          mesh.Corner(t, 0), mesh.Corner(t, 1), mesh.Corner(t, 2), mesh.Corner(t, 3));
+        for (const Plane& plane : planes)
+        {
+          ClipConvexPolyhedron(a, plane, b);
+          std::swap(a, b);
+        }
+        mass += mesh.Density[t] * a.Volume();
+      }
+      const double expected = mass / (pixel * pixel);
+      EXPECT_NEAR(image.ColumnDensity[index], expected, 1e-11 * (1.0 + expected))
+        << "pixel " << px << ", " << py;
+      reduced += image.ColumnDensity[index] < unbounded.ColumnDensity[index] - 1e-6;
+    }
+  }
+  EXPECT_EQ(image.ColumnDensity[5], 0.0);
+  EXPECT_GT(reduced, width * height / 3); // the ends really cut through the mesh
+}
+
+TEST(ReferenceRenderer, CustomExecutorGivesTheSameBits)
+{
+  const TestMesh mesh = RandomMesh(3000, 5, 0.15);
+  const TransferFunction tf = VaryingTransferFunction();
+  for (const ViewKind& view : AllViews)
+  {
+    const Camera camera = ViewCamera(view);
+    const ReferenceImage own =
+      RenderReferenceExact(mesh.View(), camera, tf, Settings(70, 45, view.Mode, 3));
+    // Items in reverse order, interleaved over three threads.
+    auto settings = Settings(70, 45, view.Mode, 1);
+    int calls = 0;
+    std::vector<double> progress;
+    settings.Progress = [&](double fraction) { progress.push_back(fraction); };
+    settings.ParallelFor = [&](int count, const std::function<void(int)>& work)
+    {
+      ++calls;
+      std::vector<std::thread> threads;
+      for (int lane = 0; lane < 3; ++lane)
+      {
+        threads.emplace_back(
+          [&, lane]()
+          {
+            for (int i = count - 1 - lane; i >= 0; i -= 3)
+            {
+              work(i);
+            }
+          });
+      }
+      for (std::thread& thread : threads)
+      {
+        thread.join();
+      }
+    };
+    EXPECT_TRUE(SameBits(own, RenderReferenceExact(mesh.View(), camera, tf, settings)))
+      << Describe(view);
+    EXPECT_GE(calls, 1);
+    ASSERT_FALSE(progress.empty());
+    EXPECT_EQ(progress.back(), 1.0);
+
+    // And all on the calling thread (a sequential executor), with progress from it.
+    progress.clear();
+    settings.ParallelFor = [](int count, const std::function<void(int)>& work)
+    {
+      for (int i = 0; i < count; ++i)
+      {
+        work(i);
+      }
+    };
+    EXPECT_TRUE(SameBits(own, RenderReferenceExact(mesh.View(), camera, tf, settings)))
+      << Describe(view);
+    EXPECT_GT(progress.size(), 3u);
+    for (std::size_t i = 1; i < progress.size(); ++i)
+    {
+      EXPECT_LE(progress[i - 1], progress[i]);
+    }
+  }
+}
+
+TEST(ReferenceRenderer, CancelThrowsCancelled)
+{
+  const TestMesh mesh = RandomMesh(3000, 5, 0.15);
+  const TransferFunction tf = VaryingTransferFunction();
+  for (bool customExecutor : { false, true })
+  {
+    for (const ViewKind& view : AllViews)
+    {
+      auto settings = Settings(70, 45, view.Mode, 2);
+      std::atomic<int> polls{ 0 };
+      std::atomic<int> pixels{ 0 };
+      settings.Cancel = [&]() { return ++polls > 5; }; // a few items, then stop
+      if (customExecutor)
+      {
+        settings.ParallelFor = [](int count, const std::function<void(int)>& work)
+        {
+          for (int i = 0; i < count; ++i)
+          {
+            work(i);
+          }
+        };
+      }
+      if (view.Mode == RenderMode::EmissionAbsorption)
+      {
+        settings.PixelEvents = [&](int, int, const std::vector<DensityEvent>&) { ++pixels; };
+      }
+      try
+      {
+        RenderReferenceExact(mesh.View(), ViewCamera(view), tf, settings);
+        ADD_FAILURE() << "not cancelled: " << Describe(view);
+      }
+      catch (const Cancelled& cancelled)
+      {
+        EXPECT_NE(std::string(cancelled.what()).find("cancel"), std::string::npos);
+      }
+      // Stopped early: far fewer polls than work items, and not every pixel rendered.
+      EXPECT_LT(polls.load(), 20) << Describe(view);
+      EXPECT_LT(pixels.load(), 70 * 45);
+    }
+  }
+  static_assert(std::is_base_of<Error, Cancelled>::value, "Cancelled is a darksheet::Error");
+}
+
+TEST(ReferenceRenderer, BadRegionOrRayEndThrows)
+{
+  TestMesh mesh;
+  AddCornerTet(mesh, 1.0, glm::dvec3(0.0), 1.0);
+  const TransferFunction tf = ConstantTransferFunction({ 1, 1, 1 }, 0.5f, 1.0);
+  const Camera camera = DownCamera(0.2, 0.2, 1.0);
+  auto expectMessage = [&](const ReferenceRenderSettings& settings, const std::string& words)
+  {
+    try
+    {
+      RenderReferenceExact(mesh.View(), camera, tf, settings);
+      ADD_FAILURE() << "no error, expected one about " << words;
+    }
+    catch (const Error& error)
+    {
+      EXPECT_NE(std::string(error.what()).find(words), std::string::npos) << error.what();
+    }
+  };
+  struct Region
+  {
+    int X, Y, Width, Height;
+  };
+  for (const Region& region : { Region{ 1, 0, 8, 4 }, Region{ 0, 1, 8, 4 }, Region{ -1, 0, 2, 2 },
+         Region{ 0, -1, 2, 2 }, Region{ 8, 0, 1, 1 }, Region{ 0, 0, -1, 2 } })
+  {
+    auto settings = Settings(8, 4, RenderMode::EmissionAbsorption);
+    settings.RegionX = region.X;
+    settings.RegionY = region.Y;
+    settings.RegionWidth = region.Width;
+    settings.RegionHeight = region.Height;
+    expectMessage(settings, "region");
+  }
+  auto settings = Settings(8, 4, RenderMode::ColumnDensity);
+  settings.RayEnd.assign(31, 1.0f);
+  expectMessage(settings, "RayEnd has 31 values, expected one per pixel of the 8 x 4 image");
+  settings.RegionX = 2;
+  settings.RegionY = 1;
+  settings.RegionWidth = 3;
+  settings.RegionHeight = 2;
+  settings.RayEnd.assign(8 * 4, 1.0f);
+  expectMessage(settings, "RayEnd has 32 values, expected one per pixel of the 3 x 2 region");
+  settings.RayEnd.assign(6, 1.0f);
+  settings.RayEnd[4] = std::nanf("");
+  expectMessage(settings, "RayEnd[4] is NaN");
+  settings.RayEnd[4] = 1.0f;
+  EXPECT_NO_THROW(RenderReferenceExact(mesh.View(), camera, tf, settings));
 }
