@@ -370,6 +370,30 @@
           give 40 dB on 256^3; each slice takes W x H x 24 bytes of GPU memory.
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="Engine" label="Engine" command="SetEngine"
+                         number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Automatic"/>
+          <Entry value="1" text="GPU"/>
+          <Entry value="2" text="CPU Exact"/>
+        </EnumerationDomain>
+        <Documentation>
+          Which engine draws the volume. GPU: the k-buffer engine on OpenGL 4.3 (K-Buffer
+          Size and Voxel Grid Slices apply). CPU Exact: DarkSheet's exact CPU renderer on
+          all cores, composited into the view like the GPU image (same camera, transfer
+          function, opaque geometry, mode and interactive image reduction; exact at any depth
+          complexity; its level of detail stays full resolution). Automatic (the default)
+          takes CPU Exact where OpenGL is a software rasterizer (llvmpipe, softpipe, swrast,
+          OSMesa: the GPU engine emulated on the CPU is slower there) or lacks what the GPU
+          engine needs, else GPU, and logs which it chose.
+        </Documentation>
+      </IntVectorProperty>
+      <StringVectorProperty name="EngineInUse" command="GetEngineInUse"
+                            information_only="1" number_of_elements="1">
+        <Documentation>
+          The engine the last render used: "GPU" or "CPU exact" (what Automatic chose).
+        </Documentation>
+      </StringVectorProperty>
       <IntVectorProperty name="PhaseSpaceMode" label="Mode" command="SetMode"
                          number_of_elements="1" default_values="0">
         <EnumerationDomain name="enum">
@@ -422,6 +446,8 @@
         </ShareProperties>
         <ExposedProperties>
           <PropertyGroup label="Phase Space Volume">
+            <Property name="Engine"/>
+            <Property name="EngineInUse"/>
             <Property name="KBufferSize"/>
             <Property name="GridSlices"/>
             <Property name="InteractiveKBufferSize"/>

@@ -4,6 +4,7 @@ set(classes
   vtkPhaseSpaceVolumeMapper)
 # Its API speaks the core's types, so it is not client-server wrapped.
 set(private_classes
+  vtkPhaseSpaceCPUEngine
   vtkPhaseSpaceCoreBridge)
 
 vtk_module_add_module(DarkSheet::Rendering

@@ -9,6 +9,7 @@
 #include "vtkOpenGLError.h"
 #include "vtkOpenGLRenderWindow.h"
 #include "vtkOpenGLState.h"
+#include "vtkPhaseSpaceCPUEngine.h"
 #include "vtkPhaseSpaceCoreBridge.h"
 #include "vtkPiecewiseFunction.h"
 #include "vtkPoints.h"
@@ -24,6 +25,7 @@
 #include "PhaseSpaceGLEngine.h"
 
 #include <algorithm>
+#include <cctype>
 #include <vector>
 
 vtkStandardNewMacro(vtkPhaseSpaceVolumeMapper);
@@ -43,6 +45,18 @@ struct vtkPhaseSpaceVolumeMapper::vtkInternals
   // it remembers the coarsening of the last interactive frames by engine frame number, as
   // the engine reads a frame's GPU time a frame or two later.
   darksheet::InteractiveCoarsening Coarsening;
+
+  // The CPU engine and what it was last given.
+  vtkPhaseSpaceCPUEngine CPU;
+  vtkUnstructuredGrid* CPUGeometryInput = nullptr;
+  vtkMTimeType CPUGeometryTime = 0;
+  vtkMTimeType CPUTransferFunctionTime = 0;
+  int CPUTransferFunctionScale = -1;
+  /// The window Automatic chose for (it probes each window once) and its choice.
+  vtkRenderWindow* ChoiceWindow = nullptr;
+  int Choice = vtkPhaseSpaceVolumeMapper::Automatic;
+  /// The engine of the previous frame: the coarsening restarts when it changes.
+  int PreviousEngine = vtkPhaseSpaceVolumeMapper::Automatic;
 };
 
 vtkPhaseSpaceVolumeMapper::vtkPhaseSpaceVolumeMapper()
@@ -82,6 +96,21 @@ glm::dmat4 ToGlm(vtkMatrix4x4* m)
   return out;
 }
 
+/// Whether a GL_RENDERER string names a software rasterizer.
+bool IsSoftwareRenderer(std::string renderer)
+{
+  std::transform(renderer.begin(), renderer.end(), renderer.begin(),
+    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  for (const char* name : { "llvmpipe", "softpipe", "swrast", "osmesa", "software rasterizer" })
+  {
+    if (renderer.find(name) != std::string::npos)
+    {
+      return true;
+    }
+  }
+  return false;
+}
+
 darksheet::FrameTiming FrameTimingOf(const darksheet::GPUFrameStats& stats)
 {
   darksheet::FrameTiming timing;
@@ -110,6 +139,65 @@ int vtkPhaseSpaceVolumeMapper::IsSupported(vtkRenderWindow* window)
   return ok ? 1 : 0;
 }
 
+const char* vtkPhaseSpaceVolumeMapper::GetEngineInUse() const
+{
+  switch (this->LastEngine)
+  {
+    case GPU:
+      return "GPU";
+    case CPUExact:
+      return "CPU exact";
+    default:
+      return "";
+  }
+}
+
+double vtkPhaseSpaceVolumeMapper::GetLastCPUMilliSeconds() const
+{
+  return this->Internals->CPU.GetLastMilliSeconds();
+}
+
+int vtkPhaseSpaceVolumeMapper::ChooseEngine(vtkRenderWindow* window)
+{
+  vtkInternals& in = *this->Internals;
+  if (this->Engine != Automatic)
+  {
+    return this->Engine;
+  }
+  if (in.ChoiceWindow == window && in.Choice != Automatic)
+  {
+    return in.Choice;
+  }
+  // The GL's renderer and features (the context is current while VTK renders).
+  const GLubyte* name = glGetString(GL_RENDERER);
+  const std::string renderer = name ? reinterpret_cast<const char*>(name) : "(unknown)";
+  std::string missing;
+  const bool supported = darksheet::PhaseSpaceGLEngine::IsSupported(missing);
+  vtkOpenGLClearErrorMacro();
+  if (IsSoftwareRenderer(renderer))
+  {
+    in.Choice = CPUExact;
+    this->EngineChoice = "GL renderer '" + renderer +
+      "' is a software rasterizer: the exact CPU engine is faster there";
+  }
+  else if (!supported)
+  {
+    in.Choice = CPUExact;
+    this->EngineChoice =
+      "GL renderer '" + renderer + "' lacks the GPU engine's needs (" + missing + ")";
+  }
+  else
+  {
+    in.Choice = GPU;
+    this->EngineChoice = "GL renderer '" + renderer + "' has what the GPU engine needs";
+  }
+  in.ChoiceWindow = window;
+  vtkLog(INFO,
+    "DarkSheet phase-space mapper: engine Automatic chose "
+      << (in.Choice == GPU ? "GPU" : "CPU exact") << ": " << this->EngineChoice);
+  return in.Choice;
+}
+
 void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
 {
   auto* window = vtkOpenGLRenderWindow::SafeDownCast(renderer->GetRenderWindow());
@@ -119,6 +207,22 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
     return;
   }
   vtkInternals& in = *this->Internals;
+  int engine = this->ChooseEngine(window);
+  if (engine == GPU && in.InitializationFailed && this->Engine == Automatic)
+  {
+    engine = CPUExact; // Automatic: the GPU engine could not start here (reported once)
+  }
+  if (engine != in.PreviousEngine)
+  {
+    in.Coarsening.Restart(); // each engine counts its own frames
+    in.PreviousEngine = engine;
+  }
+  this->LastEngine = engine;
+  if (engine == CPUExact)
+  {
+    this->RenderCPU(renderer, volume, input);
+    return;
+  }
   if (in.InitializationFailed)
   {
     return; // reported once; drawing nothing leaves the scene as it was
@@ -134,6 +238,13 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
     {
       in.InitializationFailed = true;
       this->LastError = "Phase-space volume rendering is unavailable: " + error;
+      if (this->Engine == Automatic)
+      {
+        vtkLog(WARNING, << this->LastError << "; Automatic uses the exact CPU engine");
+        this->LastEngine = CPUExact;
+        this->RenderCPU(renderer, volume, input);
+        return;
+      }
       vtkErrorMacro(<< this->LastError);
       return;
     }
@@ -145,36 +256,8 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
         << ", k-buffer synchronisation: " << this->Synchronisation);
   }
 
-  try
+  if (!this->UpdateGPUData(input, volume))
   {
-    // Geometry: upload only when the input changed.
-    if (in.GeometryInput != input || in.GeometryTime < input->GetMTime())
-    {
-      vtkPhaseSpaceCoreBridge::UploadGeometry(
-        *in.Engine, input, this->DensityArrayName, in.PointCopy);
-      in.GeometryInput = input;
-      in.GeometryTime = input->GetMTime();
-    }
-    vtkVolumeProperty* property = volume->GetProperty();
-    // Scale code -1 stands for the preset, so switching modes always re-uploads.
-    const int scaleCode = this->UsePresetTransferFunction ? -2 : this->ScalarScale;
-    const vtkMTimeType tfTime =
-      this->UsePresetTransferFunction ? input->GetMTime() : PropertyTime(property);
-    if (in.TransferFunctionTime < tfTime || in.TransferFunctionScale != scaleCode)
-    {
-      in.Engine->SetTransferFunction(this->UsePresetTransferFunction
-          ? vtkPhaseSpaceCoreBridge::PresetTransferFunction(input, this->DensityArrayName)
-          : vtkPhaseSpaceCoreBridge::ConvertTransferFunction(property,
-              this->ScalarScale == Log10 ? darksheet::ScalarScale::Log10
-                                         : darksheet::ScalarScale::Linear));
-      in.TransferFunctionTime = tfTime;
-      in.TransferFunctionScale = scaleCode;
-    }
-  }
-  catch (const darksheet::Error& e)
-  {
-    this->LastError = e.what();
-    vtkErrorMacro(<< e.what());
     return;
   }
 
@@ -269,6 +352,131 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   this->LastError.clear();
 }
 
+namespace
+{
+
+/// The frame's transfer function: the preset for this mesh, or the volume property's.
+darksheet::TransferFunction FrameTransferFunction(bool preset, int scale,
+  vtkUnstructuredGrid* input, const std::string& densityName, vtkVolumeProperty* property)
+{
+  return preset ? vtkPhaseSpaceCoreBridge::PresetTransferFunction(input, densityName)
+                : vtkPhaseSpaceCoreBridge::ConvertTransferFunction(property,
+                    scale == vtkPhaseSpaceVolumeMapper::Log10 ? darksheet::ScalarScale::Log10
+                                                              : darksheet::ScalarScale::Linear);
+}
+
+} // namespace
+
+bool vtkPhaseSpaceVolumeMapper::UpdateGPUData(vtkUnstructuredGrid* input, vtkVolume* volume)
+{
+  vtkInternals& in = *this->Internals;
+  try
+  {
+    // Geometry: upload only when the input changed.
+    if (in.GeometryInput != input || in.GeometryTime < input->GetMTime())
+    {
+      vtkPhaseSpaceCoreBridge::UploadGeometry(
+        *in.Engine, input, this->DensityArrayName, in.PointCopy);
+      in.GeometryInput = input;
+      in.GeometryTime = input->GetMTime();
+    }
+    vtkVolumeProperty* property = volume->GetProperty();
+    // Scale code -2 stands for the preset, so switching modes always re-uploads.
+    const int scaleCode = this->UsePresetTransferFunction ? -2 : this->ScalarScale;
+    const vtkMTimeType tfTime =
+      this->UsePresetTransferFunction ? input->GetMTime() : PropertyTime(property);
+    if (in.TransferFunctionTime < tfTime || in.TransferFunctionScale != scaleCode)
+    {
+      in.Engine->SetTransferFunction(FrameTransferFunction(this->UsePresetTransferFunction,
+        this->ScalarScale, input, this->DensityArrayName, property));
+      in.TransferFunctionTime = tfTime;
+      in.TransferFunctionScale = scaleCode;
+    }
+  }
+  catch (const darksheet::Error& e)
+  {
+    this->LastError = e.what();
+    vtkErrorMacro(<< e.what());
+    return false;
+  }
+  return true;
+}
+
+void vtkPhaseSpaceVolumeMapper::RenderCPU(
+  vtkRenderer* renderer, vtkVolume* volume, vtkUnstructuredGrid* input)
+{
+  vtkInternals& in = *this->Internals;
+  auto* window = vtkOpenGLRenderWindow::SafeDownCast(renderer->GetRenderWindow());
+  try
+  {
+    // The mesh view and the transfer function: converted again only when they changed.
+    if (in.CPUGeometryInput != input || in.CPUGeometryTime < input->GetMTime())
+    {
+      in.CPU.SetMesh(input, this->DensityArrayName);
+      in.CPUGeometryInput = input;
+      in.CPUGeometryTime = input->GetMTime();
+    }
+    vtkVolumeProperty* property = volume->GetProperty();
+    const int scaleCode = this->UsePresetTransferFunction ? -2 : this->ScalarScale;
+    const vtkMTimeType tfTime =
+      this->UsePresetTransferFunction ? input->GetMTime() : PropertyTime(property);
+    if (in.CPUTransferFunctionTime < tfTime || in.CPUTransferFunctionScale != scaleCode)
+    {
+      in.CPU.SetTransferFunction(FrameTransferFunction(this->UsePresetTransferFunction,
+        this->ScalarScale, input, this->DensityArrayName, property));
+      in.CPUTransferFunctionTime = tfTime;
+      in.CPUTransferFunctionScale = scaleCode;
+    }
+  }
+  catch (const darksheet::Error& e)
+  {
+    in.CPUGeometryInput = nullptr;
+    this->LastError = e.what();
+    vtkErrorMacro(<< e.what());
+    return;
+  }
+
+  // Interactive frames coarsen as the GPU engine's do, following the CPU time instead.
+  darksheet::CoarseningSettings coarseningSettings;
+  coarseningSettings.InteractiveImageReduction = this->InteractiveImageReduction;
+  coarseningSettings.MaximumInteractiveImageReduction = this->MaximumInteractiveImageReduction;
+  coarseningSettings.InteractiveLodPixelError = this->InteractiveLodPixelError;
+  coarseningSettings.MaximumInteractiveLodPixelError = this->MaximumInteractiveLodPixelError;
+  coarseningSettings.LodPixelError = this->LodPixelError;
+  const bool interactive = window->GetDesiredUpdateRate() >= 1.0;
+  darksheet::FrameTiming measured;
+  measured.FrameNumber = in.CPU.GetFrameNumber();
+  if (measured.FrameNumber > 0)
+  {
+    measured.MilliSeconds = in.CPU.GetLastMilliSeconds();
+    measured.MilliSecondsFrameNumber = measured.FrameNumber;
+  }
+  const darksheet::CoarseningLevels levels = interactive
+    ? in.Coarsening.ChooseInteractive(coarseningSettings, window->GetDesiredUpdateRate(), measured)
+    : in.Coarsening.ChooseStill(coarseningSettings);
+
+  vtkPhaseSpaceCPUEngine::Frame frame;
+  frame.Mode = this->Mode == ColumnDensity ? darksheet::RenderMode::ColumnDensity
+                                           : darksheet::RenderMode::EmissionAbsorption;
+  frame.ImageReduction = levels.ImageReduction;
+  std::string error;
+  const bool ok = in.CPU.Render(renderer, window, frame, error);
+  if (!in.CPU.GetLastFrameCached())
+  {
+    darksheet::FrameTiming drawn;
+    drawn.FrameNumber = in.CPU.GetFrameNumber();
+    in.Coarsening.FrameRendered(drawn);
+  }
+  vtkOpenGLClearErrorMacro();
+  if (!ok)
+  {
+    this->LastError = error;
+    vtkErrorMacro(<< "Phase-space volume rendering failed: " << error);
+    return;
+  }
+  this->LastError.clear();
+}
+
 int vtkPhaseSpaceVolumeMapper::GetLastImageReduction() const
 {
   return this->Internals->Coarsening.GetLast().ImageReduction;
@@ -291,6 +499,9 @@ void vtkPhaseSpaceVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)
     vtkOpenGLClearErrorMacro();
   }
   in.Engine.reset(new darksheet::PhaseSpaceGLEngine);
+  in.CPU.ReleaseGraphicsResources(window);
+  in.ChoiceWindow = nullptr; // a new window or context is probed again
+  in.Choice = Automatic;
   if (in.OpaqueDepth && window)
   {
     in.OpaqueDepth->ReleaseGraphicsResources(window);
@@ -326,4 +537,7 @@ void vtkPhaseSpaceVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "DensityArrayName: " << this->DensityArrayName << "\n";
   os << indent << "Synchronisation: " << this->Synchronisation << "\n";
   os << indent << "UsePresetTransferFunction: " << this->UsePresetTransferFunction << "\n";
+  os << indent << "Engine: "
+     << (this->Engine == Automatic ? "Automatic" : (this->Engine == GPU ? "GPU" : "CPUExact"))
+     << " (in use: " << this->GetEngineInUse() << "; " << this->EngineChoice << ")\n";
 }

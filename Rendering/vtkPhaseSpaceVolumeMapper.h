@@ -16,8 +16,13 @@
  * `LagrangianDimensions` etc.) are rebuilt on the GPU from the particles alone; any other
  * tetrahedral grid renders from its connectivity and cell density.
  *
- * Needs OpenGL 4.3 core (SSBOs, image load/store, geometry shaders); a missing feature is
- * reported once by name and nothing is drawn.
+ * Two engines draw the same picture (Engine): the GPU engine above, which needs OpenGL 4.3
+ * core (SSBOs, image load/store, geometry shaders; a missing feature is reported once by
+ * name and nothing is drawn), and the exact CPU renderer (Core/Render/ReferenceRenderer.h)
+ * on all cores, composited into the same framebuffer (vtkPhaseSpaceCPUEngine). Automatic,
+ * the default, takes the CPU engine where OpenGL is a software rasterizer (llvmpipe,
+ * softpipe, swrast, OSMesa), on which it is faster than the GPU engine emulated on the
+ * CPU, or where the GL lacks what the GPU engine needs, and logs which it chose.
  */
 #ifndef vtkPhaseSpaceVolumeMapper_h
 #define vtkPhaseSpaceVolumeMapper_h
@@ -29,6 +34,7 @@
 #include <string> // for std::string
 
 class vtkRenderWindow;
+class vtkUnstructuredGrid;
 
 class DARKSHEETRENDERING_EXPORT vtkPhaseSpaceVolumeMapper : public vtkUnstructuredGridVolumeMapper
 {
@@ -47,6 +53,41 @@ public:
     Linear = 0,
     Log10 = 1
   };
+  enum Engines
+  {
+    Automatic = 0,
+    GPU = 1,
+    CPUExact = 2
+  };
+
+  ///@{
+  /**
+   * Which engine renders. Automatic (default): CPUExact when the render window's OpenGL
+   * is a software rasterizer (its GL_RENDERER names llvmpipe, softpipe, swrast or OSMesa)
+   * or lacks what the GPU engine needs, else GPU; the choice is logged once (vtkLog INFO)
+   * and GetEngineInUse() says it. GPU: the k-buffer engine (K, GridSlices and their
+   * interactive values apply). CPUExact: the exact CPU renderer on all cores through
+   * vtkSMPTools, with the same camera (tiles of magnified screenshots included), transfer
+   * function, opaque geometry, ColumnDensity mode and interactive image reduction; exact
+   * whatever the depth complexity (K and GridSlices do not apply). Its level of detail is
+   * always full resolution.
+   */
+  vtkSetClampMacro(Engine, int, Automatic, CPUExact);
+  vtkGetMacro(Engine, int);
+  void SetEngineToAutomatic() { this->SetEngine(Automatic); }
+  void SetEngineToGPU() { this->SetEngine(GPU); }
+  void SetEngineToCPUExact() { this->SetEngine(CPUExact); }
+  ///@}
+
+  /// The engine the last render used: GPU or CPUExact (Automatic before any render).
+  int GetLastEngine() const { return this->LastEngine; }
+  /// Its name: "GPU", "CPU exact", or "" before any render.
+  const char* GetEngineInUse() const;
+  /// Why Automatic chose the engine it chose (empty before it chose).
+  const char* GetEngineChoice() const { return this->EngineChoice.c_str(); }
+  /// Wall-clock milliseconds of the CPU engine's last rendered frame (frames that only
+  /// composite its cached image again, same view and data, keep it).
+  double GetLastCPUMilliSeconds() const;
 
   ///@{
   /// k-buffer depth in events per pixel (each tet chord is 2 events). Default 16.
@@ -94,7 +135,8 @@ public:
    * Interactive renders draw at 1/r of the window's resolution per axis (r x r pixels per
    * rendered pixel, each on its centre's ray) and magnify the result bilinearly, as VTK's
    * own volume mappers do with their image sample distance. r >= 1: that reduction.
-   * 0 (default): automatic. A coarsening factor c follows the GPU time of the previous
+   * 0 (default): automatic. A coarsening factor c follows the GPU time (with the CPU
+   * engine: the CPU time) of the previous
    * interactive frames so that frames take about 1 / DesiredUpdateRate seconds; r = c up
    * to MaximumInteractiveImageReduction (8 by default), and beyond it the level of detail
    * coarsens instead: the LOD error, max(InteractiveLodPixelError, 2 r), is multiplied by
@@ -183,13 +225,19 @@ protected:
   int ScalarScale = Log10;
   std::string DensityArrayName = "Density";
   bool UsePresetTransferFunction = false;
+  int Engine = Automatic;
 
 private:
   vtkPhaseSpaceVolumeMapper(const vtkPhaseSpaceVolumeMapper&) = delete;
   void operator=(const vtkPhaseSpaceVolumeMapper&) = delete;
 
   struct vtkInternals;
+  int ChooseEngine(vtkRenderWindow* window);
+  bool UpdateGPUData(vtkUnstructuredGrid* input, vtkVolume* volume);
+  void RenderCPU(vtkRenderer* renderer, vtkVolume* volume, vtkUnstructuredGrid* input);
   std::unique_ptr<vtkInternals> Internals;
+  int LastEngine = Automatic;
+  std::string EngineChoice;
   std::string LastError;
   std::string Synchronisation;
 };

@@ -69,6 +69,16 @@ void vtkPhaseSpaceVolumeRepresentation::SetMemoryBudgetMiB(int mib)
   this->Mapper->SetMemoryBudgetMiB(mib);
 }
 
+void vtkPhaseSpaceVolumeRepresentation::SetEngine(int engine)
+{
+  this->Mapper->SetEngine(engine);
+}
+
+const char* vtkPhaseSpaceVolumeRepresentation::GetEngineInUse()
+{
+  return this->Mapper->GetEngineInUse();
+}
+
 void vtkPhaseSpaceVolumeRepresentation::SetMode(int mode)
 {
   this->Mapper->SetMode(mode);

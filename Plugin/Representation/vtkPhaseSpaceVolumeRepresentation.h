@@ -47,6 +47,9 @@ public:
   void SetInteractiveImageReduction(int reduction);
   void SetMaximumInteractiveLodPixelError(double pixels);
   void SetMemoryBudgetMiB(int mib);
+  void SetEngine(int engine);
+  /// The mapper's GetEngineInUse(): "GPU", "CPU exact", or "" before the first render.
+  const char* GetEngineInUse();
   void SetMode(int mode);
   void SetScalarScale(int scale);
   void SetUsePresetTransferFunction(bool preset);

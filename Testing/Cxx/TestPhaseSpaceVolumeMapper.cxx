@@ -1,4 +1,4 @@
-// The GPU mapper inside a real VTK render window (Xvfb + llvmpipe in CI), judged against the
+// The GPU mapper (Engine = GPU) inside a real VTK render window (Xvfb + llvmpipe in CI), judged against the
 // exact CPU reference renderer: real and synthetic meshes, several cameras, both the
 // Lagrangian (particles-only) and the generic (connectivity) geometry path, an opaque
 // object in front of the volume, repeated renders and resizes, and a regression image.
@@ -84,6 +84,9 @@ struct Scene
     this->Window->AddRenderer(this->Renderer);
     this->Renderer->SetBackground(0.0, 0.0, 0.0);
     this->Mapper->SetInputData(mesh);
+    // These tests are the GPU engine's (TestPhaseSpaceCPUEngine tests the CPU engine):
+    // Automatic would take the CPU engine on llvmpipe.
+    this->Mapper->SetEngineToGPU();
     vtkPhaseSpaceReferenceRenderer::SetupDefaultTransferFunctions(
       this->Property, Field(look, "MeanDensity"), Field(look, "BoxSize") / 32.0);
     this->Volume->SetMapper(this->Mapper);

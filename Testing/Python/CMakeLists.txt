@@ -46,6 +46,15 @@ set_tests_properties(Python.PhaseSpaceRepresentation PROPERTIES
   ENVIRONMENT "${smoke_env};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}"
   LABELS python TIMEOUT 600)
 
+# A screenshot larger than the view (rendered in tiles) shows the view, with both engines.
+add_test(NAME Python.MagnifiedScreenshot
+  COMMAND "${PVPYTHON_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/TestMagnifiedScreenshot.py")
+set_tests_properties(Python.MagnifiedScreenshot PROPERTIES
+  ENVIRONMENT "${smoke_env};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}"
+  PASS_REGULAR_EXPRESSION "magnified screenshots match the view"
+  FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL"
+  LABELS python TIMEOUT 600)
+
 # The same representation check inside the real Qt GUI (paraview --script, under the test
 # driver's display). The GUI exits 0 even when a script fails, so success is what it prints.
 add_test(NAME GUI.PhaseSpaceRepresentation

@@ -37,6 +37,9 @@ display = Show(reader, view)
 available = display.GetProperty("Representation").Available
 assert "Phase Space Volume" in available, f"representation types: {available}"
 display.SetRepresentationType("Phase Space Volume")
+# The GPU engine's check (Automatic would take the exact CPU engine on llvmpipe, which
+# TestMagnifiedScreenshot and TestPhaseSpaceCPUEngine cover).
+display.Engine = "GPU"
 ColorBy(display, ("CELLS", "Density"))
 display.KBufferSize = 512
 display.DensityScale = "Log10"
@@ -101,6 +104,25 @@ if within < 0.999:
     print("FAIL: representation differs from the reference")
     status = 1
 
+# The exact CPU engine behind the same representation gives the reference's picture too.
+display.Engine = "CPU Exact"
+Render(view)
+cpu_shot = os.path.join(output, "PhaseSpaceRepresentationCPU.png")
+SaveScreenshot(cpu_shot, view, ImageResolution=[128, 112])
+display.UpdatePropertyInformation()
+print("engine in use:", display.GetProperty("EngineInUse").GetData())
+png.SetFileName(cpu_shot)
+png.Modified()
+png.Update()
+got = vtk_to_numpy(png.GetOutput().GetPointData().GetScalars()).reshape(112, 128, -1)
+worst = np.abs(got[::-1, :, :3].astype(np.int32) - expected).max(axis=2)
+within = float((worst <= 2).mean())
+print(f"CPU representation vs reference: {within:.4f} of pixels within 2/255, worst {worst.max()}")
+if within < 0.999 or display.GetProperty("EngineInUse").GetData() != "CPU exact":
+    print("FAIL: the CPU engine's representation differs from the reference")
+    status = 1
+display.Engine = "GPU"
+
 # Column-density mode renders (the mass map). A screenshot of it is left out: with one,
 # pvpython's exit hits a GLXBadContext in VTK's FXAA teardown (not diagnosed yet).
 display.PhaseSpaceMode = "Column Density"
@@ -133,7 +155,7 @@ Render(view)
 # PrintSelf is virtual: read the settings from what it prints.
 printed = str(active)
 expected = ["InteractiveImageReduction: 3 ", "InteractiveLodPixelError: 12", "LodPixelError: 2 ",
-            "MemoryBudgetMiB: 256", "MaximumInteractiveLodPixelError: 64"]
+            "MemoryBudgetMiB: 256", "MaximumInteractiveLodPixelError: 64", "Engine: GPU"]
 missing = [e for e in expected if e not in printed]
 print("mapper scale settings missing from its PrintSelf:", missing)
 if missing:

@@ -1,0 +1,413 @@
+#include "vtkPhaseSpaceCPUEngine.h"
+
+#include "vtkCamera.h"
+#include "vtkMatrix4x4.h"
+#include "vtkOpenGLQuadHelper.h"
+#include "vtkOpenGLRenderWindow.h"
+#include "vtkOpenGLShaderCache.h"
+#include "vtkOpenGLState.h"
+#include "vtkPhaseSpaceCoreBridge.h"
+#include "vtkRenderer.h"
+#include "vtkSMPTools.h"
+#include "vtkShaderProgram.h"
+#include "vtkTextureObject.h"
+#include "vtkUnstructuredGrid.h"
+#include "vtk_glew.h"
+
+#include "Core/Common/Error.h"
+#include "Core/Render/Camera.h"
+#include "Core/Render/ReferenceRenderer.h"
+
+#include <glm/geometric.hpp>
+#include <glm/trigonometric.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace
+{
+
+// The frame's image over the viewport: texCoord in [0, 1] over the output viewport maps to
+// the image's texture coordinates by texScale and texOffset (identity at full resolution;
+// a reduced frame's pixels are r output pixels wide, centred on the viewport).
+const char* CompositeFragmentShader = R"(//VTK::System::Dec
+in vec2 texCoord;
+uniform sampler2D frameImage;
+uniform vec2 texScale;
+uniform vec2 texOffset;
+//VTK::Output::Dec
+void main()
+{
+  gl_FragData[0] = texture(frameImage, texCoord * texScale + texOffset);
+}
+)";
+
+/// Everything a frame's image depends on besides the mesh and the transfer function.
+struct FrameKey
+{
+  darksheet::Camera View;
+  int Width = 0, Height = 0;
+  darksheet::RenderMode Mode = darksheet::RenderMode::EmissionAbsorption;
+  int ImageReduction = 1;
+
+  bool operator==(const FrameKey& o) const
+  {
+    const darksheet::Camera& a = this->View;
+    const darksheet::Camera& b = o.View;
+    return a.Position == b.Position && a.FocalPoint == b.FocalPoint && a.ViewUp == b.ViewUp &&
+      a.ViewAngleDegrees == b.ViewAngleDegrees && a.Parallel == b.Parallel &&
+      a.ParallelScale == b.ParallelScale && a.WindowCenter == b.WindowCenter &&
+      this->Width == o.Width && this->Height == o.Height && this->Mode == o.Mode &&
+      this->ImageReduction == o.ImageReduction;
+  }
+};
+
+/// The reduced frame of an on-axis camera (the GPU engine's RenderReduced): ceil(W / r) x
+/// ceil(H / r) pixels of r x r output pixels, centred on the viewport, the view widened by
+/// the overhang so that each reduced pixel's ray is the output's ray through its centre.
+struct ReducedFrame
+{
+  darksheet::Camera View;
+  int Width = 0, Height = 0;
+  double OverhangX = 0.0, OverhangY = 0.0; ///< output pixels the frame sticks out per side
+};
+
+ReducedFrame Reduce(const darksheet::Camera& camera, int width, int height, int r)
+{
+  ReducedFrame reduced;
+  reduced.View = camera;
+  reduced.Width = (width + r - 1) / r;
+  reduced.Height = (height + r - 1) / r;
+  const double grow = static_cast<double>(reduced.Height) * r / height;
+  if (camera.Parallel)
+  {
+    reduced.View.ParallelScale *= grow;
+  }
+  else
+  {
+    const double halfAngle = 0.5 * glm::radians(camera.ViewAngleDegrees);
+    reduced.View.ViewAngleDegrees = 2.0 * glm::degrees(std::atan(std::tan(halfAngle) * grow));
+  }
+  reduced.OverhangX = 0.5 * (reduced.Width * r - width);
+  reduced.OverhangY = 0.5 * (reduced.Height * r - height);
+  return reduced;
+}
+
+} // namespace
+
+struct vtkPhaseSpaceCPUEngine::vtkInternals
+{
+  darksheet::TetMeshView Mesh;
+  std::vector<float> PointCopy;
+  bool HasMesh = false;
+  darksheet::TransferFunction Transfer;
+  bool HasTransfer = false;
+  /// Bumped by SetMesh and SetTransferFunction: the cached image is then stale.
+  unsigned long long Version = 0;
+
+  // The cached image and what it was rendered from.
+  FrameKey Key;
+  unsigned long long KeyVersion = ~0ull;
+  std::vector<float> KeyDepth;
+  bool HasImage = false;
+  int ImageWidth = 0, ImageHeight = 0;
+  float TexScale[2] = { 1.0f, 1.0f };
+  float TexOffset[2] = { 0.0f, 0.0f };
+  bool Linear = false;
+
+  vtkSmartPointer<vtkTextureObject> Texture;
+  std::unique_ptr<vtkOpenGLQuadHelper> Quad;
+
+  /// The bound framebuffer's depths over the viewport (window depths in [0, 1]).
+  static std::vector<float> ReadDepth(int x, int y, int width, int height);
+  /// Per pixel of the rendered frame, the ray parameter of the opaque surface (infinity
+  /// where there is none).
+  static std::vector<float> RayEnds(const std::vector<float>& depth, int width, int height,
+    vtkMatrix4x4* inverseProjection, const darksheet::CameraFrame& camera, int frameWidth,
+    int frameHeight, double scale, double offsetX, double offsetY);
+  bool Upload(vtkOpenGLRenderWindow* window, const darksheet::Image& image);
+  void Composite(vtkOpenGLRenderWindow* window, int x, int y, int width, int height);
+};
+
+std::vector<float> vtkPhaseSpaceCPUEngine::vtkInternals::ReadDepth(
+  int x, int y, int width, int height)
+{
+  std::vector<float> depth(static_cast<std::size_t>(width) * height, 1.0f);
+  GLint drawFramebuffer = 0, readFramebuffer = 0;
+  glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &drawFramebuffer);
+  glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &readFramebuffer);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, drawFramebuffer);
+  GLint packAlignment = 4;
+  glGetIntegerv(GL_PACK_ALIGNMENT, &packAlignment);
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  glReadPixels(x, y, width, height, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
+  glPixelStorei(GL_PACK_ALIGNMENT, packAlignment);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, readFramebuffer);
+  return depth;
+}
+
+std::vector<float> vtkPhaseSpaceCPUEngine::vtkInternals::RayEnds(const std::vector<float>& depth,
+  int width, int height, vtkMatrix4x4* inverseProjection, const darksheet::CameraFrame& camera,
+  int frameWidth, int frameHeight, double scale, double offsetX, double offsetY)
+{
+  std::vector<float> ends(static_cast<std::size_t>(frameWidth) * frameHeight);
+  const float none = std::numeric_limits<float>::infinity();
+  vtkSMPTools::For(0, frameHeight,
+    [&](vtkIdType rowBegin, vtkIdType rowEnd)
+    {
+      for (vtkIdType py = rowBegin; py < rowEnd; ++py)
+      {
+        for (int px = 0; px < frameWidth; ++px)
+        {
+          // The output pixel coordinate of this frame pixel's centre (reduced frames read
+          // the full-resolution depth there, as the GPU engine does).
+          const double ox = (px + 0.5) * scale - offsetX;
+          const double oy = (py + 0.5) * scale - offsetY;
+          const int tx = std::clamp(static_cast<int>(std::floor(ox)), 0, width - 1);
+          const int ty = std::clamp(static_cast<int>(std::floor(oy)), 0, height - 1);
+          const double d = depth[static_cast<std::size_t>(ty) * width + tx];
+          float& end = ends[static_cast<std::size_t>(py) * frameWidth + px];
+          if (!(d < 1.0))
+          {
+            end = none;
+            continue;
+          }
+          const double ndc[4] = { 2.0 * ox / width - 1.0, 2.0 * oy / height - 1.0, 2.0 * d - 1.0,
+            1.0 };
+          double world[4];
+          inverseProjection->MultiplyPoint(ndc, world);
+          const glm::dvec3 p = glm::dvec3(world[0], world[1], world[2]) / world[3];
+          const glm::dvec3 r = p - camera.Eye;
+          const double t = camera.Parallel ? glm::dot(r, camera.Forward) : glm::length(r);
+          end = static_cast<float>(std::max(t, 0.0));
+        }
+      }
+    });
+  return ends;
+}
+
+bool vtkPhaseSpaceCPUEngine::vtkInternals::Upload(
+  vtkOpenGLRenderWindow* window, const darksheet::Image& image)
+{
+  if (!this->Texture)
+  {
+    this->Texture = vtkSmartPointer<vtkTextureObject>::New();
+  }
+  this->Texture->SetContext(window);
+  std::vector<float> rgba(4 * image.RGBA.size());
+  for (std::size_t i = 0; i < image.RGBA.size(); ++i)
+  {
+    for (int c = 0; c < 4; ++c)
+    {
+      rgba[4 * i + c] = image.RGBA[i][c];
+    }
+  }
+  this->Texture->SetWrapS(vtkTextureObject::ClampToEdge);
+  this->Texture->SetWrapT(vtkTextureObject::ClampToEdge);
+  const int filter = this->Linear ? vtkTextureObject::Linear : vtkTextureObject::Nearest;
+  this->Texture->SetMinificationFilter(filter);
+  this->Texture->SetMagnificationFilter(filter);
+  return this->Texture->Create2DFromRaw(
+    image.Width, image.Height, 4, VTK_FLOAT, static_cast<void*>(rgba.data()));
+}
+
+void vtkPhaseSpaceCPUEngine::vtkInternals::Composite(
+  vtkOpenGLRenderWindow* window, int x, int y, int width, int height)
+{
+  vtkOpenGLState* state = window->GetState();
+  vtkOpenGLState::ScopedglEnableDisable blend(state, GL_BLEND);
+  vtkOpenGLState::ScopedglEnableDisable depthTest(state, GL_DEPTH_TEST);
+  vtkOpenGLState::ScopedglBlendFuncSeparate blendFunc(state);
+  vtkOpenGLState::ScopedglDepthMask depthMask(state);
+  vtkOpenGLState::ScopedglViewport viewport(state);
+  state->vtkglEnable(GL_BLEND);
+  state->vtkglDisable(GL_DEPTH_TEST);
+  state->vtkglDepthMask(GL_FALSE);
+  state->vtkglBlendFuncSeparate(GL_ONE, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  state->vtkglViewport(x, y, width, height);
+  if (!this->Quad)
+  {
+    this->Quad.reset(new vtkOpenGLQuadHelper(window, nullptr, CompositeFragmentShader, nullptr));
+  }
+  window->GetShaderCache()->ReadyShaderProgram(this->Quad->Program);
+  this->Texture->Activate();
+  this->Quad->Program->SetUniformi("frameImage", this->Texture->GetTextureUnit());
+  this->Quad->Program->SetUniform2f("texScale", this->TexScale);
+  this->Quad->Program->SetUniform2f("texOffset", this->TexOffset);
+  this->Quad->Render();
+  this->Texture->Deactivate();
+}
+
+vtkPhaseSpaceCPUEngine::vtkPhaseSpaceCPUEngine()
+  : Internals(new vtkInternals)
+{
+}
+
+vtkPhaseSpaceCPUEngine::~vtkPhaseSpaceCPUEngine() = default;
+
+void vtkPhaseSpaceCPUEngine::SetMesh(vtkUnstructuredGrid* input, const std::string& densityName)
+{
+  vtkInternals& in = *this->Internals;
+  in.HasMesh = false;
+  ++in.Version;
+  in.Mesh = vtkPhaseSpaceCoreBridge::ViewTetMesh(input, densityName, in.PointCopy);
+  in.HasMesh = true;
+}
+
+void vtkPhaseSpaceCPUEngine::SetTransferFunction(
+  const darksheet::TransferFunction& transferFunction)
+{
+  this->Internals->Transfer = transferFunction;
+  this->Internals->HasTransfer = true;
+  ++this->Internals->Version;
+}
+
+bool vtkPhaseSpaceCPUEngine::Render(
+  vtkRenderer* renderer, vtkOpenGLRenderWindow* window, const Frame& frame, std::string& error)
+{
+  vtkInternals& in = *this->Internals;
+  if (!in.HasMesh || !in.HasTransfer)
+  {
+    error = "CPU engine: no mesh or no transfer function set";
+    return false;
+  }
+  int width = 0, height = 0, x = 0, y = 0;
+  renderer->GetTiledSizeAndOrigin(&width, &height, &x, &y);
+  if (width <= 0 || height <= 0)
+  {
+    return true; // nothing to draw into
+  }
+  vtkCamera* vtkcamera = renderer->GetActiveCamera();
+  const double aspect = static_cast<double>(width) / height;
+  const darksheet::Camera camera = vtkPhaseSpaceCoreBridge::ConvertCamera(vtkcamera, aspect);
+  const bool column = frame.Mode == darksheet::RenderMode::ColumnDensity;
+  const bool offAxis = camera.WindowCenter != glm::dvec2(0.0);
+  const int r = offAxis ? 1 : std::max(frame.ImageReduction, 1);
+
+  FrameKey key;
+  key.View = camera;
+  key.Width = width;
+  key.Height = height;
+  key.Mode = frame.Mode;
+  key.ImageReduction = r;
+  // Opaque geometry: VTK's depth over the viewport (column images are not cut by it).
+  std::vector<float> depth;
+  if (!column)
+  {
+    depth = vtkInternals::ReadDepth(x, y, width, height);
+  }
+  this->LastFrameCached =
+    in.HasImage && in.Key == key && in.KeyVersion == in.Version && in.KeyDepth == depth;
+  if (this->LastFrameCached)
+  {
+    in.Composite(window, x, y, width, height);
+    return true;
+  }
+
+  try
+  {
+    // The frame the renderer draws: reduced, or the off-axis camera unfolded into a region
+    // of its on-axis image, or the view as it is.
+    const ReducedFrame reduced = Reduce(camera, width, height, r);
+    const darksheet::UnfoldedCamera unfolded =
+      darksheet::UnfoldWindowCenter(reduced.View, reduced.Width, reduced.Height);
+    darksheet::ReferenceRenderSettings settings;
+    settings.Width = unfolded.Width;
+    settings.Height = unfolded.Height;
+    settings.Mode = frame.Mode;
+    settings.RegionX = unfolded.RegionX;
+    settings.RegionY = unfolded.RegionY;
+    settings.RegionWidth = reduced.Width;
+    settings.RegionHeight = reduced.Height;
+    settings.ParallelFor = [](int count, const std::function<void(int)>& work)
+    {
+      vtkSMPTools::For(0, count,
+        [&work](vtkIdType begin, vtkIdType end)
+        {
+          for (vtkIdType i = begin; i < end; ++i)
+          {
+            work(static_cast<int>(i));
+          }
+        });
+    };
+    if (!column)
+    {
+      vtkMatrix4x4* projection =
+        vtkcamera->GetCompositeProjectionTransformMatrix(aspect, -1.0, 1.0);
+      vtkNew<vtkMatrix4x4> inverse;
+      vtkMatrix4x4::Invert(projection, inverse);
+      // Region pixel (px, py) is frame pixel (px + RegionX, ...): its ray is the output's
+      // ray through ((px + 0.5) r - overhang, ...) (r = 1 and no overhang when unfolded).
+      const darksheet::CameraFrame rays =
+        darksheet::CameraFrame::Make(unfolded.View, unfolded.Width, unfolded.Height);
+      settings.RayEnd = vtkInternals::RayEnds(depth, width, height, inverse, rays, reduced.Width,
+        reduced.Height, r, reduced.OverhangX, reduced.OverhangY);
+    }
+    const auto start = std::chrono::steady_clock::now();
+    darksheet::Image image =
+      darksheet::RenderReference(in.Mesh, unfolded.View, in.Transfer, settings);
+    this->LastMilliSeconds =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    ++this->FrameNumber;
+    if (column)
+    {
+      // As the GPU engine shows a column on screen: colour(s) * opacity(s), opacity(s).
+      for (std::size_t i = 0; i < image.ColumnDensity.size(); ++i)
+      {
+        const double value = image.ColumnDensity[i];
+        glm::dvec3 color(0.0);
+        double opacity = 0.0;
+        if (value > 0.0)
+        {
+          darksheet::LookupTransferFunction(in.Transfer, value, color, opacity);
+          opacity = std::clamp(opacity, 0.0, 1.0);
+        }
+        image.RGBA[i] = glm::vec4(glm::dvec3(color * opacity), opacity);
+      }
+    }
+    in.Linear = r > 1;
+    const float spanX = static_cast<float>(r) * image.Width;
+    const float spanY = static_cast<float>(r) * image.Height;
+    in.TexScale[0] = static_cast<float>(width) / spanX;
+    in.TexScale[1] = static_cast<float>(height) / spanY;
+    in.TexOffset[0] = static_cast<float>(reduced.OverhangX) / spanX;
+    in.TexOffset[1] = static_cast<float>(reduced.OverhangY) / spanY;
+    if (!in.Upload(window, image))
+    {
+      error = "CPU engine: could not upload the " + std::to_string(image.Width) + " x " +
+        std::to_string(image.Height) + " float RGBA image";
+      in.HasImage = false;
+      return false;
+    }
+  }
+  catch (const darksheet::Error& e)
+  {
+    error = std::string("CPU engine: ") + e.what();
+    in.HasImage = false;
+    return false;
+  }
+  in.HasImage = true;
+  in.Key = key;
+  in.KeyVersion = in.Version;
+  in.KeyDepth = std::move(depth);
+  in.Composite(window, x, y, width, height);
+  return true;
+}
+
+void vtkPhaseSpaceCPUEngine::ReleaseGraphicsResources(vtkWindow* window)
+{
+  vtkInternals& in = *this->Internals;
+  if (in.Quad && window)
+  {
+    in.Quad->ReleaseGraphicsResources(window);
+  }
+  in.Quad.reset();
+  if (in.Texture && window)
+  {
+    in.Texture->ReleaseGraphicsResources(window);
+  }
+  in.Texture = nullptr;
+  in.HasImage = false;
+}

@@ -1,0 +1,85 @@
+/**
+ * @class   vtkPhaseSpaceCPUEngine
+ * @brief   The exact CPU engine behind vtkPhaseSpaceVolumeMapper (Engine = CPUExact).
+ *
+ * Renders the mapper's frame with DarkSheet's exact CPU reference renderer
+ * (Core/Render/ReferenceRenderer.h) on all cores (vtkSMPTools) and composites the result
+ * into VTK's framebuffer like the GPU engine: premultiplied RGBA blended (ONE,
+ * ONE_MINUS_SRC_ALPHA) over the renderer's (tiled) viewport, through a float texture and a
+ * full-screen quad. What it honours, as the GPU engine does:
+ *  - VTK's camera as it stands, WindowCenter included (tiles of a magnified screenshot are
+ *    rendered as their region of the on-axis image, UnfoldWindowCenter);
+ *  - opaque geometry: VTK's depth buffer is read back and each pixel's window depth is
+ *    turned into the ray parameter where its ray stops (RayEnd), through the inverse of
+ *    the camera's composite projection;
+ *  - interactive image reduction: a frame of ceil(W / r) x ceil(H / r) pixels on the rays
+ *    through their centres, magnified bilinearly (the GPU engine's RenderReduced);
+ *  - ColumnDensity mode: the column through the transfer function, as the GPU engine
+ *    shows it on screen (opaque geometry does not cut columns in either engine).
+ * The image is cached: a frame whose camera, viewport, mesh, transfer function, mode,
+ * reduction and opaque depth are those of the last one is composited again without
+ * rendering.
+ *
+ * Not wrapped: a helper of the mapper, speaking the core's types.
+ */
+#ifndef vtkPhaseSpaceCPUEngine_h
+#define vtkPhaseSpaceCPUEngine_h
+
+#include "Core/Mesh/TetMeshView.h"        // for darksheet::TetMeshView
+#include "Core/Render/RenderTypes.h"      // for darksheet::TransferFunction
+#include "Core/Render/TransferFunction.h" // for darksheet::TransferFunction
+
+#include "vtkType.h" // for vtkMTimeType
+
+#include <memory> // for std::unique_ptr
+#include <string> // for std::string
+#include <vector> // for std::vector
+
+class vtkOpenGLRenderWindow;
+class vtkRenderer;
+class vtkUnstructuredGrid;
+class vtkWindow;
+
+class vtkPhaseSpaceCPUEngine
+{
+public:
+  vtkPhaseSpaceCPUEngine();
+  ~vtkPhaseSpaceCPUEngine();
+  vtkPhaseSpaceCPUEngine(const vtkPhaseSpaceCPUEngine&) = delete;
+  vtkPhaseSpaceCPUEngine& operator=(const vtkPhaseSpaceCPUEngine&) = delete;
+
+  /// The mesh (kept as a view of the input's arrays: the input must outlive the frames
+  /// rendered from it). Throws darksheet::Error like vtkPhaseSpaceCoreBridge::ViewTetMesh.
+  void SetMesh(vtkUnstructuredGrid* input, const std::string& densityName);
+  void SetTransferFunction(const darksheet::TransferFunction& transferFunction);
+
+  struct Frame
+  {
+    darksheet::RenderMode Mode = darksheet::RenderMode::EmissionAbsorption;
+    int ImageReduction = 1; ///< >= 1; ignored for an off-axis (WindowCenter) camera
+  };
+
+  /// Renders the renderer's view and composites it into the bound draw framebuffer at the
+  /// renderer's tiled viewport. False with `error` set when it could not (bad camera,
+  /// transfer function, mesh); GL state it changes is restored through VTK's state cache.
+  bool Render(
+    vtkRenderer* renderer, vtkOpenGLRenderWindow* window, const Frame& frame, std::string& error);
+
+  /// Wall-clock milliseconds of the last frame rendered (a frame that reused the cached
+  /// image keeps it), and the number of frames rendered so far.
+  double GetLastMilliSeconds() const { return this->LastMilliSeconds; }
+  unsigned long long GetFrameNumber() const { return this->FrameNumber; }
+  /// Whether the last Render reused the cached image.
+  bool GetLastFrameCached() const { return this->LastFrameCached; }
+
+  void ReleaseGraphicsResources(vtkWindow* window);
+
+private:
+  struct vtkInternals;
+  std::unique_ptr<vtkInternals> Internals;
+  double LastMilliSeconds = 0.0;
+  unsigned long long FrameNumber = 0;
+  bool LastFrameCached = false;
+};
+
+#endif
