@@ -381,8 +381,8 @@
           Which engine draws the volume. GPU: the k-buffer engine on OpenGL 4.3 (K-Buffer
           Size and Voxel Grid Slices apply). CPU Exact: DarkSheet's exact CPU renderer on
           all cores, composited into the view like the GPU image (same camera, transfer
-          function, opaque geometry, mode and interactive image reduction; exact at any depth
-          complexity; its level of detail stays full resolution). Automatic (the default)
+          function, opaque geometry, mode, interactive image reduction and level of detail;
+          exact at any depth complexity). Automatic (the default)
           takes CPU Exact where OpenGL is a software rasterizer (llvmpipe, softpipe, swrast,
           OSMesa: the GPU engine emulated on the CPU is slower there) or lacks what the GPU
           engine needs, else GPU, and logs which it chose.

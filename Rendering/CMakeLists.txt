@@ -9,5 +9,7 @@ set(private_classes
 
 vtk_module_add_module(DarkSheet::Rendering
   CLASSES ${classes}
-  PRIVATE_CLASSES ${private_classes})
+  PRIVATE_CLASSES ${private_classes}
+  SOURCES PhaseSpaceLodMesh.cxx
+  PRIVATE_HEADERS PhaseSpaceLodMesh.h)
 vtk_module_link(DarkSheet::Rendering PRIVATE DarkSheetCore DarkSheetGLEngine DarkSheetEngineControl)

@@ -17,6 +17,8 @@
 #include "Core/Common/Error.h"
 #include "Core/Render/Camera.h"
 #include "Core/Render/ReferenceRenderer.h"
+#include "EngineLayout.h"
+#include "PhaseSpaceLodMesh.h"
 
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
@@ -51,6 +53,7 @@ struct FrameKey
   int Width = 0, Height = 0;
   darksheet::RenderMode Mode = darksheet::RenderMode::EmissionAbsorption;
   int ImageReduction = 1;
+  double LodPixelError = 0.0;
 
   bool operator==(const FrameKey& o) const
   {
@@ -60,7 +63,7 @@ struct FrameKey
       a.ViewAngleDegrees == b.ViewAngleDegrees && a.Parallel == b.Parallel &&
       a.ParallelScale == b.ParallelScale && a.WindowCenter == b.WindowCenter &&
       this->Width == o.Width && this->Height == o.Height && this->Mode == o.Mode &&
-      this->ImageReduction == o.ImageReduction;
+      this->ImageReduction == o.ImageReduction && this->LodPixelError == o.LodPixelError;
   }
 };
 
@@ -102,6 +105,16 @@ struct vtkPhaseSpaceCPUEngine::vtkInternals
   darksheet::TetMeshView Mesh;
   std::vector<float> PointCopy;
   bool HasMesh = false;
+  // Level of detail (Lagrangian meshes): the grid, its tree (built at the first LOD frame)
+  // and the mesh of the last selection.
+  bool Lagrangian = false;
+  darksheet::LodGrid Grid;
+  darksheet::LodTree Tree;
+  bool HasTree = false;
+  std::vector<darksheet::LodDrawItem> LodItems;
+  darksheet::LodMesh Lod;
+  darksheet::TetMeshView FrameMesh(
+    const darksheet::Camera& camera, int width, int height, double pixelError);
   darksheet::TransferFunction Transfer;
   bool HasTransfer = false;
   /// Bumped by SetMesh and SetTransferFunction: the cached image is then stale.
@@ -188,6 +201,42 @@ std::vector<float> vtkPhaseSpaceCPUEngine::vtkInternals::RayEnds(const std::vect
   return ends;
 }
 
+/// The mesh a frame renders: the input's, or with level of detail the tets of the blocks
+/// and levels SelectLod picks for this camera (as the GPU engine picks them: pixel error in
+/// output pixels), rebuilt only when the selection changes.
+darksheet::TetMeshView vtkPhaseSpaceCPUEngine::vtkInternals::FrameMesh(
+  const darksheet::Camera& camera, int width, int height, double pixelError)
+{
+  if (!(pixelError > 0.0) || !this->Lagrangian)
+  {
+    return this->Mesh;
+  }
+  if (!this->HasTree)
+  {
+    this->Tree = darksheet::BuildLodTree(
+      this->Grid.Positions, this->Grid.Dims, this->Grid.Box, darksheet::layout::LodRootCells);
+    this->HasTree = true;
+  }
+  const darksheet::CameraFrame frame = darksheet::CameraFrame::Make(camera, width, height);
+  darksheet::LodProjection projection;
+  projection.Eye = frame.Eye;
+  projection.Forward = frame.Forward;
+  projection.Parallel = frame.Parallel;
+  projection.PixelsPerUnit = frame.Height / (2.0 * frame.HalfHeight);
+  std::vector<darksheet::LodDrawItem> items =
+    darksheet::SelectLod(this->Tree, projection, pixelError);
+  const auto same = [](const darksheet::LodDrawItem& a, const darksheet::LodDrawItem& b)
+  { return a.Node == b.Node && a.Level == b.Level; };
+  if (items.size() != this->LodItems.size() ||
+    !std::equal(items.begin(), items.end(), this->LodItems.begin(), same) ||
+    this->Lod.Density.empty())
+  {
+    this->Lod = darksheet::BuildLodMesh(this->Grid, this->Tree, items);
+    this->LodItems = std::move(items);
+  }
+  return this->Lod.View();
+}
+
 bool vtkPhaseSpaceCPUEngine::vtkInternals::Upload(
   vtkOpenGLRenderWindow* window, const darksheet::Image& image)
 {
@@ -254,6 +303,22 @@ void vtkPhaseSpaceCPUEngine::SetMesh(vtkUnstructuredGrid* input, const std::stri
   ++in.Version;
   in.Mesh = vtkPhaseSpaceCoreBridge::ViewTetMesh(input, densityName, in.PointCopy);
   in.HasMesh = true;
+  const vtkPhaseSpaceCoreBridge::LagrangianInfo lagrangian =
+    vtkPhaseSpaceCoreBridge::GetLagrangianInfo(input);
+  in.Lagrangian = lagrangian.Valid;
+  in.HasTree = false;
+  in.LodItems.clear();
+  in.Lod = darksheet::LodMesh();
+  if (in.Lagrangian)
+  {
+    in.Grid.Positions = in.Mesh.Points; // float points: the particles come first
+    for (int a = 0; a < 3; ++a)
+    {
+      in.Grid.Dims[a] = lagrangian.Dims[a];
+      in.Grid.Box[a] = lagrangian.BoxSize[a];
+    }
+    in.Grid.TetMass = lagrangian.TetrahedronMass;
+  }
 }
 
 void vtkPhaseSpaceCPUEngine::SetTransferFunction(
@@ -292,6 +357,7 @@ bool vtkPhaseSpaceCPUEngine::Render(
   key.Height = height;
   key.Mode = frame.Mode;
   key.ImageReduction = r;
+  key.LodPixelError = frame.LodPixelError;
   // Opaque geometry: VTK's depth over the viewport (column images are not cut by it).
   std::vector<float> depth;
   if (!column)
@@ -321,17 +387,23 @@ bool vtkPhaseSpaceCPUEngine::Render(
     settings.RegionY = unfolded.RegionY;
     settings.RegionWidth = reduced.Width;
     settings.RegionHeight = reduced.Height;
-    settings.ParallelFor = [](int count, const std::function<void(int)>& work)
+    // All cores: through vtkSMPTools when its backend is parallel; where it is Sequential
+    // (Debian's VTK defaults to it unless VTK_SMP_BACKEND_IN_USE says otherwise) the
+    // renderer's own std::threads, one per core. The image is the same either way.
+    if (std::string(vtkSMPTools::GetBackend()) != "Sequential")
     {
-      vtkSMPTools::For(0, count,
-        [&work](vtkIdType begin, vtkIdType end)
-        {
-          for (vtkIdType i = begin; i < end; ++i)
+      settings.ParallelFor = [](int count, const std::function<void(int)>& work)
+      {
+        vtkSMPTools::For(0, count,
+          [&work](vtkIdType begin, vtkIdType end)
           {
-            work(static_cast<int>(i));
-          }
-        });
-    };
+            for (vtkIdType i = begin; i < end; ++i)
+            {
+              work(static_cast<int>(i));
+            }
+          });
+      };
+    }
     if (!column)
     {
       vtkMatrix4x4* projection =
@@ -346,8 +418,9 @@ bool vtkPhaseSpaceCPUEngine::Render(
         reduced.Height, r, reduced.OverhangX, reduced.OverhangY);
     }
     const auto start = std::chrono::steady_clock::now();
-    darksheet::Image image =
-      darksheet::RenderReference(in.Mesh, unfolded.View, in.Transfer, settings);
+    const darksheet::TetMeshView mesh = in.FrameMesh(camera, width, height, frame.LodPixelError);
+    this->LastTetCount = mesh.NumberOfTets;
+    darksheet::Image image = darksheet::RenderReference(mesh, unfolded.View, in.Transfer, settings);
     this->LastMilliSeconds =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     ++this->FrameNumber;

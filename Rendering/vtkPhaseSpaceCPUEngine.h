@@ -3,7 +3,8 @@
  * @brief   The exact CPU engine behind vtkPhaseSpaceVolumeMapper (Engine = CPUExact).
  *
  * Renders the mapper's frame with DarkSheet's exact CPU reference renderer
- * (Core/Render/ReferenceRenderer.h) on all cores (vtkSMPTools) and composites the result
+ * (Core/Render/ReferenceRenderer.h) on all cores (vtkSMPTools, or the renderer's own
+ * threads where vtkSMPTools' backend is Sequential) and composites the result
  * into VTK's framebuffer like the GPU engine: premultiplied RGBA blended (ONE,
  * ONE_MINUS_SRC_ALPHA) over the renderer's (tiled) viewport, through a float texture and a
  * full-screen quad. What it honours, as the GPU engine does:
@@ -14,6 +15,9 @@
  *    the camera's composite projection;
  *  - interactive image reduction: a frame of ceil(W / r) x ceil(H / r) pixels on the rays
  *    through their centres, magnified bilinearly (the GPU engine's RenderReduced);
+ *  - level of detail for Lagrangian meshes: the blocks and levels the GPU engine selects
+ *    (Core/Mesh/LagrangianLod.h), their tets built as the GPU builds them
+ *    (PhaseSpaceLodMesh.h) and rendered exactly;
  *  - ColumnDensity mode: the column through the transfer function, as the GPU engine
  *    shows it on screen (opaque geometry does not cut columns in either engine).
  * The image is cached: a frame whose camera, viewport, mesh, transfer function, mode,
@@ -57,6 +61,8 @@ public:
   {
     darksheet::RenderMode Mode = darksheet::RenderMode::EmissionAbsorption;
     int ImageReduction = 1; ///< >= 1; ignored for an off-axis (WindowCenter) camera
+    /// > 0: the level of detail of Lagrangian meshes (output pixels per cell); 0 exact.
+    double LodPixelError = 0.0;
   };
 
   /// Renders the renderer's view and composites it into the bound draw framebuffer at the
@@ -71,6 +77,8 @@ public:
   unsigned long long GetFrameNumber() const { return this->FrameNumber; }
   /// Whether the last Render reused the cached image.
   bool GetLastFrameCached() const { return this->LastFrameCached; }
+  /// Tets the last rendered frame drew (fewer than the mesh's with level of detail).
+  std::size_t GetLastTetCount() const { return this->LastTetCount; }
 
   void ReleaseGraphicsResources(vtkWindow* window);
 
@@ -80,6 +88,7 @@ private:
   double LastMilliSeconds = 0.0;
   unsigned long long FrameNumber = 0;
   bool LastFrameCached = false;
+  std::size_t LastTetCount = 0;
 };
 
 #endif

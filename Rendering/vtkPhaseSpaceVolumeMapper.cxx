@@ -459,6 +459,7 @@ void vtkPhaseSpaceVolumeMapper::RenderCPU(
   frame.Mode = this->Mode == ColumnDensity ? darksheet::RenderMode::ColumnDensity
                                            : darksheet::RenderMode::EmissionAbsorption;
   frame.ImageReduction = levels.ImageReduction;
+  frame.LodPixelError = levels.LodPixelError;
   std::string error;
   const bool ok = in.CPU.Render(renderer, window, frame, error);
   if (!in.CPU.GetLastFrameCached())

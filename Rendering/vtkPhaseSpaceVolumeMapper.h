@@ -68,9 +68,9 @@ public:
    * and GetEngineInUse() says it. GPU: the k-buffer engine (K, GridSlices and their
    * interactive values apply). CPUExact: the exact CPU renderer on all cores through
    * vtkSMPTools, with the same camera (tiles of magnified screenshots included), transfer
-   * function, opaque geometry, ColumnDensity mode and interactive image reduction; exact
-   * whatever the depth complexity (K and GridSlices do not apply). Its level of detail is
-   * always full resolution.
+   * function, opaque geometry, ColumnDensity mode, interactive image reduction and level
+   * of detail (the GPU engine's blocks and levels); exact whatever the depth complexity
+   * (K and GridSlices do not apply).
    */
   vtkSetClampMacro(Engine, int, Automatic, CPUExact);
   vtkGetMacro(Engine, int);

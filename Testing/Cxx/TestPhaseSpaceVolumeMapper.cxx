@@ -1,10 +1,11 @@
-// The GPU mapper (Engine = GPU) inside a real VTK render window (Xvfb + llvmpipe in CI), judged against the
-// exact CPU reference renderer: real and synthetic meshes, several cameras, both the
+// The GPU mapper (Engine = GPU) inside a real VTK render window (Xvfb + llvmpipe in CI), judged
+// against the exact CPU reference renderer: real and synthetic meshes, several cameras, both the
 // Lagrangian (particles-only) and the generic (connectivity) geometry path, an opaque
 // object in front of the volume, repeated renders and resizes, and a regression image.
 #include "vtkActor.h"
 #include "vtkCamera.h"
 #include "vtkCellData.h"
+#include "vtkColorTransferFunction.h"
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
@@ -15,6 +16,7 @@
 #include "vtkPNGWriter.h"
 #include "vtkPhaseSpaceReferenceRenderer.h"
 #include "vtkPhaseSpaceVolumeMapper.h"
+#include "vtkPiecewiseFunction.h"
 #include "vtkPlaneSource.h"
 #include "vtkPointData.h"
 #include "vtkPolyDataMapper.h"
@@ -30,6 +32,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -84,7 +88,7 @@ struct Scene
     this->Window->AddRenderer(this->Renderer);
     this->Renderer->SetBackground(0.0, 0.0, 0.0);
     this->Mapper->SetInputData(mesh);
-    // These tests are the GPU engine's (TestPhaseSpaceCPUEngine tests the CPU engine):
+    // The tests are the GPU engine's but for the CPUEngine ones at the end, which set it:
     // Automatic would take the CPU engine on llvmpipe.
     this->Mapper->SetEngineToGPU();
     vtkPhaseSpaceReferenceRenderer::SetupDefaultTransferFunctions(
@@ -488,4 +492,286 @@ TEST(PhaseSpaceVolumeMapper, FirstInteractiveFrameStartsFromTheStillFrameTime)
     scene.Mapper->GetLastImageReduction(), scene.Mapper->GetLastLodPixelError());
   EXPECT_GT(scene.Mapper->GetLastImageReduction(), 1);
   EXPECT_STREQ(scene.Mapper->GetLastError(), "");
+}
+
+// ---- The exact CPU engine (Engine = CPUExact) behind the same mapper. ----
+
+namespace
+{
+
+/// An opaque white plane through the box's centre, facing the camera at a slant, so that
+/// it cuts the volume's rays at depths that vary across the view.
+vtkSmartPointer<vtkActor> SlantedPlane(double box)
+{
+  vtkNew<vtkPlaneSource> plane;
+  plane->SetOrigin(-0.2 * box, -0.2 * box, 0.1 * box);
+  plane->SetPoint1(1.2 * box, -0.2 * box, 0.9 * box);
+  plane->SetPoint2(-0.2 * box, 0.6 * box, 0.5 * box);
+  vtkNew<vtkPolyDataMapper> planeMapper;
+  planeMapper->SetInputConnection(plane->GetOutputPort());
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(planeMapper);
+  actor->GetProperty()->SetColor(0.6, 0.6, 0.6);
+  actor->GetProperty()->LightingOff();
+  return actor;
+}
+
+double Seconds(const std::chrono::steady_clock::time_point& start)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+} // namespace
+
+// The CPU engine draws the reference's picture (8-bit rounding apart) for perspective and
+// parallel cameras, for Lagrangian and generic meshes, and the GPU engine with K covering
+// the depth complexity draws the same; one process times both on the same scene.
+TEST(PhaseSpaceVolumeMapperCPUEngine, MatchesReferenceAndGPUEngine)
+{
+  vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadSnapshot(1);
+  for (bool generic : { false, true })
+  {
+    vtkSmartPointer<vtkUnstructuredGrid> input = generic ? WithoutLagrangianFieldData(mesh) : mesh;
+    Scene scene(input, 128, 112, mesh);
+    scene.Mapper->SetK(512);
+    for (bool parallel : { false, true })
+    {
+      SetObliqueCamera(scene.Renderer, Field(mesh, "BoxSize"), parallel, 0.4);
+      scene.Mapper->SetEngineToCPUExact();
+      auto start = std::chrono::steady_clock::now();
+      vtkSmartPointer<vtkImageData> cpu = scene.Capture();
+      const double cpuSeconds = Seconds(start);
+      ASSERT_STREQ(scene.Mapper->GetLastError(), "");
+      EXPECT_EQ(scene.Mapper->GetLastEngine(), vtkPhaseSpaceVolumeMapper::CPUExact);
+      EXPECT_STREQ(scene.Mapper->GetEngineInUse(), "CPU exact");
+      scene.Mapper->SetEngineToGPU();
+      start = std::chrono::steady_clock::now();
+      vtkSmartPointer<vtkImageData> gpu = scene.Capture();
+      const double gpuSeconds = Seconds(start);
+      ASSERT_STREQ(scene.Mapper->GetLastError(), "");
+      vtkSmartPointer<vtkImageData> reference = ReferenceImage(scene, mesh);
+      const Difference toReference = Compare(cpu, reference);
+      const Difference toGPU = Compare(cpu, gpu);
+      std::printf("CPU engine, %s %s 128x112: vs reference PSNR %.1f dB (worst %d), vs GPU "
+                  "engine (K = 512) PSNR %.1f dB; first frame CPU %.3f s, GPU %.3f s\n",
+        generic ? "generic" : "lagrangian", parallel ? "parallel" : "perspective", toReference.PSNR,
+        toReference.Worst, toGPU.PSNR, cpuSeconds, gpuSeconds);
+      const std::string tag = std::string(generic ? "g" : "l") + (parallel ? "p" : "s");
+      WritePNG(cpu, "mapper-cpuengine-" + tag + ".png");
+      EXPECT_LE(toReference.Worst, 1) << tag; // the same exact renderer, 8-bit rounding
+      EXPECT_GE(toGPU.FractionWithin1, 0.999) << tag;
+    }
+  }
+}
+
+// Opaque geometry cutting through the volume stops the CPU engine's rays where VTK drew
+// it, as the GPU engine's (tested against the reference above): same image as the GPU
+// engine, and not the image without the plane.
+TEST(PhaseSpaceVolumeMapperCPUEngine, OpaqueGeometryCutsTheRays)
+{
+  vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadSnapshot(1);
+  const double box = Field(mesh, "BoxSize");
+  for (bool parallel : { false, true })
+  {
+    Scene scene(mesh, 120, 100);
+    scene.Mapper->SetK(512);
+    scene.Renderer->AddActor(SlantedPlane(box));
+    SetObliqueCamera(scene.Renderer, box, parallel, 0.9);
+    scene.Mapper->SetEngineToCPUExact();
+    vtkSmartPointer<vtkImageData> cpu = scene.Capture();
+    ASSERT_STREQ(scene.Mapper->GetLastError(), "");
+    scene.Mapper->SetEngineToGPU();
+    vtkSmartPointer<vtkImageData> gpu = scene.Capture();
+    scene.Renderer->RemoveAllViewProps();
+    scene.Renderer->AddVolume(scene.Volume);
+    scene.Mapper->SetEngineToCPUExact();
+    vtkSmartPointer<vtkImageData> noPlane = scene.Capture();
+    const Difference d = Compare(cpu, gpu);
+    const Difference without = Compare(cpu, noPlane);
+    std::printf("opaque plane, %s: CPU vs GPU engine PSNR %.1f dB, %.4f within 1/255; CPU with "
+                "vs without the plane PSNR %.1f dB\n",
+      parallel ? "parallel" : "perspective", d.PSNR, d.FractionWithin1, without.PSNR);
+    WritePNG(cpu, std::string("mapper-cpuengine-plane-") + (parallel ? "p" : "s") + ".png");
+    EXPECT_GE(d.FractionWithin1, 0.995);
+    EXPECT_GT(d.PSNR, 40.0);
+    EXPECT_LT(without.PSNR, 25.0) << "the plane must show";
+  }
+}
+
+// A screenshot at twice the window's size (vtkWindowToImageFilter's tiles: WindowCenter and
+// a shrunk view, the window's TileScale and TileViewport) equals the window of twice the
+// size, for both engines, perspective and parallel, with opaque geometry in the scene.
+TEST(PhaseSpaceVolumeMapperCPUEngine, MagnifiedScreenshotEqualsTheLargeWindow)
+{
+  vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadSnapshot(1);
+  const double box = Field(mesh, "BoxSize");
+  for (int engine : { vtkPhaseSpaceVolumeMapper::CPUExact, vtkPhaseSpaceVolumeMapper::GPU })
+  {
+    for (bool parallel : { false, true })
+    {
+      Scene small(mesh, 60, 50);
+      Scene large(mesh, 120, 100);
+      for (Scene* scene : { &small, &large })
+      {
+        scene->Mapper->SetEngine(engine);
+        scene->Mapper->SetK(512);
+        scene->Renderer->AddActor(SlantedPlane(box));
+        SetObliqueCamera(scene->Renderer, box, parallel, 0.2);
+      }
+      vtkSmartPointer<vtkImageData> direct = large.Capture();
+      small.Window->Render();
+      vtkNew<vtkWindowToImageFilter> grab;
+      grab->SetInput(small.Window);
+      grab->SetInputBufferTypeToRGB();
+      grab->ReadFrontBufferOff();
+      grab->SetScale(2, 2);
+      grab->Update();
+      vtkImageData* magnified = grab->GetOutput();
+      int dims[3];
+      magnified->GetDimensions(dims);
+      ASSERT_EQ(dims[0], 120);
+      ASSERT_EQ(dims[1], 100);
+      const Difference d = Compare(magnified, direct);
+      std::printf("magnified x2, %s %s: PSNR %.1f dB vs the 120x100 window, %.4f within 1/255\n",
+        engine == vtkPhaseSpaceVolumeMapper::GPU ? "GPU" : "CPU exact",
+        parallel ? "parallel" : "perspective", d.PSNR, d.FractionWithin1);
+      WritePNG(magnified,
+        std::string("mapper-magnified-") +
+          (engine == vtkPhaseSpaceVolumeMapper::GPU ? "gpu" : "cpu") + (parallel ? "-p" : "-s") +
+          ".png");
+      EXPECT_GT(d.PSNR, 40.0);
+      EXPECT_STREQ(small.Mapper->GetLastError(), "");
+    }
+  }
+}
+
+// Automatic takes the CPU engine on a software rasterizer (this machine's llvmpipe) and the
+// GPU engine on hardware that has what it needs, and says which and why.
+TEST(PhaseSpaceVolumeMapperCPUEngine, AutomaticChoosesByTheGLRenderer)
+{
+  vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadSnapshot(1);
+  Scene scene(mesh, 64, 56);
+  scene.Mapper->SetEngineToAutomatic();
+  SetObliqueCamera(scene.Renderer, Field(mesh, "BoxSize"), false, 0.4);
+  scene.Capture();
+  const std::string capabilities = scene.Window->ReportCapabilities();
+  const bool software = capabilities.find("llvmpipe") != std::string::npos ||
+    capabilities.find("softpipe") != std::string::npos ||
+    capabilities.find("swrast") != std::string::npos;
+  std::printf(
+    "Automatic chose %s: %s\n", scene.Mapper->GetEngineInUse(), scene.Mapper->GetEngineChoice());
+  EXPECT_EQ(scene.Mapper->GetLastEngine(),
+    software ? vtkPhaseSpaceVolumeMapper::CPUExact : vtkPhaseSpaceVolumeMapper::GPU);
+  EXPECT_NE(std::string(scene.Mapper->GetEngineChoice()).find("GL renderer"), std::string::npos);
+  EXPECT_STREQ(scene.Mapper->GetLastError(), "");
+}
+
+// Column-density mode: the CPU engine's column through the transfer function, as the GPU
+// engine shows it on screen (parallel: the exact pixel-column mass on the CPU, the GPU's
+// exact per-pixel clipping).
+TEST(PhaseSpaceVolumeMapperCPUEngine, ColumnDensityMatchesTheGPUEngine)
+{
+  vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadSnapshot(1);
+  Scene scene(mesh, 48, 40);
+  // Column densities are about box * mean density: a ramp on log10 of the column there.
+  const double mean = std::log10(Field(mesh, "MeanDensity") * Field(mesh, "BoxSize"));
+  vtkNew<vtkColorTransferFunction> color;
+  color->AddRGBPoint(mean - 1.0, 0.1, 0.0, 0.4);
+  color->AddRGBPoint(mean + 1.5, 1.0, 0.9, 0.3);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(mean - 1.0, 0.1);
+  opacity->AddPoint(mean + 1.5, 1.0);
+  scene.Property->SetColor(color);
+  scene.Property->SetScalarOpacity(opacity);
+  scene.Mapper->SetMode(vtkPhaseSpaceVolumeMapper::ColumnDensity);
+  SetObliqueCamera(scene.Renderer, Field(mesh, "BoxSize"), true, 0.4);
+  scene.Mapper->SetEngineToCPUExact();
+  vtkSmartPointer<vtkImageData> cpu = scene.Capture();
+  ASSERT_STREQ(scene.Mapper->GetLastError(), "");
+  scene.Mapper->SetEngineToGPU();
+  vtkSmartPointer<vtkImageData> gpu = scene.Capture();
+  ASSERT_STREQ(scene.Mapper->GetLastError(), "");
+  const Difference d = Compare(cpu, gpu);
+  vtkIdType lit = 0;
+  auto* p = static_cast<unsigned char*>(cpu->GetScalarPointer());
+  for (vtkIdType i = 0; i < cpu->GetNumberOfPoints(); ++i)
+  {
+    lit += std::max({ p[3 * i], p[3 * i + 1], p[3 * i + 2] }) > 8;
+  }
+  std::printf("column density, parallel: CPU vs GPU engine PSNR %.1f dB, %.4f within 1/255, "
+              "%.2f of pixels lit\n",
+    d.PSNR, d.FractionWithin1, double(lit) / cpu->GetNumberOfPoints());
+  WritePNG(cpu, "mapper-cpuengine-column.png");
+  EXPECT_GT(d.PSNR, 40.0);
+  EXPECT_GT(lit, cpu->GetNumberOfPoints() / 5);
+}
+
+// Interactive frames of the CPU engine: a fixed reduction r renders ceil(W / r) x ceil(H / r)
+// pixels, magnified; the automatic reduction follows the CPU time; still frames are full
+// resolution again, and a still frame of an unchanged view reuses its image.
+TEST(PhaseSpaceVolumeMapperCPUEngine, InteractiveFramesCoarsen)
+{
+  vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadSnapshot(3);
+  Scene scene(mesh, 128, 128);
+  scene.Mapper->SetEngineToCPUExact();
+  SetObliqueCamera(scene.Renderer, Field(mesh, "BoxSize"), false, 0.5);
+  scene.Window->SetDesiredUpdateRate(0.0001);
+  vtkSmartPointer<vtkImageData> still = scene.Capture();
+  const double stillMs = scene.Mapper->GetLastCPUMilliSeconds();
+  scene.Mapper->SetInteractiveImageReduction(4);
+  scene.Window->SetDesiredUpdateRate(15.0);
+  vtkSmartPointer<vtkImageData> reduced = scene.Capture();
+  const double reducedMs = scene.Mapper->GetLastCPUMilliSeconds();
+  EXPECT_EQ(scene.Mapper->GetLastImageReduction(), 4);
+  const Difference d = Compare(reduced, still);
+  std::printf("CPU engine 128x128: still %.1f ms, r = 4 %.1f ms, PSNR reduced vs still %.1f dB\n",
+    stillMs, reducedMs, d.PSNR);
+  EXPECT_GT(d.PSNR, 20.0) << "the magnified frame shows the same picture";
+  EXPECT_GT(d.Worst, 0) << "but coarser";
+  // Automatic: asking for 1000 frames/s drives r up.
+  scene.Mapper->SetInteractiveImageReduction(0);
+  scene.Mapper->SetMaximumInteractiveImageReduction(8);
+  scene.Window->SetDesiredUpdateRate(1000.0);
+  for (int frame = 0; frame < 6; ++frame)
+  {
+    vtkCamera* camera = scene.Renderer->GetActiveCamera();
+    camera->Azimuth(1.0); // a new view each frame, as when interacting
+    scene.Capture();
+  }
+  std::printf("CPU engine, 1000 frames/s asked: reduction %d, last frame %.1f ms\n",
+    scene.Mapper->GetLastImageReduction(), scene.Mapper->GetLastCPUMilliSeconds());
+  EXPECT_EQ(scene.Mapper->GetLastImageReduction(), 8);
+  scene.Window->SetDesiredUpdateRate(0.0001);
+  scene.Capture();
+  EXPECT_EQ(scene.Mapper->GetLastImageReduction(), 1);
+  EXPECT_STREQ(scene.Mapper->GetLastError(), "");
+}
+
+// Level of detail on the CPU engine: the GPU engine's blocks and levels, their tets built
+// as the GPU builds them, rendered exactly: the same image as the GPU engine's LOD frame
+// (K covering the depth complexity), coarser than full resolution.
+TEST(PhaseSpaceVolumeMapperCPUEngine, LevelOfDetailMatchesTheGPUEngine)
+{
+  vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadSnapshot(1);
+  Scene scene(mesh, 128, 112);
+  scene.Mapper->SetK(512);
+  SetObliqueCamera(scene.Renderer, Field(mesh, "BoxSize"), false, 0.4);
+  scene.Mapper->SetEngineToCPUExact();
+  vtkSmartPointer<vtkImageData> full = scene.Capture();
+  scene.Mapper->SetLodPixelError(6.0);
+  vtkSmartPointer<vtkImageData> cpu = scene.Capture();
+  ASSERT_STREQ(scene.Mapper->GetLastError(), "");
+  EXPECT_EQ(scene.Mapper->GetLastLodPixelError(), 6.0);
+  scene.Mapper->SetEngineToGPU();
+  vtkSmartPointer<vtkImageData> gpu = scene.Capture();
+  ASSERT_STREQ(scene.Mapper->GetLastError(), "");
+  const Difference d = Compare(cpu, gpu);
+  const Difference coarse = Compare(cpu, full);
+  std::printf("LOD 6 px: CPU vs GPU engine PSNR %.1f dB, %.4f within 1/255; CPU LOD vs full "
+              "resolution PSNR %.1f dB\n",
+    d.PSNR, d.FractionWithin1, coarse.PSNR);
+  WritePNG(cpu, "mapper-cpuengine-lod.png");
+  EXPECT_GE(d.FractionWithin1, 0.995);
+  EXPECT_GT(coarse.Worst, 1) << "the LOD frame must be coarser";
+  EXPECT_GT(coarse.PSNR, 25.0) << "but show the same picture";
 }
