@@ -5,14 +5,16 @@ scale: per tile the camera's view angle shrinks and its WindowCenter moves, the 
 window's TileScale / TileViewport are set). The Phase Space Volume must then draw each tile's
 part of the picture, not the whole frustum in every tile (a 2 x 2 grid of copies).
 
-For each engine (arguments: "GPU", "CPU Exact"; none: both): a W x H view saved at 2W x 2H must
-match the same scene in a 2W x 2H view saved at its own size. The rays of both are the same
-(VTK's magnification shrinks the view angle exactly; each tile is an off-axis window of the
-big image), so the images differ only by rounding: PSNR >= 40 dB is asked (an image with a
-one-pixel shift of the picture is at about 20-25 dB here, the 2 x 2 copies at about 10 dB).
-The quadrants must differ from each other by far more than the image from the reference.
-An opaque sphere is in the scene too, so that the volume's rays stopping at opaque depth
-are checked in the tiles as well (depth read per tile, through the tile's projection).
+For each engine (arguments: "GPU", "CPU Exact"; none: both): a W x H view saved at 2W x 2H
+must match the same scene in a 2W x 2H view saved at its own size. Each tile is an off-axis
+window of the big image and the engines render it as that rectangle of the on-axis image, so
+the volume's rays are the same in both and the images differ only by rounding (measured
+57 dB here, from the sphere's edges; the bug's 2 x 2 copies measured 18.8 dB): PSNR >= 40
+dB is asked, a margin for other GPUs' float rounding. The quadrants must differ from each
+other by far more than the image from the reference. An opaque sphere is in the scene, so
+that rays stopping at opaque depth are checked in the tiles too (depth read per tile,
+through the tile's projection). Then Automatic must choose the CPU engine on a software
+rasterizer (llvmpipe here) and the GPU engine on hardware.
 Environment: DARKSHEET_PLUGIN, DARKSHEET_DATA, DARKSHEET_OUTPUT (a directory).
 """
 import math
@@ -109,6 +111,18 @@ for engine in engines:
         failures.append(f"{engine}: quadrants look like copies (RMS {closest:.2f})")
     if lit < 0.2:
         failures.append(f"{engine}: only {100 * lit:.1f} % of pixels lit: nothing to compare")
+
+# Automatic takes the exact CPU engine on a software rasterizer (llvmpipe here) and says so.
+display.Engine = "Automatic"
+view.ViewSize = small
+Render(view)
+display.UpdatePropertyInformation()
+automatic = display.GetProperty("EngineInUse").GetData()
+capabilities = view.GetRenderWindow().ReportCapabilities()
+software = any(name in capabilities for name in ("llvmpipe", "softpipe", "swrast"))
+print(f"Automatic on {'a software rasterizer' if software else 'hardware'}: {automatic}")
+if automatic != ("CPU exact" if software else "GPU"):
+    failures.append(f"Automatic chose {automatic}")
 
 if failures:
     print("FAIL: " + "; ".join(failures))
