@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 
 namespace darksheet
 {
@@ -11,6 +14,10 @@ namespace
 
 /// Compositing stops once the accumulated opacity exceeds this (see the header).
 constexpr double OpaqueThreshold = 1.0 - 1e-6;
+
+/// TransferFunctionMemo: 2^MemoBits direct-mapped slots (48 KiB, within a core's L2).
+constexpr int MemoBits = 10;
+constexpr std::size_t MemoSize = std::size_t(1) << MemoBits;
 
 /// Running sum with Neumaier compensation: densities across caustics span many decades,
 /// and a plain sum would lose a small stream after a huge one entered and left.
@@ -35,6 +42,18 @@ struct CompensatedSum
   double Value() const { return this->Sum + this->Compensation; }
 };
 
+/// CompositeInterval once the transfer function was looked up: (c, o) at the density.
+void CompositeLookedUp(double length, const glm::dvec3& c, double o, double unitDistance,
+  glm::dvec3& color, double& alpha)
+{
+  const double segmentAlpha = o >= 1.0 ? 1.0
+    : o <= 0.0                         ? 0.0
+                                       : 1.0 - std::pow(1.0 - o, length / unitDistance);
+  const double weight = (1.0 - alpha) * segmentAlpha;
+  color += weight * c;
+  alpha += weight;
+}
+
 } // namespace
 
 void CompositeInterval(
@@ -47,12 +66,7 @@ void CompositeInterval(
   glm::dvec3 c;
   double o = 0.0;
   LookupTransferFunction(tf, rho, c, o);
-  const double segmentAlpha = o >= 1.0 ? 1.0
-    : o <= 0.0                         ? 0.0
-               : 1.0 - std::pow(1.0 - o, length / tf.ScalarOpacityUnitDistance);
-  const double weight = (1.0 - alpha) * segmentAlpha;
-  color += weight * c;
-  alpha += weight;
+  CompositeLookedUp(length, c, o, tf.ScalarOpacityUnitDistance, color, alpha);
 }
 
 bool IsOpaque(double alpha)
@@ -60,7 +74,12 @@ bool IsOpaque(double alpha)
   return alpha > OpaqueThreshold;
 }
 
-glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, const TransferFunction& tf)
+namespace
+{
+
+/// Sorts and composites (file comment); lookup(rho, c, o) is the transfer function.
+template <typename Lookup>
+glm::dvec4 SortAndComposite(std::vector<DensityEvent>& events, double unitDistance, Lookup&& lookup)
 {
   std::sort(events.begin(), events.end(),
     [](const DensityEvent& a, const DensityEvent& b)
@@ -77,7 +96,10 @@ glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, const TransferFunc
       const double rho = std::max(density.Value(), 0.0); // clamp rounding residue
       if (length > 0.0 && rho > 0.0)
       {
-        CompositeInterval(length, rho, tf, color, alpha);
+        glm::dvec3 c;
+        double o = 0.0;
+        lookup(rho, c, o);
+        CompositeLookedUp(length, c, o, unitDistance, color, alpha);
         if (alpha > OpaqueThreshold)
         {
           break;
@@ -96,6 +118,41 @@ glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, const TransferFunc
     }
   }
   return { color, alpha };
+}
+
+} // namespace
+
+glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, const TransferFunction& tf)
+{
+  return SortAndComposite(events, tf.ScalarOpacityUnitDistance,
+    [&](double rho, glm::dvec3& c, double& o) { LookupTransferFunction(tf, rho, c, o); });
+}
+
+glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, TransferFunctionMemo& memo)
+{
+  return SortAndComposite(events, memo.UnitDistance(),
+    [&](double rho, glm::dvec3& c, double& o) { memo.Lookup(rho, c, o); });
+}
+
+void TransferFunctionMemo::Reset(const TransferFunction& transferFunction)
+{
+  this->Transfer = &transferFunction;
+  const Entry empty{ std::numeric_limits<double>::quiet_NaN(), 0.0, glm::dvec3(0.0) };
+  this->Entries.assign(MemoSize, empty); // NaN never equals a density: every slot misses
+}
+
+void TransferFunctionMemo::Lookup(double density, glm::dvec3& color, double& opacity)
+{
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &density, sizeof bits);
+  Entry& entry = this->Entries[(bits * 0x9E3779B97F4A7C15ull) >> (64 - MemoBits)];
+  if (!(entry.Density == density))
+  {
+    entry.Density = density;
+    LookupTransferFunction(*this->Transfer, density, entry.Color, entry.Opacity);
+  }
+  color = entry.Color;
+  opacity = entry.Opacity;
 }
 
 } // namespace darksheet

@@ -42,4 +42,31 @@ bool IsOpaque(double alpha);
 glm::dvec4 CompositeEvents(
   std::vector<DensityEvent>& events, const TransferFunction& transferFunction);
 
+/// A memo of LookupTransferFunction for one transfer function, for renderers that
+/// composite many pixels: a single-stream interval's density is one tet's, which recurs
+/// over the pixels that tet covers. Gives exactly the lookup's results. Not thread-safe
+/// (one per thread); the transfer function must outlive it and stay unchanged.
+class TransferFunctionMemo
+{
+public:
+  /// Forgets every entry and binds the memo to `transferFunction`.
+  void Reset(const TransferFunction& transferFunction);
+  void Lookup(double density, glm::dvec3& color, double& opacity);
+  double UnitDistance() const { return this->Transfer->ScalarOpacityUnitDistance; }
+
+private:
+  struct Entry
+  {
+    double Density;
+    double Opacity;
+    glm::dvec3 Color;
+  };
+  const TransferFunction* Transfer = nullptr;
+  std::vector<Entry> Entries; ///< direct-mapped by the density's bits
+};
+
+/// CompositeEvents with the lookups through `memo` (bound to the transfer function): the
+/// same result, bit for bit.
+glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, TransferFunctionMemo& memo);
+
 } // namespace darksheet

@@ -72,14 +72,10 @@ bool IsFlat(const glm::dvec3 corners[4], double determinant)
   return !(std::abs(determinant) > FlatTetTolerance * scale);
 }
 
-/// Returns false for a flat tet. Orientation comes from the opposite corner, so the corner
-/// order (winding) of the input does not matter.
-bool PrepareTet(const glm::dvec3 corners[4], PreparedTet& tet)
+/// Orientation comes from the opposite corner, so the corner order (winding) of the input
+/// does not matter.
+void PrepareTetPlanes(const glm::dvec3 corners[4], PreparedTet& tet)
 {
-  if (IsFlat(corners, Determinant(corners)))
-  {
-    return false;
-  }
   tet.Origin = corners[0];
   glm::dvec3 local[4];
   for (int k = 0; k < 4; ++k)
@@ -101,6 +97,15 @@ bool PrepareTet(const glm::dvec3 corners[4], PreparedTet& tet)
     tet.Normals[face] = normal;
     tet.Offsets[face] = offset;
   }
+}
+
+bool PrepareTet(const glm::dvec3 corners[4], PreparedTet& tet)
+{
+  if (IsFlat(corners, Determinant(corners)))
+  {
+    return false;
+  }
+  PrepareTetPlanes(corners, tet);
   return true;
 }
 
@@ -121,30 +126,29 @@ bool OwnsTiedFace(const glm::dvec3& normal)
   return normal.z > 0.0;
 }
 
-/// Cyrus-Beck: the ray is inside where Normal·(o + t d) <= Offset for all four faces.
-bool ClipRay(const PreparedTet& tet, const glm::dvec3& origin, const glm::dvec3& direction,
-  double& tIn, double& tOut)
+/// Cyrus-Beck on precomputed terms: the ray o + t d is inside face f where
+/// t * slope[f] <= room[f], slope = Normal·d and room = Offset - Normal·(o - Origin).
+/// The tile renderer computes the terms that do not change between its rays once per tet.
+inline bool ClipChord(
+  const PreparedTet& tet, const double room[4], const double slope[4], double& tIn, double& tOut)
 {
-  const glm::dvec3 localOrigin = origin - tet.Origin;
   double enter = 0.0;
   double leave = std::numeric_limits<double>::infinity();
   for (int face = 0; face < 4; ++face)
   {
-    const double slope = glm::dot(tet.Normals[face], direction);
-    const double room = tet.Offsets[face] - glm::dot(tet.Normals[face], localOrigin);
-    if (slope == 0.0)
+    if (slope[face] == 0.0)
     {
       // Parallel to the face: outside it, or exactly in its plane. The latter happens for
       // real with axis-aligned cameras on lattice meshes, where both tets sharing the face
       // would otherwise claim (or both drop) the whole chord; see OwnsTiedFace.
-      if (room < 0.0 || (room == 0.0 && !OwnsTiedFace(tet.Normals[face])))
+      if (room[face] < 0.0 || (room[face] == 0.0 && !OwnsTiedFace(tet.Normals[face])))
       {
         return false;
       }
       continue;
     }
-    const double t = room / slope;
-    if (slope > 0.0)
+    const double t = room[face] / slope[face];
+    if (slope[face] > 0.0)
     {
       leave = std::min(leave, t);
     }
@@ -160,6 +164,35 @@ bool ClipRay(const PreparedTet& tet, const glm::dvec3& origin, const glm::dvec3&
   tIn = enter;
   tOut = leave;
   return true;
+}
+
+/// The room terms of ClipChord for rays from `origin`.
+inline void RayRooms(const PreparedTet& tet, const glm::dvec3& origin, double room[4])
+{
+  const glm::dvec3 localOrigin = origin - tet.Origin;
+  for (int face = 0; face < 4; ++face)
+  {
+    room[face] = tet.Offsets[face] - glm::dot(tet.Normals[face], localOrigin);
+  }
+}
+
+/// The slope terms of ClipChord for rays along `direction`.
+inline void RaySlopes(const PreparedTet& tet, const glm::dvec3& direction, double slope[4])
+{
+  for (int face = 0; face < 4; ++face)
+  {
+    slope[face] = glm::dot(tet.Normals[face], direction);
+  }
+}
+
+/// Clips the ray o + t d, t >= 0, to the tet.
+bool ClipRay(const PreparedTet& tet, const glm::dvec3& origin, const glm::dvec3& direction,
+  double& tIn, double& tOut)
+{
+  double room[4], slope[4];
+  RayRooms(tet, origin, room);
+  RaySlopes(tet, direction, slope);
+  return ClipChord(tet, room, slope, tIn, tOut);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -254,11 +287,21 @@ int ClampToInt(double value)
   return static_cast<int>(std::max(-limit, std::min(limit, value)));
 }
 
+/// A tet's corners projected to pixel coordinates (valid when Bounded: not for a
+/// perspective tet straddling the eye plane, whose projection is unbounded).
+struct ProjectedTet
+{
+  bool Bounded = false;
+  glm::dvec2 Corners[4];
+};
+
 /// The pixels whose sample a tet can affect: pixel centres inside its projected bounds in
 /// ray modes, pixel columns it overlaps when clipping columns. Empty for tets that are
 /// invisible (behind the camera, off screen, rho <= 0 or flat). Unclamped indices are
-/// returned through `unclamped` (used by the column clipper's fast path).
-PixelRange Footprint(const Scene& scene, std::size_t tet, PixelRange* unclamped = nullptr)
+/// returned through `unclamped` (used by the column clipper's fast path), the projected
+/// corners through `projected`.
+PixelRange Footprint(const Scene& scene, std::size_t tet, PixelRange* unclamped = nullptr,
+  ProjectedTet* projected = nullptr)
 {
   PixelRange none;
   const float density = scene.Mesh->Density[tet];
@@ -297,11 +340,20 @@ PixelRange Footprint(const Scene& scene, std::size_t tet, PixelRange* unclamped 
   {
     glm::dvec2 lo = scene.ToPixel(corners[0]);
     glm::dvec2 hi = lo;
+    if (projected)
+    {
+      projected->Bounded = true;
+      projected->Corners[0] = lo;
+    }
     for (int k = 1; k < 4; ++k)
     {
       const glm::dvec2 p = scene.ToPixel(corners[k]);
       lo = glm::min(lo, p);
       hi = glm::max(hi, p);
+      if (projected)
+      {
+        projected->Corners[k] = p;
+      }
     }
     if (scene.ClipColumns)
     {
@@ -687,21 +739,92 @@ struct RayScratch
 {
   std::vector<std::vector<DensityEvent>> Events; ///< per tile pixel
   std::vector<double> Column;                    ///< per tile pixel
+  std::vector<glm::dvec3> Rays; ///< per tile pixel: direction (perspective) or origin
+  TransferFunctionMemo Memo;    ///< reset per tile (the transfer function is the frame's)
 };
 
-/// Ray modes: per pixel centre, the chords of every tet in the tile's list.
-void RenderRayTile(const Scene& scene, const Tile& tile, const std::uint32_t* tets,
+/// Slack, in pixels, of the row spans below. A ray the exact test accepts lies inside the
+/// tet's projection up to rounding, which the flatness tolerance bounds far below this;
+/// a wider span only costs a few more exact tests.
+constexpr double SpanSlack = 0.05;
+
+/// The x range of the projected tet (the convex hull of its four projected corners) over
+/// the band of heights [y - SpanSlack, y + SpanSlack], widened by SpanSlack: every pixel
+/// centre on row y the exact ray test can accept. Returns false when the band misses it.
+/// The hull's extent at a height is that of the six corner-to-corner segments there (its
+/// edges are among them, and all lie inside it); over a band it is reached at the band's
+/// two edges or at a corner inside it.
+bool RowSpan(const ProjectedTet& tet, double y, double& x0, double& x1)
+{
+  x0 = std::numeric_limits<double>::infinity();
+  x1 = -x0;
+  const double bandLo = y - SpanSlack;
+  const double bandHi = y + SpanSlack;
+  for (int i = 0; i < 4; ++i)
+  {
+    const glm::dvec2& a = tet.Corners[i];
+    if (a.y >= bandLo && a.y <= bandHi)
+    {
+      x0 = std::min(x0, a.x);
+      x1 = std::max(x1, a.x);
+    }
+    for (int j = i + 1; j < 4; ++j)
+    {
+      const glm::dvec2& b = tet.Corners[j];
+      const double lo = std::min(a.y, b.y);
+      const double hi = std::max(a.y, b.y);
+      if (!(hi > lo))
+      {
+        continue; // horizontal: its ends are corners, handled above
+      }
+      for (const double height : { bandLo, bandHi })
+      {
+        if (height >= lo && height <= hi)
+        {
+          const double x = a.x + (height - a.y) * ((b.x - a.x) / (b.y - a.y));
+          x0 = std::min(x0, x);
+          x1 = std::max(x1, x);
+        }
+      }
+    }
+  }
+  x0 -= SpanSlack;
+  x1 += SpanSlack;
+  return x0 <= x1;
+}
+
+/// Ray modes: per pixel centre, the chords of every tet in the tile's list. Per tet, the
+/// ray terms shared by all pixels (perspective: every ray starts at the eye; parallel:
+/// every ray has the same direction) are computed once, and per row only the pixels of the
+/// tet's projected outline are tested; each test computes exactly what ClipRay computes.
+std::uint64_t RenderRayTile(const Scene& scene, const Tile& tile, const std::uint32_t* tets,
   std::size_t tetCount, RayScratch& scratch, ReferenceImage& image)
 {
+  std::uint64_t chords = 0;
   const int tileWidth = tile.X1 - tile.X0 + 1;
   const int pixelCount = tileWidth * (tile.Y1 - tile.Y0 + 1);
   const bool composite = scene.Mode == RenderMode::EmissionAbsorption;
+  const bool parallel = scene.Frame.Parallel;
   scratch.Events.resize(std::max<std::size_t>(scratch.Events.size(), pixelCount));
   scratch.Column.assign(pixelCount, 0.0);
-  for (int i = 0; i < pixelCount; ++i)
+  scratch.Rays.resize(pixelCount);
+  for (int py = tile.Y0; py <= tile.Y1; ++py)
   {
-    scratch.Events[i].clear();
+    for (int px = tile.X0; px <= tile.X1; ++px)
+    {
+      const int local = (py - tile.Y0) * tileWidth + (px - tile.X0);
+      scratch.Events[local].clear();
+      glm::dvec3 origin, direction;
+      scene.ViewRay(px + 0.5, py + 0.5, origin, direction);
+      scratch.Rays[local] = parallel ? origin : direction;
+    }
   }
+  if (composite)
+  {
+    scratch.Memo.Reset(*scene.Transfer);
+  }
+  glm::dvec3 sharedOrigin, sharedDirection; // the eye, or the parallel rays' direction
+  scene.ViewRay(tile.X0 + 0.5, tile.Y0 + 0.5, sharedOrigin, sharedDirection);
 
   for (std::size_t n = 0; n < tetCount; ++n)
   {
@@ -709,31 +832,57 @@ void RenderRayTile(const Scene& scene, const Tile& tile, const std::uint32_t* te
     glm::dvec3 corners[4];
     scene.Corners(tet, corners);
     PreparedTet prepared;
-    if (!PrepareTet(corners, prepared))
-    {
-      continue;
-    }
+    PrepareTetPlanes(corners, prepared); // binned tets are not flat (Footprint)
     const double density = scene.Mesh->Density[tet];
-    const PixelRange range = Footprint(scene, tet);
+    ProjectedTet projected;
+    const PixelRange range = Footprint(scene, tet, nullptr, &projected);
+    double room[4] = {}, slope[4] = {};
+    if (parallel)
+    {
+      RaySlopes(prepared, sharedDirection, slope);
+    }
+    else
+    {
+      RayRooms(prepared, sharedOrigin, room);
+    }
     for (int py = std::max(range.Y0, tile.Y0); py <= std::min(range.Y1, tile.Y1); ++py)
     {
-      for (int px = std::max(range.X0, tile.X0); px <= std::min(range.X1, tile.X1); ++px)
+      int first = std::max(range.X0, tile.X0);
+      int last = std::min(range.X1, tile.X1);
+      if (projected.Bounded)
       {
-        glm::dvec3 origin, direction;
-        scene.ViewRay(px + 0.5, py + 0.5, origin, direction);
-        double tIn = 0.0;
-        double tOut = 0.0;
-        if (!ClipRay(prepared, origin, direction, tIn, tOut))
+        double x0, x1;
+        if (!RowSpan(projected, py + 0.5, x0, x1))
         {
           continue;
         }
+        first = std::max(first, ClampToInt(std::ceil(x0 - 0.5)));
+        last = std::min(last, ClampToInt(std::floor(x1 - 0.5)));
+      }
+      for (int px = first; px <= last; ++px)
+      {
+        const int local = (py - tile.Y0) * tileWidth + (px - tile.X0);
+        if (parallel)
+        {
+          RayRooms(prepared, scratch.Rays[local], room);
+        }
+        else
+        {
+          RaySlopes(prepared, scratch.Rays[local], slope);
+        }
+        double tIn = 0.0;
+        double tOut = 0.0;
+        if (!ClipChord(prepared, room, slope, tIn, tOut))
+        {
+          continue;
+        }
+        ++chords;
         const double end = scene.RayEndAt(px, py);
         if (!(tIn < end))
         {
           continue; // behind the opaque geometry
         }
         tOut = std::min(tOut, end);
-        const int local = (py - tile.Y0) * tileWidth + (px - tile.X0);
         scratch.Column[local] += density * (tOut - tIn);
         if (composite)
         {
@@ -753,7 +902,7 @@ void RenderRayTile(const Scene& scene, const Tile& tile, const std::uint32_t* te
       image.ColumnDensity[pixel] = scratch.Column[local];
       if (composite)
       {
-        image.RGBA[pixel] = CompositeEvents(scratch.Events[local], *scene.Transfer);
+        image.RGBA[pixel] = CompositeEvents(scratch.Events[local], scratch.Memo);
         if (scene.PixelEvents)
         {
           (*scene.PixelEvents)(px, py, scratch.Events[local]);
@@ -761,6 +910,7 @@ void RenderRayTile(const Scene& scene, const Tile& tile, const std::uint32_t* te
       }
     }
   }
+  return 2 * chords;
 }
 
 // Column masses. For a convex body the volume inside a vertical column S is, by the
@@ -1222,6 +1372,7 @@ ReferenceImage RenderReferenceExact(const TetMeshView& mesh, const Camera& camer
     { settings.Progress(0.05 + 0.95 * static_cast<double>(done) / tileCount); };
     settings.Progress(0.05);
   }
+  std::atomic<std::uint64_t> events{ 0 };
   runner.Run(
     tileCount,
     [&](std::size_t tile)
@@ -1234,13 +1385,15 @@ ReferenceImage RenderReferenceExact(const TetMeshView& mesh, const Camera& camer
       if (scene.ClipColumns)
       {
         RenderColumnTile(scene, bounds, tets, count, columnScratch, image);
+        events += count;
       }
       else
       {
-        RenderRayTile(scene, bounds, tets, count, rayScratch, image);
+        events += RenderRayTile(scene, bounds, tets, count, rayScratch, image);
       }
     },
     report);
+  image.Events = events;
   if (settings.Progress)
   {
     settings.Progress(1.0);

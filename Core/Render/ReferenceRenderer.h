@@ -46,6 +46,7 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -107,6 +108,10 @@ struct ReferenceImage
   int Height = 0;
   std::vector<glm::dvec4> RGBA;      ///< premultiplied; zero in ColumnDensity mode
   std::vector<double> ColumnDensity; ///< mass / length^2
+  /// The work done, for benchmarks: ray modes count the ray/tet chord ends found (two
+  /// events per chord, before RayEnd cuts them), parallel ColumnDensity the tet-tile pairs
+  /// clipped.
+  std::uint64_t Events = 0;
   Image ToImage() const;
 };
 

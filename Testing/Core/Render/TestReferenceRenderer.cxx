@@ -1144,3 +1144,128 @@ TEST(ReferenceRenderer, BadRegionOrRayEndThrows)
   settings.RayEnd[4] = 1.0f;
   EXPECT_NO_THROW(RenderReferenceExact(mesh.View(), camera, tf, settings));
 }
+
+// ---- The fast paths keep the exact results. ----
+
+TEST(ReferenceRenderer, TransferFunctionMemoGivesTheLookupsBits)
+{
+  TransferFunction tf;
+  tf.Scale = ScalarScale::Log10;
+  tf.RangeMin = -3.0;
+  tf.RangeMax = 4.0;
+  tf.Colors = { { 0, 0, 1 }, { 0, 1, 0 }, { 1, 0, 0 }, { 1, 1, 1 } };
+  tf.Opacities = { 0.0f, 0.05f, 0.4f, 1.0f };
+  tf.ScalarOpacityUnitDistance = 0.3;
+  // Densities over seven decades, drawn from a pool so that they recur (hits) among many
+  // that evict each other (more than the memo holds).
+  std::mt19937_64 random(17);
+  std::uniform_real_distribution<double> decade(-3.5, 4.5);
+  std::vector<double> pool(5000);
+  for (double& rho : pool)
+  {
+    rho = std::pow(10.0, decade(random));
+  }
+  std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
+  TransferFunctionMemo memo;
+  memo.Reset(tf);
+  for (int i = 0; i < 50000; ++i)
+  {
+    const double rho = pool[i % 3 == 0 ? pick(random) % 40 : pick(random)];
+    glm::dvec3 expectedColor, color;
+    double expectedOpacity = 0.0, opacity = 0.0;
+    LookupTransferFunction(tf, rho, expectedColor, expectedOpacity);
+    memo.Lookup(rho, color, opacity);
+    ASSERT_EQ(0, std::memcmp(&color, &expectedColor, sizeof color)) << rho;
+    ASSERT_EQ(0, std::memcmp(&opacity, &expectedOpacity, sizeof opacity)) << rho;
+  }
+  // Whole pixels: overlapping chords in random order, through both entry points.
+  std::uniform_real_distribution<double> t(0.0, 5.0);
+  for (int pixel = 0; pixel < 200; ++pixel)
+  {
+    std::vector<DensityEvent> events;
+    for (int chord = 0; chord < 1 + pixel % 40; ++chord)
+    {
+      const double rho = pool[pick(random) % 60];
+      const double a = t(random), b = t(random);
+      events.push_back({ std::min(a, b), rho });
+      events.push_back({ std::max(a, b), -rho });
+    }
+    std::vector<DensityEvent> copy = events;
+    const glm::dvec4 expected = CompositeEvents(events, tf);
+    const glm::dvec4 rgba = CompositeEvents(copy, memo);
+    ASSERT_EQ(0, std::memcmp(&rgba, &expected, sizeof rgba)) << "pixel " << pixel;
+  }
+}
+
+TEST(ReferenceRenderer, RaysFindEveryChordOfThinAndSmallTets)
+{
+  // Slivers (one corner almost in the opposite face), needles and sub-pixel tets: the
+  // renderer tests only the pixels of each tet's projected outline, so against a test of
+  // every ray with every tet it must find every chord that is not a rounding-level graze.
+  std::mt19937_64 random(23);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  TestMesh mesh;
+  for (int t = 0; t < 600; ++t)
+  {
+    const glm::dvec3 centre(
+      0.2 + 0.6 * unit(random), 0.2 + 0.6 * unit(random), 0.2 + 0.6 * unit(random));
+    const double size = t % 3 == 0 ? 0.004 : 0.15; // a third below a pixel
+    glm::dvec3 corners[4];
+    for (glm::dvec3& corner : corners)
+    {
+      corner =
+        centre + size * glm::dvec3(unit(random) - 0.5, unit(random) - 0.5, unit(random) - 0.5);
+    }
+    if (t % 3 == 1)
+    {
+      // Sliver: corner 3 pulled to within 1e-4 of the plane of the others.
+      const glm::dvec3 normal =
+        glm::normalize(glm::cross(corners[1] - corners[0], corners[2] - corners[0]));
+      corners[3] -= (glm::dot(corners[3] - corners[0], normal) - 1e-4 * size) * normal;
+    }
+    mesh.AddTet(corners, 0.5 + unit(random));
+  }
+  const int width = 61, height = 47;
+  for (bool parallel : { true, false })
+  {
+    const Camera camera = ViewCamera({ RenderMode::EmissionAbsorption, parallel });
+    auto settings = Settings(width, height, RenderMode::EmissionAbsorption);
+    std::vector<int> chords(static_cast<std::size_t>(width) * height, 0);
+    settings.PixelEvents = [&](int px, int py, const std::vector<DensityEvent>& events)
+    { chords[py * width + px] = static_cast<int>(events.size() / 2); };
+    const ReferenceImage image =
+      RenderReferenceExact(mesh.View(), camera, VaryingTransferFunction(), settings);
+    int total = 0;
+    for (int py = 0; py < height; ++py)
+    {
+      for (int px = 0; px < width; ++px)
+      {
+        const Ray ray = GeneratePixelRay(camera, width, height, px, py);
+        int clear = 0, any = 0;
+        double expected = 0.0;
+        for (std::size_t t = 0; t < mesh.Density.size(); ++t)
+        {
+          glm::dvec3 corners[4];
+          for (int k = 0; k < 4; ++k)
+          {
+            corners[k] = mesh.Corner(t, k);
+          }
+          double tIn = 0.0, tOut = 0.0;
+          if (IntersectRayTetrahedron(ray, corners, tIn, tOut))
+          {
+            ++any;
+            clear += tOut - tIn > 1e-9;
+            expected += mesh.Density[t] * (tOut - tIn);
+          }
+        }
+        const int found = chords[py * width + px];
+        EXPECT_GE(found, clear) << "pixel " << px << ", " << py;
+        EXPECT_LE(found, any) << "pixel " << px << ", " << py;
+        EXPECT_NEAR(image.ColumnDensity[py * width + px], expected, 1e-9 * (1.0 + expected));
+        total += found;
+      }
+    }
+    EXPECT_GT(total, 500); // the scene really is in view
+    EXPECT_EQ(image.Events, 2u * static_cast<std::uint64_t>(total)); // the benchmark's count
+  }
+}
