@@ -77,13 +77,106 @@ bool IsOpaque(double alpha)
 namespace
 {
 
+/// The order CompositeEvents composites in: by T, then by Delta.
+bool EventBefore(const DensityEvent& a, const DensityEvent& b)
+{
+  return a.T < b.T || (a.T == b.T && a.Delta < b.Delta);
+}
+
+/// Lists up to this long are only insertion-sorted; longer ones radix-sorted first.
+constexpr std::size_t InsertionSortLimit = 24;
+
+void InsertionSortEvents(DensityEvent* events, std::size_t count)
+{
+  for (std::size_t i = 1; i < count; ++i)
+  {
+    const DensityEvent event = events[i];
+    std::size_t j = i;
+    for (; j > 0 && EventBefore(event, events[j - 1]); --j)
+    {
+      events[j] = events[j - 1];
+    }
+    events[j] = event;
+  }
+}
+
+/// T rounded to float, as an unsigned key in the same order: sorting by it sorts by T up
+/// to ties among depths that round to the same float (both zeros give the same key, as
+/// they compare equal).
+std::uint32_t OrderedKey(double t)
+{
+  const float rounded = static_cast<float>(t) + 0.0f; // -0 -> +0
+  std::uint32_t bits = 0;
+  std::memcpy(&bits, &rounded, sizeof bits);
+  return (bits >> 31) ? ~bits : bits | (std::uint32_t(1) << 31);
+}
+
+/// Sorts by EventBefore: an LSD radix sort by OrderedKey (8 bits per pass, passes where
+/// every key has the same digit skipped), then an insertion sort, which only has the ties
+/// of equal keys left to put in order. A pixel has hundreds of events in dense regions,
+/// where this beats comparison sorting, whose branches on random depths mispredict.
+/// Events that compare equal are identical up to the sign of a zero T, so the composite is
+/// that of any other sort by EventBefore.
+void SortEvents(std::vector<DensityEvent>& events)
+{
+  const std::size_t count = events.size();
+  if (count > InsertionSortLimit)
+  {
+    struct Keyed
+    {
+      std::uint32_t Key;
+      DensityEvent Event;
+    };
+    thread_local std::vector<Keyed> front, back;
+    front.resize(count);
+    back.resize(count);
+    constexpr int Digits = 4;
+    std::uint32_t histogram[Digits][256] = {};
+    for (std::size_t i = 0; i < count; ++i)
+    {
+      const std::uint32_t key = OrderedKey(events[i].T);
+      front[i] = { key, events[i] };
+      for (int digit = 0; digit < Digits; ++digit)
+      {
+        ++histogram[digit][(key >> (8 * digit)) & 255];
+      }
+    }
+    Keyed* source = front.data();
+    Keyed* target = back.data();
+    for (int digit = 0; digit < Digits; ++digit)
+    {
+      std::uint32_t* buckets = histogram[digit];
+      const int shift = 8 * digit;
+      if (buckets[(source[0].Key >> shift) & 255] == count)
+      {
+        continue; // every key has this digit
+      }
+      std::uint32_t position = 0;
+      for (int bucket = 0; bucket < 256; ++bucket)
+      {
+        const std::uint32_t size = buckets[bucket];
+        buckets[bucket] = position;
+        position += size;
+      }
+      for (std::size_t i = 0; i < count; ++i)
+      {
+        target[buckets[(source[i].Key >> shift) & 255]++] = source[i];
+      }
+      std::swap(source, target);
+    }
+    for (std::size_t i = 0; i < count; ++i)
+    {
+      events[i] = source[i].Event;
+    }
+  }
+  InsertionSortEvents(events.data(), count);
+}
+
 /// Sorts and composites (file comment); lookup(rho, c, o) is the transfer function.
 template <typename Lookup>
 glm::dvec4 SortAndComposite(std::vector<DensityEvent>& events, double unitDistance, Lookup&& lookup)
 {
-  std::sort(events.begin(), events.end(),
-    [](const DensityEvent& a, const DensityEvent& b)
-    { return a.T < b.T || (a.T == b.T && a.Delta < b.Delta); });
+  SortEvents(events);
   glm::dvec3 color(0.0);
   double alpha = 0.0;
   CompensatedSum density;

@@ -1265,7 +1265,42 @@ TEST(ReferenceRenderer, RaysFindEveryChordOfThinAndSmallTets)
         total += found;
       }
     }
-    EXPECT_GT(total, 500); // the scene really is in view
+    EXPECT_GT(total, 500);                                           // the scene really is in view
     EXPECT_EQ(image.Events, 2u * static_cast<std::uint64_t>(total)); // the benchmark's count
+  }
+}
+
+TEST(ReferenceRenderer, CompositeEventsSortsByDepthThenDelta)
+{
+  // Long lists (radix sorted) and short ones (insertion sorted), with ties in T (shared
+  // faces), equal events, negative depths and both zeros: CompositeEvents leaves them in
+  // (T, Delta) order (PixelEvents sees that order) and loses or invents none.
+  const TransferFunction tf = VaryingTransferFunction();
+  std::mt19937_64 random(31);
+  std::uniform_real_distribution<double> depth(-1.0, 1e4);
+  std::uniform_int_distribution<int> coin(0, 9);
+  for (std::size_t size : { 0u, 1u, 2u, 7u, 24u, 25u, 64u, 300u, 2000u })
+  {
+    std::vector<DensityEvent> events;
+    for (std::size_t i = 0; i < size; ++i)
+    {
+      const int kind = coin(random);
+      double t = kind == 0 ? 0.0 : (kind == 1 ? -0.0 : depth(random));
+      if (kind == 2 && !events.empty())
+      {
+        t = events[random() % events.size()].T; // a tie
+      }
+      const double delta = (coin(random) < 5 ? 1.0 : -1.0) * (0.5 + coin(random));
+      events.push_back({ t, delta });
+    }
+    std::vector<DensityEvent> sorted = events;
+    CompositeEvents(sorted, tf);
+    const auto before = [](const DensityEvent& a, const DensityEvent& b)
+    { return a.T < b.T || (a.T == b.T && a.Delta < b.Delta); };
+    EXPECT_TRUE(std::is_sorted(sorted.begin(), sorted.end(), before)) << size;
+    EXPECT_TRUE(std::is_permutation(sorted.begin(), sorted.end(), events.begin(),
+      [](const DensityEvent& a, const DensityEvent& b)
+      { return a.T == b.T && a.Delta == b.Delta; }))
+      << size;
   }
 }
