@@ -1343,9 +1343,58 @@ Image ReferenceImage::ToImage() const
   return image;
 }
 
+namespace
+{
+
+/// An off-axis camera (WindowCenter): the same pixels as a region of the on-axis image
+/// UnfoldWindowCenter gives (the projection to pixels assumes an on-axis frame), with the
+/// caller's region, ray ends and pixel coordinates kept in the off-axis image.
+ReferenceImage RenderOffAxis(const TetMeshView& mesh, const Camera& camera,
+  const TransferFunction& transferFunction, const ReferenceRenderSettings& settings)
+{
+  CameraFrame::Make(camera, settings.Width, settings.Height); // validates the sizes
+  const UnfoldedCamera unfolded = UnfoldWindowCenter(camera, settings.Width, settings.Height);
+  if (!unfolded.Exact)
+  {
+    throw Error("RenderReference: camera WindowCenter (" + DescribeNumber(camera.WindowCenter.x) +
+      ", " + DescribeNumber(camera.WindowCenter.y) + ") does not put the image centre on a " +
+      "pixel edge or centre of the " + std::to_string(settings.Width) + " x " +
+      std::to_string(settings.Height) + " image");
+  }
+  const bool whole = settings.RegionWidth == 0 || settings.RegionHeight == 0;
+  if (!whole &&
+    (settings.RegionX < 0 || settings.RegionY < 0 ||
+      std::int64_t(settings.RegionX) + settings.RegionWidth > settings.Width ||
+      std::int64_t(settings.RegionY) + settings.RegionHeight > settings.Height))
+  {
+    throw Error("RenderReference: the region is not inside the " + std::to_string(settings.Width) +
+      " x " + std::to_string(settings.Height) + " image");
+  }
+  ReferenceRenderSettings onAxis = settings;
+  onAxis.Width = unfolded.Width;
+  onAxis.Height = unfolded.Height;
+  onAxis.RegionX = unfolded.RegionX + (whole ? 0 : settings.RegionX);
+  onAxis.RegionY = unfolded.RegionY + (whole ? 0 : settings.RegionY);
+  onAxis.RegionWidth = whole ? settings.Width : settings.RegionWidth;
+  onAxis.RegionHeight = whole ? settings.Height : settings.RegionHeight;
+  if (settings.PixelEvents)
+  {
+    onAxis.PixelEvents = [&settings, &unfolded](
+                           int px, int py, const std::vector<DensityEvent>& events)
+    { settings.PixelEvents(px - unfolded.RegionX, py - unfolded.RegionY, events); };
+  }
+  return RenderReferenceExact(mesh, unfolded.View, transferFunction, onAxis);
+}
+
+} // namespace
+
 ReferenceImage RenderReferenceExact(const TetMeshView& mesh, const Camera& camera,
   const TransferFunction& transferFunction, const ReferenceRenderSettings& settings)
 {
+  if (camera.WindowCenter != glm::dvec2(0.0))
+  {
+    return RenderOffAxis(mesh, camera, transferFunction, settings);
+  }
   Scene scene = PrepareScene(mesh, camera, transferFunction, settings);
   scene.PixelEvents = settings.PixelEvents ? &settings.PixelEvents : nullptr;
   WorkRunner runner(settings);

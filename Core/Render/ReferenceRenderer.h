@@ -5,7 +5,9 @@
 // tets covering it. Nothing is sampled: every quantity below is computed exactly up to
 // floating-point rounding (double precision throughout).
 //
-// Camera: vtkCamera's meaning, one ray through each pixel centre (Camera.h).
+// Camera: vtkCamera's meaning, one ray through each pixel centre (Camera.h). An off-axis
+// camera (WindowCenter) is rendered as its region of the on-axis image UnfoldWindowCenter
+// gives; a WindowCenter that does not put the image centre on a half pixel throws.
 //
 // Per ray: every tet is clipped against the ray (the four face planes, whatever the winding
 // of its corners; zero-volume tets and tets with rho <= 0 are ignored), giving events
