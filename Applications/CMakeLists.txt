@@ -21,7 +21,7 @@ set_target_properties(darksheet-benchmark-read PROPERTIES BUILD_RPATH "${DARKSHE
 # not a test; see Utilities/benchmark-mappers.sh, which runs it under xvfb-run).
 add_executable(darksheet-benchmark-mappers darksheet-benchmark-mappers.cxx)
 target_link_libraries(darksheet-benchmark-mappers PRIVATE
-  DarkSheet::Filters DarkSheet::Rendering
+  DarkSheet::Filters DarkSheet::Rendering DarkSheetCore
   VTK::RenderingCore VTK::RenderingOpenGL2 VTK::RenderingVolume VTK::RenderingVolumeOpenGL2
   VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore)
 vtk_module_autoinit(TARGETS darksheet-benchmark-mappers

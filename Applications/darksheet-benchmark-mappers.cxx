@@ -4,8 +4,10 @@
 // and runs it under xvfb-run when DISPLAY is unset).
 //
 //   darksheet-benchmark-mappers [--grids 32,64] [--size 512] [--frames 5] [--timeout 120]
-//                               [--setup-timeout 600] [--mappers ours,pt,bunyk,resample]
+//                               [--setup-timeout 600]
+//                               [--mappers ours,ours-cpu,cpu,pt,bunyk,resample]
 //                               [--ks 4,8,16,32] [--resample 128] [--interactive-rate 4]
+//                               [--cpu-threads 2]
 //
 // For each n of --grids a vtkZeldovichSource mesh (n^3 particles, z = 1, box 100000 kpc/h,
 // seed 42) is rendered at size x size with one oblique perspective camera and one volume
@@ -15,6 +17,12 @@
 //   - ("ours-interactive", only when asked for) the same mapper's interactive frames, with
 //     the render window's DesiredUpdateRate at --interactive-rate after the still warm-up
 //     frame: its defaults and automatic coarsening, timed after --frames frames to settle;
+//   - ("ours-cpu") the same mapper with Engine = CPU exact (the exact CPU renderer on
+//     vtkSMPTools' threads, composited into VTK's framebuffer); the transfer function is
+//     touched before each frame so that it does not reuse its cached image;
+//   - ("cpu") the exact CPU engine: darksheet::RenderReferenceExact on --cpu-threads threads
+//     (the renderer the mapper's CPU engine runs), timed like the mappers, with the ray/tet
+//     events of a frame per second per core, over wall time and over process CPU time;
 //   - vtkProjectedTetrahedraMapper (the factory gives vtkOpenGLProjectedTetrahedraMapper),
 //   - vtkUnstructuredGridVolumeRayCastMapper (Bunyk ray casting, homogeneous integrator),
 //   - ParaView's "Resample To Image" route: vtkResampleToImage to 128^3 (probing the cell
@@ -36,6 +44,8 @@
 // grid fits at most about 418 x 418 pixels; at 512 it reports that error in its row.
 // The column-density error of our mapper is not measured: its ColumnDensity mode draws
 // colour-mapped 8-bit values, and the engine's float image is not exposed by the mapper.
+#include "Core/Common/Error.h"
+#include "Core/Render/ReferenceRenderer.h"
 #include "SpawnSelf.h"
 #include "vtkCamera.h"
 #include "vtkCellData.h"
@@ -45,6 +55,7 @@
 #include "vtkImageData.h"
 #include "vtkNew.h"
 #include "vtkOpenGLRenderWindow.h"
+#include "vtkPhaseSpaceCoreBridge.h"
 #include "vtkPhaseSpaceReferenceRenderer.h"
 #include "vtkPhaseSpaceVolumeMapper.h"
 #include "vtkPointData.h"
@@ -52,6 +63,7 @@
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
 #include "vtkResampleToImage.h"
+#include "vtkSMPTools.h"
 #include "vtkSmartVolumeMapper.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGrid.h"
@@ -63,6 +75,7 @@
 
 #include <poll.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -88,17 +101,27 @@ double Seconds(Clock::time_point a, Clock::time_point b)
   return std::chrono::duration<double>(b - a).count();
 }
 
+/// CPU time of this process (all threads), user + system.
+double ProcessCPUSeconds()
+{
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_utime.tv_sec + 1e-6 * usage.ru_utime.tv_usec + usage.ru_stime.tv_sec +
+    1e-6 * usage.ru_stime.tv_usec;
+}
+
 struct Options
 {
   std::vector<int> Grids{ 32, 64 };
   std::vector<int> Ks{ 4, 8, 16, 32 };
-  std::vector<std::string> Mappers{ "ours", "pt", "bunyk", "resample" };
+  std::vector<std::string> Mappers{ "ours", "ours-cpu", "cpu", "pt", "bunyk", "resample" };
   int Size = 512;
   int Frames = 5;
   int Resample = 128;
   double Timeout = 120.0;
   double SetupTimeout = 600.0;
   double InteractiveRate = 4.0; ///< ours-interactive: the render window's DesiredUpdateRate
+  int CPUThreads = 2;           ///< cpu: the exact CPU engine's threads
   // child mode
   std::string Child; // mapper name
   int Grid = 0;
@@ -190,8 +213,91 @@ void Say(const std::string& line)
   std::fflush(stdout);
 }
 
+/// 8-bit RGB over black of a premultiplied float image, as the reference file stores it.
+std::vector<unsigned char> ToRGB8(const std::vector<glm::vec4>& rgba)
+{
+  std::vector<unsigned char> rgb(3 * rgba.size());
+  for (std::size_t p = 0; p < rgba.size(); ++p)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      rgb[3 * p + c] = static_cast<unsigned char>(
+        std::lround(255.0 * std::min(1.0, std::max(0.0, static_cast<double>(rgba[p][c])))));
+    }
+  }
+  return rgb;
+}
+
+/// Child "cpu": the exact CPU engine (darksheet::RenderReferenceExact, the renderer the
+/// mapper's CPU engine runs) on the same mesh, camera and TF, --cpu-threads threads.
+/// Besides the frames it prints "EVENTS events cpu_seconds" of the last frame.
+int RunCPUChild(const Options& o)
+{
+  try
+  {
+    vtkSmartPointer<vtkUnstructuredGrid> mesh = MakeMesh(o.Grid);
+    const auto setupStart = Clock::now();
+    vtkNew<vtkVolumeProperty> property;
+    SetupProperty(property, mesh, o.Grid);
+    vtkNew<vtkCamera> vtkCam;
+    SetObliqueCamera(vtkCam, Field(mesh, "BoxSize"));
+    std::vector<float> pointCopy;
+    const darksheet::TetMeshView view =
+      vtkPhaseSpaceCoreBridge::ViewTetMesh(mesh, "Density", pointCopy);
+    const darksheet::TransferFunction tf =
+      vtkPhaseSpaceCoreBridge::ConvertTransferFunction(property, darksheet::ScalarScale::Log10);
+    const darksheet::Camera camera = vtkPhaseSpaceCoreBridge::ConvertCamera(vtkCam, 1.0);
+    darksheet::ReferenceRenderSettings settings;
+    settings.Width = o.Size;
+    settings.Height = o.Size;
+    settings.NumberOfThreads = o.CPUThreads;
+    Say("READY " + std::to_string(Seconds(setupStart, Clock::now())));
+    darksheet::ReferenceImage image;
+    double cpuSeconds = 0.0;
+    auto frame = [&]()
+    {
+      const double cpu0 = ProcessCPUSeconds();
+      const auto t0 = Clock::now();
+      image = darksheet::RenderReferenceExact(view, camera, tf, settings);
+      const double seconds = Seconds(t0, Clock::now());
+      cpuSeconds = ProcessCPUSeconds() - cpu0;
+      return seconds;
+    };
+    Say("FIRST " + std::to_string(frame()));
+    for (int f = 0; f < o.Frames; ++f)
+    {
+      Say("FRAME " + std::to_string(frame()));
+    }
+    Say("EVENTS " + std::to_string(image.Events) + " " + std::to_string(cpuSeconds));
+
+    std::vector<unsigned char> reference(static_cast<std::size_t>(3) * o.Size * o.Size);
+    std::ifstream in(o.Reference, std::ios::binary);
+    in.read(
+      reinterpret_cast<char*>(reference.data()), static_cast<std::streamsize>(reference.size()));
+    const std::vector<unsigned char> rgb = ToRGB8(image.ToImage().RGBA);
+    if (!in || rgb.size() != reference.size())
+    {
+      Say("ERROR cannot compare with the reference image");
+      return 1;
+    }
+    Say("RESULT " +
+      std::to_string(
+        PSNR(rgb.data(), reference.data(), static_cast<std::size_t>(o.Size) * o.Size)));
+  }
+  catch (const darksheet::Error& e)
+  {
+    Say(std::string("ERROR ") + e.what());
+    return 1;
+  }
+  return 0;
+}
+
 int RunChild(const Options& o)
 {
+  if (o.Child == "cpu")
+  {
+    return RunCPUChild(o);
+  }
   const int n = o.Grid;
   vtkSmartPointer<vtkUnstructuredGrid> mesh = MakeMesh(n);
   const double box = Field(mesh, "BoxSize");
@@ -211,7 +317,8 @@ int RunChild(const Options& o)
   // The VTK mappers see log10(Density) as their raw scalar.
   auto logMesh = vtkSmartPointer<vtkUnstructuredGrid>::New();
   const bool interactive = o.Child == "ours-interactive";
-  if (o.Child != "ours" && !interactive)
+  const bool cpuEngine = o.Child == "ours-cpu";
+  if (o.Child != "ours" && !interactive && !cpuEngine)
   {
     logMesh->ShallowCopy(mesh);
     vtkDataArray* density = mesh->GetCellData()->GetArray("Density");
@@ -236,12 +343,20 @@ int RunChild(const Options& o)
   vtkSmartPointer<vtkPhaseSpaceVolumeMapper> ours;
   vtkSmartPointer<vtkAbstractVolumeMapper> mapper;
   vtkSmartPointer<vtkImageData> resampled;
-  if (o.Child == "ours" || interactive)
+  if (o.Child == "ours" || interactive || cpuEngine)
   {
     ours = vtkSmartPointer<vtkPhaseSpaceVolumeMapper>::New();
     ours->SetInputData(mesh);
     ours->SetK(o.K);
     ours->SetGridSlices(64);
+    if (cpuEngine)
+    {
+      ours->SetEngineToCPUExact();
+    }
+    else
+    {
+      ours->SetEngineToGPU(); // Automatic would take the CPU engine on llvmpipe
+    }
     mapper = ours;
   }
   else if (o.Child == "pt")
@@ -297,6 +412,12 @@ int RunChild(const Options& o)
 
   auto frame = [&]()
   {
+    if (cpuEngine)
+    {
+      // The CPU engine reuses its image when nothing changed; a touched transfer function
+      // makes every timed frame a full render, as VTK's own mappers do.
+      property->Modified();
+    }
     const auto t0 = Clock::now();
     window->Render();
     window->WaitForCompletion();
@@ -325,6 +446,12 @@ int RunChild(const Options& o)
   for (int f = 0; f < o.Frames; ++f)
   {
     Say("FRAME " + std::to_string(frame()));
+  }
+  if (cpuEngine)
+  {
+    Say(std::string("NOTE engine in use: ") + ours->GetEngineInUse() + ", vtkSMPTools " +
+      vtkSMPTools::GetBackend() + " backend, " +
+      std::to_string(vtkSMPTools::GetEstimatedNumberOfThreads()) + " threads");
   }
   if (interactive)
   {
@@ -381,6 +508,9 @@ struct Row
   double Setup = std::nan(""), First = std::nan(""), Median = std::nan(""), PSNR = std::nan("");
   int Frames = 0;
   std::string GL;
+  double Events = std::nan("");     ///< cpu: events of one frame
+  double CPUSeconds = std::nan(""); ///< cpu: process CPU time of that frame
+  int Threads = 0;                  ///< cpu: threads it ran on
 };
 
 Row RunInChild(const std::vector<std::string>& arguments, const Options& o)
@@ -454,6 +584,11 @@ Row RunInChild(const std::vector<std::string>& arguments, const Options& o)
       {
         row.PSNR = std::atof(rest.c_str());
         done = true;
+      }
+      else if (word == "EVENTS")
+      {
+        std::istringstream values(rest);
+        values >> row.Events >> row.CPUSeconds;
       }
       else if (word == "ERROR" || word == "NOTE")
       {
@@ -592,7 +727,12 @@ int RunParent(const Options& o, const std::string& self)
         std::string name;
         if (m == "ours")
         {
-          name = "DarkSheet vtkPhaseSpaceVolumeMapper, K = " + std::to_string(k) + ", 64 slices";
+          name = "DarkSheet vtkPhaseSpaceVolumeMapper, Engine = GPU, K = " + std::to_string(k) +
+            ", 64 slices";
+        }
+        else if (m == "ours-cpu")
+        {
+          name = "DarkSheet vtkPhaseSpaceVolumeMapper, Engine = CPU exact";
         }
         else if (m == "ours-interactive")
         {
@@ -600,6 +740,13 @@ int RunParent(const Options& o, const std::string& self)
           args.push_back(std::to_string(o.InteractiveRate));
           name = "DarkSheet vtkPhaseSpaceVolumeMapper, interactive frames (defaults, " +
             Fixed(1.0 / o.InteractiveRate, 2) + " s asked)";
+        }
+        else if (m == "cpu")
+        {
+          args.push_back("--cpu-threads");
+          args.push_back(std::to_string(o.CPUThreads));
+          name = "DarkSheet exact CPU engine (RenderReferenceExact, " +
+            std::to_string(o.CPUThreads) + " threads)";
         }
         else if (m == "pt")
         {
@@ -618,6 +765,16 @@ int RunParent(const Options& o, const std::string& self)
         Row row = RunInChild(args, o);
         row.Mesh = meshName;
         row.Mapper = name;
+        if (m == "cpu" && !std::isnan(row.Events) && !std::isnan(row.Median))
+        {
+          // Events per second per core: over the median wall time on its threads (what a
+          // user waits for, on a loaded machine pessimistic) and over the CPU time the
+          // process really got (independent of other load).
+          row.Note += (row.Note.empty() ? "" : "; ") + Fixed(row.Events / 1e6, 1) + " M events; " +
+            Fixed(row.Events / (row.Median * o.CPUThreads) / 1e6, 2) +
+            " M events/s per core (wall), " + Fixed(row.Events / row.CPUSeconds / 1e6, 2) +
+            " M/s per CPU-second";
+        }
         if (!row.GL.empty())
         {
           gl = row.GL;
@@ -707,11 +864,17 @@ int main(int argc, char* argv[])
       o.Reference = next();
     else if (a == "--interactive-rate")
       o.InteractiveRate = std::atof(next().c_str());
+    else if (a == "--cpu-threads")
+      o.CPUThreads = std::max(1, std::atoi(next().c_str()));
     else
     {
       std::printf("usage: %s [--grids 32,64] [--size 512] [--frames 5] [--timeout 120]\n"
-                  "  [--setup-timeout 600] [--mappers ours,pt,bunyk,resample] [--ks 4,8,16,32]\n"
-                  "  [--resample 128] [--interactive-rate 4]\n"
+                  "  [--setup-timeout 600] [--mappers ours,ours-cpu,cpu,pt,bunyk,resample]\n"
+                  "  [--ks 4,8,16,32]"
+                  " [--resample 128] [--interactive-rate 4] [--cpu-threads 2]\n"
+                  "  (mapper ours-cpu: the mapper with Engine = CPU exact)\n"
+                  "  (mapper cpu: the exact CPU engine, RenderReferenceExact on --cpu-threads\n"
+                  "   threads, with its events per second per core)\n"
                   "  (mapper ours-interactive: the mapper's interactive frames at the render\n"
                   "   window's DesiredUpdateRate --interactive-rate, timed after they settle)\n",
         argv[0]);
