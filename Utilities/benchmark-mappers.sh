@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Benchmark (not a test): DarkSheet's GPU mapper (K = 4, 8, 16, 32) against VTK's
-# vtkProjectedTetrahedraMapper, vtkUnstructuredGridVolumeRayCastMapper (Bunyk) and the
+# Benchmark (not a test): DarkSheet's GPU mapper (K = 4, 8, 16, 32), the same mapper with
+# its exact CPU engine and that engine alone (with its events per second per core) against
+# VTK's vtkProjectedTetrahedraMapper, vtkUnstructuredGridVolumeRayCastMapper (Bunyk) and the
 # resample-to-image + vtkSmartVolumeMapper route on Zel'dovich meshes of 32^3 and 64^3
 # particles: median still-frame time and PSNR against the exact CPU reference; prints one
 # markdown table (issue 3). Arguments go to darksheet-benchmark-mappers (--size 512
