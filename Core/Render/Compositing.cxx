@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 
 namespace darksheet
 {
@@ -11,6 +14,10 @@ namespace
 
 /// Compositing stops once the accumulated opacity exceeds this (see the header).
 constexpr double OpaqueThreshold = 1.0 - 1e-6;
+
+/// TransferFunctionMemo: 2^MemoBits direct-mapped slots (48 KiB, within a core's L2).
+constexpr int MemoBits = 10;
+constexpr std::size_t MemoSize = std::size_t(1) << MemoBits;
 
 /// Running sum with Neumaier compensation: densities across caustics span many decades,
 /// and a plain sum would lose a small stream after a huge one entered and left.
@@ -35,6 +42,18 @@ struct CompensatedSum
   double Value() const { return this->Sum + this->Compensation; }
 };
 
+/// CompositeInterval once the transfer function was looked up: (c, o) at the density.
+void CompositeLookedUp(double length, const glm::dvec3& c, double o, double unitDistance,
+  glm::dvec3& color, double& alpha)
+{
+  const double segmentAlpha = o >= 1.0 ? 1.0
+    : o <= 0.0                         ? 0.0
+                                       : 1.0 - std::pow(1.0 - o, length / unitDistance);
+  const double weight = (1.0 - alpha) * segmentAlpha;
+  color += weight * c;
+  alpha += weight;
+}
+
 } // namespace
 
 void CompositeInterval(
@@ -47,12 +66,7 @@ void CompositeInterval(
   glm::dvec3 c;
   double o = 0.0;
   LookupTransferFunction(tf, rho, c, o);
-  const double segmentAlpha = o >= 1.0 ? 1.0
-    : o <= 0.0                         ? 0.0
-               : 1.0 - std::pow(1.0 - o, length / tf.ScalarOpacityUnitDistance);
-  const double weight = (1.0 - alpha) * segmentAlpha;
-  color += weight * c;
-  alpha += weight;
+  CompositeLookedUp(length, c, o, tf.ScalarOpacityUnitDistance, color, alpha);
 }
 
 bool IsOpaque(double alpha)
@@ -60,11 +74,109 @@ bool IsOpaque(double alpha)
   return alpha > OpaqueThreshold;
 }
 
-glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, const TransferFunction& tf)
+namespace
 {
-  std::sort(events.begin(), events.end(),
-    [](const DensityEvent& a, const DensityEvent& b)
-    { return a.T < b.T || (a.T == b.T && a.Delta < b.Delta); });
+
+/// The order CompositeEvents composites in: by T, then by Delta.
+bool EventBefore(const DensityEvent& a, const DensityEvent& b)
+{
+  return a.T < b.T || (a.T == b.T && a.Delta < b.Delta);
+}
+
+/// Lists up to this long are only insertion-sorted; longer ones radix-sorted first.
+constexpr std::size_t InsertionSortLimit = 24;
+
+void InsertionSortEvents(DensityEvent* events, std::size_t count)
+{
+  for (std::size_t i = 1; i < count; ++i)
+  {
+    const DensityEvent event = events[i];
+    std::size_t j = i;
+    for (; j > 0 && EventBefore(event, events[j - 1]); --j)
+    {
+      events[j] = events[j - 1];
+    }
+    events[j] = event;
+  }
+}
+
+/// T rounded to float, as an unsigned key in the same order: sorting by it sorts by T up
+/// to ties among depths that round to the same float (both zeros give the same key, as
+/// they compare equal).
+std::uint32_t OrderedKey(double t)
+{
+  const float rounded = static_cast<float>(t) + 0.0f; // -0 -> +0
+  std::uint32_t bits = 0;
+  std::memcpy(&bits, &rounded, sizeof bits);
+  return (bits >> 31) ? ~bits : bits | (std::uint32_t(1) << 31);
+}
+
+/// Sorts by EventBefore: an LSD radix sort by OrderedKey (8 bits per pass, passes where
+/// every key has the same digit skipped), then an insertion sort, which only has the ties
+/// of equal keys left to put in order. A pixel has hundreds of events in dense regions,
+/// where this beats comparison sorting, whose branches on random depths mispredict.
+/// Events that compare equal are identical up to the sign of a zero T, so the composite is
+/// that of any other sort by EventBefore.
+void SortEvents(std::vector<DensityEvent>& events)
+{
+  const std::size_t count = events.size();
+  if (count > InsertionSortLimit)
+  {
+    struct Keyed
+    {
+      std::uint32_t Key;
+      DensityEvent Event;
+    };
+    thread_local std::vector<Keyed> front, back;
+    front.resize(count);
+    back.resize(count);
+    constexpr int Digits = 4;
+    std::uint32_t histogram[Digits][256] = {};
+    for (std::size_t i = 0; i < count; ++i)
+    {
+      const std::uint32_t key = OrderedKey(events[i].T);
+      front[i] = { key, events[i] };
+      for (int digit = 0; digit < Digits; ++digit)
+      {
+        ++histogram[digit][(key >> (8 * digit)) & 255];
+      }
+    }
+    Keyed* source = front.data();
+    Keyed* target = back.data();
+    for (int digit = 0; digit < Digits; ++digit)
+    {
+      std::uint32_t* buckets = histogram[digit];
+      const int shift = 8 * digit;
+      if (buckets[(source[0].Key >> shift) & 255] == count)
+      {
+        continue; // every key has this digit
+      }
+      std::uint32_t position = 0;
+      for (int bucket = 0; bucket < 256; ++bucket)
+      {
+        const std::uint32_t size = buckets[bucket];
+        buckets[bucket] = position;
+        position += size;
+      }
+      for (std::size_t i = 0; i < count; ++i)
+      {
+        target[buckets[(source[i].Key >> shift) & 255]++] = source[i];
+      }
+      std::swap(source, target);
+    }
+    for (std::size_t i = 0; i < count; ++i)
+    {
+      events[i] = source[i].Event;
+    }
+  }
+  InsertionSortEvents(events.data(), count);
+}
+
+/// Sorts and composites (file comment); lookup(rho, c, o) is the transfer function.
+template <typename Lookup>
+glm::dvec4 SortAndComposite(std::vector<DensityEvent>& events, double unitDistance, Lookup&& lookup)
+{
+  SortEvents(events);
   glm::dvec3 color(0.0);
   double alpha = 0.0;
   CompensatedSum density;
@@ -77,7 +189,10 @@ glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, const TransferFunc
       const double rho = std::max(density.Value(), 0.0); // clamp rounding residue
       if (length > 0.0 && rho > 0.0)
       {
-        CompositeInterval(length, rho, tf, color, alpha);
+        glm::dvec3 c;
+        double o = 0.0;
+        lookup(rho, c, o);
+        CompositeLookedUp(length, c, o, unitDistance, color, alpha);
         if (alpha > OpaqueThreshold)
         {
           break;
@@ -96,6 +211,41 @@ glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, const TransferFunc
     }
   }
   return { color, alpha };
+}
+
+} // namespace
+
+glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, const TransferFunction& tf)
+{
+  return SortAndComposite(events, tf.ScalarOpacityUnitDistance,
+    [&](double rho, glm::dvec3& c, double& o) { LookupTransferFunction(tf, rho, c, o); });
+}
+
+glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, TransferFunctionMemo& memo)
+{
+  return SortAndComposite(events, memo.UnitDistance(),
+    [&](double rho, glm::dvec3& c, double& o) { memo.Lookup(rho, c, o); });
+}
+
+void TransferFunctionMemo::Reset(const TransferFunction& transferFunction)
+{
+  this->Transfer = &transferFunction;
+  const Entry empty{ std::numeric_limits<double>::quiet_NaN(), 0.0, glm::dvec3(0.0) };
+  this->Entries.assign(MemoSize, empty); // NaN never equals a density: every slot misses
+}
+
+void TransferFunctionMemo::Lookup(double density, glm::dvec3& color, double& opacity)
+{
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &density, sizeof bits);
+  Entry& entry = this->Entries[(bits * 0x9E3779B97F4A7C15ull) >> (64 - MemoBits)];
+  if (!(entry.Density == density))
+  {
+    entry.Density = density;
+    LookupTransferFunction(*this->Transfer, density, entry.Color, entry.Opacity);
+  }
+  color = entry.Color;
+  opacity = entry.Opacity;
 }
 
 } // namespace darksheet

@@ -5,7 +5,9 @@
 // tets covering it. Nothing is sampled: every quantity below is computed exactly up to
 // floating-point rounding (double precision throughout).
 //
-// Camera: vtkCamera's meaning, one ray through each pixel centre (Camera.h).
+// Camera: vtkCamera's meaning, one ray through each pixel centre (Camera.h). An off-axis
+// camera (WindowCenter) is rendered as its region of the on-axis image UnfoldWindowCenter
+// gives; a WindowCenter that does not put the image centre on a half pixel throws.
 //
 // Per ray: every tet is clipped against the ray (the four face planes, whatever the winding
 // of its corners; zero-volume tets and tets with rho <= 0 are ignored), giving events
@@ -46,6 +48,7 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -107,6 +110,10 @@ struct ReferenceImage
   int Height = 0;
   std::vector<glm::dvec4> RGBA;      ///< premultiplied; zero in ColumnDensity mode
   std::vector<double> ColumnDensity; ///< mass / length^2
+  /// The work done, for benchmarks: ray modes count the ray/tet chord ends found (two
+  /// events per chord, before RayEnd cuts them), parallel ColumnDensity the tet-tile pairs
+  /// clipped.
+  std::uint64_t Events = 0;
   Image ToImage() const;
 };
 
