@@ -33,6 +33,9 @@ set(shader_files
   shaders/depthrange.frag
   shaders/kbuffer.frag
   shaders/column.frag
+  shaders/columnmass.comp
+  shaders/columnfixed.glsl
+  shaders/columnfixed.frag
   shaders/fullscreen.vert
   shaders/resolve.frag
   shaders/magnify.frag

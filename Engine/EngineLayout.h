@@ -35,6 +35,16 @@ constexpr unsigned BindingPositionParts = 10;
 constexpr int MaxPositionParts = 4;
 /// Indexed bindings the engine may change, so the state guard saves 0..SavedBindings-1.
 constexpr int SavedBindings = BindingPositionParts + MaxPositionParts - 1;
+/// The parallel column pass (columnmass.comp) reuses two ray-pass bindings: its fixed-point
+/// sums (2 uints per pixel) and its mass bound.
+constexpr unsigned BindingColumnSums = BindingEvents;
+constexpr unsigned BindingColumnBound = BindingCounts;
+/// Tets per work group of the parallel column pass, and the most tets one dispatch takes.
+constexpr std::size_t ColumnGroup = 64;
+constexpr std::size_t ColumnDispatchTets = std::size_t(1) << 20;
+/// Bytes of its mass bound (the largest tet mass, the fixed-point exponent; held whatever
+/// the image, so counted in the engine's fixed bytes).
+constexpr std::size_t ColumnBoundBytes = 16;
 /// Image unit of the k-buffer's spin-lock image.
 constexpr unsigned ImageUnitLock = 0;
 
@@ -66,9 +76,11 @@ constexpr std::size_t RangeBytesPerPixel = 8;
 constexpr std::size_t CountBytesPerPixel = 8;
 constexpr std::size_t EventBytes = 8;
 constexpr std::size_t LockBytesPerPixel = 4;
-/// Offscreen image targets per pixel: RGBA32F colour and R32F column; the column target.
+/// Offscreen image targets per pixel: RGBA32F colour and R32F column; the column target
+/// and the parallel column pass's 64-bit fixed-point sums.
 constexpr std::size_t OffscreenBytesPerPixel = 16 + 4;
-constexpr std::size_t ColumnBytesPerPixel = 4;
+constexpr std::size_t ColumnSumBytesPerPixel = 8;
+constexpr std::size_t ColumnBytesPerPixel = 4 + ColumnSumBytesPerPixel;
 
 /// Floats per pixel in the grid buffer: the slices, then the depth bins / slab ends.
 constexpr std::size_t GridFloatsPerPixel(int slices)

@@ -25,7 +25,7 @@ std::size_t LargestPixelBuffer(RenderMode mode, int k, int gridSlices)
 {
   if (mode != RenderMode::EmissionAbsorption)
   {
-    return 0;
+    return layout::ColumnSumBytesPerPixel; // the parallel column pass's sums
   }
   return std::max(layout::EventBytes * static_cast<std::size_t>(std::max(k, 0)),
     4 * layout::GridFloatsPerPixel(gridSlices));

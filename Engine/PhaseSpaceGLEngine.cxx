@@ -128,11 +128,11 @@ bool PhaseSpaceGLEngine::Internals::Validate(
   return false;
 }
 
-/// Bytes held whatever the image size: geometry, transfer function and (when the GL has it)
-/// one batch of the set-up pre-pass.
+/// Bytes held whatever the image size: geometry, transfer function, the column pass's mass
+/// bound and (when the GL has it) one batch of the set-up pre-pass.
 std::size_t PhaseSpaceGLEngine::Internals::FixedBytes() const
 {
-  return this->Geometry.Bytes() + this->Resolve.Bytes() +
+  return this->Geometry.Bytes() + this->Resolve.Bytes() + layout::ColumnBoundBytes +
     (this->Context.Caps.SetUpPrePass ? this->Rasterizer.SetUpBytes() : 0);
 }
 

@@ -9,6 +9,7 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace darksheet
 {
@@ -198,7 +199,18 @@ const ShaderProgram& TetRasterizer::Program(layout::TetPass pass, const TileDraw
     case layout::TetPass::ColumnParallel:
       break;
   }
-  return shaders.Get(ProgramKind::TetColumnParallel, mesh);
+  throw std::logic_error("PhaseSpaceGLEngine: the parallel column pass is a compute pass "
+                         "(ColumnPass), not a raster pass");
+}
+
+void TetRasterizer::BindTetList(const ShaderProgram& program, const TileDraw& draw) const
+{
+  if (draw.Lod)
+  {
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingLodDraws, this->LodDraws.Name());
+  }
+  glUniform1i(program.Uniform("uLodBlocks"), draw.Lod ? 1 : 0);
+  glUniform1i(program.Uniform("uLodDraws"), draw.Lod ? this->LodDrawCount : 0);
 }
 
 void TetRasterizer::Draw(layout::TetPass pass, const TileDraw& draw, const CameraFrame& frame,

@@ -36,19 +36,24 @@ public:
   /// The tile's tets and how they are built; counts them into `tetsPerLevel`. `lod`: draw
   /// `lodItems` (the frame's levels, SelectLod) culled to the tile. `prePass`:
   /// the settings ask for the pre-pass (and rectangle coverage); `columnParallel`: the
-  /// parallel column pass, which only the geometry shader draws. False with `error` when
+  /// parallel column pass, a compute pass indexing the tets as the geometry shader's
+  /// points do (ColumnPass, BindTetList). False with `error` when
   /// the tets exceed the shaders' index range or the pre-pass's buffers cannot be made.
   bool Plan(bool lod, const std::vector<LodDrawItem>& lodItems, const CameraFrame& frame,
     const Tile& tile, bool prePass, bool columnParallel, std::vector<std::size_t>& tetsPerLevel,
     TileDraw& draw, std::string& error);
-  /// The program that draws `pass` for this tile (the parallel column pass always through
-  /// the geometry shader).
+  /// The program that draws `pass` for this tile (a ray pass: the parallel column pass is
+  /// ColumnPass's compute shader, and asking for it throws std::logic_error).
   const ShaderProgram& Program(layout::TetPass pass, const TileDraw& draw) const;
   /// The tile's tets through Program(pass, draw) (current, its frame uniforms set).
   /// reuseRecords: the previous Draw of this tile set up all of them (one batch), so the
   /// records still hold.
   void Draw(layout::TetPass pass, const TileDraw& draw, const CameraFrame& frame, const Tile& tile,
     bool reuseRecords) const;
+  /// For a compute pass that indexes the tile's tets itself (0 .. draw.Tets - 1, as the
+  /// geometry shader's points): binds the LOD draw list and sets uLodBlocks / uLodDraws
+  /// (both 0 without LOD) on `program` (current).
+  void BindTetList(const ShaderProgram& program, const TileDraw& draw) const;
   /// Bytes of one set-up batch (held whatever the image where the GL has the pre-pass).
   std::size_t SetUpBytes() const;
   void ReleaseSetUp();

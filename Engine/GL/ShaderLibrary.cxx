@@ -26,7 +26,8 @@ std::string ExpandIncludes(std::string source)
     const char* Text;
     int SourceString;
   } includes[] = { { "slicemap.glsl", shaders::slicemap_glsl, 3 },
-    { "tetsetup.glsl", shaders::tetsetup_glsl, 4 } };
+    { "tetsetup.glsl", shaders::tetsetup_glsl, 4 },
+    { "columnfixed.glsl", shaders::columnfixed_glsl, 5 } };
   for (const auto& include : includes)
   {
     const std::string directive = std::string("#pragma darksheet include ") + include.Name;
@@ -76,7 +77,7 @@ GLuint CompileShader(
   {
     error = "PhaseSpaceGLEngine: compiling " + name +
       " failed (file numbers in #line: 1 "
-      "common.glsl, 2 the stage's file, 3 slicemap.glsl, 4 tetsetup.glsl):\n" +
+      "common.glsl, 2 the stage's file, 3 slicemap.glsl, 4 tetsetup.glsl, 5 columnfixed.glsl):\n" +
       ShaderInfoLog(shader);
     glDeleteShader(shader);
     return 0;
@@ -167,8 +168,11 @@ Recipe RecipeFor(ProgramKind kind)
       return tet(kbuffer_frag, layout::TetPass::KBuffer, "k-buffer");
     case ProgramKind::TetColumnRay:
       return tet(column_frag, layout::TetPass::ColumnRay, "column (ray)");
-    case ProgramKind::TetColumnParallel:
-      return tet(column_frag, layout::TetPass::ColumnParallel, "column (parallel)");
+    case ProgramKind::ColumnMass:
+      return Recipe{ { { GL_COMPUTE_SHADER, columnmass_comp } },
+        static_cast<int>(layout::TetPass::ColumnParallel), false, "column (parallel) pass", true };
+    case ProgramKind::ColumnFixed:
+      return screen(columnfixed_frag, false, "column fixed-point pass");
     case ProgramKind::QuadDepthRange:
       return quad(depthrange_frag, layout::TetPass::DepthRange, "depth-range");
     case ProgramKind::QuadKBuffer:
@@ -222,9 +226,10 @@ const std::string& AllShaderText()
   {
     using namespace shaders;
     std::string all;
-    for (const char* file : { common_glsl, tet_vert, tet_geom, depthrange_frag, kbuffer_frag,
-           column_frag, fullscreen_vert, resolve_frag, magnify_frag, slabends_frag, slicemap_glsl,
-           tetsetup_glsl, tetsetup_comp, tetquad_vert })
+    for (const char* file :
+      { common_glsl, tet_vert, tet_geom, depthrange_frag, kbuffer_frag, column_frag,
+        fullscreen_vert, resolve_frag, magnify_frag, slabends_frag, slicemap_glsl, tetsetup_glsl,
+        tetsetup_comp, tetquad_vert, columnmass_comp, columnfixed_glsl, columnfixed_frag })
     {
       all += file;
       all += '\n';

@@ -22,7 +22,8 @@ enum class ProgramKind : int
   TetDepthRange,     ///< geometry shader -> depthrange.frag
   TetKBuffer,        ///< geometry shader -> kbuffer.frag
   TetColumnRay,      ///< geometry shader -> column.frag, perspective
-  TetColumnParallel, ///< geometry shader -> column.frag, parallel (clipped columns)
+  ColumnMass,        ///< columnmass.comp, the parallel column pass (exact pixel masses)
+  ColumnFixed,       ///< columnfixed.frag, its fixed-point sums as the column image
   QuadDepthRange,    ///< set-up records (tetquad.vert) -> depthrange.frag
   QuadKBuffer,       ///< set-up records -> kbuffer.frag
   QuadColumnRay,     ///< set-up records -> column.frag

@@ -71,10 +71,11 @@ TEST(FramePlan, PixelBytesCountEveryBuffer)
   // Fewer slices than depth bins: the bins still take their 64 floats.
   EXPECT_EQ(layout::GridFloatsPerPixel(16), 5u * 16 + 64);
   EXPECT_EQ(layout::GridFloatsPerPixel(192), 5u * 192 + 192);
-  EXPECT_EQ(PixelBytes(RenderMode::ColumnDensity, 16, 64, true, true), 4u);
+  // Column density: the R32F target and the parallel pass's 64-bit fixed-point sums.
+  EXPECT_EQ(PixelBytes(RenderMode::ColumnDensity, 16, 64, true, true), 4u + 8u);
   EXPECT_EQ(LargestPixelBuffer(RenderMode::EmissionAbsorption, 16, 64), grid);
   EXPECT_EQ(LargestPixelBuffer(RenderMode::EmissionAbsorption, 1024, 4), 8u * 1024);
-  EXPECT_EQ(LargestPixelBuffer(RenderMode::ColumnDensity, 16, 64), 0u);
+  EXPECT_EQ(LargestPixelBuffer(RenderMode::ColumnDensity, 16, 64), 8u);
 }
 
 TEST(FramePlan, WholeImageWhenItFits)
