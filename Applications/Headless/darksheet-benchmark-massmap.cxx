@@ -8,9 +8,10 @@
 //
 // Each case (every --snapshot, then a seeded Zel'dovich mesh per --grids entry) is viewed
 // down -z with a parallel camera fitted to the mesh's bounds (as the Phase Space Column
-// Density filter fits it) at N x N pixels. The GPU mass map runs --frames times (the first
-// includes compiling nothing: the engine is initialised before; its best and first time
-// are printed), then the CPU reference once with T threads (0: all cores). Printed per
+// Density filter fits it) at N x N pixels. The GPU mass map runs --frames times (the
+// engine is initialised before, so no frame compiles shaders; its first and best times are
+// printed), then the CPU reference --frames times with T threads (0: all cores; its best
+// time). The machine's load moves both: compare the ratio of one run. Printed per
 // case: both times and their ratio, the mass in the image against the mesh's mass (GPU and
 // CPU), and the largest per-pixel difference GPU - CPU relative to the CPU image's peak and
 // to the pixel's own value (pixels above 1e-3 of the peak). Exit status 1 when a run fails.
@@ -201,18 +202,22 @@ bool RunCase(const Options& options, const std::string& name, darksheet::Particl
   reference.Mode = darksheet::RenderMode::ColumnDensity;
   reference.NumberOfThreads = options.Threads;
   darksheet::ReferenceImage cpu;
-  const auto start = std::chrono::steady_clock::now();
-  try
+  double cpuSeconds = 1e300;
+  for (int frame = 0; frame < options.Frames; ++frame)
   {
-    cpu = darksheet::RenderReferenceExact(
-      mesh.View(), camera, darksheet::TransferFunction(), reference);
+    const auto start = std::chrono::steady_clock::now();
+    try
+    {
+      cpu = darksheet::RenderReferenceExact(
+        mesh.View(), camera, darksheet::TransferFunction(), reference);
+    }
+    catch (const darksheet::Error& e)
+    {
+      std::cerr << "darksheet-benchmark-massmap: reference failed: " << e.what() << "\n";
+      return false;
+    }
+    cpuSeconds = std::min(cpuSeconds, Seconds(start));
   }
-  catch (const darksheet::Error& e)
-  {
-    std::cerr << "darksheet-benchmark-massmap: reference failed: " << e.what() << "\n";
-    return false;
-  }
-  const double cpuSeconds = Seconds(start);
 
   const double pixel = 2.0 * camera.ParallelScale / options.Size;
   const double meshMass = tetMass * static_cast<double>(mesh.Density.size());

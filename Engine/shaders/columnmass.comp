@@ -265,10 +265,24 @@ void NextRow(inout FaceRow s, double Y1)
   s.highKeep = KeepBelow(s.face.b.y, s.face.c.y, s.face.inverseBC.y, Y1);
 }
 
-// The face's x extent along both lines of the row.
-void WidenRow(FaceRow s, inout dvec2 extent)
+// Widens `extent` by the face's x extent over the row [Y0, Y1]: its cuts at both lines
+// and its corners between them (a face with no area holds nothing).
+void WidenRow(FaceRow s, double Y0, double Y1, inout dvec2 extent)
 {
+  if (s.face.area2 == 0.0lf)
+  {
+    return;
+  }
   extent = dvec2(min(extent.x, min(s.low.lo, s.high.lo)), max(extent.y, max(s.low.hi, s.high.hi)));
+#define DS_CORNER(p)                                                                         \
+  if (p.y >= Y0 && p.y <= Y1)                                                              \
+  {                                                                                        \
+    extent = dvec2(min(extent.x, p.x), max(extent.y, p.x));                                \
+  }
+  DS_CORNER(s.face.a)
+  DS_CORNER(s.face.b)
+  DS_CORNER(s.face.c)
+#undef DS_CORNER
 }
 
 // Adds 6 x the face's quadrant integrals at (X, Y0) and (X, Y1).
@@ -294,21 +308,62 @@ void OutwardFace(dvec3 corner[4], int f, out dvec3 a, out dvec3 b, out dvec3 c)
   }
 }
 
-// Straddling tets have eight faces (each clipped to two triangles), the others four. The
-// faces are named variables, never an indexed array: dynamically indexed local arrays
-// are what made the per-fragment clipper slow.
 #define DS_EACH_FACE(CALL)                                                                   \
   CALL(s0);                                                                                \
   CALL(s1);                                                                                \
   CALL(s2);                                                                                \
-  CALL(s3);                                                                                \
-  if (straddles)                                                                           \
-  {                                                                                        \
-    CALL(s4);                                                                              \
-    CALL(s5);                                                                              \
-    CALL(s6);                                                                              \
-    CALL(s7);                                                                              \
+  CALL(s3)
+
+// Adds the column masses of four faces (the tet's, or the second triangles of a straddling
+// tet's clipped faces) over the pixels [from, to] of the tile, pixels relative to `first`.
+// The faces are named variables, never an indexed array: dynamically indexed local arrays
+// are what made the per-fragment clipper slow.
+void DepositFaces(FaceRow s0, FaceRow s1, FaceRow s2, FaceRow s3, ivec2 first, ivec2 from,
+  ivec2 to, double massScale)
+{
+  double Y1 = double(from.y - first.y);
+#define DS_START(s)                                                                          \
+  s.high = CutAtY(s.face, Y1);                                                             \
+  s.highKeep = KeepBelow(s.face.b.y, s.face.c.y, s.face.inverseBC.y, Y1)
+  DS_EACH_FACE(DS_START);
+#undef DS_START
+  for (int j = from.y; j <= to.y; ++j)
+  {
+    double Y0 = Y1;
+    Y1 = Y0 + 1.0lf;
+#define DS_NEXT(s) NextRow(s, Y1)
+    DS_EACH_FACE(DS_NEXT);
+#undef DS_NEXT
+    // Pixels of the row outside the faces' span hold nothing of the tet.
+    dvec2 extent = dvec2(1.0e300lf, -1.0e300lf);
+#define DS_WIDEN(s) WidenRow(s, Y0, Y1, extent)
+    DS_EACH_FACE(DS_WIDEN);
+#undef DS_WIDEN
+    if (extent.x > extent.y)
+    {
+      continue;
+    }
+    int rowFrom = max(from.x, first.x + int(floor(extent.x)));
+    int rowTo = min(to.x, first.x + int(floor(extent.y)));
+    uvec2 left0 = uvec2(0u), left1 = uvec2(0u);
+    uint rowPixel = uint((j - uTileOrigin.y) * uTileSize.x - uTileOrigin.x);
+    for (int i = rowFrom - 1; i <= rowTo; ++i)
+    {
+      double X = double(i + 1 - first.x);
+      double g0 = 0.0lf, g1 = 0.0lf;
+#define DS_ADD(s) AddCorners(s, X, Y0, Y1, g0, g1)
+      DS_EACH_FACE(DS_ADD);
+#undef DS_ADD
+      uvec2 right0 = ToFixed(g0 * massScale), right1 = ToFixed(g1 * massScale);
+      if (i >= rowFrom)
+      {
+        AddToPixel(rowPixel + uint(i), Add64(Sub64(right1, left1), Sub64(left0, right0)));
+      }
+      left0 = right0;
+      left1 = right1;
+    }
   }
+}
 
 // The tet's column masses over its pixels in the tile.
 void DepositTet(uint tet, double scale)
@@ -346,7 +401,6 @@ void DepositTet(uint tet, double scale)
     AddToPixel(uint(p.y * uTileSize.x + p.x), ToFixed(massScale * volumePixels));
     return;
   }
-  massScale /= 6.0lf; // FaceQuadrant gives 6 x the integral
   // Pixels relative to `first` (small exact integers at the cut lines), depth relative to
   // corner 0 (straddlers: to the camera plane).
   double depthRef = straddles ? 0.0lf : view[0].z;
@@ -355,72 +409,35 @@ void DepositTet(uint tet, double scale)
   {
     corner[v] = dvec3(pixel[v] - dvec2(first), view[v].z - depthRef);
   }
-  FaceRow s0, s1, s2, s3, s4, s5, s6, s7;
+  // Straddlers: each face clipped to w >= 0 is two triangles; the second ones go through
+  // a second sweep (a loop, not a branch: llvmpipe runs both sides of a branch, but leaves
+  // a loop once no lane needs it).
+  Face first0, first1, first2, first3, second0, second1, second2, second3;
   dvec3 a, b, c;
-#define DS_BUILD(f, extra)                                                                   \
+#define DS_BUILD(f)                                                                          \
   OutwardFace(corner, f, a, b, c);                                                         \
   if (straddles)                                                                           \
   {                                                                                        \
-    ClipToFront(a, b, c, s##f.face, extra.face);                                           \
+    ClipToFront(a, b, c, first##f, second##f);                                             \
   }                                                                                        \
   else                                                                                     \
   {                                                                                        \
-    s##f.face = MakeFace(a, b, c);                                                         \
+    first##f = MakeFace(a, b, c);                                                          \
+    second##f = first##f;                                                                  \
   }
-  DS_BUILD(0, s4)
-  DS_BUILD(1, s5)
-  DS_BUILD(2, s6)
-  DS_BUILD(3, s7)
+  DS_BUILD(0)
+  DS_BUILD(1)
+  DS_BUILD(2)
+  DS_BUILD(3)
 #undef DS_BUILD
-  double Y1 = double(from.y - first.y);
-#define DS_START(s)                                                                          \
-  s.high = CutAtY(s.face, Y1);                                                             \
-  s.highKeep = KeepBelow(s.face.b.y, s.face.c.y, s.face.inverseBC.y, Y1)
-  DS_EACH_FACE(DS_START)
-#undef DS_START
-  for (int j = from.y; j <= to.y; ++j)
+  FaceRow s0, s1, s2, s3;
+  for (int sweep = 0; sweep < (straddles ? 2 : 1); ++sweep)
   {
-    double Y0 = Y1;
-    Y1 = Y0 + 1.0lf;
-#define DS_NEXT(s) NextRow(s, Y1)
-    DS_EACH_FACE(DS_NEXT)
-#undef DS_NEXT
-    // Pixels of the row outside the outline's span (the faces' cuts at both lines and the
-    // corners between them) hold nothing of the tet.
-    dvec2 extent = dvec2(1.0e300lf, -1.0e300lf);
-#define DS_WIDEN(s) WidenRow(s, extent)
-    DS_EACH_FACE(DS_WIDEN)
-#undef DS_WIDEN
-    for (int v = 0; v < 4; ++v)
-    {
-      if (corner[v].y >= Y0 && corner[v].y <= Y1)
-      {
-        extent = dvec2(min(extent.x, corner[v].x), max(extent.y, corner[v].x));
-      }
-    }
-    if (extent.x > extent.y)
-    {
-      continue;
-    }
-    int rowFrom = max(from.x, first.x + int(floor(extent.x)));
-    int rowTo = min(to.x, first.x + int(floor(extent.y)));
-    uvec2 left0 = uvec2(0u), left1 = uvec2(0u);
-    uint rowPixel = uint((j - uTileOrigin.y) * uTileSize.x - uTileOrigin.x);
-    for (int i = rowFrom - 1; i <= rowTo; ++i)
-    {
-      double X = double(i + 1 - first.x);
-      double g0 = 0.0lf, g1 = 0.0lf;
-#define DS_ADD(s) AddCorners(s, X, Y0, Y1, g0, g1)
-      DS_EACH_FACE(DS_ADD)
-#undef DS_ADD
-      uvec2 right0 = ToFixed(g0 * massScale), right1 = ToFixed(g1 * massScale);
-      if (i >= rowFrom)
-      {
-        AddToPixel(rowPixel + uint(i), Add64(Sub64(right1, left1), Sub64(left0, right0)));
-      }
-      left0 = right0;
-      left1 = right1;
-    }
+    s0.face = sweep == 0 ? first0 : second0;
+    s1.face = sweep == 0 ? first1 : second1;
+    s2.face = sweep == 0 ? first2 : second2;
+    s3.face = sweep == 0 ? first3 : second3;
+    DepositFaces(s0, s1, s2, s3, first, from, to, massScale / 6.0lf);
   }
 }
 
