@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -46,7 +47,7 @@ TEST(PhaseSpaceColumnDensity, MatchesReferenceAndConservesMass)
   ASSERT_EQ(map->GetNumberOfPoints(), 48 * 40);
   const double massInView = Field(map, "MassInView");
   std::printf("GPU mass map: mass in view / mesh mass - 1 = %.3e\n", massInView / totalMass - 1.0);
-  EXPECT_NEAR(massInView / totalMass, 1.0, 1e-4);
+  EXPECT_NEAR(massInView / totalMass, 1.0, 1e-6);
 
   // The same view for the reference: the filter's frame from its field data.
   const double pixel = std::sqrt(Field(map, "PixelArea"));
@@ -71,14 +72,21 @@ TEST(PhaseSpaceColumnDensity, MatchesReferenceAndConservesMass)
   reference->Update();
   vtkDataArray* expected = reference->GetOutput()->GetPointData()->GetArray("ColumnDensity");
   vtkDataArray* got = map->GetPointData()->GetArray("ColumnDensity");
-  double l2 = 0.0, norm = 0.0;
+  double l2 = 0.0, norm = 0.0, peak = 0.0, worst = 0.0;
   for (vtkIdType p = 0; p < got->GetNumberOfTuples(); ++p)
   {
     const double e = expected->GetTuple1(p);
     l2 += (got->GetTuple1(p) - e) * (got->GetTuple1(p) - e);
     norm += e * e;
+    peak = std::max(peak, std::abs(e));
+    worst = std::max(worst, std::abs(got->GetTuple1(p) - e));
   }
   const double relativeL2 = std::sqrt(l2 / norm);
-  std::printf("GPU mass map vs reference: relative L2 %.3e\n", relativeL2);
+  std::printf("GPU mass map vs reference: relative L2 %.3e, per pixel max %.3e of the peak\n",
+    relativeL2, worst / peak);
   EXPECT_LT(relativeL2, 1e-3);
+  // Measured 1.4e-4 of the peak: the reference's frame is rebuilt here from the filter's
+  // field data through vtkCamera, not the filter's own; with identical frames the engine's
+  // pass agrees to float rounding (4e-8, Testing/Engine/GL/TestGLColumnMass.cxx).
+  EXPECT_LT(worst / peak, 1e-3);
 }

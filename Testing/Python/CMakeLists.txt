@@ -39,6 +39,15 @@ foreach(client IN ITEMS pvpython pvbatch gui)
     LABELS "${labels}" TIMEOUT 300)
 endforeach()
 
+# The GPU mass map in pvpython next to a render view, and a clean exit (issue 12: the
+# script ended with "X Error of failed request: GLXBadContext").
+add_test(NAME Python.MassMapExitsCleanly
+  COMMAND "${PVPYTHON_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/TestMassMapExit.py")
+set_tests_properties(Python.MassMapExitsCleanly PROPERTIES
+  ENVIRONMENT "${smoke_env}"
+  FAIL_REGULAR_EXPRESSION "X Error|GLXBadContext|BadContext|Traceback|FAIL"
+  LABELS python TIMEOUT 300)
+
 # The "Phase Space Volume" representation in pvpython, compared with the exact reference.
 add_test(NAME Python.PhaseSpaceRepresentation
   COMMAND "${PVPYTHON_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/TestPhaseSpaceRepresentation.py")
