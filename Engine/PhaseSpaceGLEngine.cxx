@@ -76,7 +76,7 @@ struct PhaseSpaceGLEngine::Internals
   }
 
   bool Validate(const GPURenderSettings& settings, std::string& error) const;
-  std::size_t FixedBytes() const;
+  std::size_t FixedBytes(RenderMode mode) const;
   std::size_t FrameBytes(
     const GPURenderSettings& settings, bool offscreen, std::size_t pixels) const;
   TilePlanRequest PlanRequest(const GPURenderSettings& settings, bool offscreen) const;
@@ -128,11 +128,13 @@ bool PhaseSpaceGLEngine::Internals::Validate(
   return false;
 }
 
-/// Bytes held whatever the image size: geometry, transfer function, the column pass's mass
-/// bound and (when the GL has it) one batch of the set-up pre-pass.
-std::size_t PhaseSpaceGLEngine::Internals::FixedBytes() const
+/// Bytes held whatever the image size: geometry, transfer function, (when the GL has it)
+/// one batch of the set-up pre-pass and, in column-density mode, the column pass's mass
+/// bound.
+std::size_t PhaseSpaceGLEngine::Internals::FixedBytes(RenderMode mode) const
 {
-  return this->Geometry.Bytes() + this->Resolve.Bytes() + layout::ColumnBoundBytes +
+  return this->Geometry.Bytes() + this->Resolve.Bytes() +
+    (mode == RenderMode::ColumnDensity ? layout::ColumnBoundBytes : 0) +
     (this->Context.Caps.SetUpPrePass ? this->Rasterizer.SetUpBytes() : 0);
 }
 
@@ -140,7 +142,7 @@ std::size_t PhaseSpaceGLEngine::Internals::FixedBytes() const
 std::size_t PhaseSpaceGLEngine::Internals::FrameBytes(
   const GPURenderSettings& settings, bool offscreen, std::size_t pixels) const
 {
-  return this->FixedBytes() +
+  return this->FixedBytes(settings.Mode) +
     pixels *
     PixelBytes(settings.Mode, settings.K, settings.GridSlices, this->Context.SpinLock(), offscreen);
 }
@@ -156,7 +158,7 @@ TilePlanRequest PhaseSpaceGLEngine::Internals::PlanRequest(
   request.GridSlices = settings.GridSlices;
   request.SpinLock = this->Context.SpinLock();
   request.Offscreen = offscreen;
-  request.FixedBytes = this->FixedBytes();
+  request.FixedBytes = this->FixedBytes(settings.Mode);
   request.BudgetBytes = settings.MemoryBudgetBytes;
   request.BlockLimit = this->Context.BlockLimit();
   return request;

@@ -332,7 +332,7 @@ TEST(GLEngine, ParallelColumnDensitySumsToMass)
   }
   const Snapshot& snap = LoadSnapshot(3);
   const double box = snap.Box;
-  // Small images: the per-fragment polygon clipping is slow on llvmpipe (~10 us each).
+  // Small images: the test is about the sums (per-pixel agreement: TestGLColumnMass.cxx).
   const glm::dvec3 directions[2] = { { 0.3, -0.5, 0.81 }, { -0.7, 0.2, -0.4 } };
   for (int generic : { 0, 1 })
   {
@@ -348,7 +348,7 @@ TEST(GLEngine, ParallelColumnDensitySumsToMass)
     {
       if (generic == (&d == &directions[0]))
       {
-        continue; // each path once, each direction once (~10 s a frame on llvmpipe)
+        continue; // each path once, each direction once
       }
       const Camera camera =
         MakeCamera(glm::dvec3(0.5 * box), d, 3.0 * box, true, 1.1 * box, 30.0, { 1, 0, 0 });

@@ -156,7 +156,7 @@ TEST(GLLod, MassIsConserved)
     SetMesh(*engine, *m);
     const Camera camera = WholeParallelView(*m);
     engine->SetCamera(camera);
-    const int size = 32; // the parallel column pass is slow on llvmpipe
+    const int size = 32;
     const double pixelArea = std::pow(2.0 * camera.ParallelScale / size, 2);
     auto mass = [&](double error)
     {
