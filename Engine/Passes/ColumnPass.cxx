@@ -96,7 +96,8 @@ bool ColumnPass::DepositMasses(const PassFrame& frame, std::string& error)
     return false;
   }
   if (this->Bound.Bytes() == 0 &&
-    !this->Bound.Allocate(layout::ColumnBoundBytes, nullptr, GL_DYNAMIC_COPY, "column-density mass bound", error))
+    !this->Bound.Allocate(
+      layout::ColumnBoundBytes, nullptr, GL_DYNAMIC_COPY, "column-density mass bound", error))
   {
     return false;
   }
