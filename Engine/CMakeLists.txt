@@ -40,7 +40,10 @@ set(shader_files
   shaders/slicemap.glsl
   shaders/tetsetup.glsl
   shaders/tetsetup.comp
-  shaders/tetquad.vert)
+  shaders/tetquad.vert
+  shaders/floor_raster.frag
+  shaders/floor_add.frag
+  shaders/floor_insert.frag)
 set(generated_dir "${CMAKE_CURRENT_BINARY_DIR}/generated")
 darksheet_embed_shaders("${generated_dir}/EngineShaders.cxx" "${generated_dir}/EngineShaders.h"
   ${shader_files})
@@ -67,6 +70,7 @@ add_library(DarkSheetGLEngine STATIC
   Passes/ColumnPass.cxx
   Passes/ResolvePass.cxx
   Passes/MagnifyPass.cxx
+  Passes/FloorCalibration.cxx
   "${generated_dir}/EngineShaders.cxx")
 set_target_properties(DarkSheetGLEngine PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(DarkSheetGLEngine

@@ -92,6 +92,11 @@ struct GPURenderSettings
   /// the viewport, for interactive frames: about r^2 fewer fragments. The LOD pixel error
   /// stays in output pixels. 1 (default): full resolution. RenderToImage ignores it.
   int ImageReduction = 1;
+  /// RenderToImage, emission-absorption, set-up pre-pass: after each tile, run the floor
+  /// calibration (Passes/FloorCalibration.h): the tile's fragments again through a bare
+  /// raster pass, a bare additive pass and a bare K-slot insertion, timed like the passes
+  /// (GPUFrameStats::FloorMilliSeconds). Not part of the frame's time or image.
+  bool CalibrateFloor = false;
 };
 
 /// Statistics of the last frame (for tests and benchmarks).
@@ -115,6 +120,14 @@ struct GPUFrameStats
   /// RenderToImage only: GPU time of the passes, summed over the tiles: [0] depth range
   /// (0 in ColumnDensity mode), [1] k-buffer (or the column pass), [2] resolve.
   double PassMilliSeconds[3] = { -1.0, -1.0, -1.0 };
+  /// With GPURenderSettings::CalibrateFloor, summed over the tiles (-1: not run): GPU time
+  /// of [0] the raster floor (an atomic add per rectangle fragment, no ray), [1] the
+  /// additive floor (the chord test, an atomic add per hit), [2] the K-slot insertion floor
+  /// (the chord test, both depths into K slots, lock free); the rectangles' fragments and
+  /// the hits the additive floor counted (equal to FragmentsTotal: the same chords).
+  double FloorMilliSeconds[3] = { -1.0, -1.0, -1.0 };
+  std::size_t FloorRasterFragments = 0;
+  std::size_t FloorHitFragments = 0;
 };
 
 } // namespace darksheet

@@ -14,6 +14,7 @@
 #include "ImageReadback.h"
 #include "Passes/ColumnPass.h"
 #include "Passes/DepthRangePass.h"
+#include "Passes/FloorCalibration.h"
 #include "Passes/KBufferPass.h"
 #include "Passes/MagnifyPass.h"
 #include "Passes/RayBuffers.h"
@@ -55,6 +56,7 @@ struct PhaseSpaceGLEngine::Internals
   ColumnPass Column{ Context };
   ResolvePass Resolve{ Context };
   MagnifyPass Magnify{ Context };
+  FloorCalibration Floor{ Context };
   /// Offscreen RGBA + column (RenderToImage, emission-absorption).
   ColorTarget ImageTarget{ Context.Registry };
   GLuint EmptyVAO = 0;
@@ -232,6 +234,8 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
     return false;
   }
   this->Stats.Tiles = static_cast<int>(tiles.size());
+  std::fill(
+    std::begin(this->Stats.FloorMilliSeconds), std::end(this->Stats.FloorMilliSeconds), -1.0);
   this->Stats.TetsDrawnPerLevel.assign(
     this->Geometry.Lagrangian() ? this->Geometry.Lod().MaxLevel + 1 : 1, 0);
   const std::vector<LodDrawItem> lodItems = this->SelectLodItems(frame);
@@ -362,6 +366,10 @@ bool PhaseSpaceGLEngine::Internals::RenderTile(const FrameDescription& frame,
   this->Resolve.Draw(pass, this->Transfer, target, this->Rays, this->Column.Texture());
   this->Timer.MarkEnd();
   this->TileTimers.Mark(3);
+  if (settings.CalibrateFloor && offscreen && draw.PrePass && this->Geometry.NumberOfTets() > 0)
+  {
+    return this->Floor.Run(pass, this->Rays, firstTile, this->Stats, error);
+  }
   return true;
 }
 
@@ -664,6 +672,7 @@ void PhaseSpaceGLEngine::ReleaseGraphicsResources()
   }
   d.Timer.Release();
   d.TileTimers.Release();
+  d.Floor.Release();
   d.Context.Initialized = false;
   d.Stats = GPUFrameStats();
 }

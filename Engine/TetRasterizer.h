@@ -49,6 +49,14 @@ public:
   /// records still hold.
   void Draw(layout::TetPass pass, const TileDraw& draw, const CameraFrame& frame, const Tile& tile,
     bool reuseRecords) const;
+  /// The tile's set-up records (draw.PrePass) through `program`, a program of the records'
+  /// vertex stage (tetquad.vert) other than the passes' (the floor calibration), current
+  /// with its uniforms set; reuseRecords as for Draw.
+  void DrawRecordsWith(const ShaderProgram& program, const TileDraw& draw, const CameraFrame& frame,
+    const Tile& tile, bool reuseRecords) const
+  {
+    this->DrawSetUp(program, draw, frame, tile, reuseRecords);
+  }
   /// Bytes of one set-up batch (held whatever the image where the GL has the pre-pass).
   std::size_t SetUpBytes() const;
   void ReleaseSetUp();

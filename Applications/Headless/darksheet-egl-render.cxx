@@ -6,7 +6,7 @@
 //                        [--k K] [--slices S] [--preset cosmic-web] [--parallel]
 //                        [--azimuth DEG] [--elevation DEG] [--distance BOXES]
 //                        [--frames N] [--reference] [--repeat-check N]
-//                        [--lod PIXELS] [--budget-mib MIB]
+//                        [--lod PIXELS] [--budget-mib MIB] [--calibrate-floor]
 //
 // --reference: also renders the exact CPU reference of the same view and prints PSNR,
 // the fraction of pixels within 1/255 and the column-density mass error (a GPU check).
@@ -16,6 +16,11 @@
 // k-buffer (OverflowGridModel.h) on the reference's exact events: PSNR of the model against
 // the reference and of the GPU against the model. With --frames 0 only the model runs
 // (seconds instead of minutes on llvmpipe, to try a change to the grid's rules).
+//
+// --calibrate-floor: every frame also runs the floor calibration (Engine/Passes/
+// FloorCalibration.h) and the last frame's passes are printed in fragments per second beside
+// the rates of a bare raster pass, a bare additive pass and a bare K-slot insertion over
+// the same fragments.
 //
 // Renders emission-absorption to PNG (over black) and, with --column-output, the column
 // density as raw little-endian float32, rows bottom to top, preceded by a 16-byte header
@@ -77,6 +82,7 @@ struct Options
   int Reduction = 0; ///< 0: RenderToImage; >= 1: Render() into a framebuffer (interactive path)
   bool GeometryShader = false; ///< build the tets in the geometry shader, not the set-up pre-pass
   bool Model = false;          ///< with --reference: also the CPU model of the overflow grid
+  bool CalibrateFloor = false; ///< the floor calibration beside the passes' rates
 };
 
 [[noreturn]] void Usage(const std::string& message)
@@ -94,7 +100,10 @@ struct Options
                "                             the set-up compute pre-pass, for comparison)\n"
                "       [--model]  (with the reference, the CPU model of the overflow grid too:\n"
                "                   model vs reference and GPU vs model; --frames 0 skips the\n"
-               "                   GPU frames, to measure the model alone)\n";
+               "                   GPU frames, to measure the model alone)\n"
+               "       [--calibrate-floor]  (the passes' fragments/s beside a bare raster,\n"
+               "                             additive and K-slot insertion pass of the same\n"
+               "                             fragments)\n";
   std::exit(2);
 }
 
@@ -159,6 +168,8 @@ Options Parse(int argc, char* argv[])
       o.Reduction = std::stoi(next(i));
     else if (a == "--geometry-shader")
       o.GeometryShader = true;
+    else if (a == "--calibrate-floor")
+      o.CalibrateFloor = true;
     else if (a == "--model")
     {
       o.Model = true;
@@ -264,6 +275,36 @@ double Seconds(std::chrono::steady_clock::time_point since)
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
+/// The passes' and the floor passes' fragments per second (millions), the last frame's.
+void PrintFloorTable(const darksheet::GPUFrameStats& stats)
+{
+  const double hits = static_cast<double>(stats.FragmentsTotal);
+  const auto rate = [hits](double ms) { return ms > 0.0 ? hits / (1e3 * ms) : 0.0; };
+  std::printf("floor calibration: %zu chords (fragments that hit their tet), %zu rectangle "
+              "fragments; the additive floor counted %zu hits%s\n",
+    stats.FragmentsTotal, stats.FloorRasterFragments, stats.FloorHitFragments,
+    stats.FloorHitFragments == stats.FragmentsTotal ? " (the same)" : " (DIFFERENT: a bug)");
+  std::printf("  %-34s %10s %14s\n", "pass", "GPU ms", "M chords/s");
+  const struct
+  {
+    const char* Name;
+    double MilliSeconds;
+  } rows[] = { { "depth range (+ set-up, slab ends)", stats.PassMilliSeconds[0] },
+    { "k-buffer", stats.PassMilliSeconds[1] },
+    { "floor: raster (atomic per rect frag)", stats.FloorMilliSeconds[0] },
+    { "floor: additive (chord + atomic)", stats.FloorMilliSeconds[1] },
+    { "floor: K-slot insertion (lock free)", stats.FloorMilliSeconds[2] } };
+  for (const auto& row : rows)
+  {
+    std::printf("  %-34s %10.1f %14.2f\n", row.Name, row.MilliSeconds, rate(row.MilliSeconds));
+  }
+  std::printf("  (raster floor in rectangle fragments: %.2f M/s; resolve %.1f ms)\n",
+    stats.FloorMilliSeconds[0] > 0.0
+      ? static_cast<double>(stats.FloorRasterFragments) / (1e3 * stats.FloorMilliSeconds[0])
+      : 0.0,
+    stats.PassMilliSeconds[2]);
+}
+
 /// Prints the frames' median time and the last frame's passes, and writes the PNG.
 bool ReportFrames(const Options& options, const darksheet::GPURenderSettings& settings,
   const darksheet::PhaseSpaceGLEngine& engine, std::vector<double> frameSeconds,
@@ -290,6 +331,10 @@ bool ReportFrames(const Options& options, const darksheet::GPURenderSettings& se
   }
   std::cerr << "; fragments " << stats.FragmentsTotal << ", max events per pixel "
             << stats.MaxEventsPerPixel << "\n";
+  if (options.CalibrateFloor)
+  {
+    PrintFloorTable(stats);
+  }
   if (!WritePNG(options.Output, image))
   {
     return false;
@@ -488,6 +533,12 @@ int main(int argc, char* argv[])
   settings.MemoryBudgetBytes = static_cast<std::size_t>(std::max(options.BudgetMiB, 1)) << 20;
   settings.ImageReduction = std::max(options.Reduction, 1);
   settings.SetUpPrePass = !options.GeometryShader;
+  settings.CalibrateFloor = options.CalibrateFloor;
+  if (options.CalibrateFloor && (options.Reduction > 0 || options.GeometryShader))
+  {
+    Usage("--calibrate-floor needs the offscreen path and the set-up pre-pass (no --reduction, "
+          "no --geometry-shader)");
+  }
   std::unique_ptr<darksheet::HostFramebuffer> onScreen;
   if (options.Reduction > 0)
   {

@@ -186,6 +186,12 @@ Recipe RecipeFor(ProgramKind kind)
       return screen(resolve_frag, true, "resolve pass");
     case ProgramKind::Magnify:
       return screen(magnify_frag, false, "magnify pass");
+    case ProgramKind::QuadFloorRaster:
+      return quad(floor_raster_frag, layout::TetPass::KBuffer, "floor calibration (raster)");
+    case ProgramKind::QuadFloorAdd:
+      return quad(floor_add_frag, layout::TetPass::KBuffer, "floor calibration (additive)");
+    case ProgramKind::QuadFloorInsert:
+      return quad(floor_insert_frag, layout::TetPass::KBuffer, "floor calibration (insertion)");
   }
   throw std::logic_error("PhaseSpaceGLEngine: unknown program kind");
 }
@@ -194,6 +200,13 @@ bool IsPrePassProgram(ProgramKind kind)
 {
   return kind == ProgramKind::SetUp || kind == ProgramKind::QuadDepthRange ||
     kind == ProgramKind::QuadKBuffer || kind == ProgramKind::QuadColumnRay;
+}
+
+/// Programs only the floor calibration uses: compiled when it first runs, not by Build.
+bool IsOnDemandProgram(ProgramKind kind)
+{
+  return kind == ProgramKind::QuadFloorRaster || kind == ProgramKind::QuadFloorAdd ||
+    kind == ProgramKind::QuadFloorInsert;
 }
 
 /// `name` occurs in `text` as a whole identifier.
@@ -222,9 +235,10 @@ const std::string& AllShaderText()
   {
     using namespace shaders;
     std::string all;
-    for (const char* file : { common_glsl, tet_vert, tet_geom, depthrange_frag, kbuffer_frag,
-           column_frag, fullscreen_vert, resolve_frag, magnify_frag, slabends_frag, slicemap_glsl,
-           tetsetup_glsl, tetsetup_comp, tetquad_vert })
+    for (const char* file :
+      { common_glsl, tet_vert, tet_geom, depthrange_frag, kbuffer_frag, column_frag,
+        fullscreen_vert, resolve_frag, magnify_frag, slabends_frag, slicemap_glsl, tetsetup_glsl,
+        tetsetup_comp, tetquad_vert, floor_raster_frag, floor_add_frag, floor_insert_frag })
     {
       all += file;
       all += '\n';
@@ -305,7 +319,7 @@ bool ShaderLibrary::Build(const GLCapabilities& caps, KBufferLock lock, std::str
   for (int k = 0; k < ProgramKindCount; ++k)
   {
     const ProgramKind kind = static_cast<ProgramKind>(k);
-    if (IsPrePassProgram(kind) && !caps.SetUpPrePass)
+    if ((IsPrePassProgram(kind) && !caps.SetUpPrePass) || IsOnDemandProgram(kind))
     {
       continue;
     }
@@ -383,6 +397,11 @@ void ShaderLibrary::Abandon()
 bool ShaderLibrary::Has(ProgramKind kind, MeshKind mesh) const
 {
   return this->Programs[static_cast<int>(kind)][static_cast<int>(mesh)] != nullptr;
+}
+
+bool ShaderLibrary::Ensure(ProgramKind kind, MeshKind mesh, std::string& error)
+{
+  return this->Has(kind, mesh) || this->Add(kind, mesh, error);
 }
 
 const ShaderProgram& ShaderLibrary::Get(ProgramKind kind, MeshKind mesh) const

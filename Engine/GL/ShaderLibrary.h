@@ -30,9 +30,13 @@ enum class ProgramKind : int
   SlabEnds,          ///< slabends.frag
   Resolve,           ///< resolve.frag onto the host's framebuffer
   ResolveWithColumn, ///< resolve.frag into the offscreen image and its column
-  Magnify            ///< magnify.frag
+  Magnify,           ///< magnify.frag
+  // Built on demand (Ensure), for the floor calibration (Passes/FloorCalibration.h):
+  QuadFloorRaster, ///< set-up records -> floor_raster.frag
+  QuadFloorAdd,    ///< set-up records -> floor_add.frag
+  QuadFloorInsert  ///< set-up records -> floor_insert.frag
 };
-constexpr int ProgramKindCount = static_cast<int>(ProgramKind::Magnify) + 1;
+constexpr int ProgramKindCount = static_cast<int>(ProgramKind::QuadFloorInsert) + 1;
 
 /// Which tets a tet or set-up program builds (DS_LAGRANGIAN).
 enum class MeshKind : int
@@ -73,6 +77,8 @@ public:
   /// Forgets the programs without GL calls (the context is gone).
   void Abandon();
   bool Has(ProgramKind kind, MeshKind mesh = MeshKind::Generic) const;
+  /// Builds the program now unless it is built (the on-demand kinds, which Build skips).
+  bool Ensure(ProgramKind kind, MeshKind mesh, std::string& error);
   const ShaderProgram& Get(ProgramKind kind, MeshKind mesh = MeshKind::Generic) const;
 
 private:

@@ -135,6 +135,37 @@ void RayBuffers::BindForResolve() const
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingGrid, this->Grid.Name());
 }
 
+void RayBuffers::ClearFloorScratch() const
+{
+  GLint previous = 0;
+  glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &previous);
+  const GLuint empty = 0xFFFFFFFFu, zero = 0;
+  glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Events.Name());
+  glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &empty);
+  glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Grid.Name());
+  glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+  glBindBuffer(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(previous));
+}
+
+void RayBuffers::ReadFloorCounters(const Tile& tile, std::size_t& raster, std::size_t& hits) const
+{
+  const std::size_t pixels = tile.Pixels();
+  std::vector<GLuint> counters(2 * pixels);
+  GLint previous = 0;
+  glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &previous);
+  glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Grid.Name());
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+  glGetBufferSubData(
+    GL_SHADER_STORAGE_BUFFER, 0, static_cast<GLsizeiptr>(pixels * 8), counters.data());
+  glBindBuffer(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(previous));
+  raster = hits = 0;
+  for (std::size_t p = 0; p < pixels; ++p)
+  {
+    raster += counters[2 * p];
+    hits += counters[2 * p + 1];
+  }
+}
+
 EventCounts RayBuffers::CountEvents(const Tile& tile, int k) const
 {
   EventCounts sums;

@@ -40,6 +40,11 @@ public:
   void BindForTetPasses() const;
   /// Binds what the resolve reads.
   void BindForResolve() const;
+  /// The floor calibration's scratch, once the tile is resolved: the k-buffer's words to
+  /// all ones (empty slots), the grid's to 0 (counters).
+  void ClearFloorScratch() const;
+  /// Reads back the floor calibration's counters (a stall): raster and hit fragments.
+  void ReadFloorCounters(const Tile& tile, std::size_t& raster, std::size_t& hits) const;
   /// Reads the tile's counts back (a stall) and sums them.
   EventCounts CountEvents(const Tile& tile, int k) const;
 

@@ -45,6 +45,11 @@ TEST(GLShaderLibrary, EveryProgramBuildsAndMisspeltUniformsAreErrors)
   for (int k = 0; k < ProgramKindCount; ++k)
   {
     const ProgramKind kind = static_cast<ProgramKind>(k);
+    // The floor calibration's programs are built on demand (Ensure), not by Build.
+    const bool onDemand = kind == ProgramKind::QuadFloorRaster ||
+      kind == ProgramKind::QuadFloorAdd || kind == ProgramKind::QuadFloorInsert;
+    EXPECT_EQ(shaders.Has(kind), !onDemand) << k;
+    EXPECT_TRUE(shaders.Ensure(kind, MeshKind::Generic, error)) << k << ": " << error;
     EXPECT_TRUE(shaders.Has(kind)) << k;
   }
   EXPECT_TRUE(shaders.Has(ProgramKind::TetKBuffer, MeshKind::Lagrangian));

@@ -1,0 +1,60 @@
+// The floor calibration (GPURenderSettings::CalibrateFloor, Engine/Passes/FloorCalibration.h)
+// must time the frame's own fragments and leave the frame alone: its additive floor counts
+// exactly the k-buffer's chords (the same records, camera and raster), its raster floor at
+// least as many rectangle fragments, every floor pass is timed, and the image is
+// bit-identical to the same frame without it, untiled and in tiles.
+#include "GLTestUtilities.h"
+
+#include <epoxy/gl.h>
+
+using namespace dstest;
+
+namespace
+{
+
+void ExpectCalibrationOfFrame(PhaseSpaceGLEngine& engine, GPURenderSettings s, const char* what)
+{
+  s.CalibrateFloor = false;
+  const Image plain = RenderImage(engine, s);
+  const GPUFrameStats plainStats = engine.GetLastFrameStats();
+  for (double ms : plainStats.FloorMilliSeconds)
+  {
+    EXPECT_EQ(ms, -1.0) << what << ": no calibration asked for";
+  }
+  s.CalibrateFloor = true;
+  const Image calibrated = RenderImage(engine, s);
+  const GPUFrameStats& stats = engine.GetLastFrameStats();
+  std::printf("%-24s tiles %d, chords %zu, hits counted %zu, rectangle fragments %zu, floor ms "
+              "%.2f %.2f %.2f\n",
+    what, stats.Tiles, stats.FragmentsTotal, stats.FloorHitFragments, stats.FloorRasterFragments,
+    stats.FloorMilliSeconds[0], stats.FloorMilliSeconds[1], stats.FloorMilliSeconds[2]);
+  EXPECT_TRUE(Identical(calibrated, plain)) << what;
+  EXPECT_GT(stats.FragmentsTotal, 0u) << what;
+  EXPECT_EQ(stats.FragmentsTotal, plainStats.FragmentsTotal) << what;
+  EXPECT_EQ(stats.FloorHitFragments, stats.FragmentsTotal) << what;
+  EXPECT_GE(stats.FloorRasterFragments, stats.FragmentsTotal) << what;
+  for (double ms : stats.FloorMilliSeconds)
+  {
+    EXPECT_GE(ms, 0.0) << what;
+  }
+  EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR)) << what;
+}
+
+} // namespace
+
+TEST(GLFloorCalibration, CountsTheFramesChordsAndLeavesTheImage)
+{
+  auto engine = MakeEngine();
+  const Snapshot& snap = LoadSnapshot(3);
+  SetLagrangian(*engine, snap);
+  engine->SetTransferFunction(DefaultTransferFunction(snap.MeanDensity, snap.Box / 32));
+  const glm::dvec3 centre(0.5 * snap.Box);
+  engine->SetCamera(MakeCamera(centre, { 1.7, 1.2, 1.4 }, 2.6 * snap.Box, false, 0.0, 30.0));
+  GPURenderSettings s = Settings(64, 48, RenderMode::EmissionAbsorption, 4, 16);
+  ExpectCalibrationOfFrame(*engine, s, "untiled, K = 4");
+  // A budget that forces tiles: the floors add up over them.
+  s.MemoryBudgetBytes = engine->EstimateBytes(s, true) - 64 * 48 * 200;
+  ExpectCalibrationOfFrame(*engine, s, "tiled, K = 4");
+  EXPECT_GT(engine->GetLastFrameStats().Tiles, 1);
+  engine->ReleaseGraphicsResources();
+}
