@@ -126,6 +126,8 @@ struct GPUFrameStats
   /// (the chord test, both depths into K slots, lock free); the rectangles' fragments and
   /// the hits the additive floor counted (equal to FragmentsTotal: the same chords).
   double FloorMilliSeconds[3] = { -1.0, -1.0, -1.0 };
+  /// With CalibrateFloor: GPU time of the set-up pre-pass alone (-1: not run).
+  double SetUpMilliSeconds = -1.0;
   std::size_t FloorRasterFragments = 0;
   std::size_t FloorHitFragments = 0;
 };

@@ -207,12 +207,18 @@ void TetRasterizer::Draw(layout::TetPass pass, const TileDraw& draw, const Camer
   const ShaderProgram& program = this->Program(pass, draw);
   if (draw.PrePass && pass != layout::TetPass::ColumnParallel)
   {
-    this->DrawSetUp(program, draw, frame, tile, reuseRecords);
+    this->DrawSetUp(&program, draw, frame, tile, reuseRecords);
   }
   else
   {
     this->DrawPoints(program, draw);
   }
+}
+
+void TetRasterizer::SetUpOnly(
+  const TileDraw& draw, const CameraFrame& frame, const Tile& tile) const
+{
+  this->DrawSetUp(nullptr, draw, frame, tile, false);
 }
 
 /// The geometry shader's path: one point per tet; with LOD, one draw over the tile's list,
@@ -235,7 +241,7 @@ void TetRasterizer::DrawPoints(const ShaderProgram& program, const TileDraw& dra
 /// compute dispatch sets up the batch's tets into records, in tet order within each work
 /// group, and writes a draw command per group; one glMultiDrawArraysIndirect then draws a
 /// rectangle per record, groups in order: the geometry shader's fragments in its order.
-void TetRasterizer::DrawSetUp(const ShaderProgram& quads, const TileDraw& draw,
+void TetRasterizer::DrawSetUp(const ShaderProgram* quads, const TileDraw& draw,
   const CameraFrame& frame, const Tile& tile, bool reuseRecords) const
 {
   const std::size_t perItem = this->TetsPerItem();
@@ -260,7 +266,10 @@ void TetRasterizer::DrawSetUp(const ShaderProgram& quads, const TileDraw& draw,
       glUniform1i(setUp.Uniform("uLodBlocks"), 1);
       glUniform1i(setUp.Uniform("uLodDraws"), this->LodDrawCount);
     }
-    quads.Use();
+    if (quads)
+    {
+      quads->Use();
+    }
   }
   for (std::size_t first = 0; first < items; first += batch)
   {
@@ -274,7 +283,14 @@ void TetRasterizer::DrawSetUp(const ShaderProgram& quads, const TileDraw& draw,
       glUniform1ui(setUp.Uniform("uBatchCount"), static_cast<GLuint>(count));
       glDispatchCompute(static_cast<GLuint>(groups), 1, 1);
       glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
-      quads.Use();
+      if (quads)
+      {
+        quads->Use();
+      }
+    }
+    if (!quads)
+    {
+      continue; // set-up only (SetUpOnly)
     }
     glMultiDrawArraysIndirect(GL_TRIANGLES, nullptr, groups, 0);
     // The next batch's set-up must not overwrite records this draw still reads.

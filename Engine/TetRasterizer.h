@@ -55,8 +55,11 @@ public:
   void DrawRecordsWith(const ShaderProgram& program, const TileDraw& draw, const CameraFrame& frame,
     const Tile& tile, bool reuseRecords) const
   {
-    this->DrawSetUp(program, draw, frame, tile, reuseRecords);
+    this->DrawSetUp(&program, draw, frame, tile, reuseRecords);
   }
+  /// Only the set-up pre-pass's dispatches of the tile (draw.PrePass), no draw: what the
+  /// set-up costs a pass (the floor calibration times it).
+  void SetUpOnly(const TileDraw& draw, const CameraFrame& frame, const Tile& tile) const;
   /// Bytes of one set-up batch (held whatever the image where the GL has the pre-pass).
   std::size_t SetUpBytes() const;
   void ReleaseSetUp();
@@ -67,7 +70,8 @@ private:
     const Tile& tile, std::vector<std::size_t>& tetsPerLevel);
   bool EnsureSetUp(std::string& error);
   void DrawPoints(const ShaderProgram& program, const TileDraw& draw) const;
-  void DrawSetUp(const ShaderProgram& quads, const TileDraw& draw, const CameraFrame& frame,
+  /// quads null: the set-up alone.
+  void DrawSetUp(const ShaderProgram* quads, const TileDraw& draw, const CameraFrame& frame,
     const Tile& tile, bool reuseRecords) const;
 
   EngineContext& Context;

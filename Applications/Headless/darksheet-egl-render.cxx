@@ -275,8 +275,33 @@ double Seconds(std::chrono::steady_clock::time_point since)
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
-/// The passes' and the floor passes' fragments per second (millions), the last frame's.
-void PrintFloorTable(const darksheet::GPUFrameStats& stats)
+/// Each pass's and floor pass's fastest time over the frames (the machine may be shared:
+/// the minimum is the least disturbed).
+struct FastestPasses
+{
+  darksheet::GPUFrameStats Stats;
+  void Keep(const darksheet::GPUFrameStats& frame, bool first)
+  {
+    if (first)
+    {
+      this->Stats = frame;
+      return;
+    }
+    for (int pass = 0; pass < 3; ++pass)
+    {
+      this->Stats.PassMilliSeconds[pass] =
+        std::min(this->Stats.PassMilliSeconds[pass], frame.PassMilliSeconds[pass]);
+      this->Stats.FloorMilliSeconds[pass] =
+        std::min(this->Stats.FloorMilliSeconds[pass], frame.FloorMilliSeconds[pass]);
+    }
+    this->Stats.SetUpMilliSeconds =
+      std::min(this->Stats.SetUpMilliSeconds, frame.SetUpMilliSeconds);
+  }
+};
+
+/// The passes' and the floor passes' fragments per second (millions), the fastest of
+/// `frames` frames each.
+void PrintFloorTable(const darksheet::GPUFrameStats& stats, int frames)
 {
   const double hits = static_cast<double>(stats.FragmentsTotal);
   const auto rate = [hits](double ms) { return ms > 0.0 ? hits / (1e3 * ms) : 0.0; };
@@ -284,7 +309,8 @@ void PrintFloorTable(const darksheet::GPUFrameStats& stats)
               "fragments; the additive floor counted %zu hits%s\n",
     stats.FragmentsTotal, stats.FloorRasterFragments, stats.FloorHitFragments,
     stats.FloorHitFragments == stats.FragmentsTotal ? " (the same)" : " (DIFFERENT: a bug)");
-  std::printf("  %-34s %10s %14s\n", "pass", "GPU ms", "M chords/s");
+  std::printf(
+    "  %-34s %10s %14s   (fastest of %d frame(s))\n", "pass", "GPU ms", "M chords/s", frames);
   const struct
   {
     const char* Name;
@@ -298,6 +324,9 @@ void PrintFloorTable(const darksheet::GPUFrameStats& stats)
   {
     std::printf("  %-34s %10.1f %14.2f\n", row.Name, row.MilliSeconds, rate(row.MilliSeconds));
   }
+  std::printf("  set-up pre-pass alone %.1f ms per run (in the depth-range pass always; in every "
+              "pass when the tile needs several set-up batches)\n",
+    stats.SetUpMilliSeconds);
   std::printf("  (raster floor in rectangle fragments: %.2f M/s; resolve %.1f ms)\n",
     stats.FloorMilliSeconds[0] > 0.0
       ? static_cast<double>(stats.FloorRasterFragments) / (1e3 * stats.FloorMilliSeconds[0])
@@ -331,10 +360,6 @@ bool ReportFrames(const Options& options, const darksheet::GPURenderSettings& se
   }
   std::cerr << "; fragments " << stats.FragmentsTotal << ", max events per pixel "
             << stats.MaxEventsPerPixel << "\n";
-  if (options.CalibrateFloor)
-  {
-    PrintFloorTable(stats);
-  }
   if (!WritePNG(options.Output, image))
   {
     return false;
@@ -554,6 +579,7 @@ int main(int argc, char* argv[])
   };
   darksheet::Image image;
   std::vector<double> frameSeconds;
+  FastestPasses fastest;
   for (int frame = 0; frame < options.Frames; ++frame)
   {
     start = std::chrono::steady_clock::now();
@@ -563,6 +589,14 @@ int main(int argc, char* argv[])
       return 1;
     }
     frameSeconds.push_back(Seconds(start));
+    if (options.CalibrateFloor)
+    {
+      fastest.Keep(engine.GetLastFrameStats(), frame == 0);
+    }
+  }
+  if (options.CalibrateFloor)
+  {
+    PrintFloorTable(fastest.Stats, options.Frames);
   }
   if (options.Frames > 0 && !ReportFrames(options, settings, engine, frameSeconds, image))
   {

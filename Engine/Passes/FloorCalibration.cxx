@@ -5,6 +5,8 @@
 #include "GL/ShaderLibrary.h"
 #include "RayBuffers.h"
 
+#include <chrono>
+
 namespace darksheet
 {
 
@@ -55,9 +57,20 @@ bool FloorCalibration::Run(const PassFrame& frame, const RayBuffers& rays, bool 
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     this->Timers.Mark(pass + 1);
   }
+  // The set-up pre-pass alone, as every pass of a tile with several batches runs it (the
+  // depth-range pass always): the records end as they were.
+  // Timed on the CPU between two glFinish: llvmpipe runs a dispatch at once, outside the
+  // time stamps of its deferred draws.
+  glFinish();
+  const auto start = std::chrono::steady_clock::now();
+  frame.Rasterizer.SetUpOnly(frame.Draw, frame.Camera, frame.Area);
+  glFinish();
+  const double setUpMs =
+    std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   double milliSeconds[3] = { stats.FloorMilliSeconds[0], stats.FloorMilliSeconds[1],
     stats.FloorMilliSeconds[2] };
   this->Timers.Accumulate(firstTile, milliSeconds);
+  stats.SetUpMilliSeconds = (firstTile ? 0.0 : stats.SetUpMilliSeconds) + setUpMs;
   std::size_t raster = 0, hits = 0;
   rays.ReadFloorCounters(frame.Area, raster, hits);
   for (int pass = 0; pass < 3; ++pass)

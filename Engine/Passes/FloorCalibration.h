@@ -6,6 +6,9 @@
 //  - additive (floor_add.frag): the exact chord test and one atomic add per hit;
 //  - insertion (floor_insert.frag): the chord test and both depths into K slots with
 //    atomicMin, rejecting against the last slot first, lock free, no density, no grid.
+// and the set-up pre-pass alone (its dispatches without the draws, timed on the CPU between
+// glFinish calls), which the depth-range
+// pass always includes and every pass does when the tile needs several set-up batches.
 // Each pass's fragments per second beside these rates says how far it is from the floor
 // (darksheet-egl-render --calibrate-floor prints the table). Runs after the tile's resolve,
 // in its k-buffer and grid buffers as scratch, so the frame's image and time are unchanged.

@@ -111,6 +111,10 @@ void RayBuffers::Clear() const
   glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_RG32UI, GL_RG_INTEGER, GL_UNSIGNED_INT, rangeInit);
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Counts.Name());
   glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+  // Empty k-buffer slots: (+inf, 0), so the last slot's depth rejects nothing until the
+  // list is full (kbuffer.frag).
+  glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Events.Name());
+  glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_RG32UI, GL_RG_INTEGER, GL_UNSIGNED_INT, rangeInit);
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Grid.Name());
   glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(previous));

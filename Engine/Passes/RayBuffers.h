@@ -32,7 +32,8 @@ public:
   std::size_t Bytes() const;
   bool Allocated() const { return static_cast<bool>(this->Range); }
 
-  /// Depth range to (+inf, 0), counts and grid to 0 (the lock image is left free by
+  /// Depth range to (+inf, 0), counts and grid to 0, k-buffer slots to (+inf, 0) (empty;
+  /// the lock image is left free by
   /// every frame).
   void Clear() const;
   /// Binds the buffers (and the lock image) for the tet passes and the raster as the draw

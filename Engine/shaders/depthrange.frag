@@ -38,15 +38,17 @@ void main()
   uint bins = pixel * GridRecord() + SliceFloats();
   int first = HistogramBin(tIn);
   int last = HistogramBin(tOut);
-  if (first == last)
-  {
-    atomicAdd(gridBits[bins + uint(first)], MassUnits(gRho * chord));
-    return;
-  }
+  // One atomic in the code (llvmpipe runs both sides of a branch): the whole chord's mass
+  // when it lies in one bin, else its stretch in each bin it crosses.
   for (int j = first; j <= last; ++j)
   {
-    float lo, hi;
-    BinSegment(j, tIn, tOut, lo, hi);
-    atomicAdd(gridBits[bins + uint(j)], MassUnits(gRho * (hi - lo)));
+    float mass = gRho * chord;
+    if (first != last)
+    {
+      float lo, hi;
+      BinSegment(j, tIn, tOut, lo, hi);
+      mass = gRho * (hi - lo);
+    }
+    atomicAdd(gridBits[bins + uint(j)], MassUnits(mass));
   }
 }

@@ -6,28 +6,46 @@
 //   counts[2p]             number of events ever inserted (uncapped)
 //   counts[2p+1]           float bits of sum(rho * chord): the column density, summed
 //                          from each fragment's accurate chord (see ClipRay)
-//   events[p*K .. p*K+K-1] the min(counts[p], K) nearest events, sorted by t
+//   events[p*K .. p*K+K-1] the min(counts[p], K) nearest events, sorted by t; the rest of
+//                          the K slots empty, (+inf, 0) (RayBuffers::Clear)
 //   grid[p*R + 5s + {0..4}]     slice s: S0 = sum(delta), M = sum(delta * (b_s - t)),
 //                              N = sum(sign(delta)) (net number of tets opened), and
 //                              S2, M2: the same sums of delta |delta| (+-rho^2);
 //                              R = GridRecord(), the slice map's knots after the slices
 //
-// Critical section. Every read-modify-write of a pixel's counts/events/grid happens inside
-// a per-pixel critical section, so no two invocations of the same pixel ever interleave
-// (different pixels touch disjoint memory). Two implementations:
+// Critical section. Every read-modify-write of a pixel's k-buffer list happens inside a
+// per-pixel critical section, so no two invocations of the same pixel ever interleave
+// there (different pixels touch disjoint memory). Two implementations:
 //  - DS_INTERLOCK 1/2: GL_ARB/NV_fragment_shader_interlock with pixel_interlock_ordered:
 //    the hardware runs the section of overlapping fragments one at a time, in primitive
-//    order (so results are also deterministic). begin/end sit in main() outside any
-//    control flow and before any return, as the extension requires.
-//  - DS_INTERLOCK 0: a spin lock per pixel, an r32ui image (0 = free). The loop is the
-//    divergence-safe form: the winning lane runs the whole section and releases INSIDE the
-//    same iteration of the loop, so a lane never waits on a lock held by a lane of its own
-//    SIMD group that is parked at the loop's reconvergence point (the classic pre-Volta
-//    deadlock of `while (atomicCompSwap(...) != 0) {}` followed by the section).
-//    memoryBarrier() after acquiring and before releasing orders the section's coherent
-//    accesses against the lock (acquire/release); the lock is released with an atomic.
-//    Helper invocations (GLSL 4.50 gl_HelperInvocation) never take the lock: their atomics
-//    have no effect and return undefined values, which could spin forever.
+//    order. Everything (counts, column, list, grid) happens inside it, with plain
+//    read-modify-writes, so the results are deterministic. begin/end sit in main() outside
+//    any control flow and before any return, as the extension requires.
+//  - DS_INTERLOCK 0: a spin lock per pixel, an r32ui image (0 = free), taken only by the
+//    fragments that may enter the list (below). The loop is the divergence-safe form: the
+//    winning lane runs the whole section and releases INSIDE the same iteration of the
+//    loop, so a lane never waits on a lock held by a lane of its own SIMD group that is
+//    parked at the loop's reconvergence point (the classic pre-Volta deadlock of
+//    `while (atomicCompSwap(...) != 0) {}` followed by the section). memoryBarrier() after
+//    acquiring and before releasing orders the section's coherent accesses against the
+//    lock (acquire/release); the lock is released with an atomic. Helper invocations (GLSL
+//    4.50 gl_HelperInvocation) never take the lock: their atomics have no effect and return
+//    undefined values, which could spin forever.
+//    The event count is an atomicAdd and the column and every grid sum a lock-free float
+//    add (compare and swap until no other invocation changed the word in between: some
+//    invocation always succeeds, so it cannot deadlock), since fragments outside the
+//    section add to them.
+//
+// Rejection before the lock (spin lock). Slot K-1 only ever decreases (below): it starts
+// empty (+inf) and each insertion writes it at most once, with the list's new last depth
+// L' <= L. So ANY value v a fragment reads there, however stale, is a depth at which the
+// list held K events <= v, and it holds K such events from then on. A chord with
+// tIn >= v (so tOut >= v too) can never enter the K nearest: both its events go to the grid
+// without the lock, exactly as the section would send them (ties included: an event enters
+// only by beating the last entry strictly). Only chords with tIn < v take the lock, and
+// the section tests again against the current last entry. (The read is of one aligned
+// 32-bit word, so it is v old or new, never torn.) With K covering the depth complexity
+// slot K-1 stays empty and nothing is rejected: the list is exact.
 //
 // Why the result is the k nearest events and every overflow event lies at t >= t_K:
 // Invariant (holds after every insertion, by induction): the list holds the min(n, K)
@@ -40,6 +58,11 @@
 // L has L.t >= L'.t, and older grid events had t >= L.t >= L'.t. So the list's last depth
 // only decreases, and at the end every grid event has t >= t_K (the final K-th depth):
 // the resolve composites the list exactly up to t_K and the grid only beyond it.
+//
+// One deposit per chord. When both events of a chord go to the grid and fall in the same
+// slice s (thin tets: nearly always), their sums S0, N, S2 cancel exactly and M, M2 get
+// rho (b - tIn) - rho (b - tOut) = rho * chord (rho^2 * chord): two adds instead of ten,
+// from the accurate chord.
 flat in vec4 gPlane[4];
 flat in vec3 gCorner0;
 flat in float gRho;
@@ -50,62 +73,191 @@ layout(pixel_interlock_ordered) in;
 
 layout(std430, binding = DS_BINDING_COUNTS) coherent buffer Counts { uint counts[]; };
 layout(std430, binding = DS_BINDING_EVENTS) coherent buffer Events { vec2 events[]; };
-layout(std430, binding = DS_BINDING_GRID) coherent buffer Grid { float grid[]; };
+layout(std430, binding = DS_BINDING_GRID) coherent buffer Grid { uint gridBits[]; };
 #if DS_INTERLOCK == 0
 layout(r32ui, binding = DS_IMAGE_UNIT_LOCK) coherent uniform uimage2D uLock;
 #endif
 
 uniform int uK;
 
+float GridFloat(uint i)
+{
+  return uintBitsToFloat(gridBits[i]);
+}
+
 #pragma darksheet include slicemap.glsl
 
-void ToGrid(uint pixel, float t, float delta)
+// grid word i += v (lock free with the spin lock, where other fragments add outside it).
+void AddToGrid(uint i, float v)
 {
-  UseSliceMap(pixel);
-  int s = SliceOf(t);
-  float b = SliceEnd(s);
-  uint cell = pixel * GridRecord() + uint(DS_SLICE_FLOATS * s);
-  grid[cell] += delta;
-  grid[cell + 1u] += delta * (b - t);
-  grid[cell + 2u] += delta > 0.0 ? 1.0 : -1.0;
-  // The same for the tets' squared densities (delta |delta|: +rho^2 in, -rho^2 out).
-  float square = delta * abs(delta);
-  grid[cell + 3u] += square;
-  grid[cell + 4u] += square * (b - t);
-}
-
-void Insert(uint pixel, float t, float delta)
-{
-  uint K = uint(uK);
-  uint base = pixel * K;
-  uint n = counts[2u * pixel];
-  counts[2u * pixel] = n + 1u;
-  int kept = int(min(n, K));
-  if (kept == int(K))
+#if DS_INTERLOCK == 0
+  uint seen = gridBits[i];
+  for (;;)
   {
-    vec2 last = events[base + K - 1u];
-    if (!(t < last.x))
+    uint expected = seen;
+    seen = atomicCompSwap(gridBits[i], expected, floatBitsToUint(uintBitsToFloat(expected) + v));
+    if (seen == expected)
     {
-      ToGrid(pixel, t, delta);
-      return;
+      break;
     }
-    ToGrid(pixel, last.x, last.y); // evict the farthest
-    kept = int(K) - 1;
   }
-  int i = kept - 1;
-  while (i >= 0 && events[base + uint(i)].x > t)
-  {
-    events[base + uint(i) + 1u] = events[base + uint(i)];
-    --i;
-  }
-  events[base + uint(i + 1)] = vec2(t, delta);
+#else
+  gridBits[i] = floatBitsToUint(uintBitsToFloat(gridBits[i]) + v);
+#endif
 }
 
-void Section(uint pixel, float tIn, float tOut, float chord)
+// The fragment's share of the pixel's column (lock free with the spin lock).
+void AddColumn(uint pixel, float chord)
 {
-  counts[2u * pixel + 1u] = floatBitsToUint(uintBitsToFloat(counts[2u * pixel + 1u]) + gRho * chord);
-  Insert(pixel, tIn, gRho);
-  Insert(pixel, tOut, -gRho);
+#if DS_INTERLOCK == 0
+  uint seen = counts[2u * pixel + 1u];
+  for (;;)
+  {
+    uint expected = seen;
+    seen = atomicCompSwap(
+      counts[2u * pixel + 1u], expected, floatBitsToUint(uintBitsToFloat(expected) + gRho * chord));
+    if (seen == expected)
+    {
+      break;
+    }
+  }
+#else
+  counts[2u * pixel + 1u] =
+    floatBitsToUint(uintBitsToFloat(counts[2u * pixel + 1u]) + gRho * chord);
+#endif
+}
+
+// Counts the chord's two events; the count before them.
+uint CountEvents(uint pixel)
+{
+#if DS_INTERLOCK == 0
+  return atomicAdd(counts[2u * pixel], 2u);
+#else
+  uint n = counts[2u * pixel];
+  counts[2u * pixel] = n + 2u;
+  return n;
+#endif
+}
+
+// The chord's events bound for the grid (at most two: rejected ones and evicted ones),
+// deposited after the section by one piece of code (GPUs without fragment-shader
+// branching, llvmpipe among them, run every branch: code written once runs once).
+struct GridEvents
+{
+  vec2 first;
+  vec2 second;
+  int count;
+  bool chord; // the chord's own two events: M and M2 from its accurate length
+};
+
+void Pend(inout GridEvents pending, vec2 event)
+{
+  if (pending.count == 0)
+  {
+    pending.first = event;
+  }
+  else
+  {
+    pending.second = event;
+  }
+  ++pending.count;
+}
+
+// The pending events into their slices; two in one slice make one deposit (for the
+// chord's own pair, S0, N and S2 cancel exactly and M, M2 are rho * chord, rho^2 * chord).
+void DepositPending(GridEvents pending, float chord)
+{
+  if (pending.count == 2 && pending.second.x < pending.first.x)
+  {
+    // An evicted entry can lie beyond the chord's rejected exit: nearest first, so that the
+    // second shares the first's slice exactly when it lies before that slice's end.
+    vec2 swap = pending.first;
+    pending.first = pending.second;
+    pending.second = swap;
+  }
+  bool merged = false;
+  for (int e = 0; e < pending.count; ++e)
+  {
+    if (merged)
+    {
+      break; // the second event went with the first
+    }
+    vec2 event = e == 0 ? pending.first : pending.second;
+    int s = SliceOf(event.x);
+    float b = SliceEnd(s);
+    // S0, M, N, S2, M2 (scalars: llvmpipe mishandles a local array written under a branch).
+    float square = event.y * abs(event.y);
+    float s0 = event.y, m = event.y * (b - event.x), n = event.y > 0.0 ? 1.0 : -1.0;
+    float s2 = square, m2 = square * (b - event.x);
+    if (e == 0 && pending.count == 2 && (pending.second.x < b || s == uSlices - 1))
+    {
+      vec2 other = pending.second;
+      float otherSquare = other.y * abs(other.y);
+      s0 += other.y;
+      m += other.y * (b - other.x);
+      n += other.y > 0.0 ? 1.0 : -1.0;
+      s2 += otherSquare;
+      m2 += otherSquare * (b - other.x);
+      if (pending.chord)
+      {
+        m = gRho * chord;
+        m2 = gRho * gRho * chord;
+      }
+      merged = true;
+    }
+    uint cell = gMapEnds - SliceFloats() + uint(DS_SLICE_FLOATS * s);
+    for (int w = 0; w < DS_SLICE_FLOATS; ++w)
+    {
+      float v = w == 0 ? s0 : w == 1 ? m : w == 2 ? n : w == 3 ? s2 : m2;
+      if (v != 0.0)
+      {
+        AddToGrid(cell + uint(w), v);
+      }
+    }
+  }
+}
+
+// Inside the critical section: the chord's two events into the sorted list. An event that
+// does not beat the last entry of a full list is pended for the grid; one that does
+// evicts that entry (pended). Slot K-1 is written once per insertion, with the new last
+// depth (the shift below writes it first).
+GridEvents Section(uint pixel, uint base, uint K, float tIn, float tOut)
+{
+  GridEvents pending;
+  pending.count = 0;
+  pending.chord = false;
+  pending.first = pending.second = vec2(0.0);
+  // The list's length: while slot K-1 is empty no chord was ever rejected before the lock
+  // (that takes a finite slot K-1, and it stays finite), so every counted event went
+  // through this section, one section at a time: the count is the length.
+  uint n = CountEvents(pixel);
+  int kept = isinf(events[base + K - 1u].x) ? int(n) : int(K);
+  for (int e = 0; e < 2; ++e)
+  {
+    vec2 event = e == 0 ? vec2(tIn, gRho) : vec2(tOut, -gRho);
+    if (kept == int(K))
+    {
+      vec2 last = events[base + K - 1u];
+      if (!(event.x < last.x))
+      {
+        Pend(pending, event);
+        continue;
+      }
+      Pend(pending, last); // evict the farthest
+      kept = int(K) - 1;
+    }
+    int i = kept - 1;
+    while (i >= 0 && events[base + uint(i)].x > event.x)
+    {
+      events[base + uint(i) + 1u] = events[base + uint(i)];
+      --i;
+    }
+    events[base + uint(i + 1)] = event;
+    ++kept;
+  }
+  pending.chord = pending.count == 2 && pending.first.x == tIn && pending.first.y == gRho &&
+    pending.second.x == tOut;
+  return pending;
 }
 
 void main()
@@ -118,22 +270,49 @@ void main()
   hit = hit && !gl_HelperInvocation;
 #endif
   uint pixel = TilePixel(gl_FragCoord.xy);
+  uint K = uint(uK);
+  uint base = pixel * K;
+  UseSliceMap(pixel);
+  GridEvents pending;
+  pending.count = 0;
+#if DS_INTERLOCK != 0
+  // Everything inside the section, in primitive order: deterministic sums.
 #if DS_INTERLOCK == 1
   beginInvocationInterlockARB();
-  if (hit)
-  {
-    Section(pixel, tIn, tOut, chord);
-  }
-  endInvocationInterlockARB();
-#elif DS_INTERLOCK == 2
-  beginInvocationInterlockNV();
-  if (hit)
-  {
-    Section(pixel, tIn, tOut, chord);
-  }
-  endInvocationInterlockNV();
 #else
+  beginInvocationInterlockNV();
+#endif
   if (hit)
+  {
+    AddColumn(pixel, chord);
+    pending = Section(pixel, base, K, tIn, tOut);
+    DepositPending(pending, chord);
+  }
+#if DS_INTERLOCK == 1
+  endInvocationInterlockARB();
+#else
+  endInvocationInterlockNV();
+#endif
+  if (!hit)
+  {
+    discard;
+  }
+#else
+  if (!hit)
+  {
+    discard;
+  }
+  AddColumn(pixel, chord);
+  if (!(tIn < events[base + K - 1u].x))
+  {
+    // Rejected before the lock (see above): both events for the grid.
+    CountEvents(pixel);
+    pending.first = vec2(tIn, gRho);
+    pending.second = vec2(tOut, -gRho);
+    pending.count = 2;
+    pending.chord = true;
+  }
+  else
   {
     ivec2 p = ivec2(gl_FragCoord.xy);
     bool done = false;
@@ -142,16 +321,14 @@ void main()
       if (imageAtomicCompSwap(uLock, p, 0u, 1u) == 0u)
       {
         memoryBarrier();
-        Section(pixel, tIn, tOut, chord);
+        pending = Section(pixel, base, K, tIn, tOut);
         memoryBarrier();
         imageAtomicExchange(uLock, p, 0u);
         done = true;
       }
     }
   }
+  // The grid sums are lock-free adds: after the section, outside the lock.
+  DepositPending(pending, chord);
 #endif
-  if (!hit)
-  {
-    discard;
-  }
 }

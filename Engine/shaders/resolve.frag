@@ -43,6 +43,11 @@ layout(std430, binding = DS_BINDING_EVENTS) readonly buffer Events { vec2 events
 layout(std430, binding = DS_BINDING_GRID) readonly buffer Grid { float grid[]; };
 layout(std430, binding = DS_BINDING_TRANSFER) readonly buffer Transfer { float transfer[]; };
 
+float GridFloat(uint i)
+{
+  return grid[i];
+}
+
 #pragma darksheet include slicemap.glsl
 
 const float OpaqueThreshold = 1.0 - 1.0e-6;

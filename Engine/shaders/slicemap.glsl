@@ -1,6 +1,7 @@
 // The slice map of one pixel (common.glsl, "Overflow grid"): pasted by the engine where a
 // shader says `#pragma darksheet include slicemap.glsl`, after its declaration of the grid
-// buffer `grid` (floats). The slab ends are in the pixel's record (slabends.frag), so both the
+// buffer and of `float GridFloat(uint i)`, the grid's word i as a float (the k-buffer
+// pass holds the grid as uint words, for its compare-and-swap float adds). The slab ends are in the pixel's record (slabends.frag), so both the
 // insertion and the resolve read the same numbers: slice s holds the events with
 // end[s-1] <= t < end[s] (the last slice also t = tmax), exactly.
 uint gMapEnds = 0u; // index of the pixel's first slab end in `grid`
@@ -12,7 +13,7 @@ void UseSliceMap(uint pixel)
 
 float SliceEnd(int s)
 {
-  return grid[gMapEnds + uint(s)];
+  return GridFloat(gMapEnds + uint(s));
 }
 
 // The first slice whose end lies beyond t (binary search: the ends are non-decreasing).
