@@ -236,6 +236,7 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
   this->Stats.Tiles = static_cast<int>(tiles.size());
   std::fill(
     std::begin(this->Stats.FloorMilliSeconds), std::end(this->Stats.FloorMilliSeconds), -1.0);
+  this->Stats.SetUpMilliSeconds = -1.0;
   this->Stats.TetsDrawnPerLevel.assign(
     this->Geometry.Lagrangian() ? this->Geometry.Lod().MaxLevel + 1 : 1, 0);
   const std::vector<LodDrawItem> lodItems = this->SelectLodItems(frame);

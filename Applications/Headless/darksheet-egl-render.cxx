@@ -294,6 +294,7 @@ struct FastestPasses
       this->Stats.FloorMilliSeconds[pass] =
         std::min(this->Stats.FloorMilliSeconds[pass], frame.FloorMilliSeconds[pass]);
     }
+    this->Stats.MilliSeconds = std::min(this->Stats.MilliSeconds, frame.MilliSeconds);
     this->Stats.SetUpMilliSeconds =
       std::min(this->Stats.SetUpMilliSeconds, frame.SetUpMilliSeconds);
   }
@@ -324,6 +325,9 @@ void PrintFloorTable(const darksheet::GPUFrameStats& stats, int frames)
   {
     std::printf("  %-34s %10.1f %14.2f\n", row.Name, row.MilliSeconds, rate(row.MilliSeconds));
   }
+  std::printf("  frame (GPU time stamps, without the calibration) %.1f ms; the wall-clock median "
+              "below includes the calibration\n",
+    stats.MilliSeconds);
   std::printf("  set-up pre-pass alone %.1f ms per run (in the depth-range pass always; in every "
               "pass when the tile needs several set-up batches)\n",
     stats.SetUpMilliSeconds);

@@ -2,7 +2,8 @@
 // must time the frame's own fragments and leave the frame alone: its additive floor counts
 // exactly the k-buffer's chords (the same records, camera and raster), its raster floor at
 // least as many rectangle fragments, every floor pass is timed, and the image is
-// bit-identical to the same frame without it, untiled and in tiles.
+// bit-identical to the same frame without it, untiled and in tiles (the set-up pre-pass is
+// timed alone too).
 #include "GLTestUtilities.h"
 
 #include <epoxy/gl.h>
@@ -21,6 +22,7 @@ void ExpectCalibrationOfFrame(PhaseSpaceGLEngine& engine, GPURenderSettings s, c
   {
     EXPECT_EQ(ms, -1.0) << what << ": no calibration asked for";
   }
+  EXPECT_EQ(plainStats.SetUpMilliSeconds, -1.0) << what;
   s.CalibrateFloor = true;
   const Image calibrated = RenderImage(engine, s);
   const GPUFrameStats& stats = engine.GetLastFrameStats();
@@ -37,6 +39,7 @@ void ExpectCalibrationOfFrame(PhaseSpaceGLEngine& engine, GPURenderSettings s, c
   {
     EXPECT_GE(ms, 0.0) << what;
   }
+  EXPECT_GE(stats.SetUpMilliSeconds, 0.0) << what;
   EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR)) << what;
 }
 
