@@ -54,6 +54,17 @@ public:
   /// geometry shader's points): binds the LOD draw list and sets uLodBlocks / uLodDraws
   /// (both 0 without LOD) on `program` (current).
   void BindTetList(const ShaderProgram& program, const TileDraw& draw) const;
+  /// The tile's set-up records (draw.PrePass) through `program`, a program of the records'
+  /// vertex stage (tetquad.vert) other than the passes' (the floor calibration), current
+  /// with its uniforms set; reuseRecords as for Draw.
+  void DrawRecordsWith(const ShaderProgram& program, const TileDraw& draw, const CameraFrame& frame,
+    const Tile& tile, bool reuseRecords) const
+  {
+    this->DrawSetUp(&program, draw, frame, tile, reuseRecords);
+  }
+  /// Only the set-up pre-pass's dispatches of the tile (draw.PrePass), no draw: what the
+  /// set-up costs a pass (the floor calibration times it).
+  void SetUpOnly(const TileDraw& draw, const CameraFrame& frame, const Tile& tile) const;
   /// Bytes of one set-up batch (held whatever the image where the GL has the pre-pass).
   std::size_t SetUpBytes() const;
   void ReleaseSetUp();
@@ -64,7 +75,8 @@ private:
     const Tile& tile, std::vector<std::size_t>& tetsPerLevel);
   bool EnsureSetUp(std::string& error);
   void DrawPoints(const ShaderProgram& program, const TileDraw& draw) const;
-  void DrawSetUp(const ShaderProgram& quads, const TileDraw& draw, const CameraFrame& frame,
+  /// quads null: the set-up alone.
+  void DrawSetUp(const ShaderProgram* quads, const TileDraw& draw, const CameraFrame& frame,
     const Tile& tile, bool reuseRecords) const;
 
   EngineContext& Context;

@@ -32,7 +32,8 @@ public:
   std::size_t Bytes() const;
   bool Allocated() const { return static_cast<bool>(this->Range); }
 
-  /// Depth range to (+inf, 0), counts and grid to 0 (the lock image is left free by
+  /// Depth range to (+inf, 0), counts and grid to 0, k-buffer slots to (+inf, 0) (empty;
+  /// the lock image is left free by
   /// every frame).
   void Clear() const;
   /// Binds the buffers (and the lock image) for the tet passes and the raster as the draw
@@ -40,6 +41,11 @@ public:
   void BindForTetPasses() const;
   /// Binds what the resolve reads.
   void BindForResolve() const;
+  /// The floor calibration's scratch, once the tile is resolved: the k-buffer's words to
+  /// all ones (empty slots), the grid's to 0 (counters).
+  void ClearFloorScratch() const;
+  /// Reads back the floor calibration's counters (a stall): raster and hit fragments.
+  void ReadFloorCounters(const Tile& tile, std::size_t& raster, std::size_t& hits) const;
   /// Reads the tile's counts back (a stall) and sums them.
   EventCounts CountEvents(const Tile& tile, int k) const;
 
