@@ -1,2 +1,3 @@
 vtk_module_add_module(DarkSheet::Representation
-  CLASSES vtkPhaseSpaceVolumeRepresentation)
+  CLASSES vtkPhaseSpaceVolumeRepresentation
+  SOURCES PhaseSpaceExitGuard.cxx)
