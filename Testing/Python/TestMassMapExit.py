@@ -4,8 +4,15 @@ Issue 12: a pvpython script that used the mass map ended with "X Error of failed
 request: GLXBadContext" at exit. This script runs the Phase Space Column Density filter
 (its own offscreen GL context) next to a render view (ParaView's context), checks the mass
 in view against the snapshot's mass, fetches the image, deletes the filter, runs a second
-one and leaves it to the interpreter's exit. ctest fails the test on a non-zero exit or on
-"X Error" / "GLXBadContext" in the output (CMakeLists.txt).
+one and ends with sys.exit(0), as scripts that report through their exit code do. ctest
+fails the test on a non-zero exit or on "X Error" / "GLXBadContext" in the output
+(CMakeLists.txt).
+
+The cause was ParaView's, not the filter's: sys.exit() reaches exit() from inside the
+script, and ParaView 5.11 then destroys its views from a static destructor after the GL
+libraries' own, so even a plain Sphere in a render view ended with GLXBadContext and exit
+code 1. Plugin/Representation/PhaseSpaceExitGuard.cxx finalizes ParaView first. Without
+it this script fails (checked: exit code 1 and the X error).
 """
 import os
 import sys
@@ -38,3 +45,4 @@ second = PhaseSpaceColumnDensity(Input=snap, ViewDirection=[0.3, -0.2, -1], Reso
 second.UpdatePipeline()
 Render(view)
 print("mass maps done; exiting")
+sys.exit(0)
