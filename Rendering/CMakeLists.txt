@@ -1,6 +1,7 @@
 set(classes
   vtkPhaseSpaceColumnDensity
   vtkPhaseSpaceReferenceRenderer
+  vtkPhaseSpaceStillFrames
   vtkPhaseSpaceVolumeMapper)
 # Its API speaks the core's types, so it is not client-server wrapped.
 set(private_classes

@@ -53,19 +53,32 @@ StillFrameKey& StillFrameKey::Add(const double* values, int count)
   return *this;
 }
 
-std::uint64_t StillFrameKey::Hash() const
+namespace
 {
-  // FNV-1a over the words' bytes.
-  std::uint64_t hash = 1469598103934665603ull;
-  for (std::uint64_t word : this->Words)
+// FNV-1a.
+constexpr std::uint64_t HashStart = 1469598103934665603ull;
+std::uint64_t HashBytes(std::uint64_t hash, const unsigned char* bytes, std::size_t size)
+{
+  for (std::size_t i = 0; i < size; ++i)
   {
-    for (int b = 0; b < 8; ++b)
-    {
-      hash ^= (word >> (8 * b)) & 0xffu;
-      hash *= 1099511628211ull;
-    }
+    hash ^= bytes[i];
+    hash *= 1099511628211ull;
   }
   return hash;
+}
+} // namespace
+
+StillFrameKey& StillFrameKey::AddBytes(const void* data, std::size_t size)
+{
+  this->Words.push_back(size);
+  this->Words.push_back(HashBytes(HashStart, static_cast<const unsigned char*>(data), size));
+  return *this;
+}
+
+std::uint64_t StillFrameKey::Hash() const
+{
+  return HashBytes(HashStart, reinterpret_cast<const unsigned char*>(this->Words.data()),
+    this->Words.size() * sizeof(std::uint64_t));
 }
 
 // ---------------------------------------------------------------------------------------

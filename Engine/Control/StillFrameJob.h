@@ -19,6 +19,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -37,6 +38,8 @@ public:
   StillFrameKey& Add(std::uint64_t value);
   StillFrameKey& Add(const std::string& value);
   StillFrameKey& Add(const double* values, int count);
+  /// A large buffer (a depth image): its size and a 64-bit hash of its bytes.
+  StillFrameKey& AddBytes(const void* data, std::size_t size);
 
   bool operator==(const StillFrameKey& other) const { return this->Words == other.Words; }
   bool operator!=(const StillFrameKey& other) const { return !(*this == other); }
