@@ -38,6 +38,11 @@ void vtkPhaseSpaceStillFrames::CancelAll()
   darksheet::CancelAllStillFrames();
 }
 
+void vtkPhaseSpaceStillFrames::LogEvent(const char* event)
+{
+  darksheet::LogStillFrameEvent(event, darksheet::StillFrameKey());
+}
+
 void vtkPhaseSpaceStillFrames::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);

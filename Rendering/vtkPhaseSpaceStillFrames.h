@@ -42,6 +42,10 @@ public:
   /// Cancels every running frame; the coarse frame stays until the view changes.
   static void CancelAll();
 
+  /// Appends "<unix ms> <event> 0" to the file named by $DARKSHEET_STILL_FRAME_LOG, if set
+  /// (the GUI's events, e.g. progress shown, views re-rendered, in the mappers' log).
+  static void LogEvent(const char* event);
+
 protected:
   vtkPhaseSpaceStillFrames() = default;
   ~vtkPhaseSpaceStillFrames() override = default;

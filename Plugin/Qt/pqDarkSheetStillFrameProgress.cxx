@@ -94,6 +94,7 @@ void pqDarkSheetStillFrameProgress::beginProgress()
   QObject::connect(
     progress, &pqProgressManager::abort, this, &pqDarkSheetStillFrameProgress::abortFrames);
   this->ShowingProgress = true;
+  vtkPhaseSpaceStillFrames::LogEvent("progress-begin");
 }
 
 void pqDarkSheetStillFrameProgress::endProgress()
@@ -116,6 +117,7 @@ void pqDarkSheetStillFrameProgress::endProgress()
   progress->setEnableProgress(false);
   progress->unblockEvents(this->PreviouslyUnblocked);
   this->ShowingProgress = false;
+  vtkPhaseSpaceStillFrames::LogEvent("progress-end");
 }
 
 void pqDarkSheetStillFrameProgress::abortFrames()
@@ -138,4 +140,5 @@ void pqDarkSheetStillFrameProgress::renderViews()
   {
     view->render();
   }
+  vtkPhaseSpaceStillFrames::LogEvent("views-rendered");
 }
