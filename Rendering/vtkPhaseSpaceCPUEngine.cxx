@@ -17,6 +17,7 @@
 #include "Core/Common/Error.h"
 #include "Core/Render/Camera.h"
 #include "Core/Render/ReferenceRenderer.h"
+#include "ProgressiveStillFrame.h"
 
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
@@ -117,6 +118,38 @@ struct vtkPhaseSpaceCPUEngine::vtkInternals
   float TexOffset[2] = { 0.0f, 0.0f };
   bool Linear = false;
 
+  /// What the exact renderer is asked for one frame, and where its image goes on the
+  /// viewport (texture coordinates over the viewport: see CompositeFragmentShader).
+  struct FramePlan
+  {
+    darksheet::Camera View;
+    darksheet::ReferenceRenderSettings Settings;
+    float TexScale[2] = { 1.0f, 1.0f };
+    float TexOffset[2] = { 0.0f, 0.0f };
+    bool Linear = false;
+  };
+  /// A frame's image, ready to upload.
+  struct FrameImage
+  {
+    darksheet::Image Pixels;
+    float TexScale[2] = { 1.0f, 1.0f };
+    float TexOffset[2] = { 0.0f, 0.0f };
+    bool Linear = false;
+  };
+  /// Plans a frame of the viewport at reduction r (reads the VTK camera's matrices).
+  static FramePlan PlanFrame(vtkCamera* vtkcamera, const darksheet::Camera& camera, int width,
+    int height, int r, darksheet::RenderMode mode, const std::vector<float>& depth);
+  /// Renders a plan (any thread: it touches neither VTK nor GL).
+  static FrameImage RenderFrame(const FramePlan& plan, const darksheet::TetMeshView& mesh,
+    const darksheet::TransferFunction& transfer);
+
+  // Progressive still frames (Engine/Control/ProgressiveStillFrame.h): the mesh's input,
+  // shallow-copied for the background job; the picture in the texture now.
+  vtkUnstructuredGrid* MeshInput = nullptr;
+  std::string DensityName;
+  darksheet::ProgressiveStillFrame<FrameImage> Progressive;
+  std::shared_ptr<const FrameImage> ShownPicture;
+
   vtkSmartPointer<vtkTextureObject> Texture;
   std::unique_ptr<vtkOpenGLQuadHelper> Quad;
 
@@ -127,7 +160,7 @@ struct vtkPhaseSpaceCPUEngine::vtkInternals
   static std::vector<float> RayEnds(const std::vector<float>& depth, int width, int height,
     vtkMatrix4x4* inverseProjection, const darksheet::CameraFrame& camera, int frameWidth,
     int frameHeight, double scale, double offsetX, double offsetY);
-  bool Upload(vtkOpenGLRenderWindow* window, const darksheet::Image& image);
+  bool Upload(vtkOpenGLRenderWindow* window, const FrameImage& frame);
   void Composite(vtkOpenGLRenderWindow* window, int x, int y, int width, int height);
 };
 
@@ -189,8 +222,12 @@ std::vector<float> vtkPhaseSpaceCPUEngine::vtkInternals::RayEnds(const std::vect
 }
 
 bool vtkPhaseSpaceCPUEngine::vtkInternals::Upload(
-  vtkOpenGLRenderWindow* window, const darksheet::Image& image)
+  vtkOpenGLRenderWindow* window, const FrameImage& frame)
 {
+  const darksheet::Image& image = frame.Pixels;
+  this->Linear = frame.Linear;
+  std::copy(frame.TexScale, frame.TexScale + 2, this->TexScale);
+  std::copy(frame.TexOffset, frame.TexOffset + 2, this->TexOffset);
   if (!this->Texture)
   {
     this->Texture = vtkSmartPointer<vtkTextureObject>::New();
@@ -253,6 +290,8 @@ void vtkPhaseSpaceCPUEngine::SetMesh(vtkUnstructuredGrid* input, const std::stri
   in.HasMesh = false;
   ++in.Version;
   in.Mesh = vtkPhaseSpaceCoreBridge::ViewTetMesh(input, densityName, in.PointCopy);
+  in.MeshInput = input;
+  in.DensityName = densityName;
   in.HasMesh = true;
 }
 
@@ -300,6 +339,7 @@ bool vtkPhaseSpaceCPUEngine::Render(
   }
   this->LastFrameCached =
     in.HasImage && in.Key == key && in.KeyVersion == in.Version && in.KeyDepth == depth;
+  this->LastFrameFinal = true;
   if (this->LastFrameCached)
   {
     in.Composite(window, x, y, width, height);
@@ -308,76 +348,32 @@ bool vtkPhaseSpaceCPUEngine::Render(
 
   try
   {
-    // The frame the renderer draws: reduced, or the off-axis camera unfolded into a region
-    // of its on-axis image, or the view as it is.
-    const ReducedFrame reduced = Reduce(camera, width, height, r);
-    const darksheet::UnfoldedCamera unfolded =
-      darksheet::UnfoldWindowCenter(reduced.View, reduced.Width, reduced.Height);
-    darksheet::ReferenceRenderSettings settings;
-    settings.Width = unfolded.Width;
-    settings.Height = unfolded.Height;
-    settings.Mode = frame.Mode;
-    settings.RegionX = unfolded.RegionX;
-    settings.RegionY = unfolded.RegionY;
-    settings.RegionWidth = reduced.Width;
-    settings.RegionHeight = reduced.Height;
-    settings.ParallelFor = [](int count, const std::function<void(int)>& work)
+    if (frame.Progressive && r == 1 && !offAxis)
     {
-      vtkSMPTools::For(0, count,
-        [&work](vtkIdType begin, vtkIdType end)
-        {
-          for (vtkIdType i = begin; i < end; ++i)
-          {
-            work(static_cast<int>(i));
-          }
-        });
-    };
-    if (!column)
-    {
-      vtkMatrix4x4* projection =
-        vtkcamera->GetCompositeProjectionTransformMatrix(aspect, -1.0, 1.0);
-      vtkNew<vtkMatrix4x4> inverse;
-      vtkMatrix4x4::Invert(projection, inverse);
-      // Region pixel (px, py) is frame pixel (px + RegionX, ...): its ray is the output's
-      // ray through ((px + 0.5) r - overhang, ...) (r = 1 and no overhang when unfolded).
-      const darksheet::CameraFrame rays =
-        darksheet::CameraFrame::Make(unfolded.View, unfolded.Width, unfolded.Height);
-      settings.RayEnd = vtkInternals::RayEnds(depth, width, height, inverse, rays, reduced.Width,
-        reduced.Height, r, reduced.OverhangX, reduced.OverhangY);
+      if (!this->RenderProgressive(window, vtkcamera, camera, width, height, frame, depth))
+      {
+        error = "CPU engine: could not upload the frame's float RGBA image";
+        in.HasImage = false;
+        return false;
+      }
+      // Not the engine's cache: the progressive frame changes from coarse to full.
+      in.HasImage = false;
+      in.Composite(window, x, y, width, height);
+      return true;
     }
+    in.Progressive.Cancel(); // an interactive frame, a screenshot, or not progressive
+    in.ShownPicture.reset();
+    const vtkInternals::FramePlan plan =
+      vtkInternals::PlanFrame(vtkcamera, camera, width, height, r, frame.Mode, depth);
     const auto start = std::chrono::steady_clock::now();
-    darksheet::Image image =
-      darksheet::RenderReference(in.Mesh, unfolded.View, in.Transfer, settings);
+    const vtkInternals::FrameImage image = vtkInternals::RenderFrame(plan, in.Mesh, in.Transfer);
     this->LastMilliSeconds =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     ++this->FrameNumber;
-    if (column)
-    {
-      // As the GPU engine shows a column on screen: colour(s) * opacity(s), opacity(s).
-      for (std::size_t i = 0; i < image.ColumnDensity.size(); ++i)
-      {
-        const double value = image.ColumnDensity[i];
-        glm::dvec3 color(0.0);
-        double opacity = 0.0;
-        if (value > 0.0)
-        {
-          darksheet::LookupTransferFunction(in.Transfer, value, color, opacity);
-          opacity = std::clamp(opacity, 0.0, 1.0);
-        }
-        image.RGBA[i] = glm::vec4(glm::dvec3(color * opacity), opacity);
-      }
-    }
-    in.Linear = r > 1;
-    const float spanX = static_cast<float>(r) * image.Width;
-    const float spanY = static_cast<float>(r) * image.Height;
-    in.TexScale[0] = static_cast<float>(width) / spanX;
-    in.TexScale[1] = static_cast<float>(height) / spanY;
-    in.TexOffset[0] = static_cast<float>(reduced.OverhangX) / spanX;
-    in.TexOffset[1] = static_cast<float>(reduced.OverhangY) / spanY;
     if (!in.Upload(window, image))
     {
-      error = "CPU engine: could not upload the " + std::to_string(image.Width) + " x " +
-        std::to_string(image.Height) + " float RGBA image";
+      error = "CPU engine: could not upload the " + std::to_string(image.Pixels.Width) + " x " +
+        std::to_string(image.Pixels.Height) + " float RGBA image";
       in.HasImage = false;
       return false;
     }
@@ -396,6 +392,147 @@ bool vtkPhaseSpaceCPUEngine::Render(
   return true;
 }
 
+vtkPhaseSpaceCPUEngine::vtkInternals::FramePlan vtkPhaseSpaceCPUEngine::vtkInternals::PlanFrame(
+  vtkCamera* vtkcamera, const darksheet::Camera& camera, int width, int height, int r,
+  darksheet::RenderMode mode, const std::vector<float>& depth)
+{
+  // The frame the renderer draws: reduced, or the off-axis camera unfolded into a region
+  // of its on-axis image, or the view as it is.
+  const ReducedFrame reduced = Reduce(camera, width, height, r);
+  const darksheet::UnfoldedCamera unfolded =
+    darksheet::UnfoldWindowCenter(reduced.View, reduced.Width, reduced.Height);
+  FramePlan plan;
+  plan.View = unfolded.View;
+  darksheet::ReferenceRenderSettings& settings = plan.Settings;
+  settings.Width = unfolded.Width;
+  settings.Height = unfolded.Height;
+  settings.Mode = mode;
+  settings.RegionX = unfolded.RegionX;
+  settings.RegionY = unfolded.RegionY;
+  settings.RegionWidth = reduced.Width;
+  settings.RegionHeight = reduced.Height;
+  settings.ParallelFor = [](int count, const std::function<void(int)>& work)
+  {
+    vtkSMPTools::For(0, count,
+      [&work](vtkIdType begin, vtkIdType end)
+      {
+        for (vtkIdType i = begin; i < end; ++i)
+        {
+          work(static_cast<int>(i));
+        }
+      });
+  };
+  if (mode != darksheet::RenderMode::ColumnDensity)
+  {
+    const double aspect = static_cast<double>(width) / height;
+    vtkMatrix4x4* projection = vtkcamera->GetCompositeProjectionTransformMatrix(aspect, -1.0, 1.0);
+    vtkNew<vtkMatrix4x4> inverse;
+    vtkMatrix4x4::Invert(projection, inverse);
+    // Region pixel (px, py) is frame pixel (px + RegionX, ...): its ray is the output's
+    // ray through ((px + 0.5) r - overhang, ...) (r = 1 and no overhang when unfolded).
+    const darksheet::CameraFrame rays =
+      darksheet::CameraFrame::Make(unfolded.View, unfolded.Width, unfolded.Height);
+    settings.RayEnd = vtkInternals::RayEnds(depth, width, height, inverse, rays, reduced.Width,
+      reduced.Height, r, reduced.OverhangX, reduced.OverhangY);
+  }
+  plan.Linear = r > 1;
+  const float spanX = static_cast<float>(r) * reduced.Width;
+  const float spanY = static_cast<float>(r) * reduced.Height;
+  plan.TexScale[0] = static_cast<float>(width) / spanX;
+  plan.TexScale[1] = static_cast<float>(height) / spanY;
+  plan.TexOffset[0] = static_cast<float>(reduced.OverhangX) / spanX;
+  plan.TexOffset[1] = static_cast<float>(reduced.OverhangY) / spanY;
+  return plan;
+}
+
+vtkPhaseSpaceCPUEngine::vtkInternals::FrameImage vtkPhaseSpaceCPUEngine::vtkInternals::RenderFrame(
+  const FramePlan& plan, const darksheet::TetMeshView& mesh,
+  const darksheet::TransferFunction& transfer)
+{
+  FrameImage out;
+  out.Pixels = darksheet::RenderReference(mesh, plan.View, transfer, plan.Settings);
+  darksheet::Image& image = out.Pixels;
+  if (plan.Settings.Mode == darksheet::RenderMode::ColumnDensity)
+  {
+    // As the GPU engine shows a column on screen: colour(s) * opacity(s), opacity(s).
+    for (std::size_t i = 0; i < image.ColumnDensity.size(); ++i)
+    {
+      const double value = image.ColumnDensity[i];
+      glm::dvec3 color(0.0);
+      double opacity = 0.0;
+      if (value > 0.0)
+      {
+        darksheet::LookupTransferFunction(transfer, value, color, opacity);
+        opacity = std::clamp(opacity, 0.0, 1.0);
+      }
+      image.RGBA[i] = glm::vec4(glm::dvec3(color * opacity), opacity);
+    }
+  }
+  out.Linear = plan.Linear;
+  std::copy(plan.TexScale, plan.TexScale + 2, out.TexScale);
+  std::copy(plan.TexOffset, plan.TexOffset + 2, out.TexOffset);
+  return out;
+}
+
+bool vtkPhaseSpaceCPUEngine::RenderProgressive(vtkOpenGLRenderWindow* window, vtkCamera* vtkcamera,
+  const darksheet::Camera& camera, int width, int height, const Frame& frame,
+  const std::vector<float>& depth)
+{
+  vtkInternals& in = *this->Internals;
+  darksheet::StillFrameKey key;
+  key.Add(&camera.Position[0], 3).Add(&camera.FocalPoint[0], 3).Add(&camera.ViewUp[0], 3);
+  key.Add(camera.ViewAngleDegrees).Add(camera.ParallelScale);
+  key.Add(static_cast<std::uint64_t>(camera.Parallel));
+  key.Add(static_cast<std::uint64_t>(width)).Add(static_cast<std::uint64_t>(height));
+  key.Add(static_cast<std::uint64_t>(frame.Mode)).Add(static_cast<std::uint64_t>(in.Version));
+  key.AddBytes(depth.data(), depth.size() * sizeof(float));
+
+  // The full frame, computed by the job's thread from what it owns: a shallow copy of the
+  // mesh (its arrays stay alive whatever the pipeline does to the input), the transfer
+  // function and the plan, all copied here.
+  vtkInternals::FramePlan full =
+    vtkInternals::PlanFrame(vtkcamera, camera, width, height, 1, frame.Mode, depth);
+  full.Settings.ParallelFor = nullptr; // the renderer's own threads, not the GUI's SMP pool
+  vtkSmartPointer<vtkUnstructuredGrid> mesh = vtkSmartPointer<vtkUnstructuredGrid>::New();
+  mesh->ShallowCopy(in.MeshInput);
+  auto renderFull = [full, mesh, densityName = in.DensityName, transfer = in.Transfer](
+                      const darksheet::StillFrameControl& control) mutable
+  {
+    full.Settings.Cancel = [control]() { return control.IsCancelled(); };
+    full.Settings.Progress = [control](double fraction) { control.SetProgress(fraction); };
+    std::vector<float> pointCopy;
+    const darksheet::TetMeshView view =
+      vtkPhaseSpaceCoreBridge::ViewTetMesh(mesh, densityName, pointCopy);
+    return std::make_shared<const vtkInternals::FrameImage>(
+      vtkInternals::RenderFrame(full, view, transfer));
+  };
+  // The coarse frame, at once on this thread: the interactive image reduction.
+  auto renderCoarse = [&]()
+  {
+    const int r = std::max(frame.CoarseImageReduction, 1);
+    const auto start = std::chrono::steady_clock::now();
+    auto image = std::make_shared<const vtkInternals::FrameImage>(vtkInternals::RenderFrame(
+      vtkInternals::PlanFrame(vtkcamera, camera, width, height, r, frame.Mode, depth), in.Mesh,
+      in.Transfer));
+    this->LastMilliSeconds =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    ++this->FrameNumber;
+    return image;
+  };
+  const auto shown = in.Progressive.Render(key, renderCoarse, renderFull);
+  this->LastFrameCached = !shown.Drawn;
+  this->LastFrameFinal = shown.Final;
+  if (shown.Picture != in.ShownPicture)
+  {
+    if (!in.Upload(window, *shown.Picture))
+    {
+      return false;
+    }
+    in.ShownPicture = shown.Picture;
+  }
+  return true;
+}
+
 void vtkPhaseSpaceCPUEngine::ReleaseGraphicsResources(vtkWindow* window)
 {
   vtkInternals& in = *this->Internals;
@@ -410,4 +547,5 @@ void vtkPhaseSpaceCPUEngine::ReleaseGraphicsResources(vtkWindow* window)
   }
   in.Texture = nullptr;
   in.HasImage = false;
+  in.ShownPicture.reset(); // the texture that held it is gone
 }

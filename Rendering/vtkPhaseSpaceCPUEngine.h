@@ -35,6 +35,7 @@
 #include <string> // for std::string
 #include <vector> // for std::vector
 
+class vtkCamera;
 class vtkOpenGLRenderWindow;
 class vtkRenderer;
 class vtkUnstructuredGrid;
@@ -57,6 +58,12 @@ public:
   {
     darksheet::RenderMode Mode = darksheet::RenderMode::EmissionAbsorption;
     int ImageReduction = 1; ///< >= 1; ignored for an off-axis (WindowCenter) camera
+    /// A progressive still frame (ImageReduction 1, on-axis camera): shows the full frame
+    /// when the background job finished it for this view, else a coarse frame at
+    /// CoarseImageReduction, drawn at once, while the job computes the full frame
+    /// (Engine/Control/ProgressiveStillFrame.h). Other frames cancel the job.
+    bool Progressive = false;
+    int CoarseImageReduction = 8;
   };
 
   /// Renders the renderer's view and composites it into the bound draw framebuffer at the
@@ -71,6 +78,9 @@ public:
   unsigned long long GetFrameNumber() const { return this->FrameNumber; }
   /// Whether the last Render reused the cached image.
   bool GetLastFrameCached() const { return this->LastFrameCached; }
+  /// Whether the last Render showed the full-quality frame (false: a progressive frame's
+  /// coarse picture).
+  bool GetLastFrameFinal() const { return this->LastFrameFinal; }
 
   void ReleaseGraphicsResources(vtkWindow* window);
 
@@ -80,6 +90,11 @@ private:
   double LastMilliSeconds = 0.0;
   unsigned long long FrameNumber = 0;
   bool LastFrameCached = false;
+  bool LastFrameFinal = true;
+
+  bool RenderProgressive(vtkOpenGLRenderWindow* window, vtkCamera* vtkcamera,
+    const darksheet::Camera& camera, int width, int height, const Frame& frame,
+    const std::vector<float>& depth);
 };
 
 #endif

@@ -23,6 +23,7 @@
 #include "Core/Common/Error.h"
 #include "InteractiveCoarsening.h"
 #include "PhaseSpaceGLEngine.h"
+#include "StillFrameJob.h"
 
 #include <algorithm>
 #include <cctype>
@@ -155,6 +156,11 @@ const char* vtkPhaseSpaceVolumeMapper::GetEngineInUse() const
 double vtkPhaseSpaceVolumeMapper::GetLastCPUMilliSeconds() const
 {
   return this->Internals->CPU.GetLastMilliSeconds();
+}
+
+bool vtkPhaseSpaceVolumeMapper::GetLastFrameFinal() const
+{
+  return this->LastEngine != CPUExact || this->Internals->CPU.GetLastFrameFinal();
 }
 
 int vtkPhaseSpaceVolumeMapper::ChooseEngine(vtkRenderWindow* window)
@@ -459,6 +465,14 @@ void vtkPhaseSpaceVolumeMapper::RenderCPU(
   frame.Mode = this->Mode == ColumnDensity ? darksheet::RenderMode::ColumnDensity
                                            : darksheet::RenderMode::EmissionAbsorption;
   frame.ImageReduction = levels.ImageReduction;
+  // In a GUI (vtkPhaseSpaceStillFrames), a still frame shows a coarse picture at once, at
+  // the interactive frames' largest reduction, while the full frame is computed in the
+  // background; the GUI renders again when it is done.
+  frame.Progressive =
+    !interactive && this->ProgressiveStillFrames && darksheet::GetProgressiveStillFrames();
+  frame.CoarseImageReduction = this->InteractiveImageReduction > 0
+    ? this->InteractiveImageReduction
+    : this->MaximumInteractiveImageReduction;
   std::string error;
   const bool ok = in.CPU.Render(renderer, window, frame, error);
   if (!in.CPU.GetLastFrameCached())
@@ -537,6 +551,8 @@ void vtkPhaseSpaceVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "DensityArrayName: " << this->DensityArrayName << "\n";
   os << indent << "Synchronisation: " << this->Synchronisation << "\n";
   os << indent << "UsePresetTransferFunction: " << this->UsePresetTransferFunction << "\n";
+  os << indent << "ProgressiveStillFrames: " << this->ProgressiveStillFrames
+     << " (process-wide: " << darksheet::GetProgressiveStillFrames() << ")\n";
   os << indent << "Engine: "
      << (this->Engine == Automatic ? "Automatic" : (this->Engine == GPU ? "GPU" : "CPUExact"))
      << " (in use: " << this->GetEngineInUse() << "; " << this->EngineChoice << ")\n";

@@ -79,6 +79,22 @@ public:
   void SetEngineToCPUExact() { this->SetEngine(CPUExact); }
   ///@}
 
+  ///@{
+  /**
+   * With the CPU engine, when a GUI turned progressive still frames on for the process
+   * (vtkPhaseSpaceStillFrames; off in pvpython and pvbatch), a still render with no
+   * finished frame for its view shows a coarse frame at once and computes the full-quality
+   * frame in the background; the GUI renders again to show it. Default on; ParaView's
+   * representation turns it off while a screenshot is taken, which must be full quality.
+   */
+  vtkSetMacro(ProgressiveStillFrames, bool);
+  vtkGetMacro(ProgressiveStillFrames, bool);
+  ///@}
+
+  /// Whether the last render showed the full-quality frame (false: the coarse picture of
+  /// a progressive still frame whose full frame is not done yet).
+  bool GetLastFrameFinal() const;
+
   /// The engine the last render used: GPU or CPUExact (Automatic before any render).
   int GetLastEngine() const { return this->LastEngine; }
   /// Its name: "GPU", "CPU exact", or "" before any render.
@@ -226,6 +242,7 @@ protected:
   std::string DensityArrayName = "Density";
   bool UsePresetTransferFunction = false;
   int Engine = Automatic;
+  bool ProgressiveStillFrames = true;
 
 private:
   vtkPhaseSpaceVolumeMapper(const vtkPhaseSpaceVolumeMapper&) = delete;

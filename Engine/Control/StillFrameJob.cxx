@@ -98,6 +98,8 @@ struct StillFrameControl::State
   std::string Error;
 
   std::thread Thread; // touched by the owning job only
+  /// Set last by the thread: joining it then does not wait.
+  std::atomic<bool> Done{ false };
 };
 
 namespace
@@ -185,6 +187,7 @@ void RunJob(const std::shared_ptr<StillFrameControl::State>& state, const StillF
   {
     LogStillFrameEvent("cancelled", state->Key);
   }
+  state->Done = true;
 }
 
 } // namespace
@@ -207,36 +210,6 @@ void StillFrameControl::SetProgress(double fraction) const
   this->JobState->Progress = std::min(1.0, std::max(0.0, fraction));
 }
 
-std::function<void(int, const std::function<void(int)>&)> StillFrameControl::ProgressParallelFor(
-  std::function<void(int, const std::function<void(int)>&)> inner) const
-{
-  std::shared_ptr<State> state = this->JobState;
-  return [state, inner](int count, const std::function<void(int)>& work)
-  {
-    std::atomic<int> done{ 0 };
-    auto item = [&](int i)
-    {
-      if (state->Cancel)
-      {
-        return; // the renderer polls Cancel after this and stops
-      }
-      work(i);
-      state->Progress = static_cast<double>(++done) / std::max(count, 1);
-    };
-    if (inner)
-    {
-      inner(count, item);
-    }
-    else
-    {
-      for (int i = 0; i < count; ++i)
-      {
-        item(i);
-      }
-    }
-  };
-}
-
 // ---------------------------------------------------------------------------------------
 // StillFrameJob
 
@@ -245,6 +218,7 @@ StillFrameJob::StillFrameJob() = default;
 StillFrameJob::~StillFrameJob()
 {
   this->Reset();
+  this->JoinRetired(true);
 }
 
 StillFrameJob::Status StillFrameJob::GetStatus(const StillFrameKey& key) const
@@ -301,21 +275,33 @@ std::string StillFrameJob::GetError() const
 
 void StillFrameJob::Reset()
 {
-  if (!this->Current)
+  if (this->Current)
   {
-    return;
+    // Not waited for: the work stops at its next poll of IsCancelled, which may be a while
+    // (a GUI's interaction must not wait for it). It no longer counts as running.
+    this->Current->Cancel = true;
+    TheRegistry().Remove(this->Current.get());
+    this->Retired.push_back(std::move(this->Current));
+    this->Current.reset();
   }
-  this->Current->Cancel = true;
-  this->Join();
-  this->Current.reset();
+  this->JoinRetired(false);
 }
 
-void StillFrameJob::Join()
+void StillFrameJob::JoinRetired(bool wait)
 {
-  if (this->Current->Thread.joinable())
+  auto joinable = [wait](const std::shared_ptr<StillFrameControl::State>& state)
+  { return wait || state->Done.load(); };
+  for (const auto& state : this->Retired)
   {
-    this->Current->Thread.join();
+    if (joinable(state) && state->Thread.joinable())
+    {
+      state->Thread.join();
+    }
   }
+  this->Retired.erase(std::remove_if(this->Retired.begin(), this->Retired.end(),
+                        [](const std::shared_ptr<StillFrameControl::State>& state)
+                        { return !state->Thread.joinable(); }),
+    this->Retired.end());
 }
 
 // ---------------------------------------------------------------------------------------

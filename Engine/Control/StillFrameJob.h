@@ -5,7 +5,9 @@
 // by what the frame depends on (StillFrameKey: data, camera, transfer function, size...):
 // asking for the same key again neither restarts nor duplicates the work, a different key
 // cancels the running work (the function polls StillFrameControl::IsCancelled between its
-// work items) and starts the new one. The finished result stays until the key changes.
+// work items) and starts the new one at once: the cancelled thread is joined once it has
+// stopped (or by the job's destructor), never waited for by the caller of Start. The
+// finished result stays until the key changes.
 //
 // Process-wide, the jobs of all mappers are counted (GetStillFrameActivity) so that a GUI
 // can show their progress, re-render its views when one finishes, and cancel them all
@@ -60,12 +62,6 @@ public:
   /// The fraction of the work done, in [0, 1] (shown as the job's progress).
   void SetProgress(double fraction) const;
 
-  /// An executor `parallelFor(count, work)` that counts the work items done as progress
-  /// (items done / count of the latest call) and skips the remaining items once the job is
-  /// cancelled. `inner` runs the items (e.g. vtkSMPTools::For); empty: a plain loop.
-  std::function<void(int, const std::function<void(int)>&)> ProgressParallelFor(
-    std::function<void(int, const std::function<void(int)>&)> inner) const;
-
   struct State;
   explicit StillFrameControl(std::shared_ptr<State> state);
 
@@ -90,7 +86,7 @@ public:
   using Work = std::function<std::shared_ptr<const void>(const StillFrameControl&)>;
 
   StillFrameJob();
-  /// Cancels the running work and waits for it.
+  /// Cancels the running work and waits for it and for any cancelled work still stopping.
   ~StillFrameJob();
   StillFrameJob(const StillFrameJob&) = delete;
   StillFrameJob& operator=(const StillFrameJob&) = delete;
@@ -100,7 +96,7 @@ public:
 
   /// Makes sure the frame for `key` is being computed or done: nothing happens when the
   /// job already holds `key` (running, finished, failed or cancelled by the user);
-  /// otherwise the running work is cancelled and waited for, and `work` starts on a new
+  /// otherwise the running work is cancelled (not waited for) and `work` starts on a new
   /// thread. Returns true when it started `work`.
   bool Start(const StillFrameKey& key, Work work);
 
@@ -116,14 +112,16 @@ public:
   /// Why the last work failed (empty unless Failed).
   std::string GetError() const;
 
-  /// Cancels the running work and waits for it; forgets the key and the result.
+  /// Cancels the running work (not waited for); forgets the key and the result.
   void Reset();
 
 private:
   std::shared_ptr<const void> GetResultData(const StillFrameKey& key) const;
-  void Join();
+  /// Joins the cancelled threads that have stopped (all of them when `wait`).
+  void JoinRetired(bool wait);
 
   std::shared_ptr<StillFrameControl::State> Current;
+  std::vector<std::shared_ptr<StillFrameControl::State>> Retired;
 };
 
 /// All still-frame jobs of the process, for a GUI.

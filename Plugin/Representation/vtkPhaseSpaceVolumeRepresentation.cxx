@@ -1,9 +1,23 @@
 #include "vtkPhaseSpaceVolumeRepresentation.h"
 
 #include "vtkObjectFactory.h"
+#include "vtkPVView.h"
 #include "vtkPhaseSpaceVolumeMapper.h"
 
 vtkStandardNewMacro(vtkPhaseSpaceVolumeRepresentation);
+
+namespace
+{
+/// vtkPVView::GetInCaptureScreenshot() is protected in ParaView 5.11 and nothing public
+/// says a screenshot is being taken; a member pointer named through a subclass reads it.
+struct ScreenshotFlag : vtkPVView
+{
+  static bool Of(vtkPVView* view)
+  {
+    return view && (view->*(&ScreenshotFlag::GetInCaptureScreenshot))();
+  }
+};
+} // namespace
 
 vtkPhaseSpaceVolumeRepresentation::vtkPhaseSpaceVolumeRepresentation()
 {
@@ -17,6 +31,17 @@ vtkPhaseSpaceVolumeRepresentation::~vtkPhaseSpaceVolumeRepresentation() = defaul
 void vtkPhaseSpaceVolumeRepresentation::SetActiveVolumeMapper(const char*)
 {
   this->Superclass::SetActiveVolumeMapper(MapperName);
+}
+
+int vtkPhaseSpaceVolumeRepresentation::ProcessViewRequest(
+  vtkInformationRequestKey* request, vtkInformation* inInfo, vtkInformation* outInfo)
+{
+  if (request == vtkPVView::REQUEST_RENDER())
+  {
+    auto* view = vtkPVView::SafeDownCast(this->GetView());
+    this->Mapper->SetProgressiveStillFrames(!ScreenshotFlag::Of(view));
+  }
+  return this->Superclass::ProcessViewRequest(request, inInfo, outInfo);
 }
 
 vtkPhaseSpaceVolumeMapper* vtkPhaseSpaceVolumeRepresentation::GetPhaseSpaceMapper()

@@ -57,6 +57,11 @@ public:
 
   vtkPhaseSpaceVolumeMapper* GetPhaseSpaceMapper();
 
+  /// Before each render of its view: a screenshot (vtkPVView::GetInCaptureScreenshot) is
+  /// always a full-quality frame, never a progressive one's coarse picture.
+  int ProcessViewRequest(
+    vtkInformationRequestKey* request, vtkInformation* inInfo, vtkInformation* outInfo) override;
+
 protected:
   vtkPhaseSpaceVolumeRepresentation();
   ~vtkPhaseSpaceVolumeRepresentation() override;

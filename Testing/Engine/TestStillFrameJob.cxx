@@ -32,6 +32,11 @@ public:
     this->IsOpen = true;
     this->Changed.notify_all();
   }
+  bool IsOpenNow()
+  {
+    std::lock_guard<std::mutex> lock(this->Mutex);
+    return this->IsOpen;
+  }
   /// False when the job was cancelled before the gate opened.
   bool Wait(const StillFrameControl& control)
   {
@@ -139,10 +144,46 @@ TEST(StillFrameJob, NewKeyCancelsTheRunningWork)
       return std::make_shared<const int>(1);
     });
   EXPECT_TRUE(job.Start(KeyOf(2), GatedWork(open, 2)));
-  EXPECT_TRUE(sawCancel.load()); // Start waited for the old work to stop
   EXPECT_EQ(job.GetStatus(KeyOf(1)), Status::Idle);
+  for (int i = 0; i < 20000 && !sawCancel; ++i)
+  {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  EXPECT_TRUE(sawCancel.load()); // the old work saw its cancel
   ASSERT_EQ(WaitWhileRunning(job, KeyOf(2)), Status::Finished);
   EXPECT_EQ(*job.GetResult<int>(KeyOf(2)), 2);
+}
+
+TEST(StillFrameJob, ANewKeyDoesNotWaitForTheOldWorkToStop)
+{
+  // The old work ignores its cancel until the test opens the gate: Start must return
+  // anyway, the old work must not count as running, and its late result is never shown.
+  Gate stubborn, open;
+  open.Open();
+  std::atomic<bool> oldExited{ false };
+  StillFrameJob job;
+  job.Start(KeyOf(1),
+    [&](const StillFrameControl&) -> std::shared_ptr<const void>
+    {
+      while (!stubborn.IsOpenNow())
+      {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+      oldExited = true;
+      return std::make_shared<const int>(1);
+    });
+  EXPECT_TRUE(job.Start(KeyOf(2), GatedWork(open, 2)));
+  EXPECT_FALSE(oldExited.load());
+  ASSERT_EQ(WaitWhileRunning(job, KeyOf(2)), Status::Finished);
+  EXPECT_EQ(*job.GetResult<int>(KeyOf(2)), 2);
+  EXPECT_EQ(darksheet::GetStillFrameActivity().Running, 0); // the old one is cancelled
+  stubborn.Open();
+  for (int i = 0; i < 20000 && !oldExited; ++i)
+  {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  EXPECT_EQ(*job.GetResult<int>(KeyOf(2)), 2);
+  EXPECT_EQ(job.GetResult<int>(KeyOf(1)), nullptr);
 }
 
 TEST(StillFrameJob, AFailureIsKeptWithItsMessageAndNotRetriedForTheSameKey)
@@ -207,34 +248,6 @@ TEST(StillFrameJob, ActivityCountsRunningJobsAndCancelAllSticks)
   EXPECT_TRUE(first.Start(KeyOf(3), GatedWork(gate, 3))); // a new key runs again
   ASSERT_EQ(WaitWhileRunning(first, KeyOf(3)), Status::Finished);
   EXPECT_EQ(darksheet::GetStillFrameActivity().Finished, before.Finished + 1);
-}
-
-TEST(StillFrameJob, ProgressParallelForCountsItemsAndStopsWhenCancelled)
-{
-  Gate gate;
-  std::atomic<int> itemsRun{ 0 };
-  std::atomic<double> progressAfterFirstLoop{ -1.0 };
-  StillFrameJob job;
-  job.Start(KeyOf(1),
-    [&](const StillFrameControl& control) -> std::shared_ptr<const void>
-    {
-      auto parallelFor = control.ProgressParallelFor({}); // a plain loop
-      parallelFor(4, [&](int) { ++itemsRun; });
-      progressAfterFirstLoop = 1.0; // the loop above reached 4 / 4
-      gate.Wait(control);           // until cancelled
-      parallelFor(100, [&](int) { ++itemsRun; });
-      return std::make_shared<const int>(0);
-    });
-  for (int i = 0; i < 20000 && progressAfterFirstLoop < 0; ++i)
-  {
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  EXPECT_DOUBLE_EQ(job.GetProgress(), 1.0);
-  darksheet::CancelAllStillFrames();
-  EXPECT_EQ(WaitWhileRunning(job, KeyOf(1)), Status::Cancelled);
-  EXPECT_EQ(itemsRun.load(), 4); // the 100 items after the cancel were skipped
-  // A cancelled frame is never a result, even when its work returned one.
-  EXPECT_EQ(job.GetResult<int>(KeyOf(1)), nullptr);
 }
 
 TEST(StillFrameJob, ProgressiveStillFramesAreOffUnlessTurnedOn)
