@@ -17,6 +17,8 @@
 #include "Core/Common/Error.h"
 #include "Core/Render/Camera.h"
 #include "Core/Render/ReferenceRenderer.h"
+#include "EngineLayout.h"
+#include "PhaseSpaceLodMesh.h"
 #include "ProgressiveStillFrame.h"
 
 #include <glm/geometric.hpp>
@@ -52,6 +54,7 @@ struct FrameKey
   int Width = 0, Height = 0;
   darksheet::RenderMode Mode = darksheet::RenderMode::EmissionAbsorption;
   int ImageReduction = 1;
+  double LodPixelError = 0.0;
 
   bool operator==(const FrameKey& o) const
   {
@@ -61,7 +64,7 @@ struct FrameKey
       a.ViewAngleDegrees == b.ViewAngleDegrees && a.Parallel == b.Parallel &&
       a.ParallelScale == b.ParallelScale && a.WindowCenter == b.WindowCenter &&
       this->Width == o.Width && this->Height == o.Height && this->Mode == o.Mode &&
-      this->ImageReduction == o.ImageReduction;
+      this->ImageReduction == o.ImageReduction && this->LodPixelError == o.LodPixelError;
   }
 };
 
@@ -103,6 +106,16 @@ struct vtkPhaseSpaceCPUEngine::vtkInternals
   darksheet::TetMeshView Mesh;
   std::vector<float> PointCopy;
   bool HasMesh = false;
+  // Level of detail (Lagrangian meshes): the grid, its tree (built at the first LOD frame)
+  // and the mesh of the last selection.
+  bool Lagrangian = false;
+  darksheet::LodGrid Grid;
+  darksheet::LodTree Tree;
+  bool HasTree = false;
+  std::vector<darksheet::LodDrawItem> LodItems;
+  darksheet::LodMesh Lod;
+  darksheet::TetMeshView FrameMesh(
+    const darksheet::Camera& camera, int width, int height, double pixelError);
   darksheet::TransferFunction Transfer;
   bool HasTransfer = false;
   /// Bumped by SetMesh and SetTransferFunction: the cached image is then stale.
@@ -147,7 +160,8 @@ struct vtkPhaseSpaceCPUEngine::vtkInternals
   // shallow-copied for the background job; the picture in the texture now.
   vtkUnstructuredGrid* MeshInput = nullptr;
   std::string DensityName;
-  darksheet::ProgressiveStillFrame<FrameImage> Progressive;
+  using Progressive = darksheet::ProgressiveStillFrame<FrameImage>;
+  Progressive Frames;
   std::shared_ptr<const FrameImage> ShownPicture;
 
   vtkSmartPointer<vtkTextureObject> Texture;
@@ -219,6 +233,42 @@ std::vector<float> vtkPhaseSpaceCPUEngine::vtkInternals::RayEnds(const std::vect
       }
     });
   return ends;
+}
+
+/// The mesh a frame renders: the input's, or with level of detail the tets of the blocks
+/// and levels SelectLod picks for this camera (as the GPU engine picks them: pixel error in
+/// output pixels), rebuilt only when the selection changes.
+darksheet::TetMeshView vtkPhaseSpaceCPUEngine::vtkInternals::FrameMesh(
+  const darksheet::Camera& camera, int width, int height, double pixelError)
+{
+  if (!(pixelError > 0.0) || !this->Lagrangian)
+  {
+    return this->Mesh;
+  }
+  if (!this->HasTree)
+  {
+    this->Tree = darksheet::BuildLodTree(
+      this->Grid.Positions, this->Grid.Dims, this->Grid.Box, darksheet::layout::LodRootCells);
+    this->HasTree = true;
+  }
+  const darksheet::CameraFrame frame = darksheet::CameraFrame::Make(camera, width, height);
+  darksheet::LodProjection projection;
+  projection.Eye = frame.Eye;
+  projection.Forward = frame.Forward;
+  projection.Parallel = frame.Parallel;
+  projection.PixelsPerUnit = frame.Height / (2.0 * frame.HalfHeight);
+  std::vector<darksheet::LodDrawItem> items =
+    darksheet::SelectLod(this->Tree, projection, pixelError);
+  const auto same = [](const darksheet::LodDrawItem& a, const darksheet::LodDrawItem& b)
+  { return a.Node == b.Node && a.Level == b.Level; };
+  if (items.size() != this->LodItems.size() ||
+    !std::equal(items.begin(), items.end(), this->LodItems.begin(), same) ||
+    this->Lod.Density.empty())
+  {
+    this->Lod = darksheet::BuildLodMesh(this->Grid, this->Tree, items);
+    this->LodItems = std::move(items);
+  }
+  return this->Lod.View();
 }
 
 bool vtkPhaseSpaceCPUEngine::vtkInternals::Upload(
@@ -293,6 +343,22 @@ void vtkPhaseSpaceCPUEngine::SetMesh(vtkUnstructuredGrid* input, const std::stri
   in.MeshInput = input;
   in.DensityName = densityName;
   in.HasMesh = true;
+  const vtkPhaseSpaceCoreBridge::LagrangianInfo lagrangian =
+    vtkPhaseSpaceCoreBridge::GetLagrangianInfo(input);
+  in.Lagrangian = lagrangian.Valid;
+  in.HasTree = false;
+  in.LodItems.clear();
+  in.Lod = darksheet::LodMesh();
+  if (in.Lagrangian)
+  {
+    in.Grid.Positions = in.Mesh.Points; // float points: the particles come first
+    for (int a = 0; a < 3; ++a)
+    {
+      in.Grid.Dims[a] = lagrangian.Dims[a];
+      in.Grid.Box[a] = lagrangian.BoxSize[a];
+    }
+    in.Grid.TetMass = lagrangian.TetrahedronMass;
+  }
 }
 
 void vtkPhaseSpaceCPUEngine::SetTransferFunction(
@@ -331,6 +397,7 @@ bool vtkPhaseSpaceCPUEngine::Render(
   key.Height = height;
   key.Mode = frame.Mode;
   key.ImageReduction = r;
+  key.LodPixelError = frame.LodPixelError;
   // Opaque geometry: VTK's depth over the viewport (column images are not cut by it).
   std::vector<float> depth;
   if (!column)
@@ -361,12 +428,14 @@ bool vtkPhaseSpaceCPUEngine::Render(
       in.Composite(window, x, y, width, height);
       return true;
     }
-    in.Progressive.Cancel(); // an interactive frame, a screenshot, or not progressive
+    in.Frames.Cancel(); // an interactive frame, a screenshot, or not progressive
     in.ShownPicture.reset();
     const vtkInternals::FramePlan plan =
       vtkInternals::PlanFrame(vtkcamera, camera, width, height, r, frame.Mode, depth);
     const auto start = std::chrono::steady_clock::now();
-    const vtkInternals::FrameImage image = vtkInternals::RenderFrame(plan, in.Mesh, in.Transfer);
+    const darksheet::TetMeshView mesh = in.FrameMesh(camera, width, height, frame.LodPixelError);
+    this->LastTetCount = mesh.NumberOfTets;
+    const vtkInternals::FrameImage image = vtkInternals::RenderFrame(plan, mesh, in.Transfer);
     this->LastMilliSeconds =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     ++this->FrameNumber;
@@ -411,17 +480,23 @@ vtkPhaseSpaceCPUEngine::vtkInternals::FramePlan vtkPhaseSpaceCPUEngine::vtkInter
   settings.RegionY = unfolded.RegionY;
   settings.RegionWidth = reduced.Width;
   settings.RegionHeight = reduced.Height;
-  settings.ParallelFor = [](int count, const std::function<void(int)>& work)
+  // All cores: through vtkSMPTools when its backend is parallel; where it is Sequential
+  // (Debian's VTK defaults to it unless VTK_SMP_BACKEND_IN_USE says otherwise) the
+  // renderer's own std::threads, one per core. The image is the same either way.
+  if (std::string(vtkSMPTools::GetBackend()) != "Sequential")
   {
-    vtkSMPTools::For(0, count,
-      [&work](vtkIdType begin, vtkIdType end)
-      {
-        for (vtkIdType i = begin; i < end; ++i)
+    settings.ParallelFor = [](int count, const std::function<void(int)>& work)
+    {
+      vtkSMPTools::For(0, count,
+        [&work](vtkIdType begin, vtkIdType end)
         {
-          work(static_cast<int>(i));
-        }
-      });
-  };
+          for (vtkIdType i = begin; i < end; ++i)
+          {
+            work(static_cast<int>(i));
+          }
+        });
+    };
+  }
   if (mode != darksheet::RenderMode::ColumnDensity)
   {
     const double aspect = static_cast<double>(width) / height;
@@ -485,41 +560,55 @@ bool vtkPhaseSpaceCPUEngine::RenderProgressive(vtkOpenGLRenderWindow* window, vt
   key.Add(static_cast<std::uint64_t>(camera.Parallel));
   key.Add(static_cast<std::uint64_t>(width)).Add(static_cast<std::uint64_t>(height));
   key.Add(static_cast<std::uint64_t>(frame.Mode)).Add(static_cast<std::uint64_t>(in.Version));
+  key.Add(frame.LodPixelError);
   key.AddBytes(depth.data(), depth.size() * sizeof(float));
 
-  // The full frame, computed by the job's thread from what it owns: a shallow copy of the
-  // mesh (its arrays stay alive whatever the pipeline does to the input), the transfer
-  // function and the plan, all copied here.
-  vtkInternals::FramePlan full =
-    vtkInternals::PlanFrame(vtkcamera, camera, width, height, 1, frame.Mode, depth);
-  full.Settings.ParallelFor = nullptr; // the renderer's own threads, not the GUI's SMP pool
-  vtkSmartPointer<vtkUnstructuredGrid> mesh = vtkSmartPointer<vtkUnstructuredGrid>::New();
-  mesh->ShallowCopy(in.MeshInput);
-  auto renderFull = [full, mesh, densityName = in.DensityName, transfer = in.Transfer](
-                      const darksheet::StillFrameControl& control) mutable
+  // The full frame, computed by the job's thread from what it owns, copied here when the
+  // job starts: the plan, the transfer function, and the mesh: a shallow copy of the input
+  // (its arrays stay alive whatever the pipeline does to the input) or a copy of the
+  // still frames' level-of-detail mesh.
+  auto makeFull = [&]() -> vtkInternals::Progressive::FullFrame
   {
-    full.Settings.Cancel = [control]() { return control.IsCancelled(); };
-    full.Settings.Progress = [control](double fraction) { control.SetProgress(fraction); };
-    std::vector<float> pointCopy;
-    const darksheet::TetMeshView view =
-      vtkPhaseSpaceCoreBridge::ViewTetMesh(mesh, densityName, pointCopy);
-    return std::make_shared<const vtkInternals::FrameImage>(
-      vtkInternals::RenderFrame(full, view, transfer));
+    vtkInternals::FramePlan full =
+      vtkInternals::PlanFrame(vtkcamera, camera, width, height, 1, frame.Mode, depth);
+    full.Settings.ParallelFor = nullptr; // the renderer's own threads, not VTK's SMP pool
+    std::shared_ptr<const darksheet::LodMesh> lod;
+    if (frame.LodPixelError > 0.0 && in.Lagrangian)
+    {
+      in.FrameMesh(camera, width, height, frame.LodPixelError);
+      lod = std::make_shared<const darksheet::LodMesh>(in.Lod);
+    }
+    vtkSmartPointer<vtkUnstructuredGrid> mesh = vtkSmartPointer<vtkUnstructuredGrid>::New();
+    mesh->ShallowCopy(in.MeshInput);
+    return [full, mesh, lod, densityName = in.DensityName, transfer = in.Transfer](
+             const darksheet::StillFrameControl& control) mutable
+    {
+      full.Settings.Cancel = [control]() { return control.IsCancelled(); };
+      full.Settings.Progress = [control](double fraction) { control.SetProgress(fraction); };
+      std::vector<float> pointCopy;
+      const darksheet::TetMeshView view =
+        lod ? lod->View() : vtkPhaseSpaceCoreBridge::ViewTetMesh(mesh, densityName, pointCopy);
+      return std::make_shared<const vtkInternals::FrameImage>(
+        vtkInternals::RenderFrame(full, view, transfer));
+    };
   };
-  // The coarse frame, at once on this thread: the interactive image reduction.
+  // The coarse frame, at once on this thread: the interactive reduction and LOD.
   auto renderCoarse = [&]()
   {
     const int r = std::max(frame.CoarseImageReduction, 1);
     const auto start = std::chrono::steady_clock::now();
+    const darksheet::TetMeshView mesh =
+      in.FrameMesh(camera, width, height, frame.CoarseLodPixelError);
+    this->LastTetCount = mesh.NumberOfTets;
     auto image = std::make_shared<const vtkInternals::FrameImage>(vtkInternals::RenderFrame(
-      vtkInternals::PlanFrame(vtkcamera, camera, width, height, r, frame.Mode, depth), in.Mesh,
+      vtkInternals::PlanFrame(vtkcamera, camera, width, height, r, frame.Mode, depth), mesh,
       in.Transfer));
     this->LastMilliSeconds =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     ++this->FrameNumber;
     return image;
   };
-  const auto shown = in.Progressive.Render(key, renderCoarse, renderFull);
+  const auto shown = in.Frames.Render(key, renderCoarse, makeFull);
   this->LastFrameCached = !shown.Drawn;
   this->LastFrameFinal = shown.Final;
   if (shown.Picture != in.ShownPicture)

@@ -34,11 +34,14 @@ public:
     bool Drawn = false;
   };
 
+  using FullFrame = std::function<Frame(const StillFrameControl&)>;
+
   /// The picture for a still render of `key`. `coarse()` draws the coarse frame on the
-  /// calling thread; `full(control)` computes the full frame on the job's thread (it must
-  /// only read what it captured by value, and poll control.IsCancelled()).
+  /// calling thread; `makeFull()`, called on the calling thread only when the job for `key`
+  /// must start, returns the function that computes the full frame on the job's thread (it
+  /// must only read what it captured by value, and poll control.IsCancelled()).
   Shown Render(const StillFrameKey& key, const std::function<Frame()>& coarse,
-    std::function<Frame(const StillFrameControl&)> full)
+    const std::function<FullFrame()>& makeFull)
   {
     Shown shown;
     if (this->Key != key)
@@ -63,9 +66,12 @@ public:
       LogStillFrameEvent("coarse", key);
     }
     shown.Picture = this->Coarse;
-    this->Job.Start(key,
-      [full = std::move(full)](const StillFrameControl& control) -> std::shared_ptr<const void>
-      { return full(control); });
+    if (this->Job.GetStatus(key) == StillFrameJob::Status::Idle)
+    {
+      this->Job.Start(key,
+        [full = makeFull()](const StillFrameControl& control) -> std::shared_ptr<const void>
+        { return full(control); });
+    }
     return shown;
   }
 

@@ -31,6 +31,7 @@ struct Frames
 {
   std::atomic<int> CoarseDrawn{ 0 };
   std::atomic<int> FullStarted{ 0 };
+  std::atomic<int> FullMade{ 0 };
   std::atomic<bool> Release{ false };
 
   std::function<Progressive::Frame()> Coarse(const std::string& name)
@@ -41,11 +42,20 @@ struct Frames
       return std::make_shared<const std::string>("coarse " + name);
     };
   }
-  std::function<Progressive::Frame(const StillFrameControl&)> Full(const std::string& name)
+  /// The factory of the full frame's work (counted: it is called only to start a job).
+  std::function<Progressive::FullFrame()> Full(const std::string& name)
   {
-    return [this, name](const StillFrameControl& control)
+    return [this, name]() -> Progressive::FullFrame
     {
-      ++this->FullStarted;
+      ++this->FullMade;
+      return [this, name](const StillFrameControl& control)
+      { return this->FullWork(name, control); };
+    };
+  }
+  Progressive::Frame FullWork(const std::string& name, const StillFrameControl& control)
+  {
+    ++this->FullStarted;
+    {
       while (!this->Release)
       {
         if (control.IsCancelled())
@@ -55,7 +65,7 @@ struct Frames
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
       }
       return std::make_shared<const std::string>("full " + name);
-    };
+    }
   }
 };
 
@@ -91,6 +101,7 @@ TEST(ProgressiveStillFrame, CoarseAtOnceThenTheFullFrameForTheSameKey)
   EXPECT_EQ(*done.Picture, "full a");
   EXPECT_TRUE(done.Final);
   EXPECT_EQ(frames.FullStarted.load(), 1);
+  EXPECT_EQ(frames.FullMade.load(), 1); // the full frame's work was made once, not per render
   EXPECT_EQ(frames.CoarseDrawn.load(), 1);
 }
 
@@ -131,8 +142,11 @@ TEST(ProgressiveStillFrame, AFailedFullFrameKeepsTheCoarseOneAndSaysWhy)
 {
   Frames frames;
   Progressive progressive;
-  auto failing = [](const StillFrameControl&) -> Progressive::Frame
-  { throw std::runtime_error("mesh index out of range"); };
+  auto failing = []() -> Progressive::FullFrame
+  {
+    return [](const StillFrameControl&) -> Progressive::Frame
+    { throw std::runtime_error("mesh index out of range"); };
+  };
   progressive.Render(KeyOf(1), frames.Coarse("a"), failing);
   WaitUntilDone(progressive);
   EXPECT_EQ(progressive.GetStatus(), Status::Failed);
