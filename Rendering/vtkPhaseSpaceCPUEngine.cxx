@@ -592,13 +592,12 @@ bool vtkPhaseSpaceCPUEngine::RenderProgressive(vtkOpenGLRenderWindow* window, vt
         vtkInternals::RenderFrame(full, view, transfer));
     };
   };
-  // The coarse frame, at once on this thread: the interactive reduction and LOD.
+  // The coarse frame, at once on this thread: the still frame at the coarse reduction.
   auto renderCoarse = [&]()
   {
     const int r = std::max(frame.CoarseImageReduction, 1);
     const auto start = std::chrono::steady_clock::now();
-    const darksheet::TetMeshView mesh =
-      in.FrameMesh(camera, width, height, frame.CoarseLodPixelError);
+    const darksheet::TetMeshView mesh = in.FrameMesh(camera, width, height, frame.LodPixelError);
     this->LastTetCount = mesh.NumberOfTets;
     auto image = std::make_shared<const vtkInternals::FrameImage>(vtkInternals::RenderFrame(
       vtkInternals::PlanFrame(vtkcamera, camera, width, height, r, frame.Mode, depth), mesh,

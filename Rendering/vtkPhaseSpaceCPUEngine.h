@@ -66,11 +66,11 @@ public:
     double LodPixelError = 0.0;
     /// A progressive still frame (ImageReduction 1, on-axis camera): shows the full frame
     /// when the background job finished it for this view, else a coarse frame at
-    /// CoarseImageReduction and CoarseLodPixelError, drawn at once, while the job computes
-    /// the full frame (Engine/Control/ProgressiveStillFrame.h). Other frames cancel the job.
+    /// CoarseImageReduction (and the frame's LodPixelError), drawn at once, while the job
+    /// computes the full frame (Engine/Control/ProgressiveStillFrame.h). Other frames
+    /// cancel the job.
     bool Progressive = false;
     int CoarseImageReduction = 8;
-    double CoarseLodPixelError = 0.0;
   };
 
   /// Renders the renderer's view and composites it into the bound draw framebuffer at the

@@ -467,16 +467,15 @@ void vtkPhaseSpaceVolumeMapper::RenderCPU(
   frame.ImageReduction = levels.ImageReduction;
   frame.LodPixelError = levels.LodPixelError;
   // In a GUI (vtkPhaseSpaceStillFrames), a still frame shows a coarse picture at once, at
-  // the interactive frames' largest reduction and its level of detail, while the full
-  // frame is computed in the background; the GUI renders again when it is done.
+  // the interactive frames' largest reduction, while the full frame is computed in the
+  // background; the GUI renders again when it is done. (No interactive level of detail for
+  // it: the first LOD frame of new data builds the LOD tree, which took longer than the
+  // reduced frame itself at 64^3.)
   frame.Progressive =
     !interactive && this->ProgressiveStillFrames && darksheet::GetProgressiveStillFrames();
   frame.CoarseImageReduction = this->InteractiveImageReduction > 0
     ? this->InteractiveImageReduction
     : this->MaximumInteractiveImageReduction;
-  frame.CoarseLodPixelError = this->InteractiveLodPixelError > 0.0
-    ? std::max(this->InteractiveLodPixelError, 2.0 * frame.CoarseImageReduction)
-    : 0.0;
   std::string error;
   const bool ok = in.CPU.Render(renderer, window, frame, error);
   if (!in.CPU.GetLastFrameCached())
