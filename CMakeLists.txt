@@ -47,8 +47,13 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}"
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
 
+# DarkSheetGUI: the Qt GUI's part (Plugin/GUI/CMakeLists.txt says why it is separate).
+set(darksheet_plugin_files "${CMAKE_CURRENT_SOURCE_DIR}/Plugin/paraview.plugin")
+if(PARAVIEW_USE_QT)
+  list(APPEND darksheet_plugin_files "${CMAKE_CURRENT_SOURCE_DIR}/Plugin/GUI/paraview.plugin")
+endif()
 paraview_plugin_scan(
-  PLUGIN_FILES "${CMAKE_CURRENT_SOURCE_DIR}/Plugin/paraview.plugin"
+  PLUGIN_FILES ${darksheet_plugin_files}
   ENABLE_BY_DEFAULT ON
   PROVIDES_PLUGINS darksheet_plugins
   REQUIRES_MODULES darksheet_required_modules)

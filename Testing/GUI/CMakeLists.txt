@@ -1,5 +1,5 @@
 # Tests inside the ParaView GUI (paraview --script ... --exit, under the test driver's
-# display) that need its Qt event loop: DarkSheet's GUI part (Plugin/Qt) and screenshots.
+# display) that need its Qt event loop: DarkSheet's GUI part (Plugin/GUI) and screenshots.
 # darksheet_gui.py runs the loop from the scripts. The GUI exits 0 even when a script
 # fails, so success is what the script prints.
 #
@@ -12,6 +12,7 @@ file(WRITE "${gui_config}/ParaView/ParaView${ParaView_VERSION}.ini"
 set(gui_env
   "XDG_CONFIG_HOME=${gui_config}"
   "DARKSHEET_PLUGIN=$<TARGET_FILE:DarkSheet>"
+  "DARKSHEET_GUI_PLUGIN=$<TARGET_FILE:DarkSheetGUI>"
   "DARKSHEET_DATA=${DARKSHEET_TEST_DATA_DIR}"
   "DARKSHEET_GUI_TESTS=${CMAKE_CURRENT_SOURCE_DIR}")
 

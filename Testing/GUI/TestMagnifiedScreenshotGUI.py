@@ -9,7 +9,7 @@ tiles) must match the same scene in a 2W x 2H view saved at its own size: PSNR >
 bug at about 10 dB), and the quadrants must differ from each other by far more than the
 magnified image from the direct one. The screenshots are taken while DarkSheet's GUI part
 is active (progressive still frames on): a screenshot must still be the full-quality frame.
-Environment: DARKSHEET_PLUGIN, DARKSHEET_DATA, DARKSHEET_OUTPUT (a directory),
+Environment: DARKSHEET_PLUGIN, DARKSHEET_GUI_PLUGIN, DARKSHEET_DATA, DARKSHEET_OUTPUT (a directory),
 DARKSHEET_GUI_TESTS (this directory).
 """
 import math
@@ -29,6 +29,8 @@ plugin = os.environ["DARKSHEET_PLUGIN"]
 data = os.environ["DARKSHEET_DATA"]
 output = os.environ["DARKSHEET_OUTPUT"]
 LoadPlugin(plugin, ns=globals())
+# DarkSheet's GUI part, a client-only plugin (what a GUI user loads beside DarkSheet).
+LoadPlugin(os.environ["DARKSHEET_GUI_PLUGIN"], remote=False, ns=globals())
 
 reader = OpenDataFile(os.path.join(data, "gadget4-n32", "hdf5", "snapshot_001.hdf5"))
 reader.UpdatePipeline()

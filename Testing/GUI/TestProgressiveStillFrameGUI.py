@@ -14,7 +14,7 @@ mapper, the job and the GUI part append to it), for the frame's own key:
     coarse < progress-begin < finished < views-rendered < shown,  finished < progress-end.
 The time from the data being ready (or the representation change) to the first picture,
 and to the full-quality frame, are printed: measurements, not asserted.
-Environment: DARKSHEET_PLUGIN, DARKSHEET_STILL_FRAME_LOG, DARKSHEET_GUI_TESTS (this
+Environment: DARKSHEET_PLUGIN, DARKSHEET_GUI_PLUGIN, DARKSHEET_STILL_FRAME_LOG, DARKSHEET_GUI_TESTS (this
 directory), optionally DARKSHEET_GUI_GRID (default 64).
 """
 import os
@@ -97,6 +97,8 @@ def check_progressive(what, start_line, t0, t_returned):
 # The log is appended to: this run's events are those after its current end.
 base = log_length()
 LoadPlugin(plugin, ns=globals())
+# DarkSheet's GUI part, a client-only plugin (what a GUI user loads beside DarkSheet).
+LoadPlugin(os.environ["DARKSHEET_GUI_PLUGIN"], remote=False, ns=globals())
 if not any(e == "progressive-on" for _, e, _ in events(base)):
     failures.append("DarkSheet's GUI part did not turn progressive still frames on")
 
