@@ -39,6 +39,7 @@
 #include <string> // for std::string
 #include <vector> // for std::vector
 
+class vtkCamera;
 class vtkOpenGLRenderWindow;
 class vtkRenderer;
 class vtkUnstructuredGrid;
@@ -63,6 +64,13 @@ public:
     int ImageReduction = 1; ///< >= 1; ignored for an off-axis (WindowCenter) camera
     /// > 0: the level of detail of Lagrangian meshes (output pixels per cell); 0 exact.
     double LodPixelError = 0.0;
+    /// A progressive still frame (ImageReduction 1, on-axis camera): shows the full frame
+    /// when the background job finished it for this view, else a coarse frame at
+    /// CoarseImageReduction (and the frame's LodPixelError), drawn at once, while the job
+    /// computes the full frame (Engine/Control/ProgressiveStillFrame.h). Other frames
+    /// cancel the job.
+    bool Progressive = false;
+    int CoarseImageReduction = 8;
   };
 
   /// Renders the renderer's view and composites it into the bound draw framebuffer at the
@@ -79,6 +87,9 @@ public:
   bool GetLastFrameCached() const { return this->LastFrameCached; }
   /// Tets the last rendered frame drew (fewer than the mesh's with level of detail).
   std::size_t GetLastTetCount() const { return this->LastTetCount; }
+  /// Whether the last Render showed the full-quality frame (false: a progressive frame's
+  /// coarse picture).
+  bool GetLastFrameFinal() const { return this->LastFrameFinal; }
 
   void ReleaseGraphicsResources(vtkWindow* window);
 
@@ -89,6 +100,11 @@ private:
   unsigned long long FrameNumber = 0;
   bool LastFrameCached = false;
   std::size_t LastTetCount = 0;
+  bool LastFrameFinal = true;
+
+  bool RenderProgressive(vtkOpenGLRenderWindow* window, vtkCamera* vtkcamera,
+    const darksheet::Camera& camera, int width, int height, const Frame& frame,
+    const std::vector<float>& depth);
 };
 
 #endif
