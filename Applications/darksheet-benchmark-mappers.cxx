@@ -449,9 +449,14 @@ int RunChild(const Options& o)
   }
   if (cpuEngine)
   {
-    Say(std::string("NOTE engine in use: ") + ours->GetEngineInUse() + ", vtkSMPTools " +
-      vtkSMPTools::GetBackend() + " backend, " +
-      std::to_string(vtkSMPTools::GetEstimatedNumberOfThreads()) + " threads");
+    // The CPU engine hands its work to vtkSMPTools only when that backend is parallel;
+    // with the Sequential one (Debian's default) it runs the renderer's own threads.
+    const bool sequential = std::string(vtkSMPTools::GetBackend()) == "Sequential";
+    Say(std::string("NOTE engine in use: ") + ours->GetEngineInUse() + ", " +
+      (sequential ? "vtkSMPTools Sequential, so the renderer's own " +
+            std::to_string(std::max(1u, std::thread::hardware_concurrency())) + " threads"
+                  : std::string("vtkSMPTools ") + vtkSMPTools::GetBackend() + ", " +
+            std::to_string(vtkSMPTools::GetEstimatedNumberOfThreads()) + " threads"));
   }
   if (interactive)
   {
