@@ -55,13 +55,7 @@ void CellCorners(const LodGrid& grid, const int ijk[3], int stride, glm::dvec3 c
 
 TetMeshView LodMesh::View() const
 {
-  TetMeshView view;
-  view.Points = this->Points.data();
-  view.NumberOfPoints = this->Points.size() / 3;
-  view.Connectivity32 = this->Connectivity.data();
-  view.Density = this->Density.data();
-  view.NumberOfTets = this->Density.size();
-  return view;
+  return ViewOfArrays(this->Points, this->Connectivity, this->Density);
 }
 
 LodMesh BuildLodMesh(

@@ -31,16 +31,48 @@
 
 vtkStandardNewMacro(vtkPhaseSpaceVolumeMapper);
 
+namespace
+{
+
+/// What an engine was last given, so that the mesh and the transfer function are converted
+/// again only when they changed. The transfer function's scale code is -2 for the preset,
+/// so switching between the preset and the property always converts again.
+struct EngineInputs
+{
+  vtkUnstructuredGrid* Geometry = nullptr;
+  vtkMTimeType GeometryTime = 0;
+  vtkMTimeType TransferFunctionTime = 0;
+  int TransferFunctionScale = -1;
+
+  bool GeometryChanged(vtkUnstructuredGrid* input) const
+  {
+    return this->Geometry != input || this->GeometryTime < input->GetMTime();
+  }
+  void GeometryTaken(vtkUnstructuredGrid* input)
+  {
+    this->Geometry = input;
+    this->GeometryTime = input->GetMTime();
+  }
+  bool TransferFunctionChanged(vtkMTimeType time, int scale) const
+  {
+    return this->TransferFunctionTime < time || this->TransferFunctionScale != scale;
+  }
+  void TransferFunctionTaken(vtkMTimeType time, int scale)
+  {
+    this->TransferFunctionTime = time;
+    this->TransferFunctionScale = scale;
+  }
+};
+
+} // namespace
+
 struct vtkPhaseSpaceVolumeMapper::vtkInternals
 {
   std::unique_ptr<darksheet::PhaseSpaceGLEngine> Engine{ new darksheet::PhaseSpaceGLEngine };
   bool Initialized = false;
   bool InitializationFailed = false;
   vtkSmartPointer<vtkTextureObject> OpaqueDepth;
-  vtkMTimeType GeometryTime = 0;
-  vtkUnstructuredGrid* GeometryInput = nullptr;
-  vtkMTimeType TransferFunctionTime = 0;
-  int TransferFunctionScale = -1;
+  EngineInputs GPUInputs;
   std::vector<float> PointCopy;
   // Image reduction and LOD error of each frame (Engine/Control/InteractiveCoarsening.h):
   // it remembers the coarsening of the last interactive frames by engine frame number, as
@@ -49,10 +81,7 @@ struct vtkPhaseSpaceVolumeMapper::vtkInternals
 
   // The CPU engine and what it was last given.
   vtkPhaseSpaceCPUEngine CPU;
-  vtkUnstructuredGrid* CPUGeometryInput = nullptr;
-  vtkMTimeType CPUGeometryTime = 0;
-  vtkMTimeType CPUTransferFunctionTime = 0;
-  int CPUTransferFunctionScale = -1;
+  EngineInputs CPUInputs;
   /// The window Automatic chose for (it probes each window once) and its choice.
   vtkRenderWindow* ChoiceWindow = nullptr;
   int Choice = vtkPhaseSpaceVolumeMapper::Automatic;
@@ -373,30 +402,37 @@ darksheet::TransferFunction FrameTransferFunction(bool preset, int scale,
 
 } // namespace
 
+int vtkPhaseSpaceVolumeMapper::TransferFunctionScaleCode() const
+{
+  return this->UsePresetTransferFunction ? -2 : this->ScalarScale;
+}
+
+vtkMTimeType vtkPhaseSpaceVolumeMapper::TransferFunctionTime(
+  vtkUnstructuredGrid* input, vtkVolumeProperty* property) const
+{
+  return this->UsePresetTransferFunction ? input->GetMTime() : PropertyTime(property);
+}
+
 bool vtkPhaseSpaceVolumeMapper::UpdateGPUData(vtkUnstructuredGrid* input, vtkVolume* volume)
 {
   vtkInternals& in = *this->Internals;
   try
   {
     // Geometry: upload only when the input changed.
-    if (in.GeometryInput != input || in.GeometryTime < input->GetMTime())
+    if (in.GPUInputs.GeometryChanged(input))
     {
       vtkPhaseSpaceCoreBridge::UploadGeometry(
         *in.Engine, input, this->DensityArrayName, in.PointCopy);
-      in.GeometryInput = input;
-      in.GeometryTime = input->GetMTime();
+      in.GPUInputs.GeometryTaken(input);
     }
     vtkVolumeProperty* property = volume->GetProperty();
-    // Scale code -2 stands for the preset, so switching modes always re-uploads.
-    const int scaleCode = this->UsePresetTransferFunction ? -2 : this->ScalarScale;
-    const vtkMTimeType tfTime =
-      this->UsePresetTransferFunction ? input->GetMTime() : PropertyTime(property);
-    if (in.TransferFunctionTime < tfTime || in.TransferFunctionScale != scaleCode)
+    const int scaleCode = this->TransferFunctionScaleCode();
+    const vtkMTimeType tfTime = this->TransferFunctionTime(input, property);
+    if (in.GPUInputs.TransferFunctionChanged(tfTime, scaleCode))
     {
       in.Engine->SetTransferFunction(FrameTransferFunction(this->UsePresetTransferFunction,
         this->ScalarScale, input, this->DensityArrayName, property));
-      in.TransferFunctionTime = tfTime;
-      in.TransferFunctionScale = scaleCode;
+      in.GPUInputs.TransferFunctionTaken(tfTime, scaleCode);
     }
   }
   catch (const darksheet::Error& e)
@@ -416,27 +452,24 @@ void vtkPhaseSpaceVolumeMapper::RenderCPU(
   try
   {
     // The mesh view and the transfer function: converted again only when they changed.
-    if (in.CPUGeometryInput != input || in.CPUGeometryTime < input->GetMTime())
+    if (in.CPUInputs.GeometryChanged(input))
     {
       in.CPU.SetMesh(input, this->DensityArrayName);
-      in.CPUGeometryInput = input;
-      in.CPUGeometryTime = input->GetMTime();
+      in.CPUInputs.GeometryTaken(input);
     }
     vtkVolumeProperty* property = volume->GetProperty();
-    const int scaleCode = this->UsePresetTransferFunction ? -2 : this->ScalarScale;
-    const vtkMTimeType tfTime =
-      this->UsePresetTransferFunction ? input->GetMTime() : PropertyTime(property);
-    if (in.CPUTransferFunctionTime < tfTime || in.CPUTransferFunctionScale != scaleCode)
+    const int scaleCode = this->TransferFunctionScaleCode();
+    const vtkMTimeType tfTime = this->TransferFunctionTime(input, property);
+    if (in.CPUInputs.TransferFunctionChanged(tfTime, scaleCode))
     {
       in.CPU.SetTransferFunction(FrameTransferFunction(this->UsePresetTransferFunction,
         this->ScalarScale, input, this->DensityArrayName, property));
-      in.CPUTransferFunctionTime = tfTime;
-      in.CPUTransferFunctionScale = scaleCode;
+      in.CPUInputs.TransferFunctionTaken(tfTime, scaleCode);
     }
   }
   catch (const darksheet::Error& e)
   {
-    in.CPUGeometryInput = nullptr;
+    in.CPUInputs.Geometry = nullptr;
     this->LastError = e.what();
     vtkErrorMacro(<< e.what());
     return;
@@ -526,10 +559,7 @@ void vtkPhaseSpaceVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)
   in.OpaqueDepth = nullptr;
   in.Initialized = false;
   in.InitializationFailed = false;
-  in.GeometryInput = nullptr;
-  in.GeometryTime = 0;
-  in.TransferFunctionTime = 0;
-  in.TransferFunctionScale = -1;
+  in.GPUInputs = EngineInputs();
   // The new engine counts frames from 0 again.
   in.Coarsening.Restart();
 }

@@ -35,6 +35,7 @@
 
 class vtkRenderWindow;
 class vtkUnstructuredGrid;
+class vtkVolumeProperty;
 
 class DARKSHEETRENDERING_EXPORT vtkPhaseSpaceVolumeMapper : public vtkUnstructuredGridVolumeMapper
 {
@@ -250,6 +251,10 @@ private:
 
   struct vtkInternals;
   int ChooseEngine(vtkRenderWindow* window);
+  /// The transfer function's scale code for the engines' change checks (-2: the preset)
+  /// and the time it last changed (the input's for the preset, the property's otherwise).
+  int TransferFunctionScaleCode() const;
+  vtkMTimeType TransferFunctionTime(vtkUnstructuredGrid* input, vtkVolumeProperty* property) const;
   bool UpdateGPUData(vtkUnstructuredGrid* input, vtkVolume* volume);
   void RenderCPU(vtkRenderer* renderer, vtkVolume* volume, vtkUnstructuredGrid* input);
   std::unique_ptr<vtkInternals> Internals;

@@ -788,15 +788,9 @@ ParticleSet ReadGadgetHDF5(const std::string& path, const ReadOptions& options)
   const HDF5Header& header = plans.front().Header;
   detail::CheckScaleFactor(header.ScaleFactor, firstPath);
 
-  ParticleSet particles;
-  particles.Positions.resize(total);
-  particles.Velocities.resize(total);
-  particles.IDs.resize(total);
   const bool readMasses = header.MassTable[type] == 0.0;
-  if (readMasses)
-  {
-    particles.Masses.resize(total);
-  }
+  ParticleSet particles;
+  particles.Allocate(total, readMasses);
   std::size_t offset = 0;
   for (std::size_t i = 0; i < plans.size(); ++i)
   {

@@ -992,15 +992,9 @@ ParticleSet ReadGadgetLegacy(const std::string& path, const ReadOptions& options
   const LegacyHeader& header = files.front().Header;
   detail::CheckScaleFactor(header.Time, firstPath);
 
-  ParticleSet particles;
-  particles.Positions.resize(total);
-  particles.Velocities.resize(total);
-  particles.IDs.resize(total);
   const bool individualMasses = header.MassTable[type] == 0.0;
-  if (individualMasses)
-  {
-    particles.Masses.resize(total);
-  }
+  ParticleSet particles;
+  particles.Allocate(total, individualMasses);
   const std::size_t blocksPerFile = individualMasses ? 4 : 3;
   std::size_t blocksDone = 0;
   const auto blockDone = [&]()

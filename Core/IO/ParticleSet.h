@@ -54,6 +54,16 @@ struct ParticleSet
   std::string SourceDescription; ///< e.g. "GADGET format 2 (GADGET-4 header), 1 file"
 
   std::size_t Size() const { return this->Positions.size(); }
+
+  /// Sizes the per-particle arrays for `count` particles (Masses only when the snapshot
+  /// stores individual masses), as the readers fill them in place.
+  void Allocate(std::size_t count, bool individualMasses)
+  {
+    this->Positions.resize(count);
+    this->Velocities.resize(count);
+    this->IDs.resize(count);
+    this->Masses.resize(individualMasses ? count : 0);
+  }
 };
 
 } // namespace darksheet

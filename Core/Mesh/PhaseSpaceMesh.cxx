@@ -242,13 +242,7 @@ void PhaseSpaceTessellation::FillCells(std::uint32_t* connectivity, float* densi
 
 TetMeshView PhaseSpaceMesh::View() const
 {
-  TetMeshView view;
-  view.Points = this->Points.data();
-  view.NumberOfPoints = this->Points.size() / 3;
-  view.Connectivity32 = this->Connectivity.data();
-  view.Density = this->Density.data();
-  view.NumberOfTets = this->Density.size();
-  return view;
+  return ViewOfArrays(this->Points, this->Connectivity, this->Density);
 }
 
 PhaseSpaceMesh BuildPhaseSpaceMesh(

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 namespace darksheet
 {
@@ -27,5 +28,19 @@ struct TetMeshView
                                 : this->Connectivity64[4 * tet + corner];
   }
 };
+
+/// A view of a mesh held in arrays of its own: xyz per point, 4 indices and one density per
+/// tet (the mesh builders' layout).
+inline TetMeshView ViewOfArrays(const std::vector<float>& points,
+  const std::vector<std::uint32_t>& connectivity, const std::vector<float>& density)
+{
+  TetMeshView view;
+  view.Points = points.data();
+  view.NumberOfPoints = points.size() / 3;
+  view.Connectivity32 = connectivity.data();
+  view.Density = density.data();
+  view.NumberOfTets = density.size();
+  return view;
+}
 
 } // namespace darksheet
