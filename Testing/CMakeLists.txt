@@ -6,3 +6,4 @@ file(MAKE_DIRECTORY "${DARKSHEET_TEST_OUTPUT_DIR}" "${DARKSHEET_TEST_OUTPUT_DIR}
 add_subdirectory(Cxx)
 add_subdirectory(Python)
 add_subdirectory(GUI)
+add_subdirectory(MPI)
