@@ -100,6 +100,8 @@ set(mesh_sources
 set(render_sources
   Render/Camera.h
   Render/Camera.cxx
+  Render/RayBrick.h
+  Render/RayBrick.cxx
   Render/TransferFunction.h
   Render/TransferFunction.cxx
   Render/RenderTypes.h

@@ -217,6 +217,8 @@ struct Scene
   int FirstTileX = 0, FirstTileY = 0;
   /// ReferenceRenderSettings::RayEnd (per region pixel), or null.
   const float* RayEnd = nullptr;
+  /// ReferenceRenderSettings::Brick.
+  RayBrick Brick;
   /// ReferenceRenderSettings::PixelEvents, or null.
   const std::function<void(int, int, const std::vector<DensityEvent>&)>* PixelEvents = nullptr;
 
@@ -740,6 +742,8 @@ struct RayScratch
   std::vector<std::vector<DensityEvent>> Events; ///< per tile pixel
   std::vector<double> Column;                    ///< per tile pixel
   std::vector<glm::dvec3> Rays; ///< per tile pixel: direction (perspective) or origin
+  std::vector<double> Start;    ///< per tile pixel: where the ray enters the brick (or 0)
+  std::vector<double> End;      ///< per tile pixel: min(brick exit, RayEnd)
   TransferFunctionMemo Memo;    ///< reset per tile (the transfer function is the frame's)
 };
 
@@ -793,6 +797,24 @@ bool RowSpan(const ProjectedTet& tet, double y, double& x0, double& x1)
   return x0 <= x1;
 }
 
+/// The part [start, end] of pixel (px, py)'s ray that is integrated: from the brick's
+/// entry (or 0) to the nearer of its exit and the ray end. The brick interval comes from
+/// the world ray of the pixel (CameraFrame::RayThrough has the renderer's parameter t:
+/// distance from the eye, or depth from the camera plane).
+void RayInterval(const Scene& scene, int px, int py, double& start, double& end)
+{
+  start = 0.0;
+  end = scene.RayEndAt(px, py);
+  if (!scene.Brick.Enabled)
+  {
+    return;
+  }
+  double t0, t1;
+  BrickInterval(scene.Brick, scene.Frame.RayThrough(px + 0.5, py + 0.5), t0, t1);
+  start = std::max(start, t0);
+  end = std::min(end, t1);
+}
+
 /// Ray modes: per pixel centre, the chords of every tet in the tile's list. Per tet, the
 /// ray terms shared by all pixels (perspective: every ray starts at the eye; parallel:
 /// every ray has the same direction) are computed once, and per row only the pixels of the
@@ -808,6 +830,8 @@ std::uint64_t RenderRayTile(const Scene& scene, const Tile& tile, const std::uin
   scratch.Events.resize(std::max<std::size_t>(scratch.Events.size(), pixelCount));
   scratch.Column.assign(pixelCount, 0.0);
   scratch.Rays.resize(pixelCount);
+  scratch.Start.resize(pixelCount);
+  scratch.End.resize(pixelCount);
   for (int py = tile.Y0; py <= tile.Y1; ++py)
   {
     for (int px = tile.X0; px <= tile.X1; ++px)
@@ -817,6 +841,7 @@ std::uint64_t RenderRayTile(const Scene& scene, const Tile& tile, const std::uin
       glm::dvec3 origin, direction;
       scene.ViewRay(px + 0.5, py + 0.5, origin, direction);
       scratch.Rays[local] = parallel ? origin : direction;
+      RayInterval(scene, px, py, scratch.Start[local], scratch.End[local]);
     }
   }
   if (composite)
@@ -877,12 +902,12 @@ std::uint64_t RenderRayTile(const Scene& scene, const Tile& tile, const std::uin
           continue;
         }
         ++chords;
-        const double end = scene.RayEndAt(px, py);
-        if (!(tIn < end))
+        tIn = std::max(tIn, scratch.Start[local]);
+        tOut = std::min(tOut, scratch.End[local]);
+        if (!(tIn < tOut))
         {
-          continue; // behind the opaque geometry
+          continue; // behind the opaque geometry, or outside the brick
         }
-        tOut = std::min(tOut, end);
         scratch.Column[local] += density * (tOut - tIn);
         if (composite)
         {
@@ -1310,6 +1335,13 @@ Scene PrepareScene(const TetMeshView& mesh, const Camera& camera,
   scene.ClipColumns = settings.Mode == RenderMode::ColumnDensity && scene.Frame.Parallel;
   scene.TileSize = scene.ClipColumns ? ColumnTileSize : RayTileSize;
   SetRegion(scene, settings);
+  ValidateBrick(settings.Brick, "RenderReference");
+  if (settings.Brick.Enabled && scene.ClipColumns)
+  {
+    throw Error("RenderReference: a brick clips rays; a parallel column-density (mass) map "
+                "is summed across ranks instead and takes no brick");
+  }
+  scene.Brick = settings.Brick;
   scene.PixelSize = 2.0 * scene.Frame.HalfHeight / settings.Height;
   return scene;
 }

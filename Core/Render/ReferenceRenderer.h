@@ -42,6 +42,7 @@
 #include "Core/Mesh/TetMeshView.h"
 #include "Core/Render/Camera.h"
 #include "Core/Render/Compositing.h"
+#include "Core/Render/RayBrick.h"
 #include "Core/Render/RenderTypes.h"
 #include "Core/Render/TransferFunction.h"
 
@@ -89,6 +90,12 @@ struct ReferenceRenderSettings
   /// +infinity: unbounded; <= 0: nothing. Empty (default): unbounded rays. A size that does
   /// not match, or a NaN, throws darksheet::Error.
   std::vector<float> RayEnd;
+
+  /// Optional brick of a distributed render (RayBrick.h): ray modes integrate only the part
+  /// of each ray inside it (chords are cut at its faces, together with RayEnd). Not for
+  /// parallel ColumnDensity (mass maps are summed across ranks, not composited): that
+  /// throws darksheet::Error, as does an invalid brick.
+  RayBrick Brick;
 
   /// Optional executor for the work items (tiles) of a frame: must call work(i) exactly once
   /// for every i in [0, count), on any threads, and return when all are done (the VTK

@@ -42,6 +42,7 @@ darksheet_core_test(Mesh/TestLodTree.cxx)
 # --- Render: convex clipping, the exact reference renderer, the overflow-grid model ---------
 darksheet_core_test(Render/TestConvexClip.cxx)
 darksheet_core_test(Render/TestReferenceRenderer.cxx)
+darksheet_core_test(Render/TestRayBrick.cxx)
 darksheet_core_test(Render/TestOverflowGridModel.cxx)
 
 # What the binaries load: only the parallel HDF5 that ParaView's VTK links, the one the core
