@@ -394,6 +394,18 @@
           The engine the last render used: "GPU" or "CPU exact" (what Automatic chose).
         </Documentation>
       </StringVectorProperty>
+      <IntVectorProperty name="ClipToBrick" label="Clip To Brick" command="SetClipToBrick"
+                         number_of_elements="1" default_values="1"
+                         panel_visibility="never">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          On several ranks (pvserver, pvbatch under mpiexec) each rank integrates only the
+          part of the rays inside its brick of ParaView's ordered-compositing cuts, so IceT's
+          front-to-back compositing of the ranks' images equals the one-process image. Off
+          draws every rank's tets whole, which counts the tets held by several ranks more
+          than once: only for checking that the clip matters (the tests' negative control).
+        </Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="PhaseSpaceMode" label="Mode" command="SetMode"
                          number_of_elements="1" default_values="0">
         <EnumerationDomain name="enum">
@@ -448,6 +460,7 @@
           <PropertyGroup label="Phase Space Volume">
             <Property name="Engine"/>
             <Property name="EngineInUse"/>
+            <Property name="ClipToBrick"/>
             <Property name="KBufferSize"/>
             <Property name="GridSlices"/>
             <Property name="InteractiveKBufferSize"/>

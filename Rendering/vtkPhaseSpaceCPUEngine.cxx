@@ -55,6 +55,7 @@ struct FrameKey
   darksheet::RenderMode Mode = darksheet::RenderMode::EmissionAbsorption;
   int ImageReduction = 1;
   double LodPixelError = 0.0;
+  darksheet::RayBrick Brick;
 
   bool operator==(const FrameKey& o) const
   {
@@ -64,7 +65,9 @@ struct FrameKey
       a.ViewAngleDegrees == b.ViewAngleDegrees && a.Parallel == b.Parallel &&
       a.ParallelScale == b.ParallelScale && a.WindowCenter == b.WindowCenter &&
       this->Width == o.Width && this->Height == o.Height && this->Mode == o.Mode &&
-      this->ImageReduction == o.ImageReduction && this->LodPixelError == o.LodPixelError;
+      this->ImageReduction == o.ImageReduction && this->LodPixelError == o.LodPixelError &&
+      this->Brick.Enabled == o.Brick.Enabled && this->Brick.Min == o.Brick.Min &&
+      this->Brick.Max == o.Brick.Max;
   }
 };
 
@@ -151,7 +154,7 @@ struct vtkPhaseSpaceCPUEngine::vtkInternals
   };
   /// Plans a frame of the viewport at reduction r (reads the VTK camera's matrices).
   static FramePlan PlanFrame(vtkCamera* vtkcamera, const darksheet::Camera& camera, int width,
-    int height, int r, darksheet::RenderMode mode, const std::vector<float>& depth);
+    int height, int r, const Frame& frame, const std::vector<float>& depth);
   /// Renders a plan (any thread: it touches neither VTK nor GL).
   static FrameImage RenderFrame(const FramePlan& plan, const darksheet::TetMeshView& mesh,
     const darksheet::TransferFunction& transfer);
@@ -398,6 +401,7 @@ bool vtkPhaseSpaceCPUEngine::Render(
   key.Mode = frame.Mode;
   key.ImageReduction = r;
   key.LodPixelError = frame.LodPixelError;
+  key.Brick = frame.Brick;
   // Opaque geometry: VTK's depth over the viewport (column images are not cut by it).
   std::vector<float> depth;
   if (!column)
@@ -431,7 +435,7 @@ bool vtkPhaseSpaceCPUEngine::Render(
     in.Frames.Cancel(); // an interactive frame, a screenshot, or not progressive
     in.ShownPicture.reset();
     const vtkInternals::FramePlan plan =
-      vtkInternals::PlanFrame(vtkcamera, camera, width, height, r, frame.Mode, depth);
+      vtkInternals::PlanFrame(vtkcamera, camera, width, height, r, frame, depth);
     const auto start = std::chrono::steady_clock::now();
     const darksheet::TetMeshView mesh = in.FrameMesh(camera, width, height, frame.LodPixelError);
     this->LastTetCount = mesh.NumberOfTets;
@@ -463,8 +467,9 @@ bool vtkPhaseSpaceCPUEngine::Render(
 
 vtkPhaseSpaceCPUEngine::vtkInternals::FramePlan vtkPhaseSpaceCPUEngine::vtkInternals::PlanFrame(
   vtkCamera* vtkcamera, const darksheet::Camera& camera, int width, int height, int r,
-  darksheet::RenderMode mode, const std::vector<float>& depth)
+  const Frame& frame, const std::vector<float>& depth)
 {
+  const darksheet::RenderMode mode = frame.Mode;
   // The frame the renderer draws: reduced, or the off-axis camera unfolded into a region
   // of its on-axis image, or the view as it is.
   const ReducedFrame reduced = Reduce(camera, width, height, r);
@@ -499,6 +504,9 @@ vtkPhaseSpaceCPUEngine::vtkInternals::FramePlan vtkPhaseSpaceCPUEngine::vtkInter
   }
   if (mode != darksheet::RenderMode::ColumnDensity)
   {
+    // A rank's brick of a distributed render (emission-absorption only: column images are
+    // summed by the mass map filters, not composited).
+    settings.Brick = frame.Brick;
     const double aspect = static_cast<double>(width) / height;
     vtkMatrix4x4* projection = vtkcamera->GetCompositeProjectionTransformMatrix(aspect, -1.0, 1.0);
     vtkNew<vtkMatrix4x4> inverse;
@@ -561,6 +569,8 @@ bool vtkPhaseSpaceCPUEngine::RenderProgressive(vtkOpenGLRenderWindow* window, vt
   key.Add(static_cast<std::uint64_t>(width)).Add(static_cast<std::uint64_t>(height));
   key.Add(static_cast<std::uint64_t>(frame.Mode)).Add(static_cast<std::uint64_t>(in.Version));
   key.Add(frame.LodPixelError);
+  key.Add(static_cast<std::uint64_t>(frame.Brick.Enabled));
+  key.Add(&frame.Brick.Min[0], 3).Add(&frame.Brick.Max[0], 3);
   key.AddBytes(depth.data(), depth.size() * sizeof(float));
 
   // The full frame, computed by the job's thread from what it owns, copied here when the
@@ -570,7 +580,7 @@ bool vtkPhaseSpaceCPUEngine::RenderProgressive(vtkOpenGLRenderWindow* window, vt
   auto makeFull = [&]() -> vtkInternals::Progressive::FullFrame
   {
     vtkInternals::FramePlan full =
-      vtkInternals::PlanFrame(vtkcamera, camera, width, height, 1, frame.Mode, depth);
+      vtkInternals::PlanFrame(vtkcamera, camera, width, height, 1, frame, depth);
     full.Settings.ParallelFor = nullptr; // the renderer's own threads, not VTK's SMP pool
     std::shared_ptr<const darksheet::LodMesh> lod;
     if (frame.LodPixelError > 0.0 && in.Lagrangian)
@@ -600,7 +610,7 @@ bool vtkPhaseSpaceCPUEngine::RenderProgressive(vtkOpenGLRenderWindow* window, vt
     const darksheet::TetMeshView mesh = in.FrameMesh(camera, width, height, frame.LodPixelError);
     this->LastTetCount = mesh.NumberOfTets;
     auto image = std::make_shared<const vtkInternals::FrameImage>(vtkInternals::RenderFrame(
-      vtkInternals::PlanFrame(vtkcamera, camera, width, height, r, frame.Mode, depth), mesh,
+      vtkInternals::PlanFrame(vtkcamera, camera, width, height, r, frame, depth), mesh,
       in.Transfer));
     this->LastMilliSeconds =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

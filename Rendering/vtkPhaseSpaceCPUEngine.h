@@ -30,6 +30,7 @@
 #define vtkPhaseSpaceCPUEngine_h
 
 #include "Core/Mesh/TetMeshView.h"        // for darksheet::TetMeshView
+#include "Core/Render/RayBrick.h"         // for darksheet::RayBrick
 #include "Core/Render/RenderTypes.h"      // for darksheet::TransferFunction
 #include "Core/Render/TransferFunction.h" // for darksheet::TransferFunction
 
@@ -71,6 +72,9 @@ public:
     /// cancel the job.
     bool Progressive = false;
     int CoarseImageReduction = 8;
+    /// The rank's brick in a distributed render (Core/Render/RayBrick.h): only the part of
+    /// each ray inside it is integrated. Emission-absorption only.
+    darksheet::RayBrick Brick;
   };
 
   /// Renders the renderer's view and composites it into the bound draw framebuffer at the

@@ -506,6 +506,7 @@ void vtkPhaseSpaceVolumeMapper::RenderCPU(
   // reduced frame itself at 64^3.)
   frame.Progressive =
     !interactive && this->ProgressiveStillFrames && darksheet::GetProgressiveStillFrames();
+  frame.Brick = this->FrameBrick();
   frame.CoarseImageReduction = this->InteractiveImageReduction > 0
     ? this->InteractiveImageReduction
     : this->MaximumInteractiveImageReduction;
@@ -525,6 +526,44 @@ void vtkPhaseSpaceVolumeMapper::RenderCPU(
     return;
   }
   this->LastError.clear();
+}
+
+void vtkPhaseSpaceVolumeMapper::SetBrick(const double bounds[6])
+{
+  if (this->HasBrick && std::equal(bounds, bounds + 6, this->Brick))
+  {
+    return;
+  }
+  std::copy(bounds, bounds + 6, this->Brick);
+  this->HasBrick = true;
+  this->Modified();
+}
+
+void vtkPhaseSpaceVolumeMapper::RemoveBrick()
+{
+  if (this->HasBrick)
+  {
+    this->HasBrick = false;
+    this->Modified();
+  }
+}
+
+bool vtkPhaseSpaceVolumeMapper::GetBrick(double bounds[6]) const
+{
+  std::copy(this->Brick, this->Brick + 6, bounds);
+  return this->HasBrick;
+}
+
+darksheet::RayBrick vtkPhaseSpaceVolumeMapper::FrameBrick() const
+{
+  darksheet::RayBrick brick;
+  brick.Enabled = this->HasBrick && this->Mode == EmissionAbsorption;
+  if (brick.Enabled)
+  {
+    brick.Min = { this->Brick[0], this->Brick[2], this->Brick[4] };
+    brick.Max = { this->Brick[1], this->Brick[3], this->Brick[5] };
+  }
+  return brick;
 }
 
 int vtkPhaseSpaceVolumeMapper::GetLastImageReduction() const

@@ -33,6 +33,10 @@
 #include <memory> // for std::unique_ptr
 #include <string> // for std::string
 
+namespace darksheet
+{
+struct RayBrick;
+}
 class vtkRenderWindow;
 class vtkUnstructuredGrid;
 class vtkVolumeProperty;
@@ -212,6 +216,22 @@ public:
   vtkBooleanMacro(UsePresetTransferFunction, bool);
   ///@}
 
+  ///@{
+  /**
+   * The brick of this rank in a distributed render (ParaView's ordered compositing: one
+   * axis-aligned box per rank, the ranks' images composited front to back by IceT). Only
+   * the part of each ray inside the brick is integrated, so the ranks' segments are
+   * consecutive and their "over" equals the single-process image (Core/Render/RayBrick.h);
+   * the rank must hold every tet that meets its brick. Bounds are xmin, xmax, ymin, ymax,
+   * zmin, zmax; +-infinity for faces on the outside of all bricks. Emission-absorption
+   * only (column-density images are summed by the mass map filters instead). Both engines.
+   * Default: none (the whole ray).
+   */
+  void SetBrick(const double bounds[6]);
+  void RemoveBrick();
+  bool GetBrick(double bounds[6]) const;
+  ///@}
+
   /// The last error (empty when the last render worked), e.g. a missing GL feature.
   const char* GetLastError() const { return this->LastError.c_str(); }
 
@@ -244,6 +264,8 @@ protected:
   bool UsePresetTransferFunction = false;
   int Engine = Automatic;
   bool ProgressiveStillFrames = true;
+  bool HasBrick = false;
+  double Brick[6] = { 0, 0, 0, 0, 0, 0 };
 
 private:
   vtkPhaseSpaceVolumeMapper(const vtkPhaseSpaceVolumeMapper&) = delete;
@@ -256,6 +278,8 @@ private:
   int TransferFunctionScaleCode() const;
   vtkMTimeType TransferFunctionTime(vtkUnstructuredGrid* input, vtkVolumeProperty* property) const;
   bool UpdateGPUData(vtkUnstructuredGrid* input, vtkVolume* volume);
+  /// The brick both engines clip to this frame (disabled without one, or in column mode).
+  darksheet::RayBrick FrameBrick() const;
   void RenderCPU(vtkRenderer* renderer, vtkVolume* volume, vtkUnstructuredGrid* input);
   std::unique_ptr<vtkInternals> Internals;
   int LastEngine = Automatic;

@@ -1,8 +1,18 @@
 #include "vtkPhaseSpaceVolumeRepresentation.h"
 
+#include "vtkBoundingBox.h"
+#include "vtkInformation.h"
+#include "vtkMultiProcessController.h"
 #include "vtkObjectFactory.h"
+#include "vtkPVRenderView.h"
+#include "vtkPVRenderViewDataDeliveryManager.h"
+#include "vtkPVLogger.h"
 #include "vtkPVView.h"
+#include "vtkUnstructuredGrid.h"
 #include "vtkPhaseSpaceVolumeMapper.h"
+
+#include <limits>
+#include <vector>
 
 vtkStandardNewMacro(vtkPhaseSpaceVolumeRepresentation);
 
@@ -17,6 +27,42 @@ struct ScreenshotFlag : vtkPVView
     return view && (view->*(&ScreenshotFlag::GetInCaptureScreenshot))();
   }
 };
+
+/// This rank's brick of the view's ordered-compositing cuts (one box per rank, a kd-tree's
+/// leaves), with the faces on the outside of all cuts made unbounded: the cuts span the
+/// data's bounds, and a tet corner on them must not fall outside by rounding. False when
+/// the view does not composite in order (one rank, or the client).
+bool RankBrick(vtkPVRenderView* view, double brick[6])
+{
+  auto* delivery =
+    view ? vtkPVRenderViewDataDeliveryManager::SafeDownCast(view->GetDeliveryManager()) : nullptr;
+  auto* controller = vtkMultiProcessController::GetGlobalController();
+  if (!delivery || !controller || !view->GetUseOrderedCompositing())
+  {
+    return false;
+  }
+  const std::vector<vtkBoundingBox>& cuts = delivery->GetCuts();
+  const int rank = controller->GetLocalProcessId();
+  if (rank < 0 || static_cast<std::size_t>(rank) >= cuts.size() || !cuts[rank].IsValid())
+  {
+    return false;
+  }
+  vtkBoundingBox all;
+  for (const vtkBoundingBox& cut : cuts)
+  {
+    all.AddBox(cut);
+  }
+  const double infinity = std::numeric_limits<double>::infinity();
+  double own[6], outer[6];
+  cuts[rank].GetBounds(own);
+  all.GetBounds(outer);
+  for (int face = 0; face < 6; ++face)
+  {
+    const bool low = face % 2 == 0;
+    brick[face] = own[face] == outer[face] ? (low ? -infinity : infinity) : own[face];
+  }
+  return true;
+}
 } // namespace
 
 vtkPhaseSpaceVolumeRepresentation::vtkPhaseSpaceVolumeRepresentation()
@@ -40,8 +86,35 @@ int vtkPhaseSpaceVolumeRepresentation::ProcessViewRequest(
   {
     auto* view = vtkPVView::SafeDownCast(this->GetView());
     this->Mapper->SetProgressiveStillFrames(!ScreenshotFlag::Of(view));
+    // Ranks of a distributed view each integrate their brick's part of the rays (IceT
+    // composites the bricks' images front to back).
+    double brick[6];
+    if (this->ClipToBrick && RankBrick(vtkPVRenderView::SafeDownCast(view), brick))
+    {
+      vtkVLogF(PARAVIEW_LOG_RENDERING_VERBOSITY(),
+        "DarkSheet brick [%g, %g] x [%g, %g] x [%g, %g], %lld tets on this rank", brick[0],
+        brick[1], brick[2], brick[3], brick[4], brick[5],
+        this->Mapper->GetInput() ? static_cast<long long>(this->Mapper->GetInput()->GetNumberOfCells()) : 0LL);
+      this->Mapper->SetBrick(brick);
+    }
+    else
+    {
+      this->Mapper->RemoveBrick();
+    }
   }
-  return this->Superclass::ProcessViewRequest(request, inInfo, outInfo);
+  if (!this->Superclass::ProcessViewRequest(request, inInfo, outInfo))
+  {
+    return 0;
+  }
+  if (request == vtkPVView::REQUEST_UPDATE())
+  {
+    // Tets overlap and must stay whole (splitting one changes its density m / |V|), so the
+    // view's redistribution for ordered compositing gives a rank every tet that meets its
+    // brick, not only those whose centre lies in it; the mapper's brick clip makes the
+    // duplicates count once.
+    vtkPVRenderView::SetRedistributionModeToDuplicateBoundaryCells(inInfo, this);
+  }
+  return 1;
 }
 
 vtkPhaseSpaceVolumeMapper* vtkPhaseSpaceVolumeRepresentation::GetPhaseSpaceMapper()

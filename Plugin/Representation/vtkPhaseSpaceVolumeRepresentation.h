@@ -50,6 +50,14 @@ public:
   void SetEngine(int engine);
   /// The mapper's GetEngineInUse(): "GPU", "CPU exact", or "" before the first render.
   const char* GetEngineInUse();
+
+  ///@{
+  /// On several ranks, whether each rank's mapper clips the rays to its brick of the view's
+  /// ordered-compositing cuts (vtkPhaseSpaceVolumeMapper::SetBrick). Default on; off only
+  /// to show that the clip matters (every duplicated tet is then drawn more than once).
+  vtkSetMacro(ClipToBrick, bool);
+  vtkGetMacro(ClipToBrick, bool);
+  ///@}
   void SetMode(int mode);
   void SetScalarScale(int scale);
   void SetUsePresetTransferFunction(bool preset);
@@ -65,6 +73,8 @@ public:
 protected:
   vtkPhaseSpaceVolumeRepresentation();
   ~vtkPhaseSpaceVolumeRepresentation() override;
+
+  bool ClipToBrick = true;
 
 private:
   vtkPhaseSpaceVolumeRepresentation(const vtkPhaseSpaceVolumeRepresentation&) = delete;
