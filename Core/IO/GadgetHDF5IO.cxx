@@ -290,11 +290,21 @@ Handle OpenParticleDataset(hid_t group, const std::string& groupName, const char
   return dataset;
 }
 
-void ReadWholeDataset(
-  hid_t dataset, hid_t memoryType, void* out, const std::string& where, const std::string& path)
+/// Reads rows [firstRow, firstRow + rows) of a dataset of `columns` values per row (checked
+/// by OpenParticleDataset) as a hyperslab: HDF5 reads only the chunks/bytes that hold them.
+void ReadRows(hid_t dataset, hid_t memoryType, hsize_t firstRow, hsize_t rows, int columns,
+  void* out, const std::string& where, const std::string& path)
 {
-  CheckStatus(H5Dread(dataset, memoryType, H5S_ALL, H5S_ALL, H5P_DEFAULT, out), path,
-    "reading dataset " + where + " (truncated or corrupt file?)");
+  const Handle fileSpace = Checked(H5Dget_space(dataset), H5Sclose, path, "reading " + where);
+  const int rank = H5Sget_simple_extent_ndims(fileSpace.Get());
+  const hsize_t start[2] = { firstRow, 0 };
+  const hsize_t count[2] = { rows, hsize_t(columns) };
+  CheckStatus(H5Sselect_hyperslab(fileSpace.Get(), H5S_SELECT_SET, start, nullptr, count, nullptr),
+    path, "selecting rows of " + where);
+  const Handle memorySpace =
+    Checked(H5Screate_simple(rank, count, nullptr), H5Sclose, path, "reading " + where);
+  CheckStatus(H5Dread(dataset, memoryType, memorySpace.Get(), fileSpace.Get(), H5P_DEFAULT, out),
+    path, "reading dataset " + where + " (truncated or corrupt file?)");
 }
 
 // ---------------------------------------------------------------------------------------
@@ -463,10 +473,8 @@ std::string GroupName(int particleType)
   return "PartType" + std::to_string(particleType);
 }
 
-/// Checks the datasets of one file against its header. Compressed data can be smaller than
-/// its raw size, but Coordinates never compresses 64-fold; a larger claim is a corrupt count,
-/// and refusing it keeps us from allocating memory the file cannot fill.
-void CheckParticleDatasets(hid_t file, const HDF5FilePlan& plan, int particleType, bool needMasses)
+/// The PartType<t> group of a file whose header says it holds particles of the type.
+Handle OpenParticleGroup(hid_t file, const HDF5FilePlan& plan, int particleType)
 {
   const std::string groupName = GroupName(particleType);
   if (!HasLink(file, groupName.c_str()))
@@ -474,8 +482,17 @@ void CheckParticleDatasets(hid_t file, const HDF5FilePlan& plan, int particleTyp
     throw Error(plan.Path + ": header says " + std::to_string(plan.Count) + " particles of " +
       detail::TypeName(particleType) + " but the file has no group " + groupName);
   }
-  const Handle group = Checked(
+  return Checked(
     H5Gopen2(file, groupName.c_str(), H5P_DEFAULT), H5Gclose, plan.Path, "opening " + groupName);
+}
+
+/// Checks the datasets of one file against its header. Compressed data can be smaller than
+/// its raw size, but Coordinates never compresses 64-fold; a larger claim is a corrupt count,
+/// and refusing it keeps us from allocating memory the file cannot fill.
+void CheckParticleDatasets(hid_t file, const HDF5FilePlan& plan, int particleType, bool needMasses)
+{
+  const std::string groupName = GroupName(particleType);
+  const Handle group = OpenParticleGroup(file, plan, particleType);
   const Handle coordinates =
     OpenParticleDataset(group.Get(), groupName, "Coordinates", plan.Count, 3, plan.Path);
   const hsize_t storage = H5Dget_storage_size(coordinates.Get());
@@ -493,20 +510,29 @@ void CheckParticleDatasets(hid_t file, const HDF5FilePlan& plan, int particleTyp
   }
 }
 
-/// One file's header; with `checkDatasets` also its particle datasets of the type.
-HDF5FilePlan PlanFile(
-  const std::string& path, int particleType, bool needMasses, bool checkDatasets = true)
+/// One file's header; with `checkDatasets` also its particle datasets of the type, or, with
+/// a `range`, only where the range wants particles of the file (whose first particle of the
+/// type is snapshot position `firstParticle`).
+HDF5FilePlan PlanFile(const std::string& path, int particleType, bool needMasses,
+  const detail::ParticleRange& range, std::uint64_t firstParticle)
 {
   HDF5FilePlan plan;
   plan.Path = path;
   const Handle file = OpenHDF5File(path);
   plan.Header = ReadHDF5Header(file.Get(), path);
   plan.Count = plan.Header.NumPartThisFile[particleType];
-  if (checkDatasets && plan.Count > 0)
+  if (detail::SliceOfFile(range, firstParticle, plan.Count).Count > 0)
   {
     CheckParticleDatasets(file.Get(), plan, particleType, needMasses);
   }
   return plan;
+}
+
+HDF5FilePlan PlanFile(
+  const std::string& path, int particleType, bool needMasses, bool checkDatasets = true)
+{
+  return PlanFile(path, particleType, needMasses,
+    checkDatasets ? detail::ParticleRange::All() : detail::ParticleRange::Of(0, 0), 0);
 }
 
 /// The factor from stored to peculiar velocity: 1 for SWIFT (peculiar already), a^a_scaling
@@ -521,9 +547,11 @@ double VelocityFactor(hid_t velocities, const HDF5Header& header, const std::str
   return std::pow(header.ScaleFactor, exponent);
 }
 
+/// Reads the slice of one file's particles into the arrays, as hyperslabs of its datasets.
 void ReadFileParticles(const HDF5FilePlan& plan, int particleType, bool readMasses,
-  std::size_t offset, ParticleSet& particles)
+  const detail::FileSlice& slice, ParticleSet& particles)
 {
+  const std::size_t offset = slice.Offset;
   const Handle file = OpenHDF5File(plan.Path);
   const std::string groupName = GroupName(particleType);
   const Handle group = Checked(H5Gopen2(file.Get(), groupName.c_str(), H5P_DEFAULT), H5Gclose,
@@ -531,35 +559,67 @@ void ReadFileParticles(const HDF5FilePlan& plan, int particleType, bool readMass
   const auto open = [&](const char* name, int components)
   { return OpenParticleDataset(group.Get(), groupName, name, plan.Count, components, plan.Path); };
 
+  const auto read = [&](const Handle& dataset, hid_t memoryType, int components, void* out,
+                      const char* name)
+  {
+    ReadRows(dataset.Get(), memoryType, slice.First, slice.Count, components, out,
+      groupName + "/" + name, plan.Path);
+  };
+
   const Handle coordinates = open("Coordinates", 3);
-  ReadWholeDataset(coordinates.Get(), H5T_NATIVE_FLOAT, &particles.Positions[offset][0],
-    groupName + "/Coordinates", plan.Path);
+  read(coordinates, H5T_NATIVE_FLOAT, 3, &particles.Positions[offset][0], "Coordinates");
   const Handle velocities = open("Velocities", 3);
-  ReadWholeDataset(velocities.Get(), H5T_NATIVE_FLOAT, &particles.Velocities[offset][0],
-    groupName + "/Velocities", plan.Path);
+  read(velocities, H5T_NATIVE_FLOAT, 3, &particles.Velocities[offset][0], "Velocities");
   const double factor = VelocityFactor(velocities.Get(), plan.Header, plan.Path);
-  for (std::uint64_t i = 0; i < plan.Count; ++i)
+  for (std::uint64_t i = 0; i < slice.Count; ++i)
   {
     glm::vec3& v = particles.Velocities[offset + i];
     v = glm::vec3(float(v.x * factor), float(v.y * factor), float(v.z * factor));
   }
   const Handle ids = open("ParticleIDs", 1);
-  ReadWholeDataset(
-    ids.Get(), H5T_NATIVE_UINT64, &particles.IDs[offset], groupName + "/ParticleIDs", plan.Path);
+  read(ids, H5T_NATIVE_UINT64, 1, &particles.IDs[offset], "ParticleIDs");
   if (readMasses)
   {
     const Handle masses = open("Masses", 1);
-    ReadWholeDataset(
-      masses.Get(), H5T_NATIVE_FLOAT, &particles.Masses[offset], groupName + "/Masses", plan.Path);
+    read(masses, H5T_NATIVE_FLOAT, 1, &particles.Masses[offset], "Masses");
   }
 }
 
-std::vector<HDF5FilePlan> PlanAllFiles(const std::string& anyPath, int particleType)
+/// The masses of snapshot positions [begin, begin + count), for the mean mass of a range
+/// read: the Masses datasets alone.
+void ReadMasses(const std::vector<HDF5FilePlan>& plans, int particleType, std::uint64_t begin,
+  std::uint64_t count, float* out)
 {
-  HDF5FilePlan given = PlanFile(anyPath, particleType, false);
+  const detail::ParticleRange wanted = detail::ParticleRange::Of(begin, count);
+  const std::string groupName = GroupName(particleType);
+  std::uint64_t firstParticle = 0;
+  for (const HDF5FilePlan& plan : plans)
+  {
+    const detail::FileSlice slice = detail::SliceOfFile(wanted, firstParticle, plan.Count);
+    firstParticle += plan.Count;
+    if (slice.Count == 0)
+    {
+      continue;
+    }
+    const Handle file = OpenHDF5File(plan.Path);
+    const Handle group = OpenParticleGroup(file.Get(), plan, particleType);
+    const Handle masses =
+      OpenParticleDataset(group.Get(), groupName, "Masses", plan.Count, 1, plan.Path);
+    ReadRows(masses.Get(), H5T_NATIVE_FLOAT, slice.First, slice.Count, 1, out + slice.Offset,
+      groupName + "/Masses", plan.Path);
+  }
+}
+
+/// The headers of every file of the snapshot, and the datasets of those that `range` reads
+/// (every file for a whole read; ReadSnapshot checks them all).
+std::vector<HDF5FilePlan> PlanAllFiles(
+  const std::string& anyPath, int particleType, const detail::ParticleRange& range)
+{
+  HDF5FilePlan given = PlanFile(anyPath, particleType, false, range.Whole);
   const bool needMasses = given.Header.MassTable[particleType] == 0.0;
   const int numFiles = given.Header.NumFiles;
   std::vector<HDF5FilePlan> plans;
+  std::uint64_t firstParticle = 0;
   for (int i = 0; i < numFiles; ++i)
   {
     const std::string path = detail::SnapshotFilePath(anyPath, i, numFiles);
@@ -568,7 +628,8 @@ std::vector<HDF5FilePlan> PlanAllFiles(const std::string& anyPath, int particleT
       throw Error(anyPath + ": header says the snapshot has " + std::to_string(numFiles) +
         " files, but " + path + " does not exist");
     }
-    plans.push_back(PlanFile(path, particleType, needMasses));
+    plans.push_back(PlanFile(path, particleType, needMasses, range, firstParticle));
+    firstParticle += plans.back().Count;
   }
   return plans;
 }
@@ -779,26 +840,38 @@ void WriteParticles(
 
 ParticleSet ReadGadgetHDF5(const std::string& path, const ReadOptions& options)
 {
+  detail::CheckParticleType(options.ParticleType, path);
+  return detail::ReadGadgetHDF5Range(
+    detail::ResolveFirstSnapshotFile(path), options, detail::ParticleRange::All());
+}
+
+namespace detail
+{
+
+ParticleSet ReadGadgetHDF5Range(
+  const std::string& firstPath, const ReadOptions& options, const ParticleRange& range)
+{
   const HDF5ErrorsSilenced silenced;
   const int type = options.ParticleType;
-  detail::CheckParticleType(type, path);
-  const std::string firstPath = detail::ResolveFirstSnapshotFile(path);
-  const std::vector<HDF5FilePlan> plans = PlanAllFiles(firstPath, type);
+  CheckParticleType(type, firstPath);
+  const std::vector<HDF5FilePlan> plans = PlanAllFiles(firstPath, type, range);
   const std::uint64_t total = CheckPlans(plans, type);
+  CheckRange(range, total, firstPath, type);
   const HDF5Header& header = plans.front().Header;
-  detail::CheckScaleFactor(header.ScaleFactor, firstPath);
+  CheckScaleFactor(header.ScaleFactor, firstPath);
 
   const bool readMasses = header.MassTable[type] == 0.0;
   ParticleSet particles;
-  particles.Allocate(total, readMasses);
-  std::size_t offset = 0;
+  particles.Allocate(range.Size(total), readMasses);
+  std::uint64_t firstParticle = 0;
   for (std::size_t i = 0; i < plans.size(); ++i)
   {
-    if (plans[i].Count > 0)
+    const FileSlice slice = SliceOfFile(range, firstParticle, plans[i].Count);
+    firstParticle += plans[i].Count;
+    if (slice.Count > 0)
     {
-      ReadFileParticles(plans[i], type, readMasses, offset, particles);
+      ReadFileParticles(plans[i], type, readMasses, slice, particles);
     }
-    offset += plans[i].Count;
     if (options.Progress)
     {
       options.Progress(double(i + 1) / double(plans.size()));
@@ -806,12 +879,16 @@ ParticleSet ReadGadgetHDF5(const std::string& path, const ReadOptions& options)
   }
 
   SetHeaderFields(particles, header, type);
-  detail::FinishParticleSet(particles, firstPath);
+  FinishParticleSet(particles, firstPath);
+  if (readMasses && !range.Whole)
+  {
+    particles.ParticleMass = SnapshotMeanMass(range, total, particles.Masses,
+      [&](std::uint64_t begin, std::uint64_t count, float* out)
+      { ReadMasses(plans, type, begin, count, out); },
+      firstPath);
+  }
   return particles;
 }
-
-namespace detail
-{
 
 ParticleSet ReadGadgetHDF5Header(const std::string& path, const ReadOptions& options)
 {
@@ -827,6 +904,18 @@ ParticleSet ReadGadgetHDF5Header(const std::string& path, const ReadOptions& opt
   SetHeaderFields(particles, first.Header, type);
   FinishParticleSet(particles, firstPath);
   return particles;
+}
+
+std::uint64_t CountGadgetHDF5Particles(const std::string& path, const ReadOptions& options)
+{
+  const HDF5ErrorsSilenced silenced;
+  const int type = options.ParticleType;
+  CheckParticleType(type, path);
+  const std::string firstPath = ResolveFirstSnapshotFile(path);
+  const HDF5FilePlan first = PlanSnapshotHeader(firstPath, type);
+  CheckHasParticles(first.Header.NumPartTotal[type], first.Path, type);
+  CheckScaleFactor(first.Header.ScaleFactor, firstPath);
+  return first.Header.NumPartTotal[type];
 }
 
 } // namespace detail

@@ -7,9 +7,11 @@
 #include "Core/IO/ParticleSet.h"
 #include "Core/IO/SnapshotIO.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <system_error>
@@ -179,6 +181,22 @@ inline Units MakeUnits(double lengthInCm, double massInG, double velocityInCmPer
   return units;
 }
 
+/// Adds `count` masses to `sum` one after the other (the order fixes the rounding, so every
+/// reader sums in snapshot file order). Returns the index of the first mass that is
+/// non-finite or negative, at which it stops, or `count`.
+inline std::size_t AddMasses(const float* masses, std::size_t count, double& sum)
+{
+  for (std::size_t i = 0; i < count; ++i)
+  {
+    if (!std::isfinite(masses[i]) || masses[i] < 0.0f)
+    {
+      return i;
+    }
+    sum += masses[i];
+  }
+  return count;
+}
+
 /// Final checks every reader applies: finite positions and velocities (named by particle
 /// ID), positions wrapped into [0, BoxSize) where the box is known, the mass summary.
 inline void FinishParticleSet(ParticleSet& particles, const std::string& path)
@@ -221,17 +239,118 @@ inline void FinishParticleSet(ParticleSet& particles, const std::string& path)
   if (!particles.Masses.empty())
   {
     double sum = 0.0;
-    for (std::size_t i = 0; i < particles.Masses.size(); ++i)
+    const std::size_t bad = AddMasses(particles.Masses.data(), particles.Masses.size(), sum);
+    if (bad < particles.Masses.size())
     {
-      if (!std::isfinite(particles.Masses[i]) || particles.Masses[i] < 0.0f)
-      {
-        throw Error(path + ": particle ID " + std::to_string(particles.IDs[i]) +
-          " has a non-finite or negative mass");
-      }
-      sum += particles.Masses[i];
+      throw Error(path + ": particle ID " + std::to_string(particles.IDs[bad]) +
+        " has a non-finite or negative mass");
     }
     particles.ParticleMass = sum / static_cast<double>(particles.Masses.size());
   }
+}
+
+// ---------------------------------------------------------------------------------------
+// Ranges of particles (ReadSnapshotRange)
+
+/// The particles a read wants, as positions in the snapshot's file order (file 0's particles
+/// of the type, then file 1's, ...): [Begin, Begin + Count), or the whole snapshot. A whole
+/// read (ReadSnapshot) also checks the blocks/datasets of every file; a range read checks
+/// only those of the files it reads from (and file 0, whose blocks the description needs).
+struct ParticleRange
+{
+  bool Whole = true;
+  std::uint64_t Begin = 0;
+  std::uint64_t Count = 0;
+
+  static ParticleRange All() { return ParticleRange(); }
+  static ParticleRange Of(std::uint64_t begin, std::uint64_t count)
+  {
+    ParticleRange range;
+    range.Whole = false;
+    range.Begin = begin;
+    range.Count = count;
+    return range;
+  }
+  /// How many particles the read returns from a snapshot of `total`.
+  std::uint64_t Size(std::uint64_t total) const { return this->Whole ? total : this->Count; }
+};
+
+/// What a range wants of one file whose particles of the type are the snapshot positions
+/// [fileBegin, fileBegin + fileCount): Count particles from the file's First onwards, to be
+/// stored from position Offset of the result.
+struct FileSlice
+{
+  std::uint64_t First = 0;
+  std::uint64_t Count = 0;
+  std::uint64_t Offset = 0;
+};
+
+inline FileSlice SliceOfFile(
+  const ParticleRange& range, std::uint64_t fileBegin, std::uint64_t fileCount)
+{
+  if (range.Whole)
+  {
+    return FileSlice{ 0, fileCount, fileBegin };
+  }
+  const std::uint64_t low = std::max(range.Begin, fileBegin);
+  const std::uint64_t high = std::min(range.Begin + range.Count, fileBegin + fileCount);
+  if (high <= low)
+  {
+    return FileSlice();
+  }
+  return FileSlice{ low - fileBegin, high - low, low - range.Begin };
+}
+
+/// A range must lie inside the snapshot's `total` particles of the type.
+inline void CheckRange(
+  const ParticleRange& range, std::uint64_t total, const std::string& path, int particleType)
+{
+  if (!range.Whole && (range.Begin > total || range.Count > total - range.Begin))
+  {
+    throw Error(path + ": particle range [" + std::to_string(range.Begin) + ", " +
+      std::to_string(range.Begin) + " + " + std::to_string(range.Count) +
+      ") lies beyond the snapshot's " + std::to_string(total) + " particles of " +
+      TypeName(particleType));
+  }
+}
+
+/// Reads the masses of snapshot positions [begin, begin + count) into `out` (0 for a file
+/// whose MassTable gives the type a mass, as the full read leaves them).
+using MassReader =
+  std::function<void(std::uint64_t begin, std::uint64_t count, float* out)>;
+
+/// ParticleMass of a range read of a type with per-particle masses: the mean over the WHOLE
+/// snapshot, as a full read gives it (MeanDensity depends on it, and every rank must agree).
+/// The sum runs in file order over the range's own masses (already checked by
+/// FinishParticleSet) and those outside it, read in chunks of the mass block/dataset alone
+/// (4 bytes a particle of the 32 that a full read reads), so the value is bitwise the
+/// full read's. A bad mass outside the range is named by its position, not its ID, which
+/// this read does not have.
+inline double SnapshotMeanMass(const ParticleRange& range, std::uint64_t total,
+  const std::vector<float>& rangeMasses, const MassReader& readMasses, const std::string& path)
+{
+  constexpr std::uint64_t chunk = std::uint64_t(1) << 22;
+  double sum = 0.0;
+  std::vector<float> buffer;
+  const auto addFromFiles = [&](std::uint64_t begin, std::uint64_t end)
+  {
+    for (std::uint64_t at = begin; at < end; at += chunk)
+    {
+      const std::uint64_t n = std::min(chunk, end - at);
+      buffer.resize(n);
+      readMasses(at, n, buffer.data());
+      const std::size_t bad = AddMasses(buffer.data(), n, sum);
+      if (bad < n)
+      {
+        throw Error(path + ": particle number " + std::to_string(at + bad) +
+          " (in file order) has a non-finite or negative mass");
+      }
+    }
+  };
+  addFromFiles(0, range.Begin);
+  AddMasses(rangeMasses.data(), rangeMasses.size(), sum);
+  addFromFiles(range.Begin + range.Count, total);
+  return sum / static_cast<double>(total);
 }
 
 /// GADGET's velocity convention u = v_pec / sqrt(a) needs a real scale factor.
@@ -281,6 +400,18 @@ inline void CheckWritableParticleSet(
 /// `path` is a resolved first file; the result has no particles.
 ParticleSet ReadGadgetLegacyHeader(const std::string& path, const ReadOptions& options);
 ParticleSet ReadGadgetHDF5Header(const std::string& path, const ReadOptions& options);
+
+/// The readers behind ReadSnapshot (range All) and ReadSnapshotRange: `path` is a resolved
+/// first file.
+ParticleSet ReadGadgetLegacyRange(
+  const std::string& path, const ReadOptions& options, const ParticleRange& range);
+ParticleSet ReadGadgetHDF5Range(
+  const std::string& path, const ReadOptions& options, const ParticleRange& range);
+
+/// The counts behind ReadSnapshotParticleCount, from the headers as ReadSnapshotHeader
+/// reads and checks them.
+std::uint64_t CountGadgetLegacyParticles(const std::string& path, const ReadOptions& options);
+std::uint64_t CountGadgetHDF5Particles(const std::string& path, const ReadOptions& options);
 
 } // namespace detail
 } // namespace darksheet

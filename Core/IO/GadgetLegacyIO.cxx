@@ -337,6 +337,8 @@ struct LegacyFile
   bool Swap = false;
   bool Format2 = false;
   LegacyHeader Header;
+  std::uint64_t AfterHeader = 0; ///< byte offset of the first block after HEAD
+  bool BlocksLocated = false;    ///< the blocks below are located and checked
   Block Pos, Vel, Id, Mass;
 
   std::uint64_t ParticlesInFile() const
@@ -464,9 +466,8 @@ void ValidateBlockSizes(LegacyFile& layout, int particleType)
 }
 
 /// Reads the byte order, the format and the HEAD record of a legacy file: everything the
-/// full and the header-only read share. Blocks are not located; returns the byte offset
-/// just after the HEAD record in `afterHeader`.
-LegacyFile ScanLegacyHeader(const InputFile& file, std::uint64_t& afterHeader)
+/// full and the header-only read share. Blocks are not located (LocateBlocks does that).
+LegacyFile ScanLegacyHeader(const InputFile& file)
 {
   const std::string& path = file.Name();
   LegacyFile layout;
@@ -497,37 +498,39 @@ LegacyFile ScanLegacyHeader(const InputFile& file, std::uint64_t& afterHeader)
     headRecord = ReadRecordAt(file, headRecord.End(), layout.Swap);
   }
   layout.Header = ReadHeader(file, headRecord, layout.Swap);
-  afterHeader = headRecord.End();
+  layout.AfterHeader = headRecord.End();
   return layout;
 }
 
-/// How much of a file a scan reads.
-enum class ScanDepth
+/// Locates and checks the POS, VEL, ID (and MASS) blocks of a file scanned so far only up
+/// to its header.
+void LocateBlocks(const InputFile& file, LegacyFile& layout, int particleType)
 {
-  HeaderOnly, ///< the HEAD record alone
-  Blocks      ///< also locate and check the POS, VEL, ID (and MASS) blocks
-};
-
-LegacyFile ScanLegacyFile(const std::string& path, int particleType, ScanDepth depth)
-{
-  const InputFile file(path);
-  std::uint64_t afterHeader = 0;
-  LegacyFile layout = ScanLegacyHeader(file, afterHeader);
-  if (depth == ScanDepth::HeaderOnly)
-  {
-    return layout;
-  }
   CheckCountsFitFile(file, layout.Header);
   if (layout.Format2)
   {
-    LocateFormat2Blocks(file, layout, afterHeader);
+    LocateFormat2Blocks(file, layout, layout.AfterHeader);
   }
   else
   {
-    LocateFormat1Blocks(file, layout, afterHeader);
+    LocateFormat1Blocks(file, layout, layout.AfterHeader);
   }
   ValidateBlockSizes(layout, particleType);
-  return layout;
+  layout.BlocksLocated = true;
+}
+
+/// A file scanned up to its header: HEAD record, byte order and format.
+LegacyFile ScanLegacyFileHeader(const std::string& path)
+{
+  const InputFile file(path);
+  return ScanLegacyHeader(file);
+}
+
+/// Locates the blocks of a file scanned up to its header (opening it again).
+void LocateBlocks(LegacyFile& layout, int particleType)
+{
+  const InputFile file(layout.Path);
+  LocateBlocks(file, layout, particleType);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -606,17 +609,19 @@ void ScaleVelocities(glm::vec3* velocities, std::uint64_t count, double factor)
   }
 }
 
-/// Reads this file's particles of the requested type into the arrays at `offset`.
-void ReadLegacyFileParticles(const LegacyFile& layout, int particleType, std::size_t offset,
-  ParticleSet& particles, const std::function<void()>& blockDone)
+/// Reads the slice of this file's particles of the requested type into the arrays: seeks to
+/// the slice's elements in each block, so only they are read.
+void ReadLegacyFileParticles(const LegacyFile& layout, int particleType,
+  const detail::FileSlice& slice, ParticleSet& particles, const std::function<void()>& blockDone)
 {
-  const std::uint64_t count = layout.Header.NumPartThisFile[particleType];
+  const std::uint64_t count = slice.Count;
   if (count == 0)
   {
     return;
   }
+  const std::size_t offset = slice.Offset;
   const InputFile file(layout.Path);
-  const std::uint64_t first = FirstOfType(layout, particleType, false);
+  const std::uint64_t first = FirstOfType(layout, particleType, false) + slice.First;
   float* positions = &particles.Positions[offset][0];
   ReadScalars<float, float, double>(file, layout.Pos, 3 * first, 3 * count, layout.Swap, positions);
   blockDone();
@@ -630,8 +635,9 @@ void ReadLegacyFileParticles(const LegacyFile& layout, int particleType, std::si
   blockDone();
   if (layout.TypeHasMassBlockEntries(particleType))
   {
-    ReadScalars<float, float, double>(file, layout.Mass, FirstOfType(layout, particleType, true),
-      count, layout.Swap, &particles.Masses[offset]);
+    ReadScalars<float, float, double>(file, layout.Mass,
+      FirstOfType(layout, particleType, true) + slice.First, count, layout.Swap,
+      &particles.Masses[offset]);
     blockDone();
   }
 }
@@ -676,58 +682,103 @@ std::uint64_t CheckFileSet(const std::vector<LegacyFile>& files, int particleTyp
   return sum;
 }
 
-/// Scans files `begin`..`end`-1 of the snapshot whose file `anyPath` (already scanned as
-/// `given`, which may be any of them) says how many files there are.
-std::vector<LegacyFile> ScanFiles(const std::string& anyPath, LegacyFile given, int begin, int end,
-  int particleType, ScanDepth depth)
+/// Which files' blocks a scan locates: none (header-only reads), or those a read of
+/// `Range` needs: every file for a whole read (ReadSnapshot checks them all); else file 0
+/// (its block precision is part of SourceDescription), the files the range touches, and,
+/// where file 0's MassTable gives the type per-particle masses, every file (the mean mass
+/// reads all MASS blocks).
+struct BlockNeeds
+{
+  bool Any = false;
+  detail::ParticleRange Range;
+
+  static BlockNeeds None() { return BlockNeeds(); }
+  static BlockNeeds ForRead(const detail::ParticleRange& range)
+  {
+    BlockNeeds needs;
+    needs.Any = true;
+    needs.Range = range;
+    return needs;
+  }
+  bool Of(int index, const LegacyFile& file, const LegacyFile& fileZero, std::uint64_t firstParticle,
+    int particleType) const
+  {
+    if (!this->Any)
+    {
+      return false;
+    }
+    const std::uint64_t count = file.Header.NumPartThisFile[particleType];
+    return this->Range.Whole || index == 0 || fileZero.Header.MassTable[particleType] == 0.0 ||
+      detail::SliceOfFile(this->Range, firstParticle, count).Count > 0;
+  }
+};
+
+/// Scans files 0..`end`-1 of the snapshot whose file `anyPath` (already scanned up to its
+/// header as `given`, which may be any of them) says how many files there are: their
+/// headers, and the blocks of those `needs` names.
+std::vector<LegacyFile> ScanFiles(const std::string& anyPath, LegacyFile given, int end,
+  int particleType, const BlockNeeds& needs)
 {
   const int numFiles = given.Header.NumFiles;
   std::vector<LegacyFile> files;
-  for (int i = begin; i < end; ++i)
+  std::uint64_t firstParticle = 0; // snapshot position of file i's first particle of the type
+  for (int i = 0; i < end; ++i)
   {
     const std::string path = detail::SnapshotFilePath(anyPath, i, numFiles);
     if (path == anyPath)
     {
       files.push_back(std::move(given));
-      continue;
     }
-    if (!detail::IsRegularFile(path))
+    else if (!detail::IsRegularFile(path))
     {
       throw Error(anyPath + ": header says the snapshot has " + std::to_string(numFiles) +
         " files, but " + path + " does not exist");
     }
-    files.push_back(ScanLegacyFile(path, particleType, depth));
+    else
+    {
+      files.push_back(ScanLegacyFileHeader(path));
+    }
+    LegacyFile& file = files.back();
+    if (needs.Of(i, file, files.front(), firstParticle, particleType))
+    {
+      LocateBlocks(file, particleType);
+    }
+    firstParticle += file.Header.NumPartThisFile[particleType];
   }
   return files;
 }
 
 /// Scans every file of the snapshot, in file order 0..N-1 whichever of them `anyPath` names.
-std::vector<LegacyFile> ScanAllFiles(const std::string& anyPath, int particleType, ScanDepth depth)
+std::vector<LegacyFile> ScanAllFiles(
+  const std::string& anyPath, int particleType, const BlockNeeds& needs)
 {
-  LegacyFile given = ScanLegacyFile(anyPath, particleType, depth);
+  LegacyFile given = ScanLegacyFileHeader(anyPath);
   const int numFiles = given.Header.NumFiles;
-  return ScanFiles(anyPath, std::move(given), 0, numFiles, particleType, depth);
+  return ScanFiles(anyPath, std::move(given), numFiles, particleType, needs);
 }
 
 /// The header of the snapshot alone: file 0's HEAD record, checked as the full read checks
-/// it. Returns the header-only layout of file 0; `numFiles` is the snapshot's file count.
-/// The other files are read (their HEAD records only) just when npartTotal of a multi-file
-/// snapshot is empty, because then only their per-file counts tell the total.
-LegacyFile ScanSnapshotHeader(const std::string& anyPath, int particleType, int& numFiles)
+/// it. Returns the header-only layout of file 0; `numFiles` is the snapshot's file count and
+/// `total` its number of particles of the type. The other files are read (their HEAD
+/// records only) just when npartTotal of a multi-file snapshot is empty, because then only
+/// their per-file counts tell the total.
+LegacyFile ScanSnapshotHeader(
+  const std::string& anyPath, int particleType, int& numFiles, std::uint64_t& total)
 {
-  LegacyFile given = ScanLegacyFile(anyPath, particleType, ScanDepth::HeaderOnly);
+  LegacyFile given = ScanLegacyFileHeader(anyPath);
   numFiles = given.Header.NumFiles;
   std::vector<LegacyFile> files =
-    ScanFiles(anyPath, std::move(given), 0, 1, particleType, ScanDepth::HeaderOnly);
+    ScanFiles(anyPath, std::move(given), 1, particleType, BlockNeeds::None());
   if (numFiles > 1)
   {
-    if (files.front().Header.NumPartTotal[particleType] != 0)
+    total = files.front().Header.NumPartTotal[particleType];
+    if (total != 0)
     {
       return std::move(files.front());
     }
-    files = ScanAllFiles(anyPath, particleType, ScanDepth::HeaderOnly);
+    files = ScanAllFiles(anyPath, particleType, BlockNeeds::None());
   }
-  CheckFileSet(files, particleType);
+  total = CheckFileSet(files, particleType);
   return std::move(files.front());
 }
 
@@ -943,18 +994,18 @@ SnapshotFormat DetectSnapshotFormat(const std::string& path)
 namespace
 {
 
-/// Reads `path` with the legacy or the HDF5 reader by its content.
-ParticleSet ReadByFormat(const std::string& path, const ReadOptions& options,
-  ParticleSet (*readLegacy)(const std::string&, const ReadOptions&),
-  ParticleSet (*readHDF5)(const std::string&, const ReadOptions&))
+/// Calls `legacy` or `hdf5` with the first file of `path`, by the file's content.
+template <typename Legacy, typename HDF5>
+auto ByFormat(const std::string& path, const Legacy& legacy, const HDF5& hdf5)
+  -> decltype(legacy(path))
 {
   const std::string first = detail::ResolveFirstSnapshotFile(path);
   switch (DetectSnapshotFormat(first))
   {
     case SnapshotFormat::GadgetLegacy:
-      return readLegacy(first, options);
+      return legacy(first);
     case SnapshotFormat::HDF5:
-      return readHDF5(first, options);
+      return hdf5(first);
     case SnapshotFormat::Unknown:
       break;
   }
@@ -970,50 +1021,135 @@ ParticleSet ReadByFormat(const std::string& path, const ReadOptions& options,
     "1/2: first record marker is not 256, 192 or 8)");
 }
 
+/// The masses of snapshot positions [begin, begin + count) of a scanned file set, for the
+/// mean mass of a range read: the MASS blocks alone.
+void ReadLegacyMasses(const std::vector<LegacyFile>& files, int particleType, std::uint64_t begin,
+  std::uint64_t count, float* out)
+{
+  const detail::ParticleRange wanted = detail::ParticleRange::Of(begin, count);
+  std::uint64_t firstParticle = 0;
+  for (const LegacyFile& layout : files)
+  {
+    const std::uint64_t inFile = layout.Header.NumPartThisFile[particleType];
+    const detail::FileSlice slice = detail::SliceOfFile(wanted, firstParticle, inFile);
+    firstParticle += inFile;
+    if (slice.Count == 0)
+    {
+      continue;
+    }
+    if (!layout.TypeHasMassBlockEntries(particleType))
+    {
+      std::fill(out + slice.Offset, out + slice.Offset + slice.Count, 0.0f); // as a full read
+      continue;
+    }
+    const InputFile file(layout.Path);
+    ReadScalars<float, float, double>(file, layout.Mass,
+      FirstOfType(layout, particleType, true) + slice.First, slice.Count, layout.Swap,
+      out + slice.Offset);
+  }
+}
+
+std::size_t FilesWithParticlesIn(
+  const std::vector<LegacyFile>& files, int particleType, const detail::ParticleRange& range)
+{
+  std::size_t touched = 0;
+  std::uint64_t firstParticle = 0;
+  for (const LegacyFile& file : files)
+  {
+    const std::uint64_t inFile = file.Header.NumPartThisFile[particleType];
+    touched += detail::SliceOfFile(range, firstParticle, inFile).Count > 0;
+    firstParticle += inFile;
+  }
+  return touched;
+}
+
 } // namespace
 
 ParticleSet ReadSnapshot(const std::string& path, const ReadOptions& options)
 {
-  return ReadByFormat(path, options, ReadGadgetLegacy, ReadGadgetHDF5);
+  return ByFormat(
+    path, [&](const std::string& first) { return ReadGadgetLegacy(first, options); },
+    [&](const std::string& first) { return ReadGadgetHDF5(first, options); });
 }
 
 ParticleSet ReadSnapshotHeader(const std::string& path, const ReadOptions& options)
 {
-  return ReadByFormat(path, options, detail::ReadGadgetLegacyHeader, detail::ReadGadgetHDF5Header);
+  return ByFormat(
+    path, [&](const std::string& first) { return detail::ReadGadgetLegacyHeader(first, options); },
+    [&](const std::string& first) { return detail::ReadGadgetHDF5Header(first, options); });
+}
+
+std::uint64_t ReadSnapshotParticleCount(const std::string& path, const ReadOptions& options)
+{
+  return ByFormat(
+    path,
+    [&](const std::string& first) { return detail::CountGadgetLegacyParticles(first, options); },
+    [&](const std::string& first) { return detail::CountGadgetHDF5Particles(first, options); });
+}
+
+ParticleSet ReadSnapshotRange(
+  const std::string& path, const ReadOptions& options, std::uint64_t begin, std::uint64_t count)
+{
+  const detail::ParticleRange range = detail::ParticleRange::Of(begin, count);
+  return ByFormat(
+    path,
+    [&](const std::string& first) { return detail::ReadGadgetLegacyRange(first, options, range); },
+    [&](const std::string& first) { return detail::ReadGadgetHDF5Range(first, options, range); });
 }
 
 ParticleSet ReadGadgetLegacy(const std::string& path, const ReadOptions& options)
 {
+  detail::CheckParticleType(options.ParticleType, path);
+  return detail::ReadGadgetLegacyRange(
+    detail::ResolveFirstSnapshotFile(path), options, detail::ParticleRange::All());
+}
+
+namespace detail
+{
+
+ParticleSet ReadGadgetLegacyRange(
+  const std::string& firstPath, const ReadOptions& options, const ParticleRange& range)
+{
   const int type = options.ParticleType;
-  detail::CheckParticleType(type, path);
-  const std::string firstPath = detail::ResolveFirstSnapshotFile(path);
-  const std::vector<LegacyFile> files = ScanAllFiles(firstPath, type, ScanDepth::Blocks);
+  CheckParticleType(type, firstPath);
+  const std::vector<LegacyFile> files =
+    ScanAllFiles(firstPath, type, BlockNeeds::ForRead(range));
   const std::uint64_t total = CheckFileSet(files, type);
+  CheckRange(range, total, firstPath, type);
   const LegacyHeader& header = files.front().Header;
-  detail::CheckScaleFactor(header.Time, firstPath);
+  CheckScaleFactor(header.Time, firstPath);
 
   const bool individualMasses = header.MassTable[type] == 0.0;
   ParticleSet particles;
-  particles.Allocate(total, individualMasses);
+  particles.Allocate(range.Size(total), individualMasses);
   const std::size_t blocksPerFile = individualMasses ? 4 : 3;
+  const std::size_t filesToRead = range.Whole ? files.size() : FilesWithParticlesIn(files, type, range);
   std::size_t blocksDone = 0;
   const auto blockDone = [&]()
   {
     ++blocksDone;
     if (options.Progress)
     {
-      options.Progress(double(blocksDone) / double(blocksPerFile * files.size()));
+      options.Progress(double(blocksDone) / double(blocksPerFile * filesToRead));
     }
   };
-  std::size_t offset = 0;
+  std::uint64_t firstParticle = 0;
   for (const LegacyFile& file : files)
   {
-    ReadLegacyFileParticles(file, type, offset, particles, blockDone);
-    offset += file.Header.NumPartThisFile[type];
+    const std::uint64_t inFile = file.Header.NumPartThisFile[type];
+    ReadLegacyFileParticles(file, type, SliceOfFile(range, firstParticle, inFile), particles, blockDone);
+    firstParticle += inFile;
   }
 
   SetHeaderFields(particles, files.front(), static_cast<int>(files.size()), type);
-  detail::FinishParticleSet(particles, firstPath);
+  FinishParticleSet(particles, firstPath);
+  if (individualMasses && !range.Whole)
+  {
+    particles.ParticleMass = SnapshotMeanMass(range, total, particles.Masses,
+      [&](std::uint64_t begin, std::uint64_t count, float* out)
+      { ReadLegacyMasses(files, type, begin, count, out); },
+      firstPath);
+  }
   if (options.Progress)
   {
     options.Progress(1.0);
@@ -1021,22 +1157,32 @@ ParticleSet ReadGadgetLegacy(const std::string& path, const ReadOptions& options
   return particles;
 }
 
-namespace detail
-{
-
 ParticleSet ReadGadgetLegacyHeader(const std::string& path, const ReadOptions& options)
 {
   const int type = options.ParticleType;
   CheckParticleType(type, path);
   const std::string firstPath = ResolveFirstSnapshotFile(path);
   int numFiles = 1;
-  const LegacyFile first = ScanSnapshotHeader(firstPath, type, numFiles);
+  std::uint64_t total = 0;
+  const LegacyFile first = ScanSnapshotHeader(firstPath, type, numFiles, total);
   CheckScaleFactor(first.Header.Time, firstPath);
 
   ParticleSet particles;
   SetHeaderFields(particles, first, numFiles, type);
   FinishParticleSet(particles, firstPath);
   return particles;
+}
+
+std::uint64_t CountGadgetLegacyParticles(const std::string& path, const ReadOptions& options)
+{
+  const int type = options.ParticleType;
+  CheckParticleType(type, path);
+  const std::string firstPath = ResolveFirstSnapshotFile(path);
+  int numFiles = 1;
+  std::uint64_t total = 0;
+  const LegacyFile first = ScanSnapshotHeader(firstPath, type, numFiles, total);
+  CheckScaleFactor(first.Header.Time, firstPath);
+  return total;
 }
 
 } // namespace detail

@@ -5,6 +5,7 @@
 
 #include "Core/IO/ParticleSet.h"
 
+#include <cstdint>
 #include <functional>
 #include <string>
 
@@ -55,6 +56,35 @@ ParticleSet ReadSnapshot(const std::string& path, const ReadOptions& options = {
 /// - For legacy files SourceDescription leaves out the precision of the blocks ("float
 ///   positions, 32-bit IDs"), which only the blocks after the header tell.
 ParticleSet ReadSnapshotHeader(const std::string& path, const ReadOptions& options = {});
+
+/// Number of particles of options.ParticleType in the whole snapshot (all files of a
+/// multi-file set), from the headers only: npartTotal / NumPart_Total of file 0 (for a
+/// legacy set whose npartTotal is empty, the sum of every file's npart). It is the Size()
+/// ReadSnapshot gives whenever ReadSnapshot succeeds. The header is checked as
+/// ReadSnapshotHeader checks it; a snapshot without particles of the type throws (as
+/// ReadSnapshot does) rather than giving 0.
+std::uint64_t ReadSnapshotParticleCount(const std::string& path, const ReadOptions& options = {});
+
+/// Particles [begin, begin + count) of the snapshot's FILE order (file 0's particles in
+/// file order, then file 1's, ...): exactly the same values, in the same order, as
+/// ReadSnapshot(path, options) gives at those positions, with the same metadata (box,
+/// scale factor, cosmology, units, ParticleMass, SourceDescription...). Only the files and
+/// byte/hyperslab ranges that hold them are read (HDF5 hyperslabs of single files; whole
+/// files skipped in multi-file sets; seeks in legacy format 1/2 files). count 0 gives an
+/// empty set with the metadata. A range beyond the total throws darksheet::Error.
+///
+/// What is read besides the range itself: the header of every file (their particle counts
+/// place the range); the block layout (record markers) of file 0 and of the files the range
+/// touches, checked as ReadSnapshot checks it, so a truncated or corrupt file among those
+/// throws the same error naming it; HDF5 dataset shapes of the files the range touches.
+/// Files the range does not touch are not checked beyond their header, so an error there
+/// shows only in the reads that touch them.
+/// Where the type has per-particle masses, Masses holds the range's masses and
+/// ParticleMass is still the mean over ALL particles, bitwise as ReadSnapshot gives it: the
+/// mass block/dataset (alone) of the rest of the snapshot is read for it. Options.Progress
+/// reports the range's blocks/files.
+ParticleSet ReadSnapshotRange(
+  const std::string& path, const ReadOptions& options, std::uint64_t begin, std::uint64_t count);
 
 ParticleSet ReadGadgetLegacy(const std::string& path, const ReadOptions& options = {});
 ParticleSet ReadGadgetHDF5(const std::string& path, const ReadOptions& options = {});
