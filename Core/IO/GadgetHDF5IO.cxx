@@ -559,8 +559,8 @@ void ReadFileParticles(const HDF5FilePlan& plan, int particleType, bool readMass
   const auto open = [&](const char* name, int components)
   { return OpenParticleDataset(group.Get(), groupName, name, plan.Count, components, plan.Path); };
 
-  const auto read = [&](const Handle& dataset, hid_t memoryType, int components, void* out,
-                      const char* name)
+  const auto read =
+    [&](const Handle& dataset, hid_t memoryType, int components, void* out, const char* name)
   {
     ReadRows(dataset.Get(), memoryType, slice.First, slice.Count, components, out,
       groupName + "/" + name, plan.Path);
@@ -882,7 +882,8 @@ ParticleSet ReadGadgetHDF5Range(
   FinishParticleSet(particles, firstPath);
   if (readMasses && !range.Whole)
   {
-    particles.ParticleMass = SnapshotMeanMass(range, total, particles.Masses,
+    particles.ParticleMass = SnapshotMeanMass(
+      range, total, particles.Masses,
       [&](std::uint64_t begin, std::uint64_t count, float* out)
       { ReadMasses(plans, type, begin, count, out); },
       firstPath);

@@ -316,8 +316,7 @@ inline void CheckRange(
 
 /// Reads the masses of snapshot positions [begin, begin + count) into `out` (0 for a file
 /// whose MassTable gives the type a mass, as the full read leaves them).
-using MassReader =
-  std::function<void(std::uint64_t begin, std::uint64_t count, float* out)>;
+using MassReader = std::function<void(std::uint64_t begin, std::uint64_t count, float* out)>;
 
 /// ParticleMass of a range read of a type with per-particle masses: the mean over the WHOLE
 /// snapshot, as a full read gives it (MeanDensity depends on it, and every rank must agree).

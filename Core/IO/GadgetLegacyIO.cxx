@@ -700,8 +700,8 @@ struct BlockNeeds
     needs.Range = range;
     return needs;
   }
-  bool Of(int index, const LegacyFile& file, const LegacyFile& fileZero, std::uint64_t firstParticle,
-    int particleType) const
+  bool Of(int index, const LegacyFile& file, const LegacyFile& fileZero,
+    std::uint64_t firstParticle, int particleType) const
   {
     if (!this->Any)
     {
@@ -716,8 +716,8 @@ struct BlockNeeds
 /// Scans files 0..`end`-1 of the snapshot whose file `anyPath` (already scanned up to its
 /// header as `given`, which may be any of them) says how many files there are: their
 /// headers, and the blocks of those `needs` names.
-std::vector<LegacyFile> ScanFiles(const std::string& anyPath, LegacyFile given, int end,
-  int particleType, const BlockNeeds& needs)
+std::vector<LegacyFile> ScanFiles(
+  const std::string& anyPath, LegacyFile given, int end, int particleType, const BlockNeeds& needs)
 {
   const int numFiles = given.Header.NumFiles;
   std::vector<LegacyFile> files;
@@ -1112,8 +1112,7 @@ ParticleSet ReadGadgetLegacyRange(
 {
   const int type = options.ParticleType;
   CheckParticleType(type, firstPath);
-  const std::vector<LegacyFile> files =
-    ScanAllFiles(firstPath, type, BlockNeeds::ForRead(range));
+  const std::vector<LegacyFile> files = ScanAllFiles(firstPath, type, BlockNeeds::ForRead(range));
   const std::uint64_t total = CheckFileSet(files, type);
   CheckRange(range, total, firstPath, type);
   const LegacyHeader& header = files.front().Header;
@@ -1123,7 +1122,8 @@ ParticleSet ReadGadgetLegacyRange(
   ParticleSet particles;
   particles.Allocate(range.Size(total), individualMasses);
   const std::size_t blocksPerFile = individualMasses ? 4 : 3;
-  const std::size_t filesToRead = range.Whole ? files.size() : FilesWithParticlesIn(files, type, range);
+  const std::size_t filesToRead =
+    range.Whole ? files.size() : FilesWithParticlesIn(files, type, range);
   std::size_t blocksDone = 0;
   const auto blockDone = [&]()
   {
@@ -1137,7 +1137,8 @@ ParticleSet ReadGadgetLegacyRange(
   for (const LegacyFile& file : files)
   {
     const std::uint64_t inFile = file.Header.NumPartThisFile[type];
-    ReadLegacyFileParticles(file, type, SliceOfFile(range, firstParticle, inFile), particles, blockDone);
+    ReadLegacyFileParticles(
+      file, type, SliceOfFile(range, firstParticle, inFile), particles, blockDone);
     firstParticle += inFile;
   }
 
@@ -1145,7 +1146,8 @@ ParticleSet ReadGadgetLegacyRange(
   FinishParticleSet(particles, firstPath);
   if (individualMasses && !range.Whole)
   {
-    particles.ParticleMass = SnapshotMeanMass(range, total, particles.Masses,
+    particles.ParticleMass = SnapshotMeanMass(
+      range, total, particles.Masses,
       [&](std::uint64_t begin, std::uint64_t count, float* out)
       { ReadLegacyMasses(files, type, begin, count, out); },
       firstPath);

@@ -797,12 +797,13 @@ TEST_F(SnapshotIOTest, MultiFileLegacySnapshot)
 
 // Rewrites the /Header attributes that make a single-file HDF5 snapshot one part of a
 // multi-file one.
-void MakePartOfMultiFile(const std::string& path, std::uint64_t total, int numFiles)
+void MakePartOfMultiFile(const std::string& path, std::uint64_t total, int numFiles, int type = 1)
 {
   const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
   ASSERT_GE(file, 0);
   const hid_t header = H5Gopen2(file, "Header", H5P_DEFAULT);
-  std::uint64_t totals[6] = { 0, total, 0, 0, 0, 0 };
+  std::uint64_t totals[6] = {};
+  totals[type] = total;
   hid_t attribute = H5Aopen(header, "NumPart_Total", H5P_DEFAULT);
   EXPECT_GE(H5Awrite(attribute, H5T_NATIVE_UINT64, totals), 0);
   H5Aclose(attribute);
@@ -1473,6 +1474,538 @@ TEST_F(SnapshotIOTest, HeaderReadRejectsBadHeaders)
   WriteFileBytes(path, bytes);
   ExpectHeaderError(path, "scale factor");
   ExpectReadError(path, "scale factor");
+}
+
+// ---------------------------------------------------------------------------------------
+// Range reads (ReadSnapshotRange, ReadSnapshotParticleCount): what a rank of a parallel
+// reader reads. Every range must give exactly the full read's values at its positions and
+// the full read's metadata, whatever the format, header, byte order or file split.
+
+/// Every metadata field of a range read equal to the full read's, bitwise.
+void ExpectSameMetadata(const ParticleSet& range, const ParticleSet& full)
+{
+  EXPECT_EQ(range.ParticleMass, full.ParticleMass);
+  EXPECT_EQ(range.ScaleFactor, full.ScaleFactor);
+  EXPECT_EQ(range.Redshift, full.Redshift);
+  for (int axis = 0; axis < 3; ++axis)
+  {
+    EXPECT_EQ(range.BoxSize[axis], full.BoxSize[axis]);
+  }
+  EXPECT_TRUE(SameOrBothNaN(range.Cosmo.OmegaMatter, full.Cosmo.OmegaMatter));
+  EXPECT_TRUE(SameOrBothNaN(range.Cosmo.OmegaLambda, full.Cosmo.OmegaLambda));
+  EXPECT_TRUE(SameOrBothNaN(range.Cosmo.HubbleParam, full.Cosmo.HubbleParam));
+  EXPECT_EQ(range.CodeUnits.LengthInCm, full.CodeUnits.LengthInCm);
+  EXPECT_EQ(range.CodeUnits.MassInG, full.CodeUnits.MassInG);
+  EXPECT_EQ(range.CodeUnits.VelocityInCmPerS, full.CodeUnits.VelocityInCmPerS);
+  EXPECT_EQ(range.CodeUnits.LengthName, full.CodeUnits.LengthName);
+  EXPECT_EQ(range.CodeUnits.MassName, full.CodeUnits.MassName);
+  EXPECT_EQ(range.CodeUnits.VelocityName, full.CodeUnits.VelocityName);
+  EXPECT_EQ(range.SourceDescription, full.SourceDescription);
+}
+
+ParticleSet RangeOf(const std::string& path, std::uint64_t begin, std::uint64_t count, int type = 1)
+{
+  ReadOptions options;
+  options.ParticleType = type;
+  return darksheet::ReadSnapshotRange(path, options, begin, count);
+}
+
+/// Appends a range read's particles to `joined`.
+void AppendParticles(ParticleSet& joined, const ParticleSet& piece)
+{
+  joined.Positions.insert(joined.Positions.end(), piece.Positions.begin(), piece.Positions.end());
+  joined.Velocities.insert(
+    joined.Velocities.end(), piece.Velocities.begin(), piece.Velocities.end());
+  joined.IDs.insert(joined.IDs.end(), piece.IDs.begin(), piece.IDs.end());
+  joined.Masses.insert(joined.Masses.end(), piece.Masses.begin(), piece.Masses.end());
+}
+
+/// The range [begin, begin + count) of `path` against the full read `full`: same metadata,
+/// and bitwise the full read's particles at those positions.
+void ExpectRangeOfFullRead(const std::string& path, const ParticleSet& full, std::uint64_t begin,
+  std::uint64_t count, int type = 1)
+{
+  SCOPED_TRACE("range [" + std::to_string(begin) + ", +" + std::to_string(count) + ")");
+  const ParticleSet piece = RangeOf(path, begin, count, type);
+  ExpectSameMetadata(piece, full);
+  ASSERT_EQ(piece.Size(), count);
+  ASSERT_EQ(piece.Velocities.size(), count);
+  ASSERT_EQ(piece.IDs.size(), count);
+  ASSERT_EQ(piece.Masses.size(), full.Masses.empty() ? 0 : count);
+  ParticleSet expected = Slice(full, begin, begin + count);
+  EXPECT_EQ(piece.Positions, expected.Positions);
+  EXPECT_EQ(piece.Velocities, expected.Velocities);
+  EXPECT_EQ(piece.IDs, expected.IDs);
+  EXPECT_EQ(piece.Masses, expected.Masses);
+}
+
+/// The snapshot split into 1, 2, 3 and 7 near-equal ranges, as ranks split it: every piece
+/// has the full read's metadata, and the pieces concatenate to exactly the full read.
+/// Also: the header count is the full read's size, and empty ranges (at the start, in the
+/// middle, at the end) carry the metadata. Returns the full read.
+ParticleSet ExpectSplitsMakeFullRead(const std::string& path, int type = 1)
+{
+  SCOPED_TRACE(path);
+  ReadOptions options;
+  options.ParticleType = type;
+  const ParticleSet full = darksheet::ReadSnapshot(path, options);
+  const std::uint64_t total = full.Size();
+  EXPECT_EQ(darksheet::ReadSnapshotParticleCount(path, options), total);
+  for (std::uint64_t parts : { 1, 2, 3, 7 })
+  {
+    SCOPED_TRACE(std::to_string(parts) + " ranges");
+    ParticleSet joined;
+    for (std::uint64_t k = 0; k < parts; ++k)
+    {
+      const std::uint64_t begin = total * k / parts, end = total * (k + 1) / parts;
+      const ParticleSet piece = darksheet::ReadSnapshotRange(path, options, begin, end - begin);
+      ExpectSameMetadata(piece, full);
+      EXPECT_EQ(piece.Size(), end - begin);
+      EXPECT_EQ(piece.Masses.size(), full.Masses.empty() ? 0 : end - begin);
+      AppendParticles(joined, piece);
+    }
+    EXPECT_EQ(joined.Positions, full.Positions);
+    EXPECT_EQ(joined.Velocities, full.Velocities);
+    EXPECT_EQ(joined.IDs, full.IDs);
+    EXPECT_EQ(joined.Masses, full.Masses);
+  }
+  for (std::uint64_t begin : { std::uint64_t(0), total / 2, total })
+  {
+    ExpectRangeOfFullRead(path, full, begin, 0, type);
+  }
+  return full;
+}
+
+TEST(SnapshotRange, RealSnapshotsSplitIntoRangesMakeTheFullRead)
+{
+  for (int index = 0; index < 4; ++index)
+  {
+    for (const char* variant : Variants)
+    {
+      const ParticleSet full = ExpectSplitsMakeFullRead(RealSnapshot(variant, index));
+      EXPECT_EQ(full.Size(), RealCount);
+      EXPECT_EQ(full.ParticleMass, RealMass);
+    }
+  }
+  // Odd ranges: one particle at either end, a range starting mid-way.
+  const std::string path = RealSnapshot("format2", 2);
+  for (const auto& range : { std::make_pair(0, 1), std::make_pair(32767, 1),
+         std::make_pair(12345, 6789), std::make_pair(1, 32767) })
+  {
+    ExpectRangeOfFullRead(path, Real("format2", 2), range.first, range.second);
+    ExpectRangeOfFullRead(RealSnapshot("hdf5", 2), Real("hdf5", 2), range.first, range.second);
+  }
+}
+
+TEST_F(SnapshotIOTest, RangesOfByteSwappedAndFormat1Copies)
+{
+  for (const char* variant : { "format2", "format2_gadget2header" })
+  {
+    SCOPED_TRACE(variant);
+    const Bytes original = ReadFileBytes(RealSnapshot(variant, 1));
+    const std::string big = this->Temp(std::string(variant) + "_big");
+    WriteFileBytes(big, ByteSwappedCopy(original));
+    const ParticleSet bigFull = ExpectSplitsMakeFullRead(big);
+    EXPECT_NE(bigFull.SourceDescription.find("big-endian"), std::string::npos);
+    const std::string format1 = this->Temp(std::string(variant) + "_fmt1");
+    WriteFileBytes(format1, WithoutLabels(original));
+    ExpectSplitsMakeFullRead(format1);
+  }
+  // Three types in one file (ranges of type 1 and 2 start after type 0's elements in every
+  // block), double precision, 64-bit IDs, a MASS block for types 0 and 1 only.
+  for (bool format2 : { true, false })
+  {
+    const MixedFile m = MakeMixedFile(Real("format2_gadget2header", 1), format2);
+    const std::string path = this->Temp(format2 ? "mixed_fmt2" : "mixed_fmt1");
+    WriteFileBytes(path, BuildLegacyFile(m.Spec));
+    for (int type : { 0, 1, 2 })
+    {
+      SCOPED_TRACE(type);
+      const ParticleSet full = ExpectSplitsMakeFullRead(path, type);
+      EXPECT_EQ(full.Masses.empty(), type == 2);
+      // A piece of type 1 has its own masses but the snapshot's mean mass.
+      if (type == 1)
+      {
+        const ParticleSet piece = RangeOf(path, 10, 3, 1);
+        EXPECT_EQ(
+          piece.Masses, std::vector<float>(full.Masses.begin() + 10, full.Masses.begin() + 13));
+        EXPECT_EQ(piece.ParticleMass, full.ParticleMass);
+        EXPECT_NE(double(piece.Masses[0]), full.ParticleMass);
+      }
+    }
+  }
+}
+
+/// How GADGET writes file i of an N-file snapshot: npart of this file, npartTotal of the
+/// whole snapshot, num_files N (format 2: both header variants patched in place).
+void MakePartOfMultiFileLegacy(
+  const std::string& path, std::uint64_t total, int numFiles, GadgetHeaderVariant header, int type)
+{
+  Bytes bytes = ReadFileBytes(path);
+  const std::size_t at = FindBlock(bytes, "HEAD").PayloadOffset;
+  if (header == GadgetHeaderVariant::Gadget2)
+  {
+    Put<std::uint32_t>(bytes, at + 96 + 4 * type, std::uint32_t(total & 0xffffffffu));
+    Put<std::uint32_t>(bytes, at + 168 + 4 * type, std::uint32_t(total >> 32));
+    Put<std::int32_t>(bytes, at + 124, numFiles);
+    Put<std::int64_t>(bytes, at + 208 + 8 * type, std::int64_t(total)); // GADGET-4's fill
+  }
+  else
+  {
+    Put<std::int64_t>(bytes, at + 48 + 8 * type, std::int64_t(total));
+    Put<std::int32_t>(bytes, at + 168, numFiles);
+  }
+  WriteFileBytes(path, bytes);
+}
+
+/// What a multi-file snapshot is made of in these tests.
+enum class MultiFileKind
+{
+  HDF5,
+  Format2,
+  Format2BigEndian,
+  Format1
+};
+
+/// `p` as a multi-file snapshot "<base>.<i>[.hdf5]", file i holding particles
+/// [splits[i], splits[i+1]): our writers write each file, then its header is made what
+/// GADGET writes (NumPart_Total / npartTotal of the whole set, NumFilesPerSnapshot /
+/// num_files). Returns the name of file 0.
+std::string WriteMultiFile(const ParticleSet& p, const std::string& base,
+  const std::vector<std::size_t>& splits, MultiFileKind kind,
+  GadgetHeaderVariant header = GadgetHeaderVariant::Gadget2, int type = 1)
+{
+  const int numFiles = int(splits.size()) - 1;
+  for (int i = 0; i < numFiles; ++i)
+  {
+    const ParticleSet part = Slice(p, splits[i], splits[i + 1]);
+    const std::string path =
+      base + "." + std::to_string(i) + (kind == MultiFileKind::HDF5 ? ".hdf5" : "");
+    if (kind == MultiFileKind::HDF5)
+    {
+      darksheet::WriteGadgetHDF5(path, part, type);
+      MakePartOfMultiFile(path, p.Size(), numFiles, type);
+      continue;
+    }
+    darksheet::WriteGadgetFormat2(path, part, header, type);
+    MakePartOfMultiFileLegacy(path, p.Size(), numFiles, header, type);
+    if (kind == MultiFileKind::Format2BigEndian)
+    {
+      WriteFileBytes(path, ByteSwappedCopy(ReadFileBytes(path)));
+    }
+    else if (kind == MultiFileKind::Format1)
+    {
+      WriteFileBytes(path, WithoutLabels(ReadFileBytes(path)));
+    }
+  }
+  return base + ".0" + (kind == MultiFileKind::HDF5 ? ".hdf5" : "");
+}
+
+/// The ranges a parallel reader gets around the file boundaries of a multi-file set: a
+/// particle either side of each boundary, empty ranges at each, one range over all files.
+void ExpectRangesAcrossFileBoundaries(const std::string& path, const ParticleSet& full,
+  const std::vector<std::size_t>& splits, int type = 1)
+{
+  for (std::size_t i = 1; i + 1 < splits.size(); ++i)
+  {
+    const std::size_t boundary = splits[i];
+    if (boundary > 0)
+    {
+      ExpectRangeOfFullRead(path, full, boundary - 1, 2, type);
+      ExpectRangeOfFullRead(path, full, boundary - 1, 1, type);
+    }
+    ExpectRangeOfFullRead(path, full, boundary, 0, type);
+    ExpectRangeOfFullRead(path, full, boundary, 1, type);
+  }
+  ExpectRangeOfFullRead(path, full, 1, full.Size() - 2, type);
+}
+
+TEST_F(SnapshotIOTest, RangesOfMultiFileSnapshots)
+{
+  const ParticleSet& real = Real("hdf5", 2);
+  const std::size_t n = real.Size();
+  const std::vector<std::vector<std::size_t>> splits = { { 0, 12345, n }, { 0, 9000, 9001, n },
+    { 0, n / 3, n / 3, n } }; // the last: an empty middle file
+  const struct
+  {
+    MultiFileKind Kind;
+    GadgetHeaderVariant Header;
+    const char* Name;
+    const char* Description;
+  } kinds[] = {
+    { MultiFileKind::HDF5, GadgetHeaderVariant::Gadget2, "h5", "HDF5 (GADGET/AREPO layout)" },
+    { MultiFileKind::Format2, GadgetHeaderVariant::Gadget2, "g2",
+      "GADGET format 2, GADGET-2 header, little" },
+    { MultiFileKind::Format2, GadgetHeaderVariant::Gadget4, "g4",
+      "GADGET format 2, GADGET-4 header, little" },
+    { MultiFileKind::Format2BigEndian, GadgetHeaderVariant::Gadget2, "g2big",
+      "GADGET-2 header, big-endian" },
+    { MultiFileKind::Format2BigEndian, GadgetHeaderVariant::Gadget4, "g4big",
+      "GADGET-4 header, big-endian" },
+    { MultiFileKind::Format1, GadgetHeaderVariant::Gadget2, "g2fmt1", "GADGET format 1, GADGET-2" },
+    { MultiFileKind::Format1, GadgetHeaderVariant::Gadget4, "g4fmt1", "GADGET format 1, GADGET-4" },
+  };
+  for (const auto& kind : kinds)
+  {
+    for (std::size_t s = 0; s < splits.size(); ++s)
+    {
+      const std::vector<std::size_t>& split = splits[s];
+      const std::string base =
+        this->Temp(std::string(kind.Name) + "_" + std::to_string(s) + "_snap");
+      const std::string first = WriteMultiFile(real, base, split, kind.Kind, kind.Header);
+      const ParticleSet full = ExpectSplitsMakeFullRead(first);
+      // The written set is the real snapshot again (v -> u -> v may move velocities an ulp).
+      ExpectSameParticles(full, real, 0.0, 2.5e-7);
+      const std::string files = std::to_string(split.size() - 1) + " files";
+      EXPECT_NE(full.SourceDescription.find(kind.Description), std::string::npos)
+        << full.SourceDescription;
+      EXPECT_NE(full.SourceDescription.find(files), std::string::npos) << full.SourceDescription;
+      ExpectRangesAcrossFileBoundaries(first, full, split);
+      EXPECT_EQ(darksheet::ReadSnapshotParticleCount(base), n); // by the base name too
+      ExpectRangeOfFullRead(base, full, 100, 20000);
+    }
+  }
+}
+
+TEST_F(SnapshotIOTest, RangesOfMultiFileSnapshotsWithMassesAnd64BitIDs)
+{
+  // Per-particle masses: each range has its own masses and the mean over the whole set.
+  ParticleSet p = Real("hdf5", 3);
+  for (std::size_t i = 0; i < p.Size(); ++i)
+  {
+    p.IDs[i] += std::uint64_t(3) << 40;
+    p.Masses.push_back(float(RealMass * (1.0 + 0.25 * std::sin(double(i)))));
+  }
+  const std::vector<std::size_t> split = { 0, 10000, 10001, p.Size() };
+  for (int type : { 1, 2 })
+  {
+    SCOPED_TRACE(type);
+    for (const auto& kind : { std::make_pair(MultiFileKind::HDF5, GadgetHeaderVariant::Gadget2),
+           std::make_pair(MultiFileKind::Format2, GadgetHeaderVariant::Gadget2),
+           std::make_pair(MultiFileKind::Format2, GadgetHeaderVariant::Gadget4),
+           std::make_pair(MultiFileKind::Format1, GadgetHeaderVariant::Gadget4) })
+    {
+      const std::string base = this->Temp("m" + std::to_string(int(kind.first)) +
+        std::to_string(int(kind.second)) + "t" + std::to_string(type));
+      const std::string first = WriteMultiFile(p, base, split, kind.first, kind.second, type);
+      const ParticleSet full = ExpectSplitsMakeFullRead(first, type);
+      EXPECT_EQ(full.IDs, p.IDs);
+      EXPECT_EQ(full.Masses, p.Masses);
+      ExpectRangesAcrossFileBoundaries(first, full, split, type);
+      // The mean is the whole set's, not the range's: the ranges' own means differ.
+      const ParticleSet piece = RangeOf(first, 5000, 100, type);
+      double sum = 0.0;
+      for (float m : piece.Masses)
+      {
+        sum += m;
+      }
+      EXPECT_NE(sum / 100.0, full.ParticleMass);
+      EXPECT_EQ(piece.ParticleMass, full.ParticleMass);
+      if (kind.first != MultiFileKind::HDF5)
+      {
+        EXPECT_NE(full.SourceDescription.find("64-bit IDs"), std::string::npos);
+      }
+    }
+  }
+}
+
+TEST_F(SnapshotIOTest, RangeBeyondTheSnapshotThrows)
+{
+  const std::uint64_t n = RealCount, huge = std::numeric_limits<std::uint64_t>::max();
+  for (const char* variant : Variants)
+  {
+    SCOPED_TRACE(variant);
+    const std::string path = RealSnapshot(variant, 0);
+    for (const auto& range : { std::make_pair(n, std::uint64_t(1)),
+           std::make_pair(n + 1, std::uint64_t(0)), std::make_pair(std::uint64_t(0), n + 1),
+           std::make_pair(huge, std::uint64_t(2)), std::make_pair(std::uint64_t(1), huge) })
+    {
+      ExpectError([&]() { RangeOf(path, range.first, range.second); }, path,
+        "lies beyond the snapshot's 32768 particles of type 1 (PartType1)");
+    }
+    ExpectError([&]() { RangeOf(path, 0, 0, 3); }, path, "contains no particles of type 3");
+    ExpectError([&]() { RangeOf(path, 0, 1, 7); }, path, "particle type 7 is outside");
+    ExpectError(
+      [&]() {
+        darksheet::ReadSnapshotParticleCount(path, ReadOptions{ 3, {} });
+      },
+      path, "contains no particles of type 3");
+  }
+  const std::string base = this->Temp("split");
+  WriteMultiFile(Real("format2", 0), base, { 0, 20000, RealCount }, MultiFileKind::Format2);
+  ExpectError([&]() { RangeOf(base, 20000, n - 20000 + 1); }, base, "lies beyond");
+  ExpectError([&]() { RangeOf(this->Temp("nothing"), 0, 1); }, "nothing", "no such file");
+}
+
+TEST_F(SnapshotIOTest, RangeOfTruncatedFileThrowsNamingIt)
+{
+  // A range read locates the blocks of the file it reads as the full read does, so a file
+  // cut anywhere after (or inside) its header throws the same error, also for a range
+  // that lies in the part that is still there.
+  for (const char* variant : { "format2", "format2_gadget2header" })
+  {
+    const Bytes bytes = ReadFileBytes(RealSnapshot(variant, 0));
+    const std::size_t pos = FindBlock(bytes, "POS ").PayloadOffset;
+    for (std::size_t size :
+      { std::size_t(3), std::size_t(100), pos + 1000, bytes.size() / 2, bytes.size() - 1 })
+    {
+      SCOPED_TRACE(size);
+      const std::string path = this->Temp(std::string(variant) + "_cut" + std::to_string(size));
+      WriteFileBytes(path, Bytes(bytes.begin(), bytes.begin() + size));
+      ExpectError([&]() { RangeOf(path, 0, 10); }, path, "truncated");
+      ExpectError([&]() { RangeOf(path, RealCount - 10, 10); }, path, "truncated");
+    }
+  }
+  const Bytes h5 = ReadFileBytes(RealSnapshot("hdf5", 0));
+  const std::string cut = this->Temp("cut.hdf5");
+  WriteFileBytes(cut, Bytes(h5.begin(), h5.begin() + h5.size() / 2));
+  ExpectError([&]() { RangeOf(cut, 0, 10); }, cut, "truncated or corrupt");
+
+  // Multi-file: a range that reads the cut file names it; a range in the intact file 0
+  // alone does not read file 1's blocks, so it still gives its particles (the parallel
+  // reader sees the error on the rank that reads file 1).
+  const ParticleSet& real = Real("format2_gadget2header", 0);
+  for (MultiFileKind kind : { MultiFileKind::Format2, MultiFileKind::HDF5 })
+  {
+    const std::string base = this->Temp(kind == MultiFileKind::HDF5 ? "hsplit" : "split");
+    const std::string first = WriteMultiFile(real, base, { 0, 20000, RealCount }, kind);
+    const ParticleSet full = darksheet::ReadSnapshot(first);
+    const std::string second = base + ".1" + (kind == MultiFileKind::HDF5 ? ".hdf5" : "");
+    const Bytes secondBytes = ReadFileBytes(second);
+    WriteFileBytes(second, Bytes(secondBytes.begin(), secondBytes.end() - 100));
+    const std::string phrase = kind == MultiFileKind::HDF5 ? "truncated or corrupt" : "truncated";
+    ExpectError([&]() { RangeOf(first, 25000, 10); }, second, phrase);
+    ExpectError([&]() { RangeOf(first, 19990, 20); }, second, phrase);
+    ExpectError([&]() { darksheet::ReadSnapshot(first); }, second, phrase);
+    if (kind == MultiFileKind::Format2)
+    {
+      ExpectRangeOfFullRead(first, full, 0, 20000);
+    }
+    else
+    {
+      // HDF5 must open every file for its header, which a truncated file refuses.
+      ExpectError([&]() { RangeOf(first, 0, 20000); }, second, phrase);
+    }
+  }
+}
+
+TEST(SnapshotRange, ReportsProgress)
+{
+  for (const char* variant : Variants)
+  {
+    std::vector<double> reported;
+    ReadOptions options;
+    options.Progress = [&](double f) { reported.push_back(f); };
+    darksheet::ReadSnapshotRange(RealSnapshot(variant, 0), options, 1000, 5000);
+    ASSERT_FALSE(reported.empty()) << variant;
+    EXPECT_TRUE(std::is_sorted(reported.begin(), reported.end()));
+    EXPECT_EQ(reported.back(), 1.0);
+  }
+}
+
+/// Bytes this process has read through read(2) and friends so far (Linux /proc/self/io
+/// "rchar": every byte a read call returned, page cache or not).
+std::uint64_t BytesReadSoFar()
+{
+  std::ifstream io("/proc/self/io");
+  std::string key;
+  std::uint64_t value = 0;
+  while (io >> key >> value)
+  {
+    if (key == "rchar:")
+    {
+      return value;
+    }
+  }
+  return 0;
+}
+
+struct ReadCost
+{
+  std::uint64_t Bytes = 0;
+  double Seconds = 0.0;
+};
+
+ReadCost CostOf(const std::function<void()>& read)
+{
+  const std::uint64_t before = BytesReadSoFar();
+  const auto start = std::chrono::steady_clock::now();
+  read();
+  const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start;
+  return ReadCost{ BytesReadSoFar() - before, elapsed.count() };
+}
+
+TEST_F(SnapshotIOTest, RangeReadReadsOnlyItsPart)
+{
+  if (BytesReadSoFar() == 0)
+  {
+    GTEST_SKIP() << "/proc/self/io is not available";
+  }
+  // 2^20 particles, as single files and as an 8-file set: each of 8 ranks' ranges reads
+  // about 1/8 of the bytes of the full read. Bytes are exact and asserted; times are
+  // printed only (they depend on the machine and the page cache).
+  const std::size_t n = std::size_t(1) << 20;
+  ParticleSet p;
+  p.Allocate(n, false);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    p.Positions[i] = glm::vec3(float(i % 128), float((i / 128) % 128), float(i / 16384)) * 100.f;
+    p.Velocities[i] = glm::vec3(1.0f, -2.0f, float(i % 1000));
+    p.IDs[i] = i + 1;
+  }
+  p.BoxSize[0] = p.BoxSize[1] = p.BoxSize[2] = 12800.0;
+  p.ParticleMass = 1.0;
+  p.ScaleFactor = 0.5;
+  ParticleSet withMasses = p;
+  withMasses.Masses.assign(n, 1.0f);
+  std::vector<std::size_t> eighths;
+  for (std::size_t k = 0; k <= 8; ++k)
+  {
+    eighths.push_back(n * k / 8);
+  }
+  const std::string legacy = this->Temp("big"), h5 = this->Temp("big.hdf5");
+  const std::string h5Masses = this->Temp("big_masses.hdf5"),
+                    legacyMasses = this->Temp("big_masses");
+  darksheet::WriteGadgetFormat2(legacy, p);
+  darksheet::WriteGadgetHDF5(h5, p);
+  darksheet::WriteGadgetFormat2(legacyMasses, withMasses);
+  darksheet::WriteGadgetHDF5(h5Masses, withMasses);
+  const std::string legacySet =
+    WriteMultiFile(p, this->Temp("set"), eighths, MultiFileKind::Format2);
+  const std::string h5Set = WriteMultiFile(p, this->Temp("hset"), eighths, MultiFileKind::HDF5);
+  const struct
+  {
+    std::string Path;
+    bool Masses;
+  } cases[] = { { legacy, false }, { h5, false }, { legacySet, false }, { h5Set, false },
+    { legacyMasses, true }, { h5Masses, true } };
+  for (const auto& c : cases)
+  {
+    SCOPED_TRACE(c.Path);
+    ParticleSet full;
+    const ReadCost whole = CostOf([&]() { full = darksheet::ReadSnapshot(c.Path); });
+    ASSERT_EQ(full.Size(), n);
+    ReadCost worst;
+    for (std::size_t k = 0; k < 8; ++k)
+    {
+      ParticleSet piece;
+      const ReadCost part =
+        CostOf([&]() { piece = RangeOf(c.Path, eighths[k], eighths[k + 1] - eighths[k]); });
+      ASSERT_EQ(piece.Size(), eighths[k + 1] - eighths[k]);
+      EXPECT_EQ(piece.IDs.front(), full.IDs[eighths[k]]);
+      worst.Bytes = std::max(worst.Bytes, part.Bytes);
+      worst.Seconds = std::max(worst.Seconds, part.Seconds);
+    }
+    std::printf("[ range I/O ] %-22s full read %10llu bytes %7.4f s | largest 1/8 range %9llu "
+                "bytes (%.3f of full) %7.4f s\n",
+      fs::path(c.Path).filename().c_str(), static_cast<unsigned long long>(whole.Bytes),
+      whole.Seconds, static_cast<unsigned long long>(worst.Bytes),
+      double(worst.Bytes) / double(whole.Bytes), worst.Seconds);
+    // Without masses a range reads its 1/8 and headers; with per-particle masses also the
+    // other 7/8 of the mass block for the mean (4 of 32 bytes a particle): ~0.23.
+    const double bound = c.Masses ? 0.3 : 0.15;
+    EXPECT_LT(double(worst.Bytes), bound * double(whole.Bytes));
+  }
 }
 
 } // namespace
