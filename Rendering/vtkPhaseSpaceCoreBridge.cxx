@@ -10,9 +10,11 @@
 #include "vtkMath.h"
 #include "vtkObjectFactory.h"
 #include "vtkPiecewiseFunction.h"
+#include "vtkPointData.h"
 #include "vtkPoints.h"
 #include "vtkTypeInt32Array.h"
 #include "vtkTypeInt64Array.h"
+#include "vtkTypeUInt64Array.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGrid.h"
 #include "vtkVolumeProperty.h"
@@ -158,6 +160,68 @@ darksheet::TetMeshView vtkPhaseSpaceCoreBridge::ViewTetMesh(
   return view;
 }
 
+namespace
+{
+
+/// Whether the input still is the whole mesh in the reader's point order (field data
+/// PointOrder): 6 n tets, points = the n particles in Lagrangian order then the periodic
+/// copies. Field data travel through filters that reorder points or keep a part of the
+/// cells (a piece of the parallel reader, ParaView's redistribution for ordered
+/// compositing, a clip), so the field data alone do not say it: a piece (LagrangianBlock
+/// not the whole grid) is not, and the particle IDs must follow the order (O(points), once
+/// per new geometry).
+bool IsWholeLagrangianMesh(vtkUnstructuredGrid* input, std::size_t n)
+{
+  vtkFieldData* fd = input->GetFieldData();
+  auto* copies = vtkDataArray::SafeDownCast(fd->GetAbstractArray("PeriodicCopySource"));
+  const vtkIdType copyCount = copies ? copies->GetNumberOfTuples() : 0;
+  if (input->GetNumberOfCells() != static_cast<vtkIdType>(6 * n) ||
+    input->GetNumberOfPoints() != static_cast<vtkIdType>(n) + copyCount)
+  {
+    return false;
+  }
+  if (auto* block = vtkDataArray::SafeDownCast(fd->GetAbstractArray("LagrangianBlock")))
+  {
+    auto* dims = vtkDataArray::SafeDownCast(fd->GetAbstractArray("LagrangianDimensions"));
+    if (block->GetNumberOfValues() != 6)
+    {
+      return false;
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      if (block->GetComponent(2 * a, 0) != 0 ||
+        block->GetComponent(2 * a + 1, 0) != dims->GetComponent(a, 0))
+      {
+        return false;
+      }
+    }
+  }
+  auto* ids = vtkTypeUInt64Array::SafeDownCast(input->GetPointData()->GetArray("ParticleID"));
+  if (!ids)
+  {
+    return false;
+  }
+  const vtkTypeUInt64* id = ids->GetPointer(0);
+  for (std::size_t i = 1; i < n; ++i)
+  {
+    if (id[i] != id[0] + i)
+    {
+      return false;
+    }
+  }
+  for (vtkIdType c = 0; c < copyCount; ++c)
+  {
+    const auto source = static_cast<std::size_t>(copies->GetComponent(c, 0));
+    if (source >= n || id[n + c] != id[source])
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+} // namespace
+
 vtkPhaseSpaceCoreBridge::LagrangianInfo vtkPhaseSpaceCoreBridge::GetLagrangianInfo(
   vtkUnstructuredGrid* input)
 {
@@ -183,7 +247,7 @@ vtkPhaseSpaceCoreBridge::LagrangianInfo vtkPhaseSpaceCoreBridge::GetLagrangianIn
   }
   info.TetrahedronMass = mass->GetComponent(0, 0);
   info.Valid = n > 0 && static_cast<double>(n) == count->GetComponent(0, 0) &&
-    input->GetNumberOfPoints() >= static_cast<vtkIdType>(n) && info.TetrahedronMass > 0.0;
+    info.TetrahedronMass > 0.0 && IsWholeLagrangianMesh(input, n);
   return info;
 }
 

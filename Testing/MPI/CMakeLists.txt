@@ -11,30 +11,37 @@ if(darksheet_uid STREQUAL "0")
   list(APPEND darksheet_mpiexec_flags --allow-run-as-root)
 endif()
 
-# darksheet_add_mpi_test(NAME <name> SCRIPT <file.py> RANKS <n> [ARGS ...] [PASS <regex>]
-#                        [TIMEOUT <s>])
+# darksheet_add_mpi_test(NAME <name> SCRIPT <file.py> RANKS <n> [ROOT_SCRIPT] [ARGS ...]
+#                        [PASS <regex>] [TIMEOUT <s>])
 # Runs `mpiexec -np <n> pvbatch --symmetric <script> <args>` with DARKSHEET_PLUGIN,
 # DARKSHEET_DATA, DARKSHEET_OUTPUT (a directory per test) and DARKSHEET_RANKS in the
-# environment. A Python traceback, an AssertionError or a line starting FAIL fails it.
+# environment. ROOT_SCRIPT drops --symmetric: the script runs on rank 0 only and the other
+# ranks serve it, as pvserver's do (what paraview.simple scripts that render expect: with
+# --symmetric every rank would drive its own view, and a render that one rank skips, e.g.
+# inside SaveScreenshot, leaves the others waiting in a collective). A Python traceback, an
+# AssertionError or a line starting FAIL fails it.
 function(darksheet_add_mpi_test)
-  cmake_parse_arguments(T "" "NAME;SCRIPT;RANKS;PASS;TIMEOUT" "ARGS" ${ARGN})
+  cmake_parse_arguments(T "ROOT_SCRIPT" "NAME;SCRIPT;RANKS;PASS;TIMEOUT" "ARGS" ${ARGN})
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 600)
+  endif()
+  set(symmetric --symmetric)
+  if(T_ROOT_SCRIPT)
+    set(symmetric)
   endif()
   set(out "${DARKSHEET_TEST_OUTPUT_DIR}/${T_NAME}")
   file(MAKE_DIRECTORY "${out}")
   add_test(NAME "MPI.${T_NAME}"
     COMMAND "${MPIEXEC_PROGRAM}" ${darksheet_mpiexec_flags} -np ${T_RANKS}
-      "${PVBATCH_EXECUTABLE}" --symmetric --force-offscreen-rendering
+      "${PVBATCH_EXECUTABLE}" ${symmetric} --force-offscreen-rendering
       "${CMAKE_CURRENT_SOURCE_DIR}/${T_SCRIPT}" ${T_ARGS})
-  set(props
+  set_tests_properties("MPI.${T_NAME}" PROPERTIES
     ENVIRONMENT "DARKSHEET_PLUGIN=$<TARGET_FILE:DarkSheet>;DARKSHEET_DATA=${DARKSHEET_TEST_DATA_DIR};DARKSHEET_OUTPUT=${out};DARKSHEET_RANKS=${T_RANKS};LP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1"
     FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|(^|\n)FAIL"
     LABELS "mpi;python" TIMEOUT ${T_TIMEOUT} PROCESSORS ${T_RANKS})
   if(T_PASS)
-    list(APPEND props PASS_REGULAR_EXPRESSION "${T_PASS}")
+    set_tests_properties("MPI.${T_NAME}" PROPERTIES PASS_REGULAR_EXPRESSION "${T_PASS}")
   endif()
-  set_tests_properties("MPI.${T_NAME}" PROPERTIES ${props})
 endfunction()
 
 # ---- the parallel reader (pieces, Lagrangian blocks, ghosts) ----
@@ -46,6 +53,23 @@ endfunction()
 
 
 # ---- emission-absorption across ranks (ordered compositing, brick clip) ----
+# The one-process screenshot and the exact reference are made first (a fixture); each
+# P-rank run compares with them, and checks that its negative control fails.
+foreach(scene IN ITEMS snapshot zeldovich)
+  darksheet_add_mpi_test(NAME DistributedVolume.${scene}.baseline SCRIPT TestDistributedVolume.py
+    RANKS 1 ROOT_SCRIPT ARGS --scene ${scene} --write-baseline
+    --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.${scene}")
+  set_tests_properties(MPI.DistributedVolume.${scene}.baseline PROPERTIES
+    FIXTURES_SETUP DistributedVolume.${scene})
+  foreach(ranks IN ITEMS 2 3)
+    darksheet_add_mpi_test(NAME DistributedVolume.${scene}.${ranks}ranks
+      SCRIPT TestDistributedVolume.py RANKS ${ranks} ROOT_SCRIPT
+      ARGS --scene ${scene} --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.${scene}"
+      PASS "distributed volume on ${ranks} ranks matches one process")
+    set_tests_properties(MPI.DistributedVolume.${scene}.${ranks}ranks PROPERTIES
+      FIXTURES_REQUIRED DistributedVolume.${scene})
+  endforeach()
+endforeach()
 
 
 

@@ -1,0 +1,184 @@
+"""Emission-absorption across ranks: the Phase Space Volume representation under mpiexec.
+
+ParaView redistributes the tets for ordered compositing (every rank holds every tet that
+meets its brick of the view's kd-tree cuts), each rank's mapper integrates only its brick's
+part of the rays, and IceT composites the ranks' images front to back. The result must be
+the one-process image: at least 99 % of pixels within 2/255 per channel and at least 45 dB
+(IceT reads 8 bits per rank back), and as close to DarkSheet's exact reference as the
+one-process image is. The negative control, every rank drawing its tets whole
+(ClipToBrick off), must fail that comparison, so the test can fail.
+
+Usage (pvbatch under mpiexec, the script on rank 0):
+  TestDistributedVolume.py --scene snapshot|zeldovich --write-baseline   (1 rank)
+  TestDistributedVolume.py --scene snapshot|zeldovich                    (P ranks)
+The first writes the one-process screenshot and the exact reference image (ctest fixture);
+the second compares. Environment: DARKSHEET_PLUGIN, DARKSHEET_DATA, DARKSHEET_OUTPUT.
+"""
+import argparse
+import math
+import os
+import sys
+
+import numpy as np
+from paraview import servermanager
+from paraview.simple import *  # noqa: F401,F403
+from paraview.vtk.util.numpy_support import vtk_to_numpy
+from paraview.vtk.vtkIOImage import vtkPNGReader
+from vtkmodules.vtkParallelCore import vtkMultiProcessController
+
+WIDTH, HEIGHT = 160, 136
+
+parser = argparse.ArgumentParser()
+parser.add_argument("--scene", choices=["snapshot", "zeldovich"], required=True)
+parser.add_argument("--write-baseline", action="store_true")
+parser.add_argument("--baseline-dir", help="where the 1-rank run wrote its images")
+args = parser.parse_args()
+
+controller = vtkMultiProcessController.GetGlobalController()
+rank = controller.GetLocalProcessId()
+ranks = controller.GetNumberOfProcesses()
+output = os.environ["DARKSHEET_OUTPUT"]
+baseline_dir = args.baseline_dir or output
+if args.write_baseline:
+    output = baseline_dir
+os.makedirs(output, exist_ok=True)
+LoadPlugin(os.environ["DARKSHEET_PLUGIN"], ns=globals())
+
+
+def log(*what):
+    if rank == 0:
+        print(*what, flush=True)
+
+
+def open_scene():
+    if args.scene == "snapshot":  # real GADGET-4 run, 32^3, z = 0
+        source = OpenDataFile(os.path.join(os.environ["DARKSHEET_DATA"], "gadget4-n32", "hdf5",
+                                           "snapshot_003.hdf5"))
+        box = 50000.0
+    else:
+        source = ZeldovichSource()
+        source.GridSize = 64
+        source.Seed = 7
+        source.Redshift = 1.0
+        box = source.BoxSize[0] if hasattr(source.BoxSize, "__len__") else source.BoxSize
+    source.UpdatePipeline()
+    return source, float(box)
+
+
+source, box = open_scene()
+view = CreateRenderView()
+view.ViewSize = [WIDTH, HEIGHT]
+view.OrientationAxesVisibility = 0
+view.Background = [0.0, 0.0, 0.0]
+# ParaView applies FXAA (on by default) to the composited image of a distributed view but
+# not, on one process, to volumes: it blurs the thin caustics (measured: 40.9 dB against
+# the one-process image with it, 72 dB without). An exact image needs it off.
+view.UseFXAA = 0
+try:  # ParaView 5.11 uses a palette unless told otherwise
+    view.UseColorPaletteForBackground = 0
+except AttributeError:
+    pass
+display = Show(source, view)
+display.SetRepresentationType("Phase Space Volume")
+ColorBy(display, ("CELLS", "Density"))
+display.DensityScale = "Log10"
+display.TransferFunctionMode = "Color Map Editor"
+# Log colour and opacity maps around the mean density (the field data's MeanDensity is the
+# same on every rank and in every piece).
+mean = source.FieldData["MeanDensity"].GetRange()[0]
+lut = GetColorTransferFunction("Density")
+lut.UseLogScale = 1
+nodes = [(-0.5, 0.05, 0.0, 0.15, 0.0), (0.3, 0.45, 0.1, 0.65, 0.03), (1.2, 0.95, 0.35, 0.4, 0.15),
+         (2.2, 1.0, 0.75, 0.2, 0.5), (3.5, 1.0, 1.0, 0.95, 0.9)]
+lut.RGBPoints = [v for n in nodes for v in (mean * 10 ** n[0], n[1], n[2], n[3])]
+pwf = GetOpacityTransferFunction("Density")
+pwf.UseLogScale = 1
+pwf.Points = [v for n in nodes for v in (mean * 10 ** n[0], n[4], 0.5, 0.0)]
+display.ScalarOpacityUnitDistance = box / 32
+
+# An oblique view, so that every brick lies in front of another somewhere.
+camera = view.GetActiveCamera()
+centre = 0.5 * box
+camera.SetFocalPoint(centre, centre, centre)
+camera.SetPosition(centre + 2.1 * box * math.cos(0.4), centre + 1.3 * box * math.sin(0.4),
+                   centre + 1.1 * box)
+camera.SetViewUp(0, 0, 1)
+camera.SetViewAngle(30)
+
+
+def screenshot(name):
+    path = os.path.join(output, name)
+    Render(view)
+    SaveScreenshot(path, view, ImageResolution=[WIDTH, HEIGHT])
+    return path
+
+
+def read_png(path):
+    png = vtkPNGReader()
+    png.SetFileName(path)
+    png.Update()
+    pixels = vtk_to_numpy(png.GetOutput().GetPointData().GetScalars())
+    return pixels.reshape(HEIGHT, WIDTH, -1)[::-1, :, :3].astype(np.int32)
+
+
+def compare(a, b):
+    worst = np.abs(a - b).max(axis=2)
+    mse = float(((a - b) ** 2).mean())
+    psnr = 10 * math.log10(255.0 ** 2 / mse) if mse > 0 else math.inf
+    return float((worst <= 2).mean()), psnr
+
+
+if args.write_baseline:
+    assert ranks == 1, "the baseline is the one-process image"
+    shot = screenshot(f"{args.scene}-1rank.png")
+    reference = PhaseSpaceReferenceRender(Input=source)
+    reference.ImageSize = [WIDTH, HEIGHT]
+    reference.CameraPosition = camera.GetPosition()
+    reference.CameraFocalPoint = camera.GetFocalPoint()
+    reference.CameraViewUp = camera.GetViewUp()
+    reference.CameraViewAngle = camera.GetViewAngle()
+    reference.ColorTransferFunction = lut
+    reference.ScalarOpacityFunction = pwf
+    reference.ScalarOpacityUnitDistance = display.ScalarOpacityUnitDistance
+    reference.UpdatePipeline()
+    rgba = vtk_to_numpy(servermanager.Fetch(reference).GetPointData().GetArray("RGBA"))
+    rgba = rgba.reshape(HEIGHT, WIDTH, 4)[::-1, :, :3]
+    exact = np.clip(np.rint(255.0 * rgba), 0, 255).astype(np.int32)
+    np.save(os.path.join(output, f"{args.scene}-reference.npy"), exact)
+    within, psnr = compare(read_png(shot), exact)
+    print(f"1 rank vs exact reference: {within:.4f} of pixels within 2/255, {psnr:.1f} dB")
+    sys.exit(0)
+
+# P ranks.
+shot = screenshot(f"{args.scene}-{ranks}ranks.png")
+display.ClipToBrick = 0
+unclipped = screenshot(f"{args.scene}-{ranks}ranks-unclipped.png")
+display.ClipToBrick = 1
+if rank == 0:
+    one = read_png(os.path.join(baseline_dir, f"{args.scene}-1rank.png"))
+    exact = np.load(os.path.join(baseline_dir, f"{args.scene}-reference.npy"))
+    image = read_png(shot)
+    control = read_png(unclipped)
+    within, psnr = compare(image, one)
+    print(f"{ranks} ranks vs 1 rank: {within:.4f} of pixels within 2/255, {psnr:.1f} dB")
+    one_within, one_psnr = compare(one, exact)
+    p_within, p_psnr = compare(image, exact)
+    print(f"vs exact reference: 1 rank {one_within:.4f} / {one_psnr:.1f} dB, "
+          f"{ranks} ranks {p_within:.4f} / {p_psnr:.1f} dB")
+    c_within, c_psnr = compare(control, one)
+    print(f"negative control (no brick clip) vs 1 rank: {c_within:.4f} within 2/255, "
+          f"{c_psnr:.1f} dB")
+    failed = []
+    if not (within >= 0.99 and psnr >= 45.0):
+        failed.append("the distributed image differs from the one-process image")
+    # As close to the reference as one process, up to what the 8-bit readback per rank
+    # allows (the same bar as against the one-process image).
+    if p_within < min(one_within, 0.99) or p_psnr < min(one_psnr, 45.0):
+        failed.append("the distributed image is further from the reference than one process")
+    if ranks > 1 and within >= 0.99 and c_within >= 0.99 and c_psnr >= 45.0:
+        failed.append("the negative control passes: the comparison cannot fail")
+    for f in failed:
+        print("FAIL:", f, flush=True)
+    if failed:
+        sys.exit(1)
+    print(f"distributed volume on {ranks} ranks matches one process")
