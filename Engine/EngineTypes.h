@@ -2,6 +2,7 @@
 // frame statistics). No GL, no VTK.
 #pragma once
 
+#include "Core/Render/RayBrick.h"
 #include "Core/Render/RenderTypes.h"
 
 #include <glm/mat4x4.hpp>
@@ -48,6 +49,11 @@ struct GPURenderSettings
   /// glm::mat4 projection * view of the camera that made OpaqueDepthTexture (to turn its
   /// window depths into ray distances); only read when OpaqueDepthTexture != 0.
   glm::dmat4 OpaqueViewProjection{ 1.0 };
+  /// The rank's brick of a distributed render (Core/Render/RayBrick.h): the ray passes
+  /// cut every chord at its faces, so only the part of each ray inside it is integrated
+  /// (and the depth range, hence the overflow grid, spans that part only).
+  /// EmissionAbsorption only; ignored in ColumnDensity mode. Default: disabled.
+  RayBrick Brick;
   /// Viewport origin in the currently bound draw framebuffer (for Render()).
   int ViewportX = 0;
   int ViewportY = 0;

@@ -31,6 +31,37 @@ void SetCameraUniforms(const ShaderProgram& program, const CameraFrame& f, const
   glUniform1f(program.Uniform("uPixelSize"), static_cast<float>(2.0 * f.HalfHeight / f.Height));
 }
 
+void SetBrickUniforms(const ShaderProgram& program, const CameraFrame& frame, const RayBrick& brick)
+{
+  GLfloat planes[6][4] = {};
+  int count = 0;
+  if (brick.Enabled)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      const glm::dvec3 normal(frame.Right[a], frame.Up[a], frame.Forward[a]);
+      const double faces[2] = { brick.Max[a], brick.Min[a] };
+      for (int side = 0; side < 2; ++side)
+      {
+        if (!std::isfinite(faces[side]))
+        {
+          continue; // an outer face: unbounded
+        }
+        const double sign = side == 0 ? 1.0 : -1.0; // x_a <= max, -x_a <= -min
+        const double offset = sign * (faces[side] - frame.Eye[a]);
+        for (int c = 0; c < 3; ++c)
+        {
+          planes[count][c] = static_cast<GLfloat>(sign * normal[c]);
+        }
+        planes[count][3] = static_cast<GLfloat>(offset);
+        ++count;
+      }
+    }
+  }
+  glUniform1i(program.Uniform("uBrickPlanes"), count);
+  glUniform4fv(program.Uniform("uBrickPlane"), 6, &planes[0][0]);
+}
+
 void SetSliceUniforms(
   const ShaderProgram& program, int slices, const CameraFrame& frame, const SliceScene& scene)
 {

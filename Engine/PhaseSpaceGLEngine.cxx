@@ -5,6 +5,7 @@
 // interactive frame is a different description, not a change of the engine's members.
 #include "PhaseSpaceGLEngine.h"
 
+#include "Core/Common/Error.h"
 #include "Core/Render/TransferFunction.h"
 #include "EngineContext.h"
 #include "FramePlan.h"
@@ -162,6 +163,15 @@ bool PhaseSpaceGLEngine::Internals::Validate(
   }
   else
   {
+    try
+    {
+      ValidateBrick(settings.Brick, "PhaseSpaceGLEngine");
+    }
+    catch (const Error& e)
+    {
+      error = e.what();
+      return false;
+    }
     return true;
   }
   return false;

@@ -341,6 +341,7 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   settings.MemoryBudgetBytes = static_cast<std::size_t>(std::max(this->MemoryBudgetMiB, 1)) << 20;
   settings.Mode = this->Mode == ColumnDensity ? darksheet::RenderMode::ColumnDensity
                                               : darksheet::RenderMode::EmissionAbsorption;
+  settings.Brick = this->FrameBrick();
 
   // Opaque geometry already drawn: copy the depth buffer so rays stop at it.
   vtkOpenGLState* state = window->GetState();

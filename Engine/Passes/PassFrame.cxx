@@ -10,6 +10,8 @@ namespace darksheet
 void SetTetPassUniforms(const ShaderProgram& program, const PassFrame& frame)
 {
   SetCameraUniforms(program, frame.Camera, frame.Area);
+  SetBrickUniforms(program, frame.Camera,
+    frame.Settings.Mode == RenderMode::EmissionAbsorption ? frame.Settings.Brick : RayBrick());
   frame.Geometry.SetUniforms(program);
   SetSliceUniforms(program, frame.Settings.GridSlices, frame.Camera, frame.Scene);
   glUniform1i(program.Uniform("uK"), frame.Settings.K);

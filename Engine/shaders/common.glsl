@@ -78,6 +78,55 @@ void PixelRay(vec2 fragCoord, out vec3 origin, out vec3 direction)
   }
 }
 
+// The rank's brick of a distributed render (Core/Render/RayBrick.h, FrameUniforms.cxx):
+// uBrickPlanes half-spaces n.p <= w in view space (0: no brick). A face two bricks share
+// is the same plane with n and w negated, so both compute the same crossing t bit for bit
+// (IEEE negation is exact, and `precise` keeps the compiler from contracting differently).
+uniform int uBrickPlanes;
+uniform vec4 uBrickPlane[6];
+
+// Cuts the chord [tIn, tOut] to the brick; false when nothing of it is inside. A chord the
+// brick does not cut keeps its accurate length; a cut one gets tOut - tIn.
+bool ClipToBrick(vec3 origin, vec3 direction, inout float tIn, inout float tOut, inout float chord)
+{
+  precise float enter = tIn;
+  precise float leave = tOut;
+  for (int f = 0; f < uBrickPlanes; ++f)
+  {
+    precise float slope = dot(uBrickPlane[f].xyz, direction);
+    precise float room = uBrickPlane[f].w - dot(uBrickPlane[f].xyz, origin);
+    if (slope == 0.0)
+    {
+      if (room < 0.0)
+      {
+        return false;
+      }
+      continue;
+    }
+    precise float s = room / slope;
+    if (slope > 0.0)
+    {
+      leave = min(leave, s);
+    }
+    else
+    {
+      enter = max(enter, s);
+    }
+  }
+  if (enter == tIn && leave == tOut)
+  {
+    return true;
+  }
+  if (!(enter < leave))
+  {
+    return false;
+  }
+  tIn = enter;
+  tOut = leave;
+  chord = leave - enter;
+  return true;
+}
+
 // Cyrus-Beck clip of the ray against the tet's four outward planes n.x <= offset (n.w),
 // relative to the tet's corner 0 (`corner0`), and to t >= 0. Same rule as the CPU's
 // ClipRay, without its tie-break for rays lying exactly in a face plane (such a ray is
@@ -125,7 +174,7 @@ bool ClipRay(vec4 planes[4], vec3 corner0, vec3 origin, vec3 direction, out floa
   tIn = a;
   tOut = b;
   chord = leave - enter;
-  return enter < leave && a < b;
+  return enter < leave && a < b && ClipToBrick(origin, direction, tIn, tOut, chord);
 }
 
 // Overflow grid: S slices per pixel over its depth range [tmin, tmax], placed where the
