@@ -11,6 +11,6 @@ set(private_classes
 vtk_module_add_module(DarkSheet::Rendering
   CLASSES ${classes}
   PRIVATE_CLASSES ${private_classes}
-  SOURCES PhaseSpaceLodMesh.cxx
-  PRIVATE_HEADERS PhaseSpaceLodMesh.h)
+  SOURCES PhaseSpaceLodMesh.cxx PhaseSpaceRankSum.cxx
+  PRIVATE_HEADERS PhaseSpaceLodMesh.h PhaseSpaceRankSum.h)
 vtk_module_link(DarkSheet::Rendering PRIVATE DarkSheetCore DarkSheetGLEngine DarkSheetEngineControl)

@@ -1,5 +1,6 @@
 #include "vtkPhaseSpaceColumnDensity.h"
 
+#include "vtkDataArray.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
@@ -7,6 +8,7 @@
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkMath.h"
+#include "vtkMultiProcessController.h"
 #include "vtkObjectFactory.h"
 #include "vtkOpenGLRenderWindow.h"
 #include "vtkPhaseSpaceCoreBridge.h"
@@ -19,6 +21,7 @@
 
 #include "Core/Common/Error.h"
 #include "PhaseSpaceGLEngine.h"
+#include "PhaseSpaceRankSum.h"
 
 #include <algorithm>
 #include <cmath>
@@ -69,12 +72,18 @@ struct vtkPhaseSpaceColumnDensity::vtkInternals
   }
 };
 
+vtkCxxSetObjectMacro(vtkPhaseSpaceColumnDensity, Controller, vtkMultiProcessController);
+
 vtkPhaseSpaceColumnDensity::vtkPhaseSpaceColumnDensity()
   : Internals(new vtkInternals)
 {
+  this->SetController(vtkMultiProcessController::GetGlobalController());
 }
 
-vtkPhaseSpaceColumnDensity::~vtkPhaseSpaceColumnDensity() = default;
+vtkPhaseSpaceColumnDensity::~vtkPhaseSpaceColumnDensity()
+{
+  this->SetController(nullptr);
+}
 
 int vtkPhaseSpaceColumnDensity::FillInputPortInformation(int, vtkInformation* info)
 {
@@ -108,25 +117,32 @@ void AddVector(vtkFieldData* fd, const char* name, const double* v, int n)
 
 } // namespace
 
-int vtkPhaseSpaceColumnDensity::RequestData(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+// The view: rays along Direction, image axes Right and Up, a parallel camera whose square
+// pixels fit the projected bounds of the whole mesh (on every rank the same).
+struct vtkPhaseSpaceColumnDensity::ViewFrame
 {
-  vtkUnstructuredGrid* input = vtkUnstructuredGrid::GetData(inputVector[0], 0);
-  vtkImageData* output = vtkImageData::GetData(outputVector, 0);
-  output->Initialize();
+  double Direction[3];
+  double Up[3];
+  double Right[3];
+  double Centre[3];
+  double Pixel = 0.0;
+  darksheet::Camera Camera;
+};
+
+std::string vtkPhaseSpaceColumnDensity::MakeFrame(const double bounds[6], ViewFrame& f) const
+{
   const int width = this->Resolution[0], height = this->Resolution[1];
-  if (!input || input->GetNumberOfCells() == 0 || width <= 0 || height <= 0)
+  if (width <= 0 || height <= 0)
   {
-    vtkErrorMacro("Need a non-empty tetrahedral mesh and a positive resolution.");
-    return 0;
+    return "Resolution must be positive";
   }
-  // The image frame: rays along d, image axes right and up.
-  double d[3] = { this->ViewDirection[0], this->ViewDirection[1], this->ViewDirection[2] };
-  double up[3] = { this->ViewUp[0], this->ViewUp[1], this->ViewUp[2] };
+  double* d = f.Direction;
+  double* up = f.Up;
+  std::copy(this->ViewDirection, this->ViewDirection + 3, d);
+  std::copy(this->ViewUp, this->ViewUp + 3, up);
   if (vtkMath::Normalize(d) == 0.0)
   {
-    vtkErrorMacro("ViewDirection is zero.");
-    return 0;
+    return "ViewDirection is zero";
   }
   const double along = vtkMath::Dot(up, d);
   for (int a = 0; a < 3; ++a)
@@ -135,52 +151,85 @@ int vtkPhaseSpaceColumnDensity::RequestData(
   }
   if (vtkMath::Normalize(up) < 1e-12)
   {
-    vtkErrorMacro("ViewUp is parallel to ViewDirection.");
-    return 0;
+    return "ViewUp is parallel to ViewDirection";
   }
-  double right[3];
-  vtkMath::Cross(d, up, right);
-  double bounds[6];
-  input->GetBounds(bounds);
-  const double centre[3] = { 0.5 * (bounds[0] + bounds[1]), 0.5 * (bounds[2] + bounds[3]),
-    0.5 * (bounds[4] + bounds[5]) };
+  vtkMath::Cross(d, up, f.Right);
+  if (!(bounds[0] <= bounds[1] && bounds[2] <= bounds[3] && bounds[4] <= bounds[5]))
+  {
+    return ""; // no tets anywhere: the caller reports that, once all ranks know it
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    f.Centre[a] = 0.5 * (bounds[2 * a] + bounds[2 * a + 1]);
+  }
   double halfRight = 0.0, halfUp = 0.0, halfDepth = 0.0;
   for (int corner = 0; corner < 8; ++corner)
   {
     double offset[3];
     for (int a = 0; a < 3; ++a)
     {
-      offset[a] = bounds[2 * a + ((corner >> a) & 1)] - centre[a];
+      offset[a] = bounds[2 * a + ((corner >> a) & 1)] - f.Centre[a];
     }
-    halfRight = std::max(halfRight, std::abs(vtkMath::Dot(offset, right)));
+    halfRight = std::max(halfRight, std::abs(vtkMath::Dot(offset, f.Right)));
     halfUp = std::max(halfUp, std::abs(vtkMath::Dot(offset, up)));
     halfDepth = std::max(halfDepth, std::abs(vtkMath::Dot(offset, d)));
   }
   // Square pixels, the whole projected box inside (a hair of margin for rounding).
-  const double pixel = 1.0001 * std::max(2.0 * halfRight / width, 2.0 * halfUp / height);
-  darksheet::Camera camera;
-  camera.Parallel = true;
-  camera.ParallelScale = 0.5 * pixel * height;
-  camera.FocalPoint = glm::dvec3(centre[0], centre[1], centre[2]);
-  camera.Position = camera.FocalPoint - (2.0 * halfDepth + 1.0) * glm::dvec3(d[0], d[1], d[2]);
-  camera.ViewUp = glm::dvec3(up[0], up[1], up[2]);
+  f.Pixel = 1.0001 * std::max(2.0 * halfRight / width, 2.0 * halfUp / height);
+  f.Camera.Parallel = true;
+  f.Camera.ParallelScale = 0.5 * f.Pixel * height;
+  f.Camera.FocalPoint = glm::dvec3(f.Centre[0], f.Centre[1], f.Centre[2]);
+  f.Camera.Position = f.Camera.FocalPoint - (2.0 * halfDepth + 1.0) * glm::dvec3(d[0], d[1], d[2]);
+  f.Camera.ViewUp = glm::dvec3(up[0], up[1], up[2]);
+  return "";
+}
 
+namespace
+{
+
+// The engine rebuilds the tets from the particles alone when the field data describes a
+// Lagrangian grid and the points hold it (vtkPhaseSpaceCoreBridge::UploadGeometry). A
+// piece of a distributed mesh keeps the whole mesh's field data but only some of its tets,
+// so it goes to the engine as explicit tets: a shallow copy without the field data.
+vtkSmartPointer<vtkUnstructuredGrid> ExplicitUnlessWhole(vtkUnstructuredGrid* piece)
+{
+  auto* count =
+    vtkDataArray::SafeDownCast(piece->GetFieldData()->GetAbstractArray("NumberOfLagrangianPoints"));
+  const bool whole = count && count->GetNumberOfValues() == 1 &&
+    6.0 * count->GetComponent(0, 0) == piece->GetNumberOfCells();
+  if (!count || whole)
+  {
+    return piece;
+  }
+  auto copy = vtkSmartPointer<vtkUnstructuredGrid>::New();
+  copy->ShallowCopy(piece);
+  vtkNew<vtkFieldData> none;
+  copy->SetFieldData(none);
+  return copy;
+}
+
+} // namespace
+
+// This rank's tets into `column` (per pixel, mass / pixel area); a non-empty message on error.
+std::string vtkPhaseSpaceColumnDensity::DepositPiece(
+  vtkUnstructuredGrid* piece, const ViewFrame& frame, std::vector<double>& column)
+{
   std::string error;
   vtkInternals& in = *this->Internals;
   if (!in.MakeContextCurrent(error))
   {
-    vtkErrorMacro("GPU column density unavailable: " << error);
-    return 0;
+    return "GPU column density unavailable: " + error;
   }
   darksheet::Image image;
   try
   {
     std::vector<float> pointCopy;
-    vtkPhaseSpaceCoreBridge::UploadGeometry(*in.Engine, input, this->DensityArrayName, pointCopy);
-    in.Engine->SetCamera(camera);
+    vtkPhaseSpaceCoreBridge::UploadGeometry(
+      *in.Engine, ExplicitUnlessWhole(piece), this->DensityArrayName, pointCopy);
+    in.Engine->SetCamera(frame.Camera);
     darksheet::GPURenderSettings settings;
-    settings.Width = width;
-    settings.Height = height;
+    settings.Width = this->Resolution[0];
+    settings.Height = this->Resolution[1];
     settings.Mode = darksheet::RenderMode::ColumnDensity;
     if (!in.Engine->RenderToImage(settings, image, error))
     {
@@ -189,32 +238,99 @@ int vtkPhaseSpaceColumnDensity::RequestData(
   }
   catch (const darksheet::Error& e)
   {
-    vtkErrorMacro("GPU column density failed: " << e.what());
+    return std::string("GPU column density failed: ") + e.what();
+  }
+  column.assign(image.ColumnDensity.begin(), image.ColumnDensity.end());
+  return "";
+}
+
+// Collective under a parallel controller (see the class comment): the calls to
+// darksheet::ranks are reached by every rank in the same order, whatever happened before.
+int vtkPhaseSpaceColumnDensity::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  namespace ranks = darksheet::ranks;
+  vtkUnstructuredGrid* input = vtkUnstructuredGrid::GetData(inputVector[0], 0);
+  vtkImageData* output = vtkImageData::GetData(outputVector, 0);
+  output->Initialize();
+  vtkMultiProcessController* controller = this->Controller;
+  const bool root = ranks::Index(controller) == 0;
+
+  const vtkSmartPointer<vtkUnstructuredGrid> piece = ranks::OwnedCells(input);
+  const long long tets = piece ? piece->GetNumberOfCells() : 0;
+  double bounds[6];
+  ranks::CellBounds(piece, bounds);
+  ViewFrame frame;
+  std::string error = this->MakeFrame(bounds, frame); // settings only: bounds are local
+  ranks::Agreement agreed = ranks::Agree(controller, error, tets);
+  if (!agreed.Error.empty())
+  {
+    vtkErrorMacro("Phase space column density: " << agreed.Error);
     return 0;
   }
-
-  output->SetDimensions(width, height, 1);
-  output->SetSpacing(pixel, pixel, 1.0);
-  output->SetOrigin(-0.5 * pixel * (width - 1), -0.5 * pixel * (height - 1), 0.0);
-  vtkNew<vtkFloatArray> column;
-  column->SetName("ColumnDensity");
-  column->SetNumberOfTuples(static_cast<vtkIdType>(width) * height);
-  std::copy(image.ColumnDensity.begin(), image.ColumnDensity.end(), column->GetPointer(0));
-  output->GetPointData()->SetScalars(column);
-  double mass = 0.0;
-  for (float v : image.ColumnDensity)
+  ranks::UniteBounds(controller, bounds);
+  if (agreed.Tets == 0)
   {
-    mass += v;
+    vtkErrorMacro("Need a non-empty tetrahedral mesh (no piece on any of the "
+      << ranks::Count(controller) << " ranks holds a cell).");
+    return 0;
   }
+  this->MakeFrame(bounds, frame);
+
+  const int width = this->Resolution[0], height = this->Resolution[1];
+  const std::size_t pixels = static_cast<std::size_t>(width) * height;
+  std::vector<double> column(pixels, 0.0);
+  error = tets > 0 ? this->DepositPiece(piece, frame, column) : std::string();
+  agreed = ranks::Agree(controller, error, tets);
+  if (!agreed.Error.empty())
+  {
+    vtkErrorMacro(<< agreed.Error);
+    return 0;
+  }
+  // Each rank's image is its fixed-point sums rounded once to float (the engine's). Those
+  // partial images are added in double and rounded once more: every pixel is a sum of
+  // non-negative masses, so each rounding is relative to at most the pixel's value, and the
+  // result is within (ranks + 1) float roundings of the single-rank image. The ranks' fixed-
+  // point units differ (each from its own mass bound), which is why the sums are not added
+  // in fixed point; each rank's unit is at least as fine as the whole mesh's.
+  ranks::SumOntoRoot(controller, column);
+
+  const double area = frame.Pixel * frame.Pixel;
+  double mass = 0.0;
+  vtkNew<vtkFloatArray> image;
+  image->SetName("ColumnDensity");
+  if (root)
+  {
+    image->SetNumberOfTuples(static_cast<vtkIdType>(pixels));
+    for (std::size_t p = 0; p < pixels; ++p)
+    {
+      const float value = static_cast<float>(column[p]);
+      image->SetValue(static_cast<vtkIdType>(p), value);
+      mass += value;
+    }
+    mass *= area;
+  }
+  mass = ranks::FromRoot(controller, mass);
+
+  // Rank 0 holds the image; the others an empty image on the same grid (class comment).
+  if (root)
+  {
+    output->SetDimensions(width, height, 1);
+  }
+  else
+  {
+    output->SetExtent(0, -1, 0, -1, 0, -1);
+  }
+  output->SetSpacing(frame.Pixel, frame.Pixel, 1.0);
+  output->SetOrigin(-0.5 * frame.Pixel * (width - 1), -0.5 * frame.Pixel * (height - 1), 0.0);
+  output->GetPointData()->SetScalars(image);
   vtkFieldData* fd = output->GetFieldData();
-  const double area = pixel * pixel;
   AddVector(fd, "PixelArea", &area, 1);
-  mass *= area;
   AddVector(fd, "MassInView", &mass, 1);
-  AddVector(fd, "ImageCentre", centre, 3);
-  AddVector(fd, "ImageRight", right, 3);
-  AddVector(fd, "ImageUp", up, 3);
-  AddVector(fd, "ViewDirection", d, 3);
+  AddVector(fd, "ImageCentre", frame.Centre, 3);
+  AddVector(fd, "ImageRight", frame.Right, 3);
+  AddVector(fd, "ImageUp", frame.Up, 3);
+  AddVector(fd, "ViewDirection", frame.Direction, 3);
   return 1;
 }
 
@@ -227,4 +343,5 @@ void vtkPhaseSpaceColumnDensity::PrintSelf(ostream& os, vtkIndent indent)
      << "\n";
   os << indent << "Resolution: " << this->Resolution[0] << " x " << this->Resolution[1] << "\n";
   os << indent << "DensityArrayName: " << this->DensityArrayName << "\n";
+  os << indent << "Controller: " << this->Controller << "\n";
 }

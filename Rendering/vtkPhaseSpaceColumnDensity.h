@@ -13,6 +13,23 @@
  * Computed by DarkSheet's GPU engine offscreen, in a private OpenGL 4.3 context of its own
  * (so it works from pvpython and pvbatch as well as in the GUI); a missing GL feature is an
  * error naming it, with an empty output.
+ *
+ * In parallel (pvbatch, pvserver: the Controller, by default the global controller, has
+ * several processes) every rank deposits the tets of its own piece (cells flagged
+ * DUPLICATECELL are another rank's and skipped) into an image of the view fitted to the
+ * bounds of the union of all pieces, and the images are summed onto rank 0 (a mass map is
+ * a sum over tets, so no tet moves). RequestData is then collective: every rank must
+ * execute it, empty piece or not; an error on any rank is reported by every rank, each with
+ * an empty output. Each tet must be in exactly one rank's piece (as the snapshot reader's
+ * pieces and RedistributeDataSet with unique boundary-cell assignment give).
+ *
+ * Where the image lives: on rank 0 only, as Integrate Variables (vtkIntegrateAttributes)
+ * leaves its sums. The other ranks output an empty image with the same whole extent,
+ * spacing and origin and the same field data (MassInView of the whole image). ParaView's
+ * data information adds up the ranks' points and a render view draws every rank's piece,
+ * so an image on every rank would be counted and drawn once per rank; one on rank 0 is
+ * counted and drawn once, and servermanager.Fetch(filter, 0), the documented way to fetch
+ * a result brought to the root node, returns it as image data.
  */
 #ifndef vtkPhaseSpaceColumnDensity_h
 #define vtkPhaseSpaceColumnDensity_h
@@ -22,6 +39,10 @@
 
 #include <memory> // for std::unique_ptr
 #include <string> // for std::string
+#include <vector> // for std::vector
+
+class vtkMultiProcessController;
+class vtkUnstructuredGrid;
 
 class DARKSHEETRENDERING_EXPORT vtkPhaseSpaceColumnDensity : public vtkImageAlgorithm
 {
@@ -55,6 +76,13 @@ public:
   vtkGetCharFromStdStringMacro(DensityArrayName);
   ///@}
 
+  ///@{
+  /// The processes whose pieces are summed (default: the global controller). Null, or a
+  /// controller with one process, makes the filter local to this process.
+  virtual void SetController(vtkMultiProcessController*);
+  vtkGetObjectMacro(Controller, vtkMultiProcessController);
+  ///@}
+
 protected:
   vtkPhaseSpaceColumnDensity();
   ~vtkPhaseSpaceColumnDensity() override;
@@ -67,6 +95,7 @@ protected:
   double ViewUp[3] = { 0.0, 1.0, 0.0 };
   int Resolution[2] = { 512, 512 };
   std::string DensityArrayName = "Density";
+  vtkMultiProcessController* Controller = nullptr;
 
 private:
   vtkPhaseSpaceColumnDensity(const vtkPhaseSpaceColumnDensity&) = delete;
@@ -74,6 +103,11 @@ private:
 
   struct vtkInternals;
   std::unique_ptr<vtkInternals> Internals;
+
+  struct ViewFrame;
+  std::string MakeFrame(const double bounds[6], ViewFrame& frame) const;
+  std::string DepositPiece(
+    vtkUnstructuredGrid* piece, const ViewFrame& frame, std::vector<double>& column);
 };
 
 #endif

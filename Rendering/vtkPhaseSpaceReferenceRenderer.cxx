@@ -11,6 +11,7 @@
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkMultiProcessController.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPNGWriter.h"
@@ -28,6 +29,7 @@
 #include "Core/Common/Error.h"
 #include "Core/Render/ReferenceRenderer.h"
 #include "Core/Render/TransferFunctionPresets.h"
+#include "PhaseSpaceRankSum.h"
 
 #include <algorithm>
 #include <cmath>
@@ -36,36 +38,20 @@
 vtkStandardNewMacro(vtkPhaseSpaceReferenceRenderer);
 vtkCxxSetObjectMacro(vtkPhaseSpaceReferenceRenderer, Camera, vtkCamera);
 vtkCxxSetObjectMacro(vtkPhaseSpaceReferenceRenderer, VolumeProperty, vtkVolumeProperty);
-
-namespace
-{
-
-template <typename T>
-vtkNew<vtkFloatArray> MakeImageArray(
-  const char* name, int components, const std::vector<T>& values, vtkIdType pixels)
-{
-  vtkNew<vtkFloatArray> a;
-  a->SetName(name);
-  a->SetNumberOfComponents(components);
-  a->SetNumberOfTuples(pixels);
-  float* out = a->GetPointer(0);
-  const float* in = reinterpret_cast<const float*>(values.data());
-  std::copy(in, in + components * pixels, out);
-  return a;
-}
-
-} // namespace
+vtkCxxSetObjectMacro(vtkPhaseSpaceReferenceRenderer, Controller, vtkMultiProcessController);
 
 vtkPhaseSpaceReferenceRenderer::vtkPhaseSpaceReferenceRenderer()
 {
   this->SetNumberOfInputPorts(1);
   this->SetNumberOfOutputPorts(1);
+  this->SetController(vtkMultiProcessController::GetGlobalController());
 }
 
 vtkPhaseSpaceReferenceRenderer::~vtkPhaseSpaceReferenceRenderer()
 {
   this->SetCamera(nullptr);
   this->SetVolumeProperty(nullptr);
+  this->SetController(nullptr);
 }
 
 vtkCamera* vtkPhaseSpaceReferenceRenderer::OwnCamera()
@@ -171,25 +157,18 @@ int vtkPhaseSpaceReferenceRenderer::RequestInformation(
   return 1;
 }
 
-int vtkPhaseSpaceReferenceRenderer::RequestData(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+// This rank's tets rendered into `image` (double precision); a non-empty message on error.
+// An empty piece is rendered as an empty mesh, so the settings and camera are checked on
+// every rank alike and the image is transparent, with no column mass.
+std::string vtkPhaseSpaceReferenceRenderer::RenderPiece(
+  vtkUnstructuredGrid* piece, darksheet::ReferenceImage& image, double& pixel)
 {
-  vtkUnstructuredGrid* input = vtkUnstructuredGrid::GetData(inputVector[0], 0);
-  vtkImageData* output = vtkImageData::GetData(outputVector, 0);
-  output->Initialize();
   try
   {
-    if (!this->Camera)
-    {
-      throw darksheet::Error("no camera set");
-    }
-    if (this->Mode == EmissionAbsorption && !this->VolumeProperty)
-    {
-      throw darksheet::Error("no volume property (transfer functions) set");
-    }
     std::vector<float> pointCopy;
-    const darksheet::TetMeshView mesh =
-      vtkPhaseSpaceCoreBridge::ViewTetMesh(input, this->DensityArrayName, pointCopy);
+    const darksheet::TetMeshView mesh = piece && piece->GetNumberOfCells() > 0
+      ? vtkPhaseSpaceCoreBridge::ViewTetMesh(piece, this->DensityArrayName, pointCopy)
+      : darksheet::TetMeshView();
     darksheet::TransferFunction tf;
     if (this->VolumeProperty)
     {
@@ -206,30 +185,111 @@ int vtkPhaseSpaceReferenceRenderer::RequestData(
     settings.Progress = [this](double f) { this->UpdateProgress(f); };
     const darksheet::Camera camera = vtkPhaseSpaceCoreBridge::ConvertCamera(
       this->Camera, static_cast<double>(settings.Width) / settings.Height);
-    const darksheet::Image image = darksheet::RenderReference(mesh, camera, tf, settings);
-
-    const vtkIdType pixels = static_cast<vtkIdType>(image.Width) * image.Height;
-    output->SetDimensions(image.Width, image.Height, 1);
-    auto rgba = MakeImageArray("RGBA", 4, image.RGBA, pixels);
-    auto column = MakeImageArray("ColumnDensity", 1, image.ColumnDensity, pixels);
-    output->GetPointData()->SetScalars(rgba);
-    output->GetPointData()->AddArray(column);
-    if (camera.Parallel)
-    {
-      // Square pixels: the image height is 2 * ParallelScale world units.
-      const double pixel = 2.0 * camera.ParallelScale / image.Height;
-      output->SetSpacing(pixel, pixel, 1.0);
-      vtkNew<vtkDoubleArray> area;
-      area->SetName("PixelArea");
-      area->InsertNextValue(pixel * pixel);
-      output->GetFieldData()->AddArray(area);
-    }
+    image = darksheet::RenderReferenceExact(mesh, camera, tf, settings);
+    // Square pixels: the image height is 2 * ParallelScale world units.
+    pixel = camera.Parallel ? 2.0 * camera.ParallelScale / image.Height : 0.0;
   }
   catch (const darksheet::Error& e)
   {
-    output->Initialize();
-    vtkErrorMacro(<< e.what());
+    return e.what();
+  }
+  return "";
+}
+
+// Collective under a parallel controller (see the class comment): the calls to
+// darksheet::ranks are reached by every rank in the same order, whatever happened before.
+int vtkPhaseSpaceReferenceRenderer::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  namespace ranks = darksheet::ranks;
+  vtkUnstructuredGrid* input = vtkUnstructuredGrid::GetData(inputVector[0], 0);
+  vtkImageData* output = vtkImageData::GetData(outputVector, 0);
+  output->Initialize();
+  vtkMultiProcessController* controller = this->Controller;
+
+  const vtkSmartPointer<vtkUnstructuredGrid> piece = ranks::OwnedCells(input);
+  const long long tets = piece ? piece->GetNumberOfCells() : 0;
+  std::string error;
+  if (!this->Camera)
+  {
+    error = "no camera set";
+  }
+  else if (this->Mode == EmissionAbsorption && !this->VolumeProperty)
+  {
+    error = "no volume property (transfer functions) set";
+  }
+  ranks::Agreement agreed = ranks::Agree(controller, error, tets);
+  if (agreed.Error.empty() && this->Mode == EmissionAbsorption && agreed.RanksWithTets > 1)
+  {
+    agreed.Error = "Emission-Absorption is not a sum over tets, so it cannot be rendered from "
+                   "a mesh spread over " +
+      std::to_string(agreed.RanksWithTets) +
+      " ranks: use Column Density mode, the Phase Space Volume representation (which "
+      "composites across ranks) or one rank";
+  }
+  if (!agreed.Error.empty())
+  {
+    vtkErrorMacro(<< agreed.Error);
     return 0;
+  }
+  darksheet::ReferenceImage image;
+  double pixel = 0.0;
+  error = this->RenderPiece(piece, image, pixel);
+  agreed = ranks::Agree(controller, error, tets);
+  if (!agreed.Error.empty())
+  {
+    vtkErrorMacro(<< agreed.Error);
+    return 0;
+  }
+  // Column masses add up over the ranks' tets; in EmissionAbsorption only one rank holds
+  // tets, so the sum is that rank's image. Added in double, rounded to float once.
+  const std::size_t pixels = image.ColumnDensity.size();
+  std::vector<double> sums(5 * pixels);
+  for (std::size_t p = 0; p < pixels; ++p)
+  {
+    for (int c = 0; c < 4; ++c)
+    {
+      sums[4 * p + c] = image.RGBA[p][c];
+    }
+    sums[4 * pixels + p] = image.ColumnDensity[p];
+  }
+  ranks::SumOntoRoot(controller, sums);
+
+  // Rank 0 holds the image; the others an empty image on the same grid (class comment).
+  const bool root = ranks::Index(controller) == 0;
+  const vtkIdType kept = root ? static_cast<vtkIdType>(pixels) : 0;
+  vtkNew<vtkFloatArray> rgba;
+  rgba->SetName("RGBA");
+  rgba->SetNumberOfComponents(4);
+  rgba->SetNumberOfTuples(kept);
+  vtkNew<vtkFloatArray> column;
+  column->SetName("ColumnDensity");
+  column->SetNumberOfTuples(kept);
+  for (vtkIdType p = 0; p < kept; ++p)
+  {
+    for (int c = 0; c < 4; ++c)
+    {
+      rgba->SetTypedComponent(p, c, static_cast<float>(sums[4 * p + c]));
+    }
+    column->SetValue(p, static_cast<float>(sums[4 * pixels + p]));
+  }
+  if (root)
+  {
+    output->SetDimensions(image.Width, image.Height, 1);
+  }
+  else
+  {
+    output->SetExtent(0, -1, 0, -1, 0, -1);
+  }
+  output->GetPointData()->SetScalars(rgba);
+  output->GetPointData()->AddArray(column);
+  if (pixel > 0.0)
+  {
+    output->SetSpacing(pixel, pixel, 1.0);
+    vtkNew<vtkDoubleArray> area;
+    area->SetName("PixelArea");
+    area->InsertNextValue(pixel * pixel);
+    output->GetFieldData()->AddArray(area);
   }
   return 1;
 }
@@ -303,4 +363,5 @@ void vtkPhaseSpaceReferenceRenderer::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
   os << indent << "Camera: " << this->Camera << "\n";
   os << indent << "VolumeProperty: " << this->VolumeProperty << "\n";
+  os << indent << "Controller: " << this->Controller << "\n";
 }

@@ -18,6 +18,24 @@
  * The camera and the vtkVolumeProperty (colour transfer function, scalar opacity and its
  * ScalarOpacityUnitDistance) have VTK's meaning; transfer functions are sampled into
  * 4096-entry tables over their node range, in rho or log10(rho) per ScalarScale.
+ *
+ * In parallel (the Controller, by default the global controller, has several processes)
+ * RequestData is collective: every rank must execute it, empty piece or not, and an error
+ * on any rank is reported by every rank, each with an empty output. Nothing is derived
+ * from the data (the camera is given), so the ranks need to agree on nothing but errors.
+ *  - ColumnDensity: a sum over tets. Every rank renders the tets of its own piece (cells
+ *    flagged DUPLICATECELL are another rank's) and the double-precision images are summed
+ *    onto rank 0 before the one rounding to float, so the image equals the single-rank one
+ *    to that rounding. Each tet must be in exactly one rank's piece.
+ *  - EmissionAbsorption is not a sum (absorption depends on what lies in front), so it is
+ *    rendered only when at most one rank holds tets (that rank's piece is the whole mesh,
+ *    e.g. a serial reader's output): its image is moved to rank 0. A mesh spread over
+ *    several ranks is an error; the Phase Space Volume representation composites
+ *    emission-absorption across ranks.
+ * The image lives on rank 0 only, as Integrate Variables (vtkIntegrateAttributes) leaves
+ * its sums: the other ranks output an empty image with the same spacing and field data, so
+ * ParaView's data information (which adds up the ranks' points) and render views see the
+ * image once, and servermanager.Fetch(filter, 0) returns it as image data.
  */
 #ifndef vtkPhaseSpaceReferenceRenderer_h
 #define vtkPhaseSpaceReferenceRenderer_h
@@ -30,6 +48,12 @@
 
 class vtkCamera;
 class vtkColorTransferFunction;
+class vtkMultiProcessController;
+class vtkUnstructuredGrid;
+namespace darksheet
+{
+struct ReferenceImage;
+}
 class vtkPiecewiseFunction;
 class vtkVolumeProperty;
 
@@ -129,6 +153,13 @@ public:
   static void SetupDefaultTransferFunctions(
     vtkVolumeProperty* property, double meanDensity, double spacing);
 
+  ///@{
+  /// The processes whose pieces are rendered together (default: the global controller).
+  /// Null, or a controller with one process, makes the filter local to this process.
+  virtual void SetController(vtkMultiProcessController*);
+  vtkGetObjectMacro(Controller, vtkMultiProcessController);
+  ///@}
+
   /// Also checks the camera and the volume property.
   vtkMTimeType GetMTime() override;
 
@@ -149,8 +180,12 @@ protected:
   int ScalarScale = Log10;
   std::string DensityArrayName = "Density";
   int NumberOfThreads = 0;
+  vtkMultiProcessController* Controller = nullptr;
 
 private:
+  std::string RenderPiece(
+    vtkUnstructuredGrid* piece, darksheet::ReferenceImage& image, double& pixel);
+
   vtkPhaseSpaceReferenceRenderer(const vtkPhaseSpaceReferenceRenderer&) = delete;
   void operator=(const vtkPhaseSpaceReferenceRenderer&) = delete;
 };

@@ -1,0 +1,216 @@
+// DarkSheet Rendering: see PhaseSpaceRankSum.h.
+#include "PhaseSpaceRankSum.h"
+
+#include "vtkCellArray.h"
+#include "vtkCellData.h"
+#include "vtkCommunicator.h"
+#include "vtkDataSetAttributes.h"
+#include "vtkIdList.h"
+#include "vtkMultiProcessController.h"
+#include "vtkMultiProcessStream.h"
+#include "vtkNew.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkUnstructuredGrid.h"
+
+#include <algorithm>
+#include <limits>
+
+namespace darksheet
+{
+namespace ranks
+{
+
+namespace
+{
+
+bool Parallel(vtkMultiProcessController* controller)
+{
+  return controller && controller->GetNumberOfProcesses() > 1;
+}
+
+} // namespace
+
+int Count(vtkMultiProcessController* controller)
+{
+  return controller ? std::max(1, controller->GetNumberOfProcesses()) : 1;
+}
+
+int Index(vtkMultiProcessController* controller)
+{
+  return controller ? controller->GetLocalProcessId() : 0;
+}
+
+vtkSmartPointer<vtkUnstructuredGrid> OwnedCells(vtkUnstructuredGrid* input)
+{
+  vtkUnsignedCharArray* ghosts = input ? input->GetCellGhostArray() : nullptr;
+  const vtkIdType cells = input ? input->GetNumberOfCells() : 0;
+  vtkIdType ghostCells = 0;
+  for (vtkIdType c = 0; ghosts && c < cells; ++c)
+  {
+    ghostCells += (ghosts->GetValue(c) & vtkDataSetAttributes::DUPLICATECELL) ? 1 : 0;
+  }
+  if (ghostCells == 0)
+  {
+    return input;
+  }
+  // The points are shared; unused ones are harmless (CellBounds ignores them). The field
+  // data (a Lagrangian description of the whole mesh) is left behind on purpose: it would
+  // let the GPU rebuild tets that are not this rank's.
+  auto owned = vtkSmartPointer<vtkUnstructuredGrid>::New();
+  owned->SetPoints(input->GetPoints());
+  owned->GetPointData()->ShallowCopy(input->GetPointData());
+  vtkCellData* inCells = input->GetCellData();
+  vtkCellData* outCells = owned->GetCellData();
+  outCells->CopyAllocate(inCells, cells - ghostCells);
+  outCells->CopyFieldOff(vtkDataSetAttributes::GhostArrayName());
+  owned->Allocate(cells - ghostCells);
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < cells; ++c)
+  {
+    if (!(ghosts->GetValue(c) & vtkDataSetAttributes::DUPLICATECELL))
+    {
+      input->GetCellPoints(c, ids);
+      const vtkIdType kept = owned->InsertNextCell(input->GetCellType(c), ids);
+      outCells->CopyData(inCells, c, kept);
+    }
+  }
+  return owned;
+}
+
+void CellBounds(vtkUnstructuredGrid* mesh, double bounds[6])
+{
+  for (int a = 0; a < 3; ++a)
+  {
+    bounds[2 * a] = std::numeric_limits<double>::infinity();
+    bounds[2 * a + 1] = -std::numeric_limits<double>::infinity();
+  }
+  vtkCellArray* cells = mesh ? mesh->GetCells() : nullptr;
+  vtkPoints* points = mesh ? mesh->GetPoints() : nullptr;
+  if (!cells || !points || mesh->GetNumberOfCells() == 0)
+  {
+    return;
+  }
+  // Each point once: a piece's points are mostly its cells' points, so this is about one
+  // pass over the points plus one over the connectivity.
+  std::vector<bool> seen(static_cast<std::size_t>(points->GetNumberOfPoints()), false);
+  const vtkIdType ends = cells->GetNumberOfConnectivityIds();
+  for (vtkIdType i = 0; i < ends; ++i)
+  {
+    const vtkIdType p = cells->IsStorage64Bit()
+      ? static_cast<vtkIdType>(cells->GetConnectivityArray64()->GetValue(i))
+      : static_cast<vtkIdType>(cells->GetConnectivityArray32()->GetValue(i));
+    if (p < 0 || p >= points->GetNumberOfPoints() || seen[p])
+    {
+      continue;
+    }
+    seen[p] = true;
+    double x[3];
+    points->GetPoint(p, x);
+    for (int a = 0; a < 3; ++a)
+    {
+      bounds[2 * a] = std::min(bounds[2 * a], x[a]);
+      bounds[2 * a + 1] = std::max(bounds[2 * a + 1], x[a]);
+    }
+  }
+}
+
+Agreement Agree(
+  vtkMultiProcessController* controller, const std::string& localError, long long localTets)
+{
+  const int count = Count(controller);
+  const long long mine[2] = { localError.empty() ? 0 : 1, localTets };
+  std::vector<long long> all(2 * static_cast<std::size_t>(count));
+  if (Parallel(controller))
+  {
+    controller->AllGather(mine, all.data(), 2);
+  }
+  else
+  {
+    std::copy(mine, mine + 2, all.begin());
+  }
+  Agreement agreed;
+  int firstFailed = -1, failed = 0;
+  for (int r = 0; r < count; ++r)
+  {
+    if (all[2 * r] != 0)
+    {
+      failed += 1;
+      firstFailed = firstFailed < 0 ? r : firstFailed;
+    }
+    agreed.Tets += all[2 * r + 1];
+    agreed.RanksWithTets += all[2 * r + 1] > 0 ? 1 : 0;
+  }
+  if (firstFailed < 0)
+  {
+    return agreed;
+  }
+  if (!Parallel(controller))
+  {
+    agreed.Error = localError;
+    return agreed;
+  }
+  // Every rank knows who failed first, so all of them take part in its broadcast.
+  vtkMultiProcessStream message;
+  if (Index(controller) == firstFailed)
+  {
+    message << localError;
+  }
+  controller->Broadcast(message, firstFailed);
+  std::string error;
+  message >> error;
+  agreed.Error = "on rank " + std::to_string(firstFailed) +
+    (failed > 1 ? " (and " + std::to_string(failed - 1) + " more)" : std::string()) + " of " +
+    std::to_string(count) + ": " + error;
+  return agreed;
+}
+
+void UniteBounds(vtkMultiProcessController* controller, double bounds[6])
+{
+  if (!Parallel(controller))
+  {
+    return;
+  }
+  // One MAX reduction: minima enter negated.
+  double mine[6], all[6];
+  for (int a = 0; a < 3; ++a)
+  {
+    mine[2 * a] = -bounds[2 * a];
+    mine[2 * a + 1] = bounds[2 * a + 1];
+  }
+  controller->AllReduce(mine, all, 6, vtkCommunicator::MAX_OP);
+  for (int a = 0; a < 3; ++a)
+  {
+    bounds[2 * a] = -all[2 * a];
+    bounds[2 * a + 1] = all[2 * a + 1];
+  }
+}
+
+void SumOntoRoot(vtkMultiProcessController* controller, std::vector<double>& values)
+{
+  if (!Parallel(controller))
+  {
+    return;
+  }
+  // A receive buffer on every rank: MPI ignores it off the root, but it must be valid.
+  std::vector<double> sum(values.size());
+  controller->Reduce(
+    values.data(), sum.data(), static_cast<vtkIdType>(values.size()), vtkCommunicator::SUM_OP, 0);
+  if (Index(controller) == 0)
+  {
+    values.swap(sum);
+  }
+}
+
+double FromRoot(vtkMultiProcessController* controller, double value)
+{
+  if (Parallel(controller))
+  {
+    controller->Broadcast(&value, 1, 0);
+  }
+  return value;
+}
+
+} // namespace ranks
+} // namespace darksheet
