@@ -291,8 +291,9 @@ int vtkPhaseSpaceColumnDensity::RequestData(
   // partial images are added in double and rounded once more: every pixel is a sum of
   // non-negative masses, so each rounding is relative to at most the pixel's value, and the
   // result is within (ranks + 1) float roundings of the single-rank image. The ranks' fixed-
-  // point units differ (each from its own mass bound), which is why the sums are not added
-  // in fixed point; each rank's unit is at least as fine as the whole mesh's.
+  // point units differ (each from its own mass bound: its tet count times its largest tet
+  // mass), which is why the sums are not added in fixed point; with fewer tets of the same
+  // masses a rank's unit is no coarser than the single-rank one.
   ranks::SumOntoRoot(controller, column);
 
   const double area = frame.Pixel * frame.Pixel;

@@ -42,6 +42,29 @@ endfunction()
 
 
 # ---- mass maps summed across ranks ----
+# The GPU mass map and the exact reference in Column Density mode on 1, 2 and 3 ranks
+# (TestMassMapRanks.py says what is checked). The 1-rank run writes the single-rank images
+# that the 2- and 3-rank runs must reproduce, hence the fixture.
+set(darksheet_mass_serial "${DARKSHEET_TEST_OUTPUT_DIR}/MassMapRanks1")
+# darksheet_add_mpi_test passes its ENVIRONMENT list through ${props}, which splits it: only
+# DARKSHEET_PLUGIN arrives, and its FAIL regex's "\n" breaks CTestTestfile.cmake. Until the
+# function is fixed, these tests set both themselves (FAIL lines name their rank).
+function(darksheet_mass_test_properties ranks)
+  set_tests_properties(MPI.MassMapRanks${ranks} PROPERTIES
+    ENVIRONMENT "DARKSHEET_PLUGIN=$<TARGET_FILE:DarkSheet>;DARKSHEET_DATA=${DARKSHEET_TEST_DATA_DIR};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}/MassMapRanks${ranks};DARKSHEET_RANKS=${ranks};LP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+    FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL \\[rank" LABELS "mpi;python")
+endfunction()
+darksheet_add_mpi_test(NAME MassMapRanks1 SCRIPT TestMassMapRanks.py RANKS 1
+  ARGS --write-serial "${darksheet_mass_serial}")
+darksheet_mass_test_properties(1)
+set_tests_properties(MPI.MassMapRanks1 PROPERTIES FIXTURES_SETUP DarkSheetMassMapSerial)
+foreach(ranks 2 3)
+  darksheet_add_mpi_test(NAME MassMapRanks${ranks} SCRIPT TestMassMapRanks.py RANKS ${ranks}
+    ARGS --serial "${darksheet_mass_serial}")
+  darksheet_mass_test_properties(${ranks})
+  set_tests_properties(MPI.MassMapRanks${ranks} PROPERTIES
+    FIXTURES_REQUIRED DarkSheetMassMapSerial)
+endforeach()
 
 
 

@@ -1,0 +1,331 @@
+"""Mass maps summed across ranks (issue 11, section 3), under mpiexec -np N pvbatch --symmetric.
+
+The 32^3 GADGET-4 snapshot (z = 0) is projected down -z at 256^2 by the GPU mass map
+(Phase Space Column Density) and by the exact CPU reference in Column Density mode, from
+pieces that each rank owns:
+  reader         the reader's output as it comes (distributed once the reader answers piece
+                 requests; until then rank 0 holds the whole mesh and the others nothing),
+  redistributed  RedistributeDataSet with unique assignment of boundary cells (every tet on
+                 exactly one rank),
+  partial        the same onto N - 1 partitions, so that one rank's piece is empty (N > 1),
+  gathered       the whole mesh gathered onto rank 0 (ReductionFilter), the others empty.
+On rank 0 it checks, for every input and both filters:
+  - the mass in view equals the snapshot's mass (32768 particles x particle mass: the view
+    covers the whole mesh) to 1e-6, and the single-rank run's mass to 1e-6;
+  - the image equals the single-rank image to float rounding (printed: the largest
+    relative difference over pixels above 1e-6 of the peak, and the largest difference
+    relative to the peak over all pixels);
+  - the image lives on rank 0 only: ParaView's data information counts its pixels once.
+Downstream use (updated again, shown, contoured, fetched) must run the filter equally often on
+every rank, and Fetch(filter, 0) must return the whole image.
+The single-rank images come from this script's 1-rank run (`--write-serial DIR`, run first
+as a ctest fixture), which also checks the inputs against each other at one rank.
+Failures must give the same error on every rank, an empty output and no hang:
+Emission-Absorption on a mesh spread over the ranks, and a piece that only rank 1 cannot
+render (its Density array removed), for both filters.
+"""
+import builtins
+import os
+import re
+import sys
+import zlib
+
+import numpy as np
+
+from paraview import servermanager
+from paraview.simple import *  # noqa: F401,F403  (the pvbatch idiom)
+from vtkmodules.util.misc import calldata_type
+from vtkmodules.util.numpy_support import vtk_to_numpy
+from vtkmodules.util.vtkConstants import VTK_STRING
+from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkIntArray
+from vtkmodules.vtkParallelCore import vtkCommunicator
+
+RESOLUTION = 256
+# Float rounding: each rank rounds its partial image to float once, the sum in double is
+# rounded once more; partial pixels are non-negative, so a pixel is within (N + 1) float
+# roundings (2^-24 each) of the serial one. Plus the tet-mass rounding of the GPU's two
+# geometry paths (Lagrangian particles vs explicit tets, a float Density): one more.
+FLOAT_ROUNDINGS = 6
+
+pm = servermanager.vtkProcessModule.GetProcessModule()
+rank = pm.GetPartitionId()
+ranks = pm.GetNumberOfLocalPartitions()
+assert ranks == int(os.environ.get("DARKSHEET_RANKS", ranks)), "rank count"
+
+
+def say(*words):
+    print("[rank %d/%d]" % (rank, ranks), *words, flush=True)
+
+
+def fail(message):
+    """Reports and ends the whole job at once: sys.exit would wait in MPI_Finalize for the
+    other ranks, which wait in their next collective for this one (a hang until the ctest
+    timeout). A rank leaving without MPI_Finalize makes mpiexec end every rank."""
+    print("FAIL [rank %d/%d] %s" % (rank, ranks, message), flush=True)
+    sys.stderr.flush()
+    os._exit(1)
+
+
+args = sys.argv[1:]
+serial_dir = args[args.index("--serial") + 1] if "--serial" in args else None
+write_dir = args[args.index("--write-serial") + 1] if "--write-serial" in args else None
+
+LoadPlugin(os.environ["DARKSHEET_PLUGIN"], ns=globals())
+snapshot = os.path.join(os.environ["DARKSHEET_DATA"], "gadget4-n32", "hdf5", "snapshot_003.hdf5")
+
+
+def local(proxy):
+    """This rank's own output of `proxy` (pvbatch --symmetric: every rank has its piece)."""
+    return proxy.GetClientSideObject().GetOutputDataObject(0)
+
+
+def all_reduce(values, op, array_type=vtkDoubleArray):
+    """The element-wise reduction of every rank's `values`, on every rank."""
+    if ranks == 1:
+        return list(values)
+    send, receive = array_type(), array_type()
+    for v in values:
+        send.InsertNextValue(v)
+    receive.SetNumberOfValues(len(values))
+    pm.GetGlobalController().AllReduce(send, receive, op)
+    return [receive.GetValue(i) for i in range(len(values))]
+
+
+reader = OpenDataFile(snapshot)
+reader.UpdatePipeline()
+# In pvbatch --symmetric only rank 0's data information covers every rank, so what the
+# properties need (the same on every rank) is reduced here from the ranks' own pieces.
+mesh = local(reader)
+particle_mass = all_reduce(
+    [mesh.GetFieldData().GetArray("ParticleMass").GetValue(0)
+     if mesh.GetFieldData().GetArray("ParticleMass") else 0.0], vtkCommunicator.MAX_OP)[0]
+snapshot_mass = 32768 * particle_mass
+local_bounds = mesh.GetBounds() if mesh.GetNumberOfCells() else [1e300, -1e300] * 3
+reduced = all_reduce([-b if i % 2 == 0 else b for i, b in enumerate(local_bounds)],
+                     vtkCommunicator.MAX_OP)
+bounds = [-b if i % 2 == 0 else b for i, b in enumerate(reduced)]
+
+
+def inputs():
+    yield "reader", reader
+    yield "redistributed", RedistributeDataSet(Input=reader, BoundaryMode="Assign to one region")
+    if ranks > 1:
+        yield "partial", RedistributeDataSet(Input=reader, BoundaryMode="Assign to one region",
+                                             NumberOfPartitions=ranks - 1)
+        gathered = servermanager.filters.ReductionFilter(Input=reader)
+        gathered.PostGatherHelperName = "vtkAppendFilter"
+        yield "gathered", gathered
+
+
+def owned_cells(mesh):
+    """Cells of `mesh` that this rank owns (not flagged DUPLICATECELL: another rank's ghost)."""
+    ghosts = mesh.GetCellData().GetArray("vtkGhostType")
+    if ghosts is None:
+        return mesh.GetNumberOfCells()
+    return int(np.count_nonzero((vtk_to_numpy(ghosts) & 1) == 0))
+
+
+def tet_counts(proxy):
+    """Every rank's count of its own tets, as a list on every rank."""
+    proxy.UpdatePipeline()
+    counts = [0] * ranks
+    counts[rank] = owned_cells(local(proxy))
+    return [int(c) for c in all_reduce(counts, vtkCommunicator.SUM_OP, vtkIntArray)]
+
+
+def gpu_map(source):
+    return PhaseSpaceColumnDensity(Input=source, ViewDirection=[0, 0, -1], ViewUp=[0, 1, 0],
+                                   Resolution=[RESOLUTION, RESOLUTION])
+
+
+def reference_map(source):
+    # The same parallel view as the GPU map's: centred on the mesh, the projected bounds
+    # fitted with the filter's hair of margin.
+    centre = [0.5 * (bounds[2 * a] + bounds[2 * a + 1]) for a in range(3)]
+    # (builtins.max: a ProgrammableFilter puts numpy_interface's max into the namespace.)
+    half = 0.5 * 1.0001 * builtins.max(bounds[1] - bounds[0], bounds[3] - bounds[2])
+    return PhaseSpaceReferenceRender(
+        Input=source, Mode=1, ImageSize=[RESOLUTION, RESOLUTION],
+        CameraParallelProjection=1, CameraParallelScale=half, CameraFocalPoint=centre,
+        CameraPosition=[centre[0], centre[1], bounds[5] + (bounds[5] - bounds[4]) + 1.0],
+        CameraViewUp=[0, 1, 0])
+
+
+def image_of(proxy):
+    """(column density on rank 0 or None elsewhere, mass in view, pixel area); checks where
+    the image lives."""
+    proxy.UpdatePipeline()
+    image = local(proxy)
+    fd = image.GetFieldData()
+    area = fd.GetArray("PixelArea").GetValue(0)
+    column = image.GetPointData().GetArray("ColumnDensity")
+    info = proxy.GetDataInformation()  # gathered: rank 0's covers all ranks' pieces
+    if rank == 0 and info.GetNumberOfPoints() != RESOLUTION * RESOLUTION:
+        fail("data information counts %d pixels, not %d: the image is not on one rank"
+             % (info.GetNumberOfPoints(), RESOLUTION * RESOLUTION))
+    if rank != 0:
+        if image.GetNumberOfPoints() != 0:
+            fail("rank %d holds %d pixels; the image lives on rank 0 only"
+                 % (rank, image.GetNumberOfPoints()))
+        return None, None, area
+    values = vtk_to_numpy(column).astype(np.float64).reshape(RESOLUTION, RESOLUTION)
+    mass = values.sum() * area
+    if fd.GetArray("MassInView") is not None:
+        reported = fd.GetArray("MassInView").GetValue(0)
+        if abs(reported / mass - 1.0) > 1e-12:
+            fail("MassInView %.9e is not the image's sum %.9e" % (reported, mass))
+    return values, mass, area
+
+
+def compare(label, values, serial):
+    peak = serial.max()
+    significant = serial > 1e-6 * peak
+    relative = np.abs(values - serial)[significant] / serial[significant]
+    absolute = np.abs(values - serial).max() / peak
+    worst = relative.max() if relative.size else 0.0
+    say("%s: max relative pixel difference to 1 rank %.3e (pixels > 1e-6 peak), max |diff| / peak"
+        " %.3e" % (label, worst, absolute))
+    limit = FLOAT_ROUNDINGS * 2.0 ** -24
+    if not (worst <= limit and absolute <= limit):
+        fail("%s: the image differs from the 1-rank image by more than float rounding (%.1e)"
+             % (label, limit))
+
+
+def errors_of(proxy):
+    """Updates `proxy` and returns the error messages its algorithm raised on this rank."""
+    messages = []
+
+    @calldata_type(VTK_STRING)
+    def on_error(caller, event, message):
+        messages.append(message)
+
+    algorithm = proxy.GetClientSideObject()
+    tag = algorithm.AddObserver("ErrorEvent", on_error)
+    proxy.UpdatePipeline()
+    algorithm.RemoveObserver(tag)
+    return messages
+
+
+def expect_agreed_error(label, proxy, must_contain):
+    """`proxy` must fail on every rank with the same message (no rank hangs or succeeds)."""
+    messages = errors_of(proxy)
+    points = local(proxy).GetNumberOfPoints()
+    # The message without vtkErrorMacro's preamble (file, line, object address).
+    text = re.sub(r"^.*?\(0x[0-9a-fA-F]+\): ", "", messages[-1], flags=re.S) if messages else ""
+    say("%s: error on this rank: %s" % (label, text or "(none)"))
+    digest = zlib.crc32(text.encode()) & 0x7FFFFFFF
+    low, high = all_reduce([digest, -digest], vtkCommunicator.MIN_OP, vtkIntArray)
+    if not messages or points != 0 or must_contain not in text:
+        fail("%s: expected an error containing %r and an empty output" % (label, must_contain))
+    if low != -high:
+        fail("%s: the ranks report different errors" % label)
+
+
+# A Density array that only rank 1's piece lacks: rank 1 fails, the others do not.
+BREAK_RANK_1 = """
+from vtkmodules.vtkParallelCore import vtkMultiProcessController
+output = self.GetOutput()
+output.ShallowCopy(self.GetInput())
+if vtkMultiProcessController.GetGlobalController().GetLocalProcessId() == 1:
+    output.GetCellData().RemoveArray("Density")
+"""
+
+
+def check_error_agreement():
+    """Failures must not hang and must be reported alike by every rank: Emission-Absorption
+    over a mesh spread over the ranks, and a piece that only rank 1 cannot render."""
+    if ranks == 1:
+        return
+    spread = RedistributeDataSet(Input=reader, BoundaryMode="Assign to one region")
+    absorbing = PhaseSpaceReferenceRender(Input=spread, Mode=0, ImageSize=[16, 16])
+    expect_agreed_error("Emission-Absorption across ranks", absorbing, "Emission-Absorption")
+    broken = ProgrammableFilter(Input=spread, OutputDataSetType="vtkUnstructuredGrid",
+                                Script=BREAK_RANK_1)
+    for kind, make in (("gpu", gpu_map), ("reference", reference_map)):
+        proxy = make(broken)
+        expect_agreed_error("%s with rank 1's piece broken" % kind, proxy, "on rank 1 of")
+        Delete(proxy)
+    for proxy in (absorbing, broken, spread):
+        Delete(proxy)
+
+
+def check_downstream_use():
+    """ParaView uses the map beyond one UpdatePipeline: updated again, shown in a render view
+    (as a slice), fed to a Contour, fetched. Every rank must execute the collective filter
+    exactly as often as the others (an extra execution on one rank would hang), and
+    Fetch(filter, 0) must return the whole image."""
+    spread = RedistributeDataSet(Input=reader, BoundaryMode="Assign to one region")
+    mass_map = PhaseSpaceColumnDensity(Input=spread, Resolution=[64, 48])
+    executions = [0]
+    mass_map.GetClientSideObject().AddObserver(
+        "StartEvent", lambda caller, event: executions.__setitem__(0, executions[0] + 1))
+    mass_map.UpdatePipeline()
+    mass_map.UpdatePipeline()
+    view = CreateRenderView()
+    view.ViewSize = [64, 64]
+    shown = Show(mass_map, view)
+    shown.SetRepresentationType("Slice")
+    ColorBy(shown, ("POINTS", "ColumnDensity"))
+    Render(view)
+    contour = Contour(Input=mass_map, ContourBy=["POINTS", "ColumnDensity"],
+                      Isosurfaces=[1.0])
+    contour.UpdatePipeline()
+    fetched = servermanager.Fetch(mass_map, 0)
+    low, high = all_reduce([executions[0], -executions[0]], vtkCommunicator.MIN_OP, vtkIntArray)
+    say("downstream use: the mass map executed %d times on this rank" % executions[0])
+    if low != -high:
+        fail("downstream use: the ranks executed the mass map %d to %d times" % (low, -high))
+    if rank == 0:
+        pixels = fetched.GetNumberOfPoints() if fetched else 0
+        say("downstream use: Fetch(filter, 0) gave %s with %d pixels"
+            % (fetched.GetClassName() if fetched else None, pixels))
+        if not fetched or not fetched.IsA("vtkImageData") or pixels != 64 * 48:
+            fail("downstream use: Fetch(filter, 0) did not return the whole image")
+    for proxy in (contour, mass_map, spread):
+        Delete(proxy)
+    Delete(view)
+
+
+serial = None
+if serial_dir:
+    serial = np.load(os.path.join(serial_dir, "serial.npz"))
+written = {}
+for name, source in inputs():
+    counts = tet_counts(source)
+    say("%s: tets per rank %s, total %d" % (name, counts, sum(counts)))
+    if sum(counts) != 6 * 32768:
+        fail("%s: the pieces hold %d tets, not 6 x 32^3" % (name, sum(counts)))
+    if name == "partial" and ranks > 1 and builtins.min(counts) != 0:
+        fail("partial: no rank has an empty piece (%s)" % counts)
+    for kind, make in (("gpu", gpu_map), ("reference", reference_map)):
+        proxy = make(source)
+        values, mass, area = image_of(proxy)
+        if rank == 0:
+            label = "%s %s" % (name, kind)
+            say("%s: mass in view %.9e, snapshot mass %.9e, ratio - 1 = %.3e"
+                % (label, mass, snapshot_mass, mass / snapshot_mass - 1.0))
+            if abs(mass / snapshot_mass - 1.0) > 1e-6:
+                fail("%s: mass in view differs from the snapshot's mass by more than 1e-6" % label)
+            key = kind
+            if write_dir is not None and name == "reader":
+                written[key] = values
+                written[key + "_mass"] = mass
+            baseline = written.get(key) if write_dir is not None else None
+            if serial is not None:
+                baseline = serial[key]
+                serial_mass = float(serial[key + "_mass"])
+                say("%s: mass in view / 1-rank mass - 1 = %.3e" % (label, mass / serial_mass - 1.0))
+                if abs(mass / serial_mass - 1.0) > 1e-6:
+                    fail("%s: mass in view differs from the 1-rank run's by more than 1e-6" % label)
+            if baseline is not None:
+                compare(label, values, baseline)
+        Delete(proxy)
+
+if write_dir is not None and rank == 0:
+    os.makedirs(write_dir, exist_ok=True)
+    np.savez(os.path.join(write_dir, "serial.npz"), **written)
+    say("wrote the 1-rank images to", write_dir)
+
+check_downstream_use()
+check_error_agreement()
+say("mass maps across %d ranks: done" % ranks)
