@@ -177,9 +177,11 @@
         In parallel (pvserver, pvbatch on several ranks) every rank renders its own piece's
         tets and, in Column Density mode, the images are summed onto rank 0, equal to the
         single-rank image to float rounding; each tet must be on exactly one rank (the
-        reader's pieces, or Redistribute DataSet with "Assign to one region"). The image
-        lives on rank 0 only, as with Integrate Variables; the other ranks hold an empty
-        image (servermanager.Fetch(filter, 0) gets it). Emission-Absorption is not a sum,
+        reader's pieces, or Redistribute DataSet with "Assign to one region": "Assign to all
+        regions" puts boundary tets on several ranks unmarked, and rank 0 warns that they
+        are counted more than once). The image lives on rank 0 only, as with Integrate
+        Variables; the other ranks hold an empty image (servermanager.Fetch(filter, 0) gets
+        it). Emission-Absorption is not a sum,
         so it needs the whole mesh on one rank; for a mesh spread over ranks it is an error
         on every rank: show the mesh as Phase Space Volume instead, which composites
         across ranks. An error on any rank is reported by every rank, with empty outputs.
@@ -271,11 +273,12 @@
         all ranks' pieces together, every rank deposits its own piece's tets and the images
         are summed onto rank 0: the mass in view and the image equal the single-rank run's to
         float rounding. Each tet must be on exactly one rank (the reader's pieces, or
-        Redistribute DataSet with "Assign to one region"); ghost cells are skipped. The image
-        lives on rank 0 only, as with Integrate Variables; the other ranks hold an empty
-        image on the same grid with the same field data (MassInView of the whole map), and
-        servermanager.Fetch(filter, 0) gets it. An error on any rank is reported by every
-        rank, with empty outputs.
+        Redistribute DataSet with "Assign to one region": "Assign to all regions" puts
+        boundary tets on several ranks unmarked, and rank 0 warns that they are counted more
+        than once); ghost cells are skipped. The image lives on rank 0 only, as with
+        Integrate Variables; the other ranks hold an empty image on the same grid with the
+        same field data (MassInView of the whole map), and servermanager.Fetch(filter, 0)
+        gets it. An error on any rank is reported by every rank, with empty outputs.
       </Documentation>
       <InputProperty name="Input" command="SetInputConnection">
         <ProxyGroupDomain name="groups"><Group name="sources"/><Group name="filters"/></ProxyGroupDomain>

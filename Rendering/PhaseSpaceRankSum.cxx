@@ -4,7 +4,9 @@
 #include "vtkCellArray.h"
 #include "vtkCellData.h"
 #include "vtkCommunicator.h"
+#include "vtkDataArray.h"
 #include "vtkDataSetAttributes.h"
+#include "vtkFieldData.h"
 #include "vtkIdList.h"
 #include "vtkMultiProcessController.h"
 #include "vtkMultiProcessStream.h"
@@ -116,31 +118,51 @@ void CellBounds(vtkUnstructuredGrid* mesh, double bounds[6])
   }
 }
 
-Agreement Agree(
-  vtkMultiProcessController* controller, const std::string& localError, long long localTets)
+namespace
+{
+
+/// 6 tets per Lagrangian cube, from the field data the reader (and the Zel'dovich source)
+/// write; 0 when the piece carries none (an empty piece, a mesh from elsewhere).
+long long MeshTetsOf(vtkUnstructuredGrid* piece)
+{
+  vtkFieldData* fd = piece ? piece->GetFieldData() : nullptr;
+  auto* count =
+    fd ? vtkDataArray::SafeDownCast(fd->GetAbstractArray("NumberOfLagrangianPoints")) : nullptr;
+  return count && count->GetNumberOfValues() == 1
+    ? 6 * static_cast<long long>(count->GetComponent(0, 0))
+    : 0;
+}
+
+} // namespace
+
+Agreement Agree(vtkMultiProcessController* controller, const std::string& localError,
+  long long localTets, vtkUnstructuredGrid* piece)
 {
   const int count = Count(controller);
-  const long long mine[2] = { localError.empty() ? 0 : 1, localTets };
-  std::vector<long long> all(2 * static_cast<std::size_t>(count));
+  constexpr int fields = 3;
+  const long long mine[fields] = { localError.empty() ? 0 : 1, localTets, MeshTetsOf(piece) };
+  std::vector<long long> all(fields * static_cast<std::size_t>(count));
   if (Parallel(controller))
   {
-    controller->AllGather(mine, all.data(), 2);
+    controller->AllGather(mine, all.data(), fields);
   }
   else
   {
-    std::copy(mine, mine + 2, all.begin());
+    std::copy(mine, mine + fields, all.begin());
   }
   Agreement agreed;
   int firstFailed = -1, failed = 0;
   for (int r = 0; r < count; ++r)
   {
-    if (all[2 * r] != 0)
+    const long long* theirs = all.data() + fields * r;
+    if (theirs[0] != 0)
     {
       failed += 1;
       firstFailed = firstFailed < 0 ? r : firstFailed;
     }
-    agreed.Tets += all[2 * r + 1];
-    agreed.RanksWithTets += all[2 * r + 1] > 0 ? 1 : 0;
+    agreed.Tets += theirs[1];
+    agreed.RanksWithTets += theirs[1] > 0 ? 1 : 0;
+    agreed.MeshTets = std::max(agreed.MeshTets, theirs[2]);
   }
   if (firstFailed < 0)
   {
@@ -164,6 +186,19 @@ Agreement Agree(
     (failed > 1 ? " (and " + std::to_string(failed - 1) + " more)" : std::string()) + " of " +
     std::to_string(count) + ": " + error;
   return agreed;
+}
+
+std::string DuplicationWarning(const Agreement& agreed)
+{
+  if (agreed.MeshTets <= 0 || agreed.Tets <= agreed.MeshTets)
+  {
+    return "";
+  }
+  return "the ranks' pieces hold " + std::to_string(agreed.Tets) + " tets but the mesh has " +
+    std::to_string(agreed.MeshTets) +
+    " (6 per Lagrangian cube): a tet on several ranks is counted once per rank, so the mass "
+    "is overcounted. ParaView 5.11's Redistribute DataSet with 'Assign to all regions' "
+    "duplicates boundary cells without marking them as ghosts: use 'Assign to one region'.";
 }
 
 void UniteBounds(vtkMultiProcessController* controller, double bounds[6])

@@ -44,12 +44,18 @@ struct Agreement
   std::string Error;
   long long Tets = 0;    ///< over all ranks
   int RanksWithTets = 0; ///< ranks whose piece is not empty
+  /// The whole mesh's tet count from its field data (6 per Lagrangian cube), 0 if unknown:
+  /// more tets than that on the ranks together means some tet is on several ranks.
+  long long MeshTets = 0;
 };
 
 /// Collective: every rank passes its own error (empty: none) and tet count and gets the
 /// same Agreement back.
-Agreement Agree(
-  vtkMultiProcessController* controller, const std::string& localError, long long localTets);
+Agreement Agree(vtkMultiProcessController* controller, const std::string& localError,
+  long long localTets, vtkUnstructuredGrid* piece = nullptr);
+
+/// The warning to give when the ranks hold more tets than the mesh has (empty: none).
+std::string DuplicationWarning(const Agreement& agreed);
 
 /// Collective: the union of every rank's bounds on every rank (min > max: empty).
 void UniteBounds(vtkMultiProcessController* controller, double bounds[6]);

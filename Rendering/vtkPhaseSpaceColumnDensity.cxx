@@ -262,11 +262,16 @@ int vtkPhaseSpaceColumnDensity::RequestData(
   ranks::CellBounds(piece, bounds);
   ViewFrame frame;
   std::string error = this->MakeFrame(bounds, frame); // settings only: bounds are local
-  ranks::Agreement agreed = ranks::Agree(controller, error, tets);
+  ranks::Agreement agreed = ranks::Agree(controller, error, tets, input);
   if (!agreed.Error.empty())
   {
     vtkErrorMacro("Phase space column density: " << agreed.Error);
     return 0;
+  }
+  const std::string duplication = ranks::DuplicationWarning(agreed);
+  if (!duplication.empty() && ranks::Index(controller) == 0)
+  {
+    vtkWarningMacro(<< duplication);
   }
   ranks::UniteBounds(controller, bounds);
   if (agreed.Tets == 0)

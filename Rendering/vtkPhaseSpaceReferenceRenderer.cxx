@@ -218,7 +218,12 @@ int vtkPhaseSpaceReferenceRenderer::RequestData(
   {
     error = "no volume property (transfer functions) set";
   }
-  ranks::Agreement agreed = ranks::Agree(controller, error, tets);
+  ranks::Agreement agreed = ranks::Agree(controller, error, tets, input);
+  const std::string duplication = ranks::DuplicationWarning(agreed);
+  if (!duplication.empty() && ranks::Index(controller) == 0)
+  {
+    vtkWarningMacro(<< duplication);
+  }
   if (agreed.Error.empty() && this->Mode == EmissionAbsorption && agreed.RanksWithTets > 1)
   {
     agreed.Error = "Emission-Absorption is not a sum over tets, so it cannot be rendered from "

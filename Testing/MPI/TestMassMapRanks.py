@@ -16,6 +16,8 @@ On rank 0 it checks, for every input and both filters:
     relative difference over pixels above 1e-6 of the peak, and the largest difference
     relative to the peak over all pixels);
   - the image lives on rank 0 only: ParaView's data information counts its pixels once.
+With 'Assign to all regions' (boundary tets on several ranks, unflagged in 5.11) rank 0 must
+warn that the mass is overcounted.
 Downstream use (updated again, shown, contoured, fetched) must run the filter equally often on
 every rank, and Fetch(filter, 0) must return the whole image.
 The single-rank images come from this script's 1-rank run (`--write-serial DIR`, run first
@@ -191,27 +193,52 @@ def compare(label, values, serial):
              % (label, limit))
 
 
-def errors_of(proxy):
-    """Updates `proxy` and returns the error messages its algorithm raised on this rank."""
+def without_preamble(message):
+    """A VTK error or warning without its preamble (file, line, object address)."""
+    return re.sub(r"^.*?\(0x[0-9a-fA-F]+\): ", "", message, flags=re.S).strip()
+
+
+def errors_of(proxy, event="ErrorEvent"):
+    """Updates `proxy` and returns the messages (errors, or `event`) its algorithm raised on
+    this rank."""
     messages = []
 
     @calldata_type(VTK_STRING)
-    def on_error(caller, event, message):
+    def on_message(caller, event, message):
         messages.append(message)
 
     algorithm = proxy.GetClientSideObject()
-    tag = algorithm.AddObserver("ErrorEvent", on_error)
+    tag = algorithm.AddObserver(event, on_message)
     proxy.UpdatePipeline()
     algorithm.RemoveObserver(tag)
     return messages
+
+
+def check_duplication_warning():
+    """RedistributeDataSet's 'Assign to all regions' puts boundary tets on several ranks
+    without ghost flags (ParaView 5.11): the maps would count them twice, so rank 0 must warn."""
+    if ranks == 1:
+        return
+    duplicated = RedistributeDataSet(Input=reader, BoundaryMode="Assign to all regions")
+    counts = tet_counts(duplicated)
+    say("Assign to all regions: tets per rank %s, total %d" % (counts, builtins.sum(counts)))
+    for kind, make in (("gpu", gpu_map), ("reference", reference_map)):
+        proxy = make(duplicated)
+        warnings = errors_of(proxy, "WarningEvent")
+        if rank == 0:
+            say("%s on duplicated tets: %s"
+                % (kind, without_preamble(warnings[-1]) if warnings else "(no warning)"))
+            if builtins.sum(counts) > 6 * 32768 and not builtins.any("counted once per rank" in w for w in warnings):
+                fail("%s: no warning for tets held by several ranks" % kind)
+        Delete(proxy)
+    Delete(duplicated)
 
 
 def expect_agreed_error(label, proxy, must_contain):
     """`proxy` must fail on every rank with the same message (no rank hangs or succeeds)."""
     messages = errors_of(proxy)
     points = local(proxy).GetNumberOfPoints()
-    # The message without vtkErrorMacro's preamble (file, line, object address).
-    text = re.sub(r"^.*?\(0x[0-9a-fA-F]+\): ", "", messages[-1], flags=re.S) if messages else ""
+    text = without_preamble(messages[-1]) if messages else ""
     say("%s: error on this rank: %s" % (label, text or "(none)"))
     digest = zlib.crc32(text.encode()) & 0x7FFFFFFF
     low, high = all_reduce([digest, -digest], vtkCommunicator.MIN_OP, vtkIntArray)
@@ -327,5 +354,6 @@ if write_dir is not None and rank == 0:
     say("wrote the 1-rank images to", write_dir)
 
 check_downstream_use()
+check_duplication_warning()
 check_error_agreement()
 say("mass maps across %d ranks: done" % ranks)
