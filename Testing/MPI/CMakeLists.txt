@@ -19,7 +19,7 @@ endif()
 # ranks serve it, as pvserver's do (what paraview.simple scripts that render expect: with
 # --symmetric every rank would drive its own view, and a render that one rank skips, e.g.
 # inside SaveScreenshot, leaves the others waiting in a collective). A Python traceback, an
-# AssertionError or a line starting FAIL fails it.
+# AssertionError or "FAIL:" / "FAIL [" fails it.
 function(darksheet_add_mpi_test)
   cmake_parse_arguments(T "ROOT_SCRIPT" "NAME;SCRIPT;RANKS;PASS;TIMEOUT" "ARGS" ${ARGN})
   if(NOT T_TIMEOUT)
@@ -37,7 +37,7 @@ function(darksheet_add_mpi_test)
       "${CMAKE_CURRENT_SOURCE_DIR}/${T_SCRIPT}" ${T_ARGS})
   set_tests_properties("MPI.${T_NAME}" PROPERTIES
     ENVIRONMENT "DARKSHEET_PLUGIN=$<TARGET_FILE:DarkSheet>;DARKSHEET_DATA=${DARKSHEET_TEST_DATA_DIR};DARKSHEET_OUTPUT=${out};DARKSHEET_RANKS=${T_RANKS};LP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1"
-    FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|(^|\n)FAIL"
+    FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL[: []"
     LABELS "mpi;python" TIMEOUT ${T_TIMEOUT} PROCESSORS ${T_RANKS})
   if(T_PASS)
     set_tests_properties("MPI.${T_NAME}" PROPERTIES PASS_REGULAR_EXPRESSION "${T_PASS}")
@@ -53,22 +53,12 @@ endfunction()
 # (TestMassMapRanks.py says what is checked). The 1-rank run writes the single-rank images
 # that the 2- and 3-rank runs must reproduce, hence the fixture.
 set(darksheet_mass_serial "${DARKSHEET_TEST_OUTPUT_DIR}/MassMapRanks1")
-# darksheet_add_mpi_test passes its ENVIRONMENT list through ${props}, which splits it: only
-# DARKSHEET_PLUGIN arrives, and its FAIL regex's "\n" breaks CTestTestfile.cmake. Until the
-# function is fixed, these tests set both themselves (FAIL lines name their rank).
-function(darksheet_mass_test_properties ranks)
-  set_tests_properties(MPI.MassMapRanks${ranks} PROPERTIES
-    ENVIRONMENT "DARKSHEET_PLUGIN=$<TARGET_FILE:DarkSheet>;DARKSHEET_DATA=${DARKSHEET_TEST_DATA_DIR};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}/MassMapRanks${ranks};DARKSHEET_RANKS=${ranks};LP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1"
-    FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL \\[rank" LABELS "mpi;python")
-endfunction()
 darksheet_add_mpi_test(NAME MassMapRanks1 SCRIPT TestMassMapRanks.py RANKS 1
   ARGS --write-serial "${darksheet_mass_serial}")
-darksheet_mass_test_properties(1)
 set_tests_properties(MPI.MassMapRanks1 PROPERTIES FIXTURES_SETUP DarkSheetMassMapSerial)
 foreach(ranks 2 3)
   darksheet_add_mpi_test(NAME MassMapRanks${ranks} SCRIPT TestMassMapRanks.py RANKS ${ranks}
     ARGS --serial "${darksheet_mass_serial}")
-  darksheet_mass_test_properties(${ranks})
   set_tests_properties(MPI.MassMapRanks${ranks} PROPERTIES
     FIXTURES_REQUIRED DarkSheetMassMapSerial)
 endforeach()
