@@ -87,6 +87,22 @@ endforeach()
 
 
 # ---- client-server (pvserver with a reverse connection) ----
+# pvpython drives `mpiexec -np 2 pvserver -rc` on loopback: open the snapshot, show it as
+# Phase Space Volume, screenshot (compared with the one-process image, negative control
+# included), then the GPU mass map (all the particles' mass), all through the client.
+find_program(PVSERVER_EXECUTABLE NAMES pvserver REQUIRED)
+find_program(PVPYTHON_EXECUTABLE NAMES pvpython REQUIRED)
+add_test(NAME MPI.ClientServer.2ranks
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/run_client_server.sh" "${MPIEXEC_PROGRAM}"
+    "${darksheet_mpiexec_flags}" "${PVSERVER_EXECUTABLE}" "${PVPYTHON_EXECUTABLE}" 2
+    "${CMAKE_CURRENT_SOURCE_DIR}/TestDistributedVolume.py" --scene snapshot
+    --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.snapshot")
+set_tests_properties(MPI.ClientServer.2ranks PROPERTIES
+  ENVIRONMENT "DARKSHEET_PLUGIN=$<TARGET_FILE:DarkSheet>;DARKSHEET_DATA=${DARKSHEET_TEST_DATA_DIR};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}/ClientServer.2ranks;LP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+  PASS_REGULAR_EXPRESSION "distributed volume on 2 ranks matches one process"
+  FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL[: []"
+  FIXTURES_REQUIRED DistributedVolume.snapshot
+  LABELS "mpi;python" TIMEOUT 600 PROCESSORS 2)
 
 
 

@@ -12,7 +12,10 @@ Usage (pvbatch under mpiexec, the script on rank 0):
   TestDistributedVolume.py --scene snapshot|zeldovich --write-baseline   (1 rank)
   TestDistributedVolume.py --scene snapshot|zeldovich                    (P ranks)
 The first writes the one-process screenshot and the exact reference image (ctest fixture);
-the second compares. Environment: DARKSHEET_PLUGIN, DARKSHEET_DATA, DARKSHEET_OUTPUT.
+the second compares. As a pvpython client of `mpiexec -np P pvserver -rc`
+(run_client_server.sh starts both): --reverse-connect PORT --server-ranks P, the same
+comparisons through the client, then the GPU mass map of the same data, whose mass must
+be the particles' (N m). Environment: DARKSHEET_PLUGIN, DARKSHEET_DATA, DARKSHEET_OUTPUT.
 """
 import argparse
 import math
@@ -32,6 +35,8 @@ parser = argparse.ArgumentParser()
 parser.add_argument("--scene", choices=["snapshot", "zeldovich"], required=True)
 parser.add_argument("--write-baseline", action="store_true")
 parser.add_argument("--baseline-dir", help="where the 1-rank run wrote its images")
+parser.add_argument("--reverse-connect", type=int, help="pvpython client: listen on PORT")
+parser.add_argument("--server-ranks", type=int, default=1, help="pvserver's rank count")
 args = parser.parse_args()
 
 controller = vtkMultiProcessController.GetGlobalController()
@@ -42,7 +47,11 @@ baseline_dir = args.baseline_dir or output
 if args.write_baseline:
     output = baseline_dir
 os.makedirs(output, exist_ok=True)
-LoadPlugin(os.environ["DARKSHEET_PLUGIN"], ns=globals())
+if args.reverse_connect:
+    ReverseConnect(str(args.reverse_connect))  # the server's ranks connect back here
+    rank, ranks = 0, args.server_ranks
+    LoadPlugin(os.environ["DARKSHEET_PLUGIN"], remote=True, ns=globals())
+LoadPlugin(os.environ["DARKSHEET_PLUGIN"], remote=False, ns=globals())
 
 
 def log(*what):
@@ -128,6 +137,21 @@ def compare(a, b):
     return float((worst <= 2).mean()), psnr
 
 
+def check_mass_map():
+    """The GPU mass map of the whole box down -z, through the client: all the mass."""
+    column = PhaseSpaceColumnDensity(Input=source, Resolution=[128, 128])
+    column.UpdatePipeline()
+    image = servermanager.Fetch(column, 0)  # the image lives on rank 0
+    mass = float(image.GetFieldData().GetArray("MassInView").GetValue(0))
+    fields = source.FieldData
+    expected = fields["ParticleMass"].GetRange()[0] * fields["NumberOfLagrangianPoints"].GetRange()[0]
+    print(f"mass map through the client: mass in view {mass:.9g}, particles {expected:.9g}, "
+          f"image {image.GetDimensions()}")
+    if not abs(mass / expected - 1.0) < 1e-6:
+        return ["the mass map through the client lost mass"]
+    return []
+
+
 if args.write_baseline:
     assert ranks == 1, "the baseline is the one-process image"
     shot = screenshot(f"{args.scene}-1rank.png")
@@ -150,6 +174,7 @@ if args.write_baseline:
     sys.exit(0)
 
 # P ranks.
+view.RemoteRenderThreshold = 0  # a client renders on the server (IceT), never locally
 shot = screenshot(f"{args.scene}-{ranks}ranks.png")
 display.ClipToBrick = 0
 unclipped = screenshot(f"{args.scene}-{ranks}ranks-unclipped.png")
@@ -177,6 +202,8 @@ if rank == 0:
         failed.append("the distributed image is further from the reference than one process")
     if ranks > 1 and within >= 0.99 and c_within >= 0.99 and c_psnr >= 45.0:
         failed.append("the negative control passes: the comparison cannot fail")
+    if args.reverse_connect:
+        failed += check_mass_map()
     for f in failed:
         print("FAIL:", f, flush=True)
     if failed:
