@@ -92,6 +92,8 @@ set(ics_sources
 set(mesh_sources
   Mesh/LagrangianGrid.h
   Mesh/LagrangianGrid.cxx
+  Mesh/LagrangianBlock.h
+  Mesh/LagrangianBlock.cxx
   Mesh/TetMeshView.h
   Mesh/PhaseSpaceMesh.h
   Mesh/PhaseSpaceMesh.cxx

@@ -17,6 +17,8 @@
 namespace darksheet
 {
 
+struct LagrangianBlock;
+
 struct LagrangianGrid
 {
   std::array<int, 3> Dims{ 0, 0, 0 };
@@ -49,14 +51,40 @@ inline double PeriodicShift(double expected, double x, double box)
 LagrangianGrid ChooseLagrangianGrid(const std::vector<std::uint64_t>& ids,
   const std::array<int, 3>& requestedDims, const std::string& sourceName);
 
-/// Returns `order` with order[lagrangianIndex] = index of that particle in `ids`.
-/// Throws darksheet::Error naming `sourceName` on duplicate IDs, missing IDs or IDs outside
-/// the grid, quoting the first offending ID.
+/// The same from the particle count and the smallest ID alone, which is what the pieces of
+/// a distributed read agree on (a sum and a minimum over all of them).
+LagrangianGrid ChooseLagrangianGrid(std::uint64_t count, std::uint64_t smallestId,
+  const std::array<int, 3>& requestedDims, const std::string& sourceName);
+
+/// The Lagrangian index ID - offset of `id`. Throws darksheet::Error naming `sourceName`
+/// when it lies outside the grid (IDs with gaps, or the wrong grid).
+std::uint64_t LagrangianIndexOfId(
+  std::uint64_t id, const LagrangianGrid& grid, const std::string& sourceName);
+
+/// Throws darksheet::Error naming `sourceName` and the particle's ID at the first
+/// non-finite position.
+void CheckFinitePositions(const ParticleSet& particles, const std::string& sourceName);
+
+/// Returns `order` with order[localIndex] = index of that particle in `ids`, localIndex
+/// being the particle's place in `block` (see LagrangianBlock.h). Throws darksheet::Error
+/// naming `sourceName` on IDs outside the grid or the block, duplicate IDs and missing
+/// IDs, quoting the first offending ID.
+std::vector<std::uint32_t> BlockOrder(const std::vector<std::uint64_t>& ids,
+  const LagrangianGrid& grid, const LagrangianBlock& block, const std::string& sourceName);
+
+/// BlockOrder of the whole grid: order[lagrangianIndex] = index of that particle in `ids`.
 std::vector<std::uint32_t> LagrangianOrder(
   const std::vector<std::uint64_t>& ids, const LagrangianGrid& grid, const std::string& sourceName);
 
+/// Puts the particles of one block into block order in place (positions, velocities, IDs
+/// and masses permuted together); they must be exactly the block's particles.
+void SortIntoBlockOrder(ParticleSet& particles, const LagrangianGrid& grid,
+  const LagrangianBlock& block, const std::string& sourceName);
+
 /// Puts a particle set into Lagrangian order in place (positions, velocities, IDs and
 /// masses permuted together) and returns the grid. Also rejects non-finite positions.
+/// This is the one-block case: CheckFinitePositions, ChooseLagrangianGrid and
+/// SortIntoBlockOrder of the whole grid.
 LagrangianGrid SortIntoLagrangianOrder(
   ParticleSet& particles, const std::array<int, 3>& requestedDims, const std::string& sourceName);
 

@@ -29,12 +29,15 @@ bool IsZero(const glm::i8vec3& s)
   return s.x == 0 && s.y == 0 && s.z == 0;
 }
 
-/// The particles at the 8 corners (c = dx + 2 dy + 4 dz) of Lagrangian cube `cell`: the same
-/// indices as grid.Index(i + dx, j + dy, k + dz), without its per-axis modulo divisions
-/// (the +1 neighbour wraps to 0 at the last plane).
-std::array<std::size_t, 8> CornerParticles(const LagrangianGrid& grid, std::size_t cell)
+/// The particles at the 8 corners (c = dx + 2 dy + 4 dz) of cube `cell` of a block whose
+/// particles fill `planes` x planes: for the whole grid the same indices as
+/// grid.Index(i + dx, j + dy, k + dz), without its per-axis modulo divisions (the +1
+/// neighbour wraps to 0 at the last plane). A slab's cells never reach its last particle
+/// plane, the ghost plane, so in x they never wrap.
+std::array<std::size_t, 8> CornerParticles(
+  const LagrangianGrid& grid, std::size_t planes, std::size_t cell)
 {
-  const std::size_t nx = grid.Dims[0], ny = grid.Dims[1], nz = grid.Dims[2];
+  const std::size_t nx = planes, ny = grid.Dims[1], nz = grid.Dims[2];
   const std::size_t i = cell / (ny * nz), j = (cell / nz) % ny, k = cell % nz;
   const std::size_t x[2] = { i, i + 1 < nx ? i + 1 : 0 };
   const std::size_t y[2] = { j, j + 1 < ny ? j + 1 : 0 };
@@ -65,8 +68,18 @@ double SignedTetVolume(const float* a, const float* b, const float* c, const flo
 
 PhaseSpaceTessellation::PhaseSpaceTessellation(const glm::vec3* positions,
   const LagrangianGrid& grid, const double boxSize[3], const ParallelFor& parallelFor)
+  : PhaseSpaceTessellation(positions, grid, WholeGridBlock(grid), boxSize, parallelFor)
+{
+}
+
+PhaseSpaceTessellation::PhaseSpaceTessellation(const glm::vec3* positions,
+  const LagrangianGrid& grid, const LagrangianBlock& block, const double boxSize[3],
+  const ParallelFor& parallelFor)
   : Positions(positions)
   , Grid(grid)
+  , Block(block)
+  , Particles(BlockParticleCount(grid, block))
+  , Cells(BlockCellCount(grid, block))
   , Box{ boxSize[0], boxSize[1], boxSize[2] }
   , Executor(parallelFor)
 {
@@ -78,17 +91,27 @@ PhaseSpaceTessellation::PhaseSpaceTessellation(const glm::vec3* positions,
                   "axis");
     }
   }
+  const bool slab = block.CellBegin[1] == 0 && block.CellBegin[2] == 0 &&
+    block.CellEnd[1] == grid.Dims[1] && block.CellEnd[2] == grid.Dims[2] &&
+    block.CellBegin[0] >= 0 && block.CellEnd[0] <= grid.Dims[0] &&
+    block.HasGhostPlane == (!block.Empty() && block.OwnedPlanes() < grid.Dims[0]);
+  if (!slab)
+  {
+    throw Error("phase-space mesh: a block must be an x slab of the Lagrangian grid, with a "
+                "ghost plane unless it is the whole grid");
+  }
   // Pass 1: which corners of which cubes need a periodic copy. Cubes are independent, so
   // each chunk collects its keys privately and the lists are merged once.
   std::mutex merge;
-  const std::size_t cells = this->NumberOfParticles();
+  const std::size_t cells = this->NumberOfCells();
+  const std::size_t planes = this->Block.ParticlePlanes();
   this->Executor(cells,
     [&](std::size_t begin, std::size_t end)
     {
       std::vector<std::uint64_t> keys;
       for (std::size_t cell = begin; cell < end; ++cell)
       {
-        const std::array<std::size_t, 8> particles = CornerParticles(this->Grid, cell);
+        const std::array<std::size_t, 8> particles = CornerParticles(this->Grid, planes, cell);
         for (int corner = 1; corner < 8; ++corner)
         {
           const int dx = corner & 1, dy = (corner >> 1) & 1, dz = (corner >> 2) & 1;
@@ -106,7 +129,7 @@ PhaseSpaceTessellation::PhaseSpaceTessellation(const glm::vec3* positions,
   std::sort(this->CopyKeys.begin(), this->CopyKeys.end());
   this->CopyKeys.erase(
     std::unique(this->CopyKeys.begin(), this->CopyKeys.end()), this->CopyKeys.end());
-  if (cells + this->CopyKeys.size() > 0xFFFFFFFFull)
+  if (this->NumberOfParticles() + this->CopyKeys.size() > 0xFFFFFFFFull)
   {
     throw Error("phase-space mesh: more than 2^32 points");
   }
@@ -154,7 +177,8 @@ std::uint32_t PhaseSpaceTessellation::CopyIndex(
 
 PhaseSpaceTessellation::CellCorners PhaseSpaceTessellation::Corners(std::size_t cell) const
 {
-  const std::array<std::size_t, 8> particles = CornerParticles(this->Grid, cell);
+  const std::array<std::size_t, 8> particles =
+    CornerParticles(this->Grid, this->Block.ParticlePlanes(), cell);
   CellCorners corners;
   corners.Point[0] = static_cast<std::uint32_t>(cell);
   for (int corner = 1; corner < 8; ++corner)
@@ -195,7 +219,9 @@ void PhaseSpaceTessellation::FillCells(std::uint32_t* connectivity, float* densi
   std::int8_t* parity, double particleMass, const float* masses) const
 {
   const std::size_t n = this->NumberOfParticles();
-  const double cellVolume = this->Box[0] * this->Box[1] * this->Box[2] / static_cast<double>(n);
+  // The Lagrangian cell of the whole grid, whatever part of it this block is.
+  const double cellVolume =
+    this->Box[0] * this->Box[1] * this->Box[2] / static_cast<double>(this->Grid.NumberOfPoints());
   const double minimumVolume = MinimumRelativeTetVolume * cellVolume / TetsPerCell;
   auto pointXYZ = [&](std::uint32_t point, float* out)
   {
@@ -208,7 +234,7 @@ void PhaseSpaceTessellation::FillCells(std::uint32_t* connectivity, float* densi
     }
     return source;
   };
-  this->Executor(n,
+  this->Executor(this->NumberOfCells(),
     [&](std::size_t begin, std::size_t end)
     {
       for (std::size_t cell = begin; cell < end; ++cell)
@@ -248,12 +274,18 @@ TetMeshView PhaseSpaceMesh::View() const
 PhaseSpaceMesh BuildPhaseSpaceMesh(
   const ParticleSet& particles, const LagrangianGrid& grid, const ParallelFor& parallelFor)
 {
-  if (particles.Size() != grid.NumberOfPoints())
+  return BuildPhaseSpaceMesh(particles, grid, WholeGridBlock(grid), parallelFor);
+}
+
+PhaseSpaceMesh BuildPhaseSpaceMesh(const ParticleSet& particles, const LagrangianGrid& grid,
+  const LagrangianBlock& block, const ParallelFor& parallelFor)
+{
+  if (particles.Size() != BlockParticleCount(grid, block))
   {
     throw Error("phase-space mesh: particle count does not match the Lagrangian grid");
   }
   const PhaseSpaceTessellation tessellation(
-    particles.Positions.data(), grid, particles.BoxSize, parallelFor);
+    particles.Positions.data(), grid, block, particles.BoxSize, parallelFor);
   PhaseSpaceMesh mesh;
   mesh.Points.resize(3 * tessellation.NumberOfPoints());
   mesh.Connectivity.resize(4 * tessellation.NumberOfTets());

@@ -19,9 +19,18 @@
 // the periodic copies, copy c being particle CopySource[c] shifted by CopyShift[c] * box.
 // Tet t = 6 * cellIndex + s, with cellIndex the Lagrangian index of its base corner and s
 // the split number in TetCorners.
+//
+// A block of the grid (LagrangianBlock.h: an x slab and its ghost plane, for one piece of
+// a distributed mesh) is tessellated the same way: its particles in block order, then the
+// periodic copies; only the cells of its owned planes, with the cell and tet numbering of
+// the block's local indices. The ghost plane takes the place of the neighbouring plane, so
+// every corner is unwrapped by the same rule, with the same float coordinates, as in the
+// mesh of the whole grid (the last slab's ghost plane is plane 0, which the rule moves by
+// one box in x). The whole grid is the block without a ghost plane: the serial mesh.
 #pragma once
 
 #include "Core/Common/Parallel.h"
+#include "Core/Mesh/LagrangianBlock.h"
 #include "Core/Mesh/LagrangianGrid.h"
 #include "Core/Mesh/TetMeshView.h"
 
@@ -59,9 +68,19 @@ public:
   PhaseSpaceTessellation(const glm::vec3* positions, const LagrangianGrid& grid,
     const double boxSize[3], const ParallelFor& parallelFor = StdThreadParallelFor);
 
-  std::size_t NumberOfParticles() const { return this->Grid.NumberOfPoints(); }
+  /// Plans the mesh of one block: `positions` are the block's particles in block order
+  /// (BlockParticleCount of them). Only x slabs (all j, k) are supported; anything else
+  /// throws darksheet::Error.
+  PhaseSpaceTessellation(const glm::vec3* positions, const LagrangianGrid& grid,
+    const LagrangianBlock& block, const double boxSize[3],
+    const ParallelFor& parallelFor = StdThreadParallelFor);
+
+  /// The block's particles (owned planes and ghost plane): the first points.
+  std::size_t NumberOfParticles() const { return this->Particles; }
   std::size_t NumberOfPoints() const { return this->NumberOfParticles() + this->CopySource.size(); }
-  std::size_t NumberOfTets() const { return TetsPerCell * this->NumberOfParticles(); }
+  std::size_t NumberOfCells() const { return this->Cells; }
+  std::size_t NumberOfTets() const { return TetsPerCell * this->NumberOfCells(); }
+  const LagrangianBlock& GetBlock() const { return this->Block; }
   const std::vector<std::uint32_t>& GetCopySource() const { return this->CopySource; }
   const std::vector<glm::i8vec3>& GetCopyShift() const { return this->CopyShift; }
 
@@ -86,6 +105,9 @@ private:
 
   const glm::vec3* Positions;
   LagrangianGrid Grid;
+  LagrangianBlock Block;
+  std::size_t Particles = 0;
+  std::size_t Cells = 0;
   double Box[3];
   ParallelFor Executor;
   std::vector<std::uint64_t> CopyKeys; // sorted: particle * 27 + shift code
@@ -109,6 +131,10 @@ struct PhaseSpaceMesh
 /// Tessellates particles already in Lagrangian order (see SortIntoLagrangianOrder).
 PhaseSpaceMesh BuildPhaseSpaceMesh(const ParticleSet& particles, const LagrangianGrid& grid,
   const ParallelFor& parallelFor = StdThreadParallelFor);
+
+/// Tessellates one block's particles, already in block order (see SortIntoBlockOrder).
+PhaseSpaceMesh BuildPhaseSpaceMesh(const ParticleSet& particles, const LagrangianGrid& grid,
+  const LagrangianBlock& block, const ParallelFor& parallelFor = StdThreadParallelFor);
 
 /// Signed volume of the tet (a, b, c, d): det[b - a, c - a, d - a] / 6, in double.
 double SignedTetVolume(const float* a, const float* b, const float* c, const float* d);

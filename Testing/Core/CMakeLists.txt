@@ -37,6 +37,7 @@ darksheet_core_test(ICs/TestZeldovich.cxx)
 
 # --- Mesh: the Lagrangian grid and the phase-space tessellation -----------------------------
 darksheet_core_test(Mesh/TestPhaseSpaceMesh.cxx)
+darksheet_core_test(Mesh/TestBlockTessellation.cxx)
 darksheet_core_test(Mesh/TestLodTree.cxx)
 
 # --- Render: convex clipping, the exact reference renderer, the overflow-grid model ---------

@@ -1,0 +1,100 @@
+#include "Core/Mesh/LagrangianBlock.h"
+
+#include "Core/Common/Error.h"
+
+#include <sstream>
+
+namespace darksheet
+{
+
+namespace
+{
+
+// First plane of slab `piece`: floor(piece * nx / pieces), in 64 bits.
+int SlabBegin(int piece, int nx, int pieces)
+{
+  return static_cast<int>(static_cast<std::int64_t>(piece) * nx / pieces);
+}
+
+std::size_t PlaneSize(const LagrangianGrid& grid)
+{
+  return static_cast<std::size_t>(grid.Dims[1]) * static_cast<std::size_t>(grid.Dims[2]);
+}
+
+} // namespace
+
+LagrangianBlock WholeGridBlock(const LagrangianGrid& grid)
+{
+  LagrangianBlock block;
+  block.CellEnd = grid.Dims;
+  return block;
+}
+
+LagrangianBlock SlabOfPiece(const LagrangianGrid& grid, int piece, int pieces)
+{
+  if (pieces < 1 || piece < 0 || piece >= pieces)
+  {
+    std::ostringstream msg;
+    msg << "Lagrangian block: piece " << piece << " of " << pieces << " does not exist";
+    throw Error(msg.str());
+  }
+  const int nx = grid.Dims[0];
+  LagrangianBlock block = WholeGridBlock(grid);
+  block.CellBegin[0] = SlabBegin(piece, nx, pieces);
+  block.CellEnd[0] = SlabBegin(piece + 1, nx, pieces);
+  // A slab short of the whole grid closes its last cells with the next slab's first plane.
+  block.HasGhostPlane = !block.Empty() && block.OwnedPlanes() < nx;
+  return block;
+}
+
+int SlabOwner(int plane, int nx, int pieces)
+{
+  // The largest r with floor(r * nx / P) <= plane, i.e. r * nx < (plane + 1) * P.
+  return static_cast<int>((static_cast<std::int64_t>(plane + 1) * pieces - 1) / nx);
+}
+
+PlaneDestinations DestinationsOfPlane(int plane, int nx, int pieces)
+{
+  PlaneDestinations destinations;
+  destinations.Owner = SlabOwner(plane, nx, pieces);
+  if (SlabBegin(destinations.Owner, nx, pieces) == plane)
+  {
+    const int previous = SlabOwner((plane + nx - 1) % nx, nx, pieces);
+    destinations.GhostOwner = previous == destinations.Owner ? -1 : previous;
+  }
+  return destinations;
+}
+
+std::size_t BlockParticleCount(const LagrangianGrid& grid, const LagrangianBlock& block)
+{
+  return block.Empty() ? 0 : static_cast<std::size_t>(block.ParticlePlanes()) * PlaneSize(grid);
+}
+
+std::size_t BlockCellCount(const LagrangianGrid& grid, const LagrangianBlock& block)
+{
+  return block.Empty() ? 0 : static_cast<std::size_t>(block.OwnedPlanes()) * PlaneSize(grid);
+}
+
+std::size_t BlockLocalIndex(
+  const LagrangianGrid& grid, const LagrangianBlock& block, std::uint64_t lagrangianIndex)
+{
+  const std::size_t plane = PlaneSize(grid);
+  const auto nx = static_cast<std::uint64_t>(grid.Dims[0]);
+  const std::uint64_t i = lagrangianIndex / plane;
+  const std::uint64_t local = (i + nx - static_cast<std::uint64_t>(block.CellBegin[0])) % nx;
+  if (i >= nx || block.Empty() || local >= static_cast<std::uint64_t>(block.ParticlePlanes()))
+  {
+    return BlockParticleCount(grid, block);
+  }
+  return static_cast<std::size_t>(local * plane + lagrangianIndex % plane);
+}
+
+std::uint64_t BlockLagrangianIndex(
+  const LagrangianGrid& grid, const LagrangianBlock& block, std::size_t local)
+{
+  const std::size_t plane = PlaneSize(grid);
+  const std::uint64_t i = (block.CellBegin[0] + local / plane) % grid.Dims[0];
+  return i * plane + local % plane;
+}
+
+} // namespace darksheet
