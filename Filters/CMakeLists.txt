@@ -3,6 +3,7 @@ set(classes
   vtkNBodySnapshotWriter
   vtkZeldovichSource)
 set(nowrap_classes
+  vtkLagrangianBlockExchange
   vtkPhaseSpaceMeshBuilder)
 
 vtk_module_add_module(DarkSheet::Filters

@@ -1,7 +1,10 @@
 #include "vtkNBodySnapshotReader.h"
 
+#include "vtkExecutive.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkLagrangianBlockExchange.h"
+#include "vtkMultiProcessController.h"
 #include "vtkObjectFactory.h"
 #include "vtkPhaseSpaceMeshBuilder.h"
 #include "vtkPolyData.h"
@@ -10,16 +13,27 @@
 
 #include "Core/Common/Error.h"
 #include "Core/IO/SnapshotIO.h"
+#include "Core/Mesh/LagrangianBlock.h"
+#include "Core/Mesh/LagrangianGrid.h"
+#include "SnapshotRangeFallback.h" // TEMPORARY: until h-io's ReadSnapshotRange is on main
 
 #include <algorithm>
+#include <limits>
 #include <utility>
 
 vtkStandardNewMacro(vtkNBodySnapshotReader);
+vtkCxxSetObjectMacro(vtkNBodySnapshotReader, Controller, vtkMultiProcessController);
 
 vtkNBodySnapshotReader::vtkNBodySnapshotReader()
 {
   this->SetNumberOfInputPorts(0);
   this->SetNumberOfOutputPorts(2);
+  this->SetController(vtkMultiProcessController::GetGlobalController());
+}
+
+vtkNBodySnapshotReader::~vtkNBodySnapshotReader()
+{
+  this->SetController(nullptr);
 }
 
 int vtkNBodySnapshotReader::FillOutputPortInformation(int port, vtkInformation* info)
@@ -159,12 +173,54 @@ int vtkNBodySnapshotReader::RequestInformation(
     info->Set(vtkStreamingDemandDrivenPipeline::TIME_STEPS(), this->ScaleFactors.data(),
       static_cast<int>(this->ScaleFactors.size()));
     info->Set(vtkStreamingDemandDrivenPipeline::TIME_RANGE(), range, 2);
+    info->Set(vtkAlgorithm::CAN_HANDLE_PIECE_REQUEST(), 1);
   }
   return 1;
 }
 
+darksheet::ParticleSet vtkNBodySnapshotReader::ReadPiece(const std::string& fileName,
+  const darksheet::ReadOptions& options, int piece, int pieces, bool distributed,
+  darksheet::LagrangianGrid& grid, darksheet::LagrangianBlock& block)
+{
+  const std::array<int, 3> dims{ this->LagrangianDimensions[0], this->LagrangianDimensions[1],
+    this->LagrangianDimensions[2] };
+  if (!distributed)
+  {
+    // This process has (or is) every piece: read all, keep the piece's block.
+    darksheet::ParticleSet all = darksheet::ReadSnapshot(fileName, options);
+    darksheet::CheckFinitePositions(all, fileName);
+    grid = darksheet::ChooseLagrangianGrid(all.IDs, dims, fileName);
+    block = darksheet::SlabOfPiece(grid, piece, pieces);
+    return pieces == 1 ? std::move(all)
+                       : darksheet::ParticlesOfPiece(all, grid, piece, pieces, fileName);
+  }
+  // Every collective below is reached by every process: a failure anywhere is raised on
+  // all of them by RunAgreed, at the same step.
+  vtkMultiProcessController* controller = this->Controller;
+  darksheet::ParticleSet read;
+  std::uint64_t total = 0;
+  vtkLagrangianBlockExchange::RunAgreed(controller, fileName,
+    [&]
+    {
+      total = darksheet::ReadSnapshotParticleCount(fileName, options);
+      const std::uint64_t begin = total * piece / pieces, end = total * (piece + 1) / pieces;
+      read = darksheet::ReadSnapshotRange(fileName, options, begin, end - begin);
+      darksheet::CheckFinitePositions(read, fileName);
+    });
+  const std::uint64_t smallest = vtkLagrangianBlockExchange::Minimum(controller,
+    read.IDs.empty() ? std::numeric_limits<std::uint64_t>::max()
+                     : *std::min_element(read.IDs.begin(), read.IDs.end()));
+  vtkLagrangianBlockExchange::RunAgreed(controller, fileName,
+    [&]
+    {
+      grid = darksheet::ChooseLagrangianGrid(total, smallest, dims, fileName);
+      block = darksheet::SlabOfPiece(grid, piece, pieces);
+    });
+  return vtkLagrangianBlockExchange::Exchange(controller, read, grid, fileName);
+}
+
 int vtkNBodySnapshotReader::RequestData(
-  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+  vtkInformation* request, vtkInformationVector**, vtkInformationVector* outputVector)
 {
   vtkUnstructuredGrid* mesh = vtkUnstructuredGrid::GetData(outputVector, 0);
   vtkPolyData* particlesOut = vtkPolyData::GetData(outputVector, 1);
@@ -173,13 +229,24 @@ int vtkNBodySnapshotReader::RequestData(
     vtkErrorMacro("No snapshot file name set.");
     return 0;
   }
+  // The port whose update asked for this execution says the time and the piece.
+  int port = request->Has(vtkExecutive::FROM_OUTPUT_PORT())
+    ? request->Get(vtkExecutive::FROM_OUTPUT_PORT())
+    : 0;
+  vtkInformation* outInfo = outputVector->GetInformationObject(std::max(port, 0));
   std::size_t fileIndex = 0;
-  vtkInformation* outInfo = outputVector->GetInformationObject(0);
   if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
   {
     fileIndex =
       this->FileIndexForTime(outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()));
   }
+  const int pieces =
+    std::max(1, outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES()));
+  const int piece = std::min(
+    std::max(0, outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER())), pieces - 1);
+  const bool distributed = pieces > 1 && this->Controller &&
+    this->Controller->GetNumberOfProcesses() == pieces &&
+    this->Controller->GetLocalProcessId() == piece;
   this->CurrentFileName = this->FileNames[fileIndex];
   const std::string& fileName = this->CurrentFileName;
   try
@@ -187,11 +254,24 @@ int vtkNBodySnapshotReader::RequestData(
     darksheet::ReadOptions options;
     options.ParticleType = this->ParticleType;
     options.Progress = [this](double f) { this->UpdateProgress(0.5 * f); };
-    darksheet::ParticleSet particles = darksheet::ReadSnapshot(fileName, options);
-    const std::array<int, 3> dims{ this->LagrangianDimensions[0], this->LagrangianDimensions[1],
-      this->LagrangianDimensions[2] };
-    vtkPhaseSpaceMeshBuilder::Build(particles, dims, fileName, this->BuildMesh ? mesh : nullptr,
-      particlesOut, [this](double f) { this->UpdateProgress(0.5 + 0.5 * f); });
+    darksheet::LagrangianGrid grid;
+    darksheet::LagrangianBlock block;
+    darksheet::ParticleSet particles =
+      this->ReadPiece(fileName, options, piece, pieces, distributed, grid, block);
+    auto build = [&]
+    {
+      vtkPhaseSpaceMeshBuilder::BuildBlock(particles, grid, block, fileName,
+        this->BuildMesh ? mesh : nullptr, particlesOut,
+        [this](double f) { this->UpdateProgress(0.5 + 0.5 * f); });
+    };
+    if (distributed)
+    {
+      vtkLagrangianBlockExchange::RunAgreed(this->Controller, fileName, build);
+    }
+    else
+    {
+      build();
+    }
     for (vtkDataObject* out :
       { static_cast<vtkDataObject*>(mesh), static_cast<vtkDataObject*>(particlesOut) })
     {
@@ -226,4 +306,5 @@ void vtkNBodySnapshotReader::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "LagrangianDimensions: " << this->LagrangianDimensions[0] << " "
      << this->LagrangianDimensions[1] << " " << this->LagrangianDimensions[2] << "\n";
   os << indent << "BuildMesh: " << this->BuildMesh << "\n";
+  os << indent << "Controller: " << this->Controller << "\n";
 }

@@ -18,6 +18,17 @@
  *
  * Bad input (truncated or malformed files, duplicate or missing IDs, NaNs) is reported
  * with vtkErrorMacro naming the file and the problem; both outputs are then empty.
+ *
+ * Pieces (CAN_HANDLE_PIECE_REQUEST): piece r of P is the x slab of the Lagrangian grid
+ * that darksheet::SlabOfPiece gives (Core/Mesh/LagrangianBlock.h), with the tets of its
+ * own cells, its particles, the ghost plane that closes its last cells (flagged in
+ * vtkGhostType) and their periodic copies; see vtkPhaseSpaceMeshBuilder for the layout.
+ * When the controller's processes are the pieces (pvserver, pvbatch under MPI), each
+ * process reads about 1/P of the particles and vtkLagrangianBlockExchange routes them to
+ * the pieces owning them; a failure on any process is then reported on every process, with
+ * the message of the lowest failing one, and every output is empty. Otherwise (one process
+ * asked for several pieces) the piece is cut from the whole snapshot. Output 1 holds the
+ * piece's own particles. One piece is the serial mesh.
  */
 #ifndef vtkNBodySnapshotReader_h
 #define vtkNBodySnapshotReader_h
@@ -28,7 +39,15 @@
 #include <string>
 #include <vector>
 
+class vtkMultiProcessController;
 class vtkPolyData;
+namespace darksheet
+{
+struct ParticleSet;
+struct LagrangianGrid;
+struct LagrangianBlock;
+struct ReadOptions;
+}
 
 class DARKSHEETFILTERS_EXPORT vtkNBodySnapshotReader : public vtkUnstructuredGridAlgorithm
 {
@@ -81,9 +100,17 @@ public:
   /// The particles (output port 1).
   vtkPolyData* GetParticlesOutput();
 
+  ///@{
+  /// The controller over which a piece request is read in parallel; by default the global
+  /// controller. Pieces are read in parallel when its processes are the pieces (process r
+  /// asks for piece r of as many as there are processes).
+  virtual void SetController(vtkMultiProcessController*);
+  vtkGetObjectMacro(Controller, vtkMultiProcessController);
+  ///@}
+
 protected:
   vtkNBodySnapshotReader();
-  ~vtkNBodySnapshotReader() override = default;
+  ~vtkNBodySnapshotReader() override;
 
   int FillOutputPortInformation(int port, vtkInformation* info) override;
   int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
@@ -93,6 +120,7 @@ protected:
   int ParticleType = 1;
   int LagrangianDimensions[3] = { 0, 0, 0 };
   bool BuildMesh = true;
+  vtkMultiProcessController* Controller = nullptr;
 
 private:
   vtkNBodySnapshotReader(const vtkNBodySnapshotReader&) = delete;
@@ -106,6 +134,12 @@ private:
 
   void UpdateScaleFactors();
   std::size_t FileIndexForTime(double time) const;
+
+  /// Reads piece `piece` of `pieces` of a snapshot: its block's particles (in no particular
+  /// order), its grid and block. In parallel when `distributed` (collective then).
+  darksheet::ParticleSet ReadPiece(const std::string& fileName, const darksheet::ReadOptions& options,
+    int piece, int pieces, bool distributed, darksheet::LagrangianGrid& grid,
+    darksheet::LagrangianBlock& block);
 };
 
 #endif

@@ -2,6 +2,7 @@
 
 #include "vtkCellArray.h"
 #include "vtkCellData.h"
+#include "vtkDataSetAttributes.h"
 #include "vtkCellType.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
@@ -24,6 +25,7 @@
 
 #include "Core/Common/Error.h"
 #include "Core/IO/ParticleSet.h"
+#include "Core/Mesh/LagrangianBlock.h"
 #include "Core/Mesh/LagrangianGrid.h"
 #include "Core/Mesh/PhaseSpaceMesh.h"
 
@@ -112,6 +114,23 @@ void AddString(vtkFieldData* fd, const char* name, const std::string& value)
   fd->AddArray(a);
 }
 
+std::string PointOrderText(
+  const darksheet::LagrangianGrid& grid, const darksheet::LagrangianBlock& block)
+{
+  if (!block.HasGhostPlane && block.OwnedPlanes() == grid.Dims[0])
+  {
+    return "points 0..N-1 are the particles in Lagrangian order, index = (i*ny + j)*nz + k; "
+           "point N+c is a periodic copy of point PeriodicCopySource[c] shifted by a multiple "
+           "of BoxSize";
+  }
+  return "a piece of the mesh: the cells of Lagrangian planes i0 <= i < i1 (LagrangianBlock "
+         "i0 i1 j0 j1 k0 k1), 6 tets each; points 0..M-1 are their particles, M = (i1-i0)*ny*nz, "
+         "index = ((i-i0)*ny + j)*nz + k; points M..M+ny*nz-1 are the ghost plane i1 mod nx "
+         "(another piece's particles, vtkGhostType DUPLICATEPOINT), when i0 < i1; then point "
+         "P+c is a periodic copy of point PeriodicCopySource[c] shifted by a multiple of "
+         "BoxSize (a ghost when its source is)";
+}
+
 void AddFieldData(vtkFieldData* fd, const darksheet::ParticleSet& particles,
   const darksheet::LagrangianGrid& grid, const darksheet::PhaseSpaceTessellation& tessellation)
 {
@@ -153,10 +172,17 @@ void AddFieldData(vtkFieldData* fd, const darksheet::ParticleSet& particles,
   AddString(fd, "MassUnit", u.MassName);
   AddString(fd, "VelocityUnit", u.VelocityName + " (peculiar)");
   AddString(fd, "DensityUnit", u.MassName + " / (" + u.LengthName + ")^3 (comoving)");
-  AddString(fd, "PointOrder",
-    "points 0..N-1 are the particles in Lagrangian order, index = (i*ny + j)*nz + k; "
-    "point N+c is a periodic copy of point PeriodicCopySource[c] shifted by a multiple of "
-    "BoxSize");
+  const darksheet::LagrangianBlock& block = tessellation.GetBlock();
+  vtkNew<vtkIntArray> cells;
+  cells->SetName("LagrangianBlock");
+  cells->SetNumberOfValues(6);
+  for (int a = 0; a < 3; ++a)
+  {
+    cells->SetValue(2 * a, block.CellBegin[a]);
+    cells->SetValue(2 * a + 1, block.CellEnd[a]);
+  }
+  fd->AddArray(cells);
+  AddString(fd, "PointOrder", PointOrderText(grid, block));
   AddString(fd, "TetrahedronSplit",
     "6 tets per cube (i,j,k)-(i+1,j+1,k+1), tet 6*cell+s, corners c = dx + 2dy + 4dz: "
     "(0,1,3,7) (0,5,1,7) (0,3,2,7) (0,2,6,7) (0,4,5,7) (0,6,4,7); corners unwrapped "
@@ -203,6 +229,28 @@ vtkSmartPointer<vtkCellArray> MakeTetCells(
   return cells;
 }
 
+// DUPLICATEPOINT on the points another piece owns: the ghost plane, the periodic copies of
+// ghost-plane particles.
+vtkSmartPointer<vtkUnsignedCharArray> GhostPoints(
+  const darksheet::PhaseSpaceTessellation& tessellation)
+{
+  const std::size_t owned = tessellation.NumberOfCells(); // one base particle per cell
+  const std::size_t particles = tessellation.NumberOfParticles();
+  const auto& copySource = tessellation.GetCopySource();
+  auto ghosts = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  ghosts->SetName(vtkDataSetAttributes::GhostArrayName());
+  ghosts->SetNumberOfValues(static_cast<vtkIdType>(tessellation.NumberOfPoints()));
+  unsigned char* flag = ghosts->GetPointer(0);
+  const unsigned char duplicate = vtkDataSetAttributes::DUPLICATEPOINT;
+  std::fill_n(flag, owned, static_cast<unsigned char>(0));
+  std::fill(flag + owned, flag + particles, duplicate);
+  for (std::size_t c = 0; c < copySource.size(); ++c)
+  {
+    flag[particles + c] = copySource[c] < owned ? 0 : duplicate;
+  }
+  return ghosts;
+}
+
 void FillMesh(const darksheet::ParticleSet& particles, const darksheet::LagrangianGrid& grid,
   const darksheet::PhaseSpaceTessellation& tessellation, vtkUnstructuredGrid* mesh,
   const std::function<void(double)>& progress)
@@ -236,7 +284,8 @@ void FillMesh(const darksheet::ParticleSet& particles, const darksheet::Lagrangi
   auto types = MakeArray<vtkUnsignedCharArray>(nullptr, 1, nTets);
   std::fill_n(types->GetPointer(0), nTets, static_cast<unsigned char>(VTK_TETRA));
 
-  // Points 0..N-1 are the particles themselves: straight copies; then the periodic copies.
+  // Points 0..N-1 are the block's particles themselves: straight copies; then the periodic
+  // copies.
   auto velocity = MakeArray<vtkFloatArray>("Velocity", 3, nPoints);
   auto ids = MakeArray<vtkTypeUInt64Array>("ParticleID", 1, nPoints);
   float* v = velocity->GetPointer(0);
@@ -261,6 +310,10 @@ void FillMesh(const darksheet::ParticleSet& particles, const darksheet::Lagrangi
   }
 
   mesh->Initialize();
+  if (tessellation.GetBlock().HasGhostPlane || tessellation.GetBlock().Empty())
+  {
+    mesh->GetPointData()->AddArray(GhostPoints(tessellation));
+  }
   mesh->SetPoints(points);
   mesh->SetCells(types, cells);
   mesh->GetCellData()->AddArray(density);
@@ -272,9 +325,10 @@ void FillMesh(const darksheet::ParticleSet& particles, const darksheet::Lagrangi
   AddFieldData(mesh->GetFieldData(), particles, grid, tessellation);
 }
 
-void FillParticles(const darksheet::ParticleSet& particles, vtkPolyData* output)
+// The first `count` particles (a block's owned ones) as vertices.
+void FillParticles(const darksheet::ParticleSet& particles, std::size_t count, vtkPolyData* output)
 {
-  const auto n = static_cast<vtkIdType>(particles.Size());
+  const auto n = static_cast<vtkIdType>(count);
   auto xyz = MakeArray<vtkFloatArray>("Points", 3, n);
   auto velocity = MakeArray<vtkFloatArray>("Velocity", 3, n);
   auto ids = MakeArray<vtkTypeUInt64Array>("ParticleID", 1, n);
@@ -308,7 +362,7 @@ void FillParticles(const darksheet::ParticleSet& particles, vtkPolyData* output)
   if (!particles.Masses.empty())
   {
     auto masses = MakeArray<vtkFloatArray>("Mass", 1, n);
-    std::copy(particles.Masses.begin(), particles.Masses.end(), masses->GetPointer(0));
+    std::copy_n(particles.Masses.begin(), n, masses->GetPointer(0));
     output->GetPointData()->AddArray(masses);
   }
 }
@@ -319,8 +373,18 @@ void vtkPhaseSpaceMeshBuilder::Build(darksheet::ParticleSet& particles,
   const std::array<int, 3>& dims, const std::string& sourceName, vtkUnstructuredGrid* mesh,
   vtkPolyData* points, const std::function<void(double)>& progress)
 {
+  darksheet::CheckFinitePositions(particles, sourceName);
   const darksheet::LagrangianGrid grid =
-    darksheet::SortIntoLagrangianOrder(particles, dims, sourceName);
+    darksheet::ChooseLagrangianGrid(particles.IDs, dims, sourceName);
+  BuildBlock(particles, grid, darksheet::WholeGridBlock(grid), sourceName, mesh, points, progress);
+}
+
+void vtkPhaseSpaceMeshBuilder::BuildBlock(darksheet::ParticleSet& particles,
+  const darksheet::LagrangianGrid& grid, const darksheet::LagrangianBlock& block,
+  const std::string& sourceName, vtkUnstructuredGrid* mesh, vtkPolyData* points,
+  const std::function<void(double)>& progress)
+{
+  darksheet::SortIntoBlockOrder(particles, grid, block, sourceName);
   if (progress)
   {
     progress(0.3);
@@ -328,7 +392,7 @@ void vtkPhaseSpaceMeshBuilder::Build(darksheet::ParticleSet& particles,
   if (mesh)
   {
     const darksheet::PhaseSpaceTessellation tessellation(
-      particles.Positions.data(), grid, particles.BoxSize, SMPParallelFor);
+      particles.Positions.data(), grid, block, particles.BoxSize, SMPParallelFor);
     if (progress)
     {
       progress(0.5);
@@ -337,7 +401,7 @@ void vtkPhaseSpaceMeshBuilder::Build(darksheet::ParticleSet& particles,
   }
   if (points)
   {
-    FillParticles(particles, points);
+    FillParticles(particles, darksheet::BlockCellCount(grid, block), points);
   }
   if (progress)
   {

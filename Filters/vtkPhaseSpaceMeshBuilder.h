@@ -18,6 +18,15 @@
  *   `OmegaLambda`, `HubbleParam`, string arrays `LengthUnit`, `MassUnit`, `VelocityUnit`,
  *   `DensityUnit`, `PointOrder`, `TetrahedronSplit`, `Source`.
  *
+ * A piece of a distributed mesh (Core/Mesh/LagrangianBlock.h: an x slab of the Lagrangian
+ * grid) holds the tets of its own cells only. Its points are its owned particles, then
+ * the particles of its ghost plane (the next slab's first plane, which closes its last
+ * cells), then the periodic copies; point data `vtkGhostType` flags DUPLICATEPOINT on the
+ * ghost plane and its copies, which another piece owns. The field data keep the global
+ * values (`NumberOfLagrangianPoints` is the whole grid's count) and add `LagrangianBlock`
+ * (int[6]: i0 i1 j0 j1 k0 k1, half-open, the cells the piece owns), written for the whole
+ * grid too. The mesh of the whole grid has no ghost array and is the serial mesh.
+ *
  * Connectivity uses 32-bit storage when the point count fits.
  */
 #ifndef vtkPhaseSpaceMeshBuilder_h
@@ -28,12 +37,15 @@
 
 #include <array>
 #include <functional>
+#include <string>
 
 class vtkPolyData;
 class vtkUnstructuredGrid;
 namespace darksheet
 {
 struct ParticleSet;
+struct LagrangianGrid;
+struct LagrangianBlock;
 }
 
 class DARKSHEETFILTERS_EXPORT vtkPhaseSpaceMeshBuilder : public vtkObject
@@ -52,6 +64,16 @@ public:
   static void Build(darksheet::ParticleSet& particles, const std::array<int, 3>& dims,
     const std::string& sourceName, vtkUnstructuredGrid* mesh, vtkPolyData* points,
     const std::function<void(double)>& progress);
+
+  /**
+   * The same for one block: `particles` are exactly the block's particles (owned planes and
+   * ghost plane, see darksheet::ParticlesOfPiece), in any order, on the Lagrangian grid
+   * `grid` of the whole snapshot. They are sorted into block order in place; `points` gets
+   * the owned particles only. Build() is BuildBlock() of the whole grid.
+   */
+  static void BuildBlock(darksheet::ParticleSet& particles, const darksheet::LagrangianGrid& grid,
+    const darksheet::LagrangianBlock& block, const std::string& sourceName,
+    vtkUnstructuredGrid* mesh, vtkPolyData* points, const std::function<void(double)>& progress);
 
 protected:
   vtkPhaseSpaceMeshBuilder() = default;

@@ -65,6 +65,52 @@ PlaneDestinations DestinationsOfPlane(int plane, int nx, int pieces)
   return destinations;
 }
 
+ParticleSet WithoutParticles(ParticleSet& particles)
+{
+  // Moves the per-particle arrays aside for the copy, so that whatever metadata the set
+  // carries comes along and no particle is copied.
+  std::vector<glm::vec3> positions, velocities;
+  std::vector<std::uint64_t> ids;
+  std::vector<float> masses;
+  positions.swap(particles.Positions);
+  velocities.swap(particles.Velocities);
+  ids.swap(particles.IDs);
+  masses.swap(particles.Masses);
+  ParticleSet empty = particles;
+  positions.swap(particles.Positions);
+  velocities.swap(particles.Velocities);
+  ids.swap(particles.IDs);
+  masses.swap(particles.Masses);
+  return empty;
+}
+
+ParticleSet ParticlesOfPiece(ParticleSet& all, const LagrangianGrid& grid, int piece, int pieces,
+  const std::string& sourceName)
+{
+  ParticleSet mine = WithoutParticles(all);
+  const std::size_t plane = PlaneSize(grid);
+  const bool withVelocities = !all.Velocities.empty(), withMasses = !all.Masses.empty();
+  for (std::size_t p = 0; p < all.Size(); ++p)
+  {
+    const auto i = static_cast<int>(LagrangianIndexOfId(all.IDs[p], grid, sourceName) / plane);
+    const PlaneDestinations to = DestinationsOfPlane(i, grid.Dims[0], pieces);
+    if (to.Owner == piece || to.GhostOwner == piece)
+    {
+      mine.Positions.push_back(all.Positions[p]);
+      mine.IDs.push_back(all.IDs[p]);
+      if (withVelocities)
+      {
+        mine.Velocities.push_back(all.Velocities[p]);
+      }
+      if (withMasses)
+      {
+        mine.Masses.push_back(all.Masses[p]);
+      }
+    }
+  }
+  return mine;
+}
+
 std::size_t BlockParticleCount(const LagrangianGrid& grid, const LagrangianBlock& block)
 {
   return block.Empty() ? 0 : static_cast<std::size_t>(block.ParticlePlanes()) * PlaneSize(grid);

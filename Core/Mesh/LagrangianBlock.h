@@ -19,6 +19,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <string>
 
 namespace darksheet
 {
@@ -56,6 +57,17 @@ struct PlaneDestinations
   int GhostOwner = -1;
 };
 PlaneDestinations DestinationsOfPlane(int plane, int nx, int pieces);
+
+/// The particles of `all` that piece `piece` of `pieces` needs (its owned planes and its
+/// ghost plane), in the order of `all`, with its metadata (box, masses, cosmology...). This
+/// is what the routing of a distributed read delivers to the piece, for a piece that has
+/// all particles at hand (one process making several pieces). Throws darksheet::Error
+/// naming `sourceName` on an ID outside the grid.
+ParticleSet ParticlesOfPiece(ParticleSet& all, const LagrangianGrid& grid, int piece, int pieces,
+  const std::string& sourceName);
+
+/// A particle set with the metadata of `particles` and no particles.
+ParticleSet WithoutParticles(ParticleSet& particles);
 
 /// Number of particles of the block (owned planes and ghost plane), and of cells.
 std::size_t BlockParticleCount(const LagrangianGrid& grid, const LagrangianBlock& block);
