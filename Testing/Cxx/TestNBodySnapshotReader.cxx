@@ -5,6 +5,7 @@
 #include "vtkCellData.h"
 #include "vtkCommand.h"
 #include "vtkDataArray.h"
+#include "vtkDataSetAttributes.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
 #include "vtkInformation.h"
@@ -20,10 +21,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 
 namespace
@@ -255,5 +259,91 @@ TEST(NBodySnapshotReader, BadInputGivesEmptyOutputAndNoCrash)
     reader->Update();
     EXPECT_EQ(reader->GetOutput()->GetNumberOfCells(), 0);
     EXPECT_NE(errors.Messages.find("32 x 32 x 33"), std::string::npos) << errors.Messages;
+  }
+}
+
+namespace
+{
+
+// Each tet of a mesh as its 4 particle IDs (sorted), with its density's bits and parity.
+std::map<std::array<vtkTypeUInt64, 4>, std::pair<float, int>> TetsByParticleID(
+  vtkUnstructuredGrid* mesh, int& heldTwice)
+{
+  std::map<std::array<vtkTypeUInt64, 4>, std::pair<float, int>> tets;
+  vtkDataArray* ids = mesh->GetPointData()->GetArray("ParticleID");
+  auto* density = vtkFloatArray::SafeDownCast(mesh->GetCellData()->GetArray("Density"));
+  auto* parity = vtkSignedCharArray::SafeDownCast(mesh->GetCellData()->GetArray("StreamParity"));
+  vtkNew<vtkIdList> points;
+  for (vtkIdType c = 0; c < mesh->GetNumberOfCells(); ++c)
+  {
+    mesh->GetCellPoints(c, points);
+    std::array<vtkTypeUInt64, 4> key;
+    for (int v = 0; v < 4; ++v)
+    {
+      key[v] = static_cast<vtkTypeUInt64>(ids->GetComponent(points->GetId(v), 0));
+    }
+    std::sort(key.begin(), key.end());
+    heldTwice += tets.count(key) ? 1 : 0;
+    tets[key] = { density->GetValue(c), parity->GetValue(c) };
+  }
+  return tets;
+}
+
+} // namespace
+
+// Piece requests in one process (no MPI): each piece is cut from the whole snapshot; the
+// union of the pieces is the serial mesh, pieces past the grid's 32 planes are empty, and
+// the ghost flags mark exactly the points of planes the piece does not own.
+TEST(NBodySnapshotReader, PiecesInOneProcessTileTheSerialMesh)
+{
+  int heldTwice = 0;
+  vtkSmartPointer<vtkUnstructuredGrid> serial = ReadMesh(Snapshot("hdf5", 1));
+  const auto expected = TetsByParticleID(serial, heldTwice);
+  ASSERT_EQ(heldTwice, 0);
+  ASSERT_EQ(serial->GetPointData()->GetArray(vtkDataSetAttributes::GhostArrayName()), nullptr)
+    << "one piece is the serial mesh, without a ghost array";
+  for (int pieces : { 2, 3, 5, 40 })
+  {
+    vtkNew<vtkNBodySnapshotReader> reader;
+    reader->SetFileName(Snapshot("hdf5", 1).c_str());
+    std::map<std::array<vtkTypeUInt64, 4>, std::pair<float, int>> found;
+    vtkIdType particles = 0;
+    for (int piece = 0; piece < pieces; ++piece)
+    {
+      reader->UpdatePiece(piece, pieces, 0);
+      vtkUnstructuredGrid* mesh = reader->GetOutput();
+      auto* block = vtkDataArray::SafeDownCast(
+        mesh->GetFieldData()->GetAbstractArray("LagrangianBlock"));
+      ASSERT_NE(block, nullptr);
+      const int i0 = piece * 32 / pieces, i1 = (piece + 1) * 32 / pieces;
+      EXPECT_EQ(block->GetComponent(0, 0), i0);
+      EXPECT_EQ(block->GetComponent(1, 0), i1);
+      EXPECT_EQ(block->GetComponent(3, 0), 32);
+      EXPECT_EQ(Field(mesh, "NumberOfLagrangianPoints"), 32768.0) << "the global count";
+      EXPECT_EQ(mesh->GetNumberOfCells(), 6 * 1024 * (i1 - i0));
+      EXPECT_EQ(reader->GetParticlesOutput()->GetNumberOfPoints(), 1024 * (i1 - i0));
+      particles += reader->GetParticlesOutput()->GetNumberOfPoints();
+      vtkDataArray* ghosts =
+        mesh->GetPointData()->GetArray(vtkDataSetAttributes::GhostArrayName());
+      ASSERT_NE(ghosts, nullptr);
+      vtkDataArray* ids = mesh->GetPointData()->GetArray("ParticleID");
+      for (vtkIdType p = 0; p < mesh->GetNumberOfPoints(); ++p)
+      {
+        const int plane = static_cast<int>((ids->GetComponent(p, 0) - 1) / 1024);
+        const bool owned = plane >= i0 && plane < i1;
+        ASSERT_EQ(ghosts->GetComponent(p, 0), owned ? 0 : vtkDataSetAttributes::DUPLICATEPOINT)
+          << pieces << " pieces, piece " << piece << ", point " << p;
+      }
+      const auto tets = TetsByParticleID(mesh, heldTwice);
+      for (const auto& tet : tets)
+      {
+        heldTwice += found.count(tet.first) ? 1 : 0;
+        found.insert(tet);
+      }
+    }
+    EXPECT_EQ(heldTwice, 0) << pieces << " pieces";
+    EXPECT_EQ(particles, 32768) << pieces << " pieces";
+    ASSERT_EQ(found.size(), expected.size()) << pieces << " pieces";
+    EXPECT_TRUE(found == expected) << pieces << " pieces: tets, densities or parities differ";
   }
 }

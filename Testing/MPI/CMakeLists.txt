@@ -38,6 +38,27 @@ function(darksheet_add_mpi_test)
 endfunction()
 
 # ---- the parallel reader (pieces, Lagrangian blocks, ghosts) ----
+# TestParallelReader.py: the union of the ranks' pieces equals the serial mesh (tets by
+# particle IDs, bit-equal densities, ghost flags), for each format; bad input fails on
+# every rank with one message (a hang would run into the TIMEOUT).
+foreach(ranks 1 2 3)
+  darksheet_add_mpi_test(NAME ParallelReader.HDF5.${ranks} SCRIPT TestParallelReader.py
+    RANKS ${ranks} ARGS hdf5 PASS "union of ${ranks} pieces == serial mesh" TIMEOUT 300)
+endforeach()
+foreach(ranks 2 3)
+  foreach(mode multifile format2)
+    darksheet_add_mpi_test(NAME ParallelReader.${mode}.${ranks} SCRIPT TestParallelReader.py
+      RANKS ${ranks} ARGS ${mode} PASS "union of ${ranks} pieces == serial mesh" TIMEOUT 300)
+  endforeach()
+endforeach()
+darksheet_add_mpi_test(NAME ParallelReader.TimeSeries.3 SCRIPT TestParallelReader.py
+  RANKS 3 ARGS series PASS "a=0.49[0-9]*: union of 3 pieces == serial mesh" TIMEOUT 300)
+darksheet_add_mpi_test(NAME ParallelReader.EmptyPiece.3 SCRIPT TestParallelReader.py
+  RANKS 3 ARGS thin PASS "union of 3 pieces == serial mesh" TIMEOUT 300)
+foreach(mode truncated duplicate)
+  darksheet_add_mpi_test(NAME ParallelReader.${mode}.3 SCRIPT TestParallelReader.py
+    RANKS 3 ARGS ${mode} PASS "the same error on all 3 ranks" TIMEOUT 120)
+endforeach()
 
 
 

@@ -76,35 +76,6 @@ ParticleSet MakeParticles(
   return shuffled;
 }
 
-// What a piece receives in a distributed read: every particle whose plane it owns or needs
-// as its ghost plane (DestinationsOfPlane), in file order.
-ParticleSet ParticlesOfPiece(
-  const ParticleSet& all, const LagrangianGrid& grid, int piece, int pieces)
-{
-  ParticleSet mine = all;
-  mine.Positions.clear();
-  mine.Velocities.clear();
-  mine.IDs.clear();
-  mine.Masses.clear();
-  const std::uint64_t plane = static_cast<std::uint64_t>(grid.Dims[1]) * grid.Dims[2];
-  for (std::size_t p = 0; p < all.Size(); ++p)
-  {
-    const int i = static_cast<int>((all.IDs[p] - grid.IdOffset) / plane);
-    const PlaneDestinations to = DestinationsOfPlane(i, grid.Dims[0], pieces);
-    if (to.Owner == piece || to.GhostOwner == piece)
-    {
-      mine.Positions.push_back(all.Positions[p]);
-      mine.Velocities.push_back(all.Velocities[p]);
-      mine.IDs.push_back(all.IDs[p]);
-      if (!all.Masses.empty())
-      {
-        mine.Masses.push_back(all.Masses[p]);
-      }
-    }
-  }
-  return mine;
-}
-
 struct TetRecord
 {
   std::array<std::uint64_t, 4> OrderedIDs; // in connectivity order (orientation)
@@ -142,7 +113,7 @@ void CollectTets(const PhaseSpaceMesh& mesh, const std::vector<std::uint64_t>& p
   }
 }
 
-void ExpectUnionOfBlocksIsSerialMesh(const ParticleSet& file, const std::array<int, 3>& dims)
+void ExpectUnionOfBlocksIsSerialMesh(ParticleSet file, const std::array<int, 3>& dims)
 {
   ParticleSet serial = file;
   const LagrangianGrid grid = SortIntoLagrangianOrder(serial, dims, "test");
@@ -166,8 +137,11 @@ void ExpectUnionOfBlocksIsSerialMesh(const ParticleSet& file, const std::array<i
     for (int piece = 0; piece < pieces; ++piece)
     {
       const LagrangianBlock block = SlabOfPiece(grid, piece, pieces);
-      ParticleSet mine = ParticlesOfPiece(file, grid, piece, pieces);
+      ParticleSet mine = ParticlesOfPiece(file, grid, piece, pieces, "test");
       ASSERT_EQ(mine.Size(), BlockParticleCount(grid, block)) << pieces << " pieces, " << piece;
+      EXPECT_EQ(mine.ParticleMass, file.ParticleMass) << "the metadata comes along";
+      EXPECT_EQ(mine.BoxSize[2], file.BoxSize[2]);
+      EXPECT_EQ(mine.Masses.size(), file.Masses.empty() ? 0 : mine.Size());
       SortIntoBlockOrder(mine, grid, block, "test");
       const PhaseSpaceMesh mesh = BuildPhaseSpaceMesh(mine, grid, block);
       EXPECT_EQ(mesh.Density.size(), TetsPerCell * BlockCellCount(grid, block));
@@ -277,11 +251,11 @@ TEST(BlockTessellation, UnionOfBlocksIsTheSerialMeshWithMassesOnANonCubicGrid)
 
 TEST(BlockTessellation, OnePieceIsTheSerialMeshBitForBit)
 {
-  const ParticleSet file = MakeParticles({ 6, 6, 6 }, 80.0, 0.9, true, 3);
+  ParticleSet file = MakeParticles({ 6, 6, 6 }, 80.0, 0.9, true, 3);
   ParticleSet serial = file;
   const LagrangianGrid grid = SortIntoLagrangianOrder(serial, { 0, 0, 0 }, "test");
   const PhaseSpaceMesh reference = BuildPhaseSpaceMesh(serial, grid);
-  ParticleSet piece = ParticlesOfPiece(file, grid, 0, 1);
+  ParticleSet piece = ParticlesOfPiece(file, grid, 0, 1, "test");
   SortIntoBlockOrder(piece, grid, SlabOfPiece(grid, 0, 1), "test");
   const PhaseSpaceMesh mesh = BuildPhaseSpaceMesh(piece, grid, SlabOfPiece(grid, 0, 1));
   EXPECT_EQ(piece.IDs, serial.IDs);
@@ -294,12 +268,12 @@ TEST(BlockTessellation, OnePieceIsTheSerialMeshBitForBit)
 
 TEST(BlockTessellation, EmptyBlockGivesAnEmptyMesh)
 {
-  const ParticleSet file = MakeParticles({ 3, 3, 3 }, 30.0, 0.2, false, 5);
+  ParticleSet file = MakeParticles({ 3, 3, 3 }, 30.0, 0.2, false, 5);
   ParticleSet serial = file;
   const LagrangianGrid grid = SortIntoLagrangianOrder(serial, { 0, 0, 0 }, "test");
   const LagrangianBlock block = SlabOfPiece(grid, 0, 5); // 5 pieces, 3 planes: piece 0 empty
   ASSERT_TRUE(block.Empty());
-  ParticleSet none = ParticlesOfPiece(file, grid, 0, 5);
+  ParticleSet none = ParticlesOfPiece(file, grid, 0, 5, "test");
   EXPECT_EQ(none.Size(), 0u);
   SortIntoBlockOrder(none, grid, block, "test");
   const PhaseSpaceMesh mesh = BuildPhaseSpaceMesh(none, grid, block);
@@ -309,11 +283,11 @@ TEST(BlockTessellation, EmptyBlockGivesAnEmptyMesh)
 
 TEST(BlockTessellation, BlockValidationNamesTheFaultyID)
 {
-  const ParticleSet file = MakeParticles({ 4, 4, 4 }, 40.0, 0.2, false, 9);
+  ParticleSet file = MakeParticles({ 4, 4, 4 }, 40.0, 0.2, false, 9);
   ParticleSet serial = file;
   const LagrangianGrid grid = SortIntoLagrangianOrder(serial, { 0, 0, 0 }, "snap");
   const LagrangianBlock block = SlabOfPiece(grid, 1, 2); // planes 2, 3 and ghost plane 0
-  const ParticleSet mine = ParticlesOfPiece(file, grid, 1, 2);
+  const ParticleSet mine = ParticlesOfPiece(file, grid, 1, 2, "test");
   auto messageOf = [&](ParticleSet set)
   {
     try
