@@ -15,7 +15,6 @@
 #include "Core/IO/SnapshotIO.h"
 #include "Core/Mesh/LagrangianBlock.h"
 #include "Core/Mesh/LagrangianGrid.h"
-#include "SnapshotRangeFallback.h" // TEMPORARY: until h-io's ReadSnapshotRange is on main
 
 #include <algorithm>
 #include <limits>

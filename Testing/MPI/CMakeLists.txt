@@ -27,10 +27,14 @@ function(darksheet_add_mpi_test)
     COMMAND "${MPIEXEC_PROGRAM}" ${darksheet_mpiexec_flags} -np ${T_RANKS}
       "${PVBATCH_EXECUTABLE}" --symmetric --force-offscreen-rendering
       "${CMAKE_CURRENT_SOURCE_DIR}/${T_SCRIPT}" ${T_ARGS})
+  # ENVIRONMENT and LABELS are lists: each is set on its own, since inside the list `props`
+  # their elements would become separate arguments.
+  set_tests_properties("MPI.${T_NAME}" PROPERTIES ENVIRONMENT
+    "DARKSHEET_PLUGIN=$<TARGET_FILE:DarkSheet>;DARKSHEET_DATA=${DARKSHEET_TEST_DATA_DIR};DARKSHEET_OUTPUT=${out};DARKSHEET_RANKS=${T_RANKS};LP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+  set_tests_properties("MPI.${T_NAME}" PROPERTIES LABELS "mpi;python")
   set(props
-    ENVIRONMENT "DARKSHEET_PLUGIN=$<TARGET_FILE:DarkSheet>;DARKSHEET_DATA=${DARKSHEET_TEST_DATA_DIR};DARKSHEET_OUTPUT=${out};DARKSHEET_RANKS=${T_RANKS};LP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1"
     FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|(^|\n)FAIL"
-    LABELS "mpi;python" TIMEOUT ${T_TIMEOUT} PROCESSORS ${T_RANKS})
+    TIMEOUT ${T_TIMEOUT} PROCESSORS ${T_RANKS})
   if(T_PASS)
     list(APPEND props PASS_REGULAR_EXPRESSION "${T_PASS}")
   endif()
