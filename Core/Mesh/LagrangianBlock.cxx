@@ -30,6 +30,11 @@ LagrangianBlock WholeGridBlock(const LagrangianGrid& grid)
   return block;
 }
 
+bool IsWholeGrid(const LagrangianGrid& grid, const LagrangianBlock& block)
+{
+  return !block.HasGhostPlane && block.CellBegin[0] == 0 && block.CellEnd[0] == grid.Dims[0];
+}
+
 LagrangianBlock SlabOfPiece(const LagrangianGrid& grid, int piece, int pieces)
 {
   if (pieces < 1 || piece < 0 || piece >= pieces)

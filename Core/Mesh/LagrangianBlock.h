@@ -40,6 +40,10 @@ struct LagrangianBlock
 /// The block of the whole grid: every cell, no ghost plane.
 LagrangianBlock WholeGridBlock(const LagrangianGrid& grid);
 
+/// True for the whole grid's block, whose local indices are the Lagrangian indices. (A slab
+/// can hold as many particles, e.g. one plane and its ghost plane of a 2-plane grid.)
+bool IsWholeGrid(const LagrangianGrid& grid, const LagrangianBlock& block);
+
 /// The x slab that piece `piece` of `pieces` owns (see the file comment). The whole grid
 /// when pieces == 1. Throws darksheet::Error when piece is not in [0, pieces).
 LagrangianBlock SlabOfPiece(const LagrangianGrid& grid, int piece, int pieces);

@@ -149,13 +149,14 @@ std::vector<std::uint32_t> BlockOrder(const std::vector<std::uint64_t>& ids,
   const LagrangianGrid& grid, const LagrangianBlock& block, const std::string& sourceName)
 {
   const std::size_t count = BlockParticleCount(grid, block);
-  const bool whole = count == grid.NumberOfPoints();
+  const bool whole = IsWholeGrid(grid, block);
   constexpr std::uint32_t unset = 0xFFFFFFFFu;
   std::vector<std::uint32_t> order(count, unset);
   for (std::size_t p = 0; p < ids.size(); ++p)
   {
     const std::uint64_t index = LagrangianIndexOfId(ids[p], grid, sourceName);
-    const std::size_t local = BlockLocalIndex(grid, block, index);
+    // The whole grid's local index is the Lagrangian index: skip the divisions there.
+    const std::size_t local = whole ? index : BlockLocalIndex(grid, block, index);
     if (local >= count)
     {
       // Only a routing fault gives a piece a particle of another block.
@@ -213,9 +214,10 @@ void SortIntoBlockOrder(ParticleSet& particles, const LagrangianGrid& grid,
   Permute(particles.Masses, order);
   // In block order the IDs are offset + Lagrangian index by construction (that is what
   // `order` means), so they need no gather.
+  const bool whole = IsWholeGrid(grid, block);
   for (std::size_t l = 0; l < n; ++l)
   {
-    particles.IDs[l] = grid.IdOffset + BlockLagrangianIndex(grid, block, l);
+    particles.IDs[l] = grid.IdOffset + (whole ? l : BlockLagrangianIndex(grid, block, l));
   }
 }
 

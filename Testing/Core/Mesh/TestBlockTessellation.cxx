@@ -249,6 +249,12 @@ TEST(BlockTessellation, UnionOfBlocksIsTheSerialMeshWithMassesOnANonCubicGrid)
   ExpectUnionOfBlocksIsSerialMesh(MakeParticles({ 6, 4, 3 }, 60.0, 0.8, true, 7), { 6, 4, 3 });
 }
 
+TEST(BlockTessellation, UnionOfBlocksIsTheSerialMeshOnTwoPlanes)
+{
+  // One plane and its ghost plane hold as many particles as the whole grid.
+  ExpectUnionOfBlocksIsSerialMesh(MakeParticles({ 2, 5, 4 }, 50.0, 0.9, false, 11), { 2, 5, 4 });
+}
+
 TEST(BlockTessellation, OnePieceIsTheSerialMeshBitForBit)
 {
   ParticleSet file = MakeParticles({ 6, 6, 6 }, 80.0, 0.9, true, 3);
