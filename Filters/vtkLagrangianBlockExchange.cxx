@@ -156,7 +156,8 @@ darksheet::ParticleSet vtkLagrangianBlockExchange::Exchange(vtkMultiProcessContr
   const int me = controller->GetLocalProcessId();
   Outgoing out;
   RunAgreed(controller, sourceName, [&] { out = Pack(read, grid, pieces, sourceName); });
-  int withMasses = read.Masses.empty() ? 0 : 1, anyMasses = 0;
+  const int withMasses = read.Masses.empty() ? 0 : 1;
+  int anyMasses = 0;
   controller->AllReduce(&withMasses, &anyMasses, 1, vtkCommunicator::MAX_OP);
   darksheet::ParticleSet received = darksheet::WithoutParticles(read);
   read = received; // the read particles are packed: release them before receiving
@@ -175,7 +176,10 @@ darksheet::ParticleSet vtkLagrangianBlockExchange::Exchange(vtkMultiProcessContr
       largestPair = std::max(largestPair, count(s, d));
     }
   }
-  std::vector<char> bytes(RecordBytes * static_cast<std::size_t>(receiveAt[pieces]));
+  // Allocations may fail on one process only: agreed on, like every step that can fail.
+  std::vector<char> bytes;
+  RunAgreed(controller, sourceName,
+    [&] { bytes.resize(RecordBytes * static_cast<std::size_t>(receiveAt[pieces])); });
   char unused = 0; // a valid buffer where nothing moves
   const vtkIdType rounds = (largestPair + RecordsPerRound - 1) / RecordsPerRound;
   std::vector<vtkIdType> lengths(pieces), offsets(pieces);
@@ -206,7 +210,7 @@ darksheet::ParticleSet vtkLagrangianBlockExchange::Exchange(vtkMultiProcessContr
     }
   }
   out.Bytes = std::vector<char>();
-  Unpack(bytes, anyMasses != 0, received);
+  RunAgreed(controller, sourceName, [&] { Unpack(bytes, anyMasses != 0, received); });
   return received;
 }
 

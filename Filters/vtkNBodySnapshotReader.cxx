@@ -177,22 +177,18 @@ int vtkNBodySnapshotReader::RequestInformation(
   return 1;
 }
 
-darksheet::ParticleSet vtkNBodySnapshotReader::ReadPiece(const std::string& fileName,
-  const darksheet::ReadOptions& options, int piece, int pieces, bool distributed,
-  darksheet::LagrangianGrid& grid, darksheet::LagrangianBlock& block)
+std::array<int, 3> vtkNBodySnapshotReader::Dimensions() const
 {
-  const std::array<int, 3> dims{ this->LagrangianDimensions[0], this->LagrangianDimensions[1],
+  return { this->LagrangianDimensions[0], this->LagrangianDimensions[1],
     this->LagrangianDimensions[2] };
-  if (!distributed)
-  {
-    // This process has (or is) every piece: read all, keep the piece's block.
-    darksheet::ParticleSet all = darksheet::ReadSnapshot(fileName, options);
-    darksheet::CheckFinitePositions(all, fileName);
-    grid = darksheet::ChooseLagrangianGrid(all.IDs, dims, fileName);
-    block = darksheet::SlabOfPiece(grid, piece, pieces);
-    return pieces == 1 ? std::move(all)
-                       : darksheet::ParticlesOfPiece(all, grid, piece, pieces, fileName);
-  }
+}
+
+darksheet::ParticleSet vtkNBodySnapshotReader::ReadDistributedPiece(const std::string& fileName,
+  const darksheet::ReadOptions& options, darksheet::LagrangianGrid& grid,
+  darksheet::LagrangianBlock& block)
+{
+  const int piece = this->Controller->GetLocalProcessId();
+  const int pieces = this->Controller->GetNumberOfProcesses();
   // Every collective below is reached by every process: a failure anywhere is raised on
   // all of them by RunAgreed, at the same step.
   vtkMultiProcessController* controller = this->Controller;
@@ -212,7 +208,7 @@ darksheet::ParticleSet vtkNBodySnapshotReader::ReadPiece(const std::string& file
   vtkLagrangianBlockExchange::RunAgreed(controller, fileName,
     [&]
     {
-      grid = darksheet::ChooseLagrangianGrid(total, smallest, dims, fileName);
+      grid = darksheet::ChooseLagrangianGrid(total, smallest, this->Dimensions(), fileName);
       block = darksheet::SlabOfPiece(grid, piece, pieces);
     });
   return vtkLagrangianBlockExchange::Exchange(controller, read, grid, fileName);
@@ -229,7 +225,7 @@ int vtkNBodySnapshotReader::RequestData(
     return 0;
   }
   // The port whose update asked for this execution says the time and the piece.
-  int port = request->Has(vtkExecutive::FROM_OUTPUT_PORT())
+  const int port = request->Has(vtkExecutive::FROM_OUTPUT_PORT())
     ? request->Get(vtkExecutive::FROM_OUTPUT_PORT())
     : 0;
   vtkInformation* outInfo = outputVector->GetInformationObject(std::max(port, 0));
@@ -253,23 +249,27 @@ int vtkNBodySnapshotReader::RequestData(
     darksheet::ReadOptions options;
     options.ParticleType = this->ParticleType;
     options.Progress = [this](double f) { this->UpdateProgress(0.5 * f); };
-    darksheet::LagrangianGrid grid;
-    darksheet::LagrangianBlock block;
-    darksheet::ParticleSet particles =
-      this->ReadPiece(fileName, options, piece, pieces, distributed, grid, block);
-    auto build = [&]
-    {
-      vtkPhaseSpaceMeshBuilder::BuildBlock(particles, grid, block, fileName,
-        this->BuildMesh ? mesh : nullptr, particlesOut,
-        [this](double f) { this->UpdateProgress(0.5 + 0.5 * f); });
-    };
+    const auto progress = [this](double f) { this->UpdateProgress(0.5 + 0.5 * f); };
+    vtkUnstructuredGrid* meshOut = this->BuildMesh ? mesh : nullptr;
+    darksheet::ParticleSet particles;
     if (distributed)
     {
-      vtkLagrangianBlockExchange::RunAgreed(this->Controller, fileName, build);
+      darksheet::LagrangianGrid grid;
+      darksheet::LagrangianBlock block;
+      particles = this->ReadDistributedPiece(fileName, options, grid, block);
+      vtkLagrangianBlockExchange::RunAgreed(this->Controller, fileName,
+        [&]
+        {
+          vtkPhaseSpaceMeshBuilder::BuildBlock(
+            particles, grid, block, fileName, meshOut, particlesOut, progress);
+        });
     }
     else
     {
-      build();
+      // This process has (or is) every piece: read all, build the piece's block.
+      particles = darksheet::ReadSnapshot(fileName, options);
+      vtkPhaseSpaceMeshBuilder::Build(
+        particles, this->Dimensions(), fileName, meshOut, particlesOut, progress, piece, pieces);
     }
     for (vtkDataObject* out :
       { static_cast<vtkDataObject*>(mesh), static_cast<vtkDataObject*>(particlesOut) })

@@ -36,6 +36,7 @@
 #include "DarkSheetFiltersModule.h" // for export macro
 #include "vtkUnstructuredGridAlgorithm.h"
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -135,10 +136,12 @@ private:
   void UpdateScaleFactors();
   std::size_t FileIndexForTime(double time) const;
 
-  /// Reads piece `piece` of `pieces` of a snapshot: its block's particles (in no particular
-  /// order), its grid and block. In parallel when `distributed` (collective then).
-  darksheet::ParticleSet ReadPiece(const std::string& fileName, const darksheet::ReadOptions& options,
-    int piece, int pieces, bool distributed, darksheet::LagrangianGrid& grid,
+  std::array<int, 3> Dimensions() const;
+
+  /// Reads this process's piece in parallel with the controller's other processes (a
+  /// collective): the block's particles in no particular order, the grid and the block.
+  darksheet::ParticleSet ReadDistributedPiece(const std::string& fileName,
+    const darksheet::ReadOptions& options, darksheet::LagrangianGrid& grid,
     darksheet::LagrangianBlock& block);
 };
 

@@ -371,12 +371,20 @@ void FillParticles(const darksheet::ParticleSet& particles, std::size_t count, v
 
 void vtkPhaseSpaceMeshBuilder::Build(darksheet::ParticleSet& particles,
   const std::array<int, 3>& dims, const std::string& sourceName, vtkUnstructuredGrid* mesh,
-  vtkPolyData* points, const std::function<void(double)>& progress)
+  vtkPolyData* points, const std::function<void(double)>& progress, int piece, int pieces)
 {
   darksheet::CheckFinitePositions(particles, sourceName);
   const darksheet::LagrangianGrid grid =
     darksheet::ChooseLagrangianGrid(particles.IDs, dims, sourceName);
-  BuildBlock(particles, grid, darksheet::WholeGridBlock(grid), sourceName, mesh, points, progress);
+  const darksheet::LagrangianBlock block = darksheet::SlabOfPiece(grid, piece, pieces);
+  if (pieces == 1)
+  {
+    BuildBlock(particles, grid, block, sourceName, mesh, points, progress);
+    return;
+  }
+  darksheet::ParticleSet mine =
+    darksheet::ParticlesOfPiece(particles, grid, piece, pieces, sourceName);
+  BuildBlock(mine, grid, block, sourceName, mesh, points, progress);
 }
 
 void vtkPhaseSpaceMeshBuilder::BuildBlock(darksheet::ParticleSet& particles,

@@ -60,10 +60,13 @@ public:
    * copies them into `points` (either output may be null). `dims` all zero means a cubic
    * grid from the particle count. `progress` gets fractions in [0,1]. Throws
    * darksheet::Error naming `sourceName` on bad input; the outputs are then untouched.
+   * With `pieces` > 1, `particles` are all of them and only piece `piece`'s block is
+   * built (darksheet::SlabOfPiece): how one process that has every particle answers a
+   * piece request.
    */
   static void Build(darksheet::ParticleSet& particles, const std::array<int, 3>& dims,
     const std::string& sourceName, vtkUnstructuredGrid* mesh, vtkPolyData* points,
-    const std::function<void(double)>& progress);
+    const std::function<void(double)>& progress, int piece = 0, int pieces = 1);
 
   /**
    * The same for one block: `particles` are exactly the block's particles (owned planes and

@@ -1,15 +1,18 @@
 #include "vtkZeldovichSource.h"
 
+#include "vtkExecutive.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkObjectFactory.h"
 #include "vtkPhaseSpaceMeshBuilder.h"
 #include "vtkPolyData.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkUnstructuredGrid.h"
 
 #include "Core/Common/Error.h"
 #include "Core/ICs/ZeldovichGenerator.h"
 
+#include <algorithm>
 #include <sstream>
 
 vtkStandardNewMacro(vtkZeldovichSource);
@@ -35,11 +38,29 @@ vtkPolyData* vtkZeldovichSource::GetParticlesOutput()
   return vtkPolyData::SafeDownCast(this->GetOutputDataObject(1));
 }
 
-int vtkZeldovichSource::RequestData(
+int vtkZeldovichSource::RequestInformation(
   vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+{
+  for (int port = 0; port < outputVector->GetNumberOfInformationObjects(); ++port)
+  {
+    outputVector->GetInformationObject(port)->Set(vtkAlgorithm::CAN_HANDLE_PIECE_REQUEST(), 1);
+  }
+  return 1;
+}
+
+int vtkZeldovichSource::RequestData(
+  vtkInformation* request, vtkInformationVector**, vtkInformationVector* outputVector)
 {
   vtkUnstructuredGrid* mesh = vtkUnstructuredGrid::GetData(outputVector, 0);
   vtkPolyData* particlesOut = vtkPolyData::GetData(outputVector, 1);
+  const int port = request->Has(vtkExecutive::FROM_OUTPUT_PORT())
+    ? request->Get(vtkExecutive::FROM_OUTPUT_PORT())
+    : 0;
+  vtkInformation* outInfo = outputVector->GetInformationObject(std::max(port, 0));
+  const int pieces =
+    std::max(1, outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES()));
+  const int piece = std::min(
+    std::max(0, outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER())), pieces - 1);
   try
   {
     darksheet::ParticleSet particles;
@@ -67,7 +88,7 @@ int vtkZeldovichSource::RequestData(
     }
     this->UpdateProgress(0.4);
     vtkPhaseSpaceMeshBuilder::Build(particles, { 0, 0, 0 }, "Zel'dovich source", mesh, particlesOut,
-      [this](double f) { this->UpdateProgress(0.4 + 0.6 * f); });
+      [this](double f) { this->UpdateProgress(0.4 + 0.6 * f); }, piece, pieces);
   }
   catch (const darksheet::Error& e)
   {

@@ -8,6 +8,10 @@
  * mode by a single plane wave along x whose multi-stream density is known exactly.
  * Outputs and field data are those of vtkNBodySnapshotReader, so everything downstream
  * is shared. Lengths are kpc/h, masses 1e10 Msun/h, velocities km/s (GADGET units).
+ *
+ * Piece requests are answered as vtkNBodySnapshotReader answers them: piece r of P is the
+ * r-th x slab of the Lagrangian grid with its ghost plane. Every process generates the
+ * whole (deterministic) field and keeps its slab, so no communication is needed.
  */
 #ifndef vtkZeldovichSource_h
 #define vtkZeldovichSource_h
@@ -90,6 +94,7 @@ protected:
   ~vtkZeldovichSource() override = default;
 
   int FillOutputPortInformation(int port, vtkInformation* info) override;
+  int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
   int Mode = CosmicWeb;

@@ -9,7 +9,11 @@
         tessellation: 6 tetrahedra per Lagrangian cube with cell Density = m/|V| (code units,
         e.g. 1e10 Msun/h per (kpc/h)^3) and StreamParity, point Velocity (peculiar km/s) and
         ParticleID (output PhaseSpaceMesh), and the particles themselves (output Particles).
-        Several snapshots make a time series whose time is the scale factor a.
+        Several snapshots make a time series whose time is the scale factor a. On several
+        processes (pvserver or pvbatch under MPI) each process reads about 1/P of the
+        particles and holds one slab of the Lagrangian grid: the tets of its own cells, with
+        the next slab's first plane as ghost points (vtkGhostType) and the field array
+        LagrangianBlock naming its cells. Bad input fails on every process with one message.
       </Documentation>
       <StringVectorProperty name="FileNameInfo" command="GetCurrentFileName"
                             information_only="1">
@@ -68,8 +72,9 @@
         Particles on a Lagrangian grid displaced by a Gaussian random field with a flat-LCDM
         linear power spectrum (Eisenstein and Hu 1998), normalised to sigma8 and grown with
         the linear growth factor; or a single plane-wave pancake whose multi-stream density is
-        known exactly. Same outputs as the snapshot reader. GADGET units: kpc/h, 1e10 Msun/h,
-        km/s.
+        known exactly. Same outputs as the snapshot reader, also on several processes (each
+        generates the whole field and keeps its slab of the Lagrangian grid). GADGET units:
+        kpc/h, 1e10 Msun/h, km/s.
       </Documentation>
       <IntVectorProperty name="Mode" command="SetMode" number_of_elements="1" default_values="0">
         <EnumerationDomain name="enum">

@@ -57,6 +57,10 @@ foreach(ranks 2 3)
 endforeach()
 darksheet_add_mpi_test(NAME ParallelReader.TimeSeries.3 SCRIPT TestParallelReader.py
   RANKS 3 ARGS series PASS "a=0.49[0-9]*: union of 3 pieces == serial mesh" TIMEOUT 300)
+foreach(ranks 2 3)
+  darksheet_add_mpi_test(NAME ParallelReader.Zeldovich.${ranks} SCRIPT TestParallelReader.py
+    RANKS ${ranks} ARGS zeldovich PASS "union of ${ranks} pieces == serial mesh" TIMEOUT 300)
+endforeach()
 darksheet_add_mpi_test(NAME ParallelReader.EmptyPiece.3 SCRIPT TestParallelReader.py
   RANKS 3 ARGS thin PASS "union of 3 pieces == serial mesh" TIMEOUT 300)
 foreach(mode truncated duplicate)

@@ -6,7 +6,8 @@
 # rank owns. Error modes check that bad input fails on every rank with the same message
 # and empty outputs (the test's TIMEOUT catches a hang).
 #
-# usage: TestParallelReader.py hdf5 | multifile | format2 | series | thin | truncated | duplicate
+# usage: TestParallelReader.py hdf5 | multifile | format2 | series | thin | zeldovich |
+#        truncated | duplicate
 import os
 import subprocess
 import sys
@@ -137,8 +138,8 @@ def rank_file(label, r):
     return os.path.join(out, "%s.rank%d.npz" % (label, r))
 
 
-def run_valid(files, times, label, dims=None):
-    reader = OpenDataFile(files)
+def run_valid(files, times, label, dims=None, source=None):
+    reader = source if source is not None else OpenDataFile(files)
     if dims:
         reader.LagrangianDimensions = dims
     for t in times:
@@ -202,6 +203,10 @@ elif mode == "format2":
 elif mode == "thin":
     # A 2 x 128 x 128 grid: with 3 ranks, rank 0 owns no plane and gives an empty piece.
     run_valid(os.path.join(data, "hdf5", "snapshot_000.hdf5"), [None], "thin", [2, 128, 128])
+elif mode == "zeldovich":
+    # The Zel'dovich source answers piece requests the same way (40 planes: uneven slabs).
+    web = ZeldovichSource(GridSize=40, BoxSize=100000.0, Redshift=0.5, Seed=7)
+    run_valid(None, [None], "zeldovich", source=web)
 elif mode == "series":
     files = [os.path.join(data, "hdf5", "snapshot_%03d.hdf5" % i) for i in range(4)]
     scale_factors = OpenDataFile(files).TimestepValues
