@@ -4,6 +4,7 @@
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkLagrangianBlockExchange.h"
+#include "vtkLogger.h"
 #include "vtkMultiProcessController.h"
 #include "vtkObjectFactory.h"
 #include "vtkPhaseSpaceMeshBuilder.h"
@@ -193,12 +194,13 @@ darksheet::ParticleSet vtkNBodySnapshotReader::ReadDistributedPiece(const std::s
   // all of them by RunAgreed, at the same step.
   vtkMultiProcessController* controller = this->Controller;
   darksheet::ParticleSet read;
-  std::uint64_t total = 0;
+  std::uint64_t total = 0, begin = 0, end = 0;
   vtkLagrangianBlockExchange::RunAgreed(controller, fileName,
     [&]
     {
       total = darksheet::ReadSnapshotParticleCount(fileName, options);
-      const std::uint64_t begin = total * piece / pieces, end = total * (piece + 1) / pieces;
+      begin = total * piece / pieces;
+      end = total * (piece + 1) / pieces;
       read = darksheet::ReadSnapshotRange(fileName, options, begin, end - begin);
       darksheet::CheckFinitePositions(read, fileName);
     });
@@ -211,7 +213,13 @@ darksheet::ParticleSet vtkNBodySnapshotReader::ReadDistributedPiece(const std::s
       grid = darksheet::ChooseLagrangianGrid(total, smallest, this->Dimensions(), fileName);
       block = darksheet::SlabOfPiece(grid, piece, pieces);
     });
-  return vtkLagrangianBlockExchange::Exchange(controller, read, grid, fileName);
+  darksheet::ParticleSet mine = vtkLagrangianBlockExchange::Exchange(controller, read, grid, fileName);
+  vtkLog(TRACE,
+    << fileName << ": piece " << piece << " of " << pieces << " read particles [" << begin << ", "
+    << end << ") of " << total << " and holds " << mine.Size() << " for Lagrangian planes "
+    << block.CellBegin[0] << " .. " << block.CellEnd[0] - 1
+    << (block.HasGhostPlane ? " and its ghost plane" : ""));
+  return mine;
 }
 
 int vtkNBodySnapshotReader::RequestData(
