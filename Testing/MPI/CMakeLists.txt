@@ -63,7 +63,7 @@ foreach(ranks 2 3)
 endforeach()
 darksheet_add_mpi_test(NAME ParallelReader.EmptyPiece.3 SCRIPT TestParallelReader.py
   RANKS 3 ARGS thin PASS "union of 3 pieces == serial mesh" TIMEOUT 300)
-foreach(mode truncated duplicate)
+foreach(mode truncated duplicate nan)
   darksheet_add_mpi_test(NAME ParallelReader.${mode}.3 SCRIPT TestParallelReader.py
     RANKS 3 ARGS ${mode} PASS "the same error on all 3 ranks" TIMEOUT 120)
 endforeach()

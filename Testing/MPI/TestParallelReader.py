@@ -7,8 +7,9 @@
 # and empty outputs (the test's TIMEOUT catches a hang).
 #
 # usage: TestParallelReader.py hdf5 | multifile | format2 | series | thin | zeldovich |
-#        truncated | duplicate
+#        truncated | duplicate | nan
 import os
+import struct
 import subprocess
 import sys
 
@@ -211,11 +212,18 @@ elif mode == "series":
     files = [os.path.join(data, "hdf5", "snapshot_%03d.hdf5" % i) for i in range(4)]
     scale_factors = OpenDataFile(files).TimestepValues
     run_valid(files, [scale_factors[0], scale_factors[2]], "series")
-elif mode in ("truncated", "duplicate"):
+elif mode in ("truncated", "duplicate", "nan"):
     source = open(os.path.join(data, "format2", "snapshot_000"), "rb").read()
     if mode == "truncated":
         bad, expected = source[: len(source) // 2], ["snapshot_000_truncated"]
         name = "snapshot_000_truncated"
+    elif mode == "nan":
+        # The last particle's x (the POS payload starts at byte 240 of this format-2 file
+        # with GADGET-4's 192-byte header): only the last rank reads it, the others must
+        # fail with its message.
+        at = 240 + 12 * (32768 - 1)
+        bad = source[:at] + struct.pack("<f", float("nan")) + source[at + 4 :]
+        name, expected = "snapshot_000_nan", ["has a non-finite position"]
     else:
         # The ID block is last: particle 1 gets particle 0's ID. Only the ranks holding
         # that plane see it; the others must fail too.
