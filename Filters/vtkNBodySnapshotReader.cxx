@@ -1,7 +1,11 @@
 #include "vtkNBodySnapshotReader.h"
 
+#include "vtkExecutive.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkLagrangianBlockExchange.h"
+#include "vtkLogger.h"
+#include "vtkMultiProcessController.h"
 #include "vtkObjectFactory.h"
 #include "vtkPhaseSpaceMeshBuilder.h"
 #include "vtkPolyData.h"
@@ -10,16 +14,26 @@
 
 #include "Core/Common/Error.h"
 #include "Core/IO/SnapshotIO.h"
+#include "Core/Mesh/LagrangianBlock.h"
+#include "Core/Mesh/LagrangianGrid.h"
 
 #include <algorithm>
+#include <limits>
 #include <utility>
 
 vtkStandardNewMacro(vtkNBodySnapshotReader);
+vtkCxxSetObjectMacro(vtkNBodySnapshotReader, Controller, vtkMultiProcessController);
 
 vtkNBodySnapshotReader::vtkNBodySnapshotReader()
 {
   this->SetNumberOfInputPorts(0);
   this->SetNumberOfOutputPorts(2);
+  this->SetController(vtkMultiProcessController::GetGlobalController());
+}
+
+vtkNBodySnapshotReader::~vtkNBodySnapshotReader()
+{
+  this->SetController(nullptr);
 }
 
 int vtkNBodySnapshotReader::FillOutputPortInformation(int port, vtkInformation* info)
@@ -159,12 +173,57 @@ int vtkNBodySnapshotReader::RequestInformation(
     info->Set(vtkStreamingDemandDrivenPipeline::TIME_STEPS(), this->ScaleFactors.data(),
       static_cast<int>(this->ScaleFactors.size()));
     info->Set(vtkStreamingDemandDrivenPipeline::TIME_RANGE(), range, 2);
+    info->Set(vtkAlgorithm::CAN_HANDLE_PIECE_REQUEST(), 1);
   }
   return 1;
 }
 
+std::array<int, 3> vtkNBodySnapshotReader::Dimensions() const
+{
+  return { this->LagrangianDimensions[0], this->LagrangianDimensions[1],
+    this->LagrangianDimensions[2] };
+}
+
+darksheet::ParticleSet vtkNBodySnapshotReader::ReadDistributedPiece(const std::string& fileName,
+  const darksheet::ReadOptions& options, darksheet::LagrangianGrid& grid,
+  darksheet::LagrangianBlock& block)
+{
+  const int piece = this->Controller->GetLocalProcessId();
+  const int pieces = this->Controller->GetNumberOfProcesses();
+  // Every collective below is reached by every process: a failure anywhere is raised on
+  // all of them by RunAgreed, at the same step.
+  vtkMultiProcessController* controller = this->Controller;
+  darksheet::ParticleSet read;
+  std::uint64_t total = 0, begin = 0, end = 0;
+  vtkLagrangianBlockExchange::RunAgreed(controller, fileName,
+    [&]
+    {
+      total = darksheet::ReadSnapshotParticleCount(fileName, options);
+      begin = total * piece / pieces;
+      end = total * (piece + 1) / pieces;
+      read = darksheet::ReadSnapshotRange(fileName, options, begin, end - begin);
+      darksheet::CheckFinitePositions(read, fileName);
+    });
+  const std::uint64_t smallest = vtkLagrangianBlockExchange::Minimum(controller,
+    read.IDs.empty() ? std::numeric_limits<std::uint64_t>::max()
+                     : *std::min_element(read.IDs.begin(), read.IDs.end()));
+  vtkLagrangianBlockExchange::RunAgreed(controller, fileName,
+    [&]
+    {
+      grid = darksheet::ChooseLagrangianGrid(total, smallest, this->Dimensions(), fileName);
+      block = darksheet::SlabOfPiece(grid, piece, pieces);
+    });
+  darksheet::ParticleSet mine = vtkLagrangianBlockExchange::Exchange(controller, read, grid, fileName);
+  vtkLog(TRACE,
+    << fileName << ": piece " << piece << " of " << pieces << " read particles [" << begin << ", "
+    << end << ") of " << total << " and holds " << mine.Size() << " for Lagrangian planes "
+    << block.CellBegin[0] << " .. " << block.CellEnd[0] - 1
+    << (block.HasGhostPlane ? " and its ghost plane" : ""));
+  return mine;
+}
+
 int vtkNBodySnapshotReader::RequestData(
-  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+  vtkInformation* request, vtkInformationVector**, vtkInformationVector* outputVector)
 {
   vtkUnstructuredGrid* mesh = vtkUnstructuredGrid::GetData(outputVector, 0);
   vtkPolyData* particlesOut = vtkPolyData::GetData(outputVector, 1);
@@ -173,13 +232,24 @@ int vtkNBodySnapshotReader::RequestData(
     vtkErrorMacro("No snapshot file name set.");
     return 0;
   }
+  // The port whose update asked for this execution says the time and the piece.
+  const int port = request->Has(vtkExecutive::FROM_OUTPUT_PORT())
+    ? request->Get(vtkExecutive::FROM_OUTPUT_PORT())
+    : 0;
+  vtkInformation* outInfo = outputVector->GetInformationObject(std::max(port, 0));
   std::size_t fileIndex = 0;
-  vtkInformation* outInfo = outputVector->GetInformationObject(0);
   if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
   {
     fileIndex =
       this->FileIndexForTime(outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()));
   }
+  const int pieces =
+    std::max(1, outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES()));
+  const int piece = std::min(
+    std::max(0, outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER())), pieces - 1);
+  const bool distributed = pieces > 1 && this->Controller &&
+    this->Controller->GetNumberOfProcesses() == pieces &&
+    this->Controller->GetLocalProcessId() == piece;
   this->CurrentFileName = this->FileNames[fileIndex];
   const std::string& fileName = this->CurrentFileName;
   try
@@ -187,11 +257,28 @@ int vtkNBodySnapshotReader::RequestData(
     darksheet::ReadOptions options;
     options.ParticleType = this->ParticleType;
     options.Progress = [this](double f) { this->UpdateProgress(0.5 * f); };
-    darksheet::ParticleSet particles = darksheet::ReadSnapshot(fileName, options);
-    const std::array<int, 3> dims{ this->LagrangianDimensions[0], this->LagrangianDimensions[1],
-      this->LagrangianDimensions[2] };
-    vtkPhaseSpaceMeshBuilder::Build(particles, dims, fileName, this->BuildMesh ? mesh : nullptr,
-      particlesOut, [this](double f) { this->UpdateProgress(0.5 + 0.5 * f); });
+    const auto progress = [this](double f) { this->UpdateProgress(0.5 + 0.5 * f); };
+    vtkUnstructuredGrid* meshOut = this->BuildMesh ? mesh : nullptr;
+    darksheet::ParticleSet particles;
+    if (distributed)
+    {
+      darksheet::LagrangianGrid grid;
+      darksheet::LagrangianBlock block;
+      particles = this->ReadDistributedPiece(fileName, options, grid, block);
+      vtkLagrangianBlockExchange::RunAgreed(this->Controller, fileName,
+        [&]
+        {
+          vtkPhaseSpaceMeshBuilder::BuildBlock(
+            particles, grid, block, fileName, meshOut, particlesOut, progress);
+        });
+    }
+    else
+    {
+      // This process has (or is) every piece: read all, build the piece's block.
+      particles = darksheet::ReadSnapshot(fileName, options);
+      vtkPhaseSpaceMeshBuilder::Build(
+        particles, this->Dimensions(), fileName, meshOut, particlesOut, progress, piece, pieces);
+    }
     for (vtkDataObject* out :
       { static_cast<vtkDataObject*>(mesh), static_cast<vtkDataObject*>(particlesOut) })
     {
@@ -226,4 +313,5 @@ void vtkNBodySnapshotReader::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "LagrangianDimensions: " << this->LagrangianDimensions[0] << " "
      << this->LagrangianDimensions[1] << " " << this->LagrangianDimensions[2] << "\n";
   os << indent << "BuildMesh: " << this->BuildMesh << "\n";
+  os << indent << "Controller: " << this->Controller << "\n";
 }

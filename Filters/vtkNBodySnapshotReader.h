@@ -18,6 +18,17 @@
  *
  * Bad input (truncated or malformed files, duplicate or missing IDs, NaNs) is reported
  * with vtkErrorMacro naming the file and the problem; both outputs are then empty.
+ *
+ * Pieces (CAN_HANDLE_PIECE_REQUEST): piece r of P is the x slab of the Lagrangian grid
+ * that darksheet::SlabOfPiece gives (Core/Mesh/LagrangianBlock.h), with the tets of its
+ * own cells, its particles, the ghost plane that closes its last cells (flagged in
+ * vtkGhostType) and their periodic copies; see vtkPhaseSpaceMeshBuilder for the layout.
+ * When the controller's processes are the pieces (pvserver, pvbatch under MPI), each
+ * process reads about 1/P of the particles and vtkLagrangianBlockExchange routes them to
+ * the pieces owning them; a failure on any process is then reported on every process, with
+ * the message of the lowest failing one, and every output is empty. Otherwise (one process
+ * asked for several pieces) the piece is cut from the whole snapshot. Output 1 holds the
+ * piece's own particles. One piece is the serial mesh.
  */
 #ifndef vtkNBodySnapshotReader_h
 #define vtkNBodySnapshotReader_h
@@ -25,10 +36,19 @@
 #include "DarkSheetFiltersModule.h" // for export macro
 #include "vtkUnstructuredGridAlgorithm.h"
 
+#include <array>
 #include <string>
 #include <vector>
 
+class vtkMultiProcessController;
 class vtkPolyData;
+namespace darksheet
+{
+struct ParticleSet;
+struct LagrangianGrid;
+struct LagrangianBlock;
+struct ReadOptions;
+}
 
 class DARKSHEETFILTERS_EXPORT vtkNBodySnapshotReader : public vtkUnstructuredGridAlgorithm
 {
@@ -81,9 +101,17 @@ public:
   /// The particles (output port 1).
   vtkPolyData* GetParticlesOutput();
 
+  ///@{
+  /// The controller over which a piece request is read in parallel; by default the global
+  /// controller. Pieces are read in parallel when its processes are the pieces (process r
+  /// asks for piece r of as many as there are processes).
+  virtual void SetController(vtkMultiProcessController*);
+  vtkGetObjectMacro(Controller, vtkMultiProcessController);
+  ///@}
+
 protected:
   vtkNBodySnapshotReader();
-  ~vtkNBodySnapshotReader() override = default;
+  ~vtkNBodySnapshotReader() override;
 
   int FillOutputPortInformation(int port, vtkInformation* info) override;
   int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
@@ -93,6 +121,7 @@ protected:
   int ParticleType = 1;
   int LagrangianDimensions[3] = { 0, 0, 0 };
   bool BuildMesh = true;
+  vtkMultiProcessController* Controller = nullptr;
 
 private:
   vtkNBodySnapshotReader(const vtkNBodySnapshotReader&) = delete;
@@ -106,6 +135,14 @@ private:
 
   void UpdateScaleFactors();
   std::size_t FileIndexForTime(double time) const;
+
+  std::array<int, 3> Dimensions() const;
+
+  /// Reads this process's piece in parallel with the controller's other processes (a
+  /// collective): the block's particles in no particular order, the grid and the block.
+  darksheet::ParticleSet ReadDistributedPiece(const std::string& fileName,
+    const darksheet::ReadOptions& options, darksheet::LagrangianGrid& grid,
+    darksheet::LagrangianBlock& block);
 };
 
 #endif
