@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # Client-server as a cluster user runs it, on loopback: a pvpython client listens
 # (ReverseConnect), `mpiexec -np RANKS pvserver -rc` connects back to it. Usage:
-#   run_client_server.sh MPIEXEC "MPIEXEC_FLAGS" PVSERVER PVPYTHON RANKS SCRIPT [ARGS...]
+#   run_client_server.sh MPIEXEC "FLAG;FLAG..." PVSERVER PVPYTHON RANKS SCRIPT [ARGS...]
 # The client's exit status is the test's; the server is stopped when the client is done (a
 # client that hangs is ended by ctest's TIMEOUT, and the trap stops the server then too).
 set -u
-mpiexec=$1 flags=$2 pvserver=$3 pvpython=$4 ranks=$5 script=$6
+mpiexec=$1 flags=${2//;/ } pvserver=$3 pvpython=$4 ranks=$5 script=$6
 shift 6
 # A free port: bind port 0, read what the kernel gave, release it.
 port=$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
