@@ -91,6 +91,13 @@ int vtkPhaseSpaceVolumeRepresentation::ProcessViewRequest(
     double brick[6];
     if (this->ClipToBrick && RankBrick(vtkPVRenderView::SafeDownCast(view), brick))
     {
+      if (this->Mapper->GetMode() == vtkPhaseSpaceVolumeMapper::ColumnDensity &&
+        !this->WarnedColumnAcrossRanks)
+      {
+        vtkWarningMacro("Column Density mode on several ranks is composited, not summed: "
+                        "use the Phase Space Column Density filter for an exact mass map.");
+        this->WarnedColumnAcrossRanks = true;
+      }
       vtkVLogF(PARAVIEW_LOG_RENDERING_VERBOSITY(),
         "DarkSheet brick [%g, %g] x [%g, %g] x [%g, %g], %lld tets on this rank", brick[0],
         brick[1], brick[2], brick[3], brick[4], brick[5],

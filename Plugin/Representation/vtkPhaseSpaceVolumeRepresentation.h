@@ -75,6 +75,7 @@ protected:
   ~vtkPhaseSpaceVolumeRepresentation() override;
 
   bool ClipToBrick = true;
+  bool WarnedColumnAcrossRanks = false;
 
 private:
   vtkPhaseSpaceVolumeRepresentation(const vtkPhaseSpaceVolumeRepresentation&) = delete;

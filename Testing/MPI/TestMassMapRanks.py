@@ -8,7 +8,8 @@ pieces that each rank owns:
   redistributed  RedistributeDataSet with unique assignment of boundary cells (every tet on
                  exactly one rank),
   partial        the same onto N - 1 partitions, so that one rank's piece is empty (N > 1),
-  gathered       the whole mesh gathered onto rank 0 (ReductionFilter), the others empty.
+  gathered       the whole mesh on rank 0 (RedistributeDataSet onto one partition), the
+                 others empty.
 On rank 0 it checks, for every input and both filters:
   - the mass in view equals the snapshot's mass (32768 particles x particle mass: the view
     covers the whole mesh) to 1e-6, and the single-rank run's mass to 1e-6;
@@ -114,9 +115,10 @@ def inputs():
     if ranks > 1:
         yield "partial", RedistributeDataSet(Input=reader, BoundaryMode="Assign to one region",
                                              NumberOfPartitions=ranks - 1)
-        gathered = servermanager.filters.ReductionFilter(Input=reader)
-        gathered.PostGatherHelperName = "vtkAppendFilter"
-        yield "gathered", gathered
+        # One partition: the whole mesh on rank 0, the other ranks empty. (ReductionFilter
+        # leaves the other ranks their own pieces now that the reader is distributed.)
+        yield "gathered", RedistributeDataSet(Input=reader, BoundaryMode="Assign to one region",
+                                              NumberOfPartitions=1)
 
 
 def owned_cells(mesh):

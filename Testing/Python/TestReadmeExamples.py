@@ -138,8 +138,12 @@ def make_scratch(scratch, source, build):
 
 
 def user_environment():
+    # pvpython (this script's interpreter) starts MPI as a singleton, which exports
+    # OMPI_*/PMIX_* variables; an mpiexec in a block that inherits them takes itself for a
+    # child of this job and exits 1 without a word. A user's shell has none of them.
+    mpi = ("OMPI_", "PMIX_", "OPAL_", "PRTE_")
     env = {k: v for k, v in os.environ.items()
-           if not k.startswith("DARKSHEET_") and k != "PV_PLUGIN_PATH"}
+           if not k.startswith("DARKSHEET_") and k != "PV_PLUGIN_PATH" and not k.startswith(mpi)}
     return env
 
 
