@@ -108,6 +108,13 @@ foreach(scene IN ITEMS snapshot zeldovich)
       FIXTURES_REQUIRED DistributedVolume.${scene})
   endforeach()
 endforeach()
+# The GPU engine's brick clip behind the representation (on llvmpipe here: slower, exact).
+darksheet_add_mpi_test(NAME DistributedVolume.snapshot.gpu.2ranks SCRIPT TestDistributedVolume.py
+  RANKS 2 ROOT_SCRIPT ARGS --scene snapshot --engine GPU
+  --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.snapshot"
+  PASS "distributed volume on 2 ranks matches one process")
+set_tests_properties(MPI.DistributedVolume.snapshot.gpu.2ranks PROPERTIES
+  FIXTURES_REQUIRED DistributedVolume.snapshot)
 
 
 

@@ -37,6 +37,9 @@ parser.add_argument("--write-baseline", action="store_true")
 parser.add_argument("--baseline-dir", help="where the 1-rank run wrote its images")
 parser.add_argument("--reverse-connect", type=int, help="pvpython client: listen on PORT")
 parser.add_argument("--server-ranks", type=int, default=1, help="pvserver's rank count")
+parser.add_argument("--engine", default="Automatic", choices=["Automatic", "GPU", "CPU Exact"],
+                    help="the P-rank run's engine (Automatic takes CPU Exact on llvmpipe); the "
+                         "GPU's k-buffer is made deep enough to be exact here")
 args = parser.parse_args()
 
 controller = vtkMultiProcessController.GetGlobalController()
@@ -175,6 +178,10 @@ if args.write_baseline:
 
 # P ranks.
 view.RemoteRenderThreshold = 0  # a client renders on the server (IceT), never locally
+display.Engine = args.engine
+if args.engine == "GPU":
+    display.KBufferSize = 512  # above the depth complexity (392 on these snapshots)
+    log("engine: GPU, K = 512")
 shot = screenshot(f"{args.scene}-{ranks}ranks.png")
 display.ClipToBrick = 0
 unclipped = screenshot(f"{args.scene}-{ranks}ranks-unclipped.png")
