@@ -1,0 +1,136 @@
+"""One run of the distributed benchmark: pvbatch under mpiexec, this script on rank 0 only.
+
+Zel'dovich N^3 (default seed, z = 0) shown as Phase Space Volume at WxW, the oblique camera
+and log transfer function of Testing/MPI/TestDistributedVolume.py, FXAA off. Writes to --out:
+  timings.json      generate time, first and second screenshot times, engine, mesh size
+  piece.<rank>      tets and KiB each rank holds *before* ParaView redistributes (written by a
+                    programmable filter on every rank, so it measures whatever the source or
+                    reader does: today everything sits on rank 0)
+  image.npy         the screenshot (RGB, uint8), reference.npy with --reference
+The per-rank log (redistribution, "N tets on this rank") and peak RSS come from
+Utilities/benchmark-distributed.sh, which runs this and prints the table.
+"""
+import argparse
+import json
+import math
+import os
+import time
+
+import numpy as np
+from paraview import servermanager
+from paraview.simple import *  # noqa: F401,F403
+from paraview.vtk.util.numpy_support import vtk_to_numpy
+from paraview.vtk.vtkIOImage import vtkPNGReader
+from vtkmodules.vtkParallelCore import vtkMultiProcessController
+
+parser = argparse.ArgumentParser()
+parser.add_argument("--plugin", required=True)
+parser.add_argument("--grid", type=int, default=128)
+parser.add_argument("--size", type=int, default=512)
+parser.add_argument("--out", required=True)
+parser.add_argument("--reference", action="store_true",
+                    help="also render DarkSheet's exact CPU reference (PhaseSpaceReferenceRender)")
+args = parser.parse_args()
+os.makedirs(args.out, exist_ok=True)
+ranks = vtkMultiProcessController.GetGlobalController().GetNumberOfProcesses()
+LoadPlugin(args.plugin, ns=globals())
+timings = {"ranks": ranks, "grid": args.grid, "size": args.size}
+
+t0 = time.perf_counter()
+zeldovich = ZeldovichSource()
+zeldovich.GridSize = args.grid  # Seed and Redshift keep their defaults (42, 0)
+zeldovich.UpdatePipeline()
+timings["generate_s"] = time.perf_counter() - t0
+box = float(zeldovich.BoxSize[0] if hasattr(zeldovich.BoxSize, "__len__") else zeldovich.BoxSize)
+timings["tets"] = zeldovich.GetDataInformation().GetNumberOfCells()
+
+# What each rank holds before redistribution: a pass-through filter runs on every rank.
+counter = ProgrammableFilter(Input=zeldovich)
+counter.OutputDataSetType = "Same as Input"
+counter.Script = f"""
+from vtkmodules.vtkParallelCore import vtkMultiProcessController
+c = vtkMultiProcessController.GetGlobalController()
+rank = c.GetLocalProcessId() if c else 0
+data = self.GetInputDataObject(0, 0)
+self.GetOutputDataObject(0).ShallowCopy(data)
+with open({args.out!r} + "/piece.%d" % rank, "w") as f:
+    f.write("%d %d\\n" % (data.GetNumberOfCells(), data.GetActualMemorySize()))
+"""
+counter.UpdatePipeline()
+Delete(counter)
+
+view = CreateRenderView()
+view.ViewSize = [args.size, args.size]
+view.OrientationAxesVisibility = 0
+view.Background = [0.0, 0.0, 0.0]
+view.UseFXAA = 0  # FXAA blurs the composited image only: see TestDistributedVolume.py
+try:
+    view.UseColorPaletteForBackground = 0
+except AttributeError:
+    pass
+display = Show(zeldovich, view)
+display.SetRepresentationType("Phase Space Volume")
+ColorBy(display, ("CELLS", "Density"))
+display.DensityScale = "Log10"
+display.TransferFunctionMode = "Color Map Editor"
+mean = zeldovich.FieldData["MeanDensity"].GetRange()[0]
+lut = GetColorTransferFunction("Density")
+lut.UseLogScale = 1
+nodes = [(-0.5, 0.05, 0.0, 0.15, 0.0), (0.3, 0.45, 0.1, 0.65, 0.03), (1.2, 0.95, 0.35, 0.4, 0.15),
+         (2.2, 1.0, 0.75, 0.2, 0.5), (3.5, 1.0, 1.0, 0.95, 0.9)]
+lut.RGBPoints = [v for n in nodes for v in (mean * 10 ** n[0], n[1], n[2], n[3])]
+pwf = GetOpacityTransferFunction("Density")
+pwf.UseLogScale = 1
+pwf.Points = [v for n in nodes for v in (mean * 10 ** n[0], n[4], 0.5, 0.0)]
+display.ScalarOpacityUnitDistance = box / 32
+camera = view.GetActiveCamera()
+centre = 0.5 * box
+camera.SetFocalPoint(centre, centre, centre)
+camera.SetPosition(centre + 2.1 * box * math.cos(0.4), centre + 1.3 * box * math.sin(0.4),
+                   centre + 1.1 * box)
+camera.SetViewUp(0, 0, 1)
+camera.SetViewAngle(30)
+
+
+def screenshot(name):
+    path = os.path.join(args.out, name)
+    start = time.perf_counter()
+    SaveScreenshot(path, view, ImageResolution=[args.size, args.size])
+    return path, time.perf_counter() - start
+
+
+# The first screenshot includes ParaView's redistribution; the second is a still frame of
+# data already in place (the log says whether anything moved in it).
+_, timings["first_screenshot_s"] = screenshot("first.png")
+shot, timings["still_frame_s"] = screenshot("image.png")
+display.UpdatePropertyInformation()
+timings["engine"] = display.GetProperty("EngineInUse").GetElement(0)
+
+png = vtkPNGReader()
+png.SetFileName(shot)
+png.Update()
+pixels = vtk_to_numpy(png.GetOutput().GetPointData().GetScalars())
+np.save(os.path.join(args.out, "image.npy"),
+        pixels.reshape(args.size, args.size, -1)[::-1, :, :3].copy())
+
+if args.reference:
+    start = time.perf_counter()
+    reference = PhaseSpaceReferenceRender(Input=zeldovich)
+    reference.ImageSize = [args.size, args.size]
+    reference.CameraPosition = camera.GetPosition()
+    reference.CameraFocalPoint = camera.GetFocalPoint()
+    reference.CameraViewUp = camera.GetViewUp()
+    reference.CameraViewAngle = camera.GetViewAngle()
+    reference.ColorTransferFunction = lut
+    reference.ScalarOpacityFunction = pwf
+    reference.ScalarOpacityUnitDistance = display.ScalarOpacityUnitDistance
+    reference.UpdatePipeline()
+    rgba = vtk_to_numpy(servermanager.Fetch(reference).GetPointData().GetArray("RGBA"))
+    rgba = rgba.reshape(args.size, args.size, 4)[::-1, :, :3]
+    np.save(os.path.join(args.out, "reference.npy"),
+            np.clip(np.rint(255.0 * rgba), 0, 255).astype(np.uint8))
+    timings["reference_s"] = time.perf_counter() - start
+
+with open(os.path.join(args.out, "timings.json"), "w") as f:
+    json.dump(timings, f, indent=1)
+print("benchmark run done:", json.dumps(timings), flush=True)
