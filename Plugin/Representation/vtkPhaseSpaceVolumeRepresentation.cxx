@@ -8,7 +8,7 @@
 #include "vtkPVRenderViewDataDeliveryManager.h"
 #include "vtkPVLogger.h"
 #include "vtkPVView.h"
-#include "vtkUnstructuredGrid.h"
+#include "vtkDataSet.h"
 #include "vtkPhaseSpaceVolumeMapper.h"
 
 #include <limits>
@@ -98,10 +98,6 @@ int vtkPhaseSpaceVolumeRepresentation::ProcessViewRequest(
                         "use the Phase Space Column Density filter for an exact mass map.");
         this->WarnedColumnAcrossRanks = true;
       }
-      vtkVLogF(PARAVIEW_LOG_RENDERING_VERBOSITY(),
-        "DarkSheet brick [%g, %g] x [%g, %g] x [%g, %g], %lld tets on this rank", brick[0],
-        brick[1], brick[2], brick[3], brick[4], brick[5],
-        this->Mapper->GetInput() ? static_cast<long long>(this->Mapper->GetInput()->GetNumberOfCells()) : 0LL);
       this->Mapper->SetBrick(brick);
     }
     else
@@ -112,6 +108,18 @@ int vtkPhaseSpaceVolumeRepresentation::ProcessViewRequest(
   if (!this->Superclass::ProcessViewRequest(request, inInfo, outInfo))
   {
     return 0;
+  }
+  double brick[6];
+  if (request == vtkPVView::REQUEST_RENDER() && this->Mapper->GetBrick(brick))
+  {
+    // After the superclass gave the mapper this render's data.
+    vtkDataObject* input = this->Mapper->GetInputDataObject(0, 0);
+    vtkVLogF(PARAVIEW_LOG_RENDERING_VERBOSITY(),
+      "DarkSheet brick [%g, %g] x [%g, %g] x [%g, %g], %lld tets on this rank", brick[0],
+      brick[1], brick[2], brick[3], brick[4], brick[5],
+      input && vtkDataSet::SafeDownCast(input)
+        ? static_cast<long long>(vtkDataSet::SafeDownCast(input)->GetNumberOfCells())
+        : 0LL);
   }
   if (request == vtkPVView::REQUEST_UPDATE())
   {
