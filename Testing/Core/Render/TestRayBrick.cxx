@@ -9,6 +9,7 @@
 #include "Core/Render/RayBrick.h"
 #include "Core/Render/ReferenceRenderer.h"
 #include "Core/Render/TransferFunctionPresets.h"
+#include "Testing/Core/Render/BrickCompositing.h"
 
 #include <gtest/gtest.h>
 
@@ -60,24 +61,6 @@ Camera Perspective(const glm::dvec3& eye)
   return camera;
 }
 
-/// Bricks of the cuts x = cx, y = cy: four boxes, the union's outer faces unbounded.
-std::vector<RayBrick> FourBricks(double cx, double cy)
-{
-  std::vector<RayBrick> bricks;
-  for (int i = 0; i < 2; ++i)
-  {
-    for (int j = 0; j < 2; ++j)
-    {
-      RayBrick brick;
-      brick.Enabled = true;
-      brick.Min = { i == 0 ? -Inf : cx, j == 0 ? -Inf : cy, -Inf };
-      brick.Max = { i == 0 ? cx : Inf, j == 0 ? cy : Inf, Inf };
-      bricks.push_back(brick);
-    }
-  }
-  return bricks;
-}
-
 ReferenceRenderSettings Settings(RenderMode mode)
 {
   ReferenceRenderSettings settings;
@@ -88,39 +71,20 @@ ReferenceRenderSettings Settings(RenderMode mode)
   return settings;
 }
 
-/// Front-to-back "over" of the bricks' premultiplied images, per pixel in the order the
-/// pixel's ray enters the bricks (what IceT's ordered compositing does per rank image),
-/// and the sum of their column densities.
+/// The bricked images composited front to back per ray (BrickCompositing.h), with their
+/// column densities summed.
 ReferenceImage CompositeBricks(const std::vector<ReferenceImage>& images,
   const std::vector<RayBrick>& bricks, const Camera& camera, int width, int height)
 {
-  const CameraFrame frame = CameraFrame::Make(camera, width, height);
-  ReferenceImage result = images[0];
-  for (int py = 0; py < height; ++py)
+  ReferenceImage result = bricktest::CompositeBricks(images, bricks, camera, width, height);
+  for (std::size_t pixel = 0; pixel < result.ColumnDensity.size(); ++pixel)
   {
-    for (int px = 0; px < width; ++px)
+    double column = 0.0;
+    for (const ReferenceImage& image : images)
     {
-      const Ray ray = frame.RayThrough(px + 0.5, py + 0.5);
-      std::vector<std::pair<double, std::size_t>> order;
-      for (std::size_t b = 0; b < bricks.size(); ++b)
-      {
-        double t0, t1;
-        BrickInterval(bricks[b], ray, t0, t1);
-        order.emplace_back(t0, b);
-      }
-      std::sort(order.begin(), order.end());
-      const std::size_t pixel = static_cast<std::size_t>(py) * width + px;
-      glm::dvec4 over(0.0);
-      double column = 0.0;
-      for (const auto& entry : order)
-      {
-        const glm::dvec4& back = images[entry.second].RGBA[pixel];
-        over += (1.0 - over.w) * back;
-        column += images[entry.second].ColumnDensity[pixel];
-      }
-      result.RGBA[pixel] = over;
-      result.ColumnDensity[pixel] = column;
+      column += image.ColumnDensity[pixel];
     }
+    result.ColumnDensity[pixel] = column;
   }
   return result;
 }
@@ -171,7 +135,7 @@ Difference BricksAgainstWhole(const Camera& camera, const std::vector<RayBrick>&
 
 TEST(RayBrick, IntervalsOfNeighbouringBricksMeetExactly)
 {
-  const std::vector<RayBrick> bricks = FourBricks(0.37 * Box, 0.61 * Box);
+  const std::vector<RayBrick> bricks = bricktest::FourBricks(0.37 * Box, 0.61 * Box);
   const CameraFrame frame = CameraFrame::Make(Perspective({ 2.3 * Box, 1.4 * Box, 1.7 * Box }), 31, 29);
   for (int py = 0; py < 29; ++py)
   {
@@ -225,18 +189,18 @@ TEST(RayBrick, DisabledBrickIsUnboundedAndMissIsEmpty)
 TEST(RayBrick, BrickedPerspectiveImagesCompositeToTheWholeImage)
 {
   const Camera camera = Perspective({ 2.3 * Box, 1.4 * Box, 1.7 * Box });
-  const Difference d = BricksAgainstWhole(camera, FourBricks(0.37 * Box, 0.61 * Box), true);
+  const Difference d = BricksAgainstWhole(camera, bricktest::FourBricks(0.37 * Box, 0.61 * Box), true);
   EXPECT_LT(d.Colour, 1e-9);
   EXPECT_LT(d.Column, 1e-9);
   // The same bricks drawn whole (no clip) count every tet four times.
-  const Difference control = BricksAgainstWhole(camera, FourBricks(0.37 * Box, 0.61 * Box), false);
+  const Difference control = BricksAgainstWhole(camera, bricktest::FourBricks(0.37 * Box, 0.61 * Box), false);
   EXPECT_GT(control.Colour, 0.05);
 }
 
 TEST(RayBrick, BrickedImagesWithTheEyeInsideTheWeb)
 {
   const Camera camera = Perspective({ 0.45 * Box, 0.3 * Box, 0.55 * Box });
-  const Difference d = BricksAgainstWhole(camera, FourBricks(0.5 * Box, 0.42 * Box), true);
+  const Difference d = BricksAgainstWhole(camera, bricktest::FourBricks(0.5 * Box, 0.42 * Box), true);
   EXPECT_LT(d.Colour, 1e-9);
   EXPECT_LT(d.Column, 1e-9);
 }
@@ -246,7 +210,7 @@ TEST(RayBrick, BrickedParallelImagesCompositeToTheWholeImage)
   Camera camera = Perspective({ 2.3 * Box, 1.4 * Box, 1.7 * Box });
   camera.Parallel = true;
   camera.ParallelScale = 0.8 * Box;
-  const Difference d = BricksAgainstWhole(camera, FourBricks(0.37 * Box, 0.61 * Box), true);
+  const Difference d = BricksAgainstWhole(camera, bricktest::FourBricks(0.37 * Box, 0.61 * Box), true);
   EXPECT_LT(d.Colour, 1e-9);
   EXPECT_LT(d.Column, 1e-9);
 }

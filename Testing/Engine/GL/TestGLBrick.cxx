@@ -7,66 +7,13 @@
 #include "GLTestUtilities.h"
 
 #include "Core/Render/RayBrick.h"
+#include "Testing/Core/Render/BrickCompositing.h"
 
-#include <algorithm>
-#include <limits>
 
 using namespace dstest;
 
-namespace
-{
-
-constexpr double Inf = std::numeric_limits<double>::infinity();
-
-std::vector<RayBrick> FourBricks(double cx, double cy)
-{
-  std::vector<RayBrick> bricks;
-  for (int i = 0; i < 2; ++i)
-  {
-    for (int j = 0; j < 2; ++j)
-    {
-      RayBrick brick;
-      brick.Enabled = true;
-      brick.Min = { i == 0 ? -Inf : cx, j == 0 ? -Inf : cy, -Inf };
-      brick.Max = { i == 0 ? cx : Inf, j == 0 ? cy : Inf, Inf };
-      bricks.push_back(brick);
-    }
-  }
-  return bricks;
-}
-
-/// Front-to-back "over" of the bricks' images in each pixel's ray order.
-Image CompositeBricks(const std::vector<Image>& images, const std::vector<RayBrick>& bricks,
-  const Camera& camera, int width, int height)
-{
-  const CameraFrame frame = CameraFrame::Make(camera, width, height);
-  Image result = images[0];
-  for (int py = 0; py < height; ++py)
-  {
-    for (int px = 0; px < width; ++px)
-    {
-      const Ray ray = frame.RayThrough(px + 0.5, py + 0.5);
-      std::vector<std::pair<double, std::size_t>> order;
-      for (std::size_t b = 0; b < bricks.size(); ++b)
-      {
-        double t0, t1;
-        BrickInterval(bricks[b], ray, t0, t1);
-        order.emplace_back(t0, b);
-      }
-      std::sort(order.begin(), order.end());
-      const std::size_t pixel = static_cast<std::size_t>(py) * width + px;
-      glm::vec4 over(0.0f);
-      for (const auto& entry : order)
-      {
-        over += (1.0f - over.w) * images[entry.second].RGBA[pixel];
-      }
-      result.RGBA[pixel] = over;
-    }
-  }
-  return result;
-}
-
-} // namespace
+using bricktest::CompositeBricks;
+using bricktest::FourBricks;
 
 TEST(GLBrick, BrickedFramesCompositeToTheWholeFrame)
 {
