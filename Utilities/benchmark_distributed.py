@@ -12,8 +12,8 @@ Utilities/benchmark-distributed.sh, which runs this and prints the table.
 """
 import argparse
 import json
-import math
 import os
+import sys
 import time
 
 import numpy as np
@@ -21,6 +21,9 @@ from paraview import servermanager
 from paraview.simple import *  # noqa: F401,F403
 from paraview.vtk.util.numpy_support import vtk_to_numpy
 from paraview.vtk.vtkIOImage import vtkPNGReader
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "Testing", "MPI"))
+from distributed_scene import make_view, oblique_camera, show_volume  # noqa: E402
 from vtkmodules.vtkParallelCore import vtkMultiProcessController
 
 parser = argparse.ArgumentParser()
@@ -59,37 +62,9 @@ with open({args.out!r} + "/piece.%d" % rank, "w") as f:
 counter.UpdatePipeline()
 Delete(counter)
 
-view = CreateRenderView()
-view.ViewSize = [args.size, args.size]
-view.OrientationAxesVisibility = 0
-view.Background = [0.0, 0.0, 0.0]
-view.UseFXAA = 0  # FXAA blurs the composited image only: see TestDistributedVolume.py
-try:
-    view.UseColorPaletteForBackground = 0
-except AttributeError:
-    pass
-display = Show(zeldovich, view)
-display.SetRepresentationType("Phase Space Volume")
-ColorBy(display, ("CELLS", "Density"))
-display.DensityScale = "Log10"
-display.TransferFunctionMode = "Color Map Editor"
-mean = zeldovich.FieldData["MeanDensity"].GetRange()[0]
-lut = GetColorTransferFunction("Density")
-lut.UseLogScale = 1
-nodes = [(-0.5, 0.05, 0.0, 0.15, 0.0), (0.3, 0.45, 0.1, 0.65, 0.03), (1.2, 0.95, 0.35, 0.4, 0.15),
-         (2.2, 1.0, 0.75, 0.2, 0.5), (3.5, 1.0, 1.0, 0.95, 0.9)]
-lut.RGBPoints = [v for n in nodes for v in (mean * 10 ** n[0], n[1], n[2], n[3])]
-pwf = GetOpacityTransferFunction("Density")
-pwf.UseLogScale = 1
-pwf.Points = [v for n in nodes for v in (mean * 10 ** n[0], n[4], 0.5, 0.0)]
-display.ScalarOpacityUnitDistance = box / 32
-camera = view.GetActiveCamera()
-centre = 0.5 * box
-camera.SetFocalPoint(centre, centre, centre)
-camera.SetPosition(centre + 2.1 * box * math.cos(0.4), centre + 1.3 * box * math.sin(0.4),
-                   centre + 1.1 * box)
-camera.SetViewUp(0, 0, 1)
-camera.SetViewAngle(30)
+view = make_view(args.size, args.size)
+display, lut, pwf = show_volume(zeldovich, view, box)
+camera = oblique_camera(view, box)
 
 
 def screenshot(name):

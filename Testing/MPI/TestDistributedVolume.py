@@ -29,6 +29,9 @@ from paraview.vtk.util.numpy_support import vtk_to_numpy
 from paraview.vtk.vtkIOImage import vtkPNGReader
 from vtkmodules.vtkParallelCore import vtkMultiProcessController
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from distributed_scene import make_view, oblique_camera, show_volume  # noqa: E402
+
 WIDTH, HEIGHT = 160, 136
 
 parser = argparse.ArgumentParser()
@@ -78,44 +81,9 @@ def open_scene():
 
 
 source, box = open_scene()
-view = CreateRenderView()
-view.ViewSize = [WIDTH, HEIGHT]
-view.OrientationAxesVisibility = 0
-view.Background = [0.0, 0.0, 0.0]
-# ParaView applies FXAA (on by default) to the composited image of a distributed view but
-# not, on one process, to volumes: it blurs the thin caustics (measured: 40.9 dB against
-# the one-process image with it, 72 dB without). An exact image needs it off.
-view.UseFXAA = 0
-try:  # ParaView 5.11 uses a palette unless told otherwise
-    view.UseColorPaletteForBackground = 0
-except AttributeError:
-    pass
-display = Show(source, view)
-display.SetRepresentationType("Phase Space Volume")
-ColorBy(display, ("CELLS", "Density"))
-display.DensityScale = "Log10"
-display.TransferFunctionMode = "Color Map Editor"
-# Log colour and opacity maps around the mean density (the field data's MeanDensity is the
-# same on every rank and in every piece).
-mean = source.FieldData["MeanDensity"].GetRange()[0]
-lut = GetColorTransferFunction("Density")
-lut.UseLogScale = 1
-nodes = [(-0.5, 0.05, 0.0, 0.15, 0.0), (0.3, 0.45, 0.1, 0.65, 0.03), (1.2, 0.95, 0.35, 0.4, 0.15),
-         (2.2, 1.0, 0.75, 0.2, 0.5), (3.5, 1.0, 1.0, 0.95, 0.9)]
-lut.RGBPoints = [v for n in nodes for v in (mean * 10 ** n[0], n[1], n[2], n[3])]
-pwf = GetOpacityTransferFunction("Density")
-pwf.UseLogScale = 1
-pwf.Points = [v for n in nodes for v in (mean * 10 ** n[0], n[4], 0.5, 0.0)]
-display.ScalarOpacityUnitDistance = box / 32
-
-# An oblique view, so that every brick lies in front of another somewhere.
-camera = view.GetActiveCamera()
-centre = 0.5 * box
-camera.SetFocalPoint(centre, centre, centre)
-camera.SetPosition(centre + 2.1 * box * math.cos(0.4), centre + 1.3 * box * math.sin(0.4),
-                   centre + 1.1 * box)
-camera.SetViewUp(0, 0, 1)
-camera.SetViewAngle(30)
+view = make_view(WIDTH, HEIGHT)
+display, lut, pwf = show_volume(source, view, box)
+camera = oblique_camera(view, box)
 
 
 def screenshot(name):

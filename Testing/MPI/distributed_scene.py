@@ -1,0 +1,60 @@
+"""The Phase Space Volume scene of the distributed tests and of the distributed benchmark
+(Utilities/benchmark_distributed.py): a black view without FXAA, log colour and opacity
+maps around the mesh's mean density, and an oblique camera from which every brick lies in
+front of another somewhere.
+
+ParaView applies FXAA (on by default) to the composited image of a distributed view but
+not, on one process, to volumes: it blurs the thin caustics (measured: 40.9 dB against the
+one-process image with it, 72 dB without). An exact image needs it off.
+"""
+import math
+
+from paraview.simple import (ColorBy, CreateRenderView, GetColorTransferFunction,
+                             GetOpacityTransferFunction, Show)
+
+# (log10 of density / mean, r, g, b, opacity)
+NODES = [(-0.5, 0.05, 0.0, 0.15, 0.0), (0.3, 0.45, 0.1, 0.65, 0.03), (1.2, 0.95, 0.35, 0.4, 0.15),
+         (2.2, 1.0, 0.75, 0.2, 0.5), (3.5, 1.0, 1.0, 0.95, 0.9)]
+
+
+def make_view(width, height):
+    view = CreateRenderView()
+    view.ViewSize = [width, height]
+    view.OrientationAxesVisibility = 0
+    view.Background = [0.0, 0.0, 0.0]
+    view.UseFXAA = 0
+    try:  # ParaView 5.11 uses a palette unless told otherwise
+        view.UseColorPaletteForBackground = 0
+    except AttributeError:
+        pass
+    return view
+
+
+def show_volume(source, view, box):
+    """Shows `source` as Phase Space Volume with the log maps; returns (display, lut, pwf).
+    The field data's MeanDensity is the same on every rank and in every piece."""
+    display = Show(source, view)
+    display.SetRepresentationType("Phase Space Volume")
+    ColorBy(display, ("CELLS", "Density"))
+    display.DensityScale = "Log10"
+    display.TransferFunctionMode = "Color Map Editor"
+    mean = source.FieldData["MeanDensity"].GetRange()[0]
+    lut = GetColorTransferFunction("Density")
+    lut.UseLogScale = 1
+    lut.RGBPoints = [v for n in NODES for v in (mean * 10 ** n[0], n[1], n[2], n[3])]
+    pwf = GetOpacityTransferFunction("Density")
+    pwf.UseLogScale = 1
+    pwf.Points = [v for n in NODES for v in (mean * 10 ** n[0], n[4], 0.5, 0.0)]
+    display.ScalarOpacityUnitDistance = box / 32
+    return display, lut, pwf
+
+
+def oblique_camera(view, box):
+    camera = view.GetActiveCamera()
+    centre = 0.5 * box
+    camera.SetFocalPoint(centre, centre, centre)
+    camera.SetPosition(centre + 2.1 * box * math.cos(0.4), centre + 1.3 * box * math.sin(0.4),
+                       centre + 1.1 * box)
+    camera.SetViewUp(0, 0, 1)
+    camera.SetViewAngle(30)
+    return camera
