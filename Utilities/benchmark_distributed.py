@@ -17,13 +17,13 @@ import sys
 import time
 
 import numpy as np
-from paraview import servermanager
 from paraview.simple import *  # noqa: F401,F403
 from paraview.vtk.util.numpy_support import vtk_to_numpy
 from paraview.vtk.vtkIOImage import vtkPNGReader
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "Testing", "MPI"))
-from distributed_scene import make_view, oblique_camera, show_volume  # noqa: E402
+from distributed_scene import (exact_reference, make_view, oblique_camera,  # noqa: E402
+                               show_volume)
 from vtkmodules.vtkParallelCore import vtkMultiProcessController
 
 parser = argparse.ArgumentParser()
@@ -90,20 +90,8 @@ np.save(os.path.join(args.out, "image.npy"),
 
 if args.reference:
     start = time.perf_counter()
-    reference = PhaseSpaceReferenceRender(Input=zeldovich)
-    reference.ImageSize = [args.size, args.size]
-    reference.CameraPosition = camera.GetPosition()
-    reference.CameraFocalPoint = camera.GetFocalPoint()
-    reference.CameraViewUp = camera.GetViewUp()
-    reference.CameraViewAngle = camera.GetViewAngle()
-    reference.ColorTransferFunction = lut
-    reference.ScalarOpacityFunction = pwf
-    reference.ScalarOpacityUnitDistance = display.ScalarOpacityUnitDistance
-    reference.UpdatePipeline()
-    rgba = vtk_to_numpy(servermanager.Fetch(reference).GetPointData().GetArray("RGBA"))
-    rgba = rgba.reshape(args.size, args.size, 4)[::-1, :, :3]
-    np.save(os.path.join(args.out, "reference.npy"),
-            np.clip(np.rint(255.0 * rgba), 0, 255).astype(np.uint8))
+    exact = exact_reference(PhaseSpaceReferenceRender, zeldovich, camera, args.size, args.size, lut, pwf, display)
+    np.save(os.path.join(args.out, "reference.npy"), exact.astype(np.uint8))
     timings["reference_s"] = time.perf_counter() - start
 
 with open(os.path.join(args.out, "timings.json"), "w") as f:

@@ -30,7 +30,8 @@ from paraview.vtk.vtkIOImage import vtkPNGReader
 from vtkmodules.vtkParallelCore import vtkMultiProcessController
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from distributed_scene import make_view, oblique_camera, show_volume  # noqa: E402
+from distributed_scene import (exact_reference, make_view, oblique_camera,  # noqa: E402
+                               show_volume)
 
 WIDTH, HEIGHT = 160, 136
 
@@ -126,19 +127,7 @@ def check_mass_map():
 if args.write_baseline:
     assert ranks == 1, "the baseline is the one-process image"
     shot = screenshot(f"{args.scene}-1rank.png")
-    reference = PhaseSpaceReferenceRender(Input=source)
-    reference.ImageSize = [WIDTH, HEIGHT]
-    reference.CameraPosition = camera.GetPosition()
-    reference.CameraFocalPoint = camera.GetFocalPoint()
-    reference.CameraViewUp = camera.GetViewUp()
-    reference.CameraViewAngle = camera.GetViewAngle()
-    reference.ColorTransferFunction = lut
-    reference.ScalarOpacityFunction = pwf
-    reference.ScalarOpacityUnitDistance = display.ScalarOpacityUnitDistance
-    reference.UpdatePipeline()
-    rgba = vtk_to_numpy(servermanager.Fetch(reference).GetPointData().GetArray("RGBA"))
-    rgba = rgba.reshape(HEIGHT, WIDTH, 4)[::-1, :, :3]
-    exact = np.clip(np.rint(255.0 * rgba), 0, 255).astype(np.int32)
+    exact = exact_reference(PhaseSpaceReferenceRender, source, camera, WIDTH, HEIGHT, lut, pwf, display)
     np.save(os.path.join(output, f"{args.scene}-reference.npy"), exact)
     within, psnr = compare(read_png(shot), exact)
     print(f"1 rank vs exact reference: {within:.4f} of pixels within 2/255, {psnr:.1f} dB")

@@ -9,8 +9,11 @@ one-process image with it, 72 dB without). An exact image needs it off.
 """
 import math
 
+import numpy as np
+from paraview import servermanager
 from paraview.simple import (ColorBy, CreateRenderView, GetColorTransferFunction,
                              GetOpacityTransferFunction, Show)
+from paraview.vtk.util.numpy_support import vtk_to_numpy
 
 # (log10 of density / mean, r, g, b, opacity)
 NODES = [(-0.5, 0.05, 0.0, 0.15, 0.0), (0.3, 0.45, 0.1, 0.65, 0.03), (1.2, 0.95, 0.35, 0.4, 0.15),
@@ -58,3 +61,22 @@ def oblique_camera(view, box):
     camera.SetViewUp(0, 0, 1)
     camera.SetViewAngle(30)
     return camera
+
+
+def exact_reference(render, source, camera, width, height, lut, pwf, display):
+    """DarkSheet's exact CPU reference of the same camera and maps, as rows top to bottom of
+    0..255 RGB (what a screenshot's PNG holds), on one rank. `render` is the plugin's
+    PhaseSpaceReferenceRender, which LoadPlugin puts in the caller's namespace only."""
+    reference = render(Input=source)
+    reference.ImageSize = [width, height]
+    reference.CameraPosition = camera.GetPosition()
+    reference.CameraFocalPoint = camera.GetFocalPoint()
+    reference.CameraViewUp = camera.GetViewUp()
+    reference.CameraViewAngle = camera.GetViewAngle()
+    reference.ColorTransferFunction = lut
+    reference.ScalarOpacityFunction = pwf
+    reference.ScalarOpacityUnitDistance = display.ScalarOpacityUnitDistance
+    reference.UpdatePipeline()
+    rgba = vtk_to_numpy(servermanager.Fetch(reference).GetPointData().GetArray("RGBA"))
+    rgba = rgba.reshape(height, width, 4)[::-1, :, :3]
+    return np.clip(np.rint(255.0 * rgba), 0, 255).astype(np.int32)
