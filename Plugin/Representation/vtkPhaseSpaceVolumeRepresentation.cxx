@@ -1,14 +1,14 @@
 #include "vtkPhaseSpaceVolumeRepresentation.h"
 
 #include "vtkBoundingBox.h"
+#include "vtkDataSet.h"
 #include "vtkInformation.h"
 #include "vtkMultiProcessController.h"
 #include "vtkObjectFactory.h"
+#include "vtkPVLogger.h"
 #include "vtkPVRenderView.h"
 #include "vtkPVRenderViewDataDeliveryManager.h"
-#include "vtkPVLogger.h"
 #include "vtkPVView.h"
-#include "vtkDataSet.h"
 #include "vtkPhaseSpaceVolumeMapper.h"
 
 #include <limits>
@@ -86,40 +86,14 @@ int vtkPhaseSpaceVolumeRepresentation::ProcessViewRequest(
   {
     auto* view = vtkPVView::SafeDownCast(this->GetView());
     this->Mapper->SetProgressiveStillFrames(!ScreenshotFlag::Of(view));
-    // Ranks of a distributed view each integrate their brick's part of the rays (IceT
-    // composites the bricks' images front to back).
-    double brick[6];
-    if (this->ClipToBrick && RankBrick(vtkPVRenderView::SafeDownCast(view), brick))
-    {
-      if (this->Mapper->GetMode() == vtkPhaseSpaceVolumeMapper::ColumnDensity &&
-        !this->WarnedColumnAcrossRanks)
-      {
-        vtkWarningMacro("Column Density mode on several ranks is composited, not summed: "
-                        "use the Phase Space Column Density filter for an exact mass map.");
-        this->WarnedColumnAcrossRanks = true;
-      }
-      this->Mapper->SetBrick(brick);
-    }
-    else
-    {
-      this->Mapper->RemoveBrick();
-    }
   }
   if (!this->Superclass::ProcessViewRequest(request, inInfo, outInfo))
   {
     return 0;
   }
-  double brick[6];
-  if (request == vtkPVView::REQUEST_RENDER() && this->Mapper->GetBrick(brick))
+  if (request == vtkPVView::REQUEST_RENDER())
   {
-    // After the superclass gave the mapper this render's data.
-    vtkDataObject* input = this->Mapper->GetInputDataObject(0, 0);
-    vtkVLogF(PARAVIEW_LOG_RENDERING_VERBOSITY(),
-      "DarkSheet brick [%g, %g] x [%g, %g] x [%g, %g], %lld tets on this rank", brick[0],
-      brick[1], brick[2], brick[3], brick[4], brick[5],
-      input && vtkDataSet::SafeDownCast(input)
-        ? static_cast<long long>(vtkDataSet::SafeDownCast(input)->GetNumberOfCells())
-        : 0LL);
+    this->UpdateBrick(vtkPVRenderView::SafeDownCast(this->GetView()));
   }
   if (request == vtkPVView::REQUEST_UPDATE())
   {
@@ -130,6 +104,32 @@ int vtkPhaseSpaceVolumeRepresentation::ProcessViewRequest(
     vtkPVRenderView::SetRedistributionModeToDuplicateBoundaryCells(inInfo, this);
   }
   return 1;
+}
+
+// Ranks of a distributed view each integrate their brick's part of the rays (IceT
+// composites the bricks' images front to back). Called after the superclass gave the
+// mapper this render's data, before the render.
+void vtkPhaseSpaceVolumeRepresentation::UpdateBrick(vtkPVRenderView* view)
+{
+  double brick[6];
+  if (!this->ClipToBrick || !RankBrick(view, brick))
+  {
+    this->Mapper->RemoveBrick();
+    return;
+  }
+  if (this->Mapper->GetMode() == vtkPhaseSpaceVolumeMapper::ColumnDensity &&
+    !this->WarnedColumnAcrossRanks)
+  {
+    vtkWarningMacro("Column Density mode on several ranks is composited, not summed: "
+                    "use the Phase Space Column Density filter for an exact mass map.");
+    this->WarnedColumnAcrossRanks = true;
+  }
+  this->Mapper->SetBrick(brick);
+  auto* input = vtkDataSet::SafeDownCast(this->Mapper->GetInputDataObject(0, 0));
+  vtkVLogF(PARAVIEW_LOG_RENDERING_VERBOSITY(),
+    "DarkSheet brick [%g, %g] x [%g, %g] x [%g, %g], %lld tets on this rank", brick[0],
+    brick[1], brick[2], brick[3], brick[4], brick[5],
+    input ? static_cast<long long>(input->GetNumberOfCells()) : 0LL);
 }
 
 vtkPhaseSpaceVolumeMapper* vtkPhaseSpaceVolumeRepresentation::GetPhaseSpaceMapper()

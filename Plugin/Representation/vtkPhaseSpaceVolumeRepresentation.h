@@ -16,6 +16,7 @@
 #include "vtkUnstructuredGridVolumeRepresentation.h"
 
 class vtkPhaseSpaceVolumeMapper;
+class vtkPVRenderView;
 
 class DARKSHEETREPRESENTATION_EXPORT vtkPhaseSpaceVolumeRepresentation
   : public vtkUnstructuredGridVolumeRepresentation
@@ -76,6 +77,9 @@ protected:
 
   bool ClipToBrick = true;
   bool WarnedColumnAcrossRanks = false;
+
+  /// This rank's brick of the view's ordered-compositing cuts to the mapper (or none).
+  void UpdateBrick(vtkPVRenderView* view);
 
 private:
   vtkPhaseSpaceVolumeRepresentation(const vtkPhaseSpaceVolumeRepresentation&) = delete;
