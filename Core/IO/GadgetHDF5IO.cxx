@@ -891,18 +891,25 @@ ParticleSet ReadGadgetHDF5Range(
   return particles;
 }
 
+/// File 0's header plan, checked as every read checks it (type, particles of the type,
+/// scale factor); the caller keeps HDF5's own error printing silenced.
+HDF5FilePlan PlanCheckedHeader(const std::string& path, int type, std::string& firstPath)
+{
+  CheckParticleType(type, path);
+  firstPath = ResolveFirstSnapshotFile(path);
+  HDF5FilePlan first = PlanSnapshotHeader(firstPath, type);
+  CheckHasParticles(first.Header.NumPartTotal[type], first.Path, type);
+  CheckScaleFactor(first.Header.ScaleFactor, firstPath);
+  return first;
+}
+
 ParticleSet ReadGadgetHDF5Header(const std::string& path, const ReadOptions& options)
 {
   const HDF5ErrorsSilenced silenced;
-  const int type = options.ParticleType;
-  CheckParticleType(type, path);
-  const std::string firstPath = ResolveFirstSnapshotFile(path);
-  const HDF5FilePlan first = PlanSnapshotHeader(firstPath, type);
-  CheckHasParticles(first.Header.NumPartTotal[type], first.Path, type);
-  CheckScaleFactor(first.Header.ScaleFactor, firstPath);
-
+  std::string firstPath;
+  const HDF5FilePlan first = PlanCheckedHeader(path, options.ParticleType, firstPath);
   ParticleSet particles;
-  SetHeaderFields(particles, first.Header, type);
+  SetHeaderFields(particles, first.Header, options.ParticleType);
   FinishParticleSet(particles, firstPath);
   return particles;
 }
@@ -910,13 +917,9 @@ ParticleSet ReadGadgetHDF5Header(const std::string& path, const ReadOptions& opt
 std::uint64_t CountGadgetHDF5Particles(const std::string& path, const ReadOptions& options)
 {
   const HDF5ErrorsSilenced silenced;
-  const int type = options.ParticleType;
-  CheckParticleType(type, path);
-  const std::string firstPath = ResolveFirstSnapshotFile(path);
-  const HDF5FilePlan first = PlanSnapshotHeader(firstPath, type);
-  CheckHasParticles(first.Header.NumPartTotal[type], first.Path, type);
-  CheckScaleFactor(first.Header.ScaleFactor, firstPath);
-  return first.Header.NumPartTotal[type];
+  std::string firstPath;
+  return PlanCheckedHeader(path, options.ParticleType, firstPath)
+    .Header.NumPartTotal[options.ParticleType];
 }
 
 } // namespace detail

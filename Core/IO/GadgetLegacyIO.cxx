@@ -1159,32 +1159,38 @@ ParticleSet ReadGadgetLegacyRange(
   return particles;
 }
 
+/// File 0's header, checked as every read checks it (type, records, scale factor), with
+/// the set's file count and particle total.
+struct CheckedLegacyHeader
+{
+  std::string FirstPath;
+  LegacyFile First;
+  int NumFiles = 1;
+  std::uint64_t Total = 0;
+};
+
+CheckedLegacyHeader ReadCheckedLegacyHeader(const std::string& path, int type)
+{
+  CheckParticleType(type, path);
+  CheckedLegacyHeader header;
+  header.FirstPath = ResolveFirstSnapshotFile(path);
+  header.First = ScanSnapshotHeader(header.FirstPath, type, header.NumFiles, header.Total);
+  CheckScaleFactor(header.First.Header.Time, header.FirstPath);
+  return header;
+}
+
 ParticleSet ReadGadgetLegacyHeader(const std::string& path, const ReadOptions& options)
 {
-  const int type = options.ParticleType;
-  CheckParticleType(type, path);
-  const std::string firstPath = ResolveFirstSnapshotFile(path);
-  int numFiles = 1;
-  std::uint64_t total = 0;
-  const LegacyFile first = ScanSnapshotHeader(firstPath, type, numFiles, total);
-  CheckScaleFactor(first.Header.Time, firstPath);
-
+  const CheckedLegacyHeader header = ReadCheckedLegacyHeader(path, options.ParticleType);
   ParticleSet particles;
-  SetHeaderFields(particles, first, numFiles, type);
-  FinishParticleSet(particles, firstPath);
+  SetHeaderFields(particles, header.First, header.NumFiles, options.ParticleType);
+  FinishParticleSet(particles, header.FirstPath);
   return particles;
 }
 
 std::uint64_t CountGadgetLegacyParticles(const std::string& path, const ReadOptions& options)
 {
-  const int type = options.ParticleType;
-  CheckParticleType(type, path);
-  const std::string firstPath = ResolveFirstSnapshotFile(path);
-  int numFiles = 1;
-  std::uint64_t total = 0;
-  const LegacyFile first = ScanSnapshotHeader(firstPath, type, numFiles, total);
-  CheckScaleFactor(first.Header.Time, firstPath);
-  return total;
+  return ReadCheckedLegacyHeader(path, options.ParticleType).Total;
 }
 
 } // namespace detail
