@@ -385,6 +385,21 @@ bool SameOrBothNaN(double a, double b)
   return a == b || (std::isnan(a) && std::isnan(b));
 }
 
+/// The header fields a partial read must give exactly as the full read: cosmology (NaN
+/// where the file has none) and code units.
+void ExpectSameCosmologyAndUnits(const ParticleSet& a, const ParticleSet& full)
+{
+  EXPECT_TRUE(SameOrBothNaN(a.Cosmo.OmegaMatter, full.Cosmo.OmegaMatter));
+  EXPECT_TRUE(SameOrBothNaN(a.Cosmo.OmegaLambda, full.Cosmo.OmegaLambda));
+  EXPECT_TRUE(SameOrBothNaN(a.Cosmo.HubbleParam, full.Cosmo.HubbleParam));
+  EXPECT_EQ(a.CodeUnits.LengthInCm, full.CodeUnits.LengthInCm);
+  EXPECT_EQ(a.CodeUnits.MassInG, full.CodeUnits.MassInG);
+  EXPECT_EQ(a.CodeUnits.VelocityInCmPerS, full.CodeUnits.VelocityInCmPerS);
+  EXPECT_EQ(a.CodeUnits.LengthName, full.CodeUnits.LengthName);
+  EXPECT_EQ(a.CodeUnits.MassName, full.CodeUnits.MassName);
+  EXPECT_EQ(a.CodeUnits.VelocityName, full.CodeUnits.VelocityName);
+}
+
 /// A header-only read `h` against the full read `full` of the same snapshot: every header
 /// field equal, no particles. For legacy files the description lacks the block precision
 /// (SnapshotIO.h); a type with per-particle masses has ParticleMass 0.
@@ -401,15 +416,7 @@ void ExpectHeaderOf(const ParticleSet& h, const ParticleSet& full)
     EXPECT_EQ(h.BoxSize[axis], full.BoxSize[axis]);
   }
   EXPECT_EQ(h.ParticleMass, full.Masses.empty() ? full.ParticleMass : 0.0);
-  EXPECT_TRUE(SameOrBothNaN(h.Cosmo.OmegaMatter, full.Cosmo.OmegaMatter));
-  EXPECT_TRUE(SameOrBothNaN(h.Cosmo.OmegaLambda, full.Cosmo.OmegaLambda));
-  EXPECT_TRUE(SameOrBothNaN(h.Cosmo.HubbleParam, full.Cosmo.HubbleParam));
-  EXPECT_EQ(h.CodeUnits.LengthInCm, full.CodeUnits.LengthInCm);
-  EXPECT_EQ(h.CodeUnits.MassInG, full.CodeUnits.MassInG);
-  EXPECT_EQ(h.CodeUnits.VelocityInCmPerS, full.CodeUnits.VelocityInCmPerS);
-  EXPECT_EQ(h.CodeUnits.LengthName, full.CodeUnits.LengthName);
-  EXPECT_EQ(h.CodeUnits.MassName, full.CodeUnits.MassName);
-  EXPECT_EQ(h.CodeUnits.VelocityName, full.CodeUnits.VelocityName);
+  ExpectSameCosmologyAndUnits(h, full);
   std::string expected = full.SourceDescription;
   if (expected.rfind("GADGET format", 0) == 0)
   {
@@ -1491,15 +1498,7 @@ void ExpectSameMetadata(const ParticleSet& range, const ParticleSet& full)
   {
     EXPECT_EQ(range.BoxSize[axis], full.BoxSize[axis]);
   }
-  EXPECT_TRUE(SameOrBothNaN(range.Cosmo.OmegaMatter, full.Cosmo.OmegaMatter));
-  EXPECT_TRUE(SameOrBothNaN(range.Cosmo.OmegaLambda, full.Cosmo.OmegaLambda));
-  EXPECT_TRUE(SameOrBothNaN(range.Cosmo.HubbleParam, full.Cosmo.HubbleParam));
-  EXPECT_EQ(range.CodeUnits.LengthInCm, full.CodeUnits.LengthInCm);
-  EXPECT_EQ(range.CodeUnits.MassInG, full.CodeUnits.MassInG);
-  EXPECT_EQ(range.CodeUnits.VelocityInCmPerS, full.CodeUnits.VelocityInCmPerS);
-  EXPECT_EQ(range.CodeUnits.LengthName, full.CodeUnits.LengthName);
-  EXPECT_EQ(range.CodeUnits.MassName, full.CodeUnits.MassName);
-  EXPECT_EQ(range.CodeUnits.VelocityName, full.CodeUnits.VelocityName);
+  ExpectSameCosmologyAndUnits(range, full);
   EXPECT_EQ(range.SourceDescription, full.SourceDescription);
 }
 
