@@ -1,0 +1,97 @@
+// DarkSheet core: the phase-space mesh as Lagrangian boxes, with implicit tets.
+//
+// Why: the explicit tet mesh costs about 190 bytes per particle (4 indices and a density
+// per tet, 6 tets per particle). A box of the Lagrangian grid needs only its particles'
+// positions: its tets follow from the grid (TetCorners of PhaseSpaceMesh.h) and their
+// densities from the tet mass and the corners. Boxes are also the unit that moves between
+// ranks of a distributed render: every rank receives the boxes that meet its brick.
+//
+// A box is the cells [CellOrigin, CellOrigin + Cells) of the Lagrangian grid (origin in
+// [0, n) per axis; cells taken periodically, so a box may wrap), holding its
+// (a+1)(b+1)(c+1) corner particles, the grid points CellOrigin + (i, j, k) mod n, with the
+// positions as read (in [0, box)), local point index (i * (b+1) + j) * (c+1) + k. Its
+// cell (i, j, k) is local cell (i * b + j) * c + k, and its tet 6 * cell + s is split s
+// of that cell (TetCorners). Corners are unwrapped with the serial mesh's rule
+// (PeriodicShift relative to the cell's base corner plus its Lagrangian offset, the shift
+// added in double, rounded to float), so each tet is the serial mesh's tet of that cell,
+// bit for bit, and its density is m_tet / max(|V|, MinimumRelativeTetVolume * cell / 6)
+// in the same arithmetic as PhaseSpaceTessellation::FillCells.
+//
+// Constant particle mass only (the reader's and the source's case); per-particle masses
+// keep the explicit mesh.
+#pragma once
+
+#include "Core/Mesh/LagrangianBlock.h"
+#include "Core/Mesh/LagrangianGrid.h"
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace darksheet
+{
+
+struct LagrangianBox
+{
+  std::array<int, 3> CellOrigin{ 0, 0, 0 };
+  std::array<int, 3> Cells{ 0, 0, 0 };
+
+  std::size_t CellCount() const
+  {
+    return static_cast<std::size_t>(this->Cells[0]) * this->Cells[1] * this->Cells[2];
+  }
+  std::size_t PointCount() const
+  {
+    return static_cast<std::size_t>(this->Cells[0] + 1) * (this->Cells[1] + 1) *
+      (this->Cells[2] + 1);
+  }
+};
+
+/// A set of boxes of one Lagrangian grid and their points, box after box.
+struct LagrangianBoxSet
+{
+  LagrangianGrid Grid;
+  std::array<double, 3> BoxSize{ 0.0, 0.0, 0.0 }; ///< the periodic box, code length units
+  double TetMass = 0.0;                           ///< particle mass / 6
+  std::vector<LagrangianBox> Boxes;
+  std::vector<std::size_t> FirstPoint; ///< per box, into Points / 3; one more at the end
+  std::vector<std::size_t> FirstTet;   ///< per box; one more at the end (the tet count)
+  std::vector<float> Points;           ///< xyz per point, raw positions (see the file comment)
+
+  std::size_t NumberOfTets() const { return this->FirstTet.empty() ? 0 : this->FirstTet.back(); }
+  std::size_t NumberOfPoints() const { return this->Points.size() / 3; }
+
+  /// Appends a box and its PointCount() xyz triples.
+  void Append(const LagrangianBox& box, const float* xyz);
+};
+
+/// Cuts the cells of `block` into boxes of at most `edgeCells` cells per axis (the last
+/// box per axis takes the remainder), in block order (x outermost).
+std::vector<LagrangianBox> CutIntoBoxes(
+  const LagrangianGrid& grid, const LagrangianBlock& block, int edgeCells);
+
+/// The boxes of `block` (CutIntoBoxes) with their points, from the block's particles in
+/// block order (owned planes, then the ghost plane; see LagrangianBlock.h).
+LagrangianBoxSet BoxesOfBlock(const float* blockPositions, const LagrangianGrid& grid,
+  const LagrangianBlock& block, const double boxSize[3], double particleMass, int edgeCells);
+
+/// The box of tet `tet` of the set (by FirstTet), and the tet's 4 corners, unwrapped
+/// (xyz, the serial mesh's float coordinates), in TetCorners order.
+std::size_t BoxOfTet(const LagrangianBoxSet& boxes, std::size_t tet);
+void TetCornerPositions(const LagrangianBoxSet& boxes, std::size_t tet, float corners[4][3]);
+
+/// m_tet / |V| of the tet, as the serial mesh's Density array has it.
+float TetDensity(const LagrangianBoxSet& boxes, std::size_t tet);
+
+/// Bounds (x0, x1, y0, y1, z0, z1) of every unwrapped corner of box `box`'s cells.
+std::array<double, 6> UnwrappedBounds(const LagrangianBoxSet& boxes, std::size_t box);
+
+/// A box as bytes (its origin, cells and points) for sending to another rank, and back:
+/// AppendSerializedBox adds one box's bytes to `out`; AppendDeserializedBoxes appends every
+/// box in `bytes` to `boxes` (whose Grid, BoxSize and TetMass the sender shares). Throws
+/// darksheet::Error on bytes that do not parse.
+void AppendSerializedBox(const LagrangianBoxSet& boxes, std::size_t box, std::vector<char>& out);
+void AppendDeserializedBoxes(const std::vector<char>& bytes, LagrangianBoxSet& boxes);
+
+} // namespace darksheet
