@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 class vtkMultiProcessController;
 namespace darksheet
@@ -61,6 +62,15 @@ public:
   static darksheet::ParticleSet Exchange(vtkMultiProcessController* controller,
     darksheet::ParticleSet& read, const darksheet::LagrangianGrid& grid,
     const std::string& sourceName);
+
+  /**
+   * All-to-all of byte buffers: `outgoing[r]` goes to process r (the own one included) and
+   * the result's [s] is what process s sent here. Collective; the rounds and size limits
+   * of Exchange. (Used by Exchange, and by the representation to move Lagrangian boxes to
+   * the ranks whose bricks they meet.)
+   */
+  static std::vector<std::vector<char>> ExchangeBytes(
+    vtkMultiProcessController* controller, const std::vector<std::vector<char>>& outgoing);
 
 protected:
   vtkLagrangianBlockExchange() = default;
