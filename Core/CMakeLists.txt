@@ -98,7 +98,11 @@ set(mesh_sources
   Mesh/PhaseSpaceMesh.h
   Mesh/PhaseSpaceMesh.cxx
   Mesh/LagrangianLod.h
-  Mesh/LagrangianLod.cxx)
+  Mesh/LagrangianLod.cxx
+  Mesh/LagrangianBoxes.h
+  Mesh/LagrangianBoxes.cxx
+  Mesh/BrickCuts.h
+  Mesh/BrickCuts.cxx)
 set(render_sources
   Render/Camera.h
   Render/Camera.cxx

@@ -25,11 +25,16 @@ struct WeightedPoint
 };
 
 /// `bricks` bricks tiling `domain`, brick r for rank r, deterministic for given input.
-/// Throws darksheet::Error when bricks < 1 or the domain is empty or not finite.
+/// Points outside the domain count as on its boundary. A cut lies midway between the two
+/// points it parts (points of one coordinate are never parted); a brick with nothing to
+/// part is cut in proportion to its ranks. Throws darksheet::Error when bricks < 1, the
+/// domain is empty or not finite, a weight is negative or not finite or a coordinate NaN.
 std::vector<Bounds6> KdBricks(
   const std::vector<WeightedPoint>& points, int bricks, const Bounds6& domain);
 
-/// The bricks (indices) that the closed box `bounds` meets.
+/// The bricks (indices) that the closed box `bounds` meets (touching a face counts). The
+/// faces of the bricks' union count as unbounded, as the renderer's outer brick faces are
+/// (RayBrick.h): a box reaching out of the union meets the bricks along that side.
 std::vector<int> BricksMeeting(const Bounds6& bounds, const std::vector<Bounds6>& bricks);
 
 } // namespace darksheet

@@ -53,7 +53,9 @@ struct LagrangianBoxSet
 {
   LagrangianGrid Grid;
   std::array<double, 3> BoxSize{ 0.0, 0.0, 0.0 }; ///< the periodic box, code length units
-  double TetMass = 0.0;                           ///< particle mass / 6
+  /// Particle mass / 6, as FillCells computes it (its 4 vertex masses summed in double,
+  /// divided by 24), so that TetDensity is the serial Density bit for bit.
+  double TetMass = 0.0;
   std::vector<LagrangianBox> Boxes;
   std::vector<std::size_t> FirstPoint; ///< per box, into Points / 3; one more at the end
   std::vector<std::size_t> FirstTet;   ///< per box; one more at the end (the tet count)
@@ -67,12 +69,17 @@ struct LagrangianBoxSet
 };
 
 /// Cuts the cells of `block` into boxes of at most `edgeCells` cells per axis (the last
-/// box per axis takes the remainder), in block order (x outermost).
+/// box per axis takes the remainder), in block order (x outermost). Throws
+/// darksheet::Error when edgeCells < 1.
 std::vector<LagrangianBox> CutIntoBoxes(
   const LagrangianGrid& grid, const LagrangianBlock& block, int edgeCells);
 
 /// The boxes of `block` (CutIntoBoxes) with their points, from the block's particles in
-/// block order (owned planes, then the ghost plane; see LagrangianBlock.h).
+/// block order (owned planes, then the ghost plane; see LagrangianBlock.h): xyz per
+/// particle, BlockParticleCount(grid, block) of them. Throws darksheet::Error as the
+/// serial mesh does (block not an x slab, box size not positive, a grid axis under 2
+/// points, Lagrangian neighbours more than a box apart or not finite) and when
+/// edgeCells < 1.
 LagrangianBoxSet BoxesOfBlock(const float* blockPositions, const LagrangianGrid& grid,
   const LagrangianBlock& block, const double boxSize[3], double particleMass, int edgeCells);
 
@@ -83,6 +90,12 @@ void TetCornerPositions(const LagrangianBoxSet& boxes, std::size_t tet, float co
 
 /// m_tet / |V| of the tet, as the serial mesh's Density array has it.
 float TetDensity(const LagrangianBoxSet& boxes, std::size_t tet);
+
+/// TetCornerPositions and TetDensity at once, of tet `boxTet` (6 * local cell + split) of
+/// box `box`, without the search for the box (for renderers that walk boxes). The indices
+/// are not checked.
+float BoxTetCornersAndDensity(
+  const LagrangianBoxSet& boxes, std::size_t box, std::size_t boxTet, float corners[4][3]);
 
 /// Bounds (x0, x1, y0, y1, z0, z1) of every unwrapped corner of box `box`'s cells.
 std::array<double, 6> UnwrappedBounds(const LagrangianBoxSet& boxes, std::size_t box);

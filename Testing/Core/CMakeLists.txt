@@ -39,6 +39,8 @@ darksheet_core_test(ICs/TestZeldovich.cxx)
 darksheet_core_test(Mesh/TestPhaseSpaceMesh.cxx)
 darksheet_core_test(Mesh/TestBlockTessellation.cxx)
 darksheet_core_test(Mesh/TestLodTree.cxx)
+darksheet_core_test(Mesh/TestLagrangianBoxes.cxx)
+darksheet_core_test(Mesh/TestBrickCuts.cxx)
 
 # --- Render: convex clipping, the exact reference renderer, the overflow-grid model ---------
 darksheet_core_test(Render/TestConvexClip.cxx)
