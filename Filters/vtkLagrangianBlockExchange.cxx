@@ -22,40 +22,32 @@ namespace
 // One particle on the wire: position, velocity (float[3] each), ID, mass.
 constexpr std::size_t PositionAt = 0, VelocityAt = 12, IdAt = 24, MassAt = 32;
 constexpr std::size_t RecordBytes = 40;
-// Records per pair and round: MPI's counts are int, so one ScatterV moves under 2 GiB.
-constexpr vtkIdType RecordsPerRound = (vtkIdType(1) << 30) / RecordBytes;
 
-struct Outgoing
-{
-  std::vector<vtkIdType> Counts; // records per destination piece
-  std::vector<char> Bytes;       // grouped by destination, in the order of the read
-};
-
-// Packs every particle of `read` once per piece that needs it.
-Outgoing Pack(const darksheet::ParticleSet& read, const darksheet::LagrangianGrid& grid,
-  int pieces, const std::string& sourceName)
+// Packs every particle of `read` once per piece that needs it: [d] holds piece d's records,
+// in the order of the read.
+std::vector<std::vector<char>> Pack(const darksheet::ParticleSet& read,
+  const darksheet::LagrangianGrid& grid, int pieces, const std::string& sourceName)
 {
   const std::size_t plane = static_cast<std::size_t>(grid.Dims[1]) * grid.Dims[2];
   std::vector<darksheet::PlaneDestinations> to(read.Size());
-  Outgoing out;
-  out.Counts.assign(pieces, 0);
+  std::vector<std::size_t> counts(pieces, 0);
   for (std::size_t p = 0; p < read.Size(); ++p)
   {
     const auto i =
       static_cast<int>(darksheet::LagrangianIndexOfId(read.IDs[p], grid, sourceName) / plane);
     to[p] = darksheet::DestinationsOfPlane(i, grid.Dims[0], pieces);
-    ++out.Counts[to[p].Owner];
+    ++counts[to[p].Owner];
     if (to[p].GhostOwner >= 0)
     {
-      ++out.Counts[to[p].GhostOwner];
+      ++counts[to[p].GhostOwner];
     }
   }
-  std::vector<std::size_t> next(pieces, 0);
-  for (int d = 1; d < pieces; ++d)
+  std::vector<std::vector<char>> out(pieces);
+  for (int d = 0; d < pieces; ++d)
   {
-    next[d] = next[d - 1] + static_cast<std::size_t>(out.Counts[d - 1]);
+    out[d].resize(RecordBytes * counts[d]);
   }
-  out.Bytes.resize(RecordBytes * (next.back() + static_cast<std::size_t>(out.Counts.back())));
+  std::vector<std::size_t> next(pieces, 0);
   const glm::vec3 still(0.0f);
   for (std::size_t p = 0; p < read.Size(); ++p)
   {
@@ -67,7 +59,7 @@ Outgoing Pack(const darksheet::ParticleSet& read, const darksheet::LagrangianGri
       {
         continue;
       }
-      char* record = out.Bytes.data() + RecordBytes * next[d]++;
+      char* record = out[d].data() + RecordBytes * next[d]++;
       std::memcpy(record + PositionAt, &read.Positions[p].x, 12);
       std::memcpy(record + VelocityAt, read.Velocities.empty() ? &still.x : &read.Velocities[p].x, 12);
       std::memcpy(record + IdAt, &read.IDs[p], 8);
@@ -77,19 +69,73 @@ Outgoing Pack(const darksheet::ParticleSet& read, const darksheet::LagrangianGri
   return out;
 }
 
-void Unpack(const std::vector<char>& bytes, bool withMasses, darksheet::ParticleSet& into)
+// One ScatterV of an ExchangeBytes: what its source sends to each process (bytes from
+// `First[d]` of the source's buffer for d), at most a limit in all.
+struct ScatterStep
 {
-  const std::size_t n = bytes.size() / RecordBytes;
-  into.Allocate(n, withMasses);
-  for (std::size_t p = 0; p < n; ++p)
+  std::vector<vtkIdType> First, Lengths;
+  vtkIdType Total = 0;
+};
+
+// The ScatterVs that move row `source` of `counts` (bytes per destination; the source's
+// own part is not sent), each of at most `limit` bytes, destinations in order. Every
+// process computes the same steps from the same counts, so all take part in each.
+std::vector<ScatterStep> ScheduleOfSource(
+  const std::vector<vtkIdType>& counts, int source, int processes, vtkIdType limit)
+{
+  std::vector<ScatterStep> steps;
+  std::vector<vtkIdType> sent(processes, 0);
+  int d = 0;
+  for (;;)
   {
-    const char* record = bytes.data() + RecordBytes * p;
-    std::memcpy(&into.Positions[p].x, record + PositionAt, 12);
-    std::memcpy(&into.Velocities[p].x, record + VelocityAt, 12);
-    std::memcpy(&into.IDs[p], record + IdAt, 8);
-    if (withMasses)
+    while (d < processes && (d == source || sent[d] == counts[source * processes + d]))
     {
-      std::memcpy(&into.Masses[p], record + MassAt, 4);
+      ++d;
+    }
+    if (d == processes)
+    {
+      return steps;
+    }
+    ScatterStep step;
+    step.First = sent;
+    step.Lengths.assign(processes, 0);
+    for (int e = d; e < processes && step.Total < limit; ++e)
+    {
+      if (e != source)
+      {
+        const vtkIdType take =
+          std::min(counts[source * processes + e] - sent[e], limit - step.Total);
+        step.Lengths[e] = take;
+        sent[e] += take;
+        step.Total += take;
+      }
+    }
+    steps.push_back(std::move(step));
+  }
+}
+
+void Unpack(const std::vector<std::vector<char>>& bySource, bool withMasses,
+  darksheet::ParticleSet& into)
+{
+  std::size_t n = 0;
+  for (const auto& bytes : bySource)
+  {
+    n += bytes.size() / RecordBytes;
+  }
+  into.Allocate(n, withMasses);
+  std::size_t p = 0;
+  for (const auto& bytes : bySource)
+  {
+    for (std::size_t r = 0; r < bytes.size() / RecordBytes; ++r, ++p)
+    {
+      const char* record = bytes.data() + RecordBytes * r;
+      std::memcpy(&into.Positions[p].x, record + PositionAt, 12);
+      std::memcpy(&into.Velocities[p].x, record + VelocityAt, 12);
+      std::memcpy(&into.IDs[p], record + IdAt, 8);
+      if (withMasses)
+      {
+        std::memcpy(&into.Masses[p], record + MassAt, 4);
+      }
     }
   }
 }
@@ -153,65 +199,102 @@ darksheet::ParticleSet vtkLagrangianBlockExchange::Exchange(vtkMultiProcessContr
   const std::string& sourceName)
 {
   const int pieces = controller->GetNumberOfProcesses();
-  const int me = controller->GetLocalProcessId();
-  Outgoing out;
-  RunAgreed(controller, sourceName, [&] { out = Pack(read, grid, pieces, sourceName); });
+  std::vector<std::vector<char>> outgoing;
+  RunAgreed(controller, sourceName, [&] { outgoing = Pack(read, grid, pieces, sourceName); });
   const int withMasses = read.Masses.empty() ? 0 : 1;
   int anyMasses = 0;
   controller->AllReduce(&withMasses, &anyMasses, 1, vtkCommunicator::MAX_OP);
   darksheet::ParticleSet received = darksheet::WithoutParticles(read);
   read = received; // the read particles are packed: release them before receiving
-
-  // counts[s * P + d]: records piece s sends to piece d, known to every piece.
-  std::vector<vtkIdType> counts(static_cast<std::size_t>(pieces) * pieces);
-  controller->AllGather(out.Counts.data(), counts.data(), pieces);
-  auto count = [&](int s, int d) { return counts[static_cast<std::size_t>(s) * pieces + d]; };
-  std::vector<vtkIdType> receiveAt(pieces + 1, 0); // in records, by source
-  vtkIdType largestPair = 0;
-  for (int s = 0; s < pieces; ++s)
-  {
-    receiveAt[s + 1] = receiveAt[s] + count(s, me);
-    for (int d = 0; d < pieces; ++d)
-    {
-      largestPair = std::max(largestPair, count(s, d));
-    }
-  }
-  // Allocations may fail on one process only: agreed on, like every step that can fail.
-  std::vector<char> bytes;
-  RunAgreed(controller, sourceName,
-    [&] { bytes.resize(RecordBytes * static_cast<std::size_t>(receiveAt[pieces])); });
-  char unused = 0; // a valid buffer where nothing moves
-  const vtkIdType rounds = (largestPair + RecordsPerRound - 1) / RecordsPerRound;
-  std::vector<vtkIdType> lengths(pieces), offsets(pieces);
-  for (vtkIdType round = 0; round < rounds; ++round)
-  {
-    const vtkIdType first = round * RecordsPerRound;
-    for (int s = 0; s < pieces; ++s)
-    {
-      vtkIdType sendAt = 0, total = 0;
-      for (int d = 0; d < pieces; ++d)
-      {
-        const vtkIdType records = std::clamp<vtkIdType>(count(s, d) - first, 0, RecordsPerRound);
-        lengths[d] = static_cast<vtkIdType>(RecordBytes) * records;
-        offsets[d] = static_cast<vtkIdType>(RecordBytes) * (sendAt + first);
-        sendAt += count(s, d);
-        total += records;
-      }
-      if (total == 0)
-      {
-        continue; // every piece sees the same counts, so all skip this collective together
-      }
-      char* into = lengths[me] > 0
-        ? bytes.data() + RecordBytes * static_cast<std::size_t>(receiveAt[s] + first)
-        : &unused;
-      const char* from = s == me && !out.Bytes.empty() ? out.Bytes.data() : &unused;
-      controller->GetCommunicator()->ScatterV(
-        from, into, lengths.data(), offsets.data(), lengths[me], s);
-    }
-  }
-  out.Bytes = std::vector<char>();
-  RunAgreed(controller, sourceName, [&] { Unpack(bytes, anyMasses != 0, received); });
+  std::vector<std::vector<char>> incoming;
+  RunAgreed(controller, sourceName, [&] { incoming = ExchangeBytes(controller, outgoing); });
+  outgoing = std::vector<std::vector<char>>();
+  RunAgreed(controller, sourceName, [&] { Unpack(incoming, anyMasses != 0, received); });
   return received;
+}
+
+std::vector<std::vector<char>> vtkLagrangianBlockExchange::ExchangeBytes(
+  vtkMultiProcessController* controller, const std::vector<std::vector<char>>& outgoing,
+  std::size_t bytesPerScatter)
+{
+  const int processes = controller->GetNumberOfProcesses();
+  const int me = controller->GetLocalProcessId();
+  // counts[s * P + d]: bytes process s sends to process d, known to every process. A
+  // missing `outgoing` entry sends nothing.
+  std::vector<vtkIdType> mine(processes, 0);
+  for (int d = 0; d < processes && d < static_cast<int>(outgoing.size()); ++d)
+  {
+    mine[d] = static_cast<vtkIdType>(outgoing[d].size());
+  }
+  std::vector<vtkIdType> counts(static_cast<std::size_t>(processes) * processes);
+  controller->AllGather(mine.data(), counts.data(), processes);
+  const vtkIdType limit =
+    static_cast<vtkIdType>(std::clamp<std::size_t>(bytesPerScatter, 1, MaximumBytesPerScatter));
+  std::vector<std::vector<ScatterStep>> schedule(processes);
+  for (int s = 0; s < processes; ++s)
+  {
+    schedule[s] = ScheduleOfSource(counts, s, processes, limit);
+  }
+
+  // Every buffer is allocated before the first ScatterV, and a failure anywhere is agreed
+  // on: a process that ran out of memory half-way would leave the others in a ScatterV.
+  std::vector<std::vector<char>> incoming(processes);
+  std::vector<char> staging;
+  int failed = 0;
+  try
+  {
+    for (int s = 0; s < processes; ++s)
+    {
+      incoming[s].resize(static_cast<std::size_t>(counts[static_cast<std::size_t>(s) * processes + me]));
+    }
+    vtkIdType largestStep = 0;
+    for (const ScatterStep& step : schedule[me])
+    {
+      largestStep = std::max(largestStep, step.Total);
+    }
+    staging.resize(static_cast<std::size_t>(largestStep));
+  }
+  catch (const std::bad_alloc&)
+  {
+    failed = 1;
+  }
+  int anyFailed = 0;
+  controller->AllReduce(&failed, &anyFailed, 1, vtkCommunicator::MAX_OP);
+  if (anyFailed)
+  {
+    throw std::bad_alloc();
+  }
+  if (me < static_cast<int>(outgoing.size()))
+  {
+    incoming[me] = outgoing[me]; // the own part does not go through MPI
+  }
+
+  // vtkCommunicator has no all-to-all: one ScatterV per step of each source. A step's
+  // parts are staged in one buffer so that its offsets stay below MPI's 32-bit limit.
+  char unused = 0; // a valid buffer where nothing moves
+  std::vector<vtkIdType> offsets(processes);
+  for (int s = 0; s < processes; ++s)
+  {
+    for (ScatterStep& step : schedule[s]) // ScatterV takes non-const lengths
+    {
+      vtkIdType at = 0;
+      for (int d = 0; d < processes; ++d)
+      {
+        offsets[d] = at;
+        if (s == me && step.Lengths[d] > 0)
+        {
+          std::memcpy(staging.data() + at, outgoing[d].data() + step.First[d],
+            static_cast<std::size_t>(step.Lengths[d]));
+        }
+        at += step.Lengths[d];
+      }
+      char* into = step.Lengths[me] > 0 ? incoming[s].data() + step.First[me] : &unused;
+      const char* from = s == me ? staging.data() : &unused;
+      controller->GetCommunicator()->ScatterV(
+        from, into, step.Lengths.data(), offsets.data(), step.Lengths[me], s);
+    }
+  }
+  return incoming;
 }
 
 void vtkLagrangianBlockExchange::PrintSelf(ostream& os, vtkIndent indent)

@@ -11,9 +11,7 @@
  *
  * The routing (Exchange) sends every particle to the piece owning its Lagrangian plane and,
  * when the plane is the first of its owner's slab, to the piece before it as that piece's
- * ghost plane (darksheet::DestinationsOfPlane). vtkCommunicator has no all-to-all, so it
- * is one ScatterV per source process, in rounds of at most 1 GiB per pair (MPI counts are
- * 32-bit).
+ * ghost plane (darksheet::DestinationsOfPlane), through ExchangeBytes.
  */
 #ifndef vtkLagrangianBlockExchange_h
 #define vtkLagrangianBlockExchange_h
@@ -21,6 +19,7 @@
 #include "DarkSheetFiltersModule.h" // for export macro
 #include "vtkObject.h"
 
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -64,13 +63,26 @@ public:
     const std::string& sourceName);
 
   /**
-   * All-to-all of byte buffers: `outgoing[r]` goes to process r (the own one included) and
-   * the result's [s] is what process s sent here. Collective; the rounds and size limits
-   * of Exchange. (Used by Exchange, and by the representation to move Lagrangian boxes to
-   * the ranks whose bricks they meet.)
+   * All-to-all of byte buffers: `outgoing[r]` goes to process r (the own one included; a
+   * missing entry sends nothing) and the result's [s] is what process s sent here, in
+   * order. Collective: every process calls it, also with nothing to send, and leaves it.
+   * When a buffer cannot be allocated on some process, it throws std::bad_alloc on every
+   * process before anything moves.
+   *
+   * vtkCommunicator has no all-to-all: the bytes move by ScatterVs from each process in
+   * turn, each of at most `bytesPerScatter` bytes in all (clamped to
+   * MaximumBytesPerScatter, since MPI's counts and offsets are 32-bit). The sender stages
+   * one ScatterV's parts at a time, so the limit is also the extra memory it takes. (Used
+   * by Exchange, and by the representation to move Lagrangian boxes to the ranks whose
+   * bricks they meet.)
    */
-  static std::vector<std::vector<char>> ExchangeBytes(
-    vtkMultiProcessController* controller, const std::vector<std::vector<char>>& outgoing);
+  static std::vector<std::vector<char>> ExchangeBytes(vtkMultiProcessController* controller,
+    const std::vector<std::vector<char>>& outgoing,
+    std::size_t bytesPerScatter = DefaultBytesPerScatter);
+
+  /// ExchangeBytes's bytes per ScatterV: by default 256 MiB, at most 1 GiB.
+  static constexpr std::size_t DefaultBytesPerScatter = std::size_t(1) << 28;
+  static constexpr std::size_t MaximumBytesPerScatter = std::size_t(1) << 30;
 
 protected:
   vtkLagrangianBlockExchange() = default;
