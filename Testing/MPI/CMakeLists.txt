@@ -70,6 +70,21 @@ foreach(mode truncated duplicate nan)
   darksheet_add_mpi_test(NAME ParallelReader.${mode}.3 SCRIPT TestParallelReader.py
     RANKS 3 ARGS ${mode} PASS "the same error on all 3 ranks" TIMEOUT 120)
 endforeach()
+# TestExchangeBytes.cxx: the byte all-to-all under the reader's exchange (and the
+# representation's box exchange), with ScatterV limits that split buffers into many steps.
+add_executable(TestExchangeBytes TestExchangeBytes.cxx)
+target_link_libraries(TestExchangeBytes PRIVATE DarkSheet::Filters VTK::ParallelMPI)
+set_target_properties(TestExchangeBytes PROPERTIES BUILD_RPATH "${DARKSHEET_PLUGIN_DIR}")
+foreach(ranks 1 2 3)
+  add_test(NAME MPI.ExchangeBytes.${ranks}
+    COMMAND "${MPIEXEC_PROGRAM}" ${darksheet_mpiexec_flags} -np ${ranks}
+      $<TARGET_FILE:TestExchangeBytes>)
+  set_tests_properties(MPI.ExchangeBytes.${ranks} PROPERTIES
+    ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1"
+    PASS_REGULAR_EXPRESSION "ExchangeBytes: 19 cases on ${ranks} ranks, every buffer as sent"
+    FAIL_REGULAR_EXPRESSION "FAIL"
+    LABELS mpi TIMEOUT 60 PROCESSORS ${ranks})
+endforeach()
 
 
 
