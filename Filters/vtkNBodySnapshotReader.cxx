@@ -258,7 +258,8 @@ int vtkNBodySnapshotReader::RequestData(
     options.ParticleType = this->ParticleType;
     options.Progress = [this](double f) { this->UpdateProgress(0.5 * f); };
     const auto progress = [this](double f) { this->UpdateProgress(0.5 + 0.5 * f); };
-    vtkUnstructuredGrid* meshOut = this->BuildMesh ? mesh : nullptr;
+    const auto kind = this->BuildMesh ? vtkPhaseSpaceMeshBuilder::TetrahedralMesh
+                                      : vtkPhaseSpaceMeshBuilder::ParticlePiece;
     darksheet::ParticleSet particles;
     if (distributed)
     {
@@ -269,15 +270,15 @@ int vtkNBodySnapshotReader::RequestData(
         [&]
         {
           vtkPhaseSpaceMeshBuilder::BuildBlock(
-            particles, grid, block, fileName, meshOut, particlesOut, progress);
+            particles, grid, block, fileName, mesh, particlesOut, progress, kind);
         });
     }
     else
     {
       // This process has (or is) every piece: read all, build the piece's block.
       particles = darksheet::ReadSnapshot(fileName, options);
-      vtkPhaseSpaceMeshBuilder::Build(
-        particles, this->Dimensions(), fileName, meshOut, particlesOut, progress, piece, pieces);
+      vtkPhaseSpaceMeshBuilder::Build(particles, this->Dimensions(), fileName, mesh,
+        particlesOut, progress, piece, pieces, kind);
     }
     for (vtkDataObject* out :
       { static_cast<vtkDataObject*>(mesh), static_cast<vtkDataObject*>(particlesOut) })

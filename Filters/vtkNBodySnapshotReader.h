@@ -9,7 +9,10 @@
  * Output port 0 is the phase-space mesh: 6 tetrahedra per Lagrangian cube with cell
  * `Density` and `StreamParity`, point `Velocity` (peculiar km/s) and `ParticleID`, and
  * field data to rebuild the mesh from the points alone (see vtkPhaseSpaceMeshBuilder).
- * Output port 1 is the particles as vtkPolyData.
+ * Output port 1 is the particles as vtkPolyData. With BuildMesh off, output port 0 is the
+ * Lagrangian particle piece instead of the tets: the same piece's particles (owned, then
+ * its ghost plane) as the points of a vtkUnstructuredGrid without cells, with the same
+ * point and field data (vtkPhaseSpaceMeshBuilder says exactly what it holds).
  *
  * The Lagrangian grid position of a particle comes from its ID by N-GenIC's rule,
  * ID - offset = (i * ny + j) * nz + k, the offset being the smallest ID. IDs that do not
@@ -89,7 +92,9 @@ public:
   ///@}
 
   ///@{
-  /// Build the tetrahedral mesh (output 0). Default on; off gives only the particles.
+  /// Build the tetrahedral mesh (output 0). Default on; off makes output 0 the Lagrangian
+  /// particle piece (no cells: the tets stay implicit, for the Phase Space Volume
+  /// representation's Lagrangian boxes), about 33 instead of about 190 bytes per particle.
   vtkSetMacro(BuildMesh, bool);
   vtkGetMacro(BuildMesh, bool);
   vtkBooleanMacro(BuildMesh, bool);

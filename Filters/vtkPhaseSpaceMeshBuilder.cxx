@@ -34,6 +34,7 @@
 #include <new>
 #include <numeric>
 #include <sstream>
+#include <vector>
 
 #ifdef __linux__
 #include <sys/mman.h>
@@ -131,8 +132,11 @@ std::string PointOrderText(
          "BoxSize (a ghost when its source is)";
 }
 
+// The field data of both kinds of output; `copies` is null for the particle piece, which has
+// no periodic copies.
 void AddFieldData(vtkFieldData* fd, const darksheet::ParticleSet& particles,
-  const darksheet::LagrangianGrid& grid, const darksheet::PhaseSpaceTessellation& tessellation)
+  const darksheet::LagrangianGrid& grid, const darksheet::LagrangianBlock& block,
+  const std::vector<std::uint32_t>* copies, const std::string& pointOrder)
 {
   vtkNew<vtkIntArray> dims;
   dims->SetName("LagrangianDimensions");
@@ -151,12 +155,14 @@ void AddFieldData(vtkFieldData* fd, const darksheet::ParticleSet& particles,
   }
   fd->AddArray(box);
   AddScalar(fd, "NumberOfLagrangianPoints", static_cast<double>(grid.NumberOfPoints()));
-  const auto& copies = tessellation.GetCopySource();
-  vtkNew<vtkTypeUInt32Array> copySource;
-  copySource->SetName("PeriodicCopySource");
-  copySource->SetNumberOfValues(static_cast<vtkIdType>(copies.size()));
-  std::copy(copies.begin(), copies.end(), copySource->GetPointer(0));
-  fd->AddArray(copySource);
+  if (copies)
+  {
+    vtkNew<vtkTypeUInt32Array> copySource;
+    copySource->SetName("PeriodicCopySource");
+    copySource->SetNumberOfValues(static_cast<vtkIdType>(copies->size()));
+    std::copy(copies->begin(), copies->end(), copySource->GetPointer(0));
+    fd->AddArray(copySource);
+  }
 
   const double boxVolume = particles.BoxSize[0] * particles.BoxSize[1] * particles.BoxSize[2];
   AddScalar(fd, "ParticleMass", particles.ParticleMass);
@@ -172,7 +178,6 @@ void AddFieldData(vtkFieldData* fd, const darksheet::ParticleSet& particles,
   AddString(fd, "MassUnit", u.MassName);
   AddString(fd, "VelocityUnit", u.VelocityName + " (peculiar)");
   AddString(fd, "DensityUnit", u.MassName + " / (" + u.LengthName + ")^3 (comoving)");
-  const darksheet::LagrangianBlock& block = tessellation.GetBlock();
   vtkNew<vtkIntArray> cells;
   cells->SetName("LagrangianBlock");
   cells->SetNumberOfValues(6);
@@ -182,7 +187,7 @@ void AddFieldData(vtkFieldData* fd, const darksheet::ParticleSet& particles,
     cells->SetValue(2 * a + 1, block.CellEnd[a]);
   }
   fd->AddArray(cells);
-  AddString(fd, "PointOrder", PointOrderText(grid, block));
+  AddString(fd, "PointOrder", pointOrder);
   AddString(fd, "TetrahedronSplit",
     "6 tets per cube (i,j,k)-(i+1,j+1,k+1), tet 6*cell+s, corners c = dx + 2dy + 4dz: "
     "(0,1,3,7) (0,5,1,7) (0,3,2,7) (0,2,6,7) (0,4,5,7) (0,6,4,7); corners unwrapped "
@@ -229,6 +234,21 @@ vtkSmartPointer<vtkCellArray> MakeTetCells(
   return cells;
 }
 
+// vtkGhostType of `points` points whose first `owned` are this piece's and the next up to
+// `particles` are the ghost plane's (DUPLICATEPOINT); the flags of the rest are left to
+// the caller.
+vtkSmartPointer<vtkUnsignedCharArray> GhostFlags(
+  std::size_t owned, std::size_t particles, std::size_t points)
+{
+  auto ghosts = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  ghosts->SetName(vtkDataSetAttributes::GhostArrayName());
+  ghosts->SetNumberOfValues(static_cast<vtkIdType>(points));
+  unsigned char* flag = ghosts->GetPointer(0);
+  std::fill_n(flag, owned, static_cast<unsigned char>(0));
+  std::fill(flag + owned, flag + particles, vtkDataSetAttributes::DUPLICATEPOINT);
+  return ghosts;
+}
+
 // DUPLICATEPOINT on the points another piece owns: the ghost plane, the periodic copies of
 // ghost-plane particles.
 vtkSmartPointer<vtkUnsignedCharArray> GhostPoints(
@@ -237,16 +257,11 @@ vtkSmartPointer<vtkUnsignedCharArray> GhostPoints(
   const std::size_t owned = tessellation.NumberOfCells(); // one base particle per cell
   const std::size_t particles = tessellation.NumberOfParticles();
   const auto& copySource = tessellation.GetCopySource();
-  auto ghosts = vtkSmartPointer<vtkUnsignedCharArray>::New();
-  ghosts->SetName(vtkDataSetAttributes::GhostArrayName());
-  ghosts->SetNumberOfValues(static_cast<vtkIdType>(tessellation.NumberOfPoints()));
+  auto ghosts = GhostFlags(owned, particles, tessellation.NumberOfPoints());
   unsigned char* flag = ghosts->GetPointer(0);
-  const unsigned char duplicate = vtkDataSetAttributes::DUPLICATEPOINT;
-  std::fill_n(flag, owned, static_cast<unsigned char>(0));
-  std::fill(flag + owned, flag + particles, duplicate);
   for (std::size_t c = 0; c < copySource.size(); ++c)
   {
-    flag[particles + c] = copySource[c] < owned ? 0 : duplicate;
+    flag[particles + c] = copySource[c] < owned ? 0 : vtkDataSetAttributes::DUPLICATEPOINT;
   }
   return ghosts;
 }
@@ -322,7 +337,52 @@ void FillMesh(const darksheet::ParticleSet& particles, const darksheet::Lagrangi
   mesh->GetPointData()->AddArray(velocity);
   mesh->GetPointData()->SetActiveVectors("Velocity");
   mesh->GetPointData()->AddArray(ids);
-  AddFieldData(mesh->GetFieldData(), particles, grid, tessellation);
+  AddFieldData(mesh->GetFieldData(), particles, grid, tessellation.GetBlock(),
+    &tessellation.GetCopySource(), PointOrderText(grid, tessellation.GetBlock()));
+}
+
+// The Lagrangian particle piece: the block's particles (owned, then the ghost plane) as the
+// points of an unstructured grid without cells; the tets stay implicit.
+void FillParticlePiece(const darksheet::ParticleSet& particles,
+  const darksheet::LagrangianGrid& grid, const darksheet::LagrangianBlock& block,
+  vtkUnstructuredGrid* piece)
+{
+  const std::size_t count = darksheet::BlockParticleCount(grid, block);
+  const auto n = static_cast<vtkIdType>(count);
+  auto xyz = MakeArray<vtkFloatArray>("Points", 3, n);
+  auto velocity = MakeArray<vtkFloatArray>("Velocity", 3, n);
+  auto ids = MakeArray<vtkTypeUInt64Array>("ParticleID", 1, n);
+  if (n > 0)
+  {
+    std::copy_n(&particles.Positions[0].x, 3 * n, xyz->GetPointer(0));
+    if (particles.Velocities.empty())
+    {
+      std::fill_n(velocity->GetPointer(0), 3 * n, 0.0f);
+    }
+    else
+    {
+      std::copy_n(&particles.Velocities[0].x, 3 * n, velocity->GetPointer(0));
+    }
+    std::copy_n(particles.IDs.data(), n, ids->GetPointer(0));
+  }
+  vtkNew<vtkPoints> points;
+  points->SetData(xyz);
+  // Empty cell arrays rather than none: code that walks the cells finds zero of them.
+  vtkNew<vtkUnsignedCharArray> types;
+  vtkNew<vtkCellArray> cells;
+  piece->Initialize();
+  if (block.HasGhostPlane || block.Empty())
+  {
+    piece->GetPointData()->AddArray(
+      GhostFlags(darksheet::BlockCellCount(grid, block), count, count));
+  }
+  piece->SetPoints(points);
+  piece->SetCells(types, cells);
+  piece->GetPointData()->AddArray(velocity);
+  piece->GetPointData()->SetActiveVectors("Velocity");
+  piece->GetPointData()->AddArray(ids);
+  AddFieldData(piece->GetFieldData(), particles, grid, block, nullptr,
+    vtkPhaseSpaceMeshBuilder::ParticlePiecePointOrder);
 }
 
 // The first `count` particles (a block's owned ones) as vertices.
@@ -371,7 +431,8 @@ void FillParticles(const darksheet::ParticleSet& particles, std::size_t count, v
 
 void vtkPhaseSpaceMeshBuilder::Build(darksheet::ParticleSet& particles,
   const std::array<int, 3>& dims, const std::string& sourceName, vtkUnstructuredGrid* mesh,
-  vtkPolyData* points, const std::function<void(double)>& progress, int piece, int pieces)
+  vtkPolyData* points, const std::function<void(double)>& progress, int piece, int pieces,
+  MeshKind kind)
 {
   darksheet::CheckFinitePositions(particles, sourceName);
   const darksheet::LagrangianGrid grid =
@@ -379,25 +440,29 @@ void vtkPhaseSpaceMeshBuilder::Build(darksheet::ParticleSet& particles,
   const darksheet::LagrangianBlock block = darksheet::SlabOfPiece(grid, piece, pieces);
   if (pieces == 1)
   {
-    BuildBlock(particles, grid, block, sourceName, mesh, points, progress);
+    BuildBlock(particles, grid, block, sourceName, mesh, points, progress, kind);
     return;
   }
   darksheet::ParticleSet mine =
     darksheet::ParticlesOfPiece(particles, grid, piece, pieces, sourceName);
-  BuildBlock(mine, grid, block, sourceName, mesh, points, progress);
+  BuildBlock(mine, grid, block, sourceName, mesh, points, progress, kind);
 }
 
 void vtkPhaseSpaceMeshBuilder::BuildBlock(darksheet::ParticleSet& particles,
   const darksheet::LagrangianGrid& grid, const darksheet::LagrangianBlock& block,
   const std::string& sourceName, vtkUnstructuredGrid* mesh, vtkPolyData* points,
-  const std::function<void(double)>& progress)
+  const std::function<void(double)>& progress, MeshKind kind)
 {
   darksheet::SortIntoBlockOrder(particles, grid, block, sourceName);
   if (progress)
   {
     progress(0.3);
   }
-  if (mesh)
+  if (mesh && kind == ParticlePiece)
+  {
+    FillParticlePiece(particles, grid, block, mesh);
+  }
+  else if (mesh)
   {
     const darksheet::PhaseSpaceTessellation tessellation(
       particles.Positions.data(), grid, block, particles.BoxSize, SMPParallelFor);

@@ -28,6 +28,16 @@
  * grid too. The mesh of the whole grid has no ghost array and is the serial mesh.
  *
  * Connectivity uses 32-bit storage when the point count fits.
+ *
+ * The *Lagrangian particle piece* (MeshKind ParticlePiece, what the reader and the
+ * Zel'dovich source give with BuildMesh off) is the cheap form of the same piece, for
+ * consumers that make the tets themselves (the Phase Space Volume representation's
+ * Lagrangian boxes): a vtkUnstructuredGrid with no cells whose points are exactly the first
+ * darksheet::BlockParticleCount points of the tet piece (the owned particles in block
+ * order, then the ghost plane; no periodic copies), point data `Velocity`, `ParticleID`
+ * and, as in the tet piece, `vtkGhostType` (DUPLICATEPOINT on the ghost plane), and the
+ * tet piece's field data without `PeriodicCopySource`, `PointOrder` being
+ * ParticlePiecePointOrder. About 33 bytes per particle instead of about 190.
  */
 #ifndef vtkPhaseSpaceMeshBuilder_h
 #define vtkPhaseSpaceMeshBuilder_h
@@ -55,6 +65,22 @@ public:
   vtkTypeMacro(vtkPhaseSpaceMeshBuilder, vtkObject);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
+  /// What Build and BuildBlock put into `mesh`: the tets, or the Lagrangian particle piece.
+  enum MeshKind
+  {
+    TetrahedralMesh = 0,
+    ParticlePiece = 1
+  };
+
+  /// `PointOrder` of a Lagrangian particle piece (field data, one string), exactly:
+  static constexpr const char* ParticlePiecePointOrder =
+    "Lagrangian particle piece: no cells; points 0..M-1 are the particles of Lagrangian "
+    "planes i0 <= i < i1 (LagrangianBlock i0 i1 j0 j1 k0 k1) in block order, local index "
+    "((i-i0)*ny + j)*nz + k, M = (i1-i0)*ny*nz; when the piece is not the whole grid and "
+    "i0 < i1, points M..M+ny*nz-1 are the ghost plane i1 mod nx (another piece's particles, "
+    "vtkGhostType DUPLICATEPOINT); no periodic copies; the tets are implicit, 6 per cell "
+    "(TetrahedronSplit)";
+
   /**
    * Sorts `particles` into Lagrangian order (in place), tessellates them into `mesh` and
    * copies them into `points` (either output may be null). `dims` all zero means a cubic
@@ -62,11 +88,12 @@ public:
    * darksheet::Error naming `sourceName` on bad input; the outputs are then untouched.
    * With `pieces` > 1, `particles` are all of them and only piece `piece`'s block is
    * built (darksheet::SlabOfPiece): how one process that has every particle answers a
-   * piece request.
+   * piece request. `kind` says whether `mesh` gets the tets or the particle piece.
    */
   static void Build(darksheet::ParticleSet& particles, const std::array<int, 3>& dims,
     const std::string& sourceName, vtkUnstructuredGrid* mesh, vtkPolyData* points,
-    const std::function<void(double)>& progress, int piece = 0, int pieces = 1);
+    const std::function<void(double)>& progress, int piece = 0, int pieces = 1,
+    MeshKind kind = TetrahedralMesh);
 
   /**
    * The same for one block: `particles` are exactly the block's particles (owned planes and
@@ -76,7 +103,8 @@ public:
    */
   static void BuildBlock(darksheet::ParticleSet& particles, const darksheet::LagrangianGrid& grid,
     const darksheet::LagrangianBlock& block, const std::string& sourceName,
-    vtkUnstructuredGrid* mesh, vtkPolyData* points, const std::function<void(double)>& progress);
+    vtkUnstructuredGrid* mesh, vtkPolyData* points, const std::function<void(double)>& progress,
+    MeshKind kind = TetrahedralMesh);
 
 protected:
   vtkPhaseSpaceMeshBuilder() = default;

@@ -88,7 +88,9 @@ int vtkZeldovichSource::RequestData(
     }
     this->UpdateProgress(0.4);
     vtkPhaseSpaceMeshBuilder::Build(particles, { 0, 0, 0 }, "Zel'dovich source", mesh, particlesOut,
-      [this](double f) { this->UpdateProgress(0.4 + 0.6 * f); }, piece, pieces);
+      [this](double f) { this->UpdateProgress(0.4 + 0.6 * f); }, piece, pieces,
+      this->BuildMesh ? vtkPhaseSpaceMeshBuilder::TetrahedralMesh
+                      : vtkPhaseSpaceMeshBuilder::ParticlePiece);
   }
   catch (const darksheet::Error& e)
   {
@@ -112,4 +114,5 @@ void vtkZeldovichSource::PrintSelf(ostream& os, vtkIndent indent)
      << " OmegaMatter: " << this->OmegaMatter << " OmegaBaryon: " << this->OmegaBaryon
      << " HubbleParam: " << this->HubbleParam << "\n";
   os << indent << "PancakeAmplitude: " << this->PancakeAmplitude << "\n";
+  os << indent << "BuildMesh: " << this->BuildMesh << "\n";
 }

@@ -12,6 +12,9 @@
  * Piece requests are answered as vtkNBodySnapshotReader answers them: piece r of P is the
  * r-th x slab of the Lagrangian grid with its ghost plane. Every process generates the
  * whole (deterministic) field and keeps its slab, so no communication is needed.
+ *
+ * With BuildMesh off, output 0 is the Lagrangian particle piece (see
+ * vtkPhaseSpaceMeshBuilder) instead of the tets.
  */
 #ifndef vtkZeldovichSource_h
 #define vtkZeldovichSource_h
@@ -86,6 +89,14 @@ public:
   vtkGetMacro(PancakeAmplitude, double);
   ///@}
 
+  ///@{
+  /// Build the tetrahedral mesh (output 0). Default on; off makes output 0 the Lagrangian
+  /// particle piece, as vtkNBodySnapshotReader's BuildMesh does.
+  vtkSetMacro(BuildMesh, bool);
+  vtkGetMacro(BuildMesh, bool);
+  vtkBooleanMacro(BuildMesh, bool);
+  ///@}
+
   /// The particles (output port 1).
   vtkPolyData* GetParticlesOutput();
 
@@ -108,6 +119,7 @@ protected:
   double OmegaBaryon = 0.045;
   double HubbleParam = 0.7;
   double PancakeAmplitude = 2.0;
+  bool BuildMesh = true;
 
 private:
   vtkZeldovichSource(const vtkZeldovichSource&) = delete;

@@ -52,8 +52,12 @@
                          default_values="1">
         <BooleanDomain name="bool"/>
         <Documentation>
-          Build the tetrahedral phase-space mesh (output PhaseSpaceMesh). Off gives only the
-          particles, which is faster and needs less memory.
+          Build the tetrahedral phase-space mesh (output PhaseSpaceMesh, about 190 bytes per
+          particle). Off makes PhaseSpaceMesh the Lagrangian particle piece instead: the
+          particles of this process's slab of the Lagrangian grid and its ghost plane as
+          points without cells (about 33 bytes per particle), with the same point and field
+          data; the Phase Space Volume representation makes the tetrahedra itself. The
+          Particles output is the same either way.
         </Documentation>
       </IntVectorProperty>
       <OutputPort name="PhaseSpaceMesh" index="0"/>
@@ -124,6 +128,18 @@
                             number_of_elements="1" default_values="2">
         <Documentation>Pancake mode: growth relative to shell crossing (1); three streams above 1.</Documentation>
       </DoubleVectorProperty>
+      <IntVectorProperty name="BuildMesh" command="SetBuildMesh" number_of_elements="1"
+                         default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          Build the tetrahedral phase-space mesh (output PhaseSpaceMesh, about 190 bytes per
+          particle). Off makes PhaseSpaceMesh the Lagrangian particle piece instead: the
+          particles of this process's slab of the Lagrangian grid and its ghost plane as
+          points without cells (about 33 bytes per particle), with the same point and field
+          data; the Phase Space Volume representation makes the tetrahedra itself. The
+          Particles output is the same either way.
+        </Documentation>
+      </IntVectorProperty>
       <OutputPort name="PhaseSpaceMesh" index="0"/>
       <OutputPort name="Particles" index="1"/>
     </SourceProxy>
