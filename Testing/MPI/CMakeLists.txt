@@ -70,6 +70,26 @@ foreach(mode truncated duplicate nan)
   darksheet_add_mpi_test(NAME ParallelReader.${mode}.3 SCRIPT TestParallelReader.py
     RANKS 3 ARGS ${mode} PASS "the same error on all 3 ranks" TIMEOUT 120)
 endforeach()
+# The same with BuildMesh off (--particle-piece): output 0 is the Lagrangian particle piece;
+# the union of the ranks' owned particles is the serial particles bit for bit, each ghost
+# plane the next slab's first plane, each piece the first points of its tet piece.
+foreach(ranks 1 2 3)
+  foreach(mode hdf5 multifile format2 zeldovich)
+    darksheet_add_mpi_test(NAME ParallelReader.ParticlePiece.${mode}.${ranks}
+      SCRIPT TestParallelReader.py RANKS ${ranks} ARGS ${mode} --particle-piece
+      PASS "union of ${ranks} particle pieces == serial particles" TIMEOUT 300)
+  endforeach()
+endforeach()
+darksheet_add_mpi_test(NAME ParallelReader.ParticlePiece.TimeSeries.3 SCRIPT TestParallelReader.py
+  RANKS 3 ARGS series --particle-piece
+  PASS "a=0.49[0-9]*: union of 3 particle pieces == serial particles" TIMEOUT 300)
+darksheet_add_mpi_test(NAME ParallelReader.ParticlePiece.EmptyPiece.3 SCRIPT TestParallelReader.py
+  RANKS 3 ARGS thin --particle-piece PASS "union of 3 particle pieces == serial particles"
+  TIMEOUT 300)
+foreach(mode truncated duplicate nan)
+  darksheet_add_mpi_test(NAME ParallelReader.ParticlePiece.${mode}.3 SCRIPT TestParallelReader.py
+    RANKS 3 ARGS ${mode} --particle-piece PASS "the same error on all 3 ranks" TIMEOUT 120)
+endforeach()
 # TestExchangeBytes.cxx: the byte all-to-all under the reader's exchange (and the
 # representation's box exchange), with ScatterV limits that split buffers into many steps.
 add_executable(TestExchangeBytes TestExchangeBytes.cxx)

@@ -6,8 +6,15 @@
 # rank owns. Error modes check that bad input fails on every rank with the same message
 # and empty outputs (the test's TIMEOUT catches a hang).
 #
+# With --particle-piece the reader (or source) runs with BuildMesh off, and output 0 is the
+# Lagrangian particle piece: no cells, the piece's particles then its ghost plane. Then the
+# owned particles of the ranks are the serial particles, each on exactly one rank, with
+# positions and velocities bit for bit; each ghost plane is the next slab's first plane,
+# bit for bit; on every rank the piece is the first points of its tet piece; the Particles
+# output and the errors are those of the tet mode.
+#
 # usage: TestParallelReader.py hdf5 | multifile | format2 | series | thin | zeldovich |
-#        truncated | duplicate | nan
+#        truncated | duplicate | nan  [--particle-piece]
 import os
 import struct
 import subprocess
@@ -26,6 +33,7 @@ controller = vtkMultiProcessController.GetGlobalController()
 rank, ranks = controller.GetLocalProcessId(), controller.GetNumberOfProcesses()
 assert ranks == int(os.environ["DARKSHEET_RANKS"]), (ranks, os.environ["DARKSHEET_RANKS"])
 mode = sys.argv[1]
+particle_piece = "--particle-piece" in sys.argv[2:]
 data = os.path.join(os.environ["DARKSHEET_DATA"], "gadget4-n32")
 out = os.environ["DARKSHEET_OUTPUT"]
 DUPLICATEPOINT = 1  # vtkDataSetAttributes::DUPLICATEPOINT
@@ -135,6 +143,117 @@ def check_union(serial, pieces, label):
         label, ranks, len(key_s), n, int(np.count_nonzero(s["parity"] < 0))))
 
 
+def particle_piece_arrays(piece, particles):
+    """What rank 0 needs of a Lagrangian particle piece (or of the serial one)."""
+    arrays = {"cells": np.array([piece.GetNumberOfCells()])}
+    n = piece.GetNumberOfPoints()
+    arrays["xyz"] = vtk_to_numpy(piece.GetPoints().GetData()) if n else np.zeros((0, 3), np.float32)
+    arrays["velocity"] = vtk_to_numpy(piece.GetPointData().GetArray("Velocity")).reshape(-1, 3)
+    arrays["point_ids"] = vtk_to_numpy(piece.GetPointData().GetArray("ParticleID")).astype(np.uint64)
+    ghosts = piece.GetPointData().GetArray("vtkGhostType")
+    arrays["ghost"] = vtk_to_numpy(ghosts) if ghosts else np.zeros(n, np.uint8)
+    arrays["has_ghost_array"] = np.array([ghosts is not None])
+    arrays["owned_ids"] = vtk_to_numpy(particles.GetPointData().GetArray("ParticleID")).astype(np.uint64)
+    fd = piece.GetFieldData()
+    arrays["field_names"] = np.array(sorted(fd.GetArrayName(i) for i in range(fd.GetNumberOfArrays())))
+    for name in arrays["field_names"]:
+        array = fd.GetAbstractArray(name)
+        if array.IsA("vtkDataArray"):
+            arrays["field." + name] = vtk_to_numpy(array).copy()
+        else:
+            arrays["field." + name] = np.array([array.GetValue(v) for v in range(array.GetNumberOfValues())])
+    return arrays
+
+
+def check_first_points_of_tet_piece(piece, tets, label):
+    """On each rank: the particle piece is the first BlockParticleCount points of the tet
+    piece, bit for bit, with the tet piece's field data less PeriodicCopySource."""
+    n = len(piece["point_ids"])
+    tet_ids = vtk_to_numpy(tets.GetPointData().GetArray("ParticleID")).astype(np.uint64)
+    assert len(tet_ids) >= n, (label, rank, len(tet_ids), n)
+    assert np.array_equal(piece["point_ids"], tet_ids[:n]), (label, rank, "IDs")
+    if n:
+        tet_xyz = vtk_to_numpy(tets.GetPoints().GetData())[:n]
+        assert np.array_equal(piece["xyz"].view(np.uint32), tet_xyz.view(np.uint32)), (label, rank)
+    tet_v = vtk_to_numpy(tets.GetPointData().GetArray("Velocity")).reshape(-1, 3)[:n]
+    assert np.array_equal(piece["velocity"].view(np.uint32), tet_v.view(np.uint32)), (label, rank)
+    ghosts = tets.GetPointData().GetArray("vtkGhostType")
+    assert (ghosts is not None) == bool(piece["has_ghost_array"][0]), (label, rank)
+    if ghosts is not None:
+        assert np.array_equal(piece["ghost"], vtk_to_numpy(ghosts)[:n]), (label, rank, "ghosts")
+    fd = tets.GetFieldData()
+    names = sorted(fd.GetArrayName(i) for i in range(fd.GetNumberOfArrays()))
+    assert list(piece["field_names"]) == [m for m in names if m != "PeriodicCopySource"], (
+        label, rank, list(piece["field_names"]), names)
+    for name in names:
+        array = fd.GetAbstractArray(name)
+        if name not in ("PeriodicCopySource", "PointOrder") and array.IsA("vtkDataArray"):
+            # NaN (a header without h) must equal itself: compare the bits.
+            assert vtk_to_numpy(array).tobytes() == piece["field." + name].tobytes(), (label, rank, name)
+        elif name not in ("PeriodicCopySource", "PointOrder"):
+            assert [array.GetValue(v) for v in range(array.GetNumberOfValues())] == list(
+                piece["field." + name]), (label, rank, name)
+
+
+def check_particle_union(serial, pieces, label):
+    dims = serial["field.LagrangianDimensions"]
+    nx, ny, nz = (int(v) for v in dims)
+    n, plane = nx * ny * nz, ny * nz
+    offset = int(serial["point_ids"].min()) if n else 0
+    order = str(serial["field.PointOrder"][0])
+    assert order.startswith("Lagrangian particle piece: no cells;"), (label, order)
+    assert "field.PeriodicCopySource" not in serial, label
+    # The serial particle piece: the whole grid in Lagrangian order, no ghost array.
+    assert int(serial["cells"][0]) == 0 and not serial["has_ghost_array"][0], label
+    assert list(serial["field.LagrangianBlock"]) == [0, nx, 0, ny, 0, nz], label
+    assert np.array_equal(serial["point_ids"], np.arange(offset, offset + n, dtype=np.uint64)), label
+    assert int(serial["field.NumberOfLagrangianPoints"][0]) == n, label
+    serial_xyz = serial["xyz"].view(np.uint32)
+    serial_v = serial["velocity"].view(np.uint32)
+    owned = {"ids": [], "xyz": [], "velocity": []}
+    slabs = [(q * nx // ranks, (q + 1) * nx // ranks) for q in range(ranks)]
+    for r, p in enumerate(pieces):
+        i0, i1 = slabs[r]
+        assert list(p["field_names"]) == list(serial["field_names"]), (label, r)
+        assert list(p["field.LagrangianBlock"]) == [i0, i1, 0, ny, 0, nz], (label, r)
+        assert int(p["cells"][0]) == 0, (label, r, "a particle piece has no cells")
+        assert str(p["field.PointOrder"][0]) == order, (label, r)
+        for name in serial["field_names"]:
+            if name != "LagrangianBlock":
+                assert p["field." + name].tobytes() == serial["field." + name].tobytes(), (label, r, name)
+        mine = (i1 - i0) * plane
+        ghost_plane = plane if ranks > 1 and i1 > i0 else 0
+        assert len(p["point_ids"]) == mine + ghost_plane, (label, r, len(p["point_ids"]))
+        assert bool(p["has_ghost_array"][0]) == (ranks > 1), (label, r)
+        flags = np.r_[np.zeros(mine, np.uint8), np.full(ghost_plane, DUPLICATEPOINT, np.uint8)]
+        assert np.array_equal(p["ghost"], flags), (label, r, "ghost flags")
+        # Owned planes in block order, then the ghost plane: the next slab's first plane.
+        lagrangian = np.r_[np.arange(i0 * plane, i1 * plane),
+                           (i1 % nx) * plane + np.arange(ghost_plane)].astype(np.int64)
+        assert np.array_equal(p["point_ids"], (lagrangian + offset).astype(np.uint64)), (label, r, "order")
+        assert np.array_equal(p["xyz"].view(np.uint32), serial_xyz[lagrangian]), (label, r, "positions")
+        assert np.array_equal(p["velocity"].view(np.uint32), serial_v[lagrangian]), (label, r, "velocities")
+        if ghost_plane:
+            # The next non-empty slab, periodically (empty slabs when ranks > planes).
+            following = [slabs[(r + q) % ranks] for q in range(1, ranks + 1)]
+            next_begin = [b for b, e in following if e > b][0]
+            assert i1 % nx == next_begin, (label, r, i1, next_begin)
+        assert np.array_equal(p["owned_ids"], p["point_ids"][:mine]), (label, r, "particles output")
+        for key, values in (("ids", p["point_ids"]), ("xyz", p["xyz"]), ("velocity", p["velocity"])):
+            owned[key].append(values[:mine])
+        print("%s rank %d/%d: planes %d..%d, %d owned particles, ghost plane %s, %d points, 0 cells" % (
+            label, r, ranks, i0, i1 - 1, mine, i1 % nx if ghost_plane else "none", len(p["point_ids"])))
+    ids = np.concatenate(owned["ids"])
+    order_by_id = np.argsort(ids, kind="stable")
+    assert np.array_equal(ids[order_by_id], serial["point_ids"]), (label, "each particle owned once")
+    xyz = np.concatenate(owned["xyz"])[order_by_id]
+    velocity = np.concatenate(owned["velocity"])[order_by_id]
+    assert np.array_equal(xyz.view(np.uint32), serial_xyz), (label, "positions")
+    assert np.array_equal(velocity.view(np.uint32), serial_v), (label, "velocities")
+    print("%s: union of %d particle pieces == serial particles: %d particles, bit-identical" % (
+        label, ranks, n))
+
+
 def rank_file(label, r):
     return os.path.join(out, "%s.rank%d.npz" % (label, r))
 
@@ -143,6 +262,8 @@ def run_valid(files, times, label, dims=None, source=None):
     reader = source if source is not None else OpenDataFile(files)
     if dims:
         reader.LagrangianDimensions = dims
+    if particle_piece:
+        return run_valid_particle_piece(reader, times, label)
     for t in times:
         reader.UpdatePipeline(t) if t is not None else reader.UpdatePipeline()
         algorithm = reader.GetClientSideObject()
@@ -162,6 +283,39 @@ def run_valid(files, times, label, dims=None, source=None):
     controller.Barrier()
 
 
+def run_valid_particle_piece(reader, times, label):
+    algorithm = reader.GetClientSideObject()
+
+    def update(t, build_mesh):
+        reader.BuildMesh = build_mesh
+        reader.UpdatePipeline(t) if t is not None else reader.UpdatePipeline()
+        return algorithm.GetOutputDataObject(0), algorithm.GetOutputDataObject(1)
+
+    for t in times:
+        piece, particles = update(t, 0)
+        arrays = particle_piece_arrays(piece, particles)
+        bytes_per_particle = 1024.0 * piece.GetActualMemorySize() / max(1, piece.GetNumberOfPoints())
+        print("%s rank %d/%d: particle piece %.1f bytes per particle" % (label, rank, ranks, bytes_per_particle))
+        np.savez(rank_file("%s.t%s" % (label, t), rank), **arrays)
+        tets, tet_particles = update(t, 1)  # collective, as every update
+        check_first_points_of_tet_piece(arrays, tets, "%s a=%s" % (label, t))
+        tet_owned = vtk_to_numpy(tet_particles.GetPointData().GetArray("ParticleID"))
+        assert np.array_equal(tet_owned, arrays["owned_ids"]), (label, rank, "Particles output")
+    reader.BuildMesh = 0
+    controller.Barrier()
+    if rank == 0:
+        for t in times:
+            # The serial particles: the same reader asked for one piece of one (no collective).
+            if t is None:
+                algorithm.UpdatePiece(0, 1, 0)
+            else:
+                algorithm.UpdateTimeStep(t, 0, 1, 0)
+            serial = particle_piece_arrays(algorithm.GetOutputDataObject(0), algorithm.GetOutputDataObject(1))
+            pieces = [dict(np.load(rank_file("%s.t%s" % (label, t), r))) for r in range(ranks)]
+            check_particle_union(serial, pieces, "%s a=%s" % (label, t))
+    controller.Barrier()
+
+
 def run_invalid(file, expected, label):
     errors = []
 
@@ -171,14 +325,17 @@ def run_invalid(file, expected, label):
         errors.append(message.split("): ", 1)[-1].strip())
 
     reader = OpenDataFile(file)
+    reader.BuildMesh = 0 if particle_piece else 1
     reader.GetClientSideObject().AddObserver("ErrorEvent", on_error)
     reader.UpdatePipeline()
     algorithm = reader.GetClientSideObject()
     cells = algorithm.GetOutputDataObject(0).GetNumberOfCells()
+    points = algorithm.GetOutputDataObject(0).GetNumberOfPoints()
     particles = algorithm.GetOutputDataObject(1).GetNumberOfPoints()
     message = " | ".join(errors)
-    print("%s rank %d/%d: %d cells, %d particles, error: %s" % (label, rank, ranks, cells, particles, message))
-    assert cells == 0 and particles == 0, (label, rank, "outputs must be empty")
+    print("%s rank %d/%d: %d cells, %d points, %d particles, error: %s" % (
+        label, rank, ranks, cells, points, particles, message))
+    assert cells == 0 and points == 0 and particles == 0, (label, rank, "outputs must be empty")
     assert os.path.basename(file) in message, (label, rank, message)
     assert any(e in message for e in expected), (label, rank, message)
     with open(rank_file(label, rank) + ".txt", "w") as f:
