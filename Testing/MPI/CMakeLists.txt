@@ -90,6 +90,12 @@ foreach(mode truncated duplicate nan)
   darksheet_add_mpi_test(NAME ParallelReader.ParticlePiece.${mode}.3 SCRIPT TestParallelReader.py
     RANKS 3 ARGS ${mode} --particle-piece PASS "the same error on all 3 ranks" TIMEOUT 120)
 endforeach()
+# TestParallelReaderMemory.py: output 0's bytes per owned particle on each rank, tets
+# against the particle piece (64^3 Zel'dovich; the numbers are printed).
+foreach(ranks 1 3)
+  darksheet_add_mpi_test(NAME ParallelReader.Memory.${ranks} SCRIPT TestParallelReaderMemory.py
+    RANKS ${ranks} PASS "particle piece: every rank of ${ranks} under its bound" TIMEOUT 300)
+endforeach()
 # TestExchangeBytes.cxx: the byte all-to-all under the reader's exchange (and the
 # representation's box exchange), with ScatterV limits that split buffers into many steps.
 add_executable(TestExchangeBytes TestExchangeBytes.cxx)
