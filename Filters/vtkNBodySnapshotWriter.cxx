@@ -11,7 +11,9 @@
 #include "Core/Common/Error.h"
 #include "Core/IO/SnapshotIO.h"
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 vtkStandardNewMacro(vtkNBodySnapshotWriter);
 
@@ -40,6 +42,38 @@ double FieldValue(vtkFieldData* fd, const char* name, int component, bool requir
   return a->GetComponent(component / nc, component % nc);
 }
 
+// The particles of a mesh or particle piece are its first points: those of the cells it
+// owns (LagrangianBlock), before its ghost plane and periodic copies. Other inputs (the
+// particles output, a mesh without a block) are all theirs, or their first
+// NumberOfLagrangianPoints.
+vtkIdType OwnedParticleCount(vtkPointSet* input)
+{
+  vtkFieldData* fd = input->GetFieldData();
+  vtkIdType n = input->GetNumberOfPoints();
+  const double lagrangianPoints = FieldValue(fd, "NumberOfLagrangianPoints", 0, false);
+  if (std::isfinite(lagrangianPoints))
+  {
+    n = static_cast<vtkIdType>(lagrangianPoints);
+  }
+  if (std::isfinite(FieldValue(fd, "LagrangianBlock", 5, false)))
+  {
+    n = 1;
+    for (int a = 0; a < 3; ++a)
+    {
+      n *= static_cast<vtkIdType>(std::max(0.0,
+        FieldValue(fd, "LagrangianBlock", 2 * a + 1, true) -
+          FieldValue(fd, "LagrangianBlock", 2 * a, true)));
+    }
+  }
+  if (n > input->GetNumberOfPoints())
+  {
+    throw darksheet::Error("input has " + std::to_string(input->GetNumberOfPoints()) +
+      " points, fewer than its " + std::to_string(n) + " particles (field data " +
+      "NumberOfLagrangianPoints / LagrangianBlock)");
+  }
+  return n;
+}
+
 darksheet::ParticleSet ParticlesFromInput(vtkPointSet* input)
 {
   darksheet::ParticleSet set;
@@ -50,12 +84,7 @@ darksheet::ParticleSet ParticlesFromInput(vtkPointSet* input)
     throw darksheet::Error("input has no point data 'ParticleID'");
   }
   vtkDataArray* velocity = input->GetPointData()->GetArray("Velocity");
-  vtkIdType n = input->GetNumberOfPoints();
-  const double lagrangianPoints = FieldValue(fd, "NumberOfLagrangianPoints", 0, false);
-  if (std::isfinite(lagrangianPoints))
-  {
-    n = static_cast<vtkIdType>(lagrangianPoints); // skip the mesh's periodic copies
-  }
+  const vtkIdType n = OwnedParticleCount(input);
   for (int a = 0; a < 3; ++a)
   {
     set.BoxSize[a] = FieldValue(fd, "BoxSize", a, true);

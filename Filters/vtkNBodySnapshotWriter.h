@@ -3,8 +3,9 @@
  * @brief   Writes particles as a GADGET format-2 or GADGET-4 HDF5 snapshot.
  *
  * Input: the particles (vtkPolyData, output 1 of vtkNBodySnapshotReader or
- * vtkZeldovichSource) or the phase-space mesh (output 0; only its first
- * NumberOfLagrangianPoints points, the particles, are written). Needs point data
+ * vtkZeldovichSource) or output 0, the phase-space mesh or the Lagrangian particle piece
+ * (only its first points, the particles of the cells it owns per LagrangianBlock, are
+ * written: not its ghost plane or periodic copies). Needs point data
  * `ParticleID`, optionally `Velocity` (peculiar km/s), and field data `BoxSize`,
  * `ParticleMass`, `ScaleFactor` (as the reader and source produce). Velocities are
  * written in GADGET's u = v / sqrt(a) convention. The files open in our reader and in yt.

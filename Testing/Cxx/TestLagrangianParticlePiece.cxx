@@ -10,6 +10,7 @@
 #include "vtkDataSetAttributes.h"
 #include "vtkFieldData.h"
 #include "vtkNBodySnapshotReader.h"
+#include "vtkNBodySnapshotWriter.h"
 #include "vtkNew.h"
 #include "vtkPhaseSpaceMeshBuilder.h"
 #include "vtkPointData.h"
@@ -260,5 +261,45 @@ TEST(LagrangianParticlePiece, BadInputGivesEmptyOutputs)
     EXPECT_EQ(reader->GetParticlesOutput()->GetNumberOfPoints(), 0) << name;
     EXPECT_NE(messages.find(name), std::string::npos) << messages;
     EXPECT_NE(messages.find(expected), std::string::npos) << messages;
+  }
+}
+
+// The writer writes a piece's own particles: not its ghost plane (nor, for the tets, the
+// periodic copies). Read back on the slab's grid, they are the piece's first points.
+TEST(LagrangianParticlePiece, WriterWritesTheOwnedParticles)
+{
+  const auto dir = std::filesystem::path(DARKSHEET_TEST_OUTPUT_DIR) / "particle-piece-writer";
+  std::filesystem::create_directories(dir);
+  vtkNew<vtkNBodySnapshotReader> reader;
+  reader->SetFileName((DataDir + "/hdf5/snapshot_003.hdf5").c_str());
+  for (int pieces : { 1, 3 })
+  {
+    for (bool buildMesh : { false, true })
+    {
+      const int piece = pieces - 1;
+      reader->SetBuildMesh(buildMesh);
+      reader->UpdatePiece(piece, pieces, 0);
+      vtkUnstructuredGrid* input = reader->GetOutput();
+      const int i0 = piece * 32 / pieces, i1 = (piece + 1) * 32 / pieces;
+      const auto file =
+        dir / ("piece" + std::to_string(pieces) + (buildMesh ? "-tets" : "-particles") + ".hdf5");
+      vtkNew<vtkNBodySnapshotWriter> writer;
+      writer->SetInputData(input);
+      writer->SetFileName(file.string().c_str());
+      writer->Write();
+      vtkNew<vtkNBodySnapshotReader> back;
+      back->SetFileName(file.string().c_str());
+      back->SetLagrangianDimensions(i1 - i0, 32, 32);
+      back->SetBuildMesh(false);
+      back->Update();
+      const vtkIdType owned = (i1 - i0) * 1024;
+      const std::string label = file.filename().string();
+      ASSERT_EQ(back->GetOutput()->GetNumberOfPoints(), owned) << label;
+      ExpectSameLeadingTuples(input->GetPoints()->GetData(),
+        back->GetOutput()->GetPoints()->GetData(), owned, label + " positions");
+      ExpectSameLeadingTuples(input->GetPointData()->GetAbstractArray("ParticleID"),
+        back->GetOutput()->GetPointData()->GetAbstractArray("ParticleID"), owned,
+        label + " IDs");
+    }
   }
 }
