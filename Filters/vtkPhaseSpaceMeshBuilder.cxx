@@ -31,6 +31,8 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <map>
+#include <mutex>
 #include <new>
 #include <numeric>
 #include <sstream>
@@ -385,25 +387,95 @@ void FillParticlePiece(const darksheet::ParticleSet& particles,
     vtkPhaseSpaceMeshBuilder::ParticlePiecePointOrder);
 }
 
-// The first `count` particles (a block's owned ones) as vertices.
-void FillParticles(const darksheet::ParticleSet& particles, std::size_t count, vtkPolyData* output)
+// Owners of the memory that views (LeadingTuples) point into, kept alive until the view
+// releases it. On the heap and never destroyed: a view may outlive static destruction.
+struct ViewOwners
+{
+  std::mutex Mutex;
+  std::multimap<void*, vtkSmartPointer<vtkDataArray>> ByMemory;
+};
+ViewOwners& TheViewOwners()
+{
+  static auto* owners = new ViewOwners;
+  return *owners;
+}
+
+void ReleaseViewOwner(void* memory)
+{
+  ViewOwners& owners = TheViewOwners();
+  std::lock_guard<std::mutex> lock(owners.Mutex);
+  const auto owner = owners.ByMemory.find(memory);
+  if (owner != owners.ByMemory.end())
+  {
+    owners.ByMemory.erase(owner);
+  }
+}
+
+// An array of `tuples` tuples that is the first tuples of `owner`, without a copy: its
+// memory is the owner's, and the owner lives until the view lets it go (VTK calls the
+// view's free function when it is deleted or reallocates).
+template <typename ArrayT>
+vtkSmartPointer<ArrayT> LeadingTuples(ArrayT* owner, vtkIdType tuples)
+{
+  auto* memory = owner->GetPointer(0);
+  {
+    ViewOwners& owners = TheViewOwners();
+    std::lock_guard<std::mutex> lock(owners.Mutex);
+    owners.ByMemory.emplace(memory, owner);
+  }
+  auto view = vtkSmartPointer<ArrayT>::New();
+  view->SetName(owner->GetName());
+  view->SetNumberOfComponents(owner->GetNumberOfComponents());
+  view->SetArray(memory, tuples * owner->GetNumberOfComponents(), /*save=*/0,
+    vtkAbstractArray::VTK_DATA_ARRAY_USER_DEFINED);
+  view->SetArrayFreeFunction(ReleaseViewOwner);
+  return view;
+}
+
+// The first `count` particles (a block's owned ones) as vertices. When `piece`, the
+// Lagrangian particle piece of the same block, is given, its points start with these
+// particles: its arrays are shared (the whole grid) or viewed (a slab, whose ghost plane
+// follows), not copied, so the particles are held once whichever output is used.
+void FillParticles(const darksheet::ParticleSet& particles, std::size_t count,
+  vtkPolyData* output, vtkUnstructuredGrid* piece)
 {
   const auto n = static_cast<vtkIdType>(count);
-  auto xyz = MakeArray<vtkFloatArray>("Points", 3, n);
-  auto velocity = MakeArray<vtkFloatArray>("Velocity", 3, n);
-  auto ids = MakeArray<vtkTypeUInt64Array>("ParticleID", 1, n);
-  if (n > 0)
+  vtkSmartPointer<vtkDataArray> xyz, velocity, ids;
+  if (piece && piece->GetNumberOfPoints() == n && n > 0)
   {
-    std::copy_n(&particles.Positions[0].x, 3 * n, xyz->GetPointer(0));
-    if (particles.Velocities.empty())
+    xyz = piece->GetPoints()->GetData();
+    velocity = piece->GetPointData()->GetArray("Velocity");
+    ids = piece->GetPointData()->GetArray("ParticleID");
+  }
+  else if (piece && piece->GetNumberOfPoints() > n && n > 0)
+  {
+    xyz = LeadingTuples(vtkFloatArray::SafeDownCast(piece->GetPoints()->GetData()), n);
+    velocity =
+      LeadingTuples(vtkFloatArray::SafeDownCast(piece->GetPointData()->GetArray("Velocity")), n);
+    ids = LeadingTuples(
+      vtkTypeUInt64Array::SafeDownCast(piece->GetPointData()->GetArray("ParticleID")), n);
+  }
+  else
+  {
+    auto newXyz = MakeArray<vtkFloatArray>("Points", 3, n);
+    auto newVelocity = MakeArray<vtkFloatArray>("Velocity", 3, n);
+    auto newIds = MakeArray<vtkTypeUInt64Array>("ParticleID", 1, n);
+    if (n > 0)
     {
-      std::fill_n(velocity->GetPointer(0), 3 * n, 0.0f);
+      std::copy_n(&particles.Positions[0].x, 3 * n, newXyz->GetPointer(0));
+      if (particles.Velocities.empty())
+      {
+        std::fill_n(newVelocity->GetPointer(0), 3 * n, 0.0f);
+      }
+      else
+      {
+        std::copy_n(&particles.Velocities[0].x, 3 * n, newVelocity->GetPointer(0));
+      }
+      std::copy_n(particles.IDs.data(), n, newIds->GetPointer(0));
     }
-    else
-    {
-      std::copy_n(&particles.Velocities[0].x, 3 * n, velocity->GetPointer(0));
-    }
-    std::copy_n(particles.IDs.data(), n, ids->GetPointer(0));
+    xyz = newXyz.Get();
+    velocity = newVelocity.Get();
+    ids = newIds.Get();
   }
   vtkNew<vtkPoints> points;
   points->SetData(xyz);
@@ -474,7 +546,8 @@ void vtkPhaseSpaceMeshBuilder::BuildBlock(darksheet::ParticleSet& particles,
   }
   if (points)
   {
-    FillParticles(particles, darksheet::BlockCellCount(grid, block), points);
+    FillParticles(particles, darksheet::BlockCellCount(grid, block), points,
+      kind == ParticlePiece ? mesh : nullptr);
   }
   if (progress)
   {

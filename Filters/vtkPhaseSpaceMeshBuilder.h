@@ -37,7 +37,9 @@
  * order, then the ghost plane; no periodic copies), point data `Velocity`, `ParticleID`
  * and, as in the tet piece, `vtkGhostType` (DUPLICATEPOINT on the ghost plane), and the
  * tet piece's field data without `PeriodicCopySource`, `PointOrder` being
- * ParticlePiecePointOrder. About 33 bytes per particle instead of about 190.
+ * ParticlePiecePointOrder. About 33 bytes per particle instead of about 190. The particles
+ * output of the same call then holds no second copy: its point arrays are the piece's
+ * (whole grid) or views of its first points (a slab), and only its vertices are its own.
  */
 #ifndef vtkPhaseSpaceMeshBuilder_h
 #define vtkPhaseSpaceMeshBuilder_h

@@ -24,12 +24,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <string>
 #include <tuple>
+#include <vector>
 
 namespace
 {
@@ -226,6 +228,53 @@ TEST(LagrangianParticlePiece, SmallerThanTheTetPiece)
             << "\n";
   EXPECT_LT(pieceBytes, 34.0);
   EXPECT_GT(tetBytes, 5 * pieceBytes);
+  // Serially the Particles output is the same particles: it shares the piece's arrays.
+  source->SetBuildMesh(false);
+  source->Update();
+  vtkUnstructuredGrid* piece = source->GetOutput();
+  vtkPolyData* owned = source->GetParticlesOutput();
+  ASSERT_EQ(owned->GetNumberOfPoints(), 32768);
+  EXPECT_EQ(owned->GetPoints()->GetData(), piece->GetPoints()->GetData());
+  for (const char* name : { "Velocity", "ParticleID" })
+  {
+    EXPECT_EQ(owned->GetPointData()->GetArray(name), piece->GetPointData()->GetArray(name))
+      << name;
+  }
+}
+
+// On a slab the Particles output views the first points of the particle piece: the same
+// memory, alive as long as either output holds it.
+TEST(LagrangianParticlePiece, ParticlesOutputViewsThePiece)
+{
+  vtkSmartPointer<vtkDataArray> viewed;
+  std::vector<float> expected;
+  {
+    vtkNew<vtkZeldovichSource> source;
+    source->SetGridSize(16);
+    source->SetBuildMesh(false);
+    source->UpdatePiece(1, 3, 0);
+    vtkUnstructuredGrid* piece = source->GetOutput();
+    vtkPolyData* owned = source->GetParticlesOutput();
+    ASSERT_EQ(owned->GetNumberOfPoints(), 5 * 256); // planes 5..9 of 16
+    ASSERT_EQ(piece->GetNumberOfPoints(), 6 * 256); // and the ghost plane
+    for (const char* name : { "Velocity", "ParticleID" })
+    {
+      EXPECT_EQ(owned->GetPointData()->GetArray(name)->GetVoidPointer(0),
+        piece->GetPointData()->GetArray(name)->GetVoidPointer(0))
+        << name;
+    }
+    viewed = owned->GetPoints()->GetData();
+    EXPECT_EQ(viewed->GetVoidPointer(0), piece->GetPoints()->GetData()->GetVoidPointer(0));
+    auto* xyz = static_cast<float*>(viewed->GetVoidPointer(0));
+    expected.assign(xyz, xyz + 3 * 5 * 256);
+    // A second execution replaces both outputs: the old view keeps its memory.
+    source->SetSeed(43);
+    source->UpdatePiece(1, 3, 0);
+  } // and the source and its outputs go
+  ASSERT_EQ(viewed->GetNumberOfTuples(), 5 * 256);
+  auto* xyz = static_cast<float*>(viewed->GetVoidPointer(0));
+  EXPECT_TRUE(std::equal(expected.begin(), expected.end(), xyz));
+  viewed = nullptr; // releases the piece's memory (valgrind/ASan would see a leak otherwise)
 }
 
 TEST(LagrangianParticlePiece, BadInputGivesEmptyOutputs)
