@@ -277,8 +277,8 @@ int vtkNBodySnapshotReader::RequestData(
     {
       // This process has (or is) every piece: read all, build the piece's block.
       particles = darksheet::ReadSnapshot(fileName, options);
-      vtkPhaseSpaceMeshBuilder::Build(particles, this->Dimensions(), fileName, mesh,
-        particlesOut, progress, piece, pieces, kind);
+      vtkPhaseSpaceMeshBuilder::Build(
+        particles, this->Dimensions(), fileName, mesh, particlesOut, progress, piece, pieces, kind);
     }
     for (vtkDataObject* out :
       { static_cast<vtkDataObject*>(mesh), static_cast<vtkDataObject*>(particlesOut) })

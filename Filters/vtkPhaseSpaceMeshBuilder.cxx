@@ -436,8 +436,8 @@ vtkSmartPointer<ArrayT> LeadingTuples(ArrayT* owner, vtkIdType tuples)
 // Lagrangian particle piece of the same block, is given, its points start with these
 // particles: its arrays are shared (the whole grid) or viewed (a slab, whose ghost plane
 // follows), not copied, so the particles are held once whichever output is used.
-void FillParticles(const darksheet::ParticleSet& particles, std::size_t count,
-  vtkPolyData* output, vtkUnstructuredGrid* piece)
+void FillParticles(const darksheet::ParticleSet& particles, std::size_t count, vtkPolyData* output,
+  vtkUnstructuredGrid* piece)
 {
   const auto n = static_cast<vtkIdType>(count);
   vtkSmartPointer<vtkDataArray> xyz, velocity, ids;

@@ -87,7 +87,8 @@ int vtkZeldovichSource::RequestData(
       particles = darksheet::GenerateZeldovich(p);
     }
     this->UpdateProgress(0.4);
-    vtkPhaseSpaceMeshBuilder::Build(particles, { 0, 0, 0 }, "Zel'dovich source", mesh, particlesOut,
+    vtkPhaseSpaceMeshBuilder::Build(
+      particles, { 0, 0, 0 }, "Zel'dovich source", mesh, particlesOut,
       [this](double f) { this->UpdateProgress(0.4 + 0.6 * f); }, piece, pieces,
       this->BuildMesh ? vtkPhaseSpaceMeshBuilder::TetrahedralMesh
                       : vtkPhaseSpaceMeshBuilder::ParticlePiece);

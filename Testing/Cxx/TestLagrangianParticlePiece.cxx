@@ -79,8 +79,8 @@ void ExpectSameLeadingTuples(
     << what << ": not bit-identical";
 }
 
-void ExpectSameFieldValues(vtkAbstractArray* expected, vtkAbstractArray* actual,
-  const std::string& what)
+void ExpectSameFieldValues(
+  vtkAbstractArray* expected, vtkAbstractArray* actual, const std::string& what)
 {
   ASSERT_NE(actual, nullptr) << what << " is missing";
   ASSERT_EQ(actual->GetNumberOfValues(), expected->GetNumberOfValues()) << what;
@@ -104,8 +104,7 @@ void CheckParticlePiece(const BothModes& both, const std::string& label)
   ASSERT_NE(block, nullptr) << label;
   ASSERT_NE(dims, nullptr) << label;
   const auto nx = static_cast<vtkIdType>(dims->GetComponent(0, 0));
-  const auto plane =
-    static_cast<vtkIdType>(dims->GetComponent(1, 0) * dims->GetComponent(2, 0));
+  const auto plane = static_cast<vtkIdType>(dims->GetComponent(1, 0) * dims->GetComponent(2, 0));
   const auto i0 = static_cast<vtkIdType>(block->GetComponent(0, 0));
   const auto i1 = static_cast<vtkIdType>(block->GetComponent(1, 0));
   const bool whole = i0 == 0 && i1 == nx;
@@ -147,8 +146,8 @@ void CheckParticlePiece(const BothModes& both, const std::string& label)
     const std::string name = expected->GetArrayName(a);
     if (name != "PeriodicCopySource" && name != "PointOrder")
     {
-      ExpectSameFieldValues(expected->GetAbstractArray(a),
-        actual->GetAbstractArray(name.c_str()), label + " field " + name);
+      ExpectSameFieldValues(expected->GetAbstractArray(a), actual->GetAbstractArray(name.c_str()),
+        label + " field " + name);
     }
   }
   auto* order = vtkStringArray::SafeDownCast(actual->GetAbstractArray("PointOrder"));
@@ -237,8 +236,7 @@ TEST(LagrangianParticlePiece, SmallerThanTheTetPiece)
   EXPECT_EQ(owned->GetPoints()->GetData(), piece->GetPoints()->GetData());
   for (const char* name : { "Velocity", "ParticleID" })
   {
-    EXPECT_EQ(owned->GetPointData()->GetArray(name), piece->GetPointData()->GetArray(name))
-      << name;
+    EXPECT_EQ(owned->GetPointData()->GetArray(name), piece->GetPointData()->GetArray(name)) << name;
   }
 }
 
@@ -347,8 +345,7 @@ TEST(LagrangianParticlePiece, WriterWritesTheOwnedParticles)
       ExpectSameLeadingTuples(input->GetPoints()->GetData(),
         back->GetOutput()->GetPoints()->GetData(), owned, label + " positions");
       ExpectSameLeadingTuples(input->GetPointData()->GetAbstractArray("ParticleID"),
-        back->GetOutput()->GetPointData()->GetAbstractArray("ParticleID"), owned,
-        label + " IDs");
+        back->GetOutput()->GetPointData()->GetAbstractArray("ParticleID"), owned, label + " IDs");
     }
   }
 }
