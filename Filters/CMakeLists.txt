@@ -4,6 +4,7 @@ set(classes
   vtkZeldovichSource)
 set(nowrap_classes
   vtkLagrangianBlockExchange
+  vtkLeadingTuplesView
   vtkPhaseSpaceMeshBuilder)
 
 vtk_module_add_module(DarkSheet::Filters

@@ -2,12 +2,13 @@
 
 #include "vtkCellArray.h"
 #include "vtkCellData.h"
-#include "vtkDataSetAttributes.h"
 #include "vtkCellType.h"
+#include "vtkDataSetAttributes.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
 #include "vtkIntArray.h"
+#include "vtkLeadingTuplesView.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
@@ -31,8 +32,6 @@
 
 #include <algorithm>
 #include <cstdlib>
-#include <map>
-#include <mutex>
 #include <new>
 #include <numeric>
 #include <sstream>
@@ -387,51 +386,6 @@ void FillParticlePiece(const darksheet::ParticleSet& particles,
     vtkPhaseSpaceMeshBuilder::ParticlePiecePointOrder);
 }
 
-// Owners of the memory that views (LeadingTuples) point into, kept alive until the view
-// releases it. On the heap and never destroyed: a view may outlive static destruction.
-struct ViewOwners
-{
-  std::mutex Mutex;
-  std::multimap<void*, vtkSmartPointer<vtkDataArray>> ByMemory;
-};
-ViewOwners& TheViewOwners()
-{
-  static auto* owners = new ViewOwners;
-  return *owners;
-}
-
-void ReleaseViewOwner(void* memory)
-{
-  ViewOwners& owners = TheViewOwners();
-  std::lock_guard<std::mutex> lock(owners.Mutex);
-  const auto owner = owners.ByMemory.find(memory);
-  if (owner != owners.ByMemory.end())
-  {
-    owners.ByMemory.erase(owner);
-  }
-}
-
-// An array of `tuples` tuples that is the first tuples of `owner`, without a copy: its
-// memory is the owner's, and the owner lives until the view lets it go (VTK calls the
-// view's free function when it is deleted or reallocates).
-template <typename ArrayT>
-vtkSmartPointer<ArrayT> LeadingTuples(ArrayT* owner, vtkIdType tuples)
-{
-  auto* memory = owner->GetPointer(0);
-  {
-    ViewOwners& owners = TheViewOwners();
-    std::lock_guard<std::mutex> lock(owners.Mutex);
-    owners.ByMemory.emplace(memory, owner);
-  }
-  auto view = vtkSmartPointer<ArrayT>::New();
-  view->SetName(owner->GetName());
-  view->SetNumberOfComponents(owner->GetNumberOfComponents());
-  view->SetArray(memory, tuples * owner->GetNumberOfComponents(), /*save=*/0,
-    vtkAbstractArray::VTK_DATA_ARRAY_USER_DEFINED);
-  view->SetArrayFreeFunction(ReleaseViewOwner);
-  return view;
-}
-
 // The first `count` particles (a block's owned ones) as vertices. When `piece`, the
 // Lagrangian particle piece of the same block, is given, its points start with these
 // particles: its arrays are shared (the whole grid) or viewed (a slab, whose ghost plane
@@ -449,11 +403,9 @@ void FillParticles(const darksheet::ParticleSet& particles, std::size_t count, v
   }
   else if (piece && piece->GetNumberOfPoints() > n && n > 0)
   {
-    xyz = LeadingTuples(vtkFloatArray::SafeDownCast(piece->GetPoints()->GetData()), n);
-    velocity =
-      LeadingTuples(vtkFloatArray::SafeDownCast(piece->GetPointData()->GetArray("Velocity")), n);
-    ids = LeadingTuples(
-      vtkTypeUInt64Array::SafeDownCast(piece->GetPointData()->GetArray("ParticleID")), n);
+    xyz = vtkLeadingTuplesView::Of(piece->GetPoints()->GetData(), n);
+    velocity = vtkLeadingTuplesView::Of(piece->GetPointData()->GetArray("Velocity"), n);
+    ids = vtkLeadingTuplesView::Of(piece->GetPointData()->GetArray("ParticleID"), n);
   }
   else
   {

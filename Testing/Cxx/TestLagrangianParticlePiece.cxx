@@ -9,6 +9,7 @@
 #include "vtkDataArray.h"
 #include "vtkDataSetAttributes.h"
 #include "vtkFieldData.h"
+#include "vtkLeadingTuplesView.h"
 #include "vtkNBodySnapshotReader.h"
 #include "vtkNBodySnapshotWriter.h"
 #include "vtkNew.h"
@@ -272,7 +273,9 @@ TEST(LagrangianParticlePiece, ParticlesOutputViewsThePiece)
   ASSERT_EQ(viewed->GetNumberOfTuples(), 5 * 256);
   auto* xyz = static_cast<float*>(viewed->GetVoidPointer(0));
   EXPECT_TRUE(std::equal(expected.begin(), expected.end(), xyz));
-  viewed = nullptr; // releases the piece's memory (valgrind/ASan would see a leak otherwise)
+  EXPECT_EQ(vtkLeadingTuplesView::NumberOfHeldOwners(), 1u) << "the one view left holds its owner";
+  viewed = nullptr;
+  EXPECT_EQ(vtkLeadingTuplesView::NumberOfHeldOwners(), 0u) << "every view gone, every owner freed";
 }
 
 TEST(LagrangianParticlePiece, BadInputGivesEmptyOutputs)
