@@ -2,6 +2,7 @@
 
 #include "Core/Common/Error.h"
 #include "Core/Mesh/PhaseSpaceMesh.h"
+#include "Core/Mesh/TetMeshView.h"
 
 #include <algorithm>
 #include <cmath>
@@ -394,6 +395,14 @@ std::array<double, 6> UnwrappedBounds(const LagrangianBoxSet& boxes, std::size_t
     }
   }
   return bounds;
+}
+
+TetMeshView ViewOfBoxes(const LagrangianBoxSet& boxes)
+{
+  TetMeshView view;
+  view.Boxes = &boxes;
+  view.NumberOfTets = boxes.NumberOfTets();
+  return view;
 }
 
 void AppendSerializedBox(const LagrangianBoxSet& boxes, std::size_t box, std::vector<char>& out)

@@ -3,6 +3,11 @@
 // This is what the exact reference renderer consumes. It views memory owned elsewhere
 // (a vtkUnstructuredGrid's arrays, or a core PhaseSpaceMesh), so no copy is made.
 // Tets may overlap arbitrarily (multi-stream regions of the phase-space sheet).
+//
+// Box mode: a view of a LagrangianBoxSet (LagrangianBoxes.h), whose tets are implicit:
+// Boxes is set, NumberOfTets is the set's, and Points, connectivity and Density are null
+// (the renderer derives each tet's corners and density from the boxes, as the serial
+// explicit mesh has them).
 #pragma once
 
 #include <cstddef>
@@ -11,6 +16,8 @@
 
 namespace darksheet
 {
+
+struct LagrangianBoxSet;
 
 struct TetMeshView
 {
@@ -21,6 +28,8 @@ struct TetMeshView
   const std::int64_t* Connectivity64 = nullptr;
   const float* Density = nullptr; ///< one value per tet (mass / |volume|), >= 0
   std::size_t NumberOfTets = 0;
+  /// Box mode (see the file comment): the boxes whose implicit tets these are, or null.
+  const LagrangianBoxSet* Boxes = nullptr;
 
   std::int64_t Vertex(std::size_t tet, int corner) const
   {
@@ -42,5 +51,8 @@ inline TetMeshView ViewOfArrays(const std::vector<float>& points,
   view.NumberOfTets = density.size();
   return view;
 }
+
+/// A box-mode view of `boxes` (defined in LagrangianBoxes.cxx, with the set's tet count).
+TetMeshView ViewOfBoxes(const LagrangianBoxSet& boxes);
 
 } // namespace darksheet

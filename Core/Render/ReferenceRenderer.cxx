@@ -12,6 +12,8 @@
 #include "Core/Render/ReferenceRenderer.h"
 
 #include "Core/Common/Error.h"
+#include "Core/Mesh/LagrangianBoxes.h"
+#include "Core/Mesh/PhaseSpaceMesh.h"
 #include "Core/Render/ConvexClip.h"
 
 #include <glm/common.hpp>
@@ -201,6 +203,9 @@ bool ClipRay(const PreparedTet& tet, const glm::dvec3& origin, const glm::dvec3&
 struct Scene
 {
   const TetMeshView* Mesh = nullptr;
+  /// Box mode (TetMeshView::Boxes): tets are made from the boxes on the fly, and nothing
+  /// is held per point (no ViewPoints).
+  const LagrangianBoxSet* Boxes = nullptr;
   const TransferFunction* Transfer = nullptr;
   CameraFrame Frame;
   RenderMode Mode = RenderMode::EmissionAbsorption;
@@ -222,12 +227,45 @@ struct Scene
   /// ReferenceRenderSettings::PixelEvents, or null.
   const std::function<void(int, int, const std::vector<DensityEvent>&)>* PixelEvents = nullptr;
 
-  void Corners(std::size_t tet, glm::dvec3 corners[4]) const
+  /// A point in view space (see the file comment), from its float coordinates.
+  glm::dvec3 ToView(const float* xyz) const
   {
+    const glm::dvec3 p(xyz[0], xyz[1], xyz[2]);
+    const glm::dvec3 d = p - this->Frame.Eye;
+    glm::dvec3 view(
+      glm::dot(d, this->Frame.Right), glm::dot(d, this->Frame.Up), glm::dot(d, this->Frame.Forward));
+    if (this->Frame.Parallel)
+    {
+      view.x = (view.x + this->Frame.HalfWidth) / this->PixelSize;
+      view.y = (view.y + this->Frame.HalfHeight) / this->PixelSize;
+    }
+    return view;
+  }
+
+  /// The tet's corners in view space and its density. In box mode both come from the
+  /// boxes (LagrangianBoxes.h: the explicit mesh's float corners and density, bit for bit),
+  /// and the corners take the same ToView as the explicit mesh's points.
+  float Tet(std::size_t tet, glm::dvec3 corners[4]) const
+  {
+    if (this->Boxes)
+    {
+      const std::vector<std::size_t>& first = this->Boxes->FirstTet;
+      const std::size_t box =
+        static_cast<std::size_t>(std::upper_bound(first.begin(), first.end(), tet) - first.begin()) -
+        1;
+      float xyz[4][3];
+      const float density = BoxTetCornersAndDensity(*this->Boxes, box, tet - first[box], xyz);
+      for (int k = 0; k < 4; ++k)
+      {
+        corners[k] = this->ToView(xyz[k]);
+      }
+      return density;
+    }
     for (int k = 0; k < 4; ++k)
     {
       corners[k] = this->ViewPoints[static_cast<std::size_t>(this->Mesh->Vertex(tet, k))];
     }
+    return this->Mesh->Density[tet];
   }
 
   int RegionWidth() const { return this->RegionX1 - this->RegionX0 + 1; }
@@ -297,22 +335,19 @@ struct ProjectedTet
   glm::dvec2 Corners[4];
 };
 
-/// The pixels whose sample a tet can affect: pixel centres inside its projected bounds in
-/// ray modes, pixel columns it overlaps when clipping columns. Empty for tets that are
-/// invisible (behind the camera, off screen, rho <= 0 or flat). Unclamped indices are
-/// returned through `unclamped` (used by the column clipper's fast path), the projected
-/// corners through `projected`.
-PixelRange Footprint(const Scene& scene, std::size_t tet, PixelRange* unclamped = nullptr,
-  ProjectedTet* projected = nullptr)
+/// The pixels whose sample a tet (its view-space corners and density, Scene::Tet) can
+/// affect: pixel centres inside its projected bounds in ray modes, pixel columns it
+/// overlaps when clipping columns. Empty for tets that are invisible (behind the camera,
+/// off screen, rho <= 0 or flat). Unclamped indices are returned through `unclamped` (used
+/// by the column clipper's fast path), the projected corners through `projected`.
+PixelRange Footprint(const Scene& scene, const glm::dvec3 corners[4], float density,
+  PixelRange* unclamped = nullptr, ProjectedTet* projected = nullptr)
 {
   PixelRange none;
-  const float density = scene.Mesh->Density[tet];
   if (!(density > 0.0f) || !std::isfinite(density))
   {
     return none;
   }
-  glm::dvec3 corners[4];
-  scene.Corners(tet, corners);
   if (IsFlat(corners, Determinant(corners)))
   {
     return none;
@@ -381,8 +416,65 @@ PixelRange Footprint(const Scene& scene, std::size_t tet, PixelRange* unclamped 
   return range;
 }
 
+/// Box mode: the set's bookkeeping agrees with its boxes (what Scene::Tet relies on to
+/// stay inside the arrays), and the view has no explicit arrays besides.
+void ValidateBoxes(const TetMeshView& mesh)
+{
+  const LagrangianBoxSet& set = *mesh.Boxes;
+  auto fail = [](const std::string& why)
+  { throw Error("RenderReference: the Lagrangian box set " + why); };
+  if (mesh.Points || mesh.Connectivity32 || mesh.Connectivity64 || mesh.Density)
+  {
+    fail("comes with points, connectivity or density; a box-mode view has none");
+  }
+  if (mesh.NumberOfTets != set.NumberOfTets())
+  {
+    fail("has " + std::to_string(set.NumberOfTets()) + " tets, the view says " +
+      std::to_string(mesh.NumberOfTets));
+  }
+  if (set.NumberOfTets() > std::numeric_limits<std::uint32_t>::max())
+  {
+    fail("has more than 2^32 - 1 tets, which are not supported");
+  }
+  if (set.Boxes.empty())
+  {
+    if (set.NumberOfTets() != 0 || !set.Points.empty())
+    {
+      fail("has tets or points but no boxes");
+    }
+    return;
+  }
+  if (set.FirstPoint.size() != set.Boxes.size() + 1 || set.FirstTet.size() != set.Boxes.size() + 1 ||
+    set.FirstPoint[0] != 0 || set.FirstTet[0] != 0 || 3 * set.FirstPoint.back() != set.Points.size())
+  {
+    fail("has box offsets that do not match its boxes and points");
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    if (set.Grid.Dims[a] < 1 || !(set.BoxSize[a] > 0.0) || !std::isfinite(set.BoxSize[a]))
+    {
+      fail("has no grid or no positive box size");
+    }
+  }
+  for (std::size_t b = 0; b < set.Boxes.size(); ++b)
+  {
+    const LagrangianBox& box = set.Boxes[b];
+    if (box.Cells[0] < 1 || box.Cells[1] < 1 || box.Cells[2] < 1 ||
+      set.FirstPoint[b + 1] - set.FirstPoint[b] != box.PointCount() ||
+      set.FirstTet[b + 1] - set.FirstTet[b] != TetsPerCell * box.CellCount())
+    {
+      fail("box " + std::to_string(b) + " has cells, points or tets that do not agree");
+    }
+  }
+}
+
 void ValidateMesh(const TetMeshView& mesh)
 {
+  if (mesh.Boxes)
+  {
+    ValidateBoxes(mesh);
+    return;
+  }
   if (mesh.NumberOfTets == 0)
   {
     return;
@@ -615,8 +707,7 @@ void WorkRunner::RunOnExecutor(Batch& batch, const std::function<void(std::size_
 void ProjectPoints(Scene& scene, WorkRunner& runner)
 {
   const TetMeshView& mesh = *scene.Mesh;
-  const CameraFrame& frame = scene.Frame;
-  scene.ViewPoints.resize(mesh.NumberOfTets > 0 ? mesh.NumberOfPoints : 0);
+  scene.ViewPoints.resize(mesh.NumberOfTets > 0 && !scene.Boxes ? mesh.NumberOfPoints : 0);
   const std::size_t count = scene.ViewPoints.size();
   const std::size_t chunkSize = 1 << 16;
   const std::size_t chunks = (count + chunkSize - 1) / chunkSize;
@@ -626,16 +717,7 @@ void ProjectPoints(Scene& scene, WorkRunner& runner)
       const std::size_t end = std::min(count, (chunk + 1) * chunkSize);
       for (std::size_t i = chunk * chunkSize; i < end; ++i)
       {
-        const glm::dvec3 p(mesh.Points[3 * i], mesh.Points[3 * i + 1], mesh.Points[3 * i + 2]);
-        const glm::dvec3 d = p - frame.Eye;
-        glm::dvec3 view(
-          glm::dot(d, frame.Right), glm::dot(d, frame.Up), glm::dot(d, frame.Forward));
-        if (frame.Parallel)
-        {
-          view.x = (view.x + frame.HalfWidth) / scene.PixelSize;
-          view.y = (view.y + frame.HalfHeight) / scene.PixelSize;
-        }
-        scene.ViewPoints[i] = view;
+        scene.ViewPoints[i] = scene.ToView(&mesh.Points[3 * i]);
       }
     });
 }
@@ -652,7 +734,9 @@ struct TileLists
 template <typename Visit>
 void ForEachTileOfTet(const Scene& scene, std::size_t tet, Visit&& visit)
 {
-  const PixelRange range = Footprint(scene, tet);
+  glm::dvec3 corners[4];
+  const float density = scene.Tet(tet, corners);
+  const PixelRange range = Footprint(scene, corners, density);
   if (range.IsEmpty())
   {
     return;
@@ -855,12 +939,12 @@ std::uint64_t RenderRayTile(const Scene& scene, const Tile& tile, const std::uin
   {
     const std::size_t tet = tets[n];
     glm::dvec3 corners[4];
-    scene.Corners(tet, corners);
+    const float storedDensity = scene.Tet(tet, corners);
     PreparedTet prepared;
     PrepareTetPlanes(corners, prepared); // binned tets are not flat (Footprint)
-    const double density = scene.Mesh->Density[tet];
+    const double density = storedDensity;
     ProjectedTet projected;
-    const PixelRange range = Footprint(scene, tet, nullptr, &projected);
+    const PixelRange range = Footprint(scene, corners, storedDensity, nullptr, &projected);
     double room[4] = {}, slope[4] = {};
     if (parallel)
     {
@@ -1216,10 +1300,10 @@ void RenderColumnTile(const Scene& scene, const Tile& tile, const std::uint32_t*
   {
     const std::size_t tet = tets[n];
     PixelRange cells;
-    Footprint(scene, tet, &cells);
-    const double density = scene.Mesh->Density[tet];
     glm::dvec3 corners[4];
-    scene.Corners(tet, corners);
+    const float storedDensity = scene.Tet(tet, corners);
+    Footprint(scene, corners, storedDensity, &cells);
+    const double density = storedDensity;
     // Shift by whole pixels so the cut lines sit at small integers (exact subtraction),
     // and measure depth from corner 0 so that top and bottom faces do not cancel digits.
     const double w0 = corners[0].z;
@@ -1320,6 +1404,7 @@ Scene PrepareScene(const TetMeshView& mesh, const Camera& camera,
 {
   Scene scene;
   scene.Mesh = &mesh;
+  scene.Boxes = mesh.Boxes;
   scene.Transfer = &transferFunction;
   scene.Mode = settings.Mode;
   scene.Frame = CameraFrame::Make(camera, settings.Width, settings.Height);

@@ -47,6 +47,7 @@ darksheet_core_test(Render/TestConvexClip.cxx)
 darksheet_core_test(Render/TestReferenceRenderer.cxx)
 darksheet_core_test(Render/TestRayBrick.cxx)
 darksheet_core_test(Render/TestOverflowGridModel.cxx)
+darksheet_core_test(Render/TestBoxRendering.cxx)
 
 # What the binaries load: only the parallel HDF5 that ParaView's VTK links, the one the core
 # was configured with (Core/CMakeLists.txt), never a second one.
