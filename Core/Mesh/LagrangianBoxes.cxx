@@ -46,6 +46,14 @@ struct UnwrapRule
       this->Spacing[a] = boxes.BoxSize[a] / boxes.Grid.Dims[a];
     }
   }
+  UnwrapRule(const double spacing[3], const double box[3])
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      this->Box[a] = box[a];
+      this->Spacing[a] = spacing[a];
+    }
+  }
 
   /// The whole boxes (PeriodicShift) that bring `corner`, at Lagrangian offset bits
   /// `offset` (dx + 2 dy + 4 dz) from the cell's base corner, where that offset puts it.
@@ -112,10 +120,15 @@ double MinimumTetVolume(const LagrangianBoxSet& boxes)
   return MinimumRelativeTetVolume * cellVolume / TetsPerCell;
 }
 
-float DensityOfCorners(const LagrangianBoxSet& boxes, const float corners[4][3])
+float DensityOfCorners(double tetMass, double minimumVolume, const float corners[4][3])
 {
   const double volume = SignedTetVolume(corners[0], corners[1], corners[2], corners[3]);
-  return static_cast<float>(boxes.TetMass / std::max(std::abs(volume), MinimumTetVolume(boxes)));
+  return static_cast<float>(tetMass / std::max(std::abs(volume), minimumVolume));
+}
+
+float DensityOfCorners(const LagrangianBoxSet& boxes, const float corners[4][3])
+{
+  return DensityOfCorners(boxes.TetMass, MinimumTetVolume(boxes), corners);
 }
 
 void CheckTetIndex(const LagrangianBoxSet& boxes, std::size_t tet)
@@ -395,6 +408,36 @@ std::array<double, 6> UnwrappedBounds(const LagrangianBoxSet& boxes, std::size_t
     }
   }
   return bounds;
+}
+
+BoxTetGeometry::BoxTetGeometry(const LagrangianBoxSet& boxes)
+  : Boxes(&boxes)
+  , MinimumVolume(MinimumTetVolume(boxes))
+{
+  const UnwrapRule rule(boxes);
+  std::copy_n(rule.Spacing, 3, this->Spacing);
+  std::copy_n(rule.Box, 3, this->Box);
+}
+
+std::size_t BoxTetGeometry::BoxOfTet(std::size_t tet, std::size_t hint) const
+{
+  const std::vector<std::size_t>& first = this->Boxes->FirstTet;
+  for (std::size_t box = hint; box < hint + 2 && box + 1 < first.size(); ++box)
+  {
+    if (first[box] <= tet && tet < first[box + 1])
+    {
+      return box;
+    }
+  }
+  return static_cast<std::size_t>(
+    std::upper_bound(first.begin(), first.end(), tet) - first.begin() - 1);
+}
+
+float BoxTetGeometry::Tet(std::size_t box, std::size_t boxTet, float corners[4][3]) const
+{
+  CellTetCorners(*this->Boxes, UnwrapRule(this->Spacing, this->Box), box, boxTet / TetsPerCell,
+    static_cast<int>(boxTet % TetsPerCell), corners);
+  return DensityOfCorners(this->Boxes->TetMass, this->MinimumVolume, corners);
 }
 
 TetMeshView ViewOfBoxes(const LagrangianBoxSet& boxes)

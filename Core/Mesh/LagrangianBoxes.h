@@ -92,10 +92,32 @@ void TetCornerPositions(const LagrangianBoxSet& boxes, std::size_t tet, float co
 float TetDensity(const LagrangianBoxSet& boxes, std::size_t tet);
 
 /// TetCornerPositions and TetDensity at once, of tet `boxTet` (6 * local cell + split) of
-/// box `box`, without the search for the box (for renderers that walk boxes). The indices
-/// are not checked.
+/// box `box`, without the search for the box. The indices are not checked.
 float BoxTetCornersAndDensity(
   const LagrangianBoxSet& boxes, std::size_t box, std::size_t boxTet, float corners[4][3]);
+
+/// The tets of a set for callers that query many (renderers): the constants of the rule
+/// (Lagrangian spacing, density floor) computed once, and the box search skipped for tets
+/// walked in order. The same corners and densities as the functions above, bit for bit.
+/// Views the set, which must outlive it and not change.
+class BoxTetGeometry
+{
+public:
+  explicit BoxTetGeometry(const LagrangianBoxSet& boxes);
+
+  /// The box of tet `tet` (< NumberOfTets, not checked); box `hint` and the one after it
+  /// are tried before a search.
+  std::size_t BoxOfTet(std::size_t tet, std::size_t hint) const;
+
+  /// The corners of tet `boxTet` of box `box` (indices not checked); returns its density.
+  float Tet(std::size_t box, std::size_t boxTet, float corners[4][3]) const;
+
+private:
+  const LagrangianBoxSet* Boxes;
+  double Spacing[3];
+  double Box[3];
+  double MinimumVolume;
+};
 
 /// Bounds (x0, x1, y0, y1, z0, z1) of every unwrapped corner of box `box`'s cells.
 std::array<double, 6> UnwrappedBounds(const LagrangianBoxSet& boxes, std::size_t box);

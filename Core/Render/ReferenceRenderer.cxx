@@ -29,6 +29,7 @@
 #include <exception>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -206,6 +207,7 @@ struct Scene
   /// Box mode (TetMeshView::Boxes): tets are made from the boxes on the fly, and nothing
   /// is held per point (no ViewPoints).
   const LagrangianBoxSet* Boxes = nullptr;
+  std::optional<BoxTetGeometry> BoxTets;
   const TransferFunction* Transfer = nullptr;
   CameraFrame Frame;
   RenderMode Mode = RenderMode::EmissionAbsorption;
@@ -249,12 +251,12 @@ struct Scene
   {
     if (this->Boxes)
     {
-      const std::vector<std::size_t>& first = this->Boxes->FirstTet;
-      const std::size_t box =
-        static_cast<std::size_t>(std::upper_bound(first.begin(), first.end(), tet) - first.begin()) -
-        1;
+      // Threads walk tets mostly in order: the box of the last one is the best guess.
+      thread_local std::size_t lastBox = 0;
+      const std::size_t box = this->BoxTets->BoxOfTet(tet, lastBox);
+      lastBox = box;
       float xyz[4][3];
-      const float density = BoxTetCornersAndDensity(*this->Boxes, box, tet - first[box], xyz);
+      const float density = this->BoxTets->Tet(box, tet - this->Boxes->FirstTet[box], xyz);
       for (int k = 0; k < 4; ++k)
       {
         corners[k] = this->ToView(xyz[k]);
@@ -724,19 +726,63 @@ void ProjectPoints(Scene& scene, WorkRunner& runner)
 
 // ---------------------------------------------------------------------------------------
 // Binning: a counting sort of visible tets into tiles, in tet order within each tile.
+//
+// The lists hold groups of consecutive tets: single tets for an explicit mesh; in box mode
+// BoxTetGroup tets, binned by the union of their footprints, and a tile skips those of its
+// groups' tets whose own footprint misses it (TileTets, MeetsTile). Either way a tile
+// renders exactly the tets whose footprint meets it, in tet order, so the images are the
+// same bit for bit; the groups cut the lists' 4 bytes per tet and tile (some 65 bytes per
+// particle at 64^3 and 512^2) by the group size, so that box mode holds little per
+// particle. The price: a tile computes the corners of its groups' tets that miss it.
+
+/// Tets per binned group in box mode: one cell. Larger groups shrink the lists further but
+/// make every tile compute more tets that miss it (Zel'dovich 32^3 at 256^2: groups of 6
+/// cost box mode 1 % more CPU time than tets binned singly, groups of 12 10 %, of 24 19 %).
+constexpr std::size_t BoxTetGroup = TetsPerCell;
 
 struct TileLists
 {
-  std::vector<std::size_t> Offsets; ///< tile -> start in Tets (size tiles + 1)
-  std::vector<std::uint32_t> Tets;
+  std::vector<std::size_t> Offsets; ///< tile -> start in Groups (size tiles + 1)
+  std::vector<std::uint32_t> Groups;
+  std::size_t GroupSize = 1; ///< tets per group: group g is tets [g * size, (g + 1) * size)
 };
 
-template <typename Visit>
-void ForEachTileOfTet(const Scene& scene, std::size_t tet, Visit&& visit)
+/// The pixels a tet can affect (Footprint), from the tet's index.
+PixelRange TetFootprint(const Scene& scene, std::size_t tet)
 {
   glm::dvec3 corners[4];
   const float density = scene.Tet(tet, corners);
-  const PixelRange range = Footprint(scene, corners, density);
+  return Footprint(scene, corners, density);
+}
+
+/// The union of the footprints of the tets of group `group` (empty when all are).
+PixelRange GroupFootprint(const Scene& scene, std::size_t group, std::size_t groupSize)
+{
+  const std::size_t end = std::min(scene.Mesh->NumberOfTets, (group + 1) * groupSize);
+  PixelRange all;
+  for (std::size_t tet = group * groupSize; tet < end; ++tet)
+  {
+    const PixelRange range = TetFootprint(scene, tet);
+    if (range.IsEmpty())
+    {
+      continue;
+    }
+    if (all.IsEmpty())
+    {
+      all = range;
+      continue;
+    }
+    all.X0 = std::min(all.X0, range.X0);
+    all.Y0 = std::min(all.Y0, range.Y0);
+    all.X1 = std::max(all.X1, range.X1);
+    all.Y1 = std::max(all.Y1, range.Y1);
+  }
+  return all;
+}
+
+template <typename Visit>
+void ForEachTileOfRange(const Scene& scene, const PixelRange& range, Visit&& visit)
+{
   if (range.IsEmpty())
   {
     return;
@@ -754,26 +800,35 @@ void ForEachTileOfTet(const Scene& scene, std::size_t tet, Visit&& visit)
 
 TileLists BinTets(const Scene& scene, WorkRunner& runner)
 {
-  const std::size_t tetCount = scene.Mesh->NumberOfTets;
+  TileLists lists;
+  lists.GroupSize = scene.Boxes ? BoxTetGroup : 1;
+  const std::size_t groupSize = lists.GroupSize;
+  const std::size_t groupCount = (scene.Mesh->NumberOfTets + groupSize - 1) / groupSize;
   const std::size_t tileCount = static_cast<std::size_t>(scene.TilesX) * scene.TilesY;
+  // The filling pass recomputes the footprints rather than hold them from the counting
+  // pass (16 bytes a group, as much as the lists).
+  auto rangeOf = [&](std::size_t group)
+  {
+    return groupSize == 1 ? TetFootprint(scene, group) : GroupFootprint(scene, group, groupSize);
+  };
   // A fixed chunk size keeps the work split independent of the thread count (the lists
-  // come out in tet order either way).
-  const std::size_t chunkSize = 1 << 18;
-  const std::size_t chunks = std::max<std::size_t>(1, (tetCount + chunkSize - 1) / chunkSize);
+  // come out in group order either way).
+  const std::size_t chunkSize = (1 << 18) / groupSize;
+  const std::size_t chunks = std::max<std::size_t>(1, (groupCount + chunkSize - 1) / chunkSize);
   std::vector<std::size_t> counts(chunks * tileCount, 0);
   runner.Run(chunks,
     [&](std::size_t chunk)
     {
       std::size_t* chunkCounts = &counts[chunk * tileCount];
-      const std::size_t end = std::min(tetCount, (chunk + 1) * chunkSize);
-      for (std::size_t tet = chunk * chunkSize; tet < end; ++tet)
+      const std::size_t end = std::min(groupCount, (chunk + 1) * chunkSize);
+      for (std::size_t group = chunk * chunkSize; group < end; ++group)
       {
-        ForEachTileOfTet(scene, tet, [&](std::size_t tile) { ++chunkCounts[tile]; });
+        ForEachTileOfRange(
+          scene, rangeOf(group), [&](std::size_t tile) { ++chunkCounts[tile]; });
       }
     });
 
   // Turn counts into per-(chunk, tile) write positions: tiles in order, chunks in order.
-  TileLists lists;
   lists.Offsets.assign(tileCount + 1, 0);
   std::size_t position = 0;
   for (std::size_t tile = 0; tile < tileCount; ++tile)
@@ -787,17 +842,17 @@ TileLists BinTets(const Scene& scene, WorkRunner& runner)
     }
   }
   lists.Offsets[tileCount] = position;
-  lists.Tets.resize(position);
+  lists.Groups.resize(position);
 
   runner.Run(chunks,
     [&](std::size_t chunk)
     {
       std::size_t* cursor = &counts[chunk * tileCount];
-      const std::size_t end = std::min(tetCount, (chunk + 1) * chunkSize);
-      for (std::size_t tet = chunk * chunkSize; tet < end; ++tet)
+      const std::size_t end = std::min(groupCount, (chunk + 1) * chunkSize);
+      for (std::size_t group = chunk * chunkSize; group < end; ++group)
       {
-        ForEachTileOfTet(scene, tet,
-          [&](std::size_t tile) { lists.Tets[cursor[tile]++] = static_cast<std::uint32_t>(tet); });
+        ForEachTileOfRange(scene, rangeOf(group), [&](std::size_t tile)
+          { lists.Groups[cursor[tile]++] = static_cast<std::uint32_t>(group); });
       }
     });
   return lists;
@@ -809,6 +864,48 @@ TileLists BinTets(const Scene& scene, WorkRunner& runner)
 struct Tile
 {
   int X0, Y0, X1, Y1; ///< inclusive pixel bounds
+};
+
+/// Whether a footprint meets the tile's pixels (always, for a tet binned on its own).
+bool MeetsTile(const PixelRange& range, const Tile& tile)
+{
+  return !range.IsEmpty() && range.X0 <= tile.X1 && range.X1 >= tile.X0 && range.Y0 <= tile.Y1 &&
+    range.Y1 >= tile.Y0;
+}
+
+/// The tets of one tile's binned groups (TileLists), in tet order.
+class TileTets
+{
+public:
+  TileTets(const TileLists& lists, std::size_t tile, std::size_t tetCount)
+    : Groups(lists.Groups.data())
+    , Group(lists.Offsets[tile])
+    , GroupEnd(lists.Offsets[tile + 1])
+    , GroupSize(lists.GroupSize)
+    , TetCount(tetCount)
+  {
+  }
+
+  /// The next tet; false when there is none left.
+  bool Next(std::size_t& tet)
+  {
+    while (this->Tet == this->End)
+    {
+      if (this->Group == this->GroupEnd)
+      {
+        return false;
+      }
+      this->Tet = static_cast<std::size_t>(this->Groups[this->Group++]) * this->GroupSize;
+      this->End = std::min(this->TetCount, this->Tet + this->GroupSize);
+    }
+    tet = this->Tet++;
+    return true;
+  }
+
+private:
+  const std::uint32_t* Groups;
+  std::size_t Group, GroupEnd, GroupSize, TetCount;
+  std::size_t Tet = 0, End = 0;
 };
 
 Tile TileBounds(const Scene& scene, std::size_t tile)
@@ -903,8 +1000,8 @@ void RayInterval(const Scene& scene, int px, int py, double& start, double& end)
 /// ray terms shared by all pixels (perspective: every ray starts at the eye; parallel:
 /// every ray has the same direction) are computed once, and per row only the pixels of the
 /// tet's projected outline are tested; each test computes exactly what ClipRay computes.
-std::uint64_t RenderRayTile(const Scene& scene, const Tile& tile, const std::uint32_t* tets,
-  std::size_t tetCount, RayScratch& scratch, ReferenceImage& image)
+std::uint64_t RenderRayTile(
+  const Scene& scene, const Tile& tile, TileTets tets, RayScratch& scratch, ReferenceImage& image)
 {
   std::uint64_t chords = 0;
   const int tileWidth = tile.X1 - tile.X0 + 1;
@@ -935,16 +1032,19 @@ std::uint64_t RenderRayTile(const Scene& scene, const Tile& tile, const std::uin
   glm::dvec3 sharedOrigin, sharedDirection; // the eye, or the parallel rays' direction
   scene.ViewRay(tile.X0 + 0.5, tile.Y0 + 0.5, sharedOrigin, sharedDirection);
 
-  for (std::size_t n = 0; n < tetCount; ++n)
+  for (std::size_t tet = 0; tets.Next(tet);)
   {
-    const std::size_t tet = tets[n];
     glm::dvec3 corners[4];
     const float storedDensity = scene.Tet(tet, corners);
+    ProjectedTet projected;
+    const PixelRange range = Footprint(scene, corners, storedDensity, nullptr, &projected);
+    if (!MeetsTile(range, tile))
+    {
+      continue; // a tet of a group that meets the tile, itself missing it
+    }
     PreparedTet prepared;
     PrepareTetPlanes(corners, prepared); // binned tets are not flat (Footprint)
     const double density = storedDensity;
-    ProjectedTet projected;
-    const PixelRange range = Footprint(scene, corners, storedDensity, nullptr, &projected);
     double room[4] = {}, slope[4] = {};
     if (parallel)
     {
@@ -1293,16 +1393,21 @@ struct ColumnScratch
 
 /// Parallel ColumnDensity: rho * volume(tet ∩ pixel column ∩ {w >= 0}) for every pixel of
 /// the tile. View-space volumes are world volumes / pixel area, i.e. already pixel values.
-void RenderColumnTile(const Scene& scene, const Tile& tile, const std::uint32_t* tets,
-  std::size_t tetCount, ColumnScratch& scratch, ReferenceImage& image)
+/// Returns the number of tets clipped (those meeting the tile).
+std::uint64_t RenderColumnTile(const Scene& scene, const Tile& tile, TileTets tets,
+  ColumnScratch& scratch, ReferenceImage& image)
 {
-  for (std::size_t n = 0; n < tetCount; ++n)
+  std::uint64_t clipped = 0;
+  for (std::size_t tet = 0; tets.Next(tet);)
   {
-    const std::size_t tet = tets[n];
     PixelRange cells;
     glm::dvec3 corners[4];
     const float storedDensity = scene.Tet(tet, corners);
-    Footprint(scene, corners, storedDensity, &cells);
+    if (!MeetsTile(Footprint(scene, corners, storedDensity, &cells), tile))
+    {
+      continue; // a tet of a group that meets the tile, itself missing it
+    }
+    ++clipped;
     const double density = storedDensity;
     // Shift by whole pixels so the cut lines sit at small integers (exact subtraction),
     // and measure depth from corner 0 so that top and bottom faces do not cancel digits.
@@ -1346,6 +1451,7 @@ void RenderColumnTile(const Scene& scene, const Tile& tile, const std::uint32_t*
       DepositPolyhedron(scratch.Front, cells, target);
     }
   }
+  return clipped;
 }
 
 /// The region's pixels and tiles (tiles of the whole image's grid), RayEnd's size and values.
@@ -1417,6 +1523,10 @@ Scene PrepareScene(const TetMeshView& mesh, const Camera& camera,
     throw Error("RenderReference: unknown render mode");
   }
   ValidateMesh(mesh);
+  if (mesh.Boxes)
+  {
+    scene.BoxTets.emplace(*mesh.Boxes);
+  }
   scene.ClipColumns = settings.Mode == RenderMode::ColumnDensity && scene.Frame.Parallel;
   scene.TileSize = scene.ClipColumns ? ColumnTileSize : RayTileSize;
   SetRegion(scene, settings);
@@ -1546,16 +1656,14 @@ ReferenceImage RenderReferenceExact(const TetMeshView& mesh, const Camera& camer
       thread_local RayScratch rayScratch;
       thread_local ColumnScratch columnScratch;
       const Tile bounds = TileBounds(scene, tile);
-      const std::uint32_t* tets = lists.Tets.data() + lists.Offsets[tile];
-      const std::size_t count = lists.Offsets[tile + 1] - lists.Offsets[tile];
+      const TileTets tets(lists, tile, scene.Mesh->NumberOfTets);
       if (scene.ClipColumns)
       {
-        RenderColumnTile(scene, bounds, tets, count, columnScratch, image);
-        events += count;
+        events += RenderColumnTile(scene, bounds, tets, columnScratch, image);
       }
       else
       {
-        events += RenderRayTile(scene, bounds, tets, count, rayScratch, image);
+        events += RenderRayTile(scene, bounds, tets, rayScratch, image);
       }
     },
     report);

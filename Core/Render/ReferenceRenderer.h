@@ -37,6 +37,13 @@
 // Threads: the image is cut into fixed tiles; tets are binned by their projected bounding
 // boxes; each tile is rendered by one thread from its own tet list, in tet order. Results
 // are therefore bit-identical for any number of threads.
+//
+// Box mode (TetMeshView::Boxes, a LagrangianBoxSet): the tets are implicit; each one's
+// corners and density are made when needed, the explicit mesh's bit for bit, so the image
+// is that of an explicit mesh holding the set's tets in the set's order (tet order decides
+// only the order of per-pixel sums: colours come out the same as for the serial mesh, column
+// densities to rounding). Nothing is held per point, and tets are binned per Lagrangian cell,
+// so a frame holds a few bytes per particle besides the image.
 #pragma once
 
 #include "Core/Mesh/TetMeshView.h"

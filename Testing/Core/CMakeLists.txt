@@ -48,6 +48,10 @@ darksheet_core_test(Render/TestReferenceRenderer.cxx)
 darksheet_core_test(Render/TestRayBrick.cxx)
 darksheet_core_test(Render/TestOverflowGridModel.cxx)
 darksheet_core_test(Render/TestBoxRendering.cxx)
+darksheet_core_test(Render/TestBoxRenderMemory.cxx) # replaces operator new: its own executable
+# Box mode against the explicit mesh, time and frame memory (a benchmark, not a test).
+add_executable(BenchmarkBoxRendering Render/BenchmarkBoxRendering.cxx)
+target_link_libraries(BenchmarkBoxRendering PRIVATE DarkSheetCore)
 
 # What the binaries load: only the parallel HDF5 that ParaView's VTK links, the one the core
 # was configured with (Core/CMakeLists.txt), never a second one.
