@@ -458,7 +458,6 @@ void AppendSerializedBox(const LagrangianBoxSet& boxes, std::size_t box, std::ve
   const LagrangianBox& b = boxes.Boxes[box];
   const std::int32_t fields[6] = { b.CellOrigin[0], b.CellOrigin[1], b.CellOrigin[2], b.Cells[0],
     b.Cells[1], b.Cells[2] };
-  out.reserve(out.size() + BoxHeaderBytes + 3 * sizeof(float) * b.PointCount());
   AppendBytes(out, &BoxTag, 1);
   AppendBytes(out, fields, 6);
   AppendBytes(out, boxes.Points.data() + 3 * boxes.FirstPoint[box], 3 * b.PointCount());

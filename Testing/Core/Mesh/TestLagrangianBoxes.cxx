@@ -303,6 +303,29 @@ TEST(LagrangianBoxes, BoxesWrappingAroundTheGridAreTheSerialMesh)
   }
 }
 
+TEST(LagrangianBoxes, BoxTetGeometryGivesTheSameTetsWhateverTheHint)
+{
+  const Serial& s = Snapshot();
+  const LagrangianBoxSet set = BoxesOfPiece(s, 1, 2, 5);
+  const BoxTetGeometry geometry(set);
+  const std::size_t boxes = set.Boxes.size();
+  for (std::size_t tet = 0; tet < set.NumberOfTets(); tet += 7)
+  {
+    const std::size_t box = BoxOfTet(set, tet);
+    for (const std::size_t hint : { std::size_t(0), box, box + 1, box == 0 ? 0 : box - 1,
+           boxes - 1, boxes, boxes + 5 })
+    {
+      ASSERT_EQ(geometry.BoxOfTet(tet, hint), box) << "tet " << tet << ", hint " << hint;
+    }
+    float a[4][3], b[4][3];
+    const float density = geometry.Tet(box, tet - set.FirstTet[box], a);
+    TetCornerPositions(set, tet, b);
+    ASSERT_EQ(std::memcmp(a, b, sizeof(a)), 0) << "tet " << tet;
+    const float expected = TetDensity(set, tet);
+    ASSERT_EQ(std::memcmp(&density, &expected, 4), 0) << "tet " << tet;
+  }
+}
+
 TEST(LagrangianBoxes, VolumeAndMassAreConserved)
 {
   for (const Serial* s : Inputs())
