@@ -249,25 +249,31 @@ struct Scene
   /// and the corners take the same ToView as the explicit mesh's points.
   float Tet(std::size_t tet, glm::dvec3 corners[4]) const
   {
-    if (this->Boxes)
-    {
-      // Threads walk tets mostly in order: the box of the last one is the best guess.
-      thread_local std::size_t lastBox = 0;
-      const std::size_t box = this->BoxTets->BoxOfTet(tet, lastBox);
-      lastBox = box;
-      float xyz[4][3];
-      const float density = this->BoxTets->Tet(box, tet - this->Boxes->FirstTet[box], xyz);
-      for (int k = 0; k < 4; ++k)
-      {
-        corners[k] = this->ToView(xyz[k]);
-      }
-      return density;
-    }
+    return this->Boxes ? this->BoxTet(tet, corners) : this->ExplicitTet(tet, corners);
+  }
+
+  float ExplicitTet(std::size_t tet, glm::dvec3 corners[4]) const
+  {
     for (int k = 0; k < 4; ++k)
     {
       corners[k] = this->ViewPoints[static_cast<std::size_t>(this->Mesh->Vertex(tet, k))];
     }
     return this->Mesh->Density[tet];
+  }
+
+  float BoxTet(std::size_t tet, glm::dvec3 corners[4]) const
+  {
+    // Threads walk tets mostly in order: the box of the last one is the best guess.
+    thread_local std::size_t lastBox = 0;
+    const std::size_t box = this->BoxTets->BoxOfTet(tet, lastBox);
+    lastBox = box;
+    float xyz[4][3];
+    const float density = this->BoxTets->Tet(box, tet - this->Boxes->FirstTet[box], xyz);
+    for (int k = 0; k < 4; ++k)
+    {
+      corners[k] = this->ToView(xyz[k]);
+    }
+    return density;
   }
 
   int RegionWidth() const { return this->RegionX1 - this->RegionX0 + 1; }
@@ -729,7 +735,7 @@ void ProjectPoints(Scene& scene, WorkRunner& runner)
 //
 // The lists hold groups of consecutive tets: single tets for an explicit mesh; in box mode
 // BoxTetGroup tets, binned by the union of their footprints, and a tile skips those of its
-// groups' tets whose own footprint misses it (TileTets, MeetsTile). Either way a tile
+// groups' tets whose own footprint misses it (BoxTileTets, MeetsTile). Either way a tile
 // renders exactly the tets whose footprint meets it, in tet order, so the images are the
 // same bit for bit; the groups cut the lists' 4 bytes per tet and tile (some 65 bytes per
 // particle at 64^3 and 512^2) by the group size, so that box mode holds little per
@@ -873,11 +879,49 @@ bool MeetsTile(const PixelRange& range, const Tile& tile)
     range.Y1 >= tile.Y0;
 }
 
-/// The tets of one tile's binned groups (TileLists), in tet order.
-class TileTets
+/// The tets a tile renders, for the tile loops (templates on it, so that the explicit
+/// mode's loops stay the simple loops they were): an explicit mesh's tile list, whose tets
+/// all meet the tile...
+class ExplicitTileTets
 {
 public:
-  TileTets(const TileLists& lists, std::size_t tile, std::size_t tetCount)
+  static constexpr bool Grouped = false;
+
+  ExplicitTileTets(const TileLists& lists, std::size_t tile)
+    : Tets(lists.Groups.data() + lists.Offsets[tile])
+    , Count(lists.Offsets[tile + 1] - lists.Offsets[tile])
+  {
+  }
+
+  bool Next(std::size_t& tet)
+  {
+    if (this->N == this->Count)
+    {
+      return false;
+    }
+    tet = this->Tets[this->N++];
+    return true;
+  }
+
+  static float Tet(const Scene& scene, std::size_t tet, glm::dvec3 corners[4])
+  {
+    return scene.ExplicitTet(tet, corners);
+  }
+
+private:
+  const std::uint32_t* Tets;
+  std::size_t Count;
+  std::size_t N = 0;
+};
+
+/// ...or the tets of a box-mode tile's binned groups, in tet order, some of which may miss
+/// the tile (MeetsTile).
+class BoxTileTets
+{
+public:
+  static constexpr bool Grouped = true;
+
+  BoxTileTets(const TileLists& lists, std::size_t tile, std::size_t tetCount)
     : Groups(lists.Groups.data())
     , Group(lists.Offsets[tile])
     , GroupEnd(lists.Offsets[tile + 1])
@@ -886,26 +930,30 @@ public:
   {
   }
 
-  /// The next tet; false when there is none left.
   bool Next(std::size_t& tet)
   {
-    while (this->Tet == this->End)
+    while (this->Current == this->End)
     {
       if (this->Group == this->GroupEnd)
       {
         return false;
       }
-      this->Tet = static_cast<std::size_t>(this->Groups[this->Group++]) * this->GroupSize;
-      this->End = std::min(this->TetCount, this->Tet + this->GroupSize);
+      this->Current = static_cast<std::size_t>(this->Groups[this->Group++]) * this->GroupSize;
+      this->End = std::min(this->TetCount, this->Current + this->GroupSize);
     }
-    tet = this->Tet++;
+    tet = this->Current++;
     return true;
+  }
+
+  static float Tet(const Scene& scene, std::size_t tet, glm::dvec3 corners[4])
+  {
+    return scene.BoxTet(tet, corners);
   }
 
 private:
   const std::uint32_t* Groups;
   std::size_t Group, GroupEnd, GroupSize, TetCount;
-  std::size_t Tet = 0, End = 0;
+  std::size_t Current = 0, End = 0;
 };
 
 Tile TileBounds(const Scene& scene, std::size_t tile)
@@ -939,7 +987,7 @@ constexpr double SpanSlack = 0.05;
 /// The hull's extent at a height is that of the six corner-to-corner segments there (its
 /// edges are among them, and all lie inside it); over a band it is reached at the band's
 /// two edges or at a corner inside it.
-bool RowSpan(const ProjectedTet& tet, double y, double& x0, double& x1)
+[[gnu::always_inline]] inline bool RowSpan(const ProjectedTet& tet, double y, double& x0, double& x1)
 {
   x0 = std::numeric_limits<double>::infinity();
   x1 = -x0;
@@ -1000,7 +1048,8 @@ void RayInterval(const Scene& scene, int px, int py, double& start, double& end)
 /// ray terms shared by all pixels (perspective: every ray starts at the eye; parallel:
 /// every ray has the same direction) are computed once, and per row only the pixels of the
 /// tet's projected outline are tested; each test computes exactly what ClipRay computes.
-std::uint64_t RenderRayTile(
+template <typename TileTets>
+[[gnu::noinline]] std::uint64_t RenderRayTile(
   const Scene& scene, const Tile& tile, TileTets tets, RayScratch& scratch, ReferenceImage& image)
 {
   std::uint64_t chords = 0;
@@ -1035,10 +1084,10 @@ std::uint64_t RenderRayTile(
   for (std::size_t tet = 0; tets.Next(tet);)
   {
     glm::dvec3 corners[4];
-    const float storedDensity = scene.Tet(tet, corners);
+    const float storedDensity = TileTets::Tet(scene, tet, corners);
     ProjectedTet projected;
     const PixelRange range = Footprint(scene, corners, storedDensity, nullptr, &projected);
-    if (!MeetsTile(range, tile))
+    if (TileTets::Grouped && !MeetsTile(range, tile))
     {
       continue; // a tet of a group that meets the tile, itself missing it
     }
@@ -1394,6 +1443,7 @@ struct ColumnScratch
 /// Parallel ColumnDensity: rho * volume(tet ∩ pixel column ∩ {w >= 0}) for every pixel of
 /// the tile. View-space volumes are world volumes / pixel area, i.e. already pixel values.
 /// Returns the number of tets clipped (those meeting the tile).
+template <typename TileTets>
 std::uint64_t RenderColumnTile(const Scene& scene, const Tile& tile, TileTets tets,
   ColumnScratch& scratch, ReferenceImage& image)
 {
@@ -1402,8 +1452,9 @@ std::uint64_t RenderColumnTile(const Scene& scene, const Tile& tile, TileTets te
   {
     PixelRange cells;
     glm::dvec3 corners[4];
-    const float storedDensity = scene.Tet(tet, corners);
-    if (!MeetsTile(Footprint(scene, corners, storedDensity, &cells), tile))
+    const float storedDensity = TileTets::Tet(scene, tet, corners);
+    const PixelRange range = Footprint(scene, corners, storedDensity, &cells);
+    if (TileTets::Grouped && !MeetsTile(range, tile))
     {
       continue; // a tet of a group that meets the tile, itself missing it
     }
@@ -1656,14 +1707,17 @@ ReferenceImage RenderReferenceExact(const TetMeshView& mesh, const Camera& camer
       thread_local RayScratch rayScratch;
       thread_local ColumnScratch columnScratch;
       const Tile bounds = TileBounds(scene, tile);
-      const TileTets tets(lists, tile, scene.Mesh->NumberOfTets);
-      if (scene.ClipColumns)
+      if (scene.Boxes)
       {
-        events += RenderColumnTile(scene, bounds, tets, columnScratch, image);
+        const BoxTileTets tets(lists, tile, scene.Mesh->NumberOfTets);
+        events += scene.ClipColumns ? RenderColumnTile(scene, bounds, tets, columnScratch, image)
+                                    : RenderRayTile(scene, bounds, tets, rayScratch, image);
       }
       else
       {
-        events += RenderRayTile(scene, bounds, tets, rayScratch, image);
+        const ExplicitTileTets tets(lists, tile);
+        events += scene.ClipColumns ? RenderColumnTile(scene, bounds, tets, columnScratch, image)
+                                    : RenderRayTile(scene, bounds, tets, rayScratch, image);
       }
     },
     report);
