@@ -448,6 +448,55 @@ TetMeshView ViewOfBoxes(const LagrangianBoxSet& boxes)
   return view;
 }
 
+std::vector<std::array<double, 6>> UnwrappedPartBounds(
+  const LagrangianBoxSet& boxes, std::size_t box)
+{
+  const std::array<double, 6> whole = UnwrappedBounds(boxes, box);
+  bool split[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    split[a] = whole[2 * a + 1] - whole[2 * a] > 0.5 * boxes.BoxSize[a];
+  }
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  std::array<std::array<double, 6>, 8> parts;
+  parts.fill({ inf, -inf, inf, -inf, inf, -inf });
+  std::array<bool, 8> used{};
+  const UnwrapRule rule(boxes);
+  const LagrangianBox& b = boxes.Boxes[box];
+  const float* points = boxes.Points.data() + 3 * boxes.FirstPoint[box];
+  for (std::size_t cell = 0; cell < b.CellCount(); ++cell)
+  {
+    const std::array<int, 3> ijk = BoxCell(b.Cells, cell);
+    const float* base = RawCorner(points, b.Cells, ijk, 0);
+    int part = 0;
+    for (int a = 0; a < 3; ++a)
+    {
+      part |= split[a] && base[a] >= 0.5 * boxes.BoxSize[a] ? 1 << a : 0;
+    }
+    used[part] = true;
+    std::array<double, 6>& bounds = parts[part];
+    for (int offset = 0; offset < 8; ++offset)
+    {
+      float corner[3];
+      rule.Unwrap(base, RawCorner(points, b.Cells, ijk, offset), offset, corner);
+      for (int a = 0; a < 3; ++a)
+      {
+        bounds[2 * a] = std::min(bounds[2 * a], static_cast<double>(corner[a]));
+        bounds[2 * a + 1] = std::max(bounds[2 * a + 1], static_cast<double>(corner[a]));
+      }
+    }
+  }
+  std::vector<std::array<double, 6>> result;
+  for (int part = 0; part < 8; ++part)
+  {
+    if (used[part])
+    {
+      result.push_back(parts[part]);
+    }
+  }
+  return result;
+}
+
 void AppendSerializedBox(const LagrangianBoxSet& boxes, std::size_t box, std::vector<char>& out)
 {
   if (box >= boxes.Boxes.size())

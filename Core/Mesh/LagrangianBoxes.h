@@ -122,6 +122,17 @@ private:
 /// Bounds (x0, x1, y0, y1, z0, z1) of every unwrapped corner of box `box`'s cells.
 std::array<double, 6> UnwrappedBounds(const LagrangianBoxSet& boxes, std::size_t box);
 
+/// The same corners in up to 8 tighter bounds, for deciding which bricks a box meets. Why:
+/// each cell is unwrapped from its own base corner, so a box whose particles straddle the
+/// periodic boundary has cells near 0 and cells near the box edge (and past it), and its
+/// UnwrappedBounds span the whole box on that axis (about half the boxes of a Zel'dovich
+/// 64^3 set cut at edge 8 do). Here, on every axis where UnwrappedBounds spans more than
+/// half the box, the cells are parted by whether their base corner lies below or above the
+/// box's middle, and each part gets the bounds of its cells' corners. Every corner of every
+/// cell lies in the bounds of its part; empty parts are left out.
+std::vector<std::array<double, 6>> UnwrappedPartBounds(
+  const LagrangianBoxSet& boxes, std::size_t box);
+
 /// A box as bytes (its origin, cells and points) for sending to another rank, and back:
 /// AppendSerializedBox adds one box's bytes to `out`; AppendDeserializedBoxes appends every
 /// box in `bytes` to `boxes` (whose Grid, BoxSize and TetMass the sender shares). Throws

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -389,6 +390,66 @@ TEST(LagrangianBoxes, UnwrappedBoundsHoldEveryCorner)
     EXPECT_EQ(outside, 0u) << s->Name;
     EXPECT_TRUE(reachesPastTheBox) << s->Name << ": the test needs unwrapped corners";
     EXPECT_THROW(UnwrappedBounds(set, set.Boxes.size()), Error);
+  }
+}
+
+TEST(LagrangianBoxes, PartBoundsHoldEveryCornerAndStayTightAcrossTheBoundary)
+{
+  for (const Serial* s : Inputs())
+  {
+    const LagrangianBoxSet set = BoxesOfPiece(*s, 0, 1, 6);
+    const double* box = s->Particles.BoxSize;
+    std::size_t outside = 0, wideBounds = 0;
+    double boundsVolume = 0.0, partsVolume = 0.0;
+    auto volume = [&](const std::array<double, 6>& b)
+    { return (b[1] - b[0]) * (b[3] - b[2]) * (b[5] - b[4]) / (box[0] * box[1] * box[2]); };
+    for (std::size_t b = 0; b < set.Boxes.size(); ++b)
+    {
+      const std::array<double, 6> whole = UnwrappedBounds(set, b);
+      const std::vector<std::array<double, 6>> parts = UnwrappedPartBounds(set, b);
+      ASSERT_GE(parts.size(), 1u);
+      ASSERT_LE(parts.size(), 8u);
+      boundsVolume += volume(whole);
+      for (const std::array<double, 6>& part : parts)
+      {
+        partsVolume += volume(part);
+        for (int a = 0; a < 6; a += 2)
+        {
+          EXPECT_GE(part[a], whole[a]);
+          EXPECT_LE(part[a + 1], whole[a + 1]);
+        }
+      }
+      for (int a = 0; a < 3; ++a)
+      {
+        wideBounds += whole[2 * a + 1] - whole[2 * a] > 0.5 * box[a];
+      }
+      for (std::size_t tet = set.FirstTet[b]; tet < set.FirstTet[b + 1]; ++tet)
+      {
+        float c[4][3];
+        TetCornerPositions(set, tet, c);
+        bool inside = false;
+        for (const std::array<double, 6>& part : parts)
+        {
+          bool all = true;
+          for (int v = 0; v < 4; ++v)
+          {
+            for (int a = 0; a < 3; ++a)
+            {
+              all = all && c[v][a] >= part[2 * a] && c[v][a] <= part[2 * a + 1];
+            }
+          }
+          inside = inside || all;
+        }
+        outside += !inside;
+      }
+    }
+    EXPECT_EQ(outside, 0u) << s->Name << ": every tet lies in one part";
+    // Boxes straddling the periodic boundary make UnwrappedBounds span the box; the parts
+    // do not, so they overlap far less.
+    EXPECT_GT(wideBounds, 0u) << s->Name;
+    EXPECT_LT(partsVolume, 0.5 * boundsVolume) << s->Name;
+    std::printf("%s, edge 6: bounds volumes sum to %.2f boxes, part bounds to %.2f\n",
+      s->Name.c_str(), boundsVolume, partsVolume);
   }
 }
 
