@@ -449,7 +449,7 @@ TetMeshView ViewOfBoxes(const LagrangianBoxSet& boxes)
 }
 
 std::vector<std::array<double, 6>> UnwrappedPartBounds(
-  const LagrangianBoxSet& boxes, std::size_t box)
+  const LagrangianBoxSet& boxes, std::size_t box, std::vector<std::size_t>* cellCounts)
 {
   const std::array<double, 6> whole = UnwrappedBounds(boxes, box);
   bool split[3];
@@ -460,7 +460,7 @@ std::vector<std::array<double, 6>> UnwrappedPartBounds(
   constexpr double inf = std::numeric_limits<double>::infinity();
   std::array<std::array<double, 6>, 8> parts;
   parts.fill({ inf, -inf, inf, -inf, inf, -inf });
-  std::array<bool, 8> used{};
+  std::array<std::size_t, 8> cells{};
   const UnwrapRule rule(boxes);
   const LagrangianBox& b = boxes.Boxes[box];
   const float* points = boxes.Points.data() + 3 * boxes.FirstPoint[box];
@@ -473,7 +473,7 @@ std::vector<std::array<double, 6>> UnwrappedPartBounds(
     {
       part |= split[a] && base[a] >= 0.5 * boxes.BoxSize[a] ? 1 << a : 0;
     }
-    used[part] = true;
+    ++cells[part];
     std::array<double, 6>& bounds = parts[part];
     for (int offset = 0; offset < 8; ++offset)
     {
@@ -487,11 +487,19 @@ std::vector<std::array<double, 6>> UnwrappedPartBounds(
     }
   }
   std::vector<std::array<double, 6>> result;
+  if (cellCounts)
+  {
+    cellCounts->clear();
+  }
   for (int part = 0; part < 8; ++part)
   {
-    if (used[part])
+    if (cells[part] > 0)
     {
       result.push_back(parts[part]);
+      if (cellCounts)
+      {
+        cellCounts->push_back(cells[part]);
+      }
     }
   }
   return result;

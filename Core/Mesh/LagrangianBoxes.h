@@ -129,9 +129,11 @@ std::array<double, 6> UnwrappedBounds(const LagrangianBoxSet& boxes, std::size_t
 /// 64^3 set cut at edge 8 do). Here, on every axis where UnwrappedBounds spans more than
 /// half the box, the cells are parted by whether their base corner lies below or above the
 /// box's middle, and each part gets the bounds of its cells' corners. Every corner of every
-/// cell lies in the bounds of its part; empty parts are left out.
-std::vector<std::array<double, 6>> UnwrappedPartBounds(
-  const LagrangianBoxSet& boxes, std::size_t box);
+/// cell lies in the bounds of its part; empty parts are left out. `cellCounts`, when given,
+/// receives each part's number of cells (6 tets each: weights for KdBricks, at the part's
+/// centre, which for a straddling box the centre of its UnwrappedBounds is not).
+std::vector<std::array<double, 6>> UnwrappedPartBounds(const LagrangianBoxSet& boxes,
+  std::size_t box, std::vector<std::size_t>* cellCounts = nullptr);
 
 /// A box as bytes (its origin, cells and points) for sending to another rank, and back:
 /// AppendSerializedBox adds one box's bytes to `out`; AppendDeserializedBoxes appends every

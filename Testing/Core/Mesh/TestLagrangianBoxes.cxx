@@ -406,9 +406,18 @@ TEST(LagrangianBoxes, PartBoundsHoldEveryCornerAndStayTightAcrossTheBoundary)
     for (std::size_t b = 0; b < set.Boxes.size(); ++b)
     {
       const std::array<double, 6> whole = UnwrappedBounds(set, b);
-      const std::vector<std::array<double, 6>> parts = UnwrappedPartBounds(set, b);
+      std::vector<std::size_t> cells;
+      const std::vector<std::array<double, 6>> parts = UnwrappedPartBounds(set, b, &cells);
       ASSERT_GE(parts.size(), 1u);
       ASSERT_LE(parts.size(), 8u);
+      ASSERT_EQ(cells.size(), parts.size());
+      std::size_t cellSum = 0;
+      for (std::size_t count : cells)
+      {
+        EXPECT_GT(count, 0u);
+        cellSum += count;
+      }
+      EXPECT_EQ(cellSum, set.Boxes[b].CellCount());
       boundsVolume += volume(whole);
       for (const std::array<double, 6>& part : parts)
       {
