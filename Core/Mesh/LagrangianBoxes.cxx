@@ -2,6 +2,7 @@
 
 #include "Core/Common/Error.h"
 #include "Core/Mesh/PhaseSpaceMesh.h"
+#include "Core/Mesh/TetMeshView.h"
 
 #include <algorithm>
 #include <cmath>
@@ -43,6 +44,14 @@ struct UnwrapRule
     {
       this->Box[a] = boxes.BoxSize[a];
       this->Spacing[a] = boxes.BoxSize[a] / boxes.Grid.Dims[a];
+    }
+  }
+  UnwrapRule(const double spacing[3], const double box[3])
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      this->Box[a] = box[a];
+      this->Spacing[a] = spacing[a];
     }
   }
 
@@ -111,10 +120,15 @@ double MinimumTetVolume(const LagrangianBoxSet& boxes)
   return MinimumRelativeTetVolume * cellVolume / TetsPerCell;
 }
 
-float DensityOfCorners(const LagrangianBoxSet& boxes, const float corners[4][3])
+float DensityOfCorners(double tetMass, double minimumVolume, const float corners[4][3])
 {
   const double volume = SignedTetVolume(corners[0], corners[1], corners[2], corners[3]);
-  return static_cast<float>(boxes.TetMass / std::max(std::abs(volume), MinimumTetVolume(boxes)));
+  return static_cast<float>(tetMass / std::max(std::abs(volume), minimumVolume));
+}
+
+float DensityOfCorners(const LagrangianBoxSet& boxes, const float corners[4][3])
+{
+  return DensityOfCorners(boxes.TetMass, MinimumTetVolume(boxes), corners);
 }
 
 void CheckTetIndex(const LagrangianBoxSet& boxes, std::size_t tet)
@@ -396,6 +410,101 @@ std::array<double, 6> UnwrappedBounds(const LagrangianBoxSet& boxes, std::size_t
   return bounds;
 }
 
+BoxTetGeometry::BoxTetGeometry(const LagrangianBoxSet& boxes)
+  : Boxes(&boxes)
+  , MinimumVolume(MinimumTetVolume(boxes))
+{
+  const UnwrapRule rule(boxes);
+  std::copy_n(rule.Spacing, 3, this->Spacing);
+  std::copy_n(rule.Box, 3, this->Box);
+}
+
+std::size_t BoxTetGeometry::BoxOfTet(std::size_t tet, std::size_t hint) const
+{
+  const std::vector<std::size_t>& first = this->Boxes->FirstTet;
+  for (std::size_t box = hint; box < hint + 2 && box + 1 < first.size(); ++box)
+  {
+    if (first[box] <= tet && tet < first[box + 1])
+    {
+      return box;
+    }
+  }
+  return static_cast<std::size_t>(
+    std::upper_bound(first.begin(), first.end(), tet) - first.begin() - 1);
+}
+
+float BoxTetGeometry::Tet(std::size_t box, std::size_t boxTet, float corners[4][3]) const
+{
+  CellTetCorners(*this->Boxes, UnwrapRule(this->Spacing, this->Box), box, boxTet / TetsPerCell,
+    static_cast<int>(boxTet % TetsPerCell), corners);
+  return DensityOfCorners(this->Boxes->TetMass, this->MinimumVolume, corners);
+}
+
+TetMeshView ViewOfBoxes(const LagrangianBoxSet& boxes)
+{
+  TetMeshView view;
+  view.Boxes = &boxes;
+  view.NumberOfTets = boxes.NumberOfTets();
+  return view;
+}
+
+std::vector<std::array<double, 6>> UnwrappedPartBounds(
+  const LagrangianBoxSet& boxes, std::size_t box, std::vector<std::size_t>* cellCounts)
+{
+  const std::array<double, 6> whole = UnwrappedBounds(boxes, box);
+  bool split[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    split[a] = whole[2 * a + 1] - whole[2 * a] > 0.5 * boxes.BoxSize[a];
+  }
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  std::array<std::array<double, 6>, 8> parts;
+  parts.fill({ inf, -inf, inf, -inf, inf, -inf });
+  std::array<std::size_t, 8> cells{};
+  const UnwrapRule rule(boxes);
+  const LagrangianBox& b = boxes.Boxes[box];
+  const float* points = boxes.Points.data() + 3 * boxes.FirstPoint[box];
+  for (std::size_t cell = 0; cell < b.CellCount(); ++cell)
+  {
+    const std::array<int, 3> ijk = BoxCell(b.Cells, cell);
+    const float* base = RawCorner(points, b.Cells, ijk, 0);
+    int part = 0;
+    for (int a = 0; a < 3; ++a)
+    {
+      part |= split[a] && base[a] >= 0.5 * boxes.BoxSize[a] ? 1 << a : 0;
+    }
+    ++cells[part];
+    std::array<double, 6>& bounds = parts[part];
+    for (int offset = 0; offset < 8; ++offset)
+    {
+      float corner[3];
+      rule.Unwrap(base, RawCorner(points, b.Cells, ijk, offset), offset, corner);
+      for (int a = 0; a < 3; ++a)
+      {
+        bounds[2 * a] = std::min(bounds[2 * a], static_cast<double>(corner[a]));
+        bounds[2 * a + 1] = std::max(bounds[2 * a + 1], static_cast<double>(corner[a]));
+      }
+    }
+  }
+  std::vector<std::array<double, 6>> result;
+  if (cellCounts)
+  {
+    cellCounts->clear();
+  }
+  for (int part = 0; part < 8; ++part)
+  {
+    if (cells[part] > 0)
+    {
+      result.push_back(parts[part]);
+      if (cellCounts)
+      {
+        cellCounts->push_back(cells[part]);
+      }
+    }
+  }
+  return result;
+}
+
 void AppendSerializedBox(const LagrangianBoxSet& boxes, std::size_t box, std::vector<char>& out)
 {
   if (box >= boxes.Boxes.size())
@@ -406,7 +515,6 @@ void AppendSerializedBox(const LagrangianBoxSet& boxes, std::size_t box, std::ve
   const LagrangianBox& b = boxes.Boxes[box];
   const std::int32_t fields[6] = { b.CellOrigin[0], b.CellOrigin[1], b.CellOrigin[2], b.Cells[0],
     b.Cells[1], b.Cells[2] };
-  out.reserve(out.size() + BoxHeaderBytes + 3 * sizeof(float) * b.PointCount());
   AppendBytes(out, &BoxTag, 1);
   AppendBytes(out, fields, 6);
   AppendBytes(out, boxes.Points.data() + 3 * boxes.FirstPoint[box], 3 * b.PointCount());
