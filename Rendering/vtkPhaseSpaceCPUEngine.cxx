@@ -15,6 +15,7 @@
 #include "vtk_glew.h"
 
 #include "Core/Common/Error.h"
+#include "Core/Mesh/LagrangianBoxes.h"
 #include "Core/Render/Camera.h"
 #include "Core/Render/ReferenceRenderer.h"
 #include "EngineLayout.h"
@@ -160,8 +161,10 @@ struct vtkPhaseSpaceCPUEngine::vtkInternals
     const darksheet::TransferFunction& transfer);
 
   // Progressive still frames (Engine/Control/ProgressiveStillFrame.h): the mesh's input,
-  // shallow-copied for the background job; the picture in the texture now.
+  // shallow-copied for the background job, or the box set it shares; the picture in the
+  // texture now.
   vtkUnstructuredGrid* MeshInput = nullptr;
+  std::shared_ptr<const darksheet::LagrangianBoxSet> Boxes;
   std::string DensityName;
   using Progressive = darksheet::ProgressiveStillFrame<FrameImage>;
   Progressive Frames;
@@ -343,6 +346,7 @@ void vtkPhaseSpaceCPUEngine::SetMesh(vtkUnstructuredGrid* input, const std::stri
   in.HasMesh = false;
   ++in.Version;
   in.Mesh = vtkPhaseSpaceCoreBridge::ViewTetMesh(input, densityName, in.PointCopy);
+  in.Boxes.reset();
   in.MeshInput = input;
   in.DensityName = densityName;
   in.HasMesh = true;
@@ -362,6 +366,23 @@ void vtkPhaseSpaceCPUEngine::SetMesh(vtkUnstructuredGrid* input, const std::stri
     }
     in.Grid.TetMass = lagrangian.TetrahedronMass;
   }
+}
+
+void vtkPhaseSpaceCPUEngine::SetBoxes(std::shared_ptr<const darksheet::LagrangianBoxSet> boxes)
+{
+  vtkInternals& in = *this->Internals;
+  in.HasMesh = false;
+  ++in.Version;
+  in.PointCopy.clear();
+  in.MeshInput = nullptr;
+  in.Boxes = std::move(boxes);
+  in.Mesh = darksheet::ViewOfBoxes(*in.Boxes);
+  in.HasMesh = true;
+  // FrameMesh then always draws in.Mesh: full resolution.
+  in.Lagrangian = false;
+  in.HasTree = false;
+  in.LodItems.clear();
+  in.Lod = darksheet::LodMesh();
 }
 
 void vtkPhaseSpaceCPUEngine::SetTransferFunction(
@@ -588,16 +609,21 @@ bool vtkPhaseSpaceCPUEngine::RenderProgressive(vtkOpenGLRenderWindow* window, vt
       in.FrameMesh(camera, width, height, frame.LodPixelError);
       lod = std::make_shared<const darksheet::LodMesh>(in.Lod);
     }
-    vtkSmartPointer<vtkUnstructuredGrid> mesh = vtkSmartPointer<vtkUnstructuredGrid>::New();
-    mesh->ShallowCopy(in.MeshInput);
-    return [full, mesh, lod, densityName = in.DensityName, transfer = in.Transfer](
-             const darksheet::StillFrameControl& control) mutable
+    vtkSmartPointer<vtkUnstructuredGrid> mesh;
+    if (in.MeshInput)
+    {
+      mesh = vtkSmartPointer<vtkUnstructuredGrid>::New();
+      mesh->ShallowCopy(in.MeshInput);
+    }
+    return [full, mesh, boxes = in.Boxes, lod, densityName = in.DensityName,
+             transfer = in.Transfer](const darksheet::StillFrameControl& control) mutable
     {
       full.Settings.Cancel = [control]() { return control.IsCancelled(); };
       full.Settings.Progress = [control](double fraction) { control.SetProgress(fraction); };
       std::vector<float> pointCopy;
-      const darksheet::TetMeshView view =
-        lod ? lod->View() : vtkPhaseSpaceCoreBridge::ViewTetMesh(mesh, densityName, pointCopy);
+      const darksheet::TetMeshView view = lod ? lod->View()
+        : boxes ? darksheet::ViewOfBoxes(*boxes)
+                : vtkPhaseSpaceCoreBridge::ViewTetMesh(mesh, densityName, pointCopy);
       return std::make_shared<const vtkInternals::FrameImage>(
         vtkInternals::RenderFrame(full, view, transfer));
     };

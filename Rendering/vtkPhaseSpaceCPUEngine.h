@@ -36,10 +36,14 @@
 
 #include "vtkType.h" // for vtkMTimeType
 
-#include <memory> // for std::unique_ptr
+#include <memory> // for std::unique_ptr, std::shared_ptr
 #include <string> // for std::string
 #include <vector> // for std::vector
 
+namespace darksheet
+{
+struct LagrangianBoxSet;
+}
 class vtkCamera;
 class vtkOpenGLRenderWindow;
 class vtkRenderer;
@@ -57,6 +61,10 @@ public:
   /// The mesh (kept as a view of the input's arrays: the input must outlive the frames
   /// rendered from it). Throws darksheet::Error like vtkPhaseSpaceCoreBridge::ViewTetMesh.
   void SetMesh(vtkUnstructuredGrid* input, const std::string& densityName);
+  /// Or a set of Lagrangian boxes with implicit tets (TetMeshView's box mode), shared with
+  /// the caller. No level of detail for boxes: frames are full resolution whatever their
+  /// LodPixelError.
+  void SetBoxes(std::shared_ptr<const darksheet::LagrangianBoxSet> boxes);
   void SetTransferFunction(const darksheet::TransferFunction& transferFunction);
 
   struct Frame

@@ -305,5 +305,11 @@ darksheet::TransferFunction vtkPhaseSpaceCoreBridge::PresetTransferFunction(
     const double volume = (b[1] - b[0]) * (b[3] - b[2]) * (b[5] - b[4]);
     spacing = std::cbrt(6.0 * volume / std::max<vtkIdType>(1, input->GetNumberOfCells()));
   }
-  return darksheet::SampleTransferFunctionPreset("cosmic-web", mean, spacing);
+  return PresetTransferFunction(mean, spacing);
+}
+
+darksheet::TransferFunction vtkPhaseSpaceCoreBridge::PresetTransferFunction(
+  double meanDensity, double spacing)
+{
+  return darksheet::SampleTransferFunctionPreset("cosmic-web", meanDensity, spacing);
 }

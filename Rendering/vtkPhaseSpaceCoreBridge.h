@@ -67,6 +67,9 @@ public:
   /// (else the cube root of the mean cell volume, from the bounds and the cell count).
   static darksheet::TransferFunction PresetTransferFunction(
     vtkUnstructuredGrid* input, const std::string& densityName);
+  /// The same preset from the mean density and the Lagrangian spacing themselves (what a
+  /// Lagrangian box set has instead of an input mesh).
+  static darksheet::TransferFunction PresetTransferFunction(double meanDensity, double spacing);
 
   /// Hands the mesh to the GPU engine: the Lagrangian particles alone when the field data
   /// allows it (tets rebuilt on the GPU), else points, connectivity and `densityName`.

@@ -1,9 +1,11 @@
 #include "vtkPhaseSpaceVolumeMapper.h"
 
+#include "vtkBoundingBox.h"
 #include "vtkCamera.h"
 #include "vtkColorTransferFunction.h"
 #include "vtkFloatArray.h"
 #include "vtkLogger.h"
+#include "vtkMath.h"
 #include "vtkMatrix4x4.h"
 #include "vtkObjectFactory.h"
 #include "vtkOpenGLError.h"
@@ -21,6 +23,7 @@
 #include "vtk_glew.h" // only for the GL enum names passed to vtkOpenGLState
 
 #include "Core/Common/Error.h"
+#include "Core/Mesh/LagrangianBoxes.h"
 #include "InteractiveCoarsening.h"
 #include "PhaseSpaceGLEngine.h"
 #include "StillFrameJob.h"
@@ -87,6 +90,15 @@ struct vtkPhaseSpaceVolumeMapper::vtkInternals
   int Choice = vtkPhaseSpaceVolumeMapper::Automatic;
   /// The engine of the previous frame: the coarsening restarts when it changes.
   int PreviousEngine = vtkPhaseSpaceVolumeMapper::Automatic;
+
+  // The Lagrangian box set drawn instead of the input (SetLagrangianBoxes), when set; the
+  // one the CPU engine holds; the union of its boxes' unwrapped bounds.
+  std::shared_ptr<const darksheet::LagrangianBoxSet> Boxes;
+  double BoxesMeanDensity = 0.0;
+  vtkTimeStamp BoxesTime;
+  std::shared_ptr<const darksheet::LagrangianBoxSet> CPUBoxes;
+  double BoxesBounds[6] = { 1, -1, 1, -1, 1, -1 };
+  bool ToldBoxesOnCPU = false;
 };
 
 vtkPhaseSpaceVolumeMapper::vtkPhaseSpaceVolumeMapper()
@@ -237,15 +249,30 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
 {
   auto* window = vtkOpenGLRenderWindow::SafeDownCast(renderer->GetRenderWindow());
   vtkUnstructuredGrid* input = vtkUnstructuredGrid::SafeDownCast(this->GetInput());
-  if (!window || !input || input->GetNumberOfCells() == 0)
-  {
-    return;
-  }
   vtkInternals& in = *this->Internals;
+  const bool boxes = in.Boxes != nullptr;
+  if (!window || (boxes ? in.Boxes->NumberOfTets() == 0
+                        : !input || input->GetNumberOfCells() == 0))
+  {
+    return; // nothing here (a rank holding no box leaves IceT a transparent image)
+  }
   int engine = this->ChooseEngine(window);
   if (engine == GPU && in.InitializationFailed && this->Engine == Automatic)
   {
     engine = CPUExact; // Automatic: the GPU engine could not start here (reported once)
+  }
+  if (engine == GPU && boxes)
+  {
+    // The GPU engine renders explicit tets or one whole Lagrangian grid, not a set of
+    // boxes: the exact CPU engine draws them (the same picture, slower on a GPU machine).
+    if (!in.ToldBoxesOnCPU)
+    {
+      vtkLog(INFO,
+        "DarkSheet phase-space mapper: the GPU engine has no Lagrangian-box path; the "
+        "particle piece's boxes are rendered by the exact CPU engine");
+      in.ToldBoxesOnCPU = true;
+    }
+    engine = CPUExact;
   }
   if (engine != in.PreviousEngine)
   {
@@ -445,34 +472,61 @@ bool vtkPhaseSpaceVolumeMapper::UpdateGPUData(vtkUnstructuredGrid* input, vtkVol
   return true;
 }
 
-void vtkPhaseSpaceVolumeMapper::RenderCPU(
-  vtkRenderer* renderer, vtkVolume* volume, vtkUnstructuredGrid* input)
+bool vtkPhaseSpaceVolumeMapper::UpdateCPUData(vtkUnstructuredGrid* input, vtkVolume* volume)
 {
   vtkInternals& in = *this->Internals;
-  auto* window = vtkOpenGLRenderWindow::SafeDownCast(renderer->GetRenderWindow());
   try
   {
-    // The mesh view and the transfer function: converted again only when they changed.
-    if (in.CPUInputs.GeometryChanged(input))
+    // The geometry and the transfer function: converted again only when they changed.
+    if (in.Boxes)
     {
+      if (in.CPUBoxes != in.Boxes)
+      {
+        in.CPU.SetBoxes(in.Boxes);
+        in.CPUBoxes = in.Boxes;
+        in.CPUInputs = EngineInputs(); // the input's mesh is not the engine's any more
+      }
+    }
+    else if (in.CPUBoxes || in.CPUInputs.GeometryChanged(input))
+    {
+      in.CPUBoxes.reset();
+      in.CPUInputs = EngineInputs();
       in.CPU.SetMesh(input, this->DensityArrayName);
       in.CPUInputs.GeometryTaken(input);
     }
     vtkVolumeProperty* property = volume->GetProperty();
     const int scaleCode = this->TransferFunctionScaleCode();
-    const vtkMTimeType tfTime = this->TransferFunctionTime(input, property);
+    const vtkMTimeType tfTime = in.Boxes && this->UsePresetTransferFunction
+      ? in.BoxesTime.GetMTime()
+      : this->TransferFunctionTime(input, property);
     if (in.CPUInputs.TransferFunctionChanged(tfTime, scaleCode))
     {
-      in.CPU.SetTransferFunction(FrameTransferFunction(this->UsePresetTransferFunction,
-        this->ScalarScale, input, this->DensityArrayName, property));
+      in.CPU.SetTransferFunction(in.Boxes && this->UsePresetTransferFunction
+          ? vtkPhaseSpaceCoreBridge::PresetTransferFunction(
+              in.BoxesMeanDensity, in.Boxes->BoxSize[0] / in.Boxes->Grid.Dims[0])
+          : FrameTransferFunction(this->UsePresetTransferFunction, this->ScalarScale, input,
+              this->DensityArrayName, property));
       in.CPUInputs.TransferFunctionTaken(tfTime, scaleCode);
     }
   }
   catch (const darksheet::Error& e)
   {
     in.CPUInputs.Geometry = nullptr;
+    in.CPUBoxes.reset();
     this->LastError = e.what();
     vtkErrorMacro(<< e.what());
+    return false;
+  }
+  return true;
+}
+
+void vtkPhaseSpaceVolumeMapper::RenderCPU(
+  vtkRenderer* renderer, vtkVolume* volume, vtkUnstructuredGrid* input)
+{
+  vtkInternals& in = *this->Internals;
+  auto* window = vtkOpenGLRenderWindow::SafeDownCast(renderer->GetRenderWindow());
+  if (!this->UpdateCPUData(input, volume))
+  {
     return;
   }
 
@@ -499,7 +553,8 @@ void vtkPhaseSpaceVolumeMapper::RenderCPU(
   frame.Mode = this->Mode == ColumnDensity ? darksheet::RenderMode::ColumnDensity
                                            : darksheet::RenderMode::EmissionAbsorption;
   frame.ImageReduction = levels.ImageReduction;
-  frame.LodPixelError = levels.LodPixelError;
+  // Boxes are drawn at full resolution (no level-of-detail tree of a box set).
+  frame.LodPixelError = in.Boxes ? 0.0 : levels.LodPixelError;
   // In a GUI (vtkPhaseSpaceStillFrames), a still frame shows a coarse picture at once, at
   // the interactive frames' largest reduction, while the full frame is computed in the
   // background; the GUI renders again when it is done. (No interactive level of detail for
@@ -527,6 +582,58 @@ void vtkPhaseSpaceVolumeMapper::RenderCPU(
     return;
   }
   this->LastError.clear();
+}
+
+void vtkPhaseSpaceVolumeMapper::SetLagrangianBoxes(
+  std::shared_ptr<const darksheet::LagrangianBoxSet> boxes, double meanDensity)
+{
+  vtkInternals& in = *this->Internals;
+  if (in.Boxes == boxes && in.BoxesMeanDensity == meanDensity)
+  {
+    return;
+  }
+  in.Boxes = std::move(boxes);
+  in.BoxesMeanDensity = meanDensity;
+  in.BoxesTime.Modified();
+  // The prop's bounds (culling, clipping range): the input is empty in the box path.
+  vtkBoundingBox bounds;
+  for (std::size_t b = 0; in.Boxes && b < in.Boxes->Boxes.size(); ++b)
+  {
+    bounds.AddBounds(darksheet::UnwrappedBounds(*in.Boxes, b).data());
+  }
+  vtkMath::UninitializeBounds(in.BoxesBounds);
+  if (bounds.IsValid())
+  {
+    bounds.GetBounds(in.BoxesBounds);
+  }
+  this->Modified();
+}
+
+void vtkPhaseSpaceVolumeMapper::RemoveLagrangianBoxes()
+{
+  vtkInternals& in = *this->Internals;
+  if (in.Boxes)
+  {
+    in.Boxes.reset();
+    in.BoxesTime.Modified();
+    this->Modified();
+  }
+}
+
+bool vtkPhaseSpaceVolumeMapper::HasLagrangianBoxes() const
+{
+  return this->Internals->Boxes != nullptr;
+}
+
+double* vtkPhaseSpaceVolumeMapper::GetBounds()
+{
+  vtkInternals& in = *this->Internals;
+  if (!in.Boxes)
+  {
+    return this->Superclass::GetBounds();
+  }
+  std::copy(in.BoxesBounds, in.BoxesBounds + 6, this->Bounds);
+  return this->Bounds;
 }
 
 void vtkPhaseSpaceVolumeMapper::SetBrick(const double bounds[6])

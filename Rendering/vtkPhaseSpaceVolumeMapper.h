@@ -30,11 +30,12 @@
 #include "DarkSheetRenderingModule.h" // for export macro
 #include "vtkUnstructuredGridVolumeMapper.h"
 
-#include <memory> // for std::unique_ptr
+#include <memory> // for std::unique_ptr, std::shared_ptr
 #include <string> // for std::string
 
 namespace darksheet
 {
+struct LagrangianBoxSet;
 struct RayBrick;
 }
 class vtkRenderWindow;
@@ -232,6 +233,25 @@ public:
   bool GetBrick(double bounds[6]) const;
   ///@}
 
+#ifndef __VTK_WRAP__
+  ///@{
+  /**
+   * Lagrangian boxes with implicit tets (Core/Mesh/LagrangianBoxes.h) to render instead of
+   * the input: the Phase Space Volume representation's path for particle pieces (the
+   * reader or source with BuildMesh off), on several ranks every box meeting the rank's
+   * brick. The set is shared, not copied. The exact CPU engine renders it (TetMeshView's
+   * box mode), at full resolution: LodPixelError and InteractiveLodPixelError do not apply
+   * (interactive image reduction does). With Engine GPU the CPU engine draws it too, and
+   * says so once (the GPU engine has no box path here). `meanDensity` places the preset
+   * transfer function (the pieces' field data MeanDensity; the input has none).
+   */
+  void SetLagrangianBoxes(
+    std::shared_ptr<const darksheet::LagrangianBoxSet> boxes, double meanDensity);
+  void RemoveLagrangianBoxes();
+  bool HasLagrangianBoxes() const;
+  ///@}
+#endif
+
   /// The last error (empty when the last render worked), e.g. a missing GL feature.
   const char* GetLastError() const { return this->LastError.c_str(); }
 
@@ -242,6 +262,9 @@ public:
   int IsSupported(vtkRenderWindow* window);
 
   void Render(vtkRenderer* renderer, vtkVolume* volume) override;
+  /// The input's bounds, or with Lagrangian boxes the union of their unwrapped bounds.
+  double* GetBounds() override;
+  void GetBounds(double bounds[6]) override { this->Superclass::GetBounds(bounds); }
   void ReleaseGraphicsResources(vtkWindow* window) override;
 
 protected:
@@ -281,6 +304,9 @@ private:
   /// The brick both engines clip to this frame (disabled without one, or in column mode).
   darksheet::RayBrick FrameBrick() const;
   void RenderCPU(vtkRenderer* renderer, vtkVolume* volume, vtkUnstructuredGrid* input);
+  /// The CPU engine's geometry and transfer function for this frame, from the box set or
+  /// the input (converted again only when they changed). False with LastError set.
+  bool UpdateCPUData(vtkUnstructuredGrid* input, vtkVolume* volume);
   std::unique_ptr<vtkInternals> Internals;
   int LastEngine = Automatic;
   std::string EngineChoice;

@@ -11,7 +11,12 @@
 #
 # Usage: Utilities/benchmark-distributed.sh [out-folder]
 # Environment: GRIDS ("128"), RANKS ("1 2 4"), SIZE (512), PLUGIN (build's DarkSheet.so),
-#              DUPLICATION=1 also runs Utilities/duplication_factor.py (serial) first.
+#              DUPLICATION=1 also runs Utilities/duplication_factor.py (serial) first,
+#              PATHS ("tets"): "tets" shows the explicit tet mesh (BuildMesh on: ParaView
+#              redistributes tets), "boxes" the particle piece (BuildMesh off: the
+#              representation moves Lagrangian boxes to its own bricks), "tets boxes" both.
+#              Box runs go to n<grid>-p<ranks>-boxes and are compared with the tet runs'
+#              1-rank image and exact reference (run "tets" at 1 rank for those).
 # Ranks beyond the cores are oversubscribed; LP_NUM_THREADS=1 keeps llvmpipe to one thread.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
@@ -20,6 +25,7 @@ out=${1:-$root/build/benchmark-distributed}
 GRIDS=${GRIDS:-128}
 RANKS=${RANKS:-"1 2 4"}
 SIZE=${SIZE:-512}
+PATHS=${PATHS:-tets}
 PLUGIN=${PLUGIN:-$root/build/lib/paraview-5.11/plugins/DarkSheet/DarkSheet.so}
 [ -f "$PLUGIN" ] || { echo "benchmark-distributed: no plugin at $PLUGIN (build first)" >&2; exit 1; }
 mkdir -p "$out"
@@ -33,12 +39,17 @@ if [ "${DUPLICATION:-0}" = 1 ]; then
 fi
 
 for grid in $GRIDS; do
+  for path in $PATHS; do
   for ranks in $RANKS; do
-    run="$out/n$grid-p$ranks"
+    case $path in
+      tets) run="$out/n$grid-p$ranks"; buildmesh=on ;;
+      boxes) run="$out/n$grid-p$ranks-boxes"; buildmesh=off ;;
+      *) echo "benchmark-distributed: PATHS holds '$path', not tets or boxes" >&2; exit 1 ;;
+    esac
     rm -rf "$run" && mkdir -p "$run"
     reference=
-    [ "$ranks" = 1 ] && reference=--reference
-    echo "== Zel'dovich $grid^3 on $ranks rank(s), ${SIZE}^2 -> $run"
+    [ "$ranks" = 1 ] && [ "$path" = tets ] && reference=--reference
+    echo "== Zel'dovich $grid^3 on $ranks rank(s), ${SIZE}^2, $path -> $run"
     start=$(date +%s)
     # Each rank under /usr/bin/time -v, its report named by the rank (OpenMPI's variable).
     LP_NUM_THREADS=1 OMPI_MCA_rmaps_base_oversubscribe=1 \
@@ -50,8 +61,10 @@ for grid in $GRIDS; do
         sh -c 'exec /usr/bin/time -v -o "$BENCH_RUN/time.${OMPI_COMM_WORLD_RANK:-0}" "$@"' sh \
         pvbatch --force-offscreen-rendering "$here/benchmark_distributed.py" \
         --plugin "$PLUGIN" --grid "$grid" --size "$SIZE" --out "$run" $reference \
+        --build-mesh "$buildmesh" \
         > "$run/log.txt" 2>&1 || echo "   run failed (rc $?): see $run/log.txt"
     echo "   $(($(date +%s) - start)) s wall"
+  done
   done
 done
 /usr/bin/python3 "$here/benchmark_distributed_table.py" "$out" | tee "$out/table.md"

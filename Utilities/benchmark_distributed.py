@@ -33,19 +33,23 @@ parser.add_argument("--size", type=int, default=512)
 parser.add_argument("--out", required=True)
 parser.add_argument("--reference", action="store_true",
                     help="also render DarkSheet's exact CPU reference (PhaseSpaceReferenceRender)")
+parser.add_argument("--build-mesh", choices=["on", "off"], default="on",
+                    help="off: the source makes the particle piece, which the representation "
+                         "renders as Lagrangian boxes (no tets, no ParaView redistribution)")
 args = parser.parse_args()
 os.makedirs(args.out, exist_ok=True)
 ranks = vtkMultiProcessController.GetGlobalController().GetNumberOfProcesses()
 LoadPlugin(args.plugin, ns=globals())
-timings = {"ranks": ranks, "grid": args.grid, "size": args.size}
+timings = {"ranks": ranks, "grid": args.grid, "size": args.size, "build_mesh": args.build_mesh}
 
 t0 = time.perf_counter()
 zeldovich = ZeldovichSource()
 zeldovich.GridSize = args.grid  # Seed and Redshift keep their defaults (42, 0)
+zeldovich.BuildMesh = 1 if args.build_mesh == "on" else 0
 zeldovich.UpdatePipeline()
 timings["generate_s"] = time.perf_counter() - t0
 box = float(zeldovich.BoxSize[0] if hasattr(zeldovich.BoxSize, "__len__") else zeldovich.BoxSize)
-timings["tets"] = zeldovich.GetDataInformation().GetNumberOfCells()
+timings["tets"] = 6 * args.grid ** 3  # the mesh's, also when the source makes none
 
 # What each rank holds before redistribution: a pass-through filter runs on every rank.
 counter = ProgrammableFilter(Input=zeldovich)

@@ -15,6 +15,13 @@ image.npy. What is read from where:
 - peak RSS: "Maximum resident set size" of /usr/bin/time -v, per rank;
 - PSNR: of the screenshot against the 1-rank screenshot and, where the 1-rank run rendered it,
   against DarkSheet's exact reference (8-bit, 255 peak).
+Box-path runs (<out>/n<grid>-p<ranks>-boxes/, BuildMesh off) are compared with the tet path's
+1-rank screenshot and reference (n<grid>-p1). There ParaView moves nothing: the
+"redistribution" columns are the representation's own step, its scope "DarkSheet box
+distribution" (slowest rank) and the box bytes each rank sent to the other ranks (its log
+line "DarkSheet Lagrangian boxes: ..."), and the second table gives per rank the boxes, tets
+and bytes of points it holds ("holding ... (B bytes)"), in bytes per particle of its share
+N^3 / P.
 Usage: python3 Utilities/benchmark_distributed_table.py <out>   (numpy only, no ParaView)
 """
 import glob
@@ -31,6 +38,10 @@ RANK = re.compile(r"\[pvbatch\.(\d+)\s*\]")
 SCOPE_OPEN = "{ Using ordered compositing w/ data redistribution as needed"
 SCOPE_CLOSE = re.compile(r"\} +([0-9.]+) s: Using ordered compositing w/ data redistribution")
 BRICK = re.compile(r"DarkSheet brick (.*), (\d+) tets on this rank")
+BOX_SCOPE = re.compile(r"\} +([0-9.]+) s: DarkSheet box distribution")
+BOX_LINE = re.compile(r"DarkSheet Lagrangian boxes: edge (\d+) cells, (\d+) cut here, (\d+) bytes sent "
+                      r"\((\d+) to other ranks\), (\d+) received; holding (\d+) boxes, (\d+) tets, "
+                      r"(\d+) points \((\d+) bytes\)")
 RENDER_OPEN = "{ Render(interactive=false"
 RENDER_CLOSE = re.compile(r"\} +([0-9.]+) s: Render\(interactive=false")
 
@@ -68,6 +79,24 @@ def parse_log(path):
     return moved, held, bricks, renders
 
 
+def parse_box_log(path):
+    """Per rank: the box distribution times (s), and its last box line's numbers (edge, cut,
+    sent, to others, received, boxes, tets, points, bytes)."""
+    times, lines = {}, {}
+    with open(path, errors="replace") as log:
+        for line in log:
+            line = ANSI.sub("", line)
+            m = RANK.search(line)
+            if not m:
+                continue
+            rank = int(m.group(1))
+            if BOX_SCOPE.search(line):
+                times.setdefault(rank, []).append(float(BOX_SCOPE.search(line).group(1)))
+            elif BOX_LINE.search(line):
+                lines[rank] = tuple(int(v) for v in BOX_LINE.search(line).groups())
+    return times, lines
+
+
 def peak_rss_mib(folder):
     peaks = {}
     for path in glob.glob(os.path.join(folder, "time.*")):
@@ -94,10 +123,12 @@ def psnr(a, b):
 
 
 def main(out):
-    rows = []
+    rows, box_rows = [], []
     folders = sorted(glob.glob(os.path.join(out, "n*-p*")),
-                     key=lambda f: tuple(int(v) for v in re.findall(r"\d+", os.path.basename(f))))
+                     key=lambda f: (tuple(int(v) for v in re.findall(r"\d+", os.path.basename(f))),
+                                    f.endswith("-boxes")))
     for folder in folders:
+        boxes = folder.endswith("-boxes")
         tjson = os.path.join(folder, "timings.json")
         if not os.path.exists(tjson):
             print(f"{folder}: no timings.json (the run failed: see {folder}/log.txt)")
@@ -106,13 +137,24 @@ def main(out):
             t = json.load(f)
         grid, ranks = t["grid"], t["ranks"]
         moved, held, bricks, renders = parse_log(os.path.join(folder, "log.txt"))
+        if boxes:
+            box_times, box_lines = parse_box_log(os.path.join(folder, "log.txt"))
+            # The representation's own step stands where ParaView's redistribution would.
+            moved = box_times
+            if len(box_lines) == ranks:
+                held = {r: v[6] for r, v in box_lines.items()}
+            box_rows.append((grid, ranks, box_lines))
         before = pieces_before(folder)
         tets_before = sum(v[0] for v in before.values())
         bytes_per_tet = (sum(v[1] for v in before.values()) * 1024.0 / tets_before
                          if tets_before else float("nan"))
         redistributions = max((len(v) for v in moved.values()), default=0)
         redistribution_s = max((sum(v) for v in moved.values()), default=0.0)
-        if ranks > 1 and len(held) == ranks:
+        if boxes and ranks > 1 and len(held) == ranks:
+            total_held = sum(held.values())
+            moved_mib = sum(v[3] for v in box_lines.values()) / 2 ** 20
+            duplication = total_held / t["tets"]
+        elif ranks > 1 and len(held) == ranks:
             total_held = sum(held.values())
             gained = sum(max(0, held[r] - before.get(r, (0, 0))[0]) for r in held)
             moved_mib = gained * bytes_per_tet / 2 ** 20
@@ -129,12 +171,13 @@ def main(out):
         # One rank logs no render scope: its screenshot is the frame.
         last = renders.get(0, [(t["still_frame_s"], 0.0)])[-1]
         frame_s = last[0] - last[1]
-        rows.append((grid, ranks, t, tets_before, bytes_per_tet, redistributions, redistribution_s,
+        rows.append((grid, f"{ranks} boxes" if boxes else ranks, t, tets_before, bytes_per_tet,
+                     redistributions, redistribution_s,
                      total_held, duplication, moved_mib, peak_rss_mib(folder), vs_one, vs_ref,
                      frame_s))
         for r in sorted(bricks):
-            print(f"  n{grid} p{ranks} rank {r}: before {before.get(r, (0, 0))[0]} tets, "
-                  f"after {held[r]} tets, brick {bricks[r]}")
+            print(f"  n{grid} p{ranks}{' boxes' if boxes else ''} rank {r}: before "
+                  f"{before.get(r, (0, 0))[0]} tets, after {held.get(r, 0)} tets, brick {bricks[r]}")
 
     print()
     print("| n^3 | ranks | engine | generate s | 1st screenshot s (incl. redistribution) | "
@@ -148,6 +191,21 @@ def main(out):
               f"{t['first_screenshot_s']:.1f} | {nred} x {red_s / max(nred, 1):.1f} | {held} | "
               f"{dup:.4f} | {moved:.0f} | {t['still_frame_s']:.1f} | {frame_s:.1f} | "
               f"{' / '.join(f'{v:.0f}' for v in rss)} | {v1:.1f} | {vr:.1f} |")
+    if box_rows:
+        print()
+        print("| n^3 | ranks | box edge (cells) | boxes held per rank | tets held per rank | "
+              "box points per rank MiB | B per particle of the rank's share N^3/P | "
+              "box MiB sent to other ranks, per rank |")
+        print("|---|---|---|---|---|---|---|---|")
+        for grid, ranks, lines in box_rows:
+            share = grid ** 3 / ranks
+            rs = sorted(lines)
+            print(f"| {grid}^3 | {ranks} | {lines[rs[0]][0] if rs else '-'} | "
+                  f"{' / '.join(str(lines[r][5]) for r in rs)} | "
+                  f"{' / '.join(str(lines[r][6]) for r in rs)} | "
+                  f"{' / '.join(f'{lines[r][8] / 2 ** 20:.1f}' for r in rs)} | "
+                  f"{' / '.join(f'{lines[r][8] / share:.1f}' for r in rs)} | "
+                  f"{' / '.join(f'{lines[r][3] / 2 ** 20:.1f}' for r in rs)} |")
     for (grid, ranks, t, tets_before, bpt, *_rest) in rows:
         if ranks == 1:
             print(f"\nn{grid}: {t['tets']} tets, {bpt:.1f} B/tet in memory before redistribution; "

@@ -2,14 +2,30 @@
 
 #include "vtkBoundingBox.h"
 #include "vtkDataSet.h"
+#include "vtkCellData.h"
+#include "vtkCommunicator.h"
+#include "vtkDummyController.h"
+#include "vtkFieldData.h"
+#include "vtkFloatArray.h"
 #include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkLagrangianBlockExchange.h"
+#include "vtkMatrix4x4.h"
 #include "vtkMultiProcessController.h"
 #include "vtkObjectFactory.h"
+#include "vtkPVLODVolume.h"
 #include "vtkPVLogger.h"
 #include "vtkPVRenderView.h"
 #include "vtkPVRenderViewDataDeliveryManager.h"
+#include "vtkPointData.h"
+#include "vtkSmartPointer.h"
 #include "vtkPVView.h"
 #include "vtkPhaseSpaceVolumeMapper.h"
+#include "vtkUnstructuredGrid.h"
+#include "vtkVolumeRepresentationPreprocessor.h"
+
+#include "Core/Common/Error.h"
+#include "PhaseSpaceBoxDistribution.h"
 
 #include <limits>
 #include <vector>
@@ -63,9 +79,30 @@ bool RankBrick(vtkPVRenderView* view, double brick[6])
   }
   return true;
 }
+
+/// The view's cut of this rank, as the delivery manager all-gathered it (false without).
+bool RankCut(vtkPVRenderView* view, double cut[6])
+{
+  auto* delivery =
+    view ? vtkPVRenderViewDataDeliveryManager::SafeDownCast(view->GetDeliveryManager()) : nullptr;
+  auto* controller = vtkMultiProcessController::GetGlobalController();
+  if (!delivery || !controller)
+  {
+    return false;
+  }
+  const std::vector<vtkBoundingBox>& cuts = delivery->GetCuts();
+  const int rank = controller->GetLocalProcessId();
+  if (rank < 0 || static_cast<std::size_t>(rank) >= cuts.size() || !cuts[rank].IsValid())
+  {
+    return false;
+  }
+  cuts[rank].GetBounds(cut);
+  return true;
+}
 } // namespace
 
 vtkPhaseSpaceVolumeRepresentation::vtkPhaseSpaceVolumeRepresentation()
+  : Distribution(new PhaseSpaceBoxDistribution)
 {
   this->AddVolumeMapper(MapperName, this->Mapper);
   this->SetActiveVolumeMapper(MapperName);
@@ -95,7 +132,11 @@ int vtkPhaseSpaceVolumeRepresentation::ProcessViewRequest(
   {
     this->UpdateBrick(vtkPVRenderView::SafeDownCast(this->GetView()));
   }
-  if (request == vtkPVView::REQUEST_UPDATE())
+  if (request == vtkPVView::REQUEST_UPDATE() && this->Distribution->BoxMode)
+  {
+    this->ReportBrick(inInfo);
+  }
+  else if (request == vtkPVView::REQUEST_UPDATE())
   {
     // Tets overlap and must stay whole (splitting one changes its density m / |V|), so the
     // view's redistribution for ordered compositing gives a rank every tet that meets its
@@ -104,6 +145,140 @@ int vtkPhaseSpaceVolumeRepresentation::ProcessViewRequest(
     vtkPVRenderView::SetRedistributionModeToDuplicateBoundaryCells(inInfo, this);
   }
   return 1;
+}
+
+int vtkPhaseSpaceVolumeRepresentation::RequestData(
+  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  const int ok = this->Superclass::RequestData(request, inputVector, outputVector);
+  // Collective: every rank gets here for every update, whatever the superclass said.
+  vtkDataObject* input = inputVector[0]->GetNumberOfInformationObjects() == 1
+    ? vtkDataObject::GetData(inputVector[0], 0)
+    : nullptr;
+  this->UpdateBoxes(input);
+  return ok;
+}
+
+namespace
+{
+/// Every point and cell array of `input` (and a cell Density) with no tuples, on a grid with
+/// neither points nor cells: ParaView's volume prop draws only when its mapper's input has
+/// the array the representation colours by (vtkPVLODVolume::CanRender), whichever it is.
+void MakeEmptyWithArraysOf(vtkDataObject* input, vtkUnstructuredGrid* empty)
+{
+  empty->Initialize();
+  auto emptyCopies = [](vtkDataSetAttributes* from, vtkDataSetAttributes* to)
+  {
+    for (int a = 0; from && a < from->GetNumberOfArrays(); ++a)
+    {
+      vtkAbstractArray* array = from->GetAbstractArray(a);
+      vtkSmartPointer<vtkAbstractArray> copy;
+      copy.TakeReference(array->NewInstance());
+      copy->SetName(array->GetName());
+      copy->SetNumberOfComponents(array->GetNumberOfComponents());
+      to->AddArray(copy);
+    }
+  };
+  if (auto* data = vtkDataSet::SafeDownCast(input))
+  {
+    emptyCopies(data->GetPointData(), empty->GetPointData());
+    emptyCopies(data->GetCellData(), empty->GetCellData());
+    empty->GetFieldData()->ShallowCopy(data->GetFieldData());
+  }
+  if (!empty->GetCellData()->GetAbstractArray("Density"))
+  {
+    vtkNew<vtkFloatArray> density;
+    density->SetName("Density");
+    empty->GetCellData()->AddArray(density);
+  }
+}
+} // namespace
+
+void vtkPhaseSpaceVolumeRepresentation::UpdateBoxes(vtkDataObject* input)
+{
+  vtkMultiProcessController* controller = vtkMultiProcessController::GetGlobalController();
+  vtkNew<vtkDummyController> alone; // plain VTK use, without ParaView's controller
+  if (!controller)
+  {
+    controller = alone;
+  }
+  // A new colour array, ClipToBrick or any other change of the representation re-executes
+  // it with the same input: the boxes stay as they are if no rank's input changed.
+  const int unchanged = input && input == this->DistributedInput &&
+      input->GetMTime() == this->DistributedInputTime ? 1 : 0;
+  int allUnchanged = 0;
+  controller->AllReduce(&unchanged, &allUnchanged, 1, vtkCommunicator::MIN_OP);
+  if (!allUnchanged)
+  {
+    this->DistributedInput = input;
+    this->DistributedInputTime = input ? input->GetMTime() : 0;
+    this->DistributeBoxesOf(controller, input);
+  }
+  const PhaseSpaceBoxDistribution& d = *this->Distribution;
+  if (!d.BoxMode)
+  {
+    this->Mapper->RemoveLagrangianBoxes();
+    return;
+  }
+  this->Mapper->SetLagrangianBoxes(d.Boxes, d.MeanDensity);
+  // The view delivers none of the particles: the mapper draws the box set.
+  MakeEmptyWithArraysOf(input, this->NoGeometry);
+  this->Preprocessor->SetInputData(this->NoGeometry);
+  this->Preprocessor->Update();
+}
+
+void vtkPhaseSpaceVolumeRepresentation::DistributeBoxesOf(
+  vtkMultiProcessController* controller, vtkDataObject* input)
+{
+  vtkVLogScopeF(PARAVIEW_LOG_DATA_MOVEMENT_VERBOSITY(), "DarkSheet box distribution");
+  *this->Distribution = PhaseSpaceBoxDistribution();
+  try
+  {
+    PhaseSpaceParticlePiece piece;
+    vtkLagrangianBlockExchange::RunAgreed(
+      controller, "Phase Space Volume", [&] { piece = ReadParticlePiece(input); });
+    *this->Distribution = DistributeBoxes(controller, piece);
+  }
+  catch (const darksheet::Error& e)
+  {
+    // Every rank has the same message (RunAgreed): the same error everywhere, nothing drawn.
+    *this->Distribution = PhaseSpaceBoxDistribution();
+    vtkErrorMacro(<< e.what());
+    return;
+  }
+  const PhaseSpaceBoxDistribution& d = *this->Distribution;
+  if (!d.BoxMode)
+  {
+    return;
+  }
+  vtkVLogF(PARAVIEW_LOG_DATA_MOVEMENT_VERBOSITY(),
+    "DarkSheet Lagrangian boxes: edge %d cells, %zu cut here, %llu bytes sent (%llu to other "
+    "ranks), %llu received; holding %zu boxes, %zu tets, %zu points (%zu bytes)",
+    d.EdgeCells, d.BoxesCut, static_cast<unsigned long long>(d.BytesSent),
+    static_cast<unsigned long long>(d.BytesToOthers),
+    static_cast<unsigned long long>(d.BytesReceived), d.Boxes->Boxes.size(),
+    d.Boxes->NumberOfTets(), d.Boxes->NumberOfPoints(), d.Boxes->Points.size() * sizeof(float));
+}
+
+void vtkPhaseSpaceVolumeRepresentation::ReportBrick(vtkInformation* inInfo)
+{
+  const PhaseSpaceBoxDistribution& d = *this->Distribution;
+  auto* controller = vtkMultiProcessController::GetGlobalController();
+  const int rank = controller ? controller->GetLocalProcessId() : 0;
+  if (d.Bricks.empty() || !(d.Domain[0] <= d.Domain[1]) ||
+    static_cast<std::size_t>(rank) >= d.Bricks.size())
+  {
+    return; // no box on any rank: nothing to order
+  }
+  // The view's cuts become every rank's GeometryBounds, all-gathered
+  // (vtkPVRenderViewDataDeliveryManager::RedistributeDataForOrderedCompositing): these
+  // bricks. Without DATA_IS_REDISTRIBUTABLE it moves none of this representation's data.
+  const darksheet::Bounds6& brick = d.Bricks[rank];
+  vtkPVRenderView::SetOrderedCompositingConfiguration(
+    inInfo, this, vtkPVRenderView::USE_BOUNDS_FOR_REDISTRIBUTION, brick.data());
+  vtkNew<vtkMatrix4x4> matrix;
+  this->Actor->GetMatrix(matrix);
+  vtkPVRenderView::SetGeometryBounds(inInfo, this, brick.data(), matrix);
 }
 
 // Ranks of a distributed view each integrate their brick's part of the rays (IceT
@@ -125,11 +300,58 @@ void vtkPhaseSpaceVolumeRepresentation::UpdateBrick(vtkPVRenderView* view)
     this->WarnedColumnAcrossRanks = true;
   }
   this->Mapper->SetBrick(brick);
+  const PhaseSpaceBoxDistribution& d = *this->Distribution;
+  if (d.BoxMode)
+  {
+    // IceT orders the ranks by the view's cuts; the boxes were sent by these bricks. They
+    // are the same unless another representation of the view reports bounds too.
+    double cut[6];
+    auto* controller = vtkMultiProcessController::GetGlobalController();
+    const int rank = controller ? controller->GetLocalProcessId() : 0;
+    const bool same = RankCut(view, cut) && static_cast<std::size_t>(rank) < d.Bricks.size() &&
+      std::equal(cut, cut + 6, d.Bricks[rank].begin());
+    if (!same && !this->WarnedCutsDiffer)
+    {
+      vtkWarningMacro("The view's ordered-compositing cuts are not this representation's "
+                      "bricks (another representation reports bounds?): the image may be wrong.");
+      this->WarnedCutsDiffer = true;
+    }
+    vtkVLogF(PARAVIEW_LOG_RENDERING_VERBOSITY(),
+      "DarkSheet brick [%g, %g] x [%g, %g] x [%g, %g], %lld tets on this rank "
+      "(%zu Lagrangian boxes, %zu bytes of points; the view's cut %s)",
+      brick[0], brick[1], brick[2], brick[3], brick[4], brick[5],
+      static_cast<long long>(d.Boxes->NumberOfTets()), d.Boxes->Boxes.size(),
+      d.Boxes->Points.size() * sizeof(float), same ? "is this brick" : "differs");
+    return;
+  }
   auto* input = vtkDataSet::SafeDownCast(this->Mapper->GetInputDataObject(0, 0));
   vtkVLogF(PARAVIEW_LOG_RENDERING_VERBOSITY(),
     "DarkSheet brick [%g, %g] x [%g, %g] x [%g, %g], %lld tets on this rank", brick[0],
     brick[1], brick[2], brick[3], brick[4], brick[5],
     input ? static_cast<long long>(input->GetNumberOfCells()) : 0LL);
+}
+
+bool vtkPhaseSpaceVolumeRepresentation::GetBoxMode() const
+{
+  return this->Distribution->BoxMode;
+}
+
+vtkIdType vtkPhaseSpaceVolumeRepresentation::GetNumberOfBoxes() const
+{
+  const PhaseSpaceBoxDistribution& d = *this->Distribution;
+  return d.Boxes ? static_cast<vtkIdType>(d.Boxes->Boxes.size()) : 0;
+}
+
+vtkIdType vtkPhaseSpaceVolumeRepresentation::GetNumberOfBoxTets() const
+{
+  const PhaseSpaceBoxDistribution& d = *this->Distribution;
+  return d.Boxes ? static_cast<vtkIdType>(d.Boxes->NumberOfTets()) : 0;
+}
+
+vtkIdType vtkPhaseSpaceVolumeRepresentation::GetBoxPointBytes() const
+{
+  const PhaseSpaceBoxDistribution& d = *this->Distribution;
+  return d.Boxes ? static_cast<vtkIdType>(d.Boxes->Points.size() * sizeof(float)) : 0;
 }
 
 vtkPhaseSpaceVolumeMapper* vtkPhaseSpaceVolumeRepresentation::GetPhaseSpaceMapper()

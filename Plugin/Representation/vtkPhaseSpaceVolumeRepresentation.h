@@ -7,6 +7,18 @@
  * (the multi-stream dark-matter sheet) are composited with their summed density. All the
  * usual volume properties (colour map, opacity function, ScalarOpacityUnitDistance) apply;
  * K, GridSlices, Mode and ScalarScale are forwarded to the mapper.
+ *
+ * Two paths, chosen by the input and agreed by every rank:
+ *  - a mesh with cells (the reader's or the source's tets): ParaView redistributes the
+ *    tets for ordered compositing, every rank getting every tet that meets its brick of
+ *    the view's kd cuts (the superclass's path);
+ *  - a Lagrangian particle piece (reader or source with BuildMesh off: no cells, the
+ *    slab's particles and ghost plane; PhaseSpaceParticlePiece.h): the representation cuts
+ *    its slab into Lagrangian boxes with implicit tets, computes its own kd bricks and
+ *    moves the boxes to the ranks whose bricks they meet (PhaseSpaceBoxDistribution.h),
+ *    then reports its brick as its geometry bounds so that the view orders the ranks by
+ *    these bricks and moves nothing. The mapper renders the box set.
+ * On several ranks each mapper clips its rays to the rank's brick (ClipToBrick).
  */
 #ifndef vtkPhaseSpaceVolumeRepresentation_h
 #define vtkPhaseSpaceVolumeRepresentation_h
@@ -15,8 +27,13 @@
 #include "vtkNew.h"                        // for vtkNew
 #include "vtkUnstructuredGridVolumeRepresentation.h"
 
+#include <memory> // for std::unique_ptr
+
+class vtkMultiProcessController;
 class vtkPhaseSpaceVolumeMapper;
 class vtkPVRenderView;
+class vtkUnstructuredGrid;
+struct PhaseSpaceBoxDistribution;
 
 class DARKSHEETREPRESENTATION_EXPORT vtkPhaseSpaceVolumeRepresentation
   : public vtkUnstructuredGridVolumeRepresentation
@@ -66,6 +83,13 @@ public:
 
   vtkPhaseSpaceVolumeMapper* GetPhaseSpaceMapper();
 
+  /// Whether the last update took the Lagrangian box path (every rank's input a particle
+  /// piece), and this rank's boxes, tets and the bytes of their points (0 otherwise).
+  bool GetBoxMode() const;
+  vtkIdType GetNumberOfBoxes() const;
+  vtkIdType GetNumberOfBoxTets() const;
+  vtkIdType GetBoxPointBytes() const;
+
   /// Before each render of its view: a screenshot (vtkPVView::GetInCaptureScreenshot) is
   /// always a full-quality frame, never a progressive one's coarse picture.
   int ProcessViewRequest(
@@ -77,6 +101,16 @@ protected:
 
   bool ClipToBrick = true;
   bool WarnedColumnAcrossRanks = false;
+  bool WarnedCutsDiffer = false;
+
+  /// The superclass's, then the box path's collective step (every rank, every update).
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  /// Recognises a particle piece on every rank and distributes its boxes (again only when
+  /// some rank's input changed), or clears them.
+  void UpdateBoxes(vtkDataObject* input);
+  void DistributeBoxesOf(vtkMultiProcessController* controller, vtkDataObject* input);
+  /// In the box path: this rank's brick as its ordered-compositing bounds.
+  void ReportBrick(vtkInformation* inInfo);
 
   /// This rank's brick of the view's ordered-compositing cuts to the mapper (or none).
   void UpdateBrick(vtkPVRenderView* view);
@@ -86,6 +120,14 @@ private:
   void operator=(const vtkPhaseSpaceVolumeRepresentation&) = delete;
 
   vtkNew<vtkPhaseSpaceVolumeMapper> Mapper;
+  /// The box path's boxes and bricks (empty outside it).
+  std::unique_ptr<PhaseSpaceBoxDistribution> Distribution;
+  /// What the view delivers in the box path instead of the particles: nothing (the box
+  /// set is the representation's only copy of the positions besides its input).
+  vtkNew<vtkUnstructuredGrid> NoGeometry;
+  /// The input the boxes were cut from, and its MTime then.
+  vtkDataObject* DistributedInput = nullptr;
+  vtkMTimeType DistributedInputTime = 0;
 };
 
 #endif

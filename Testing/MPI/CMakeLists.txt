@@ -133,6 +133,37 @@ set_tests_properties(MPI.DistributedVolume.snapshot.gpu.2ranks PROPERTIES
 
 
 
+# ---- the Lagrangian box path (BuildMesh off: the representation moves boxes, not tets) ----
+# TestDistributedVolume.py --build-mesh off: the particle piece rendered as Lagrangian boxes
+# on 1, 2 and 3 ranks must match the one-process image of the explicit tets (the
+# DistributedVolume fixtures) and the exact reference as closely, its negative control must
+# fail; the 1-rank run reports whether the box and tet images are bit-identical. "tiny" (a
+# Zel'dovich 2^3 grid on 3 ranks) has a rank without Lagrangian cells: it must render, not hang.
+foreach(scene IN ITEMS snapshot zeldovich)
+  foreach(ranks IN ITEMS 1 2 3)
+    darksheet_add_mpi_test(NAME DistributedBoxes.${scene}.${ranks}ranks
+      SCRIPT TestDistributedVolume.py RANKS ${ranks} ROOT_SCRIPT
+      ARGS --scene ${scene} --build-mesh off
+      --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.${scene}"
+      PASS "distributed volume on ${ranks} ranks matches one process \\(Lagrangian boxes\\)")
+    set_tests_properties(MPI.DistributedBoxes.${scene}.${ranks}ranks PROPERTIES
+      FIXTURES_REQUIRED DistributedVolume.${scene})
+  endforeach()
+endforeach()
+darksheet_add_mpi_test(NAME DistributedBoxes.tiny.baseline SCRIPT TestDistributedVolume.py
+  RANKS 1 ROOT_SCRIPT ARGS --scene tiny --write-baseline
+  --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedBoxes.tiny")
+set_tests_properties(MPI.DistributedBoxes.tiny.baseline PROPERTIES
+  FIXTURES_SETUP DistributedBoxes.tiny)
+darksheet_add_mpi_test(NAME DistributedBoxes.tiny.3ranks SCRIPT TestDistributedVolume.py
+  RANKS 3 ROOT_SCRIPT ARGS --scene tiny --build-mesh off
+  --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedBoxes.tiny"
+  PASS "distributed volume on 3 ranks matches one process \\(Lagrangian boxes\\)" TIMEOUT 300)
+set_tests_properties(MPI.DistributedBoxes.tiny.3ranks PROPERTIES
+  FIXTURES_REQUIRED DistributedBoxes.tiny)
+
+
+
 # ---- client-server (pvserver with a reverse connection) ----
 # pvpython drives `mpiexec -np 2 pvserver -rc` on loopback: open the snapshot, show it as
 # Phase Space Volume, screenshot (compared with the one-process image, negative control

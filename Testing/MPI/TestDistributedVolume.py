@@ -9,10 +9,18 @@ one-process image is. The negative control, every rank drawing its tets whole
 (ClipToBrick off), must fail that comparison, so the test can fail.
 
 Usage (pvbatch under mpiexec, the script on rank 0):
-  TestDistributedVolume.py --scene snapshot|zeldovich --write-baseline   (1 rank)
-  TestDistributedVolume.py --scene snapshot|zeldovich                    (P ranks)
+  TestDistributedVolume.py --scene snapshot|zeldovich|tiny --write-baseline   (1 rank)
+  TestDistributedVolume.py --scene snapshot|zeldovich|tiny [--build-mesh off]  (P ranks)
 The first writes the one-process screenshot and the exact reference image (ctest fixture);
-the second compares. As a pvpython client of `mpiexec -np P pvserver -rc`
+the second compares.
+
+--build-mesh off takes the Lagrangian box path instead: the reader or source makes a
+particle piece without cells, the representation cuts it into Lagrangian boxes, moves
+them to its own kd bricks and reports those to the view (nothing else moves). Its images
+must pass the same comparisons with the one-process image of the explicit tets (the tet
+path cannot draw a piece without cells: a black image fails them), also on 1 rank, where
+the script says whether the box and the tet images are bit-identical. Scene "tiny" is a
+Zel'dovich 2^3 grid: on 3 ranks rank 0 owns no Lagrangian cell (the empty-rank case). As a pvpython client of `mpiexec -np P pvserver -rc`
 (run_client_server.sh starts both): --reverse-connect PORT --server-ranks P, the same
 comparisons through the client, then the GPU mass map of the same data, whose mass must
 be the particles' (N m). Environment: DARKSHEET_PLUGIN, DARKSHEET_DATA, DARKSHEET_OUTPUT.
@@ -36,7 +44,9 @@ from distributed_scene import (exact_reference, make_view, oblique_camera,  # no
 WIDTH, HEIGHT = 160, 136
 
 parser = argparse.ArgumentParser()
-parser.add_argument("--scene", choices=["snapshot", "zeldovich"], required=True)
+parser.add_argument("--scene", choices=["snapshot", "zeldovich", "tiny"], required=True)
+parser.add_argument("--build-mesh", choices=["on", "off"], default="on",
+                    help="off: the P-rank run shows the particle piece (Lagrangian box path)")
 parser.add_argument("--write-baseline", action="store_true")
 parser.add_argument("--baseline-dir", help="where the 1-rank run wrote its images")
 parser.add_argument("--reverse-connect", type=int, help="pvpython client: listen on PORT")
@@ -73,10 +83,12 @@ def open_scene():
         box = 50000.0
     else:
         source = ZeldovichSource()
-        source.GridSize = 64
+        source.GridSize = 2 if args.scene == "tiny" else 64
         source.Seed = 7
         source.Redshift = 1.0
         box = source.BoxSize[0] if hasattr(source.BoxSize, "__len__") else source.BoxSize
+    if args.build_mesh == "off":
+        source.BuildMesh = 0
     source.UpdatePipeline()
     return source, float(box)
 
@@ -166,10 +178,16 @@ if rank == 0:
         failed.append("the distributed image is further from the reference than one process")
     if ranks > 1 and within >= 0.99 and c_within >= 0.99 and c_psnr >= 45.0:
         failed.append("the negative control passes: the comparison cannot fail")
+    if args.build_mesh == "off":
+        differing = int((np.abs(image - one).max(axis=2) > 0).sum())
+        print(f"Lagrangian boxes on {ranks} rank(s) vs the one-process tet image: "
+              f"{'bit-identical' if differing == 0 else f'{differing} pixels differ'}, "
+              f"largest difference {int(np.abs(image - one).max())}/255")
     if args.reverse_connect:
         failed += check_mass_map()
     for f in failed:
         print("FAIL:", f, flush=True)
     if failed:
         sys.exit(1)
-    print(f"distributed volume on {ranks} ranks matches one process")
+    print(f"distributed volume on {ranks} ranks matches one process"
+          + (" (Lagrangian boxes)" if args.build_mesh == "off" else ""))

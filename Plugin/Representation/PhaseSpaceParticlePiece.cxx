@@ -1,0 +1,124 @@
+#include "PhaseSpaceParticlePiece.h"
+
+#include "vtkDataArray.h"
+#include "vtkFieldData.h"
+#include "vtkFloatArray.h"
+#include "vtkPoints.h"
+#include "vtkUnstructuredGrid.h"
+
+#include "Core/Common/Error.h"
+
+#include <cmath>
+#include <string>
+
+namespace
+{
+
+const char* Where = "Phase Space Volume: the particle piece (BuildMesh off)";
+
+vtkDataArray* FieldArray(vtkFieldData* fd, const char* name, vtkIdType values)
+{
+  auto* a = vtkDataArray::SafeDownCast(fd->GetAbstractArray(name));
+  if (!a || a->GetNumberOfValues() != values)
+  {
+    throw darksheet::Error(std::string(Where) + " lacks field data " + name + " (" +
+      std::to_string(values) + " values)");
+  }
+  return a;
+}
+
+double PositiveScalar(vtkFieldData* fd, const char* name)
+{
+  const double value = FieldArray(fd, name, 1)->GetComponent(0, 0);
+  if (!(value > 0.0) || !std::isfinite(value))
+  {
+    throw darksheet::Error(std::string(Where) + " has " + name + " " + std::to_string(value) +
+      ", not a positive number");
+  }
+  return value;
+}
+
+// The block's cells from LagrangianBlock (i0 i1 j0 j1 k0 k1): an x slab of whole planes.
+darksheet::LagrangianBlock ReadBlock(vtkFieldData* fd, const darksheet::LagrangianGrid& grid)
+{
+  vtkDataArray* cells = FieldArray(fd, "LagrangianBlock", 6);
+  darksheet::LagrangianBlock block;
+  for (int a = 0; a < 3; ++a)
+  {
+    block.CellBegin[a] = static_cast<int>(cells->GetComponent(2 * a, 0));
+    block.CellEnd[a] = static_cast<int>(cells->GetComponent(2 * a + 1, 0));
+  }
+  const bool slab = 0 <= block.CellBegin[0] && block.CellBegin[0] <= block.CellEnd[0] &&
+    block.CellEnd[0] <= grid.Dims[0] && block.CellBegin[1] == 0 &&
+    block.CellEnd[1] == grid.Dims[1] && block.CellBegin[2] == 0 && block.CellEnd[2] == grid.Dims[2];
+  if (!slab)
+  {
+    throw darksheet::Error(std::string(Where) + ": LagrangianBlock is not an x slab of the " +
+      std::to_string(grid.Dims[0]) + " x " + std::to_string(grid.Dims[1]) + " x " +
+      std::to_string(grid.Dims[2]) + " grid");
+  }
+  // A slab short of the whole grid needs the next slab's first plane (LagrangianBlock.h).
+  block.HasGhostPlane = !block.Empty() && block.OwnedPlanes() < grid.Dims[0];
+  return block;
+}
+
+} // namespace
+
+PhaseSpaceParticlePiece ReadParticlePiece(vtkDataObject* input)
+{
+  PhaseSpaceParticlePiece piece;
+  auto* grid = vtkUnstructuredGrid::SafeDownCast(input);
+  if (!grid || (grid->GetNumberOfPoints() == 0 && grid->GetNumberOfCells() == 0 &&
+                 !grid->GetFieldData()->GetAbstractArray("LagrangianBlock")))
+  {
+    return piece; // Empty
+  }
+  if (grid->GetNumberOfCells() > 0)
+  {
+    piece.Kind = PhaseSpaceParticlePiece::Kinds::Cells;
+    return piece;
+  }
+  vtkFieldData* fd = grid->GetFieldData();
+  if (!fd->GetAbstractArray("LagrangianBlock") || !fd->GetAbstractArray("LagrangianDimensions"))
+  {
+    piece.Kind = PhaseSpaceParticlePiece::Kinds::Other;
+    return piece;
+  }
+  vtkDataArray* dims = FieldArray(fd, "LagrangianDimensions", 3);
+  vtkDataArray* box = FieldArray(fd, "BoxSize", 3);
+  for (int a = 0; a < 3; ++a)
+  {
+    piece.Grid.Dims[a] = static_cast<int>(dims->GetComponent(a, 0));
+    piece.BoxSize[a] = box->GetComponent(a, 0);
+    if (piece.Grid.Dims[a] < 1 || !(piece.BoxSize[a] > 0.0) || !std::isfinite(piece.BoxSize[a]))
+    {
+      throw darksheet::Error(std::string(Where) + " has LagrangianDimensions or BoxSize that "
+                                                  "are not positive");
+    }
+  }
+  piece.Block = ReadBlock(fd, piece.Grid);
+  piece.ParticleMass = PositiveScalar(fd, "ParticleMass");
+  const double volume = piece.BoxSize[0] * piece.BoxSize[1] * piece.BoxSize[2];
+  piece.MeanDensity = fd->GetAbstractArray("MeanDensity")
+    ? PositiveScalar(fd, "MeanDensity")
+    : piece.ParticleMass * static_cast<double>(piece.Grid.NumberOfPoints()) / volume;
+
+  const std::size_t expected = darksheet::BlockParticleCount(piece.Grid, piece.Block);
+  if (static_cast<std::size_t>(grid->GetNumberOfPoints()) != expected)
+  {
+    throw darksheet::Error(std::string(Where) + " has " +
+      std::to_string(grid->GetNumberOfPoints()) + " points; its LagrangianBlock needs " +
+      std::to_string(expected) + " (its planes' particles and the ghost plane)");
+  }
+  if (expected > 0)
+  {
+    auto* xyz = vtkFloatArray::SafeDownCast(grid->GetPoints()->GetData());
+    if (!xyz || xyz->GetNumberOfComponents() != 3)
+    {
+      throw darksheet::Error(std::string(Where) + " has points that are not float xyz");
+    }
+    piece.Positions = xyz->GetPointer(0);
+  }
+  piece.Kind = PhaseSpaceParticlePiece::Kinds::Particles;
+  return piece;
+}

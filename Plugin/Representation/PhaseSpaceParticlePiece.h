@@ -1,0 +1,44 @@
+// The Phase Space Volume representation's view of its input on one rank: a Lagrangian
+// particle piece (the reader or the Zel'dovich source with BuildMesh off), a tet mesh, or
+// nothing it can draw.
+//
+// Why: without cells the representation renders the particles as Lagrangian boxes with
+// implicit tets (Core/Mesh/LagrangianBoxes.h) instead of ParaView's redistributed explicit
+// tets, about 190 bytes per particle less. A particle piece is a vtkUnstructuredGrid with
+// no cells whose points are its slab's particles in block order followed by its ghost
+// plane (Core/Mesh/LagrangianBlock.h), float xyz, with the mesh's field data
+// (LagrangianDimensions, LagrangianBlock, BoxSize, ParticleMass, MeanDensity).
+#ifndef PhaseSpaceParticlePiece_h
+#define PhaseSpaceParticlePiece_h
+
+#include "Core/Mesh/LagrangianBlock.h"
+#include "Core/Mesh/LagrangianGrid.h"
+
+#include <array>
+
+class vtkDataObject;
+
+struct PhaseSpaceParticlePiece
+{
+  enum class Kinds
+  {
+    Empty = 0,     ///< no points and no cells (a rank that holds nothing)
+    Particles = 1, ///< a Lagrangian particle piece (possibly of an empty block)
+    Cells = 2,     ///< a mesh with cells: the explicit tet path
+    Other = 3      ///< points without cells or Lagrangian field data: nothing to draw
+  };
+  Kinds Kind = Kinds::Empty;
+  darksheet::LagrangianGrid Grid;
+  darksheet::LagrangianBlock Block;
+  std::array<double, 3> BoxSize{ 0.0, 0.0, 0.0 };
+  double ParticleMass = 0.0;
+  double MeanDensity = 0.0;
+  /// BlockParticleCount(Grid, Block) xyz triples, the input's own array (not copied).
+  const float* Positions = nullptr;
+};
+
+/// What `input` is. Throws darksheet::Error naming the problem when it has no cells and
+/// Lagrangian field data (LagrangianBlock) that its points or arrays do not fit.
+PhaseSpaceParticlePiece ReadParticlePiece(vtkDataObject* input);
+
+#endif
