@@ -450,6 +450,16 @@
           than once: only for checking that the clip matters (the tests' negative control).
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="LagrangianBoxEdge" command="SetLagrangianBoxEdge"
+                         number_of_elements="1" default_values="0" panel_visibility="never">
+        <IntRangeDomain name="range" min="0" max="1024"/>
+        <Documentation>
+          For inputs without cells (a reader or source with BuildMesh off): the edge, in
+          Lagrangian cells, of the boxes the representation cuts the particles into and
+          moves to the ranks whose bricks they meet. 0 (the default) chooses it from the
+          grid and the rank count. A debugging and benchmarking setting.
+        </Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="PhaseSpaceMode" label="Mode" command="SetMode"
                          number_of_elements="1" default_values="0">
         <EnumerationDomain name="enum">
@@ -505,6 +515,7 @@
             <Property name="Engine"/>
             <Property name="EngineInUse"/>
             <Property name="ClipToBrick"/>
+            <Property name="LagrangianBoxEdge"/>
             <Property name="KBufferSize"/>
             <Property name="GridSlices"/>
             <Property name="InteractiveKBufferSize"/>

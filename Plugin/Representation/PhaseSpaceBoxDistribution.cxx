@@ -161,19 +161,24 @@ std::vector<darksheet::WeightedPoint> GatherBoxCentres(
 
 int ChooseBoxEdge(const std::array<int, 3>& dims, int ranks)
 {
-  const double wanted = 8.0 * std::max(ranks, 1);
+  const int longest = std::max({ dims[0], dims[1], dims[2], 1 });
+  if (ranks <= 1)
+  {
+    return std::clamp(longest, 4, 32);
+  }
+  // At least 8 boxes per rank over the whole grid: k boxes per axis with k^3 >= 8 P.
   int perAxis = 1;
-  while (static_cast<double>(perAxis) * perAxis * perAxis < wanted)
+  while (static_cast<double>(perAxis) * perAxis * perAxis < 8.0 * ranks)
   {
     ++perAxis;
   }
-  const int longest = std::max({ dims[0], dims[1], dims[2], 1 });
-  const int edge = (longest + perAxis - 1) / perAxis;
-  return std::clamp(edge, 4, 32);
+  const int balanced = (longest + perAxis - 1) / perAxis;
+  const int duplication = static_cast<int>(std::lround(std::sqrt(0.5 * longest)));
+  return std::clamp(std::min(balanced, duplication), 4, 32);
 }
 
 PhaseSpaceBoxDistribution DistributeBoxes(
-  vtkMultiProcessController* controller, const PhaseSpaceParticlePiece& piece)
+  vtkMultiProcessController* controller, const PhaseSpaceParticlePiece& piece, int edgeCells)
 {
   PhaseSpaceBoxDistribution out;
   const int ranks = controller->GetNumberOfProcesses();
@@ -194,7 +199,7 @@ PhaseSpaceBoxDistribution DistributeBoxes(
   out.MeanDensity = agreed.First[8];
   const std::array<int, 3> dims{ static_cast<int>(agreed.First[1]),
     static_cast<int>(agreed.First[2]), static_cast<int>(agreed.First[3]) };
-  out.EdgeCells = ChooseBoxEdge(dims, ranks);
+  out.EdgeCells = edgeCells > 0 ? edgeCells : ChooseBoxEdge(dims, ranks);
 
   // This rank's slab cut into boxes (none for an empty block or rank).
   auto local = std::make_shared<darksheet::LagrangianBoxSet>();

@@ -48,16 +48,22 @@ struct PhaseSpaceBoxDistribution
   std::uint64_t BytesToOthers = 0;                ///< of BytesSent, to the other ranks
 };
 
-/// The boxes' edge in cells for a grid cut among `ranks` ranks: boxes per axis
-/// k = ceil(cbrt(8 * ranks)), so that the whole grid has at least 8 boxes per rank for the
-/// kd bricks to balance, edge = ceil(max dim / k), clamped to [4, 32]: at most 32 keeps
-/// a box's unwrapped bounds (and so its duplication across bricks) small, at least 4
-/// keeps the shared corner layer ((e + 1)^3 / e^3 points per cell) under 2x.
+/// The boxes' edge in cells for a grid of `dims` cut among `ranks` ranks. A box goes whole
+/// to every brick its unwrapped bounds meet, and a box whose particles crossed a periodic
+/// face spans the domain along that axis (each cell is unwrapped around its own base
+/// corner, as the tet mesh is), so the duplication of tets grows with the edge e, about as
+/// 1 + c e / n; the corner layer a box shares with its neighbours costs (e + 1)^3 / e^3
+/// points per particle. Measured on Zel'dovich z = 0 (points held per particle, tets held
+/// over tets, 2 ranks): 128^3 e = 6: 1.88, 1.19; e = 8: 1.77, 1.24; e = 11: 1.70, 1.31;
+/// e = 16: 1.77, 1.48; e = 32: 2.17, 1.98 (4 ranks, e = 8: 2.18, 1.54; e = 32: 4.3, 3.9).
+/// Hence e = sqrt(n / 2) (n the longest axis), which keeps both near their optimum,
+/// clamped to [4, 32] and to at least 8 boxes per rank. One rank moves nothing: e = 32.
 int ChooseBoxEdge(const std::array<int, 3>& dims, int ranks);
 
 /// The collective step (see the file comment). `piece` is this rank's input
-/// (ReadParticlePiece, run under RunAgreed by the caller or here through `readPiece`).
+/// (ReadParticlePiece, run under RunAgreed by the caller). `edgeCells` > 0 overrides
+/// ChooseBoxEdge (the same value on every rank).
 PhaseSpaceBoxDistribution DistributeBoxes(
-  vtkMultiProcessController* controller, const PhaseSpaceParticlePiece& piece);
+  vtkMultiProcessController* controller, const PhaseSpaceParticlePiece& piece, int edgeCells = 0);
 
 #endif

@@ -27,6 +27,7 @@
 #include "Core/Common/Error.h"
 #include "PhaseSpaceBoxDistribution.h"
 
+#include <algorithm>
 #include <limits>
 #include <vector>
 
@@ -205,13 +206,17 @@ void vtkPhaseSpaceVolumeRepresentation::UpdateBoxes(vtkDataObject* input)
   // A new colour array, ClipToBrick or any other change of the representation re-executes
   // it with the same input: the boxes stay as they are if no rank's input changed.
   const int unchanged = input && input == this->DistributedInput &&
-      input->GetMTime() == this->DistributedInputTime ? 1 : 0;
+      input->GetMTime() == this->DistributedInputTime &&
+      this->LagrangianBoxEdge == this->DistributedBoxEdge
+    ? 1
+    : 0;
   int allUnchanged = 0;
   controller->AllReduce(&unchanged, &allUnchanged, 1, vtkCommunicator::MIN_OP);
   if (!allUnchanged)
   {
     this->DistributedInput = input;
     this->DistributedInputTime = input ? input->GetMTime() : 0;
+    this->DistributedBoxEdge = this->LagrangianBoxEdge;
     this->DistributeBoxesOf(controller, input);
   }
   const PhaseSpaceBoxDistribution& d = *this->Distribution;
@@ -237,7 +242,7 @@ void vtkPhaseSpaceVolumeRepresentation::DistributeBoxesOf(
     PhaseSpaceParticlePiece piece;
     vtkLagrangianBlockExchange::RunAgreed(
       controller, "Phase Space Volume", [&] { piece = ReadParticlePiece(input); });
-    *this->Distribution = DistributeBoxes(controller, piece);
+    *this->Distribution = DistributeBoxes(controller, piece, this->LagrangianBoxEdge);
   }
   catch (const darksheet::Error& e)
   {
@@ -412,6 +417,16 @@ void vtkPhaseSpaceVolumeRepresentation::SetEngine(int engine)
 const char* vtkPhaseSpaceVolumeRepresentation::GetEngineInUse()
 {
   return this->Mapper->GetEngineInUse();
+}
+
+void vtkPhaseSpaceVolumeRepresentation::SetLagrangianBoxEdge(int cells)
+{
+  cells = std::clamp(cells, 0, 1024);
+  if (cells != this->LagrangianBoxEdge)
+  {
+    this->LagrangianBoxEdge = cells;
+    this->MarkModified(); // the boxes are cut again at the next update
+  }
 }
 
 void vtkPhaseSpaceVolumeRepresentation::SetMode(int mode)

@@ -76,6 +76,13 @@ public:
   vtkSetMacro(ClipToBrick, bool);
   vtkGetMacro(ClipToBrick, bool);
   ///@}
+  ///@{
+  /// The Lagrangian boxes' edge in cells on the box path (0, the default: automatic,
+  /// ChooseBoxEdge). A debugging and benchmarking knob: it trades the boxes' shared
+  /// corner layer against their duplication across bricks.
+  void SetLagrangianBoxEdge(int cells);
+  vtkGetMacro(LagrangianBoxEdge, int);
+  ///@}
   void SetMode(int mode);
   void SetScalarScale(int scale);
   void SetUsePresetTransferFunction(bool preset);
@@ -100,6 +107,7 @@ protected:
   ~vtkPhaseSpaceVolumeRepresentation() override;
 
   bool ClipToBrick = true;
+  int LagrangianBoxEdge = 0;
   bool WarnedColumnAcrossRanks = false;
   bool WarnedCutsDiffer = false;
 
@@ -128,6 +136,7 @@ private:
   /// The input the boxes were cut from, and its MTime then.
   vtkDataObject* DistributedInput = nullptr;
   vtkMTimeType DistributedInputTime = 0;
+  int DistributedBoxEdge = 0;
 };
 
 #endif
