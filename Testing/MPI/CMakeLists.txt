@@ -161,6 +161,29 @@ darksheet_add_mpi_test(NAME DistributedBoxes.tiny.3ranks SCRIPT TestDistributedV
   PASS "distributed volume on 3 ranks matches one process \\(Lagrangian boxes\\)" TIMEOUT 300)
 set_tests_properties(MPI.DistributedBoxes.tiny.3ranks PROPERTIES
   FIXTURES_REQUIRED DistributedBoxes.tiny)
+# Engine GPU: the GPU engine has no box path, so the mapper says so and the exact CPU engine
+# draws the boxes (the same image).
+darksheet_add_mpi_test(NAME DistributedBoxes.snapshot.gpu.2ranks SCRIPT TestDistributedVolume.py
+  RANKS 2 ROOT_SCRIPT ARGS --scene snapshot --build-mesh off --engine GPU
+  --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.snapshot"
+  PASS "distributed volume on 2 ranks matches one process \\(Lagrangian boxes\\)")
+set_tests_properties(MPI.DistributedBoxes.snapshot.gpu.2ranks PROPERTIES
+  FIXTURES_REQUIRED DistributedVolume.snapshot)
+# pvserver with a pvpython client: the box path through the client (the programs are found
+# again here, cached, as this section comes before the client-server one).
+find_program(PVSERVER_EXECUTABLE NAMES pvserver REQUIRED)
+find_program(PVPYTHON_EXECUTABLE NAMES pvpython REQUIRED)
+add_test(NAME MPI.DistributedBoxes.ClientServer.2ranks
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/run_client_server.sh" "${MPIEXEC_PROGRAM}"
+    "${darksheet_mpiexec_flags}" "${PVSERVER_EXECUTABLE}" "${PVPYTHON_EXECUTABLE}" 2
+    "${CMAKE_CURRENT_SOURCE_DIR}/TestDistributedVolume.py" --scene snapshot --build-mesh off
+    --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.snapshot")
+set_tests_properties(MPI.DistributedBoxes.ClientServer.2ranks PROPERTIES
+  ENVIRONMENT "DARKSHEET_PLUGIN=$<TARGET_FILE:DarkSheet>;DARKSHEET_DATA=${DARKSHEET_TEST_DATA_DIR};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}/DistributedBoxes.ClientServer.2ranks;LP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+  PASS_REGULAR_EXPRESSION "distributed volume on 2 ranks matches one process \\(Lagrangian boxes\\)"
+  FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL[: []"
+  FIXTURES_REQUIRED DistributedVolume.snapshot
+  LABELS "mpi;python" TIMEOUT 600 PROCESSORS 2)
 
 
 

@@ -94,6 +94,37 @@ def open_scene():
 
 
 source, box = open_scene()
+
+
+def particles_per_rank():
+    """The particle piece's points on every rank (a pass-through filter on every rank writes
+    its count), to show that the empty-rank scene has a rank holding no particle. (The
+    filter's script runs in this interpreter on rank 0, whose globals ParaView changes
+    around it, `output` and `min` among them: they are put back.)"""
+    folder = output
+    saved = dict(globals())
+    counter = ProgrammableFilter(Input=source)
+    counter.OutputDataSetType = "Same as Input"
+    counter.Script = f"""
+from vtkmodules.vtkParallelCore import vtkMultiProcessController
+c = vtkMultiProcessController.GetGlobalController()
+data = self.GetInputDataObject(0, 0)
+self.GetOutputDataObject(0).ShallowCopy(data)
+with open({folder!r} + "/particles.%d" % (c.GetLocalProcessId() if c else 0), "w") as f:
+    f.write("%d %d" % (data.GetNumberOfPoints(), data.GetNumberOfCells()))
+"""
+    counter.UpdatePipeline()
+    Delete(counter)
+    for name in [n for n in globals() if n not in saved]:  # e.g. numpy_interface's min
+        del globals()[name]
+    globals().update(saved)
+    counts = []
+    for r in range(ranks):
+        with open(os.path.join(folder, f"particles.{r}")) as f:
+            counts.append(tuple(int(v) for v in f.read().split()))
+    return counts
+
+
 view = make_view(WIDTH, HEIGHT)
 display, lut, pwf = show_volume(source, view, box)
 camera = oblique_camera(view, box)
@@ -155,6 +186,7 @@ shot = screenshot(f"{args.scene}-{ranks}ranks.png")
 display.ClipToBrick = 0
 unclipped = screenshot(f"{args.scene}-{ranks}ranks-unclipped.png")
 display.ClipToBrick = 1
+pieces = particles_per_rank() if args.build_mesh == "off" and not args.reverse_connect else None
 if rank == 0:
     one = read_png(os.path.join(baseline_dir, f"{args.scene}-1rank.png"))
     exact = np.load(os.path.join(baseline_dir, f"{args.scene}-reference.npy"))
@@ -178,13 +210,19 @@ if rank == 0:
         failed.append("the distributed image is further from the reference than one process")
     if ranks > 1 and within >= 0.99 and c_within >= 0.99 and c_psnr >= 45.0:
         failed.append("the negative control passes: the comparison cannot fail")
+    if pieces is not None:
+        print("particle pieces (points, cells) per rank:", pieces)
+        if any(cells for _, cells in pieces):
+            failed.append("BuildMesh off gave cells: the box path was not taken")
+        if args.scene == "tiny" and ranks > 2 and min(points for points, _ in pieces) > 0:
+            failed.append("the empty-rank scene has no rank without particles")
     if args.build_mesh == "off":
         differing = int((np.abs(image - one).max(axis=2) > 0).sum())
         print(f"Lagrangian boxes on {ranks} rank(s) vs the one-process tet image: "
               f"{'bit-identical' if differing == 0 else f'{differing} pixels differ'}, "
               f"largest difference {int(np.abs(image - one).max())}/255")
-    if args.reverse_connect:
-        failed += check_mass_map()
+    if args.reverse_connect and args.build_mesh == "on":
+        failed += check_mass_map()  # (the mass map filter takes tets, not particle pieces)
     for f in failed:
         print("FAIL:", f, flush=True)
     if failed:
