@@ -33,6 +33,9 @@ struct PhaseSpaceBoxDistribution
   /// True when every rank agreed that the input is a Lagrangian particle piece (no rank
   /// has cells or points it cannot place) and some rank has particles.
   bool BoxMode = false;
+  /// True when the step failed (on some rank: every rank has the same error). Nothing is
+  /// drawn then, and nothing of the input is handed to the view.
+  bool Failed = false;
   /// This rank's boxes: every box whose unwrapped bounds meet its brick (all of them on
   /// one rank), in the order of the ranks that cut them.
   std::shared_ptr<const darksheet::LagrangianBoxSet> Boxes;

@@ -133,7 +133,8 @@ int vtkPhaseSpaceVolumeRepresentation::ProcessViewRequest(
   {
     this->UpdateBrick(vtkPVRenderView::SafeDownCast(this->GetView()));
   }
-  if (request == vtkPVView::REQUEST_UPDATE() && this->Distribution->BoxMode)
+  if (request == vtkPVView::REQUEST_UPDATE() &&
+    (this->Distribution->BoxMode || this->Distribution->Failed))
   {
     this->ReportBrick(inInfo);
   }
@@ -223,6 +224,14 @@ void vtkPhaseSpaceVolumeRepresentation::UpdateBoxes(vtkDataObject* input)
   if (!d.BoxMode)
   {
     this->Mapper->RemoveLagrangianBoxes();
+    if (d.Failed)
+    {
+      // A bad particle piece is not handed to the view either (its kd tree for ordered
+      // compositing would be built from points that nothing draws).
+      MakeEmptyWithArraysOf(input, this->NoGeometry);
+      this->Preprocessor->SetInputData(this->NoGeometry);
+      this->Preprocessor->Update();
+    }
     return;
   }
   this->Mapper->SetLagrangianBoxes(d.Boxes, d.MeanDensity);
@@ -248,6 +257,7 @@ void vtkPhaseSpaceVolumeRepresentation::DistributeBoxesOf(
   {
     // Every rank has the same message (RunAgreed): the same error everywhere, nothing drawn.
     *this->Distribution = PhaseSpaceBoxDistribution();
+    this->Distribution->Failed = true;
     vtkErrorMacro(<< e.what());
     return;
   }
@@ -270,15 +280,22 @@ void vtkPhaseSpaceVolumeRepresentation::ReportBrick(vtkInformation* inInfo)
   const PhaseSpaceBoxDistribution& d = *this->Distribution;
   auto* controller = vtkMultiProcessController::GetGlobalController();
   const int rank = controller ? controller->GetLocalProcessId() : 0;
-  if (d.Bricks.empty() || !(d.Domain[0] <= d.Domain[1]) ||
-    static_cast<std::size_t>(rank) >= d.Bricks.size())
-  {
-    return; // no box on any rank: nothing to order
-  }
   // The view's cuts become every rank's GeometryBounds, all-gathered
   // (vtkPVRenderViewDataDeliveryManager::RedistributeDataForOrderedCompositing): these
   // bricks. Without DATA_IS_REDISTRIBUTABLE it moves none of this representation's data.
-  const darksheet::Bounds6& brick = d.Bricks[rank];
+  darksheet::Bounds6 brick;
+  if (!d.Failed && static_cast<std::size_t>(rank) < d.Bricks.size() &&
+    d.Domain[0] <= d.Domain[1])
+  {
+    brick = d.Bricks[rank];
+  }
+  else
+  {
+    // Nothing to draw anywhere (an agreed error, or no box on any rank): disjoint unit
+    // bricks, so that the view neither builds a kd tree of nothing (DIY's asserts on it in
+    // ParaView 5.11) nor orders anything that matters.
+    brick = { static_cast<double>(rank), rank + 1.0, 0.0, 1.0, 0.0, 1.0 };
+  }
   vtkPVRenderView::SetOrderedCompositingConfiguration(
     inInfo, this, vtkPVRenderView::USE_BOUNDS_FOR_REDISTRIBUTION, brick.data());
   vtkNew<vtkMatrix4x4> matrix;

@@ -161,6 +161,10 @@ darksheet_add_mpi_test(NAME DistributedBoxes.tiny.3ranks SCRIPT TestDistributedV
   PASS "distributed volume on 3 ranks matches one process \\(Lagrangian boxes\\)" TIMEOUT 300)
 set_tests_properties(MPI.DistributedBoxes.tiny.3ranks PROPERTIES
   FIXTURES_REQUIRED DistributedBoxes.tiny)
+# A bad particle piece on rank 1 of 3 (a point short of its block): the same error on every
+# rank (the message, once per rank), an empty image, and no rank left waiting.
+darksheet_add_mpi_test(NAME DistributedBoxes.bad-piece.3ranks SCRIPT TestDistributedBoxesError.py
+  RANKS 3 ROOT_SCRIPT PASS "the same error on all 3 ranks, an empty image" TIMEOUT 180)
 # Engine GPU: the GPU engine has no box path, so the mapper says so and the exact CPU engine
 # draws the boxes (the same image).
 darksheet_add_mpi_test(NAME DistributedBoxes.snapshot.gpu.2ranks SCRIPT TestDistributedVolume.py
