@@ -34,7 +34,7 @@ import sys
 import numpy as np
 
 ANSI = re.compile(r"\x1b\[[0-9;]*m")
-RANK = re.compile(r"\[pvbatch\.(\d+)\s*\]")
+RANK = re.compile(r"\[pvbatch(?:\.(\d+))?\s*\]")  # one rank logs "[pvbatch ]"
 SCOPE_OPEN = "{ Using ordered compositing w/ data redistribution as needed"
 SCOPE_CLOSE = re.compile(r"\} +([0-9.]+) s: Using ordered compositing w/ data redistribution")
 BRICK = re.compile(r"DarkSheet brick (.*), (\d+) tets on this rank")
@@ -57,7 +57,7 @@ def parse_log(path):
             m = RANK.search(line)
             if not m:
                 continue
-            rank = int(m.group(1))
+            rank = int(m.group(1) or 0)
             if RENDER_OPEN in line:
                 in_render[rank] = 0.0
             elif RENDER_CLOSE.search(line):
@@ -89,7 +89,7 @@ def parse_box_log(path):
             m = RANK.search(line)
             if not m:
                 continue
-            rank = int(m.group(1))
+            rank = int(m.group(1) or 0)
             if BOX_SCOPE.search(line):
                 times.setdefault(rank, []).append(float(BOX_SCOPE.search(line).group(1)))
             elif BOX_LINE.search(line):
@@ -168,7 +168,7 @@ def main(out):
         ref_path = os.path.join(one, "reference.npy")
         vs_ref = psnr(image, np.load(ref_path)) if os.path.exists(ref_path) else float("nan")
         # The last still render of rank 0 (the second screenshot), less what it spent moving data.
-        # One rank logs no render scope: its screenshot is the frame.
+        # (A run without a render scope in its log falls back on its screenshot's time.)
         last = renders.get(0, [(t["still_frame_s"], 0.0)])[-1]
         frame_s = last[0] - last[1]
         rows.append((grid, f"{ranks} boxes" if boxes else ranks, t, tets_before, bytes_per_tet,
