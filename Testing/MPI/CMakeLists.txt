@@ -159,6 +159,64 @@ set_tests_properties(MPI.DistributedVolume.snapshot.gpu.2ranks PROPERTIES
 
 
 
+# ---- the Lagrangian box path (BuildMesh off: the representation moves boxes, not tets) ----
+# TestDistributedVolume.py --build-mesh off: the particle piece rendered as Lagrangian boxes
+# on 1, 2 and 3 ranks must match the one-process image of the explicit tets (the
+# DistributedVolume fixtures) and the exact reference as closely, its negative control must
+# fail; the 1-rank run reports whether the box and tet images are bit-identical. "tiny" (a
+# Zel'dovich 2^3 grid on 3 ranks) has a rank without Lagrangian cells: it must render, not hang.
+foreach(scene IN ITEMS snapshot zeldovich)
+  foreach(ranks IN ITEMS 1 2 3)
+    darksheet_add_mpi_test(NAME DistributedBoxes.${scene}.${ranks}ranks
+      SCRIPT TestDistributedVolume.py RANKS ${ranks} ROOT_SCRIPT
+      ARGS --scene ${scene} --build-mesh off
+      --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.${scene}"
+      PASS "distributed volume on ${ranks} ranks matches one process \\(Lagrangian boxes\\)")
+    set_tests_properties(MPI.DistributedBoxes.${scene}.${ranks}ranks PROPERTIES
+      FIXTURES_REQUIRED DistributedVolume.${scene})
+  endforeach()
+endforeach()
+darksheet_add_mpi_test(NAME DistributedBoxes.tiny.baseline SCRIPT TestDistributedVolume.py
+  RANKS 1 ROOT_SCRIPT ARGS --scene tiny --write-baseline
+  --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedBoxes.tiny")
+set_tests_properties(MPI.DistributedBoxes.tiny.baseline PROPERTIES
+  FIXTURES_SETUP DistributedBoxes.tiny)
+darksheet_add_mpi_test(NAME DistributedBoxes.tiny.3ranks SCRIPT TestDistributedVolume.py
+  RANKS 3 ROOT_SCRIPT ARGS --scene tiny --build-mesh off
+  --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedBoxes.tiny"
+  PASS "distributed volume on 3 ranks matches one process \\(Lagrangian boxes\\)" TIMEOUT 300)
+set_tests_properties(MPI.DistributedBoxes.tiny.3ranks PROPERTIES
+  FIXTURES_REQUIRED DistributedBoxes.tiny)
+# A bad particle piece on rank 1 of 3 (a point short of its block): the same error on every
+# rank (the message, once per rank), an empty image, and no rank left waiting.
+darksheet_add_mpi_test(NAME DistributedBoxes.bad-piece.3ranks SCRIPT TestDistributedBoxesError.py
+  RANKS 3 ROOT_SCRIPT PASS "the same error on all 3 ranks, an empty image" TIMEOUT 180)
+# Engine GPU: the GPU engine has no box path, so the mapper says so and the exact CPU engine
+# draws the boxes (the same image).
+darksheet_add_mpi_test(NAME DistributedBoxes.snapshot.gpu.2ranks SCRIPT TestDistributedVolume.py
+  RANKS 2 ROOT_SCRIPT ARGS --scene snapshot --build-mesh off --engine GPU
+  --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.snapshot"
+  PASS "distributed volume on 2 ranks matches one process \\(Lagrangian boxes\\)")
+set_tests_properties(MPI.DistributedBoxes.snapshot.gpu.2ranks PROPERTIES
+  FIXTURES_REQUIRED DistributedVolume.snapshot)
+# pvserver with a pvpython client: the box path through the client (the programs are found
+# again here, cached, as this section comes before the client-server one).
+find_program(PVSERVER_EXECUTABLE NAMES pvserver REQUIRED)
+find_program(PVPYTHON_EXECUTABLE NAMES pvpython REQUIRED)
+add_test(NAME MPI.DistributedBoxes.ClientServer.2ranks
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/run_client_server.sh" "${MPIEXEC_PROGRAM}"
+    "${darksheet_mpiexec_flags}" "${PVSERVER_EXECUTABLE}" "${PVPYTHON_EXECUTABLE}" 2
+    "${CMAKE_CURRENT_SOURCE_DIR}/TestDistributedVolume.py" --scene snapshot --build-mesh off
+    --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.snapshot")
+set_tests_properties(MPI.DistributedBoxes.ClientServer.2ranks PROPERTIES
+  ENVIRONMENT "DARKSHEET_PLUGIN=$<TARGET_FILE:DarkSheet>;DARKSHEET_DATA=${DARKSHEET_TEST_DATA_DIR};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}/DistributedBoxes.ClientServer.2ranks;LP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+  PASS_REGULAR_EXPRESSION "distributed volume on 2 ranks matches one process \\(Lagrangian boxes\\)"
+  FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL[: []"
+  FIXTURES_REQUIRED DistributedVolume.snapshot
+  LABELS "mpi;python" TIMEOUT 600 PROCESSORS 2)
+
+
+
 # ---- client-server (pvserver with a reverse connection) ----
 # pvpython drives `mpiexec -np 2 pvserver -rc` on loopback: open the snapshot, show it as
 # Phase Space Volume, screenshot (compared with the one-process image, negative control

@@ -9,10 +9,18 @@ one-process image is. The negative control, every rank drawing its tets whole
 (ClipToBrick off), must fail that comparison, so the test can fail.
 
 Usage (pvbatch under mpiexec, the script on rank 0):
-  TestDistributedVolume.py --scene snapshot|zeldovich --write-baseline   (1 rank)
-  TestDistributedVolume.py --scene snapshot|zeldovich                    (P ranks)
+  TestDistributedVolume.py --scene snapshot|zeldovich|tiny --write-baseline   (1 rank)
+  TestDistributedVolume.py --scene snapshot|zeldovich|tiny [--build-mesh off]  (P ranks)
 The first writes the one-process screenshot and the exact reference image (ctest fixture);
-the second compares. As a pvpython client of `mpiexec -np P pvserver -rc`
+the second compares.
+
+--build-mesh off takes the Lagrangian box path instead: the reader or source makes a
+particle piece without cells, the representation cuts it into Lagrangian boxes, moves
+them to its own kd bricks and reports those to the view (nothing else moves). Its images
+must pass the same comparisons with the one-process image of the explicit tets (the tet
+path cannot draw a piece without cells: a black image fails them), also on 1 rank, where
+the script says whether the box and the tet images are bit-identical. Scene "tiny" is a
+Zel'dovich 2^3 grid: on 3 ranks rank 0 owns no Lagrangian cell (the empty-rank case). As a pvpython client of `mpiexec -np P pvserver -rc`
 (run_client_server.sh starts both): --reverse-connect PORT --server-ranks P, the same
 comparisons through the client, then the GPU mass map of the same data, whose mass must
 be the particles' (N m). Environment: DARKSHEET_PLUGIN, DARKSHEET_DATA, DARKSHEET_OUTPUT.
@@ -36,7 +44,9 @@ from distributed_scene import (exact_reference, make_view, oblique_camera,  # no
 WIDTH, HEIGHT = 160, 136
 
 parser = argparse.ArgumentParser()
-parser.add_argument("--scene", choices=["snapshot", "zeldovich"], required=True)
+parser.add_argument("--scene", choices=["snapshot", "zeldovich", "tiny"], required=True)
+parser.add_argument("--build-mesh", choices=["on", "off"], default="on",
+                    help="off: the P-rank run shows the particle piece (Lagrangian box path)")
 parser.add_argument("--write-baseline", action="store_true")
 parser.add_argument("--baseline-dir", help="where the 1-rank run wrote its images")
 parser.add_argument("--reverse-connect", type=int, help="pvpython client: listen on PORT")
@@ -73,15 +83,48 @@ def open_scene():
         box = 50000.0
     else:
         source = ZeldovichSource()
-        source.GridSize = 64
+        source.GridSize = 2 if args.scene == "tiny" else 64
         source.Seed = 7
         source.Redshift = 1.0
         box = source.BoxSize[0] if hasattr(source.BoxSize, "__len__") else source.BoxSize
+    if args.build_mesh == "off":
+        source.BuildMesh = 0
     source.UpdatePipeline()
     return source, float(box)
 
 
 source, box = open_scene()
+
+
+def particles_per_rank():
+    """The particle piece's points on every rank (a pass-through filter on every rank writes
+    its count), to show that the empty-rank scene has a rank holding no particle. (The
+    filter's script runs in this interpreter on rank 0, whose globals ParaView changes
+    around it, `output` and `min` among them: they are put back.)"""
+    folder = output
+    saved = dict(globals())
+    counter = ProgrammableFilter(Input=source)
+    counter.OutputDataSetType = "Same as Input"
+    counter.Script = f"""
+from vtkmodules.vtkParallelCore import vtkMultiProcessController
+c = vtkMultiProcessController.GetGlobalController()
+data = self.GetInputDataObject(0, 0)
+self.GetOutputDataObject(0).ShallowCopy(data)
+with open({folder!r} + "/particles.%d" % (c.GetLocalProcessId() if c else 0), "w") as f:
+    f.write("%d %d" % (data.GetNumberOfPoints(), data.GetNumberOfCells()))
+"""
+    counter.UpdatePipeline()
+    Delete(counter)
+    for name in [n for n in globals() if n not in saved]:  # e.g. numpy_interface's min
+        del globals()[name]
+    globals().update(saved)
+    counts = []
+    for r in range(ranks):
+        with open(os.path.join(folder, f"particles.{r}")) as f:
+            counts.append(tuple(int(v) for v in f.read().split()))
+    return counts
+
+
 view = make_view(WIDTH, HEIGHT)
 display, lut, pwf = show_volume(source, view, box)
 camera = oblique_camera(view, box)
@@ -143,6 +186,7 @@ shot = screenshot(f"{args.scene}-{ranks}ranks.png")
 display.ClipToBrick = 0
 unclipped = screenshot(f"{args.scene}-{ranks}ranks-unclipped.png")
 display.ClipToBrick = 1
+pieces = particles_per_rank() if args.build_mesh == "off" and not args.reverse_connect else None
 if rank == 0:
     one = read_png(os.path.join(baseline_dir, f"{args.scene}-1rank.png"))
     exact = np.load(os.path.join(baseline_dir, f"{args.scene}-reference.npy"))
@@ -166,10 +210,22 @@ if rank == 0:
         failed.append("the distributed image is further from the reference than one process")
     if ranks > 1 and within >= 0.99 and c_within >= 0.99 and c_psnr >= 45.0:
         failed.append("the negative control passes: the comparison cannot fail")
-    if args.reverse_connect:
-        failed += check_mass_map()
+    if pieces is not None:
+        print("particle pieces (points, cells) per rank:", pieces)
+        if any(cells for _, cells in pieces):
+            failed.append("BuildMesh off gave cells: the box path was not taken")
+        if args.scene == "tiny" and ranks > 2 and min(points for points, _ in pieces) > 0:
+            failed.append("the empty-rank scene has no rank without particles")
+    if args.build_mesh == "off":
+        differing = int((np.abs(image - one).max(axis=2) > 0).sum())
+        print(f"Lagrangian boxes on {ranks} rank(s) vs the one-process tet image: "
+              f"{'bit-identical' if differing == 0 else f'{differing} pixels differ'}, "
+              f"largest difference {int(np.abs(image - one).max())}/255")
+    if args.reverse_connect and args.build_mesh == "on":
+        failed += check_mass_map()  # (the mass map filter takes tets, not particle pieces)
     for f in failed:
         print("FAIL:", f, flush=True)
     if failed:
         sys.exit(1)
-    print(f"distributed volume on {ranks} ranks matches one process")
+    print(f"distributed volume on {ranks} ranks matches one process"
+          + (" (Lagrangian boxes)" if args.build_mesh == "off" else ""))
