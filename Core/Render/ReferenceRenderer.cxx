@@ -254,11 +254,37 @@ struct Scene
 
   float ExplicitTet(std::size_t tet, glm::dvec3 corners[4]) const
   {
+    const float* xyz[4];
     for (int k = 0; k < 4; ++k)
     {
-      corners[k] = this->ViewPoints[static_cast<std::size_t>(this->Mesh->Vertex(tet, k))];
+      const auto point = static_cast<std::size_t>(this->Mesh->Vertex(tet, k));
+      corners[k] = this->ViewPoints[point];
+      xyz[k] = &this->Mesh->Points[3 * point];
     }
-    return this->Mesh->Density[tet];
+    return this->OutsideBrick(xyz) ? 0.0f : this->Mesh->Density[tet];
+  }
+
+  /// True when the tet with world corners `xyz` lies outside the closed brick: every ray's
+  /// chord through it then lies outside the ray's brick interval, so it adds nothing, and
+  /// it is drawn as invisible (density 0: no footprint) instead of being clipped away
+  /// pixel by pixel. A rank of a distributed render holds every tet of every Lagrangian
+  /// box that meets its brick, and most tets of a box stretched across a cut miss it.
+  bool OutsideBrick(const float* const xyz[4]) const
+  {
+    if (!this->Brick.Enabled)
+    {
+      return false;
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      const float lo = std::min(std::min(xyz[0][a], xyz[1][a]), std::min(xyz[2][a], xyz[3][a]));
+      const float hi = std::max(std::max(xyz[0][a], xyz[1][a]), std::max(xyz[2][a], xyz[3][a]));
+      if (hi < this->Brick.Min[a] || lo > this->Brick.Max[a])
+      {
+        return true;
+      }
+    }
+    return false;
   }
 
   float BoxTet(std::size_t tet, glm::dvec3 corners[4]) const
@@ -273,7 +299,8 @@ struct Scene
     {
       corners[k] = this->ToView(xyz[k]);
     }
-    return density;
+    const float* world[4] = { xyz[0], xyz[1], xyz[2], xyz[3] };
+    return this->OutsideBrick(world) ? 0.0f : density;
   }
 
   int RegionWidth() const { return this->RegionX1 - this->RegionX0 + 1; }

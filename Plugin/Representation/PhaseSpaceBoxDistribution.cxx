@@ -122,22 +122,29 @@ darksheet::Bounds6 GlobalDomain(
   return { globalLow[0], globalHigh[0], globalLow[1], globalHigh[1], globalLow[2], globalHigh[2] };
 }
 
-/// Every rank's box centres (of their unwrapped bounds) weighted by their tets, in rank
-/// order: the same list on every rank.
+/// Every rank's box parts (UnwrappedPartBounds: a box straddling the periodic boundary is
+/// two or more parts) as their centres weighted by their tets, in rank order: the same
+/// list on every rank. A straddling box's whole UnwrappedBounds would put its weight at
+/// the middle of the domain, where none of its cells is.
 std::vector<darksheet::WeightedPoint> GatherBoxCentres(
   vtkMultiProcessController* controller, const darksheet::LagrangianBoxSet& local)
 {
   const int ranks = controller->GetNumberOfProcesses();
   std::vector<double> mine;
   mine.reserve(4 * local.Boxes.size());
+  std::vector<std::size_t> cells;
   for (std::size_t b = 0; b < local.Boxes.size(); ++b)
   {
-    const darksheet::Bounds6 bounds = darksheet::UnwrappedBounds(local, b);
-    for (int a = 0; a < 3; ++a)
+    const std::vector<darksheet::Bounds6> parts =
+      darksheet::UnwrappedPartBounds(local, b, &cells);
+    for (std::size_t p = 0; p < parts.size(); ++p)
     {
-      mine.push_back(0.5 * (bounds[2 * a] + bounds[2 * a + 1]));
+      for (int a = 0; a < 3; ++a)
+      {
+        mine.push_back(0.5 * (parts[p][2 * a] + parts[p][2 * a + 1]));
+      }
+      mine.push_back(static_cast<double>(darksheet::TetsPerCell * cells[p]));
     }
-    mine.push_back(static_cast<double>(darksheet::TetsPerCell * local.Boxes[b].CellCount()));
   }
   vtkIdType length = static_cast<vtkIdType>(mine.size());
   std::vector<vtkIdType> lengths(ranks), offsets(ranks, 0);
@@ -155,6 +162,23 @@ std::vector<darksheet::WeightedPoint> GatherBoxCentres(
     points[p].Weight = all[4 * p + 3];
   }
   return points;
+}
+
+/// The bricks that some part of box `b` meets (UnwrappedPartBounds), ascending: a box
+/// straddling the periodic boundary goes to the bricks at both ends of the domain, not to
+/// every brick between them.
+std::vector<int> BricksMeetingBox(const darksheet::LagrangianBoxSet& set, std::size_t b,
+  const std::vector<darksheet::Bounds6>& bricks)
+{
+  std::vector<int> all;
+  for (const darksheet::Bounds6& part : darksheet::UnwrappedPartBounds(set, b))
+  {
+    const std::vector<int> met = darksheet::BricksMeeting(part, bricks);
+    all.insert(all.end(), met.begin(), met.end());
+  }
+  std::sort(all.begin(), all.end());
+  all.erase(std::unique(all.begin(), all.end()), all.end());
+  return all;
 }
 
 } // namespace
@@ -247,8 +271,7 @@ PhaseSpaceBoxDistribution DistributeBoxes(
       std::vector<std::size_t> bytes(ranks, 0);
       for (std::size_t b = 0; b < local->Boxes.size(); ++b)
       {
-        destinations[b] =
-          darksheet::BricksMeeting(darksheet::UnwrappedBounds(*local, b), out.Bricks);
+        destinations[b] = BricksMeetingBox(*local, b, out.Bricks);
         for (int r : destinations[b])
         {
           bytes[r] += SerializedBytesBound(*local, b);
