@@ -59,6 +59,7 @@ add_library(DarkSheetGLEngine STATIC
   FrameUniforms.cxx
   ImageReadback.cxx
   TetGeometry.cxx
+  LagrangianBoxTable.cxx
   TetRasterizer.cxx
   GL/GLCapabilityProbe.cxx
   GL/GLDebug.cxx

@@ -23,9 +23,10 @@ constexpr unsigned BindingCounts = 4;
 constexpr unsigned BindingEvents = 5;
 constexpr unsigned BindingGrid = 6;
 constexpr unsigned BindingTransfer = 7;
-/// The LOD draw list shares the connectivity's binding: only Lagrangian meshes use it, and
-/// they have no connectivity (GL 4.3 guarantees 8 bindings only).
-constexpr unsigned BindingLodDraws = BindingConnectivity;
+/// The draw list of a Lagrangian frame (its level-of-detail nodes, or its Lagrangian boxes)
+/// shares the connectivity's binding: only Lagrangian meshes use it, and they have no
+/// connectivity (GL 4.3 guarantees 8 bindings only).
+constexpr unsigned BindingDrawList = BindingConnectivity;
 /// The set-up pre-pass's records (tetsetup.comp -> tetquad.vert) and draw commands.
 constexpr unsigned BindingRecords = 8;
 constexpr unsigned BindingCommands = 9;

@@ -177,12 +177,12 @@ bool PhaseSpaceGLEngine::Internals::Validate(
   return false;
 }
 
-/// Bytes held whatever the image size: geometry, transfer function, (when the GL has it)
-/// one batch of the set-up pre-pass and, in column-density mode, the column pass's mass
-/// bound.
+/// Bytes held whatever the image size: geometry, transfer function, a box set's draw list,
+/// (when the GL has it) one batch of the set-up pre-pass and, in column-density mode, the
+/// column pass's mass bound.
 std::size_t PhaseSpaceGLEngine::Internals::FixedBytes(RenderMode mode) const
 {
-  return this->Geometry.Bytes() + this->Resolve.Bytes() +
+  return this->Geometry.Bytes() + this->Resolve.Bytes() + this->Rasterizer.DrawListBytes() +
     (mode == RenderMode::ColumnDensity ? layout::ColumnBoundBytes : 0) +
     (this->Context.Caps.SetUpPrePass ? this->Rasterizer.SetUpBytes() : 0);
 }
@@ -576,6 +576,11 @@ void PhaseSpaceGLEngine::SetLagrangianParticles(
   const float* positions, const int dims[3], const double boxSize[3], double tetMass)
 {
   this->Impl->Geometry.SetLagrangian(positions, dims, boxSize, tetMass);
+}
+
+void PhaseSpaceGLEngine::SetLagrangianBoxes(const LagrangianBoxSet& boxes)
+{
+  this->Impl->Geometry.SetLagrangianBoxes(boxes);
 }
 
 void PhaseSpaceGLEngine::SetTetrahedra(const float* points, std::size_t numberOfPoints,

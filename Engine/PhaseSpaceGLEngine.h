@@ -11,6 +11,7 @@
 // context goes away.
 #pragma once
 
+#include "Core/Mesh/LagrangianBoxes.h"
 #include "Core/Render/RenderTypes.h"
 #include "EngineTypes.h"
 
@@ -66,6 +67,23 @@ public:
   /// cube's corner 0, density = tetMass / |V|). Uploaded once; call again when they change.
   void SetLagrangianParticles(
     const float* positions, const int dims[3], const double boxSize[3], double tetMass);
+
+  /// Geometry, Lagrangian boxes (Core/Mesh/LagrangianBoxes.h): the tets of the set's boxes,
+  /// each built on the GPU from the box's points with the whole-grid form's rule (the
+  /// serial mesh's periodic unwrapping relative to each cell's base corner, density
+  /// tetMass / max(|V|, the volume floor)), so a box draws exactly the tets the whole grid
+  /// draws for its cells; boxes may overlap the periodic boundary and each other (a tet
+  /// held twice is drawn twice). What is kept: on the GPU the points (split across storage
+  /// buffers like the grid's positions past GL_MAX_SHADER_STORAGE_BLOCK_SIZE; an error
+  /// names the limit when even MaxPositionParts buffers cannot hold them) and, per tile,
+  /// the list of the boxes that may touch it (32 bytes a box); on the host only a table of
+  /// 72 bytes per box (cells, first point and tet, bounds of the unwrapped corners, for the
+  /// per-tile culling and the depth range). `boxes` may be freed once this returns. Full
+  /// resolution only: GPURenderSettings::LodPixelError is ignored for boxes. The frame's
+  /// limits are the whole grid's (2^32 points and tets, 2^31 tets through the geometry
+  /// shader). A malformed set (counts that disagree, a box outside the grid, a tet mass
+  /// that is not positive) is reported by the next frame, naming the box.
+  void SetLagrangianBoxes(const LagrangianBoxSet& boxes);
 
   /// Geometry, generic form: any tetrahedral mesh with a density per tet.
   void SetTetrahedra(const float* points, std::size_t numberOfPoints,

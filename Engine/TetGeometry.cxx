@@ -1,6 +1,7 @@
 // DarkSheet GL engine: see TetGeometry.h.
 #include "TetGeometry.h"
 
+#include "Core/Common/Error.h"
 #include "Core/Mesh/PhaseSpaceMesh.h"
 #include "GL/GLDebug.h"
 #include "GL/ShaderLibrary.h"
@@ -48,7 +49,7 @@ TetGeometry::TetGeometry(EngineContext& context)
 
 std::uint64_t TetGeometry::NumberOfParticles() const
 {
-  return static_cast<std::uint64_t>(this->Dims[0]) * this->Dims[1] * this->Dims[2];
+  return this->Particles;
 }
 
 std::size_t TetGeometry::Bytes() const
@@ -122,8 +123,9 @@ bool TetGeometry::UploadPositions(const float* positions, std::size_t particles,
   return true;
 }
 
-void TetGeometry::SetLagrangian(
-  const float* positions, const int dims[3], const double boxSize[3], double tetMass)
+/// The Lagrangian grid's uniforms (both Lagrangian forms): one cell's volume sets the
+/// typical density and the volume floor of the tets' densities.
+void TetGeometry::SetGridUniformsFrom(const int dims[3], const double boxSize[3], double tetMass)
 {
   const std::size_t n = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
   this->IsLagrangian = true;
@@ -138,7 +140,17 @@ void TetGeometry::SetLagrangian(
   this->MinimumVolume = MinimumRelativeTetVolume * cellVolume / TetsPerCell;
   this->Connectivity.Release();
   this->Density.Release();
+}
+
+void TetGeometry::SetLagrangian(
+  const float* positions, const int dims[3], const double boxSize[3], double tetMass)
+{
+  const std::size_t n = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
+  this->SetGridUniformsFrom(dims, boxSize, tetMass);
+  this->IsBoxes = false;
+  this->Table = BoxTable();
   const bool valid = dims[0] >= 2 && dims[1] >= 2 && dims[2] >= 2;
+  this->Particles = valid ? n : 0;
   this->Tets = valid ? TetsPerCell * n : 0;
   this->UploadError.clear();
   if (!this->Context.Initialized)
@@ -165,10 +177,53 @@ void TetGeometry::SetLagrangian(
   }
 }
 
+/// The boxes' points go to the GPU as the grid's positions do (split across buffers past
+/// the storage-buffer limit); the host keeps only the box table. No level of detail.
+void TetGeometry::SetLagrangianBoxes(const LagrangianBoxSet& boxes)
+{
+  const int dims[3] = { boxes.Grid.Dims[0], boxes.Grid.Dims[1], boxes.Grid.Dims[2] };
+  this->IsLagrangian = true;
+  this->IsBoxes = true;
+  this->Tree = LodTree();
+  this->Table = BoxTable();
+  this->Particles = 0;
+  this->Tets = 0;
+  this->MeshLo = this->MeshHi = glm::dvec3(0.0);
+  this->UploadError.clear();
+  try
+  {
+    this->Table = MakeBoxTable(boxes);
+  }
+  catch (const darksheet::Error& e) // not the member Error()
+  {
+    this->UploadError = std::string("PhaseSpaceGLEngine: ") + e.what();
+    this->ReleaseExtraPositions();
+    this->Positions.Release();
+    return;
+  }
+  this->SetGridUniformsFrom(dims, boxes.BoxSize.data(), boxes.TetMass);
+  if (!this->Context.Initialized)
+  {
+    this->UploadError = NotInitialized;
+    return;
+  }
+  if (!this->UploadPositions(boxes.Points.data(), boxes.NumberOfPoints(), this->UploadError))
+  {
+    return;
+  }
+  this->Particles = this->Table.Points;
+  this->Tets = this->Table.Tets;
+  this->MeshLo = this->Table.Lo;
+  this->MeshHi = this->Table.Hi;
+}
+
 void TetGeometry::SetTetrahedra(const float* points, std::size_t numberOfPoints,
   const std::uint32_t* connectivity, const float* density, std::size_t numberOfTets)
 {
   this->IsLagrangian = false;
+  this->IsBoxes = false;
+  this->Table = BoxTable();
+  this->Particles = numberOfPoints;
   this->Tree = LodTree();
   this->Tets = numberOfTets;
   this->MeshLo = glm::dvec3(1e300);
@@ -226,7 +281,7 @@ void TetGeometry::SetUniforms(const ShaderProgram& program) const
   glUniform3d(program.Uniform("uBox"), this->Box[0], this->Box[1], this->Box[2]);
   glUniform1d(program.Uniform("uTetMass"), this->TetMass);
   glUniform1d(program.Uniform("uMinimumVolume"), this->MinimumVolume);
-  glUniform1i(program.Uniform("uLodBlocks"), 0);
+  glUniform1i(program.Uniform("uDrawList"), 0);
   glUniform1ui(program.Uniform("uPartParticles"),
     this->PartParticles > 0 ? static_cast<GLuint>(this->PartParticles) : 0xFFFFFFFFu);
 }

@@ -1,10 +1,13 @@
 // DarkSheet GL engine: the mesh on the GPU. Lagrangian form: the particle positions (split
 // across up to layout::MaxPositionParts storage buffers past the GL's limit), from which the
-// shaders rebuild the tets (tetsetup.glsl), and the level-of-detail tree; generic form:
-// points, connectivity and one density per tet.
+// shaders rebuild the tets (tetsetup.glsl), and the level-of-detail tree; Lagrangian boxes:
+// the boxes' points (split the same way) and the host's table of the boxes
+// (LagrangianBoxTable.h), the tets rebuilt box by box; generic form: points, connectivity
+// and one density per tet.
 #pragma once
 
 #include "Core/Mesh/LagrangianLod.h"
+#include "LagrangianBoxTable.h"
 #include "EngineContext.h"
 
 #include <glm/vec3.hpp>
@@ -27,6 +30,7 @@ public:
   /// failure is kept in Error() for the next frame to report.
   void SetLagrangian(
     const float* positions, const int dims[3], const double boxSize[3], double tetMass);
+  void SetLagrangianBoxes(const LagrangianBoxSet& boxes);
   void SetTetrahedra(const float* points, std::size_t numberOfPoints,
     const std::uint32_t* connectivity, const float* density, std::size_t numberOfTets);
   /// Why the last upload failed (geometry set before Initialize, over a buffer limit, out
@@ -49,6 +53,9 @@ public:
   const glm::dvec3& Hi() const { return this->MeshHi; }
   const LodTree& Lod() const { return this->Tree; }
   bool HasLod() const { return this->IsLagrangian && !this->Tree.Nodes.empty(); }
+  /// Lagrangian boxes (SetLagrangianBoxes): the tets are those of Boxes(), in box order.
+  bool HasBoxes() const { return this->IsBoxes; }
+  const std::vector<BoxTableEntry>& Boxes() const { return this->Table.Boxes; }
 
   /// Binds the mesh's buffers to their DS_BINDING_* points.
   void Bind() const;
@@ -60,10 +67,13 @@ private:
     GLBuffer& buffer, const void* data, std::size_t bytes, const char* what, std::string& error);
   bool UploadPositions(const float* positions, std::size_t particles, std::string& error);
   void ReleaseExtraPositions();
-  void ResetTo(bool lagrangian);
+  void SetGridUniformsFrom(const int dims[3], const double boxSize[3], double tetMass);
 
   EngineContext& Context;
   bool IsLagrangian = false;
+  bool IsBoxes = false;
+  std::uint64_t Particles = 0; ///< positions held (grid points, or the boxes' points)
+  BoxTable Table;
   std::string UploadError;
   GLBuffer Positions, Connectivity, Density;
   /// Lagrangian positions over one storage buffer: parts 1..3 of PartParticles particles

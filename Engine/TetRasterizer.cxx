@@ -70,7 +70,7 @@ void DrawPointRange(std::size_t count)
 TetRasterizer::TetRasterizer(EngineContext& context, const TetGeometry& geometry)
   : Context(context)
   , Geometry(geometry)
-  , LodDraws(context.Registry)
+  , DrawListItems(context.Registry)
   , SetUpRecords(context.Registry)
   , SetUpCommands(context.Registry)
 {
@@ -123,13 +123,68 @@ std::size_t TetRasterizer::PlanLod(const std::vector<LodDrawItem>& items, const 
     tets += count;
     tetsPerLevel[item.Level] += count;
   }
+  this->UploadDrawList(list, tets);
+  return tets;
+}
+
+/// The boxes whose unwrapped bounds may touch the tile, as the tile's draw list (first tets
+/// renumbered over the list); returns their number of tets.
+std::size_t TetRasterizer::PlanBoxes(const CameraFrame& frame, const Tile& tile)
+{
+  std::vector<std::uint32_t> list;
+  std::size_t tets = 0;
+  for (const BoxTableEntry& box : this->Geometry.Boxes())
+  {
+    if (!BoxVisible(box.Lo, box.Hi, frame, tile))
+    {
+      continue;
+    }
+    // 32-bit first points and tets: IndicesFit (Plan) rejects frames past that range.
+    list.insert(list.end(),
+      { static_cast<std::uint32_t>(box.CellOrigin[0]), static_cast<std::uint32_t>(box.CellOrigin[1]),
+        static_cast<std::uint32_t>(box.CellOrigin[2]), static_cast<std::uint32_t>(box.FirstPoint),
+        static_cast<std::uint32_t>(box.Cells[0]), static_cast<std::uint32_t>(box.Cells[1]),
+        static_cast<std::uint32_t>(box.Cells[2]), static_cast<std::uint32_t>(tets) });
+    tets += TetsPerCell * static_cast<std::size_t>(box.Cells[0]) * box.Cells[1] * box.Cells[2];
+  }
+  // The buffer is held at exactly DrawListBytes() (counted in the budget's fixed bytes):
+  // the list padded to every box, after a bigger list of an earlier mesh is freed.
+  const std::size_t items = list.size() / 8;
+  if (this->DrawListItems.Bytes() > this->DrawListBytes())
+  {
+    this->DrawListItems.Release();
+  }
+  list.resize(8 * this->Geometry.Boxes().size(), 0u);
+  this->UploadDrawList(list, tets);
+  this->DrawListCount = static_cast<int>(items);
+  return tets;
+}
+
+std::size_t TetRasterizer::DrawListBytes() const
+{
+  return this->Geometry.HasBoxes() ? 8 * sizeof(std::uint32_t) * this->Geometry.Boxes().size() : 0;
+}
+
+void TetRasterizer::UploadDrawList(const std::vector<std::uint32_t>& list, std::size_t tets)
+{
   if (tets > 0)
   {
-    // Grows only (the list is small: 32 bytes per node drawn).
-    this->LodDraws.Write(list.data(), list.size() * sizeof(std::uint32_t), GL_DYNAMIC_DRAW);
+    // Grows only (the list is small: 32 bytes per node or box drawn).
+    this->DrawListItems.Write(list.data(), list.size() * sizeof(std::uint32_t), GL_DYNAMIC_DRAW);
   }
-  this->LodDrawCount = static_cast<int>(list.size() / 8);
-  return tets;
+  this->DrawListCount = static_cast<int>(list.size() / 8);
+}
+
+void TetRasterizer::UseDrawList(const ShaderProgram& program, const TileDraw& draw) const
+{
+  if (draw.List != DrawList::WholeMesh)
+  {
+    glBindBufferBase(
+      GL_SHADER_STORAGE_BUFFER, layout::BindingDrawList, this->DrawListItems.Name());
+  }
+  glUniform1i(program.Uniform("uDrawList"), static_cast<int>(draw.List));
+  glUniform1i(
+    program.Uniform("uDrawItems"), draw.List != DrawList::WholeMesh ? this->DrawListCount : 0);
 }
 
 bool TetRasterizer::EnsureSetUp(std::string& error)
@@ -161,12 +216,21 @@ bool TetRasterizer::Plan(bool lod, const std::vector<LodDrawItem>& lodItems,
   std::vector<std::size_t>& tetsPerLevel, TileDraw& draw, std::string& error)
 {
   draw = TileDraw();
-  draw.Lod = lod;
-  draw.Tets =
-    lod ? this->PlanLod(lodItems, frame, tile, tetsPerLevel) : this->Geometry.NumberOfTets();
-  if (!lod)
+  if (this->Geometry.HasBoxes())
   {
-    tetsPerLevel[0] += this->Geometry.NumberOfTets();
+    draw.List = DrawList::Boxes;
+    draw.Tets = this->PlanBoxes(frame, tile);
+    tetsPerLevel[0] += draw.Tets;
+  }
+  else if (lod)
+  {
+    draw.List = DrawList::LodNodes;
+    draw.Tets = this->PlanLod(lodItems, frame, tile, tetsPerLevel);
+  }
+  else
+  {
+    draw.Tets = this->Geometry.NumberOfTets();
+    tetsPerLevel[0] += draw.Tets;
   }
   // The pre-pass needs one work group's records in a storage buffer (144 KiB for a
   // Lagrangian mesh); only an artificially small SetMaximumStorageBufferBytes prevents it.
@@ -205,12 +269,7 @@ const ShaderProgram& TetRasterizer::Program(layout::TetPass pass, const TileDraw
 
 void TetRasterizer::BindTetList(const ShaderProgram& program, const TileDraw& draw) const
 {
-  if (draw.Lod)
-  {
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingLodDraws, this->LodDraws.Name());
-  }
-  glUniform1i(program.Uniform("uLodBlocks"), draw.Lod ? 1 : 0);
-  glUniform1i(program.Uniform("uLodDraws"), draw.Lod ? this->LodDrawCount : 0);
+  this->UseDrawList(program, draw);
 }
 
 void TetRasterizer::Draw(layout::TetPass pass, const TileDraw& draw, const CameraFrame& frame,
@@ -233,20 +292,18 @@ void TetRasterizer::SetUpOnly(
   this->DrawSetUp(nullptr, draw, frame, tile, false);
 }
 
-/// The geometry shader's path: one point per tet; with LOD, one draw over the tile's list,
-/// the geometry shader finding each tet's node by binary search.
+/// The geometry shader's path: one point per tet; with a draw list (LOD nodes, boxes), one
+/// draw over the tile's list, the geometry shader finding each tet's item by binary search.
 void TetRasterizer::DrawPoints(const ShaderProgram& program, const TileDraw& draw) const
 {
-  if (!draw.Lod)
+  if (draw.List == DrawList::WholeMesh)
   {
     DrawPointRange(this->Geometry.NumberOfTets());
     return;
   }
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingLodDraws, this->LodDraws.Name());
-  glUniform1i(program.Uniform("uLodBlocks"), 1);
-  glUniform1i(program.Uniform("uLodDraws"), this->LodDrawCount);
+  this->UseDrawList(program, draw);
   DrawPointRange(draw.Tets);
-  glUniform1i(program.Uniform("uLodBlocks"), 0);
+  glUniform1i(program.Uniform("uDrawList"), 0);
 }
 
 /// The set-up pre-pass's path (Documentation/engine.md, "Set-up pre-pass"): per batch, one
@@ -272,11 +329,9 @@ void TetRasterizer::DrawSetUp(const ShaderProgram* quads, const TileDraw& draw,
     setUp.Use();
     SetCameraUniforms(setUp, frame, tile);
     this->Geometry.SetUniforms(setUp);
-    if (draw.Lod)
+    if (draw.List != DrawList::WholeMesh)
     {
-      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingLodDraws, this->LodDraws.Name());
-      glUniform1i(setUp.Uniform("uLodBlocks"), 1);
-      glUniform1i(setUp.Uniform("uLodDraws"), this->LodDrawCount);
+      this->UseDrawList(setUp, draw);
     }
     if (quads)
     {

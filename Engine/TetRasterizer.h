@@ -1,6 +1,6 @@
 // DarkSheet GL engine: the tets of one tile onto the raster, behind one Draw. Per tile,
-// Plan picks the tets (the whole mesh, or the level-of-detail draw list culled to the
-// tile) and the way they are built: the set-up pre-pass (a compute pass builds each tet
+// Plan picks the tets (the whole mesh, the level-of-detail draw list culled to the tile,
+// or the Lagrangian boxes culled to the tile) and the way they are built: the set-up pre-pass (a compute pass builds each tet
 // once per batch and draws the ones covering a pixel centre as rectangles) or the geometry
 // shader (one point per tet). Documentation/engine.md, "Set-up pre-pass" and "Level of
 // detail", explains both.
@@ -20,10 +20,19 @@ namespace darksheet
 
 class TetGeometry;
 
+/// Which cells a tile's tets are (uDrawList in tetsetup.glsl): the whole mesh, the draw
+/// list of level-of-detail nodes, or the draw list of Lagrangian boxes.
+enum class DrawList : int
+{
+  WholeMesh = 0,
+  LodNodes = 1,
+  Boxes = 2
+};
+
 /// What a tile draws.
 struct TileDraw
 {
-  bool Lod = false;     ///< the LOD draw list rather than the whole mesh
+  DrawList List = DrawList::WholeMesh;
   std::size_t Tets = 0; ///< tets submitted
   bool PrePass = false; ///< the ray passes go through the set-up pre-pass
 };
@@ -34,7 +43,8 @@ public:
   TetRasterizer(EngineContext& context, const TetGeometry& geometry);
 
   /// The tile's tets and how they are built; counts them into `tetsPerLevel`. `lod`: draw
-  /// `lodItems` (the frame's levels, SelectLod) culled to the tile. `prePass`:
+  /// `lodItems` (the frame's levels, SelectLod) culled to the tile. A mesh of Lagrangian
+  /// boxes draws its boxes culled to the tile (full resolution: `lod` is ignored). `prePass`:
   /// the settings ask for the pre-pass (and rectangle coverage); `columnParallel`: the
   /// parallel column pass, a compute pass indexing the tets as the geometry shader's
   /// points do (ColumnPass, BindTetList). False with `error` when
@@ -51,8 +61,8 @@ public:
   void Draw(layout::TetPass pass, const TileDraw& draw, const CameraFrame& frame, const Tile& tile,
     bool reuseRecords) const;
   /// For a compute pass that indexes the tile's tets itself (0 .. draw.Tets - 1, as the
-  /// geometry shader's points): binds the LOD draw list and sets uLodBlocks / uLodDraws
-  /// (both 0 without LOD) on `program` (current).
+  /// geometry shader's points): binds the tile's draw list and sets uDrawList / uDrawItems
+  /// (both 0 for the whole mesh) on `program` (current).
   void BindTetList(const ShaderProgram& program, const TileDraw& draw) const;
   /// The tile's set-up records (draw.PrePass) through `program`, a program of the records'
   /// vertex stage (tetquad.vert) other than the passes' (the floor calibration), current
@@ -67,12 +77,19 @@ public:
   void SetUpOnly(const TileDraw& draw, const CameraFrame& frame, const Tile& tile) const;
   /// Bytes of one set-up batch (held whatever the image where the GL has the pre-pass).
   std::size_t SetUpBytes() const;
+  /// Bytes of the draw list of a mesh of Lagrangian boxes (32 per box, held whatever the
+  /// image; 0 otherwise: the LOD list, 32 bytes per node drawn, is not counted).
+  std::size_t DrawListBytes() const;
   void ReleaseSetUp();
 
 private:
   std::size_t TetsPerItem() const;
   std::size_t PlanLod(const std::vector<LodDrawItem>& items, const CameraFrame& frame,
     const Tile& tile, std::vector<std::size_t>& tetsPerLevel);
+  std::size_t PlanBoxes(const CameraFrame& frame, const Tile& tile);
+  void UploadDrawList(const std::vector<std::uint32_t>& list, std::size_t tets);
+  /// Binds the draw list and sets uDrawList / uDrawItems on `program` (current).
+  void UseDrawList(const ShaderProgram& program, const TileDraw& draw) const;
   bool EnsureSetUp(std::string& error);
   void DrawPoints(const ShaderProgram& program, const TileDraw& draw) const;
   /// quads null: the set-up alone.
@@ -81,10 +98,11 @@ private:
 
   EngineContext& Context;
   const TetGeometry& Geometry;
-  /// The tile's LOD draw list: per item uvec4(origin, stride), uvec4(cells at the level,
-  /// first tet).
-  GLBuffer LodDraws;
-  int LodDrawCount = 0;
+  /// The tile's draw list (tetsetup.glsl, uDrawList): per LOD node uvec4(origin, stride),
+  /// uvec4(cells at the level, first tet); per box uvec4(cell origin, first point),
+  /// uvec4(cells, first tet in the list).
+  GLBuffer DrawListItems;
+  int DrawListCount = 0;
   GLBuffer SetUpRecords, SetUpCommands;
   std::size_t SetUpRecordBytes = 0, SetUpCommandBytes = 0; ///< what they were made for
 };

@@ -40,8 +40,8 @@ uint TilePixel(vec2 fragCoord)
   return uint(fragCoord.y) * uint(uTileSize.x) + uint(fragCoord.x);
 }
 
-// Buffer binding points: DS_BINDING_* (EngineLayout.h). DS_BINDING_LOD_DRAWS shares the
-// connectivity's (Lagrangian meshes have none); DS_BINDING_RECORDS / _COMMANDS carry the
+// Buffer binding points: DS_BINDING_* (EngineLayout.h). DS_BINDING_DRAW_LIST (LOD nodes or
+// Lagrangian boxes) shares the connectivity's (Lagrangian meshes have none); DS_BINDING_RECORDS / _COMMANDS carry the
 // set-up pre-pass (tetsetup.comp -> tetquad.vert); DS_BINDING_POSITIONS_1.. the positions
 // split across buffers (tetsetup.glsl).
 

@@ -30,15 +30,21 @@ uniform ivec3 uDims;
 uniform dvec3 uBox;
 uniform double uTetMass;      // full resolution
 uniform double uMinimumVolume;
-// Level of detail (PhaseSpaceGLEngine.cxx, "Level of detail"). uLodBlocks 0: the tet index
-// runs over the whole grid at full resolution. 1: over the tile's draw list of uLodDraws
-// nodes, one after the other: item d is lodDraws[2d] = (origin, stride = 2^l),
-// lodDraws[2d+1] = (cells per axis at level l, first tet); its cells start at particle
-// origin + stride * (ci, cj, ck) and span `stride` particles per axis, and its tets carry
-// 8^l times the full-resolution mass.
-uniform int uLodBlocks;
-uniform int uLodDraws;
-layout(std430, binding = DS_BINDING_LOD_DRAWS) readonly buffer LodDraws { uvec4 lodDraws[]; };
+// The cells drawn (uDrawList): 0, the whole grid at full resolution (the tet index runs
+// over it, the positions are the grid's in Lagrangian order). 1, level of detail
+// (Documentation/engine.md, "Level of detail"): the tile's draw list of uDrawItems nodes,
+// one after the other: item d is drawList[2d] = (origin, stride = 2^l), drawList[2d+1] =
+// (cells per axis at level l, first tet); its cells start at particle origin + stride *
+// (ci, cj, ck) and span `stride` particles per axis, and its tets carry 8^l times the
+// full-resolution mass. 2, Lagrangian boxes (Core/Mesh/LagrangianBoxes.h): the tile's list
+// of uDrawItems boxes, item d is drawList[2d] = (cell origin, first point), drawList[2d+1]
+// = (cells per axis, first tet); the positions are the boxes' points, box after box, a
+// box's (a+1)(b+1)(c+1) points in their local order (i (b+1) + j) (c+1) + k, so a cell's
+// corners are its box's points and nothing wraps inside a box: the grid's periodicity is
+// in which particles a box holds, and the corners are unwrapped by the same rule.
+uniform int uDrawList;
+uniform int uDrawItems;
+layout(std430, binding = DS_BINDING_DRAW_LIST) readonly buffer DrawList { uvec4 drawList[]; };
 
 dvec3 Position(uint p)
 {
@@ -79,32 +85,26 @@ layout(std430, binding = DS_BINDING_DENSITY) readonly buffer Density { float den
 const ivec4 kSplit[6] = ivec4[6](ivec4(0, 1, 3, 7), ivec4(0, 5, 1, 7), ivec4(0, 3, 2, 7),
   ivec4(0, 2, 6, 7), ivec4(0, 4, 5, 7), ivec4(0, 6, 4, 7));
 
-// A cell of the level drawn: base particle (i, j, k) and spacing `stride` in particles.
+// A cell of the level drawn: base particle (i, j, k) of the grid and spacing `stride` in
+// particles; in a box (uDrawList 2), its base point `point0` of the box's points and the
+// point index steps along the three axes instead.
 struct Cell
 {
   uvec3 ijk;
   int stride;
+  uint point0;
+  uvec3 pointStep;
 };
 
-// Cell `cell` of the whole grid (uLodBlocks 0) or of the LOD draw list.
-Cell FindCell(uint cell)
+// The item of the draw list holding tet `tet`: the last item whose first tet is <= `tet`
+// (items are in increasing first-tet order, each a whole number of cells).
+int FindDrawItem(uint tet)
 {
-  Cell result;
-  uint nz = uint(uDims.z), ny = uint(uDims.y);
-  result.stride = 1;
-  if (uLodBlocks == 0)
-  {
-    result.ijk = uvec3(cell / (ny * nz), (cell / nz) % ny, cell % nz);
-    return result;
-  }
-  // The last item whose first tet is <= the cell's first tet (items are in increasing
-  // first-tet order, each a whole number of cells).
-  uint tet = 6u * cell;
-  int lo = 0, hi = uLodDraws - 1;
+  int lo = 0, hi = uDrawItems - 1;
   while (lo < hi)
   {
     int mid = (lo + hi + 1) / 2;
-    if (lodDraws[2 * mid + 1].w <= tet)
+    if (drawList[2 * mid + 1].w <= tet)
     {
       lo = mid;
     }
@@ -113,13 +113,51 @@ Cell FindCell(uint cell)
       hi = mid - 1;
     }
   }
-  uvec4 origin = lodDraws[2 * lo];
-  uvec4 cells = lodDraws[2 * lo + 1];
-  result.stride = int(origin.w);
+  return lo;
+}
+
+// Cell `cell` of the whole grid (uDrawList 0), of the LOD draw list (1) or of the box list (2).
+Cell FindCell(uint cell)
+{
+  Cell result;
+  uint nz = uint(uDims.z), ny = uint(uDims.y);
+  result.stride = 1;
+  result.point0 = 0u;
+  result.pointStep = uvec3(0u);
+  if (uDrawList == 0)
+  {
+    result.ijk = uvec3(cell / (ny * nz), (cell / nz) % ny, cell % nz);
+    return result;
+  }
+  uint tet = 6u * cell;
+  int item = FindDrawItem(tet);
+  uvec4 origin = drawList[2 * item];
+  uvec4 cells = drawList[2 * item + 1];
   uint local = (tet - cells.w) / 6u;
-  result.ijk = origin.xyz +
-    uvec3(local / (cells.y * cells.z), (local / cells.z) % cells.y, local % cells.z) * origin.w;
+  uvec3 inItem = uvec3(local / (cells.y * cells.z), (local / cells.z) % cells.y, local % cells.z);
+  if (uDrawList == 2)
+  {
+    result.ijk = inItem;
+    result.pointStep = uvec3((cells.y + 1u) * (cells.z + 1u), cells.z + 1u, 1u);
+    result.point0 = origin.w + inItem.x * result.pointStep.x + inItem.y * result.pointStep.y + inItem.z;
+    return result;
+  }
+  result.stride = int(origin.w);
+  result.ijk = origin.xyz + inItem * origin.w;
   return result;
+}
+
+// The position index of the cell's corner at particle offset d (d = 0 or stride per axis).
+uint CornerPoint(Cell cell, ivec3 d)
+{
+  if (uDrawList == 2)
+  {
+    uvec3 u = uvec3(d);
+    return cell.point0 + u.x * cell.pointStep.x + u.y * cell.pointStep.y + u.z;
+  }
+  uint nz = uint(uDims.z), ny = uint(uDims.y), nx = uint(uDims.x);
+  uvec3 q = (cell.ijk + uvec3(d)) % uvec3(nx, ny, nz);
+  return (q.x * ny + q.y) * nz + q.z;
 }
 
 // Corner c of the cell, unwrapped next to the base particle (absolute, float-exact, in
@@ -130,10 +168,8 @@ dvec3 CellCorner(Cell cell, dvec3 base, int c)
   {
     return base;
   }
-  uint nz = uint(uDims.z), ny = uint(uDims.y), nx = uint(uDims.x);
   ivec3 d = ivec3(c & 1, (c >> 1) & 1, (c >> 2) & 1) * cell.stride;
-  uvec3 q = (cell.ijk + uvec3(d)) % uvec3(nx, ny, nz);
-  dvec3 x = Position((q.x * ny + q.y) * nz + q.z);
+  dvec3 x = Position(CornerPoint(cell, d));
   for (int a = 0; a < 3; ++a)
   {
     precise double expected = base[a] + double(d[a]) * uBox[a] / double(uDims[a]);
@@ -149,8 +185,7 @@ dvec3 CellCorner(Cell cell, dvec3 base, int c)
 
 dvec3 CellBase(Cell cell)
 {
-  uint nz = uint(uDims.z), ny = uint(uDims.y);
-  return Position((cell.ijk.x * ny + cell.ijk.y) * nz + cell.ijk.z);
+  return Position(CornerPoint(cell, ivec3(0)));
 }
 
 // The tet's density: SignedTetVolume of Core/Mesh/PhaseSpaceMesh.cxx (same operation order),

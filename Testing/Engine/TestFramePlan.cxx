@@ -189,7 +189,7 @@ TEST(FramePlan, ShaderDefinesCarryTheLayout)
   EXPECT_TRUE(has("#define DS_SETUP_GROUP " + std::to_string(layout::SetUpGroup)));
   EXPECT_TRUE(has("#define DS_TETS_PER_CELL " + std::to_string(TetsPerCell)));
   EXPECT_TRUE(has("#define DS_BINDING_GRID " + std::to_string(layout::BindingGrid)));
-  EXPECT_TRUE(has("#define DS_BINDING_LOD_DRAWS " + std::to_string(layout::BindingConnectivity)));
+  EXPECT_TRUE(has("#define DS_BINDING_DRAW_LIST " + std::to_string(layout::BindingConnectivity)));
   EXPECT_TRUE(
     has("#define DS_BINDING_POSITIONS_3 " + std::to_string(layout::BindingPositionParts + 2)));
   EXPECT_TRUE(has("#define DS_PASS_COLUMN_PARALLEL 3"));
