@@ -2,11 +2,11 @@
 #include "LagrangianBoxTable.h"
 
 #include "Core/Common/Error.h"
-#include "Core/Mesh/LagrangianGrid.h"
 #include "Core/Mesh/PhaseSpaceMesh.h"
 
 #include <glm/common.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -79,50 +79,16 @@ void CheckSet(const LagrangianBoxSet& set)
     Fail("the boxes hold " + std::to_string(set.FirstPoint.back()) + " points, Points has " +
       std::to_string(set.Points.size()) + " floats (need 3 per point)");
   }
-}
-
-/// The bounds of the unwrapped corners of every cell of box `b`: each cell's corners
-/// unwrapped next to its base point by the serial mesh's rule (PeriodicShift, the shifted
-/// coordinate rounded to float), as the shaders build them.
-void CellBounds(const LagrangianBoxSet& set, std::size_t b, glm::dvec3& lo, glm::dvec3& hi)
-{
-  const LagrangianBox& box = set.Boxes[b];
-  const float* points = set.Points.data() + 3 * set.FirstPoint[b];
-  const int ny = box.Cells[1] + 1, nz = box.Cells[2] + 1;
-  const auto at = [points, ny, nz](int i, int j, int k)
-  { return points + 3 * ((static_cast<std::size_t>(i) * ny + j) * nz + k); };
-  double spacing[3];
-  for (int a = 0; a < 3; ++a)
+  const auto bad = std::find_if_not(
+    set.Points.begin(), set.Points.end(), [](float x) { return std::isfinite(x); });
+  if (bad != set.Points.end())
   {
-    spacing[a] = set.BoxSize[a] / set.Grid.Dims[a];
-  }
-  lo = glm::dvec3(1e300);
-  hi = glm::dvec3(-1e300);
-  for (int i = 0; i < box.Cells[0]; ++i)
-  {
-    for (int j = 0; j < box.Cells[1]; ++j)
-    {
-      for (int k = 0; k < box.Cells[2]; ++k)
-      {
-        const float* base = at(i, j, k);
-        for (int c = 0; c < 8; ++c)
-        {
-          const int d[3] = { c & 1, (c >> 1) & 1, (c >> 2) & 1 };
-          const float* corner = at(i + d[0], j + d[1], k + d[2]);
-          for (int a = 0; a < 3; ++a)
-          {
-            double x = corner[a];
-            const double shift = PeriodicShift(base[a] + d[a] * spacing[a], x, set.BoxSize[a]);
-            if (shift != 0.0)
-            {
-              x = static_cast<float>(x + shift * set.BoxSize[a]);
-            }
-            lo[a] = std::min(lo[a], x);
-            hi[a] = std::max(hi[a], x);
-          }
-        }
-      }
-    }
+    const std::size_t point = static_cast<std::size_t>(bad - set.Points.begin()) / 3;
+    const std::size_t box = static_cast<std::size_t>(
+      std::upper_bound(set.FirstPoint.begin(), set.FirstPoint.end(), point) -
+      set.FirstPoint.begin() - 1);
+    Fail(BoxName(box) + " has a position that is not finite (its point " +
+      std::to_string(point - set.FirstPoint[box]) + ")");
   }
 }
 
@@ -144,7 +110,11 @@ BoxTable MakeBoxTable(const LagrangianBoxSet& boxes)
     entry.Cells = boxes.Boxes[b].Cells;
     entry.FirstPoint = boxes.FirstPoint[b];
     entry.FirstTet = boxes.FirstTet[b];
-    CellBounds(boxes, b, entry.Lo, entry.Hi);
+    // The serial mesh's unwrapping of each cell's corners, as the shaders build them.
+    const std::array<double, 6> bounds = UnwrappedBounds(boxes, b);
+    entry.Lo = glm::dvec3(bounds[0], bounds[2], bounds[4]);
+    entry.Hi = glm::dvec3(bounds[1], bounds[3], bounds[5]);
+
     table.Lo = glm::min(table.Lo, entry.Lo);
     table.Hi = glm::max(table.Hi, entry.Hi);
   }

@@ -11,6 +11,7 @@
 #include "GLTestUtilities.h"
 
 #include "Core/ICs/ZeldovichGenerator.h"
+#include "Core/Mesh/LagrangianBlock.h"
 #include "Core/Render/RayBrick.h"
 #include "Testing/Core/Render/BrickCompositing.h"
 
@@ -503,6 +504,71 @@ TEST(GLBoxes, MissingBoxFailsTheComparison)
   engine->ReleaseGraphicsResources();
 }
 
+// The producer's sets (Core's BoxesOfBlock, as the representation cuts a rank's slab): the
+// boxes of the three slabs of a 3-piece read, drawn as one set, give the whole grid's
+// parallel mass map bit for bit; each slab alone gives its share of the mass, and the
+// three slabs' maps sum to the whole grid's.
+TEST(GLBoxes, CoreBoxSetsOfSlabsSumToTheWholeGrid)
+{
+  const GridMesh& m = SnapshotMesh();
+  auto engine = MakeEngine();
+  const double box = m.Box[0];
+  const Camera camera = MakeCamera(
+    glm::dvec3(0.5 * box), { -0.4, 0.3, 0.87 }, 3.0 * box, true, 1.1 * box, 30.0, { 1, 0, 0 });
+  Show(*engine, m, camera);
+  const GPURenderSettings s = Settings(96, 88, RenderMode::ColumnDensity, 1);
+  const double particleMass = m.TetMass * TetsPerCell;
+  const int pieces = 3;
+  LagrangianBoxSet all;
+  std::vector<Image> slabs;
+  const std::size_t plane = static_cast<std::size_t>(m.Grid.Dims[1]) * m.Grid.Dims[2];
+  for (int piece = 0; piece < pieces; ++piece)
+  {
+    const LagrangianBlock block = SlabOfPiece(m.Grid, piece, pieces);
+    // The block's particles: its owned planes, then the ghost plane (LagrangianBlock.h).
+    std::vector<float> positions;
+    for (int p = 0; p < block.ParticlePlanes(); ++p)
+    {
+      const std::size_t first = 3 * plane * ((block.CellBegin[0] + p) % m.Grid.Dims[0]);
+      positions.insert(
+        positions.end(), &m.Positions[first], &m.Positions[first] + 3 * plane);
+    }
+    const LagrangianBoxSet set =
+      BoxesOfBlock(positions.data(), m.Grid, block, m.Box, particleMass, 6);
+    engine->SetLagrangianBoxes(set);
+    slabs.push_back(RenderImage(*engine, s));
+    for (std::size_t b = 0; b < set.Boxes.size(); ++b)
+    {
+      if (all.Boxes.empty())
+      {
+        all.Grid = set.Grid;
+        all.BoxSize = set.BoxSize;
+        all.TetMass = set.TetMass;
+      }
+      all.Append(set.Boxes[b], &set.Points[3 * set.FirstPoint[b]]);
+    }
+  }
+  const int dims[3] = { m.Grid.Dims[0], m.Grid.Dims[1], m.Grid.Dims[2] };
+  engine->SetLagrangianParticles(m.Positions.data(), dims, m.Box, all.TetMass);
+  const Image whole = RenderImage(*engine, s);
+  engine->SetLagrangianBoxes(all);
+  ExpectSameFrame(RenderImage(*engine, s), whole, true, 0.0, "3 slabs' boxes as one set");
+  double worst = 0.0, peak = 0.0;
+  for (std::size_t p = 0; p < whole.ColumnDensity.size(); ++p)
+  {
+    double sum = 0.0;
+    for (const Image& slab : slabs)
+    {
+      sum += slab.ColumnDensity[p];
+    }
+    worst = std::max(worst, std::abs(sum - whole.ColumnDensity[p]));
+    peak = std::max(peak, double(whole.ColumnDensity[p]));
+  }
+  std::printf("3 slabs' mass maps summed vs whole grid: max %.2e of the peak\n", worst / peak);
+  EXPECT_LT(worst, 1e-6 * peak);
+  engine->ReleaseGraphicsResources();
+}
+
 // An empty set draws nothing; a malformed one fails the next frame, naming the fault.
 TEST(GLBoxes, EmptyAndMalformedSets)
 {
@@ -537,5 +603,8 @@ TEST(GLBoxes, EmptyAndMalformedSets)
   LagrangianBoxSet noMass = CutIntoBoxSet(m, 7, { 0, 0, 0 });
   noMass.TetMass = 0.0;
   expectError(noMass, "tet mass");
+  LagrangianBoxSet notFinite = CutIntoBoxSet(m, 7, { 0, 0, 0 });
+  notFinite.Points[3 * notFinite.FirstPoint[5] + 4] = std::nanf("");
+  expectError(notFinite, "box 5 has a position that is not finite");
   engine->ReleaseGraphicsResources();
 }
