@@ -77,8 +77,9 @@ public:
   /// buffers like the grid's positions past GL_MAX_SHADER_STORAGE_BLOCK_SIZE; an error
   /// names the limit when even MaxPositionParts buffers cannot hold them) and, per tile,
   /// the list of the boxes that may touch it (32 bytes a box); on the host only a table of
-  /// 72 bytes per box (cells, first point and tet, bounds of the unwrapped corners, for the
-  /// per-tile culling and the depth range). `boxes` may be freed once this returns. Full
+  /// 88 bytes per box (cells, first point and tet, bounds of the unwrapped corners, for the
+  /// per-tile culling and the depth range; about 0.12 byte per point for boxes of 8^3
+  /// cells). `boxes` may be freed once this returns. Full
   /// resolution only: GPURenderSettings::LodPixelError is ignored for boxes. The frame's
   /// limits are the whole grid's (2^32 points and tets, 2^31 tets through the geometry
   /// shader). A malformed set (counts that disagree, a box outside the grid, a tet mass
@@ -116,7 +117,7 @@ public:
   const GPUFrameStats& GetLastFrameStats() const;
 
   /// The bounds of every tet corner of the mesh set last (Lagrangian: the unwrapped cells
-  /// of every level), whose depth range the slice placement's bins span (BoxDepthRange);
+  /// of every level; boxes: of their cells), whose depth range the slice placement's bins span (BoxDepthRange);
   /// for the CPU model of the overflow grid (OverflowGridModel.h).
   void GetMeshBounds(double lo[3], double hi[3]) const;
 

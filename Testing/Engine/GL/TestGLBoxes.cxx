@@ -15,6 +15,7 @@
 #include "Core/Render/RayBrick.h"
 #include "Testing/Core/Render/BrickCompositing.h"
 
+#include <cstdlib>
 #include <cstring>
 
 using namespace dstest;
@@ -606,5 +607,65 @@ TEST(GLBoxes, EmptyAndMalformedSets)
   LagrangianBoxSet notFinite = CutIntoBoxSet(m, 7, { 0, 0, 0 });
   notFinite.Points[3 * notFinite.FirstPoint[5] + 4] = std::nanf("");
   expectError(notFinite, "box 5 has a position that is not finite");
+  engine->ReleaseGraphicsResources();
+}
+
+// Timing, not a check (run by hand: --gtest_also_run_disabled_tests
+// --gtest_filter=GLBoxes.DISABLED_TimeZeldovich64At512): GPU pass times of the whole-grid
+// path and of box sets of several edges, Zel'dovich 64^3 at z = 1 (the embedded default),
+// 512^2, K = 16, 64 slices, perspective, and the parallel mass map. DARKSHEET_BOX_FRAMES
+// frames each (default 2), the fastest reported.
+TEST(GLBoxes, DISABLED_TimeZeldovich64At512)
+{
+  ZeldovichParameters parameters;
+  parameters.GridSize = 64;
+  parameters.ScaleFactor = 0.5;
+  const GridMesh m = FromParticles("Zel'dovich 64^3 (z = 1)", GenerateZeldovich(parameters));
+  const char* framesText = std::getenv("DARKSHEET_BOX_FRAMES");
+  const int frames = framesText ? std::max(1, std::atoi(framesText)) : 2;
+  auto engine = MakeEngine();
+  std::printf("[ context  ] %s, %s\n", engine->GetCapabilities().Renderer.c_str(),
+    engine->GetCapabilities().KBufferSynchronisation.c_str());
+  const double box = m.Box[0];
+  for (bool parallel : { false, true })
+  {
+    const Camera camera = parallel
+      ? MakeCamera(glm::dvec3(0.5 * box), { 0.8, -0.55, 0.43 }, 3.0 * box, true, 0.75 * box, 30.0)
+      : View(m, { 0.8, -0.55, 0.43 }, false);
+    Show(*engine, m, camera);
+    const GPURenderSettings s = parallel ? Settings(512, 512, RenderMode::ColumnDensity, 1)
+                                         : Settings(512, 512, RenderMode::EmissionAbsorption, 16);
+    for (int edge : { 0, 64, 16, 8, 4 })
+    {
+      LagrangianBoxSet set;
+      if (edge == 0)
+      {
+        SetWholeGrid(*engine, m);
+      }
+      else
+      {
+        set = CutIntoBoxSet(m, edge, { 0, 0, 0 });
+        engine->SetLagrangianBoxes(set);
+      }
+      double best = 1e300, passes[3] = { 0, 0, 0 };
+      for (int f = 0; f < frames; ++f)
+      {
+        RenderImage(*engine, s);
+        const GPUFrameStats& stats = engine->GetLastFrameStats();
+        if (stats.MilliSeconds < best)
+        {
+          best = stats.MilliSeconds;
+          std::copy(stats.PassMilliSeconds, stats.PassMilliSeconds + 3, passes);
+        }
+      }
+      std::printf("%s, %-26s GPU %9.1f ms (depth range %8.1f, %s %8.1f, resolve %6.1f)\n",
+        parallel ? "mass map" : "EA K=16 ",
+        edge == 0 ? "whole grid"
+                  : (std::to_string(set.Boxes.size()) + " boxes of " + std::to_string(edge) +
+                      "^3 cells")
+                      .c_str(),
+        best, passes[0], parallel ? "column  " : "k-buffer", passes[1], passes[2]);
+    }
+  }
   engine->ReleaseGraphicsResources();
 }
