@@ -240,6 +240,14 @@ bool TetRasterizer::Plan(bool lod, const std::vector<LodDrawItem>& lodItems,
   if (!IndicesFit(this->Geometry.Lagrangian(), this->Geometry.NumberOfParticles(), draw.Tets,
         geometryShader, this->Context.IndexRange, error))
   {
+    const std::size_t lodHint = error.find("; a level of detail");
+    if (this->Geometry.HasBoxes() && lodHint != std::string::npos)
+    {
+      // Boxes have no level of detail: the way to fewer tets per frame is fewer boxes.
+      error = error.substr(0, lodHint) +
+        "; Lagrangian boxes are drawn at full resolution: fewer boxes per frame (more ranks) "
+        "draw fewer";
+    }
     return false;
   }
   return !draw.PrePass || this->EnsureSetUp(error);

@@ -15,6 +15,7 @@
 #include "Core/Render/RayBrick.h"
 #include "Testing/Core/Render/BrickCompositing.h"
 
+#include <array>
 #include <cstdlib>
 #include <cstring>
 
@@ -610,11 +611,39 @@ TEST(GLBoxes, EmptyAndMalformedSets)
   engine->ReleaseGraphicsResources();
 }
 
+// The shaders' 32-bit indices: a box set past them (a small range stands in for 2^32)
+// fails with the whole grid's message, through the pre-pass and the geometry shader.
+TEST(GLBoxes, BoxesPastTheIndexRangeFailWithAClearMessage)
+{
+  const GridMesh& m = SnapshotMesh();
+  auto engine = MakeEngine();
+  Show(*engine, m, View(m, { 0.8, -0.55, 0.43 }, false));
+  const LagrangianBoxSet set = CutIntoBoxSet(m, 7, { 5, 3, 11 });
+  engine->SetLagrangianBoxes(set);
+  GPURenderSettings s = Settings(48, 40, RenderMode::EmissionAbsorption, 16, 16);
+  for (bool prePass : { true, false })
+  {
+    s.SetUpPrePass = prePass;
+    engine->SetIndexRangeForTesting(prePass ? set.NumberOfTets() - 1 : set.NumberOfPoints() - 1);
+    Image image;
+    std::string error;
+    EXPECT_FALSE(engine->RenderToImage(s, image, error));
+    std::printf("past the index range (%s): %s\n", prePass ? "pre-pass" : "geometry shader",
+      error.c_str());
+    EXPECT_NE(error.find(prePass ? "tets, more than" : "particles are more than"), std::string::npos)
+      << error;
+  }
+  engine->SetIndexRangeForTesting(0);
+  EXPECT_GT(Sum(RenderImage(*engine, s).ColumnDensity), 0.0);
+  engine->ReleaseGraphicsResources();
+}
+
 // Timing, not a check (run by hand: --gtest_also_run_disabled_tests
 // --gtest_filter=GLBoxes.DISABLED_TimeZeldovich64At512): GPU pass times of the whole-grid
 // path and of box sets of several edges, Zel'dovich 64^3 at z = 1 (the embedded default),
 // 512^2, K = 16, 64 slices, perspective, and the parallel mass map. DARKSHEET_BOX_FRAMES
-// frames each (default 2), the fastest reported.
+// rounds (default 2), each drawing every configuration once in turn (so a busy machine
+// slows them alike); the fastest frame of each is reported.
 TEST(GLBoxes, DISABLED_TimeZeldovich64At512)
 {
   ZeldovichParameters parameters;
@@ -622,11 +651,17 @@ TEST(GLBoxes, DISABLED_TimeZeldovich64At512)
   parameters.ScaleFactor = 0.5;
   const GridMesh m = FromParticles("Zel'dovich 64^3 (z = 1)", GenerateZeldovich(parameters));
   const char* framesText = std::getenv("DARKSHEET_BOX_FRAMES");
-  const int frames = framesText ? std::max(1, std::atoi(framesText)) : 2;
+  const int rounds = framesText ? std::max(1, std::atoi(framesText)) : 2;
   auto engine = MakeEngine();
   std::printf("[ context  ] %s, %s\n", engine->GetCapabilities().Renderer.c_str(),
     engine->GetCapabilities().KBufferSynchronisation.c_str());
   const double box = m.Box[0];
+  const std::vector<int> edges = { 0, 64, 16, 8, 4 }; // 0: the whole grid
+  std::vector<LagrangianBoxSet> sets;
+  for (int edge : edges)
+  {
+    sets.push_back(edge ? CutIntoBoxSet(m, edge, { 0, 0, 0 }) : LagrangianBoxSet());
+  }
   for (bool parallel : { false, true })
   {
     const Camera camera = parallel
@@ -635,36 +670,47 @@ TEST(GLBoxes, DISABLED_TimeZeldovich64At512)
     Show(*engine, m, camera);
     const GPURenderSettings s = parallel ? Settings(512, 512, RenderMode::ColumnDensity, 1)
                                          : Settings(512, 512, RenderMode::EmissionAbsorption, 16);
-    for (int edge : { 0, 64, 16, 8, 4 })
+    std::vector<double> best(edges.size(), 1e300);
+    std::vector<std::array<double, 3>> passes(edges.size());
+    for (int round = 0; round < rounds; ++round)
     {
-      LagrangianBoxSet set;
-      if (edge == 0)
+      for (std::size_t c = 0; c < edges.size(); ++c)
       {
-        SetWholeGrid(*engine, m);
+        if (edges[c] == 0)
+        {
+          SetWholeGrid(*engine, m);
+        }
+        else
+        {
+          engine->SetLagrangianBoxes(sets[c]);
+        }
+        RenderImage(*engine, s);
+        const GPUFrameStats& stats = engine->GetLastFrameStats();
+        if (stats.MilliSeconds < best[c])
+        {
+          best[c] = stats.MilliSeconds;
+          std::copy(stats.PassMilliSeconds, stats.PassMilliSeconds + 3, passes[c].begin());
+        }
+      }
+    }
+    for (std::size_t c = 0; c < edges.size(); ++c)
+    {
+      const std::string name = edges[c] == 0 ? std::string("whole grid")
+                                             : std::to_string(sets[c].Boxes.size()) + " boxes of " +
+          std::to_string(edges[c]) + "^3 cells";
+      // Column-density frames time their one pass in the first slot.
+      if (parallel)
+      {
+        std::printf("mass map, %-26s GPU %9.1f ms (column pass %8.1f)\n", name.c_str(), best[c],
+          passes[c][0]);
       }
       else
       {
-        set = CutIntoBoxSet(m, edge, { 0, 0, 0 });
-        engine->SetLagrangianBoxes(set);
+        std::printf("EA K=16,  %-26s GPU %9.1f ms (depth range %8.1f, k-buffer %8.1f, resolve "
+                    "%6.1f)\n",
+          name.c_str(), best[c], passes[c][0], passes[c][1], passes[c][2]);
       }
-      double best = 1e300, passes[3] = { 0, 0, 0 };
-      for (int f = 0; f < frames; ++f)
-      {
-        RenderImage(*engine, s);
-        const GPUFrameStats& stats = engine->GetLastFrameStats();
-        if (stats.MilliSeconds < best)
-        {
-          best = stats.MilliSeconds;
-          std::copy(stats.PassMilliSeconds, stats.PassMilliSeconds + 3, passes);
-        }
-      }
-      std::printf("%s, %-26s GPU %9.1f ms (depth range %8.1f, %s %8.1f, resolve %6.1f)\n",
-        parallel ? "mass map" : "EA K=16 ",
-        edge == 0 ? "whole grid"
-                  : (std::to_string(set.Boxes.size()) + " boxes of " + std::to_string(edge) +
-                      "^3 cells")
-                      .c_str(),
-        best, passes[0], parallel ? "column  " : "k-buffer", passes[1], passes[2]);
+      std::fflush(stdout);
     }
   }
   engine->ReleaseGraphicsResources();
