@@ -391,9 +391,13 @@ TEST(GLBoxes, TiledEqualsUntiled)
   const GridMesh& m = SnapshotMesh();
   auto engine = MakeEngine();
   Show(*engine, m, View(m, { 0.8, -0.55, 0.43 }, false));
-  engine->SetLagrangianBoxes(CutIntoBoxSet(m, 5, { 30, 0, 31 }));
-  for (RenderMode mode : { RenderMode::EmissionAbsorption, RenderMode::ColumnDensity })
+  const LagrangianBoxSet set = CutIntoBoxSet(m, 5, { 30, 0, 31 });
+  engine->SetLagrangianBoxes(set);
+  // Emission-absorption, the perspective column and the parallel mass map.
+  for (int frame = 0; frame < 3; ++frame)
   {
+    const RenderMode mode = frame == 0 ? RenderMode::EmissionAbsorption : RenderMode::ColumnDensity;
+    engine->SetCamera(View(m, { 0.8, -0.55, 0.43 }, frame == 2));
     const GPURenderSettings whole = Settings(96, 80, mode, 16, 32);
     const Image untiled = RenderImage(*engine, whole);
     GPURenderSettings tiled = whole;
@@ -403,9 +407,13 @@ TEST(GLBoxes, TiledEqualsUntiled)
     tiled.MemoryBudgetBytes = fixed + (engine->EstimateBytes(whole, true) - fixed) / 5;
     const Image image = RenderImage(*engine, tiled);
     const GPUFrameStats& stats = engine->GetLastFrameStats();
-    std::printf("5-cell boxes, %s: %d tiles, identical %s\n",
-      mode == RenderMode::ColumnDensity ? "column density" : "emission-absorption", stats.Tiles,
-      Identical(image, untiled) ? "yes" : "no");
+    // Each tile draws only the boxes that may touch it.
+    const double drawnPerTile =
+      static_cast<double>(stats.TetsDrawnPerLevel[0]) / stats.Tiles / set.NumberOfTets();
+    std::printf("5-cell boxes, %s: %d tiles, identical %s, a tile draws %.2f of the tets\n",
+      frame == 0 ? "emission-absorption" : frame == 1 ? "perspective column" : "parallel mass map",
+      stats.Tiles, Identical(image, untiled) ? "yes" : "no", drawnPerTile);
+    EXPECT_LT(drawnPerTile, 0.8);
     EXPECT_GE(stats.Tiles, 4);
     EXPECT_LE(stats.BytesAllocated, tiled.MemoryBudgetBytes);
     EXPECT_TRUE(Identical(image, untiled));
