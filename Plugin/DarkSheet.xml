@@ -52,8 +52,12 @@
                          default_values="1">
         <BooleanDomain name="bool"/>
         <Documentation>
-          Build the tetrahedral phase-space mesh (output PhaseSpaceMesh). Off gives only the
-          particles, which is faster and needs less memory.
+          Build the tetrahedral phase-space mesh (output PhaseSpaceMesh, about 190 bytes per
+          particle). Off makes PhaseSpaceMesh the Lagrangian particle piece instead: the
+          particles of this process's slab of the Lagrangian grid and its ghost plane as
+          points without cells (about 33 bytes per particle), with the same point and field
+          data; the Phase Space Volume representation makes the tetrahedra itself. The
+          Particles output is the same either way.
         </Documentation>
       </IntVectorProperty>
       <OutputPort name="PhaseSpaceMesh" index="0"/>
@@ -124,6 +128,18 @@
                             number_of_elements="1" default_values="2">
         <Documentation>Pancake mode: growth relative to shell crossing (1); three streams above 1.</Documentation>
       </DoubleVectorProperty>
+      <IntVectorProperty name="BuildMesh" command="SetBuildMesh" number_of_elements="1"
+                         default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          Build the tetrahedral phase-space mesh (output PhaseSpaceMesh, about 190 bytes per
+          particle). Off makes PhaseSpaceMesh the Lagrangian particle piece instead: the
+          particles of this process's slab of the Lagrangian grid and its ghost plane as
+          points without cells (about 33 bytes per particle), with the same point and field
+          data; the Phase Space Volume representation makes the tetrahedra itself. The
+          Particles output is the same either way.
+        </Documentation>
+      </IntVectorProperty>
       <OutputPort name="PhaseSpaceMesh" index="0"/>
       <OutputPort name="Particles" index="1"/>
     </SourceProxy>
@@ -434,6 +450,16 @@
           than once: only for checking that the clip matters (the tests' negative control).
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="LagrangianBoxEdge" command="SetLagrangianBoxEdge"
+                         number_of_elements="1" default_values="0" panel_visibility="never">
+        <IntRangeDomain name="range" min="0" max="1024"/>
+        <Documentation>
+          For inputs without cells (a reader or source with BuildMesh off): the edge, in
+          Lagrangian cells, of the boxes the representation cuts the particles into and
+          moves to the ranks whose bricks they meet. 0 (the default) chooses it from the
+          grid and the rank count. A debugging and benchmarking setting.
+        </Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="PhaseSpaceMode" label="Mode" command="SetMode"
                          number_of_elements="1" default_values="0">
         <EnumerationDomain name="enum">
@@ -489,6 +515,7 @@
             <Property name="Engine"/>
             <Property name="EngineInUse"/>
             <Property name="ClipToBrick"/>
+            <Property name="LagrangianBoxEdge"/>
             <Property name="KBufferSize"/>
             <Property name="GridSlices"/>
             <Property name="InteractiveKBufferSize"/>

@@ -12,6 +12,8 @@
 #include "Core/Render/ReferenceRenderer.h"
 
 #include "Core/Common/Error.h"
+#include "Core/Mesh/LagrangianBoxes.h"
+#include "Core/Mesh/PhaseSpaceMesh.h"
 #include "Core/Render/ConvexClip.h"
 
 #include <glm/common.hpp>
@@ -27,6 +29,7 @@
 #include <exception>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -201,6 +204,10 @@ bool ClipRay(const PreparedTet& tet, const glm::dvec3& origin, const glm::dvec3&
 struct Scene
 {
   const TetMeshView* Mesh = nullptr;
+  /// Box mode (TetMeshView::Boxes): tets are made from the boxes on the fly, and nothing
+  /// is held per point (no ViewPoints).
+  const LagrangianBoxSet* Boxes = nullptr;
+  std::optional<BoxTetGeometry> BoxTets;
   const TransferFunction* Transfer = nullptr;
   CameraFrame Frame;
   RenderMode Mode = RenderMode::EmissionAbsorption;
@@ -222,12 +229,51 @@ struct Scene
   /// ReferenceRenderSettings::PixelEvents, or null.
   const std::function<void(int, int, const std::vector<DensityEvent>&)>* PixelEvents = nullptr;
 
-  void Corners(std::size_t tet, glm::dvec3 corners[4]) const
+  /// A point in view space (see the file comment), from its float coordinates.
+  glm::dvec3 ToView(const float* xyz) const
+  {
+    const glm::dvec3 p(xyz[0], xyz[1], xyz[2]);
+    const glm::dvec3 d = p - this->Frame.Eye;
+    glm::dvec3 view(
+      glm::dot(d, this->Frame.Right), glm::dot(d, this->Frame.Up), glm::dot(d, this->Frame.Forward));
+    if (this->Frame.Parallel)
+    {
+      view.x = (view.x + this->Frame.HalfWidth) / this->PixelSize;
+      view.y = (view.y + this->Frame.HalfHeight) / this->PixelSize;
+    }
+    return view;
+  }
+
+  /// The tet's corners in view space and its density. In box mode both come from the
+  /// boxes (LagrangianBoxes.h: the explicit mesh's float corners and density, bit for bit),
+  /// and the corners take the same ToView as the explicit mesh's points.
+  float Tet(std::size_t tet, glm::dvec3 corners[4]) const
+  {
+    return this->Boxes ? this->BoxTet(tet, corners) : this->ExplicitTet(tet, corners);
+  }
+
+  float ExplicitTet(std::size_t tet, glm::dvec3 corners[4]) const
   {
     for (int k = 0; k < 4; ++k)
     {
       corners[k] = this->ViewPoints[static_cast<std::size_t>(this->Mesh->Vertex(tet, k))];
     }
+    return this->Mesh->Density[tet];
+  }
+
+  float BoxTet(std::size_t tet, glm::dvec3 corners[4]) const
+  {
+    // Threads walk tets mostly in order: the box of the last one is the best guess.
+    thread_local std::size_t lastBox = 0;
+    const std::size_t box = this->BoxTets->BoxOfTet(tet, lastBox);
+    lastBox = box;
+    float xyz[4][3];
+    const float density = this->BoxTets->Tet(box, tet - this->Boxes->FirstTet[box], xyz);
+    for (int k = 0; k < 4; ++k)
+    {
+      corners[k] = this->ToView(xyz[k]);
+    }
+    return density;
   }
 
   int RegionWidth() const { return this->RegionX1 - this->RegionX0 + 1; }
@@ -297,22 +343,19 @@ struct ProjectedTet
   glm::dvec2 Corners[4];
 };
 
-/// The pixels whose sample a tet can affect: pixel centres inside its projected bounds in
-/// ray modes, pixel columns it overlaps when clipping columns. Empty for tets that are
-/// invisible (behind the camera, off screen, rho <= 0 or flat). Unclamped indices are
-/// returned through `unclamped` (used by the column clipper's fast path), the projected
-/// corners through `projected`.
-PixelRange Footprint(const Scene& scene, std::size_t tet, PixelRange* unclamped = nullptr,
-  ProjectedTet* projected = nullptr)
+/// The pixels whose sample a tet (its view-space corners and density, Scene::Tet) can
+/// affect: pixel centres inside its projected bounds in ray modes, pixel columns it
+/// overlaps when clipping columns. Empty for tets that are invisible (behind the camera,
+/// off screen, rho <= 0 or flat). Unclamped indices are returned through `unclamped` (used
+/// by the column clipper's fast path), the projected corners through `projected`.
+PixelRange Footprint(const Scene& scene, const glm::dvec3 corners[4], float density,
+  PixelRange* unclamped = nullptr, ProjectedTet* projected = nullptr)
 {
   PixelRange none;
-  const float density = scene.Mesh->Density[tet];
   if (!(density > 0.0f) || !std::isfinite(density))
   {
     return none;
   }
-  glm::dvec3 corners[4];
-  scene.Corners(tet, corners);
   if (IsFlat(corners, Determinant(corners)))
   {
     return none;
@@ -381,8 +424,65 @@ PixelRange Footprint(const Scene& scene, std::size_t tet, PixelRange* unclamped 
   return range;
 }
 
+/// Box mode: the set's bookkeeping agrees with its boxes (what Scene::Tet relies on to
+/// stay inside the arrays), and the view has no explicit arrays besides.
+void ValidateBoxes(const TetMeshView& mesh)
+{
+  const LagrangianBoxSet& set = *mesh.Boxes;
+  auto fail = [](const std::string& why)
+  { throw Error("RenderReference: the Lagrangian box set " + why); };
+  if (mesh.Points || mesh.Connectivity32 || mesh.Connectivity64 || mesh.Density)
+  {
+    fail("comes with points, connectivity or density; a box-mode view has none");
+  }
+  if (mesh.NumberOfTets != set.NumberOfTets())
+  {
+    fail("has " + std::to_string(set.NumberOfTets()) + " tets, the view says " +
+      std::to_string(mesh.NumberOfTets));
+  }
+  if (set.NumberOfTets() > std::numeric_limits<std::uint32_t>::max())
+  {
+    fail("has more than 2^32 - 1 tets, which are not supported");
+  }
+  if (set.Boxes.empty())
+  {
+    if (set.NumberOfTets() != 0 || !set.Points.empty())
+    {
+      fail("has tets or points but no boxes");
+    }
+    return;
+  }
+  if (set.FirstPoint.size() != set.Boxes.size() + 1 || set.FirstTet.size() != set.Boxes.size() + 1 ||
+    set.FirstPoint[0] != 0 || set.FirstTet[0] != 0 || 3 * set.FirstPoint.back() != set.Points.size())
+  {
+    fail("has box offsets that do not match its boxes and points");
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    if (set.Grid.Dims[a] < 1 || !(set.BoxSize[a] > 0.0) || !std::isfinite(set.BoxSize[a]))
+    {
+      fail("has no grid or no positive box size");
+    }
+  }
+  for (std::size_t b = 0; b < set.Boxes.size(); ++b)
+  {
+    const LagrangianBox& box = set.Boxes[b];
+    if (box.Cells[0] < 1 || box.Cells[1] < 1 || box.Cells[2] < 1 ||
+      set.FirstPoint[b + 1] - set.FirstPoint[b] != box.PointCount() ||
+      set.FirstTet[b + 1] - set.FirstTet[b] != TetsPerCell * box.CellCount())
+    {
+      fail("box " + std::to_string(b) + " has cells, points or tets that do not agree");
+    }
+  }
+}
+
 void ValidateMesh(const TetMeshView& mesh)
 {
+  if (mesh.Boxes)
+  {
+    ValidateBoxes(mesh);
+    return;
+  }
   if (mesh.NumberOfTets == 0)
   {
     return;
@@ -615,8 +715,7 @@ void WorkRunner::RunOnExecutor(Batch& batch, const std::function<void(std::size_
 void ProjectPoints(Scene& scene, WorkRunner& runner)
 {
   const TetMeshView& mesh = *scene.Mesh;
-  const CameraFrame& frame = scene.Frame;
-  scene.ViewPoints.resize(mesh.NumberOfTets > 0 ? mesh.NumberOfPoints : 0);
+  scene.ViewPoints.resize(mesh.NumberOfTets > 0 && !scene.Boxes ? mesh.NumberOfPoints : 0);
   const std::size_t count = scene.ViewPoints.size();
   const std::size_t chunkSize = 1 << 16;
   const std::size_t chunks = (count + chunkSize - 1) / chunkSize;
@@ -626,33 +725,70 @@ void ProjectPoints(Scene& scene, WorkRunner& runner)
       const std::size_t end = std::min(count, (chunk + 1) * chunkSize);
       for (std::size_t i = chunk * chunkSize; i < end; ++i)
       {
-        const glm::dvec3 p(mesh.Points[3 * i], mesh.Points[3 * i + 1], mesh.Points[3 * i + 2]);
-        const glm::dvec3 d = p - frame.Eye;
-        glm::dvec3 view(
-          glm::dot(d, frame.Right), glm::dot(d, frame.Up), glm::dot(d, frame.Forward));
-        if (frame.Parallel)
-        {
-          view.x = (view.x + frame.HalfWidth) / scene.PixelSize;
-          view.y = (view.y + frame.HalfHeight) / scene.PixelSize;
-        }
-        scene.ViewPoints[i] = view;
+        scene.ViewPoints[i] = scene.ToView(&mesh.Points[3 * i]);
       }
     });
 }
 
 // ---------------------------------------------------------------------------------------
 // Binning: a counting sort of visible tets into tiles, in tet order within each tile.
+//
+// The lists hold groups of consecutive tets: single tets for an explicit mesh; in box mode
+// BoxTetGroup tets, binned by the union of their footprints, and a tile skips those of its
+// groups' tets whose own footprint misses it (BoxTileTets, MeetsTile). Either way a tile
+// renders exactly the tets whose footprint meets it, in tet order, so the images are the
+// same bit for bit; the groups cut the lists' 4 bytes per tet and tile (some 65 bytes per
+// particle at 64^3 and 512^2) by the group size, so that box mode holds little per
+// particle. The price: a tile computes the corners of its groups' tets that miss it.
+
+/// Tets per binned group in box mode: one cell. Larger groups shrink the lists further but
+/// make every tile compute more tets that miss it (Zel'dovich 32^3 at 256^2: groups of 6
+/// cost box mode 1 % more CPU time than tets binned singly, groups of 12 10 %, of 24 19 %).
+constexpr std::size_t BoxTetGroup = TetsPerCell;
 
 struct TileLists
 {
-  std::vector<std::size_t> Offsets; ///< tile -> start in Tets (size tiles + 1)
-  std::vector<std::uint32_t> Tets;
+  std::vector<std::size_t> Offsets; ///< tile -> start in Groups (size tiles + 1)
+  std::vector<std::uint32_t> Groups;
+  std::size_t GroupSize = 1; ///< tets per group: group g is tets [g * size, (g + 1) * size)
 };
 
-template <typename Visit>
-void ForEachTileOfTet(const Scene& scene, std::size_t tet, Visit&& visit)
+/// The pixels a tet can affect (Footprint), from the tet's index.
+PixelRange TetFootprint(const Scene& scene, std::size_t tet)
 {
-  const PixelRange range = Footprint(scene, tet);
+  glm::dvec3 corners[4];
+  const float density = scene.Tet(tet, corners);
+  return Footprint(scene, corners, density);
+}
+
+/// The union of the footprints of the tets of group `group` (empty when all are).
+PixelRange GroupFootprint(const Scene& scene, std::size_t group, std::size_t groupSize)
+{
+  const std::size_t end = std::min(scene.Mesh->NumberOfTets, (group + 1) * groupSize);
+  PixelRange all;
+  for (std::size_t tet = group * groupSize; tet < end; ++tet)
+  {
+    const PixelRange range = TetFootprint(scene, tet);
+    if (range.IsEmpty())
+    {
+      continue;
+    }
+    if (all.IsEmpty())
+    {
+      all = range;
+      continue;
+    }
+    all.X0 = std::min(all.X0, range.X0);
+    all.Y0 = std::min(all.Y0, range.Y0);
+    all.X1 = std::max(all.X1, range.X1);
+    all.Y1 = std::max(all.Y1, range.Y1);
+  }
+  return all;
+}
+
+template <typename Visit>
+void ForEachTileOfRange(const Scene& scene, const PixelRange& range, Visit&& visit)
+{
   if (range.IsEmpty())
   {
     return;
@@ -670,26 +806,35 @@ void ForEachTileOfTet(const Scene& scene, std::size_t tet, Visit&& visit)
 
 TileLists BinTets(const Scene& scene, WorkRunner& runner)
 {
-  const std::size_t tetCount = scene.Mesh->NumberOfTets;
+  TileLists lists;
+  lists.GroupSize = scene.Boxes ? BoxTetGroup : 1;
+  const std::size_t groupSize = lists.GroupSize;
+  const std::size_t groupCount = (scene.Mesh->NumberOfTets + groupSize - 1) / groupSize;
   const std::size_t tileCount = static_cast<std::size_t>(scene.TilesX) * scene.TilesY;
+  // The filling pass recomputes the footprints rather than hold them from the counting
+  // pass (16 bytes a group, as much as the lists).
+  auto rangeOf = [&](std::size_t group)
+  {
+    return groupSize == 1 ? TetFootprint(scene, group) : GroupFootprint(scene, group, groupSize);
+  };
   // A fixed chunk size keeps the work split independent of the thread count (the lists
-  // come out in tet order either way).
-  const std::size_t chunkSize = 1 << 18;
-  const std::size_t chunks = std::max<std::size_t>(1, (tetCount + chunkSize - 1) / chunkSize);
+  // come out in group order either way).
+  const std::size_t chunkSize = (1 << 18) / groupSize;
+  const std::size_t chunks = std::max<std::size_t>(1, (groupCount + chunkSize - 1) / chunkSize);
   std::vector<std::size_t> counts(chunks * tileCount, 0);
   runner.Run(chunks,
     [&](std::size_t chunk)
     {
       std::size_t* chunkCounts = &counts[chunk * tileCount];
-      const std::size_t end = std::min(tetCount, (chunk + 1) * chunkSize);
-      for (std::size_t tet = chunk * chunkSize; tet < end; ++tet)
+      const std::size_t end = std::min(groupCount, (chunk + 1) * chunkSize);
+      for (std::size_t group = chunk * chunkSize; group < end; ++group)
       {
-        ForEachTileOfTet(scene, tet, [&](std::size_t tile) { ++chunkCounts[tile]; });
+        ForEachTileOfRange(
+          scene, rangeOf(group), [&](std::size_t tile) { ++chunkCounts[tile]; });
       }
     });
 
   // Turn counts into per-(chunk, tile) write positions: tiles in order, chunks in order.
-  TileLists lists;
   lists.Offsets.assign(tileCount + 1, 0);
   std::size_t position = 0;
   for (std::size_t tile = 0; tile < tileCount; ++tile)
@@ -703,17 +848,17 @@ TileLists BinTets(const Scene& scene, WorkRunner& runner)
     }
   }
   lists.Offsets[tileCount] = position;
-  lists.Tets.resize(position);
+  lists.Groups.resize(position);
 
   runner.Run(chunks,
     [&](std::size_t chunk)
     {
       std::size_t* cursor = &counts[chunk * tileCount];
-      const std::size_t end = std::min(tetCount, (chunk + 1) * chunkSize);
-      for (std::size_t tet = chunk * chunkSize; tet < end; ++tet)
+      const std::size_t end = std::min(groupCount, (chunk + 1) * chunkSize);
+      for (std::size_t group = chunk * chunkSize; group < end; ++group)
       {
-        ForEachTileOfTet(scene, tet,
-          [&](std::size_t tile) { lists.Tets[cursor[tile]++] = static_cast<std::uint32_t>(tet); });
+        ForEachTileOfRange(scene, rangeOf(group), [&](std::size_t tile)
+          { lists.Groups[cursor[tile]++] = static_cast<std::uint32_t>(group); });
       }
     });
   return lists;
@@ -725,6 +870,90 @@ TileLists BinTets(const Scene& scene, WorkRunner& runner)
 struct Tile
 {
   int X0, Y0, X1, Y1; ///< inclusive pixel bounds
+};
+
+/// Whether a footprint meets the tile's pixels (always, for a tet binned on its own).
+bool MeetsTile(const PixelRange& range, const Tile& tile)
+{
+  return !range.IsEmpty() && range.X0 <= tile.X1 && range.X1 >= tile.X0 && range.Y0 <= tile.Y1 &&
+    range.Y1 >= tile.Y0;
+}
+
+/// The tets a tile renders, for the tile loops (templates on it, so that the explicit
+/// mode's loops stay the simple loops they were): an explicit mesh's tile list, whose tets
+/// all meet the tile...
+class ExplicitTileTets
+{
+public:
+  static constexpr bool Grouped = false;
+
+  ExplicitTileTets(const TileLists& lists, std::size_t tile)
+    : Tets(lists.Groups.data() + lists.Offsets[tile])
+    , Count(lists.Offsets[tile + 1] - lists.Offsets[tile])
+  {
+  }
+
+  bool Next(std::size_t& tet)
+  {
+    if (this->N == this->Count)
+    {
+      return false;
+    }
+    tet = this->Tets[this->N++];
+    return true;
+  }
+
+  static float Tet(const Scene& scene, std::size_t tet, glm::dvec3 corners[4])
+  {
+    return scene.ExplicitTet(tet, corners);
+  }
+
+private:
+  const std::uint32_t* Tets;
+  std::size_t Count;
+  std::size_t N = 0;
+};
+
+/// ...or the tets of a box-mode tile's binned groups, in tet order, some of which may miss
+/// the tile (MeetsTile).
+class BoxTileTets
+{
+public:
+  static constexpr bool Grouped = true;
+
+  BoxTileTets(const TileLists& lists, std::size_t tile, std::size_t tetCount)
+    : Groups(lists.Groups.data())
+    , Group(lists.Offsets[tile])
+    , GroupEnd(lists.Offsets[tile + 1])
+    , GroupSize(lists.GroupSize)
+    , TetCount(tetCount)
+  {
+  }
+
+  bool Next(std::size_t& tet)
+  {
+    while (this->Current == this->End)
+    {
+      if (this->Group == this->GroupEnd)
+      {
+        return false;
+      }
+      this->Current = static_cast<std::size_t>(this->Groups[this->Group++]) * this->GroupSize;
+      this->End = std::min(this->TetCount, this->Current + this->GroupSize);
+    }
+    tet = this->Current++;
+    return true;
+  }
+
+  static float Tet(const Scene& scene, std::size_t tet, glm::dvec3 corners[4])
+  {
+    return scene.BoxTet(tet, corners);
+  }
+
+private:
+  const std::uint32_t* Groups;
+  std::size_t Group, GroupEnd, GroupSize, TetCount;
+  std::size_t Current = 0, End = 0;
 };
 
 Tile TileBounds(const Scene& scene, std::size_t tile)
@@ -758,7 +987,7 @@ constexpr double SpanSlack = 0.05;
 /// The hull's extent at a height is that of the six corner-to-corner segments there (its
 /// edges are among them, and all lie inside it); over a band it is reached at the band's
 /// two edges or at a corner inside it.
-bool RowSpan(const ProjectedTet& tet, double y, double& x0, double& x1)
+[[gnu::always_inline]] inline bool RowSpan(const ProjectedTet& tet, double y, double& x0, double& x1)
 {
   x0 = std::numeric_limits<double>::infinity();
   x1 = -x0;
@@ -819,8 +1048,9 @@ void RayInterval(const Scene& scene, int px, int py, double& start, double& end)
 /// ray terms shared by all pixels (perspective: every ray starts at the eye; parallel:
 /// every ray has the same direction) are computed once, and per row only the pixels of the
 /// tet's projected outline are tested; each test computes exactly what ClipRay computes.
-std::uint64_t RenderRayTile(const Scene& scene, const Tile& tile, const std::uint32_t* tets,
-  std::size_t tetCount, RayScratch& scratch, ReferenceImage& image)
+template <typename TileTets>
+[[gnu::noinline]] std::uint64_t RenderRayTile(
+  const Scene& scene, const Tile& tile, TileTets tets, RayScratch& scratch, ReferenceImage& image)
 {
   std::uint64_t chords = 0;
   const int tileWidth = tile.X1 - tile.X0 + 1;
@@ -851,16 +1081,19 @@ std::uint64_t RenderRayTile(const Scene& scene, const Tile& tile, const std::uin
   glm::dvec3 sharedOrigin, sharedDirection; // the eye, or the parallel rays' direction
   scene.ViewRay(tile.X0 + 0.5, tile.Y0 + 0.5, sharedOrigin, sharedDirection);
 
-  for (std::size_t n = 0; n < tetCount; ++n)
+  for (std::size_t tet = 0; tets.Next(tet);)
   {
-    const std::size_t tet = tets[n];
     glm::dvec3 corners[4];
-    scene.Corners(tet, corners);
+    const float storedDensity = TileTets::Tet(scene, tet, corners);
+    ProjectedTet projected;
+    const PixelRange range = Footprint(scene, corners, storedDensity, nullptr, &projected);
+    if (TileTets::Grouped && !MeetsTile(range, tile))
+    {
+      continue; // a tet of a group that meets the tile, itself missing it
+    }
     PreparedTet prepared;
     PrepareTetPlanes(corners, prepared); // binned tets are not flat (Footprint)
-    const double density = scene.Mesh->Density[tet];
-    ProjectedTet projected;
-    const PixelRange range = Footprint(scene, tet, nullptr, &projected);
+    const double density = storedDensity;
     double room[4] = {}, slope[4] = {};
     if (parallel)
     {
@@ -1209,17 +1442,24 @@ struct ColumnScratch
 
 /// Parallel ColumnDensity: rho * volume(tet ∩ pixel column ∩ {w >= 0}) for every pixel of
 /// the tile. View-space volumes are world volumes / pixel area, i.e. already pixel values.
-void RenderColumnTile(const Scene& scene, const Tile& tile, const std::uint32_t* tets,
-  std::size_t tetCount, ColumnScratch& scratch, ReferenceImage& image)
+/// Returns the number of tets clipped (those meeting the tile).
+template <typename TileTets>
+std::uint64_t RenderColumnTile(const Scene& scene, const Tile& tile, TileTets tets,
+  ColumnScratch& scratch, ReferenceImage& image)
 {
-  for (std::size_t n = 0; n < tetCount; ++n)
+  std::uint64_t clipped = 0;
+  for (std::size_t tet = 0; tets.Next(tet);)
   {
-    const std::size_t tet = tets[n];
     PixelRange cells;
-    Footprint(scene, tet, &cells);
-    const double density = scene.Mesh->Density[tet];
     glm::dvec3 corners[4];
-    scene.Corners(tet, corners);
+    const float storedDensity = TileTets::Tet(scene, tet, corners);
+    const PixelRange range = Footprint(scene, corners, storedDensity, &cells);
+    if (TileTets::Grouped && !MeetsTile(range, tile))
+    {
+      continue; // a tet of a group that meets the tile, itself missing it
+    }
+    ++clipped;
+    const double density = storedDensity;
     // Shift by whole pixels so the cut lines sit at small integers (exact subtraction),
     // and measure depth from corner 0 so that top and bottom faces do not cancel digits.
     const double w0 = corners[0].z;
@@ -1262,6 +1502,7 @@ void RenderColumnTile(const Scene& scene, const Tile& tile, const std::uint32_t*
       DepositPolyhedron(scratch.Front, cells, target);
     }
   }
+  return clipped;
 }
 
 /// The region's pixels and tiles (tiles of the whole image's grid), RayEnd's size and values.
@@ -1320,6 +1561,7 @@ Scene PrepareScene(const TetMeshView& mesh, const Camera& camera,
 {
   Scene scene;
   scene.Mesh = &mesh;
+  scene.Boxes = mesh.Boxes;
   scene.Transfer = &transferFunction;
   scene.Mode = settings.Mode;
   scene.Frame = CameraFrame::Make(camera, settings.Width, settings.Height);
@@ -1332,6 +1574,10 @@ Scene PrepareScene(const TetMeshView& mesh, const Camera& camera,
     throw Error("RenderReference: unknown render mode");
   }
   ValidateMesh(mesh);
+  if (mesh.Boxes)
+  {
+    scene.BoxTets.emplace(*mesh.Boxes);
+  }
   scene.ClipColumns = settings.Mode == RenderMode::ColumnDensity && scene.Frame.Parallel;
   scene.TileSize = scene.ClipColumns ? ColumnTileSize : RayTileSize;
   SetRegion(scene, settings);
@@ -1461,16 +1707,17 @@ ReferenceImage RenderReferenceExact(const TetMeshView& mesh, const Camera& camer
       thread_local RayScratch rayScratch;
       thread_local ColumnScratch columnScratch;
       const Tile bounds = TileBounds(scene, tile);
-      const std::uint32_t* tets = lists.Tets.data() + lists.Offsets[tile];
-      const std::size_t count = lists.Offsets[tile + 1] - lists.Offsets[tile];
-      if (scene.ClipColumns)
+      if (scene.Boxes)
       {
-        RenderColumnTile(scene, bounds, tets, count, columnScratch, image);
-        events += count;
+        const BoxTileTets tets(lists, tile, scene.Mesh->NumberOfTets);
+        events += scene.ClipColumns ? RenderColumnTile(scene, bounds, tets, columnScratch, image)
+                                    : RenderRayTile(scene, bounds, tets, rayScratch, image);
       }
       else
       {
-        events += RenderRayTile(scene, bounds, tets, count, rayScratch, image);
+        const ExplicitTileTets tets(lists, tile);
+        events += scene.ClipColumns ? RenderColumnTile(scene, bounds, tets, columnScratch, image)
+                                    : RenderRayTile(scene, bounds, tets, rayScratch, image);
       }
     },
     report);

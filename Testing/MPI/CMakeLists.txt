@@ -70,6 +70,32 @@ foreach(mode truncated duplicate nan)
   darksheet_add_mpi_test(NAME ParallelReader.${mode}.3 SCRIPT TestParallelReader.py
     RANKS 3 ARGS ${mode} PASS "the same error on all 3 ranks" TIMEOUT 120)
 endforeach()
+# The same with BuildMesh off (--particle-piece): output 0 is the Lagrangian particle piece;
+# the union of the ranks' owned particles is the serial particles bit for bit, each ghost
+# plane the next slab's first plane, each piece the first points of its tet piece.
+foreach(ranks 1 2 3)
+  foreach(mode hdf5 multifile format2 zeldovich)
+    darksheet_add_mpi_test(NAME ParallelReader.ParticlePiece.${mode}.${ranks}
+      SCRIPT TestParallelReader.py RANKS ${ranks} ARGS ${mode} --particle-piece
+      PASS "union of ${ranks} particle pieces == serial particles" TIMEOUT 300)
+  endforeach()
+endforeach()
+darksheet_add_mpi_test(NAME ParallelReader.ParticlePiece.TimeSeries.3 SCRIPT TestParallelReader.py
+  RANKS 3 ARGS series --particle-piece
+  PASS "a=0.49[0-9]*: union of 3 particle pieces == serial particles" TIMEOUT 300)
+darksheet_add_mpi_test(NAME ParallelReader.ParticlePiece.EmptyPiece.3 SCRIPT TestParallelReader.py
+  RANKS 3 ARGS thin --particle-piece PASS "union of 3 particle pieces == serial particles"
+  TIMEOUT 300)
+foreach(mode truncated duplicate nan)
+  darksheet_add_mpi_test(NAME ParallelReader.ParticlePiece.${mode}.3 SCRIPT TestParallelReader.py
+    RANKS 3 ARGS ${mode} --particle-piece PASS "the same error on all 3 ranks" TIMEOUT 120)
+endforeach()
+# TestParallelReaderMemory.py: output 0's bytes per owned particle on each rank, tets
+# against the particle piece (64^3 Zel'dovich; the numbers are printed).
+foreach(ranks 1 3)
+  darksheet_add_mpi_test(NAME ParallelReader.Memory.${ranks} SCRIPT TestParallelReaderMemory.py
+    RANKS ${ranks} PASS "particle piece: every rank of ${ranks} under its bound" TIMEOUT 300)
+endforeach()
 # TestExchangeBytes.cxx: the byte all-to-all under the reader's exchange (and the
 # representation's box exchange), with ScatterV limits that split buffers into many steps.
 add_executable(TestExchangeBytes TestExchangeBytes.cxx)
@@ -130,6 +156,64 @@ darksheet_add_mpi_test(NAME DistributedVolume.snapshot.gpu.2ranks SCRIPT TestDis
   PASS "distributed volume on 2 ranks matches one process")
 set_tests_properties(MPI.DistributedVolume.snapshot.gpu.2ranks PROPERTIES
   FIXTURES_REQUIRED DistributedVolume.snapshot)
+
+
+
+# ---- the Lagrangian box path (BuildMesh off: the representation moves boxes, not tets) ----
+# TestDistributedVolume.py --build-mesh off: the particle piece rendered as Lagrangian boxes
+# on 1, 2 and 3 ranks must match the one-process image of the explicit tets (the
+# DistributedVolume fixtures) and the exact reference as closely, its negative control must
+# fail; the 1-rank run reports whether the box and tet images are bit-identical. "tiny" (a
+# Zel'dovich 2^3 grid on 3 ranks) has a rank without Lagrangian cells: it must render, not hang.
+foreach(scene IN ITEMS snapshot zeldovich)
+  foreach(ranks IN ITEMS 1 2 3)
+    darksheet_add_mpi_test(NAME DistributedBoxes.${scene}.${ranks}ranks
+      SCRIPT TestDistributedVolume.py RANKS ${ranks} ROOT_SCRIPT
+      ARGS --scene ${scene} --build-mesh off
+      --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.${scene}"
+      PASS "distributed volume on ${ranks} ranks matches one process \\(Lagrangian boxes\\)")
+    set_tests_properties(MPI.DistributedBoxes.${scene}.${ranks}ranks PROPERTIES
+      FIXTURES_REQUIRED DistributedVolume.${scene})
+  endforeach()
+endforeach()
+darksheet_add_mpi_test(NAME DistributedBoxes.tiny.baseline SCRIPT TestDistributedVolume.py
+  RANKS 1 ROOT_SCRIPT ARGS --scene tiny --write-baseline
+  --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedBoxes.tiny")
+set_tests_properties(MPI.DistributedBoxes.tiny.baseline PROPERTIES
+  FIXTURES_SETUP DistributedBoxes.tiny)
+darksheet_add_mpi_test(NAME DistributedBoxes.tiny.3ranks SCRIPT TestDistributedVolume.py
+  RANKS 3 ROOT_SCRIPT ARGS --scene tiny --build-mesh off
+  --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedBoxes.tiny"
+  PASS "distributed volume on 3 ranks matches one process \\(Lagrangian boxes\\)" TIMEOUT 300)
+set_tests_properties(MPI.DistributedBoxes.tiny.3ranks PROPERTIES
+  FIXTURES_REQUIRED DistributedBoxes.tiny)
+# A bad particle piece on rank 1 of 3 (a point short of its block): the same error on every
+# rank (the message, once per rank), an empty image, and no rank left waiting.
+darksheet_add_mpi_test(NAME DistributedBoxes.bad-piece.3ranks SCRIPT TestDistributedBoxesError.py
+  RANKS 3 ROOT_SCRIPT PASS "the same error on all 3 ranks, an empty image" TIMEOUT 180)
+# Engine GPU: the GPU engine has no box path, so the mapper says so and the exact CPU engine
+# draws the boxes (the same image).
+darksheet_add_mpi_test(NAME DistributedBoxes.snapshot.gpu.2ranks SCRIPT TestDistributedVolume.py
+  RANKS 2 ROOT_SCRIPT ARGS --scene snapshot --build-mesh off --engine GPU
+  --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.snapshot"
+  PASS "distributed volume on 2 ranks matches one process \\(Lagrangian boxes\\)")
+set_tests_properties(MPI.DistributedBoxes.snapshot.gpu.2ranks PROPERTIES
+  FIXTURES_REQUIRED DistributedVolume.snapshot)
+# pvserver with a pvpython client: the box path through the client (the programs are found
+# again here, cached, as this section comes before the client-server one).
+find_program(PVSERVER_EXECUTABLE NAMES pvserver REQUIRED)
+find_program(PVPYTHON_EXECUTABLE NAMES pvpython REQUIRED)
+add_test(NAME MPI.DistributedBoxes.ClientServer.2ranks
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/run_client_server.sh" "${MPIEXEC_PROGRAM}"
+    "${darksheet_mpiexec_flags}" "${PVSERVER_EXECUTABLE}" "${PVPYTHON_EXECUTABLE}" 2
+    "${CMAKE_CURRENT_SOURCE_DIR}/TestDistributedVolume.py" --scene snapshot --build-mesh off
+    --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.snapshot")
+set_tests_properties(MPI.DistributedBoxes.ClientServer.2ranks PROPERTIES
+  ENVIRONMENT "DARKSHEET_PLUGIN=$<TARGET_FILE:DarkSheet>;DARKSHEET_DATA=${DARKSHEET_TEST_DATA_DIR};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}/DistributedBoxes.ClientServer.2ranks;LP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+  PASS_REGULAR_EXPRESSION "distributed volume on 2 ranks matches one process \\(Lagrangian boxes\\)"
+  FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL[: []"
+  FIXTURES_REQUIRED DistributedVolume.snapshot
+  LABELS "mpi;python" TIMEOUT 600 PROCESSORS 2)
 
 
 
