@@ -97,8 +97,9 @@ struct vtkPhaseSpaceVolumeMapper::vtkInternals
   double BoxesMeanDensity = 0.0;
   vtkTimeStamp BoxesTime;
   std::shared_ptr<const darksheet::LagrangianBoxSet> CPUBoxes;
+  /// The set the GPU engine last uploaded (it keeps no reference to it).
+  std::shared_ptr<const darksheet::LagrangianBoxSet> GPUBoxes;
   double BoxesBounds[6] = { 1, -1, 1, -1, 1, -1 };
-  bool ToldBoxesOnCPU = false;
 };
 
 vtkPhaseSpaceVolumeMapper::vtkPhaseSpaceVolumeMapper()
@@ -260,19 +261,6 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   if (engine == GPU && in.InitializationFailed && this->Engine == Automatic)
   {
     engine = CPUExact; // Automatic: the GPU engine could not start here (reported once)
-  }
-  if (engine == GPU && boxes)
-  {
-    // The GPU engine renders explicit tets or one whole Lagrangian grid, not a set of
-    // boxes: the exact CPU engine draws them (the same picture, slower on a GPU machine).
-    if (!in.ToldBoxesOnCPU)
-    {
-      vtkLog(INFO,
-        "DarkSheet phase-space mapper: the GPU engine has no Lagrangian-box path; the "
-        "particle piece's boxes are rendered by the exact CPU engine");
-      in.ToldBoxesOnCPU = true;
-    }
-    engine = CPUExact;
   }
   if (engine != in.PreviousEngine)
   {
@@ -446,20 +434,36 @@ bool vtkPhaseSpaceVolumeMapper::UpdateGPUData(vtkUnstructuredGrid* input, vtkVol
   vtkInternals& in = *this->Internals;
   try
   {
-    // Geometry: upload only when the input changed.
-    if (in.GPUInputs.GeometryChanged(input))
+    // Geometry: upload only when the input (or the box set) changed.
+    if (in.Boxes)
     {
+      if (in.GPUBoxes != in.Boxes)
+      {
+        in.Engine->SetLagrangianBoxes(*in.Boxes);
+        in.GPUBoxes = in.Boxes;
+        in.GPUInputs = EngineInputs(); // the input's mesh is not the engine's any more
+      }
+    }
+    else if (in.GPUBoxes || in.GPUInputs.GeometryChanged(input))
+    {
+      in.GPUBoxes.reset();
+      in.GPUInputs = EngineInputs();
       vtkPhaseSpaceCoreBridge::UploadGeometry(
         *in.Engine, input, this->DensityArrayName, in.PointCopy);
       in.GPUInputs.GeometryTaken(input);
     }
     vtkVolumeProperty* property = volume->GetProperty();
     const int scaleCode = this->TransferFunctionScaleCode();
-    const vtkMTimeType tfTime = this->TransferFunctionTime(input, property);
+    const vtkMTimeType tfTime = in.Boxes && this->UsePresetTransferFunction
+      ? in.BoxesTime.GetMTime()
+      : this->TransferFunctionTime(input, property);
     if (in.GPUInputs.TransferFunctionChanged(tfTime, scaleCode))
     {
-      in.Engine->SetTransferFunction(FrameTransferFunction(this->UsePresetTransferFunction,
-        this->ScalarScale, input, this->DensityArrayName, property));
+      in.Engine->SetTransferFunction(in.Boxes && this->UsePresetTransferFunction
+          ? vtkPhaseSpaceCoreBridge::PresetTransferFunction(
+              in.BoxesMeanDensity, in.Boxes->BoxSize[0] / in.Boxes->Grid.Dims[0])
+          : FrameTransferFunction(this->UsePresetTransferFunction, this->ScalarScale, input,
+              this->DensityArrayName, property));
       in.GPUInputs.TransferFunctionTaken(tfTime, scaleCode);
     }
   }
@@ -707,6 +711,7 @@ void vtkPhaseSpaceVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)
   in.Initialized = false;
   in.InitializationFailed = false;
   in.GPUInputs = EngineInputs();
+  in.GPUBoxes.reset(); // the new engine has no geometry
   // The new engine counts frames from 0 again.
   in.Coarsening.Restart();
 }

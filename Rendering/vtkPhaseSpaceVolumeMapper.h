@@ -239,11 +239,12 @@ public:
    * Lagrangian boxes with implicit tets (Core/Mesh/LagrangianBoxes.h) to render instead of
    * the input: the Phase Space Volume representation's path for particle pieces (the
    * reader or source with BuildMesh off), on several ranks every box meeting the rank's
-   * brick. The set is shared, not copied. The exact CPU engine renders it (TetMeshView's
-   * box mode), at full resolution: LodPixelError and InteractiveLodPixelError do not apply
-   * (interactive image reduction does). With Engine GPU the CPU engine draws it too, and
-   * says so once (the GPU engine has no box path here). `meanDensity` places the preset
-   * transfer function (the pieces' field data MeanDensity; the input has none).
+   * brick. The set is shared, not copied. Both engines render it at full resolution
+   * (LodPixelError and InteractiveLodPixelError do not apply; interactive image reduction
+   * does): the exact CPU engine through TetMeshView's box mode, the GPU engine from the
+   * boxes' points, uploaded once (PhaseSpaceGLEngine::SetLagrangianBoxes). `meanDensity`
+   * places the preset transfer function (the pieces' field data MeanDensity; the input has
+   * none).
    */
   void SetLagrangianBoxes(
     std::shared_ptr<const darksheet::LagrangianBoxSet> boxes, double meanDensity);

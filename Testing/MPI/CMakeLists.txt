@@ -161,8 +161,8 @@ darksheet_add_mpi_test(NAME DistributedBoxes.tiny.3ranks SCRIPT TestDistributedV
   PASS "distributed volume on 3 ranks matches one process \\(Lagrangian boxes\\)" TIMEOUT 300)
 set_tests_properties(MPI.DistributedBoxes.tiny.3ranks PROPERTIES
   FIXTURES_REQUIRED DistributedBoxes.tiny)
-# Engine GPU: the GPU engine has no box path, so the mapper says so and the exact CPU engine
-# draws the boxes (the same image).
+# Engine GPU: the GPU engine draws the boxes from their points (on llvmpipe here: slower,
+# exact with the deep k-buffer the script asks for).
 darksheet_add_mpi_test(NAME DistributedBoxes.snapshot.gpu.2ranks SCRIPT TestDistributedVolume.py
   RANKS 2 ROOT_SCRIPT ARGS --scene snapshot --build-mesh off --engine GPU
   --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.snapshot"
