@@ -191,8 +191,8 @@ set_tests_properties(MPI.DistributedBoxes.tiny.3ranks PROPERTIES
 # rank (the message, once per rank), an empty image, and no rank left waiting.
 darksheet_add_mpi_test(NAME DistributedBoxes.bad-piece.3ranks SCRIPT TestDistributedBoxesError.py
   RANKS 3 ROOT_SCRIPT PASS "the same error on all 3 ranks, an empty image" TIMEOUT 180)
-# Engine GPU: the GPU engine has no box path, so the mapper says so and the exact CPU engine
-# draws the boxes (the same image).
+# Engine GPU: the GPU engine draws the boxes from their points (on llvmpipe here: slower,
+# exact with the deep k-buffer the script asks for).
 darksheet_add_mpi_test(NAME DistributedBoxes.snapshot.gpu.2ranks SCRIPT TestDistributedVolume.py
   RANKS 2 ROOT_SCRIPT ARGS --scene snapshot --build-mesh off --engine GPU
   --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.snapshot"
