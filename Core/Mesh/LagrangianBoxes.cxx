@@ -95,6 +95,41 @@ const float* RawCorner(const float* points, const std::array<int, 3>& cells,
           cell[2] + ((offset >> 2) & 1));
 }
 
+/// Calls visit(ijk, corners) for every cell of box `box`: the cell's (i, j, k) in the box
+/// and the raw xyz of its 8 corners (by offset dx + 2 dy + 4 dz; corners[0] is the base).
+template <typename Visit>
+void ForEachBoxCell(const LagrangianBoxSet& boxes, std::size_t box, Visit&& visit)
+{
+  const LagrangianBox& b = boxes.Boxes[box];
+  const float* points = boxes.Points.data() + 3 * boxes.FirstPoint[box];
+  for (std::size_t cell = 0; cell < b.CellCount(); ++cell)
+  {
+    const std::array<int, 3> ijk = BoxCell(b.Cells, cell);
+    const float* corners[8];
+    for (int offset = 0; offset < 8; ++offset)
+    {
+      corners[offset] = RawCorner(points, b.Cells, ijk, offset);
+    }
+    visit(ijk, corners);
+  }
+}
+
+/// Widens `bounds` (x0, x1, y0, y1, z0, z1) by the unwrapped corners of one cell.
+void AddUnwrappedCell(
+  const UnwrapRule& rule, const float* const corners[8], std::array<double, 6>& bounds)
+{
+  for (int offset = 0; offset < 8; ++offset)
+  {
+    float corner[3];
+    rule.Unwrap(corners[0], corners[offset], offset, corner);
+    for (int a = 0; a < 3; ++a)
+    {
+      bounds[2 * a] = std::min(bounds[2 * a], static_cast<double>(corner[a]));
+      bounds[2 * a + 1] = std::max(bounds[2 * a + 1], static_cast<double>(corner[a]));
+    }
+  }
+}
+
 /// The 4 unwrapped corners of split `split` of cell `cell` of box `box`.
 void CellTetCorners(const LagrangianBoxSet& boxes, const UnwrapRule& rule, std::size_t box,
   std::size_t cell, int split, float corners[4][3])
@@ -170,29 +205,28 @@ void CheckShifts(const LagrangianBoxSet& boxes, std::size_t box)
 {
   const UnwrapRule rule(boxes);
   const LagrangianBox& b = boxes.Boxes[box];
-  const float* points = boxes.Points.data() + 3 * boxes.FirstPoint[box];
-  for (std::size_t cell = 0; cell < b.CellCount(); ++cell)
-  {
-    const std::array<int, 3> ijk = BoxCell(b.Cells, cell);
-    const float* base = RawCorner(points, b.Cells, ijk, 0);
-    for (int offset = 0; offset < 8; ++offset)
+  ForEachBoxCell(boxes, box,
+    [&](const std::array<int, 3>& ijk, const float* const corners[8])
     {
-      double shift[3];
-      rule.Shift(base, RawCorner(points, b.Cells, ijk, offset), offset, shift);
-      for (int a = 0; a < 3; ++a)
+      for (int offset = 0; offset < 8; ++offset)
       {
-        if (!(shift[a] >= -1.0 && shift[a] <= 1.0))
+        double shift[3];
+        rule.Shift(corners[0], corners[offset], offset, shift);
+        for (int a = 0; a < 3; ++a)
         {
-          std::ostringstream msg;
-          msg << "Lagrangian boxes: the corners of Lagrangian cell (" << ijk[0] + b.CellOrigin[0]
-              << ", " << ijk[1] + b.CellOrigin[1] << ", " << ijk[2] + b.CellOrigin[2]
-              << ") are more than a box apart or not finite; positions are not wrapped into "
-                 "the box";
-          throw Error(msg.str());
+          if (!(shift[a] >= -1.0 && shift[a] <= 1.0))
+          {
+            std::ostringstream msg;
+            msg << "Lagrangian boxes: the corners of Lagrangian cell ("
+                << ijk[0] + b.CellOrigin[0] << ", " << ijk[1] + b.CellOrigin[1] << ", "
+                << ijk[2] + b.CellOrigin[2]
+                << ") are more than a box apart or not finite; positions are not wrapped "
+                   "into the box";
+            throw Error(msg.str());
+          }
         }
       }
-    }
-  }
+    });
 }
 
 // ---- Serialization: per box a tag, its origin and cells (int32 each), then its points. ----
@@ -390,23 +424,8 @@ std::array<double, 6> UnwrappedBounds(const LagrangianBoxSet& boxes, std::size_t
   constexpr double inf = std::numeric_limits<double>::infinity();
   std::array<double, 6> bounds{ inf, -inf, inf, -inf, inf, -inf };
   const UnwrapRule rule(boxes);
-  const LagrangianBox& b = boxes.Boxes[box];
-  const float* points = boxes.Points.data() + 3 * boxes.FirstPoint[box];
-  for (std::size_t cell = 0; cell < b.CellCount(); ++cell)
-  {
-    const std::array<int, 3> ijk = BoxCell(b.Cells, cell);
-    const float* base = RawCorner(points, b.Cells, ijk, 0);
-    for (int offset = 0; offset < 8; ++offset)
-    {
-      float corner[3];
-      rule.Unwrap(base, RawCorner(points, b.Cells, ijk, offset), offset, corner);
-      for (int a = 0; a < 3; ++a)
-      {
-        bounds[2 * a] = std::min(bounds[2 * a], static_cast<double>(corner[a]));
-        bounds[2 * a + 1] = std::max(bounds[2 * a + 1], static_cast<double>(corner[a]));
-      }
-    }
-  }
+  ForEachBoxCell(boxes, box, [&](const std::array<int, 3>&, const float* const corners[8])
+    { AddUnwrappedCell(rule, corners, bounds); });
   return bounds;
 }
 
@@ -462,30 +481,17 @@ std::vector<std::array<double, 6>> UnwrappedPartBounds(
   parts.fill({ inf, -inf, inf, -inf, inf, -inf });
   std::array<std::size_t, 8> cells{};
   const UnwrapRule rule(boxes);
-  const LagrangianBox& b = boxes.Boxes[box];
-  const float* points = boxes.Points.data() + 3 * boxes.FirstPoint[box];
-  for (std::size_t cell = 0; cell < b.CellCount(); ++cell)
-  {
-    const std::array<int, 3> ijk = BoxCell(b.Cells, cell);
-    const float* base = RawCorner(points, b.Cells, ijk, 0);
-    int part = 0;
-    for (int a = 0; a < 3; ++a)
+  ForEachBoxCell(boxes, box,
+    [&](const std::array<int, 3>&, const float* const corners[8])
     {
-      part |= split[a] && base[a] >= 0.5 * boxes.BoxSize[a] ? 1 << a : 0;
-    }
-    ++cells[part];
-    std::array<double, 6>& bounds = parts[part];
-    for (int offset = 0; offset < 8; ++offset)
-    {
-      float corner[3];
-      rule.Unwrap(base, RawCorner(points, b.Cells, ijk, offset), offset, corner);
+      int part = 0;
       for (int a = 0; a < 3; ++a)
       {
-        bounds[2 * a] = std::min(bounds[2 * a], static_cast<double>(corner[a]));
-        bounds[2 * a + 1] = std::max(bounds[2 * a + 1], static_cast<double>(corner[a]));
+        part |= split[a] && corners[0][a] >= 0.5 * boxes.BoxSize[a] ? 1 << a : 0;
       }
-    }
-  }
+      ++cells[part];
+      AddUnwrappedCell(rule, corners, parts[part]);
+    });
   std::vector<std::array<double, 6>> result;
   if (cellCounts)
   {
