@@ -269,18 +269,7 @@ def run_valid(files, times, label, dims=None, source=None):
         algorithm = reader.GetClientSideObject()
         arrays = piece_arrays(algorithm.GetOutputDataObject(0), algorithm.GetOutputDataObject(1))
         np.savez(rank_file("%s.t%s" % (label, t), rank), **arrays)
-    controller.Barrier()
-    if rank == 0:
-        for t in times:
-            # The serial mesh: the same reader asked for one piece of one (no collective).
-            if t is None:
-                algorithm.UpdatePiece(0, 1, 0)
-            else:
-                algorithm.UpdateTimeStep(t, 0, 1, 0)
-            serial = piece_arrays(algorithm.GetOutputDataObject(0), algorithm.GetOutputDataObject(1))
-            pieces = [dict(np.load(rank_file("%s.t%s" % (label, t), r))) for r in range(ranks)]
-            check_union(serial, pieces, "%s a=%s" % (label, t))
-    controller.Barrier()
+    compare_with_serial(algorithm, times, label, piece_arrays, check_union)
 
 
 def run_valid_particle_piece(reader, times, label):
@@ -302,17 +291,22 @@ def run_valid_particle_piece(reader, times, label):
         tet_owned = vtk_to_numpy(tet_particles.GetPointData().GetArray("ParticleID"))
         assert np.array_equal(tet_owned, arrays["owned_ids"]), (label, rank, "Particles output")
     reader.BuildMesh = 0
+    compare_with_serial(algorithm, times, label, particle_piece_arrays, check_particle_union)
+
+
+def compare_with_serial(algorithm, times, label, arrays_of, check):
+    """On rank 0, the union of the ranks' saved pieces against the serial output: the same
+    reader asked for one piece of one (no collective)."""
     controller.Barrier()
     if rank == 0:
         for t in times:
-            # The serial particles: the same reader asked for one piece of one (no collective).
             if t is None:
                 algorithm.UpdatePiece(0, 1, 0)
             else:
                 algorithm.UpdateTimeStep(t, 0, 1, 0)
-            serial = particle_piece_arrays(algorithm.GetOutputDataObject(0), algorithm.GetOutputDataObject(1))
+            serial = arrays_of(algorithm.GetOutputDataObject(0), algorithm.GetOutputDataObject(1))
             pieces = [dict(np.load(rank_file("%s.t%s" % (label, t), r))) for r in range(ranks)]
-            check_particle_union(serial, pieces, "%s a=%s" % (label, t))
+            check(serial, pieces, "%s a=%s" % (label, t))
     controller.Barrier()
 
 
