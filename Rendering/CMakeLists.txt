@@ -11,6 +11,7 @@ set(private_classes
 vtk_module_add_module(DarkSheet::Rendering
   CLASSES ${classes}
   PRIVATE_CLASSES ${private_classes}
-  SOURCES PhaseSpaceLodMesh.cxx PhaseSpaceRankSum.cxx
-  PRIVATE_HEADERS PhaseSpaceLodMesh.h PhaseSpaceRankSum.h)
+  SOURCES PhaseSpaceLodMesh.cxx PhaseSpaceParticlePiece.cxx PhaseSpaceRankSum.cxx
+  # PhaseSpaceParticlePiece.h is also read by DarkSheet::Representation (in the build tree).
+  PRIVATE_HEADERS PhaseSpaceLodMesh.h PhaseSpaceParticlePiece.h PhaseSpaceRankSum.h)
 vtk_module_link(DarkSheet::Rendering PRIVATE DarkSheetCore DarkSheetGLEngine DarkSheetEngineControl)

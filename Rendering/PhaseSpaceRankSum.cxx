@@ -16,8 +16,13 @@
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGrid.h"
 
+#include "Core/Common/Error.h"
+#include "Core/Mesh/LagrangianBoxes.h"
+#include "PhaseSpaceParticlePiece.h"
+
 #include <algorithm>
 #include <limits>
+#include <new>
 
 namespace darksheet
 {
@@ -79,6 +84,70 @@ vtkSmartPointer<vtkUnstructuredGrid> OwnedCells(vtkUnstructuredGrid* input)
     }
   }
   return owned;
+}
+
+namespace
+{
+
+// The boxes' edge in Lagrangian cells. A mass map moves no box and culls little (its view
+// is usually the whole mesh), so the edge only sets the copy's overhead: a box holds its
+// (e+1)^3 corner particles for e^3 cells, 1.2 times the slab's positions at 16.
+constexpr int MassMapBoxEdge = 16;
+
+} // namespace
+
+OwnedTets OwnTets(vtkUnstructuredGrid* input, const std::string& consumer)
+{
+  OwnedTets owned;
+  try
+  {
+    const PhaseSpaceParticlePiece piece = ReadParticlePiece(input, consumer);
+    if (piece.Kind != PhaseSpaceParticlePiece::Kinds::Particles)
+    {
+      owned.Cells = OwnedCells(input);
+      owned.Count = owned.Cells ? owned.Cells->GetNumberOfCells() : 0;
+      return owned;
+    }
+    if (piece.Block.Empty())
+    {
+      return owned; // a slab without cells: this rank holds none of the mass
+    }
+    auto boxes =
+      std::make_shared<darksheet::LagrangianBoxSet>(darksheet::BoxesOfBlock(piece.Positions,
+        piece.Grid, piece.Block, piece.BoxSize.data(), piece.ParticleMass, MassMapBoxEdge));
+    owned.Count = static_cast<long long>(boxes->NumberOfTets());
+    owned.Boxes = std::move(boxes);
+  }
+  catch (const darksheet::Error& e)
+  {
+    owned = OwnedTets();
+    owned.Error = e.what();
+  }
+  catch (const std::bad_alloc&)
+  {
+    // Left uncaught it would end this rank while the others wait in the next collective.
+    owned = OwnedTets();
+    owned.Error = consumer + ": not enough memory for the Lagrangian boxes of this rank's slab";
+  }
+  return owned;
+}
+
+void TetBounds(const OwnedTets& tets, double bounds[6])
+{
+  CellBounds(tets.Cells, bounds);
+  if (!tets.Boxes)
+  {
+    return;
+  }
+  for (std::size_t b = 0; b < tets.Boxes->Boxes.size(); ++b)
+  {
+    const std::array<double, 6> box = darksheet::UnwrappedBounds(*tets.Boxes, b);
+    for (int a = 0; a < 3; ++a)
+    {
+      bounds[2 * a] = std::min(bounds[2 * a], box[2 * a]);
+      bounds[2 * a + 1] = std::max(bounds[2 * a + 1], box[2 * a + 1]);
+    }
+  }
 }
 
 void CellBounds(vtkUnstructuredGrid* mesh, double bounds[6])

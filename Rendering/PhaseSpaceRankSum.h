@@ -2,9 +2,10 @@
 // tets (vtkPhaseSpaceColumnDensity, vtkPhaseSpaceReferenceRenderer in ColumnDensity mode).
 //
 // Under MPI (pvbatch, pvserver) every rank holds a piece of the mesh; each tet belongs to
-// exactly one rank (cells flagged DUPLICATECELL are another rank's ghosts). A column mass is
-// a sum over tets, so each rank deposits its own tets into an image of its own and the
-// images are added up: no tet has to move. For that every rank must
+// exactly one rank (cells flagged DUPLICATECELL are another rank's ghosts; a Lagrangian
+// particle piece's tets are its own slab's cells). A column mass is a sum over tets, so
+// each rank deposits its own tets into an image of its own and the images are added up: no
+// tet has to move. For that every rank must
 //  - see the same view (the camera fitted to the bounds of the WHOLE mesh, UniteBounds),
 //  - reach every collective in the same order, empty piece or failed step included
 //    (Agree, then the sums), so that nothing hangs and every rank reports the same error.
@@ -14,6 +15,7 @@
 
 #include "vtkSmartPointer.h"
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -22,6 +24,8 @@ class vtkUnstructuredGrid;
 
 namespace darksheet
 {
+struct LagrangianBoxSet;
+
 namespace ranks
 {
 
@@ -32,6 +36,27 @@ int Index(vtkMultiProcessController* controller);
 /// The tets this rank owns: `input` itself when no cell is flagged DUPLICATECELL in its
 /// ghost array, else a copy (points shared) without those cells. Null input: null.
 vtkSmartPointer<vtkUnstructuredGrid> OwnedCells(vtkUnstructuredGrid* input);
+
+/// The tets this rank owns, explicit or implicit. A mesh with cells: OwnedCells. A
+/// Lagrangian particle piece (BuildMesh off: no cells, see PhaseSpaceParticlePiece.h): its
+/// own slab's cells cut into Lagrangian boxes (darksheet::BoxesOfBlock), whose tets are
+/// the explicit mesh's tets of those cells, bit for bit. Every Lagrangian cell lies in
+/// exactly one rank's slab and the slab holds the ghost plane its last cells need, so the
+/// ranks' boxes hold every tet once and nothing is exchanged.
+struct OwnedTets
+{
+  vtkSmartPointer<vtkUnstructuredGrid> Cells;               ///< explicit tets, or null
+  std::shared_ptr<const darksheet::LagrangianBoxSet> Boxes; ///< the slab's boxes, or null
+  long long Count = 0;                                      ///< tets, explicit or in Boxes
+  /// Why the input cannot be taken (a particle piece that its field data do not fit, named
+  /// after `consumer`); empty when it can. Local: pass it on to Agree.
+  std::string Error;
+};
+OwnedTets OwnTets(vtkUnstructuredGrid* input, const std::string& consumer);
+
+/// Bounds of the owned tets' corners: CellBounds of the cells, or the union of the boxes'
+/// unwrapped corners (the explicit mesh's points, so the same view); min > max when none.
+void TetBounds(const OwnedTets& tets, double bounds[6]);
 
 /// Bounds of the points that the cells use (points no cell uses do not widen the view);
 /// min > max on every axis for a mesh without cells.

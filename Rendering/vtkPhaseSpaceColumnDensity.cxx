@@ -20,6 +20,7 @@
 #include "vtkUnstructuredGrid.h"
 
 #include "Core/Common/Error.h"
+#include "Core/Mesh/LagrangianBoxes.h"
 #include "PhaseSpaceGLEngine.h"
 #include "PhaseSpaceRankSum.h"
 
@@ -211,8 +212,10 @@ vtkSmartPointer<vtkUnstructuredGrid> ExplicitUnlessWhole(vtkUnstructuredGrid* pi
 } // namespace
 
 // This rank's tets into `column` (per pixel, mass / pixel area); a non-empty message on error.
+// A particle piece's boxes go to the engine as boxes (their tets built on the GPU from the
+// points), a mesh as UploadGeometry gives it.
 std::string vtkPhaseSpaceColumnDensity::DepositPiece(
-  vtkUnstructuredGrid* piece, const ViewFrame& frame, std::vector<double>& column)
+  const darksheet::ranks::OwnedTets& tets, const ViewFrame& frame, std::vector<double>& column)
 {
   std::string error;
   vtkInternals& in = *this->Internals;
@@ -224,8 +227,15 @@ std::string vtkPhaseSpaceColumnDensity::DepositPiece(
   try
   {
     std::vector<float> pointCopy;
-    vtkPhaseSpaceCoreBridge::UploadGeometry(
-      *in.Engine, ExplicitUnlessWhole(piece), this->DensityArrayName, pointCopy);
+    if (tets.Boxes)
+    {
+      in.Engine->SetLagrangianBoxes(*tets.Boxes);
+    }
+    else
+    {
+      vtkPhaseSpaceCoreBridge::UploadGeometry(
+        *in.Engine, ExplicitUnlessWhole(tets.Cells), this->DensityArrayName, pointCopy);
+    }
     in.Engine->SetCamera(frame.Camera);
     darksheet::GPURenderSettings settings;
     settings.Width = this->Resolution[0];
@@ -256,12 +266,17 @@ int vtkPhaseSpaceColumnDensity::RequestData(
   vtkMultiProcessController* controller = this->Controller;
   const bool root = ranks::Index(controller) == 0;
 
-  const vtkSmartPointer<vtkUnstructuredGrid> piece = ranks::OwnedCells(input);
-  const long long tets = piece ? piece->GetNumberOfCells() : 0;
+  // A mesh's own cells, or a particle piece's slab as Lagrangian boxes (ranks::OwnTets).
+  const ranks::OwnedTets owned = ranks::OwnTets(input, "Phase Space Column Density");
+  const long long tets = owned.Count;
   double bounds[6];
-  ranks::CellBounds(piece, bounds);
+  ranks::TetBounds(owned, bounds);
   ViewFrame frame;
-  std::string error = this->MakeFrame(bounds, frame); // settings only: bounds are local
+  std::string error = owned.Error;
+  if (error.empty())
+  {
+    error = this->MakeFrame(bounds, frame); // settings only: bounds are local
+  }
   ranks::Agreement agreed = ranks::Agree(controller, error, tets, input);
   if (!agreed.Error.empty())
   {
@@ -276,8 +291,9 @@ int vtkPhaseSpaceColumnDensity::RequestData(
   ranks::UniteBounds(controller, bounds);
   if (agreed.Tets == 0)
   {
-    vtkErrorMacro("Need a non-empty tetrahedral mesh (no piece on any of the "
-      << ranks::Count(controller) << " ranks holds a cell).");
+    vtkErrorMacro("Need a non-empty tetrahedral mesh or Lagrangian particle piece (no piece on"
+                  " any of the "
+      << ranks::Count(controller) << " ranks holds a cell or a Lagrangian cell).");
     return 0;
   }
   this->MakeFrame(bounds, frame);
@@ -285,7 +301,7 @@ int vtkPhaseSpaceColumnDensity::RequestData(
   const int width = this->Resolution[0], height = this->Resolution[1];
   const std::size_t pixels = static_cast<std::size_t>(width) * height;
   std::vector<double> column(pixels, 0.0);
-  error = tets > 0 ? this->DepositPiece(piece, frame, column) : std::string();
+  error = tets > 0 ? this->DepositPiece(owned, frame, column) : std::string();
   agreed = ranks::Agree(controller, error, tets);
   if (!agreed.Error.empty())
   {

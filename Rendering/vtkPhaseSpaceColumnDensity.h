@@ -10,13 +10,20 @@
  * to the mass in view (field data `MassInView`). The image's origin and spacing place it
  * in the plane through the mesh centre spanned by `ImageRight` and `ImageUp` (field data).
  *
+ * The input may also be a Lagrangian particle piece (the reader or the Zel'dovich source
+ * with BuildMesh off: no cells, the particles of a slab of the Lagrangian grid and its ghost
+ * plane, see PhaseSpaceParticlePiece.h): its slab's cells are cut into Lagrangian boxes
+ * whose tets (implicit, built on the GPU from the particles) are the explicit mesh's, so
+ * the map is the tet mesh's map, at about a sixth of the memory per particle.
+ *
  * Computed by DarkSheet's GPU engine offscreen, in a private OpenGL 4.3 context of its own
  * (so it works from pvpython and pvbatch as well as in the GUI); a missing GL feature is an
  * error naming it, with an empty output.
  *
  * In parallel (pvbatch, pvserver: the Controller, by default the global controller, has
  * several processes) every rank deposits the tets of its own piece (cells flagged
- * DUPLICATECELL are another rank's and skipped) into an image of the view fitted to the
+ * DUPLICATECELL are another rank's and skipped; a particle piece's tets are those of its
+ * own slab, so no box is exchanged) into an image of the view fitted to the
  * bounds of the union of all pieces, and the images are summed onto rank 0 (a mass map is
  * a sum over tets, so no tet moves). RequestData is then collective: every rank must
  * execute it, empty piece or not; an error on any rank is reported by every rank, each with
@@ -42,7 +49,13 @@
 #include <vector> // for std::vector
 
 class vtkMultiProcessController;
-class vtkUnstructuredGrid;
+namespace darksheet
+{
+namespace ranks
+{
+struct OwnedTets;
+}
+}
 
 class DARKSHEETRENDERING_EXPORT vtkPhaseSpaceColumnDensity : public vtkImageAlgorithm
 {
@@ -107,7 +120,7 @@ private:
   struct ViewFrame;
   std::string MakeFrame(const double bounds[6], ViewFrame& frame) const;
   std::string DepositPiece(
-    vtkUnstructuredGrid* piece, const ViewFrame& frame, std::vector<double>& column);
+    const darksheet::ranks::OwnedTets& tets, const ViewFrame& frame, std::vector<double>& column);
 };
 
 #endif

@@ -27,6 +27,7 @@
 #include "vtkVolumeProperty.h"
 
 #include "Core/Common/Error.h"
+#include "Core/Mesh/LagrangianBoxes.h"
 #include "Core/Render/ReferenceRenderer.h"
 #include "Core/Render/TransferFunctionPresets.h"
 #include "PhaseSpaceRankSum.h"
@@ -159,15 +160,17 @@ int vtkPhaseSpaceReferenceRenderer::RequestInformation(
 
 // This rank's tets rendered into `image` (double precision); a non-empty message on error.
 // An empty piece is rendered as an empty mesh, so the settings and camera are checked on
-// every rank alike and the image is transparent, with no column mass.
+// every rank alike and the image is transparent, with no column mass. A particle piece's
+// boxes are rendered in box mode (their tets made on the fly, the explicit mesh's).
 std::string vtkPhaseSpaceReferenceRenderer::RenderPiece(
-  vtkUnstructuredGrid* piece, darksheet::ReferenceImage& image, double& pixel)
+  const darksheet::ranks::OwnedTets& tets, darksheet::ReferenceImage& image, double& pixel)
 {
   try
   {
     std::vector<float> pointCopy;
-    const darksheet::TetMeshView mesh = piece && piece->GetNumberOfCells() > 0
-      ? vtkPhaseSpaceCoreBridge::ViewTetMesh(piece, this->DensityArrayName, pointCopy)
+    const darksheet::TetMeshView mesh = tets.Boxes ? darksheet::ViewOfBoxes(*tets.Boxes)
+      : tets.Count > 0
+      ? vtkPhaseSpaceCoreBridge::ViewTetMesh(tets.Cells, this->DensityArrayName, pointCopy)
       : darksheet::TetMeshView();
     darksheet::TransferFunction tf;
     if (this->VolumeProperty)
@@ -207,14 +210,15 @@ int vtkPhaseSpaceReferenceRenderer::RequestData(
   output->Initialize();
   vtkMultiProcessController* controller = this->Controller;
 
-  const vtkSmartPointer<vtkUnstructuredGrid> piece = ranks::OwnedCells(input);
-  const long long tets = piece ? piece->GetNumberOfCells() : 0;
-  std::string error;
-  if (!this->Camera)
+  // A mesh's own cells, or a particle piece's slab as Lagrangian boxes (ranks::OwnTets).
+  const ranks::OwnedTets owned = ranks::OwnTets(input, "Phase Space Reference Render");
+  const long long tets = owned.Count;
+  std::string error = owned.Error;
+  if (error.empty() && !this->Camera)
   {
     error = "no camera set";
   }
-  else if (this->Mode == EmissionAbsorption && !this->VolumeProperty)
+  else if (error.empty() && this->Mode == EmissionAbsorption && !this->VolumeProperty)
   {
     error = "no volume property (transfer functions) set";
   }
@@ -239,7 +243,7 @@ int vtkPhaseSpaceReferenceRenderer::RequestData(
   }
   darksheet::ReferenceImage image;
   double pixel = 0.0;
-  error = this->RenderPiece(piece, image, pixel);
+  error = this->RenderPiece(owned, image, pixel);
   agreed = ranks::Agree(controller, error, tets);
   if (!agreed.Error.empty())
   {

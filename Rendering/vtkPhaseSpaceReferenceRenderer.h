@@ -9,6 +9,11 @@
  * density, and the emission-absorption integral is evaluated exactly per interval (no
  * sampling). The transfer functions apply to the SUMMED density, as physics requires.
  *
+ * The input may also be a Lagrangian particle piece (the reader or the Zel'dovich source
+ * with BuildMesh off: no cells, see PhaseSpaceParticlePiece.h): its slab's cells are cut
+ * into Lagrangian boxes whose implicit tets are the explicit mesh's, bit for bit, and
+ * rendered as such (darksheet::ViewOfBoxes), so the image is the tet mesh's.
+ *
  * Output: vtkImageData of Width x Height pixels with point data `RGBA` (float[4],
  * premultiplied colour and opacity) and `ColumnDensity` (float, integral of rho along the
  * ray, code mass per code length squared), plus field data `PixelArea` for parallel
@@ -24,12 +29,14 @@
  * on any rank is reported by every rank, each with an empty output. Nothing is derived
  * from the data (the camera is given), so the ranks need to agree on nothing but errors.
  *  - ColumnDensity: a sum over tets. Every rank renders the tets of its own piece (cells
- *    flagged DUPLICATECELL are another rank's) and the double-precision images are summed
+ *    flagged DUPLICATECELL are another rank's; a particle piece's are its own slab's, so no
+ *    box is exchanged) and the double-precision images are summed
  *    onto rank 0 before the one rounding to float, so the image equals the single-rank one
  *    to that rounding. Each tet must be in exactly one rank's piece.
  *  - EmissionAbsorption is not a sum (absorption depends on what lies in front), so it is
  *    rendered only when at most one rank holds tets (that rank's piece is the whole mesh,
- *    e.g. a serial reader's output): its image is moved to rank 0. A mesh spread over
+ *    e.g. a serial reader's output, or the whole grid's particle piece on one process):
+ *    its image is moved to rank 0. A mesh spread over
  *    several ranks is an error; the Phase Space Volume representation composites
  *    emission-absorption across ranks.
  * The image lives on rank 0 only, as Integrate Variables (vtkIntegrateAttributes) leaves
@@ -53,6 +60,10 @@ class vtkUnstructuredGrid;
 namespace darksheet
 {
 struct ReferenceImage;
+namespace ranks
+{
+struct OwnedTets;
+}
 }
 class vtkPiecewiseFunction;
 class vtkVolumeProperty;
@@ -184,7 +195,7 @@ protected:
 
 private:
   std::string RenderPiece(
-    vtkUnstructuredGrid* piece, darksheet::ReferenceImage& image, double& pixel);
+    const darksheet::ranks::OwnedTets& tets, darksheet::ReferenceImage& image, double& pixel);
 
   vtkPhaseSpaceReferenceRenderer(const vtkPhaseSpaceReferenceRenderer&) = delete;
   void operator=(const vtkPhaseSpaceReferenceRenderer&) = delete;

@@ -103,10 +103,19 @@ particle_mass = all_reduce(
     [mesh.GetFieldData().GetArray("ParticleMass").GetValue(0)
      if mesh.GetFieldData().GetArray("ParticleMass") else 0.0], vtkCommunicator.MAX_OP)[0]
 snapshot_mass = 32768 * particle_mass
-local_bounds = mesh.GetBounds() if mesh.GetNumberOfCells() else [1e300, -1e300] * 3
-reduced = all_reduce([-b if i % 2 == 0 else b for i, b in enumerate(local_bounds)],
-                     vtkCommunicator.MAX_OP)
-bounds = [-b if i % 2 == 0 else b for i, b in enumerate(reduced)]
+
+
+def mesh_bounds(proxy):
+    """Bounds of the whole tet mesh that `proxy`'s pieces make up, on every rank."""
+    proxy.UpdatePipeline()
+    piece = local(proxy)
+    mine = piece.GetBounds() if piece.GetNumberOfCells() else [1e300, -1e300] * 3
+    reduced = all_reduce([-b if i % 2 == 0 else b for i, b in enumerate(mine)],
+                         vtkCommunicator.MAX_OP)
+    return [-b if i % 2 == 0 else b for i, b in enumerate(reduced)]
+
+
+bounds = mesh_bounds(reader)
 
 
 def inputs():
@@ -142,9 +151,9 @@ def gpu_map(source):
                                    Resolution=[RESOLUTION, RESOLUTION])
 
 
-def reference_map(source):
-    # The same parallel view as the GPU map's: centred on the mesh, the projected bounds
-    # fitted with the filter's hair of margin.
+def reference_map(source, bounds=bounds):
+    # The same parallel view as the GPU map's: centred on the mesh (`bounds`: the whole tet
+    # mesh's), the projected bounds fitted with the filter's hair of margin.
     centre = [0.5 * (bounds[2 * a] + bounds[2 * a + 1]) for a in range(3)]
     # (builtins.max: a ProgrammableFilter puts numpy_interface's max into the namespace.)
     half = 0.5 * 1.0001 * builtins.max(bounds[1] - bounds[0], bounds[3] - bounds[2])
@@ -315,6 +324,183 @@ def check_downstream_use():
     Delete(view)
 
 
+# ---- BuildMesh off: the Lagrangian particle piece (no cells) ----
+ZELDOVICH = dict(GridSize=32, Seed=7, Redshift=1.0)  # 32^3 particles, like the snapshot
+PARTICLES = 32768
+
+
+def particle_source(scene, build_mesh):
+    """The scene's source: the snapshot reader or the Zel'dovich source, with or without
+    the tets."""
+    if scene == "snapshot":
+        source = OpenDataFile(snapshot)
+    else:
+        source = ZeldovichSource(**ZELDOVICH)
+    source.BuildMesh = build_mesh
+    source.UpdatePipeline()
+    return source
+
+
+def owned_particles(piece):
+    """Particles of `piece` that this rank owns (not on the ghost plane: DUPLICATEPOINT)."""
+    ghosts = piece.GetPointData().GetArray("vtkGhostType")
+    if ghosts is None:
+        return piece.GetNumberOfPoints()
+    return int(np.count_nonzero((vtk_to_numpy(ghosts) & 1) == 0))
+
+
+def check_particle_layout(scene, source):
+    """The particle piece must have no cell on any rank, its slabs must hold every particle
+    once and, on several ranks, be spread over them (else the box path of one rank would
+    be tested, not the sum)."""
+    piece = local(source)
+    mine = [0] * (2 * ranks)
+    mine[2 * rank] = owned_particles(piece)
+    mine[2 * rank + 1] = piece.GetNumberOfCells()
+    counts = [int(c) for c in all_reduce(mine, vtkCommunicator.SUM_OP, vtkIntArray)]
+    owned, cells = counts[0::2], counts[1::2]
+    say("%s particle piece: owned particles per rank %s, cells %s" % (scene, owned, cells))
+    if builtins.any(cells):
+        fail("%s: BuildMesh off gave cells: not a particle piece" % scene)
+    if builtins.sum(owned) != PARTICLES:
+        fail("%s: the slabs own %d particles, not %d" % (scene, builtins.sum(owned), PARTICLES))
+    if ranks > 1 and builtins.min(owned) == 0:
+        fail("%s: a rank owns no particle; the slabs are not spread over the ranks" % scene)
+
+
+def particle_mass_of(source):
+    fd = local(source).GetFieldData()
+    mass = fd.GetArray("ParticleMass").GetValue(0) if fd.GetArray("ParticleMass") else 0.0
+    return all_reduce([mass], vtkCommunicator.MAX_OP)[0]
+
+
+def check_particle_piece_maps(serial, written):
+    """BuildMesh off, on every rank count: each rank cuts its own slab into Lagrangian boxes
+    and the maps are summed. For the snapshot and the Zel'dovich source, GPU and reference,
+    the mass in view must be the particles' (N m) and the tet path's one-process map's to
+    1e-6, the image that map's to float rounding (compare prints the largest differences).
+    The one-process tet maps: the snapshot's is this script's 'reader' map of one rank; the
+    Zel'dovich one is made here by the 1-rank run."""
+    for scene in ("snapshot", "zeldovich"):
+        tets = particle_source(scene, 1)
+        scene_bounds = mesh_bounds(tets)
+        keys = {kind: kind if scene == "snapshot" else "zeldovich_" + kind
+                for kind in ("gpu", "reference")}
+        if write_dir is not None and scene == "zeldovich":
+            for kind, make in (("gpu", gpu_map), ("reference", reference_map)):
+                proxy = make(tets) if kind == "gpu" else make(tets, scene_bounds)
+                values, mass, _ = image_of(proxy)
+                if rank == 0:
+                    written[keys[kind]], written[keys[kind] + "_mass"] = values, mass
+                Delete(proxy)
+        Delete(tets)
+        particles = particle_source(scene, 0)
+        check_particle_layout(scene, particles)
+        expected_mass = PARTICLES * particle_mass_of(particles)
+        for kind, make in (("gpu", gpu_map), ("reference", reference_map)):
+            proxy = make(particles) if kind == "gpu" else make(particles, scene_bounds)
+            values, mass, _ = image_of(proxy)
+            if rank == 0:
+                label = "%s particle piece %s" % (scene, kind)
+                baselines = serial if serial is not None else written
+                baseline = baselines[keys[kind]]
+                tet_mass = float(baselines[keys[kind] + "_mass"])
+                say("%s: mass in view %.9e, N m %.9e, ratio - 1 = %.3e; / 1-rank tet map's - 1"
+                    " = %.3e" % (label, mass, expected_mass, mass / expected_mass - 1.0,
+                                 mass / tet_mass - 1.0))
+                if abs(mass / expected_mass - 1.0) > 1e-6 or abs(mass / tet_mass - 1.0) > 1e-6:
+                    fail("%s: mass in view differs from N m or from the one-process tet map's"
+                         " by more than 1e-6" % label)
+                compare(label + " vs the 1-rank tet map", values, baseline)
+            Delete(proxy)
+        if scene == "snapshot":
+            check_particle_piece_errors(particles, scene_bounds)
+        Delete(particles)
+    say("particle pieces: mass maps on %d ranks == the tet path's one-process maps" % ranks)
+
+
+# Rank 1's particle piece without ParticleMass: only rank 1 cannot cut its slab into boxes.
+BREAK_PIECE_OF_RANK_1 = """
+from vtkmodules.vtkParallelCore import vtkMultiProcessController
+output = self.GetOutput()
+output.ShallowCopy(self.GetInput())
+if vtkMultiProcessController.GetGlobalController().GetLocalProcessId() == 1:
+    output.GetFieldData().RemoveArray("ParticleMass")
+"""
+
+
+def check_particle_piece_errors(particles, scene_bounds):
+    """On several ranks: Emission-Absorption of particle pieces spread over the ranks is
+    refused as for spread tets, and a particle piece that only rank 1 cannot read fails on
+    every rank with one message (the ranks still reach every collective)."""
+    if ranks == 1:
+        return
+    absorbing = PhaseSpaceReferenceRender(Input=particles, Mode=0, ImageSize=[16, 16])
+    expect_agreed_error("Emission-Absorption of particle pieces across ranks", absorbing,
+                        "Emission-Absorption")
+    Delete(absorbing)
+    broken = ProgrammableFilter(Input=particles, OutputDataSetType="vtkUnstructuredGrid",
+                                Script=BREAK_PIECE_OF_RANK_1)
+    for kind, make in (("gpu", gpu_map), ("reference", reference_map)):
+        proxy = make(broken) if kind == "gpu" else make(broken, scene_bounds)
+        expect_agreed_error("%s with rank 1's particle piece broken" % kind, proxy,
+                            "on rank 1 of %d: Phase Space" % ranks)
+        Delete(proxy)
+    Delete(broken)
+
+
+def emission_absorption(source, scene_bounds, spacing, mean_density):
+    """The exact reference's emission-absorption RGBA (float, as rendered) of `source` in an
+    oblique perspective view, DarkSheet's default maps on log10(rho)."""
+    centre = [0.5 * (scene_bounds[2 * a] + scene_bounds[2 * a + 1]) for a in range(3)]
+    extent = scene_bounds[1] - scene_bounds[0]
+    lut = GetColorTransferFunction("Density")
+    pwf = GetOpacityTransferFunction("Density")
+    low, high = np.log10(mean_density) - 0.5, np.log10(mean_density) + 3.5
+    lut.RescaleTransferFunction(low, high)
+    pwf.Points = [low, 0.0, 0.5, 0.0, high, 0.6, 0.5, 0.0]
+    render = PhaseSpaceReferenceRender(
+        Input=source, Mode=0, ImageSize=[96, 80],
+        CameraPosition=[centre[0] + 1.3 * extent, centre[1] + 0.8 * extent,
+                        centre[2] + 1.7 * extent],
+        CameraFocalPoint=centre, CameraViewUp=[0, 1, 0], CameraViewAngle=30.0,
+        ColorTransferFunction=lut, ScalarOpacityFunction=pwf,
+        ScalarOpacityUnitDistance=spacing)
+    render.UpdatePipeline()
+    rgba = vtk_to_numpy(local(render).GetPointData().GetArray("RGBA")).copy()
+    Delete(render)
+    return rgba
+
+
+def check_particle_piece_emission_absorption():
+    """One process: the exact reference's emission-absorption image of the particle piece
+    (the whole grid, rendered as Lagrangian boxes) must be the tet mesh's, bit for bit."""
+    if ranks != 1:
+        return
+    for scene in ("snapshot", "zeldovich"):
+        tets = particle_source(scene, 1)
+        scene_bounds = mesh_bounds(tets)
+        fd = local(tets).GetFieldData()
+        box = fd.GetArray("BoxSize").GetValue(0)
+        mean = PARTICLES * fd.GetArray("ParticleMass").GetValue(0) / box ** 3
+        expected = emission_absorption(tets, scene_bounds, box / 32, mean)
+        Delete(tets)
+        particles = particle_source(scene, 0)
+        got = emission_absorption(particles, scene_bounds, box / 32, mean)
+        Delete(particles)
+        differing = int(np.count_nonzero((got != expected).any(axis=1)))
+        covered = int(np.count_nonzero(expected[:, 3] > 1e-3))
+        say("%s: Emission-Absorption of the particle piece vs the tet mesh: %d of %d pixels"
+            " differ (%d with opacity > 1e-3), largest difference %.3e"
+            % (scene, differing, got.shape[0], covered, float(np.abs(got - expected).max())))
+        if covered < got.shape[0] // 4:
+            fail("%s: the Emission-Absorption view shows almost nothing: the check is void"
+                 % scene)
+        if differing:
+            fail("%s: the particle piece's Emission-Absorption image is not the tet mesh's"
+                 % scene)
+
+
 serial = None
 if serial_dir:
     serial = np.load(os.path.join(serial_dir, "serial.npz"))
@@ -349,6 +535,9 @@ for name, source in inputs():
             if baseline is not None:
                 compare(label, values, baseline)
         Delete(proxy)
+
+check_particle_piece_maps(serial, written)
+check_particle_piece_emission_absorption()
 
 if write_dir is not None and rank == 0:
     os.makedirs(write_dir, exist_ok=True)

@@ -14,34 +14,40 @@
 namespace
 {
 
-const char* Where = "Phase Space Volume: the particle piece (BuildMesh off)";
+// Every message names the consumer and the input: "<consumer>: the particle piece ...".
+std::string PieceOf(const std::string& consumer)
+{
+  return consumer + ": the particle piece (BuildMesh off)";
+}
 
-vtkDataArray* FieldArray(vtkFieldData* fd, const char* name, vtkIdType values)
+vtkDataArray* FieldArray(
+  vtkFieldData* fd, const char* name, vtkIdType values, const std::string& where)
 {
   auto* a = vtkDataArray::SafeDownCast(fd->GetAbstractArray(name));
   if (!a || a->GetNumberOfValues() != values)
   {
-    throw darksheet::Error(std::string(Where) + " lacks field data " + name + " (" +
-      std::to_string(values) + " values)");
+    throw darksheet::Error(
+      where + " lacks field data " + name + " (" + std::to_string(values) + " values)");
   }
   return a;
 }
 
-double PositiveScalar(vtkFieldData* fd, const char* name)
+double PositiveScalar(vtkFieldData* fd, const char* name, const std::string& where)
 {
-  const double value = FieldArray(fd, name, 1)->GetComponent(0, 0);
+  const double value = FieldArray(fd, name, 1, where)->GetComponent(0, 0);
   if (!(value > 0.0) || !std::isfinite(value))
   {
-    throw darksheet::Error(std::string(Where) + " has " + name + " " + std::to_string(value) +
-      ", not a positive number");
+    throw darksheet::Error(
+      where + " has " + name + " " + std::to_string(value) + ", not a positive number");
   }
   return value;
 }
 
 // The block's cells from LagrangianBlock (i0 i1 j0 j1 k0 k1): an x slab of whole planes.
-darksheet::LagrangianBlock ReadBlock(vtkFieldData* fd, const darksheet::LagrangianGrid& grid)
+darksheet::LagrangianBlock ReadBlock(
+  vtkFieldData* fd, const darksheet::LagrangianGrid& grid, const std::string& where)
 {
-  vtkDataArray* cells = FieldArray(fd, "LagrangianBlock", 6);
+  vtkDataArray* cells = FieldArray(fd, "LagrangianBlock", 6, where);
   darksheet::LagrangianBlock block;
   for (int a = 0; a < 3; ++a)
   {
@@ -53,7 +59,7 @@ darksheet::LagrangianBlock ReadBlock(vtkFieldData* fd, const darksheet::Lagrangi
     block.CellEnd[1] == grid.Dims[1] && block.CellBegin[2] == 0 && block.CellEnd[2] == grid.Dims[2];
   if (!slab)
   {
-    throw darksheet::Error(std::string(Where) + ": LagrangianBlock is not an x slab of the " +
+    throw darksheet::Error(where + ": LagrangianBlock is not an x slab of the " +
       std::to_string(grid.Dims[0]) + " x " + std::to_string(grid.Dims[1]) + " x " +
       std::to_string(grid.Dims[2]) + " grid");
   }
@@ -64,12 +70,13 @@ darksheet::LagrangianBlock ReadBlock(vtkFieldData* fd, const darksheet::Lagrangi
 
 } // namespace
 
-PhaseSpaceParticlePiece ReadParticlePiece(vtkDataObject* input)
+PhaseSpaceParticlePiece ReadParticlePiece(vtkDataObject* input, const std::string& consumer)
 {
   PhaseSpaceParticlePiece piece;
   auto* grid = vtkUnstructuredGrid::SafeDownCast(input);
-  if (!grid || (grid->GetNumberOfPoints() == 0 && grid->GetNumberOfCells() == 0 &&
-                 !grid->GetFieldData()->GetAbstractArray("LagrangianBlock")))
+  if (!grid ||
+    (grid->GetNumberOfPoints() == 0 && grid->GetNumberOfCells() == 0 &&
+      !grid->GetFieldData()->GetAbstractArray("LagrangianBlock")))
   {
     return piece; // Empty
   }
@@ -84,38 +91,40 @@ PhaseSpaceParticlePiece ReadParticlePiece(vtkDataObject* input)
     piece.Kind = PhaseSpaceParticlePiece::Kinds::Other;
     return piece;
   }
-  vtkDataArray* dims = FieldArray(fd, "LagrangianDimensions", 3);
-  vtkDataArray* box = FieldArray(fd, "BoxSize", 3);
+  const std::string where = PieceOf(consumer);
+  vtkDataArray* dims = FieldArray(fd, "LagrangianDimensions", 3, where);
+  vtkDataArray* box = FieldArray(fd, "BoxSize", 3, where);
   for (int a = 0; a < 3; ++a)
   {
     piece.Grid.Dims[a] = static_cast<int>(dims->GetComponent(a, 0));
     piece.BoxSize[a] = box->GetComponent(a, 0);
     if (piece.Grid.Dims[a] < 1 || !(piece.BoxSize[a] > 0.0) || !std::isfinite(piece.BoxSize[a]))
     {
-      throw darksheet::Error(std::string(Where) + " has LagrangianDimensions or BoxSize that "
-                                                  "are not positive");
+      throw darksheet::Error(where +
+        " has LagrangianDimensions or BoxSize that "
+        "are not positive");
     }
   }
-  piece.Block = ReadBlock(fd, piece.Grid);
-  piece.ParticleMass = PositiveScalar(fd, "ParticleMass");
+  piece.Block = ReadBlock(fd, piece.Grid, where);
+  piece.ParticleMass = PositiveScalar(fd, "ParticleMass", where);
   const double volume = piece.BoxSize[0] * piece.BoxSize[1] * piece.BoxSize[2];
   piece.MeanDensity = fd->GetAbstractArray("MeanDensity")
-    ? PositiveScalar(fd, "MeanDensity")
+    ? PositiveScalar(fd, "MeanDensity", where)
     : piece.ParticleMass * static_cast<double>(piece.Grid.NumberOfPoints()) / volume;
 
   const std::size_t expected = darksheet::BlockParticleCount(piece.Grid, piece.Block);
   if (static_cast<std::size_t>(grid->GetNumberOfPoints()) != expected)
   {
-    throw darksheet::Error(std::string(Where) + " has " +
-      std::to_string(grid->GetNumberOfPoints()) + " points; its LagrangianBlock needs " +
-      std::to_string(expected) + " (its planes' particles and the ghost plane)");
+    throw darksheet::Error(where + " has " + std::to_string(grid->GetNumberOfPoints()) +
+      " points; its LagrangianBlock needs " + std::to_string(expected) +
+      " (its planes' particles and the ghost plane)");
   }
   if (expected > 0)
   {
     auto* xyz = vtkFloatArray::SafeDownCast(grid->GetPoints()->GetData());
     if (!xyz || xyz->GetNumberOfComponents() != 3)
     {
-      throw darksheet::Error(std::string(Where) + " has points that are not float xyz");
+      throw darksheet::Error(where + " has points that are not float xyz");
     }
     piece.Positions = xyz->GetPointer(0);
   }

@@ -1,20 +1,24 @@
-// The Phase Space Volume representation's view of its input on one rank: a Lagrangian
+// What a consumer of the phase-space mesh sees in its input on one rank: a Lagrangian
 // particle piece (the reader or the Zel'dovich source with BuildMesh off), a tet mesh, or
-// nothing it can draw.
+// nothing it can draw. Read by the Phase Space Volume representation and by the mass maps
+// (vtkPhaseSpaceColumnDensity, vtkPhaseSpaceReferenceRenderer).
 //
-// Why: without cells the representation renders the particles as Lagrangian boxes with
-// implicit tets (Core/Mesh/LagrangianBoxes.h) instead of ParaView's redistributed explicit
-// tets, about 190 bytes per particle less. A particle piece is a vtkUnstructuredGrid with
+// Why: without cells the consumers make the tets themselves, as Lagrangian boxes with
+// implicit tets (Core/Mesh/LagrangianBoxes.h), instead of holding explicit tets, about 190
+// bytes per particle less. A particle piece is a vtkUnstructuredGrid with
 // no cells whose points are its slab's particles in block order followed by its ghost
 // plane (Core/Mesh/LagrangianBlock.h), float xyz, with the mesh's field data
 // (LagrangianDimensions, LagrangianBlock, BoxSize, ParticleMass, MeanDensity).
 #ifndef PhaseSpaceParticlePiece_h
 #define PhaseSpaceParticlePiece_h
 
+#include "DarkSheetRenderingModule.h" // for export macro
+
 #include "Core/Mesh/LagrangianBlock.h"
 #include "Core/Mesh/LagrangianGrid.h"
 
 #include <array>
+#include <string>
 
 class vtkDataObject;
 
@@ -37,8 +41,10 @@ struct PhaseSpaceParticlePiece
   const float* Positions = nullptr;
 };
 
-/// What `input` is. Throws darksheet::Error naming the problem when it has no cells and
-/// Lagrangian field data (LagrangianBlock) that its points or arrays do not fit.
-PhaseSpaceParticlePiece ReadParticlePiece(vtkDataObject* input);
+/// What `input` is. Throws darksheet::Error naming `consumer` (the filter or representation
+/// that reads it) and the problem when it has no cells and Lagrangian field data
+/// (LagrangianBlock) that its points or arrays do not fit.
+DARKSHEETRENDERING_EXPORT PhaseSpaceParticlePiece ReadParticlePiece(
+  vtkDataObject* input, const std::string& consumer = "Phase Space Volume");
 
 #endif
