@@ -115,16 +115,19 @@ endforeach()
 
 
 # ---- mass maps summed across ranks ----
-# The GPU mass map and the exact reference in Column Density mode on 1, 2 and 3 ranks
-# (TestMassMapRanks.py says what is checked). The 1-rank run writes the single-rank images
-# that the 2- and 3-rank runs must reproduce, hence the fixture.
+# The GPU mass map and the exact reference in Column Density mode on 1, 2 and 3 ranks, from
+# tets and from the Lagrangian particle piece (BuildMesh off: each rank's slab as boxes)
+# (TestMassMapRanks.py says what is checked). The 1-rank run writes the single-rank tet
+# images that the 2- and 3-rank runs and the particle pieces must reproduce, hence the
+# fixture; it also checks the particle piece's Emission-Absorption reference against the
+# tet mesh's, bit for bit. The PASS line is printed once every check has run.
 set(darksheet_mass_serial "${DARKSHEET_TEST_OUTPUT_DIR}/MassMapRanks1")
 darksheet_add_mpi_test(NAME MassMapRanks1 SCRIPT TestMassMapRanks.py RANKS 1
-  ARGS --write-serial "${darksheet_mass_serial}")
+  ARGS --write-serial "${darksheet_mass_serial}" PASS "mass maps across 1 ranks: done")
 set_tests_properties(MPI.MassMapRanks1 PROPERTIES FIXTURES_SETUP DarkSheetMassMapSerial)
 foreach(ranks 2 3)
   darksheet_add_mpi_test(NAME MassMapRanks${ranks} SCRIPT TestMassMapRanks.py RANKS ${ranks}
-    ARGS --serial "${darksheet_mass_serial}")
+    ARGS --serial "${darksheet_mass_serial}" PASS "mass maps across ${ranks} ranks: done")
   set_tests_properties(MPI.MassMapRanks${ranks} PROPERTIES
     FIXTURES_REQUIRED DarkSheetMassMapSerial)
 endforeach()

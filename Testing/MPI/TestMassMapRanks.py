@@ -21,6 +21,15 @@ With 'Assign to all regions' (boundary tets on several ranks, unflagged in 5.11)
 warn that the mass is overcounted.
 Downstream use (updated again, shown, contoured, fetched) must run the filter equally often on
 every rank, and Fetch(filter, 0) must return the whole image.
+BuildMesh off (the Lagrangian particle piece: no cells; each rank cuts its own slab into
+Lagrangian boxes, nothing is exchanged), for the snapshot and a 32^3 Zel'dovich source, GPU
+and reference: no rank's piece has a cell and the slabs own every particle once, spread
+over the ranks; the mass in view is N m and the one-process tet map's to 1e-6, the image
+that map's to float rounding (printed as above); Emission-Absorption over particle pieces
+spread over the ranks is refused like spread tets, and a particle piece that only rank 1
+cannot read (no ParticleMass) fails on every rank with one message. On one process the
+exact reference's Emission-Absorption image of the particle piece (rendered as boxes) must
+be the tet mesh's bit for bit.
 The single-rank images come from this script's 1-rank run (`--write-serial DIR`, run first
 as a ctest fixture), which also checks the inputs against each other at one rank.
 Failures must give the same error on every rank, an empty output and no hang:
