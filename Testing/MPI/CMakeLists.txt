@@ -202,8 +202,10 @@ darksheet_add_mpi_test(NAME DistributedBoxes.snapshot.gpu.2ranks SCRIPT TestDist
   PASS "distributed volume on 2 ranks matches one process \\(Lagrangian boxes\\)")
 set_tests_properties(MPI.DistributedBoxes.snapshot.gpu.2ranks PROPERTIES
   FIXTURES_REQUIRED DistributedVolume.snapshot)
-# pvserver with a pvpython client: the box path through the client (the programs are found
-# again here, cached, as this section comes before the client-server one).
+# pvserver with a pvpython client: the box path through the client, then the GPU mass map
+# of the particle pieces (each server rank's slab as boxes), whose mass must be the
+# particles' (N m), as the tet client-server test checks it; the PASS line needs both (the
+# programs are found again here, cached, as this section comes before the client-server one).
 find_program(PVSERVER_EXECUTABLE NAMES pvserver REQUIRED)
 find_program(PVPYTHON_EXECUTABLE NAMES pvpython REQUIRED)
 add_test(NAME MPI.DistributedBoxes.ClientServer.2ranks
@@ -213,7 +215,7 @@ add_test(NAME MPI.DistributedBoxes.ClientServer.2ranks
     --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.snapshot")
 set_tests_properties(MPI.DistributedBoxes.ClientServer.2ranks PROPERTIES
   ENVIRONMENT "DARKSHEET_PLUGIN=$<TARGET_FILE:DarkSheet>;DARKSHEET_DATA=${DARKSHEET_TEST_DATA_DIR};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}/DistributedBoxes.ClientServer.2ranks;LP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1"
-  PASS_REGULAR_EXPRESSION "distributed volume on 2 ranks matches one process \\(Lagrangian boxes\\)"
+  PASS_REGULAR_EXPRESSION "mass map through the client: mass in view.*distributed volume on 2 ranks matches one process \\(Lagrangian boxes\\)"
   FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL[: []"
   FIXTURES_REQUIRED DistributedVolume.snapshot
   LABELS "mpi;python" TIMEOUT 600 PROCESSORS 2)

@@ -153,7 +153,8 @@ def compare(a, b):
 
 
 def check_mass_map():
-    """The GPU mass map of the whole box down -z, through the client: all the mass."""
+    """The GPU mass map of the whole box down -z, through the client: all the mass (the
+    source's tets, or its particle pieces with --build-mesh off)."""
     column = PhaseSpaceColumnDensity(Input=source, Resolution=[128, 128])
     column.UpdatePipeline()
     image = servermanager.Fetch(column, 0)  # the image lives on rank 0
@@ -221,8 +222,10 @@ if rank == 0:
         print(f"Lagrangian boxes on {ranks} rank(s) vs the one-process tet image: "
               f"{'bit-identical' if differing == 0 else f'{differing} pixels differ'}, "
               f"largest difference {int(np.abs(image - one).max())}/255")
-    if args.reverse_connect and args.build_mesh == "on":
-        failed += check_mass_map()  # (the mass map filter takes tets, not particle pieces)
+    if args.reverse_connect:
+        # From tets, or (BuildMesh off) from the particle pieces, each server rank's slab
+        # cut into Lagrangian boxes.
+        failed += check_mass_map()
     for f in failed:
         print("FAIL:", f, flush=True)
     if failed:
