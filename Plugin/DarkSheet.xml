@@ -193,12 +193,16 @@
         ColumnDensity (code mass per length^2). In Column Density mode with a parallel camera
         every pixel holds the exact mass in its column divided by the pixel area (field data
         PixelArea), so the image sums to the mass in view. Slow but exact: the oracle the GPU
-        mapper is judged against.
+        mapper is judged against. The input may also be a reader's or the Zel'dovich source's
+        Lagrangian particle piece (BuildMesh off: points without cells): its slab's cells are
+        cut into Lagrangian boxes whose tets are the tet mesh's, so the image is the tet
+        mesh's.
 
         In parallel (pvserver, pvbatch on several ranks) every rank renders its own piece's
-        tets and, in Column Density mode, the images are summed onto rank 0, equal to the
-        single-rank image to float rounding; each tet must be on exactly one rank (the
-        reader's pieces, or Redistribute DataSet with "Assign to one region": "Assign to all
+        tets (a particle piece's: its own slab's, nothing moves between ranks) and, in
+        Column Density mode, the images are summed onto rank 0, equal to the single-rank
+        image to float rounding; each tet must be on exactly one rank (the reader's pieces,
+        or Redistribute DataSet with "Assign to one region": "Assign to all
         regions" puts boundary tets on several ranks unmarked, and rank 0 warns that they
         are counted more than once). The image lives on rank 0 only, as with Integrate
         Variables; the other ranks hold an empty image (servermanager.Fetch(filter, 0) gets
@@ -211,7 +215,8 @@
         <ProxyGroupDomain name="groups"><Group name="sources"/><Group name="filters"/></ProxyGroupDomain>
         <DataTypeDomain name="input_type"><DataType value="vtkUnstructuredGrid"/></DataTypeDomain>
         <InputArrayDomain name="input_array" attribute_type="cell" number_of_components="1"/>
-        <Documentation>A tetrahedral mesh with a cell Density array.</Documentation>
+        <Documentation>A tetrahedral mesh with a cell Density array, or a Lagrangian
+        particle piece (BuildMesh off).</Documentation>
       </InputProperty>
       <StringVectorProperty name="DensityArrayName" command="SetDensityArrayName"
                             number_of_elements="1" default_values="Density">
@@ -288,11 +293,16 @@
         ViewDirection with a parallel view fitted to its bounds and outputs an image whose
         ColumnDensity holds, per pixel, the exact mass in its column divided by the pixel area
         (field data PixelArea, MassInView), e.g. for lensing or surface-density maps. Runs on
-        DarkSheet's GPU engine in an offscreen OpenGL 4.3 context of its own.
+        DarkSheet's GPU engine in an offscreen OpenGL 4.3 context of its own. The input may
+        also be a reader's or the Zel'dovich source's Lagrangian particle piece (BuildMesh
+        off: points without cells, 33 instead of 190 bytes per particle): its slab's cells
+        are cut into Lagrangian boxes whose tets, built on the GPU, are the tet mesh's, so
+        the map is the tet mesh's.
 
         In parallel (pvserver, pvbatch on several ranks) the view is fitted to the bounds of
-        all ranks' pieces together, every rank deposits its own piece's tets and the images
-        are summed onto rank 0: the mass in view and the image equal the single-rank run's to
+        all ranks' pieces together, every rank deposits its own piece's tets (a particle
+        piece's: its own slab's, nothing moves between ranks) and the images are summed
+        onto rank 0: the mass in view and the image equal the single-rank run's to
         float rounding. Each tet must be on exactly one rank (the reader's pieces, or
         Redistribute DataSet with "Assign to one region": "Assign to all regions" puts
         boundary tets on several ranks unmarked, and rank 0 warns that they are counted more
@@ -304,7 +314,8 @@
       <InputProperty name="Input" command="SetInputConnection">
         <ProxyGroupDomain name="groups"><Group name="sources"/><Group name="filters"/></ProxyGroupDomain>
         <DataTypeDomain name="input_type"><DataType value="vtkUnstructuredGrid"/></DataTypeDomain>
-        <Documentation>A tetrahedral mesh with a cell Density array.</Documentation>
+        <Documentation>A tetrahedral mesh with a cell Density array, or a Lagrangian
+        particle piece (BuildMesh off).</Documentation>
       </InputProperty>
       <DoubleVectorProperty name="ViewDirection" command="SetViewDirection"
                             number_of_elements="3" default_values="0 0 -1">
