@@ -74,9 +74,14 @@ PhaseSpaceParticlePiece ReadParticlePiece(vtkDataObject* input, const std::strin
 {
   PhaseSpaceParticlePiece piece;
   auto* grid = vtkUnstructuredGrid::SafeDownCast(input);
-  if (!grid ||
-    (grid->GetNumberOfPoints() == 0 && grid->GetNumberOfCells() == 0 &&
-      !grid->GetFieldData()->GetAbstractArray("LagrangianBlock")))
+  // Nothing, unless a particle piece's field data say that this is one (of an empty block,
+  // or short of its points): LagrangianBlock without PeriodicCopySource, which only a tet
+  // piece has (vtkPhaseSpaceMeshBuilder.h). A tet piece that a filter emptied keeps the
+  // whole field data (RedistributeDataSet onto fewer partitions than ranks does that).
+  vtkFieldData* fields = grid ? grid->GetFieldData() : nullptr;
+  const bool particleFields = fields && fields->GetAbstractArray("LagrangianBlock") &&
+    !fields->GetAbstractArray("PeriodicCopySource");
+  if (!grid || (grid->GetNumberOfPoints() == 0 && grid->GetNumberOfCells() == 0 && !particleFields))
   {
     return piece; // Empty
   }

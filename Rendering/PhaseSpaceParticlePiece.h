@@ -26,7 +26,7 @@ struct PhaseSpaceParticlePiece
 {
   enum class Kinds
   {
-    Empty = 0,     ///< no points and no cells (a rank that holds nothing)
+    Empty = 0,     ///< no points and no cells (a rank that holds nothing; see ReadParticlePiece)
     Particles = 1, ///< a Lagrangian particle piece (possibly of an empty block)
     Cells = 2,     ///< a mesh with cells: the explicit tet path
     Other = 3      ///< points without cells or Lagrangian field data: nothing to draw

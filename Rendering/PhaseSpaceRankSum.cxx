@@ -99,13 +99,6 @@ constexpr int MassMapBoxEdge = 16;
 OwnedTets OwnTets(vtkUnstructuredGrid* input, const std::string& consumer)
 {
   OwnedTets owned;
-  if (input && input->GetNumberOfPoints() == 0 && input->GetNumberOfCells() == 0)
-  {
-    // Nothing to deposit, whatever the field data says: a tet piece that RedistributeDataSet
-    // left empty keeps the whole mesh's (LagrangianBlock included), which ReadParticlePiece
-    // would take for a particle piece short of its points.
-    return owned;
-  }
   try
   {
     const PhaseSpaceParticlePiece piece = ReadParticlePiece(input, consumer);
