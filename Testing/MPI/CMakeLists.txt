@@ -115,16 +115,19 @@ endforeach()
 
 
 # ---- mass maps summed across ranks ----
-# The GPU mass map and the exact reference in Column Density mode on 1, 2 and 3 ranks
-# (TestMassMapRanks.py says what is checked). The 1-rank run writes the single-rank images
-# that the 2- and 3-rank runs must reproduce, hence the fixture.
+# The GPU mass map and the exact reference in Column Density mode on 1, 2 and 3 ranks, from
+# tets and from the Lagrangian particle piece (BuildMesh off: each rank's slab as boxes)
+# (TestMassMapRanks.py says what is checked). The 1-rank run writes the single-rank tet
+# images that the 2- and 3-rank runs and the particle pieces must reproduce, hence the
+# fixture; it also checks the particle piece's Emission-Absorption reference against the
+# tet mesh's, bit for bit. The PASS line is printed once every check has run.
 set(darksheet_mass_serial "${DARKSHEET_TEST_OUTPUT_DIR}/MassMapRanks1")
 darksheet_add_mpi_test(NAME MassMapRanks1 SCRIPT TestMassMapRanks.py RANKS 1
-  ARGS --write-serial "${darksheet_mass_serial}")
+  ARGS --write-serial "${darksheet_mass_serial}" PASS "mass maps across 1 ranks: done")
 set_tests_properties(MPI.MassMapRanks1 PROPERTIES FIXTURES_SETUP DarkSheetMassMapSerial)
 foreach(ranks 2 3)
   darksheet_add_mpi_test(NAME MassMapRanks${ranks} SCRIPT TestMassMapRanks.py RANKS ${ranks}
-    ARGS --serial "${darksheet_mass_serial}")
+    ARGS --serial "${darksheet_mass_serial}" PASS "mass maps across ${ranks} ranks: done")
   set_tests_properties(MPI.MassMapRanks${ranks} PROPERTIES
     FIXTURES_REQUIRED DarkSheetMassMapSerial)
 endforeach()
@@ -199,8 +202,10 @@ darksheet_add_mpi_test(NAME DistributedBoxes.snapshot.gpu.2ranks SCRIPT TestDist
   PASS "distributed volume on 2 ranks matches one process \\(Lagrangian boxes\\)")
 set_tests_properties(MPI.DistributedBoxes.snapshot.gpu.2ranks PROPERTIES
   FIXTURES_REQUIRED DistributedVolume.snapshot)
-# pvserver with a pvpython client: the box path through the client (the programs are found
-# again here, cached, as this section comes before the client-server one).
+# pvserver with a pvpython client: the box path through the client, then the GPU mass map
+# of the particle pieces (each server rank's slab as boxes), whose mass must be the
+# particles' (N m), as the tet client-server test checks it; the PASS line needs both (the
+# programs are found again here, cached, as this section comes before the client-server one).
 find_program(PVSERVER_EXECUTABLE NAMES pvserver REQUIRED)
 find_program(PVPYTHON_EXECUTABLE NAMES pvpython REQUIRED)
 add_test(NAME MPI.DistributedBoxes.ClientServer.2ranks
@@ -210,7 +215,7 @@ add_test(NAME MPI.DistributedBoxes.ClientServer.2ranks
     --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.snapshot")
 set_tests_properties(MPI.DistributedBoxes.ClientServer.2ranks PROPERTIES
   ENVIRONMENT "DARKSHEET_PLUGIN=$<TARGET_FILE:DarkSheet>;DARKSHEET_DATA=${DARKSHEET_TEST_DATA_DIR};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}/DistributedBoxes.ClientServer.2ranks;LP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1"
-  PASS_REGULAR_EXPRESSION "distributed volume on 2 ranks matches one process \\(Lagrangian boxes\\)"
+  PASS_REGULAR_EXPRESSION "mass map through the client: mass in view.*distributed volume on 2 ranks matches one process \\(Lagrangian boxes\\)"
   FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL[: []"
   FIXTURES_REQUIRED DistributedVolume.snapshot
   LABELS "mpi;python" TIMEOUT 600 PROCESSORS 2)
