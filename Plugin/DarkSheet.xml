@@ -56,7 +56,9 @@
           particle). Off makes PhaseSpaceMesh the Lagrangian particle piece instead: the
           particles of this process's slab of the Lagrangian grid and its ghost plane as
           points without cells (about 33 bytes per particle), with the same point and field
-          data; the Phase Space Volume representation makes the tetrahedra itself. The
+          data; the Phase Space Volume representation, the Phase Space Column Density mass map
+          and the Phase Space Reference Render make the tetrahedra themselves (Lagrangian
+          boxes, the same images); filters that need cells need it on. The
           Particles output is the same either way.
         </Documentation>
       </IntVectorProperty>
@@ -136,7 +138,9 @@
           particle). Off makes PhaseSpaceMesh the Lagrangian particle piece instead: the
           particles of this process's slab of the Lagrangian grid and its ghost plane as
           points without cells (about 33 bytes per particle), with the same point and field
-          data; the Phase Space Volume representation makes the tetrahedra itself. The
+          data; the Phase Space Volume representation, the Phase Space Column Density mass map
+          and the Phase Space Reference Render make the tetrahedra themselves (Lagrangian
+          boxes, the same images); filters that need cells need it on. The
           Particles output is the same either way.
         </Documentation>
       </IntVectorProperty>
@@ -214,7 +218,6 @@
       <InputProperty name="Input" command="SetInputConnection">
         <ProxyGroupDomain name="groups"><Group name="sources"/><Group name="filters"/></ProxyGroupDomain>
         <DataTypeDomain name="input_type"><DataType value="vtkUnstructuredGrid"/></DataTypeDomain>
-        <InputArrayDomain name="input_array" attribute_type="cell" number_of_components="1"/>
         <Documentation>A tetrahedral mesh with a cell Density array, or a Lagrangian
         particle piece (BuildMesh off).</Documentation>
       </InputProperty>
