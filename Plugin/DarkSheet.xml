@@ -507,7 +507,11 @@
           DarkSheet Cosmic Web (the default) places a ramp on log10 density around the
           snapshot's mean density that shows voids clear, sheets purple, filaments orange
           and halo cores white, whatever the snapshot's units, so the first image shows its
-          caustics. Color Map Editor uses ParaView's colour and opacity maps instead.
+          caustics; it draws the density even when the display colours by nothing (the
+          only choice ParaView offers for a particle piece, BuildMesh off: it lists no cell
+          array of a piece without cells). Color Map Editor uses ParaView's colour and opacity
+          maps of the coloured array instead; for a particle piece, colour by Density from
+          Python: ColorBy(display, ("CELLS", "Density")).
         </Documentation>
       </IntVectorProperty>
     </RepresentationProxy>

@@ -353,6 +353,20 @@ void vtkPhaseSpaceVolumeRepresentation::UpdateBrick(vtkPVRenderView* view)
     input ? static_cast<long long>(input->GetNumberOfCells()) : 0LL);
 }
 
+void vtkPhaseSpaceVolumeRepresentation::UpdateMapperParameters()
+{
+  this->Superclass::UpdateMapperParameters();
+  vtkInformation* info = this->GetInputArrayInformation(0);
+  const char* colourArray =
+    info && info->Has(vtkDataObject::FIELD_NAME()) ? info->Get(vtkDataObject::FIELD_NAME()) : nullptr;
+  const bool coloured = colourArray && colourArray[0];
+  if (!coloured && this->Mapper->GetUsePresetTransferFunction())
+  {
+    this->Mapper->SelectScalarArray(this->Mapper->GetDensityArrayName());
+    this->Mapper->SetScalarMode(VTK_SCALAR_MODE_USE_CELL_FIELD_DATA);
+  }
+}
+
 bool vtkPhaseSpaceVolumeRepresentation::GetBoxMode() const
 {
   return this->Distribution->BoxMode;

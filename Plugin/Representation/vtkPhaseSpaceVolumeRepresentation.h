@@ -123,6 +123,13 @@ protected:
   /// This rank's brick of the view's ordered-compositing cuts to the mapper (or none).
   void UpdateBrick(vtkPVRenderView* view);
 
+  /// The superclass's, then, when nothing is coloured and the preset transfer function is
+  /// on, the mapper's density array as the scalars ParaView's volume prop checks before it
+  /// draws (vtkPVLODVolume::CanRender). The mapper draws the density in any case; a
+  /// particle piece (no cells) offers ParaView no cell array to colour by, so without this
+  /// its volume would never be drawn from the GUI.
+  void UpdateMapperParameters() override;
+
 private:
   vtkPhaseSpaceVolumeRepresentation(const vtkPhaseSpaceVolumeRepresentation&) = delete;
   void operator=(const vtkPhaseSpaceVolumeRepresentation&) = delete;

@@ -190,6 +190,14 @@ darksheet_add_mpi_test(NAME DistributedBoxes.tiny.3ranks SCRIPT TestDistributedV
   PASS "distributed volume on 3 ranks matches one process \\(Lagrangian boxes\\)" TIMEOUT 300)
 set_tests_properties(MPI.DistributedBoxes.tiny.3ranks PROPERTIES
   FIXTURES_REQUIRED DistributedBoxes.tiny)
+# TestDefaultDisplay.py: Show + Phase Space Volume and nothing else, screenshots larger than
+# the view (magnified and resized): the particle piece offers ParaView no cell array to
+# colour by, and its volume must be drawn all the same, equal to the tets' default image.
+foreach(ranks IN ITEMS 1 2 3)
+  darksheet_add_mpi_test(NAME DistributedBoxes.default-display.${ranks}ranks
+    SCRIPT TestDefaultDisplay.py RANKS ${ranks} ROOT_SCRIPT
+    PASS "default display on ${ranks} ranks: the volume is drawn, boxes == tets" TIMEOUT 300)
+endforeach()
 # A bad particle piece on rank 1 of 3 (a point short of its block): the same error on every
 # rank (the message, once per rank), an empty image, and no rank left waiting.
 darksheet_add_mpi_test(NAME DistributedBoxes.bad-piece.3ranks SCRIPT TestDistributedBoxesError.py
