@@ -378,6 +378,11 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   const bool ok = in.Engine->Render(settings, error);
   // So that this frame's GPU time, read a frame or two later, is put down to its levels.
   in.Coarsening.FrameRendered(FrameTimingOf(in.Engine->GetLastFrameStats()));
+  // For logs of distributed runs (each rank renders its own brick, maybe tile by tile).
+  vtkVLogF(static_cast<vtkLogger::Verbosity>(this->FrameLogVerbosity),
+    "DarkSheet GPU frame: %dx%d in %d tile(s), %zu GPU bytes",
+    width, height, in.Engine->GetLastFrameStats().Tiles,
+    in.Engine->GetLastFrameStats().BytesAllocated);
   vtkOpenGLClearErrorMacro();
   // The engine restores what it changes; re-read VTK's cache of the state it touched
   // anyway so that raw GL in the engine can never leave VTK's view of it stale.

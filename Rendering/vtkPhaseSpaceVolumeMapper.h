@@ -215,6 +215,15 @@ public:
   vtkSetMacro(UsePresetTransferFunction, bool);
   vtkGetMacro(UsePresetTransferFunction, bool);
   vtkBooleanMacro(UsePresetTransferFunction, bool);
+
+  /**
+   * The vtkLogger verbosity of the per-frame log line (engine, size, tiles, GPU bytes):
+   * ParaView's representation sets its rendering verbosity
+   * (PARAVIEW_LOG_RENDERING_VERBOSITY), so that distributed runs show each rank's frames.
+   * Default: vtkLogger::VERBOSITY_TRACE.
+   */
+  vtkSetMacro(FrameLogVerbosity, int);
+  vtkGetMacro(FrameLogVerbosity, int);
   ///@}
 
   ///@{
@@ -286,6 +295,7 @@ protected:
   int ScalarScale = Log10;
   std::string DensityArrayName = "Density";
   bool UsePresetTransferFunction = false;
+  int FrameLogVerbosity = 9; // vtkLogger::VERBOSITY_TRACE
   int Engine = Automatic;
   bool ProgressiveStillFrames = true;
   bool HasBrick = false;

@@ -108,6 +108,7 @@ vtkPhaseSpaceVolumeRepresentation::vtkPhaseSpaceVolumeRepresentation()
   this->AddVolumeMapper(MapperName, this->Mapper);
   this->SetActiveVolumeMapper(MapperName);
   this->Mapper->UsePresetTransferFunctionOn(); // overridden by the XML default anyway
+  this->Mapper->SetFrameLogVerbosity(PARAVIEW_LOG_RENDERING_VERBOSITY());
 }
 
 vtkPhaseSpaceVolumeRepresentation::~vtkPhaseSpaceVolumeRepresentation() = default;

@@ -198,6 +198,37 @@ foreach(ranks IN ITEMS 1 2 3)
     SCRIPT TestDefaultDisplay.py RANKS ${ranks} ROOT_SCRIPT
     PASS "default display on ${ranks} ranks: the volume is drawn, boxes == tets" TIMEOUT 300)
 endforeach()
+# TestDistributedOpaque.py: an opaque sphere inside the volume. ParaView moves its polygons
+# to the view's cuts (the kd tree of the tets, or the box path's own bricks) and each rank's
+# rays stop at the sphere within its brick: P ranks == one process, the brick-less negative
+# control fails. The GPU run with a 16 MiB budget renders each rank's view in tiles (the
+# PASS regex asks for the frame log's tile count, 2 or more).
+darksheet_add_mpi_test(NAME DistributedOpaque.baseline SCRIPT TestDistributedOpaque.py
+  RANKS 1 ROOT_SCRIPT ARGS --write-baseline
+  --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedOpaque")
+set_tests_properties(MPI.DistributedOpaque.baseline PROPERTIES
+  FIXTURES_SETUP DistributedOpaque)
+foreach(run IN ITEMS "tets;2;on" "tets;3;on" "boxes;2;off" "boxes;3;off")
+  list(GET run 0 path)
+  list(GET run 1 ranks)
+  list(GET run 2 mesh)
+  darksheet_add_mpi_test(NAME DistributedOpaque.${path}.${ranks}ranks
+    SCRIPT TestDistributedOpaque.py RANKS ${ranks} ROOT_SCRIPT ARGS --build-mesh ${mesh}
+    --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedOpaque"
+    PASS "opaque geometry on ${ranks} ranks matches one process" TIMEOUT 300)
+  set_tests_properties(MPI.DistributedOpaque.${path}.${ranks}ranks PROPERTIES
+    FIXTURES_REQUIRED DistributedOpaque)
+endforeach()
+darksheet_add_mpi_test(NAME DistributedOpaque.boxes.gpu-tiles.2ranks
+  SCRIPT TestDistributedOpaque.py RANKS 2 ROOT_SCRIPT
+  ARGS --build-mesh off --engine GPU --budget-mib 16
+  --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedOpaque"
+  PASS "DarkSheet GPU frame: [0-9]+x[0-9]+ in ([2-9]|[1-9][0-9]+) tile.*opaque geometry on 2 ranks matches one process"
+  TIMEOUT 300)
+set_tests_properties(MPI.DistributedOpaque.boxes.gpu-tiles.2ranks PROPERTIES
+  FIXTURES_REQUIRED DistributedOpaque)
+set_property(TEST MPI.DistributedOpaque.boxes.gpu-tiles.2ranks APPEND PROPERTY
+  ENVIRONMENT "PARAVIEW_LOG_RENDERING_VERBOSITY=INFO")
 # A bad particle piece on rank 1 of 3 (a point short of its block): the same error on every
 # rank (the message, once per rank), an empty image, and no rank left waiting.
 darksheet_add_mpi_test(NAME DistributedBoxes.bad-piece.3ranks SCRIPT TestDistributedBoxesError.py
