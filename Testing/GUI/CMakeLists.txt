@@ -38,3 +38,23 @@ set_tests_properties(GUI.MagnifiedScreenshot PROPERTIES
   PASS_REGULAR_EXPRESSION "GUI magnified screenshots match the view"
   FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL"
   LABELS "python;gui" TIMEOUT 900)
+
+# Issue 11 in the GUI: the GUI connected to `mpiexec -np 2 pvserver` (loopback), the real
+# snapshot as Phase Space Volume with tets and with Lagrangian boxes (the same image, the
+# volume drawn), then the GPU mass map of the particle pieces (all the mass).
+find_program(MPIEXEC_GUI_PROGRAM NAMES mpiexec REQUIRED)
+find_program(PVSERVER_GUI_EXECUTABLE NAMES pvserver REQUIRED)
+set(gui_mpiexec_flags --oversubscribe)
+execute_process(COMMAND id -u OUTPUT_VARIABLE gui_uid OUTPUT_STRIP_TRAILING_WHITESPACE)
+if(gui_uid STREQUAL "0")
+  list(APPEND gui_mpiexec_flags --allow-run-as-root)
+endif()
+add_test(NAME GUI.ClientServer.2ranks
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/run_gui_client_server.sh" "${MPIEXEC_GUI_PROGRAM}"
+    "${gui_mpiexec_flags}" "${PVSERVER_GUI_EXECUTABLE}" "${PARAVIEW_EXECUTABLE}" 2
+    "${CMAKE_CURRENT_SOURCE_DIR}/TestClientServerGUI.py")
+set_tests_properties(GUI.ClientServer.2ranks PROPERTIES
+  ENVIRONMENT "${gui_env};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}/gui;LP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+  PASS_REGULAR_EXPRESSION "GUI client of a 2-rank pvserver: volume and mass map as on one process"
+  FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL"
+  LABELS "python;gui;mpi" TIMEOUT 600 PROCESSORS 2)
