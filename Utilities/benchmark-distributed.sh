@@ -17,6 +17,8 @@
 #              representation moves Lagrangian boxes to its own bricks), "tets boxes" both.
 #              Box runs go to n<grid>-p<ranks>-boxes and are compared with the tet runs'
 #              1-rank image and exact reference (run "tets" at 1 rank for those).
+#              REFERENCE=0 skips the exact reference of the 1-rank tet run (at 256^3 it
+#              takes longer than all the runs together; the PSNR column is then empty).
 # Ranks beyond the cores are oversubscribed; LP_NUM_THREADS=1 keeps llvmpipe to one thread.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
@@ -48,7 +50,7 @@ for grid in $GRIDS; do
     esac
     rm -rf "$run" && mkdir -p "$run"
     reference=
-    [ "$ranks" = 1 ] && [ "$path" = tets ] && reference=--reference
+    [ "$ranks" = 1 ] && [ "$path" = tets ] && [ "${REFERENCE:-1}" = 1 ] && reference=--reference
     echo "== Zel'dovich $grid^3 on $ranks rank(s), ${SIZE}^2, $path -> $run"
     start=$(date +%s)
     # Each rank under /usr/bin/time -v, its report named by the rank (OpenMPI's variable).
