@@ -17,6 +17,9 @@
 #              representation moves Lagrangian boxes to its own bricks), "tets boxes" both.
 #              Box runs go to n<grid>-p<ranks>-boxes and are compared with the tet runs'
 #              1-rank image and exact reference (run "tets" at 1 rank for those).
+#              SNAPSHOT=file reads that snapshot with the parallel reader instead of
+#              generating Zel'dovich (GRIDS must be its one grid size; make one with
+#              Utilities/write_zeldovich_snapshot.py).
 #              REFERENCE=0 skips the exact reference of the 1-rank tet run (at 256^3 it
 #              takes longer than all the runs together; the PSNR column is then empty).
 # Ranks beyond the cores are oversubscribed; LP_NUM_THREADS=1 keeps llvmpipe to one thread.
@@ -63,7 +66,7 @@ for grid in $GRIDS; do
         sh -c 'exec /usr/bin/time -v -o "$BENCH_RUN/time.${OMPI_COMM_WORLD_RANK:-0}" "$@"' sh \
         pvbatch --force-offscreen-rendering "$here/benchmark_distributed.py" \
         --plugin "$PLUGIN" --grid "$grid" --size "$SIZE" --out "$run" $reference \
-        --build-mesh "$buildmesh" \
+        --build-mesh "$buildmesh" ${SNAPSHOT:+--snapshot "$SNAPSHOT"} \
         > "$run/log.txt" 2>&1 || echo "   run failed (rc $?): see $run/log.txt"
     echo "   $(($(date +%s) - start)) s wall"
   done

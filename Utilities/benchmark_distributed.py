@@ -33,6 +33,8 @@ parser.add_argument("--size", type=int, default=512)
 parser.add_argument("--out", required=True)
 parser.add_argument("--reference", action="store_true",
                     help="also render DarkSheet's exact CPU reference (PhaseSpaceReferenceRender)")
+parser.add_argument("--snapshot", help="read this snapshot (the parallel reader) instead of "
+                    "generating Zel'dovich --grid^3; --grid must be its Lagrangian grid")
 parser.add_argument("--build-mesh", choices=["on", "off"], default="on",
                     help="off: the source makes the particle piece, which the representation "
                          "renders as Lagrangian boxes (no tets, no ParaView redistribution)")
@@ -43,12 +45,19 @@ LoadPlugin(args.plugin, ns=globals())
 timings = {"ranks": ranks, "grid": args.grid, "size": args.size, "build_mesh": args.build_mesh}
 
 t0 = time.perf_counter()
-zeldovich = ZeldovichSource()
-zeldovich.GridSize = args.grid  # Seed and Redshift keep their defaults (42, 0)
+if args.snapshot:  # each rank reads about 1/P of the file, then the slabs are routed
+    zeldovich = OpenDataFile(args.snapshot)
+    timings["snapshot"] = args.snapshot
+else:
+    zeldovich = ZeldovichSource()
+    zeldovich.GridSize = args.grid  # Seed and Redshift keep their defaults (42, 0)
 zeldovich.BuildMesh = 1 if args.build_mesh == "on" else 0
 zeldovich.UpdatePipeline()
 timings["generate_s"] = time.perf_counter() - t0
-box = float(zeldovich.BoxSize[0] if hasattr(zeldovich.BoxSize, "__len__") else zeldovich.BoxSize)
+dims = zeldovich.FieldData["LagrangianDimensions"].GetRange(0)
+if args.snapshot and int(dims[0]) != args.grid:
+    sys.exit(f"benchmark: {args.snapshot} has a {int(dims[0])}^3 grid, not --grid {args.grid}")
+box = float(zeldovich.FieldData["BoxSize"].GetRange(0)[0])  # the source's or the file's
 timings["tets"] = 6 * args.grid ** 3  # the mesh's, also when the source makes none
 
 # What each rank holds before redistribution: a pass-through filter runs on every rank.
