@@ -42,16 +42,10 @@ set_tests_properties(GUI.MagnifiedScreenshot PROPERTIES
 # Issue 11 in the GUI: the GUI connected to `mpiexec -np 2 pvserver` (loopback), the real
 # snapshot as Phase Space Volume with tets and with Lagrangian boxes (the same image, the
 # volume drawn), then the GPU mass map of the particle pieces (all the mass).
-find_program(MPIEXEC_GUI_PROGRAM NAMES mpiexec REQUIRED)
-find_program(PVSERVER_GUI_EXECUTABLE NAMES pvserver REQUIRED)
-set(gui_mpiexec_flags --oversubscribe)
-execute_process(COMMAND id -u OUTPUT_VARIABLE gui_uid OUTPUT_STRIP_TRAILING_WHITESPACE)
-if(gui_uid STREQUAL "0")
-  list(APPEND gui_mpiexec_flags --allow-run-as-root)
-endif()
+# (MPIEXEC_PROGRAM, PVSERVER_EXECUTABLE and darksheet_mpiexec_flags: Testing/CMakeLists.txt.)
 add_test(NAME GUI.ClientServer.2ranks
-  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/run_gui_client_server.sh" "${MPIEXEC_GUI_PROGRAM}"
-    "${gui_mpiexec_flags}" "${PVSERVER_GUI_EXECUTABLE}" "${PARAVIEW_EXECUTABLE}" 2
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/run_gui_client_server.sh" "${MPIEXEC_PROGRAM}"
+    "${darksheet_mpiexec_flags}" "${PVSERVER_EXECUTABLE}" "${PARAVIEW_EXECUTABLE}" 2
     "${CMAKE_CURRENT_SOURCE_DIR}/TestClientServerGUI.py")
 set_tests_properties(GUI.ClientServer.2ranks PROPERTIES
   ENVIRONMENT "${gui_env};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}/gui;LP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1"

@@ -10,18 +10,16 @@ the mass map of the particle pieces must hold all the particles' mass (N m, to 1
 Environment: DARKSHEET_PLUGIN, DARKSHEET_DATA, DARKSHEET_GUI_TESTS, DARKSHEET_OUTPUT,
 DARKSHEET_SERVER_RANKS.
 """
-import math
 import os
 import sys
 
-import numpy as np
 from paraview import servermanager
 from paraview.simple import *  # noqa: F401,F403
-from paraview.vtk.util.numpy_support import vtk_to_numpy
-from paraview.vtk.vtkIOImage import vtkPNGReader
 
 sys.path.insert(0, os.environ["DARKSHEET_GUI_TESTS"])
+sys.path.insert(0, os.path.join(os.environ["DARKSHEET_GUI_TESTS"], "..", "MPI"))
 from darksheet_gui import process_events  # noqa: E402
+from distributed_scene import compare, covered, read_png  # noqa: E402
 
 SIZE = [320, 240]
 output = os.environ["DARKSHEET_OUTPUT"]
@@ -46,18 +44,8 @@ LoadPlugin(os.environ["DARKSHEET_PLUGIN"], remote=False, ns=globals())
 SNAPSHOT = os.path.join(os.environ["DARKSHEET_DATA"], "gadget4-n32", "hdf5", "snapshot_003.hdf5")
 
 
-def read_png(path):
-    png = vtkPNGReader()
-    png.SetFileName(path)
-    png.Update()
-    width, height, _ = png.GetOutput().GetDimensions()
-    pixels = vtk_to_numpy(png.GetOutput().GetPointData().GetScalars())
-    return pixels.reshape(height, width, -1)[::-1, :, :3].astype(np.int32)
 
 
-def covered(image):
-    """The fraction of pixels that differ from the frame's corner (the background)."""
-    return float((np.abs(image - image[0, 0]).max(axis=2) > 8).mean())
 
 
 def show_and_screenshot(build_mesh):
@@ -89,10 +77,7 @@ def mass_map(source):
 tets, tet_display, tet_image = show_and_screenshot(1)
 Hide(tets)
 boxes, box_display, box_image = show_and_screenshot(0)
-worst = np.abs(box_image - tet_image).max(axis=2)
-mse = float(((box_image - tet_image) ** 2).mean())
-psnr = 10 * math.log10(255.0 ** 2 / mse) if mse > 0 else math.inf
-within = float((worst <= 2).mean())
+within, psnr = compare(box_image, tet_image)
 print(f"GUI, {ranks} server ranks: tets cover {covered(tet_image):.3f}, boxes cover "
       f"{covered(box_image):.3f} of the frame; boxes vs tets {within:.4f} within 2/255, "
       f"{psnr:.1f} dB", flush=True)

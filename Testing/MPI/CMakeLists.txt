@@ -1,15 +1,9 @@
 # Tests on several MPI ranks: pvbatch under mpiexec (OpenMPI 4.1), each test at 1, 2 and 3
 # ranks where it compares ranks. They run under the ctest driver's display (one Xvfb for
 # all ranks) with LP_NUM_THREADS=1, so that llvmpipe does not start 2 threads per rank on
-# this 2-core machine. --oversubscribe allows more ranks than cores; root needs
-# --allow-run-as-root (containers, CI).
-find_program(MPIEXEC_PROGRAM NAMES mpiexec REQUIRED)
+# this 2-core machine. MPIEXEC_PROGRAM, PVSERVER_EXECUTABLE and darksheet_mpiexec_flags
+# come from Testing/CMakeLists.txt.
 find_program(PVBATCH_EXECUTABLE NAMES pvbatch REQUIRED)
-set(darksheet_mpiexec_flags --oversubscribe)
-execute_process(COMMAND id -u OUTPUT_VARIABLE darksheet_uid OUTPUT_STRIP_TRAILING_WHITESPACE)
-if(darksheet_uid STREQUAL "0")
-  list(APPEND darksheet_mpiexec_flags --allow-run-as-root)
-endif()
 
 # darksheet_add_mpi_test(NAME <name> SCRIPT <file.py> RANKS <n> [ROOT_SCRIPT] [ARGS ...]
 #                        [PASS <regex>] [TIMEOUT <s>])
@@ -244,8 +238,7 @@ set_tests_properties(MPI.DistributedBoxes.snapshot.gpu.2ranks PROPERTIES
 # pvserver with a pvpython client: the box path through the client, then the GPU mass map
 # of the particle pieces (each server rank's slab as boxes), whose mass must be the
 # particles' (N m), as the tet client-server test checks it; the PASS line needs both (the
-# programs are found again here, cached, as this section comes before the client-server one).
-find_program(PVSERVER_EXECUTABLE NAMES pvserver REQUIRED)
+# program is found again here, cached, as this section comes before the client-server one).
 find_program(PVPYTHON_EXECUTABLE NAMES pvpython REQUIRED)
 add_test(NAME MPI.DistributedBoxes.ClientServer.2ranks
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/run_client_server.sh" "${MPIEXEC_PROGRAM}"
@@ -265,7 +258,6 @@ set_tests_properties(MPI.DistributedBoxes.ClientServer.2ranks PROPERTIES
 # pvpython drives `mpiexec -np 2 pvserver -rc` on loopback: open the snapshot, show it as
 # Phase Space Volume, screenshot (compared with the one-process image, negative control
 # included), then the GPU mass map (all the particles' mass), all through the client.
-find_program(PVSERVER_EXECUTABLE NAMES pvserver REQUIRED)
 find_program(PVPYTHON_EXECUTABLE NAMES pvpython REQUIRED)
 add_test(NAME MPI.ClientServer.2ranks
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/run_client_server.sh" "${MPIEXEC_PROGRAM}"

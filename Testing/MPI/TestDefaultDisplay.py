@@ -14,14 +14,14 @@ view: ParaView magnifies, rendering tiles) and 200x150 (the view resized).
 Usage: mpiexec -np P pvbatch TestDefaultDisplay.py (the script on rank 0).
 Environment: DARKSHEET_PLUGIN, DARKSHEET_DATA, DARKSHEET_OUTPUT.
 """
-import math
 import os
+import sys
 
-import numpy as np
 from paraview.simple import *  # noqa: F401,F403
-from paraview.vtk.util.numpy_support import vtk_to_numpy
-from paraview.vtk.vtkIOImage import vtkPNGReader
 from vtkmodules.vtkParallelCore import vtkMultiProcessController
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from distributed_scene import compare, covered, read_png  # noqa: E402
 
 LoadPlugin(os.environ["DARKSHEET_PLUGIN"], remote=False, ns=globals())
 ranks = vtkMultiProcessController.GetGlobalController().GetNumberOfProcesses()
@@ -32,13 +32,6 @@ VIEW_SIZE = [160, 120]
 SCREENSHOTS = [[320, 240], [200, 150]]
 
 
-def read_png(path):
-    png = vtkPNGReader()
-    png.SetFileName(path)
-    png.Update()
-    width, height, _ = png.GetOutput().GetDimensions()
-    pixels = vtk_to_numpy(png.GetOutput().GetPointData().GetScalars())
-    return pixels.reshape(height, width, -1)[::-1, :, :3].astype(np.int32)
 
 
 def default_screenshots(build_mesh):
@@ -61,16 +54,8 @@ def default_screenshots(build_mesh):
     return images, coloured
 
 
-def compare(a, b):
-    worst = np.abs(a - b).max(axis=2)
-    mse = float(((a - b) ** 2).mean())
-    psnr = 10 * math.log10(255.0 ** 2 / mse) if mse > 0 else math.inf
-    return float((worst <= 2).mean()), psnr
 
 
-def covered(image):
-    """The fraction of pixels that differ from the frame's corner (the background)."""
-    return float((np.abs(image - image[0, 0]).max(axis=2) > 8).mean())
 
 
 tets, tets_colour = default_screenshots(1)

@@ -19,18 +19,15 @@ Usage (pvbatch under mpiexec, the script on rank 0):
 Environment: DARKSHEET_PLUGIN, DARKSHEET_DATA, DARKSHEET_OUTPUT.
 """
 import argparse
-import math
 import os
 import sys
 
-import numpy as np
 from paraview.simple import *  # noqa: F401,F403
-from paraview.vtk.util.numpy_support import vtk_to_numpy
-from paraview.vtk.vtkIOImage import vtkPNGReader
 from vtkmodules.vtkParallelCore import vtkMultiProcessController
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from distributed_scene import make_view, oblique_camera, show_volume  # noqa: E402
+from distributed_scene import (compare, make_view, oblique_camera, read_png,  # noqa: E402
+                               show_volume)
 
 WIDTH, HEIGHT = 160, 136
 
@@ -73,18 +70,9 @@ def screenshot(name):
     path = os.path.join(output, name)
     Render(view)
     SaveScreenshot(path, view, ImageResolution=[WIDTH, HEIGHT])
-    png = vtkPNGReader()
-    png.SetFileName(path)
-    png.Update()
-    pixels = vtk_to_numpy(png.GetOutput().GetPointData().GetScalars())
-    return pixels.reshape(HEIGHT, WIDTH, -1)[::-1, :, :3].astype(np.int32)
+    return read_png(path)
 
 
-def compare(a, b):
-    worst = np.abs(a - b).max(axis=2)
-    mse = float(((a - b) ** 2).mean())
-    psnr = 10 * math.log10(255.0 ** 2 / mse) if mse > 0 else math.inf
-    return float((worst <= 2).mean()), psnr
 
 
 if args.write_baseline:
@@ -101,11 +89,7 @@ image = screenshot(f"opaque-{ranks}ranks.png")
 display.ClipToBrick = 0
 unclipped = screenshot(f"opaque-{ranks}ranks-unclipped.png")
 display.ClipToBrick = 1
-png = vtkPNGReader()
-png.SetFileName(os.path.join(baseline_dir, "opaque-1rank.png"))
-png.Update()
-one = vtk_to_numpy(png.GetOutput().GetPointData().GetScalars())
-one = one.reshape(HEIGHT, WIDTH, -1)[::-1, :, :3].astype(np.int32)
+one = read_png(os.path.join(baseline_dir, "opaque-1rank.png"))
 within, psnr = compare(image, one)
 c_within, c_psnr = compare(unclipped, one)
 display.UpdatePropertyInformation()

@@ -26,20 +26,17 @@ comparisons through the client, then the GPU mass map of the same data, whose ma
 be the particles' (N m). Environment: DARKSHEET_PLUGIN, DARKSHEET_DATA, DARKSHEET_OUTPUT.
 """
 import argparse
-import math
 import os
 import sys
 
 import numpy as np
 from paraview import servermanager
 from paraview.simple import *  # noqa: F401,F403
-from paraview.vtk.util.numpy_support import vtk_to_numpy
-from paraview.vtk.vtkIOImage import vtkPNGReader
 from vtkmodules.vtkParallelCore import vtkMultiProcessController
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from distributed_scene import (exact_reference, make_view, oblique_camera,  # noqa: E402
-                               show_volume)
+from distributed_scene import (compare, exact_reference, make_view,  # noqa: E402
+                               oblique_camera, read_png, show_volume)
 
 WIDTH, HEIGHT = 160, 136
 
@@ -137,19 +134,8 @@ def screenshot(name):
     return path
 
 
-def read_png(path):
-    png = vtkPNGReader()
-    png.SetFileName(path)
-    png.Update()
-    pixels = vtk_to_numpy(png.GetOutput().GetPointData().GetScalars())
-    return pixels.reshape(HEIGHT, WIDTH, -1)[::-1, :, :3].astype(np.int32)
 
 
-def compare(a, b):
-    worst = np.abs(a - b).max(axis=2)
-    mse = float(((a - b) ** 2).mean())
-    psnr = 10 * math.log10(255.0 ** 2 / mse) if mse > 0 else math.inf
-    return float((worst <= 2).mean()), psnr
 
 
 def check_mass_map():

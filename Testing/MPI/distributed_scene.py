@@ -14,6 +14,7 @@ from paraview import servermanager
 from paraview.simple import (ColorBy, CreateRenderView, GetColorTransferFunction,
                              GetOpacityTransferFunction, Show)
 from paraview.vtk.util.numpy_support import vtk_to_numpy
+from paraview.vtk.vtkIOImage import vtkPNGReader
 
 # (log10 of density / mean, r, g, b, opacity)
 NODES = [(-0.5, 0.05, 0.0, 0.15, 0.0), (0.3, 0.45, 0.1, 0.65, 0.03), (1.2, 0.95, 0.35, 0.4, 0.15),
@@ -80,3 +81,28 @@ def exact_reference(render, source, camera, width, height, lut, pwf, display):
     rgba = vtk_to_numpy(servermanager.Fetch(reference).GetPointData().GetArray("RGBA"))
     rgba = rgba.reshape(height, width, 4)[::-1, :, :3]
     return np.clip(np.rint(255.0 * rgba), 0, 255).astype(np.int32)
+
+
+def read_png(path):
+    """A screenshot as rows top to bottom of 0..255 RGB (int32), at the size of the file."""
+    png = vtkPNGReader()
+    png.SetFileName(path)
+    png.Update()
+    width, height, _ = png.GetOutput().GetDimensions()
+    pixels = vtk_to_numpy(png.GetOutput().GetPointData().GetScalars())
+    return pixels.reshape(height, width, -1)[::-1, :, :3].astype(np.int32)
+
+
+def compare(a, b):
+    """(fraction of pixels within 2/255 in every channel, PSNR in dB) of two RGB images: the
+    distributed tests ask for at least 0.99 and 45 dB (IceT reads 8 bits back per rank)."""
+    worst = np.abs(a - b).max(axis=2)
+    mse = float(((a - b) ** 2).mean())
+    psnr = 10 * math.log10(255.0 ** 2 / mse) if mse > 0 else math.inf
+    return float((worst <= 2).mean()), psnr
+
+
+def covered(image):
+    """The fraction of pixels that differ from the frame's corner (the background) by more
+    than 8/255: a view that drew no volume covers nothing."""
+    return float((np.abs(image - image[0, 0]).max(axis=2) > 8).mean())
