@@ -102,7 +102,11 @@ set(mesh_sources
   Mesh/LagrangianBoxes.h
   Mesh/LagrangianBoxes.cxx
   Mesh/BrickCuts.h
-  Mesh/BrickCuts.cxx)
+  Mesh/BrickCuts.cxx
+  Mesh/LodCell.h
+  Mesh/LodCell.cxx
+  Mesh/BoxLod.h
+  Mesh/BoxLod.cxx)
 set(render_sources
   Render/Camera.h
   Render/Camera.cxx

@@ -41,6 +41,11 @@ darksheet_core_test(Mesh/TestBlockTessellation.cxx)
 darksheet_core_test(Mesh/TestLodTree.cxx)
 darksheet_core_test(Mesh/TestLagrangianBoxes.cxx)
 darksheet_core_test(Mesh/TestBrickCuts.cxx)
+# Box level of detail (Core/Mesh/BoxLod.h) against the grid's LOD mesh: Rendering's VTK-free
+# PhaseSpaceLodMesh.cxx, compiled in as the reference.
+darksheet_core_test(Mesh/TestBoxLod.cxx)
+target_sources(TestBoxLod PRIVATE "${PROJECT_SOURCE_DIR}/Rendering/PhaseSpaceLodMesh.cxx")
+target_include_directories(TestBoxLod PRIVATE "${PROJECT_SOURCE_DIR}/Rendering")
 
 # --- Render: convex clipping, the exact reference renderer, the overflow-grid model ---------
 darksheet_core_test(Render/TestConvexClip.cxx)

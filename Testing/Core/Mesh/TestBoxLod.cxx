@@ -1,0 +1,321 @@
+// Level of detail of Lagrangian boxes (Core/Mesh/BoxLod.h): a box's coarse tets are the
+// grid LOD's tets of the same coarse cells bit for bit (BuildBoxLodMesh of a whole-grid box
+// set against BuildLodMesh of the grid, roots as large as the boxes); level 0 is the box
+// set's own implicit tets; every selection carries the whole mass; and a box's level does
+// not depend on which other boxes a rank holds (the distributed image is the one-rank one).
+#include "Core/ICs/ZeldovichGenerator.h"
+#include "Core/IO/SnapshotIO.h"
+#include "Core/Mesh/BoxLod.h"
+#include "Core/Mesh/LagrangianBlock.h"
+#include "Core/Mesh/LagrangianBoxes.h"
+#include "Core/Mesh/LagrangianGrid.h"
+#include "Core/Mesh/PhaseSpaceMesh.h"
+#include "PhaseSpaceLodMesh.h" // Rendering's VTK-free LOD mesh builder (the grid's reference)
+
+#include <gtest/gtest.h>
+
+#include <glm/geometric.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+using namespace darksheet;
+
+namespace
+{
+
+struct Particles
+{
+  std::string Name;
+  ParticleSet Set;
+  LagrangianGrid Grid;
+  std::vector<float> Positions; ///< xyz in Lagrangian order
+};
+
+Particles Make(std::string name, ParticleSet set)
+{
+  Particles p;
+  p.Name = std::move(name);
+  p.Set = std::move(set);
+  p.Grid = SortIntoLagrangianOrder(p.Set, { 0, 0, 0 }, p.Name);
+  const float* xyz = reinterpret_cast<const float*>(p.Set.Positions.data());
+  p.Positions.assign(xyz, xyz + 3 * p.Set.Size());
+  return p;
+}
+
+/// The z = 0 GADGET-4 snapshot: shell-crossed, particles wrapped across the box.
+const Particles& Snapshot()
+{
+  static const Particles p = Make("snapshot_003",
+    ReadSnapshot(std::string(DARKSHEET_TEST_DATA_DIR) + "/gadget4-n32/hdf5/snapshot_003.hdf5"));
+  return p;
+}
+
+const Particles& Zeldovich()
+{
+  static const Particles p = []
+  {
+    ZeldovichParameters parameters;
+    parameters.GridSize = 32;
+    parameters.BoxSize = 50000.0;
+    parameters.Seed = 7;
+    return Make("zeldovich 32^3", GenerateZeldovich(parameters));
+  }();
+  return p;
+}
+
+/// The particles of `block` in block order, as a reader delivers them.
+std::vector<float> BlockPositions(const Particles& p, const LagrangianBlock& block)
+{
+  std::vector<float> xyz(3 * BlockParticleCount(p.Grid, block));
+  for (std::size_t local = 0; local < xyz.size() / 3; ++local)
+  {
+    std::memcpy(&xyz[3 * local], &p.Positions[3 * BlockLagrangianIndex(p.Grid, block, local)],
+      3 * sizeof(float));
+  }
+  return xyz;
+}
+
+LagrangianBoxSet BoxesOf(const Particles& p, const LagrangianBlock& block, int edge)
+{
+  return BoxesOfBlock(BlockPositions(p, block).data(), p.Grid, block, p.Set.BoxSize,
+    p.Set.ParticleMass, edge);
+}
+
+LodGrid GridOf(const Particles& p, double tetMass)
+{
+  LodGrid grid;
+  grid.Positions = p.Positions.data();
+  for (int a = 0; a < 3; ++a)
+  {
+    grid.Dims[a] = p.Grid.Dims[a];
+    grid.Box[a] = p.Set.BoxSize[a];
+  }
+  grid.TetMass = tetMass;
+  return grid;
+}
+
+bool SameBits(const std::vector<float>& a, const std::vector<float>& b)
+{
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+/// Cameras around the box: parallel and perspective, some inside it.
+std::vector<LodProjection> Cameras(const double box[3])
+{
+  std::mt19937 random(3);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const glm::dvec3 centre(0.5 * box[0], 0.5 * box[1], 0.5 * box[2]);
+  std::vector<LodProjection> cameras;
+  for (int trial = 0; trial < 10; ++trial)
+  {
+    LodProjection p;
+    p.Parallel = trial % 3 == 0;
+    const double distance = trial < 3 ? 0.2 : 0.8 + trial;
+    p.Forward = glm::normalize(glm::dvec3(unit(random), unit(random), unit(random)));
+    p.Eye = centre - distance * box[0] * p.Forward;
+    // A 400-pixel-high view: 30 degrees, or a parallel scale of the camera's distance.
+    p.PixelsPerUnit = p.Parallel ? 400.0 / (distance * box[0]) : 400.0 / (2.0 * std::tan(0.2618));
+    cameras.push_back(p);
+  }
+  return cameras;
+}
+
+} // namespace
+
+// The acceptance rule: a whole-grid box set cut at edge e and the grid's octree with roots
+// of e cells hold the same blocks in the same order (x outermost), so every level of every
+// box drawn from the boxes' points equals the grid LOD drawn from the particle grid.
+TEST(BoxLod, CoarseTetsAreTheGridLodsBitForBit)
+{
+  for (const Particles* p : { &Snapshot(), &Zeldovich() })
+  {
+    for (int edge : { 8, 16 })
+    {
+      const LagrangianBoxSet boxes = BoxesOf(*p, WholeGridBlock(p->Grid), edge);
+      const LodTree boxTree = BuildBoxLodTree(boxes);
+      const LodTree gridTree =
+        BuildLodTree(p->Positions.data(), p->Grid.Dims.data(), p->Set.BoxSize, edge);
+      ASSERT_EQ(boxTree.RootCount, gridTree.RootCount) << p->Name;
+      ASSERT_EQ(boxTree.MaxLevel, gridTree.MaxLevel);
+      const LodGrid grid = GridOf(*p, boxes.TetMass);
+      int levels = 0;
+      for (int level = 0; level <= boxTree.MaxLevel; ++level)
+      {
+        std::vector<LodDrawItem> items;
+        for (std::size_t r = 0; r < boxTree.RootCount; ++r)
+        {
+          const LodNode& box = boxTree.Nodes[r];
+          const LodNode& root = gridTree.Nodes[r];
+          ASSERT_EQ(std::memcmp(box.Origin, root.Origin, sizeof(box.Origin)), 0);
+          ASSERT_EQ(box.MaxLevel, root.MaxLevel);
+          if (level <= box.MaxLevel)
+          {
+            items.push_back({ static_cast<int>(r), level });
+            // Measured from the same corners: the same extents.
+            EXPECT_EQ(box.CellExtent[level], root.CellExtent[level]) << "box " << r;
+          }
+        }
+        if (items.empty())
+        {
+          continue;
+        }
+        ++levels;
+        const LodMesh fromBoxes = BuildBoxLodMesh(boxes, items);
+        const LodMesh fromGrid = BuildLodMesh(grid, gridTree, items);
+        EXPECT_GT(fromBoxes.Density.size(), 0u);
+        EXPECT_TRUE(SameBits(fromBoxes.Points, fromGrid.Points))
+          << p->Name << " edge " << edge << " level " << level;
+        EXPECT_TRUE(SameBits(fromBoxes.Density, fromGrid.Density))
+          << p->Name << " edge " << edge << " level " << level;
+        EXPECT_EQ(fromBoxes.Connectivity, fromGrid.Connectivity);
+      }
+      std::printf("%s, edge %d: %zu boxes, levels 0..%d equal the grid LOD's tets\n",
+        p->Name.c_str(), edge, boxes.Boxes.size(), levels - 1);
+      EXPECT_EQ(levels - 1, edge == 8 ? 3 : 4) << "every level of these boxes compared";
+    }
+  }
+}
+
+// Level 0 of a box is its own implicit tets (LagrangianBoxes.h), corners and densities bit
+// for bit: full resolution through the LOD path is the box path's full resolution. Slabs
+// with their ghost planes and a remainder box (edge 5 does not divide 32) included.
+TEST(BoxLod, LevelZeroIsTheBoxSetsOwnTets)
+{
+  for (const Particles* p : { &Snapshot(), &Zeldovich() })
+  {
+    for (int piece = 0; piece < 3; ++piece)
+    {
+      const LagrangianBoxSet boxes = BoxesOf(*p, SlabOfPiece(p->Grid, piece, 3), 5);
+      std::size_t tets = 0, differing = 0;
+      for (std::size_t b = 0; b < boxes.Boxes.size(); ++b)
+      {
+        EXPECT_EQ(BoxLodTetCount(boxes, b, 0), boxes.FirstTet[b + 1] - boxes.FirstTet[b]);
+        std::size_t boxTet = 0;
+        ForEachBoxLodTet(boxes, b, 0,
+          [&](const glm::dvec3 corners[4], float density)
+          {
+            float own[4][3];
+            const float ownDensity = BoxTetCornersAndDensity(boxes, b, boxTet++, own);
+            bool same = std::memcmp(&density, &ownDensity, sizeof(float)) == 0;
+            for (int v = 0; v < 4; ++v)
+            {
+              for (int a = 0; a < 3; ++a)
+              {
+                const float x = static_cast<float>(corners[v][a]);
+                same = same && std::memcmp(&x, &own[v][a], sizeof(float)) == 0 &&
+                  static_cast<double>(x) == corners[v][a];
+              }
+            }
+            differing += !same;
+            ++tets;
+          });
+      }
+      EXPECT_EQ(tets, boxes.NumberOfTets());
+      EXPECT_EQ(differing, 0u) << p->Name << " piece " << piece;
+    }
+  }
+}
+
+// Whatever the camera and pixel error, the selection draws every box once, at a level its
+// cells allow, with the whole mass: s^3 fine cells per coarse cell, and the tets' mass
+// (density times volume) summing to the particles' mass; a pixel error of 0 keeps full
+// resolution, and some cameras coarsen.
+TEST(BoxLod, EverySelectionCarriesTheWholeMass)
+{
+  for (const Particles* p : { &Snapshot(), &Zeldovich() })
+  {
+    const LagrangianBoxSet boxes = BoxesOf(*p, WholeGridBlock(p->Grid), 8);
+    const LodTree tree = BuildBoxLodTree(boxes);
+    const double particlesMass = p->Set.ParticleMass * static_cast<double>(p->Grid.NumberOfPoints());
+    int coarse = 0;
+    for (const LodProjection& camera : Cameras(p->Set.BoxSize))
+    {
+      for (double pixelError : { 0.0, 2.0, 8.0, 64.0 })
+      {
+        const std::vector<LodDrawItem> items = SelectLod(tree, camera, pixelError);
+        ASSERT_EQ(items.size(), boxes.Boxes.size());
+        double cells = 0.0, mass = 0.0;
+        for (std::size_t i = 0; i < items.size(); ++i)
+        {
+          const LodDrawItem& item = items[i];
+          EXPECT_EQ(item.Node, static_cast<int>(i)) << "every box once, in order";
+          EXPECT_LE(item.Level, tree.Nodes[i].MaxLevel);
+          if (pixelError == 0.0)
+          {
+            EXPECT_EQ(item.Level, 0);
+          }
+          coarse += item.Level > 0;
+          const double stride = 1 << item.Level;
+          cells += BoxLodTetCount(boxes, i, item.Level) / 6.0 * stride * stride * stride;
+          ForEachBoxLodTet(boxes, i, item.Level,
+            [&](const glm::dvec3 c[4], float density)
+            {
+              const double volume =
+                std::abs(glm::dot(c[1] - c[0], glm::cross(c[2] - c[0], c[3] - c[0]))) / 6.0;
+              mass += density * volume;
+            });
+        }
+        EXPECT_EQ(cells, static_cast<double>(p->Grid.NumberOfPoints()));
+        EXPECT_NEAR(mass / particlesMass, 1.0, 1e-6) << p->Name << " at " << pixelError << " px";
+      }
+    }
+    std::printf("%s: %d coarse box draws over the cameras\n", p->Name.c_str(), coarse);
+    EXPECT_GT(coarse, 0);
+  }
+}
+
+// A rank holds only the boxes meeting its brick; each box's level must be the one it gets
+// in the whole set, or the ranks' images would not composite into the one-rank image.
+TEST(BoxLod, ABoxsLevelDoesNotDependOnTheOtherBoxes)
+{
+  const Particles& p = Snapshot();
+  const LagrangianBoxSet whole = BoxesOf(p, WholeGridBlock(p.Grid), 8);
+  const LodTree wholeTree = BuildBoxLodTree(whole);
+  for (const LodProjection& camera : Cameras(p.Set.BoxSize))
+  {
+    const std::vector<LodDrawItem> all = SelectLod(wholeTree, camera, 8.0);
+    std::size_t offset = 0; // the slab's first box in the whole set (both x outermost)
+    for (int piece = 0; piece < 2; ++piece)
+    {
+      const LagrangianBoxSet slab = BoxesOf(p, SlabOfPiece(p.Grid, piece, 2), 8);
+      const std::vector<LodDrawItem> part = SelectLod(BuildBoxLodTree(slab), camera, 8.0);
+      ASSERT_EQ(part.size(), slab.Boxes.size());
+      for (std::size_t b = 0; b < part.size(); ++b)
+      {
+        ASSERT_EQ(slab.Boxes[b].CellOrigin, whole.Boxes[offset + b].CellOrigin);
+        EXPECT_EQ(part[b].Level, all[offset + b].Level) << "box " << offset + b;
+      }
+      offset += slab.Boxes.size();
+    }
+  }
+}
+
+// Boxes whose cell counts stride 2 does not divide (edge 5 leaves a 2-cell remainder of a
+// 32-cell axis, and 5 itself is odd) stay at full resolution; a grid whose dims allow no
+// level keeps every box at level 0 even where the box's own counts would allow one.
+TEST(BoxLod, LevelsFollowTheCellCountsAndTheGrid)
+{
+  const Particles& p = Zeldovich();
+  const LagrangianBoxSet boxes = BoxesOf(p, WholeGridBlock(p.Grid), 5);
+  for (const LagrangianBox& box : boxes.Boxes)
+  {
+    int expected = 0;
+    while (expected < 4 && box.Cells[0] % (2 << expected) == 0 &&
+      box.Cells[1] % (2 << expected) == 0 && box.Cells[2] % (2 << expected) == 0)
+    {
+      ++expected;
+    }
+    EXPECT_EQ(BoxLodMaxLevel(boxes, box), expected);
+  }
+  LagrangianBoxSet odd = boxes;
+  odd.Grid.Dims = { 33, 32, 32 }; // CoarsestLodLevel 0: no coarse spacing of the grid
+  for (const LagrangianBox& box : boxes.Boxes)
+  {
+    EXPECT_EQ(BoxLodMaxLevel(odd, box), 0);
+  }
+}
