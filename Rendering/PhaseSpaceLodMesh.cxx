@@ -1,12 +1,12 @@
 // DarkSheet Rendering: see PhaseSpaceLodMesh.h.
 #include "PhaseSpaceLodMesh.h"
 
+#include "Core/Mesh/BoxLod.h"
+#include "Core/Mesh/LodCell.h"
 #include "Core/Mesh/PhaseSpaceMesh.h"
 
 #include <glm/vec3.hpp>
 
-#include <algorithm>
-#include <cmath>
 #include <limits>
 
 namespace darksheet
@@ -31,24 +31,33 @@ void CellCorners(const LodGrid& grid, const int ijk[3], int stride, glm::dvec3 c
   corners[0] = Position(grid, ParticleIndex(grid, ijk));
   for (int c = 1; c < 8; ++c)
   {
-    const int d[3] = { (c & 1) * stride, ((c >> 1) & 1) * stride, ((c >> 2) & 1) * stride };
     int q[3];
     for (int a = 0; a < 3; ++a)
     {
-      q[a] = (ijk[a] + d[a]) % grid.Dims[a];
+      q[a] = (ijk[a] + ((c >> a) & 1) * stride) % grid.Dims[a];
     }
-    glm::dvec3 x = Position(grid, ParticleIndex(grid, q));
+    corners[c] =
+      UnwrapLodCorner(corners[0], Position(grid, ParticleIndex(grid, q)), c, stride, grid.Dims,
+        grid.Box);
+  }
+}
+
+/// Appends a tet (4 points of its own) unless its density is not positive and finite.
+void AppendTet(LodMesh& mesh, const glm::dvec3 corners[4], float rho)
+{
+  if (!(rho > 0.0f && rho < std::numeric_limits<float>::max()))
+  {
+    return;
+  }
+  for (int v = 0; v < 4; ++v)
+  {
+    mesh.Connectivity.push_back(static_cast<std::uint32_t>(mesh.Points.size() / 3));
     for (int a = 0; a < 3; ++a)
     {
-      const double expected = corners[0][a] + d[a] * grid.Box[a] / grid.Dims[a];
-      const double shift = std::round((expected - x[a]) / grid.Box[a]);
-      if (shift != 0.0)
-      {
-        x[a] = static_cast<double>(static_cast<float>(x[a] + shift * grid.Box[a]));
-      }
+      mesh.Points.push_back(static_cast<float>(corners[v][a]));
     }
-    corners[c] = x;
   }
+  mesh.Density.push_back(rho);
 }
 
 } // namespace
@@ -61,15 +70,12 @@ TetMeshView LodMesh::View() const
 LodMesh BuildLodMesh(
   const LodGrid& grid, const LodTree& tree, const std::vector<LodDrawItem>& items)
 {
-  const double cells = static_cast<double>(grid.Dims[0]) * grid.Dims[1] * grid.Dims[2];
-  const double cellVolume = grid.Box[0] * grid.Box[1] * grid.Box[2] / cells;
-  const double minimumVolume = MinimumRelativeTetVolume * cellVolume / TetsPerCell;
+  const double minimumVolume = LodMinimumTetVolume(grid.Dims, grid.Box);
   LodMesh mesh;
   for (const LodDrawItem& item : items)
   {
     const LodNode& node = tree.Nodes[static_cast<std::size_t>(item.Node)];
     const int stride = 1 << item.Level;
-    const double levelMass = static_cast<double>(stride) * stride * stride;
     int count[3];
     for (int a = 0; a < 3; ++a)
     {
@@ -85,34 +91,37 @@ LodMesh BuildLodMesh(
             node.Origin[2] + k * stride };
           glm::dvec3 corners[8];
           CellCorners(grid, ijk, stride, corners);
-          for (const auto& tet : TetCorners)
+          for (int split = 0; split < TetsPerCell; ++split)
           {
-            const glm::dvec3 u = corners[tet[1]] - corners[tet[0]];
-            const glm::dvec3 w1 = corners[tet[2]] - corners[tet[0]];
-            const glm::dvec3 w2 = corners[tet[3]] - corners[tet[0]];
-            const double volume =
-              (u.x * (w1.y * w2.z - w1.z * w2.y) - u.y * (w1.x * w2.z - w1.z * w2.x) +
-                u.z * (w1.x * w2.y - w1.y * w2.x)) /
-              6.0;
-            const float rho = static_cast<float>(
-              grid.TetMass * levelMass / std::max(std::abs(volume), minimumVolume * levelMass));
-            if (!(rho > 0.0f && rho < std::numeric_limits<float>::max()))
-            {
-              continue;
-            }
-            for (int v = 0; v < 4; ++v)
-            {
-              mesh.Connectivity.push_back(static_cast<std::uint32_t>(mesh.Points.size() / 3));
-              for (int a = 0; a < 3; ++a)
-              {
-                mesh.Points.push_back(static_cast<float>(corners[tet[v]][a]));
-              }
-            }
-            mesh.Density.push_back(rho);
+            const glm::dvec3 tet[4] = { corners[TetCorners[split][0]],
+              corners[TetCorners[split][1]], corners[TetCorners[split][2]],
+              corners[TetCorners[split][3]] };
+            AppendTet(mesh, tet,
+              LodTetDensity(corners, split, item.Level, grid.TetMass, minimumVolume));
           }
         }
       }
     }
+  }
+  return mesh;
+}
+
+LodMesh BuildBoxLodMesh(
+  const LagrangianBoxSet& boxes, const BoxLodTree& tree, const std::vector<LodDrawItem>& items)
+{
+  LodMesh mesh;
+  std::size_t tets = 0;
+  for (const LodDrawItem& item : items)
+  {
+    tets += BoxLodTetCount(tree, item);
+  }
+  mesh.Points.reserve(12 * tets);
+  mesh.Connectivity.reserve(4 * tets);
+  mesh.Density.reserve(tets);
+  for (const LodDrawItem& item : items)
+  {
+    ForEachBoxLodTet(boxes, tree, item,
+      [&mesh](const glm::dvec3 corners[4], float rho) { AppendTet(mesh, corners, rho); });
   }
   return mesh;
 }

@@ -15,6 +15,7 @@
 #include "vtk_glew.h"
 
 #include "Core/Common/Error.h"
+#include "Core/Mesh/BoxLod.h"
 #include "Core/Mesh/LagrangianBoxes.h"
 #include "Core/Render/Camera.h"
 #include "Core/Render/ReferenceRenderer.h"
@@ -110,14 +111,19 @@ struct vtkPhaseSpaceCPUEngine::vtkInternals
   darksheet::TetMeshView Mesh;
   std::vector<float> PointCopy;
   bool HasMesh = false;
-  // Level of detail (Lagrangian meshes): the grid, its tree (built at the first LOD frame)
+  // Level of detail (Lagrangian meshes and box sets): the grid, or the boxes, its tree
+  // (built at the first LOD frame: the octree of the grid, or the boxes as childless roots)
   // and the mesh of the last selection.
   bool Lagrangian = false;
   darksheet::LodGrid Grid;
   darksheet::LodTree Tree;
+  darksheet::BoxLodTree BoxTree; ///< for a box set (its Tree is the one selected from)
   bool HasTree = false;
   std::vector<darksheet::LodDrawItem> LodItems;
   darksheet::LodMesh Lod;
+  /// Octree blocks (of the grid, or of the boxes) of the last frame's mesh per level; empty
+  /// at full resolution.
+  std::vector<std::size_t> LevelCounts;
   darksheet::TetMeshView FrameMesh(
     const darksheet::Camera& camera, int width, int height, double pixelError);
   darksheet::TransferFunction Transfer;
@@ -242,19 +248,27 @@ std::vector<float> vtkPhaseSpaceCPUEngine::vtkInternals::RayEnds(const std::vect
 }
 
 /// The mesh a frame renders: the input's, or with level of detail the tets of the blocks
-/// and levels SelectLod picks for this camera (as the GPU engine picks them: pixel error in
-/// output pixels), rebuilt only when the selection changes.
+/// (or boxes) and levels SelectLod picks for this camera (as the GPU engine picks them:
+/// pixel error in output pixels), rebuilt only when the selection changes.
 darksheet::TetMeshView vtkPhaseSpaceCPUEngine::vtkInternals::FrameMesh(
   const darksheet::Camera& camera, int width, int height, double pixelError)
 {
   if (!(pixelError > 0.0) || !this->Lagrangian)
   {
+    this->LevelCounts.clear();
     return this->Mesh;
   }
   if (!this->HasTree)
   {
-    this->Tree = darksheet::BuildLodTree(
-      this->Grid.Positions, this->Grid.Dims, this->Grid.Box, darksheet::layout::LodRootCells);
+    if (this->Boxes)
+    {
+      this->BoxTree = darksheet::BuildBoxLodTree(*this->Boxes);
+    }
+    else
+    {
+      this->Tree = darksheet::BuildLodTree(
+        this->Grid.Positions, this->Grid.Dims, this->Grid.Box, darksheet::layout::LodRootCells);
+    }
     this->HasTree = true;
   }
   const darksheet::CameraFrame frame = darksheet::CameraFrame::Make(camera, width, height);
@@ -264,15 +278,21 @@ darksheet::TetMeshView vtkPhaseSpaceCPUEngine::vtkInternals::FrameMesh(
   projection.Parallel = frame.Parallel;
   projection.PixelsPerUnit = frame.Height / (2.0 * frame.HalfHeight);
   std::vector<darksheet::LodDrawItem> items =
-    darksheet::SelectLod(this->Tree, projection, pixelError);
+    darksheet::SelectLod(this->Boxes ? this->BoxTree.Tree : this->Tree, projection, pixelError);
   const auto same = [](const darksheet::LodDrawItem& a, const darksheet::LodDrawItem& b)
   { return a.Node == b.Node && a.Level == b.Level; };
   if (items.size() != this->LodItems.size() ||
     !std::equal(items.begin(), items.end(), this->LodItems.begin(), same) ||
     this->Lod.Density.empty())
   {
-    this->Lod = darksheet::BuildLodMesh(this->Grid, this->Tree, items);
+    this->Lod = this->Boxes ? darksheet::BuildBoxLodMesh(*this->Boxes, this->BoxTree, items)
+                            : darksheet::BuildLodMesh(this->Grid, this->Tree, items);
     this->LodItems = std::move(items);
+  }
+  this->LevelCounts.assign(darksheet::MaxLodLevels + 1, 0);
+  for (const darksheet::LodDrawItem& item : this->LodItems)
+  {
+    ++this->LevelCounts[static_cast<std::size_t>(item.Level)];
   }
   return this->Lod.View();
 }
@@ -340,6 +360,11 @@ vtkPhaseSpaceCPUEngine::vtkPhaseSpaceCPUEngine()
 
 vtkPhaseSpaceCPUEngine::~vtkPhaseSpaceCPUEngine() = default;
 
+const std::vector<std::size_t>& vtkPhaseSpaceCPUEngine::GetLastLodLevelCounts() const
+{
+  return this->Internals->LevelCounts;
+}
+
 void vtkPhaseSpaceCPUEngine::SetMesh(vtkUnstructuredGrid* input, const std::string& densityName)
 {
   vtkInternals& in = *this->Internals;
@@ -355,6 +380,8 @@ void vtkPhaseSpaceCPUEngine::SetMesh(vtkUnstructuredGrid* input, const std::stri
   in.Lagrangian = lagrangian.Valid;
   in.HasTree = false;
   in.LodItems.clear();
+  in.LevelCounts.clear();
+  in.BoxTree = darksheet::BoxLodTree();
   in.Lod = darksheet::LodMesh();
   if (in.Lagrangian)
   {
@@ -378,10 +405,13 @@ void vtkPhaseSpaceCPUEngine::SetBoxes(std::shared_ptr<const darksheet::Lagrangia
   in.Boxes = std::move(boxes);
   in.Mesh = darksheet::ViewOfBoxes(*in.Boxes);
   in.HasMesh = true;
-  // FrameMesh then always draws in.Mesh: full resolution.
-  in.Lagrangian = false;
+  // Level of detail per box (Core/Mesh/BoxLod.h); in.Grid is not used for boxes.
+  in.Lagrangian = true;
+  in.Grid = darksheet::LodGrid();
   in.HasTree = false;
   in.LodItems.clear();
+  in.LevelCounts.clear();
+  in.BoxTree = darksheet::BoxLodTree();
   in.Lod = darksheet::LodMesh();
 }
 

@@ -17,7 +17,8 @@
  *    through their centres, magnified bilinearly (the GPU engine's RenderReduced);
  *  - level of detail for Lagrangian meshes: the blocks and levels the GPU engine selects
  *    (Core/Mesh/LagrangianLod.h), their tets built as the GPU builds them
- *    (PhaseSpaceLodMesh.h) and rendered exactly;
+ *    (PhaseSpaceLodMesh.h) and rendered exactly; for Lagrangian boxes the same with each box
+ *    the root of its own octree (Core/Mesh/BoxLod.h);
  *  - ColumnDensity mode: the column through the transfer function, as the GPU engine
  *    shows it on screen (opaque geometry does not cut columns in either engine).
  * The image is cached: a frame whose camera, viewport, mesh, transfer function, mode,
@@ -62,8 +63,9 @@ public:
   /// rendered from it). Throws darksheet::Error like vtkPhaseSpaceCoreBridge::ViewTetMesh.
   void SetMesh(vtkUnstructuredGrid* input, const std::string& densityName);
   /// Or a set of Lagrangian boxes with implicit tets (TetMeshView's box mode), shared with
-  /// the caller. No level of detail for boxes: frames are full resolution whatever their
-  /// LodPixelError.
+  /// the caller. With a LodPixelError > 0 a frame draws each box at the level its cells
+  /// allow for the camera (Core/Mesh/BoxLod.h); the tree of the boxes is built at the first
+  /// such frame.
   void SetBoxes(std::shared_ptr<const darksheet::LagrangianBoxSet> boxes);
   void SetTransferFunction(const darksheet::TransferFunction& transferFunction);
 
@@ -99,6 +101,10 @@ public:
   bool GetLastFrameCached() const { return this->LastFrameCached; }
   /// Tets the last rendered frame drew (fewer than the mesh's with level of detail).
   std::size_t GetLastTetCount() const { return this->LastTetCount; }
+  /// Per level 0..MaxLodLevels, the octree blocks (of the grid, or of the boxes of a box
+  /// set) the last frame's level of detail drew at that level; empty when the last frame
+  /// was full resolution.
+  const std::vector<std::size_t>& GetLastLodLevelCounts() const;
   /// Whether the last Render showed the full-quality frame (false: a progressive frame's
   /// coarse picture).
   bool GetLastFrameFinal() const { return this->LastFrameFinal; }

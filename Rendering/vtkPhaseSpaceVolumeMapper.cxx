@@ -30,6 +30,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <sstream>
 #include <vector>
 
 vtkStandardNewMacro(vtkPhaseSpaceVolumeMapper);
@@ -97,6 +98,8 @@ struct vtkPhaseSpaceVolumeMapper::vtkInternals
   double BoxesMeanDensity = 0.0;
   vtkTimeStamp BoxesTime;
   std::shared_ptr<const darksheet::LagrangianBoxSet> CPUBoxes;
+  /// The CPU engine's box blocks per level last logged (a new line only when they change).
+  std::vector<std::size_t> LoggedBoxLevels;
   /// The set the GPU engine last uploaded (it keeps no reference to it).
   std::shared_ptr<const darksheet::LagrangianBoxSet> GPUBoxes;
   double BoxesBounds[6] = { 1, -1, 1, -1, 1, -1 };
@@ -557,8 +560,8 @@ void vtkPhaseSpaceVolumeMapper::RenderCPU(
   frame.Mode = this->Mode == ColumnDensity ? darksheet::RenderMode::ColumnDensity
                                            : darksheet::RenderMode::EmissionAbsorption;
   frame.ImageReduction = levels.ImageReduction;
-  // Boxes are drawn at full resolution (no level-of-detail tree of a box set).
-  frame.LodPixelError = in.Boxes ? 0.0 : levels.LodPixelError;
+  // Boxes too: the CPU engine draws each box's octree blocks at their levels (BoxLod.h).
+  frame.LodPixelError = levels.LodPixelError;
   // In a GUI (vtkPhaseSpaceStillFrames), a still frame shows a coarse picture at once, at
   // the interactive frames' largest reduction, while the full frame is computed in the
   // background; the GUI renders again when it is done. (No interactive level of detail for
@@ -577,6 +580,22 @@ void vtkPhaseSpaceVolumeMapper::RenderCPU(
     darksheet::FrameTiming drawn;
     drawn.FrameNumber = in.CPU.GetFrameNumber();
     in.Coarsening.FrameRendered(drawn);
+  }
+  const std::vector<std::size_t>& boxLevels = in.CPU.GetLastLodLevelCounts();
+  if (ok && in.Boxes && !boxLevels.empty() && boxLevels != in.LoggedBoxLevels)
+  {
+    std::ostringstream perLevel;
+    for (std::size_t l = 0; l < boxLevels.size(); ++l)
+    {
+      perLevel << (l ? ", " : "") << boxLevels[l];
+    }
+    vtkLog(INFO,
+      "DarkSheet box level of detail at " << frame.LodPixelError << " px: "
+                                          << in.Boxes->Boxes.size()
+                                          << " boxes drawn as blocks per level 0.."
+                                          << boxLevels.size() - 1 << ": " << perLevel.str()
+                                          << " (" << in.CPU.GetLastTetCount() << " tets)");
+    in.LoggedBoxLevels = boxLevels;
   }
   vtkOpenGLClearErrorMacro();
   if (!ok)
@@ -686,6 +705,14 @@ int vtkPhaseSpaceVolumeMapper::GetLastImageReduction() const
 double vtkPhaseSpaceVolumeMapper::GetLastLodPixelError() const
 {
   return this->Internals->Coarsening.GetLast().LodPixelError;
+}
+
+vtkIdType vtkPhaseSpaceVolumeMapper::GetLastLodLevelCount(int level) const
+{
+  const std::vector<std::size_t>& counts = this->Internals->CPU.GetLastLodLevelCounts();
+  return level >= 0 && static_cast<std::size_t>(level) < counts.size()
+    ? static_cast<vtkIdType>(counts[static_cast<std::size_t>(level)])
+    : 0;
 }
 
 void vtkPhaseSpaceVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)

@@ -177,6 +177,11 @@ public:
   /// still renders).
   int GetLastImageReduction() const;
   double GetLastLodPixelError() const;
+  /// The exact CPU engine's last frame with level of detail: how many octree blocks of the
+  /// Lagrangian grid (on the box path: of the boxes' octrees) it drew at `level` (0 full
+  /// resolution up to 4); 0 for every level when that frame was full resolution, or before
+  /// any.
+  vtkIdType GetLastLodLevelCount(int level) const;
 
   ///@{
   /// GPU memory the k-buffer and voxel grid may take; larger images are rendered tile by
@@ -239,9 +244,13 @@ public:
    * Lagrangian boxes with implicit tets (Core/Mesh/LagrangianBoxes.h) to render instead of
    * the input: the Phase Space Volume representation's path for particle pieces (the
    * reader or source with BuildMesh off), on several ranks every box meeting the rank's
-   * brick. The set is shared, not copied. Both engines render it at full resolution
-   * (LodPixelError and InteractiveLodPixelError do not apply; interactive image reduction
-   * does): the exact CPU engine through TetMeshView's box mode, the GPU engine from the
+   * brick. The set is shared, not copied. The exact CPU engine renders it through
+   * TetMeshView's box mode, or with LodPixelError (InteractiveLodPixelError) > 0 the blocks
+   * of each box's octree at the coarsest levels whose cells project to at most that many
+   * pixels (Core/Mesh/BoxLod.h: the choice depends on the box and the camera only, so all
+   * ranks agree). The GPU engine
+   * draws it at full resolution (its LOD does not apply to boxes yet; interactive image
+   * reduction does), from the
    * boxes' points, uploaded once (PhaseSpaceGLEngine::SetLagrangianBoxes). `meanDensity`
    * places the preset transfer function (the pieces' field data MeanDensity; the input has
    * none).

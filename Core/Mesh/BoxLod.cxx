@@ -18,25 +18,71 @@ glm::dvec3 BoxPoint(const LagrangianBoxSet& boxes, std::size_t box, int i, int j
   return glm::dvec3(p[0], p[1], p[2]);
 }
 
-/// Measures box `box` into its node: per level, the largest AABB side of a coarse cell,
-/// and the AABB of every level's corners.
-void MeasureBox(const LagrangianBoxSet& boxes, std::size_t box, LodNode& node)
+/// Appends the children of node `index` as LagrangianLod.h splits a node (an axis halved
+/// when it has >= 4 cells and an even count; no such axis: a leaf), so that a whole-grid box
+/// set's tree is the grid's tree node for node.
+void Split(const LagrangianBoxSet& boxes, BoxLodTree& tree, std::size_t index)
 {
+  const LodNode parent = tree.Tree.Nodes[index];
+  int halves[3];
+  bool any = false;
+  for (int a = 0; a < 3; ++a)
+  {
+    halves[a] = parent.Cells[a] >= 4 && parent.Cells[a] % 2 == 0 ? 2 : 1;
+    any = any || halves[a] == 2;
+  }
+  if (!any)
+  {
+    return;
+  }
+  LodNode& node = tree.Tree.Nodes[index];
+  node.FirstChild = static_cast<int>(tree.Tree.Nodes.size());
+  node.ChildCount = halves[0] * halves[1] * halves[2];
+  for (int x = 0; x < halves[0]; ++x)
+  {
+    for (int y = 0; y < halves[1]; ++y)
+    {
+      for (int z = 0; z < halves[2]; ++z)
+      {
+        LodNode child;
+        const int part[3] = { x, y, z };
+        std::array<int, 3> cells;
+        for (int a = 0; a < 3; ++a)
+        {
+          cells[a] = child.Cells[a] = parent.Cells[a] / halves[a];
+          child.Origin[a] = parent.Origin[a] + part[a] * child.Cells[a];
+        }
+        child.MaxLevel = BoxLodMaxLevel(boxes, cells);
+        tree.Tree.Nodes.push_back(child);
+        tree.Box.push_back(tree.Box[index]);
+      }
+    }
+  }
+}
+
+/// Measures node `index` from its box's points: per level its coarse cells' largest AABB
+/// side, and the AABB of every level's corners.
+void Measure(const LagrangianBoxSet& boxes, BoxLodTree& tree, std::size_t index)
+{
+  LodNode& node = tree.Tree.Nodes[index];
+  const std::size_t box = tree.Box[index];
+  const std::array<int, 3>& boxOrigin = boxes.Boxes[box].CellOrigin;
   node.Lo = glm::dvec3(1e300);
   node.Hi = glm::dvec3(-1e300);
   for (int level = 0; level <= node.MaxLevel; ++level)
   {
     const int stride = 1 << level;
     double extent = 0.0;
-    for (int i = 0; i < node.Cells[0] / stride; ++i)
+    for (int i = 0; i < node.Cells[0]; i += stride)
     {
-      for (int j = 0; j < node.Cells[1] / stride; ++j)
+      for (int j = 0; j < node.Cells[1]; j += stride)
       {
-        for (int k = 0; k < node.Cells[2] / stride; ++k)
+        for (int k = 0; k < node.Cells[2]; k += stride)
         {
-          const int cell[3] = { i, j, k };
+          const int base[3] = { node.Origin[0] - boxOrigin[0] + i,
+            node.Origin[1] - boxOrigin[1] + j, node.Origin[2] - boxOrigin[2] + k };
           glm::dvec3 corners[8];
-          BoxLodCellCorners(boxes, box, level, cell, corners);
+          BoxLodCellCorners(boxes, box, base, level, corners);
           glm::dvec3 lo = corners[0], hi = corners[0];
           for (int c = 1; c < 8; ++c)
           {
@@ -52,72 +98,91 @@ void MeasureBox(const LagrangianBoxSet& boxes, std::size_t box, LodNode& node)
     }
     node.CellExtent[level] = extent;
   }
-  // A leaf's bound for SelectLod (unused there: leaves are never descended into).
-  node.LeastLeafExtent = node.MaxLevel >= 1 ? node.CellExtent[1] : 1e300;
 }
 
 } // namespace
 
-int BoxLodMaxLevel(const LagrangianBoxSet& boxes, const LagrangianBox& box)
+int BoxLodMaxLevel(const LagrangianBoxSet& boxes, const std::array<int, 3>& cells)
 {
   const int gridLevel = CoarsestLodLevel(boxes.Grid.Dims.data(), MaxLodLevels);
   int level = 0;
-  while (level < gridLevel && box.Cells[0] % (2 << level) == 0 &&
-    box.Cells[1] % (2 << level) == 0 && box.Cells[2] % (2 << level) == 0)
+  while (level < gridLevel && cells[0] % (2 << level) == 0 && cells[1] % (2 << level) == 0 &&
+    cells[2] % (2 << level) == 0)
   {
     ++level;
   }
   return level;
 }
 
-LodTree BuildBoxLodTree(const LagrangianBoxSet& boxes, const ParallelFor& parallelFor)
+BoxLodTree BuildBoxLodTree(const LagrangianBoxSet& boxes, const ParallelFor& parallelFor)
 {
-  LodTree tree;
-  tree.MaxLevel = CoarsestLodLevel(boxes.Grid.Dims.data(), MaxLodLevels);
-  tree.Nodes.resize(boxes.Boxes.size());
-  tree.RootCount = tree.Nodes.size();
+  BoxLodTree tree;
+  tree.Tree.MaxLevel = CoarsestLodLevel(boxes.Grid.Dims.data(), MaxLodLevels);
   for (std::size_t b = 0; b < boxes.Boxes.size(); ++b)
   {
-    LodNode& node = tree.Nodes[b];
+    LodNode root;
     for (int a = 0; a < 3; ++a)
     {
-      node.Origin[a] = boxes.Boxes[b].CellOrigin[a];
-      node.Cells[a] = boxes.Boxes[b].Cells[a];
+      root.Origin[a] = boxes.Boxes[b].CellOrigin[a];
+      root.Cells[a] = boxes.Boxes[b].Cells[a];
     }
-    node.MaxLevel = BoxLodMaxLevel(boxes, boxes.Boxes[b]);
+    root.MaxLevel = BoxLodMaxLevel(boxes, boxes.Boxes[b].Cells);
+    tree.Tree.Nodes.push_back(root);
+    tree.Box.push_back(b);
   }
-  parallelFor(tree.RootCount,
+  tree.Tree.RootCount = tree.Tree.Nodes.size();
+  // Breadth first, as LagrangianLod.h numbers its nodes: children after all earlier nodes.
+  for (std::size_t n = 0; n < tree.Tree.Nodes.size(); ++n)
+  {
+    Split(boxes, tree, n);
+  }
+  // Every node from its own cells (independent, so in any order), then the leaves' least
+  // extent upwards: children come after their parent.
+  parallelFor(tree.Tree.Nodes.size(),
     [&](std::size_t begin, std::size_t end)
     {
-      for (std::size_t b = begin; b < end; ++b)
+      for (std::size_t n = begin; n < end; ++n)
       {
-        MeasureBox(boxes, b, tree.Nodes[b]);
+        Measure(boxes, tree, n);
       }
     });
+  for (std::size_t n = tree.Tree.Nodes.size(); n-- > 0;)
+  {
+    LodNode& node = tree.Tree.Nodes[n];
+    if (node.FirstChild < 0)
+    {
+      node.LeastLeafExtent = node.MaxLevel >= 1 ? node.CellExtent[1] : 1e300;
+      continue;
+    }
+    node.LeastLeafExtent = 1e300;
+    for (int c = node.FirstChild; c < node.FirstChild + node.ChildCount; ++c)
+    {
+      node.LeastLeafExtent = std::min(node.LeastLeafExtent, tree.Tree.Nodes[c].LeastLeafExtent);
+    }
+  }
   return tree;
 }
 
-void BoxLodCellCorners(const LagrangianBoxSet& boxes, std::size_t box, int level,
-  const int coarseCell[3], glm::dvec3 corners[8])
+void BoxLodCellCorners(const LagrangianBoxSet& boxes, std::size_t box, const int base[3],
+  int level, glm::dvec3 corners[8])
 {
   const int stride = 1 << level;
-  const int i = coarseCell[0] * stride, j = coarseCell[1] * stride, k = coarseCell[2] * stride;
-  corners[0] = BoxPoint(boxes, box, i, j, k);
+  corners[0] = BoxPoint(boxes, box, base[0], base[1], base[2]);
   for (int c = 1; c < 8; ++c)
   {
-    const glm::dvec3 x = BoxPoint(boxes, box, i + (c & 1) * stride,
-      j + ((c >> 1) & 1) * stride, k + ((c >> 2) & 1) * stride);
+    const glm::dvec3 x = BoxPoint(boxes, box, base[0] + (c & 1) * stride,
+      base[1] + ((c >> 1) & 1) * stride, base[2] + ((c >> 2) & 1) * stride);
     corners[c] = UnwrapLodCorner(
       corners[0], x, c, stride, boxes.Grid.Dims.data(), boxes.BoxSize.data());
   }
 }
 
-std::size_t BoxLodTetCount(const LagrangianBoxSet& boxes, std::size_t box, int level)
+std::size_t BoxLodTetCount(const BoxLodTree& tree, const LodDrawItem& item)
 {
-  const LagrangianBox& b = boxes.Boxes[box];
-  const int stride = 1 << level;
-  return static_cast<std::size_t>(TetsPerCell) * (b.Cells[0] / stride) * (b.Cells[1] / stride) *
-    (b.Cells[2] / stride);
+  const LodNode& node = tree.Tree.Nodes[static_cast<std::size_t>(item.Node)];
+  const int stride = 1 << item.Level;
+  return static_cast<std::size_t>(TetsPerCell) * (node.Cells[0] / stride) *
+    (node.Cells[1] / stride) * (node.Cells[2] / stride);
 }
 
 } // namespace darksheet

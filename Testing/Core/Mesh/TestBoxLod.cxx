@@ -16,6 +16,8 @@
 
 #include <glm/geometric.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -125,11 +127,51 @@ std::vector<LodProjection> Cameras(const double box[3])
   return cameras;
 }
 
+/// Every full-resolution cell of the grid must be drawn exactly once by the items; returns
+/// how many are not (and adds up the fine cells the coarse ones replace).
+std::size_t MiscoveredCells(const LagrangianBoxSet& boxes, const BoxLodTree& tree,
+  const std::vector<LodDrawItem>& items, double& fineCells)
+{
+  const std::array<int, 3>& n = boxes.Grid.Dims;
+  std::vector<int> covered(boxes.Grid.NumberOfPoints(), 0);
+  fineCells = 0.0;
+  for (const LodDrawItem& item : items)
+  {
+    const LodNode& node = tree.Tree.Nodes[static_cast<std::size_t>(item.Node)];
+    const double stride = 1 << item.Level;
+    fineCells += BoxLodTetCount(tree, item) / 6.0 * stride * stride * stride;
+    for (int i = 0; i < node.Cells[0]; ++i)
+    {
+      for (int j = 0; j < node.Cells[1]; ++j)
+      {
+        for (int k = 0; k < node.Cells[2]; ++k)
+        {
+          ++covered[boxes.Grid.Index((node.Origin[0] + i) % n[0], (node.Origin[1] + j) % n[1],
+            (node.Origin[2] + k) % n[2])];
+        }
+      }
+    }
+  }
+  return static_cast<std::size_t>(
+    std::count_if(covered.begin(), covered.end(), [](int c) { return c != 1; }));
+}
+
+bool SameNode(const LodNode& a, const LodNode& b)
+{
+  return std::memcmp(a.Origin, b.Origin, sizeof(a.Origin)) == 0 &&
+    std::memcmp(a.Cells, b.Cells, sizeof(a.Cells)) == 0 && a.MaxLevel == b.MaxLevel &&
+    a.Lo == b.Lo && a.Hi == b.Hi && a.CellExtent == b.CellExtent &&
+    a.LeastLeafExtent == b.LeastLeafExtent && a.FirstChild == b.FirstChild &&
+    a.ChildCount == b.ChildCount;
+}
+
 } // namespace
 
 // The acceptance rule: a whole-grid box set cut at edge e and the grid's octree with roots
-// of e cells hold the same blocks in the same order (x outermost), so every level of every
-// box drawn from the boxes' points equals the grid LOD drawn from the particle grid.
+// of e cells are the same tree (each box split and measured as the grid splits and measures
+// a root), so for any camera they select the same nodes and levels, and the boxes' coarse
+// tets, drawn from the boxes' points, are the grid LOD's, drawn from the particle grid, bit
+// for bit; the same for every level forced on every root.
 TEST(BoxLod, CoarseTetsAreTheGridLodsBitForBit)
 {
   for (const Particles* p : { &Snapshot(), &Zeldovich() })
@@ -137,27 +179,30 @@ TEST(BoxLod, CoarseTetsAreTheGridLodsBitForBit)
     for (int edge : { 8, 16 })
     {
       const LagrangianBoxSet boxes = BoxesOf(*p, WholeGridBlock(p->Grid), edge);
-      const LodTree boxTree = BuildBoxLodTree(boxes);
+      const BoxLodTree boxTree = BuildBoxLodTree(boxes);
       const LodTree gridTree =
         BuildLodTree(p->Positions.data(), p->Grid.Dims.data(), p->Set.BoxSize, edge);
-      ASSERT_EQ(boxTree.RootCount, gridTree.RootCount) << p->Name;
-      ASSERT_EQ(boxTree.MaxLevel, gridTree.MaxLevel);
+      ASSERT_EQ(boxTree.Tree.RootCount, gridTree.RootCount) << p->Name;
+      ASSERT_EQ(boxTree.Tree.Nodes.size(), gridTree.Nodes.size());
+      ASSERT_EQ(boxTree.Tree.MaxLevel, gridTree.MaxLevel);
+      std::size_t differentNodes = 0;
+      for (std::size_t n = 0; n < gridTree.Nodes.size(); ++n)
+      {
+        differentNodes += !SameNode(boxTree.Tree.Nodes[n], gridTree.Nodes[n]);
+      }
+      EXPECT_EQ(differentNodes, 0u) << p->Name << " edge " << edge;
       const LodGrid grid = GridOf(*p, boxes.TetMass);
+
+      // Every level on every root that allows it.
       int levels = 0;
-      for (int level = 0; level <= boxTree.MaxLevel; ++level)
+      for (int level = 0; level <= boxTree.Tree.MaxLevel; ++level)
       {
         std::vector<LodDrawItem> items;
-        for (std::size_t r = 0; r < boxTree.RootCount; ++r)
+        for (std::size_t r = 0; r < boxTree.Tree.RootCount; ++r)
         {
-          const LodNode& box = boxTree.Nodes[r];
-          const LodNode& root = gridTree.Nodes[r];
-          ASSERT_EQ(std::memcmp(box.Origin, root.Origin, sizeof(box.Origin)), 0);
-          ASSERT_EQ(box.MaxLevel, root.MaxLevel);
-          if (level <= box.MaxLevel)
+          if (level <= boxTree.Tree.Nodes[r].MaxLevel)
           {
             items.push_back({ static_cast<int>(r), level });
-            // Measured from the same corners: the same extents.
-            EXPECT_EQ(box.CellExtent[level], root.CellExtent[level]) << "box " << r;
           }
         }
         if (items.empty())
@@ -165,7 +210,7 @@ TEST(BoxLod, CoarseTetsAreTheGridLodsBitForBit)
           continue;
         }
         ++levels;
-        const LodMesh fromBoxes = BuildBoxLodMesh(boxes, items);
+        const LodMesh fromBoxes = BuildBoxLodMesh(boxes, boxTree, items);
         const LodMesh fromGrid = BuildLodMesh(grid, gridTree, items);
         EXPECT_GT(fromBoxes.Density.size(), 0u);
         EXPECT_TRUE(SameBits(fromBoxes.Points, fromGrid.Points))
@@ -174,16 +219,39 @@ TEST(BoxLod, CoarseTetsAreTheGridLodsBitForBit)
           << p->Name << " edge " << edge << " level " << level;
         EXPECT_EQ(fromBoxes.Connectivity, fromGrid.Connectivity);
       }
-      std::printf("%s, edge %d: %zu boxes, levels 0..%d equal the grid LOD's tets\n",
-        p->Name.c_str(), edge, boxes.Boxes.size(), levels - 1);
       EXPECT_EQ(levels - 1, edge == 8 ? 3 : 4) << "every level of these boxes compared";
+
+      // The selections of cameras around and inside the box.
+      std::size_t coarse = 0;
+      for (const LodProjection& camera : Cameras(p->Set.BoxSize))
+      {
+        const std::vector<LodDrawItem> items = SelectLod(boxTree.Tree, camera, 8.0);
+        const std::vector<LodDrawItem> gridItems = SelectLod(gridTree, camera, 8.0);
+        ASSERT_EQ(items.size(), gridItems.size());
+        for (std::size_t i = 0; i < items.size(); ++i)
+        {
+          ASSERT_EQ(items[i].Node, gridItems[i].Node);
+          ASSERT_EQ(items[i].Level, gridItems[i].Level);
+          coarse += items[i].Level > 0;
+        }
+        const LodMesh fromBoxes = BuildBoxLodMesh(boxes, boxTree, items);
+        const LodMesh fromGrid = BuildLodMesh(grid, gridTree, gridItems);
+        EXPECT_TRUE(SameBits(fromBoxes.Points, fromGrid.Points) &&
+          SameBits(fromBoxes.Density, fromGrid.Density))
+          << p->Name << " edge " << edge;
+      }
+      std::printf("%s, edge %d: %zu boxes, %zu nodes, levels 0..%d and the selections of 10 "
+                  "cameras (%zu coarse items) equal the grid LOD's tets\n",
+        p->Name.c_str(), edge, boxes.Boxes.size(), boxTree.Tree.Nodes.size(), levels - 1,
+        coarse);
+      EXPECT_GT(coarse, 0u);
     }
   }
 }
 
 // Level 0 of a box is its own implicit tets (LagrangianBoxes.h), corners and densities bit
 // for bit: full resolution through the LOD path is the box path's full resolution. Slabs
-// with their ghost planes and a remainder box (edge 5 does not divide 32) included.
+// with their ghost planes and remainder boxes (edge 5 does not divide 32) included.
 TEST(BoxLod, LevelZeroIsTheBoxSetsOwnTets)
 {
   for (const Particles* p : { &Snapshot(), &Zeldovich() })
@@ -191,12 +259,14 @@ TEST(BoxLod, LevelZeroIsTheBoxSetsOwnTets)
     for (int piece = 0; piece < 3; ++piece)
     {
       const LagrangianBoxSet boxes = BoxesOf(*p, SlabOfPiece(p->Grid, piece, 3), 5);
+      const BoxLodTree tree = BuildBoxLodTree(boxes);
       std::size_t tets = 0, differing = 0;
       for (std::size_t b = 0; b < boxes.Boxes.size(); ++b)
       {
-        EXPECT_EQ(BoxLodTetCount(boxes, b, 0), boxes.FirstTet[b + 1] - boxes.FirstTet[b]);
+        const LodDrawItem whole{ static_cast<int>(b), 0 };
+        EXPECT_EQ(BoxLodTetCount(tree, whole), boxes.FirstTet[b + 1] - boxes.FirstTet[b]);
         std::size_t boxTet = 0;
-        ForEachBoxLodTet(boxes, b, 0,
+        ForEachBoxLodTet(boxes, tree, whole,
           [&](const glm::dvec3 corners[4], float density)
           {
             float own[4][3];
@@ -221,38 +291,36 @@ TEST(BoxLod, LevelZeroIsTheBoxSetsOwnTets)
   }
 }
 
-// Whatever the camera and pixel error, the selection draws every box once, at a level its
-// cells allow, with the whole mass: s^3 fine cells per coarse cell, and the tets' mass
-// (density times volume) summing to the particles' mass; a pixel error of 0 keeps full
-// resolution, and some cameras coarsen.
+// Whatever the camera and pixel error, the selection draws every fine cell exactly once, at
+// levels the nodes allow, with the whole mass: s^3 fine cells per coarse cell, and the
+// tets' mass (density times volume) summing to the particles' mass; a pixel error of 0
+// keeps full resolution, and some cameras coarsen.
 TEST(BoxLod, EverySelectionCarriesTheWholeMass)
 {
   for (const Particles* p : { &Snapshot(), &Zeldovich() })
   {
     const LagrangianBoxSet boxes = BoxesOf(*p, WholeGridBlock(p->Grid), 8);
-    const LodTree tree = BuildBoxLodTree(boxes);
-    const double particlesMass = p->Set.ParticleMass * static_cast<double>(p->Grid.NumberOfPoints());
+    const BoxLodTree tree = BuildBoxLodTree(boxes);
+    const double particlesMass =
+      p->Set.ParticleMass * static_cast<double>(p->Grid.NumberOfPoints());
     int coarse = 0;
     for (const LodProjection& camera : Cameras(p->Set.BoxSize))
     {
       for (double pixelError : { 0.0, 2.0, 8.0, 64.0 })
       {
-        const std::vector<LodDrawItem> items = SelectLod(tree, camera, pixelError);
-        ASSERT_EQ(items.size(), boxes.Boxes.size());
-        double cells = 0.0, mass = 0.0;
-        for (std::size_t i = 0; i < items.size(); ++i)
+        const std::vector<LodDrawItem> items = SelectLod(tree.Tree, camera, pixelError);
+        double fineCells = 0.0, mass = 0.0;
+        EXPECT_EQ(MiscoveredCells(boxes, tree, items, fineCells), 0u);
+        EXPECT_EQ(fineCells, static_cast<double>(p->Grid.NumberOfPoints()));
+        for (const LodDrawItem& item : items)
         {
-          const LodDrawItem& item = items[i];
-          EXPECT_EQ(item.Node, static_cast<int>(i)) << "every box once, in order";
-          EXPECT_LE(item.Level, tree.Nodes[i].MaxLevel);
+          EXPECT_LE(item.Level, tree.Tree.Nodes[static_cast<std::size_t>(item.Node)].MaxLevel);
           if (pixelError == 0.0)
           {
             EXPECT_EQ(item.Level, 0);
           }
           coarse += item.Level > 0;
-          const double stride = 1 << item.Level;
-          cells += BoxLodTetCount(boxes, i, item.Level) / 6.0 * stride * stride * stride;
-          ForEachBoxLodTet(boxes, i, item.Level,
+          ForEachBoxLodTet(boxes, tree, item,
             [&](const glm::dvec3 c[4], float density)
             {
               const double volume =
@@ -260,42 +328,51 @@ TEST(BoxLod, EverySelectionCarriesTheWholeMass)
               mass += density * volume;
             });
         }
-        EXPECT_EQ(cells, static_cast<double>(p->Grid.NumberOfPoints()));
         EXPECT_NEAR(mass / particlesMass, 1.0, 1e-6) << p->Name << " at " << pixelError << " px";
       }
     }
-    std::printf("%s: %d coarse box draws over the cameras\n", p->Name.c_str(), coarse);
+    std::printf("%s: %d coarse items over the cameras\n", p->Name.c_str(), coarse);
     EXPECT_GT(coarse, 0);
   }
 }
 
-// A rank holds only the boxes meeting its brick; each box's level must be the one it gets
-// in the whole set, or the ranks' images would not composite into the one-rank image.
-TEST(BoxLod, ABoxsLevelDoesNotDependOnTheOtherBoxes)
+// A rank holds only the boxes meeting its brick; each box's nodes and levels must be those
+// it gets in the whole set, or the ranks' images would not composite into the one-rank
+// image. (Two slabs' selections together are the whole set's, item for item.)
+TEST(BoxLod, ABoxsSelectionDoesNotDependOnTheOtherBoxes)
 {
   const Particles& p = Snapshot();
   const LagrangianBoxSet whole = BoxesOf(p, WholeGridBlock(p.Grid), 8);
-  const LodTree wholeTree = BuildBoxLodTree(whole);
+  const BoxLodTree wholeTree = BuildBoxLodTree(whole);
+  using Drawn = std::array<int, 7>; // origin, cells, level
+  const auto drawn = [](const BoxLodTree& tree, const std::vector<LodDrawItem>& items)
+  {
+    std::vector<Drawn> out;
+    for (const LodDrawItem& item : items)
+    {
+      const LodNode& n = tree.Tree.Nodes[static_cast<std::size_t>(item.Node)];
+      out.push_back({ n.Origin[0], n.Origin[1], n.Origin[2], n.Cells[0], n.Cells[1], n.Cells[2],
+        item.Level });
+    }
+    return out;
+  };
   for (const LodProjection& camera : Cameras(p.Set.BoxSize))
   {
-    const std::vector<LodDrawItem> all = SelectLod(wholeTree, camera, 8.0);
-    std::size_t offset = 0; // the slab's first box in the whole set (both x outermost)
+    const std::vector<Drawn> all = drawn(wholeTree, SelectLod(wholeTree.Tree, camera, 8.0));
+    std::vector<Drawn> parts;
     for (int piece = 0; piece < 2; ++piece)
     {
       const LagrangianBoxSet slab = BoxesOf(p, SlabOfPiece(p.Grid, piece, 2), 8);
-      const std::vector<LodDrawItem> part = SelectLod(BuildBoxLodTree(slab), camera, 8.0);
-      ASSERT_EQ(part.size(), slab.Boxes.size());
-      for (std::size_t b = 0; b < part.size(); ++b)
-      {
-        ASSERT_EQ(slab.Boxes[b].CellOrigin, whole.Boxes[offset + b].CellOrigin);
-        EXPECT_EQ(part[b].Level, all[offset + b].Level) << "box " << offset + b;
-      }
-      offset += slab.Boxes.size();
+      const BoxLodTree tree = BuildBoxLodTree(slab);
+      const std::vector<Drawn> part = drawn(tree, SelectLod(tree.Tree, camera, 8.0));
+      parts.insert(parts.end(), part.begin(), part.end());
     }
+    // Both in box order (x outermost), the slabs' boxes in the whole set's order.
+    EXPECT_EQ(parts, all);
   }
 }
 
-// Boxes whose cell counts stride 2 does not divide (edge 5 leaves a 2-cell remainder of a
+// Nodes whose cell counts stride 2 does not divide (edge 5 leaves a 2-cell remainder of a
 // 32-cell axis, and 5 itself is odd) stay at full resolution; a grid whose dims allow no
 // level keeps every box at level 0 even where the box's own counts would allow one.
 TEST(BoxLod, LevelsFollowTheCellCountsAndTheGrid)
@@ -310,12 +387,12 @@ TEST(BoxLod, LevelsFollowTheCellCountsAndTheGrid)
     {
       ++expected;
     }
-    EXPECT_EQ(BoxLodMaxLevel(boxes, box), expected);
+    EXPECT_EQ(BoxLodMaxLevel(boxes, box.Cells), expected);
   }
   LagrangianBoxSet odd = boxes;
   odd.Grid.Dims = { 33, 32, 32 }; // CoarsestLodLevel 0: no coarse spacing of the grid
   for (const LagrangianBox& box : boxes.Boxes)
   {
-    EXPECT_EQ(BoxLodMaxLevel(odd, box), 0);
+    EXPECT_EQ(BoxLodMaxLevel(odd, box.Cells), 0);
   }
 }
