@@ -24,6 +24,7 @@
 
 #include "Core/Common/Error.h"
 #include "Core/Mesh/LagrangianBoxes.h"
+#include "Core/Mesh/LagrangianLod.h"
 #include "InteractiveCoarsening.h"
 #include "PhaseSpaceGLEngine.h"
 #include "StillFrameJob.h"
@@ -750,6 +751,14 @@ void vtkPhaseSpaceVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "GridSlices: " << this->GridSlices << "\n";
   os << indent << "LodPixelError: " << this->LodPixelError
      << " InteractiveLodPixelError: " << this->InteractiveLodPixelError << "\n";
+  // The last CPU LOD frame's blocks per level (Python sees this mapper only as its VTK
+  // base, but prints it).
+  os << indent << "LastLodLevelCounts:";
+  for (int level = 0; level <= darksheet::MaxLodLevels; ++level)
+  {
+    os << " " << this->GetLastLodLevelCount(level);
+  }
+  os << "\n";
   os << indent << "InteractiveImageReduction: " << this->InteractiveImageReduction
      << " (0: automatic) MaximumInteractiveImageReduction: "
      << this->MaximumInteractiveImageReduction

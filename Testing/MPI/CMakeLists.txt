@@ -230,6 +230,37 @@ set_tests_properties(MPI.DistributedBoxes.ClientServer.2ranks PROPERTIES
 
 
 
+# ---- box level of detail (the Lagrangian box path at LodPixelError > 0) ----
+# TestDistributedBoxLod.py: BuildMesh off, LagrangianBoxEdge 8 (it divides the slabs, so
+# every rank count holds the same boxes), LodPixelError 8, the exact CPU engine: the P-rank
+# LOD image equals the one-process LOD image (fixture), differs from full resolution, and
+# rank 0's blocks per level and the frame times of full resolution and LOD are printed
+# (every rank's mapper logs its own blocks per level).
+foreach(scene IN ITEMS snapshot zeldovich)
+  set(darksheet_boxlod_baseline "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedBoxLod.${scene}")
+  darksheet_add_mpi_test(NAME DistributedBoxLod.${scene}.baseline SCRIPT TestDistributedBoxLod.py
+    RANKS 1 ROOT_SCRIPT ARGS --scene ${scene} --write-baseline
+    --baseline-dir "${darksheet_boxlod_baseline}"
+    PASS "box level of detail: one-process images written" TIMEOUT 300)
+  set_tests_properties(MPI.DistributedBoxLod.${scene}.baseline PROPERTIES
+    FIXTURES_SETUP DistributedBoxLod.${scene})
+  if(scene STREQUAL "snapshot")
+    set(darksheet_boxlod_ranks 2) # 32^3: slabs of 16 planes (8 does not divide 32 / 3)
+  else()
+    set(darksheet_boxlod_ranks 2 4) # 64^3: slabs of 32 and 16 planes
+  endif()
+  foreach(ranks IN LISTS darksheet_boxlod_ranks)
+    darksheet_add_mpi_test(NAME DistributedBoxLod.${scene}.${ranks}ranks
+      SCRIPT TestDistributedBoxLod.py RANKS ${ranks} ROOT_SCRIPT
+      ARGS --scene ${scene} --baseline-dir "${darksheet_boxlod_baseline}"
+      PASS "box level of detail on ${ranks} ranks matches one process" TIMEOUT 300)
+    set_tests_properties(MPI.DistributedBoxLod.${scene}.${ranks}ranks PROPERTIES
+      FIXTURES_REQUIRED DistributedBoxLod.${scene})
+  endforeach()
+endforeach()
+
+
+
 # ---- client-server (pvserver with a reverse connection) ----
 # pvpython drives `mpiexec -np 2 pvserver -rc` on loopback: open the snapshot, show it as
 # Phase Space Volume, screenshot (compared with the one-process image, negative control
