@@ -41,6 +41,9 @@ parser = argparse.ArgumentParser()
 parser.add_argument("--scene", choices=["snapshot", "zeldovich"], required=True)
 parser.add_argument("--write-baseline", action="store_true")
 parser.add_argument("--baseline-dir", required=True)
+parser.add_argument("--box-edge", type=int, default=BOX_EDGE,
+                    help="LagrangianBoxEdge (0: the representation's choice; for measuring "
+                         "only: the comparison needs the same boxes on every rank count)")
 args = parser.parse_args()
 
 controller = vtkMultiProcessController.GetGlobalController()
@@ -60,8 +63,9 @@ else:
     source.Redshift = 1.0
     box = source.BoxSize[0] if hasattr(source.BoxSize, "__len__") else source.BoxSize
 box = float(box)
-if (grid // ranks) % BOX_EDGE or grid % ranks:
-    print(f"FAIL: box edge {BOX_EDGE} does not divide the {grid}^3 grid's slabs on {ranks} ranks")
+if args.box_edge and ((grid // ranks) % args.box_edge or grid % ranks):
+    print(f"FAIL: box edge {args.box_edge} does not divide the {grid}^3 grid's slabs on "
+          f"{ranks} ranks")
     sys.exit(1)
 source.BuildMesh = 0
 source.UpdatePipeline()
@@ -69,7 +73,7 @@ source.UpdatePipeline()
 view = make_view(WIDTH, HEIGHT)
 view.RemoteRenderThreshold = 0
 display, lut, pwf = show_volume(source, view, box)
-display.LagrangianBoxEdge = BOX_EDGE
+display.LagrangianBoxEdge = args.box_edge
 display.Engine = "CPU Exact"  # the engine whose box path has the level of detail
 camera = oblique_camera(view, box)
 
@@ -126,7 +130,7 @@ lod_path = screenshot(f"{args.scene}-{ranks}ranks-lod.png")
 rank0_levels = levels()
 full_seconds = timed_render(0.0)
 lod_seconds = timed_render(PIXEL_ERROR)
-print(f"{args.scene} on {ranks} rank(s), box edge {BOX_EDGE}, LodPixelError {PIXEL_ERROR}: "
+print(f"{args.scene} on {ranks} rank(s), box edge {args.box_edge}, LodPixelError {PIXEL_ERROR}: "
       f"rank 0 drew its boxes as blocks per level 0..4 {rank0_levels}")
 print(f"frame times on this run (a new view each): full resolution {1e3 * full_seconds:.0f} ms, "
       f"LOD {1e3 * lod_seconds:.0f} ms")
