@@ -124,6 +124,8 @@ struct vtkPhaseSpaceCPUEngine::vtkInternals
   /// Octree blocks (of the grid, or of the boxes) of the last frame's mesh per level; empty
   /// at full resolution.
   std::vector<std::size_t> LevelCounts;
+  /// Whether the last FrameMesh returned Lod's view (else the input's or the boxes').
+  bool UsesLod = false;
   darksheet::TetMeshView FrameMesh(
     const darksheet::Camera& camera, int width, int height, double pixelError);
   darksheet::TransferFunction Transfer;
@@ -256,6 +258,7 @@ darksheet::TetMeshView vtkPhaseSpaceCPUEngine::vtkInternals::FrameMesh(
   if (!(pixelError > 0.0) || !this->Lagrangian)
   {
     this->LevelCounts.clear();
+    this->UsesLod = false;
     return this->Mesh;
   }
   if (!this->HasTree)
@@ -279,6 +282,20 @@ darksheet::TetMeshView vtkPhaseSpaceCPUEngine::vtkInternals::FrameMesh(
   projection.PixelsPerUnit = frame.Height / (2.0 * frame.HalfHeight);
   std::vector<darksheet::LodDrawItem> items =
     darksheet::SelectLod(this->Boxes ? this->BoxTree.Tree : this->Tree, projection, pixelError);
+  this->LevelCounts.assign(darksheet::MaxLodLevels + 1, 0);
+  for (const darksheet::LodDrawItem& item : items)
+  {
+    ++this->LevelCounts[static_cast<std::size_t>(item.Level)];
+  }
+  // Boxes that all stay at full resolution are drawn as boxes: the LOD mesh would be their
+  // tets made explicit (68 B per tet against the boxes' 12 B per point).
+  if (this->Boxes && this->LevelCounts[0] == items.size())
+  {
+    this->Lod = darksheet::LodMesh();
+    this->LodItems.clear();
+    this->UsesLod = false;
+    return this->Mesh;
+  }
   const auto same = [](const darksheet::LodDrawItem& a, const darksheet::LodDrawItem& b)
   { return a.Node == b.Node && a.Level == b.Level; };
   if (items.size() != this->LodItems.size() ||
@@ -289,11 +306,7 @@ darksheet::TetMeshView vtkPhaseSpaceCPUEngine::vtkInternals::FrameMesh(
                             : darksheet::BuildLodMesh(this->Grid, this->Tree, items);
     this->LodItems = std::move(items);
   }
-  this->LevelCounts.assign(darksheet::MaxLodLevels + 1, 0);
-  for (const darksheet::LodDrawItem& item : this->LodItems)
-  {
-    ++this->LevelCounts[static_cast<std::size_t>(item.Level)];
-  }
+  this->UsesLod = true;
   return this->Lod.View();
 }
 
@@ -637,7 +650,10 @@ bool vtkPhaseSpaceCPUEngine::RenderProgressive(vtkOpenGLRenderWindow* window, vt
     if (frame.LodPixelError > 0.0 && in.Lagrangian)
     {
       in.FrameMesh(camera, width, height, frame.LodPixelError);
-      lod = std::make_shared<const darksheet::LodMesh>(in.Lod);
+      if (in.UsesLod) // else the input's mesh or the boxes, below
+      {
+        lod = std::make_shared<const darksheet::LodMesh>(in.Lod);
+      }
     }
     vtkSmartPointer<vtkUnstructuredGrid> mesh;
     if (in.MeshInput)

@@ -242,6 +242,25 @@ TEST(BoxLevelOfDetail, StillFramesCoarsenTheBoxesAsTheGridLodDoes)
   EXPECT_TRUE(SamePixels(box16Lod, gridLod)) << "16^3 boxes draw the grid LOD's frame";
 }
 
+// A pixel error no coarse cell meets keeps every block at full resolution: the frame draws
+// the boxes themselves (no explicit LOD mesh), the full-resolution image bit for bit.
+TEST(BoxLevelOfDetail, NoCoarseBlockDrawsTheBoxes)
+{
+  vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadMesh();
+  const auto boxes = ReadBoxes(8);
+  Scene box(mesh, boxes);
+  vtkSmartPointer<vtkImageData> full = box.Capture();
+  box.Mapper->SetLodPixelError(0.01);
+  vtkSmartPointer<vtkImageData> fine = box.Capture();
+  ASSERT_STREQ(box.Mapper->GetLastError(), "");
+  vtkIdType total = 0, coarse = 0;
+  const std::string levels = box.Levels(total, coarse);
+  std::printf("LodPixelError 0.01: blocks per level %s\n", levels.c_str());
+  EXPECT_GT(total, 0);
+  EXPECT_EQ(coarse, 0);
+  EXPECT_TRUE(SamePixels(fine, full));
+}
+
 // Interactive frames (a high DesiredUpdateRate) use InteractiveLodPixelError: the boxes
 // coarsen without any still LodPixelError.
 TEST(BoxLevelOfDetail, InteractiveFramesCoarsenTheBoxes)

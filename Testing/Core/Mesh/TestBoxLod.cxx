@@ -222,7 +222,7 @@ TEST(BoxLod, CoarseTetsAreTheGridLodsBitForBit)
       EXPECT_EQ(levels - 1, edge == 8 ? 3 : 4) << "every level of these boxes compared";
 
       // The selections of cameras around and inside the box.
-      std::size_t coarse = 0;
+      std::size_t coarse = 0, largestMesh = 0;
       for (const LodProjection& camera : Cameras(p->Set.BoxSize))
       {
         const std::vector<LodDrawItem> items = SelectLod(boxTree.Tree, camera, 8.0);
@@ -236,6 +236,8 @@ TEST(BoxLod, CoarseTetsAreTheGridLodsBitForBit)
         }
         const LodMesh fromBoxes = BuildBoxLodMesh(boxes, boxTree, items);
         const LodMesh fromGrid = BuildLodMesh(grid, gridTree, gridItems);
+        largestMesh = std::max(largestMesh,
+          4 * (fromBoxes.Points.size() + fromBoxes.Connectivity.size() + fromBoxes.Density.size()));
         EXPECT_TRUE(SameBits(fromBoxes.Points, fromGrid.Points) &&
           SameBits(fromBoxes.Density, fromGrid.Density))
           << p->Name << " edge " << edge;
@@ -244,6 +246,14 @@ TEST(BoxLod, CoarseTetsAreTheGridLodsBitForBit)
                   "cameras (%zu coarse items) equal the grid LOD's tets\n",
         p->Name.c_str(), edge, boxes.Boxes.size(), boxTree.Tree.Nodes.size(), levels - 1,
         coarse);
+      // What the CPU engine holds for a LOD frame of boxes, per particle (the box set itself
+      // holds 12 B per point).
+      const double particles = static_cast<double>(p->Grid.NumberOfPoints());
+      std::printf("  memory per particle: box set %.1f B, LOD tree %.1f B (%zu B a node), "
+                  "largest LOD mesh of these cameras at 8 px %.1f B\n",
+        4.0 * boxes.Points.size() / particles,
+        (sizeof(LodNode) + sizeof(std::size_t)) * boxTree.Tree.Nodes.size() / particles,
+        sizeof(LodNode) + sizeof(std::size_t), largestMesh / particles);
       EXPECT_GT(coarse, 0u);
     }
   }
