@@ -23,6 +23,7 @@
 #include "TetGeometry.h"
 #include "TetRasterizer.h"
 
+#include <glm/common.hpp>
 #include <glm/trigonometric.hpp>
 
 #include <algorithm>
@@ -107,6 +108,15 @@ struct PhaseSpaceGLEngine::Internals
   Camera View;
   bool HasCamera = false;
   GPUFrameStats Stats;
+  /// The octree of the Lagrangian boxes held (Core/Mesh/BoxLod.h), for their level of
+  /// detail; empty without boxes. Its roots' bounds hold every level's corners.
+  BoxLodTree BoxLod;
+  glm::dvec3 BoxLodLo{ 0.0 }, BoxLodHi{ 0.0 };
+  bool HasBoxLod() const { return this->Geometry.HasBoxes() && !this->BoxLod.Tree.Nodes.empty(); }
+  void ForgetBoxLod();
+  /// The scene's bounds: the geometry's, widened by the box LOD's coarse cells.
+  glm::dvec3 SceneLo() const;
+  glm::dvec3 SceneHi() const;
 
   /// The engine may outlive its context: its GL objects are then the context's to free.
   ~Internals()
@@ -249,7 +259,7 @@ std::vector<LodDrawItem> PhaseSpaceGLEngine::Internals::SelectLodItems(
   const FrameDescription& frame) const
 {
   const GPURenderSettings& settings = frame.Settings;
-  if (settings.LodPixelError <= 0.0 || !this->Geometry.HasLod())
+  if (settings.LodPixelError <= 0.0 || !(this->Geometry.HasLod() || this->HasBoxLod()))
   {
     return {};
   }
@@ -267,7 +277,25 @@ std::vector<LodDrawItem> PhaseSpaceGLEngine::Internals::SelectLodItems(
   projection.Forward = camera.Forward;
   projection.Parallel = camera.Parallel;
   projection.PixelsPerUnit = camera.Height / (2.0 * camera.HalfHeight);
-  return SelectLod(this->Geometry.Lod(), projection, settings.LodPixelError);
+  return SelectLod(this->HasBoxLod() ? this->BoxLod.Tree : this->Geometry.Lod(), projection,
+    settings.LodPixelError);
+}
+
+void PhaseSpaceGLEngine::Internals::ForgetBoxLod()
+{
+  this->BoxLod = BoxLodTree();
+  this->BoxLodLo = this->BoxLodHi = glm::dvec3(0.0);
+  this->Rasterizer.SetBoxLod(nullptr);
+}
+
+glm::dvec3 PhaseSpaceGLEngine::Internals::SceneLo() const
+{
+  return this->HasBoxLod() ? glm::min(this->Geometry.Lo(), this->BoxLodLo) : this->Geometry.Lo();
+}
+
+glm::dvec3 PhaseSpaceGLEngine::Internals::SceneHi() const
+{
+  return this->HasBoxLod() ? glm::max(this->Geometry.Hi(), this->BoxLodHi) : this->Geometry.Hi();
 }
 
 /// The one tile loop: plans the tiles, renders each, and (with `image`, offscreen) reads
@@ -294,8 +322,10 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
   std::fill(
     std::begin(this->Stats.FloorMilliSeconds), std::end(this->Stats.FloorMilliSeconds), -1.0);
   this->Stats.SetUpMilliSeconds = -1.0;
-  this->Stats.TetsDrawnPerLevel.assign(
-    this->Geometry.Lagrangian() ? this->Geometry.Lod().MaxLevel + 1 : 1, 0);
+  this->Stats.TetsDrawnPerLevel.assign(this->HasBoxLod() ? this->BoxLod.Tree.MaxLevel + 1
+      : this->Geometry.Lagrangian()                       ? this->Geometry.Lod().MaxLevel + 1
+                                                          : 1,
+    0);
   const std::vector<LodDrawItem> lodItems = this->SelectLodItems(frame);
   const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
   this->ReleaseUnneeded(settings, offscreen, tiles[0]);
@@ -368,7 +398,8 @@ bool PhaseSpaceGLEngine::Internals::RenderTile(const FrameDescription& frame,
     error = std::string("PhaseSpaceGLEngine: ") + e.what();
     return false;
   }
-  const bool lod = settings.LodPixelError > 0.0 && this->Geometry.HasLod();
+  const bool lod =
+    settings.LodPixelError > 0.0 && (this->Geometry.HasLod() || this->HasBoxLod());
   TileDraw draw;
   if (!this->Rasterizer.Plan(lod, lodItems, camera, tile,
         settings.SetUpPrePass && settings.RectangleCoverage, column && camera.Parallel,
@@ -377,7 +408,7 @@ bool PhaseSpaceGLEngine::Internals::RenderTile(const FrameDescription& frame,
     return false;
   }
   const PassFrame pass{ settings, camera, tile, draw, this->Geometry, this->Rasterizer,
-    SliceScene{ this->Geometry.Lo(), this->Geometry.Hi(), this->Geometry.TypicalDensity() } };
+    SliceScene{ this->SceneLo(), this->SceneHi(), this->Geometry.TypicalDensity() } };
   SetPassState();
   glBindVertexArray(this->EmptyVAO);
   this->Geometry.Bind();
@@ -575,17 +606,35 @@ const GLCapabilities& PhaseSpaceGLEngine::GetCapabilities() const
 void PhaseSpaceGLEngine::SetLagrangianParticles(
   const float* positions, const int dims[3], const double boxSize[3], double tetMass)
 {
+  this->Impl->ForgetBoxLod();
   this->Impl->Geometry.SetLagrangian(positions, dims, boxSize, tetMass);
 }
 
 void PhaseSpaceGLEngine::SetLagrangianBoxes(const LagrangianBoxSet& boxes)
 {
-  this->Impl->Geometry.SetLagrangianBoxes(boxes);
+  Internals& d = *this->Impl;
+  d.ForgetBoxLod();
+  d.Geometry.SetLagrangianBoxes(boxes);
+  if (!d.Geometry.Error().empty() || boxes.Boxes.empty())
+  {
+    return; // a malformed set is reported by the next frame; no tree of it
+  }
+  // Built now: the points live on the GPU only once this returns.
+  d.BoxLod = BuildBoxLodTree(boxes);
+  d.BoxLodLo = glm::dvec3(1e300);
+  d.BoxLodHi = glm::dvec3(-1e300);
+  for (std::size_t r = 0; r < d.BoxLod.Tree.RootCount; ++r)
+  {
+    d.BoxLodLo = glm::min(d.BoxLodLo, d.BoxLod.Tree.Nodes[r].Lo);
+    d.BoxLodHi = glm::max(d.BoxLodHi, d.BoxLod.Tree.Nodes[r].Hi);
+  }
+  d.Rasterizer.SetBoxLod(&d.BoxLod);
 }
 
 void PhaseSpaceGLEngine::SetTetrahedra(const float* points, std::size_t numberOfPoints,
   const std::uint32_t* connectivity, const float* density, std::size_t numberOfTets)
 {
+  this->Impl->ForgetBoxLod();
   this->Impl->Geometry.SetTetrahedra(points, numberOfPoints, connectivity, density, numberOfTets);
 }
 
@@ -731,6 +780,7 @@ void PhaseSpaceGLEngine::ReleaseGraphicsResources()
 {
   Internals& d = *this->Impl;
   d.Geometry.Release();
+  d.ForgetBoxLod(); // with the geometry it is the level of detail of
   d.Rasterizer.ReleaseSetUp();
   d.Rays.Release();
   d.Context.Registry.ReleaseAll();

@@ -79,8 +79,10 @@ public:
   /// the list of the boxes that may touch it (32 bytes a box); on the host only a table of
   /// 88 bytes per box (cells, first point and tet, bounds of the unwrapped corners, for the
   /// per-tile culling and the depth range; about 0.12 byte per point for boxes of 8^3
-  /// cells). `boxes` may be freed once this returns. Full
-  /// resolution only: GPURenderSettings::LodPixelError is ignored for boxes. The frame's
+  /// cells), and the octree of the boxes for their level of detail (Core/Mesh/BoxLod.h,
+  /// about 144 bytes per node, 20 bytes per point for boxes of 8^3 cells). `boxes` may be
+  /// freed once this returns. With GPURenderSettings::LodPixelError > 0 each box's octree
+  /// nodes are drawn at their levels (the CPU engine's choice and tets). The frame's
   /// limits are the whole grid's (2^32 points and tets, 2^31 tets through the geometry
   /// shader). A malformed set (counts that disagree, a box outside the grid, a tet mass
   /// that is not positive) is reported by the next frame, naming the box.

@@ -160,6 +160,46 @@ std::size_t TetRasterizer::PlanBoxes(const CameraFrame& frame, const Tile& tile)
   return tets;
 }
 
+/// The nodes of the boxes' octrees chosen for the frame (SelectLod over BoxLod's tree)
+/// culled to the tile, as the tile's draw list; returns their number of tets.
+std::size_t TetRasterizer::PlanBoxLod(const std::vector<LodDrawItem>& items,
+  const CameraFrame& frame, const Tile& tile, std::vector<std::size_t>& tetsPerLevel)
+{
+  std::vector<std::uint32_t> list;
+  std::size_t tets = 0;
+  const std::vector<BoxTableEntry>& boxes = this->Geometry.Boxes();
+  for (const LodDrawItem& item : items)
+  {
+    const std::size_t n = static_cast<std::size_t>(item.Node);
+    const LodNode& node = this->BoxLod->Tree.Nodes[n];
+    if (!BoxVisible(node.Lo, node.Hi, frame, tile))
+    {
+      continue;
+    }
+    const BoxTableEntry& box = boxes[this->BoxLod->Box[n]];
+    // The node's first cell in its box, and its base point in the box's point order.
+    const std::uint64_t i = static_cast<std::uint64_t>(node.Origin[0] - box.CellOrigin[0]);
+    const std::uint64_t j = static_cast<std::uint64_t>(node.Origin[1] - box.CellOrigin[1]);
+    const std::uint64_t k = static_cast<std::uint64_t>(node.Origin[2] - box.CellOrigin[2]);
+    const std::uint64_t firstPoint =
+      box.FirstPoint + (i * (box.Cells[1] + 1) + j) * (box.Cells[2] + 1) + k;
+    const int stride = 1 << item.Level;
+    const std::uint32_t cells[3] = { static_cast<std::uint32_t>(node.Cells[0] / stride),
+      static_cast<std::uint32_t>(node.Cells[1] / stride),
+      static_cast<std::uint32_t>(node.Cells[2] / stride) };
+    // 32-bit points and tets: IndicesFit (Plan) rejects frames past that range.
+    list.insert(list.end(),
+      { static_cast<std::uint32_t>(stride), static_cast<std::uint32_t>(box.Cells[1]),
+        static_cast<std::uint32_t>(box.Cells[2]), static_cast<std::uint32_t>(firstPoint),
+        cells[0], cells[1], cells[2], static_cast<std::uint32_t>(tets) });
+    const std::size_t count = TetsPerCell * cells[0] * cells[1] * cells[2];
+    tets += count;
+    tetsPerLevel[item.Level] += count;
+  }
+  this->UploadDrawList(list, tets);
+  return tets;
+}
+
 std::size_t TetRasterizer::DrawListBytes() const
 {
   return this->Geometry.HasBoxes() ? 8 * sizeof(std::uint32_t) * this->Geometry.Boxes().size() : 0;
@@ -216,7 +256,12 @@ bool TetRasterizer::Plan(bool lod, const std::vector<LodDrawItem>& lodItems,
   std::vector<std::size_t>& tetsPerLevel, TileDraw& draw, std::string& error)
 {
   draw = TileDraw();
-  if (this->Geometry.HasBoxes())
+  if (this->Geometry.HasBoxes() && lod && this->BoxLod)
+  {
+    draw.List = DrawList::BoxLodNodes;
+    draw.Tets = this->PlanBoxLod(lodItems, frame, tile, tetsPerLevel);
+  }
+  else if (this->Geometry.HasBoxes())
   {
     draw.List = DrawList::Boxes;
     draw.Tets = this->PlanBoxes(frame, tile);
@@ -243,10 +288,10 @@ bool TetRasterizer::Plan(bool lod, const std::vector<LodDrawItem>& lodItems,
     const std::size_t lodHint = error.find("; a level of detail");
     if (this->Geometry.HasBoxes() && lodHint != std::string::npos)
     {
-      // Boxes have no level of detail: the way to fewer tets per frame is fewer boxes.
+      // Boxes: a level of detail, or fewer boxes per frame.
       error = error.substr(0, lodHint) +
-        "; Lagrangian boxes are drawn at full resolution: fewer boxes per frame (more ranks) "
-        "draw fewer";
+        "; a level of detail (LodPixelError > 0) or fewer boxes per frame (more ranks) draw "
+        "fewer";
     }
     return false;
   }

@@ -6,6 +6,7 @@
 // detail", explains both.
 #pragma once
 
+#include "Core/Mesh/BoxLod.h"
 #include "Core/Mesh/LagrangianLod.h"
 #include "Core/Render/Camera.h"
 #include "EngineContext.h"
@@ -21,12 +22,14 @@ namespace darksheet
 class TetGeometry;
 
 /// Which cells a tile's tets are (uDrawList in tetsetup.glsl): the whole mesh, the draw
-/// list of level-of-detail nodes, or the draw list of Lagrangian boxes.
+/// list of level-of-detail nodes, the draw list of Lagrangian boxes, or that of the nodes of
+/// the boxes' octrees (Core/Mesh/BoxLod.h).
 enum class DrawList : int
 {
   WholeMesh = 0,
   LodNodes = 1,
-  Boxes = 2
+  Boxes = 2,
+  BoxLodNodes = 3
 };
 
 /// What a tile draws.
@@ -44,7 +47,8 @@ public:
 
   /// The tile's tets and how they are built; counts them into `tetsPerLevel`. `lod`: draw
   /// `lodItems` (the frame's levels, SelectLod) culled to the tile. A mesh of Lagrangian
-  /// boxes draws its boxes culled to the tile (full resolution: `lod` is ignored). `prePass`:
+  /// boxes draws its boxes culled to the tile, or with `lod` and a box tree (SetBoxLod) the
+  /// `lodItems` of that tree culled to the tile. `prePass`:
   /// the settings ask for the pre-pass (and rectangle coverage); `columnParallel`: the
   /// parallel column pass, a compute pass indexing the tets as the geometry shader's
   /// points do (ColumnPass, BindTetList). False with `error` when
@@ -81,12 +85,17 @@ public:
   /// image; 0 otherwise: the LOD list, 32 bytes per node drawn, is not counted).
   std::size_t DrawListBytes() const;
   void ReleaseSetUp();
+  /// The octree of the geometry's Lagrangian boxes (BuildBoxLodTree of the set it holds), or
+  /// null: their level of detail. Viewed, not copied: it must outlive its use here.
+  void SetBoxLod(const BoxLodTree* tree) { this->BoxLod = tree; }
 
 private:
   std::size_t TetsPerItem() const;
   std::size_t PlanLod(const std::vector<LodDrawItem>& items, const CameraFrame& frame,
     const Tile& tile, std::vector<std::size_t>& tetsPerLevel);
   std::size_t PlanBoxes(const CameraFrame& frame, const Tile& tile);
+  std::size_t PlanBoxLod(const std::vector<LodDrawItem>& items, const CameraFrame& frame,
+    const Tile& tile, std::vector<std::size_t>& tetsPerLevel);
   void UploadDrawList(const std::vector<std::uint32_t>& list, std::size_t tets);
   /// Binds the draw list and sets uDrawList / uDrawItems on `program` (current).
   void UseDrawList(const ShaderProgram& program, const TileDraw& draw) const;
@@ -100,8 +109,10 @@ private:
   const TetGeometry& Geometry;
   /// The tile's draw list (tetsetup.glsl, uDrawList): per LOD node uvec4(origin, stride),
   /// uvec4(cells at the level, first tet); per box uvec4(cell origin, first point),
-  /// uvec4(cells, first tet in the list).
+  /// uvec4(cells, first tet in the list); per box octree node uvec4(stride, the box's y and z
+  /// cells, the node's first point), uvec4(cells at the level, first tet).
   GLBuffer DrawListItems;
+  const BoxLodTree* BoxLod = nullptr;
   int DrawListCount = 0;
   GLBuffer SetUpRecords, SetUpCommands;
   std::size_t SetUpRecordBytes = 0, SetUpCommandBytes = 0; ///< what they were made for

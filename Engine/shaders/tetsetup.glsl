@@ -41,7 +41,12 @@ uniform double uMinimumVolume;
 // = (cells per axis, first tet); the positions are the boxes' points, box after box, a
 // box's (a+1)(b+1)(c+1) points in their local order (i (b+1) + j) (c+1) + k, so a cell's
 // corners are its box's points and nothing wraps inside a box: the grid's periodicity is
-// in which particles a box holds, and the corners are unwrapped by the same rule.
+// in which particles a box holds, and the corners are unwrapped by the same rule. 3, level
+// of detail of Lagrangian boxes (Core/Mesh/BoxLod.h): item d is a node of a box's octree at
+// level l, drawList[2d] = (stride = 2^l, the box's cells b and c along y and z, the node's
+// first point), drawList[2d+1] = (coarse cells per axis, first tet); its coarse cell
+// (ci, cj, ck) has its base at box point first + stride (ci, cj, ck) in the box's point
+// order, the corners stride points apart, the tets 8^l times the full-resolution mass.
 uniform int uDrawList;
 uniform int uDrawItems;
 layout(std430, binding = DS_BINDING_DRAW_LIST) readonly buffer DrawList { uvec4 drawList[]; };
@@ -116,7 +121,8 @@ int FindDrawItem(uint tet)
   return lo;
 }
 
-// Cell `cell` of the whole grid (uDrawList 0), of the LOD draw list (1) or of the box list (2).
+// Cell `cell` of the whole grid (uDrawList 0), of the LOD draw list (1), of the box list (2)
+// or of the box LOD list (3).
 Cell FindCell(uint cell)
 {
   Cell result;
@@ -135,6 +141,15 @@ Cell FindCell(uint cell)
   uvec4 cells = drawList[2 * item + 1];
   uint local = (tet - cells.w) / 6u;
   uvec3 inItem = uvec3(local / (cells.y * cells.z), (local / cells.z) % cells.y, local % cells.z);
+  if (uDrawList == 3)
+  {
+    result.stride = int(origin.x);
+    result.ijk = inItem * origin.x;
+    result.pointStep = uvec3((origin.y + 1u) * (origin.z + 1u), origin.z + 1u, 1u);
+    result.point0 = origin.w +
+      origin.x * (inItem.x * result.pointStep.x + inItem.y * result.pointStep.y + inItem.z);
+    return result;
+  }
   if (uDrawList == 2)
   {
     result.ijk = inItem;
@@ -150,7 +165,7 @@ Cell FindCell(uint cell)
 // The position index of the cell's corner at particle offset d (d = 0 or stride per axis).
 uint CornerPoint(Cell cell, ivec3 d)
 {
-  if (uDrawList == 2)
+  if (uDrawList >= 2)
   {
     uvec3 u = uvec3(d);
     return cell.point0 + u.x * cell.pointStep.x + u.y * cell.pointStep.y + u.z;

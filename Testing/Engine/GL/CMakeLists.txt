@@ -47,3 +47,8 @@ set_tests_properties(GL.HeadlessRenderer.Model PROPERTIES LABELS gl
 set_tests_properties(GL.HeadlessRenderer.Snapshot GL.HeadlessRenderer.Zeldovich PROPERTIES
   LABELS gl PASS_REGULAR_EXPRESSION "wrote .*png")
 set_tests_properties(GL.HeadlessRenderer.BadInput PROPERTIES LABELS gl)
+
+# Box level of detail: TestGLBoxLod compares the GPU frame with the CPU engine's box LOD
+# mesh (Rendering's VTK-free PhaseSpaceLodMesh.cxx, compiled in).
+target_sources(TestGLBoxLod PRIVATE "${PROJECT_SOURCE_DIR}/Rendering/PhaseSpaceLodMesh.cxx")
+target_include_directories(TestGLBoxLod PRIVATE "${PROJECT_SOURCE_DIR}/Rendering")
