@@ -380,9 +380,8 @@
           While interacting, each block of the Lagrangian grid (an octree from 16^3 cells
           down to 2^3) is drawn at the coarsest stride (every 2^l-th particle) whose cells
           project to at most this many pixels. 0 keeps full resolution. For inputs without
-          cells (BuildMesh off: Lagrangian boxes) the exact CPU engine does the same in each
-          box's octree (a box of a power-of-two Lagrangian Box Edge coarsens furthest); the
-          GPU engine draws boxes at full resolution.
+          cells (BuildMesh off: Lagrangian boxes) both engines do the same in each box's
+          octree (a box of a power-of-two Lagrangian Box Edge coarsens furthest).
         </Documentation>
       </DoubleVectorProperty>
       <IntVectorProperty name="InteractiveImageReduction" label="Interactive Image Reduction"

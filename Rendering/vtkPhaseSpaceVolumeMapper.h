@@ -244,13 +244,12 @@ public:
    * Lagrangian boxes with implicit tets (Core/Mesh/LagrangianBoxes.h) to render instead of
    * the input: the Phase Space Volume representation's path for particle pieces (the
    * reader or source with BuildMesh off), on several ranks every box meeting the rank's
-   * brick. The set is shared, not copied. The exact CPU engine renders it through
-   * TetMeshView's box mode, or with LodPixelError (InteractiveLodPixelError) > 0 the blocks
-   * of each box's octree at the coarsest levels whose cells project to at most that many
-   * pixels (Core/Mesh/BoxLod.h: the choice depends on the box and the camera only, so all
-   * ranks agree). The GPU engine
-   * draws it at full resolution (its LOD does not apply to boxes yet; interactive image
-   * reduction does), from the
+   * brick. The set is shared, not copied. With LodPixelError (InteractiveLodPixelError) > 0
+   * both engines draw the blocks of each box's octree at the coarsest levels whose cells
+   * project to at most that many pixels (Core/Mesh/BoxLod.h: the choice depends on the box
+   * and the camera only, so all ranks agree), the same tets. The exact CPU engine renders
+   * the boxes through TetMeshView's box mode (its LOD frames through an explicit mesh of the
+   * chosen tets), the GPU engine from the
    * boxes' points, uploaded once (PhaseSpaceGLEngine::SetLagrangianBoxes). `meanDensity`
    * places the preset transfer function (the pieces' field data MeanDensity; the input has
    * none).

@@ -232,7 +232,8 @@ set_tests_properties(MPI.DistributedBoxes.ClientServer.2ranks PROPERTIES
 
 # ---- box level of detail (the Lagrangian box path at LodPixelError > 0) ----
 # TestDistributedBoxLod.py: BuildMesh off, LagrangianBoxEdge 8 (it divides the slabs, so
-# every rank count holds the same boxes), LodPixelError 8, the exact CPU engine: the P-rank
+# every rank count holds the same boxes), LodPixelError 8, the exact CPU engine (and the GPU
+# engine on 2 ranks): the P-rank
 # LOD image equals the one-process LOD image (fixture), differs from full resolution, and
 # rank 0's blocks per level and the frame times of full resolution and LOD are printed
 # (every rank's mapper logs its own blocks per level).
@@ -258,6 +259,13 @@ foreach(scene IN ITEMS snapshot zeldovich)
       FIXTURES_REQUIRED DistributedBoxLod.${scene})
   endforeach()
 endforeach()
+# The GPU engine's box LOD (on llvmpipe here: slower), against the CPU engine's one-rank images.
+darksheet_add_mpi_test(NAME DistributedBoxLod.snapshot.gpu.2ranks SCRIPT TestDistributedBoxLod.py
+  RANKS 2 ROOT_SCRIPT ARGS --scene snapshot --engine GPU
+  --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedBoxLod.snapshot"
+  PASS "box level of detail on 2 ranks matches one process" TIMEOUT 600)
+set_tests_properties(MPI.DistributedBoxLod.snapshot.gpu.2ranks PROPERTIES
+  FIXTURES_REQUIRED DistributedBoxLod.snapshot)
 
 
 

@@ -13,6 +13,9 @@ and it is no further from it than the one-rank LOD image is. The mapper logs, on
 rank, how many blocks of its boxes it drew at each level; rank 0's counts are printed here,
 with the frame times of full resolution and LOD on the same run.
 
+--engine GPU: the P-rank run draws with the GPU engine (the same boxes' octrees and tets,
+Engine/shaders/tetsetup.glsl's draw list 3), compared with the CPU engine's one-rank images.
+
 Usage (pvbatch under mpiexec, the script on rank 0):
   TestDistributedBoxLod.py --scene snapshot|zeldovich --write-baseline --baseline-dir D (1 rank)
   TestDistributedBoxLod.py --scene snapshot|zeldovich --baseline-dir D                 (P ranks)
@@ -44,6 +47,9 @@ parser.add_argument("--baseline-dir", required=True)
 parser.add_argument("--box-edge", type=int, default=BOX_EDGE,
                     help="LagrangianBoxEdge (0: the representation's choice; for measuring "
                          "only: the comparison needs the same boxes on every rank count)")
+parser.add_argument("--engine", default="CPU Exact", choices=["CPU Exact", "GPU"],
+                    help="the P-rank run's engine (the baseline is CPU Exact); the GPU's "
+                         "k-buffer is made deep enough to be exact here")
 args = parser.parse_args()
 
 controller = vtkMultiProcessController.GetGlobalController()
@@ -74,13 +80,18 @@ view = make_view(WIDTH, HEIGHT)
 view.RemoteRenderThreshold = 0
 display, lut, pwf = show_volume(source, view, box)
 display.LagrangianBoxEdge = args.box_edge
-display.Engine = "CPU Exact"  # the engine whose box path has the level of detail
+display.Engine = "CPU Exact" if args.write_baseline else args.engine
+if display.Engine == "GPU":
+    display.KBufferSize = 512  # above the depth complexity (392 on these snapshots)
 camera = oblique_camera(view, box)
 
 
 def levels():
-    """Rank 0's blocks per level of its boxes in the last LOD frame. (Python sees the
-    mapper as its VTK base only; its PrintSelf says them.)"""
+    """Rank 0's blocks per level of its boxes in the CPU engine's last LOD frame (None with
+    the GPU engine). (Python sees the mapper as its VTK base only; its PrintSelf says
+    them.)"""
+    if display.Engine == "GPU":
+        return None
     mapper = display.GetClientSideObject().GetActiveRepresentation().GetActiveVolumeMapper()
     for line in str(mapper).splitlines():
         if "LastLodLevelCounts:" in line:
@@ -136,7 +147,7 @@ print(f"frame times on this run (a new view each): full resolution {1e3 * full_s
       f"LOD {1e3 * lod_seconds:.0f} ms")
 
 failed = []
-if sum(rank0_levels[1:]) == 0:
+if rank0_levels is not None and sum(rank0_levels[1:]) == 0:
     failed.append("rank 0 drew no box block coarser than full resolution")
 full, lod = read_png(full_path), read_png(lod_path)
 lod_within, lod_psnr = compare(lod, full)
