@@ -29,6 +29,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace
@@ -287,10 +288,25 @@ darksheet::TetMeshView vtkPhaseSpaceCPUEngine::vtkInternals::FrameMesh(
   {
     ++this->LevelCounts[static_cast<std::size_t>(item.Level)];
   }
-  // Boxes that all stay at full resolution are drawn as boxes: the LOD mesh would be their
-  // tets made explicit (68 B per tet against the boxes' 12 B per point).
-  if (this->Boxes && this->LevelCounts[0] == items.size())
+  // The box LOD mesh holds its tets explicitly (4 corners, 4 indices and a density each,
+  // 68 B against the boxes' 12 B per point for 6 tets): when the selection keeps so many
+  // tets that it would take more than maxBoxLodMeshBytesPerPoint per box point (the box
+  // path's memory budget, issue 11 section 4), or keeps every box at full resolution, the
+  // boxes are drawn as they are, at full resolution.
+  constexpr std::size_t lodBytesPerTet =
+    4 * 3 * sizeof(float) + 4 * sizeof(std::uint32_t) + sizeof(float);
+  constexpr std::size_t maxBoxLodMeshBytesPerPoint = 32;
+  std::size_t lodTets = 0;
+  for (const darksheet::LodDrawItem& item : items)
   {
+    lodTets += this->Boxes ? darksheet::BoxLodTetCount(this->BoxTree, item) : 0;
+  }
+  const bool tooLarge = this->Boxes &&
+    lodTets * lodBytesPerTet > maxBoxLodMeshBytesPerPoint * this->Boxes->NumberOfPoints();
+  if (this->Boxes && (tooLarge || this->LevelCounts[0] == items.size()))
+  {
+    this->LevelCounts.assign(darksheet::MaxLodLevels + 1, 0);
+    this->LevelCounts[0] = this->Boxes->Boxes.size(); // what is drawn: the boxes
     this->Lod = darksheet::LodMesh();
     this->LodItems.clear();
     this->UsesLod = false;

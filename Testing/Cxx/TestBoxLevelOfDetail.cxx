@@ -187,8 +187,8 @@ TEST(BoxLevelOfDetail, StillFramesCoarsenTheBoxesAsTheGridLodDoes)
   const Difference fullDifference = Compare(boxFull, full);
   EXPECT_LE(fullDifference.Worst, 1) << "full resolution: the boxes draw the tets";
 
-  tets.Mapper->SetLodPixelError(8.0);
-  box.Mapper->SetLodPixelError(8.0);
+  tets.Mapper->SetLodPixelError(16.0);
+  box.Mapper->SetLodPixelError(16.0);
   vtkSmartPointer<vtkImageData> gridLod = tets.Capture();
   const double gridLodMs = tets.Mapper->GetLastCPUMilliSeconds();
   vtkIdType gridTotal = 0, gridCoarse = 0;
@@ -196,12 +196,12 @@ TEST(BoxLevelOfDetail, StillFramesCoarsenTheBoxesAsTheGridLodDoes)
   vtkSmartPointer<vtkImageData> boxLod = box.Capture();
   const double boxLodMs = box.Mapper->GetLastCPUMilliSeconds();
   ASSERT_STREQ(box.Mapper->GetLastError(), "");
-  EXPECT_EQ(box.Mapper->GetLastLodPixelError(), 8.0);
+  EXPECT_EQ(box.Mapper->GetLastLodPixelError(), 16.0);
   const std::string boxLevels = box.Levels(total, coarse);
 
   const Difference boxToFull = Compare(boxLod, full);
   const Difference gridToFull = Compare(gridLod, full);
-  std::printf("snapshot_001 at 128x112, LodPixelError 8: box blocks per level 0..4 %s (%lld "
+  std::printf("snapshot_001 at 128x112, LodPixelError 16: box blocks per level 0..4 %s (%lld "
               "blocks of %zu boxes), grid blocks per level %s\n",
     boxLevels.c_str(), static_cast<long long>(total), boxes->Boxes.size(), gridLevels.c_str());
   std::printf("box LOD vs full resolution %.2f dB (worst %d/255), grid LOD vs full %.2f dB "
@@ -233,7 +233,7 @@ TEST(BoxLevelOfDetail, StillFramesCoarsenTheBoxesAsTheGridLodDoes)
   // Boxes of the grid LOD's root size (16 cells) are its roots: the same selection, the
   // same tets (Core/Mesh/BoxLod.h), the same image bit for bit.
   Scene box16(mesh, ReadBoxes(16));
-  box16.Mapper->SetLodPixelError(8.0);
+  box16.Mapper->SetLodPixelError(16.0);
   vtkSmartPointer<vtkImageData> box16Lod = box16.Capture();
   ASSERT_STREQ(box16.Mapper->GetLastError(), "");
   const std::string box16Levels = box16.Levels(total, coarse);
@@ -268,11 +268,11 @@ TEST(BoxLevelOfDetail, InteractiveFramesCoarsenTheBoxes)
   vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadMesh();
   Scene box(mesh, ReadBoxes(8));
   box.Mapper->SetInteractiveImageReduction(1);
-  box.Mapper->SetInteractiveLodPixelError(8.0);
+  box.Mapper->SetInteractiveLodPixelError(16.0);
   box.Window->SetDesiredUpdateRate(15.0);
   box.Capture();
   ASSERT_STREQ(box.Mapper->GetLastError(), "");
-  EXPECT_EQ(box.Mapper->GetLastLodPixelError(), 8.0);
+  EXPECT_EQ(box.Mapper->GetLastLodPixelError(), 16.0);
   vtkIdType total = 0, coarse = 0;
   const std::string levels = box.Levels(total, coarse);
   std::printf("interactive frame: boxes per level %s\n", levels.c_str());
@@ -290,12 +290,12 @@ TEST(BoxLevelOfDetail, ProgressiveStillFrameEqualsTheSynchronousLodFrame)
   vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadMesh();
   const auto boxes = ReadBoxes(8);
   Scene synchronous(mesh, boxes);
-  synchronous.Mapper->SetLodPixelError(8.0);
+  synchronous.Mapper->SetLodPixelError(16.0);
   vtkSmartPointer<vtkImageData> expected = synchronous.Capture();
 
   vtkPhaseSpaceStillFrames::SetProgressive(true);
   Scene progressive(mesh, boxes);
-  progressive.Mapper->SetLodPixelError(8.0);
+  progressive.Mapper->SetLodPixelError(16.0);
   const vtkTypeUInt64 before = vtkPhaseSpaceStillFrames::GetFinishedCount();
   progressive.Capture();
   EXPECT_FALSE(progressive.Mapper->GetLastFrameFinal());

@@ -256,7 +256,7 @@ set_tests_properties(MPI.DistributedBoxes.ClientServer.2ranks PROPERTIES
 
 # ---- box level of detail (the Lagrangian box path at LodPixelError > 0) ----
 # TestDistributedBoxLod.py: BuildMesh off, LagrangianBoxEdge 8 (it divides the slabs, so
-# every rank count holds the same boxes), LodPixelError 8, the exact CPU engine (and the GPU
+# every rank count holds the same boxes), LodPixelError 16, the exact CPU engine (and the GPU
 # engine on 2 ranks): the P-rank
 # LOD image equals the one-process LOD image (fixture), differs from full resolution, and
 # rank 0's blocks per level and the frame times of full resolution and LOD are printed

@@ -37,7 +37,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from distributed_scene import make_view, oblique_camera, show_volume  # noqa: E402
 
 WIDTH, HEIGHT = 160, 136
-PIXEL_ERROR = 8.0
+PIXEL_ERROR = 16.0
 BOX_EDGE = 8  # divides the slabs of 32^3 on 1 and 2 ranks and of 64^3 on 1, 2 and 4
 
 parser = argparse.ArgumentParser()
