@@ -5,6 +5,7 @@ set(classes
 set(nowrap_classes
   vtkLagrangianBlockExchange
   vtkLeadingTuplesView
+  vtkParticlePieceRequestKey
   vtkPhaseSpaceMeshBuilder)
 
 vtk_module_add_module(DarkSheet::Filters

@@ -175,6 +175,7 @@ int vtkNBodySnapshotReader::RequestInformation(
     info->Set(vtkStreamingDemandDrivenPipeline::TIME_RANGE(), range, 2);
     info->Set(vtkAlgorithm::CAN_HANDLE_PIECE_REQUEST(), 1);
   }
+  vtkPhaseSpaceMeshBuilder::AnnounceRequest(outputVector->GetInformationObject(0));
   return 1;
 }
 
@@ -258,8 +259,8 @@ int vtkNBodySnapshotReader::RequestData(
     options.ParticleType = this->ParticleType;
     options.Progress = [this](double f) { this->UpdateProgress(0.5 * f); };
     const auto progress = [this](double f) { this->UpdateProgress(0.5 + 0.5 * f); };
-    const auto kind = this->BuildMesh ? vtkPhaseSpaceMeshBuilder::TetrahedralMesh
-                                      : vtkPhaseSpaceMeshBuilder::ParticlePiece;
+    const auto kind =
+      vtkPhaseSpaceMeshBuilder::KindToBuild(this->BuildMesh, outputVector->GetInformationObject(0));
     darksheet::ParticleSet particles;
     if (distributed)
     {
@@ -285,10 +286,15 @@ int vtkNBodySnapshotReader::RequestData(
     {
       out->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), particles.ScaleFactor);
     }
+    vtkPhaseSpaceMeshBuilder::RecordKind(this->BuildMesh, kind, mesh);
+    vtkLog(TRACE, << fileName << ": output 0 is "
+                  << (kind == vtkPhaseSpaceMeshBuilder::ParticlePiece ? "the particle piece"
+                                                                      : "the tets"));
   }
   catch (const darksheet::Error& e)
   {
     mesh->Initialize();
+    mesh->GetInformation()->Remove(vtkPhaseSpaceMeshBuilder::AUTOMATIC_MESH_KIND());
     particlesOut->Initialize();
     vtkErrorMacro(<< e.what());
     return 0;
@@ -296,6 +302,7 @@ int vtkNBodySnapshotReader::RequestData(
   catch (const std::bad_alloc&)
   {
     mesh->Initialize();
+    mesh->GetInformation()->Remove(vtkPhaseSpaceMeshBuilder::AUTOMATIC_MESH_KIND());
     particlesOut->Initialize();
     vtkErrorMacro(<< fileName << ": out of memory while reading and meshing");
     return 0;

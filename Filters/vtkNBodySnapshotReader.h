@@ -92,12 +92,15 @@ public:
   ///@}
 
   ///@{
-  /// Build the tetrahedral mesh (output 0). Default on; off makes output 0 the Lagrangian
-  /// particle piece (no cells: the tets stay implicit, for the Phase Space Volume
-  /// representation's Lagrangian boxes), about 33 instead of about 190 bytes per particle.
-  vtkSetMacro(BuildMesh, bool);
-  vtkGetMacro(BuildMesh, bool);
-  vtkBooleanMacro(BuildMesh, bool);
+  /// What output 0 is (vtkPhaseSpaceMeshBuilder::BuildMeshMode). 1 (On, the default): the
+  /// tetrahedral mesh. 0 (Off): the Lagrangian particle piece (no cells: the tets stay
+  /// implicit, for the Phase Space Volume representation's Lagrangian boxes), about 33
+  /// instead of about 190 bytes per particle. 2 (Automatic): the particle piece unless a
+  /// consumer asks for cells (any filter other than DarkSheet's Phase Space consumers), then
+  /// the tets, made by executing again (see vtkParticlePieceRequestKey).
+  vtkSetClampMacro(BuildMesh, int, 0, 2);
+  vtkGetMacro(BuildMesh, int);
+  vtkBooleanMacro(BuildMesh, int);
   ///@}
 
   /// Returns 1 when the file looks like a supported snapshot (by content, not name).
@@ -125,7 +128,7 @@ protected:
   std::vector<std::string> FileNames;
   int ParticleType = 1;
   int LagrangianDimensions[3] = { 0, 0, 0 };
-  bool BuildMesh = true;
+  int BuildMesh = 1; // vtkPhaseSpaceMeshBuilder::BuildMeshMode
   vtkMultiProcessController* Controller = nullptr;
 
 private:

@@ -3,6 +3,7 @@
 #include "vtkCellArray.h"
 #include "vtkCellData.h"
 #include "vtkCellType.h"
+#include "vtkDataObject.h"
 #include "vtkDataSetAttributes.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
@@ -10,7 +11,10 @@
 #include "vtkIntArray.h"
 #include "vtkLeadingTuplesView.h"
 #include "vtkNew.h"
+#include "vtkInformation.h"
+#include "vtkInformationIntegerKey.h"
 #include "vtkObjectFactory.h"
+#include "vtkParticlePieceRequestKey.h"
 #include "vtkPointData.h"
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
@@ -42,6 +46,66 @@
 #endif
 
 vtkStandardNewMacro(vtkPhaseSpaceMeshBuilder);
+vtkInformationKeyMacro(vtkPhaseSpaceMeshBuilder, AUTOMATIC_MESH_KIND, Integer);
+
+vtkInformationIntegerKey* vtkPhaseSpaceMeshBuilder::PARTICLE_PIECE_SUFFICES()
+{
+  // Never deleted: vtkCommonInformationKeyManager would delete it after ParaView has
+  // unloaded the plugin that holds its class's code (a crash at exit).
+  static auto* key = new vtkParticlePieceRequestKey(
+    "PARTICLE_PIECE_SUFFICES", "vtkPhaseSpaceMeshBuilder", AUTOMATIC_MESH_KIND());
+  return key;
+}
+
+void vtkPhaseSpaceMeshBuilder::RequestParticlePiece(vtkInformation* inInfo)
+{
+  if (inInfo)
+  {
+    inInfo->Set(PARTICLE_PIECE_SUFFICES(), 1);
+  }
+}
+
+void vtkPhaseSpaceMeshBuilder::AnnounceRequest(vtkInformation* outInfo)
+{
+  // Until a consumer says otherwise nobody has asked for cells (a bare UpdatePipeline).
+  if (outInfo && !outInfo->Has(PARTICLE_PIECE_SUFFICES()))
+  {
+    outInfo->Set(PARTICLE_PIECE_SUFFICES(), 1);
+  }
+}
+
+vtkPhaseSpaceMeshBuilder::MeshKind vtkPhaseSpaceMeshBuilder::KindToBuild(
+  int mode, vtkInformation* outInfo)
+{
+  switch (mode)
+  {
+    case BuildMeshOff:
+      return ParticlePiece;
+    case BuildMeshAutomatic:
+      return outInfo && outInfo->Has(PARTICLE_PIECE_SUFFICES()) &&
+          outInfo->Get(PARTICLE_PIECE_SUFFICES()) == 0
+        ? TetrahedralMesh
+        : ParticlePiece;
+    default:
+      return TetrahedralMesh;
+  }
+}
+
+void vtkPhaseSpaceMeshBuilder::RecordKind(int mode, MeshKind kind, vtkDataObject* output)
+{
+  if (!output)
+  {
+    return;
+  }
+  if (mode == BuildMeshAutomatic)
+  {
+    output->GetInformation()->Set(AUTOMATIC_MESH_KIND(), kind);
+  }
+  else
+  {
+    output->GetInformation()->Remove(AUTOMATIC_MESH_KIND());
+  }
+}
 
 namespace
 {

@@ -40,6 +40,10 @@
  * ParticlePiecePointOrder. About 33 bytes per particle instead of about 190. The particles
  * output of the same call then holds no second copy: its point arrays are the piece's
  * (whole grid) or views of its first points (a slab), and only its vertices are its own.
+ *
+ * BuildMesh Automatic (the reader and the source): output 0 is the particle piece unless a
+ * consumer asks for cells. The pipeline keys below carry that request (see
+ * vtkParticlePieceRequestKey for who sets what and when a source executes again).
  */
 #ifndef vtkPhaseSpaceMeshBuilder_h
 #define vtkPhaseSpaceMeshBuilder_h
@@ -51,6 +55,9 @@
 #include <functional>
 #include <string>
 
+class vtkDataObject;
+class vtkInformation;
+class vtkInformationIntegerKey;
 class vtkPolyData;
 class vtkUnstructuredGrid;
 namespace darksheet
@@ -73,6 +80,33 @@ public:
     TetrahedralMesh = 0,
     ParticlePiece = 1
   };
+
+  /// BuildMesh of the reader and the Zel'dovich source.
+  enum BuildMeshMode
+  {
+    BuildMeshOff = 0,      ///< output 0 is the particle piece
+    BuildMeshOn = 1,       ///< output 0 is the tets
+    BuildMeshAutomatic = 2 ///< the particle piece unless a consumer asks for cells
+  };
+
+  /**
+   * Pipeline information key (a vtkParticlePieceRequestKey): 1 on a port where its
+   * consumers accept the Lagrangian particle piece, 0 where they need cells. DarkSheet's
+   * consumers call RequestParticlePiece on their input in RequestUpdateExtent.
+   */
+  static vtkInformationIntegerKey* PARTICLE_PIECE_SUFFICES();
+  /// Data-object information key: what a source on BuildMesh Automatic made (its MeshKind:
+  /// 1 the particle piece, 0 the tets); absent on any other output.
+  static vtkInformationIntegerKey* AUTOMATIC_MESH_KIND();
+  /// In a consumer's RequestUpdateExtent: says that a particle piece suffices on `inInfo`.
+  static void RequestParticlePiece(vtkInformation* inInfo);
+
+  /// For a source's RequestInformation and RequestData (BuildMesh `mode`, output port
+  /// information `outInfo`): puts the request key on the port, and says what to make.
+  static void AnnounceRequest(vtkInformation* outInfo);
+  static MeshKind KindToBuild(int mode, vtkInformation* outInfo);
+  /// After a successful RequestData: records in `output`'s information what was made.
+  static void RecordKind(int mode, MeshKind kind, vtkDataObject* output);
 
   /// `PointOrder` of a Lagrangian particle piece (field data, one string), exactly:
   static constexpr const char* ParticlePiecePointOrder =

@@ -45,6 +45,7 @@ int vtkZeldovichSource::RequestInformation(
   {
     outputVector->GetInformationObject(port)->Set(vtkAlgorithm::CAN_HANDLE_PIECE_REQUEST(), 1);
   }
+  vtkPhaseSpaceMeshBuilder::AnnounceRequest(outputVector->GetInformationObject(0));
   return 1;
 }
 
@@ -87,15 +88,17 @@ int vtkZeldovichSource::RequestData(
       particles = darksheet::GenerateZeldovich(p);
     }
     this->UpdateProgress(0.4);
-    vtkPhaseSpaceMeshBuilder::Build(
-      particles, { 0, 0, 0 }, "Zel'dovich source", mesh, particlesOut,
-      [this](double f) { this->UpdateProgress(0.4 + 0.6 * f); }, piece, pieces,
-      this->BuildMesh ? vtkPhaseSpaceMeshBuilder::TetrahedralMesh
-                      : vtkPhaseSpaceMeshBuilder::ParticlePiece);
+    const auto kind =
+      vtkPhaseSpaceMeshBuilder::KindToBuild(this->BuildMesh, outputVector->GetInformationObject(0));
+    vtkPhaseSpaceMeshBuilder::Build(particles, { 0, 0, 0 }, "Zel'dovich source", mesh,
+      particlesOut, [this](double f) { this->UpdateProgress(0.4 + 0.6 * f); }, piece, pieces,
+      kind);
+    vtkPhaseSpaceMeshBuilder::RecordKind(this->BuildMesh, kind, mesh);
   }
   catch (const darksheet::Error& e)
   {
     mesh->Initialize();
+    mesh->GetInformation()->Remove(vtkPhaseSpaceMeshBuilder::AUTOMATIC_MESH_KIND());
     particlesOut->Initialize();
     vtkErrorMacro(<< e.what());
     return 0;

@@ -90,11 +90,12 @@ public:
   ///@}
 
   ///@{
-  /// Build the tetrahedral mesh (output 0). Default on; off makes output 0 the Lagrangian
-  /// particle piece, as vtkNBodySnapshotReader's BuildMesh does.
-  vtkSetMacro(BuildMesh, bool);
-  vtkGetMacro(BuildMesh, bool);
-  vtkBooleanMacro(BuildMesh, bool);
+  /// What output 0 is, as vtkNBodySnapshotReader's BuildMesh: 1 (On, the default) the tets,
+  /// 0 (Off) the Lagrangian particle piece, 2 (Automatic) the particle piece unless a
+  /// consumer asks for cells.
+  vtkSetClampMacro(BuildMesh, int, 0, 2);
+  vtkGetMacro(BuildMesh, int);
+  vtkBooleanMacro(BuildMesh, int);
   ///@}
 
   /// The particles (output port 1).
@@ -119,7 +120,7 @@ protected:
   double OmegaBaryon = 0.045;
   double HubbleParam = 0.7;
   double PancakeAmplitude = 2.0;
-  bool BuildMesh = true;
+  int BuildMesh = 1; // vtkPhaseSpaceMeshBuilder::BuildMeshMode
 
 private:
   vtkZeldovichSource(const vtkZeldovichSource&) = delete;

@@ -49,22 +49,34 @@
         </Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="BuildMesh" command="SetBuildMesh" number_of_elements="1"
-                         default_values="1">
-        <BooleanDomain name="bool"/>
+                         default_values="2">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Off"/>
+          <Entry value="1" text="On"/>
+          <Entry value="2" text="Automatic"/>
+        </EnumerationDomain>
         <Documentation>
-          Build the tetrahedral phase-space mesh (output PhaseSpaceMesh, about 190 bytes per
-          particle). Off makes PhaseSpaceMesh the Lagrangian particle piece instead: the
-          particles of this process's slab of the Lagrangian grid and its ghost plane as
-          points without cells (about 33 bytes per particle), with the same point and field
-          data; the Phase Space Volume representation, the Phase Space Column Density mass map
-          and the Phase Space Reference Render make the tetrahedra themselves (Lagrangian
-          boxes, the same images); filters that need cells need it on. The
-          Particles output is the same either way.
+          What output PhaseSpaceMesh is. On: the tetrahedral phase-space mesh (about 190 bytes
+          per particle). Off: the Lagrangian particle piece, the particles of this process's
+          slab of the Lagrangian grid and its ghost plane as points without cells (about 33
+          bytes per particle), with the same point and field data; the Phase Space Volume
+          representation, the Phase Space Column Density mass map and the Phase Space
+          Reference Render make the tetrahedra themselves (Lagrangian boxes, the same
+          images). Automatic, the default: the particle piece as long as only those consumers
+          use the output; when any other filter (Threshold, Calculator, a Python filter,
+          Fetch) asks for it, the reader executes again and makes the tets, which the Phase
+          Space consumers then use too, until it next executes for another reason. Displays
+          other than Phase Space Volume (Surface, Wireframe, Spreadsheet) do not ask for
+          cells: set On to see the tets there. Scripts may set 0 or 1 as before. The Particles
+          output is the same in every mode.
         </Documentation>
       </IntVectorProperty>
       <OutputPort name="PhaseSpaceMesh" index="0"/>
       <OutputPort name="Particles" index="1"/>
       <Hints>
+        <!-- Show() makes a Phase Space Volume display straight away: a Surface display
+             first would ask for cells and make BuildMesh Automatic build the tets. -->
+        <RepresentationType view="RenderView" type="Phase Space Volume" port="0"/>
         <ReaderFactory extensions="hdf5 h5 0"
                        file_description="N-body snapshot, HDF5 (GADGET-4, AREPO, SWIFT)"/>
         <ReaderFactory filename_patterns="snapshot_* snap_* ics_* *.gadget *.g2 *.g4"
@@ -131,21 +143,35 @@
         <Documentation>Pancake mode: growth relative to shell crossing (1); three streams above 1.</Documentation>
       </DoubleVectorProperty>
       <IntVectorProperty name="BuildMesh" command="SetBuildMesh" number_of_elements="1"
-                         default_values="1">
-        <BooleanDomain name="bool"/>
+                         default_values="2">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Off"/>
+          <Entry value="1" text="On"/>
+          <Entry value="2" text="Automatic"/>
+        </EnumerationDomain>
         <Documentation>
-          Build the tetrahedral phase-space mesh (output PhaseSpaceMesh, about 190 bytes per
-          particle). Off makes PhaseSpaceMesh the Lagrangian particle piece instead: the
-          particles of this process's slab of the Lagrangian grid and its ghost plane as
-          points without cells (about 33 bytes per particle), with the same point and field
-          data; the Phase Space Volume representation, the Phase Space Column Density mass map
-          and the Phase Space Reference Render make the tetrahedra themselves (Lagrangian
-          boxes, the same images); filters that need cells need it on. The
-          Particles output is the same either way.
+          What output PhaseSpaceMesh is. On: the tetrahedral phase-space mesh (about 190 bytes
+          per particle). Off: the Lagrangian particle piece, the particles of this process's
+          slab of the Lagrangian grid and its ghost plane as points without cells (about 33
+          bytes per particle), with the same point and field data; the Phase Space Volume
+          representation, the Phase Space Column Density mass map and the Phase Space
+          Reference Render make the tetrahedra themselves (Lagrangian boxes, the same
+          images). Automatic, the default: the particle piece as long as only those consumers
+          use the output; when any other filter (Threshold, Calculator, a Python filter,
+          Fetch) asks for it, the source executes again and makes the tets, which the Phase
+          Space consumers then use too, until it next executes for another reason. Displays
+          other than Phase Space Volume (Surface, Wireframe, Spreadsheet) do not ask for
+          cells: set On to see the tets there. Scripts may set 0 or 1 as before. The Particles
+          output is the same in every mode.
         </Documentation>
       </IntVectorProperty>
       <OutputPort name="PhaseSpaceMesh" index="0"/>
       <OutputPort name="Particles" index="1"/>
+      <Hints>
+        <!-- As the reader's: Show() makes a Phase Space Volume display, which takes the
+             particle piece of BuildMesh Automatic. -->
+        <RepresentationType view="RenderView" type="Phase Space Volume" port="0"/>
+      </Hints>
     </SourceProxy>
   </ProxyGroup>
 

@@ -10,6 +10,7 @@
 #include "vtkMath.h"
 #include "vtkMultiProcessController.h"
 #include "vtkObjectFactory.h"
+#include "vtkPhaseSpaceMeshBuilder.h"
 #include "vtkOpenGLRenderWindow.h"
 #include "vtkPhaseSpaceCoreBridge.h"
 #include "vtkPointData.h"
@@ -89,6 +90,17 @@ vtkPhaseSpaceColumnDensity::~vtkPhaseSpaceColumnDensity()
 int vtkPhaseSpaceColumnDensity::FillInputPortInformation(int, vtkInformation* info)
 {
   info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkUnstructuredGrid");
+  return 1;
+}
+
+int vtkPhaseSpaceColumnDensity::RequestUpdateExtent(
+  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  if (!this->Superclass::RequestUpdateExtent(request, inputVector, outputVector))
+  {
+    return 0;
+  }
+  vtkPhaseSpaceMeshBuilder::RequestParticlePiece(inputVector[0]->GetInformationObject(0));
   return 1;
 }
 

@@ -14,6 +14,7 @@
 #include "vtkMultiProcessController.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
+#include "vtkPhaseSpaceMeshBuilder.h"
 #include "vtkPNGWriter.h"
 #include "vtkPhaseSpaceCoreBridge.h"
 #include "vtkPiecewiseFunction.h"
@@ -145,6 +146,17 @@ vtkMTimeType vtkPhaseSpaceReferenceRenderer::GetMTime()
 int vtkPhaseSpaceReferenceRenderer::FillInputPortInformation(int, vtkInformation* info)
 {
   info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkUnstructuredGrid");
+  return 1;
+}
+
+int vtkPhaseSpaceReferenceRenderer::RequestUpdateExtent(
+  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  if (!this->Superclass::RequestUpdateExtent(request, inputVector, outputVector))
+  {
+    return 0;
+  }
+  vtkPhaseSpaceMeshBuilder::RequestParticlePiece(inputVector[0]->GetInformationObject(0));
   return 1;
 }
 
