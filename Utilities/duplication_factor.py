@@ -143,6 +143,7 @@ def main():
     for snap in args.snapshots:
         path = os.path.join(args.data, "gadget4-n32", "hdf5", f"snapshot_{snap}.hdf5")
         reader = OpenDataFile(path)
+        reader.BuildMesh = 1  # the duplication of explicit tets
         reader.UpdatePipeline()
         mesh = reader.GetClientSideObject().GetOutputDataObject(0)
         z = reader.GetClientSideObject().GetOutputDataObject(0).GetFieldData().GetArray("Redshift")
@@ -152,6 +153,7 @@ def main():
     for grid in args.zeldovich:
         source = globals()["ZeldovichSource"]()  # LoadPlugin defined it; default seed and z
         source.GridSize = grid
+        source.BuildMesh = 1
         source.UpdatePipeline()
         report(f"Zel'dovich {grid}^3 (seed {source.Seed}, z = {source.Redshift})",
                source.GetClientSideObject().GetOutputDataObject(0), args.bricks)

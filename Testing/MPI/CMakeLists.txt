@@ -261,6 +261,21 @@ set_tests_properties(MPI.DistributedBoxes.ClientServer.2ranks PROPERTIES
 
 
 
+# ---- BuildMesh Automatic (tets only when a consumer asks for cells) ----
+# TestAutomaticMesh.py: the reader on ParaView's default, Automatic, shown as Phase Space
+# Volume keeps the particle piece (0 cells) and gives the BuildMesh On image; a Threshold
+# on it gets the 6 N tets (no alternation afterwards); the next execution without it is
+# the particle piece again; the mass map and the reference render build no tets. 1 and 3
+# ranks (the cell request reaches every rank: no hang).
+foreach(ranks IN ITEMS 1 3)
+  darksheet_add_mpi_test(NAME AutomaticMesh.${ranks}ranks SCRIPT TestAutomaticMesh.py
+    RANKS ${ranks} ROOT_SCRIPT
+    PASS "automatic mesh on ${ranks} ranks: particle piece for the Phase Space consumers"
+    TIMEOUT 300)
+endforeach()
+
+
+
 # ---- client-server (pvserver with a reverse connection) ----
 # pvpython drives `mpiexec -np 2 pvserver -rc` on loopback: open the snapshot, show it as
 # Phase Space Volume, screenshot (compared with the one-process image, negative control

@@ -196,7 +196,8 @@ fresh = OpenDataFile(SNAPSHOT)
 automatic_map = mass_map(fresh)
 cells, _ = cells_and_bytes_per_particle(fresh)
 check(cells == 0, "Phase Space Column Density on an Automatic reader: %d cells" % cells)
-reference = PhaseSpaceReferenceRender(Input=fresh, Mode=0, ImageSize=[16, 16])
+reference = PhaseSpaceReferenceRender(Input=fresh, Mode=1, ImageSize=[16, 16])  # Column Density:
+# Emission-Absorption needs one rank
 reference.UpdatePipeline()
 cells, _ = cells_and_bytes_per_particle(fresh)
 check(cells == 0, "Phase Space Reference Render on an Automatic reader: %d cells" % cells)

@@ -87,8 +87,8 @@ def open_scene():
         source.Seed = 7
         source.Redshift = 1.0
         box = source.BoxSize[0] if hasattr(source.BoxSize, "__len__") else source.BoxSize
-    if args.build_mesh == "off":
-        source.BuildMesh = 0
+    # Explicit both ways: ParaView's default, Automatic, would choose by the consumers.
+    source.BuildMesh = 0 if args.build_mesh == "off" else 1
     source.UpdatePipeline()
     return source, float(box)
 

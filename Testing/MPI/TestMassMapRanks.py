@@ -104,6 +104,7 @@ def all_reduce(values, op, array_type=vtkDoubleArray):
 
 
 reader = OpenDataFile(snapshot)
+reader.BuildMesh = 1  # the tet path (ParaView's default, Automatic, gives particle pieces)
 reader.UpdatePipeline()
 # In pvbatch --symmetric only rank 0's data information covers every rank, so what the
 # properties need (the same on every rank) is reduced here from the ranks' own pieces.

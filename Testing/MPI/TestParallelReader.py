@@ -264,6 +264,7 @@ def run_valid(files, times, label, dims=None, source=None):
         reader.LagrangianDimensions = dims
     if particle_piece:
         return run_valid_particle_piece(reader, times, label)
+    reader.BuildMesh = 1  # the tets (ParaView's default, Automatic, would give particles here)
     for t in times:
         reader.UpdatePipeline(t) if t is not None else reader.UpdatePipeline()
         algorithm = reader.GetClientSideObject()

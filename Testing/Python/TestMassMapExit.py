@@ -23,6 +23,7 @@ from paraview.simple import *  # noqa: F401,F403  (the pvpython idiom)
 LoadPlugin(os.environ["DARKSHEET_PLUGIN"], ns=globals())
 snap = OpenDataFile(os.path.join(os.environ["DARKSHEET_DATA"], "gadget4-n32", "hdf5",
                                  "snapshot_003.hdf5"))
+snap.BuildMesh = 1  # the tets, as before ParaView's default became Automatic
 view = GetActiveViewOrCreate("RenderView")
 view.ViewSize = [64, 64]
 Show(snap, view)

@@ -24,6 +24,7 @@ output = os.environ["DARKSHEET_OUTPUT"]
 LoadPlugin(plugin, ns=globals())
 
 reader = OpenDataFile(os.path.join(data, "gadget4-n32", "hdf5", "snapshot_001.hdf5"))
+reader.BuildMesh = 1  # the tet path (ParaView's default, Automatic, gives the particle piece)
 reader.UpdatePipeline()
 view = GetActiveViewOrCreate("RenderView")
 view.ViewSize = [128, 112]

@@ -16,6 +16,7 @@ output = os.environ["DARKSHEET_OUTPUT"]
 LoadPlugin(plugin, ns=globals())
 reader = OpenDataFile(os.path.join(data, "gadget4-n32", "format2_gadget2header", "snapshot_003"))
 assert reader is not None and reader.GetXMLName() == "NBodySnapshotReader", "wrong reader"
+reader.BuildMesh = 1  # the tets (ParaView's default, Automatic, gives the particle piece)
 reader.UpdatePipeline()
 cells = reader.GetDataInformation().GetNumberOfCells()
 assert cells == 6 * 32 ** 3, f"{cells} cells"

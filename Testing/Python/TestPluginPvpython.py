@@ -44,6 +44,7 @@ for variant, path in snapshots.items():
         continue
     check(reader.GetXMLName() == "NBodySnapshotReader",
           f"{variant}: the reader is DarkSheet's ({reader.GetXMLName()})")
+    reader.BuildMesh = 1  # the tets (ParaView's default, Automatic, gives the particle piece)
     reader.UpdatePipeline()
     info = reader.GetDataInformation()
     cell_counts[variant] = info.GetNumberOfCells()
@@ -71,7 +72,7 @@ a = mesh.GetFieldData().GetArray("ScaleFactor").GetValue(0)
 check(abs(a - expected[1]) < 1e-12, f"time {times[1]} gives the snapshot with a = {a}")
 
 # The Zel'dovich source (the embedded default) with its documented defaults.
-source = ZeldovichSource(GridSize=16)
+source = ZeldovichSource(GridSize=16, BuildMesh=1)
 source.UpdatePipeline()
 check(source.GetDataInformation().GetNumberOfCells() == 6 * 16 ** 3,
       "Zel'dovich source gives 6 * 16^3 tetrahedra")

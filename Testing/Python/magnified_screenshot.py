@@ -17,6 +17,7 @@ from paraview.vtk.vtkIOImage import vtkPNGReader
 def make_scene(data):
     """Opens the snapshot and shows the scene in the active render view: (view, display)."""
     reader = simple.OpenDataFile(os.path.join(data, "gadget4-n32", "hdf5", "snapshot_001.hdf5"))
+    reader.BuildMesh = 1  # the tet path, as before ParaView's default became Automatic
     reader.UpdatePipeline()
     view = simple.GetActiveViewOrCreate("RenderView")
     view.OrientationAxesVisibility = 0
