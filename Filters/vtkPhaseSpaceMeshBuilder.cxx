@@ -57,17 +57,17 @@ vtkInformationIntegerKey* vtkPhaseSpaceMeshBuilder::PARTICLE_PIECE_SUFFICES()
   return key;
 }
 
-void vtkPhaseSpaceMeshBuilder::RequestParticlePiece(vtkInformation* inInfo)
+void vtkPhaseSpaceMeshBuilder::AcceptParticlePiece(vtkInformation* inputPortInfo)
 {
-  if (inInfo)
+  if (inputPortInfo)
   {
-    inInfo->Set(PARTICLE_PIECE_SUFFICES(), 1);
+    inputPortInfo->Set(PARTICLE_PIECE_SUFFICES(), 1);
   }
 }
 
 void vtkPhaseSpaceMeshBuilder::AnnounceRequest(vtkInformation* outInfo)
 {
-  // Until a consumer says otherwise nobody has asked for cells (a bare UpdatePipeline).
+  // On the source's port, whence REQUEST_INFORMATION copies it onto every port downstream.
   if (outInfo && !outInfo->Has(PARTICLE_PIECE_SUFFICES()))
   {
     outInfo->Set(PARTICLE_PIECE_SUFFICES(), 1);
@@ -82,8 +82,8 @@ vtkPhaseSpaceMeshBuilder::MeshKind vtkPhaseSpaceMeshBuilder::KindToBuild(
     case BuildMeshOff:
       return ParticlePiece;
     case BuildMeshAutomatic:
-      return outInfo && outInfo->Has(PARTICLE_PIECE_SUFFICES()) &&
-          outInfo->Get(PARTICLE_PIECE_SUFFICES()) == 0
+      return static_cast<vtkParticlePieceRequestKey*>(PARTICLE_PIECE_SUFFICES())
+          ->ConsumersWantCells(outInfo)
         ? TetrahedralMesh
         : ParticlePiece;
     default:

@@ -90,19 +90,21 @@ public:
   };
 
   /**
-   * Pipeline information key (a vtkParticlePieceRequestKey): 1 on a port where its
-   * consumers accept the Lagrangian particle piece, 0 where they need cells. DarkSheet's
-   * consumers call RequestParticlePiece on their input in RequestUpdateExtent.
+   * The key of BuildMesh Automatic (a vtkParticlePieceRequestKey, which says how it
+   * decides): 1 on a consumer's input port information says a Lagrangian particle piece
+   * suffices it (AcceptParticlePiece); on a port's pipeline information it makes the
+   * executive ask, before each update, whether the source must execute again.
    */
   static vtkInformationIntegerKey* PARTICLE_PIECE_SUFFICES();
   /// Data-object information key: what a source on BuildMesh Automatic made (its MeshKind:
   /// 1 the particle piece, 0 the tets); absent on any other output.
   static vtkInformationIntegerKey* AUTOMATIC_MESH_KIND();
-  /// In a consumer's RequestUpdateExtent: says that a particle piece suffices on `inInfo`.
-  static void RequestParticlePiece(vtkInformation* inInfo);
+  /// In a consumer's FillInputPortInformation: a particle piece suffices on that port.
+  static void AcceptParticlePiece(vtkInformation* inputPortInfo);
 
   /// For a source's RequestInformation and RequestData (BuildMesh `mode`, output port
-  /// information `outInfo`): puts the request key on the port, and says what to make.
+  /// pipeline information `outInfo`): puts the key on the port; says what to make (on
+  /// Automatic, the tets when some consumer wants cells).
   static void AnnounceRequest(vtkInformation* outInfo);
   static MeshKind KindToBuild(int mode, vtkInformation* outInfo);
   /// After a successful RequestData: records in `output`'s information what was made.

@@ -90,17 +90,8 @@ vtkPhaseSpaceColumnDensity::~vtkPhaseSpaceColumnDensity()
 int vtkPhaseSpaceColumnDensity::FillInputPortInformation(int, vtkInformation* info)
 {
   info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkUnstructuredGrid");
-  return 1;
-}
-
-int vtkPhaseSpaceColumnDensity::RequestUpdateExtent(
-  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
-{
-  if (!this->Superclass::RequestUpdateExtent(request, inputVector, outputVector))
-  {
-    return 0;
-  }
-  vtkPhaseSpaceMeshBuilder::RequestParticlePiece(inputVector[0]->GetInformationObject(0));
+  // Tets or a particle piece: a reader on BuildMesh Automatic builds no tets for this.
+  vtkPhaseSpaceMeshBuilder::AcceptParticlePiece(info);
   return 1;
 }
 

@@ -146,17 +146,8 @@ vtkMTimeType vtkPhaseSpaceReferenceRenderer::GetMTime()
 int vtkPhaseSpaceReferenceRenderer::FillInputPortInformation(int, vtkInformation* info)
 {
   info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkUnstructuredGrid");
-  return 1;
-}
-
-int vtkPhaseSpaceReferenceRenderer::RequestUpdateExtent(
-  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
-{
-  if (!this->Superclass::RequestUpdateExtent(request, inputVector, outputVector))
-  {
-    return 0;
-  }
-  vtkPhaseSpaceMeshBuilder::RequestParticlePiece(inputVector[0]->GetInformationObject(0));
+  // Tets or a particle piece: a reader on BuildMesh Automatic builds no tets for this.
+  vtkPhaseSpaceMeshBuilder::AcceptParticlePiece(info);
   return 1;
 }
 

@@ -20,7 +20,6 @@
 #include "vtkPointData.h"
 #include "vtkSmartPointer.h"
 #include "vtkPVView.h"
-#include "vtkPhaseSpaceMeshBuilder.h"
 #include "vtkPhaseSpaceVolumeMapper.h"
 #include "vtkUnstructuredGrid.h"
 #include "vtkVolumeRepresentationPreprocessor.h"
@@ -148,17 +147,6 @@ int vtkPhaseSpaceVolumeRepresentation::ProcessViewRequest(
     // duplicates count once.
     vtkPVRenderView::SetRedistributionModeToDuplicateBoundaryCells(inInfo, this);
   }
-  return 1;
-}
-
-int vtkPhaseSpaceVolumeRepresentation::RequestUpdateExtent(
-  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
-{
-  if (!this->Superclass::RequestUpdateExtent(request, inputVector, outputVector))
-  {
-    return 0;
-  }
-  vtkPhaseSpaceMeshBuilder::RequestParticlePiece(inputVector[0]->GetInformationObject(0));
   return 1;
 }
 

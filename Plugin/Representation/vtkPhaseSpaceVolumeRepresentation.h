@@ -111,10 +111,6 @@ protected:
   bool WarnedColumnAcrossRanks = false;
   bool WarnedCutsDiffer = false;
 
-  /// The superclass's, then says that a Lagrangian particle piece suffices (a reader or
-  /// source on BuildMesh Automatic then builds no tets for this representation).
-  int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
-
   /// The superclass's, then the box path's collective step (every rank, every update).
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   /// Recognises a particle piece on every rank and distributes its boxes (again only when

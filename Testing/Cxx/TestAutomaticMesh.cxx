@@ -48,11 +48,10 @@ public:
   vtkTypeMacro(ParticleConsumer, GenericConsumer);
 
 protected:
-  int RequestUpdateExtent(
-    vtkInformation* request, vtkInformationVector** in, vtkInformationVector* out) override
+  int FillInputPortInformation(int port, vtkInformation* info) override
   {
-    this->Superclass::RequestUpdateExtent(request, in, out);
-    vtkPhaseSpaceMeshBuilder::RequestParticlePiece(in[0]->GetInformationObject(0));
+    this->Superclass::FillInputPortInformation(port, info);
+    vtkPhaseSpaceMeshBuilder::AcceptParticlePiece(info);
     return 1;
   }
 };
@@ -131,12 +130,17 @@ TEST(AutomaticMesh, ReaderMakesTetsOnlyForACellConsumer)
   EXPECT_EQ(volume->GetOutput()->GetNumberOfCells(), 6 * Particles);
   EXPECT_EQ(executions.Count, 2);
 
-  // The reader's next execution asked by the particle consumer is the particle piece again.
+  // Without the cell consumer the reader's next update (nothing else changed) is the
+  // particle piece, which its consumer gets when it next executes. (VTK re-executes a
+  // consumer when something upstream was modified, not when a source re-executed.)
   threshold->RemoveAllInputConnections(0);
-  reader->Modified();
+  reader->Update();
+  EXPECT_EQ(reader->GetOutput()->GetNumberOfCells(), 0);
+  EXPECT_EQ(executions.Count, 3);
+  volume->Modified();
   volume->Update();
   EXPECT_EQ(volume->GetOutput()->GetNumberOfCells(), 0);
-  EXPECT_EQ(executions.Count, 3);
+  EXPECT_EQ(executions.Count, 3) << "and stays so";
 }
 
 TEST(AutomaticMesh, OffAndOnIgnoreTheRequests)

@@ -8,7 +8,7 @@ The real 32^3 z = 0 snapshot, pvbatch on 1..3 ranks (the script on rank 0):
 2. A Threshold on the same reader gets the tets (6 N cells); the volume, now drawn from the
    tets, still gives the same image, and further renders and Threshold updates do not make
    the reader execute again (no alternation between the two consumers).
-3. Back to the particle piece when the reader next executes without a cell consumer.
+3. Back to the particle piece at the reader's next update once the Threshold is deleted.
 4. The Phase Space Column Density mass map and the Phase Space Reference Render on a fresh
    Automatic reader build no tets, and the mass map equals the BuildMesh On mass map.
 Environment: DARKSHEET_PLUGIN, DARKSHEET_DATA, DARKSHEET_OUTPUT, DARKSHEET_RANKS.
@@ -163,17 +163,19 @@ check(executions.since(before) == 0, "renders and Threshold updates after that: 
       "executions (no alternation)" % executions.since(before))
 
 # ---- 3. Back to the particle piece ----
+# Once the cell consumer is gone, the reader's next update (here an UpdatePipeline with a
+# time, as the GUI's Apply or a time step does; nothing else changed) makes the particle
+# piece again.
 Delete(threshold)
 del threshold
-reader.BuildMesh = 1  # the reader executes again: first On, then Automatic without a
-Render(view)          # cell consumer
-reader.BuildMesh = 2
 before = executions.count
-back_image = screenshot("automatic-back.png")
+reader.UpdatePipeline(1.0)
 switch_to_particles = executions.seconds
 cells, _ = cells_and_bytes_per_particle(reader)
 check(executions.since(before) == 1 and cells == 0,
-      "without the Threshold the next execution is the particle piece again: %d cells" % cells)
+      "without the Threshold the next update is the particle piece again: %d cells, %d "
+      "execution(s)" % (cells, executions.since(before)))
+back_image = screenshot("automatic-back.png")
 images_agree(back_image, automatic_image, "the particle piece's volume again")
 print("reader executions on rank 0: particle piece %.3f s, particles -> tets %.3f s, "
       "tets -> particles %.3f s (each reads the file again)" % (
