@@ -63,12 +63,12 @@
           representation, the Phase Space Column Density mass map and the Phase Space
           Reference Render make the tetrahedra themselves (Lagrangian boxes, the same
           images). Automatic, the default: the particle piece as long as only those consumers
-          use the output; when any other filter (Threshold, Calculator, a Python filter,
-          Fetch) asks for it, the reader executes again and makes the tets, which the Phase
-          Space consumers then use too, until it next executes for another reason. Displays
-          other than Phase Space Volume (Surface, Wireframe, Spreadsheet) do not ask for
-          cells: set On to see the tets there. Scripts may set 0 or 1 as before. The Particles
-          output is the same in every mode.
+          read the output; when any other filter (Threshold, Calculator, a Python filter,
+          Fetch) reads it, the reader executes again and makes the tets, which the Phase Space
+          consumers then use too; once that filter is deleted, the next update gives the
+          particle piece again. Displays other than Phase Space Volume (Surface, Wireframe,
+          Spreadsheet) and writers ask for nothing: set On to see or write the tets there.
+          Scripts may set 0 or 1 as before. The Particles output is the same in every mode.
         </Documentation>
       </IntVectorProperty>
       <OutputPort name="PhaseSpaceMesh" index="0"/>
@@ -157,12 +157,12 @@
           representation, the Phase Space Column Density mass map and the Phase Space
           Reference Render make the tetrahedra themselves (Lagrangian boxes, the same
           images). Automatic, the default: the particle piece as long as only those consumers
-          use the output; when any other filter (Threshold, Calculator, a Python filter,
-          Fetch) asks for it, the source executes again and makes the tets, which the Phase
-          Space consumers then use too, until it next executes for another reason. Displays
-          other than Phase Space Volume (Surface, Wireframe, Spreadsheet) do not ask for
-          cells: set On to see the tets there. Scripts may set 0 or 1 as before. The Particles
-          output is the same in every mode.
+          read the output; when any other filter (Threshold, Calculator, a Python filter,
+          Fetch) reads it, the source executes again and makes the tets, which the Phase Space
+          consumers then use too; once that filter is deleted, the next update gives the
+          particle piece again. Displays other than Phase Space Volume (Surface, Wireframe,
+          Spreadsheet) and writers ask for nothing: set On to see or write the tets there.
+          Scripts may set 0 or 1 as before. The Particles output is the same in every mode.
         </Documentation>
       </IntVectorProperty>
       <OutputPort name="PhaseSpaceMesh" index="0"/>
