@@ -42,8 +42,8 @@
  * (whole grid) or views of its first points (a slab), and only its vertices are its own.
  *
  * BuildMesh Automatic (the reader and the source): output 0 is the particle piece unless a
- * consumer asks for cells. The pipeline keys below carry that request (see
- * vtkParticlePieceRequestKey for who sets what and when a source executes again).
+ * consumer needs cells. The pipeline keys below decide it (see
+ * vtkParticlePieceRequestKey for how, and when a source executes again).
  */
 #ifndef vtkPhaseSpaceMeshBuilder_h
 #define vtkPhaseSpaceMeshBuilder_h
