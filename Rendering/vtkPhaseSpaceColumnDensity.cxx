@@ -10,6 +10,7 @@
 #include "vtkMath.h"
 #include "vtkMultiProcessController.h"
 #include "vtkObjectFactory.h"
+#include "vtkPhaseSpaceMeshBuilder.h"
 #include "vtkOpenGLRenderWindow.h"
 #include "vtkPhaseSpaceCoreBridge.h"
 #include "vtkPointData.h"
@@ -89,6 +90,8 @@ vtkPhaseSpaceColumnDensity::~vtkPhaseSpaceColumnDensity()
 int vtkPhaseSpaceColumnDensity::FillInputPortInformation(int, vtkInformation* info)
 {
   info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkUnstructuredGrid");
+  // Tets or a particle piece: a reader on BuildMesh Automatic builds no tets for this.
+  vtkPhaseSpaceMeshBuilder::AcceptParticlePiece(info);
   return 1;
 }
 

@@ -14,6 +14,7 @@
 #include "vtkMultiProcessController.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
+#include "vtkPhaseSpaceMeshBuilder.h"
 #include "vtkPNGWriter.h"
 #include "vtkPhaseSpaceCoreBridge.h"
 #include "vtkPiecewiseFunction.h"
@@ -145,6 +146,8 @@ vtkMTimeType vtkPhaseSpaceReferenceRenderer::GetMTime()
 int vtkPhaseSpaceReferenceRenderer::FillInputPortInformation(int, vtkInformation* info)
 {
   info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkUnstructuredGrid");
+  // Tets or a particle piece: a reader on BuildMesh Automatic builds no tets for this.
+  vtkPhaseSpaceMeshBuilder::AcceptParticlePiece(info);
   return 1;
 }
 
