@@ -18,20 +18,13 @@ glm::dvec3 BoxPoint(const LagrangianBoxSet& boxes, std::size_t box, int i, int j
   return glm::dvec3(p[0], p[1], p[2]);
 }
 
-/// Appends the children of node `index` as LagrangianLod.h splits a node (an axis halved
-/// when it has >= 4 cells and an even count; no such axis: a leaf), so that a whole-grid box
-/// set's tree is the grid's tree node for node.
+/// Appends the children of node `index` as LagrangianLod.h splits a node (LodNodeHalves; no
+/// such axis: a leaf), so that a whole-grid box set's tree is the grid's tree node for node.
 void Split(const LagrangianBoxSet& boxes, BoxLodTree& tree, std::size_t index)
 {
   const LodNode parent = tree.Tree.Nodes[index];
   int halves[3];
-  bool any = false;
-  for (int a = 0; a < 3; ++a)
-  {
-    halves[a] = parent.Cells[a] >= 4 && parent.Cells[a] % 2 == 0 ? 2 : 1;
-    any = any || halves[a] == 2;
-  }
-  if (!any)
+  if (!LodNodeHalves(parent.Cells, halves))
   {
     return;
   }

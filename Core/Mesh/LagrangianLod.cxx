@@ -117,19 +117,12 @@ int NodeMaxLevel(const int cells[3], int gridLevel)
   return level;
 }
 
-/// Appends the children of nodes[index] (an axis is halved when it has >= 4 cells and an
-/// even count; no halvable axis: a leaf).
+/// Appends the children of nodes[index] (LodNodeHalves; no halvable axis: a leaf).
 void Split(std::vector<LodNode>& nodes, std::size_t index, int gridLevel)
 {
   const LodNode parent = nodes[index];
   int halves[3];
-  bool any = false;
-  for (int a = 0; a < 3; ++a)
-  {
-    halves[a] = parent.Cells[a] >= 4 && parent.Cells[a] % 2 == 0 ? 2 : 1;
-    any = any || halves[a] == 2;
-  }
-  if (!any)
+  if (!LodNodeHalves(parent.Cells, halves))
   {
     return;
   }
@@ -270,6 +263,17 @@ void Select(const LodTree& tree, int index, const LodProjection& p, double pixel
 }
 
 } // namespace
+
+bool LodNodeHalves(const int cells[3], int halves[3])
+{
+  bool any = false;
+  for (int a = 0; a < 3; ++a)
+  {
+    halves[a] = cells[a] >= 4 && cells[a] % 2 == 0 ? 2 : 1;
+    any = any || halves[a] == 2;
+  }
+  return any;
+}
 
 int CoarsestLodLevel(const int dims[3], int maxLevels)
 {

@@ -57,6 +57,11 @@ struct LodTree
   int MaxLevel = 0; ///< CoarsestLodLevel of the grid
 };
 
+/// How an octree node of `cells` cells splits: halves[a] = 2 where axis a has at least 4
+/// cells and an even count, else 1. False when no axis halves (a leaf, of 2^3 cells or odd
+/// counts). The grid's tree and the box trees (BoxLod.h) split by this one rule.
+bool LodNodeHalves(const int cells[3], int halves[3]);
+
 /// The coarsest level usable for these dims: the largest l <= maxLevels with every dim a
 /// multiple of 2^l (the coarse grid is periodic like the fine one) and >= 2 coarse cells.
 int CoarsestLodLevel(const int dims[3], int maxLevels);

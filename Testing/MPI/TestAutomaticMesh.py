@@ -13,7 +13,6 @@ The real 32^3 z = 0 snapshot, pvbatch on 1..3 ranks (the script on rank 0):
    Automatic reader build no tets, and the mass map equals the BuildMesh On mass map.
 Environment: DARKSHEET_PLUGIN, DARKSHEET_DATA, DARKSHEET_OUTPUT, DARKSHEET_RANKS.
 """
-import math
 import os
 import sys
 import time
@@ -22,10 +21,10 @@ import numpy as np
 from paraview import servermanager
 from paraview.simple import *  # noqa: F401,F403
 from paraview.vtk.util.numpy_support import vtk_to_numpy
-from paraview.vtk.vtkIOImage import vtkPNGReader
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from distributed_scene import make_view, oblique_camera, show_volume  # noqa: E402
+from distributed_scene import (compare, make_view, oblique_camera, read_png,  # noqa: E402
+                               show_volume)
 
 WIDTH, HEIGHT = 160, 136
 N = 32 ** 3
@@ -44,20 +43,8 @@ def check(ok, what):
         failures.append(what)
 
 
-def read_png(path):
-    png = vtkPNGReader()
-    png.SetFileName(path)
-    png.Update()
-    width, height, _ = png.GetOutput().GetDimensions()
-    pixels = vtk_to_numpy(png.GetOutput().GetPointData().GetScalars())
-    return pixels.reshape(height, width, -1)[:, :, :3].astype(np.int32)
 
 
-def agreement(a, b):
-    """(fraction of pixels within 2/255 in every channel, PSNR in dB)."""
-    close = float((np.abs(a - b).max(axis=2) <= 2).mean())
-    mse = float(((a - b) ** 2).mean())
-    return close, (10 * math.log10(255.0 ** 2 / mse) if mse > 0 else math.inf)
 
 
 def cells_and_bytes_per_particle(source):
@@ -101,7 +88,7 @@ def screenshot(name):
 
 
 def images_agree(a, b, what):
-    close, psnr = agreement(a, b)
+    close, psnr = compare(a, b)
     check(close >= 0.99 and psnr >= 45.0,
           "%s: %.2f %% of pixels within 2/255, %.1f dB" % (what, 100 * close, psnr))
 
