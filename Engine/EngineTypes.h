@@ -91,8 +91,9 @@ struct GPURenderSettings
   /// View-dependent level of detail for Lagrangian meshes (SetLagrangianParticles): the
   /// grid is drawn in blocks, each at the coarsest level l (every 2^l-th particle per axis,
   /// tet mass 8^l times) whose largest cell projects to at most this many pixels; blocks
-  /// outside the view are skipped. 0 (default): full resolution, the exact mesh. Ignored
-  /// for Lagrangian boxes (SetLagrangianBoxes), which are drawn at full resolution.
+  /// outside the view are skipped. 0 (default): full resolution, the exact mesh. Lagrangian
+  /// boxes (SetLagrangianBoxes) coarsen by the same rule, each box its own octree
+  /// (Core/Mesh/BoxLod.h).
   double LodPixelError = 0.0;
   /// Render() only: draw the frame at 1/r of the resolution per axis (r x r output pixels
   /// per rendered pixel, same rays through their centres) and magnify it bilinearly over
