@@ -296,14 +296,16 @@ darksheet::TetMeshView vtkPhaseSpaceCPUEngine::vtkInternals::FrameMesh(
   constexpr std::size_t lodBytesPerTet =
     4 * 3 * sizeof(float) + 4 * sizeof(std::uint32_t) + sizeof(float);
   constexpr std::size_t maxBoxLodMeshBytesPerPoint = 32;
-  std::size_t lodTets = 0;
-  for (const darksheet::LodDrawItem& item : items)
+  const auto tooLarge = [&]
   {
-    lodTets += this->Boxes ? darksheet::BoxLodTetCount(this->BoxTree, item) : 0;
-  }
-  const bool tooLarge = this->Boxes &&
-    lodTets * lodBytesPerTet > maxBoxLodMeshBytesPerPoint * this->Boxes->NumberOfPoints();
-  if (this->Boxes && (tooLarge || this->LevelCounts[0] == items.size()))
+    std::size_t lodTets = 0;
+    for (const darksheet::LodDrawItem& item : items)
+    {
+      lodTets += darksheet::BoxLodTetCount(this->BoxTree, item);
+    }
+    return lodTets * lodBytesPerTet > maxBoxLodMeshBytesPerPoint * this->Boxes->NumberOfPoints();
+  };
+  if (this->Boxes && (this->LevelCounts[0] == items.size() || tooLarge()))
   {
     this->LevelCounts.assign(darksheet::MaxLodLevels + 1, 0);
     this->LevelCounts[0] = this->Boxes->Boxes.size(); // what is drawn: the boxes
