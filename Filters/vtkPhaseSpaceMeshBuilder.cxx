@@ -352,7 +352,7 @@ void FillMesh(const darksheet::ParticleSet& particles, const darksheet::Lagrangi
   {
     throw darksheet::Error("phase-space mesh: out of memory for the connectivity");
   }
-  auto density = MakeArray<vtkFloatArray>("Density", 1, nTets);
+  auto density = MakeArray<vtkFloatArray>(vtkPhaseSpaceMeshBuilder::DensityArray, 1, nTets);
   auto parity = MakeArray<vtkSignedCharArray>("StreamParity", 1, nTets);
   tessellation.FillCells(connectivity, density->GetPointer(0), parity->GetPointer(0),
     particles.ParticleMass, particles.Masses.empty() ? nullptr : particles.Masses.data());
@@ -397,7 +397,7 @@ void FillMesh(const darksheet::ParticleSet& particles, const darksheet::Lagrangi
   mesh->SetPoints(points);
   mesh->SetCells(types, cells);
   mesh->GetCellData()->AddArray(density);
-  mesh->GetCellData()->SetActiveScalars("Density");
+  mesh->GetCellData()->SetActiveScalars(vtkPhaseSpaceMeshBuilder::DensityArray);
   mesh->GetCellData()->AddArray(parity);
   mesh->GetPointData()->AddArray(velocity);
   mesh->GetPointData()->SetActiveVectors("Velocity");

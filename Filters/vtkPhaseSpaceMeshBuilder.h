@@ -110,6 +110,9 @@ public:
   /// After a successful RequestData: records in `output`'s information what was made.
   static void RecordKind(int mode, MeshKind kind, vtkDataObject* output);
 
+  /// The tet mesh's cell array of m_tet / |V|.
+  static constexpr const char* DensityArray = "Density";
+
   /// `PointOrder` of a Lagrangian particle piece (field data, one string), exactly:
   static constexpr const char* ParticlePiecePointOrder =
     "Lagrangian particle piece: no cells; points 0..M-1 are the particles of Lagrangian "

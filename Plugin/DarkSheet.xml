@@ -502,6 +502,18 @@
           grid and the rank count. A debugging and benchmarking setting.
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="TetPiecesAsBoxes" command="SetTetPiecesAsBoxes"
+                         number_of_elements="1" default_values="1" panel_visibility="never">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          On several ranks: the tets of DarkSheet's reader or Zel'dovich source (BuildMesh
+          on), shown directly and coloured by their Density, are drawn through the
+          Lagrangian box path from the particles they are made of (the same tets, moved as
+          boxes; no second copy of the tets per rank; level of detail). Off lets ParaView
+          redistribute the tets instead, as it does for any other mesh. A debugging and
+          benchmarking setting.
+        </Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="PhaseSpaceMode" label="Mode" command="SetMode"
                          number_of_elements="1" default_values="0">
         <EnumerationDomain name="enum">
@@ -562,6 +574,7 @@
             <Property name="EngineInUse"/>
             <Property name="ClipToBrick"/>
             <Property name="LagrangianBoxEdge"/>
+            <Property name="TetPiecesAsBoxes"/>
             <Property name="KBufferSize"/>
             <Property name="GridSlices"/>
             <Property name="InteractiveKBufferSize"/>

@@ -7,6 +7,7 @@
 #include "vtkUnstructuredGrid.h"
 
 #include "Core/Common/Error.h"
+#include "Core/Mesh/PhaseSpaceMesh.h"
 
 #include <cmath>
 #include <string>
@@ -70,33 +71,12 @@ darksheet::LagrangianBlock ReadBlock(
 
 } // namespace
 
-PhaseSpaceParticlePiece ReadParticlePiece(vtkDataObject* input, const std::string& consumer)
+namespace
 {
-  PhaseSpaceParticlePiece piece;
-  auto* grid = vtkUnstructuredGrid::SafeDownCast(input);
-  // Nothing, unless a particle piece's field data say that this is one (of an empty block,
-  // or short of its points): LagrangianBlock without PeriodicCopySource, which only a tet
-  // piece has (vtkPhaseSpaceMeshBuilder.h). A tet piece that a filter emptied keeps the
-  // whole field data (RedistributeDataSet onto fewer partitions than ranks does that).
-  vtkFieldData* fields = grid ? grid->GetFieldData() : nullptr;
-  const bool particleFields = fields && fields->GetAbstractArray("LagrangianBlock") &&
-    !fields->GetAbstractArray("PeriodicCopySource");
-  if (!grid || (grid->GetNumberOfPoints() == 0 && grid->GetNumberOfCells() == 0 && !particleFields))
-  {
-    return piece; // Empty
-  }
-  if (grid->GetNumberOfCells() > 0)
-  {
-    piece.Kind = PhaseSpaceParticlePiece::Kinds::Cells;
-    return piece;
-  }
-  vtkFieldData* fd = grid->GetFieldData();
-  if (!fd->GetAbstractArray("LagrangianBlock") || !fd->GetAbstractArray("LagrangianDimensions"))
-  {
-    piece.Kind = PhaseSpaceParticlePiece::Kinds::Other;
-    return piece;
-  }
-  const std::string where = PieceOf(consumer);
+
+/// The grid, box, block and masses of a piece's Lagrangian field data (throws naming `where`).
+void ReadLagrangianFields(vtkFieldData* fd, const std::string& where, PhaseSpaceParticlePiece& piece)
+{
   vtkDataArray* dims = FieldArray(fd, "LagrangianDimensions", 3, where);
   vtkDataArray* box = FieldArray(fd, "BoxSize", 3, where);
   for (int a = 0; a < 3; ++a)
@@ -116,6 +96,85 @@ PhaseSpaceParticlePiece ReadParticlePiece(vtkDataObject* input, const std::strin
   piece.MeanDensity = fd->GetAbstractArray("MeanDensity")
     ? PositiveScalar(fd, "MeanDensity", where)
     : piece.ParticleMass * static_cast<double>(piece.Grid.NumberOfPoints()) / volume;
+}
+
+/// The float xyz of `grid`'s points, or null when they are of another type.
+const float* FloatPositions(vtkUnstructuredGrid* grid)
+{
+  auto* xyz = vtkFloatArray::SafeDownCast(grid->GetPoints() ? grid->GetPoints()->GetData() : nullptr);
+  return xyz && xyz->GetNumberOfComponents() == 3 ? xyz->GetPointer(0) : nullptr;
+}
+
+/// A tet piece of vtkPhaseSpaceMeshBuilder seen as the particle piece it starts with (see
+/// TetPieces), or Cells when its counts do not fit its field data: a filter changed it.
+PhaseSpaceParticlePiece LeadingParticlesOf(vtkUnstructuredGrid* grid, const std::string& consumer)
+{
+  PhaseSpaceParticlePiece piece;
+  piece.Kind = PhaseSpaceParticlePiece::Kinds::Cells;
+  vtkFieldData* fd = grid->GetFieldData();
+  PhaseSpaceParticlePiece leading;
+  try
+  {
+    ReadLagrangianFields(fd, consumer + ": the tet piece", leading);
+  }
+  catch (const darksheet::Error&)
+  {
+    return piece; // not the builder's field data after all: the explicit path draws it
+  }
+  auto* copies = fd->GetAbstractArray("PeriodicCopySource");
+  const std::size_t particles = darksheet::BlockParticleCount(leading.Grid, leading.Block);
+  const std::size_t cells =
+    static_cast<std::size_t>(darksheet::TetsPerCell) * darksheet::BlockCellCount(leading.Grid, leading.Block);
+  const bool fits = static_cast<std::size_t>(grid->GetNumberOfPoints()) ==
+      particles + static_cast<std::size_t>(copies->GetNumberOfTuples()) &&
+    static_cast<std::size_t>(grid->GetNumberOfCells()) == cells;
+  leading.Positions = FloatPositions(grid);
+  if (!fits || particles == 0 || !leading.Positions)
+  {
+    return piece;
+  }
+  leading.Kind = PhaseSpaceParticlePiece::Kinds::Particles;
+  return leading;
+}
+
+} // namespace
+
+PhaseSpaceParticlePiece ReadParticlePiece(
+  vtkDataObject* input, const std::string& consumer, TetPieces tetPieces)
+{
+  PhaseSpaceParticlePiece piece;
+  auto* grid = vtkUnstructuredGrid::SafeDownCast(input);
+  // Nothing, unless a particle piece's field data say that this is one (of an empty block,
+  // or short of its points): LagrangianBlock without PeriodicCopySource, which only a tet
+  // piece has (vtkPhaseSpaceMeshBuilder.h). A tet piece that a filter emptied keeps the
+  // whole field data (RedistributeDataSet onto fewer partitions than ranks does that).
+  vtkFieldData* fields = grid ? grid->GetFieldData() : nullptr;
+  const bool particleFields = fields && fields->GetAbstractArray("LagrangianBlock") &&
+    !fields->GetAbstractArray("PeriodicCopySource");
+  if (!grid || (grid->GetNumberOfPoints() == 0 && grid->GetNumberOfCells() == 0 && !particleFields))
+  {
+    return piece; // Empty
+  }
+  if (grid->GetNumberOfCells() > 0)
+  {
+    const bool tetPiece = fields && fields->GetAbstractArray("LagrangianBlock") &&
+      fields->GetAbstractArray("LagrangianDimensions") &&
+      fields->GetAbstractArray("PeriodicCopySource");
+    if (tetPieces == TetPieces::AsParticles && tetPiece)
+    {
+      return LeadingParticlesOf(grid, consumer);
+    }
+    piece.Kind = PhaseSpaceParticlePiece::Kinds::Cells;
+    return piece;
+  }
+  vtkFieldData* fd = grid->GetFieldData();
+  if (!fd->GetAbstractArray("LagrangianBlock") || !fd->GetAbstractArray("LagrangianDimensions"))
+  {
+    piece.Kind = PhaseSpaceParticlePiece::Kinds::Other;
+    return piece;
+  }
+  const std::string where = PieceOf(consumer);
+  ReadLagrangianFields(fd, where, piece);
 
   const std::size_t expected = darksheet::BlockParticleCount(piece.Grid, piece.Block);
   if (static_cast<std::size_t>(grid->GetNumberOfPoints()) != expected)
@@ -126,12 +185,11 @@ PhaseSpaceParticlePiece ReadParticlePiece(vtkDataObject* input, const std::strin
   }
   if (expected > 0)
   {
-    auto* xyz = vtkFloatArray::SafeDownCast(grid->GetPoints()->GetData());
-    if (!xyz || xyz->GetNumberOfComponents() != 3)
+    piece.Positions = FloatPositions(grid);
+    if (!piece.Positions)
     {
       throw darksheet::Error(where + " has points that are not float xyz");
     }
-    piece.Positions = xyz->GetPointer(0);
   }
   piece.Kind = PhaseSpaceParticlePiece::Kinds::Particles;
   return piece;

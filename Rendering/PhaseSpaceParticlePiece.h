@@ -41,10 +41,22 @@ struct PhaseSpaceParticlePiece
   const float* Positions = nullptr;
 };
 
+/// How ReadParticlePiece takes a tet piece of vtkPhaseSpaceMeshBuilder (cells, with
+/// LagrangianBlock and PeriodicCopySource): as Cells, or, when the caller knows that the
+/// mesh is the source's own output (no filter changed its points or cells), as the particle
+/// piece it starts with: its first BlockParticleCount points are that piece's points, in
+/// the same order (vtkPhaseSpaceMeshBuilder.h). A tet piece whose point or cell counts do
+/// not fit its LagrangianBlock stays Cells.
+enum class TetPieces
+{
+  AreCells,
+  AsParticles
+};
+
 /// What `input` is. Throws darksheet::Error naming `consumer` (the filter or representation
 /// that reads it) and the problem when it has no cells and Lagrangian field data
 /// (LagrangianBlock) that its points or arrays do not fit.
-DARKSHEETRENDERING_EXPORT PhaseSpaceParticlePiece ReadParticlePiece(
-  vtkDataObject* input, const std::string& consumer = "Phase Space Volume");
+DARKSHEETRENDERING_EXPORT PhaseSpaceParticlePiece ReadParticlePiece(vtkDataObject* input,
+  const std::string& consumer = "Phase Space Volume", TetPieces tetPieces = TetPieces::AreCells);
 
 #endif

@@ -10,6 +10,8 @@
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkLagrangianBlockExchange.h"
+#include "vtkParticlePieceRequestKey.h"
+#include "vtkPhaseSpaceMeshBuilder.h"
 #include "vtkMatrix4x4.h"
 #include "vtkMultiProcessController.h"
 #include "vtkObjectFactory.h"
@@ -29,6 +31,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <string>
 #include <vector>
 
 vtkStandardNewMacro(vtkPhaseSpaceVolumeRepresentation);
@@ -205,11 +208,14 @@ void vtkPhaseSpaceVolumeRepresentation::UpdateBoxes(vtkDataObject* input)
   {
     controller = alone;
   }
-  // A new colour array, ClipToBrick or any other change of the representation re-executes
-  // it with the same input: the boxes stay as they are if no rank's input changed.
+  // A change of the representation that re-executes it with the same input (ClipToBrick,
+  // a colour array that changes the path: SetInputArrayToProcess): the boxes stay as they
+  // are if no rank's input or path changed.
+  const bool tetPiecesAsBoxes = this->MayDrawTetPieceAsBoxes(controller);
   const int unchanged = input && input == this->DistributedInput &&
       input->GetMTime() == this->DistributedInputTime &&
-      this->LagrangianBoxEdge == this->DistributedBoxEdge
+      this->LagrangianBoxEdge == this->DistributedBoxEdge &&
+      tetPiecesAsBoxes == this->DistributedTetPiecesAsBoxes
     ? 1
     : 0;
   int allUnchanged = 0;
@@ -219,7 +225,8 @@ void vtkPhaseSpaceVolumeRepresentation::UpdateBoxes(vtkDataObject* input)
     this->DistributedInput = input;
     this->DistributedInputTime = input ? input->GetMTime() : 0;
     this->DistributedBoxEdge = this->LagrangianBoxEdge;
-    this->DistributeBoxesOf(controller, input);
+    this->DistributedTetPiecesAsBoxes = tetPiecesAsBoxes;
+    this->DistributeBoxesOf(controller, input, tetPiecesAsBoxes);
   }
   const PhaseSpaceBoxDistribution& d = *this->Distribution;
   if (!d.BoxMode)
@@ -242,8 +249,76 @@ void vtkPhaseSpaceVolumeRepresentation::UpdateBoxes(vtkDataObject* input)
   this->Preprocessor->Update();
 }
 
+namespace
+{
+/// Whether `consumer`'s input comes from DarkSheet's reader or Zel'dovich source, past
+/// ParaView's pass-through vtkPVPostFilter: only then are a tet piece's points and cells
+/// the builder's, unchanged (a Transform or Warp keeps the counts but moves the points,
+/// and the box path would unwrap them with the original box size).
+bool InputComesFromMeshSource(vtkAlgorithm* consumer)
+{
+  vtkAlgorithm* producer =
+    consumer->GetNumberOfInputConnections(0) > 0 ? consumer->GetInputAlgorithm(0, 0) : nullptr;
+  for (int depth = 0; producer && vtkParticlePieceRequestKey::PassesThrough(producer) && depth < 16;
+       ++depth)
+  {
+    producer =
+      producer->GetNumberOfInputConnections(0) > 0 ? producer->GetInputAlgorithm(0, 0) : nullptr;
+  }
+  return producer && (producer->IsA("vtkNBodySnapshotReader") || producer->IsA("vtkZeldovichSource"));
+}
+} // namespace
+
+bool vtkPhaseSpaceVolumeRepresentation::MayDrawTetPieceAsBoxes(vtkMultiProcessController* controller)
+{
+  if (!this->TetPiecesAsBoxes || controller->GetNumberOfProcesses() < 2 ||
+    !InputComesFromMeshSource(this))
+  {
+    return false;
+  }
+  // The box path draws m / |V| of its tets: the builder's Density, nothing else.
+  const char* densityName = this->Mapper->GetDensityArrayName();
+  if (!densityName || std::string(densityName) != vtkPhaseSpaceMeshBuilder::DensityArray)
+  {
+    return false;
+  }
+  vtkInformation* info = this->GetInputArrayInformation(0);
+  const char* colourArray =
+    info && info->Has(vtkDataObject::FIELD_NAME()) ? info->Get(vtkDataObject::FIELD_NAME()) : nullptr;
+  if (!colourArray || !colourArray[0])
+  {
+    return true;
+  }
+  const bool cells = info->Has(vtkDataObject::FIELD_ASSOCIATION()) &&
+    info->Get(vtkDataObject::FIELD_ASSOCIATION()) == vtkDataObject::FIELD_ASSOCIATION_CELLS;
+  return cells && std::string(colourArray) == vtkPhaseSpaceMeshBuilder::DensityArray;
+}
+
+void vtkPhaseSpaceVolumeRepresentation::SetInputArrayToProcess(
+  int idx, int port, int connection, int fieldAssociation, const char* name)
+{
+  // ParaView colours without executing the representation again; when the colour array
+  // decides the path (MayDrawTetPieceAsBoxes), the input is read again at the next update.
+  vtkMultiProcessController* controller = vtkMultiProcessController::GetGlobalController();
+  const bool before = controller && this->MayDrawTetPieceAsBoxes(controller);
+  this->Superclass::SetInputArrayToProcess(idx, port, connection, fieldAssociation, name);
+  if (controller && this->MayDrawTetPieceAsBoxes(controller) != before)
+  {
+    this->MarkModified();
+  }
+}
+
+void vtkPhaseSpaceVolumeRepresentation::SetTetPiecesAsBoxes(bool asBoxes)
+{
+  if (asBoxes != this->TetPiecesAsBoxes)
+  {
+    this->TetPiecesAsBoxes = asBoxes;
+    this->MarkModified(); // the input is read again at the next update
+  }
+}
+
 void vtkPhaseSpaceVolumeRepresentation::DistributeBoxesOf(
-  vtkMultiProcessController* controller, vtkDataObject* input)
+  vtkMultiProcessController* controller, vtkDataObject* input, bool tetPiecesAsBoxes)
 {
   vtkVLogScopeF(PARAVIEW_LOG_DATA_MOVEMENT_VERBOSITY(), "DarkSheet box distribution");
   *this->Distribution = PhaseSpaceBoxDistribution();
@@ -251,7 +326,10 @@ void vtkPhaseSpaceVolumeRepresentation::DistributeBoxesOf(
   {
     PhaseSpaceParticlePiece piece;
     vtkLagrangianBlockExchange::RunAgreed(
-      controller, "Phase Space Volume", [&] { piece = ReadParticlePiece(input); });
+      controller, "Phase Space Volume", [&] {
+        piece = ReadParticlePiece(input, "Phase Space Volume",
+          tetPiecesAsBoxes ? TetPieces::AsParticles : TetPieces::AreCells);
+      });
     *this->Distribution = DistributeBoxes(controller, piece, this->LagrangianBoxEdge);
   }
   catch (const darksheet::Error& e)
@@ -479,5 +557,11 @@ void vtkPhaseSpaceVolumeRepresentation::SetUsePresetTransferFunction(bool preset
 void vtkPhaseSpaceVolumeRepresentation::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
+  // Tests read these lines (Python sees this class as its VTK base only).
+  os << indent << "ClipToBrick: " << this->ClipToBrick << "\n";
+  os << indent << "LagrangianBoxEdge: " << this->LagrangianBoxEdge << "\n";
+  os << indent << "TetPiecesAsBoxes: " << this->TetPiecesAsBoxes << "\n";
+  os << indent << "BoxMode: " << this->GetBoxMode() << "\n";
+  os << indent << "NumberOfBoxes: " << this->GetNumberOfBoxes() << "\n";
   this->Mapper->PrintSelf(os, indent.GetNextIndent());
 }

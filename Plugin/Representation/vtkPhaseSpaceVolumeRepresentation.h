@@ -9,15 +9,20 @@
  * K, GridSlices, Mode and ScalarScale are forwarded to the mapper.
  *
  * Two paths, chosen by the input and agreed by every rank:
- *  - a mesh with cells (the reader's or the source's tets): ParaView redistributes the
- *    tets for ordered compositing, every rank getting every tet that meets its brick of
- *    the view's kd cuts (the superclass's path);
+ *  - a mesh with cells: ParaView redistributes the tets for ordered compositing, every
+ *    rank getting every tet that meets its brick of the view's kd cuts (the superclass's
+ *    path);
  *  - a Lagrangian particle piece (reader or source with BuildMesh off: no cells, the
  *    slab's particles and ghost plane; PhaseSpaceParticlePiece.h): the representation cuts
  *    its slab into Lagrangian boxes with implicit tets, computes its own kd bricks and
  *    moves the boxes to the ranks whose bricks they meet (PhaseSpaceBoxDistribution.h),
  *    then reports its brick as its geometry bounds so that the view orders the ranks by
  *    these bricks and moves nothing. The mapper renders the box set.
+ * On several ranks the reader's or the source's own tet pieces (BuildMesh on, shown
+ * directly) take the box path too, from the particle piece their points start with
+ * (TetPiecesAsBoxes): the same tets, without ParaView's redistributed copy of them (about
+ * 190 bytes per particle per rank) and with the box path's level of detail. Other meshes,
+ * and tets coloured by another array than their Density, take ParaView's path.
  * On several ranks each mapper clips its rays to the rank's brick (ClipToBrick).
  */
 #ifndef vtkPhaseSpaceVolumeRepresentation_h
@@ -83,6 +88,21 @@ public:
   void SetLagrangianBoxEdge(int cells);
   vtkGetMacro(LagrangianBoxEdge, int);
   ///@}
+  ///@{
+  /// On several ranks, whether a tet piece that comes straight from DarkSheet's reader or
+  /// Zel'dovich source (BuildMesh on) and is coloured by its Density (or by nothing) is
+  /// drawn through the box path from its leading particles (default on), or its tets are
+  /// redistributed by ParaView (off: the general path, which holds a second copy of the
+  /// tets and draws them without level of detail).
+  void SetTetPiecesAsBoxes(bool asBoxes);
+  vtkGetMacro(TetPiecesAsBoxes, bool);
+  ///@}
+
+  /// The superclass's (ParaView's ColorArrayName), and a re-execution at the next update
+  /// when the new colour array changes whether a tet piece is drawn as boxes.
+  using Superclass::SetInputArrayToProcess;
+  void SetInputArrayToProcess(
+    int idx, int port, int connection, int fieldAssociation, const char* name) override;
   void SetMode(int mode);
   void SetScalarScale(int scale);
   void SetUsePresetTransferFunction(bool preset);
@@ -108,6 +128,7 @@ protected:
 
   bool ClipToBrick = true;
   int LagrangianBoxEdge = 0;
+  bool TetPiecesAsBoxes = true;
   bool WarnedColumnAcrossRanks = false;
   bool WarnedCutsDiffer = false;
 
@@ -116,7 +137,12 @@ protected:
   /// Recognises a particle piece on every rank and distributes its boxes (again only when
   /// some rank's input changed), or clears them.
   void UpdateBoxes(vtkDataObject* input);
-  void DistributeBoxesOf(vtkMultiProcessController* controller, vtkDataObject* input);
+  void DistributeBoxesOf(
+    vtkMultiProcessController* controller, vtkDataObject* input, bool tetPiecesAsBoxes);
+  /// Whether this rank may read its input's tet piece as a particle piece (see
+  /// TetPiecesAsBoxes): on, several ranks, the input straight from a DarkSheet source and
+  /// the density drawn being the tets' own Density.
+  bool MayDrawTetPieceAsBoxes(vtkMultiProcessController* controller);
   /// In the box path: this rank's brick as its ordered-compositing bounds.
   void ReportBrick(vtkInformation* inInfo);
 
@@ -144,6 +170,7 @@ private:
   vtkDataObject* DistributedInput = nullptr;
   vtkMTimeType DistributedInputTime = 0;
   int DistributedBoxEdge = 0;
+  bool DistributedTetPiecesAsBoxes = false;
 };
 
 #endif

@@ -130,7 +130,9 @@ endforeach()
 
 # ---- emission-absorption across ranks (ordered compositing, brick clip) ----
 # The one-process screenshot and the exact reference are made first (a fixture); each
-# P-rank run compares with them, and checks that its negative control fails.
+# P-rank run compares with them, and checks that its negative control fails. These runs
+# take ParaView's path for tets (TetPiecesAsBoxes off: the view redistributes the tets);
+# DistributedTetBoxes below takes the default for the reader's own tets (drawn as boxes).
 foreach(scene IN ITEMS snapshot zeldovich)
   darksheet_add_mpi_test(NAME DistributedVolume.${scene}.baseline SCRIPT TestDistributedVolume.py
     RANKS 1 ROOT_SCRIPT ARGS --scene ${scene} --write-baseline
@@ -140,17 +142,28 @@ foreach(scene IN ITEMS snapshot zeldovich)
   foreach(ranks IN ITEMS 2 3)
     darksheet_add_mpi_test(NAME DistributedVolume.${scene}.${ranks}ranks
       SCRIPT TestDistributedVolume.py RANKS ${ranks} ROOT_SCRIPT
-      ARGS --scene ${scene} --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.${scene}"
-      PASS "distributed volume on ${ranks} ranks matches one process")
+      ARGS --scene ${scene} --tets redistributed
+      --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.${scene}"
+      PASS "distributed volume on ${ranks} ranks matches one process \\(tets redistributed\\)")
     set_tests_properties(MPI.DistributedVolume.${scene}.${ranks}ranks PROPERTIES
+      FIXTURES_REQUIRED DistributedVolume.${scene})
+    # The default for the reader's and the source's own tets on several ranks: the
+    # representation draws them as Lagrangian boxes from the particles their points start
+    # with (no redistributed copy of the tets); the script checks that it did.
+    darksheet_add_mpi_test(NAME DistributedTetBoxes.${scene}.${ranks}ranks
+      SCRIPT TestDistributedVolume.py RANKS ${ranks} ROOT_SCRIPT
+      ARGS --scene ${scene} --tets boxes
+      --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.${scene}"
+      PASS "distributed volume on ${ranks} ranks matches one process \\(tet pieces as Lagrangian boxes\\)")
+    set_tests_properties(MPI.DistributedTetBoxes.${scene}.${ranks}ranks PROPERTIES
       FIXTURES_REQUIRED DistributedVolume.${scene})
   endforeach()
 endforeach()
 # The GPU engine's brick clip behind the representation (on llvmpipe here: slower, exact).
 darksheet_add_mpi_test(NAME DistributedVolume.snapshot.gpu.2ranks SCRIPT TestDistributedVolume.py
-  RANKS 2 ROOT_SCRIPT ARGS --scene snapshot --engine GPU
+  RANKS 2 ROOT_SCRIPT ARGS --scene snapshot --engine GPU --tets redistributed
   --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.snapshot"
-  PASS "distributed volume on 2 ranks matches one process")
+  PASS "distributed volume on 2 ranks matches one process \\(tets redistributed\\)")
 set_tests_properties(MPI.DistributedVolume.snapshot.gpu.2ranks PROPERTIES
   FIXTURES_REQUIRED DistributedVolume.snapshot)
 
@@ -202,12 +215,16 @@ darksheet_add_mpi_test(NAME DistributedOpaque.baseline SCRIPT TestDistributedOpa
   --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedOpaque")
 set_tests_properties(MPI.DistributedOpaque.baseline PROPERTIES
   FIXTURES_SETUP DistributedOpaque)
-foreach(run IN ITEMS "tets;2;on" "tets;3;on" "boxes;2;off" "boxes;3;off")
+# The "tets" runs take ParaView's tet redistribution (TetPiecesAsBoxes off), "tetboxes" the
+# default for the reader's tets on several ranks (drawn as boxes).
+foreach(run IN ITEMS "tets;2;on;redistributed" "tets;3;on;redistributed" "tetboxes;3;on;boxes"
+    "boxes;2;off;boxes" "boxes;3;off;boxes")
   list(GET run 0 path)
   list(GET run 1 ranks)
   list(GET run 2 mesh)
+  list(GET run 3 tets)
   darksheet_add_mpi_test(NAME DistributedOpaque.${path}.${ranks}ranks
-    SCRIPT TestDistributedOpaque.py RANKS ${ranks} ROOT_SCRIPT ARGS --build-mesh ${mesh}
+    SCRIPT TestDistributedOpaque.py RANKS ${ranks} ROOT_SCRIPT ARGS --build-mesh ${mesh} --tets ${tets}
     --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedOpaque"
     PASS "opaque geometry on ${ranks} ranks matches one process" TIMEOUT 300)
   set_tests_properties(MPI.DistributedOpaque.${path}.${ranks}ranks PROPERTIES
@@ -283,6 +300,22 @@ foreach(scene IN ITEMS snapshot zeldovich)
       FIXTURES_REQUIRED DistributedBoxLod.${scene})
   endforeach()
 endforeach()
+# BuildMesh on: the reader's tet pieces drawn as the same boxes (TetPiecesAsBoxes), with LOD.
+darksheet_add_mpi_test(NAME DistributedBoxLod.snapshot.tets.2ranks SCRIPT TestDistributedBoxLod.py
+  RANKS 2 ROOT_SCRIPT ARGS --scene snapshot --build-mesh on
+  --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedBoxLod.snapshot"
+  PASS "box level of detail on 2 ranks matches one process" TIMEOUT 300)
+set_tests_properties(MPI.DistributedBoxLod.snapshot.tets.2ranks PROPERTIES
+  FIXTURES_REQUIRED DistributedBoxLod.snapshot)
+# TestTetPiecesAsBoxes.py: the reader's tets take the box path only while they are the
+# reader's and coloured by their Density (StreamParity, a Transform, TetPiecesAsBoxes off:
+# ParaView's tet path), and both paths give the same image.
+foreach(ranks IN ITEMS 1 2)
+  darksheet_add_mpi_test(NAME TetPiecesAsBoxes.${ranks}ranks SCRIPT TestTetPiecesAsBoxes.py
+    RANKS ${ranks} ROOT_SCRIPT
+    PASS "tet pieces as boxes on ${ranks} ranks: only the reader's tets coloured by Density"
+    TIMEOUT 300)
+endforeach()
 # The GPU engine's box LOD (on llvmpipe here: slower), against the CPU engine's one-rank images.
 darksheet_add_mpi_test(NAME DistributedBoxLod.snapshot.gpu.2ranks SCRIPT TestDistributedBoxLod.py
   RANKS 2 ROOT_SCRIPT ARGS --scene snapshot --engine GPU
@@ -307,8 +340,8 @@ endforeach()
 
 
 # ---- client-server (pvserver with a reverse connection) ----
-# pvpython drives `mpiexec -np 2 pvserver -rc` on loopback: open the snapshot, show it as
-# Phase Space Volume, screenshot (compared with the one-process image, negative control
+# pvpython drives `mpiexec -np 2 pvserver -rc` on loopback: open the snapshot (tets), show it as
+# Phase Space Volume (the server ranks draw the tet pieces as boxes, the default), screenshot (compared with the one-process image, negative control
 # included), then the GPU mass map (all the particles' mass), all through the client.
 find_program(PVPYTHON_EXECUTABLE NAMES pvpython REQUIRED)
 add_test(NAME MPI.ClientServer.2ranks
@@ -318,7 +351,7 @@ add_test(NAME MPI.ClientServer.2ranks
     --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.snapshot")
 set_tests_properties(MPI.ClientServer.2ranks PROPERTIES
   ENVIRONMENT "DARKSHEET_PLUGIN=$<TARGET_FILE:DarkSheet>;DARKSHEET_DATA=${DARKSHEET_TEST_DATA_DIR};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}/ClientServer.2ranks;LP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1"
-  PASS_REGULAR_EXPRESSION "distributed volume on 2 ranks matches one process"
+  PASS_REGULAR_EXPRESSION "distributed volume on 2 ranks matches one process \\(tet pieces as Lagrangian boxes\\)"
   FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL[: []"
   FIXTURES_REQUIRED DistributedVolume.snapshot
   LABELS "mpi;python" TIMEOUT 600 PROCESSORS 2)

@@ -13,12 +13,16 @@ and it is no further from it than the one-rank LOD image is. The mapper logs, on
 rank, how many blocks of its boxes it drew at each level; rank 0's counts are printed here,
 with the frame times of full resolution and LOD on the same run.
 
+--build-mesh on: the P-rank run's source makes tets; the representation draws its tet
+pieces as the same Lagrangian boxes from the particles they start with (TetPiecesAsBoxes),
+so ParaView's redistribution of tets, which has no level of detail, is not used.
+
 --engine GPU: the P-rank run draws with the GPU engine (the same boxes' octrees and tets,
 Engine/shaders/tetsetup.glsl's draw list 3), compared with the CPU engine's one-rank images.
 
 Usage (pvbatch under mpiexec, the script on rank 0):
   TestDistributedBoxLod.py --scene snapshot|zeldovich --write-baseline --baseline-dir D (1 rank)
-  TestDistributedBoxLod.py --scene snapshot|zeldovich --baseline-dir D                 (P ranks)
+  TestDistributedBoxLod.py --scene snapshot|zeldovich --baseline-dir D [--build-mesh on] (P ranks)
 Environment: DARKSHEET_PLUGIN, DARKSHEET_DATA, DARKSHEET_OUTPUT.
 """
 import argparse
@@ -34,7 +38,8 @@ from paraview.vtk.vtkIOImage import vtkPNGReader
 from vtkmodules.vtkParallelCore import vtkMultiProcessController
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from distributed_scene import make_view, oblique_camera, show_volume  # noqa: E402
+from distributed_scene import (make_view, oblique_camera,  # noqa: E402
+                               representation_state, show_volume)
 
 WIDTH, HEIGHT = 160, 136
 PIXEL_ERROR = 16.0
@@ -47,6 +52,10 @@ parser.add_argument("--baseline-dir", required=True)
 parser.add_argument("--box-edge", type=int, default=BOX_EDGE,
                     help="LagrangianBoxEdge (0: the representation's choice; for measuring "
                          "only: the comparison needs the same boxes on every rank count)")
+parser.add_argument("--build-mesh", choices=["on", "off"], default="off",
+                    help="on (P ranks only): the source makes tets, which the representation "
+                         "draws as Lagrangian boxes from their particles (TetPiecesAsBoxes): "
+                         "the same boxes, so the same LOD images as BuildMesh off")
 parser.add_argument("--engine", default="CPU Exact", choices=["CPU Exact", "GPU"],
                     help="the P-rank run's engine (the baseline is CPU Exact); the GPU's "
                          "k-buffer is made deep enough to be exact here")
@@ -73,7 +82,10 @@ if args.box_edge and ((grid // ranks) % args.box_edge or grid % ranks):
     print(f"FAIL: box edge {args.box_edge} does not divide the {grid}^3 grid's slabs on "
           f"{ranks} ranks")
     sys.exit(1)
-source.BuildMesh = 0
+if args.build_mesh == "on" and (args.write_baseline or ranks < 2):
+    print("FAIL: --build-mesh on is a P-rank run against the BuildMesh off baseline")
+    sys.exit(1)
+source.BuildMesh = 1 if args.build_mesh == "on" else 0
 source.UpdatePipeline()
 
 view = make_view(WIDTH, HEIGHT)
@@ -147,6 +159,11 @@ print(f"frame times on this run (a new view each): full resolution {1e3 * full_s
       f"LOD {1e3 * lod_seconds:.0f} ms")
 
 failed = []
+state = representation_state(display)
+print(f"rank 0's representation: BuildMesh {args.build_mesh}, box path {state['BoxMode']}, "
+      f"{state['NumberOfBoxes']} boxes")
+if not state["BoxMode"]:
+    failed.append("the representation did not take the box path")
 if rank0_levels is not None and sum(rank0_levels[1:]) == 0:
     failed.append("rank 0 drew no box block coarser than full resolution")
 full, lod = read_png(full_path), read_png(lod_path)

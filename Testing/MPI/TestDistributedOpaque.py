@@ -15,7 +15,8 @@ drawing its tets whole (ClipToBrick off), must fail it.
 
 Usage (pvbatch under mpiexec, the script on rank 0):
   TestDistributedOpaque.py --write-baseline                         (1 rank, tets, CPU)
-  TestDistributedOpaque.py [--build-mesh off] [--engine GPU --budget-mib M]   (P ranks)
+  TestDistributedOpaque.py [--build-mesh off | --tets redistributed] [--engine GPU --budget-mib M]
+                                                                    (P ranks)
 Environment: DARKSHEET_PLUGIN, DARKSHEET_DATA, DARKSHEET_OUTPUT.
 """
 import argparse
@@ -27,6 +28,7 @@ from vtkmodules.vtkParallelCore import vtkMultiProcessController
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from distributed_scene import (compare, make_view, oblique_camera, read_png,  # noqa: E402
+                               representation_state,
                                show_volume)
 
 WIDTH, HEIGHT = 160, 136
@@ -35,6 +37,9 @@ parser = argparse.ArgumentParser()
 parser.add_argument("--write-baseline", action="store_true")
 parser.add_argument("--baseline-dir", help="where the 1-rank run wrote its image")
 parser.add_argument("--build-mesh", choices=["on", "off"], default="on")
+parser.add_argument("--tets", choices=["boxes", "redistributed"], default="boxes",
+                    help="with the tets on P ranks: drawn as Lagrangian boxes (the default) "
+                         "or redistributed by ParaView (TetPiecesAsBoxes off)")
 parser.add_argument("--engine", default="Automatic", choices=["Automatic", "GPU", "CPU Exact"])
 parser.add_argument("--budget-mib", type=int, default=0, help="GPU memory budget (tiles)")
 args = parser.parse_args()
@@ -64,6 +69,7 @@ if args.engine == "GPU":
     display.KBufferSize = 512  # above the depth complexity of this snapshot: exact
 if args.budget_mib:
     display.MemoryBudgetMiB = args.budget_mib
+display.TetPiecesAsBoxes = 1 if args.tets == "boxes" else 0
 
 
 def screenshot(name):
@@ -93,12 +99,16 @@ one = read_png(os.path.join(baseline_dir, "opaque-1rank.png"))
 within, psnr = compare(image, one)
 c_within, c_psnr = compare(unclipped, one)
 display.UpdatePropertyInformation()
-label = (f"{ranks} ranks, {'boxes' if args.build_mesh == 'off' else 'tets'}, engine "
+path = "box" if representation_state(display)["BoxMode"] else "tet"
+label = (f"{ranks} ranks, BuildMesh {args.build_mesh}, the {path} path, engine "
          f"{display.GetPropertyValue('EngineInUse')}"
          + (f", budget {args.budget_mib} MiB" if args.budget_mib else ""))
 print(f"{label}: vs 1 rank {within:.4f} within 2/255, {psnr:.1f} dB; "
       f"negative control (no brick clip) {c_within:.4f}, {c_psnr:.1f} dB")
 failures = []
+expected_path = "box" if args.build_mesh == "off" or args.tets == "boxes" else "tet"
+if path != expected_path:
+    failures.append(f"the representation took the {path} path, not the {expected_path} path")
 if within < 0.99 or psnr < 45.0:
     failures.append("the opaque scene differs from the one-process image")
 if c_within >= 0.99 and c_psnr >= 45.0:

@@ -14,6 +14,12 @@ Usage (pvbatch under mpiexec, the script on rank 0):
 The first writes the one-process screenshot and the exact reference image (ctest fixture);
 the second compares.
 
+--tets redistributed (with the tets, on P ranks) makes ParaView redistribute the tets (the
+general path, TetPiecesAsBoxes off); the default, boxes, lets the representation draw the
+reader's tet pieces as Lagrangian boxes from the particles they start with, like
+--build-mesh off but with the tets held by the source; the script checks which path rank
+0's representation took.
+
 --build-mesh off takes the Lagrangian box path instead: the reader or source makes a
 particle piece without cells, the representation cuts it into Lagrangian boxes, moves
 them to its own kd bricks and reports those to the view (nothing else moves). Its images
@@ -36,7 +42,7 @@ from vtkmodules.vtkParallelCore import vtkMultiProcessController
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from distributed_scene import (compare, exact_reference, make_view,  # noqa: E402
-                               oblique_camera, read_png, show_volume)
+                               oblique_camera, read_png, representation_state, show_volume)
 
 WIDTH, HEIGHT = 160, 136
 
@@ -44,6 +50,10 @@ parser = argparse.ArgumentParser()
 parser.add_argument("--scene", choices=["snapshot", "zeldovich", "tiny"], required=True)
 parser.add_argument("--build-mesh", choices=["on", "off"], default="on",
                     help="off: the P-rank run shows the particle piece (Lagrangian box path)")
+parser.add_argument("--tets", choices=["boxes", "redistributed"], default="boxes",
+                    help="with --build-mesh on, on P ranks: the representation draws the tet "
+                         "pieces as Lagrangian boxes from their particles (TetPiecesAsBoxes, "
+                         "the default) or lets ParaView redistribute the tets")
 parser.add_argument("--write-baseline", action="store_true")
 parser.add_argument("--baseline-dir", help="where the 1-rank run wrote its images")
 parser.add_argument("--reverse-connect", type=int, help="pvpython client: listen on PORT")
@@ -169,7 +179,10 @@ display.Engine = args.engine
 if args.engine == "GPU":
     display.KBufferSize = 512  # above the depth complexity (392 on these snapshots)
     log("engine: GPU, K = 512")
+display.TetPiecesAsBoxes = 1 if args.tets == "boxes" else 0
 shot = screenshot(f"{args.scene}-{ranks}ranks.png")
+# Which path this rank's representation took (on a client, the client's: not checked).
+box_path = None if args.reverse_connect else representation_state(display)["BoxMode"]
 display.ClipToBrick = 0
 unclipped = screenshot(f"{args.scene}-{ranks}ranks-unclipped.png")
 display.ClipToBrick = 1
@@ -189,6 +202,11 @@ if rank == 0:
     print(f"negative control (no brick clip) vs 1 rank: {c_within:.4f} within 2/255, "
           f"{c_psnr:.1f} dB")
     failed = []
+    expect_boxes = args.build_mesh == "off" or (args.tets == "boxes" and ranks > 1)
+    if box_path is not None:
+        print(f"rank 0's representation took the {'box' if box_path else 'tet'} path")
+        if bool(box_path) != expect_boxes:
+            failed.append(f"expected the {'box' if expect_boxes else 'tet'} path")
     if not (within >= 0.99 and psnr >= 45.0):
         failed.append("the distributed image differs from the one-process image")
     # As close to the reference as one process, up to what the 8-bit readback per rank
@@ -217,4 +235,5 @@ if rank == 0:
     if failed:
         sys.exit(1)
     print(f"distributed volume on {ranks} ranks matches one process"
-          + (" (Lagrangian boxes)" if args.build_mesh == "off" else ""))
+          + (" (Lagrangian boxes)" if args.build_mesh == "off" else
+             " (tet pieces as Lagrangian boxes)" if expect_boxes else " (tets redistributed)"))

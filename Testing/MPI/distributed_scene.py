@@ -53,6 +53,23 @@ def show_volume(source, view, box):
     return display, lut, pwf
 
 
+def representation_state(display):
+    """This process's Phase Space Volume representation as its PrintSelf says it: a dict of
+    its own lines (BoxMode, NumberOfBoxes, TetPiecesAsBoxes, ...) as ints. Python sees the
+    class as its VTK base only. Call it after a render: BoxMode is that update's path."""
+    representation = display.GetClientSideObject().GetActiveRepresentation()
+    state = {}
+    for line in str(representation).splitlines():
+        key, _, value = line.strip().partition(": ")
+        if key in ("BoxMode", "NumberOfBoxes", "TetPiecesAsBoxes", "LagrangianBoxEdge",
+                   "ClipToBrick") and key not in state:
+            state[key] = int(value)
+    if "BoxMode" not in state:
+        raise RuntimeError("the display's representation does not print BoxMode: "
+                           "not DarkSheet's Phase Space Volume?")
+    return state
+
+
 def oblique_camera(view, box):
     camera = view.GetActiveCamera()
     centre = 0.5 * box
