@@ -12,11 +12,14 @@
 # Usage: Utilities/benchmark-distributed.sh [out-folder]
 # Environment: GRIDS ("128"), RANKS ("1 2 4"), SIZE (512), PLUGIN (build's DarkSheet.so),
 #              DUPLICATION=1 also runs Utilities/duplication_factor.py (serial) first,
-#              PATHS ("tets"): "tets" shows the explicit tet mesh (BuildMesh on: ParaView
-#              redistributes tets), "boxes" the particle piece (BuildMesh off: the
-#              representation moves Lagrangian boxes to its own bricks), "tets boxes" both.
-#              Box runs go to n<grid>-p<ranks>-boxes and are compared with the tet runs'
-#              1-rank image and exact reference (run "tets" at 1 rank for those).
+#              PATHS ("tets"): "tets" shows the explicit tet mesh (BuildMesh on,
+#              TetPiecesAsBoxes off: ParaView redistributes tets), "boxes" the particle
+#              piece (BuildMesh off: the representation moves Lagrangian boxes to its own
+#              bricks), "tetboxes" the tets drawn as boxes (BuildMesh on, TetPiecesAsBoxes
+#              on, the default: the reader holds tets, the representation moves boxes), any
+#              of them together ("tets boxes tetboxes").
+#              Box runs go to n<grid>-p<ranks>-boxes (and -tetboxes) and are compared with
+#              the tet runs' 1-rank image and exact reference (run "tets" at 1 rank for those).
 #              SNAPSHOT=file reads that snapshot with the parallel reader instead of
 #              generating Zel'dovich (GRIDS must be its one grid size; make one with
 #              Utilities/write_zeldovich_snapshot.py).
@@ -47,9 +50,10 @@ for grid in $GRIDS; do
   for path in $PATHS; do
   for ranks in $RANKS; do
     case $path in
-      tets) run="$out/n$grid-p$ranks"; buildmesh=on ;;
-      boxes) run="$out/n$grid-p$ranks-boxes"; buildmesh=off ;;
-      *) echo "benchmark-distributed: PATHS holds '$path', not tets or boxes" >&2; exit 1 ;;
+      tets) run="$out/n$grid-p$ranks"; buildmesh=on; asboxes=off ;;
+      boxes) run="$out/n$grid-p$ranks-boxes"; buildmesh=off; asboxes=on ;;
+      tetboxes) run="$out/n$grid-p$ranks-tetboxes"; buildmesh=on; asboxes=on ;;
+      *) echo "benchmark-distributed: PATHS holds '$path', not tets, boxes or tetboxes" >&2; exit 1 ;;
     esac
     rm -rf "$run" && mkdir -p "$run"
     reference=
@@ -66,7 +70,7 @@ for grid in $GRIDS; do
         sh -c 'exec /usr/bin/time -v -o "$BENCH_RUN/time.${OMPI_COMM_WORLD_RANK:-0}" "$@"' sh \
         pvbatch --force-offscreen-rendering "$here/benchmark_distributed.py" \
         --plugin "$PLUGIN" --grid "$grid" --size "$SIZE" --out "$run" $reference \
-        --build-mesh "$buildmesh" ${SNAPSHOT:+--snapshot "$SNAPSHOT"} \
+        --build-mesh "$buildmesh" --tets-as-boxes "$asboxes" ${SNAPSHOT:+--snapshot "$SNAPSHOT"} \
         > "$run/log.txt" 2>&1 || echo "   run failed (rc $?): see $run/log.txt"
     echo "   $(($(date +%s) - start)) s wall"
   done

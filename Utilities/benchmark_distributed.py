@@ -38,6 +38,10 @@ parser.add_argument("--snapshot", help="read this snapshot (the parallel reader)
 parser.add_argument("--build-mesh", choices=["on", "off"], default="on",
                     help="off: the source makes the particle piece, which the representation "
                          "renders as Lagrangian boxes (no tets, no ParaView redistribution)")
+parser.add_argument("--tets-as-boxes", choices=["on", "off"], default="on",
+                    help="with --build-mesh on: the representation's TetPiecesAsBoxes (on: "
+                         "the tets drawn as boxes from their particles; off: ParaView "
+                         "redistributes the tets)")
 args = parser.parse_args()
 os.makedirs(args.out, exist_ok=True)
 ranks = vtkMultiProcessController.GetGlobalController().GetNumberOfProcesses()
@@ -77,6 +81,8 @@ Delete(counter)
 
 view = make_view(args.size, args.size)
 display, lut, pwf = show_volume(zeldovich, view, box)
+display.TetPiecesAsBoxes = 1 if args.tets_as_boxes == "on" else 0
+timings["tets_as_boxes"] = args.tets_as_boxes
 camera = oblique_camera(view, box)
 
 

@@ -15,7 +15,8 @@ image.npy. What is read from where:
 - peak RSS: "Maximum resident set size" of /usr/bin/time -v, per rank;
 - PSNR: of the screenshot against the 1-rank screenshot and, where the 1-rank run rendered it,
   against DarkSheet's exact reference (8-bit, 255 peak).
-Box-path runs (<out>/n<grid>-p<ranks>-boxes/, BuildMesh off) are compared with the tet path's
+Box-path runs (<out>/n<grid>-p<ranks>-boxes/, BuildMesh off; -tetboxes/, BuildMesh on with the
+tets drawn as boxes) are compared with the tet path's
 1-rank screenshot and reference (n<grid>-p1). There ParaView moves nothing: the
 "redistribution" columns are the representation's own step, its scope "DarkSheet box
 distribution" (slowest rank) and the box bytes each rank sent to the other ranks (its log
@@ -126,9 +127,11 @@ def main(out):
     rows, box_rows = [], []
     folders = sorted(glob.glob(os.path.join(out, "n*-p*")),
                      key=lambda f: (tuple(int(v) for v in re.findall(r"\d+", os.path.basename(f))),
-                                    f.endswith("-boxes")))
+                                    f.endswith("-boxes"), f.endswith("-tetboxes")))
     for folder in folders:
-        boxes = folder.endswith("-boxes")
+        # The box path's runs: the particle piece (-boxes) or the tets drawn as boxes (-tetboxes).
+        label = "tetboxes" if folder.endswith("-tetboxes") else "boxes" if folder.endswith("-boxes") else ""
+        boxes = bool(label)
         tjson = os.path.join(folder, "timings.json")
         if not os.path.exists(tjson):
             print(f"{folder}: no timings.json (the run failed: see {folder}/log.txt)")
@@ -143,7 +146,7 @@ def main(out):
             moved = box_times
             if len(box_lines) == ranks:
                 held = {r: v[6] for r, v in box_lines.items()}
-            box_rows.append((grid, ranks, box_lines))
+            box_rows.append((grid, ranks, label, box_lines))
         before = pieces_before(folder)
         tets_before = sum(v[0] for v in before.values())
         bytes_per_tet = (sum(v[1] for v in before.values()) * 1024.0 / tets_before
@@ -171,12 +174,12 @@ def main(out):
         # (A run without a render scope in its log falls back on its screenshot's time.)
         last = renders.get(0, [(t["still_frame_s"], 0.0)])[-1]
         frame_s = last[0] - last[1]
-        rows.append((grid, f"{ranks} boxes" if boxes else ranks, t, tets_before, bytes_per_tet,
+        rows.append((grid, f"{ranks} {label}" if boxes else ranks, t, tets_before, bytes_per_tet,
                      redistributions, redistribution_s,
                      total_held, duplication, moved_mib, peak_rss_mib(folder), vs_one, vs_ref,
                      frame_s))
         for r in sorted(bricks):
-            print(f"  n{grid} p{ranks}{' boxes' if boxes else ''} rank {r}: before "
+            print(f"  n{grid} p{ranks} {label or 'tets'} rank {r}: before "
                   f"{before.get(r, (0, 0))[0]} tets, after {held.get(r, 0)} tets, brick {bricks[r]}")
 
     print()
@@ -197,10 +200,10 @@ def main(out):
               "box points per rank MiB | B per particle of the rank's share N^3/P | "
               "box MiB sent to other ranks, per rank |")
         print("|---|---|---|---|---|---|---|---|")
-        for grid, ranks, lines in box_rows:
+        for grid, ranks, label, lines in box_rows:
             share = grid ** 3 / ranks
             rs = sorted(lines)
-            print(f"| {grid}^3 | {ranks} | {lines[rs[0]][0] if rs else '-'} | "
+            print(f"| {grid}^3 | {ranks} {label} | {lines[rs[0]][0] if rs else '-'} | "
                   f"{' / '.join(str(lines[r][5]) for r in rs)} | "
                   f"{' / '.join(str(lines[r][6]) for r in rs)} | "
                   f"{' / '.join(f'{lines[r][8] / 2 ** 20:.1f}' for r in rs)} | "
