@@ -15,7 +15,7 @@ namespace
 /// Compositing stops once the accumulated opacity exceeds this (see the header).
 constexpr double OpaqueThreshold = 1.0 - 1e-6;
 
-/// TransferFunctionMemo: 2^MemoBits direct-mapped slots (48 KiB, within a core's L2).
+/// TransferFunctionMemo: 2^MemoBits direct-mapped slots (56 KiB, within a core's L2).
 constexpr int MemoBits = 10;
 constexpr std::size_t MemoSize = std::size_t(1) << MemoBits;
 
@@ -42,13 +42,23 @@ struct CompensatedSum
   double Value() const { return this->Sum + this->Compensation; }
 };
 
-/// CompositeInterval once the transfer function was looked up: (c, o) at the density.
-void CompositeLookedUp(double length, const glm::dvec3& c, double o, double unitDistance,
-  glm::dvec3& color, double& alpha)
+/// ln(1 - o) / unitDistance: a segment of length L has opacity 1 - (1 - o)^(L / unit) =
+/// -expm1(L * this), VTK's opacity correction without a pow per segment (the factor is
+/// per density, so the memo keeps it) and exact for faint segments, where 1 - pow(...)
+/// cancels. -inf for o >= 1 (opaque at any length), 0 for o <= 0.
+double LogTransmittancePerLength(double o, double unitDistance)
 {
-  const double segmentAlpha = o >= 1.0 ? 1.0
-    : o <= 0.0                         ? 0.0
-                                       : 1.0 - std::pow(1.0 - o, length / unitDistance);
+  return o >= 1.0 ? -std::numeric_limits<double>::infinity()
+    : o <= 0.0    ? 0.0
+                  : std::log1p(-o) / unitDistance;
+}
+
+/// CompositeInterval once the transfer function was looked up: colour c and
+/// LogTransmittancePerLength at the density; length > 0.
+void CompositeLookedUp(
+  double length, const glm::dvec3& c, double logTransmittance, glm::dvec3& color, double& alpha)
+{
+  const double segmentAlpha = -std::expm1(length * logTransmittance);
   const double weight = (1.0 - alpha) * segmentAlpha;
   color += weight * c;
   alpha += weight;
@@ -66,7 +76,7 @@ void CompositeInterval(
   glm::dvec3 c;
   double o = 0.0;
   LookupTransferFunction(tf, rho, c, o);
-  CompositeLookedUp(length, c, o, tf.ScalarOpacityUnitDistance, color, alpha);
+  CompositeLookedUp(length, c, LogTransmittancePerLength(o, tf.ScalarOpacityUnitDistance), color, alpha);
 }
 
 bool IsOpaque(double alpha)
@@ -172,9 +182,10 @@ void SortEvents(std::vector<DensityEvent>& events)
   InsertionSortEvents(events.data(), count);
 }
 
-/// Sorts and composites (file comment); lookup(rho, c, o) is the transfer function.
+/// Sorts and composites (file comment); lookup(rho, c, logTransmittance) is the transfer
+/// function (colour and LogTransmittancePerLength).
 template <typename Lookup>
-glm::dvec4 SortAndComposite(std::vector<DensityEvent>& events, double unitDistance, Lookup&& lookup)
+glm::dvec4 SortAndComposite(std::vector<DensityEvent>& events, Lookup&& lookup)
 {
   SortEvents(events);
   glm::dvec3 color(0.0);
@@ -190,9 +201,9 @@ glm::dvec4 SortAndComposite(std::vector<DensityEvent>& events, double unitDistan
       if (length > 0.0 && rho > 0.0)
       {
         glm::dvec3 c;
-        double o = 0.0;
-        lookup(rho, c, o);
-        CompositeLookedUp(length, c, o, unitDistance, color, alpha);
+        double logTransmittance = 0.0;
+        lookup(rho, c, logTransmittance);
+        CompositeLookedUp(length, c, logTransmittance, color, alpha);
         if (alpha > OpaqueThreshold)
         {
           break;
@@ -217,24 +228,30 @@ glm::dvec4 SortAndComposite(std::vector<DensityEvent>& events, double unitDistan
 
 glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, const TransferFunction& tf)
 {
-  return SortAndComposite(events, tf.ScalarOpacityUnitDistance,
-    [&](double rho, glm::dvec3& c, double& o) { LookupTransferFunction(tf, rho, c, o); });
+  return SortAndComposite(events,
+    [&](double rho, glm::dvec3& c, double& logTransmittance)
+    {
+      double o = 0.0;
+      LookupTransferFunction(tf, rho, c, o);
+      logTransmittance = LogTransmittancePerLength(o, tf.ScalarOpacityUnitDistance);
+    });
 }
 
 glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, TransferFunctionMemo& memo)
 {
-  return SortAndComposite(events, memo.UnitDistance(),
-    [&](double rho, glm::dvec3& c, double& o) { memo.Lookup(rho, c, o); });
+  return SortAndComposite(events,
+    [&](double rho, glm::dvec3& c, double& logTransmittance)
+    { memo.LookupForCompositing(rho, c, logTransmittance); });
 }
 
 void TransferFunctionMemo::Reset(const TransferFunction& transferFunction)
 {
   this->Transfer = &transferFunction;
-  const Entry empty{ std::numeric_limits<double>::quiet_NaN(), 0.0, glm::dvec3(0.0) };
+  const Entry empty{ std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0, glm::dvec3(0.0) };
   this->Entries.assign(MemoSize, empty); // NaN never equals a density: every slot misses
 }
 
-void TransferFunctionMemo::Lookup(double density, glm::dvec3& color, double& opacity)
+TransferFunctionMemo::Entry& TransferFunctionMemo::EntryOf(double density)
 {
   std::uint64_t bits = 0;
   std::memcpy(&bits, &density, sizeof bits);
@@ -243,9 +260,25 @@ void TransferFunctionMemo::Lookup(double density, glm::dvec3& color, double& opa
   {
     entry.Density = density;
     LookupTransferFunction(*this->Transfer, density, entry.Color, entry.Opacity);
+    entry.LogTransmittance =
+      LogTransmittancePerLength(entry.Opacity, this->Transfer->ScalarOpacityUnitDistance);
   }
+  return entry;
+}
+
+void TransferFunctionMemo::Lookup(double density, glm::dvec3& color, double& opacity)
+{
+  const Entry& entry = this->EntryOf(density);
   color = entry.Color;
   opacity = entry.Opacity;
+}
+
+void TransferFunctionMemo::LookupForCompositing(
+  double density, glm::dvec3& color, double& logTransmittance)
+{
+  const Entry& entry = this->EntryOf(density);
+  color = entry.Color;
+  logTransmittance = entry.LogTransmittance;
 }
 
 } // namespace darksheet

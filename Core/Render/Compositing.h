@@ -6,7 +6,8 @@
 // running sum is the exact piecewise-constant multi-stream density on each interval;
 // intervals with density <= 0 are empty space. Per non-empty interval of length l and
 // density rho, the colour c and opacity o come from the transfer function
-// (LookupTransferFunction), alpha = 1 - (1 - o)^(l / ScalarOpacityUnitDistance) (alpha = 1
+// (LookupTransferFunction), alpha = 1 - (1 - o)^(l / ScalarOpacityUnitDistance), computed
+// as -expm1(l ln(1 - o) / ScalarOpacityUnitDistance) (alpha = 1
 // when o >= 1), composited front to back: C += (1 - A) c alpha, A += (1 - A) alpha.
 // Compositing stops once A > 1 - 1e-6, where everything behind can change a channel by less
 // than 1e-6. RGBA is premultiplied.
@@ -52,6 +53,9 @@ public:
   /// Forgets every entry and binds the memo to `transferFunction`.
   void Reset(const TransferFunction& transferFunction);
   void Lookup(double density, glm::dvec3& color, double& opacity);
+  /// The colour and ln(1 - opacity) / ScalarOpacityUnitDistance (what compositing a
+  /// segment needs: its opacity is -expm1(length * that)).
+  void LookupForCompositing(double density, glm::dvec3& color, double& logTransmittance);
   double UnitDistance() const { return this->Transfer->ScalarOpacityUnitDistance; }
 
 private:
@@ -59,8 +63,10 @@ private:
   {
     double Density;
     double Opacity;
+    double LogTransmittance;
     glm::dvec3 Color;
   };
+  Entry& EntryOf(double density);
   const TransferFunction* Transfer = nullptr;
   std::vector<Entry> Entries; ///< direct-mapped by the density's bits
 };
