@@ -625,8 +625,8 @@ void PhaseSpaceGLEngine::SetLagrangianBoxes(const LagrangianBoxSet& boxes)
   d.BoxLodHi = glm::dvec3(-1e300);
   for (std::size_t r = 0; r < d.BoxLod.Tree.RootCount; ++r)
   {
-    d.BoxLodLo = glm::min(d.BoxLodLo, d.BoxLod.Tree.Nodes[r].Lo);
-    d.BoxLodHi = glm::max(d.BoxLodHi, d.BoxLod.Tree.Nodes[r].Hi);
+    d.BoxLodLo = glm::min(d.BoxLodLo, glm::dvec3(d.BoxLod.Tree.Nodes[r].Lo));
+    d.BoxLodHi = glm::max(d.BoxLodHi, glm::dvec3(d.BoxLod.Tree.Nodes[r].Hi));
   }
   d.Rasterizer.SetBoxLod(&d.BoxLod);
 }

@@ -171,8 +171,8 @@ void TetGeometry::SetLagrangian(
     this->MeshHi = glm::dvec3(-1e300);
     for (std::size_t r = 0; r < this->Tree.RootCount; ++r)
     {
-      this->MeshLo = glm::min(this->MeshLo, this->Tree.Nodes[r].Lo);
-      this->MeshHi = glm::max(this->MeshHi, this->Tree.Nodes[r].Hi);
+      this->MeshLo = glm::min(this->MeshLo, glm::dvec3(this->Tree.Nodes[r].Lo));
+      this->MeshHi = glm::max(this->MeshHi, glm::dvec3(this->Tree.Nodes[r].Hi));
     }
   }
 }

@@ -107,7 +107,7 @@ std::size_t TetRasterizer::PlanLod(const std::vector<LodDrawItem>& items, const 
   for (const LodDrawItem& item : items)
   {
     const LodNode& node = tree.Nodes[item.Node];
-    if (!BoxVisible(node.Lo, node.Hi, frame, tile))
+    if (!BoxVisible(glm::dvec3(node.Lo), glm::dvec3(node.Hi), frame, tile))
     {
       continue;
     }
@@ -172,11 +172,11 @@ std::size_t TetRasterizer::PlanBoxLod(const std::vector<LodDrawItem>& items,
   {
     const std::size_t n = static_cast<std::size_t>(item.Node);
     const LodNode& node = this->BoxLod->Tree.Nodes[n];
-    if (!BoxVisible(node.Lo, node.Hi, frame, tile))
+    if (!BoxVisible(glm::dvec3(node.Lo), glm::dvec3(node.Hi), frame, tile))
     {
       continue;
     }
-    const BoxTableEntry& box = boxes[this->BoxLod->Box[n]];
+    const BoxTableEntry& box = boxes[this->BoxLod->BoxOf(n)];
     // The node's first cell in its box, and its base point in the box's point order.
     const std::uint64_t i = static_cast<std::uint64_t>(node.Origin[0] - box.CellOrigin[0]);
     const std::uint64_t j = static_cast<std::uint64_t>(node.Origin[1] - box.CellOrigin[1]);

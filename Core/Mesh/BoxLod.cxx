@@ -1,6 +1,7 @@
 #include "Core/Mesh/BoxLod.h"
 
 #include <algorithm>
+#include <limits>
 
 namespace darksheet
 {
@@ -18,50 +19,14 @@ glm::dvec3 BoxPoint(const LagrangianBoxSet& boxes, std::size_t box, int i, int j
   return glm::dvec3(p[0], p[1], p[2]);
 }
 
-/// Appends the children of node `index` as LagrangianLod.h splits a node (LodNodeHalves; no
-/// such axis: a leaf), so that a whole-grid box set's tree is the grid's tree node for node.
-void Split(const LagrangianBoxSet& boxes, BoxLodTree& tree, std::size_t index)
+/// Measures node `index` of box `box` from the box's points: per level its coarse cells'
+/// largest AABB side, and the AABB of every level's corners, rounded as LagrangianLod.h
+/// rounds them (LeastLeafExtent: later, from the leaves).
+void Measure(const LagrangianBoxSet& boxes, std::size_t box, LodNode& node)
 {
-  const LodNode parent = tree.Tree.Nodes[index];
-  int halves[3];
-  if (!LodNodeHalves(parent.Cells, halves))
-  {
-    return;
-  }
-  LodNode& node = tree.Tree.Nodes[index];
-  node.FirstChild = static_cast<int>(tree.Tree.Nodes.size());
-  node.ChildCount = halves[0] * halves[1] * halves[2];
-  for (int x = 0; x < halves[0]; ++x)
-  {
-    for (int y = 0; y < halves[1]; ++y)
-    {
-      for (int z = 0; z < halves[2]; ++z)
-      {
-        LodNode child;
-        const int part[3] = { x, y, z };
-        std::array<int, 3> cells;
-        for (int a = 0; a < 3; ++a)
-        {
-          cells[a] = child.Cells[a] = parent.Cells[a] / halves[a];
-          child.Origin[a] = parent.Origin[a] + part[a] * child.Cells[a];
-        }
-        child.MaxLevel = BoxLodMaxLevel(boxes, cells);
-        tree.Tree.Nodes.push_back(child);
-        tree.Box.push_back(tree.Box[index]);
-      }
-    }
-  }
-}
-
-/// Measures node `index` from its box's points: per level its coarse cells' largest AABB
-/// side, and the AABB of every level's corners.
-void Measure(const LagrangianBoxSet& boxes, BoxLodTree& tree, std::size_t index)
-{
-  LodNode& node = tree.Tree.Nodes[index];
-  const std::size_t box = tree.Box[index];
   const std::array<int, 3>& boxOrigin = boxes.Boxes[box].CellOrigin;
-  node.Lo = glm::dvec3(1e300);
-  node.Hi = glm::dvec3(-1e300);
+  const double infinity = std::numeric_limits<double>::infinity();
+  glm::dvec3 nodeLo(infinity), nodeHi(-infinity);
   for (int level = 0; level <= node.MaxLevel; ++level)
   {
     const int stride = 1 << level;
@@ -82,14 +47,22 @@ void Measure(const LagrangianBoxSet& boxes, BoxLodTree& tree, std::size_t index)
             lo = glm::min(lo, corners[c]);
             hi = glm::max(hi, corners[c]);
           }
-          node.Lo = glm::min(node.Lo, lo);
-          node.Hi = glm::max(node.Hi, hi);
+          nodeLo = glm::min(nodeLo, lo);
+          nodeHi = glm::max(nodeHi, hi);
           const glm::dvec3 side = hi - lo;
           extent = std::max(extent, std::max(side.x, std::max(side.y, side.z)));
         }
       }
     }
-    node.CellExtent[level] = extent;
+    if (level > 0)
+    {
+      node.CoarseCellExtent[level - 1] = LodFloatAtLeast(extent);
+    }
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    node.Lo[a] = LodFloatAtMost(nodeLo[a]);
+    node.Hi[a] = LodFloatAtLeast(nodeHi[a]);
   }
 }
 
@@ -97,60 +70,50 @@ void Measure(const LagrangianBoxSet& boxes, BoxLodTree& tree, std::size_t index)
 
 int BoxLodMaxLevel(const LagrangianBoxSet& boxes, const std::array<int, 3>& cells)
 {
-  const int gridLevel = CoarsestLodLevel(boxes.Grid.Dims.data(), MaxLodLevels);
-  int level = 0;
-  while (level < gridLevel && cells[0] % (2 << level) == 0 && cells[1] % (2 << level) == 0 &&
-    cells[2] % (2 << level) == 0)
-  {
-    ++level;
-  }
-  return level;
+  return LodNodeMaxLevel(cells.data(), CoarsestLodLevel(boxes.Grid.Dims.data(), MaxLodLevels));
 }
 
 BoxLodTree BuildBoxLodTree(const LagrangianBoxSet& boxes, const ParallelFor& parallelFor)
 {
-  BoxLodTree tree;
-  tree.Tree.MaxLevel = CoarsestLodLevel(boxes.Grid.Dims.data(), MaxLodLevels);
+  // Split as LagrangianLod.h splits its roots, so that a whole-grid box set's tree is the
+  // grid's tree node for node.
+  std::vector<LodBlock> roots(boxes.Boxes.size());
   for (std::size_t b = 0; b < boxes.Boxes.size(); ++b)
   {
-    LodNode root;
-    for (int a = 0; a < 3; ++a)
-    {
-      root.Origin[a] = boxes.Boxes[b].CellOrigin[a];
-      root.Cells[a] = boxes.Boxes[b].Cells[a];
-    }
-    root.MaxLevel = BoxLodMaxLevel(boxes, boxes.Boxes[b].Cells);
-    tree.Tree.Nodes.push_back(root);
-    tree.Box.push_back(b);
+    roots[b].Origin = boxes.Boxes[b].CellOrigin;
+    roots[b].Cells = boxes.Boxes[b].Cells;
   }
-  tree.Tree.RootCount = tree.Tree.Nodes.size();
-  // Breadth first, as LagrangianLod.h numbers its nodes: children after all earlier nodes.
-  for (std::size_t n = 0; n < tree.Tree.Nodes.size(); ++n)
-  {
-    Split(boxes, tree, n);
-  }
-  // Every node from its own cells (independent, so in any order), then the leaves' least
-  // extent upwards: children come after their parent.
-  parallelFor(tree.Tree.Nodes.size(),
+  BoxLodTree tree;
+  tree.Tree = LodTreeOfBlocks(
+    roots, CoarsestLodLevel(boxes.Grid.Dims.data(), MaxLodLevels), "the Lagrangian boxes");
+  LodTree& t = tree.Tree;
+  // Every node from its own cells (independent, so in any order; a box's nodes together),
+  // then the leaves' least extent upwards: children come after their parent.
+  parallelFor(t.RootCount,
     [&](std::size_t begin, std::size_t end)
     {
-      for (std::size_t n = begin; n < end; ++n)
+      for (std::size_t b = begin; b < end; ++b)
       {
-        Measure(boxes, tree, n);
+        Measure(boxes, b, t.Nodes[b]);
+        for (std::size_t n = b == 0 ? t.RootCount : t.SubtreeEnd[b - 1]; n < t.SubtreeEnd[b]; ++n)
+        {
+          Measure(boxes, b, t.Nodes[n]);
+        }
       }
     });
-  for (std::size_t n = tree.Tree.Nodes.size(); n-- > 0;)
+  for (std::size_t n = t.Nodes.size(); n-- > 0;)
   {
-    LodNode& node = tree.Tree.Nodes[n];
+    LodNode& node = t.Nodes[n];
     if (node.FirstChild < 0)
     {
-      node.LeastLeafExtent = node.MaxLevel >= 1 ? node.CellExtent[1] : 1e300;
+      node.LeastLeafExtent = node.MaxLevel >= 1 ? node.CoarseCellExtent[0]
+                                                : std::numeric_limits<float>::infinity();
       continue;
     }
-    node.LeastLeafExtent = 1e300;
+    node.LeastLeafExtent = std::numeric_limits<float>::infinity();
     for (int c = node.FirstChild; c < node.FirstChild + node.ChildCount; ++c)
     {
-      node.LeastLeafExtent = std::min(node.LeastLeafExtent, tree.Tree.Nodes[c].LeastLeafExtent);
+      node.LeastLeafExtent = std::min(node.LeastLeafExtent, t.Nodes[c].LeastLeafExtent);
     }
   }
   return tree;

@@ -39,13 +39,14 @@ namespace darksheet
 {
 
 /// The octree of a box set: Tree's roots are the boxes in set order (root b is box b), each
-/// followed somewhere by its subtree; a node's Origin is its first cell in grid indices
-/// (its box's CellOrigin plus its offset in the box, not taken modulo the grid: a box may
-/// wrap), Cells its cells. Box[n] is node n's box.
+/// root's subtree after the roots as LodTree stores them; a node's Origin is its first cell
+/// in grid indices (its box's CellOrigin plus its offset in the box, not taken modulo the
+/// grid: a box may wrap), Cells its cells. A node's box is its root (BoxOf), not stored.
 struct BoxLodTree
 {
   LodTree Tree;
-  std::vector<std::size_t> Box;
+
+  std::size_t BoxOf(std::size_t node) const { return this->Tree.RootOf(node); }
 };
 
 /// The coarsest level a block of `cells` cells of the set's grid can be drawn at: the
@@ -53,9 +54,10 @@ struct BoxLodTree
 int BoxLodMaxLevel(const LagrangianBoxSet& boxes, const std::array<int, 3>& cells);
 
 /// The tree (see the file comment), per node MaxLevel, Lo/Hi (the AABB of its coarse cells'
-/// unwrapped corners at every level it allows), CellExtent[l] (the largest AABB side of one
-/// of its cells at level l) and LeastLeafExtent as LagrangianLod.h defines them. Tree
-/// MaxLevel is CoarsestLodLevel of the grid. Boxes are measured concurrently.
+/// unwrapped corners at every level it allows), CellExtent(l) (the largest AABB side of one
+/// of its cells at level l) and LeastLeafExtent as LagrangianLod.h defines and rounds them.
+/// Tree MaxLevel is CoarsestLodLevel of the grid. Boxes are measured concurrently. Throws
+/// darksheet::Error where a box passes the tree's 16-bit cell coordinates.
 BoxLodTree BuildBoxLodTree(
   const LagrangianBoxSet& boxes, const ParallelFor& parallelFor = StdThreadParallelFor);
 
@@ -77,7 +79,7 @@ void ForEachBoxLodTet(
   const LagrangianBoxSet& boxes, const BoxLodTree& tree, const LodDrawItem& item, Visit&& visit)
 {
   const LodNode& node = tree.Tree.Nodes[static_cast<std::size_t>(item.Node)];
-  const std::size_t box = tree.Box[static_cast<std::size_t>(item.Node)];
+  const std::size_t box = tree.BoxOf(static_cast<std::size_t>(item.Node));
   const std::array<int, 3>& boxOrigin = boxes.Boxes[box].CellOrigin;
   const int stride = 1 << item.Level;
   const double minimumVolume = LodMinimumTetVolume(boxes.Grid.Dims.data(), boxes.BoxSize.data());

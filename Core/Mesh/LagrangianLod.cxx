@@ -2,6 +2,7 @@
 
 #include "Core/Mesh/LagrangianGrid.h"
 
+#include "Core/Common/Error.h"
 #include "Core/Common/Parallel.h"
 
 #include <glm/geometric.hpp>
@@ -9,6 +10,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <string>
 
 namespace darksheet
 {
@@ -105,95 +108,115 @@ LevelMeasure MeasureLevel(const ParticleGrid& grid, const LodNode& node, int lev
   return m;
 }
 
-/// The largest l <= gridLevel with 2^l dividing every cell count.
-int NodeMaxLevel(const int cells[3], int gridLevel)
+/// Nodes in a subtree of a root of `cells` cells (LodNodeHalves: all children of a node
+/// have the same counts), to size the tree before it is built.
+std::size_t SubtreeNodes(const int cells[3])
 {
-  int level = 0;
-  while (level < gridLevel && cells[0] % (2 << level) == 0 && cells[1] % (2 << level) == 0 &&
-    cells[2] % (2 << level) == 0)
+  int halves[3];
+  if (!LodNodeHalves(cells, halves))
   {
-    ++level;
+    return 1;
   }
-  return level;
+  const int child[3] = { cells[0] / halves[0], cells[1] / halves[1], cells[2] / halves[2] };
+  return 1 + static_cast<std::size_t>(halves[0] * halves[1] * halves[2]) * SubtreeNodes(child);
+}
+
+LodNode MakeNode(const int origin[3], const int cells[3], int gridLevel)
+{
+  LodNode node;
+  for (int a = 0; a < 3; ++a)
+  {
+    node.Origin[a] = static_cast<std::uint16_t>(origin[a]);
+    node.Cells[a] = static_cast<std::uint16_t>(cells[a]);
+  }
+  node.MaxLevel = static_cast<std::uint8_t>(LodNodeMaxLevel(cells, gridLevel));
+  return node;
 }
 
 /// Appends the children of nodes[index] (LodNodeHalves; no halvable axis: a leaf).
 void Split(std::vector<LodNode>& nodes, std::size_t index, int gridLevel)
 {
   const LodNode parent = nodes[index];
+  const int parentCells[3] = { parent.Cells[0], parent.Cells[1], parent.Cells[2] };
   int halves[3];
-  if (!LodNodeHalves(parent.Cells, halves))
+  if (!LodNodeHalves(parentCells, halves))
   {
     return;
   }
-  nodes[index].FirstChild = static_cast<int>(nodes.size());
-  nodes[index].ChildCount = halves[0] * halves[1] * halves[2];
+  nodes[index].FirstChild = static_cast<std::int32_t>(nodes.size());
+  nodes[index].ChildCount = static_cast<std::uint8_t>(halves[0] * halves[1] * halves[2]);
   for (int x = 0; x < halves[0]; ++x)
   {
     for (int y = 0; y < halves[1]; ++y)
     {
       for (int z = 0; z < halves[2]; ++z)
       {
-        LodNode child;
         const int part[3] = { x, y, z };
+        int origin[3], cells[3];
         for (int a = 0; a < 3; ++a)
         {
-          child.Cells[a] = parent.Cells[a] / halves[a];
-          child.Origin[a] = parent.Origin[a] + part[a] * child.Cells[a];
+          cells[a] = parentCells[a] / halves[a];
+          origin[a] = parent.Origin[a] + part[a] * cells[a];
         }
-        child.MaxLevel = NodeMaxLevel(child.Cells, gridLevel);
-        nodes.push_back(child);
+        nodes.push_back(MakeNode(origin, cells, gridLevel));
       }
     }
   }
 }
 
-/// Fills CellExtent, AABB and LeastLeafExtent of nodes[index] and its subtree, children first:
-/// levels a child can take come from the children (same coarse cells), the others are
-/// measured from the particles.
+/// Fills the extents, AABB and LeastLeafExtent of nodes[index] and its subtree, children
+/// first: levels a child can take come from the children (same coarse cells, their floats
+/// already rounded, and rounding is monotonic), the others are measured from the particles.
 void Measure(const ParticleGrid& grid, std::vector<LodNode>& nodes, int index)
 {
-  LodNode& node = nodes[index];
+  const double infinity = std::numeric_limits<double>::infinity();
+  glm::dvec3 lo(infinity), hi(-infinity);
+  std::array<double, MaxLodLevels + 1> extent{};
+  double leastLeaf = infinity;
+  const LodNode parent = nodes[index];
   int fromChildren = -1; // levels <= this come from the children
-  if (node.FirstChild >= 0)
+  if (parent.FirstChild >= 0)
   {
     fromChildren = MaxLodLevels;
-    node.Lo = glm::dvec3(1e300);
-    node.Hi = glm::dvec3(-1e300);
-    node.LeastLeafExtent = 1e300;
-    for (int c = node.FirstChild; c < node.FirstChild + node.ChildCount; ++c)
+    for (int c = parent.FirstChild; c < parent.FirstChild + parent.ChildCount; ++c)
     {
       Measure(grid, nodes, c);
       const LodNode& child = nodes[c];
-      fromChildren = std::min(fromChildren, child.MaxLevel);
-      node.Lo = glm::min(node.Lo, child.Lo);
-      node.Hi = glm::max(node.Hi, child.Hi);
-      node.LeastLeafExtent = std::min(node.LeastLeafExtent, child.LeastLeafExtent);
+      fromChildren = std::min(fromChildren, static_cast<int>(child.MaxLevel));
+      lo = glm::min(lo, glm::dvec3(child.Lo));
+      hi = glm::max(hi, glm::dvec3(child.Hi));
+      leastLeaf = std::min(leastLeaf, static_cast<double>(child.LeastLeafExtent));
     }
-    for (int l = 0; l <= std::min(fromChildren, node.MaxLevel); ++l)
+    for (int l = 1; l <= std::min(fromChildren, static_cast<int>(parent.MaxLevel)); ++l)
     {
-      for (int c = node.FirstChild; c < node.FirstChild + node.ChildCount; ++c)
+      for (int c = parent.FirstChild; c < parent.FirstChild + parent.ChildCount; ++c)
       {
-        node.CellExtent[l] = std::max(node.CellExtent[l], nodes[c].CellExtent[l]);
+        extent[l] = std::max(extent[l], nodes[c].CellExtent(l));
       }
     }
   }
-  else
+  for (int l = fromChildren + 1; l <= parent.MaxLevel; ++l)
   {
-    node.Lo = glm::dvec3(1e300);
-    node.Hi = glm::dvec3(-1e300);
+    const LevelMeasure m = MeasureLevel(grid, parent, l);
+    extent[l] = m.CellExtent;
+    lo = glm::min(lo, m.Lo);
+    hi = glm::max(hi, m.Hi);
   }
-  for (int l = fromChildren + 1; l <= node.MaxLevel; ++l)
+  if (parent.FirstChild < 0)
   {
-    const LevelMeasure m = MeasureLevel(grid, node, l);
-    node.CellExtent[l] = m.CellExtent;
-    node.Lo = glm::min(node.Lo, m.Lo);
-    node.Hi = glm::max(node.Hi, m.Hi);
+    leastLeaf = parent.MaxLevel >= 1 ? extent[1] : infinity;
   }
-  if (node.FirstChild < 0)
+  LodNode& node = nodes[index];
+  for (int a = 0; a < 3; ++a)
   {
-    node.LeastLeafExtent = node.MaxLevel >= 1 ? node.CellExtent[1] : 1e300;
+    node.Lo[a] = LodFloatAtMost(lo[a]);
+    node.Hi[a] = LodFloatAtLeast(hi[a]);
   }
+  for (int l = 1; l <= node.MaxLevel; ++l)
+  {
+    node.CoarseCellExtent[l - 1] = LodFloatAtLeast(extent[l]);
+  }
+  node.LeastLeafExtent = LodFloatAtLeast(leastLeaf);
 }
 
 /// Nearest and farthest depth of the AABB's corners along the view direction.
@@ -235,7 +258,7 @@ void Select(const LodTree& tree, int index, const LodProjection& p, double pixel
   const double nearScale = p.Parallel ? p.PixelsPerUnit : p.PixelsPerUnit / nearest;
   const double farScale = p.Parallel ? p.PixelsPerUnit : p.PixelsPerUnit / farthest;
   int level = node.MaxLevel;
-  while (level > 0 && node.CellExtent[level] * nearScale > pixelError)
+  while (level > 0 && node.CellExtent(level) * nearScale > pixelError)
   {
     --level;
   }
@@ -275,6 +298,101 @@ bool LodNodeHalves(const int cells[3], int halves[3])
   return any;
 }
 
+int LodNodeMaxLevel(const int cells[3], int gridLevel)
+{
+  int level = 0;
+  while (level < gridLevel && cells[0] % (2 << level) == 0 && cells[1] % (2 << level) == 0 &&
+    cells[2] % (2 << level) == 0)
+  {
+    ++level;
+  }
+  return level;
+}
+
+LodTree LodTreeOfBlocks(const std::vector<LodBlock>& roots, int gridLevel, const char* what)
+{
+  constexpr int largestCoordinate = std::numeric_limits<std::uint16_t>::max();
+  std::size_t nodes = roots.size();
+  for (const LodBlock& root : roots)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      if (root.Origin[a] < 0 || root.Cells[a] < 1 ||
+        root.Origin[a] > largestCoordinate - root.Cells[a])
+      {
+        throw Error(std::string(what) + ": level of detail: a block of " +
+          std::to_string(root.Cells[a]) + " cells at " + std::to_string(root.Origin[a]) +
+          " passes the octree's 16-bit cell coordinates (grids up to 32767 particles per axis)");
+      }
+    }
+    nodes += SubtreeNodes(root.Cells.data()) - 1;
+  }
+  if (nodes > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
+  {
+    throw Error(std::string(what) + ": level of detail: " + std::to_string(nodes) +
+      " octree nodes pass the 32-bit node indices");
+  }
+  LodTree tree;
+  tree.MaxLevel = gridLevel;
+  tree.Nodes.reserve(nodes);
+  tree.SubtreeEnd.reserve(roots.size());
+  for (const LodBlock& root : roots)
+  {
+    tree.Nodes.push_back(MakeNode(root.Origin.data(), root.Cells.data(), gridLevel));
+  }
+  tree.RootCount = tree.Nodes.size();
+  // Each root's subtree in turn, breadth first within it: the nodes appended while it is
+  // split are its own.
+  for (std::size_t r = 0; r < tree.RootCount; ++r)
+  {
+    const std::size_t first = tree.Nodes.size();
+    Split(tree.Nodes, r, gridLevel);
+    for (std::size_t n = first; n < tree.Nodes.size(); ++n)
+    {
+      Split(tree.Nodes, n, gridLevel);
+    }
+    tree.SubtreeEnd.push_back(static_cast<std::uint32_t>(tree.Nodes.size()));
+  }
+  return tree;
+}
+
+float LodFloatAtMost(double x)
+{
+  float f = static_cast<float>(x);
+  if (static_cast<double>(f) > x)
+  {
+    f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  }
+  return f;
+}
+
+float LodFloatAtLeast(double x)
+{
+  float f = static_cast<float>(x);
+  if (static_cast<double>(f) < x)
+  {
+    f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  }
+  return f;
+}
+
+std::size_t LodTree::RootOf(std::size_t node) const
+{
+  if (node < this->RootCount)
+  {
+    return node;
+  }
+  return static_cast<std::size_t>(
+    std::upper_bound(this->SubtreeEnd.begin(), this->SubtreeEnd.end(), node) -
+    this->SubtreeEnd.begin());
+}
+
+std::size_t LodTree::HostBytes() const
+{
+  return this->Nodes.capacity() * sizeof(LodNode) +
+    this->SubtreeEnd.capacity() * sizeof(std::uint32_t);
+}
+
 int CoarsestLodLevel(const int dims[3], int maxLevels)
 {
   int level = 0;
@@ -297,31 +415,25 @@ int CoarsestLodLevel(const int dims[3], int maxLevels)
 
 LodTree BuildLodTree(const float* positions, const int dims[3], const double box[3], int rootCells)
 {
-  LodTree tree;
-  tree.MaxLevel = CoarsestLodLevel(dims, MaxLodLevels);
+  std::vector<LodBlock> roots;
   for (int i = 0; i < dims[0]; i += rootCells)
   {
     for (int j = 0; j < dims[1]; j += rootCells)
     {
       for (int k = 0; k < dims[2]; k += rootCells)
       {
-        LodNode root;
-        const int origin[3] = { i, j, k };
+        LodBlock root;
+        root.Origin = { i, j, k };
         for (int a = 0; a < 3; ++a)
         {
-          root.Origin[a] = origin[a];
-          root.Cells[a] = std::min(rootCells, dims[a] - origin[a]);
+          root.Cells[a] = std::min(rootCells, dims[a] - root.Origin[a]);
         }
-        root.MaxLevel = NodeMaxLevel(root.Cells, tree.MaxLevel);
-        tree.Nodes.push_back(root);
+        roots.push_back(root);
       }
     }
   }
-  tree.RootCount = tree.Nodes.size();
-  for (std::size_t n = 0; n < tree.Nodes.size(); ++n)
-  {
-    Split(tree.Nodes, n, tree.MaxLevel);
-  }
+  LodTree tree =
+    LodTreeOfBlocks(roots, CoarsestLodLevel(dims, MaxLodLevels), "the particle grid");
   const ParticleGrid grid(positions, dims, box);
   StdThreadParallelFor(tree.RootCount,
     [&](std::size_t begin, std::size_t end)

@@ -21,12 +21,22 @@
 // piecewise-linear map, was tried and dropped: it coarsens folds whose streams lie within
 // a few pixels, and the transfer function, non-linear in the density, shows the averaged
 // caustics: 20-23 dB against full resolution where this rule keeps 24-28 dB at 8 px.)
+//
+// The tree is held on every rank for every frame, so its nodes are compact (64 B, one node per
+// about 7 cells, leaves of 2^3 cells being 7/8 of them: about 9 B per cell): float bounds rounded
+// outward and float extents rounded up (a node never looks farther or smaller than it is,
+// so a level chosen from them is never coarser than the exact numbers allow), 16-bit
+// block coordinates, and each root's subtree stored contiguously after the roots, so that
+// the root of a node (a box tree's box, BoxLod.h) is found from per-root ranges, not kept
+// per node. Rounding is monotonic, so a parent's float bounds from its children's are the
+// rounded exact bounds: every builder of the same block gets the same floats.
 #pragma once
 
 #include <glm/vec3.hpp>
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace darksheet
@@ -36,31 +46,66 @@ constexpr int MaxLodLevels = 4;
 
 struct LodNode
 {
-  int Origin[3] = { 0, 0, 0 };     ///< first particle per axis
-  int Cells[3] = { 0, 0, 0 };      ///< full-resolution cells per axis
-  int MaxLevel = 0;                ///< coarsest level the node can be drawn at
-  glm::dvec3 Lo{ 0.0 }, Hi{ 0.0 }; ///< AABB of its cells' unwrapped corners, all levels
-  /// CellExtent[l], l <= MaxLevel: the largest AABB side of one of the node's cells at
-  /// level l (world units).
-  std::array<double, MaxLodLevels + 1> CellExtent{};
-  /// The smallest CellExtent[1] of the leaves below (or of the node, a leaf): when even
-  /// that projects above the pixel error, the whole node is drawn at full resolution.
-  double LeastLeafExtent = 0.0;
-  int FirstChild = -1; ///< index of the first of ChildCount consecutive children; -1: leaf
-  int ChildCount = 0;
+  glm::vec3 Lo{ 0.0f }, Hi{ 0.0f }; ///< AABB of its cells' unwrapped corners, all levels, rounded outward
+  /// CoarseCellExtent[l - 1], 1 <= l <= MaxLevel: the largest AABB side of one of the
+  /// node's cells at level l (world units), rounded up. (Level 0 needs none: it is the
+  /// level drawn when no coarser one fits.)
+  std::array<float, MaxLodLevels> CoarseCellExtent{};
+  /// The smallest CellExtent(1) of the leaves below (or of the node, a leaf; infinite where
+  /// a leaf allows level 0 only): when even that projects above the pixel error, the whole
+  /// node is drawn at full resolution.
+  float LeastLeafExtent = 0.0f;
+  std::int32_t FirstChild = -1; ///< index of the first of ChildCount consecutive children; -1: leaf
+  std::uint16_t Origin[3] = { 0, 0, 0 }; ///< first particle per axis
+  std::uint16_t Cells[3] = { 0, 0, 0 };  ///< full-resolution cells per axis
+  std::uint8_t MaxLevel = 0;             ///< coarsest level the node can be drawn at
+  std::uint8_t ChildCount = 0;
+
+  /// The largest AABB side of one of its cells at level `level` (1 <= level <= MaxLevel).
+  double CellExtent(int level) const { return this->CoarseCellExtent[level - 1]; }
 };
 
 struct LodTree
 {
-  std::vector<LodNode> Nodes; ///< roots first
+  /// The roots, then root 0's subtree (breadth first), root 1's, ...
+  std::vector<LodNode> Nodes;
   std::size_t RootCount = 0;
   int MaxLevel = 0; ///< CoarsestLodLevel of the grid
+  /// SubtreeEnd[r]: one past the last node below root r (its nodes below start at
+  /// SubtreeEnd[r - 1], or RootCount for r = 0).
+  std::vector<std::uint32_t> SubtreeEnd;
+
+  /// The root whose subtree holds node `node` (a root: itself).
+  std::size_t RootOf(std::size_t node) const;
+  /// The host memory the tree holds (its vectors' capacities).
+  std::size_t HostBytes() const;
+};
+
+/// A block of the grid's cells (Origin: first cell per axis, Cells: cells per axis).
+struct LodBlock
+{
+  std::array<int, 3> Origin{}, Cells{};
 };
 
 /// How an octree node of `cells` cells splits: halves[a] = 2 where axis a has at least 4
 /// cells and an even count, else 1. False when no axis halves (a leaf, of 2^3 cells or odd
 /// counts). The grid's tree and the box trees (BoxLod.h) split by this one rule.
 bool LodNodeHalves(const int cells[3], int halves[3]);
+
+/// The coarsest level a node of `cells` cells can be drawn at in a grid whose coarsest
+/// level is `gridLevel`: the largest l <= gridLevel with 2^l dividing every count.
+int LodNodeMaxLevel(const int cells[3], int gridLevel);
+
+/// The unmeasured tree over `roots` (in that order; MaxLevel = gridLevel): each root split by
+/// LodNodeHalves down to its leaves, nodes' Origin, Cells, MaxLevel, FirstChild and
+/// ChildCount set, the vectors exactly sized. Throws darksheet::Error naming `what` when a
+/// block's coordinates (origin + cells) pass 65535 or the nodes pass 2^31.
+LodTree LodTreeOfBlocks(const std::vector<LodBlock>& roots, int gridLevel, const char* what);
+
+/// The largest float <= x and the smallest float >= x (x finite): the rounding of a node's
+/// Lo, and of its Hi and extents.
+float LodFloatAtMost(double x);
+float LodFloatAtLeast(double x);
 
 /// The coarsest level usable for these dims: the largest l <= maxLevels with every dim a
 /// multiple of 2^l (the coarse grid is periodic like the fine one) and >= 2 coarse cells.

@@ -160,7 +160,7 @@ bool SameNode(const LodNode& a, const LodNode& b)
 {
   return std::memcmp(a.Origin, b.Origin, sizeof(a.Origin)) == 0 &&
     std::memcmp(a.Cells, b.Cells, sizeof(a.Cells)) == 0 && a.MaxLevel == b.MaxLevel &&
-    a.Lo == b.Lo && a.Hi == b.Hi && a.CellExtent == b.CellExtent &&
+    a.Lo == b.Lo && a.Hi == b.Hi && a.CoarseCellExtent == b.CoarseCellExtent &&
     a.LeastLeafExtent == b.LeastLeafExtent && a.FirstChild == b.FirstChild &&
     a.ChildCount == b.ChildCount;
 }
@@ -252,8 +252,7 @@ TEST(BoxLod, CoarseTetsAreTheGridLodsBitForBit)
       std::printf("  memory per particle: box set %.1f B, LOD tree %.1f B (%zu B a node), "
                   "largest LOD mesh of these cameras at 8 px %.1f B\n",
         4.0 * boxes.Points.size() / particles,
-        (sizeof(LodNode) + sizeof(std::size_t)) * boxTree.Tree.Nodes.size() / particles,
-        sizeof(LodNode) + sizeof(std::size_t), largestMesh / particles);
+        boxTree.Tree.HostBytes() / particles, sizeof(LodNode), largestMesh / particles);
       EXPECT_GT(coarse, 0u);
     }
   }

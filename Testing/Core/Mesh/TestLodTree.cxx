@@ -155,9 +155,9 @@ TEST(LodTree, UnperturbedGridCoarsensUniformly)
   ASSERT_EQ(tree.MaxLevel, 4);
   for (const LodNode& node : tree.Nodes)
   {
-    for (int l = 0; l <= node.MaxLevel; ++l)
+    for (int l = 1; l <= node.MaxLevel; ++l)
     {
-      EXPECT_DOUBLE_EQ(node.CellExtent[l], double(1 << l));
+      EXPECT_DOUBLE_EQ(node.CellExtent(l), double(1 << l));
     }
   }
   LodProjection p;
