@@ -46,6 +46,8 @@ darksheet_core_test(Mesh/TestBrickCuts.cxx)
 darksheet_core_test(Mesh/TestBoxLod.cxx)
 target_sources(TestBoxLod PRIVATE "${PROJECT_SOURCE_DIR}/Rendering/PhaseSpaceLodMesh.cxx")
 target_include_directories(TestBoxLod PRIVATE "${PROJECT_SOURCE_DIR}/Rendering")
+# The compact octree (issue 11 §4): its host bytes per cell, and its float bounds conservative.
+darksheet_core_test(Mesh/TestCompactLodTree.cxx)
 
 # --- Render: convex clipping, the exact reference renderer, the overflow-grid model ---------
 darksheet_core_test(Render/TestConvexClip.cxx)
