@@ -182,25 +182,23 @@ BoundsCheck CheckBounds(const LagrangianBoxSet& boxes, const LodTree& tree, BoxO
 } // namespace
 
 // Bytes per cell the octree holds (the nodes' and every vector's capacity), for the 32^3
-// snapshot's boxes at edge 8 as 1, 2 and 4 ranks hold them (their slabs' boxes) and for the
-// grid's tree of the whole 32^3 grid.
+// snapshot's boxes at edge 8 as 1 to 4 ranks hold them (their slabs' boxes; 3 ranks leave
+// remainder boxes of 2 and 3 cells, which hold more nodes per cell) and for the grid's tree
+// of the whole 32^3 grid.
 TEST(CompactLodTree, HoldsAtMostTenBytesPerCell)
 {
   const Snapshot& s = Snapshot32();
-  for (int ranks : { 1, 2, 4 })
+  for (int ranks : { 1, 2, 3, 4 })
   {
     for (int piece = 0; piece < ranks; ++piece)
     {
       const LagrangianBoxSet boxes = BoxesOf(s, SlabOfPiece(s.Grid, piece, ranks), 8);
       const BoxLodTree tree = BuildBoxLodTree(boxes);
       const double perCell = tree.Tree.HostBytes() / CellsOf(boxes);
-      if (piece == 0)
-      {
-        std::printf("boxes at edge 8, %d rank(s), piece 0: %zu boxes, %zu nodes of %zu B, "
-                    "%zu B: %.2f B per cell\n",
-          ranks, boxes.Boxes.size(), tree.Tree.Nodes.size(), sizeof(LodNode),
-          tree.Tree.HostBytes(), perCell);
-      }
+      std::printf("boxes at edge 8, %d rank(s), piece %d: %zu boxes, %zu nodes of %zu B, "
+                  "%zu B: %.2f B per cell\n",
+        ranks, piece, boxes.Boxes.size(), tree.Tree.Nodes.size(), sizeof(LodNode),
+        tree.Tree.HostBytes(), perCell);
       EXPECT_LE(perCell, MaxOctreeBytesPerCell) << ranks << " ranks, piece " << piece;
     }
   }
