@@ -19,7 +19,7 @@ glm::dvec3 BoxPoint(const LagrangianBoxSet& boxes, std::size_t box, int i, int j
   return glm::dvec3(p[0], p[1], p[2]);
 }
 
-/// Measures node `index` of box `box` from the box's points: per level its coarse cells'
+/// Measures `node`, a block of box `box`, from the box's points: per level its coarse cells'
 /// largest AABB side, and the AABB of every level's corners, rounded as LagrangianLod.h
 /// rounds them (LeastLeafExtent: later, from the leaves).
 void Measure(const LagrangianBoxSet& boxes, std::size_t box, LodNode& node)
@@ -87,18 +87,14 @@ BoxLodTree BuildBoxLodTree(const LagrangianBoxSet& boxes, const ParallelFor& par
   tree.Tree = LodTreeOfBlocks(
     roots, CoarsestLodLevel(boxes.Grid.Dims.data(), MaxLodLevels), "the Lagrangian boxes");
   LodTree& t = tree.Tree;
-  // Every node from its own cells (independent, so in any order; a box's nodes together),
-  // then the leaves' least extent upwards: children come after their parent.
-  parallelFor(t.RootCount,
+  // Every node from its own cells (independent, so in any order), then the leaves' least
+  // extent upwards: children come after their parent.
+  parallelFor(t.Nodes.size(),
     [&](std::size_t begin, std::size_t end)
     {
-      for (std::size_t b = begin; b < end; ++b)
+      for (std::size_t n = begin; n < end; ++n)
       {
-        Measure(boxes, b, t.Nodes[b]);
-        for (std::size_t n = b == 0 ? t.RootCount : t.SubtreeEnd[b - 1]; n < t.SubtreeEnd[b]; ++n)
-        {
-          Measure(boxes, b, t.Nodes[n]);
-        }
+        Measure(boxes, tree.BoxOf(n), t.Nodes[n]);
       }
     });
   for (std::size_t n = t.Nodes.size(); n-- > 0;)

@@ -56,7 +56,7 @@ int BoxLodMaxLevel(const LagrangianBoxSet& boxes, const std::array<int, 3>& cell
 /// The tree (see the file comment), per node MaxLevel, Lo/Hi (the AABB of its coarse cells'
 /// unwrapped corners at every level it allows), CellExtent(l) (the largest AABB side of one
 /// of its cells at level l) and LeastLeafExtent as LagrangianLod.h defines and rounds them.
-/// Tree MaxLevel is CoarsestLodLevel of the grid. Boxes are measured concurrently. Throws
+/// Tree MaxLevel is CoarsestLodLevel of the grid. Nodes are measured concurrently. Throws
 /// darksheet::Error where a box passes the tree's 16-bit cell coordinates.
 BoxLodTree BuildBoxLodTree(
   const LagrangianBoxSet& boxes, const ParallelFor& parallelFor = StdThreadParallelFor);
