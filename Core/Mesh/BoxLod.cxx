@@ -19,18 +19,19 @@ glm::dvec3 BoxPoint(const LagrangianBoxSet& boxes, std::size_t box, int i, int j
   return glm::dvec3(p[0], p[1], p[2]);
 }
 
-/// Measures `node`, a block of box `box`, from the box's points: per level its coarse cells'
-/// largest AABB side, and the AABB of every level's corners, rounded as LagrangianLod.h
-/// rounds them (LeastLeafExtent: later, from the leaves).
-void Measure(const LagrangianBoxSet& boxes, std::size_t box, LodNode& node)
+/// Measures node `index`, a block of box `box`, from the box's points: per level its coarse
+/// cells' largest AABB side, and the AABB of every level's corners (LeastLeafExtent: later,
+/// from the leaves).
+void Measure(const LagrangianBoxSet& boxes, std::size_t box, LodTree& tree, std::size_t index)
 {
+  const LodNode& node = tree.Nodes[index];
   const std::array<int, 3>& boxOrigin = boxes.Boxes[box].CellOrigin;
   const double infinity = std::numeric_limits<double>::infinity();
   glm::dvec3 nodeLo(infinity), nodeHi(-infinity);
+  std::array<double, MaxLodLevels + 1> extent{};
   for (int level = 0; level <= node.MaxLevel; ++level)
   {
     const int stride = 1 << level;
-    double extent = 0.0;
     for (int i = 0; i < node.Cells[0]; i += stride)
     {
       for (int j = 0; j < node.Cells[1]; j += stride)
@@ -50,20 +51,12 @@ void Measure(const LagrangianBoxSet& boxes, std::size_t box, LodNode& node)
           nodeLo = glm::min(nodeLo, lo);
           nodeHi = glm::max(nodeHi, hi);
           const glm::dvec3 side = hi - lo;
-          extent = std::max(extent, std::max(side.x, std::max(side.y, side.z)));
+          extent[level] = std::max(extent[level], std::max(side.x, std::max(side.y, side.z)));
         }
       }
     }
-    if (level > 0)
-    {
-      node.CoarseCellExtent[level - 1] = LodFloatAtLeast(extent);
-    }
   }
-  for (int a = 0; a < 3; ++a)
-  {
-    node.Lo[a] = LodFloatAtMost(nodeLo[a]);
-    node.Hi[a] = LodFloatAtLeast(nodeHi[a]);
-  }
+  SetLodNodeMeasures(tree, index, nodeLo, nodeHi, extent);
 }
 
 } // namespace
@@ -86,32 +79,17 @@ BoxLodTree BuildBoxLodTree(const LagrangianBoxSet& boxes, const ParallelFor& par
   BoxLodTree tree;
   tree.Tree = LodTreeOfBlocks(
     roots, CoarsestLodLevel(boxes.Grid.Dims.data(), MaxLodLevels), "the Lagrangian boxes");
-  LodTree& t = tree.Tree;
   // Every node from its own cells (independent, so in any order), then the leaves' least
-  // extent upwards: children come after their parent.
-  parallelFor(t.Nodes.size(),
+  // extent upwards.
+  parallelFor(tree.Tree.Nodes.size(),
     [&](std::size_t begin, std::size_t end)
     {
       for (std::size_t n = begin; n < end; ++n)
       {
-        Measure(boxes, tree.BoxOf(n), t.Nodes[n]);
+        Measure(boxes, tree.BoxOf(n), tree.Tree, n);
       }
     });
-  for (std::size_t n = t.Nodes.size(); n-- > 0;)
-  {
-    LodNode& node = t.Nodes[n];
-    if (node.FirstChild < 0)
-    {
-      node.LeastLeafExtent = node.MaxLevel >= 1 ? node.CoarseCellExtent[0]
-                                                : std::numeric_limits<float>::infinity();
-      continue;
-    }
-    node.LeastLeafExtent = std::numeric_limits<float>::infinity();
-    for (int c = node.FirstChild; c < node.FirstChild + node.ChildCount; ++c)
-    {
-      node.LeastLeafExtent = std::min(node.LeastLeafExtent, t.Nodes[c].LeastLeafExtent);
-    }
-  }
+  SetLodLeastLeafExtents(tree.Tree);
   return tree;
 }
 

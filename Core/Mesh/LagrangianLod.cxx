@@ -16,6 +16,10 @@
 namespace darksheet
 {
 
+// The sizes the memory budget (TestCompactLodTree, Documentation/distributed.md) counts on.
+static_assert(sizeof(LodNode) == 48, "LodNode grew: the octree's bytes per cell with it");
+static_assert(sizeof(LodInnerNode) == 20, "LodInnerNode grew");
+
 namespace
 {
 
@@ -108,17 +112,23 @@ LevelMeasure MeasureLevel(const ParticleGrid& grid, const LodNode& node, int lev
   return m;
 }
 
-/// Nodes in a subtree of a root of `cells` cells (LodNodeHalves: all children of a node
-/// have the same counts), to size the tree before it is built.
-std::size_t SubtreeNodes(const int cells[3])
+/// Nodes and inner nodes in a subtree of a root of `cells` cells (LodNodeHalves: all
+/// children of a node have the same counts), to size the tree before it is built.
+void CountSubtree(const int cells[3], std::size_t& nodes, std::size_t& inners)
 {
   int halves[3];
   if (!LodNodeHalves(cells, halves))
   {
-    return 1;
+    nodes = 1;
+    inners = 0;
+    return;
   }
   const int child[3] = { cells[0] / halves[0], cells[1] / halves[1], cells[2] / halves[2] };
-  return 1 + static_cast<std::size_t>(halves[0] * halves[1] * halves[2]) * SubtreeNodes(child);
+  std::size_t childNodes = 0, childInners = 0;
+  CountSubtree(child, childNodes, childInners);
+  const std::size_t children = static_cast<std::size_t>(halves[0] * halves[1] * halves[2]);
+  nodes = 1 + children * childNodes;
+  inners = 1 + children * childInners;
 }
 
 LodNode MakeNode(const int origin[3], const int cells[3], int gridLevel)
@@ -134,8 +144,9 @@ LodNode MakeNode(const int origin[3], const int cells[3], int gridLevel)
 }
 
 /// Appends the children of nodes[index] (LodNodeHalves; no halvable axis: a leaf).
-void Split(std::vector<LodNode>& nodes, std::size_t index, int gridLevel)
+void Split(LodTree& tree, std::size_t index, int gridLevel)
 {
+  std::vector<LodNode>& nodes = tree.Nodes;
   const LodNode parent = nodes[index];
   const int parentCells[3] = { parent.Cells[0], parent.Cells[1], parent.Cells[2] };
   int halves[3];
@@ -143,8 +154,11 @@ void Split(std::vector<LodNode>& nodes, std::size_t index, int gridLevel)
   {
     return;
   }
-  nodes[index].FirstChild = static_cast<std::int32_t>(nodes.size());
+  LodInnerNode inner;
+  inner.FirstChild = static_cast<std::int32_t>(nodes.size());
+  nodes[index].Inner = static_cast<std::int32_t>(tree.Inners.size());
   nodes[index].ChildCount = static_cast<std::uint8_t>(halves[0] * halves[1] * halves[2]);
+  tree.Inners.push_back(inner);
   for (int x = 0; x < halves[0]; ++x)
   {
     for (int y = 0; y < halves[1]; ++y)
@@ -164,59 +178,44 @@ void Split(std::vector<LodNode>& nodes, std::size_t index, int gridLevel)
   }
 }
 
-/// Fills the extents, AABB and LeastLeafExtent of nodes[index] and its subtree, children
-/// first: levels a child can take come from the children (same coarse cells, their floats
-/// already rounded, and rounding is monotonic), the others are measured from the particles.
-void Measure(const ParticleGrid& grid, std::vector<LodNode>& nodes, int index)
+/// Measures node `index` and its subtree, children first: levels a child can take come
+/// from the children (same coarse cells, their floats already rounded, and rounding is
+/// monotonic), the others from the particles.
+void Measure(const ParticleGrid& grid, LodTree& tree, std::size_t index)
 {
   const double infinity = std::numeric_limits<double>::infinity();
   glm::dvec3 lo(infinity), hi(-infinity);
   std::array<double, MaxLodLevels + 1> extent{};
-  double leastLeaf = infinity;
-  const LodNode parent = nodes[index];
+  const LodNode node = tree.Nodes[index];
+  const int firstChild = tree.FirstChild(index);
   int fromChildren = -1; // levels <= this come from the children
-  if (parent.FirstChild >= 0)
+  if (firstChild >= 0)
   {
     fromChildren = MaxLodLevels;
-    for (int c = parent.FirstChild; c < parent.FirstChild + parent.ChildCount; ++c)
+    for (int c = firstChild; c < firstChild + node.ChildCount; ++c)
     {
-      Measure(grid, nodes, c);
-      const LodNode& child = nodes[c];
+      Measure(grid, tree, static_cast<std::size_t>(c));
+      const LodNode& child = tree.Nodes[c];
       fromChildren = std::min(fromChildren, static_cast<int>(child.MaxLevel));
       lo = glm::min(lo, glm::dvec3(child.Lo));
       hi = glm::max(hi, glm::dvec3(child.Hi));
-      leastLeaf = std::min(leastLeaf, static_cast<double>(child.LeastLeafExtent));
     }
-    for (int l = 1; l <= std::min(fromChildren, static_cast<int>(parent.MaxLevel)); ++l)
+    for (int l = 1; l <= std::min(fromChildren, static_cast<int>(node.MaxLevel)); ++l)
     {
-      for (int c = parent.FirstChild; c < parent.FirstChild + parent.ChildCount; ++c)
+      for (int c = firstChild; c < firstChild + node.ChildCount; ++c)
       {
-        extent[l] = std::max(extent[l], nodes[c].CellExtent(l));
+        extent[l] = std::max(extent[l], tree.CellExtent(static_cast<std::size_t>(c), l));
       }
     }
   }
-  for (int l = fromChildren + 1; l <= parent.MaxLevel; ++l)
+  for (int l = fromChildren + 1; l <= node.MaxLevel; ++l)
   {
-    const LevelMeasure m = MeasureLevel(grid, parent, l);
+    const LevelMeasure m = MeasureLevel(grid, node, l);
     extent[l] = m.CellExtent;
     lo = glm::min(lo, m.Lo);
     hi = glm::max(hi, m.Hi);
   }
-  if (parent.FirstChild < 0)
-  {
-    leastLeaf = parent.MaxLevel >= 1 ? extent[1] : infinity;
-  }
-  LodNode& node = nodes[index];
-  for (int a = 0; a < 3; ++a)
-  {
-    node.Lo[a] = LodFloatAtMost(lo[a]);
-    node.Hi[a] = LodFloatAtLeast(hi[a]);
-  }
-  for (int l = 1; l <= node.MaxLevel; ++l)
-  {
-    node.CoarseCellExtent[l - 1] = LodFloatAtLeast(extent[l]);
-  }
-  node.LeastLeafExtent = LodFloatAtLeast(leastLeaf);
+  SetLodNodeMeasures(tree, index, lo, hi, extent);
 }
 
 /// Nearest and farthest depth of the AABB's corners along the view direction.
@@ -238,7 +237,8 @@ void Select(const LodTree& tree, int index, const LodProjection& p, double pixel
   std::vector<LodDrawItem>& items)
 {
   const LodNode& node = tree.Nodes[index];
-  const bool leaf = node.FirstChild < 0;
+  const int firstChild = tree.FirstChild(static_cast<std::size_t>(index));
+  const bool leaf = firstChild < 0;
   double nearest = 0.0, farthest = 0.0;
   DepthRange(node, p, nearest, farthest);
   if (!p.Parallel && nearest <= 0.0)
@@ -249,7 +249,7 @@ void Select(const LodTree& tree, int index, const LodProjection& p, double pixel
       items.push_back({ index, 0 });
       return;
     }
-    for (int c = node.FirstChild; c < node.FirstChild + node.ChildCount; ++c)
+    for (int c = firstChild; c < firstChild + node.ChildCount; ++c)
     {
       Select(tree, c, p, pixelError, items);
     }
@@ -258,17 +258,19 @@ void Select(const LodTree& tree, int index, const LodProjection& p, double pixel
   const double nearScale = p.Parallel ? p.PixelsPerUnit : p.PixelsPerUnit / nearest;
   const double farScale = p.Parallel ? p.PixelsPerUnit : p.PixelsPerUnit / farthest;
   int level = node.MaxLevel;
-  while (level > 0 && node.CellExtent(level) * nearScale > pixelError)
+  while (
+    level > 0 && tree.CellExtent(static_cast<std::size_t>(index), level) * nearScale > pixelError)
   {
     --level;
   }
-  if (leaf || level == node.MaxLevel || node.LeastLeafExtent * farScale > pixelError)
+  if (leaf || level == node.MaxLevel ||
+    tree.LeastLeafExtent(static_cast<std::size_t>(index)) * farScale > pixelError)
   {
     items.push_back({ index, level });
     return;
   }
   const std::size_t first = items.size();
-  for (int c = node.FirstChild; c < node.FirstChild + node.ChildCount; ++c)
+  for (int c = firstChild; c < firstChild + node.ChildCount; ++c)
   {
     Select(tree, c, p, pixelError, items);
   }
@@ -312,7 +314,7 @@ int LodNodeMaxLevel(const int cells[3], int gridLevel)
 LodTree LodTreeOfBlocks(const std::vector<LodBlock>& roots, int gridLevel, const char* what)
 {
   constexpr int largestCoordinate = std::numeric_limits<std::uint16_t>::max();
-  std::size_t nodes = roots.size();
+  std::size_t nodes = roots.size(), inners = 0;
   for (const LodBlock& root : roots)
   {
     for (int a = 0; a < 3; ++a)
@@ -325,7 +327,10 @@ LodTree LodTreeOfBlocks(const std::vector<LodBlock>& roots, int gridLevel, const
           " passes the octree's 16-bit cell coordinates (grids up to 32767 particles per axis)");
       }
     }
-    nodes += SubtreeNodes(root.Cells.data()) - 1;
+    std::size_t subtreeNodes = 0, subtreeInners = 0;
+    CountSubtree(root.Cells.data(), subtreeNodes, subtreeInners);
+    nodes += subtreeNodes - 1;
+    inners += subtreeInners;
   }
   if (nodes > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
   {
@@ -335,6 +340,7 @@ LodTree LodTreeOfBlocks(const std::vector<LodBlock>& roots, int gridLevel, const
   LodTree tree;
   tree.MaxLevel = gridLevel;
   tree.Nodes.reserve(nodes);
+  tree.Inners.reserve(inners);
   tree.SubtreeEnd.reserve(roots.size());
   for (const LodBlock& root : roots)
   {
@@ -346,14 +352,69 @@ LodTree LodTreeOfBlocks(const std::vector<LodBlock>& roots, int gridLevel, const
   for (std::size_t r = 0; r < tree.RootCount; ++r)
   {
     const std::size_t first = tree.Nodes.size();
-    Split(tree.Nodes, r, gridLevel);
+    Split(tree, r, gridLevel);
     for (std::size_t n = first; n < tree.Nodes.size(); ++n)
     {
-      Split(tree.Nodes, n, gridLevel);
+      Split(tree, n, gridLevel);
     }
     tree.SubtreeEnd.push_back(static_cast<std::uint32_t>(tree.Nodes.size()));
   }
   return tree;
+}
+
+void SetLodNodeMeasures(LodTree& tree, std::size_t node, const glm::dvec3& lo, const glm::dvec3& hi,
+  const std::array<double, MaxLodLevels + 1>& extent)
+{
+  LodNode& n = tree.Nodes[node];
+  for (int a = 0; a < 3; ++a)
+  {
+    n.Lo[a] = LodFloatAtMost(lo[a]);
+    n.Hi[a] = LodFloatAtLeast(hi[a]);
+  }
+  n.LevelOneExtent = n.MaxLevel >= 1 ? LodFloatAtLeast(extent[1]) : 0.0f;
+  // Levels 2 and up: inner nodes only (a node allowing them halves, LodNodeHalves).
+  for (int l = 2; l <= n.MaxLevel; ++l)
+  {
+    tree.Inners[static_cast<std::size_t>(n.Inner)].CoarserExtent[l - 2] =
+      LodFloatAtLeast(extent[l]);
+  }
+}
+
+void SetLodLeastLeafExtents(LodTree& tree)
+{
+  // Children come after their parent: from the last node backwards, children are done first.
+  for (std::size_t n = tree.Nodes.size(); n-- > 0;)
+  {
+    const LodNode& node = tree.Nodes[n];
+    if (node.Inner < 0)
+    {
+      continue;
+    }
+    LodInnerNode& inner = tree.Inners[static_cast<std::size_t>(node.Inner)];
+    double least = std::numeric_limits<double>::infinity();
+    for (int c = inner.FirstChild; c < inner.FirstChild + node.ChildCount; ++c)
+    {
+      least = std::min(least, tree.LeastLeafExtent(static_cast<std::size_t>(c)));
+    }
+    inner.LeastLeafExtent = static_cast<float>(least); // a float already
+  }
+}
+
+double LodTree::CellExtent(std::size_t node, int level) const
+{
+  const LodNode& n = this->Nodes[node];
+  return level == 1 ? n.LevelOneExtent
+                    : this->Inners[static_cast<std::size_t>(n.Inner)].CoarserExtent[level - 2];
+}
+
+double LodTree::LeastLeafExtent(std::size_t node) const
+{
+  const LodNode& n = this->Nodes[node];
+  if (n.Inner >= 0)
+  {
+    return this->Inners[static_cast<std::size_t>(n.Inner)].LeastLeafExtent;
+  }
+  return n.MaxLevel >= 1 ? n.LevelOneExtent : std::numeric_limits<double>::infinity();
 }
 
 float LodFloatAtMost(double x)
@@ -389,7 +450,7 @@ std::size_t LodTree::RootOf(std::size_t node) const
 
 std::size_t LodTree::HostBytes() const
 {
-  return this->Nodes.capacity() * sizeof(LodNode) +
+  return this->Nodes.capacity() * sizeof(LodNode) + this->Inners.capacity() * sizeof(LodInnerNode) +
     this->SubtreeEnd.capacity() * sizeof(std::uint32_t);
 }
 
@@ -432,17 +493,17 @@ LodTree BuildLodTree(const float* positions, const int dims[3], const double box
       }
     }
   }
-  LodTree tree =
-    LodTreeOfBlocks(roots, CoarsestLodLevel(dims, MaxLodLevels), "the particle grid");
+  LodTree tree = LodTreeOfBlocks(roots, CoarsestLodLevel(dims, MaxLodLevels), "the particle grid");
   const ParticleGrid grid(positions, dims, box);
   StdThreadParallelFor(tree.RootCount,
     [&](std::size_t begin, std::size_t end)
     {
       for (std::size_t r = begin; r < end; ++r)
       {
-        Measure(grid, tree.Nodes, static_cast<int>(r));
+        Measure(grid, tree, r);
       }
     });
+  SetLodLeastLeafExtents(tree);
   return tree;
 }
 

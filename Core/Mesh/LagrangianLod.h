@@ -22,11 +22,12 @@
 // a few pixels, and the transfer function, non-linear in the density, shows the averaged
 // caustics: 20-23 dB against full resolution where this rule keeps 24-28 dB at 8 px.)
 //
-// The tree is held on every rank for every frame, so its nodes are compact (64 B, one node per
-// about 7 cells, leaves of 2^3 cells being 7/8 of them: about 9 B per cell): float bounds rounded
-// outward and float extents rounded up (a node never looks farther or smaller than it is,
-// so a level chosen from them is never coarser than the exact numbers allow), 16-bit
-// block coordinates, and each root's subtree stored contiguously after the roots, so that
+// The tree is held on every rank for every frame, so its nodes are compact (48 B, and 20 B
+// more for an inner node; one node per about 7 cells, leaves of 2^3 cells being 7/8 of them:
+// about 7 B per cell): float bounds rounded outward and float extents rounded up (a node
+// never looks farther or smaller than it is, so a level chosen from them is never coarser
+// than the exact numbers allow), 16-bit block coordinates, what only inner nodes need kept
+// apart (LodInnerNode), and each root's subtree stored contiguously after the roots, so that
 // the root of a node (a box tree's box, BoxLod.h) is found from per-root ranges, not kept
 // per node. Rounding is monotonic, so a parent's float bounds from its children's are the
 // rounded exact bounds: every builder of the same block gets the same floats.
@@ -44,37 +45,58 @@ namespace darksheet
 
 constexpr int MaxLodLevels = 4;
 
+/// One node of the octree, 48 B. What only inner nodes need (their children, the extents
+/// of levels 2 and up, the least leaf extent) is in their LodInnerNode: leaves, 7/8 of the
+/// nodes, are drawn at levels 0 and 1 only (a node allowing level 2 has counts that are
+/// multiples of 4, so it halves). Read the extents through LodTree.
 struct LodNode
 {
-  glm::vec3 Lo{ 0.0f }, Hi{ 0.0f }; ///< AABB of its cells' unwrapped corners, all levels, rounded outward
-  /// CoarseCellExtent[l - 1], 1 <= l <= MaxLevel: the largest AABB side of one of the
-  /// node's cells at level l (world units), rounded up. (Level 0 needs none: it is the
-  /// level drawn when no coarser one fits.)
-  std::array<float, MaxLodLevels> CoarseCellExtent{};
-  /// The smallest CellExtent(1) of the leaves below (or of the node, a leaf; infinite where
-  /// a leaf allows level 0 only): when even that projects above the pixel error, the whole
-  /// node is drawn at full resolution.
-  float LeastLeafExtent = 0.0f;
-  std::int32_t FirstChild = -1; ///< index of the first of ChildCount consecutive children; -1: leaf
+  glm::vec3 Lo{ 0.0f },
+    Hi{ 0.0f }; ///< AABB of its cells' unwrapped corners, all levels, rounded outward
+  /// The largest AABB side of one of its cells at level 1 (world units), rounded up; 0 where
+  /// MaxLevel is 0. (Level 0 needs none: it is the level drawn when no coarser one fits.)
+  float LevelOneExtent = 0.0f;
+  std::int32_t Inner = -1;               ///< its LodTree::Inners record; -1: a leaf
   std::uint16_t Origin[3] = { 0, 0, 0 }; ///< first particle per axis
   std::uint16_t Cells[3] = { 0, 0, 0 };  ///< full-resolution cells per axis
   std::uint8_t MaxLevel = 0;             ///< coarsest level the node can be drawn at
-  std::uint8_t ChildCount = 0;
+  std::uint8_t ChildCount = 0;           ///< 0: a leaf
+};
 
-  /// The largest AABB side of one of its cells at level `level` (1 <= level <= MaxLevel).
-  double CellExtent(int level) const { return this->CoarseCellExtent[level - 1]; }
+/// What an inner node holds beyond its LodNode, 20 B.
+struct LodInnerNode
+{
+  std::int32_t FirstChild = 0; ///< index of the first of its ChildCount consecutive children
+  /// The smallest level-1 extent of the leaves below: when even that projects above the
+  /// pixel error, the whole node is drawn at the level it allows, not split.
+  float LeastLeafExtent = 0.0f;
+  /// CoarserExtent[l - 2], 2 <= l <= MaxLevel: as LevelOneExtent, for level l.
+  std::array<float, MaxLodLevels - 1> CoarserExtent{};
 };
 
 struct LodTree
 {
   /// The roots, then root 0's subtree (breadth first), root 1's, ...
   std::vector<LodNode> Nodes;
+  std::vector<LodInnerNode> Inners; ///< indexed by LodNode::Inner
   std::size_t RootCount = 0;
   int MaxLevel = 0; ///< CoarsestLodLevel of the grid
   /// SubtreeEnd[r]: one past the last node below root r (its nodes below start at
   /// SubtreeEnd[r - 1], or RootCount for r = 0).
   std::vector<std::uint32_t> SubtreeEnd;
 
+  /// Index of node `node`'s first child; -1: a leaf.
+  int FirstChild(std::size_t node) const
+  {
+    const int inner = this->Nodes[node].Inner;
+    return inner < 0 ? -1 : this->Inners[static_cast<std::size_t>(inner)].FirstChild;
+  }
+  /// The largest AABB side of one of node `node`'s cells at level `level` (world units,
+  /// rounded up), 1 <= level <= its MaxLevel.
+  double CellExtent(std::size_t node, int level) const;
+  /// The smallest level-1 extent of the leaves below node `node` (a leaf: its own, infinite
+  /// where it allows level 0 only).
+  double LeastLeafExtent(std::size_t node) const;
   /// The root whose subtree holds node `node` (a root: itself).
   std::size_t RootOf(std::size_t node) const;
   /// The host memory the tree holds (its vectors' capacities).
@@ -97,13 +119,21 @@ bool LodNodeHalves(const int cells[3], int halves[3]);
 int LodNodeMaxLevel(const int cells[3], int gridLevel);
 
 /// The unmeasured tree over `roots` (in that order; MaxLevel = gridLevel): each root split by
-/// LodNodeHalves down to its leaves, nodes' Origin, Cells, MaxLevel, FirstChild and
-/// ChildCount set, the vectors exactly sized. Throws darksheet::Error naming `what` when a
-/// block's coordinates (origin + cells) pass 65535 or the nodes pass 2^31.
+/// LodNodeHalves down to its leaves, nodes' Origin, Cells, MaxLevel, ChildCount and inner
+/// records (FirstChild) set, the vectors exactly sized. Throws darksheet::Error naming `what` when
+/// a block's coordinates (origin + cells) pass 65535 or the nodes pass 2^31.
 LodTree LodTreeOfBlocks(const std::vector<LodBlock>& roots, int gridLevel, const char* what);
 
-/// The largest float <= x and the smallest float >= x (x finite): the rounding of a node's
-/// Lo, and of its Hi and extents.
+/// Stores node `node`'s measures (exact: the AABB of its cells' corners at every level it
+/// allows, extent[l] for 1 <= l <= MaxLevel) rounded as the tree keeps them.
+void SetLodNodeMeasures(LodTree& tree, std::size_t node, const glm::dvec3& lo, const glm::dvec3& hi,
+  const std::array<double, MaxLodLevels + 1>& extent);
+
+/// Sets every inner node's LeastLeafExtent from its leaves (after SetLodNodeMeasures).
+void SetLodLeastLeafExtents(LodTree& tree);
+
+/// The largest float <= x and the smallest float >= x: the rounding of a node's Lo, and of
+/// its Hi and extents.
 float LodFloatAtMost(double x);
 float LodFloatAtLeast(double x);
 

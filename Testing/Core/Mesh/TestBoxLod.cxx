@@ -156,13 +156,20 @@ std::size_t MiscoveredCells(const LagrangianBoxSet& boxes, const BoxLodTree& tre
     std::count_if(covered.begin(), covered.end(), [](int c) { return c != 1; }));
 }
 
-bool SameNode(const LodNode& a, const LodNode& b)
+/// Node n of tree a and of tree b: the same block, bounds, extents and children.
+bool SameNode(const LodTree& a, const LodTree& b, std::size_t n)
 {
-  return std::memcmp(a.Origin, b.Origin, sizeof(a.Origin)) == 0 &&
-    std::memcmp(a.Cells, b.Cells, sizeof(a.Cells)) == 0 && a.MaxLevel == b.MaxLevel &&
-    a.Lo == b.Lo && a.Hi == b.Hi && a.CoarseCellExtent == b.CoarseCellExtent &&
-    a.LeastLeafExtent == b.LeastLeafExtent && a.FirstChild == b.FirstChild &&
-    a.ChildCount == b.ChildCount;
+  const LodNode& x = a.Nodes[n];
+  const LodNode& y = b.Nodes[n];
+  bool same = std::memcmp(x.Origin, y.Origin, sizeof(x.Origin)) == 0 &&
+    std::memcmp(x.Cells, y.Cells, sizeof(x.Cells)) == 0 && x.MaxLevel == y.MaxLevel &&
+    x.Lo == y.Lo && x.Hi == y.Hi && a.LeastLeafExtent(n) == b.LeastLeafExtent(n) &&
+    a.FirstChild(n) == b.FirstChild(n) && x.ChildCount == y.ChildCount;
+  for (int l = 1; same && l <= x.MaxLevel; ++l)
+  {
+    same = a.CellExtent(n, l) == b.CellExtent(n, l);
+  }
+  return same;
 }
 
 } // namespace
@@ -188,7 +195,7 @@ TEST(BoxLod, CoarseTetsAreTheGridLodsBitForBit)
       std::size_t differentNodes = 0;
       for (std::size_t n = 0; n < gridTree.Nodes.size(); ++n)
       {
-        differentNodes += !SameNode(boxTree.Tree.Nodes[n], gridTree.Nodes[n]);
+        differentNodes += !SameNode(boxTree.Tree, gridTree, n);
       }
       EXPECT_EQ(differentNodes, 0u) << p->Name << " edge " << edge;
       const LodGrid grid = GridOf(*p, boxes.TetMass);
@@ -249,10 +256,11 @@ TEST(BoxLod, CoarseTetsAreTheGridLodsBitForBit)
       // What the CPU engine holds for a LOD frame of boxes, per particle (the box set itself
       // holds 12 B per point).
       const double particles = static_cast<double>(p->Grid.NumberOfPoints());
-      std::printf("  memory per particle: box set %.1f B, LOD tree %.1f B (%zu B a node), "
+      std::printf("  memory per particle: box set %.1f B, LOD tree %.1f B (%zu B a node, %zu B "
+                  "more an inner one), "
                   "largest LOD mesh of these cameras at 8 px %.1f B\n",
-        4.0 * boxes.Points.size() / particles,
-        boxTree.Tree.HostBytes() / particles, sizeof(LodNode), largestMesh / particles);
+        4.0 * boxes.Points.size() / particles, boxTree.Tree.HostBytes() / particles,
+        sizeof(LodNode), sizeof(LodInnerNode), largestMesh / particles);
       EXPECT_GT(coarse, 0u);
     }
   }

@@ -158,21 +158,23 @@ BoundsCheck CheckBounds(const LagrangianBoxSet& boxes, const LodTree& tree, BoxO
     }
     for (int l = 1; l <= node.MaxLevel; ++l)
     {
-      ok = ok && NearestFloatOnItsSide(node.CoarseCellExtent[l - 1], m.Extent[l], false);
-      check.RoundedExtents += node.CellExtent(l) > m.Extent[l];
+      const double extent = tree.CellExtent(n, l);
+      ok = ok && NearestFloatOnItsSide(static_cast<float>(extent), m.Extent[l], false);
+      check.RoundedExtents += extent > m.Extent[l];
     }
-    // The least leaf extent: the leaves' own CellExtent(1) (never below the exact one).
-    if (node.FirstChild < 0)
+    // The least leaf extent: the leaves' own level-1 extents (never below the exact ones),
+    // infinite for a leaf allowing level 0 only.
+    const int firstChild = tree.FirstChild(n);
+    if (firstChild < 0)
     {
-      leastLeaf[n] = node.MaxLevel >= 1 ? node.CoarseCellExtent[0]
+      leastLeaf[n] = node.MaxLevel >= 1 ? static_cast<float>(tree.CellExtent(n, 1))
                                         : std::numeric_limits<float>::infinity();
     }
-    for (int c = node.FirstChild; node.FirstChild >= 0 && c < node.FirstChild + node.ChildCount;
-         ++c)
+    for (int c = firstChild; firstChild >= 0 && c < firstChild + node.ChildCount; ++c)
     {
       leastLeaf[n] = std::min(leastLeaf[n], leastLeaf[c]);
     }
-    ok = ok && node.LeastLeafExtent == leastLeaf[n];
+    ok = ok && tree.LeastLeafExtent(n) == leastLeaf[n];
     check.Wrong += !ok;
     ++check.Nodes;
   }
@@ -195,10 +197,10 @@ TEST(CompactLodTree, HoldsAtMostTenBytesPerCell)
       const LagrangianBoxSet boxes = BoxesOf(s, SlabOfPiece(s.Grid, piece, ranks), 8);
       const BoxLodTree tree = BuildBoxLodTree(boxes);
       const double perCell = tree.Tree.HostBytes() / CellsOf(boxes);
-      std::printf("boxes at edge 8, %d rank(s), piece %d: %zu boxes, %zu nodes of %zu B, "
-                  "%zu B: %.2f B per cell\n",
+      std::printf("boxes at edge 8, %d rank(s), piece %d: %zu boxes, %zu nodes of %zu B, %zu "
+                  "inner of %zu B more, %zu B: %.2f B per cell\n",
         ranks, piece, boxes.Boxes.size(), tree.Tree.Nodes.size(), sizeof(LodNode),
-        tree.Tree.HostBytes(), perCell);
+        tree.Tree.Inners.size(), sizeof(LodInnerNode), tree.Tree.HostBytes(), perCell);
       EXPECT_LE(perCell, MaxOctreeBytesPerCell) << ranks << " ranks, piece " << piece;
     }
   }
@@ -206,12 +208,14 @@ TEST(CompactLodTree, HoldsAtMostTenBytesPerCell)
   const LodTree grid = BuildLodTree(s.Positions.data(), dims, s.Set.BoxSize, GridRootCells);
   const double cells = static_cast<double>(s.Grid.NumberOfPoints()); // periodic: one per particle
   const double perCell = grid.HostBytes() / cells;
-  std::printf("grid tree of 32^3, roots of %d cells: %zu nodes, %zu B: %.2f B per cell\n",
-    GridRootCells, grid.Nodes.size(), grid.HostBytes(), perCell);
+  std::printf("grid tree of 32^3, roots of %d cells: %zu nodes, %zu inner, %zu B: %.2f B per "
+              "cell\n",
+    GridRootCells, grid.Nodes.size(), grid.Inners.size(), grid.HostBytes(), perCell);
   EXPECT_LE(perCell, MaxOctreeBytesPerCell);
   // HostBytes counts what is held: the vectors are exactly sized.
   EXPECT_EQ(grid.HostBytes(),
-    grid.Nodes.size() * sizeof(LodNode) + grid.RootCount * sizeof(std::uint32_t));
+    grid.Nodes.size() * sizeof(LodNode) + grid.Inners.size() * sizeof(LodInnerNode) +
+      grid.RootCount * sizeof(std::uint32_t));
 }
 
 // Conservative and tight: checked against the exact measures of every node of the box trees
@@ -244,8 +248,8 @@ TEST(CompactLodTree, FloatBoundsContainTheExactOnes)
   ASSERT_EQ(grid.Nodes.size(), boxTree16.Tree.Nodes.size());
   const BoundsCheck check =
     CheckBounds(whole16, grid, [&](std::size_t n) { return boxTree16.BoxOf(n); });
-  std::printf("grid tree: %zu nodes, %zu wrong, %zu extents rounded up\n", check.Nodes,
-    check.Wrong, check.RoundedExtents);
+  std::printf("grid tree: %zu nodes, %zu wrong, %zu extents rounded up\n", check.Nodes, check.Wrong,
+    check.RoundedExtents);
   EXPECT_EQ(check.Wrong, 0u);
   // The check can fail: extents are differences of floats, most of them not floats, so the
   // rounding is exercised; and a node's bounds moved inward by one float are caught.

@@ -153,11 +153,11 @@ TEST(LodTree, UnperturbedGridCoarsensUniformly)
   }
   const LodTree tree = BuildLodTree(positions.data(), dims, box, 16);
   ASSERT_EQ(tree.MaxLevel, 4);
-  for (const LodNode& node : tree.Nodes)
+  for (std::size_t n = 0; n < tree.Nodes.size(); ++n)
   {
-    for (int l = 1; l <= node.MaxLevel; ++l)
+    for (int l = 1; l <= tree.Nodes[n].MaxLevel; ++l)
     {
-      EXPECT_DOUBLE_EQ(node.CellExtent(l), double(1 << l));
+      EXPECT_DOUBLE_EQ(tree.CellExtent(n, l), double(1 << l));
     }
   }
   LodProjection p;
