@@ -2,6 +2,7 @@
 
 #include "Core/Mesh/LagrangianGrid.h"
 
+#include "Core/Common/Error.h"
 #include "Core/Common/Parallel.h"
 
 #include <glm/geometric.hpp>
@@ -9,9 +10,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <string>
 
 namespace darksheet
 {
+
+// The sizes the memory budget (TestCompactLodTree, Documentation/distributed.md) counts on.
+static_assert(sizeof(LodNode) == 48, "LodNode grew: the octree's bytes per cell with it");
+static_assert(sizeof(LodInnerNode) == 20, "LodInnerNode grew");
 
 namespace
 {
@@ -105,95 +112,110 @@ LevelMeasure MeasureLevel(const ParticleGrid& grid, const LodNode& node, int lev
   return m;
 }
 
-/// The largest l <= gridLevel with 2^l dividing every cell count.
-int NodeMaxLevel(const int cells[3], int gridLevel)
+/// Nodes and inner nodes in a subtree of a root of `cells` cells (LodNodeHalves: all
+/// children of a node have the same counts), to size the tree before it is built.
+void CountSubtree(const int cells[3], std::size_t& nodes, std::size_t& inners)
 {
-  int level = 0;
-  while (level < gridLevel && cells[0] % (2 << level) == 0 && cells[1] % (2 << level) == 0 &&
-    cells[2] % (2 << level) == 0)
+  int halves[3];
+  if (!LodNodeHalves(cells, halves))
   {
-    ++level;
+    nodes = 1;
+    inners = 0;
+    return;
   }
-  return level;
+  const int child[3] = { cells[0] / halves[0], cells[1] / halves[1], cells[2] / halves[2] };
+  std::size_t childNodes = 0, childInners = 0;
+  CountSubtree(child, childNodes, childInners);
+  const std::size_t children = static_cast<std::size_t>(halves[0] * halves[1] * halves[2]);
+  nodes = 1 + children * childNodes;
+  inners = 1 + children * childInners;
+}
+
+LodNode MakeNode(const int origin[3], const int cells[3], int gridLevel)
+{
+  LodNode node;
+  for (int a = 0; a < 3; ++a)
+  {
+    node.Origin[a] = static_cast<std::uint16_t>(origin[a]);
+    node.Cells[a] = static_cast<std::uint16_t>(cells[a]);
+  }
+  node.MaxLevel = static_cast<std::uint8_t>(LodNodeMaxLevel(cells, gridLevel));
+  return node;
 }
 
 /// Appends the children of nodes[index] (LodNodeHalves; no halvable axis: a leaf).
-void Split(std::vector<LodNode>& nodes, std::size_t index, int gridLevel)
+void Split(LodTree& tree, std::size_t index, int gridLevel)
 {
+  std::vector<LodNode>& nodes = tree.Nodes;
   const LodNode parent = nodes[index];
+  const int parentCells[3] = { parent.Cells[0], parent.Cells[1], parent.Cells[2] };
   int halves[3];
-  if (!LodNodeHalves(parent.Cells, halves))
+  if (!LodNodeHalves(parentCells, halves))
   {
     return;
   }
-  nodes[index].FirstChild = static_cast<int>(nodes.size());
-  nodes[index].ChildCount = halves[0] * halves[1] * halves[2];
+  LodInnerNode inner;
+  inner.FirstChild = static_cast<std::int32_t>(nodes.size());
+  nodes[index].Inner = static_cast<std::int32_t>(tree.Inners.size());
+  nodes[index].ChildCount = static_cast<std::uint8_t>(halves[0] * halves[1] * halves[2]);
+  tree.Inners.push_back(inner);
   for (int x = 0; x < halves[0]; ++x)
   {
     for (int y = 0; y < halves[1]; ++y)
     {
       for (int z = 0; z < halves[2]; ++z)
       {
-        LodNode child;
         const int part[3] = { x, y, z };
+        int origin[3], cells[3];
         for (int a = 0; a < 3; ++a)
         {
-          child.Cells[a] = parent.Cells[a] / halves[a];
-          child.Origin[a] = parent.Origin[a] + part[a] * child.Cells[a];
+          cells[a] = parentCells[a] / halves[a];
+          origin[a] = parent.Origin[a] + part[a] * cells[a];
         }
-        child.MaxLevel = NodeMaxLevel(child.Cells, gridLevel);
-        nodes.push_back(child);
+        nodes.push_back(MakeNode(origin, cells, gridLevel));
       }
     }
   }
 }
 
-/// Fills CellExtent, AABB and LeastLeafExtent of nodes[index] and its subtree, children first:
-/// levels a child can take come from the children (same coarse cells), the others are
-/// measured from the particles.
-void Measure(const ParticleGrid& grid, std::vector<LodNode>& nodes, int index)
+/// Measures node `index` and its subtree, children first: levels a child can take come
+/// from the children (same coarse cells, their floats already rounded, and rounding is
+/// monotonic), the others from the particles.
+void Measure(const ParticleGrid& grid, LodTree& tree, std::size_t index)
 {
-  LodNode& node = nodes[index];
+  const double infinity = std::numeric_limits<double>::infinity();
+  glm::dvec3 lo(infinity), hi(-infinity);
+  std::array<double, MaxLodLevels + 1> extent{};
+  const LodNode node = tree.Nodes[index];
+  const int firstChild = tree.FirstChild(index);
   int fromChildren = -1; // levels <= this come from the children
-  if (node.FirstChild >= 0)
+  if (firstChild >= 0)
   {
     fromChildren = MaxLodLevels;
-    node.Lo = glm::dvec3(1e300);
-    node.Hi = glm::dvec3(-1e300);
-    node.LeastLeafExtent = 1e300;
-    for (int c = node.FirstChild; c < node.FirstChild + node.ChildCount; ++c)
+    for (int c = firstChild; c < firstChild + node.ChildCount; ++c)
     {
-      Measure(grid, nodes, c);
-      const LodNode& child = nodes[c];
-      fromChildren = std::min(fromChildren, child.MaxLevel);
-      node.Lo = glm::min(node.Lo, child.Lo);
-      node.Hi = glm::max(node.Hi, child.Hi);
-      node.LeastLeafExtent = std::min(node.LeastLeafExtent, child.LeastLeafExtent);
+      Measure(grid, tree, static_cast<std::size_t>(c));
+      const LodNode& child = tree.Nodes[c];
+      fromChildren = std::min(fromChildren, static_cast<int>(child.MaxLevel));
+      lo = glm::min(lo, glm::dvec3(child.Lo));
+      hi = glm::max(hi, glm::dvec3(child.Hi));
     }
-    for (int l = 0; l <= std::min(fromChildren, node.MaxLevel); ++l)
+    for (int l = 1; l <= std::min(fromChildren, static_cast<int>(node.MaxLevel)); ++l)
     {
-      for (int c = node.FirstChild; c < node.FirstChild + node.ChildCount; ++c)
+      for (int c = firstChild; c < firstChild + node.ChildCount; ++c)
       {
-        node.CellExtent[l] = std::max(node.CellExtent[l], nodes[c].CellExtent[l]);
+        extent[l] = std::max(extent[l], tree.CellExtent(static_cast<std::size_t>(c), l));
       }
     }
-  }
-  else
-  {
-    node.Lo = glm::dvec3(1e300);
-    node.Hi = glm::dvec3(-1e300);
   }
   for (int l = fromChildren + 1; l <= node.MaxLevel; ++l)
   {
     const LevelMeasure m = MeasureLevel(grid, node, l);
-    node.CellExtent[l] = m.CellExtent;
-    node.Lo = glm::min(node.Lo, m.Lo);
-    node.Hi = glm::max(node.Hi, m.Hi);
+    extent[l] = m.CellExtent;
+    lo = glm::min(lo, m.Lo);
+    hi = glm::max(hi, m.Hi);
   }
-  if (node.FirstChild < 0)
-  {
-    node.LeastLeafExtent = node.MaxLevel >= 1 ? node.CellExtent[1] : 1e300;
-  }
+  SetLodNodeMeasures(tree, index, lo, hi, extent);
 }
 
 /// Nearest and farthest depth of the AABB's corners along the view direction.
@@ -215,7 +237,8 @@ void Select(const LodTree& tree, int index, const LodProjection& p, double pixel
   std::vector<LodDrawItem>& items)
 {
   const LodNode& node = tree.Nodes[index];
-  const bool leaf = node.FirstChild < 0;
+  const int firstChild = tree.FirstChild(static_cast<std::size_t>(index));
+  const bool leaf = firstChild < 0;
   double nearest = 0.0, farthest = 0.0;
   DepthRange(node, p, nearest, farthest);
   if (!p.Parallel && nearest <= 0.0)
@@ -226,7 +249,7 @@ void Select(const LodTree& tree, int index, const LodProjection& p, double pixel
       items.push_back({ index, 0 });
       return;
     }
-    for (int c = node.FirstChild; c < node.FirstChild + node.ChildCount; ++c)
+    for (int c = firstChild; c < firstChild + node.ChildCount; ++c)
     {
       Select(tree, c, p, pixelError, items);
     }
@@ -235,17 +258,19 @@ void Select(const LodTree& tree, int index, const LodProjection& p, double pixel
   const double nearScale = p.Parallel ? p.PixelsPerUnit : p.PixelsPerUnit / nearest;
   const double farScale = p.Parallel ? p.PixelsPerUnit : p.PixelsPerUnit / farthest;
   int level = node.MaxLevel;
-  while (level > 0 && node.CellExtent[level] * nearScale > pixelError)
+  while (
+    level > 0 && tree.CellExtent(static_cast<std::size_t>(index), level) * nearScale > pixelError)
   {
     --level;
   }
-  if (leaf || level == node.MaxLevel || node.LeastLeafExtent * farScale > pixelError)
+  if (leaf || level == node.MaxLevel ||
+    tree.LeastLeafExtent(static_cast<std::size_t>(index)) * farScale > pixelError)
   {
     items.push_back({ index, level });
     return;
   }
   const std::size_t first = items.size();
-  for (int c = node.FirstChild; c < node.FirstChild + node.ChildCount; ++c)
+  for (int c = firstChild; c < firstChild + node.ChildCount; ++c)
   {
     Select(tree, c, p, pixelError, items);
   }
@@ -275,6 +300,160 @@ bool LodNodeHalves(const int cells[3], int halves[3])
   return any;
 }
 
+int LodNodeMaxLevel(const int cells[3], int gridLevel)
+{
+  int level = 0;
+  while (level < gridLevel && cells[0] % (2 << level) == 0 && cells[1] % (2 << level) == 0 &&
+    cells[2] % (2 << level) == 0)
+  {
+    ++level;
+  }
+  return level;
+}
+
+LodTree LodTreeOfBlocks(const std::vector<LodBlock>& roots, int gridLevel, const char* what)
+{
+  constexpr int largestCoordinate = std::numeric_limits<std::uint16_t>::max();
+  std::size_t nodes = roots.size(), inners = 0;
+  for (const LodBlock& root : roots)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      if (root.Origin[a] < 0 || root.Cells[a] < 1 ||
+        root.Origin[a] > largestCoordinate - root.Cells[a])
+      {
+        throw Error(std::string(what) + ": level of detail: a block of " +
+          std::to_string(root.Cells[a]) + " cells at " + std::to_string(root.Origin[a]) +
+          " passes the octree's 16-bit cell coordinates (grids up to 32767 particles per axis)");
+      }
+    }
+    std::size_t subtreeNodes = 0, subtreeInners = 0;
+    CountSubtree(root.Cells.data(), subtreeNodes, subtreeInners);
+    nodes += subtreeNodes - 1;
+    inners += subtreeInners;
+  }
+  if (nodes > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
+  {
+    throw Error(std::string(what) + ": level of detail: " + std::to_string(nodes) +
+      " octree nodes pass the 32-bit node indices");
+  }
+  LodTree tree;
+  tree.MaxLevel = gridLevel;
+  tree.Nodes.reserve(nodes);
+  tree.Inners.reserve(inners);
+  tree.SubtreeEnd.reserve(roots.size());
+  for (const LodBlock& root : roots)
+  {
+    tree.Nodes.push_back(MakeNode(root.Origin.data(), root.Cells.data(), gridLevel));
+  }
+  tree.RootCount = tree.Nodes.size();
+  // Each root's subtree in turn, breadth first within it: the nodes appended while it is
+  // split are its own.
+  for (std::size_t r = 0; r < tree.RootCount; ++r)
+  {
+    const std::size_t first = tree.Nodes.size();
+    Split(tree, r, gridLevel);
+    for (std::size_t n = first; n < tree.Nodes.size(); ++n)
+    {
+      Split(tree, n, gridLevel);
+    }
+    tree.SubtreeEnd.push_back(static_cast<std::uint32_t>(tree.Nodes.size()));
+  }
+  return tree;
+}
+
+void SetLodNodeMeasures(LodTree& tree, std::size_t node, const glm::dvec3& lo, const glm::dvec3& hi,
+  const std::array<double, MaxLodLevels + 1>& extent)
+{
+  LodNode& n = tree.Nodes[node];
+  for (int a = 0; a < 3; ++a)
+  {
+    n.Lo[a] = LodFloatAtMost(lo[a]);
+    n.Hi[a] = LodFloatAtLeast(hi[a]);
+  }
+  n.LevelOneExtent = n.MaxLevel >= 1 ? LodFloatAtLeast(extent[1]) : 0.0f;
+  // Levels 2 and up: inner nodes only (a node allowing them halves, LodNodeHalves).
+  for (int l = 2; l <= n.MaxLevel; ++l)
+  {
+    tree.Inners[static_cast<std::size_t>(n.Inner)].CoarserExtent[l - 2] =
+      LodFloatAtLeast(extent[l]);
+  }
+}
+
+void SetLodLeastLeafExtents(LodTree& tree)
+{
+  // Children come after their parent: from the last node backwards, children are done first.
+  for (std::size_t n = tree.Nodes.size(); n-- > 0;)
+  {
+    const LodNode& node = tree.Nodes[n];
+    if (node.Inner < 0)
+    {
+      continue;
+    }
+    LodInnerNode& inner = tree.Inners[static_cast<std::size_t>(node.Inner)];
+    double least = std::numeric_limits<double>::infinity();
+    for (int c = inner.FirstChild; c < inner.FirstChild + node.ChildCount; ++c)
+    {
+      least = std::min(least, tree.LeastLeafExtent(static_cast<std::size_t>(c)));
+    }
+    inner.LeastLeafExtent = static_cast<float>(least); // a float already
+  }
+}
+
+double LodTree::CellExtent(std::size_t node, int level) const
+{
+  const LodNode& n = this->Nodes[node];
+  return level == 1 ? n.LevelOneExtent
+                    : this->Inners[static_cast<std::size_t>(n.Inner)].CoarserExtent[level - 2];
+}
+
+double LodTree::LeastLeafExtent(std::size_t node) const
+{
+  const LodNode& n = this->Nodes[node];
+  if (n.Inner >= 0)
+  {
+    return this->Inners[static_cast<std::size_t>(n.Inner)].LeastLeafExtent;
+  }
+  return n.MaxLevel >= 1 ? n.LevelOneExtent : std::numeric_limits<double>::infinity();
+}
+
+float LodFloatAtMost(double x)
+{
+  float f = static_cast<float>(x);
+  if (static_cast<double>(f) > x)
+  {
+    f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  }
+  return f;
+}
+
+float LodFloatAtLeast(double x)
+{
+  float f = static_cast<float>(x);
+  if (static_cast<double>(f) < x)
+  {
+    f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  }
+  return f;
+}
+
+std::size_t LodTree::RootOf(std::size_t node) const
+{
+  if (node < this->RootCount)
+  {
+    return node;
+  }
+  return static_cast<std::size_t>(
+    std::upper_bound(this->SubtreeEnd.begin(), this->SubtreeEnd.end(), node) -
+    this->SubtreeEnd.begin());
+}
+
+std::size_t LodTree::HostBytes() const
+{
+  return this->Nodes.capacity() * sizeof(LodNode) + this->Inners.capacity() * sizeof(LodInnerNode) +
+    this->SubtreeEnd.capacity() * sizeof(std::uint32_t);
+}
+
 int CoarsestLodLevel(const int dims[3], int maxLevels)
 {
   int level = 0;
@@ -297,40 +476,34 @@ int CoarsestLodLevel(const int dims[3], int maxLevels)
 
 LodTree BuildLodTree(const float* positions, const int dims[3], const double box[3], int rootCells)
 {
-  LodTree tree;
-  tree.MaxLevel = CoarsestLodLevel(dims, MaxLodLevels);
+  std::vector<LodBlock> roots;
   for (int i = 0; i < dims[0]; i += rootCells)
   {
     for (int j = 0; j < dims[1]; j += rootCells)
     {
       for (int k = 0; k < dims[2]; k += rootCells)
       {
-        LodNode root;
-        const int origin[3] = { i, j, k };
+        LodBlock root;
+        root.Origin = { i, j, k };
         for (int a = 0; a < 3; ++a)
         {
-          root.Origin[a] = origin[a];
-          root.Cells[a] = std::min(rootCells, dims[a] - origin[a]);
+          root.Cells[a] = std::min(rootCells, dims[a] - root.Origin[a]);
         }
-        root.MaxLevel = NodeMaxLevel(root.Cells, tree.MaxLevel);
-        tree.Nodes.push_back(root);
+        roots.push_back(root);
       }
     }
   }
-  tree.RootCount = tree.Nodes.size();
-  for (std::size_t n = 0; n < tree.Nodes.size(); ++n)
-  {
-    Split(tree.Nodes, n, tree.MaxLevel);
-  }
+  LodTree tree = LodTreeOfBlocks(roots, CoarsestLodLevel(dims, MaxLodLevels), "the particle grid");
   const ParticleGrid grid(positions, dims, box);
   StdThreadParallelFor(tree.RootCount,
     [&](std::size_t begin, std::size_t end)
     {
       for (std::size_t r = begin; r < end; ++r)
       {
-        Measure(grid, tree.Nodes, static_cast<int>(r));
+        Measure(grid, tree, r);
       }
     });
+  SetLodLeastLeafExtents(tree);
   return tree;
 }
 
