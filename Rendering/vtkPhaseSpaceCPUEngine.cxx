@@ -118,10 +118,13 @@ struct vtkPhaseSpaceCPUEngine::vtkInternals
   bool Lagrangian = false;
   darksheet::LodGrid Grid;
   darksheet::LodTree Tree;
-  darksheet::BoxLodTree BoxTree; ///< for a box set (its Tree is the one selected from)
+  /// For a box set (its Tree is the one selected from); shared with BoxLod's selections.
+  std::shared_ptr<const darksheet::BoxLodTree> BoxTree;
   bool HasTree = false;
   std::vector<darksheet::LodDrawItem> LodItems;
-  darksheet::LodMesh Lod;
+  darksheet::LodMesh Lod; ///< a grid's selection, as an explicit mesh
+  /// A box set's selection, its tets implicit (drawn in the renderer's box LOD mode).
+  std::shared_ptr<const darksheet::BoxLodSelection> BoxLod;
   /// Octree blocks (of the grid, or of the boxes) of the last frame's mesh per level; empty
   /// at full resolution.
   std::vector<std::size_t> LevelCounts;
@@ -266,7 +269,8 @@ darksheet::TetMeshView vtkPhaseSpaceCPUEngine::vtkInternals::FrameMesh(
   {
     if (this->Boxes)
     {
-      this->BoxTree = darksheet::BuildBoxLodTree(*this->Boxes);
+      this->BoxTree =
+        std::make_shared<const darksheet::BoxLodTree>(darksheet::BuildBoxLodTree(*this->Boxes));
     }
     else
     {
@@ -282,50 +286,44 @@ darksheet::TetMeshView vtkPhaseSpaceCPUEngine::vtkInternals::FrameMesh(
   projection.Parallel = frame.Parallel;
   projection.PixelsPerUnit = frame.Height / (2.0 * frame.HalfHeight);
   std::vector<darksheet::LodDrawItem> items =
-    darksheet::SelectLod(this->Boxes ? this->BoxTree.Tree : this->Tree, projection, pixelError);
+    darksheet::SelectLod(this->Boxes ? this->BoxTree->Tree : this->Tree, projection, pixelError);
   this->LevelCounts.assign(darksheet::MaxLodLevels + 1, 0);
   for (const darksheet::LodDrawItem& item : items)
   {
     ++this->LevelCounts[static_cast<std::size_t>(item.Level)];
   }
-  // The box LOD mesh holds its tets explicitly (4 corners, 4 indices and a density each,
-  // 68 B against the boxes' 12 B per point for 6 tets): when the selection keeps so many
-  // tets that it would take more than maxBoxLodMeshBytesPerPoint per box point (the box
-  // path's memory budget, issue 11 section 4), or keeps every box at full resolution, the
-  // boxes are drawn as they are, at full resolution.
-  constexpr std::size_t lodBytesPerTet =
-    4 * 3 * sizeof(float) + 4 * sizeof(std::uint32_t) + sizeof(float);
-  constexpr std::size_t maxBoxLodMeshBytesPerPoint = 32;
-  const auto tooLarge = [&]
-  {
-    std::size_t lodTets = 0;
-    for (const darksheet::LodDrawItem& item : items)
-    {
-      lodTets += darksheet::BoxLodTetCount(this->BoxTree, item);
-    }
-    return lodTets * lodBytesPerTet > maxBoxLodMeshBytesPerPoint * this->Boxes->NumberOfPoints();
-  };
-  if (this->Boxes && (this->LevelCounts[0] == items.size() || tooLarge()))
+  // A box set's selection keeps its tets implicit (16 B per item; an explicit mesh would
+  // hold 68 B per tet): drawn in the renderer's box LOD mode, the same tets in the same
+  // order, so the image is the explicit LOD mesh's. One that keeps every box at full
+  // resolution draws the boxes as they are.
+  if (this->Boxes && this->LevelCounts[0] == items.size())
   {
     this->LevelCounts.assign(darksheet::MaxLodLevels + 1, 0);
     this->LevelCounts[0] = this->Boxes->Boxes.size(); // what is drawn: the boxes
-    this->Lod = darksheet::LodMesh();
+    this->BoxLod.reset();
     this->LodItems.clear();
     this->UsesLod = false;
     return this->Mesh;
   }
   const auto same = [](const darksheet::LodDrawItem& a, const darksheet::LodDrawItem& b)
   { return a.Node == b.Node && a.Level == b.Level; };
+  const bool held = this->Boxes ? this->BoxLod != nullptr : !this->Lod.Density.empty();
   if (items.size() != this->LodItems.size() ||
-    !std::equal(items.begin(), items.end(), this->LodItems.begin(), same) ||
-    this->Lod.Density.empty())
+    !std::equal(items.begin(), items.end(), this->LodItems.begin(), same) || !held)
   {
-    this->Lod = this->Boxes ? darksheet::BuildBoxLodMesh(*this->Boxes, this->BoxTree, items)
-                            : darksheet::BuildLodMesh(this->Grid, this->Tree, items);
+    if (this->Boxes)
+    {
+      this->BoxLod = std::make_shared<const darksheet::BoxLodSelection>(
+        darksheet::SelectBoxLodTets(this->Boxes, this->BoxTree, items));
+    }
+    else
+    {
+      this->Lod = darksheet::BuildLodMesh(this->Grid, this->Tree, items);
+    }
     this->LodItems = std::move(items);
   }
   this->UsesLod = true;
-  return this->Lod.View();
+  return this->Boxes ? darksheet::ViewOfBoxLod(*this->BoxLod) : this->Lod.View();
 }
 
 bool vtkPhaseSpaceCPUEngine::vtkInternals::Upload(
@@ -412,7 +410,8 @@ void vtkPhaseSpaceCPUEngine::SetMesh(vtkUnstructuredGrid* input, const std::stri
   in.HasTree = false;
   in.LodItems.clear();
   in.LevelCounts.clear();
-  in.BoxTree = darksheet::BoxLodTree();
+  in.BoxTree.reset();
+  in.BoxLod.reset();
   in.Lod = darksheet::LodMesh();
   if (in.Lagrangian)
   {
@@ -442,7 +441,8 @@ void vtkPhaseSpaceCPUEngine::SetBoxes(std::shared_ptr<const darksheet::Lagrangia
   in.HasTree = false;
   in.LodItems.clear();
   in.LevelCounts.clear();
-  in.BoxTree = darksheet::BoxLodTree();
+  in.BoxTree.reset();
+  in.BoxLod.reset();
   in.Lod = darksheet::LodMesh();
 }
 
@@ -665,10 +665,15 @@ bool vtkPhaseSpaceCPUEngine::RenderProgressive(vtkOpenGLRenderWindow* window, vt
       vtkInternals::PlanFrame(vtkcamera, camera, width, height, 1, frame, depth);
     full.Settings.ParallelFor = nullptr; // the renderer's own threads, not VTK's SMP pool
     std::shared_ptr<const darksheet::LodMesh> lod;
+    std::shared_ptr<const darksheet::BoxLodSelection> boxLod;
     if (frame.LodPixelError > 0.0 && in.Lagrangian)
     {
       in.FrameMesh(camera, width, height, frame.LodPixelError);
-      if (in.UsesLod) // else the input's mesh or the boxes, below
+      if (in.UsesLod && in.Boxes) // else the input's mesh or the boxes, below
+      {
+        boxLod = in.BoxLod; // owns its boxes and tree: the job may outlive them here
+      }
+      else if (in.UsesLod)
       {
         lod = std::make_shared<const darksheet::LodMesh>(in.Lod);
       }
@@ -679,14 +684,15 @@ bool vtkPhaseSpaceCPUEngine::RenderProgressive(vtkOpenGLRenderWindow* window, vt
       mesh = vtkSmartPointer<vtkUnstructuredGrid>::New();
       mesh->ShallowCopy(in.MeshInput);
     }
-    return [full, mesh, boxes = in.Boxes, lod, densityName = in.DensityName,
+    return [full, mesh, boxes = in.Boxes, lod, boxLod, densityName = in.DensityName,
              transfer = in.Transfer](const darksheet::StillFrameControl& control) mutable
     {
       full.Settings.Cancel = [control]() { return control.IsCancelled(); };
       full.Settings.Progress = [control](double fraction) { control.SetProgress(fraction); };
       std::vector<float> pointCopy;
-      const darksheet::TetMeshView view = lod ? lod->View()
-        : boxes ? darksheet::ViewOfBoxes(*boxes)
+      const darksheet::TetMeshView view = boxLod ? darksheet::ViewOfBoxLod(*boxLod)
+        : lod                                   ? lod->View()
+        : boxes                                 ? darksheet::ViewOfBoxes(*boxes)
                 : vtkPhaseSpaceCoreBridge::ViewTetMesh(mesh, densityName, pointCopy);
       return std::make_shared<const vtkInternals::FrameImage>(
         vtkInternals::RenderFrame(full, view, transfer));

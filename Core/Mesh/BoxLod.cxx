@@ -1,5 +1,7 @@
 #include "Core/Mesh/BoxLod.h"
 
+#include "Core/Mesh/TetMeshView.h"
+
 #include <algorithm>
 #include <limits>
 
@@ -113,6 +115,80 @@ std::size_t BoxLodTetCount(const BoxLodTree& tree, const LodDrawItem& item)
   const int stride = 1 << item.Level;
   return static_cast<std::size_t>(TetsPerCell) * (node.Cells[0] / stride) *
     (node.Cells[1] / stride) * (node.Cells[2] / stride);
+}
+
+TetMeshView ViewOfBoxLod(const BoxLodSelection& selection)
+{
+  TetMeshView view;
+  view.Boxes = selection.Boxes.get();
+  view.BoxLod = &selection;
+  view.NumberOfTets = selection.NumberOfTets();
+  return view;
+}
+
+BoxLodSelection SelectBoxLodTets(std::shared_ptr<const LagrangianBoxSet> boxes,
+  std::shared_ptr<const BoxLodTree> tree, std::vector<LodDrawItem> items)
+{
+  BoxLodSelection selection;
+  selection.FirstTet.reserve(items.size() + 1);
+  std::size_t tets = 0;
+  for (const LodDrawItem& item : items)
+  {
+    selection.FirstTet.push_back(tets);
+    tets += BoxLodTetCount(*tree, item);
+  }
+  selection.FirstTet.push_back(tets);
+  selection.Boxes = std::move(boxes);
+  selection.Tree = std::move(tree);
+  selection.Items = std::move(items);
+  return selection;
+}
+
+std::size_t BoxLodSelection::ItemOfTet(std::size_t tet, std::size_t hint) const
+{
+  for (std::size_t k = hint; k < std::min(hint + 2, this->Items.size()); ++k)
+  {
+    if (this->FirstTet[k] <= tet && tet < this->FirstTet[k + 1])
+    {
+      return k;
+    }
+  }
+  return static_cast<std::size_t>(
+    std::upper_bound(this->FirstTet.begin(), this->FirstTet.end(), tet) - this->FirstTet.begin() -
+    1);
+}
+
+float BoxLodSelection::Tet(std::size_t item, std::size_t itemTet, float corners[4][3]) const
+{
+  const LodDrawItem& draw = this->Items[item];
+  const LodNode& node = this->Tree->Tree.Nodes[static_cast<std::size_t>(draw.Node)];
+  const std::size_t box = this->Tree->BoxOf(static_cast<std::size_t>(draw.Node));
+  const std::array<int, 3>& boxOrigin = this->Boxes->Boxes[box].CellOrigin;
+  const int stride = 1 << draw.Level;
+  // ForEachBoxLodTet's order: coarse cells x outermost, 6 tets each.
+  const std::size_t cell = itemTet / TetsPerCell;
+  const int split = static_cast<int>(itemTet % TetsPerCell);
+  const std::size_t ny = static_cast<std::size_t>(node.Cells[1] / stride);
+  const std::size_t nz = static_cast<std::size_t>(node.Cells[2] / stride);
+  const int ijk[3] = { static_cast<int>(cell / (ny * nz)), static_cast<int>((cell / nz) % ny),
+    static_cast<int>(cell % nz) };
+  int base[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    base[a] = node.Origin[a] - boxOrigin[a] + ijk[a] * stride;
+  }
+  glm::dvec3 cellCorners[8];
+  BoxLodCellCorners(*this->Boxes, box, base, draw.Level, cellCorners);
+  for (int v = 0; v < 4; ++v)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      corners[v][a] = static_cast<float>(cellCorners[TetCorners[split][v]][a]);
+    }
+  }
+  const float density = LodTetDensity(cellCorners, split, draw.Level, this->Boxes->TetMass,
+    LodMinimumTetVolume(this->Boxes->Grid.Dims.data(), this->Boxes->BoxSize.data()));
+  return density > 0.0f && density < std::numeric_limits<float>::max() ? density : 0.0f;
 }
 
 } // namespace darksheet

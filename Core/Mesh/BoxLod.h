@@ -33,6 +33,7 @@
 #include <glm/vec3.hpp>
 
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 namespace darksheet
@@ -69,6 +70,33 @@ void BoxLodCellCorners(const LagrangianBoxSet& boxes, std::size_t box, const int
 
 /// Tets of a draw item (SelectLod over the tree's Tree): 6 per coarse cell of its node.
 std::size_t BoxLodTetCount(const BoxLodTree& tree, const LodDrawItem& item);
+
+/// A selection of a box set's octree with its tets left implicit, as the exact renderer
+/// draws it (TetMeshView::BoxLod): tet t is tet t - FirstTet[k] of item k, in
+/// ForEachBoxLodTet's order, so the tets are those an explicit LOD mesh of the same items
+/// holds (Rendering/PhaseSpaceLodMesh.h: 68 B per tet), here for 16 B per item. It owns
+/// the box set and the tree it refers to (shared), so that a frame computed on another
+/// thread keeps them while the pipeline replaces them.
+struct BoxLodSelection
+{
+  std::shared_ptr<const LagrangianBoxSet> Boxes;
+  std::shared_ptr<const BoxLodTree> Tree;
+  std::vector<LodDrawItem> Items;
+  std::vector<std::size_t> FirstTet; ///< per item, then the total
+
+  std::size_t NumberOfTets() const { return this->FirstTet.empty() ? 0 : this->FirstTet.back(); }
+  /// The item of tet `tet` (< NumberOfTets, not checked); item `hint` and the one after it
+  /// are tried before a search.
+  std::size_t ItemOfTet(std::size_t tet, std::size_t hint) const;
+  /// Tet `itemTet` of item `item`: its corners rounded to float as the explicit LOD mesh
+  /// stores them, and its density, 0 where that mesh leaves the tet out (not positive and
+  /// finite as a float).
+  float Tet(std::size_t item, std::size_t itemTet, float corners[4][3]) const;
+};
+
+/// The selection of `items` (SelectLod over tree->Tree) of `boxes` (tree: its BuildBoxLodTree).
+BoxLodSelection SelectBoxLodTets(std::shared_ptr<const LagrangianBoxSet> boxes,
+  std::shared_ptr<const BoxLodTree> tree, std::vector<LodDrawItem> items);
 
 /// Calls visit(corners, density) for every tet of draw item `item`: its node's coarse cells
 /// at its level in the node's order (x outermost), 6 per cell in TetCorners order: the 4

@@ -7,7 +7,9 @@
 // Box mode: a view of a LagrangianBoxSet (LagrangianBoxes.h), whose tets are implicit:
 // Boxes is set, NumberOfTets is the set's, and Points, connectivity and Density are null
 // (the renderer derives each tet's corners and density from the boxes, as the serial
-// explicit mesh has them).
+// explicit mesh has them). Box LOD mode: box mode whose tets are a level-of-detail
+// selection's (BoxLod set, BoxLod.h: the coarse tets of chosen octree nodes, made on the
+// fly as an explicit LOD mesh of them would hold them).
 #pragma once
 
 #include <cstddef>
@@ -17,6 +19,7 @@
 namespace darksheet
 {
 
+struct BoxLodSelection;
 struct LagrangianBoxSet;
 
 struct TetMeshView
@@ -30,6 +33,9 @@ struct TetMeshView
   std::size_t NumberOfTets = 0;
   /// Box mode (see the file comment): the boxes whose implicit tets these are, or null.
   const LagrangianBoxSet* Boxes = nullptr;
+  /// Box LOD mode (see the file comment): the selection whose tets these are, or null;
+  /// Boxes is then its box set and NumberOfTets its tet count.
+  const BoxLodSelection* BoxLod = nullptr;
 
   std::int64_t Vertex(std::size_t tet, int corner) const
   {
@@ -54,5 +60,8 @@ inline TetMeshView ViewOfArrays(const std::vector<float>& points,
 
 /// A box-mode view of `boxes` (defined in LagrangianBoxes.cxx, with the set's tet count).
 TetMeshView ViewOfBoxes(const LagrangianBoxSet& boxes);
+
+/// A box-LOD-mode view of `selection` (defined in BoxLod.cxx).
+TetMeshView ViewOfBoxLod(const BoxLodSelection& selection);
 
 } // namespace darksheet

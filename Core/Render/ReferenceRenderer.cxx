@@ -12,6 +12,7 @@
 #include "Core/Render/ReferenceRenderer.h"
 
 #include "Core/Common/Error.h"
+#include "Core/Mesh/BoxLod.h"
 #include "Core/Mesh/LagrangianBoxes.h"
 #include "Core/Mesh/PhaseSpaceMesh.h"
 #include "Core/Render/ConvexClip.h"
@@ -208,6 +209,8 @@ struct Scene
   /// is held per point (no ViewPoints).
   const LagrangianBoxSet* Boxes = nullptr;
   std::optional<BoxTetGeometry> BoxTets;
+  /// Box LOD mode (TetMeshView::BoxLod): the tets are the selection's, made on the fly.
+  const BoxLodSelection* BoxLod = nullptr;
   const TransferFunction* Transfer = nullptr;
   CameraFrame Frame;
   RenderMode Mode = RenderMode::EmissionAbsorption;
@@ -289,12 +292,22 @@ struct Scene
 
   float BoxTet(std::size_t tet, glm::dvec3 corners[4]) const
   {
-    // Threads walk tets mostly in order: the box of the last one is the best guess.
+    // Threads walk tets mostly in order: the box (or item) of the last one is the best guess.
     thread_local std::size_t lastBox = 0;
-    const std::size_t box = this->BoxTets->BoxOfTet(tet, lastBox);
-    lastBox = box;
     float xyz[4][3];
-    const float density = this->BoxTets->Tet(box, tet - this->Boxes->FirstTet[box], xyz);
+    float density = 0.0f;
+    if (this->BoxLod)
+    {
+      const std::size_t item = this->BoxLod->ItemOfTet(tet, lastBox);
+      lastBox = item;
+      density = this->BoxLod->Tet(item, tet - this->BoxLod->FirstTet[item], xyz);
+    }
+    else
+    {
+      const std::size_t box = this->BoxTets->BoxOfTet(tet, lastBox);
+      lastBox = box;
+      density = this->BoxTets->Tet(box, tet - this->Boxes->FirstTet[box], xyz);
+    }
     for (int k = 0; k < 4; ++k)
     {
       corners[k] = this->ToView(xyz[k]);
@@ -462,14 +475,30 @@ void ValidateBoxes(const TetMeshView& mesh)
   {
     fail("comes with points, connectivity or density; a box-mode view has none");
   }
-  if (mesh.NumberOfTets != set.NumberOfTets())
+  const std::size_t tets = mesh.BoxLod ? mesh.BoxLod->NumberOfTets() : set.NumberOfTets();
+  if (mesh.NumberOfTets != tets)
   {
-    fail("has " + std::to_string(set.NumberOfTets()) + " tets, the view says " +
-      std::to_string(mesh.NumberOfTets));
+    fail("has " + std::to_string(tets) + (mesh.BoxLod ? " level-of-detail" : "") +
+      " tets, the view says " + std::to_string(mesh.NumberOfTets));
   }
-  if (set.NumberOfTets() > std::numeric_limits<std::uint32_t>::max())
+  if (tets > std::numeric_limits<std::uint32_t>::max())
   {
     fail("has more than 2^32 - 1 tets, which are not supported");
+  }
+  if (mesh.BoxLod && (mesh.BoxLod->Boxes.get() != &set || !mesh.BoxLod->Tree ||
+                       mesh.BoxLod->FirstTet.size() != mesh.BoxLod->Items.size() + 1))
+  {
+    fail("has a level-of-detail selection of another set, or without its tree");
+  }
+  for (std::size_t k = 0; mesh.BoxLod && k < mesh.BoxLod->Items.size(); ++k)
+  {
+    const LodDrawItem& item = mesh.BoxLod->Items[k];
+    if (item.Node < 0 || static_cast<std::size_t>(item.Node) >= mesh.BoxLod->Tree->Tree.Nodes.size() ||
+      item.Level < 0 ||
+      item.Level > mesh.BoxLod->Tree->Tree.Nodes[static_cast<std::size_t>(item.Node)].MaxLevel)
+    {
+      fail("has a level-of-detail item that is not a node of its tree at a level it allows");
+    }
   }
   if (set.Boxes.empty())
   {
@@ -1589,6 +1618,7 @@ Scene PrepareScene(const TetMeshView& mesh, const Camera& camera,
   Scene scene;
   scene.Mesh = &mesh;
   scene.Boxes = mesh.Boxes;
+  scene.BoxLod = mesh.BoxLod;
   scene.Transfer = &transferFunction;
   scene.Mode = settings.Mode;
   scene.Frame = CameraFrame::Make(camera, settings.Width, settings.Height);

@@ -10,6 +10,10 @@
 #include "Core/Mesh/LagrangianBoxes.h"
 #include "Core/Mesh/LagrangianGrid.h"
 #include "Core/Mesh/PhaseSpaceMesh.h"
+#include "Core/Mesh/TetMeshView.h"
+#include "Core/Render/Camera.h"
+#include "Core/Render/ReferenceRenderer.h"
+#include "Core/Render/TransferFunctionPresets.h"
 #include "PhaseSpaceLodMesh.h" // Rendering's VTK-free LOD mesh builder (the grid's reference)
 
 #include <gtest/gtest.h>
@@ -21,6 +25,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -412,4 +417,83 @@ TEST(BoxLod, LevelsFollowTheCellCountsAndTheGrid)
   {
     EXPECT_EQ(BoxLodMaxLevel(odd, box.Cells), 0);
   }
+}
+
+// The implicit selection (BoxLodSelection, what the CPU engine draws a box LOD frame from,
+// 16 B per item) has the explicit LOD mesh's tets in its order, bit for bit (the mesh
+// leaves out tets without a positive finite density; the selection gives them density 0),
+// and the exact renderer draws it as that mesh, bit for bit, at a fraction of the memory.
+TEST(BoxLod, ImplicitSelectionIsTheExplicitLodMesh)
+{
+  const Particles& p = Snapshot();
+  auto boxes = std::make_shared<const LagrangianBoxSet>(
+    BoxesOf(p, SlabOfPiece(p.Grid, 0, 2), 8)); // rank 0's of 2
+  auto tree = std::make_shared<const BoxLodTree>(BuildBoxLodTree(*boxes));
+  const double box = p.Set.BoxSize[0];
+  Camera camera;
+  camera.Position = { 1.9 * box, 0.7 * box, 1.35 * box };
+  camera.FocalPoint = glm::dvec3(0.5 * box);
+  camera.ViewUp = { 0.0, 0.0, 1.0 };
+  camera.ViewAngleDegrees = 30.0;
+  ReferenceRenderSettings settings;
+  settings.Width = 96;
+  settings.Height = 80;
+  settings.NumberOfThreads = 2;
+  const double meanDensity =
+    p.Set.ParticleMass * p.Grid.NumberOfPoints() / (box * box * box);
+  const TransferFunction tf = SampleTransferFunctionPreset("cosmic-web", meanDensity, box / 32);
+  const CameraFrame frame = CameraFrame::Make(camera, settings.Width, settings.Height);
+  LodProjection projection;
+  projection.Eye = frame.Eye;
+  projection.Forward = frame.Forward;
+  projection.Parallel = frame.Parallel;
+  projection.PixelsPerUnit = frame.Height / (2.0 * frame.HalfHeight);
+  std::size_t coarseItems = 0;
+  for (double pixelError : { 2.0, 8.0, 16.0 })
+  {
+    std::vector<LodDrawItem> items = SelectLod(tree->Tree, projection, pixelError);
+    const LodMesh mesh = BuildBoxLodMesh(*boxes, *tree, items);
+    const BoxLodSelection selection = SelectBoxLodTets(boxes, tree, items);
+    for (const LodDrawItem& item : items)
+    {
+      coarseItems += item.Level > 0;
+    }
+    // Tet by tet.
+    std::size_t explicitTet = 0, mismatches = 0, item = 0;
+    for (std::size_t tet = 0; tet < selection.NumberOfTets(); ++tet)
+    {
+      item = selection.ItemOfTet(tet, item);
+      float corners[4][3];
+      const float density = selection.Tet(item, tet - selection.FirstTet[item], corners);
+      if (density == 0.0f)
+      {
+        continue;
+      }
+      ASSERT_LT(explicitTet, mesh.Density.size());
+      mismatches += std::memcmp(corners, &mesh.Points[12 * explicitTet], sizeof corners) != 0 ||
+        std::memcmp(&density, &mesh.Density[explicitTet], sizeof density) != 0;
+      ++explicitTet;
+    }
+    EXPECT_EQ(explicitTet, mesh.Density.size()) << pixelError << " px";
+    EXPECT_EQ(mismatches, 0u) << pixelError << " px";
+    // Rendered.
+    const ReferenceImage fromMesh = RenderReferenceExact(mesh.View(), camera, tf, settings);
+    const ReferenceImage fromSelection =
+      RenderReferenceExact(ViewOfBoxLod(selection), camera, tf, settings);
+    ASSERT_EQ(fromMesh.RGBA.size(), fromSelection.RGBA.size());
+    EXPECT_EQ(std::memcmp(fromMesh.RGBA.data(), fromSelection.RGBA.data(),
+                fromMesh.RGBA.size() * sizeof(glm::dvec4)),
+      0)
+      << pixelError << " px: the implicit selection renders as the explicit LOD mesh";
+    const std::size_t meshBytes = 4 *
+      (mesh.Points.size() + mesh.Connectivity.size() + mesh.Density.size());
+    const std::size_t selectionBytes = selection.Items.size() * sizeof(LodDrawItem) +
+      selection.FirstTet.size() * sizeof(std::size_t);
+    std::printf("%.0f px: %zu items, %zu tets; explicit LOD mesh %zu B, implicit selection "
+                "%zu B (%.2f B per box point)\n",
+      pixelError, items.size(), mesh.Density.size(), meshBytes, selectionBytes,
+      static_cast<double>(selectionBytes) / boxes->NumberOfPoints());
+    EXPECT_LT(selectionBytes * 10, meshBytes);
+  }
+  EXPECT_GT(coarseItems, 0u) << "some node drawn coarser than full resolution";
 }
