@@ -300,13 +300,23 @@ foreach(scene IN ITEMS snapshot zeldovich)
       FIXTURES_REQUIRED DistributedBoxLod.${scene})
   endforeach()
 endforeach()
-# BuildMesh on: the reader's tet pieces drawn as the same boxes (TetPiecesAsBoxes), with LOD.
-darksheet_add_mpi_test(NAME DistributedBoxLod.snapshot.tets.2ranks SCRIPT TestDistributedBoxLod.py
-  RANKS 2 ROOT_SCRIPT ARGS --scene snapshot --build-mesh on
-  --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedBoxLod.snapshot"
-  PASS "box level of detail on 2 ranks matches one process" TIMEOUT 300)
-set_tests_properties(MPI.DistributedBoxLod.snapshot.tets.2ranks PROPERTIES
-  FIXTURES_REQUIRED DistributedBoxLod.snapshot)
+# Two 2-rank variants of the snapshot against the one-process CPU LOD images: BuildMesh on
+# (the reader's tet pieces drawn as the same boxes, TetPiecesAsBoxes), and the GPU engine's
+# box LOD (on llvmpipe here: slower).
+foreach(variant IN ITEMS tets gpu)
+  if(variant STREQUAL "tets")
+    set(darksheet_boxlod_args --build-mesh on)
+  else()
+    set(darksheet_boxlod_args --engine GPU)
+  endif()
+  darksheet_add_mpi_test(NAME DistributedBoxLod.snapshot.${variant}.2ranks
+    SCRIPT TestDistributedBoxLod.py RANKS 2 ROOT_SCRIPT
+    ARGS --scene snapshot ${darksheet_boxlod_args}
+    --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedBoxLod.snapshot"
+    PASS "box level of detail on 2 ranks matches one process" TIMEOUT 600)
+  set_tests_properties(MPI.DistributedBoxLod.snapshot.${variant}.2ranks PROPERTIES
+    FIXTURES_REQUIRED DistributedBoxLod.snapshot)
+endforeach()
 # TestTetPiecesAsBoxes.py: the reader's tets take the box path only while they are the
 # reader's and coloured by their Density (StreamParity, a Transform, TetPiecesAsBoxes off:
 # ParaView's tet path), and both paths give the same image.
@@ -316,13 +326,6 @@ foreach(ranks IN ITEMS 1 2)
     PASS "tet pieces as boxes on ${ranks} ranks: only the reader's tets coloured by Density"
     TIMEOUT 300)
 endforeach()
-# The GPU engine's box LOD (on llvmpipe here: slower), against the CPU engine's one-rank images.
-darksheet_add_mpi_test(NAME DistributedBoxLod.snapshot.gpu.2ranks SCRIPT TestDistributedBoxLod.py
-  RANKS 2 ROOT_SCRIPT ARGS --scene snapshot --engine GPU
-  --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedBoxLod.snapshot"
-  PASS "box level of detail on 2 ranks matches one process" TIMEOUT 600)
-set_tests_properties(MPI.DistributedBoxLod.snapshot.gpu.2ranks PROPERTIES
-  FIXTURES_REQUIRED DistributedBoxLod.snapshot)
 
 # ---- BuildMesh Automatic (tets only when a consumer asks for cells) ----
 # TestAutomaticMesh.py: the reader on ParaView's default, Automatic, shown as Phase Space
