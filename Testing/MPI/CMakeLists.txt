@@ -197,6 +197,14 @@ darksheet_add_mpi_test(NAME DistributedBoxes.tiny.3ranks SCRIPT TestDistributedV
   PASS "distributed volume on 3 ranks matches one process \\(Lagrangian boxes\\)" TIMEOUT 300)
 set_tests_properties(MPI.DistributedBoxes.tiny.3ranks PROPERTIES
   FIXTURES_REQUIRED DistributedBoxes.tiny)
+# The same with the source's tets drawn as boxes (BuildMesh on): rank 0's tet piece is empty.
+darksheet_add_mpi_test(NAME DistributedTetBoxes.tiny.3ranks SCRIPT TestDistributedVolume.py
+  RANKS 3 ROOT_SCRIPT ARGS --scene tiny --tets boxes
+  --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedBoxes.tiny"
+  PASS "distributed volume on 3 ranks matches one process \\(tet pieces as Lagrangian boxes\\)"
+  TIMEOUT 300)
+set_tests_properties(MPI.DistributedTetBoxes.tiny.3ranks PROPERTIES
+  FIXTURES_REQUIRED DistributedBoxes.tiny)
 # TestDefaultDisplay.py: Show + Phase Space Volume and nothing else, screenshots larger than
 # the view (magnified and resized): the particle piece offers ParaView no cell array to
 # colour by, and its volume must be drawn all the same, equal to the tets' default image.

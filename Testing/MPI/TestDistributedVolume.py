@@ -186,7 +186,9 @@ box_path = None if args.reverse_connect else representation_state(display)["BoxM
 display.ClipToBrick = 0
 unclipped = screenshot(f"{args.scene}-{ranks}ranks-unclipped.png")
 display.ClipToBrick = 1
-pieces = particles_per_rank() if args.build_mesh == "off" and not args.reverse_connect else None
+pieces = (particles_per_rank()
+          if (args.build_mesh == "off" or args.scene == "tiny") and not args.reverse_connect
+          else None)
 if rank == 0:
     one = read_png(os.path.join(baseline_dir, f"{args.scene}-1rank.png"))
     exact = np.load(os.path.join(baseline_dir, f"{args.scene}-reference.npy"))
@@ -216,8 +218,8 @@ if rank == 0:
     if ranks > 1 and within >= 0.99 and c_within >= 0.99 and c_psnr >= 45.0:
         failed.append("the negative control passes: the comparison cannot fail")
     if pieces is not None:
-        print("particle pieces (points, cells) per rank:", pieces)
-        if any(cells for _, cells in pieces):
+        print("pieces (points, cells) per rank:", pieces)
+        if args.build_mesh == "off" and any(cells for _, cells in pieces):
             failed.append("BuildMesh off gave cells: the box path was not taken")
         if args.scene == "tiny" and ranks > 2 and min(points for points, _ in pieces) > 0:
             failed.append("the empty-rank scene has no rank without particles")
