@@ -138,6 +138,7 @@ BoxLodSelection SelectBoxLodTets(std::shared_ptr<const LagrangianBoxSet> boxes,
     tets += BoxLodTetCount(*tree, item);
   }
   selection.FirstTet.push_back(tets);
+  selection.MinimumVolume = LodMinimumTetVolume(boxes->Grid.Dims.data(), boxes->BoxSize.data());
   selection.Boxes = std::move(boxes);
   selection.Tree = std::move(tree);
   selection.Items = std::move(items);
@@ -186,8 +187,8 @@ float BoxLodSelection::Tet(std::size_t item, std::size_t itemTet, float corners[
       corners[v][a] = static_cast<float>(cellCorners[TetCorners[split][v]][a]);
     }
   }
-  const float density = LodTetDensity(cellCorners, split, draw.Level, this->Boxes->TetMass,
-    LodMinimumTetVolume(this->Boxes->Grid.Dims.data(), this->Boxes->BoxSize.data()));
+  const float density =
+    LodTetDensity(cellCorners, split, draw.Level, this->Boxes->TetMass, this->MinimumVolume);
   return density > 0.0f && density < std::numeric_limits<float>::max() ? density : 0.0f;
 }
 

@@ -83,6 +83,7 @@ struct BoxLodSelection
   std::shared_ptr<const BoxLodTree> Tree;
   std::vector<LodDrawItem> Items;
   std::vector<std::size_t> FirstTet; ///< per item, then the total
+  double MinimumVolume = 0.0;        ///< LodMinimumTetVolume of the set's grid
 
   std::size_t NumberOfTets() const { return this->FirstTet.empty() ? 0 : this->FirstTet.back(); }
   /// The item of tet `tet` (< NumberOfTets, not checked); item `hint` and the one after it

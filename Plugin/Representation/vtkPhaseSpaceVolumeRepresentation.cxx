@@ -269,6 +269,14 @@ bool InputComesFromMeshSource(vtkAlgorithm* consumer)
 }
 } // namespace
 
+const char* vtkPhaseSpaceVolumeRepresentation::ColourArrayName()
+{
+  vtkInformation* info = this->GetInputArrayInformation(0);
+  const char* name =
+    info && info->Has(vtkDataObject::FIELD_NAME()) ? info->Get(vtkDataObject::FIELD_NAME()) : nullptr;
+  return name && name[0] ? name : nullptr;
+}
+
 bool vtkPhaseSpaceVolumeRepresentation::MayDrawTetPieceAsBoxes(vtkMultiProcessController* controller)
 {
   if (!this->TetPiecesAsBoxes || controller->GetNumberOfProcesses() < 2 ||
@@ -282,13 +290,12 @@ bool vtkPhaseSpaceVolumeRepresentation::MayDrawTetPieceAsBoxes(vtkMultiProcessCo
   {
     return false;
   }
-  vtkInformation* info = this->GetInputArrayInformation(0);
-  const char* colourArray =
-    info && info->Has(vtkDataObject::FIELD_NAME()) ? info->Get(vtkDataObject::FIELD_NAME()) : nullptr;
-  if (!colourArray || !colourArray[0])
+  const char* colourArray = this->ColourArrayName();
+  if (!colourArray)
   {
     return true;
   }
+  vtkInformation* info = this->GetInputArrayInformation(0);
   const bool cells = info->Has(vtkDataObject::FIELD_ASSOCIATION()) &&
     info->Get(vtkDataObject::FIELD_ASSOCIATION()) == vtkDataObject::FIELD_ASSOCIATION_CELLS;
   return cells && std::string(colourArray) == vtkPhaseSpaceMeshBuilder::DensityArray;
@@ -435,11 +442,7 @@ void vtkPhaseSpaceVolumeRepresentation::UpdateBrick(vtkPVRenderView* view)
 void vtkPhaseSpaceVolumeRepresentation::UpdateMapperParameters()
 {
   this->Superclass::UpdateMapperParameters();
-  vtkInformation* info = this->GetInputArrayInformation(0);
-  const char* colourArray =
-    info && info->Has(vtkDataObject::FIELD_NAME()) ? info->Get(vtkDataObject::FIELD_NAME()) : nullptr;
-  const bool coloured = colourArray && colourArray[0];
-  if (!coloured && this->Mapper->GetUsePresetTransferFunction())
+  if (!this->ColourArrayName() && this->Mapper->GetUsePresetTransferFunction())
   {
     this->Mapper->SelectScalarArray(this->Mapper->GetDensityArrayName());
     this->Mapper->SetScalarMode(VTK_SCALAR_MODE_USE_CELL_FIELD_DATA);

@@ -143,6 +143,8 @@ protected:
   /// TetPiecesAsBoxes): on, several ranks, the input straight from a DarkSheet source and
   /// the density drawn being the tets' own Density.
   bool MayDrawTetPieceAsBoxes(vtkMultiProcessController* controller);
+  /// The array ParaView colours by (ColorArrayName), or null when nothing is coloured.
+  const char* ColourArrayName();
   /// In the box path: this rank's brick as its ordered-compositing bounds.
   void ReportBrick(vtkInformation* inInfo);
 
