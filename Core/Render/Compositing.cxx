@@ -29,14 +29,11 @@ struct CompensatedSum
   void Add(double value)
   {
     const double total = this->Sum + value;
-    if (std::abs(this->Sum) >= std::abs(value))
-    {
-      this->Compensation += (this->Sum - total) + value;
-    }
-    else
-    {
-      this->Compensation += (value - total) + this->Sum;
-    }
+    // Both candidates are computed and one is selected, without a branch: which operand is
+    // larger is random along a ray, and a branch on it mispredicts.
+    const double ifSumLarger = (this->Sum - total) + value;
+    const double ifValueLarger = (value - total) + this->Sum;
+    this->Compensation += std::abs(this->Sum) >= std::abs(value) ? ifSumLarger : ifValueLarger;
     this->Sum = total;
   }
   double Value() const { return this->Sum + this->Compensation; }
@@ -121,43 +118,60 @@ std::uint32_t OrderedKey(double t)
   return (bits >> 31) ? ~bits : bits | (std::uint32_t(1) << 31);
 }
 
-/// Sorts by EventBefore: an LSD radix sort by OrderedKey (8 bits per pass, passes where
-/// every key has the same digit skipped), then an insertion sort, which only has the ties
-/// of equal keys left to put in order. A pixel has hundreds of events in dense regions,
-/// where this beats comparison sorting, whose branches on random depths mispredict.
+/// The radix sort's 24-bit key of an event, in EventBefore's order up to ties that the
+/// insertion sort puts right: the top 23 bits of OrderedKey (a relative depth difference
+/// below 2^-14 is left to the insertion sort), then the sign of Delta. Ties of T are
+/// common, a tet's exit on the face it shares with the next tet's entry (about a third of
+/// the events of a dense pixel), and EventBefore puts the exit first; the sign bit does
+/// that here, so the insertion sort only meets the rarer ties.
+std::uint32_t RadixKey(const DensityEvent& event)
+{
+  return ((OrderedKey(event.T) >> 9) << 1) | std::uint32_t(!(event.Delta < 0.0));
+}
+
+/// Sorts by EventBefore: an LSD radix sort of (RadixKey, index) words (8 bits per pass,
+/// passes where every key has the same digit skipped), a gather of the events in that
+/// order, then an insertion sort for what RadixKey leaves in disorder (few, and adjacent).
+/// A pixel has hundreds of events in dense regions, where this beats comparison sorting,
+/// whose branches on random depths mispredict; the 8-byte words move a third of the bytes
+/// of the events with their keys.
 /// Events that compare equal are identical up to the sign of a zero T, so the composite is
 /// that of any other sort by EventBefore.
 void SortEvents(std::vector<DensityEvent>& events)
 {
   const std::size_t count = events.size();
-  if (count > InsertionSortLimit)
+  if (count > InsertionSortLimit && count <= std::numeric_limits<std::uint32_t>::max())
   {
-    struct Keyed
+    struct Scratch
     {
-      std::uint32_t Key;
-      DensityEvent Event;
+      std::vector<std::uint64_t> Front, Back;
+      std::vector<DensityEvent> Sorted;
     };
-    thread_local std::vector<Keyed> front, back;
+    thread_local Scratch scratch; // one thread-local look-up per call
+    std::vector<std::uint64_t>& front = scratch.Front;
+    std::vector<std::uint64_t>& back = scratch.Back;
+    std::vector<DensityEvent>& sorted = scratch.Sorted;
     front.resize(count);
     back.resize(count);
-    constexpr int Digits = 4;
+    constexpr int Digits = 3;
+    constexpr int FirstShift = 40; // the key sits in bits 40..63, the index below it
     std::uint32_t histogram[Digits][256] = {};
     for (std::size_t i = 0; i < count; ++i)
     {
-      const std::uint32_t key = OrderedKey(events[i].T);
-      front[i] = { key, events[i] };
+      const std::uint64_t word = (std::uint64_t(RadixKey(events[i])) << 40) | i;
+      front[i] = word;
       for (int digit = 0; digit < Digits; ++digit)
       {
-        ++histogram[digit][(key >> (8 * digit)) & 255];
+        ++histogram[digit][(word >> (FirstShift + 8 * digit)) & 255];
       }
     }
-    Keyed* source = front.data();
-    Keyed* target = back.data();
+    std::uint64_t* source = front.data();
+    std::uint64_t* target = back.data();
     for (int digit = 0; digit < Digits; ++digit)
     {
       std::uint32_t* buckets = histogram[digit];
-      const int shift = 8 * digit;
-      if (buckets[(source[0].Key >> shift) & 255] == count)
+      const int shift = FirstShift + 8 * digit;
+      if (buckets[(source[0] >> shift) & 255] == count)
       {
         continue; // every key has this digit
       }
@@ -170,22 +184,27 @@ void SortEvents(std::vector<DensityEvent>& events)
       }
       for (std::size_t i = 0; i < count; ++i)
       {
-        target[buckets[(source[i].Key >> shift) & 255]++] = source[i];
+        target[buckets[(source[i] >> shift) & 255]++] = source[i];
       }
       std::swap(source, target);
     }
+    sorted.resize(count);
     for (std::size_t i = 0; i < count; ++i)
     {
-      events[i] = source[i].Event;
+      sorted[i] = events[source[i] & 0xffffffffu];
     }
+    events.swap(sorted);
   }
   InsertionSortEvents(events.data(), count);
 }
 
 /// Sorts and composites (file comment); lookup(rho, c, logTransmittance) is the transfer
 /// function (colour and LogTransmittancePerLength).
+/// Intervals below `transparentBelow` (TransparentDensityBound) are skipped unlooked-up:
+/// their opacity is 0, so they would add -0 to colour and alpha, which changes no bit.
 template <typename Lookup>
-glm::dvec4 SortAndComposite(std::vector<DensityEvent>& events, Lookup&& lookup)
+glm::dvec4 SortAndComposite(
+  std::vector<DensityEvent>& events, double transparentBelow, Lookup&& lookup)
 {
   SortEvents(events);
   glm::dvec3 color(0.0);
@@ -198,7 +217,7 @@ glm::dvec4 SortAndComposite(std::vector<DensityEvent>& events, Lookup&& lookup)
     {
       const double length = events[k].T - events[k - 1].T;
       const double rho = std::max(density.Value(), 0.0); // clamp rounding residue
-      if (length > 0.0 && rho > 0.0)
+      if (length > 0.0 && rho > 0.0 && !(rho < transparentBelow))
       {
         glm::dvec3 c;
         double logTransmittance = 0.0;
@@ -210,7 +229,7 @@ glm::dvec4 SortAndComposite(std::vector<DensityEvent>& events, Lookup&& lookup)
         }
       }
     }
-    open += events[k].Delta > 0.0 ? 1 : (events[k].Delta < 0.0 ? -1 : 0);
+    open += int(events[k].Delta > 0.0) - int(events[k].Delta < 0.0); // no branch on the sign
     if (open <= 0)
     {
       open = 0;
@@ -228,7 +247,7 @@ glm::dvec4 SortAndComposite(std::vector<DensityEvent>& events, Lookup&& lookup)
 
 glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, const TransferFunction& tf)
 {
-  return SortAndComposite(events,
+  return SortAndComposite(events, TransparentDensityBound(tf),
     [&](double rho, glm::dvec3& c, double& logTransmittance)
     {
       double o = 0.0;
@@ -239,7 +258,7 @@ glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, const TransferFunc
 
 glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, TransferFunctionMemo& memo)
 {
-  return SortAndComposite(events,
+  return SortAndComposite(events, memo.TransparentBelow(),
     [&](double rho, glm::dvec3& c, double& logTransmittance)
     { memo.LookupForCompositing(rho, c, logTransmittance); });
 }
@@ -247,6 +266,7 @@ glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, TransferFunctionMe
 void TransferFunctionMemo::Reset(const TransferFunction& transferFunction)
 {
   this->Transfer = &transferFunction;
+  this->Bound = TransparentDensityBound(transferFunction);
   const Entry empty{ std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0, glm::dvec3(0.0) };
   this->Entries.assign(MemoSize, empty); // NaN never equals a density: every slot misses
 }

@@ -57,6 +57,8 @@ public:
   /// segment needs: its opacity is -expm1(length * that)).
   void LookupForCompositing(double density, glm::dvec3& color, double& logTransmittance);
   double UnitDistance() const { return this->Transfer->ScalarOpacityUnitDistance; }
+  /// TransparentDensityBound of the transfer function.
+  double TransparentBelow() const { return this->Bound; }
 
 private:
   struct Entry
@@ -68,6 +70,7 @@ private:
   };
   Entry& EntryOf(double density);
   const TransferFunction* Transfer = nullptr;
+  double Bound = 0.0;
   std::vector<Entry> Entries; ///< direct-mapped by the density's bits
 };
 

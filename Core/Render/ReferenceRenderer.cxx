@@ -130,10 +130,11 @@ bool OwnsTiedFace(const glm::dvec3& normal)
   return normal.z > 0.0;
 }
 
-/// Cyrus-Beck on precomputed terms: the ray o + t d is inside face f where
-/// t * slope[f] <= room[f], slope = Normal·d and room = Offset - Normal·(o - Origin).
-/// The tile renderer computes the terms that do not change between its rays once per tet.
-inline bool ClipChord(
+/// ClipChord for a ray parallel to some face (a zero slope): outside that face, or exactly
+/// in its plane. The latter happens for real with axis-aligned cameras on lattice meshes,
+/// where both tets sharing the face would otherwise claim (or both drop) the whole chord;
+/// see OwnsTiedFace.
+bool ClipChordWithParallelFace(
   const PreparedTet& tet, const double room[4], const double slope[4], double& tIn, double& tOut)
 {
   double enter = 0.0;
@@ -142,9 +143,6 @@ inline bool ClipChord(
   {
     if (slope[face] == 0.0)
     {
-      // Parallel to the face: outside it, or exactly in its plane. The latter happens for
-      // real with axis-aligned cameras on lattice meshes, where both tets sharing the face
-      // would otherwise claim (or both drop) the whole chord; see OwnsTiedFace.
       if (room[face] < 0.0 || (room[face] == 0.0 && !OwnsTiedFace(tet.Normals[face])))
       {
         return false;
@@ -160,14 +158,38 @@ inline bool ClipChord(
     {
       enter = std::max(enter, t);
     }
-    if (!(enter < leave))
-    {
-      return false;
-    }
   }
   tIn = enter;
   tOut = leave;
-  return true;
+  return enter < leave;
+}
+
+/// Cyrus-Beck on precomputed terms: the ray o + t d is inside face f where
+/// t * slope[f] <= room[f], slope = Normal·d and room = Offset - Normal·(o - Origin).
+/// The tile renderer computes the terms that do not change between its rays once per tet.
+/// The four faces are clipped without a branch (selects, no early exit: enter only grows
+/// and leave only shrinks, so the chord is empty at the end exactly when it was empty after
+/// some face); a zero slope takes ClipChordWithParallelFace.
+inline bool ClipChord(
+  const PreparedTet& tet, const double room[4], const double slope[4], double& tIn, double& tOut)
+{
+  double enter = 0.0;
+  double leave = std::numeric_limits<double>::infinity();
+  bool parallel = false;
+  for (int face = 0; face < 4; ++face)
+  {
+    const double t = room[face] / slope[face];
+    enter = slope[face] < 0.0 ? std::max(enter, t) : enter;
+    leave = slope[face] > 0.0 ? std::min(leave, t) : leave;
+    parallel |= slope[face] == 0.0;
+  }
+  if (parallel)
+  {
+    return ClipChordWithParallelFace(tet, room, slope, tIn, tOut);
+  }
+  tIn = enter;
+  tOut = leave;
+  return enter < leave;
 }
 
 /// The room terms of ClipChord for rays from `origin`.

@@ -72,4 +72,28 @@ void LookupTransferFunction(
   opacity = Interpolate(tf.Opacities, TableCoordinate(tf, scalar, tf.Opacities.size()));
 }
 
+double TransparentDensityBound(const TransferFunction& tf)
+{
+  const std::size_t size = tf.Opacities.size();
+  std::size_t zeros = 0;
+  while (zeros < size && tf.Opacities[zeros] == 0.0f)
+  {
+    ++zeros;
+  }
+  if (zeros == 0 || size < 2)
+  {
+    return 0.0;
+  }
+  // Table coordinates x < reach interpolate between two zero entries (or take entry 0,
+  // where x clamps to 0): Interpolate reads entries floor(x) and floor(x) + 1 <= zeros - 1.
+  const double reach = static_cast<double>(zeros - 1);
+  const double scalar = tf.RangeMin + (tf.RangeMax - tf.RangeMin) * (reach / static_cast<double>(size - 1));
+  // Margin 1e-9 of the range: log10, the subtraction and the scaling round by about 1e-16
+  // relative, so a density below the bound has its coordinate strictly below `reach`.
+  const double margin = 1e-9 * std::max(1.0, std::abs(tf.RangeMax) + std::abs(tf.RangeMin));
+  const double bound = tf.Scale == ScalarScale::Log10 ? std::pow(10.0, scalar - margin) * (1.0 - 1e-12)
+                                                      : scalar - margin;
+  return std::isfinite(bound) && bound > 0.0 ? bound : 0.0;
+}
+
 } // namespace darksheet

@@ -44,4 +44,10 @@ void ValidateTransferFunction(const TransferFunction& transferFunction);
 void LookupTransferFunction(
   const TransferFunction& transferFunction, double density, glm::dvec3& color, double& opacity);
 
+/// A density below which LookupTransferFunction gives opacity exactly 0 (0 when there is
+/// no such range): the scalar then falls where the opacity table's leading zeros meet, with
+/// a margin far above the rounding of log10 and of the table coordinate. Compositing skips
+/// such intervals without a lookup; they add exactly nothing.
+double TransparentDensityBound(const TransferFunction& transferFunction);
+
 } // namespace darksheet

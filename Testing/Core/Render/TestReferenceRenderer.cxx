@@ -1197,6 +1197,96 @@ TEST(ReferenceRenderer, TransferFunctionMemoGivesTheLookupsBits)
   }
 }
 
+TEST(ReferenceRenderer, TransparentDensityBoundIsWhereOpacityIsZero)
+{
+  // Below the bound the lookup's opacity is exactly 0; the bound is close to where the
+  // opacity table's leading zeros end (so the skip it allows is worth having).
+  struct Case
+  {
+    ScalarScale Scale;
+    std::vector<float> Opacities;
+    double FirstVisibleScalar; // the opacity is > 0 a little above this scalar
+  };
+  const std::vector<Case> cases = {
+    { ScalarScale::Log10, { 0.0f, 0.2f, 0.5f, 1.0f }, -3.0 },              // entry 0 only
+    { ScalarScale::Log10, { 0.0f, 0.0f, 0.0f, 0.3f, 1.0f }, -3.0 + 3.5 }, // 3 zeros
+    { ScalarScale::Linear, { 0.0f, 0.0f, 0.4f }, -3.0 + 3.5 },
+  };
+  for (const Case& test : cases)
+  {
+    TransferFunction tf;
+    tf.Scale = test.Scale;
+    tf.RangeMin = -3.0;
+    tf.RangeMax = 4.0;
+    tf.Colors = { { 0, 0, 1 }, { 1, 1, 1 } };
+    tf.Opacities = test.Opacities;
+    const double bound = TransparentDensityBound(tf);
+    ASSERT_GT(bound, 0.0);
+    const double visible =
+      test.Scale == ScalarScale::Log10 ? std::pow(10.0, test.FirstVisibleScalar) : test.FirstVisibleScalar;
+    EXPECT_LT(bound, visible);
+    EXPECT_GT(bound, visible * (visible > 0 ? 0.999 : 1.001) - 1e-6);
+    for (double rho = std::nextafter(bound, 0.0); rho > bound * 1e-6; rho *= 0.9)
+    {
+      glm::dvec3 color;
+      double opacity = -1.0;
+      LookupTransferFunction(tf, rho, color, opacity);
+      ASSERT_EQ(opacity, 0.0) << rho;
+    }
+    glm::dvec3 color;
+    double opacity = 0.0;
+    LookupTransferFunction(tf, visible * 1.01 + 1e-3, color, opacity);
+    EXPECT_GT(opacity, 0.0);
+  }
+  // No leading zero, no bound.
+  TransferFunction opaque = VaryingTransferFunction();
+  opaque.Opacities[0] = 0.1f;
+  EXPECT_EQ(TransparentDensityBound(opaque), 0.0);
+}
+
+TEST(ReferenceRenderer, CompositeEventsSkipsOnlyTransparentIntervals)
+{
+  // Separate chords (so each interval's density is one chord's, no sum), half of them
+  // below the transparent bound: CompositeEvents equals compositing every interval with
+  // CompositeInterval, which skips nothing, bit for bit.
+  TransferFunction tf;
+  tf.Scale = ScalarScale::Log10;
+  tf.RangeMin = -1.0;
+  tf.RangeMax = 3.0;
+  tf.Colors = { { 0, 0, 1 }, { 0, 1, 0 }, { 1, 0, 0 }, { 1, 1, 1 } };
+  tf.Opacities = { 0.0f, 0.0f, 0.3f, 0.8f, 0.9f };
+  tf.ScalarOpacityUnitDistance = 0.5;
+  const double bound = TransparentDensityBound(tf);
+  ASSERT_GT(bound, 0.0);
+  std::mt19937_64 random(5);
+  std::uniform_real_distribution<double> decade(-2.0, 3.0);
+  for (int pixel = 0; pixel < 100; ++pixel)
+  {
+    std::vector<DensityEvent> events;
+    glm::dvec3 color(0.0);
+    double alpha = 0.0;
+    int skippable = 0;
+    for (int chord = 0; chord < 1 + pixel % 50; ++chord)
+    {
+      const double rho = std::pow(10.0, decade(random));
+      skippable += rho < bound;
+      events.push_back({ 2.0 * chord, rho });
+      events.push_back({ 2.0 * chord + 1.0, -rho });
+      if (!IsOpaque(alpha))
+      {
+        CompositeInterval(1.0, rho, tf, color, alpha);
+      }
+    }
+    const glm::dvec4 rgba = CompositeEvents(events, tf);
+    const glm::dvec4 expected(color, alpha);
+    ASSERT_EQ(0, std::memcmp(&rgba, &expected, sizeof rgba)) << "pixel " << pixel;
+    if (pixel == 99)
+    {
+      EXPECT_GT(skippable, 5); // the case is exercised
+    }
+  }
+}
+
 TEST(ReferenceRenderer, RaysFindEveryChordOfThinAndSmallTets)
 {
   // Slivers (one corner almost in the opposite face), needles and sub-pixel tets: the
@@ -1289,6 +1379,12 @@ TEST(ReferenceRenderer, CompositeEventsSortsByDepthThenDelta)
       if (kind == 2 && !events.empty())
       {
         t = events[random() % events.size()].T; // a tie
+      }
+      if (kind == 3 && !events.empty())
+      {
+        // Nearly a tie: within the radix key's resolution, on either side.
+        const double near = events[random() % events.size()].T;
+        t = near + (coin(random) < 5 ? 1.0 : -1.0) * 1e-9 * (1.0 + std::abs(near));
       }
       const double delta = (coin(random) < 5 ? 1.0 : -1.0) * (0.5 + coin(random));
       events.push_back({ t, delta });
