@@ -1059,13 +1059,48 @@ struct RayScratch
 /// a wider span only costs a few more exact tests.
 constexpr double SpanSlack = 0.05;
 
+/// The six corner-to-corner segments of a projected tet, set up once per tet for RowSpan:
+/// each non-horizontal one's y range and dx/dy (the quotient RowSpan's crossing takes, so
+/// it is the same bits as dividing per row).
+struct ProjectedSegments
+{
+  int Count = 0;
+  glm::dvec2 Start[6];
+  double Lo[6], Hi[6], Slope[6];
+
+  ProjectedSegments() = default; // no segments: an unbounded projection
+  explicit ProjectedSegments(const ProjectedTet& tet)
+  {
+    for (int i = 0; i < 4; ++i)
+    {
+      for (int j = i + 1; j < 4; ++j)
+      {
+        const glm::dvec2& a = tet.Corners[i];
+        const glm::dvec2& b = tet.Corners[j];
+        const double lo = std::min(a.y, b.y);
+        const double hi = std::max(a.y, b.y);
+        if (!(hi > lo))
+        {
+          continue; // horizontal: its ends are corners, which RowSpan takes on their own
+        }
+        this->Start[this->Count] = a;
+        this->Lo[this->Count] = lo;
+        this->Hi[this->Count] = hi;
+        this->Slope[this->Count] = (b.x - a.x) / (b.y - a.y);
+        ++this->Count;
+      }
+    }
+  }
+};
+
 /// The x range of the projected tet (the convex hull of its four projected corners) over
 /// the band of heights [y - SpanSlack, y + SpanSlack], widened by SpanSlack: every pixel
 /// centre on row y the exact ray test can accept. Returns false when the band misses it.
 /// The hull's extent at a height is that of the six corner-to-corner segments there (its
 /// edges are among them, and all lie inside it); over a band it is reached at the band's
 /// two edges or at a corner inside it.
-[[gnu::always_inline]] inline bool RowSpan(const ProjectedTet& tet, double y, double& x0, double& x1)
+[[gnu::always_inline]] inline bool RowSpan(const ProjectedTet& tet,
+  const ProjectedSegments& segments, double y, double& x0, double& x1)
 {
   x0 = std::numeric_limits<double>::infinity();
   x1 = -x0;
@@ -1079,23 +1114,16 @@ constexpr double SpanSlack = 0.05;
       x0 = std::min(x0, a.x);
       x1 = std::max(x1, a.x);
     }
-    for (int j = i + 1; j < 4; ++j)
+  }
+  for (int k = 0; k < segments.Count; ++k)
+  {
+    for (const double height : { bandLo, bandHi })
     {
-      const glm::dvec2& b = tet.Corners[j];
-      const double lo = std::min(a.y, b.y);
-      const double hi = std::max(a.y, b.y);
-      if (!(hi > lo))
+      if (height >= segments.Lo[k] && height <= segments.Hi[k])
       {
-        continue; // horizontal: its ends are corners, handled above
-      }
-      for (const double height : { bandLo, bandHi })
-      {
-        if (height >= lo && height <= hi)
-        {
-          const double x = a.x + (height - a.y) * ((b.x - a.x) / (b.y - a.y));
-          x0 = std::min(x0, x);
-          x1 = std::max(x1, x);
-        }
+        const double x = segments.Start[k].x + (height - segments.Start[k].y) * segments.Slope[k];
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x);
       }
     }
   }
@@ -1181,6 +1209,8 @@ template <typename TileTets>
     {
       RayRooms(prepared, sharedOrigin, room);
     }
+    const ProjectedSegments segments =
+      projected.Bounded ? ProjectedSegments(projected) : ProjectedSegments();
     for (int py = std::max(range.Y0, tile.Y0); py <= std::min(range.Y1, tile.Y1); ++py)
     {
       int first = std::max(range.X0, tile.X0);
@@ -1188,7 +1218,7 @@ template <typename TileTets>
       if (projected.Bounded)
       {
         double x0, x1;
-        if (!RowSpan(projected, py + 0.5, x0, x1))
+        if (!RowSpan(projected, segments, py + 0.5, x0, x1))
         {
           continue;
         }
