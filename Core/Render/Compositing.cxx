@@ -15,9 +15,7 @@ namespace
 /// Compositing stops once the accumulated opacity exceeds this (see the header).
 constexpr double OpaqueThreshold = 1.0 - 1e-6;
 
-/// TransferFunctionMemo: 2^MemoBits direct-mapped slots (56 KiB, within a core's L2).
-constexpr int MemoBits = 10;
-constexpr std::size_t MemoSize = std::size_t(1) << MemoBits;
+constexpr std::size_t MemoSize = std::size_t(1) << TransferFunctionMemo::MemoBits;
 
 /// Running sum with Neumaier compensation: densities across caustics span many decades,
 /// and a plain sum would lose a small stream after a huge one entered and left.
@@ -271,19 +269,12 @@ void TransferFunctionMemo::Reset(const TransferFunction& transferFunction)
   this->Entries.assign(MemoSize, empty); // NaN never equals a density: every slot misses
 }
 
-TransferFunctionMemo::Entry& TransferFunctionMemo::EntryOf(double density)
+void TransferFunctionMemo::Fill(Entry& entry, double density)
 {
-  std::uint64_t bits = 0;
-  std::memcpy(&bits, &density, sizeof bits);
-  Entry& entry = this->Entries[(bits * 0x9E3779B97F4A7C15ull) >> (64 - MemoBits)];
-  if (!(entry.Density == density))
-  {
-    entry.Density = density;
-    LookupTransferFunction(*this->Transfer, density, entry.Color, entry.Opacity);
-    entry.LogTransmittance =
-      LogTransmittancePerLength(entry.Opacity, this->Transfer->ScalarOpacityUnitDistance);
-  }
-  return entry;
+  entry.Density = density;
+  LookupTransferFunction(*this->Transfer, density, entry.Color, entry.Opacity);
+  entry.LogTransmittance =
+    LogTransmittancePerLength(entry.Opacity, this->Transfer->ScalarOpacityUnitDistance);
 }
 
 void TransferFunctionMemo::Lookup(double density, glm::dvec3& color, double& opacity)
@@ -291,14 +282,6 @@ void TransferFunctionMemo::Lookup(double density, glm::dvec3& color, double& opa
   const Entry& entry = this->EntryOf(density);
   color = entry.Color;
   opacity = entry.Opacity;
-}
-
-void TransferFunctionMemo::LookupForCompositing(
-  double density, glm::dvec3& color, double& logTransmittance)
-{
-  const Entry& entry = this->EntryOf(density);
-  color = entry.Color;
-  logTransmittance = entry.LogTransmittance;
 }
 
 } // namespace darksheet

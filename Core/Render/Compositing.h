@@ -18,6 +18,8 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include <cstdint>
+#include <cstring>
 #include <vector>
 
 namespace darksheet
@@ -50,12 +52,20 @@ glm::dvec4 CompositeEvents(
 class TransferFunctionMemo
 {
 public:
+  /// 2^MemoBits direct-mapped slots (56 KiB, within a core's L2).
+  static constexpr int MemoBits = 10;
+
   /// Forgets every entry and binds the memo to `transferFunction`.
   void Reset(const TransferFunction& transferFunction);
   void Lookup(double density, glm::dvec3& color, double& opacity);
   /// The colour and ln(1 - opacity) / ScalarOpacityUnitDistance (what compositing a
   /// segment needs: its opacity is -expm1(length * that)).
-  void LookupForCompositing(double density, glm::dvec3& color, double& logTransmittance);
+  void LookupForCompositing(double density, glm::dvec3& color, double& logTransmittance)
+  {
+    const Entry& entry = this->EntryOf(density);
+    color = entry.Color;
+    logTransmittance = entry.LogTransmittance;
+  }
   double UnitDistance() const { return this->Transfer->ScalarOpacityUnitDistance; }
   /// TransparentDensityBound of the transfer function.
   double TransparentBelow() const { return this->Bound; }
@@ -68,7 +78,20 @@ private:
     double LogTransmittance;
     glm::dvec3 Color;
   };
-  Entry& EntryOf(double density);
+  /// The entry of `density`, filled by a lookup on a miss. The hit is inline: compositing
+  /// asks once per interval.
+  Entry& EntryOf(double density)
+  {
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, &density, sizeof bits);
+    Entry& entry = this->Entries[(bits * 0x9E3779B97F4A7C15ull) >> (64 - MemoBits)];
+    if (!(entry.Density == density))
+    {
+      this->Fill(entry, density);
+    }
+    return entry;
+  }
+  void Fill(Entry& entry, double density);
   const TransferFunction* Transfer = nullptr;
   double Bound = 0.0;
   std::vector<Entry> Entries; ///< direct-mapped by the density's bits
