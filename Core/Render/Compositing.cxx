@@ -196,8 +196,9 @@ void SortEvents(std::vector<DensityEvent>& events)
   InsertionSortEvents(events.data(), count);
 }
 
-/// Sorts and composites (file comment); lookup(rho, c, logTransmittance) is the transfer
-/// function (colour and LogTransmittancePerLength).
+/// Sorts and composites (file comment); lookup(rho, single, c, logTransmittance) is the
+/// transfer function (colour and LogTransmittancePerLength); `single` says that the ray is
+/// inside one tet, whose density recurs over its pixels (a sum of several rarely does).
 /// Intervals below `transparentBelow` (TransparentDensityBound) are skipped unlooked-up:
 /// their opacity is 0, so they would add -0 to colour and alpha, which changes no bit.
 template <typename Lookup>
@@ -219,7 +220,7 @@ glm::dvec4 SortAndComposite(
       {
         glm::dvec3 c;
         double logTransmittance = 0.0;
-        lookup(rho, c, logTransmittance);
+        lookup(rho, open == 1, c, logTransmittance);
         CompositeLookedUp(length, c, logTransmittance, color, alpha);
         if (alpha > OpaqueThreshold)
         {
@@ -246,7 +247,7 @@ glm::dvec4 SortAndComposite(
 glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, const TransferFunction& tf)
 {
   return SortAndComposite(events, TransparentDensityBound(tf),
-    [&](double rho, glm::dvec3& c, double& logTransmittance)
+    [&](double rho, bool, glm::dvec3& c, double& logTransmittance)
     {
       double o = 0.0;
       LookupTransferFunction(tf, rho, c, o);
@@ -256,14 +257,25 @@ glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, const TransferFunc
 
 glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, TransferFunctionMemo& memo)
 {
+  // Only one tet's density goes through the memo: a multi-stream sum would almost always
+  // miss, and evict the recurring ones (the memo gives the lookup's bits either way).
   return SortAndComposite(events, memo.TransparentBelow(),
-    [&](double rho, glm::dvec3& c, double& logTransmittance)
-    { memo.LookupForCompositing(rho, c, logTransmittance); });
+    [&](double rho, bool single, glm::dvec3& c, double& logTransmittance)
+    {
+      if (single)
+      {
+        memo.LookupForCompositing(rho, c, logTransmittance);
+        return;
+      }
+      double o = 0.0;
+      LookupTransferFunction(memo.Transfer(), rho, c, o);
+      logTransmittance = LogTransmittancePerLength(o, memo.UnitDistance());
+    });
 }
 
 void TransferFunctionMemo::Reset(const TransferFunction& transferFunction)
 {
-  this->Transfer = &transferFunction;
+  this->Function = &transferFunction;
   this->Bound = TransparentDensityBound(transferFunction);
   const Entry empty{ std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0, glm::dvec3(0.0) };
   this->Entries.assign(MemoSize, empty); // NaN never equals a density: every slot misses
@@ -272,9 +284,9 @@ void TransferFunctionMemo::Reset(const TransferFunction& transferFunction)
 void TransferFunctionMemo::Fill(Entry& entry, double density)
 {
   entry.Density = density;
-  LookupTransferFunction(*this->Transfer, density, entry.Color, entry.Opacity);
+  LookupTransferFunction(*this->Function, density, entry.Color, entry.Opacity);
   entry.LogTransmittance =
-    LogTransmittancePerLength(entry.Opacity, this->Transfer->ScalarOpacityUnitDistance);
+    LogTransmittancePerLength(entry.Opacity, this->Function->ScalarOpacityUnitDistance);
 }
 
 void TransferFunctionMemo::Lookup(double density, glm::dvec3& color, double& opacity)

@@ -66,7 +66,8 @@ public:
     color = entry.Color;
     logTransmittance = entry.LogTransmittance;
   }
-  double UnitDistance() const { return this->Transfer->ScalarOpacityUnitDistance; }
+  double UnitDistance() const { return this->Function->ScalarOpacityUnitDistance; }
+  const TransferFunction& Transfer() const { return *this->Function; }
   /// TransparentDensityBound of the transfer function.
   double TransparentBelow() const { return this->Bound; }
 
@@ -92,7 +93,7 @@ private:
     return entry;
   }
   void Fill(Entry& entry, double density);
-  const TransferFunction* Transfer = nullptr;
+  const TransferFunction* Function = nullptr;
   double Bound = 0.0;
   std::vector<Entry> Entries; ///< direct-mapped by the density's bits
 };
