@@ -40,7 +40,7 @@ pack()
   # Every resolved library except the C runtime and the GL/EGL stack.
   ldd "$build/bin/darksheet-egl-render" | awk '/=> \// {print $3}' | while read -r lib; do
     case "$(basename "$lib")" in
-      libc.so*|libm.so*|libdl.so*|libpthread.so*|librt.so*|ld-linux*|libGL*|libEGL*|libGLX*|libGLdispatch*|libOpenGL*) ;;
+      libc.so*|libm.so*|libmvec.so*|libdl.so*|libpthread.so*|librt.so*|ld-linux*|libGL*|libEGL*|libGLX*|libGLdispatch*|libOpenGL*) ;;
       *) cp -L "$lib" "$bundle/lib/" ;;
     esac
   done

@@ -1,6 +1,8 @@
 // DarkSheet core: emission-absorption compositing of density events (see Compositing.h).
 #include "Core/Render/Compositing.h"
 
+#include "Core/Render/SegmentOpacity.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -53,7 +55,7 @@ double LogTransmittancePerLength(double o, double unitDistance)
 void CompositeLookedUp(
   double length, const glm::dvec3& c, double logTransmittance, glm::dvec3& color, double& alpha)
 {
-  const double segmentAlpha = -std::expm1(length * logTransmittance);
+  const double segmentAlpha = SegmentOpacity(length * logTransmittance);
   const double weight = (1.0 - alpha) * segmentAlpha;
   color += weight * c;
   alpha += weight;
@@ -206,8 +208,19 @@ glm::dvec4 SortAndComposite(
   std::vector<DensityEvent>& events, double transparentBelow, Lookup&& lookup)
 {
   SortEvents(events);
-  glm::dvec3 color(0.0);
-  double alpha = 0.0;
+  // Two passes, so that neither branches on the data: the first finds the visible
+  // intervals (length > 0, density above the transparent bound) and packs them, the
+  // second composites them in order. Each interval is composited with the same
+  // operations as in one pass, so the result is the same bits.
+  struct Interval
+  {
+    double Length;
+    double Rho;
+    bool Single; // inside exactly one tet
+  };
+  thread_local std::vector<Interval> visible;
+  visible.resize(events.size());
+  std::size_t count = 0;
   CompensatedSum density;
   int open = 0; // tets the ray is inside: at zero the sum is reset to exactly zero
   for (std::size_t k = 0; k < events.size(); ++k)
@@ -216,17 +229,8 @@ glm::dvec4 SortAndComposite(
     {
       const double length = events[k].T - events[k - 1].T;
       const double rho = std::max(density.Value(), 0.0); // clamp rounding residue
-      if (length > 0.0 && rho > 0.0 && !(rho < transparentBelow))
-      {
-        glm::dvec3 c;
-        double logTransmittance = 0.0;
-        lookup(rho, open == 1, c, logTransmittance);
-        CompositeLookedUp(length, c, logTransmittance, color, alpha);
-        if (alpha > OpaqueThreshold)
-        {
-          break;
-        }
-      }
+      visible[count] = { length, rho, open == 1 };
+      count += length > 0.0 && rho > 0.0 && !(rho < transparentBelow);
     }
     open += int(events[k].Delta > 0.0) - int(events[k].Delta < 0.0); // no branch on the sign
     if (open <= 0)
@@ -237,6 +241,35 @@ glm::dvec4 SortAndComposite(
     else
     {
       density.Add(events[k].Delta);
+    }
+  }
+  // In chunks: the look-ups, then the chunk's segment opacities in one batch
+  // (SegmentOpacities, the bits of CompositeLookedUp's), then front to back; so early
+  // termination wastes at most a chunk.
+  constexpr std::size_t Chunk = 32;
+  glm::dvec3 color(0.0);
+  double alpha = 0.0;
+  for (std::size_t first = 0; first < count; first += Chunk)
+  {
+    const std::size_t n = std::min(Chunk, count - first);
+    glm::dvec3 c[Chunk];
+    double opticalDepth[Chunk], segmentAlpha[Chunk];
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      double logTransmittance = 0.0;
+      lookup(visible[first + i].Rho, visible[first + i].Single, c[i], logTransmittance);
+      opticalDepth[i] = visible[first + i].Length * logTransmittance;
+    }
+    SegmentOpacities(opticalDepth, segmentAlpha, n);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      const double weight = (1.0 - alpha) * segmentAlpha[i];
+      color += weight * c[i];
+      alpha += weight;
+      if (alpha > OpaqueThreshold)
+      {
+        return { color, alpha };
+      }
     }
   }
   return { color, alpha };
