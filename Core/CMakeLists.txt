@@ -115,8 +115,8 @@ set(render_sources
   Render/TransferFunction.h
   Render/TransferFunction.cxx
   Render/RenderTypes.h
-  Render/SegmentOpacity.h
-  Render/SegmentOpacity.cxx
+  Render/LaneMath.h
+  Render/LaneMath.cxx
   Render/Compositing.h
   Render/Compositing.cxx
   Render/ImageCompare.h
@@ -146,7 +146,7 @@ target_link_libraries(DarkSheetCore
 target_compile_definitions(DarkSheetCore PUBLIC GLM_FORCE_XYZW_ONLY)
 
 # glibc's libmvec (2.35 and later) for the compositing's batched expm1
-# (Render/SegmentOpacity.h); without it the scalar std::expm1 is used.
+# (Render/LaneMath.h); without it the scalar std::expm1 is used.
 include(CheckCXXSourceCompiles)
 set(CMAKE_REQUIRED_LIBRARIES mvec)
 check_cxx_source_compiles([=[
@@ -156,7 +156,7 @@ int main() { double out[2]; _mm_storeu_pd(out, _ZGVbN2v_expm1(_mm_set1_pd(0.5)))
 ]=] DARKSHEET_HAVE_LIBMVEC)
 unset(CMAKE_REQUIRED_LIBRARIES)
 if(DARKSHEET_HAVE_LIBMVEC)
-  set_source_files_properties(Render/SegmentOpacity.cxx PROPERTIES COMPILE_DEFINITIONS DARKSHEET_HAVE_LIBMVEC=1)
+  set_source_files_properties(Render/LaneMath.cxx PROPERTIES COMPILE_DEFINITIONS DARKSHEET_HAVE_LIBMVEC=1)
   target_link_libraries(DarkSheetCore PRIVATE mvec)
 else()
   message(STATUS "DarkSheet: no libmvec; compositing uses the scalar expm1")

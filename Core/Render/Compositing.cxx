@@ -1,7 +1,7 @@
 // DarkSheet core: emission-absorption compositing of density events (see Compositing.h).
 #include "Core/Render/Compositing.h"
 
-#include "Core/Render/SegmentOpacity.h"
+#include "Core/Render/LaneMath.h"
 
 #include <algorithm>
 #include <cmath>
@@ -47,7 +47,36 @@ double LogTransmittancePerLength(double o, double unitDistance)
 {
   return o >= 1.0 ? -std::numeric_limits<double>::infinity()
     : o <= 0.0    ? 0.0
-                  : std::log1p(-o) / unitDistance;
+                  : LaneLog1p(-o) / unitDistance;
+}
+
+/// LookupTransferFunction and LogTransmittancePerLength for a batch of densities, with
+/// the same bits as one at a time (LaneMath.h): log10 and log1p two at a time.
+void LookUpBatch(const TransferFunction& tf, const double* rho, std::size_t count,
+  glm::dvec3* color, double* logTransmittance)
+{
+  constexpr std::size_t Most = 64;
+  double scalar[Most], opacity[Most], minusOpacity[Most], log1p[Most];
+  for (std::size_t first = 0; first < count; first += Most)
+  {
+    const std::size_t n = std::min(Most, count - first);
+    TransferScalars(tf, rho + first, scalar, n);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      LookupTransferFunctionAt(tf, scalar[i], color[first + i], opacity[i]);
+      // log1p is taken of every value and selected after (as LogTransmittancePerLength
+      // does), so that the batch has no branch: log1p(-o) for o outside (0, 1) is unused.
+      minusOpacity[i] = opacity[i] > 0.0 && opacity[i] < 1.0 ? -opacity[i] : 0.0;
+    }
+    LaneLog1p(minusOpacity, log1p, n);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      const double o = opacity[i];
+      logTransmittance[first + i] = o >= 1.0 ? -std::numeric_limits<double>::infinity()
+        : o <= 0.0                           ? 0.0
+                                             : log1p[i] / tf.ScalarOpacityUnitDistance;
+    }
+  }
 }
 
 /// CompositeInterval once the transfer function was looked up: colour c and
@@ -198,9 +227,19 @@ void SortEvents(std::vector<DensityEvent>& events)
   InsertionSortEvents(events.data(), count);
 }
 
-/// Sorts and composites (file comment); lookup(rho, single, c, logTransmittance) is the
-/// transfer function (colour and LogTransmittancePerLength); `single` says that the ray is
-/// inside one tet, whose density recurs over its pixels (a sum of several rarely does).
+/// Intervals composited per batch of look-ups and opacities (SortAndComposite).
+constexpr std::size_t CompositingChunk = 32;
+
+/// A visible interval of a ray (SortAndComposite).
+struct Interval
+{
+  double Length;
+  double Rho;
+  bool Single; ///< inside exactly one tet, whose density recurs over its pixels
+};
+
+/// Sorts and composites (file comment); lookup(intervals, n, c, logTransmittance) is the
+/// transfer function (colour and LogTransmittancePerLength) of n intervals' densities.
 /// Intervals below `transparentBelow` (TransparentDensityBound) are skipped unlooked-up:
 /// their opacity is 0, so they would add -0 to colour and alpha, which changes no bit.
 template <typename Lookup>
@@ -212,12 +251,6 @@ glm::dvec4 SortAndComposite(
   // intervals (length > 0, density above the transparent bound) and packs them, the
   // second composites them in order. Each interval is composited with the same
   // operations as in one pass, so the result is the same bits.
-  struct Interval
-  {
-    double Length;
-    double Rho;
-    bool Single; // inside exactly one tet
-  };
   thread_local std::vector<Interval> visible;
   visible.resize(events.size());
   std::size_t count = 0;
@@ -246,19 +279,18 @@ glm::dvec4 SortAndComposite(
   // In chunks: the look-ups, then the chunk's segment opacities in one batch
   // (SegmentOpacities, the bits of CompositeLookedUp's), then front to back; so early
   // termination wastes at most a chunk.
-  constexpr std::size_t Chunk = 32;
+  constexpr std::size_t Chunk = CompositingChunk;
   glm::dvec3 color(0.0);
   double alpha = 0.0;
   for (std::size_t first = 0; first < count; first += Chunk)
   {
     const std::size_t n = std::min(Chunk, count - first);
     glm::dvec3 c[Chunk];
-    double opticalDepth[Chunk], segmentAlpha[Chunk];
+    double logTransmittance[Chunk], opticalDepth[Chunk], segmentAlpha[Chunk];
+    lookup(visible.data() + first, n, c, logTransmittance);
     for (std::size_t i = 0; i < n; ++i)
     {
-      double logTransmittance = 0.0;
-      lookup(visible[first + i].Rho, visible[first + i].Single, c[i], logTransmittance);
-      opticalDepth[i] = visible[first + i].Length * logTransmittance;
+      opticalDepth[i] = visible[first + i].Length * logTransmittance[i];
     }
     SegmentOpacities(opticalDepth, segmentAlpha, n);
     for (std::size_t i = 0; i < n; ++i)
@@ -280,29 +312,45 @@ glm::dvec4 SortAndComposite(
 glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, const TransferFunction& tf)
 {
   return SortAndComposite(events, TransparentDensityBound(tf),
-    [&](double rho, bool, glm::dvec3& c, double& logTransmittance)
+    [&](const Interval* intervals, std::size_t n, glm::dvec3* c, double* logTransmittance)
     {
-      double o = 0.0;
-      LookupTransferFunction(tf, rho, c, o);
-      logTransmittance = LogTransmittancePerLength(o, tf.ScalarOpacityUnitDistance);
+      double rho[CompositingChunk];
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        rho[i] = intervals[i].Rho;
+      }
+      LookUpBatch(tf, rho, n, c, logTransmittance);
     });
 }
 
 glm::dvec4 CompositeEvents(std::vector<DensityEvent>& events, TransferFunctionMemo& memo)
 {
   // Only one tet's density goes through the memo: a multi-stream sum would almost always
-  // miss, and evict the recurring ones (the memo gives the lookup's bits either way).
+  // miss, and evict the recurring ones. The sums are looked up in one batch. The memo and
+  // the batch give the lookup's bits either way.
   return SortAndComposite(events, memo.TransparentBelow(),
-    [&](double rho, bool single, glm::dvec3& c, double& logTransmittance)
+    [&](const Interval* intervals, std::size_t n, glm::dvec3* c, double* logTransmittance)
     {
-      if (single)
+      double rho[CompositingChunk], batchLog[CompositingChunk];
+      glm::dvec3 batchColor[CompositingChunk];
+      std::size_t at[CompositingChunk];
+      std::size_t sums = 0;
+      for (std::size_t i = 0; i < n; ++i)
       {
-        memo.LookupForCompositing(rho, c, logTransmittance);
-        return;
+        if (intervals[i].Single)
+        {
+          memo.LookupForCompositing(intervals[i].Rho, c[i], logTransmittance[i]);
+          continue;
+        }
+        rho[sums] = intervals[i].Rho;
+        at[sums++] = i;
       }
-      double o = 0.0;
-      LookupTransferFunction(memo.Transfer(), rho, c, o);
-      logTransmittance = LogTransmittancePerLength(o, memo.UnitDistance());
+      LookUpBatch(memo.Transfer(), rho, sums, batchColor, batchLog);
+      for (std::size_t j = 0; j < sums; ++j)
+      {
+        c[at[j]] = batchColor[j];
+        logTransmittance[at[j]] = batchLog[j];
+      }
     });
 }
 

@@ -2,6 +2,7 @@
 #include "Core/Render/TransferFunction.h"
 
 #include "Core/Common/Error.h"
+#include "Core/Render/LaneMath.h"
 
 #include <algorithm>
 #include <cmath>
@@ -67,7 +68,27 @@ void ValidateTransferFunction(const TransferFunction& tf)
 void LookupTransferFunction(
   const TransferFunction& tf, double density, glm::dvec3& color, double& opacity)
 {
-  const double scalar = tf.Scale == ScalarScale::Log10 ? std::log10(density) : density;
+  LookupTransferFunctionAt(tf, TransferScalar(tf, density), color, opacity);
+}
+
+double TransferScalar(const TransferFunction& tf, double density)
+{
+  return tf.Scale == ScalarScale::Log10 ? LaneLog10(density) : density;
+}
+
+void TransferScalars(const TransferFunction& tf, const double* density, double* scalar, std::size_t count)
+{
+  if (tf.Scale == ScalarScale::Log10)
+  {
+    LaneLog10(density, scalar, count);
+    return;
+  }
+  std::copy(density, density + count, scalar);
+}
+
+void LookupTransferFunctionAt(
+  const TransferFunction& tf, double scalar, glm::dvec3& color, double& opacity)
+{
   color = Interpolate(tf.Colors, TableCoordinate(tf, scalar, tf.Colors.size()));
   opacity = Interpolate(tf.Opacities, TableCoordinate(tf, scalar, tf.Opacities.size()));
 }

@@ -5,6 +5,7 @@
 
 #include <glm/vec3.hpp>
 
+#include <cstddef>
 #include <vector>
 
 namespace darksheet
@@ -43,6 +44,15 @@ void ValidateTransferFunction(const TransferFunction& transferFunction);
 /// outside).
 void LookupTransferFunction(
   const TransferFunction& transferFunction, double density, glm::dvec3& color, double& opacity);
+
+/// LookupTransferFunction in two steps, for batches: the scalar of a density (rho, or its
+/// log10 through LaneLog10 of Core/Render/LaneMath.h, the same bits one at a time or in a
+/// batch), then the tables at that scalar.
+double TransferScalar(const TransferFunction& transferFunction, double density);
+void TransferScalars(
+  const TransferFunction& transferFunction, const double* density, double* scalar, std::size_t count);
+void LookupTransferFunctionAt(
+  const TransferFunction& transferFunction, double scalar, glm::dvec3& color, double& opacity);
 
 /// A density below which LookupTransferFunction gives opacity exactly 0 (0 when there is
 /// no such range): the scalar then falls where the opacity table's leading zeros meet, with

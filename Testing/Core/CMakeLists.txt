@@ -51,7 +51,7 @@ darksheet_core_test(Mesh/TestCompactLodTree.cxx)
 
 # --- Render: convex clipping, the exact reference renderer, the overflow-grid model ---------
 darksheet_core_test(Render/TestConvexClip.cxx)
-darksheet_core_test(Render/TestSegmentOpacity.cxx)
+darksheet_core_test(Render/TestLaneMath.cxx)
 darksheet_core_test(Render/TestReferenceRenderer.cxx)
 darksheet_core_test(Render/TestRayBrick.cxx)
 darksheet_core_test(Render/TestOverflowGridModel.cxx)
