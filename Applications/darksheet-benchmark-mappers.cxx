@@ -45,6 +45,7 @@
 // The column-density error of our mapper is not measured: its ColumnDensity mode draws
 // colour-mapped 8-bit values, and the engine's float image is not exposed by the mapper.
 #include "Core/Common/Error.h"
+#include "Core/Render/LaneMath.h"
 #include "Core/Render/ReferenceRenderer.h"
 #include "SpawnSelf.h"
 #include "vtkCamera.h"
@@ -778,7 +779,8 @@ int RunParent(const Options& o, const std::string& self)
           row.Note += (row.Note.empty() ? "" : "; ") + Fixed(row.Events / 1e6, 1) + " M events; " +
             Fixed(row.Events / (row.Median * o.CPUThreads) / 1e6, 2) +
             " M events/s per core (wall), " + Fixed(row.Events / row.CPUSeconds / 1e6, 2) +
-            " M/s per CPU-second";
+            " M/s per CPU-second; expm1/log10/log1p " +
+            (darksheet::LaneMathIsVectorized() ? "in libmvec lanes" : "scalar (no libmvec)");
         }
         if (!row.GL.empty())
         {
