@@ -1147,15 +1147,23 @@ TEST(ReferenceRenderer, BadRegionOrRayEndThrows)
 
 // ---- The fast paths keep the exact results. ----
 
-TEST(ReferenceRenderer, TransferFunctionMemoGivesTheLookupsBits)
+/// A log10 transfer function with four colours over [rangeMin, rangeMax].
+TransferFunction FourColourTransferFunction(
+  double rangeMin, double rangeMax, std::vector<float> opacities, double unitDistance)
 {
   TransferFunction tf;
   tf.Scale = ScalarScale::Log10;
-  tf.RangeMin = -3.0;
-  tf.RangeMax = 4.0;
+  tf.RangeMin = rangeMin;
+  tf.RangeMax = rangeMax;
   tf.Colors = { { 0, 0, 1 }, { 0, 1, 0 }, { 1, 0, 0 }, { 1, 1, 1 } };
-  tf.Opacities = { 0.0f, 0.05f, 0.4f, 1.0f };
-  tf.ScalarOpacityUnitDistance = 0.3;
+  tf.Opacities = std::move(opacities);
+  tf.ScalarOpacityUnitDistance = unitDistance;
+  return tf;
+}
+
+TEST(ReferenceRenderer, TransferFunctionMemoGivesTheLookupsBits)
+{
+  const TransferFunction tf = FourColourTransferFunction(-3.0, 4.0, { 0.0f, 0.05f, 0.4f, 1.0f }, 0.3);
   // Densities over seven decades, drawn from a pool so that they recur (hits) among many
   // that evict each other (more than the memo holds).
   std::mt19937_64 random(17);
@@ -1249,13 +1257,8 @@ TEST(ReferenceRenderer, CompositeEventsSkipsOnlyTransparentIntervals)
   // Separate chords (so each interval's density is one chord's, no sum), half of them
   // below the transparent bound: CompositeEvents equals compositing every interval with
   // CompositeInterval, which skips nothing, bit for bit.
-  TransferFunction tf;
-  tf.Scale = ScalarScale::Log10;
-  tf.RangeMin = -1.0;
-  tf.RangeMax = 3.0;
-  tf.Colors = { { 0, 0, 1 }, { 0, 1, 0 }, { 1, 0, 0 }, { 1, 1, 1 } };
-  tf.Opacities = { 0.0f, 0.0f, 0.3f, 0.8f, 0.9f };
-  tf.ScalarOpacityUnitDistance = 0.5;
+  const TransferFunction tf =
+    FourColourTransferFunction(-1.0, 3.0, { 0.0f, 0.0f, 0.3f, 0.8f, 0.9f }, 0.5);
   const double bound = TransparentDensityBound(tf);
   ASSERT_GT(bound, 0.0);
   std::mt19937_64 random(5);
