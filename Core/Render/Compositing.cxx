@@ -187,7 +187,7 @@ void SortEvents(std::vector<DensityEvent>& events)
     std::uint32_t histogram[Digits][256] = {};
     for (std::size_t i = 0; i < count; ++i)
     {
-      const std::uint64_t word = (std::uint64_t(RadixKey(events[i])) << 40) | i;
+      const std::uint64_t word = (std::uint64_t(RadixKey(events[i])) << FirstShift) | i;
       front[i] = word;
       for (int digit = 0; digit < Digits; ++digit)
       {

@@ -9,6 +9,9 @@
 // (LookupTransferFunction), alpha = 1 - (1 - o)^(l / ScalarOpacityUnitDistance), computed
 // as -expm1(l ln(1 - o) / ScalarOpacityUnitDistance) (alpha = 1
 // when o >= 1), composited front to back: C += (1 - A) c alpha, A += (1 - A) alpha.
+// expm1, log1p and the look-up's log10 are taken in batches of intervals (LaneMath.h: the
+// same bits as one at a time), and intervals whose density is below the transfer
+// function's TransparentDensityBound (opacity exactly 0) are skipped.
 // Compositing stops once A > 1 - 1e-6, where everything behind can change a channel by less
 // than 1e-6. RGBA is premultiplied.
 #pragma once
