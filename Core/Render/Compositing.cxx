@@ -43,11 +43,17 @@ struct CompensatedSum
 /// -expm1(L * this), VTK's opacity correction without a pow per segment (the factor is
 /// per density, so the memo keeps it) and exact for faint segments, where 1 - pow(...)
 /// cancels. -inf for o >= 1 (opaque at any length), 0 for o <= 0.
-double LogTransmittancePerLength(double o, double unitDistance)
+/// LogTransmittancePerLength given log1p(-o) (unused unless 0 < o < 1).
+double LogTransmittanceOf(double o, double log1pOfMinusO, double unitDistance)
 {
   return o >= 1.0 ? -std::numeric_limits<double>::infinity()
     : o <= 0.0    ? 0.0
-                  : LaneLog1p(-o) / unitDistance;
+                  : log1pOfMinusO / unitDistance;
+}
+
+double LogTransmittancePerLength(double o, double unitDistance)
+{
+  return LogTransmittanceOf(o, o > 0.0 && o < 1.0 ? LaneLog1p(-o) : 0.0, unitDistance);
 }
 
 /// LookupTransferFunction and LogTransmittancePerLength for a batch of densities, with
@@ -64,17 +70,15 @@ void LookUpBatch(const TransferFunction& tf, const double* rho, std::size_t coun
     for (std::size_t i = 0; i < n; ++i)
     {
       LookupTransferFunctionAt(tf, scalar[i], color[first + i], opacity[i]);
-      // log1p is taken of every value and selected after (as LogTransmittancePerLength
-      // does), so that the batch has no branch: log1p(-o) for o outside (0, 1) is unused.
+      // log1p is taken of every value, so that the batch has no branch; for o outside
+      // (0, 1) it is unused (LogTransmittanceOf).
       minusOpacity[i] = opacity[i] > 0.0 && opacity[i] < 1.0 ? -opacity[i] : 0.0;
     }
     LaneLog1p(minusOpacity, log1p, n);
     for (std::size_t i = 0; i < n; ++i)
     {
-      const double o = opacity[i];
-      logTransmittance[first + i] = o >= 1.0 ? -std::numeric_limits<double>::infinity()
-        : o <= 0.0                           ? 0.0
-                                             : log1p[i] / tf.ScalarOpacityUnitDistance;
+      logTransmittance[first + i] =
+        LogTransmittanceOf(opacity[i], log1p[i], tf.ScalarOpacityUnitDistance);
     }
   }
 }

@@ -20,7 +20,12 @@ namespace
 
 #if DARKSHEET_HAVE_LIBMVEC
 
+/// A function of two lanes: libmvec's.
 using Lanes = __m128d (*)(__m128d);
+constexpr Lanes Expm1 = _ZGVbN2v_expm1;
+constexpr Lanes Log10 = _ZGVbN2v_log10;
+constexpr Lanes Log1p = _ZGVbN2v_log1p;
+constexpr bool Vectorized = true;
 
 /// f on one value: both lanes hold it.
 double OneValue(Lanes f, double x)
@@ -44,68 +49,27 @@ void Batch(Lanes f, const double* x, double* out, std::size_t count)
   }
 }
 
-double Expm1(double x)
-{
-  return OneValue(_ZGVbN2v_expm1, x);
-}
-double Log10(double x)
-{
-  return OneValue(_ZGVbN2v_log10, x);
-}
-double Log1p(double x)
-{
-  return OneValue(_ZGVbN2v_log1p, x);
-}
-void Expm1(const double* x, double* out, std::size_t count)
-{
-  Batch(_ZGVbN2v_expm1, x, out, count);
-}
-void Log10(const double* x, double* out, std::size_t count)
-{
-  Batch(_ZGVbN2v_log10, x, out, count);
-}
-void Log1p(const double* x, double* out, std::size_t count)
-{
-  Batch(_ZGVbN2v_log1p, x, out, count);
-}
-constexpr bool Vectorized = true;
-
 #else
 
-double Expm1(double x)
-{
-  return std::expm1(x);
-}
-double Log10(double x)
-{
-  return std::log10(x);
-}
-double Log1p(double x)
-{
-  return std::log1p(x);
-}
-void Expm1(const double* x, double* out, std::size_t count)
-{
-  for (std::size_t i = 0; i < count; ++i)
-  {
-    out[i] = std::expm1(x[i]);
-  }
-}
-void Log10(const double* x, double* out, std::size_t count)
-{
-  for (std::size_t i = 0; i < count; ++i)
-  {
-    out[i] = std::log10(x[i]);
-  }
-}
-void Log1p(const double* x, double* out, std::size_t count)
-{
-  for (std::size_t i = 0; i < count; ++i)
-  {
-    out[i] = std::log1p(x[i]);
-  }
-}
+/// Without libmvec: the scalar function, one value after the other.
+using Lanes = double (*)(double);
+const Lanes Expm1 = [](double x) { return std::expm1(x); };
+const Lanes Log10 = [](double x) { return std::log10(x); };
+const Lanes Log1p = [](double x) { return std::log1p(x); };
 constexpr bool Vectorized = false;
+
+double OneValue(Lanes f, double x)
+{
+  return f(x);
+}
+
+void Batch(Lanes f, const double* x, double* out, std::size_t count)
+{
+  for (std::size_t i = 0; i < count; ++i)
+  {
+    out[i] = f(x[i]);
+  }
+}
 
 #endif
 
@@ -113,12 +77,12 @@ constexpr bool Vectorized = false;
 
 double SegmentOpacity(double x)
 {
-  return -Expm1(x);
+  return -OneValue(Expm1, x);
 }
 
 void SegmentOpacities(const double* x, double* out, std::size_t count)
 {
-  Expm1(x, out, count);
+  Batch(Expm1, x, out, count);
   for (std::size_t i = 0; i < count; ++i)
   {
     out[i] = -out[i];
@@ -127,22 +91,22 @@ void SegmentOpacities(const double* x, double* out, std::size_t count)
 
 double LaneLog10(double x)
 {
-  return Log10(x);
+  return OneValue(Log10, x);
 }
 
 void LaneLog10(const double* x, double* out, std::size_t count)
 {
-  Log10(x, out, count);
+  Batch(Log10, x, out, count);
 }
 
 double LaneLog1p(double x)
 {
-  return Log1p(x);
+  return OneValue(Log1p, x);
 }
 
 void LaneLog1p(const double* x, double* out, std::size_t count)
 {
-  Log1p(x, out, count);
+  Batch(Log1p, x, out, count);
 }
 
 bool LaneMathIsVectorized()

@@ -68,12 +68,8 @@ void ValidateTransferFunction(const TransferFunction& tf)
 void LookupTransferFunction(
   const TransferFunction& tf, double density, glm::dvec3& color, double& opacity)
 {
-  LookupTransferFunctionAt(tf, TransferScalar(tf, density), color, opacity);
-}
-
-double TransferScalar(const TransferFunction& tf, double density)
-{
-  return tf.Scale == ScalarScale::Log10 ? LaneLog10(density) : density;
+  const double scalar = tf.Scale == ScalarScale::Log10 ? LaneLog10(density) : density;
+  LookupTransferFunctionAt(tf, scalar, color, opacity);
 }
 
 void TransferScalars(const TransferFunction& tf, const double* density, double* scalar, std::size_t count)

@@ -45,10 +45,9 @@ void ValidateTransferFunction(const TransferFunction& transferFunction);
 void LookupTransferFunction(
   const TransferFunction& transferFunction, double density, glm::dvec3& color, double& opacity);
 
-/// LookupTransferFunction in two steps, for batches: the scalar of a density (rho, or its
-/// log10 through LaneLog10 of Core/Render/LaneMath.h, the same bits one at a time or in a
-/// batch), then the tables at that scalar.
-double TransferScalar(const TransferFunction& transferFunction, double density);
+/// LookupTransferFunction in two steps, for batches: the scalars of densities (rho, or its
+/// log10 through LaneLog10 of Core/Render/LaneMath.h, the same bits as one at a time), then
+/// the tables at a scalar.
 void TransferScalars(
   const TransferFunction& transferFunction, const double* density, double* scalar, std::size_t count);
 void LookupTransferFunctionAt(
