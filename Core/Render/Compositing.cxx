@@ -56,31 +56,38 @@ double LogTransmittancePerLength(double o, double unitDistance)
   return LogTransmittanceOf(o, o > 0.0 && o < 1.0 ? LaneLog1p(-o) : 0.0, unitDistance);
 }
 
-/// LookupTransferFunction and LogTransmittancePerLength for a batch of densities, with
-/// the same bits as one at a time (LaneMath.h): log10 and log1p two at a time.
+/// Intervals composited per batch of look-ups and opacities (SortAndComposite).
+constexpr std::size_t CompositingChunk = 32;
+
+/// LookupTransferFunction and LogTransmittancePerLength for up to CompositingChunk
+/// densities, with the same bits as one at a time (LaneMath.h): log10 and log1p two at a
+/// time.
 void LookUpBatch(const TransferFunction& tf, const double* rho, std::size_t count,
   glm::dvec3* color, double* logTransmittance)
 {
-  constexpr std::size_t Most = 64;
-  double scalar[Most], opacity[Most], minusOpacity[Most], log1p[Most];
-  for (std::size_t first = 0; first < count; first += Most)
+  double scalar[CompositingChunk], opacity[CompositingChunk], minusOpacity[CompositingChunk],
+    log1p[CompositingChunk];
+  TransferScalars(tf, rho, scalar, count);
+  for (std::size_t i = 0; i < count; ++i)
   {
-    const std::size_t n = std::min(Most, count - first);
-    TransferScalars(tf, rho + first, scalar, n);
-    for (std::size_t i = 0; i < n; ++i)
-    {
-      LookupTransferFunctionAt(tf, scalar[i], color[first + i], opacity[i]);
-      // log1p is taken of every value, so that the batch has no branch; for o outside
-      // (0, 1) it is unused (LogTransmittanceOf).
-      minusOpacity[i] = opacity[i] > 0.0 && opacity[i] < 1.0 ? -opacity[i] : 0.0;
-    }
-    LaneLog1p(minusOpacity, log1p, n);
-    for (std::size_t i = 0; i < n; ++i)
-    {
-      logTransmittance[first + i] =
-        LogTransmittanceOf(opacity[i], log1p[i], tf.ScalarOpacityUnitDistance);
-    }
+    LookupTransferFunctionAt(tf, scalar[i], color[i], opacity[i]);
+    // log1p is taken of every value, so that the batch has no branch; for o outside
+    // (0, 1) it is unused (LogTransmittanceOf).
+    minusOpacity[i] = opacity[i] > 0.0 && opacity[i] < 1.0 ? -opacity[i] : 0.0;
   }
+  LaneLog1p(minusOpacity, log1p, count);
+  for (std::size_t i = 0; i < count; ++i)
+  {
+    logTransmittance[i] = LogTransmittanceOf(opacity[i], log1p[i], tf.ScalarOpacityUnitDistance);
+  }
+}
+
+/// One front-to-back step with the segment's opacity known.
+void AddSegment(double segmentAlpha, const glm::dvec3& c, glm::dvec3& color, double& alpha)
+{
+  const double weight = (1.0 - alpha) * segmentAlpha;
+  color += weight * c;
+  alpha += weight;
 }
 
 /// CompositeInterval once the transfer function was looked up: colour c and
@@ -88,10 +95,7 @@ void LookUpBatch(const TransferFunction& tf, const double* rho, std::size_t coun
 void CompositeLookedUp(
   double length, const glm::dvec3& c, double logTransmittance, glm::dvec3& color, double& alpha)
 {
-  const double segmentAlpha = SegmentOpacity(length * logTransmittance);
-  const double weight = (1.0 - alpha) * segmentAlpha;
-  color += weight * c;
-  alpha += weight;
+  AddSegment(SegmentOpacity(length * logTransmittance), c, color, alpha);
 }
 
 } // namespace
@@ -231,9 +235,6 @@ void SortEvents(std::vector<DensityEvent>& events)
   InsertionSortEvents(events.data(), count);
 }
 
-/// Intervals composited per batch of look-ups and opacities (SortAndComposite).
-constexpr std::size_t CompositingChunk = 32;
-
 /// A visible interval of a ray (SortAndComposite).
 struct Interval
 {
@@ -283,14 +284,14 @@ glm::dvec4 SortAndComposite(
   // In chunks: the look-ups, then the chunk's segment opacities in one batch
   // (SegmentOpacities, the bits of CompositeLookedUp's), then front to back; so early
   // termination wastes at most a chunk.
-  constexpr std::size_t Chunk = CompositingChunk;
   glm::dvec3 color(0.0);
   double alpha = 0.0;
-  for (std::size_t first = 0; first < count; first += Chunk)
+  for (std::size_t first = 0; first < count; first += CompositingChunk)
   {
-    const std::size_t n = std::min(Chunk, count - first);
-    glm::dvec3 c[Chunk];
-    double logTransmittance[Chunk], opticalDepth[Chunk], segmentAlpha[Chunk];
+    const std::size_t n = std::min(CompositingChunk, count - first);
+    glm::dvec3 c[CompositingChunk];
+    double logTransmittance[CompositingChunk], opticalDepth[CompositingChunk],
+      segmentAlpha[CompositingChunk];
     lookup(visible.data() + first, n, c, logTransmittance);
     for (std::size_t i = 0; i < n; ++i)
     {
@@ -299,9 +300,7 @@ glm::dvec4 SortAndComposite(
     SegmentOpacities(opticalDepth, segmentAlpha, n);
     for (std::size_t i = 0; i < n; ++i)
     {
-      const double weight = (1.0 - alpha) * segmentAlpha[i];
-      color += weight * c[i];
-      alpha += weight;
+      AddSegment(segmentAlpha[i], c[i], color, alpha);
       if (alpha > OpaqueThreshold)
       {
         return { color, alpha };
