@@ -65,9 +65,9 @@ constexpr int QuadPassCount = 3;
 /// Set-up pre-pass: tets per work group (DS_SETUP_GROUP), bytes per record (TetRecord in
 /// common.glsl; checked against the linked program), bytes per draw command (a
 /// DrawArraysIndirectCommand), and the most tets one batch sets up (records for a batch are
-/// held whatever the frame: 48 MiB).
+/// held whatever the frame: 56 MiB).
 constexpr std::size_t SetUpGroup = 256;
-constexpr std::size_t SetUpRecordBytes = 96;
+constexpr std::size_t SetUpRecordBytes = 112;
 constexpr std::size_t SetUpCommandBytes = 16;
 constexpr std::size_t MaxSetUpBatch = std::size_t(1) << 19;
 

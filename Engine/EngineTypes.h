@@ -77,9 +77,11 @@ struct GPURenderSettings
   /// With RectangleCoverage, build the tets in a compute pre-pass (tetsetup.comp) that sets
   /// each one up once per batch of up to 2^19 tets (once per frame and tile when the draw
   /// fits one batch, for both ray passes), drops those covering no pixel centre, and draws
-  /// the rest as plain rectangles (tetquad.vert): the same fragments in the same order as
-  /// the geometry shader's, so the same image, without the geometry stage's cost (one
-  /// emitted primitive per tet and pass, the double-precision set-up run twice).
+  /// the rest as their coverage polygons (tetquad.vert: the projected corners' convex hull
+  /// grown by 1/32 pixel, about half the rectangle's fragments; Documentation/engine.md,
+  /// "Set-up pre-pass"): the same chords in the same order as the geometry shader's, so the
+  /// same image, without the geometry stage's cost (one emitted primitive per tet and pass,
+  /// the double-precision set-up run twice).
   /// false, or a GL without GLCapabilities::SetUpPrePass: the geometry shader.
   bool SetUpPrePass = true;
   /// GPU memory the engine may hold for a frame (geometry, transfer function and the
@@ -120,7 +122,9 @@ struct GPUFrameStats
   /// tet drawn in two tiles counts twice); without LOD all of them at level 0.
   std::vector<std::size_t> TetsDrawnPerLevel;
   /// GPU time of the frame (GL_TIMESTAMP queries). RenderToImage: this frame; Render():
-  /// the previous frame's, once available (never stalls); -1 if unknown.
+  /// the previous frame's, once available (never stalls); -1 if unknown. A CalibrateFloor
+  /// frame of several tiles: the sum of PassMilliSeconds (its stamps would enclose the
+  /// calibration of the tiles before the last).
   double MilliSeconds = -1.0;
   /// Render() calls so far (this one included), and which of them MilliSeconds timed (0:
   /// none yet), so a caller adapting to the GPU time can tell a new measurement from an old.
@@ -130,9 +134,9 @@ struct GPUFrameStats
   /// (0 in ColumnDensity mode), [1] k-buffer (or the column pass), [2] resolve.
   double PassMilliSeconds[3] = { -1.0, -1.0, -1.0 };
   /// With GPURenderSettings::CalibrateFloor, summed over the tiles (-1: not run): GPU time
-  /// of [0] the raster floor (an atomic add per rectangle fragment, no ray), [1] the
+  /// of [0] the raster floor (an atomic add per coverage fragment, no ray), [1] the
   /// additive floor (the chord test, an atomic add per hit), [2] the K-slot insertion floor
-  /// (the chord test, both depths into K slots, lock free); the rectangles' fragments and
+  /// (the chord test, both depths into K slots, lock free); the coverage's fragments and
   /// the hits the additive floor counted (equal to FragmentsTotal: the same chords).
   double FloorMilliSeconds[3] = { -1.0, -1.0, -1.0 };
   /// With CalibrateFloor: GPU time of the set-up pre-pass alone (-1: not run).

@@ -751,6 +751,13 @@ bool PhaseSpaceGLEngine::RenderToImage(
     if (ok)
     {
       d.Stats.MilliSeconds = d.Timer.Wait();
+      if (settings.CalibrateFloor && d.Stats.Tiles > 1)
+      {
+        // The frame's stamps enclose the calibration of every tile but the last: the
+        // frame is then its tiles' passes alone.
+        d.Stats.MilliSeconds =
+          d.Stats.PassMilliSeconds[0] + d.Stats.PassMilliSeconds[1] + d.Stats.PassMilliSeconds[2];
+      }
     }
   }
   catch (const std::exception& e) // logic errors, a bad WindowCenter (darksheet::Error)

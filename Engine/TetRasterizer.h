@@ -1,9 +1,9 @@
 // DarkSheet GL engine: the tets of one tile onto the raster, behind one Draw. Per tile,
 // Plan picks the tets (the whole mesh, the level-of-detail draw list culled to the tile,
-// or the Lagrangian boxes culled to the tile) and the way they are built: the set-up pre-pass (a compute pass builds each tet
-// once per batch and draws the ones covering a pixel centre as rectangles) or the geometry
-// shader (one point per tet). Documentation/engine.md, "Set-up pre-pass" and "Level of
-// detail", explains both.
+// or the Lagrangian boxes culled to the tile) and the way they are built: the set-up
+// pre-pass (a compute pass builds each tet once per batch and draws the ones covering a
+// pixel centre as coverage polygons) or the geometry shader (one point per tet).
+// Documentation/engine.md, "Set-up pre-pass" and "Level of detail", explains both.
 #pragma once
 
 #include "Core/Mesh/BoxLod.h"

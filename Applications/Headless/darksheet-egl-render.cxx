@@ -306,7 +306,7 @@ void PrintFloorTable(const darksheet::GPUFrameStats& stats, int frames)
 {
   const double hits = static_cast<double>(stats.FragmentsTotal);
   const auto rate = [hits](double ms) { return ms > 0.0 ? hits / (1e3 * ms) : 0.0; };
-  std::printf("floor calibration: %zu chords (fragments that hit their tet), %zu rectangle "
+  std::printf("floor calibration: %zu chords (fragments that hit their tet), %zu coverage "
               "fragments; the additive floor counted %zu hits%s\n",
     stats.FragmentsTotal, stats.FloorRasterFragments, stats.FloorHitFragments,
     stats.FloorHitFragments == stats.FragmentsTotal ? " (the same)" : " (DIFFERENT: a bug)");
@@ -318,20 +318,20 @@ void PrintFloorTable(const darksheet::GPUFrameStats& stats, int frames)
     double MilliSeconds;
   } rows[] = { { "depth range (+ set-up, slab ends)", stats.PassMilliSeconds[0] },
     { "k-buffer", stats.PassMilliSeconds[1] },
-    { "floor: raster (atomic per rect frag)", stats.FloorMilliSeconds[0] },
+    { "floor: raster (atomic per fragment)", stats.FloorMilliSeconds[0] },
     { "floor: additive (chord + atomic)", stats.FloorMilliSeconds[1] },
     { "floor: K-slot insertion (lock free)", stats.FloorMilliSeconds[2] } };
   for (const auto& row : rows)
   {
     std::printf("  %-34s %10.1f %14.2f\n", row.Name, row.MilliSeconds, rate(row.MilliSeconds));
   }
-  std::printf("  frame (GPU time stamps, without the calibration) %.1f ms; the wall-clock median "
-              "below includes the calibration\n",
+  std::printf("  frame (GPU time stamps; with several tiles the sum of their passes) %.1f ms; "
+              "the wall-clock median below includes the calibration\n",
     stats.MilliSeconds);
   std::printf("  set-up pre-pass alone %.1f ms per run (in the depth-range pass always; in every "
               "pass when the tile needs several set-up batches)\n",
     stats.SetUpMilliSeconds);
-  std::printf("  (raster floor in rectangle fragments: %.2f M/s; resolve %.1f ms)\n",
+  std::printf("  (raster floor in coverage fragments: %.2f M/s; resolve %.1f ms)\n",
     stats.FloorMilliSeconds[0] > 0.0
       ? static_cast<double>(stats.FloorRasterFragments) / (1e3 * stats.FloorMilliSeconds[0])
       : 0.0,

@@ -2,7 +2,7 @@
 // rasterizer allows on the machine it runs on, measured with the tile's own fragments (the
 // same set-up records, camera and raster as the ray passes) through three bare passes,
 // timed with the passes' GL timers:
-//  - raster (floor_raster.frag): one integer atomic per rectangle fragment, no ray;
+//  - raster (floor_raster.frag): one integer atomic per coverage fragment, no ray;
 //  - additive (floor_add.frag): the exact chord test and one atomic add per hit;
 //  - insertion (floor_insert.frag): the chord test and both depths into K slots with
 //    atomicMin, rejecting against the last slot first, lock free, no density, no grid.

@@ -50,8 +50,18 @@ struct TetRecord
 {
   vec4 plane[4];   // outward normal, offset relative to corner 0
   vec4 corner0Rho; // corner 0 in view space, density
-  ivec4 rect;      // tile raster pixels [rect.xy, rect.zw) of its coverage rectangle
+  vec4 cover[2];   // its coverage polygon (tetsetup.glsl, CoveragePolygon): four corners
+                   // (x, y) in tile raster pixels, counter-clockwise, the last repeated
+                   // for a triangle: cover[0].xy, cover[0].zw, cover[1].xy, cover[1].zw
 };
+
+// Corner v (0..3) of a record's coverage polygon in tile NDC.
+vec4 CoverCorner(vec4 cover[2], int v)
+{
+  vec4 pair = cover[v >> 1];
+  vec2 pixel = (v & 1) != 0 ? pair.zw : pair.xy;
+  return vec4(pixel / vec2(uTileSize) * 2.0 - 1.0, 0.0, 1.0);
+}
 
 // Corner v (0..3: x = v & 1, y = v >> 1) of a coverage rectangle (tetsetup.glsl) in tile NDC.
 vec4 CoverageCorner(ivec4 rect, int v)

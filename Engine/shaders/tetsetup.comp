@@ -4,11 +4,11 @@
 // It builds the tets with the geometry shader's own functions (tetsetup.glsl), so the
 // results are the same bit for bit, and keeps those that cover a pixel centre of the tile
 // as records; each work group writes the draw command of its records. tetquad.vert then
-// draws one rectangle per record.
+// draws each record's coverage polygon (CoveragePolygon in tetsetup.glsl).
 //
 // Order and determinism: a group's kept tets are packed by a prefix sum over the group, in
 // tet order, into the group's own range of records [group * DS_SETUP_GROUP * tets per
-// item, ...), and the draw commands run in group order; so the rectangles are drawn in
+// item, ...), and the draw commands run in group order; so the polygons are drawn in
 // the tets' order, as the geometry shader draws them, with no atomic counter whose order
 // could vary between runs.
 layout(local_size_x = DS_SETUP_GROUP) in;

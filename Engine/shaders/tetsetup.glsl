@@ -365,9 +365,171 @@ bool CoverageRect(bool bounded, dvec2 first, dvec2 last, out ivec4 rect)
   return true;
 }
 
+// Coverage polygon of the set-up pre-pass: the convex hull of the tet's projected corners
+// grown outward by kCoverMargin pixels. Every pixel centre whose ray meets the tet lies
+// inside the projection, so inside the polygon with room to spare for the corners'
+// rounding to float and the rasteriser's sub-pixel snapping (1/256 pixel on llvmpipe and
+// GPUs alike); the fragment's exact ray test still decides. Coverage only adds fragments
+// that the test drops, so the events, their order per pixel and the image are those of
+// rectangle coverage, with about half the fragments (a tet's projection is a triangle or
+// a quadrilateral, about half its bounding rectangle). The rectangle stays where the hull
+// would be ill-conditioned (a corner angle under ~0.1 degree, coincident corners) or far
+// outside the tile (kCoverReach), for tets the eye plane cuts, and for slivers: the ray
+// test clips against the planes rounded to float, and a sliver's rounded planes bound a
+// tet whose corners move by about eps * kappa * its size (kappa = |e1| |e2| |e3| / |det|,
+// the corners' condition), out of the hull. Below kCoverSliver = kappa * size in pixels
+// that drift stays ~1e-3 pixel, far inside the margin; Lagrangian tets have kappa ~ 5.
+const float kCoverMargin = 1.0 / 32.0;
+const double kCoverReach = 4096.0lf;
+const double kCoverSliver = 1.0e4lf;
+
+// kappa * size (pixels) of the tet is at most kCoverSliver.
+bool WellConditioned(dvec3 view[4], dvec2 pixel[4])
+{
+  dvec3 e1 = view[1] - view[0], e2 = view[2] - view[0], e3 = view[3] - view[0];
+  dvec2 lo = min(min(pixel[0], pixel[1]), min(pixel[2], pixel[3]));
+  dvec2 hi = max(max(pixel[0], pixel[1]), max(pixel[2], pixel[3]));
+  double size = max(max(hi.x - lo.x, hi.y - lo.y), 1.0lf);
+  return length(e1) * length(e2) * length(e3) * size <= kCoverSliver * abs(dot(e1, cross(e2, e3)));
+}
+
+double Orient(dvec2 a, dvec2 b, dvec2 c)
+{
+  return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+}
+
+// The convex hull of four points, counter-clockwise; returns its number of corners, 3 (the
+// point inside the others' triangle left out) or 4. Everything follows from the signs of
+// the four orientations A = (012), B = (013), C = (023), D = (123) (Orient is alternating:
+// (201) = (012), (021) = -(012)): point 3 lies in triangle 012 when B, D and -C have A's
+// sign, and so on; of four corners, 02 and 13 are the diagonals when AC > 0 and BD > 0,
+// 01 and 23 when AB < 0 and CD < 0, else 03 and 12.
+int ConvexHull4(dvec2 p[4], out dvec2 hull[4])
+{
+  double A = Orient(p[0], p[1], p[2]), B = Orient(p[0], p[1], p[3]);
+  double C = Orient(p[0], p[2], p[3]), D = Orient(p[1], p[2], p[3]);
+  // Inside-or-on tests: x, y, z all of w's sign (zero counting as either).
+  bvec4 inside = bvec4(min(min(B * A, D * A), -C * A) >= 0.0lf, // 3 in 012
+    min(min(A * B, -D * B), C * B) >= 0.0lf,                   // 2 in 013
+    min(min(-A * C, D * C), B * C) >= 0.0lf,                   // 1 in 023
+    min(min(A * D, C * D), -B * D) >= 0.0lf);                  // 0 in 123
+  ivec4 order;
+  double orientation;
+  int corners = 3;
+  if (inside.x)
+  {
+    order = ivec4(0, 1, 2, 2);
+    orientation = A;
+  }
+  else if (inside.y)
+  {
+    order = ivec4(0, 1, 3, 3);
+    orientation = B;
+  }
+  else if (inside.z)
+  {
+    order = ivec4(0, 2, 3, 3);
+    orientation = C;
+  }
+  else if (inside.w)
+  {
+    order = ivec4(1, 2, 3, 3);
+    orientation = D;
+  }
+  else
+  {
+    corners = 4;
+    bool diagonals02 = A * C > 0.0lf && B * D > 0.0lf;
+    bool diagonals01 = A * B < 0.0lf && C * D < 0.0lf;
+    order = diagonals02 ? ivec4(0, 1, 2, 3) : diagonals01 ? ivec4(0, 2, 1, 3) : ivec4(0, 1, 3, 2);
+    orientation = diagonals02 ? A : diagonals01 ? -A : B;
+  }
+  if (orientation < 0.0lf) // clockwise: reverse (the last corner of a triangle repeats)
+  {
+    order = corners == 4 ? order.xwzy : order.xzyy;
+  }
+  for (int i = 0; i < 4; ++i)
+  {
+    hull[i] = p[order[i]];
+  }
+  return corners;
+}
+
+// Moves each edge of the counter-clockwise convex polygon (n corners) outward by `margin`:
+// corner i goes to corner + margin (a + b) / (1 + a.b), a and b the outward unit normals
+// of its two edges. The offsets need no double: only the corners must stay exact, the
+// margin is many times the float error. False where that is ill-conditioned (a degenerate
+// edge or a corner whose 1 + a.b is under 1e-6, i.e. sharper than ~0.1 degree).
+bool GrowPolygon(inout dvec2 corner[4], int n, float margin)
+{
+  vec2 normal[4];
+  for (int i = 0; i < n; ++i)
+  {
+    vec2 edge = vec2(corner[(i + 1) % n] - corner[i]);
+    float length2 = dot(edge, edge);
+    if (!(length2 > 1.0e-18))
+    {
+      return false;
+    }
+    normal[i] = vec2(edge.y, -edge.x) * inversesqrt(length2);
+  }
+  dvec2 grown[4];
+  for (int i = 0; i < n; ++i)
+  {
+    vec2 a = normal[(i + n - 1) % n], b = normal[i];
+    float c = 1.0 + dot(a, b);
+    if (!(c > 1.0e-6))
+    {
+      return false;
+    }
+    grown[i] = corner[i] + dvec2(margin / c * (a + b));
+  }
+  for (int i = 0; i < n; ++i)
+  {
+    corner[i] = grown[i];
+  }
+  return true;
+}
+
+// The record's coverage polygon, in tile raster pixels: the grown hull of the corners'
+// projection, or the coverage rectangle `rect` (CoverageRect).
+void CoveragePolygon(dvec3 view[4], bool bounded, ivec4 rect, out vec4 cover[2])
+{
+  cover[0] = vec4(rect.xy, rect.z, rect.y);
+  cover[1] = vec4(rect.zw, rect.x, rect.w);
+  if (!bounded)
+  {
+    return;
+  }
+  dvec2 tileLo = dvec2(uTileOrigin), tileHi = tileLo + dvec2(uTileSize);
+  dvec2 pixel[4];
+  for (int v = 0; v < 4; ++v)
+  {
+    pixel[v] = ImagePixel(view[v]) - tileLo;
+    if (any(lessThan(pixel[v], dvec2(-kCoverReach))) ||
+      any(greaterThan(pixel[v], dvec2(uTileSize) + kCoverReach)))
+    {
+      return;
+    }
+  }
+  if (!WellConditioned(view, pixel))
+  {
+    return;
+  }
+  dvec2 hull[4];
+  int n = ConvexHull4(pixel, hull);
+  if (!GrowPolygon(hull, n, kCoverMargin))
+  {
+    return;
+  }
+  hull[3] = n == 3 ? hull[2] : hull[3];
+  cover[0] = vec4(hull[0], hull[1]);
+  cover[1] = vec4(hull[2], hull[3]);
+}
+
 // Everything the ray passes' fragment stage needs of one tet (view-space corners, density)
-// under rectangle coverage; false when the tet is dropped or covers no pixel centre of
-// the tile.
+// and its coverage polygon; false when the tet is dropped or covers no pixel centre of the
+// tile.
 bool SetUpViewTet(dvec3 view[4], float rho, out TetRecord record)
 {
   double det, wMin;
@@ -375,7 +537,8 @@ bool SetUpViewTet(dvec3 view[4], float rho, out TetRecord record)
   int frontCount;
   bool bounded;
   dvec2 first, last;
-  record.rect = ivec4(0);
+  ivec4 rect;
+  record.cover[0] = record.cover[1] = vec4(0.0);
   if (!KeepTet(view, det, wMin))
   {
     return false;
@@ -383,7 +546,12 @@ bool SetUpViewTet(dvec3 view[4], float rho, out TetRecord record)
   vec3 corner0;
   TetPlanes(view, record.plane, corner0, front, frontCount);
   record.corner0Rho = vec4(corner0, rho);
-  return PixelRect(view, wMin, bounded, first, last) && CoverageRect(bounded, first, last, record.rect);
+  if (!PixelRect(view, wMin, bounded, first, last) || !CoverageRect(bounded, first, last, rect))
+  {
+    return false;
+  }
+  CoveragePolygon(view, bounded, rect, record.cover);
+  return true;
 }
 
 // The same for tet `tet` of the mesh (or the LOD draw list).
@@ -392,7 +560,7 @@ bool SetUpTet(uint tet, out TetRecord record)
   dvec3 world[4];
   dvec3 view[4];
   float rho;
-  record.rect = ivec4(0);
+  record.cover[0] = record.cover[1] = vec4(0.0);
   if (!FetchTet(tet, world, rho))
   {
     return false;

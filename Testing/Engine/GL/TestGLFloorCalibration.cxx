@@ -1,9 +1,9 @@
 // The floor calibration (GPURenderSettings::CalibrateFloor, Engine/Passes/FloorCalibration.h)
 // must time the frame's own fragments and leave the frame alone: its additive floor counts
 // exactly the k-buffer's chords (the same records, camera and raster), its raster floor at
-// least as many rectangle fragments, every floor pass is timed, and the image is
-// bit-identical to the same frame without it, untiled and in tiles (the set-up pre-pass is
-// timed alone too).
+// least as many coverage fragments (and not many more), every floor pass is timed, and the
+// image is bit-identical to the same frame without it, untiled and in tiles (the set-up
+// pre-pass is timed alone too; a tiled frame's time leaves the calibration out).
 #include "GLTestUtilities.h"
 
 #include <epoxy/gl.h>
@@ -26,7 +26,7 @@ void ExpectCalibrationOfFrame(PhaseSpaceGLEngine& engine, GPURenderSettings s, c
   s.CalibrateFloor = true;
   const Image calibrated = RenderImage(engine, s);
   const GPUFrameStats& stats = engine.GetLastFrameStats();
-  std::printf("%-24s tiles %d, chords %zu, hits counted %zu, rectangle fragments %zu, floor ms "
+  std::printf("%-24s tiles %d, chords %zu, hits counted %zu, coverage fragments %zu, floor ms "
               "%.2f %.2f %.2f\n",
     what, stats.Tiles, stats.FragmentsTotal, stats.FloorHitFragments, stats.FloorRasterFragments,
     stats.FloorMilliSeconds[0], stats.FloorMilliSeconds[1], stats.FloorMilliSeconds[2]);
@@ -35,6 +35,15 @@ void ExpectCalibrationOfFrame(PhaseSpaceGLEngine& engine, GPURenderSettings s, c
   EXPECT_EQ(stats.FragmentsTotal, plainStats.FragmentsTotal) << what;
   EXPECT_EQ(stats.FloorHitFragments, stats.FragmentsTotal) << what;
   EXPECT_GE(stats.FloorRasterFragments, stats.FragmentsTotal) << what;
+  // The coverage polygons (tetsetup.glsl, CoveragePolygon) hug the tets: here 1.18
+  // fragments per chord; bounding rectangles took 2.27 at 64^3 and 512^2.
+  EXPECT_LE(stats.FloorRasterFragments, 1.3 * stats.FragmentsTotal) << what;
+  if (stats.Tiles > 1)
+  {
+    EXPECT_EQ(stats.MilliSeconds,
+      stats.PassMilliSeconds[0] + stats.PassMilliSeconds[1] + stats.PassMilliSeconds[2])
+      << what << ": a tiled frame's time without the calibration of its tiles";
+  }
   for (double ms : stats.FloorMilliSeconds)
   {
     EXPECT_GE(ms, 0.0) << what;

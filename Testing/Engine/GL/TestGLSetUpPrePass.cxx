@@ -1,11 +1,13 @@
 // The set-up pre-pass (GPURenderSettings::SetUpPrePass: tets built in a compute pass, drawn
-// as rectangles without a geometry shader) against the geometry shader it replaces. Both
-// build each tet with the same functions (tetsetup.glsl) and draw the same rectangles in
-// the same order, so on llvmpipe, whose per-pixel fragment order follows the draw order,
-// the images must be bit-identical: Lagrangian and generic meshes, perspective (eye
-// outside, and inside the mesh, where tets straddle the eye plane and cover the whole
-// tile) and parallel cameras, the k-buffer with and without overflow, column density,
-// tiles, level of detail, and a mesh big enough to need several set-up batches.
+// as their grown convex hulls without a geometry shader) against the geometry shader it
+// replaces, which draws bounding rectangles. Both build each tet with the same functions
+// (tetsetup.glsl) and draw in the same order, and both coverages hold every pixel centre
+// whose ray meets the tet (the fragment's exact test drops the rest), so on llvmpipe, whose
+// per-pixel fragment order follows the draw order, the images must be bit-identical: Lagrangian and
+// generic meshes, perspective (eye outside, and inside the mesh, where tets straddle the eye plane
+// and cover the whole tile) and parallel cameras, the k-buffer with and without overflow, column
+// density, tiles, level of detail, a mesh big enough to need several set-up batches, and tets made
+// to test the hull's margin (corners and edges on pixel centres, slivers).
 #include "GLTestUtilities.h"
 
 #include "Core/ICs/ZeldovichGenerator.h"
@@ -13,6 +15,7 @@
 #include <epoxy/gl.h>
 
 #include <cstring>
+#include <random>
 
 using namespace dstest;
 
@@ -146,5 +149,70 @@ TEST(GLSetUpPrePass, SeveralBatchesMatchGeometryShader)
     MakeCamera(glm::dvec3(0.5 * box), { 0.8, -0.55, 0.43 }, 2.5 * box, false, 0.0, 30.0));
   ExpectSameAsGeometryShader(
     *engine, Settings(32, 24, RenderMode::EmissionAbsorption, 4, 16), "Zel'dovich 64^3, EA K=4");
+  engine->ReleaseGraphicsResources();
+}
+
+// Tets whose projections put corners exactly on pixel centres and edges through rows of
+// them, slivers a fraction of a pixel thin and needles: where a coverage polygon without
+// its margin, or with a wrong hull, would lose pixels. A parallel camera down -z over the
+// unit square at 64 x 64 puts pixel centres at (i + 0.5) / 64, exact in float.
+TEST(GLSetUpPrePass, CoverageHullKeepsPixelCentresOnItsEdges)
+{
+  std::mt19937_64 random(20261224);
+  std::uniform_int_distribution<int> cell(4, 59), step(-6, 6);
+  std::uniform_real_distribution<double> depth(0.2, 0.8), unit(0.0, 1.0);
+  const auto centre = [](int i) { return (i + 0.5) / 64.0; };
+  Mesh mesh;
+  for (int t = 0; t < 400; ++t)
+  {
+    const int i = cell(random), j = cell(random);
+    glm::dvec3 corners[4];
+    corners[0] = { centre(i), centre(j), depth(random) };
+    corners[1] = { centre(i + step(random)), centre(j + step(random)), depth(random) };
+    corners[2] = { centre(i + step(random)), centre(j + step(random)), depth(random) };
+    const int kind = t % 4;
+    if (kind == 0) // all four corners on pixel centres
+    {
+      corners[3] = { centre(i + step(random)), centre(j + step(random)), depth(random) };
+    }
+    else if (kind == 1) // a sliver: the fourth corner 1e-7 to 1e-1 of the size off the face
+    {
+      const glm::dvec3 normal =
+        glm::normalize(glm::cross(corners[1] - corners[0], corners[2] - corners[0]));
+      const double a = unit(random), b = unit(random) * (1.0 - a);
+      corners[3] = corners[0] + a * (corners[1] - corners[0]) + b * (corners[2] - corners[0]) +
+        0.1 * std::pow(10.0, -6.0 * unit(random)) * normal;
+    }
+    else if (kind == 2) // the fourth corner projects onto corner 0 (a triangle's hull)
+    {
+      corners[3] = { corners[0].x, corners[0].y, depth(random) };
+    }
+    else // a needle: three corners close together on a pixel centre, one far
+    {
+      corners[1] = corners[0] + glm::dvec3(2e-5, -1e-5, 0.1);
+      corners[2] = corners[0] + glm::dvec3(-1e-5, 3e-5, 0.2);
+      corners[3] = { centre(i + 2 * step(random)), centre(j + 2 * step(random)), depth(random) };
+    }
+    if (std::abs(glm::dot(corners[1] - corners[0],
+          glm::cross(corners[2] - corners[0], corners[3] - corners[0]))) > 1e-14)
+    {
+      mesh.AddTet(corners, 0.5 + 4.0 * unit(random));
+    }
+  }
+  auto engine = MakeEngine();
+  SetMesh(*engine, mesh);
+  engine->SetTransferFunction(SyntheticTransferFunction());
+  engine->SetCamera(
+    MakeCamera({ 0.5, 0.5, 0.5 }, { 0.0, 0.0, 1.0 }, 2.0, true, 0.5, 30.0, { 0.0, 1.0, 0.0 }));
+  ExpectSameAsGeometryShader(*engine, Settings(64, 64, RenderMode::EmissionAbsorption, 512, 16),
+    "pixel-centre tets, parallel, EA K=512");
+  ExpectSameAsGeometryShader(*engine, Settings(64, 64, RenderMode::EmissionAbsorption, 2, 16),
+    "pixel-centre tets, parallel, EA K=2 (overflow)");
+  // Perspective from straight above: the corners no longer sit on centres exactly, but the
+  // slivers and needles stay.
+  engine->SetCamera(
+    MakeCamera({ 0.5, 0.5, 0.5 }, { 0.0, 0.0, 1.0 }, 2.0, false, 0.0, 28.0, { 0.0, 1.0, 0.0 }));
+  ExpectSameAsGeometryShader(*engine, Settings(64, 64, RenderMode::EmissionAbsorption, 512, 16),
+    "pixel-centre tets, perspective, EA K=512");
   engine->ReleaseGraphicsResources();
 }
