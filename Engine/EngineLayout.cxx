@@ -35,12 +35,14 @@ std::string ShaderDefines()
   define("DS_PASS_KBUFFER", static_cast<int>(TetPass::KBuffer));
   define("DS_PASS_COLUMN_RAY", static_cast<int>(TetPass::ColumnRay));
   define("DS_PASS_COLUMN_PARALLEL", static_cast<int>(TetPass::ColumnParallel));
+  define("DS_PASS_KBUFFER_REJECT", static_cast<int>(TetPass::KBufferReject));
   define("DS_SETUP_GROUP", SetUpGroup);
   define("DS_BINDING_COLUMN_SUMS", BindingColumnSums);
   define("DS_BINDING_COLUMN_BOUND", BindingColumnBound);
   define("DS_COLUMN_GROUP", ColumnGroup);
   define("DS_TETS_PER_CELL", TetsPerCell);
   define("DS_HIST_BINS", overflow::DepthBins);
+  define("DS_COUNT_BINS", CountBins);
   define("DS_SLICE_FLOATS", overflow::FloatsPerSlice);
   return s.str();
 }

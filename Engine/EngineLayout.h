@@ -55,19 +55,18 @@ enum class TetPass : int
   DepthRange = 0,
   KBuffer = 1,
   ColumnRay = 2,
-  ColumnParallel = 3
+  ColumnParallel = 3,
+  /// The k-buffer's second draw: the tets the depth test proves lie beyond the pixel's K
+  /// nearest events (kbuffer.frag, "Rejected by the depth test"), straight to the grid.
+  KBufferReject = 4
 };
-constexpr int TetPassCount = 4;
-/// The ray passes the set-up pre-pass feeds (no parallel column: it clips in the
-/// geometry shader).
-constexpr int QuadPassCount = 3;
 
 /// Set-up pre-pass: tets per work group (DS_SETUP_GROUP), bytes per record (TetRecord in
 /// common.glsl; checked against the linked program), bytes per draw command (a
 /// DrawArraysIndirectCommand), and the most tets one batch sets up (records for a batch are
-/// held whatever the frame: 56 MiB).
+/// held whatever the frame: 64 MiB).
 constexpr std::size_t SetUpGroup = 256;
-constexpr std::size_t SetUpRecordBytes = 112;
+constexpr std::size_t SetUpRecordBytes = 128;
 constexpr std::size_t SetUpCommandBytes = 16;
 constexpr std::size_t MaxSetUpBatch = std::size_t(1) << 19;
 
@@ -77,6 +76,14 @@ constexpr std::size_t RangeBytesPerPixel = 8;
 constexpr std::size_t CountBytesPerPixel = 8;
 constexpr std::size_t EventBytes = 8;
 constexpr std::size_t LockBytesPerPixel = 4;
+/// The k-buffer's depth attachment (DEPTH_COMPONENT32F): each pixel's bound beyond which
+/// no event can be among its K nearest (slabends.frag), for the depth test that splits
+/// the k-buffer pass.
+constexpr std::size_t BoundDepthBytesPerPixel = 4;
+/// Most bins of the entry counts behind that bound (DS_COUNT_BINS; common.glsl, "Entry
+/// counts"): they borrow the first words of the pixel's grid slices, so a pixel has
+/// min(CountBins, 5 x slices) of them. Finer bins give a tighter bound.
+constexpr int CountBins = 64;
 /// Offscreen image targets per pixel: RGBA32F colour and R32F column; the column target
 /// and the parallel column pass's 64-bit fixed-point sums.
 constexpr std::size_t OffscreenBytesPerPixel = 16 + 4;

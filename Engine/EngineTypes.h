@@ -84,6 +84,12 @@ struct GPURenderSettings
   /// the double-precision set-up run twice).
   /// false, or a GL without GLCapabilities::SetUpPrePass: the geometry shader.
   bool SetUpPrePass = true;
+  /// Split the k-buffer pass by the depth test (kbuffer.frag, "Rejected by the depth
+  /// test"): the tets that start beyond a pixel's bound (at least K chord entries before
+  /// it) go to the grid in a second draw without the list's code or lock. The list and the
+  /// grid's sums are the same either way (the sums' float rounding follows the order of
+  /// the adds). false: one draw, every tet through the list's code.
+  bool DepthTestRejection = true;
   /// GPU memory the engine may hold for a frame (geometry, transfer function and the
   /// per-pixel buffers and targets). When EstimateBytes() of the whole image exceeds it,
   /// the image is rendered in tiles (rectangles of whole pixels, each with the whole
@@ -116,6 +122,9 @@ struct GPUFrameStats
   std::size_t FragmentsTotal = 0;    ///< tet chords rasterised (if counted)
   std::size_t EventsOverflowed = 0;  ///< events that went to the voxel grid
   std::size_t MaxEventsPerPixel = 0; ///< depth complexity: events (2 per chord), max pixel
+  /// Chords the k-buffer's list draw took (the rest went past the list by the depth test:
+  /// GPURenderSettings::DepthTestRejection); counted with FragmentsTotal.
+  std::size_t ChordsThroughList = 0;
   std::size_t BytesAllocated = 0;    ///< GPU buffers and textures held by the engine
   int Tiles = 0;                     ///< tiles the frame was rendered in (1: whole image)
   /// Tets submitted per level of detail ([0]: full resolution), summed over the tiles (a

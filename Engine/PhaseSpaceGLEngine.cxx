@@ -137,6 +137,7 @@ struct PhaseSpaceGLEngine::Internals
     const std::vector<LodDrawItem>& lodItems, const Tile& tile, bool firstTile, std::string& error);
   bool RenderReduced(const FrameDescription& full, std::string& error);
   void CollectStats(const GPURenderSettings& settings, const Tile& tile, bool accumulate);
+  std::size_t TileChordsThroughList = 0; ///< the tile's k-buffer list draw (statistics)
   bool UploadTransferFunction();
 };
 
@@ -448,7 +449,8 @@ bool PhaseSpaceGLEngine::Internals::RenderTile(const FrameDescription& frame,
     {
       DrawDepthRangePass(pass, this->Context.Shaders);
       this->TileTimers.Mark(1);
-      DrawKBufferPass(pass);
+      const bool counting = offscreen || settings.CollectStatistics;
+      this->TileChordsThroughList = DrawKBufferPass(pass, counting ? &this->Rays : nullptr);
     }
     else
     {
@@ -523,6 +525,7 @@ void PhaseSpaceGLEngine::Internals::CollectStats(
     this->Stats.FragmentsTotal = 0;
     this->Stats.EventsOverflowed = 0;
     this->Stats.MaxEventsPerPixel = 0;
+    this->Stats.ChordsThroughList = 0;
   }
   if (settings.Mode != RenderMode::EmissionAbsorption)
   {
@@ -530,6 +533,8 @@ void PhaseSpaceGLEngine::Internals::CollectStats(
   }
   const EventCounts counts = this->Rays.CountEvents(tile, settings.K);
   this->Stats.FragmentsTotal += counts.Fragments;
+  this->Stats.ChordsThroughList += this->TileChordsThroughList;
+  this->TileChordsThroughList = 0;
   this->Stats.EventsOverflowed += counts.Overflowed;
   this->Stats.MaxEventsPerPixel = std::max(this->Stats.MaxEventsPerPixel, counts.Worst);
 }

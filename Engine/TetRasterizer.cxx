@@ -310,6 +310,9 @@ const ShaderProgram& TetRasterizer::Program(layout::TetPass pass, const TileDraw
     case layout::TetPass::KBuffer:
       return draw.PrePass ? shaders.Get(ProgramKind::QuadKBuffer)
                           : shaders.Get(ProgramKind::TetKBuffer, mesh);
+    case layout::TetPass::KBufferReject:
+      return draw.PrePass ? shaders.Get(ProgramKind::QuadKBufferReject)
+                          : shaders.Get(ProgramKind::TetKBufferReject, mesh);
     case layout::TetPass::ColumnRay:
       return draw.PrePass ? shaders.Get(ProgramKind::QuadColumnRay)
                           : shaders.Get(ProgramKind::TetColumnRay, mesh);

@@ -81,6 +81,7 @@ struct Options
   int RepeatCheck = 0;
   int Reduction = 0; ///< 0: RenderToImage; >= 1: Render() into a framebuffer (interactive path)
   bool GeometryShader = false; ///< build the tets in the geometry shader, not the set-up pre-pass
+  bool DepthRejection = true;  ///< GPURenderSettings::DepthTestRejection
   bool Model = false;          ///< with --reference: also the CPU model of the overflow grid
   bool CalibrateFloor = false; ///< the floor calibration beside the passes' rates
 };
@@ -98,6 +99,8 @@ struct Options
                "                          framebuffer at 1/R resolution, as interactive frames)\n"
                "       [--geometry-shader]  (build the tets in the geometry shader instead of\n"
                "                             the set-up compute pre-pass, for comparison)\n"
+               "       [--no-depth-rejection]  (one k-buffer draw: no tet is sent past the\n"
+               "                                list by the depth test, for comparison)\n"
                "       [--model]  (with the reference, the CPU model of the overflow grid too:\n"
                "                   model vs reference and GPU vs model; --frames 0 skips the\n"
                "                   GPU frames, to measure the model alone)\n"
@@ -168,6 +171,8 @@ Options Parse(int argc, char* argv[])
       o.Reduction = std::stoi(next(i));
     else if (a == "--geometry-shader")
       o.GeometryShader = true;
+    else if (a == "--no-depth-rejection")
+      o.DepthRejection = false;
     else if (a == "--calibrate-floor")
       o.CalibrateFloor = true;
     else if (a == "--model")
@@ -362,7 +367,9 @@ bool ReportFrames(const Options& options, const darksheet::GPURenderSettings& se
   {
     std::cerr << " " << stats.TetsDrawnPerLevel[level];
   }
-  std::cerr << "; fragments " << stats.FragmentsTotal << ", max events per pixel "
+  std::cerr << "; fragments " << stats.FragmentsTotal << " (" << stats.ChordsThroughList
+            << " through the k-buffer list, the rest past it by the depth test), max events "
+               "per pixel "
             << stats.MaxEventsPerPixel << "\n";
   if (!WritePNG(options.Output, image))
   {
@@ -562,6 +569,7 @@ int main(int argc, char* argv[])
   settings.MemoryBudgetBytes = static_cast<std::size_t>(std::max(options.BudgetMiB, 1)) << 20;
   settings.ImageReduction = std::max(options.Reduction, 1);
   settings.SetUpPrePass = !options.GeometryShader;
+  settings.DepthTestRejection = options.DepthRejection;
   settings.CalibrateFloor = options.CalibrateFloor;
   if (options.CalibrateFloor && (options.Reduction > 0 || options.GeometryShader))
   {

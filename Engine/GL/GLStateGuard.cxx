@@ -28,6 +28,7 @@ GLStateGuard::GLStateGuard()
   glGetIntegerv(GL_BLEND_EQUATION_RGB, &this->BlendEqRGB);
   glGetIntegerv(GL_BLEND_EQUATION_ALPHA, &this->BlendEqAlpha);
   glGetBooleanv(GL_DEPTH_WRITEMASK, &this->DepthMask);
+  glGetIntegerv(GL_DEPTH_FUNC, &this->DepthFunc);
   glGetBooleanv(GL_COLOR_WRITEMASK, this->ColorMask);
   this->PolygonMode[0] = this->PolygonMode[1] = GL_FILL;
   glGetIntegerv(GL_POLYGON_MODE, this->PolygonMode);
@@ -96,6 +97,7 @@ GLStateGuard::~GLStateGuard()
     this->BlendSrcRGB, this->BlendDstRGB, this->BlendSrcAlpha, this->BlendDstAlpha);
   glBlendEquationSeparate(this->BlendEqRGB, this->BlendEqAlpha);
   glDepthMask(this->DepthMask);
+  glDepthFunc(static_cast<GLenum>(this->DepthFunc));
   glColorMask(this->ColorMask[0], this->ColorMask[1], this->ColorMask[2], this->ColorMask[3]);
   glPolygonMode(GL_FRONT_AND_BACK, this->PolygonMode[0]);
   glViewport(this->Viewport[0], this->Viewport[1], this->Viewport[2], this->Viewport[3]);

@@ -28,6 +28,7 @@ private:
   GLint ClipDistances = 0;
   GLint BlendSrcRGB, BlendDstRGB, BlendSrcAlpha, BlendDstAlpha, BlendEqRGB, BlendEqAlpha;
   GLboolean DepthMask;
+  GLint DepthFunc = GL_LESS;
   GLboolean ColorMask[4];
   GLint PolygonMode[2];
   GLint Viewport[4];

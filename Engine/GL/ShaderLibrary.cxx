@@ -166,6 +166,8 @@ Recipe RecipeFor(ProgramKind kind)
       return tet(depthrange_frag, layout::TetPass::DepthRange, "depth-range");
     case ProgramKind::TetKBuffer:
       return tet(kbuffer_frag, layout::TetPass::KBuffer, "k-buffer");
+    case ProgramKind::TetKBufferReject:
+      return tet(kbuffer_frag, layout::TetPass::KBufferReject, "k-buffer (rejected)");
     case ProgramKind::TetColumnRay:
       return tet(column_frag, layout::TetPass::ColumnRay, "column (ray)");
     case ProgramKind::ColumnMass:
@@ -177,6 +179,8 @@ Recipe RecipeFor(ProgramKind kind)
       return quad(depthrange_frag, layout::TetPass::DepthRange, "depth-range");
     case ProgramKind::QuadKBuffer:
       return quad(kbuffer_frag, layout::TetPass::KBuffer, "k-buffer");
+    case ProgramKind::QuadKBufferReject:
+      return quad(kbuffer_frag, layout::TetPass::KBufferReject, "k-buffer (rejected)");
     case ProgramKind::QuadColumnRay:
       return quad(column_frag, layout::TetPass::ColumnRay, "column (ray)");
     case ProgramKind::SetUp:
@@ -203,7 +207,8 @@ Recipe RecipeFor(ProgramKind kind)
 bool IsPrePassProgram(ProgramKind kind)
 {
   return kind == ProgramKind::SetUp || kind == ProgramKind::QuadDepthRange ||
-    kind == ProgramKind::QuadKBuffer || kind == ProgramKind::QuadColumnRay;
+    kind == ProgramKind::QuadKBuffer || kind == ProgramKind::QuadKBufferReject ||
+    kind == ProgramKind::QuadColumnRay;
 }
 
 /// Programs only the floor calibration uses: compiled when it first runs, not by Build.

@@ -21,11 +21,13 @@ enum class ProgramKind : int
 {
   TetDepthRange,     ///< geometry shader -> depthrange.frag
   TetKBuffer,        ///< geometry shader -> kbuffer.frag
+  TetKBufferReject,  ///< geometry shader -> kbuffer.frag, its second draw (no list, no lock)
   TetColumnRay,      ///< geometry shader -> column.frag, perspective
   ColumnMass,        ///< columnmass.comp, the parallel column pass (exact pixel masses)
   ColumnFixed,       ///< columnfixed.frag, its fixed-point sums as the column image
   QuadDepthRange,    ///< set-up records (tetquad.vert) -> depthrange.frag
   QuadKBuffer,       ///< set-up records -> kbuffer.frag
+  QuadKBufferReject, ///< set-up records -> kbuffer.frag, its second draw
   QuadColumnRay,     ///< set-up records -> column.frag
   SetUp,             ///< tetsetup.comp, the set-up pre-pass
   SlabEnds,          ///< slabends.frag

@@ -13,12 +13,19 @@ void DrawDepthRangePass(const PassFrame& frame, const ShaderLibrary& shaders)
   SetTetPassUniforms(program, frame);
   frame.Rasterizer.Draw(layout::TetPass::DepthRange, frame.Draw, frame.Camera, frame.Area, false);
   glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-  // Depth-bin masses -> slab ends, per pixel.
+  // Depth-bin masses -> slab ends, entry counts -> the rejection bound as the pixel's depth.
   const ShaderProgram& slabEnds = shaders.Get(ProgramKind::SlabEnds);
   slabEnds.Use();
   SetCameraUniforms(slabEnds, frame.Camera, frame.Area);
   SetSliceUniforms(slabEnds, frame.Settings.GridSlices, frame.Camera, frame.Scene);
+  glUniform1i(slabEnds.Uniform("uK"), frame.Settings.K);
+  glUniform1i(slabEnds.Uniform("uRejection"), frame.Settings.DepthTestRejection ? 1 : 0);
+  glEnable(GL_DEPTH_TEST); // depth writes need the test on; ALWAYS writes every pixel
+  glDepthFunc(GL_ALWAYS);
+  glDepthMask(GL_TRUE);
   glDrawArrays(GL_TRIANGLES, 0, 3);
+  glDepthMask(GL_FALSE);
+  glDisable(GL_DEPTH_TEST);
   glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 }
 

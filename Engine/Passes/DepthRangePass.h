@@ -1,8 +1,10 @@
 // DarkSheet GL engine, pass 1 of emission-absorption (depthrange.frag, then
 // slabends.frag): per pixel the nearest entry and farthest exit of any tet (atomicMin /
 // atomicMax of the chord ends) and the pixel's mass in the depth bins (fixed-point atomic
-// sums, so order independent and bit-identical); then, per pixel, the overflow grid's slab
-// ends placed at equal shares of that mass (Documentation/engine.md, "Overflow grid").
+// sums, so order independent and bit-identical) and its chord entries per count bin; then,
+// per pixel, the overflow grid's slab ends placed at equal shares of that mass
+// (Documentation/engine.md, "Overflow grid"), and the k-buffer's rejection bound written
+// into the depth buffer (common.glsl, "Entry counts").
 #pragma once
 
 #include "PassFrame.h"

@@ -2,18 +2,26 @@
 // computes its exact ray chord and inserts the two events (t_in, +rho), (t_out, -rho) into
 // the pixel's sorted list of the K nearest, inside a per-pixel critical section
 // (fragment-shader interlock, or an atomic spin lock); events that do not fit, or are
-// evicted, go to the pixel's overflow grid slices. The shader holds the proof that the
-// kept list is the K nearest events and that every overflowed event lies beyond the final
-// K-th depth.
+// evicted, go to the pixel's overflow grid slices. Two draws split the tets by the depth
+// test against each pixel's rejection bound (slabends.frag): those that may start before it
+// go through the list; the rest, which cannot reach the K nearest, go straight to the grid
+// without the list's code or lock. The shader holds the proof that the kept list is the K
+// nearest events, that every overflowed event lies beyond the final K-th depth, and that
+// the split changes neither.
 #pragma once
 
 #include "PassFrame.h"
 
+#include <cstddef>
+
 namespace darksheet
 {
 
-/// Draws the tile's tets into the k-buffer and grid (the ray buffers bound). With the
-/// pre-pass, the depth-range pass's records are drawn again when they hold every tet.
-void DrawKBufferPass(const PassFrame& frame);
+/// Draws the tile's tets into the k-buffer and grid (the ray buffers bound, the depth
+/// buffer holding the bounds): the list's draw (depth test LESS), then the rejected draw
+/// (GEQUAL). With the pre-pass, the depth-range pass's records are drawn again by both when
+/// they hold every tet; otherwise each draw sets its batches up. With `counted`, returns
+/// the chords the list's draw took (read back between the draws: a stall), else 0.
+std::size_t DrawKBufferPass(const PassFrame& frame, const class RayBuffers* counted = nullptr);
 
 } // namespace darksheet

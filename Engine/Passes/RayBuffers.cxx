@@ -15,6 +15,7 @@ RayBuffers::RayBuffers(EngineContext& context)
   , Events(context.Registry)
   , Grid(context.Registry)
   , Lock(context.Registry)
+  , BoundDepth(context.Registry)
   , Raster(context.Registry)
 {
 }
@@ -22,13 +23,14 @@ RayBuffers::RayBuffers(EngineContext& context)
 std::size_t RayBuffers::Bytes() const
 {
   return this->Range.Bytes() + this->Counts.Bytes() + this->Events.Bytes() + this->Grid.Bytes() +
-    this->Lock.Bytes();
+    this->Lock.Bytes() + this->BoundDepth.Bytes();
 }
 
 void RayBuffers::Release()
 {
   for (GLResource* resource : std::initializer_list<GLResource*>{
-         &this->Range, &this->Counts, &this->Events, &this->Grid, &this->Lock, &this->Raster })
+         &this->Range, &this->Counts, &this->Events, &this->Grid, &this->Lock, &this->BoundDepth,
+         &this->Raster })
   {
     resource->Release();
   }
@@ -84,9 +86,21 @@ bool RayBuffers::Ensure(int width, int height, int k, int slices, std::string& e
       return false;
     }
   }
+  // Every pixel's bound is written by the slab-ends pass before the k-buffer reads it.
+  const GLenum depthCode = this->BoundDepth.Allocate(GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT,
+    GL_FLOAT, width, height, nullptr, layout::BoundDepthBytesPerPixel);
+  if (depthCode != GL_NO_ERROR)
+  {
+    this->Release();
+    error = std::string("PhaseSpaceGLEngine: allocating the k-buffer's depth buffer failed: ") +
+      GLErrorName(depthCode);
+    return false;
+  }
   this->Raster.CreateAndBind();
   glFramebufferParameteri(GL_DRAW_FRAMEBUFFER, GL_FRAMEBUFFER_DEFAULT_WIDTH, width);
   glFramebufferParameteri(GL_DRAW_FRAMEBUFFER, GL_FRAMEBUFFER_DEFAULT_HEIGHT, height);
+  glFramebufferTexture2D(
+    GL_DRAW_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, this->BoundDepth.Name(), 0);
   const GLenum status = glCheckFramebufferStatus(GL_DRAW_FRAMEBUFFER);
   if (status != GL_FRAMEBUFFER_COMPLETE)
   {

@@ -1,8 +1,9 @@
 // DarkSheet GL engine: the per-pixel state the ray passes share (emission-absorption):
 // the depth range (depth-range pass -> slab ends), the event counts and the k-buffer
 // (k-buffer pass -> resolve), the overflow grid (depth bins, slab ends, slices: all four
-// passes), the spin-lock image, and the attachment-less raster framebuffer the tet passes
-// draw into. Sized for a tile's buffer size; kept between frames of the same size.
+// passes), the spin-lock image, and the raster framebuffer the tet passes draw into, whose
+// only attachment is the depth buffer of the k-buffer's rejection bounds. Sized for a
+// tile's buffer size; kept between frames of the same size.
 #pragma once
 
 #include "EngineContext.h"
@@ -54,6 +55,7 @@ private:
   int Width = 0, Height = 0, K = 0, Slices = 0;
   GLBuffer Range, Counts, Events, Grid;
   GLTexture Lock;
+  GLTexture BoundDepth;
   GLFramebuffer Raster;
 };
 

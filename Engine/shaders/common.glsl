@@ -53,14 +53,16 @@ struct TetRecord
   vec4 cover[2];   // its coverage polygon (tetsetup.glsl, CoveragePolygon): four corners
                    // (x, y) in tile raster pixels, counter-clockwise, the last repeated
                    // for a triangle: cover[0].xy, cover[0].zw, cover[1].xy, cover[1].zw
+  vec4 depth;      // x: a lower bound of its chords' entry depths t (CoverDepth); yzw unused
 };
 
-// Corner v (0..3) of a record's coverage polygon in tile NDC.
-vec4 CoverCorner(vec4 cover[2], int v)
+// Corner v (0..3) of a record's coverage polygon in tile NDC, at the window depth
+// `windowDepth` (CoverDepth).
+vec4 CoverCorner(vec4 cover[2], int v, float windowDepth)
 {
   vec4 pair = cover[v >> 1];
   vec2 pixel = (v & 1) != 0 ? pair.zw : pair.xy;
-  return vec4(pixel / vec2(uTileSize) * 2.0 - 1.0, 0.0, 1.0);
+  return vec4(pixel / vec2(uTileSize) * 2.0 - 1.0, 2.0 * windowDepth - 1.0, 1.0);
 }
 
 // Corner v (0..3: x = v & 1, y = v >> 1) of a coverage rectangle (tetsetup.glsl) in tile NDC.
@@ -220,6 +222,40 @@ uint SliceFloats()
 uint GridRecord()
 {
   return SliceFloats() + uint(max(uSlices, DS_HIST_BINS));
+}
+
+// Entry counts for the rejection bound. The depth-range pass also counts each pixel's
+// chord entries in CountBins() equal bins over [uHistNear, uHistFar] (DS_COUNT_BINS, or
+// fewer with few slices), in the first words of its slices (zero until the k-buffer pass
+// fills them); the slab-ends pass turns them into
+// a bound B with at least K entries before it, so the pixel's K-th nearest event lies
+// before B, and zeroes them. B is written as the pixel's depth (BoundDepth); each tet's
+// coverage polygon is drawn at the depth of a lower bound of its entries (CoverDepth), so
+// the depth test sends a tet whose every entry lies beyond B to the k-buffer pass's second
+// draw, which has no list and no lock (kbuffer.frag, "Rejected by the depth test").
+// Window depth is t / (2 uHistFar), with margins: BoundDepth is 1e-5 relative and 1e-6
+// absolute above B's (so no rounding of the polygon's depth through the viewport can put a
+// tet that may start before B at or beyond it), and 1 for an unbounded pixel; CoverDepth
+// stays below 1, so a pixel without a bound rejects nothing.
+uint CountBins()
+{
+  return min(uint(DS_COUNT_BINS), SliceFloats());
+}
+
+int CountBin(float t)
+{
+  precise float u = (t - uHistNear) / max(uHistFar - uHistNear, 1.0e-30) * float(CountBins());
+  return clamp(int(floor(u)), 0, int(CountBins()) - 1);
+}
+
+float CoverDepth(float tMin)
+{
+  return clamp(0.5 * tMin / max(uHistFar, 1.0e-30), 0.0, 1.0 - 1.0 / 16777216.0);
+}
+
+float BoundDepth(float bound)
+{
+  return isinf(bound) ? 1.0 : min(0.5 * bound * (1.0 + 1.0e-5) / max(uHistFar, 1.0e-30) + 1.0e-6, 1.0);
 }
 
 int HistogramBin(float t)

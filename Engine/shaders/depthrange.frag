@@ -3,7 +3,8 @@
 // so atomicMin/atomicMax make it order independent and race free; and the mass per depth
 // bin, for the slice placement (common.glsl, "Overflow grid"): each chord's rho times its
 // length inside each bin it crosses, in fixed point (units of uMassUnit) so that integer
-// atomics sum it in any order to the same bits.
+// atomics sum it in any order to the same bits; and the chord entries per count bin, for
+// the k-buffer's rejection bound (common.glsl, "Entry counts").
 flat in vec4 gPlane[4];
 flat in vec3 gCorner0;
 flat in float gRho;
@@ -35,6 +36,7 @@ void main()
   uint pixel = TilePixel(gl_FragCoord.xy);
   atomicMin(range[2u * pixel], floatBitsToUint(tIn));
   atomicMax(range[2u * pixel + 1u], floatBitsToUint(tOut));
+  atomicAdd(gridBits[pixel * GridRecord() + uint(CountBin(tIn))], 1u);
   uint bins = pixel * GridRecord() + SliceFloats();
   int first = HistogramBin(tIn);
   int last = HistogramBin(tOut);

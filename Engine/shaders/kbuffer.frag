@@ -59,6 +59,21 @@
 // only decreases, and at the end every grid event has t >= t_K (the final K-th depth):
 // the resolve composites the list exactly up to t_K and the grid only beyond it.
 //
+// Rejected by the depth test (two draws). The pass draws the tets twice, over a depth
+// buffer holding each pixel's rejection bound B (slabends.frag: at least K chord entries,
+// so the K-th nearest event, lie before B), each tet at the depth of a lower bound of its
+// entries (common.glsl, "Entry counts"), with early fragment tests. The first draw
+// (DS_PASS_KBUFFER, depth test LESS) runs everything below for the tets that may start
+// before B; the second (DS_PASS_KBUFFER_REJECT, GEQUAL), after the first has finished,
+// gets every other (tet, pixel) exactly once: its chords start beyond B, so beyond the
+// final K-th depth, and both events go to the grid as a pre-lock rejection sends them, with
+// no list, no lock and none of the section's code, which llvmpipe runs (masked) for every
+// fragment of a draw and GPUs pay in divergence. The first draw alone inserts at least K
+// events into such a pixel's list (the K entries before B), so the list is full and slot
+// K-1 finite before the second begins: the section's use of the count as the list's length
+// (below) never sees the second draw's events. Without a bound (B = +inf) the first draw
+// gets all.
+//
 // One deposit per chord. When both events of a chord go to the grid and fall in the same
 // slice s (thin tets: nearly always), their sums S0, N, S2 cancel exactly and M, M2 get
 // rho (b - tIn) - rho (b - tOut) = rho * chord (rho^2 * chord): two adds instead of ten,
@@ -70,6 +85,9 @@ flat in float gRho;
 #if DS_INTERLOCK != 0
 layout(pixel_interlock_ordered) in;
 #endif
+// The depth test before the shader (it writes storage buffers, so by default it would come
+// after): a fragment it fails never runs, and llvmpipe skips a vector of them at once.
+layout(early_fragment_tests) in;
 
 layout(std430, binding = DS_BINDING_COUNTS) coherent buffer Counts { uint counts[]; };
 layout(std430, binding = DS_BINDING_EVENTS) coherent buffer Events { vec2 events[]; };
@@ -260,6 +278,18 @@ GridEvents Section(uint pixel, uint base, uint K, float tIn, float tOut)
   return pending;
 }
 
+// Both events of the chord for the grid (rejected before the lock, or by the depth test).
+GridEvents BothToGrid(uint pixel, float tIn, float tOut)
+{
+  CountEvents(pixel);
+  GridEvents pending;
+  pending.first = vec2(tIn, gRho);
+  pending.second = vec2(tOut, -gRho);
+  pending.count = 2;
+  pending.chord = true;
+  return pending;
+}
+
 void main()
 {
   vec3 origin, direction;
@@ -275,7 +305,37 @@ void main()
   UseSliceMap(pixel);
   GridEvents pending;
   pending.count = 0;
+#if DS_PASS == DS_PASS_KBUFFER_REJECT
+  // The second draw (see "Rejected by the depth test"): no list, no lock.
 #if DS_INTERLOCK != 0
+#if DS_INTERLOCK == 1
+  beginInvocationInterlockARB();
+#else
+  beginInvocationInterlockNV();
+#endif
+  if (hit)
+  {
+    AddColumn(pixel, chord);
+    DepositPending(BothToGrid(pixel, tIn, tOut), chord);
+  }
+#if DS_INTERLOCK == 1
+  endInvocationInterlockARB();
+#else
+  endInvocationInterlockNV();
+#endif
+  if (!hit)
+  {
+    discard;
+  }
+#else
+  if (!hit)
+  {
+    discard;
+  }
+  AddColumn(pixel, chord);
+  DepositPending(BothToGrid(pixel, tIn, tOut), chord);
+#endif
+#elif DS_INTERLOCK != 0
   // Everything inside the section, in primitive order: deterministic sums.
 #if DS_INTERLOCK == 1
   beginInvocationInterlockARB();
@@ -306,11 +366,7 @@ void main()
   if (!(tIn < events[base + K - 1u].x))
   {
     // Rejected before the lock (see above): both events for the grid.
-    CountEvents(pixel);
-    pending.first = vec2(tIn, gRho);
-    pending.second = vec2(tOut, -gRho);
-    pending.count = 2;
-    pending.chord = true;
+    pending = BothToGrid(pixel, tIn, tOut);
   }
   else
   {

@@ -1,19 +1,51 @@
 // Slab-ends pass (after the depth-range pass, before the k-buffer pass): per pixel, turns
 // the masses of its DS_HIST_BINS depth bins into the cumulative distribution C of the
 // slice placement (common.glsl, "Overflow grid") and writes the S slab ends
-// C^-1((s + 1) / S) in place of the masses. A full-screen triangle over the tile's raster.
+// C^-1((s + 1) / S) in place of the masses; and turns the entry counts into the pixel's
+// rejection bound, written as its depth (common.glsl, "Entry counts"), zeroing them for the
+// grid's sums. A full-screen triangle over the tile's raster, depth test ALWAYS.
 layout(std430, binding = DS_BINDING_RANGE) readonly buffer Range { uint range[]; };
 layout(std430, binding = DS_BINDING_GRID) coherent buffer Grid { uint gridBits[]; };
+
+uniform int uK;
+uniform int uRejection; // 0: no bounds (GPURenderSettings::DepthTestRejection off)
+
+// The bound: the far edge of the count bin where the entries reach K, so at least K
+// entries, hence the K-th nearest event, lie before it (CountBin's rounding at the edge is
+// a few float steps of t, far inside BoundDepth's margins); +inf when they reach K only in
+// the last bin (which holds the entries clamped from beyond uHistFar).
+float RejectionBound(uint record)
+{
+  uint bins = CountBins();
+  uint entries = 0u;
+  int reached = -1;
+  for (uint j = 0u; j < bins; ++j)
+  {
+    entries += gridBits[record + j];
+    gridBits[record + j] = 0u;
+    if (reached < 0 && entries >= uint(uK))
+    {
+      reached = int(j);
+    }
+  }
+  if (uRejection == 0 || reached < 0 || reached + 1 >= int(bins))
+  {
+    return uintBitsToFloat(0x7F800000u);
+  }
+  float bound = uHistNear + (uHistFar - uHistNear) * (float(reached + 1) / float(bins));
+  return bound > 0.0 ? bound : uintBitsToFloat(0x7F800000u);
+}
 
 void main()
 {
   uint pixel = TilePixel(gl_FragCoord.xy);
+  gl_FragDepth = BoundDepth(RejectionBound(pixel * GridRecord()));
   float tmin = uintBitsToFloat(range[2u * pixel]);
   float tmax = uintBitsToFloat(range[2u * pixel + 1u]);
   uint base = pixel * GridRecord() + SliceFloats();
   if (!(tmax > tmin))
   {
-    discard; // no events, or all at one depth: the grid is never used
+    return; // no events, or all at one depth: the grid is never used
   }
   // Each bin's mass spread evenly over its width; the share inside [tmin, tmax].
   float weight[DS_HIST_BINS];
@@ -59,5 +91,4 @@ void main()
     gridBits[base + uint(s)] = floatBitsToUint(end);
     previous = end;
   }
-  discard;
 }

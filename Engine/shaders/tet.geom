@@ -6,9 +6,10 @@
 //  tie rule for shared edges, so every pixel whose centre ray enters the tet gets exactly
 //  one fragment (the fragment stage then computes the exact chord, and drops the pixel if
 //  it is empty). A perspective eye inside the tet sees no front face: then a viewport-
-//  covering quad is emitted instead and the chord starts at t = 0. Clip z is 0, so nothing
-//  is depth-clipped except, for perspective, the part behind the eye (w < 0), where no ray
-//  can enter (points at t > 0 on a ray have w > 0).
+//  covering quad is emitted instead and the chord starts at t = 0. Clip z is that of the
+//  tet's entry bound (common.glsl, CoverDepth: inside [-w, w]), which only the k-buffer
+//  pass's depth test reads, so nothing is depth-clipped except, for perspective, the part
+//  behind the eye (w < 0), where no ray can enter (points at t > 0 on a ray have w > 0).
 //
 // Building and setting up the tet: tetsetup.glsl (shared with the set-up compute shader
 // tetsetup.comp, which serves the same ray passes through tetquad.vert).
@@ -49,6 +50,8 @@ void main()
   {
     return;
   }
+  // NDC depth of the tet's entry bound, for the k-buffer pass's depth test (common.glsl).
+  float ndcDepth = 2.0 * CoverDepth(EntryLowerBound(wMin)) - 1.0;
   if (uRectCoverage != 0)
   {
     // One quad over the rectangle (CoverageRect in tetsetup.glsl).
@@ -63,6 +66,7 @@ void main()
       gCorner0 = corner0;
       gRho = rho;
       gl_Position = CoverageCorner(rect, v);
+      gl_Position.z = ndcDepth;
       EmitVertex();
     }
     EndPrimitive();
@@ -76,7 +80,7 @@ void main()
       gPlane = planes;
       gCorner0 = corner0;
       gRho = rho;
-      gl_Position = vec4(float(v & 1) * 2.0 - 1.0, float(v >> 1) * 2.0 - 1.0, 0.0, 1.0);
+      gl_Position = vec4(float(v & 1) * 2.0 - 1.0, float(v >> 1) * 2.0 - 1.0, ndcDepth, 1.0);
       EmitVertex();
     }
     EndPrimitive();
@@ -96,8 +100,8 @@ void main()
       gRho = rho;
       // Whole-image NDC mapped to the tile's (identity for the whole image).
       gl_Position = uParallel != 0
-        ? vec4(p.xy / uHalfExtent * uNdcScale + uNdcOffset, 0.0, 1.0)
-        : vec4(p.xy / uHalfExtent * uNdcScale + uNdcOffset * p.z, 0.0, p.z);
+        ? vec4(p.xy / uHalfExtent * uNdcScale + uNdcOffset, ndcDepth, 1.0)
+        : vec4(p.xy / uHalfExtent * uNdcScale + uNdcOffset * p.z, ndcDepth * p.z, p.z);
       EmitVertex();
     }
     EndPrimitive();

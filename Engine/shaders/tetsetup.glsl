@@ -527,6 +527,15 @@ void CoveragePolygon(dvec3 view[4], bool bounded, ivec4 rect, out vec4 cover[2])
   cover[1] = vec4(hull[2], hull[3]);
 }
 
+// A lower bound of the entry depth t of every chord of a tet whose nearest corner lies at
+// view depth wMin (the depth of its coverage polygon, common.glsl, CoverDepth): t >= w on a
+// perspective ray (t = w / cos), t = w on a parallel one, and t >= 0; in float, rounded
+// 1e-6 relative downward.
+float EntryLowerBound(double wMin)
+{
+  return float(max(wMin, 0.0lf) * (1.0lf - 1.0e-6lf));
+}
+
 // Everything the ray passes' fragment stage needs of one tet (view-space corners, density)
 // and its coverage polygon; false when the tet is dropped or covers no pixel centre of the
 // tile.
@@ -546,6 +555,7 @@ bool SetUpViewTet(dvec3 view[4], float rho, out TetRecord record)
   vec3 corner0;
   TetPlanes(view, record.plane, corner0, front, frontCount);
   record.corner0Rho = vec4(corner0, rho);
+  record.depth = vec4(EntryLowerBound(wMin), 0.0, 0.0, 0.0);
   if (!PixelRect(view, wMin, bounded, first, last) || !CoverageRect(bounded, first, last, rect))
   {
     return false;

@@ -64,10 +64,11 @@ void ExpectPartition(const std::vector<Tile>& tiles, int width, int height)
 TEST(FramePlan, PixelBytesCountEveryBuffer)
 {
   const std::size_t grid = 4 * (5 * 64 + 64);
-  EXPECT_EQ(
-    PixelBytes(RenderMode::EmissionAbsorption, 16, 64, false, false), 8 + 8 + 8 * 16 + grid);
-  EXPECT_EQ(
-    PixelBytes(RenderMode::EmissionAbsorption, 16, 64, true, true), 8 + 8 + 8 * 16 + grid + 4 + 20);
+  const std::size_t boundDepth = 4; // the k-buffer's depth attachment
+  EXPECT_EQ(PixelBytes(RenderMode::EmissionAbsorption, 16, 64, false, false),
+    8 + 8 + 8 * 16 + grid + boundDepth);
+  EXPECT_EQ(PixelBytes(RenderMode::EmissionAbsorption, 16, 64, true, true),
+    8 + 8 + 8 * 16 + grid + boundDepth + 4 + 20);
   // Fewer slices than depth bins: the bins still take their 64 floats.
   EXPECT_EQ(layout::GridFloatsPerPixel(16), 5u * 16 + 64);
   EXPECT_EQ(layout::GridFloatsPerPixel(192), 5u * 192 + 192);
