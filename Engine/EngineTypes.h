@@ -22,6 +22,8 @@ struct GLCapabilities
   int Minor = 0;
   bool FragmentShaderInterlockARB = false;
   bool FragmentShaderInterlockNV = false;
+  /// GL_NV_shader_atomic_float: the k-buffer's float sums by atomicAdd instead of a
+  /// compare-and-swap loop (unless DARKSHEET_GL_NO_FLOAT_ATOMICS is set).
   bool ShaderAtomicFloatNV = false;
   std::string Renderer;
   std::string Version;

@@ -105,9 +105,15 @@ bool ProbeCapabilities(
     : 1;
   caps.FragmentShaderInterlockARB = epoxy_has_gl_extension("GL_ARB_fragment_shader_interlock");
   caps.FragmentShaderInterlockNV = epoxy_has_gl_extension("GL_NV_fragment_shader_interlock");
-  caps.ShaderAtomicFloatNV = epoxy_has_gl_extension("GL_NV_shader_atomic_float");
-  const char* env = std::getenv("DARKSHEET_GL_SPINLOCK");
-  const bool spin = forceSpinLock || (env && std::strcmp(env, "0") != 0 && env[0] != '\0');
+  const auto set = [](const char* name)
+  {
+    const char* value = std::getenv(name);
+    return value && std::strcmp(value, "0") != 0 && value[0] != '\0';
+  };
+  // DARKSHEET_GL_NO_FLOAT_ATOMICS: the compare-and-swap float adds GLs without it use.
+  caps.ShaderAtomicFloatNV = epoxy_has_gl_extension("GL_NV_shader_atomic_float") &&
+    !set("DARKSHEET_GL_NO_FLOAT_ATOMICS");
+  const bool spin = forceSpinLock || set("DARKSHEET_GL_SPINLOCK");
   interlock = spin                    ? 0
     : caps.FragmentShaderInterlockARB ? 1
     : caps.FragmentShaderInterlockNV  ? 2

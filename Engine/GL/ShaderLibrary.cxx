@@ -299,6 +299,12 @@ bool ShaderLibrary::Add(ProgramKind kind, MeshKind mesh, std::string& error)
   {
     preamble += "#extension GL_NV_fragment_shader_interlock : require\n";
   }
+  const bool floatAtomics = this->Caps.ShaderAtomicFloatNV;
+  if (floatAtomics)
+  {
+    preamble += "#extension GL_NV_shader_atomic_float : require\n";
+  }
+  preamble += "#define DS_FLOAT_ATOMICS " + std::string(floatAtomics ? "1" : "0") + "\n";
   preamble += "#define DS_INTERLOCK " + std::to_string(static_cast<int>(this->Lock)) + "\n" +
     "#define DS_POSITION_PARTS " + std::to_string(this->Caps.PositionBuffers) + "\n" +
     layout::ShaderDefines() + "#define DS_LAGRANGIAN " + std::to_string(static_cast<int>(mesh)) +

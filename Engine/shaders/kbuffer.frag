@@ -95,6 +95,12 @@ layout(std430, binding = DS_BINDING_GRID) coherent buffer Grid { uint gridBits[]
 #if DS_INTERLOCK == 0
 layout(r32ui, binding = DS_IMAGE_UNIT_LOCK) coherent uniform uimage2D uLock;
 #endif
+#if DS_FLOAT_ATOMICS && DS_INTERLOCK == 0
+// The same words as floats, for GL_NV_shader_atomic_float's atomicAdd (one instruction
+// where the compare-and-swap loop below takes a load and a retry loop per word).
+layout(std430, binding = DS_BINDING_COUNTS) coherent buffer CountFloats { float countFloats[]; };
+layout(std430, binding = DS_BINDING_GRID) coherent buffer GridFloats { float gridFloats[]; };
+#endif
 
 uniform int uK;
 
@@ -108,7 +114,9 @@ float GridFloat(uint i)
 // grid word i += v (lock free with the spin lock, where other fragments add outside it).
 void AddToGrid(uint i, float v)
 {
-#if DS_INTERLOCK == 0
+#if DS_FLOAT_ATOMICS && DS_INTERLOCK == 0
+  atomicAdd(gridFloats[i], v);
+#elif DS_INTERLOCK == 0
   uint seen = gridBits[i];
   for (;;)
   {
@@ -127,7 +135,9 @@ void AddToGrid(uint i, float v)
 // The fragment's share of the pixel's column (lock free with the spin lock).
 void AddColumn(uint pixel, float chord)
 {
-#if DS_INTERLOCK == 0
+#if DS_FLOAT_ATOMICS && DS_INTERLOCK == 0
+  atomicAdd(countFloats[2u * pixel + 1u], gRho * chord);
+#elif DS_INTERLOCK == 0
   uint seen = counts[2u * pixel + 1u];
   for (;;)
   {
