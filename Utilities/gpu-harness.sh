@@ -14,7 +14,8 @@
 #                synchronisation and with the spin lock forced);
 #   timing:      median frame time at 1920x1080 for 128^3 and 256^3, still (K = 16, 64
 #                slices, full resolution; also with the tets built in the geometry shader
-#                instead of the set-up pre-pass, and with 192 slices), interactive (K = 4,
+#                instead of the set-up pre-pass, with the k-buffer in one draw (no
+#                depth-test split), and with 192 slices), interactive (K = 4,
 #                16 slices, LOD 8 px) and interactive on the on-screen path at half
 #                resolution (--reduction 2, what the VTK mapper's interactive frames do);
 #   quality:     the still settings' PSNR against the reference at 128^3, 1920x1080.
@@ -129,11 +130,14 @@ tables()
     # still-gs: the still frame with the tets built in the geometry shader instead of the
     # set-up compute pre-pass (the default), to see what the pre-pass gains on a GPU.
     # still-192: 192 slices, what 40 dB at 256^3 takes (Documentation/benchmarks.md).
-    for mode in still still-gs still-192 interactive interactive-reduced; do
+    # still-one-draw: the k-buffer in one draw, without the depth test sending the tets
+    # beyond each pixel's bound past the list (GPURenderSettings::DepthTestRejection).
+    for mode in still still-gs still-one-draw still-192 interactive interactive-reduced; do
       local k=16 s=64 lod=0 reduction=0 path=""
       case "$mode" in interactive*) k=4; s=16; lod=8 ;; esac
       [ "$mode" = interactive-reduced ] && reduction=2
       [ "$mode" = still-gs ] && path=--geometry-shader
+      [ "$mode" = still-one-draw ] && path=--no-depth-rejection
       [ "$mode" = still-192 ] && s=192
       local ms
       ms=$(step "$exe" --grid "$g" --size "$w" "$h" --k "$k" --slices "$s" --lod "$lod" --frames "$frames" \
