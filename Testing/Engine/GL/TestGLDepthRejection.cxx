@@ -166,5 +166,9 @@ TEST(GLDepthRejection, TilesAndGeometryShaderMatchTheSingleDraw)
   GPURenderSettings geometry = s;
   geometry.SetUpPrePass = false;
   ExpectSplitKeepsTheFrame(*engine, geometry, model, "geometry shader, K=4");
+  // One slice: its 5 words hold only 5 count bins, so the bounds are coarse but valid.
+  const GPURenderSettings one = Settings(80, 64, RenderMode::EmissionAbsorption, 4, 1);
+  ExpectSplitKeepsTheFrame(
+    *engine, one, ModelImage(*engine, snap, camera, tf, one), "one slice (5 count bins), K=4");
   engine->ReleaseGraphicsResources();
 }
