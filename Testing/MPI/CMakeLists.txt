@@ -240,7 +240,7 @@ foreach(run IN ITEMS "tets;2;on;redistributed" "tets;3;on;redistributed" "tetbox
 endforeach()
 darksheet_add_mpi_test(NAME DistributedOpaque.boxes.gpu-tiles.2ranks
   SCRIPT TestDistributedOpaque.py RANKS 2 ROOT_SCRIPT
-  ARGS --build-mesh off --engine GPU --budget-mib 16
+  ARGS --build-mesh off --engine GPU --budget-mib 24
   --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedOpaque"
   PASS "DarkSheet GPU frame: [0-9]+x[0-9]+ in ([2-9]|[1-9][0-9]+) tile.*opaque geometry on 2 ranks matches one process"
   TIMEOUT 300)
