@@ -227,9 +227,9 @@ uint GridRecord()
 // Entry counts for the rejection bound. The depth-range pass also counts each pixel's
 // chord entries in CountBins() equal bins over [uHistNear, uHistFar] (DS_COUNT_BINS, or
 // fewer with few slices), in the first words of its slices (zero until the k-buffer pass
-// fills them); the slab-ends pass turns them into
-// a bound B with at least K entries before it, so the pixel's K-th nearest event lies
-// before B, and zeroes them. B is written as the pixel's depth (BoundDepth); each tet's
+// fills them); the slab-ends pass turns them into a bound B with at least K entries
+// before it, so the pixel's K-th nearest event lies before B, and zeroes them. B is
+// written as the pixel's depth (BoundDepth); each tet's
 // coverage polygon is drawn at the depth of a lower bound of its entries (CoverDepth), so
 // the depth test sends a tet whose every entry lies beyond B to the k-buffer pass's second
 // draw, which has no list and no lock (kbuffer.frag, "Rejected by the depth test").
@@ -255,7 +255,8 @@ float CoverDepth(float tMin)
 
 float BoundDepth(float bound)
 {
-  return isinf(bound) ? 1.0 : min(0.5 * bound * (1.0 + 1.0e-5) / max(uHistFar, 1.0e-30) + 1.0e-6, 1.0);
+  float depth = 0.5 * bound * (1.0 + 1.0e-5) / max(uHistFar, 1.0e-30) + 1.0e-6;
+  return isinf(bound) ? 1.0 : min(depth, 1.0);
 }
 
 int HistogramBin(float t)
