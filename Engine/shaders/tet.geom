@@ -45,8 +45,9 @@ void main()
   int frontCount;
   TetPlanes(view, planes, corner0, front, frontCount);
   bool bounded;
+  dvec2 pixel[4];
   dvec2 first, last;
-  if (!PixelRect(view, wMin, bounded, first, last))
+  if (!PixelRect(view, wMin, bounded, pixel, first, last))
   {
     return;
   }

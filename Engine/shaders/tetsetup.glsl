@@ -325,9 +325,11 @@ bool CentresInTile(dvec2 lo, dvec2 hi, out dvec2 first, out dvec2 last)
 
 // Screen rectangle [first, last] of the pixel centres (whole-image pixels) the tet's
 // projection may contain (the CPU's Footprint); `bounded` false for eye-plane straddlers,
-// whose rectangle is unknown (they may cover the whole tile). False when the rectangle
-// misses the tile (per-tile culling, before anything is drawn).
-bool PixelRect(dvec3 view[4], double wMin, out bool bounded, out dvec2 first, out dvec2 last)
+// whose rectangle is unknown (they may cover the whole tile); `pixel` the corners' image
+// pixels when bounded. False when the rectangle misses the tile (per-tile culling, before
+// anything is drawn).
+bool PixelRect(dvec3 view[4], double wMin, out bool bounded, out dvec2 pixel[4],
+  out dvec2 first, out dvec2 last)
 {
   bounded = uParallel != 0 || wMin > 0.0lf;
   first = dvec2(0.0lf);
@@ -339,9 +341,9 @@ bool PixelRect(dvec3 view[4], double wMin, out bool bounded, out dvec2 first, ou
   dvec2 lo = dvec2(1.0e300), hi = dvec2(-1.0e300);
   for (int v = 0; v < 4; ++v)
   {
-    dvec2 pixel = ImagePixel(view[v]);
-    lo = min(lo, pixel);
-    hi = max(hi, pixel);
+    pixel[v] = ImagePixel(view[v]);
+    lo = min(lo, pixel[v]);
+    hi = max(hi, pixel[v]);
   }
   return CentresInTile(lo, hi, first, last);
 }
@@ -383,14 +385,14 @@ const float kCoverMargin = 1.0 / 32.0;
 const double kCoverReach = 4096.0lf;
 const double kCoverSliver = 1.0e4lf;
 
-// kappa * size (pixels) of the tet is at most kCoverSliver.
-bool WellConditioned(dvec3 view[4], dvec2 pixel[4])
+// kappa * size (pixels) of the tet is at most kCoverSliver (det: KeepTet's).
+bool WellConditioned(dvec3 view[4], double det, dvec2 pixel[4])
 {
   dvec3 e1 = view[1] - view[0], e2 = view[2] - view[0], e3 = view[3] - view[0];
   dvec2 lo = min(min(pixel[0], pixel[1]), min(pixel[2], pixel[3]));
   dvec2 hi = max(max(pixel[0], pixel[1]), max(pixel[2], pixel[3]));
   double size = max(max(hi.x - lo.x, hi.y - lo.y), 1.0lf);
-  return length(e1) * length(e2) * length(e3) * size <= kCoverSliver * abs(dot(e1, cross(e2, e3)));
+  return length(e1) * length(e2) * length(e3) * size <= kCoverSliver * abs(det);
 }
 
 double Orient(dvec2 a, dvec2 b, dvec2 c)
@@ -492,8 +494,10 @@ bool GrowPolygon(inout dvec2 corner[4], int n, float margin)
 }
 
 // The record's coverage polygon, in tile raster pixels: the grown hull of the corners'
-// projection, or the coverage rectangle `rect` (CoverageRect).
-void CoveragePolygon(dvec3 view[4], bool bounded, ivec4 rect, out vec4 cover[2])
+// projection (`image`: their image pixels, PixelRect's), or the coverage rectangle `rect`
+// (CoverageRect).
+void CoveragePolygon(
+  dvec3 view[4], double det, bool bounded, dvec2 image[4], ivec4 rect, out vec4 cover[2])
 {
   cover[0] = vec4(rect.xy, rect.z, rect.y);
   cover[1] = vec4(rect.zw, rect.x, rect.w);
@@ -501,18 +505,18 @@ void CoveragePolygon(dvec3 view[4], bool bounded, ivec4 rect, out vec4 cover[2])
   {
     return;
   }
-  dvec2 tileLo = dvec2(uTileOrigin), tileHi = tileLo + dvec2(uTileSize);
+  dvec2 tileLo = dvec2(uTileOrigin);
   dvec2 pixel[4];
   for (int v = 0; v < 4; ++v)
   {
-    pixel[v] = ImagePixel(view[v]) - tileLo;
+    pixel[v] = image[v] - tileLo;
     if (any(lessThan(pixel[v], dvec2(-kCoverReach))) ||
       any(greaterThan(pixel[v], dvec2(uTileSize) + kCoverReach)))
     {
       return;
     }
   }
-  if (!WellConditioned(view, pixel))
+  if (!WellConditioned(view, det, pixel))
   {
     return;
   }
@@ -545,6 +549,7 @@ bool SetUpViewTet(dvec3 view[4], float rho, out TetRecord record)
   bool front[4];
   int frontCount;
   bool bounded;
+  dvec2 pixel[4];
   dvec2 first, last;
   ivec4 rect;
   record.cover[0] = record.cover[1] = vec4(0.0);
@@ -556,11 +561,12 @@ bool SetUpViewTet(dvec3 view[4], float rho, out TetRecord record)
   TetPlanes(view, record.plane, corner0, front, frontCount);
   record.corner0Rho = vec4(corner0, rho);
   record.depth = vec4(EntryLowerBound(wMin), 0.0, 0.0, 0.0);
-  if (!PixelRect(view, wMin, bounded, first, last) || !CoverageRect(bounded, first, last, rect))
+  if (!PixelRect(view, wMin, bounded, pixel, first, last) ||
+    !CoverageRect(bounded, first, last, rect))
   {
     return false;
   }
-  CoveragePolygon(view, bounded, rect, record.cover);
+  CoveragePolygon(view, det, bounded, pixel, rect, record.cover);
   return true;
 }
 

@@ -270,6 +270,26 @@ inline Image RenderImage(PhaseSpaceGLEngine& engine, const GPURenderSettings& s)
   return image;
 }
 
+/// A frame rendered with a setting off, then on, and the statistics of each.
+struct FramesOffAndOn
+{
+  Image Off, On;
+  GPUFrameStats OffStats, OnStats;
+};
+
+inline FramesOffAndOn RenderOffAndOn(
+  PhaseSpaceGLEngine& engine, GPURenderSettings s, bool GPURenderSettings::*setting)
+{
+  FramesOffAndOn frames;
+  s.*setting = false;
+  frames.Off = RenderImage(engine, s);
+  frames.OffStats = engine.GetLastFrameStats();
+  s.*setting = true;
+  frames.On = RenderImage(engine, s);
+  frames.OnStats = engine.GetLastFrameStats();
+  return frames;
+}
+
 /// Bit-identical colour and column density.
 inline bool Identical(const Image& a, const Image& b)
 {

@@ -65,12 +65,12 @@ Image ModelImage(PhaseSpaceGLEngine& engine, const Snapshot& snap, const Camera&
 double ExpectSplitKeepsTheFrame(PhaseSpaceGLEngine& engine, GPURenderSettings s,
   const Image& model, const char* what)
 {
-  s.DepthTestRejection = false;
-  const Image single = RenderImage(engine, s);
-  const GPUFrameStats singleStats = engine.GetLastFrameStats();
-  s.DepthTestRejection = true;
-  const Image split = RenderImage(engine, s);
-  const GPUFrameStats& stats = engine.GetLastFrameStats();
+  const FramesOffAndOn frames =
+    RenderOffAndOn(engine, s, &GPURenderSettings::DepthTestRejection);
+  const Image& single = frames.Off;
+  const GPUFrameStats& singleStats = frames.OffStats;
+  const Image& split = frames.On;
+  const GPUFrameStats& stats = frames.OnStats;
   const ColorAgreement splitToModel = CompareColors(split, model);
   const ColorAgreement singleToModel = CompareColors(single, model);
   const double column = LargestRelativeColumnDifference(split, single);

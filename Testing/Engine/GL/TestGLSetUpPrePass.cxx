@@ -26,12 +26,11 @@ namespace
 /// and the frame must not be empty (so the comparison means something).
 void ExpectSameAsGeometryShader(PhaseSpaceGLEngine& engine, GPURenderSettings s, const char* what)
 {
-  s.SetUpPrePass = false;
-  const Image reference = RenderImage(engine, s);
-  const GPUFrameStats referenceStats = engine.GetLastFrameStats();
-  s.SetUpPrePass = true;
-  const Image image = RenderImage(engine, s);
-  const GPUFrameStats& stats = engine.GetLastFrameStats();
+  const FramesOffAndOn frames = RenderOffAndOn(engine, s, &GPURenderSettings::SetUpPrePass);
+  const Image& reference = frames.Off;
+  const GPUFrameStats& referenceStats = frames.OffStats;
+  const Image& image = frames.On;
+  const GPUFrameStats& stats = frames.OnStats;
   const bool same = Identical(image, reference);
   const double mass = Sum(image.ColumnDensity);
   std::printf("%-48s tiles %d, fragments %zu, column sum %.6g, identical %s\n", what, stats.Tiles,
