@@ -37,6 +37,8 @@ std::string ShaderDefines()
   define("DS_PASS_COLUMN_PARALLEL", static_cast<int>(TetPass::ColumnParallel));
   define("DS_PASS_KBUFFER_REJECT", static_cast<int>(TetPass::KBufferReject));
   define("DS_SETUP_GROUP", SetUpGroup);
+  define("DS_SETUP_COMMAND_WORDS", SetUpCommandWords);
+  define("DS_COVER_CORNERS", CoverCorners);
   define("DS_BINDING_COLUMN_SUMS", BindingColumnSums);
   define("DS_BINDING_COLUMN_BOUND", BindingColumnBound);
   define("DS_COLUMN_GROUP", ColumnGroup);

@@ -62,12 +62,15 @@ enum class TetPass : int
 };
 
 /// Set-up pre-pass: tets per work group (DS_SETUP_GROUP), bytes per record (TetRecord in
-/// common.glsl; checked against the linked program), bytes per draw command (a
-/// DrawArraysIndirectCommand), and the most tets one batch sets up (records for a batch are
-/// held whatever the frame: 64 MiB).
+/// common.glsl; checked against the linked program), words per draw command (a
+/// DrawElementsIndirectCommand, DS_SETUP_COMMAND_WORDS), the corners of a record's coverage
+/// polygon (DS_COVER_CORNERS: vertices 4 r .. 4 r + 3 of the draw, tetquad.vert), and the
+/// most tets one batch sets up (records for a batch are held whatever the frame: 64 MiB).
 constexpr std::size_t SetUpGroup = 256;
 constexpr std::size_t SetUpRecordBytes = 128;
-constexpr std::size_t SetUpCommandBytes = 16;
+constexpr std::size_t SetUpCommandWords = 5;
+constexpr std::size_t SetUpCommandBytes = 4 * SetUpCommandWords;
+constexpr unsigned CoverCorners = 4;
 constexpr std::size_t MaxSetUpBatch = std::size_t(1) << 19;
 
 /// Per-pixel buffers of the ray passes, bytes per pixel: depth range (tmin, tmax bits),

@@ -65,6 +65,30 @@ void DrawPointRange(std::size_t count)
   }
 }
 
+/// The set-up draws' index buffer: records 0 .. records - 1 of a group, each the fan
+/// (0, 1, 2), (0, 2, 3) of its DS_COVER_CORNERS polygon corners (tetquad.vert).
+std::vector<GLuint> CoverFanIndices(std::size_t records)
+{
+  static_assert(layout::CoverCorners == 4, "the fan below is that of a quadrilateral");
+  std::vector<GLuint> indices;
+  indices.reserve(6 * records);
+  for (std::size_t r = 0; r < records; ++r)
+  {
+    const GLuint first = static_cast<GLuint>(layout::CoverCorners * r);
+    for (const GLuint corner : { 0u, 1u, 2u, 0u, 2u, 3u })
+    {
+      indices.push_back(first + corner);
+    }
+  }
+  return indices;
+}
+
+/// Bytes of that index buffer for groups of `tetsPerItem` * DS_SETUP_GROUP records.
+std::size_t CoverFanBytes(std::size_t tetsPerItem)
+{
+  return 6 * tetsPerItem * layout::SetUpGroup * sizeof(GLuint);
+}
+
 } // namespace
 
 TetRasterizer::TetRasterizer(EngineContext& context, const TetGeometry& geometry)
@@ -73,6 +97,7 @@ TetRasterizer::TetRasterizer(EngineContext& context, const TetGeometry& geometry
   , DrawListItems(context.Registry)
   , SetUpRecords(context.Registry)
   , SetUpCommands(context.Registry)
+  , SetUpIndices(context.Registry)
 {
 }
 
@@ -86,13 +111,14 @@ std::size_t TetRasterizer::SetUpBytes() const
   std::size_t records = 0, commands = 0;
   SetUpBatchBytes(this->TetsPerItem(), this->Geometry.NumberOfTets(), this->Context.BlockLimit(),
     records, commands);
-  return records + commands;
+  return records + commands + CoverFanBytes(this->TetsPerItem());
 }
 
 void TetRasterizer::ReleaseSetUp()
 {
   this->SetUpRecords.Release();
   this->SetUpCommands.Release();
+  this->SetUpIndices.Release();
   this->SetUpRecordBytes = this->SetUpCommandBytes = 0;
 }
 
@@ -233,15 +259,24 @@ bool TetRasterizer::EnsureSetUp(std::string& error)
   SetUpBatchBytes(this->TetsPerItem(), this->Geometry.NumberOfTets(), this->Context.BlockLimit(),
     records, commands);
   if (this->SetUpRecords && this->SetUpRecordBytes == records &&
-    this->SetUpCommandBytes == commands)
+    this->SetUpCommandBytes == commands &&
+    this->SetUpIndices.Bytes() == CoverFanBytes(this->TetsPerItem()))
   {
     return true;
   }
   this->ReleaseSetUp();
-  const auto allocate = [this, &error](GLBuffer& buffer, std::size_t bytes, const char* what)
-  { return buffer.AllocateStorage(bytes, nullptr, this->Context.BlockLimit(), what, error); };
-  if (!allocate(this->SetUpRecords, records, "set-up pre-pass records") ||
-    !allocate(this->SetUpCommands, commands, "set-up pre-pass draw commands"))
+  const auto allocate =
+    [this, &error](GLBuffer& buffer, std::size_t bytes, const void* data, const char* what)
+  { return buffer.AllocateStorage(bytes, data, this->Context.BlockLimit(), what, error); };
+  if (!allocate(this->SetUpRecords, records, nullptr, "set-up pre-pass records") ||
+    !allocate(this->SetUpCommands, commands, nullptr, "set-up pre-pass draw commands"))
+  {
+    this->ReleaseSetUp();
+    return false;
+  }
+  const std::vector<GLuint> fan = CoverFanIndices(this->TetsPerItem() * layout::SetUpGroup);
+  if (!allocate(this->SetUpIndices, fan.size() * sizeof(GLuint), fan.data(),
+        "set-up pre-pass index buffer"))
   {
     this->ReleaseSetUp();
     return false;
@@ -364,7 +399,7 @@ void TetRasterizer::DrawPoints(const ShaderProgram& program, const TileDraw& dra
 
 /// The set-up pre-pass's path (Documentation/engine.md, "Set-up pre-pass"): per batch, one
 /// compute dispatch sets up the batch's tets into records, in tet order within each work
-/// group, and writes a draw command per group; one glMultiDrawArraysIndirect then draws a
+/// group, and writes a draw command per group; one glMultiDrawElementsIndirect then draws a
 /// rectangle per record, groups in order: the geometry shader's fragments in its order.
 void TetRasterizer::DrawSetUp(const ShaderProgram* quads, const TileDraw& draw,
   const CameraFrame& frame, const Tile& tile, bool reuseRecords) const
@@ -379,6 +414,7 @@ void TetRasterizer::DrawSetUp(const ShaderProgram* quads, const TileDraw& draw,
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingRecords, this->SetUpRecords.Name());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingCommands, this->SetUpCommands.Name());
   glBindBuffer(GL_DRAW_INDIRECT_BUFFER, this->SetUpCommands.Name());
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, this->SetUpIndices.Name());
   if (setUpAgain)
   {
     // The frame's uniforms, once; the batches differ only in their range.
@@ -415,11 +451,12 @@ void TetRasterizer::DrawSetUp(const ShaderProgram* quads, const TileDraw& draw,
     {
       continue; // set-up only (SetUpOnly)
     }
-    glMultiDrawArraysIndirect(GL_TRIANGLES, nullptr, groups, 0);
+    glMultiDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_INT, nullptr, groups, 0);
     // The next batch's set-up must not overwrite records this draw still reads.
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
   }
   glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
 }
 
 } // namespace darksheet

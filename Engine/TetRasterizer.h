@@ -114,7 +114,7 @@ private:
   GLBuffer DrawListItems;
   const BoxLodTree* BoxLod = nullptr;
   int DrawListCount = 0;
-  GLBuffer SetUpRecords, SetUpCommands;
+  GLBuffer SetUpRecords, SetUpCommands, SetUpIndices;
   std::size_t SetUpRecordBytes = 0, SetUpCommandBytes = 0; ///< what they were made for
 };
 

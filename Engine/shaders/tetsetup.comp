@@ -23,8 +23,11 @@ layout(local_size_x = DS_SETUP_GROUP) in;
 #endif
 
 layout(std430, binding = DS_BINDING_RECORDS) writeonly buffer Records { TetRecord records[]; };
-// DrawArraysIndirectCommand per group: count, instanceCount, first, baseInstance.
-layout(std430, binding = DS_BINDING_COMMANDS) writeonly buffer Commands { uvec4 commands[]; };
+// DrawElementsIndirectCommand per group (DS_SETUP_COMMAND_WORDS words): count,
+// instanceCount, firstIndex, baseVertex, baseInstance. The index buffer
+// (TetRasterizer::EnsureSetUp) holds the fan of the group's records 0, 1, ...; baseVertex
+// moves it to the group's first record.
+layout(std430, binding = DS_BINDING_COMMANDS) writeonly buffer Commands { uint commands[]; };
 
 uniform uint uBatchFirst; // first item of the batch (cell, or tet, of the mesh or LOD list)
 uniform uint uBatchCount; // items in the batch
@@ -63,6 +66,11 @@ void main()
   }
   if (local == uint(DS_SETUP_GROUP) - 1u)
   {
-    commands[gl_WorkGroupID.x] = uvec4(6u * sPrefix[local], 1u, 6u * groupFirst, 0u);
+    uint c = uint(DS_SETUP_COMMAND_WORDS) * gl_WorkGroupID.x;
+    commands[c] = 6u * sPrefix[local]; // two triangles per record
+    commands[c + 1u] = 1u;
+    commands[c + 2u] = 0u;
+    commands[c + 3u] = uint(DS_COVER_CORNERS) * groupFirst;
+    commands[c + 4u] = 0u;
   }
 }
