@@ -129,6 +129,10 @@ struct GPUFrameStats
   std::size_t ChordsThroughList = 0;
   std::size_t BytesAllocated = 0;    ///< GPU buffers and textures held by the engine
   int Tiles = 0;                     ///< tiles the frame was rendered in (1: whole image)
+  /// Set-up pre-pass batches dispatched, all tiles and passes (the floor calibration's
+  /// included): a batch per tile when the memory budget holds every batch's records, else
+  /// a batch per tile and tet draw (0 without the pre-pass).
+  std::size_t SetUpBatchesRun = 0;
   /// Tets submitted per level of detail ([0]: full resolution), summed over the tiles (a
   /// tet drawn in two tiles counts twice); without LOD all of them at level 0.
   std::vector<std::size_t> TetsDrawnPerLevel;

@@ -130,7 +130,10 @@ struct PhaseSpaceGLEngine::Internals
   std::size_t FrameBytes(
     const GPURenderSettings& settings, bool offscreen, std::size_t pixels) const;
   TilePlanRequest PlanRequest(const GPURenderSettings& settings, bool offscreen) const;
-  void ReleaseUnneeded(const GPURenderSettings& settings, bool offscreen, const Tile& tile);
+  std::size_t ReleaseUnneeded(
+    const GPURenderSettings& settings, bool offscreen, const Tile& tile);
+  void OfferSpareToSetUp(const GPURenderSettings& settings, bool offscreen, const Tile& tile,
+    std::size_t keptUnneeded);
   std::vector<LodDrawItem> SelectLodItems(const FrameDescription& frame) const;
   bool RenderTiles(const FrameDescription& frame, Image* image, std::string& error);
   bool RenderTile(const FrameDescription& frame, const ResolveTarget& target,
@@ -225,8 +228,9 @@ TilePlanRequest PhaseSpaceGLEngine::Internals::PlanRequest(
 }
 
 /// Frees the targets of the other mode / the offscreen image when keeping them would take
-/// the frame over the budget (the engine otherwise keeps them for the next frame).
-void PhaseSpaceGLEngine::Internals::ReleaseUnneeded(
+/// the frame over the budget (the engine otherwise keeps them for the next frame); the
+/// bytes of those it keeps.
+std::size_t PhaseSpaceGLEngine::Internals::ReleaseUnneeded(
   const GPURenderSettings& settings, bool offscreen, const Tile& tile)
 {
   const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
@@ -237,7 +241,7 @@ void PhaseSpaceGLEngine::Internals::ReleaseUnneeded(
   const std::size_t unused = ea ? column + (offscreen ? 0 : image) : this->Rays.Bytes() + image;
   if (needed + unused <= settings.MemoryBudgetBytes)
   {
-    return;
+    return unused;
   }
   if (ea)
   {
@@ -252,6 +256,22 @@ void PhaseSpaceGLEngine::Internals::ReleaseUnneeded(
     this->Rays.Release();
     this->ImageTarget.Release();
   }
+  return 0;
+}
+
+/// What the budget leaves beside the frame's buffers (and the unneeded ones it keeps) goes
+/// to more set-up batches: where all of them fit, the k-buffer pass's draws reuse the
+/// depth-range pass's records (TetRasterizer::SetSpareSetUpBytes). Emission-absorption
+/// only: the column pass draws the tets once.
+void PhaseSpaceGLEngine::Internals::OfferSpareToSetUp(const GPURenderSettings& settings,
+  bool offscreen, const Tile& tile, std::size_t keptUnneeded)
+{
+  const std::size_t held = keptUnneeded +
+    this->FrameBytes(
+      settings, offscreen, static_cast<std::size_t>(tile.BufferWidth) * tile.BufferHeight);
+  const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
+  this->Rasterizer.SetSpareSetUpBytes(
+    ea && settings.MemoryBudgetBytes > held ? settings.MemoryBudgetBytes - held : 0);
 }
 
 /// The frame's levels of detail (camera only, so every tile draws the same levels); empty
@@ -329,7 +349,9 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
     0);
   const std::vector<LodDrawItem> lodItems = this->SelectLodItems(frame);
   const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
-  this->ReleaseUnneeded(settings, offscreen, tiles[0]);
+  this->OfferSpareToSetUp(
+    settings, offscreen, tiles[0], this->ReleaseUnneeded(settings, offscreen, tiles[0]));
+  this->Rasterizer.ResetSetUpDispatches();
   for (std::size_t i = 0; i < tiles.size(); ++i)
   {
     const Tile& tile = tiles[i];
@@ -372,6 +394,7 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
       this->TileTimers.Accumulate(i == 0, this->Stats.PassMilliSeconds);
     }
   }
+  this->Stats.SetUpBatchesRun = this->Rasterizer.SetUpDispatches();
   return true;
 }
 

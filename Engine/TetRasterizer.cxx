@@ -95,8 +95,6 @@ TetRasterizer::TetRasterizer(EngineContext& context, const TetGeometry& geometry
   : Context(context)
   , Geometry(geometry)
   , DrawListItems(context.Registry)
-  , SetUpRecords(context.Registry)
-  , SetUpCommands(context.Registry)
   , SetUpIndices(context.Registry)
 {
 }
@@ -116,8 +114,7 @@ std::size_t TetRasterizer::SetUpBytes() const
 
 void TetRasterizer::ReleaseSetUp()
 {
-  this->SetUpRecords.Release();
-  this->SetUpCommands.Release();
+  this->SetUpBatches.clear();
   this->SetUpIndices.Release();
   this->SetUpRecordBytes = this->SetUpCommandBytes = 0;
 }
@@ -258,32 +255,65 @@ bool TetRasterizer::EnsureSetUp(std::string& error)
   std::size_t records = 0, commands = 0;
   SetUpBatchBytes(this->TetsPerItem(), this->Geometry.NumberOfTets(), this->Context.BlockLimit(),
     records, commands);
-  if (this->SetUpRecords && this->SetUpRecordBytes == records &&
-    this->SetUpCommandBytes == commands &&
-    this->SetUpIndices.Bytes() == CoverFanBytes(this->TetsPerItem()))
-  {
-    return true;
-  }
-  this->ReleaseSetUp();
-  const auto allocate =
-    [this, &error](GLBuffer& buffer, std::size_t bytes, const void* data, const char* what)
-  { return buffer.AllocateStorage(bytes, data, this->Context.BlockLimit(), what, error); };
-  if (!allocate(this->SetUpRecords, records, nullptr, "set-up pre-pass records") ||
-    !allocate(this->SetUpCommands, commands, nullptr, "set-up pre-pass draw commands"))
+  if (this->SetUpBatches.empty() || this->SetUpRecordBytes != records ||
+    this->SetUpCommandBytes != commands ||
+    this->SetUpIndices.Bytes() != CoverFanBytes(this->TetsPerItem()))
   {
     this->ReleaseSetUp();
-    return false;
+    const std::vector<GLuint> fan = CoverFanIndices(this->TetsPerItem() * layout::SetUpGroup);
+    if (!this->SetUpIndices.AllocateStorage(fan.size() * sizeof(GLuint), fan.data(),
+          this->Context.BlockLimit(), "set-up pre-pass index buffer", error) ||
+      !this->AddSetUpBatch(error))
+    {
+      this->ReleaseSetUp();
+      return false;
+    }
+    this->SetUpRecordBytes = records;
+    this->SetUpCommandBytes = commands;
   }
-  const std::vector<GLuint> fan = CoverFanIndices(this->TetsPerItem() * layout::SetUpGroup);
-  if (!allocate(this->SetUpIndices, fan.size() * sizeof(GLuint), fan.data(),
-        "set-up pre-pass index buffer"))
+  // The extra batches the budget has room for, up to every batch of the whole mesh (no
+  // tile draws more).
+  const std::size_t items = this->Geometry.NumberOfTets() / this->TetsPerItem();
+  const std::size_t batch =
+    SetUpBatchItems(this->TetsPerItem(), this->Geometry.NumberOfTets(), this->Context.BlockLimit());
+  const std::size_t wanted =
+    1 + std::min((items + batch - 1) / batch - 1, this->SpareSetUpBytes / (records + commands));
+  if (this->SetUpBatches.size() > wanted)
   {
-    this->ReleaseSetUp();
-    return false;
+    this->SetUpBatches.resize(wanted);
   }
-  this->SetUpRecordBytes = records;
-  this->SetUpCommandBytes = commands;
+  while (this->SetUpBatches.size() < wanted)
+  {
+    std::string ignored;
+    if (!this->AddSetUpBatch(ignored))
+    {
+      break; // the GL has less room than the budget: fewer batches kept, set up again
+    }
+  }
   return true;
+}
+
+bool TetRasterizer::AddSetUpBatch(std::string& error)
+{
+  std::size_t records = 0, commands = 0;
+  SetUpBatchBytes(this->TetsPerItem(), this->Geometry.NumberOfTets(), this->Context.BlockLimit(),
+    records, commands);
+  auto batch = std::make_unique<SetUpBatch>(this->Context.Registry);
+  if (!batch->Records.AllocateStorage(
+        records, nullptr, this->Context.BlockLimit(), "set-up pre-pass records", error) ||
+    !batch->Commands.AllocateStorage(
+      commands, nullptr, this->Context.BlockLimit(), "set-up pre-pass draw commands", error))
+  {
+    return false;
+  }
+  this->SetUpBatches.push_back(std::move(batch));
+  return true;
+}
+
+bool TetRasterizer::RecordsHold(std::size_t b, std::size_t batches) const
+{
+  const std::size_t held = this->SetUpBatches.size();
+  return b + 1 < held || batches <= held;
 }
 
 bool TetRasterizer::Plan(bool lod, const std::vector<LodDrawItem>& lodItems,
@@ -400,7 +430,8 @@ void TetRasterizer::DrawPoints(const ShaderProgram& program, const TileDraw& dra
 /// The set-up pre-pass's path (Documentation/engine.md, "Set-up pre-pass"): per batch, one
 /// compute dispatch sets up the batch's tets into records, in tet order within each work
 /// group, and writes a draw command per group; one glMultiDrawElementsIndirect then draws a
-/// rectangle per record, groups in order: the geometry shader's fragments in its order.
+/// polygon per record, groups in order: the geometry shader's fragments in its order. A
+/// batch whose records still hold (reuseRecords, RecordsHold) is drawn without its dispatch.
 void TetRasterizer::DrawSetUp(const ShaderProgram* quads, const TileDraw& draw,
   const CameraFrame& frame, const Tile& tile, bool reuseRecords) const
 {
@@ -408,16 +439,16 @@ void TetRasterizer::DrawSetUp(const ShaderProgram* quads, const TileDraw& draw,
   const std::size_t batch =
     SetUpBatchItems(perItem, this->Geometry.NumberOfTets(), this->Context.BlockLimit());
   const std::size_t items = draw.Tets / perItem; // Lagrangian draws are whole cells
+  const std::size_t batches = (items + batch - 1) / batch;
   const ShaderProgram& setUp = this->Context.Shaders.Get(
     ProgramKind::SetUp, this->Geometry.Lagrangian() ? MeshKind::Lagrangian : MeshKind::Generic);
-  const bool setUpAgain = !(reuseRecords && items <= batch);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingRecords, this->SetUpRecords.Name());
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingCommands, this->SetUpCommands.Name());
-  glBindBuffer(GL_DRAW_INDIRECT_BUFFER, this->SetUpCommands.Name());
+  const auto setUpAgain = [&](std::size_t b)
+  { return !(reuseRecords && this->RecordsHold(b, batches)); };
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, this->SetUpIndices.Name());
-  if (setUpAgain)
+  if (batches > 0 && setUpAgain(batches - 1))
   {
-    // The frame's uniforms, once; the batches differ only in their range.
+    // The frame's uniforms, once; the batches differ only in their range (the last batch
+    // is the one set up again if any is).
     setUp.Use();
     SetCameraUniforms(setUp, frame, tile);
     this->Geometry.SetUniforms(setUp);
@@ -425,32 +456,31 @@ void TetRasterizer::DrawSetUp(const ShaderProgram* quads, const TileDraw& draw,
     {
       this->UseDrawList(setUp, draw);
     }
-    if (quads)
-    {
-      quads->Use();
-    }
   }
-  for (std::size_t first = 0; first < items; first += batch)
+  for (std::size_t b = 0; b < batches; ++b)
   {
+    const std::size_t first = b * batch;
     const std::size_t count = std::min(batch, items - first);
     const GLsizei groups =
       static_cast<GLsizei>((count + layout::SetUpGroup - 1) / layout::SetUpGroup);
-    if (setUpAgain)
+    const SetUpBatch& buffers = *this->SetUpBatches[std::min(b, this->SetUpBatches.size() - 1)];
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingRecords, buffers.Records.Name());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingCommands, buffers.Commands.Name());
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, buffers.Commands.Name());
+    if (setUpAgain(b))
     {
       setUp.Use();
       glUniform1ui(setUp.Uniform("uBatchFirst"), static_cast<GLuint>(first));
       glUniform1ui(setUp.Uniform("uBatchCount"), static_cast<GLuint>(count));
       glDispatchCompute(static_cast<GLuint>(groups), 1, 1);
       glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
-      if (quads)
-      {
-        quads->Use();
-      }
+      ++this->Dispatches;
     }
     if (!quads)
     {
       continue; // set-up only (SetUpOnly)
     }
+    quads->Use();
     glMultiDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_INT, nullptr, groups, 0);
     // The next batch's set-up must not overwrite records this draw still reads.
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);

@@ -13,6 +13,7 @@
 #include "FramePlan.h"
 
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -60,8 +61,8 @@ public:
   /// ColumnPass's compute shader, and asking for it throws std::logic_error).
   const ShaderProgram& Program(layout::TetPass pass, const TileDraw& draw) const;
   /// The tile's tets through Program(pass, draw) (current, its frame uniforms set).
-  /// reuseRecords: the previous Draw of this tile set up all of them (one batch), so the
-  /// records still hold.
+  /// reuseRecords: the previous Draw of this tile set up the same tets, so the batches it
+  /// kept (SetSpareSetUpBytes) still hold their records.
   void Draw(layout::TetPass pass, const TileDraw& draw, const CameraFrame& frame, const Tile& tile,
     bool reuseRecords) const;
   /// For a compute pass that indexes the tile's tets itself (0 .. draw.Tets - 1, as the
@@ -81,6 +82,14 @@ public:
   void SetUpOnly(const TileDraw& draw, const CameraFrame& frame, const Tile& tile) const;
   /// Bytes of one set-up batch (held whatever the image where the GL has the pre-pass).
   std::size_t SetUpBytes() const;
+  /// Room in the memory budget for set-up batches beyond the one SetUpBytes counts. With
+  /// room for every batch of the mesh, a tile's later tet draws (the k-buffer pass's two)
+  /// draw the records the depth-range pass set up, instead of setting each batch up again;
+  /// with room for some, they keep the first batches. Takes effect at the next Plan.
+  void SetSpareSetUpBytes(std::size_t bytes) { this->SpareSetUpBytes = bytes; }
+  /// Set-up batches dispatched since ResetSetUpDispatches (GPUFrameStats::SetUpBatchesRun).
+  std::size_t SetUpDispatches() const { return this->Dispatches; }
+  void ResetSetUpDispatches() { this->Dispatches = 0; }
   /// Bytes of the draw list of a mesh of Lagrangian boxes (32 per box, held whatever the
   /// image; 0 otherwise: the LOD list, 32 bytes per node drawn, is not counted).
   std::size_t DrawListBytes() const;
@@ -99,7 +108,9 @@ private:
   void UploadDrawList(const std::vector<std::uint32_t>& list, std::size_t tets);
   /// Binds the draw list and sets uDrawList / uDrawItems on `program` (current).
   void UseDrawList(const ShaderProgram& program, const TileDraw& draw) const;
+  /// The index buffer and at least one batch; as many more as SetSpareSetUpBytes allows.
   bool EnsureSetUp(std::string& error);
+  bool AddSetUpBatch(std::string& error);
   void DrawPoints(const ShaderProgram& program, const TileDraw& draw) const;
   /// quads null: the set-up alone.
   void DrawSetUp(const ShaderProgram* quads, const TileDraw& draw, const CameraFrame& frame,
@@ -114,8 +125,26 @@ private:
   GLBuffer DrawListItems;
   const BoxLodTree* BoxLod = nullptr;
   int DrawListCount = 0;
-  GLBuffer SetUpRecords, SetUpCommands, SetUpIndices;
+  /// One set-up batch's records and draw commands.
+  struct SetUpBatch
+  {
+    explicit SetUpBatch(GLResourceRegistry& registry)
+      : Records(registry)
+      , Commands(registry)
+    {
+    }
+    GLBuffer Records, Commands;
+  };
+  /// The batches held (at least one once EnsureSetUp succeeded): batch b of a draw goes to
+  /// buffer min(b, size - 1), so all but the last keep their records from draw to draw, and
+  /// the last too when the draw has no more batches than buffers (RecordsHold).
+  std::vector<std::unique_ptr<SetUpBatch>> SetUpBatches;
+  GLBuffer SetUpIndices;
   std::size_t SetUpRecordBytes = 0, SetUpCommandBytes = 0; ///< what they were made for
+  std::size_t SpareSetUpBytes = 0;
+  mutable std::size_t Dispatches = 0;
+  /// Whether batch `b` of `batches` still holds the records of the previous draw.
+  bool RecordsHold(std::size_t b, std::size_t batches) const;
 };
 
 } // namespace darksheet

@@ -370,7 +370,7 @@ bool ReportFrames(const Options& options, const darksheet::GPURenderSettings& se
   std::cerr << "; fragments " << stats.FragmentsTotal << " (" << stats.ChordsThroughList
             << " through the k-buffer list, the rest past it by the depth test), max events "
                "per pixel "
-            << stats.MaxEventsPerPixel << "\n";
+            << stats.MaxEventsPerPixel << "; set-up batches run " << stats.SetUpBatchesRun << "\n";
   if (!WritePNG(options.Output, image))
   {
     return false;

@@ -11,6 +11,7 @@
 #include "GLTestUtilities.h"
 
 #include "Core/ICs/ZeldovichGenerator.h"
+#include "EngineLayout.h"
 
 #include <epoxy/gl.h>
 
@@ -213,5 +214,68 @@ TEST(GLSetUpPrePass, CoverageHullKeepsPixelCentresOnItsEdges)
     MakeCamera({ 0.5, 0.5, 0.5 }, { 0.0, 0.0, 1.0 }, 2.0, false, 0.0, 28.0, { 0.0, 1.0, 0.0 }));
   ExpectSameAsGeometryShader(*engine, Settings(64, 64, RenderMode::EmissionAbsorption, 512, 16),
     "pixel-centre tets, perspective, EA K=512");
+  engine->ReleaseGraphicsResources();
+}
+
+// The set-up batches the memory budget holds (TetRasterizer::SetSpareSetUpBytes). With
+// room for all of them the k-buffer pass's two draws reuse the depth-range pass's records,
+// so each tile sets every batch up once; with room for the first batch only, each of the
+// three tet draws sets every batch up again; in between the first batches are kept. The
+// frames must be bit-identical whatever the budget, and the engine must stay within it.
+TEST(GLSetUpPrePass, HeldBatchesDrawTheSameFrame)
+{
+  const Snapshot& snap = LoadSnapshot(2);
+  auto engine = MakeEngine();
+  // Storage buffers of 4 set-up work groups: 32^3 cells in 32 batches of 1024 cells (the
+  // 384 KiB of positions still fit one buffer).
+  const std::size_t groupCells = layout::SetUpGroup;
+  const std::size_t batchBytes = 4 * groupCells * TetsPerCell * layout::SetUpRecordBytes;
+  engine->SetMaximumStorageBufferBytes(batchBytes);
+  ShowSnapshot(*engine, snap, { 0.6, 1.1, -0.7 }, 2.4);
+  const std::size_t batches = snap.Particles.Size() / (4 * groupCells);
+  ASSERT_EQ(batches, 32u);
+  GPURenderSettings s = Settings(64, 48, RenderMode::EmissionAbsorption, 8, 16);
+  const Image reference = RenderImage(*engine, s); // the default budget holds every batch
+  const GPUFrameStats all = engine->GetLastFrameStats();
+  std::printf("default budget: %d tiles, %zu batches run, %zu B held\n", all.Tiles,
+    all.SetUpBatchesRun, all.BytesAllocated);
+  EXPECT_GT(Sum(reference.ColumnDensity), 0.0);
+  EXPECT_EQ(all.SetUpBatchesRun, batches * all.Tiles);
+  // From the default frame's bytes down to those of the frame with one batch (a batch is
+  // its records and 4 draw commands), five batches at a time.
+  const std::size_t batchHeld = batchBytes + 4 * layout::SetUpCommandBytes;
+  const std::size_t least = all.BytesAllocated - (batches - 1) * batchHeld;
+  std::vector<std::size_t> budgets;
+  for (std::size_t dropped = 0; dropped + 1 < batches; dropped += 5)
+  {
+    budgets.push_back(all.BytesAllocated - dropped * batchHeld);
+  }
+  budgets.push_back(least);
+  std::size_t most = 0;
+  bool between = false;
+  int frames = 0;
+  for (const std::size_t budget : budgets)
+  {
+    s.MemoryBudgetBytes = budget;
+    const Image image = RenderImage(*engine, s);
+    ++frames;
+    const GPUFrameStats& stats = engine->GetLastFrameStats();
+    const std::size_t once = batches * static_cast<std::size_t>(stats.Tiles);
+    std::printf("%zu B: %d tiles, %zu batches run, %zu B held\n", budget, stats.Tiles,
+      stats.SetUpBatchesRun, stats.BytesAllocated);
+    EXPECT_TRUE(Identical(image, reference)) << budget << " B";
+    EXPECT_LE(stats.BytesAllocated, budget);
+    EXPECT_GE(stats.SetUpBatchesRun, once);
+    EXPECT_LE(stats.SetUpBatchesRun, 3 * once);
+    between = between || (stats.SetUpBatchesRun > once && stats.SetUpBatchesRun < 3 * once);
+    if (stats.SetUpBatchesRun == 3 * once)
+    {
+      most = stats.SetUpBatchesRun;
+    }
+  }
+  EXPECT_EQ(most, 3 * batches * all.Tiles) << "the least budget must set every batch up per draw";
+  EXPECT_GT(frames, 3);
+  EXPECT_TRUE(between) << "no budget kept some batches but not all";
+  EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR));
   engine->ReleaseGraphicsResources();
 }
