@@ -22,7 +22,6 @@ std::string ShaderDefines()
   define("DS_BINDING_COUNTS", BindingCounts);
   define("DS_BINDING_EVENTS", BindingEvents);
   define("DS_BINDING_GRID", BindingGrid);
-  define("DS_BINDING_TRANSFER", BindingTransfer);
   define("DS_BINDING_DRAW_LIST", BindingDrawList);
   define("DS_BINDING_RECORDS", BindingRecords);
   define("DS_BINDING_COMMANDS", BindingCommands);

@@ -22,7 +22,6 @@ constexpr unsigned BindingRange = 3;
 constexpr unsigned BindingCounts = 4;
 constexpr unsigned BindingEvents = 5;
 constexpr unsigned BindingGrid = 6;
-constexpr unsigned BindingTransfer = 7;
 /// The draw list of a Lagrangian frame (its level-of-detail nodes, or its Lagrangian boxes)
 /// shares the connectivity's binding: only Lagrangian meshes use it, and they have no
 /// connectivity (GL 4.3 guarantees 8 bindings only).
@@ -46,6 +45,10 @@ constexpr std::size_t ColumnDispatchTets = std::size_t(1) << 20;
 /// Bytes of its mass bound (the largest tet mass, the fixed-point exponent; held whatever
 /// the image, so counted in the engine's fixed bytes).
 constexpr std::size_t ColumnBoundBytes = 16;
+/// Texture units of the resolve: the opaque depth 0, the column 1, the transfer function's
+/// table TextureUnitTransfer (ResolvePass); the state guard saves 0..SavedTextureUnits-1.
+constexpr int TextureUnitTransfer = 2;
+constexpr int SavedTextureUnits = 3;
 /// Image unit of the k-buffer's spin-lock image.
 constexpr unsigned ImageUnitLock = 0;
 

@@ -55,7 +55,7 @@ GLStateGuard::GLStateGuard()
   glGetIntegeri_v(GL_IMAGE_BINDING_ACCESS, 0, &this->ImageAccess);
   glGetIntegeri_v(GL_IMAGE_BINDING_FORMAT, 0, &this->ImageFormat);
   glGetIntegerv(GL_ACTIVE_TEXTURE, &this->ActiveTexture);
-  for (int unit = 0; unit < 2; ++unit)
+  for (int unit = 0; unit < layout::SavedTextureUnits; ++unit)
   {
     glActiveTexture(GL_TEXTURE0 + unit);
     glGetIntegerv(GL_TEXTURE_BINDING_2D, &this->Texture2D[unit]);
@@ -121,7 +121,7 @@ GLStateGuard::~GLStateGuard()
   glBindBuffer(GL_DRAW_INDIRECT_BUFFER, this->DrawIndirect);
   glBindImageTexture(0, this->ImageName, this->ImageLevel, this->ImageLayered ? GL_TRUE : GL_FALSE,
     this->ImageLayer, this->ImageAccess, this->ImageName ? this->ImageFormat : GL_R32UI);
-  for (int unit = 0; unit < 2; ++unit)
+  for (int unit = 0; unit < layout::SavedTextureUnits; ++unit)
   {
     glActiveTexture(GL_TEXTURE0 + unit);
     glBindTexture(GL_TEXTURE_2D, this->Texture2D[unit]);

@@ -39,7 +39,7 @@ private:
   GLint64 SSBOStart[layout::SavedBindings], SSBOSize[layout::SavedBindings];
   GLint ImageName, ImageLevel, ImageLayered, ImageLayer, ImageAccess, ImageFormat;
   GLint ActiveTexture;
-  GLint Texture2D[2];
+  GLint Texture2D[layout::SavedTextureUnits];
   GLint PackBuffer, PackAlignment;
 };
 

@@ -1,12 +1,16 @@
 // DarkSheet GL engine: see ResolvePass.h.
 #include "ResolvePass.h"
 
+#include "GL/GLDebug.h"
 #include "GL/ShaderLibrary.h"
 #include "RayBuffers.h"
 
 #include <glm/gtc/matrix_inverse.hpp>
 #include <glm/mat4x4.hpp>
+#include <glm/vec4.hpp>
 
+#include <algorithm>
+#include <string>
 #include <vector>
 
 namespace darksheet
@@ -20,14 +24,48 @@ ResolvePass::ResolvePass(EngineContext& context)
 
 bool ResolvePass::SetTransferFunction(const TransferFunction& transferFunction, std::string& error)
 {
-  std::vector<float> table;
-  for (const glm::vec3& c : transferFunction.Colors)
+  const std::size_t colors = transferFunction.Colors.size();
+  const std::size_t opacities = transferFunction.Opacities.size();
+  const std::size_t width = std::max<std::size_t>(std::max(colors, opacities), 1);
+  GLint maxSize = 0;
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &maxSize);
+  if (width > static_cast<std::size_t>(maxSize))
   {
-    table.insert(table.end(), { c.x, c.y, c.z });
+    this->Tables.Release();
+    error = "PhaseSpaceGLEngine: the transfer function has " + std::to_string(width) +
+      " entries, more than GL_MAX_TEXTURE_SIZE (" + std::to_string(maxSize) +
+      ") of its table texture; sample it more coarsely";
+    return false;
   }
-  table.insert(table.end(), transferFunction.Opacities.begin(), transferFunction.Opacities.end());
-  return this->Tables.AllocateStorage(
-    table.size() * 4, table.data(), this->Context.BlockLimit(), "transfer-function tables", error);
+  std::vector<glm::vec4> table(2 * width, glm::vec4(0.0f));
+  for (std::size_t i = 0; i < colors; ++i)
+  {
+    table[i] = glm::vec4(transferFunction.Colors[i], 0.0f);
+  }
+  for (std::size_t i = 0; i < opacities; ++i)
+  {
+    table[width + i].x = transferFunction.Opacities[i];
+  }
+  GLint unpack = 0, alignment = 0;
+  glGetIntegerv(GL_PIXEL_UNPACK_BUFFER_BINDING, &unpack);
+  glGetIntegerv(GL_UNPACK_ALIGNMENT, &alignment);
+  glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  glActiveTexture(GL_TEXTURE0 + layout::TextureUnitTransfer);
+  const GLenum code = this->Tables.Allocate(GL_RGBA32F, GL_RGBA, GL_FLOAT,
+    static_cast<int>(width), 2, table.data(), sizeof(glm::vec4));
+  glBindTexture(GL_TEXTURE_2D, 0);
+  glActiveTexture(GL_TEXTURE0);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, alignment);
+  glBindBuffer(GL_PIXEL_UNPACK_BUFFER, static_cast<GLuint>(unpack));
+  if (code != GL_NO_ERROR)
+  {
+    this->Tables.Release();
+    error = std::string("PhaseSpaceGLEngine: allocating the transfer-function table failed: ") +
+      GLErrorName(code);
+    return false;
+  }
+  return true;
 }
 
 void ResolvePass::SetTransferUniforms(
@@ -39,7 +77,10 @@ void ResolvePass::SetTransferUniforms(
   glUniform1i(program.Uniform("uNumColors"), static_cast<GLint>(tf.Colors.size()));
   glUniform1i(program.Uniform("uNumOpacities"), static_cast<GLint>(tf.Opacities.size()));
   glUniform1f(program.Uniform("uUnitDistance"), static_cast<float>(tf.ScalarOpacityUnitDistance));
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingTransfer, this->Tables.Name());
+  glUniform1i(program.Uniform("uTransferTable"), layout::TextureUnitTransfer);
+  glActiveTexture(GL_TEXTURE0 + layout::TextureUnitTransfer);
+  glBindTexture(GL_TEXTURE_2D, this->Tables.Name());
+  glActiveTexture(GL_TEXTURE0);
 }
 
 /// Opaque depth: window depth d -> NDC (x, y, 2d - 1) -> eye-relative world point through

@@ -35,8 +35,12 @@ class ResolvePass
 public:
   explicit ResolvePass(EngineContext& context);
 
-  /// Uploads the tables (the CPU reference's layout: RGB entries, then opacities); Draw
-  /// is then given the same transfer function for their sizes and range.
+  /// Uploads the tables into a two-row RGBA32F texture: row 0 the colours (r, g, b, 0), row
+  /// 1 the opacities (o, 0, 0, 0), the CPU reference's entries; Draw is then given the same
+  /// transfer function for their sizes and range. A texture, not a storage buffer: the
+  /// resolve looks the table up for every interval and slab, and llvmpipe gathers texels
+  /// in one vector operation where it loads a storage buffer's words lane by lane (the
+  /// 64^3 frame at 512^2: resolve 1.19 -> 0.50 s, the image bit for bit the same).
   bool SetTransferFunction(const TransferFunction& transferFunction, std::string& error);
   std::size_t Bytes() const { return this->Tables.Bytes(); }
   void Release() { this->Tables.Release(); }
@@ -51,7 +55,7 @@ private:
     const ShaderProgram& program, const PassFrame& frame, const ResolveTarget& target) const;
 
   EngineContext& Context;
-  GLBuffer Tables;
+  GLTexture Tables;
 };
 
 } // namespace darksheet

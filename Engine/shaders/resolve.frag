@@ -15,8 +15,8 @@ uniform int uMode;
 uniform int uColumnFromEvents;
 uniform int uK;
 uniform ivec2 uViewportOrigin; // of the tile in the output framebuffer
-// Transfer function (ReferenceRenderer's LookupTransferFunction): uNumColors RGB triples,
-// then uNumOpacities floats, equally spaced over [uRangeMin, uRangeMax].
+// Transfer function (ReferenceRenderer's LookupTransferFunction): uNumColors colours and
+// uNumOpacities opacities (uTransferTable), equally spaced over [uRangeMin, uRangeMax].
 uniform float uRangeMin;
 uniform float uRangeMax;
 uniform int uLog10;
@@ -41,7 +41,9 @@ uniform sampler2D uColumnTexture;
 layout(std430, binding = DS_BINDING_COUNTS) readonly buffer Counts { uint counts[]; };
 layout(std430, binding = DS_BINDING_EVENTS) readonly buffer Events { vec2 events[]; };
 layout(std430, binding = DS_BINDING_GRID) readonly buffer Grid { float grid[]; };
-layout(std430, binding = DS_BINDING_TRANSFER) readonly buffer Transfer { float transfer[]; };
+// The transfer function's table (ResolvePass::SetTransferFunction): row 0 the colours
+// (r, g, b, 0), row 1 the opacities (o, 0, 0, 0).
+uniform sampler2D uTransferTable;
 
 float GridFloat(uint i)
 {
@@ -68,14 +70,14 @@ void Lookup(float density, out vec3 color, out float opacity)
   float x = TableCoordinate(s, uNumColors);
   int i = min(int(x), uNumColors - 2);
   float f = x - float(i);
-  vec3 c0 = vec3(transfer[3 * i], transfer[3 * i + 1], transfer[3 * i + 2]);
-  vec3 c1 = vec3(transfer[3 * i + 3], transfer[3 * i + 4], transfer[3 * i + 5]);
+  vec3 c0 = texelFetch(uTransferTable, ivec2(i, 0), 0).rgb;
+  vec3 c1 = texelFetch(uTransferTable, ivec2(i + 1, 0), 0).rgb;
   color = c0 * (1.0 - f) + c1 * f;
-  int o = 3 * uNumColors;
   x = TableCoordinate(s, uNumOpacities);
   i = min(int(x), uNumOpacities - 2);
   f = x - float(i);
-  opacity = transfer[o + i] * (1.0 - f) + transfer[o + i + 1] * f;
+  opacity = texelFetch(uTransferTable, ivec2(i, 1), 0).r * (1.0 - f) +
+    texelFetch(uTransferTable, ivec2(i + 1, 1), 0).r * f;
 }
 
 vec3 gColor = vec3(0.0);

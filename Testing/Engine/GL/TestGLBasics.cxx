@@ -135,20 +135,24 @@ TEST(GLBasics, TransferFunctionUploadFailureIsReported)
 {
   auto engine = MakeEngine();
   engine->SetCamera(MakeCamera(glm::dvec3(0.5), glm::dvec3(1.0, 0.3, 0.2), 3.0, false, 1.0));
-  // 4 colours and 4 opacities are 64 bytes of tables: over a 32-byte storage buffer.
-  engine->SetMaximumStorageBufferBytes(32);
-  engine->SetTransferFunction(SyntheticTransferFunction());
+  // One opacity entry more than GL_MAX_TEXTURE_SIZE: wider than the table texture can be.
+  GLint maxSize = 0;
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &maxSize);
+  TransferFunction wide = SyntheticTransferFunction();
+  wide.Opacities.assign(static_cast<std::size_t>(maxSize) + 1, 0.5f);
+  engine->SetTransferFunction(wide);
   Image image;
   std::string error;
   EXPECT_FALSE(
     engine->RenderToImage(Settings(8, 8, RenderMode::EmissionAbsorption, 4), image, error));
-  EXPECT_NE(error.find("transfer-function tables"), std::string::npos) << error;
-  // Within the limit the same tables upload, and the error is gone.
-  engine->SetMaximumStorageBufferBytes(0);
+  EXPECT_NE(error.find("transfer function has"), std::string::npos) << error;
+  EXPECT_NE(error.find("GL_MAX_TEXTURE_SIZE"), std::string::npos) << error;
+  // A table that fits uploads, and the error is gone.
   engine->SetTransferFunction(SyntheticTransferFunction());
   error.clear();
   EXPECT_TRUE(
     engine->RenderToImage(Settings(8, 8, RenderMode::EmissionAbsorption, 4), image, error))
     << error;
+  EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR));
   engine->ReleaseGraphicsResources();
 }
