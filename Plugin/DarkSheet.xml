@@ -442,8 +442,10 @@
                          command="SetMemoryBudgetMiB" number_of_elements="1"
                          default_values="512" panel_visibility="advanced">
         <Documentation>
-          Most GPU memory the k-buffer and voxel grid may take; larger views are rendered
-          tile by tile, with the same result.
+          Most GPU memory the engine holds (the particles, the k-buffer and voxel grid, the
+          tets set up for the ray passes); larger views are rendered tile by tile, with the
+          same result. Room the view leaves keeps more of the set-up tets between the
+          passes, which saves setting them up again.
         </Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="GridSlices" label="Voxel Grid Slices" command="SetGridSlices"
