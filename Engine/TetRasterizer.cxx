@@ -276,8 +276,9 @@ bool TetRasterizer::EnsureSetUp(std::string& error)
   const std::size_t items = this->Geometry.NumberOfTets() / this->TetsPerItem();
   const std::size_t batch =
     SetUpBatchItems(this->TetsPerItem(), this->Geometry.NumberOfTets(), this->Context.BlockLimit());
+  const std::size_t batches = std::max<std::size_t>(1, (items + batch - 1) / batch);
   const std::size_t wanted =
-    1 + std::min((items + batch - 1) / batch - 1, this->SpareSetUpBytes / (records + commands));
+    1 + std::min(batches - 1, this->SpareSetUpBytes / (records + commands));
   if (this->SetUpBatches.size() > wanted)
   {
     this->SetUpBatches.resize(wanted);
