@@ -77,8 +77,9 @@ struct GPURenderSettings
   /// z = 0 snapshot against -7e-5 with rectangles).
   bool RectangleCoverage = true;
   /// With RectangleCoverage, build the tets in a compute pre-pass (tetsetup.comp) that sets
-  /// each one up once per batch of up to 2^19 tets (once per frame and tile when the draw
-  /// fits one batch, for both ray passes), drops those covering no pixel centre, and draws
+  /// each one up once per batch of up to 2^19 tets (once per frame and tile, for both ray
+  /// passes, when the memory budget holds every batch), drops those covering no pixel
+  /// centre, and draws
   /// the rest as their coverage polygons (tetquad.vert: the projected corners' convex hull
   /// grown by 1/32 pixel, about half the rectangle's fragments; Documentation/engine.md,
   /// "Set-up pre-pass"): the same chords in the same order as the geometry shader's, so the
@@ -92,8 +93,10 @@ struct GPURenderSettings
   /// grid's sums are the same either way (the sums' float rounding follows the order of
   /// the adds). false: one draw, every tet through the list's code.
   bool DepthTestRejection = true;
-  /// GPU memory the engine may hold for a frame (geometry, transfer function and the
-  /// per-pixel buffers and targets). When EstimateBytes() of the whole image exceeds it,
+  /// GPU memory the engine may hold for a frame (geometry, transfer function, the
+  /// per-pixel buffers and targets, and set-up batches: one always, more in the room the
+  /// rest leaves, GPUFrameStats::SetUpBatchesRun). When EstimateBytes() of the whole image
+  /// exceeds it,
   /// the image is rendered in tiles (rectangles of whole pixels, each with the whole
   /// image's rays, so the result is the same) whose buffers fit; a frame whose geometry
   /// plus one pixel row does not fit fails with a message saying so.

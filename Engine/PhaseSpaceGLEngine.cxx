@@ -132,8 +132,7 @@ struct PhaseSpaceGLEngine::Internals
   TilePlanRequest PlanRequest(const GPURenderSettings& settings, bool offscreen) const;
   std::size_t ReleaseUnneeded(
     const GPURenderSettings& settings, bool offscreen, const Tile& tile);
-  void OfferSpareToSetUp(const GPURenderSettings& settings, bool offscreen, const Tile& tile,
-    std::size_t keptUnneeded);
+  void OfferSpareToSetUp(const GPURenderSettings& settings, std::size_t held);
   std::vector<LodDrawItem> SelectLodItems(const FrameDescription& frame) const;
   bool RenderTiles(const FrameDescription& frame, Image* image, std::string& error);
   bool RenderTile(const FrameDescription& frame, const ResolveTarget& target,
@@ -229,7 +228,7 @@ TilePlanRequest PhaseSpaceGLEngine::Internals::PlanRequest(
 
 /// Frees the targets of the other mode / the offscreen image when keeping them would take
 /// the frame over the budget (the engine otherwise keeps them for the next frame); the
-/// bytes of those it keeps.
+/// bytes the frame then holds (its own and those it keeps).
 std::size_t PhaseSpaceGLEngine::Internals::ReleaseUnneeded(
   const GPURenderSettings& settings, bool offscreen, const Tile& tile)
 {
@@ -241,7 +240,7 @@ std::size_t PhaseSpaceGLEngine::Internals::ReleaseUnneeded(
   const std::size_t unused = ea ? column + (offscreen ? 0 : image) : this->Rays.Bytes() + image;
   if (needed + unused <= settings.MemoryBudgetBytes)
   {
-    return unused;
+    return needed + unused;
   }
   if (ea)
   {
@@ -256,19 +255,16 @@ std::size_t PhaseSpaceGLEngine::Internals::ReleaseUnneeded(
     this->Rays.Release();
     this->ImageTarget.Release();
   }
-  return 0;
+  return needed;
 }
 
-/// What the budget leaves beside the frame's buffers (and the unneeded ones it keeps) goes
-/// to more set-up batches: where all of them fit, the k-buffer pass's draws reuse the
-/// depth-range pass's records (TetRasterizer::SetSpareSetUpBytes). Emission-absorption
-/// only: the column pass draws the tets once.
-void PhaseSpaceGLEngine::Internals::OfferSpareToSetUp(const GPURenderSettings& settings,
-  bool offscreen, const Tile& tile, std::size_t keptUnneeded)
+/// What the budget leaves beside the `held` bytes (ReleaseUnneeded) goes to more set-up
+/// batches: where all of them fit, the k-buffer pass's draws reuse the depth-range pass's
+/// records (TetRasterizer::SetSpareSetUpBytes). Emission-absorption only: the column pass
+/// draws the tets once.
+void PhaseSpaceGLEngine::Internals::OfferSpareToSetUp(
+  const GPURenderSettings& settings, std::size_t held)
 {
-  const std::size_t held = keptUnneeded +
-    this->FrameBytes(
-      settings, offscreen, static_cast<std::size_t>(tile.BufferWidth) * tile.BufferHeight);
   const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
   this->Rasterizer.SetSpareSetUpBytes(
     ea && settings.MemoryBudgetBytes > held ? settings.MemoryBudgetBytes - held : 0);
@@ -349,8 +345,7 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
     0);
   const std::vector<LodDrawItem> lodItems = this->SelectLodItems(frame);
   const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
-  this->OfferSpareToSetUp(
-    settings, offscreen, tiles[0], this->ReleaseUnneeded(settings, offscreen, tiles[0]));
+  this->OfferSpareToSetUp(settings, this->ReleaseUnneeded(settings, offscreen, tiles[0]));
   this->Rasterizer.ResetSetUpDispatches();
   for (std::size_t i = 0; i < tiles.size(); ++i)
   {

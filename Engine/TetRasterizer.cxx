@@ -260,6 +260,8 @@ bool TetRasterizer::EnsureSetUp(std::string& error)
     this->SetUpIndices.Bytes() != CoverFanBytes(this->TetsPerItem()))
   {
     this->ReleaseSetUp();
+    this->SetUpRecordBytes = records;
+    this->SetUpCommandBytes = commands;
     const std::vector<GLuint> fan = CoverFanIndices(this->TetsPerItem() * layout::SetUpGroup);
     if (!this->SetUpIndices.AllocateStorage(fan.size() * sizeof(GLuint), fan.data(),
           this->Context.BlockLimit(), "set-up pre-pass index buffer", error) ||
@@ -268,8 +270,6 @@ bool TetRasterizer::EnsureSetUp(std::string& error)
       this->ReleaseSetUp();
       return false;
     }
-    this->SetUpRecordBytes = records;
-    this->SetUpCommandBytes = commands;
   }
   // The extra batches the budget has room for, up to every batch of the whole mesh (no
   // tile draws more).
@@ -296,14 +296,11 @@ bool TetRasterizer::EnsureSetUp(std::string& error)
 
 bool TetRasterizer::AddSetUpBatch(std::string& error)
 {
-  std::size_t records = 0, commands = 0;
-  SetUpBatchBytes(this->TetsPerItem(), this->Geometry.NumberOfTets(), this->Context.BlockLimit(),
-    records, commands);
   auto batch = std::make_unique<SetUpBatch>(this->Context.Registry);
-  if (!batch->Records.AllocateStorage(
-        records, nullptr, this->Context.BlockLimit(), "set-up pre-pass records", error) ||
-    !batch->Commands.AllocateStorage(
-      commands, nullptr, this->Context.BlockLimit(), "set-up pre-pass draw commands", error))
+  if (!batch->Records.AllocateStorage(this->SetUpRecordBytes, nullptr, this->Context.BlockLimit(),
+        "set-up pre-pass records", error) ||
+    !batch->Commands.AllocateStorage(this->SetUpCommandBytes, nullptr, this->Context.BlockLimit(),
+      "set-up pre-pass draw commands", error))
   {
     return false;
   }

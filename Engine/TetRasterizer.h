@@ -110,6 +110,7 @@ private:
   void UseDrawList(const ShaderProgram& program, const TileDraw& draw) const;
   /// The index buffer and at least one batch; as many more as SetSpareSetUpBytes allows.
   bool EnsureSetUp(std::string& error);
+  /// One more batch of SetUpRecordBytes and SetUpCommandBytes.
   bool AddSetUpBatch(std::string& error);
   void DrawPoints(const ShaderProgram& program, const TileDraw& draw) const;
   /// quads null: the set-up alone.

@@ -19,8 +19,8 @@ namespace darksheet
 
 /// Draws the tile's tets into the k-buffer and grid (the ray buffers bound, the depth
 /// buffer holding the bounds): the list's draw (depth test LESS), then the rejected draw
-/// (GEQUAL). With the pre-pass, the depth-range pass's records are drawn again by both when
-/// they hold every tet; otherwise each draw sets its batches up. With `counted`, returns
+/// (GEQUAL). With the pre-pass, both draw the batches of records the depth-range pass left
+/// (TetRasterizer::SetSpareSetUpBytes) and set the others up again. With `counted`, returns
 /// the chords the list's draw took (read back between the draws: a stall), else 0.
 std::size_t DrawKBufferPass(const PassFrame& frame, const class RayBuffers* counted = nullptr);
 
