@@ -300,6 +300,41 @@ GridEvents BothToGrid(uint pixel, float tIn, float tOut)
   return pending;
 }
 
+// Both events of a chord sent past the list by the depth test: DepositPending of
+// BothToGrid, the same adds of the same values in the same order, written for this case
+// alone, with one add in the code (llvmpipe runs each add of the code, taken or not, for
+// every lane). Nearly always the two share a slice: two adds, rho * chord to M and
+// rho^2 * chord to M2; otherwise each event adds its five sums to its own slice.
+void DepositChord(float tIn, float tOut, float chord)
+{
+  int first = SliceOf(tIn);
+  float firstEnd = SliceEnd(first);
+  bool merged = tOut < firstEnd || first == uSlices - 1;
+  int second = merged ? first : SliceOf(tOut);
+  float secondEnd = merged ? firstEnd : SliceEnd(second);
+  uint record = gMapEnds - SliceFloats();
+  int adds = merged ? 2 : 2 * DS_SLICE_FLOATS;
+  for (int i = 0; i < adds; ++i)
+  {
+    bool exit = i >= DS_SLICE_FLOATS;
+    int w = merged ? (i == 0 ? 1 : 4) : (exit ? i - DS_SLICE_FLOATS : i);
+    float t = exit ? tOut : tIn;
+    float delta = exit ? -gRho : gRho;
+    float reach = (exit ? secondEnd : firstEnd) - t;
+    float square = delta * abs(delta);
+    float v = w == 0 ? delta
+      : w == 1       ? delta * reach
+      : w == 2       ? (exit ? -1.0 : 1.0)
+      : w == 3       ? square
+                     : square * reach;
+    if (merged)
+    {
+      v = i == 0 ? gRho * chord : gRho * gRho * chord;
+    }
+    AddToGrid(record + uint(DS_SLICE_FLOATS * (exit ? second : first) + w), v);
+  }
+}
+
 void main()
 {
   vec3 origin, direction;
@@ -343,7 +378,8 @@ void main()
     discard;
   }
   AddColumn(pixel, chord);
-  DepositPending(BothToGrid(pixel, tIn, tOut), chord);
+  CountEvents(pixel);
+  DepositChord(tIn, tOut, chord);
 #endif
 #elif DS_INTERLOCK != 0
   // Everything inside the section, in primitive order: deterministic sums.
