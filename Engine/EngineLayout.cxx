@@ -18,7 +18,6 @@ std::string ShaderDefines()
   define("DS_BINDING_POSITIONS", BindingPositions);
   define("DS_BINDING_CONNECTIVITY", BindingConnectivity);
   define("DS_BINDING_DENSITY", BindingDensity);
-  define("DS_BINDING_RANGE", BindingRange);
   define("DS_BINDING_COUNTS", BindingCounts);
   define("DS_BINDING_EVENTS", BindingEvents);
   define("DS_BINDING_GRID", BindingGrid);

@@ -18,7 +18,6 @@ namespace layout
 constexpr unsigned BindingPositions = 0;
 constexpr unsigned BindingConnectivity = 1;
 constexpr unsigned BindingDensity = 2;
-constexpr unsigned BindingRange = 3;
 constexpr unsigned BindingCounts = 4;
 constexpr unsigned BindingEvents = 5;
 constexpr unsigned BindingGrid = 6;
@@ -76,10 +75,12 @@ constexpr std::size_t SetUpCommandBytes = 4 * SetUpCommandWords;
 constexpr unsigned CoverCorners = 4;
 constexpr std::size_t MaxSetUpBatch = std::size_t(1) << 19;
 
-/// Per-pixel buffers of the ray passes, bytes per pixel: depth range (tmin, tmax bits),
-/// event counts (count, spare), one k-buffer event (depth, density), the spin lock.
+/// Per-pixel buffers of the ray passes, bytes per pixel: the depth-range target (RG32F:
+/// tmin, -tmax, blended by MIN), the column target (R32F, blended by addition), the event
+/// count, one k-buffer event (depth, density), the spin lock.
 constexpr std::size_t RangeBytesPerPixel = 8;
-constexpr std::size_t CountBytesPerPixel = 8;
+constexpr std::size_t RayColumnBytesPerPixel = 4;
+constexpr std::size_t CountBytesPerPixel = 4;
 constexpr std::size_t EventBytes = 8;
 constexpr std::size_t LockBytesPerPixel = 4;
 /// The k-buffer's depth attachment (DEPTH_COMPONENT32F): each pixel's bound beyond which

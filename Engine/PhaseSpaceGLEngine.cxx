@@ -465,10 +465,10 @@ bool PhaseSpaceGLEngine::Internals::RenderTile(const FrameDescription& frame,
     glViewport(0, 0, tile.Width, tile.Height);
     if (this->Geometry.NumberOfTets() > 0)
     {
-      DrawDepthRangePass(pass, this->Context.Shaders);
+      DrawDepthRangePass(pass, this->Context.Shaders, this->Rays);
       this->TileTimers.Mark(1);
       const bool counting = offscreen || settings.CollectStatistics;
-      this->TileChordsThroughList = DrawKBufferPass(pass, counting ? &this->Rays : nullptr);
+      this->TileChordsThroughList = DrawKBufferPass(pass, this->Rays, counting);
     }
     else
     {
@@ -476,7 +476,9 @@ bool PhaseSpaceGLEngine::Internals::RenderTile(const FrameDescription& frame,
     }
     this->TileTimers.Mark(2);
   }
-  this->Resolve.Draw(pass, this->Transfer, target, this->Rays, this->Column.Texture());
+  this->Resolve.Draw(pass, this->Transfer, target, this->Rays,
+    settings.Mode == RenderMode::EmissionAbsorption ? this->Rays.ColumnTexture()
+                                                    : this->Column.Texture());
   this->Timer.MarkEnd();
   this->TileTimers.Mark(3);
   if (settings.CalibrateFloor && offscreen && draw.PrePass && this->Geometry.NumberOfTets() > 0)

@@ -7,12 +7,17 @@
 namespace darksheet
 {
 
-std::size_t DrawKBufferPass(const PassFrame& frame, const RayBuffers* counted)
+std::size_t DrawKBufferPass(const PassFrame& frame, const RayBuffers& rays, bool count)
 {
   std::size_t throughList = 0;
   // The depth buffer holds the bounds (slabends.frag); the draws only test against it.
   glEnable(GL_DEPTH_TEST);
   glDepthMask(GL_FALSE);
+  // Each chord's rho * chord into its pixel's column, summed in primitive order.
+  rays.DrawColumn(true);
+  glEnable(GL_BLEND);
+  glBlendEquation(GL_FUNC_ADD);
+  glBlendFunc(GL_ONE, GL_ONE);
   const struct
   {
     layout::TetPass Pass;
@@ -32,11 +37,13 @@ std::size_t DrawKBufferPass(const PassFrame& frame, const RayBuffers* counted)
     frame.Rasterizer.Draw(draw.Pass, frame.Draw, frame.Camera, frame.Area, true);
     // The second draw needs the first one's lists complete (kbuffer.frag).
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-    if (counted && draw.Pass == layout::TetPass::KBuffer)
+    if (count && draw.Pass == layout::TetPass::KBuffer)
     {
-      throughList = counted->CountEvents(frame.Area, frame.Settings.K).Fragments;
+      throughList = rays.CountEvents(frame.Area, frame.Settings.K).Fragments;
     }
   }
+  glDisable(GL_BLEND);
+  rays.DrawColumn(false);
   glDisable(GL_DEPTH_TEST);
   return throughList;
 }

@@ -3,6 +3,7 @@
 
 #include "GL/GLDebug.h"
 
+#include <limits>
 #include <vector>
 
 namespace darksheet
@@ -10,27 +11,29 @@ namespace darksheet
 
 RayBuffers::RayBuffers(EngineContext& context)
   : Context(context)
-  , Range(context.Registry)
   , Counts(context.Registry)
   , Events(context.Registry)
   , Grid(context.Registry)
+  , Range(context.Registry)
+  , Column(context.Registry)
   , Lock(context.Registry)
   , BoundDepth(context.Registry)
+  , RangeRaster(context.Registry)
   , Raster(context.Registry)
 {
 }
 
 std::size_t RayBuffers::Bytes() const
 {
-  return this->Range.Bytes() + this->Counts.Bytes() + this->Events.Bytes() + this->Grid.Bytes() +
-    this->Lock.Bytes() + this->BoundDepth.Bytes();
+  return this->Counts.Bytes() + this->Events.Bytes() + this->Grid.Bytes() + this->Range.Bytes() +
+    this->Column.Bytes() + this->Lock.Bytes() + this->BoundDepth.Bytes();
 }
 
 void RayBuffers::Release()
 {
-  for (GLResource* resource : std::initializer_list<GLResource*>{
-         &this->Range, &this->Counts, &this->Events, &this->Grid, &this->Lock, &this->BoundDepth,
-         &this->Raster })
+  for (GLResource* resource : std::initializer_list<GLResource*>{ &this->Counts, &this->Events,
+         &this->Grid, &this->Range, &this->Column, &this->Lock, &this->BoundDepth,
+         &this->RangeRaster, &this->Raster })
   {
     resource->Release();
   }
@@ -40,19 +43,17 @@ void RayBuffers::Release()
 bool RayBuffers::Ensure(int width, int height, int k, int slices, std::string& error)
 {
   if (this->Width == width && this->Height == height && this->K == k && this->Slices == slices &&
-    this->Range)
+    this->Counts)
   {
     return true;
   }
   this->Release();
   const std::size_t pixels = static_cast<std::size_t>(width) * height;
-  GLBuffer* buffers[4] = { &this->Range, &this->Counts, &this->Events, &this->Grid };
-  const std::size_t sizes[4] = { pixels * layout::RangeBytesPerPixel,
-    pixels * layout::CountBytesPerPixel, pixels * k * layout::EventBytes,
-    pixels * layout::GridFloatsPerPixel(slices) * 4 };
-  const char* names[4] = { "depth-range buffer", "event-count buffer", "k-buffer",
-    "overflow grid" };
-  for (int i = 0; i < 4; ++i)
+  GLBuffer* buffers[3] = { &this->Counts, &this->Events, &this->Grid };
+  const std::size_t sizes[3] = { pixels * layout::CountBytesPerPixel,
+    pixels * k * layout::EventBytes, pixels * layout::GridFloatsPerPixel(slices) * 4 };
+  const char* names[3] = { "event-count buffer", "k-buffer", "overflow grid" };
+  for (int i = 0; i < 3; ++i)
   {
     if (sizes[i] > this->Context.BlockLimit())
     {
@@ -64,7 +65,7 @@ bool RayBuffers::Ensure(int width, int height, int k, int slices, std::string& e
       return false;
     }
   }
-  for (int i = 0; i < 4; ++i)
+  for (int i = 0; i < 3; ++i)
   {
     if (!buffers[i]->Allocate(sizes[i], nullptr, GL_DYNAMIC_COPY, names[i], error))
     {
@@ -86,22 +87,51 @@ bool RayBuffers::Ensure(int width, int height, int k, int slices, std::string& e
       return false;
     }
   }
-  // Every pixel's bound is written by the slab-ends pass before the k-buffer reads it.
-  const GLenum depthCode = this->BoundDepth.Allocate(GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT,
-    GL_FLOAT, width, height, nullptr, layout::BoundDepthBytesPerPixel);
-  if (depthCode != GL_NO_ERROR)
+  // Every pixel's bound is written by the slab-ends pass before the k-buffer reads it; the
+  // targets are cleared per tile (Clear).
+  const struct
+  {
+    GLTexture* Texture;
+    GLenum InternalFormat, Format, Type;
+    std::size_t Bytes;
+    const char* Name;
+  } targets[3] = {
+    { &this->BoundDepth, GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT, GL_FLOAT,
+      layout::BoundDepthBytesPerPixel, "the k-buffer's depth buffer" },
+    { &this->Range, GL_RG32F, GL_RG, GL_FLOAT, layout::RangeBytesPerPixel,
+      "the depth-range target" },
+    { &this->Column, GL_R32F, GL_RED, GL_FLOAT, layout::RayColumnBytesPerPixel,
+      "the column target" },
+  };
+  for (const auto& target : targets)
+  {
+    const GLenum code = target.Texture->Allocate(
+      target.InternalFormat, target.Format, target.Type, width, height, nullptr, target.Bytes);
+    if (code != GL_NO_ERROR)
+    {
+      this->Release();
+      error = std::string("PhaseSpaceGLEngine: allocating ") + target.Name +
+        " failed: " + GLErrorName(code);
+      return false;
+    }
+  }
+  this->RangeRaster.CreateAndBind();
+  glFramebufferTexture2D(
+    GL_DRAW_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, this->Range.Name(), 0);
+  GLenum status = glCheckFramebufferStatus(GL_DRAW_FRAMEBUFFER);
+  if (status != GL_FRAMEBUFFER_COMPLETE)
   {
     this->Release();
-    error = std::string("PhaseSpaceGLEngine: allocating the k-buffer's depth buffer failed: ") +
-      GLErrorName(depthCode);
+    error = "PhaseSpaceGLEngine: depth-range raster " + FramebufferStatus(status);
     return false;
   }
   this->Raster.CreateAndBind();
-  glFramebufferParameteri(GL_DRAW_FRAMEBUFFER, GL_FRAMEBUFFER_DEFAULT_WIDTH, width);
-  glFramebufferParameteri(GL_DRAW_FRAMEBUFFER, GL_FRAMEBUFFER_DEFAULT_HEIGHT, height);
   glFramebufferTexture2D(
     GL_DRAW_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, this->BoundDepth.Name(), 0);
-  const GLenum status = glCheckFramebufferStatus(GL_DRAW_FRAMEBUFFER);
+  glFramebufferTexture2D(
+    GL_DRAW_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, this->Column.Name(), 0);
+  status = glCheckFramebufferStatus(GL_DRAW_FRAMEBUFFER);
+  this->DrawColumn(false);
   if (status != GL_FRAMEBUFFER_COMPLETE)
   {
     this->Release();
@@ -117,12 +147,21 @@ bool RayBuffers::Ensure(int width, int height, int k, int slices, std::string& e
 
 void RayBuffers::Clear() const
 {
-  GLint previous = 0;
+  GLint previous = 0, drawFramebuffer = 0;
   glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &previous);
+  glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &drawFramebuffer);
+  const float infinity = std::numeric_limits<float>::infinity();
+  const float noChord[4] = { infinity, infinity, 0.0f, 0.0f };
+  const float noColumn[4] = { 0.0f, 0.0f, 0.0f, 0.0f };
+  this->BindRangeRaster();
+  glClearBufferfv(GL_COLOR, 0, noChord);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->Raster.Name());
+  this->DrawColumn(true);
+  glClearBufferfv(GL_COLOR, 0, noColumn);
+  this->DrawColumn(false);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, static_cast<GLuint>(drawFramebuffer));
   const GLuint rangeInit[2] = { 0x7F800000u, 0u }; // +inf, 0
   const GLuint zero = 0;
-  glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Range.Name());
-  glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_RG32UI, GL_RG_INTEGER, GL_UNSIGNED_INT, rangeInit);
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Counts.Name());
   glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
   // Empty k-buffer slots: (+inf, 0), so the last slot's depth rejects nothing until the
@@ -136,7 +175,6 @@ void RayBuffers::Clear() const
 
 void RayBuffers::BindForTetPasses() const
 {
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingRange, this->Range.Name());
   this->BindForResolve();
   if (this->Context.SpinLock())
   {
@@ -144,6 +182,21 @@ void RayBuffers::BindForTetPasses() const
       layout::ImageUnitLock, this->Lock.Name(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
   }
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->Raster.Name());
+}
+
+void RayBuffers::BindRangeRaster() const
+{
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->RangeRaster.Name());
+}
+
+void RayBuffers::DrawColumn(bool on) const
+{
+  // Draw-buffer state belongs to the bound framebuffer: the raster's own.
+  GLint bound = 0;
+  glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &bound);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->Raster.Name());
+  glDrawBuffer(on ? GL_COLOR_ATTACHMENT0 : GL_NONE);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, static_cast<GLuint>(bound));
 }
 
 void RayBuffers::BindForResolve() const
@@ -192,18 +245,18 @@ EventCounts RayBuffers::CountEvents(const Tile& tile, int k) const
     return sums;
   }
   const std::size_t pixels = tile.Pixels();
-  std::vector<GLuint> counts(2 * pixels);
+  std::vector<GLuint> counts(pixels);
   GLint previous = 0;
   glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &previous);
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Counts.Name());
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-  glGetBufferSubData(
-    GL_SHADER_STORAGE_BUFFER, 0, static_cast<GLsizeiptr>(pixels * 8), counts.data());
+  glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0,
+    static_cast<GLsizeiptr>(pixels * layout::CountBytesPerPixel), counts.data());
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(previous));
   std::size_t total = 0;
   for (std::size_t p = 0; p < pixels; ++p)
   {
-    const GLuint c = counts[2 * p];
+    const GLuint c = counts[p];
     total += c;
     sums.Overflowed += c > static_cast<GLuint>(k) ? c - k : 0;
     sums.Worst = std::max<std::size_t>(sums.Worst, c);

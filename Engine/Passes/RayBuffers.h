@@ -1,9 +1,17 @@
 // DarkSheet GL engine: the per-pixel state the ray passes share (emission-absorption):
-// the depth range (depth-range pass -> slab ends), the event counts and the k-buffer
-// (k-buffer pass -> resolve), the overflow grid (depth bins, slab ends, slices: all four
-// passes), the spin-lock image, and the raster framebuffer the tet passes draw into, whose
-// only attachment is the depth buffer of the k-buffer's rejection bounds. Sized for a
-// tile's buffer size; kept between frames of the same size.
+// the depth range (depth-range pass -> slab ends), the column, the event counts and the
+// k-buffer (k-buffer pass -> resolve), the overflow grid (depth bins, slab ends, slices: all
+// four passes), the spin-lock image; and the two framebuffers the tet passes draw into:
+// the depth-range pass's, whose only attachment is the range target, and the raster,
+// whose depth buffer holds the k-buffer's rejection bounds and whose colour attachment is
+// the column target (drawn only by the k-buffer pass). Sized for a tile's buffer size; kept
+// between frames of the same size.
+//
+// The range and the column are render targets, not storage buffers: the tets' fragments
+// reach them through blending (MIN for the range, addition for the column), which the
+// rasteriser applies in primitive order, so the column sums in the same order on any GL,
+// and llvmpipe blends a whole vector of fragments at once where it runs a storage-buffer
+// atomic lane by lane (64^3 at 512^2: depth-range pass 3.56 -> 3.27 s).
 #pragma once
 
 #include "EngineContext.h"
@@ -31,15 +39,24 @@ public:
   bool Ensure(int width, int height, int k, int slices, std::string& error);
   void Release();
   std::size_t Bytes() const;
-  bool Allocated() const { return static_cast<bool>(this->Range); }
+  bool Allocated() const { return static_cast<bool>(this->Counts); }
 
-  /// Depth range to (+inf, 0), counts and grid to 0, k-buffer slots to (+inf, 0) (empty;
-  /// the lock image is left free by
-  /// every frame).
+  /// Range target to (+inf, +inf) (no chord: tmin = +inf, tmax = -inf), column target,
+  /// counts and grid to 0, k-buffer slots to (+inf, 0) (empty; the lock image is left free
+  /// by every frame). Keeps the draw framebuffer binding.
   void Clear() const;
   /// Binds the buffers (and the lock image) for the tet passes and the raster as the draw
   /// framebuffer.
   void BindForTetPasses() const;
+  /// Binds the depth-range pass's framebuffer (the range target) as the draw framebuffer.
+  void BindRangeRaster() const;
+  /// Turns the raster's column attachment on (the k-buffer pass) or off (every other pass
+  /// that draws into the raster: their fragments must not reach it).
+  void DrawColumn(bool on) const;
+  /// The range target, (tmin, -tmax) per pixel, for the slab-ends pass.
+  GLuint RangeTexture() const { return this->Range.Name(); }
+  /// The column target, sum(rho * chord) per pixel, for the resolve.
+  GLuint ColumnTexture() const { return this->Column.Name(); }
   /// Binds what the resolve reads.
   void BindForResolve() const;
   /// The floor calibration's scratch, once the tile is resolved: the k-buffer's words to
@@ -53,10 +70,11 @@ public:
 private:
   EngineContext& Context;
   int Width = 0, Height = 0, K = 0, Slices = 0;
-  GLBuffer Range, Counts, Events, Grid;
+  GLBuffer Counts, Events, Grid;
+  GLTexture Range, Column;
   GLTexture Lock;
   GLTexture BoundDepth;
-  GLFramebuffer Raster;
+  GLFramebuffer RangeRaster, Raster;
 };
 
 } // namespace darksheet

@@ -132,7 +132,7 @@ void ResolvePass::Draw(const PassFrame& frame, const TransferFunction& transfer,
   glUniform3f(program.Uniform("uForwardF"), forwardF.x, forwardF.y, forwardF.z);
   glUniform1i(program.Uniform("uColumnTexture"), 1);
   glActiveTexture(GL_TEXTURE1);
-  glBindTexture(GL_TEXTURE_2D, column ? columnTexture : 0);
+  glBindTexture(GL_TEXTURE_2D, columnTexture);
   this->SetOpaqueUniforms(program, frame, target);
   if (!column)
   {

@@ -45,7 +45,8 @@ public:
   std::size_t Bytes() const { return this->Tables.Bytes(); }
   void Release() { this->Tables.Release(); }
 
-  /// `rays` (emission-absorption) or `columnTexture` (column mode) hold the tile's data.
+  /// `rays` (emission-absorption) and `columnTexture` (the tile's column: the column pass's
+  /// target, or the ray buffers' column target) hold the tile's data.
   void Draw(const PassFrame& frame, const TransferFunction& transfer, const ResolveTarget& target,
     const RayBuffers& rays, GLuint columnTexture) const;
 

@@ -1,6 +1,7 @@
-// Depth-range pre-pass: per pixel the nearest chord entry and farthest chord exit, as
-// float bits in a uint (t >= 0, and non-negative IEEE floats order like their bit patterns),
-// so atomicMin/atomicMax make it order independent and race free; and the mass per depth
+// Depth-range pre-pass: per pixel the nearest chord entry and farthest chord exit, output
+// as (tIn, -tOut) into the range target, which blending MIN reduces exactly, in any order
+// (RayBuffers.h: llvmpipe blends a vector of fragments at once, where a storage-buffer
+// atomic runs lane by lane); and the mass per depth
 // bin, for the slice placement (common.glsl, "Overflow grid"): each chord's rho times its
 // length inside each bin it crosses, in fixed point (units of uMassUnit) so that integer
 // atomics sum it in any order to the same bits; and the chord entries per count bin, for
@@ -9,7 +10,7 @@ flat in vec4 gPlane[4];
 flat in vec3 gCorner0;
 flat in float gRho;
 
-layout(std430, binding = DS_BINDING_RANGE) coherent buffer Range { uint range[]; };
+layout(location = 0) out vec2 outRange;
 // The pixel's grid record: its depth-bin masses follow the slices (common.glsl).
 layout(std430, binding = DS_BINDING_GRID) coherent buffer Grid { uint gridBits[]; };
 
@@ -34,8 +35,7 @@ void main()
     discard;
   }
   uint pixel = TilePixel(gl_FragCoord.xy);
-  atomicMin(range[2u * pixel], floatBitsToUint(tIn));
-  atomicMax(range[2u * pixel + 1u], floatBitsToUint(tOut));
+  outRange = vec2(tIn, -tOut);
   atomicAdd(gridBits[pixel * GridRecord() + uint(CountBin(tIn))], 1u);
   uint bins = pixel * GridRecord() + SliceFloats();
   int first = HistogramBin(tIn);

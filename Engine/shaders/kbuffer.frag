@@ -3,9 +3,10 @@
 // inserts the events (tIn, +rho) and (tOut, -rho).
 //
 // Per pixel p (all buffers `coherent`, so accesses bypass non-coherent caches):
-//   counts[2p]             number of events ever inserted (uncapped)
-//   counts[2p+1]           float bits of sum(rho * chord): the column density, summed
-//                          from each fragment's accurate chord (see ClipRay)
+//   counts[p]              number of events ever inserted (uncapped)
+//   outColumn              rho * chord, the fragment's share of the pixel's column density
+//                          (from its accurate chord, see ClipRay), summed by additive
+//                          blending into the raster's column target (RayBuffers.h)
 //   events[p*K .. p*K+K-1] the min(counts[p], K) nearest events, sorted by t; the rest of
 //                          the K slots empty, (+inf, 0) (RayBuffers::Clear)
 //   grid[p*R + 5s + {0..4}]     slice s: S0 = sum(delta), M = sum(delta * (b_s - t)),
@@ -18,7 +19,7 @@
 // there (different pixels touch disjoint memory). Two implementations:
 //  - DS_INTERLOCK 1/2: GL_ARB/NV_fragment_shader_interlock with pixel_interlock_ordered:
 //    the hardware runs the section of overlapping fragments one at a time, in primitive
-//    order. Everything (counts, column, list, grid) happens inside it, with plain
+//    order. Everything (counts, list, grid) happens inside it, with plain
 //    read-modify-writes, so the results are deterministic. begin/end sit in main() outside
 //    any control flow and before any return, as the extension requires.
 //  - DS_INTERLOCK 0: a spin lock per pixel, an r32ui image (0 = free), taken only by the
@@ -31,8 +32,7 @@
 //    lock (acquire/release); the lock is released with an atomic. Helper invocations (GLSL
 //    4.50 gl_HelperInvocation) never take the lock: their atomics have no effect and return
 //    undefined values, which could spin forever.
-//    The event count is an atomicAdd and the column and every grid sum a lock-free float
-//    add (compare and swap until no other invocation changed the word in between: some
+//    The event count is an atomicAdd and every grid sum a lock-free float add (compare and swap until no other invocation changed the word in between: some
 //    invocation always succeeds, so it cannot deadlock), since fragments outside the
 //    section add to them.
 //
@@ -90,6 +90,7 @@ layout(pixel_interlock_ordered) in;
 layout(early_fragment_tests) in;
 
 layout(std430, binding = DS_BINDING_COUNTS) coherent buffer Counts { uint counts[]; };
+layout(location = 0) out float outColumn;
 layout(std430, binding = DS_BINDING_EVENTS) coherent buffer Events { vec2 events[]; };
 layout(std430, binding = DS_BINDING_GRID) coherent buffer Grid { uint gridBits[]; };
 #if DS_INTERLOCK == 0
@@ -98,7 +99,6 @@ layout(r32ui, binding = DS_IMAGE_UNIT_LOCK) coherent uniform uimage2D uLock;
 #if DS_FLOAT_ATOMICS && DS_INTERLOCK == 0
 // The same words as floats, for GL_NV_shader_atomic_float's atomicAdd (one instruction
 // where the compare-and-swap loop below takes a load and a retry loop per word).
-layout(std430, binding = DS_BINDING_COUNTS) coherent buffer CountFloats { float countFloats[]; };
 layout(std430, binding = DS_BINDING_GRID) coherent buffer GridFloats { float gridFloats[]; };
 #endif
 
@@ -132,37 +132,14 @@ void AddToGrid(uint i, float v)
 #endif
 }
 
-// The fragment's share of the pixel's column (lock free with the spin lock).
-void AddColumn(uint pixel, float chord)
-{
-#if DS_FLOAT_ATOMICS && DS_INTERLOCK == 0
-  atomicAdd(countFloats[2u * pixel + 1u], gRho * chord);
-#elif DS_INTERLOCK == 0
-  uint seen = counts[2u * pixel + 1u];
-  for (;;)
-  {
-    uint expected = seen;
-    seen = atomicCompSwap(
-      counts[2u * pixel + 1u], expected, floatBitsToUint(uintBitsToFloat(expected) + gRho * chord));
-    if (seen == expected)
-    {
-      break;
-    }
-  }
-#else
-  counts[2u * pixel + 1u] =
-    floatBitsToUint(uintBitsToFloat(counts[2u * pixel + 1u]) + gRho * chord);
-#endif
-}
-
 // Counts the chord's two events; the count before them.
 uint CountEvents(uint pixel)
 {
 #if DS_INTERLOCK == 0
-  return atomicAdd(counts[2u * pixel], 2u);
+  return atomicAdd(counts[pixel], 2u);
 #else
-  uint n = counts[2u * pixel];
-  counts[2u * pixel] = n + 2u;
+  uint n = counts[pixel];
+  counts[pixel] = n + 2u;
   return n;
 #endif
 }
@@ -344,6 +321,7 @@ void main()
 #if __VERSION__ >= 450
   hit = hit && !gl_HelperInvocation;
 #endif
+  outColumn = gRho * chord; // blended only for the hits: the others are discarded
   uint pixel = TilePixel(gl_FragCoord.xy);
   uint K = uint(uK);
   uint base = pixel * K;
@@ -360,7 +338,6 @@ void main()
 #endif
   if (hit)
   {
-    AddColumn(pixel, chord);
     DepositPending(BothToGrid(pixel, tIn, tOut), chord);
   }
 #if DS_INTERLOCK == 1
@@ -377,7 +354,6 @@ void main()
   {
     discard;
   }
-  AddColumn(pixel, chord);
   CountEvents(pixel);
   DepositChord(tIn, tOut, chord);
 #endif
@@ -390,7 +366,6 @@ void main()
 #endif
   if (hit)
   {
-    AddColumn(pixel, chord);
     pending = Section(pixel, base, K, tIn, tOut);
     DepositPending(pending, chord);
   }
@@ -408,7 +383,6 @@ void main()
   {
     discard;
   }
-  AddColumn(pixel, chord);
   if (!(tIn < events[base + K - 1u].x))
   {
     // Rejected before the lock (see above): both events for the grid.

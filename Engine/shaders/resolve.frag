@@ -225,7 +225,7 @@ void main()
   }
 
   uint pixel = uint(pix.y) * uint(uTileSize.x) + uint(pix.x);
-  uint n = counts[2u * pixel];
+  uint n = counts[pixel];
   if (n == 0u)
   {
     discard;
@@ -321,7 +321,7 @@ void main()
   // The per-fragment sum is the accurate one; the integral through the intervals and slabs
   // (also exact in exact arithmetic, for any K) is used where it must stop at the opaque
   // depth, or when asked for (tests of the grid's mass conservation).
-  float column = uintBitsToFloat(counts[2u * pixel + 1u]);
+  float column = texelFetch(uColumnTexture, pix, 0).r;
   outColumn = vec4(uHasOpaque != 0 || uColumnFromEvents != 0 ? gColumn : column, 0.0, 0.0, 0.0);
 #endif
 }

@@ -4,7 +4,8 @@
 // C^-1((s + 1) / S) in place of the masses; and turns the entry counts into the pixel's
 // rejection bound, written as its depth (common.glsl, "Entry counts"), zeroing them for the
 // grid's sums. A full-screen triangle over the tile's raster, depth test ALWAYS.
-layout(std430, binding = DS_BINDING_RANGE) readonly buffer Range { uint range[]; };
+// The depth-range pass's target: (tmin, -tmax), (+inf, +inf) for a pixel without chords.
+uniform sampler2D uRangeTarget;
 layout(std430, binding = DS_BINDING_GRID) coherent buffer Grid { uint gridBits[]; };
 
 uniform int uK;
@@ -40,8 +41,9 @@ void main()
 {
   uint pixel = TilePixel(gl_FragCoord.xy);
   gl_FragDepth = BoundDepth(RejectionBound(pixel * GridRecord()));
-  float tmin = uintBitsToFloat(range[2u * pixel]);
-  float tmax = uintBitsToFloat(range[2u * pixel + 1u]);
+  vec2 range = texelFetch(uRangeTarget, ivec2(gl_FragCoord.xy), 0).xy;
+  float tmin = range.x;
+  float tmax = -range.y;
   uint base = pixel * GridRecord() + SliceFloats();
   if (!(tmax > tmin))
   {
