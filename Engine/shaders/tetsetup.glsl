@@ -276,29 +276,36 @@ bool ViewTet(dvec3 world[4], out dvec3 view[4], out double det, out double wMin)
 }
 
 #if DS_PASS != DS_PASS_COLUMN_PARALLEL
-// Outward planes relative to corner 0 (the CPU's PrepareTet), in float, and which faces
-// face the camera: the eye (perspective) lies outside the face's plane, or the view
-// direction (parallel) runs against its outward normal.
+// Outward planes relative to corner 0 (the CPU's PrepareTet), computed in double and
+// rounded to float, and which faces face the camera: the eye (perspective) lies outside the
+// face's plane, or the view direction (parallel) runs against its outward normal. In
+// float, the cross products of a sliver (a corner 1e-6 of the tet's size off the opposite
+// face) can tilt a face the wrong way, so that the planes leave a wedge open along the
+// ray and a chord comes out ~1e38 long; from double, each rounded plane lies within float
+// rounding of the true one, and the ray test's error stays about float epsilon x kappa
+// (GLEngine.SliversKeepColumnsFinite).
 void TetPlanes(dvec3 view[4], out vec4 planes[4], out vec3 corner0, out bool front[4],
   out int frontCount)
 {
-  vec3 local[4];
+  dvec3 local[4];
   for (int v = 0; v < 4; ++v)
   {
-    local[v] = vec3(view[v] - view[0]);
+    local[v] = view[v] - view[0];
   }
   corner0 = vec3(view[0]);
   frontCount = 0;
   for (int f = 0; f < 4; ++f)
   {
-    vec3 a = local[(f + 1) % 4], b = local[(f + 2) % 4], c = local[(f + 3) % 4];
-    vec3 n = cross(b - a, c - a);
-    float offset = dot(n, a);
-    if (dot(n, local[f]) > offset)
+    dvec3 a = local[(f + 1) % 4], b = local[(f + 2) % 4], c = local[(f + 3) % 4];
+    dvec3 nd = cross(b - a, c - a);
+    double offsetd = dot(nd, a);
+    if (dot(nd, local[f]) > offsetd)
     {
-      n = -n;
-      offset = -offset;
+      nd = -nd;
+      offsetd = -offsetd;
     }
+    vec3 n = vec3(nd);
+    float offset = float(offsetd);
     planes[f] = vec4(n, offset);
     float facing = uParallel != 0 ? -n.z : (dot(n, -corner0) - offset);
     front[f] = facing > 0.0;

@@ -13,7 +13,9 @@
 #include <glm/ext/matrix_clip_space.hpp>
 #include <glm/ext/matrix_transform.hpp>
 
+#include <cmath>
 #include <cstring>
+#include <random>
 
 using namespace dstest;
 
@@ -718,5 +720,84 @@ TEST(GLEngine, OversizedBuffersFailWithAClearMessage)
     engine->RenderToImage(Settings(32, 32, RenderMode::EmissionAbsorption, 8), image, error))
     << error;
   EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR));
+  engine->ReleaseGraphicsResources();
+}
+
+// Slivers: tets whose fourth corner lies a fraction 1e-3 to 1e-7 of their size off the
+// plane of the other three (kappa up to 1e7), at densities mass / volume as in a caustic.
+// The fragment stages clip in float, so a chord through such a tet is only accurate to
+// about float epsilon x kappa; but the planes come from double (tetsetup.glsl,
+// TetPlanes), so no rounding can flip a face's tilt and leave a wedge open along the ray:
+// before, float cross products did, and chords came out ~1e38 long (inf columns in every
+// view here). Every pixel stays finite; with slivers up to kappa 1e5 the column sum stays
+// within 1 % of the reference's (0.3 % measured) and every pixel within 5 % of the peak
+// column (2 % measured).
+TEST(GLEngine, SliversKeepColumnsFinite)
+{
+  const auto slivers = [](double thinnest, double thickest)
+  {
+    std::mt19937_64 random(20261224);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const auto point = [&]() // in [0, 1)^3, drawn in a fixed order
+    {
+      const double x = unit(random), y = unit(random);
+      return glm::dvec3(x, y, unit(random));
+    };
+    Mesh mesh;
+    for (int t = 0; t < 4000; ++t)
+    {
+      const glm::dvec3 c = 0.2 + 0.6 * point();
+      glm::dvec3 corners[4];
+      for (int k = 0; k < 3; ++k)
+      {
+        corners[k] = c + 0.08 * (point() - 0.5);
+      }
+      const glm::dvec3 normal =
+        glm::normalize(glm::cross(corners[1] - corners[0], corners[2] - corners[0]));
+      const double a = unit(random), b = unit(random) * (1.0 - a);
+      const double thin = thickest * std::pow(thinnest / thickest, unit(random));
+      corners[3] = corners[0] + a * (corners[1] - corners[0]) + b * (corners[2] - corners[0]) +
+        0.08 * thin * normal;
+      const double volume = std::abs(glm::dot(corners[1] - corners[0],
+                              glm::cross(corners[2] - corners[0], corners[3] - corners[0]))) /
+        6.0;
+      mesh.AddTet(corners, 1e-6 / volume);
+    }
+    return mesh;
+  };
+  auto engine = MakeEngine();
+  const TransferFunction tf = SyntheticTransferFunction();
+  engine->SetTransferFunction(tf);
+  for (const bool thinnest : { true, false })
+  {
+    const Mesh mesh = thinnest ? slivers(1e-7, 1e-3) : slivers(1e-5, 1e-3);
+    SetMesh(*engine, mesh);
+    for (const Scene& scene : SyntheticScenes())
+    {
+      engine->SetCamera(scene.Cam);
+      const Image cpu =
+        Reference(mesh.View(), scene.Cam, tf, 96, 80, RenderMode::EmissionAbsorption);
+      const Image gpu =
+        RenderImage(*engine, Settings(96, 80, RenderMode::EmissionAbsorption, 16, 16));
+      std::size_t notFinite = 0;
+      for (std::size_t p = 0; p < gpu.ColumnDensity.size(); ++p)
+      {
+        notFinite += !std::isfinite(gpu.ColumnDensity[p]) ||
+          !std::isfinite(glm::dot(gpu.RGBA[p], glm::vec4(1.0f)));
+      }
+      double maxRel = 0, sumRel = 0;
+      ColumnError(gpu, cpu, maxRel, sumRel);
+      std::printf("kappa up to %s, %-34s: %zu pixels not finite; column max rel %.3g, sum rel "
+                  "%.3g\n",
+        thinnest ? "1e7" : "1e5", scene.Name, notFinite, maxRel, sumRel);
+      EXPECT_EQ(notFinite, 0u) << scene.Name;
+      EXPECT_GT(Sum(gpu.ColumnDensity), 0.0) << scene.Name;
+      if (!thinnest)
+      {
+        EXPECT_LT(maxRel, 0.05) << scene.Name;
+        EXPECT_LT(std::abs(sumRel), 0.01) << scene.Name;
+      }
+    }
+  }
   engine->ReleaseGraphicsResources();
 }
