@@ -3,6 +3,8 @@
 
 #include "Core/Mesh/PhaseSpaceMesh.h"
 
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 
 namespace darksheet
@@ -45,6 +47,12 @@ std::string ShaderDefines()
   define("DS_COUNT_BINS", CountBins);
   define("DS_SLICE_FLOATS", overflow::FloatsPerSlice);
   return s.str();
+}
+
+double CoverMargin(int subPixelBits)
+{
+  const int bits = std::max(subPixelBits, 4);
+  return std::max(std::ldexp(8.0, -bits), 1.0 / 32.0);
 }
 
 } // namespace layout

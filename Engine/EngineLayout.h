@@ -111,5 +111,12 @@ constexpr int LodRootCells = 16;
 /// The #define lines of all the above that the shaders use.
 std::string ShaderDefines();
 
+/// Pixels the set-up pre-pass grows each coverage polygon by (DS_COVER_MARGIN,
+/// tetsetup.glsl), for a rasteriser that snaps vertices to 2^-subPixelBits pixel: eight
+/// snapping steps (a vertex moves by at most half a step per axis), and never less than
+/// 1/32 pixel, the margin at the 8 bits of llvmpipe and current GPUs. A power of two, so
+/// exact in any notation. Bits below GL's minimum of 4 count as 4.
+double CoverMargin(int subPixelBits);
+
 } // namespace layout
 } // namespace darksheet

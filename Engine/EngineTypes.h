@@ -36,6 +36,9 @@ struct GLCapabilities
   /// Storage buffers the particle positions of a Lagrangian mesh may be split across when
   /// they exceed MaxShaderStorageBlockSize (4, or 1 where the GL lacks the bindings).
   int PositionBuffers = 1;
+  /// GL_SUBPIXEL_BITS: the rasteriser snaps vertices to 2^-bits pixel; the set-up
+  /// pre-pass's coverage margin follows it (layout::CoverMargin).
+  int SubPixelBits = 8;
 };
 
 struct GPURenderSettings
@@ -79,12 +82,12 @@ struct GPURenderSettings
   /// With RectangleCoverage, build the tets in a compute pre-pass (tetsetup.comp) that sets
   /// each one up once per batch of up to 2^19 tets (once per frame and tile, for both ray
   /// passes, when the memory budget holds every batch), drops those covering no pixel
-  /// centre, and draws
-  /// the rest as their coverage polygons (tetquad.vert: the projected corners' convex hull
-  /// grown by 1/32 pixel, about half the rectangle's fragments; Documentation/engine.md,
-  /// "Set-up pre-pass"): the same chords in the same order as the geometry shader's, so the
-  /// same image, without the geometry stage's cost (one emitted primitive per tet and pass,
-  /// the double-precision set-up run twice).
+  /// centre, and draws the rest as their coverage polygons (tetquad.vert: the projected
+  /// corners' convex hull grown by layout::CoverMargin, 1/32 pixel at 8 sub-pixel bits,
+  /// about half the rectangle's fragments; Documentation/engine.md, "Set-up pre-pass"):
+  /// the same chords in the same order as the geometry shader's, so the same image,
+  /// without the geometry stage's cost (one emitted primitive per tet and pass, the
+  /// double-precision set-up run twice).
   /// false, or a GL without GLCapabilities::SetUpPrePass: the geometry shader.
   bool SetUpPrePass = true;
   /// Split the k-buffer pass by the depth test (kbuffer.frag, "Rejected by the depth

@@ -103,6 +103,9 @@ bool ProbeCapabilities(
       (!caps.SetUpPrePass || computeBlocks >= layout::MaxPositionParts + 3)
     ? layout::MaxPositionParts
     : 1;
+  GLint subPixelBits = 0;
+  glGetIntegerv(GL_SUBPIXEL_BITS, &subPixelBits);
+  caps.SubPixelBits = subPixelBits;
   caps.FragmentShaderInterlockARB = epoxy_has_gl_extension("GL_ARB_fragment_shader_interlock");
   caps.FragmentShaderInterlockNV = epoxy_has_gl_extension("GL_NV_fragment_shader_interlock");
   const auto set = [](const char* name)

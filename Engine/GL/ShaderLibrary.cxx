@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <stdexcept>
 #include <vector>
 
@@ -14,6 +15,14 @@ namespace darksheet
 {
 namespace
 {
+
+/// layout::CoverMargin as a GLSL float literal, to the last bit (a power of two).
+std::string CoverMarginLiteral(int subPixelBits)
+{
+  char text[64];
+  std::snprintf(text, sizeof text, "%.17g", layout::CoverMargin(subPixelBits));
+  return text;
+}
 
 /// GLSL has no #include: a line `#pragma darksheet include NAME` is replaced by that
 /// embedded file (source string 3 for slicemap.glsl, 4 for tetsetup.glsl in compiler
@@ -307,6 +316,7 @@ bool ShaderLibrary::Add(ProgramKind kind, MeshKind mesh, std::string& error)
   preamble += "#define DS_FLOAT_ATOMICS " + std::string(floatAtomics ? "1" : "0") + "\n";
   preamble += "#define DS_INTERLOCK " + std::to_string(static_cast<int>(this->Lock)) + "\n" +
     "#define DS_POSITION_PARTS " + std::to_string(this->Caps.PositionBuffers) + "\n" +
+    "#define DS_COVER_MARGIN " + CoverMarginLiteral(this->Caps.SubPixelBits) + "\n" +
     layout::ShaderDefines() + "#define DS_LAGRANGIAN " + std::to_string(static_cast<int>(mesh)) +
     "\n#define DS_PASS " + std::to_string(recipe.Pass) + "\n#define DS_WRITE_COLUMN " +
     (recipe.WriteColumn ? "1" : "0") + "\n";

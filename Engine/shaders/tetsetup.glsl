@@ -375,10 +375,11 @@ bool CoverageRect(bool bounded, dvec2 first, dvec2 last, out ivec4 rect)
 }
 
 // Coverage polygon of the set-up pre-pass: the convex hull of the tet's projected corners
-// grown outward by kCoverMargin pixels. Every pixel centre whose ray meets the tet lies
-// inside the projection, so inside the polygon with room to spare for the corners'
-// rounding to float and the rasteriser's sub-pixel snapping (1/256 pixel on llvmpipe and
-// GPUs alike); the fragment's exact ray test still decides. Coverage only adds fragments
+// grown outward by kCoverMargin pixels (DS_COVER_MARGIN, layout::CoverMargin: eight steps
+// of the rasteriser's sub-pixel snapping, 1/32 pixel at the 8 sub-pixel bits of llvmpipe
+// and current GPUs). Every pixel centre whose ray meets the tet lies inside the
+// projection, so inside the polygon with room to spare for the corners' rounding to float
+// and the snapping; the fragment's exact ray test still decides. Coverage only adds fragments
 // that the test drops, so the events, their order per pixel and the image are those of
 // rectangle coverage, with about half the fragments (a tet's projection is a triangle or
 // a quadrilateral, about half its bounding rectangle). The rectangle stays where the hull
@@ -388,7 +389,7 @@ bool CoverageRect(bool bounded, dvec2 first, dvec2 last, out ivec4 rect)
 // tet whose corners move by about eps * kappa * its size (kappa = |e1| |e2| |e3| / |det|,
 // the corners' condition), out of the hull. Below kCoverSliver = kappa * size in pixels
 // that drift stays ~1e-3 pixel, far inside the margin; Lagrangian tets have kappa ~ 5.
-const float kCoverMargin = 1.0 / 32.0;
+const float kCoverMargin = DS_COVER_MARGIN;
 const double kCoverReach = 4096.0lf;
 const double kCoverSliver = 1.0e4lf;
 

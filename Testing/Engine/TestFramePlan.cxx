@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -196,4 +198,20 @@ TEST(FramePlan, ShaderDefinesCarryTheLayout)
   EXPECT_TRUE(has("#define DS_PASS_COLUMN_PARALLEL 3"));
   // The state guard saves every indexed binding the engine uses.
   EXPECT_EQ(layout::SavedBindings, static_cast<int>(layout::BindingPositionParts + 3));
+}
+
+// The coverage polygons' margin (tetsetup.glsl, DS_COVER_MARGIN): eight steps of the
+// rasteriser's sub-pixel snapping, never below 1/32 pixel, GL's minimum of 4 bits for less.
+TEST(EngineLayout, CoverMarginFollowsTheSubPixelBits)
+{
+  EXPECT_EQ(layout::CoverMargin(8), 1.0 / 32.0); // llvmpipe, current GPUs
+  EXPECT_EQ(layout::CoverMargin(12), 1.0 / 32.0);
+  EXPECT_EQ(layout::CoverMargin(6), 1.0 / 8.0);
+  EXPECT_EQ(layout::CoverMargin(4), 1.0 / 2.0);
+  EXPECT_EQ(layout::CoverMargin(0), 1.0 / 2.0);
+  for (int bits = 0; bits <= 16; ++bits)
+  {
+    // Eight steps of 2^-bits at least, so half a step's snap per axis stays far inside.
+    EXPECT_GE(layout::CoverMargin(bits), std::ldexp(8.0, -std::max(bits, 4)));
+  }
 }

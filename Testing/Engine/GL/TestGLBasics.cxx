@@ -73,11 +73,12 @@ TEST(GLBasics, InitializeReportsCapabilities)
   auto engine = MakeEngine();
   const GLCapabilities& caps = engine->GetCapabilities();
   std::printf("renderer %s, GL %d.%d, interlock ARB %d NV %d, atomic float NV %d, k-buffer "
-              "synchronisation: %s, max SSBO %zu MiB\n",
+              "synchronisation: %s, max SSBO %zu MiB, sub-pixel bits %d\n",
     caps.Renderer.c_str(), caps.Major, caps.Minor, caps.FragmentShaderInterlockARB,
     caps.FragmentShaderInterlockNV, caps.ShaderAtomicFloatNV, caps.KBufferSynchronisation.c_str(),
-    caps.MaxShaderStorageBlockSize >> 20);
+    caps.MaxShaderStorageBlockSize >> 20, caps.SubPixelBits);
   EXPECT_FALSE(caps.KBufferSynchronisation.empty());
+  EXPECT_GE(caps.SubPixelBits, 4); // GL's minimum; the coverage margin assumes no fewer
   engine->ReleaseGraphicsResources();
 }
 
