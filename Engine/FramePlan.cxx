@@ -18,8 +18,7 @@ std::size_t PixelBytes(RenderMode mode, int k, int gridSlices, bool spinLock, bo
   return layout::RangeBytesPerPixel + layout::RayColumnBytesPerPixel + layout::CountBytesPerPixel +
     layout::EventBytes * static_cast<std::size_t>(std::max(k, 0)) +
     4 * layout::GridFloatsPerPixel(gridSlices) + layout::BoundDepthBytesPerPixel +
-    (spinLock ? layout::LockBytesPerPixel : 0) +
-    (offscreen ? layout::OffscreenBytesPerPixel : 0);
+    (spinLock ? layout::LockBytesPerPixel : 0) + (offscreen ? layout::OffscreenBytesPerPixel : 0);
 }
 
 std::size_t LargestPixelBuffer(RenderMode mode, int k, int gridSlices)

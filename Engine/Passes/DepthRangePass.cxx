@@ -7,7 +7,8 @@
 namespace darksheet
 {
 
-void DrawDepthRangePass(const PassFrame& frame, const ShaderLibrary& shaders, const RayBuffers& rays)
+void DrawDepthRangePass(
+  const PassFrame& frame, const ShaderLibrary& shaders, const RayBuffers& rays)
 {
   const ShaderProgram& program = frame.Rasterizer.Program(layout::TetPass::DepthRange, frame.Draw);
   program.Use();

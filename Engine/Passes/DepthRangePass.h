@@ -17,6 +17,7 @@ class RayBuffers;
 
 /// Draws the tile's tets into the depth range and bins, then the slab ends. The ray
 /// buffers are bound (RayBuffers::BindForTetPasses); so is the raster again at the end.
-void DrawDepthRangePass(const PassFrame& frame, const ShaderLibrary& shaders, const RayBuffers& rays);
+void DrawDepthRangePass(
+  const PassFrame& frame, const ShaderLibrary& shaders, const RayBuffers& rays);
 
 } // namespace darksheet

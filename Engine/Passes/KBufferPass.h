@@ -6,9 +6,9 @@
 // pixel's column through additive blending into the raster's column target. Two draws
 // split the tets by the depth test against each pixel's rejection bound (slabends.frag):
 // those that may start before it go through the list; the rest, which cannot reach the K
-// nearest, go straight to the grid without the list's code or lock. The shader holds the proof that the kept list is the K
-// nearest events, that every overflowed event lies beyond the final K-th depth, and that
-// the split changes neither.
+// nearest, go straight to the grid without the list's code or lock. The shader holds the
+// proof that the kept list is the K nearest events, that every overflowed event lies beyond
+// the final K-th depth, and that the split changes neither.
 #pragma once
 
 #include "PassFrame.h"

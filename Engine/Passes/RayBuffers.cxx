@@ -31,9 +31,9 @@ std::size_t RayBuffers::Bytes() const
 
 void RayBuffers::Release()
 {
-  for (GLResource* resource : std::initializer_list<GLResource*>{ &this->Counts, &this->Events,
-         &this->Grid, &this->Range, &this->Column, &this->Lock, &this->BoundDepth,
-         &this->RangeRaster, &this->Raster })
+  for (GLResource* resource :
+    std::initializer_list<GLResource*>{ &this->Counts, &this->Events, &this->Grid, &this->Range,
+      &this->Column, &this->Lock, &this->BoundDepth, &this->RangeRaster, &this->Raster })
   {
     resource->Release();
   }
