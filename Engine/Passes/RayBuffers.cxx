@@ -160,14 +160,14 @@ void RayBuffers::Clear() const
   glClearBufferfv(GL_COLOR, 0, noColumn);
   this->DrawColumn(false);
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, static_cast<GLuint>(drawFramebuffer));
-  const GLuint rangeInit[2] = { 0x7F800000u, 0u }; // +inf, 0
+  const GLuint emptySlot[2] = { 0x7F800000u, 0u }; // +inf, 0
   const GLuint zero = 0;
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Counts.Name());
   glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
   // Empty k-buffer slots: (+inf, 0), so the last slot's depth rejects nothing until the
   // list is full (kbuffer.frag).
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Events.Name());
-  glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_RG32UI, GL_RG_INTEGER, GL_UNSIGNED_INT, rangeInit);
+  glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_RG32UI, GL_RG_INTEGER, GL_UNSIGNED_INT, emptySlot);
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Grid.Name());
   glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(previous));

@@ -32,9 +32,10 @@
 //    lock (acquire/release); the lock is released with an atomic. Helper invocations (GLSL
 //    4.50 gl_HelperInvocation) never take the lock: their atomics have no effect and return
 //    undefined values, which could spin forever.
-//    The event count is an atomicAdd and every grid sum a lock-free float add (compare and swap until no other invocation changed the word in between: some
-//    invocation always succeeds, so it cannot deadlock), since fragments outside the
-//    section add to them.
+//    The event count is an atomicAdd and every grid sum a lock-free float add (compare
+//    and swap until no other invocation changed the word in between: some invocation
+//    always succeeds, so it cannot deadlock), since fragments outside the section add to
+//    them.
 //
 // Rejection before the lock (spin lock). Slot K-1 only ever decreases (below): it starts
 // empty (+inf) and each insertion writes it at most once, with the list's new last depth
@@ -90,9 +91,10 @@ layout(pixel_interlock_ordered) in;
 layout(early_fragment_tests) in;
 
 layout(std430, binding = DS_BINDING_COUNTS) coherent buffer Counts { uint counts[]; };
-layout(location = 0) out float outColumn;
 layout(std430, binding = DS_BINDING_EVENTS) coherent buffer Events { vec2 events[]; };
 layout(std430, binding = DS_BINDING_GRID) coherent buffer Grid { uint gridBits[]; };
+// The fragment's share of its pixel's column, into the raster's column target (blended).
+layout(location = 0) out float outColumn;
 #if DS_INTERLOCK == 0
 layout(r32ui, binding = DS_IMAGE_UNIT_LOCK) coherent uniform uimage2D uLock;
 #endif

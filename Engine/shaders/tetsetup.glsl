@@ -297,17 +297,17 @@ void TetPlanes(dvec3 view[4], out vec4 planes[4], out vec3 corner0, out bool fro
   for (int f = 0; f < 4; ++f)
   {
     dvec3 a = local[(f + 1) % 4], b = local[(f + 2) % 4], c = local[(f + 3) % 4];
-    dvec3 nd = cross(b - a, c - a);
-    double offsetd = dot(nd, a);
-    if (dot(nd, local[f]) > offsetd)
+    dvec3 n = cross(b - a, c - a);
+    double offset = dot(n, a);
+    if (dot(n, local[f]) > offset)
     {
-      nd = -nd;
-      offsetd = -offsetd;
+      n = -n;
+      offset = -offset;
     }
-    vec3 n = vec3(nd);
-    float offset = float(offsetd);
-    planes[f] = vec4(n, offset);
-    float facing = uParallel != 0 ? -n.z : (dot(n, -corner0) - offset);
+    planes[f] = vec4(vec3(n), float(offset));
+    // Facing from the rounded plane, the one the ray test clips against.
+    float facing =
+      uParallel != 0 ? -planes[f].z : (dot(planes[f].xyz, -corner0) - planes[f].w);
     front[f] = facing > 0.0;
     frontCount += front[f] ? 1 : 0;
   }
