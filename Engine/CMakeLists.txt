@@ -67,6 +67,7 @@ add_library(DarkSheetGLEngine STATIC
   GL/GLStateGuard.cxx
   GL/GLTimers.cxx
   GL/ShaderLibrary.cxx
+  GL/ShaderSources.cxx
   Passes/PassFrame.cxx
   Passes/RayBuffers.cxx
   Passes/DepthRangePass.cxx

@@ -17,6 +17,8 @@ packages=(
   cmake g++ libglm-dev libfftw3-dev libepoxy-dev libegl-dev libgtest-dev
   # headless tests and the peer reader
   xvfb xauth mesa-utils libgl1-mesa-dri python3-yt python3-h5py python3-numpy
+  # the reference GLSL compiler: shader variants this GL cannot build (TestShaderVariants)
+  glslang-tools
 )
 
 missing=()

@@ -18,7 +18,6 @@ bool ProbeCapabilities(
   bool forceSpinLock, GLCapabilities& caps, KBufferLock& lock, std::string& error)
 {
   caps = GLCapabilities();
-  int interlock = 0;
   const char* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
   const char* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
   if (!renderer || !version)
@@ -117,15 +116,27 @@ bool ProbeCapabilities(
   caps.ShaderAtomicFloatNV = epoxy_has_gl_extension("GL_NV_shader_atomic_float") &&
     !set("DARKSHEET_GL_NO_FLOAT_ATOMICS");
   const bool spin = forceSpinLock || set("DARKSHEET_GL_SPINLOCK");
-  interlock = spin                    ? 0
-    : caps.FragmentShaderInterlockARB ? 1
-    : caps.FragmentShaderInterlockNV  ? 2
-                                      : 0;
-  caps.KBufferSynchronisation = interlock == 1 ? "interlock (ARB)"
-    : interlock == 2                           ? "interlock (NV)"
-                                               : "atomic spin lock";
-  lock = static_cast<KBufferLock>(interlock);
+  lock = ChooseKBufferLock(caps, spin);
+  caps.KBufferSynchronisation = lock == KBufferLock::InterlockARB ? "interlock (ARB)"
+    : lock == KBufferLock::InterlockNV                            ? "interlock (NV)"
+                                                                  : "atomic spin lock";
   return true;
+}
+
+KBufferLock ChooseKBufferLock(const GLCapabilities& caps, bool forceSpinLock)
+{
+  // The interlock extensions are written against GLSL 4.50: in a "#version 430" shader
+  // (a GL 4.3 or 4.4 context) their layout qualifier is an error (the reference compiler,
+  // TestShaderVariants), so such a context takes the spin lock. Every GL with interlock
+  // known to us offers 4.5 or later.
+  const bool glsl450 = caps.Major > 4 || (caps.Major == 4 && caps.Minor >= 5);
+  if (forceSpinLock || !glsl450)
+  {
+    return KBufferLock::SpinLock;
+  }
+  return caps.FragmentShaderInterlockARB ? KBufferLock::InterlockARB
+    : caps.FragmentShaderInterlockNV     ? KBufferLock::InterlockNV
+                                         : KBufferLock::SpinLock;
 }
 
 } // namespace darksheet

@@ -25,4 +25,8 @@ enum class KBufferLock : int
 bool ProbeCapabilities(
   bool forceSpinLock, GLCapabilities& caps, KBufferLock& lock, std::string& error);
 
+/// The k-buffer's serialisation for a GL with `caps` (no GL call): ARB interlock, else NV
+/// interlock, both with GLSL 4.50 only, else the spin lock (always when `forceSpinLock`).
+KBufferLock ChooseKBufferLock(const GLCapabilities& caps, bool forceSpinLock);
+
 } // namespace darksheet

@@ -2,7 +2,6 @@
 #include "ShaderLibrary.h"
 
 #include "EngineLayout.h"
-#include "EngineShaders.h"
 #include "GLDebug.h"
 
 #include <algorithm>
@@ -16,57 +15,30 @@ namespace darksheet
 namespace
 {
 
-/// layout::CoverMargin as a GLSL float literal, to the last bit (a power of two).
-std::string CoverMarginLiteral(int subPixelBits)
-{
-  char text[64];
-  std::snprintf(text, sizeof text, "%.17g", layout::CoverMargin(subPixelBits));
-  return text;
-}
-
-/// GLSL has no #include: a line `#pragma darksheet include NAME` is replaced by that
-/// embedded file (source string 3 for slicemap.glsl, 4 for tetsetup.glsl in compiler
-/// messages), the line count of the including file (string 2) resuming after it.
-std::string ExpandIncludes(std::string source)
-{
-  const struct
-  {
-    const char* Name;
-    const char* Text;
-    int SourceString;
-  } includes[] = { { "slicemap.glsl", shaders::slicemap_glsl, 3 },
-    { "tetsetup.glsl", shaders::tetsetup_glsl, 4 },
-    { "columnfixed.glsl", shaders::columnfixed_glsl, 5 } };
-  for (const auto& include : includes)
-  {
-    const std::string directive = std::string("#pragma darksheet include ") + include.Name;
-    const std::size_t at = source.find(directive);
-    if (at == std::string::npos)
-    {
-      continue;
-    }
-    // Lines of string 2 (the shader file, after the preamble's "#line 1 2") up to the
-    // directive.
-    const std::size_t fileStart = source.rfind("#line 1 2\n", at);
-    const std::size_t from = fileStart == std::string::npos ? 0 : fileStart + 10;
-    const int line =
-      1 + static_cast<int>(std::count(source.begin() + from, source.begin() + at, '\n'));
-    source = source.substr(0, at) + "#line 1 " + std::to_string(include.SourceString) + "\n" +
-      include.Text + "\n#line " + std::to_string(line + 1) + " 2\n" +
-      source.substr(at + directive.size());
-  }
-  return source;
-}
-
-const char* StageName(GLenum stage)
+GLenum GLStage(ShaderStage stage)
 {
   switch (stage)
   {
-    case GL_VERTEX_SHADER:
+    case ShaderStage::Vertex:
+      return GL_VERTEX_SHADER;
+    case ShaderStage::Geometry:
+      return GL_GEOMETRY_SHADER;
+    case ShaderStage::Compute:
+      return GL_COMPUTE_SHADER;
+    default:
+      return GL_FRAGMENT_SHADER;
+  }
+}
+
+const char* StageName(ShaderStage stage)
+{
+  switch (stage)
+  {
+    case ShaderStage::Vertex:
       return " (vertex)";
-    case GL_GEOMETRY_SHADER:
+    case ShaderStage::Geometry:
       return " (geometry)";
-    case GL_COMPUTE_SHADER:
+    case ShaderStage::Compute:
       return " (compute)";
     default:
       return " (fragment)";
@@ -74,9 +46,9 @@ const char* StageName(GLenum stage)
 }
 
 GLuint CompileShader(
-  GLenum stage, const std::string& source, const std::string& name, std::string& error)
+  ShaderStage stage, const std::string& source, const std::string& name, std::string& error)
 {
-  GLuint shader = glCreateShader(stage);
+  GLuint shader = glCreateShader(GLStage(stage));
   const char* text = source.c_str();
   glShaderSource(shader, 1, &text, nullptr);
   glCompileShader(shader);
@@ -94,19 +66,16 @@ GLuint CompileShader(
   return shader;
 }
 
-using Stages = std::vector<std::pair<GLenum, const char*>>;
-
-/// Links the stages (each behind `preamble`); 0 with `error` set on failure.
-GLuint Link(
-  const Stages& stages, const std::string& preamble, const std::string& name, std::string& error)
+/// Links the program's stages; 0 with `error` set on failure.
+GLuint Link(const ProgramSource& source, std::string& error)
 {
   GLuint program = glCreateProgram();
   std::vector<GLuint> compiled;
   bool ok = true;
-  for (const auto& [stage, text] : stages)
+  for (const StageSource& stage : source.Stages)
   {
-    const std::string source = ExpandIncludes(preamble + text);
-    const GLuint shader = CompileShader(stage, source, name + StageName(stage), error);
+    const GLuint shader =
+      CompileShader(stage.Stage, stage.Text, source.Label + StageName(stage.Stage), error);
     ok = shader != 0;
     if (!ok)
     {
@@ -122,7 +91,8 @@ GLuint Link(
     glGetProgramiv(program, GL_LINK_STATUS, &linked);
     if (!linked)
     {
-      error = "PhaseSpaceGLEngine: linking " + name + " failed:\n" + ProgramInfoLog(program);
+      error =
+        "PhaseSpaceGLEngine: linking " + source.Label + " failed:\n" + ProgramInfoLog(program);
       ok = false;
     }
   }
@@ -137,94 +107,6 @@ GLuint Link(
     return 0;
   }
   return program;
-}
-
-/// One program's recipe: its stages, what its fragment or compute stage is fed
-/// (DS_PASS), whether the resolve writes the column, and its name in messages.
-struct Recipe
-{
-  Stages StageFiles;
-  int Pass = 0;
-  bool WriteColumn = false;
-  std::string Label;
-  bool PerMesh = false; ///< built for both mesh kinds (DS_LAGRANGIAN 0 and 1)
-};
-
-Recipe RecipeFor(ProgramKind kind)
-{
-  using namespace shaders;
-  const auto tet = [](const char* fragment, layout::TetPass pass, const char* label)
-  {
-    return Recipe{ { { GL_VERTEX_SHADER, tet_vert }, { GL_GEOMETRY_SHADER, tet_geom },
-                     { GL_FRAGMENT_SHADER, fragment } },
-      static_cast<int>(pass), false, std::string(label) + " pass", true };
-  };
-  const auto quad = [](const char* fragment, layout::TetPass pass, const char* label)
-  {
-    return Recipe{ { { GL_VERTEX_SHADER, tetquad_vert }, { GL_FRAGMENT_SHADER, fragment } },
-      static_cast<int>(pass), false, std::string(label) + " pass, set-up records", false };
-  };
-  const auto screen = [](const char* fragment, bool column, const char* label)
-  {
-    return Recipe{ { { GL_VERTEX_SHADER, fullscreen_vert }, { GL_FRAGMENT_SHADER, fragment } }, 0,
-      column, label, false };
-  };
-  switch (kind)
-  {
-    case ProgramKind::TetDepthRange:
-      return tet(depthrange_frag, layout::TetPass::DepthRange, "depth-range");
-    case ProgramKind::TetKBuffer:
-      return tet(kbuffer_frag, layout::TetPass::KBuffer, "k-buffer");
-    case ProgramKind::TetKBufferReject:
-      return tet(kbuffer_frag, layout::TetPass::KBufferReject, "k-buffer (rejected)");
-    case ProgramKind::TetColumnRay:
-      return tet(column_frag, layout::TetPass::ColumnRay, "column (ray)");
-    case ProgramKind::ColumnMass:
-      return Recipe{ { { GL_COMPUTE_SHADER, columnmass_comp } },
-        static_cast<int>(layout::TetPass::ColumnParallel), false, "column (parallel) pass", true };
-    case ProgramKind::ColumnFixed:
-      return screen(columnfixed_frag, false, "column fixed-point pass");
-    case ProgramKind::QuadDepthRange:
-      return quad(depthrange_frag, layout::TetPass::DepthRange, "depth-range");
-    case ProgramKind::QuadKBuffer:
-      return quad(kbuffer_frag, layout::TetPass::KBuffer, "k-buffer");
-    case ProgramKind::QuadKBufferReject:
-      return quad(kbuffer_frag, layout::TetPass::KBufferReject, "k-buffer (rejected)");
-    case ProgramKind::QuadColumnRay:
-      return quad(column_frag, layout::TetPass::ColumnRay, "column (ray)");
-    case ProgramKind::SetUp:
-      return Recipe{ { { GL_COMPUTE_SHADER, tetsetup_comp } },
-        static_cast<int>(layout::TetPass::KBuffer), false, "set-up pre-pass", true };
-    case ProgramKind::SlabEnds:
-      return screen(slabends_frag, false, "slab-ends pass");
-    case ProgramKind::Resolve:
-      return screen(resolve_frag, false, "resolve pass");
-    case ProgramKind::ResolveWithColumn:
-      return screen(resolve_frag, true, "resolve pass");
-    case ProgramKind::Magnify:
-      return screen(magnify_frag, false, "magnify pass");
-    case ProgramKind::QuadFloorRaster:
-      return quad(floor_raster_frag, layout::TetPass::KBuffer, "floor calibration (raster)");
-    case ProgramKind::QuadFloorAdd:
-      return quad(floor_add_frag, layout::TetPass::KBuffer, "floor calibration (additive)");
-    case ProgramKind::QuadFloorInsert:
-      return quad(floor_insert_frag, layout::TetPass::KBuffer, "floor calibration (insertion)");
-  }
-  throw std::logic_error("PhaseSpaceGLEngine: unknown program kind");
-}
-
-bool IsPrePassProgram(ProgramKind kind)
-{
-  return kind == ProgramKind::SetUp || kind == ProgramKind::QuadDepthRange ||
-    kind == ProgramKind::QuadKBuffer || kind == ProgramKind::QuadKBufferReject ||
-    kind == ProgramKind::QuadColumnRay;
-}
-
-/// Programs only the floor calibration uses: compiled when it first runs, not by Build.
-bool IsOnDemandProgram(ProgramKind kind)
-{
-  return kind == ProgramKind::QuadFloorRaster || kind == ProgramKind::QuadFloorAdd ||
-    kind == ProgramKind::QuadFloorInsert;
 }
 
 /// `name` occurs in `text` as a whole identifier.
@@ -242,29 +124,6 @@ bool Mentions(const std::string& text, const std::string& name)
     }
   }
   return false;
-}
-
-/// Every shader file's text: a uniform name none of them mentions is misspelled. (Each
-/// program's own sources would be too strict: the passes set the camera's uniforms on
-/// every program, and a program that does not declare some of them ignores them.)
-const std::string& AllShaderText()
-{
-  static const std::string text = []
-  {
-    using namespace shaders;
-    std::string all;
-    for (const char* file :
-      { common_glsl, tet_vert, tet_geom, depthrange_frag, kbuffer_frag, column_frag,
-        fullscreen_vert, resolve_frag, magnify_frag, slabends_frag, slicemap_glsl, tetsetup_glsl,
-        tetsetup_comp, tetquad_vert, columnmass_comp, columnfixed_glsl, columnfixed_frag,
-        floor_raster_frag, floor_add_frag, floor_insert_frag })
-    {
-      all += file;
-      all += '\n';
-    }
-    return all;
-  }();
-  return text;
 }
 
 } // namespace
@@ -296,52 +155,21 @@ GLint ShaderProgram::Uniform(const char* name) const
 
 bool ShaderLibrary::Add(ProgramKind kind, MeshKind mesh, std::string& error)
 {
-  const Recipe recipe = RecipeFor(kind);
-  std::string preamble = this->Caps.Major > 4 || (this->Caps.Major == 4 && this->Caps.Minor >= 5)
-    ? "#version 450 core\n"
-    : "#version 430 core\n";
-  if (this->Lock == KBufferLock::InterlockARB)
-  {
-    preamble += "#extension GL_ARB_fragment_shader_interlock : require\n";
-  }
-  else if (this->Lock == KBufferLock::InterlockNV)
-  {
-    preamble += "#extension GL_NV_fragment_shader_interlock : require\n";
-  }
-  const bool floatAtomics = this->Caps.ShaderAtomicFloatNV;
-  if (floatAtomics)
-  {
-    preamble += "#extension GL_NV_shader_atomic_float : require\n";
-  }
-  preamble += "#define DS_FLOAT_ATOMICS " + std::string(floatAtomics ? "1" : "0") + "\n";
-  preamble += "#define DS_INTERLOCK " + std::to_string(static_cast<int>(this->Lock)) + "\n" +
-    "#define DS_POSITION_PARTS " + std::to_string(this->Caps.PositionBuffers) + "\n" +
-    "#define DS_COVER_MARGIN " + CoverMarginLiteral(this->Caps.SubPixelBits) + "\n" +
-    layout::ShaderDefines() + "#define DS_LAGRANGIAN " + std::to_string(static_cast<int>(mesh)) +
-    "\n#define DS_PASS " + std::to_string(recipe.Pass) + "\n#define DS_WRITE_COLUMN " +
-    (recipe.WriteColumn ? "1" : "0") + "\n";
-  preamble += "#line 1 1\n";
-  preamble += shaders::common_glsl;
-  preamble += "\n#line 1 2\n";
-  const std::string label = recipe.Label +
-    (!recipe.PerMesh                   ? ""
-        : mesh == MeshKind::Lagrangian ? ", Lagrangian mesh"
-                                       : ", generic mesh");
-  const GLuint program = Link(recipe.StageFiles, preamble, label, error);
+  const ProgramSource source = ComposeProgram(kind, mesh, this->Variant);
+  const GLuint program = Link(source, error);
   if (!program)
   {
     return false;
   }
   this->Programs[static_cast<int>(kind)][static_cast<int>(mesh)] =
-    std::make_unique<ShaderProgram>(program, label);
+    std::make_unique<ShaderProgram>(program, source.Label);
   return true;
 }
 
 bool ShaderLibrary::Build(const GLCapabilities& caps, KBufferLock lock, std::string& error)
 {
   this->Release();
-  this->Caps = caps;
-  this->Lock = lock;
+  this->Variant = ShaderVariant::Of(caps, lock);
   for (int k = 0; k < ProgramKindCount; ++k)
   {
     const ProgramKind kind = static_cast<ProgramKind>(k);
@@ -349,7 +177,7 @@ bool ShaderLibrary::Build(const GLCapabilities& caps, KBufferLock lock, std::str
     {
       continue;
     }
-    const bool perMesh = RecipeFor(kind).PerMesh;
+    const bool perMesh = IsPerMeshProgram(kind);
     for (MeshKind mesh : { MeshKind::Generic, MeshKind::Lagrangian })
     {
       if (mesh == MeshKind::Lagrangian && !perMesh)
@@ -435,7 +263,8 @@ const ShaderProgram& ShaderLibrary::Get(ProgramKind kind, MeshKind mesh) const
   const auto& program = this->Programs[static_cast<int>(kind)][static_cast<int>(mesh)];
   if (!program)
   {
-    throw std::logic_error("PhaseSpaceGLEngine: program not built: " + RecipeFor(kind).Label);
+    throw std::logic_error(
+      "PhaseSpaceGLEngine: program not built: " + ComposeProgram(kind, mesh, this->Variant).Label);
   }
   return *program;
 }
