@@ -16,6 +16,14 @@ namespace darksheet
 {
 
 /// GL capabilities the engine found, for logging and tests.
+/// How the k-buffer pass serialises one pixel's fragments (DS_INTERLOCK).
+enum class KBufferLock : int
+{
+  SpinLock = 0,
+  InterlockARB = 1,
+  InterlockNV = 2
+};
+
 struct GLCapabilities
 {
   int Major = 0;

@@ -28,6 +28,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 namespace darksheet
@@ -89,6 +90,8 @@ struct PhaseSpaceGLEngine::Internals
   // The context first: the parts register their GL objects with its registry.
   EngineContext Context;
   bool ForceSpinLock = false;
+  std::optional<KBufferLock> LockForTesting;
+  bool BuildWithSpinLockInstead(std::string& error);
   TetGeometry Geometry{ Context };
   TetRasterizer Rasterizer{ Context, Geometry };
   RayBuffers Rays{ Context };
@@ -589,6 +592,57 @@ void PhaseSpaceGLEngine::SetForceSpinLock(bool force)
   this->Impl->ForceSpinLock = force;
 }
 
+void PhaseSpaceGLEngine::SetKBufferLockForTesting(KBufferLock lock)
+{
+  this->Impl->LockForTesting = lock;
+}
+
+namespace
+{
+/// A compile or link error in one line: the program and stage of its first line (without
+/// "PhaseSpaceGLEngine: " and the #line legend), then the log's first line.
+std::string FirstReason(const std::string& error)
+{
+  std::string head = error.substr(0, error.find('\n'));
+  head = head.substr(0, head.find(" failed"));
+  const std::string prefix = "PhaseSpaceGLEngine: ";
+  if (head.rfind(prefix, 0) == 0)
+  {
+    head = head.substr(prefix.size());
+  }
+  std::size_t line = error.find('\n');
+  while (line != std::string::npos && line + 1 < error.size() && error[line + 1] == '\n')
+  {
+    ++line;
+  }
+  const std::string log =
+    line == std::string::npos ? "" : error.substr(line + 1, error.find('\n', line + 1) - line - 1);
+  return log.empty() ? head : head + ": " + log;
+}
+} // namespace
+
+/// After the interlock build failed with `error`: the spin lock, which needs nothing beyond
+/// what the probe checked, keeps the engine usable; the capabilities keep the first line of
+/// why. False (with the spin lock's own error) when it was the spin lock that failed.
+bool PhaseSpaceGLEngine::Internals::BuildWithSpinLockInstead(std::string& error)
+{
+  if (this->Context.Lock == KBufferLock::SpinLock)
+  {
+    return false;
+  }
+  const std::string interlock = KBufferLockName(this->Context.Lock);
+  const std::string why = FirstReason(error);
+  this->Context.Lock = KBufferLock::SpinLock;
+  if (!this->Context.Shaders.Build(this->Context.Caps, this->Context.Lock, error))
+  {
+    return false;
+  }
+  error.clear();
+  this->Context.Caps.KBufferSynchronisation = std::string(KBufferLockName(KBufferLock::SpinLock)) +
+    " (" + interlock + " did not build: " + why + ")";
+  return true;
+}
+
 bool PhaseSpaceGLEngine::IsSupported(std::string& error)
 {
   GLCapabilities caps;
@@ -607,7 +661,12 @@ bool PhaseSpaceGLEngine::Initialize(std::string& error)
   {
     return false;
   }
-  if (!d.Context.Shaders.Build(d.Context.Caps, d.Context.Lock, error))
+  if (d.LockForTesting)
+  {
+    d.Context.Lock = *d.LockForTesting;
+  }
+  if (!d.Context.Shaders.Build(d.Context.Caps, d.Context.Lock, error) &&
+    !d.BuildWithSpinLockInstead(error))
   {
     this->ReleaseGraphicsResources();
     return false;

@@ -45,6 +45,11 @@ public:
   /// workaround for drivers whose interlock is broken). Call before Initialize(). The
   /// environment variable DARKSHEET_GL_SPINLOCK=1 does the same.
   void SetForceSpinLock(bool force);
+  /// For tests: Initialize() tries `lock` first, whatever the GL offers (the fallback below
+  /// runs when this GL cannot build it). A k-buffer program that fails to compile or link
+  /// with interlock (a driver bug, or a GL that lacks it) is rebuilt with the spin lock,
+  /// and GetCapabilities().KBufferSynchronisation says why.
+  void SetKBufferLockForTesting(KBufferLock lock);
   /// Caps the size of any one storage buffer the engine makes (0, the default: the GL's
   /// GL_MAX_SHADER_STORAGE_BLOCK_SIZE). Positions over it are split across buffers, and
   /// tiles and set-up batches get smaller; tests use it to exercise those paths on small

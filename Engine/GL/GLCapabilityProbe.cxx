@@ -117,10 +117,15 @@ bool ProbeCapabilities(
     !set("DARKSHEET_GL_NO_FLOAT_ATOMICS");
   const bool spin = forceSpinLock || set("DARKSHEET_GL_SPINLOCK");
   lock = ChooseKBufferLock(caps, spin);
-  caps.KBufferSynchronisation = lock == KBufferLock::InterlockARB ? "interlock (ARB)"
-    : lock == KBufferLock::InterlockNV                            ? "interlock (NV)"
-                                                                  : "atomic spin lock";
+  caps.KBufferSynchronisation = KBufferLockName(lock);
   return true;
+}
+
+const char* KBufferLockName(KBufferLock lock)
+{
+  return lock == KBufferLock::InterlockARB ? "interlock (ARB)"
+    : lock == KBufferLock::InterlockNV     ? "interlock (NV)"
+                                           : "atomic spin lock";
 }
 
 KBufferLock ChooseKBufferLock(const GLCapabilities& caps, bool forceSpinLock)

@@ -10,20 +10,16 @@
 namespace darksheet
 {
 
-/// How the k-buffer pass serialises one pixel's fragments (DS_INTERLOCK).
-enum class KBufferLock : int
-{
-  SpinLock = 0,
-  InterlockARB = 1,
-  InterlockNV = 2
-};
-
 /// With a context current: fills `caps` and the k-buffer's `lock` (the spin lock when
 /// `forceSpinLock` or DARKSHEET_GL_SPINLOCK is set). Returns false with `error` naming
 /// each missing feature (e.g. "OpenGL 4.3 required, context is 3.3";
 /// "GL_ARB_shader_storage_buffer_object missing").
 bool ProbeCapabilities(
   bool forceSpinLock, GLCapabilities& caps, KBufferLock& lock, std::string& error);
+
+/// "interlock (ARB)", "interlock (NV)" or "atomic spin lock"
+/// (GLCapabilities::KBufferSynchronisation).
+const char* KBufferLockName(KBufferLock lock);
 
 /// The k-buffer's serialisation for a GL with `caps` (no GL call): ARB interlock, else NV
 /// interlock, both with GLSL 4.50 only, else the spin lock (always when `forceSpinLock`).

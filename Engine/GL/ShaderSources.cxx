@@ -67,7 +67,17 @@ struct Recipe
   bool WriteColumn = false;
   std::string Label;
   bool PerMesh = false; ///< built for both mesh kinds (DS_LAGRANGIAN 0 and 1)
+  /// kbuffer.frag: the only file that uses the interlock and float-atomic extensions, so
+  /// only its programs' fragment stage enables them (a GL whose interlock or float atomics
+  /// fail then fails those programs alone: ShaderLibrary's fallback).
+  bool KBuffer = false;
 };
+
+Recipe KBufferRecipe(Recipe recipe)
+{
+  recipe.KBuffer = true;
+  return recipe;
+}
 
 Recipe RecipeFor(ProgramKind kind)
 {
@@ -94,9 +104,10 @@ Recipe RecipeFor(ProgramKind kind)
     case ProgramKind::TetDepthRange:
       return tet(depthrange_frag, layout::TetPass::DepthRange, "depth-range");
     case ProgramKind::TetKBuffer:
-      return tet(kbuffer_frag, layout::TetPass::KBuffer, "k-buffer");
+      return KBufferRecipe(tet(kbuffer_frag, layout::TetPass::KBuffer, "k-buffer"));
     case ProgramKind::TetKBufferReject:
-      return tet(kbuffer_frag, layout::TetPass::KBufferReject, "k-buffer (rejected)");
+      return KBufferRecipe(
+        tet(kbuffer_frag, layout::TetPass::KBufferReject, "k-buffer (rejected)"));
     case ProgramKind::TetColumnRay:
       return tet(column_frag, layout::TetPass::ColumnRay, "column (ray)");
     case ProgramKind::ColumnMass:
@@ -107,9 +118,10 @@ Recipe RecipeFor(ProgramKind kind)
     case ProgramKind::QuadDepthRange:
       return quad(depthrange_frag, layout::TetPass::DepthRange, "depth-range");
     case ProgramKind::QuadKBuffer:
-      return quad(kbuffer_frag, layout::TetPass::KBuffer, "k-buffer");
+      return KBufferRecipe(quad(kbuffer_frag, layout::TetPass::KBuffer, "k-buffer"));
     case ProgramKind::QuadKBufferReject:
-      return quad(kbuffer_frag, layout::TetPass::KBufferReject, "k-buffer (rejected)");
+      return KBufferRecipe(
+        quad(kbuffer_frag, layout::TetPass::KBufferReject, "k-buffer (rejected)"));
     case ProgramKind::QuadColumnRay:
       return quad(column_frag, layout::TetPass::ColumnRay, "column (ray)");
     case ProgramKind::SetUp:
@@ -135,18 +147,20 @@ Recipe RecipeFor(ProgramKind kind)
 
 /// Version, extensions, the variant's and the program's #defines, EngineLayout's numbers
 /// and common.glsl (source string 1); the stage's file follows as string 2.
-std::string Preamble(const Recipe& recipe, MeshKind mesh, const ShaderVariant& variant)
+std::string Preamble(
+  const Recipe& recipe, MeshKind mesh, ShaderStage stage, const ShaderVariant& variant)
 {
   std::string preamble = variant.Glsl450 ? "#version 450 core\n" : "#version 430 core\n";
-  if (variant.Lock == KBufferLock::InterlockARB)
+  const bool extensions = recipe.KBuffer && stage == ShaderStage::Fragment;
+  if (extensions && variant.Lock == KBufferLock::InterlockARB)
   {
     preamble += "#extension GL_ARB_fragment_shader_interlock : require\n";
   }
-  else if (variant.Lock == KBufferLock::InterlockNV)
+  else if (extensions && variant.Lock == KBufferLock::InterlockNV)
   {
     preamble += "#extension GL_NV_fragment_shader_interlock : require\n";
   }
-  if (variant.FloatAtomics)
+  if (extensions && variant.FloatAtomics)
   {
     preamble += "#extension GL_NV_shader_atomic_float : require\n";
   }
@@ -184,10 +198,10 @@ ProgramSource ComposeProgram(ProgramKind kind, MeshKind mesh, const ShaderVarian
     (!recipe.PerMesh                   ? ""
         : mesh == MeshKind::Lagrangian ? ", Lagrangian mesh"
                                        : ", generic mesh");
-  const std::string preamble = Preamble(recipe, mesh, variant);
   for (const auto& [stage, text] : recipe.StageFiles)
   {
-    program.Stages.push_back({ stage, ExpandIncludes(preamble + text) });
+    program.Stages.push_back(
+      { stage, ExpandIncludes(Preamble(recipe, mesh, stage, variant) + text) });
   }
   return program;
 }

@@ -60,21 +60,15 @@ bool ReplaceOnce(std::string& text, const std::string& from, const std::string& 
 }
 
 /// The text glslang can read: the NV extensions spelt as their ARB / EXT twins (file
-/// comment). Fails the test when a variant that needs a substitution lacks the line.
-std::string ForReferenceCompiler(std::string text, const ShaderVariant& variant)
+/// comment). Only the k-buffer's fragment stage enables them (TheCapabilitiesPickTheText).
+std::string ForReferenceCompiler(std::string text)
 {
-  if (variant.Lock == KBufferLock::InterlockNV)
-  {
-    EXPECT_TRUE(ReplaceOnce(text, "#extension GL_NV_fragment_shader_interlock : require\n",
-      "#extension GL_ARB_fragment_shader_interlock : require\n"
-      "#define beginInvocationInterlockNV beginInvocationInterlockARB\n"
-      "#define endInvocationInterlockNV endInvocationInterlockARB\n"));
-  }
-  if (variant.FloatAtomics)
-  {
-    EXPECT_TRUE(ReplaceOnce(text, "#extension GL_NV_shader_atomic_float : require\n",
-      "#extension GL_EXT_shader_atomic_float : require\n"));
-  }
+  ReplaceOnce(text, "#extension GL_NV_fragment_shader_interlock : require\n",
+    "#extension GL_ARB_fragment_shader_interlock : require\n"
+    "#define beginInvocationInterlockNV beginInvocationInterlockARB\n"
+    "#define endInvocationInterlockNV endInvocationInterlockARB\n");
+  ReplaceOnce(text, "#extension GL_NV_shader_atomic_float : require\n",
+    "#extension GL_EXT_shader_atomic_float : require\n");
   // #line's source-string numbers are kept: glslang reads them as GL does.
   return text;
 }
@@ -86,14 +80,13 @@ struct CompileResult
 };
 
 /// Compiles and links the stages with glslangValidator (OpenGL GLSL, the default).
-CompileResult Validate(const ProgramSource& program, const ShaderVariant& variant,
-  const fs::path& dir, const std::string& stem)
+CompileResult Validate(const ProgramSource& program, const fs::path& dir, const std::string& stem)
 {
   std::string command = std::string("'") + DARKSHEET_GLSLANG_VALIDATOR + "' -l";
   for (const StageSource& stage : program.Stages)
   {
     const fs::path file = dir / (stem + Extension(stage.Stage));
-    std::ofstream(file) << ForReferenceCompiler(stage.Text, variant);
+    std::ofstream(file) << ForReferenceCompiler(stage.Text);
     command += " '" + file.string() + "'";
   }
   command += " 2>&1";
@@ -179,8 +172,7 @@ TEST_F(ShaderVariants, EveryProgramOfEveryVariantCompilesAndLinks)
           continue;
         }
         const ProgramSource program = ComposeProgram(kind, mesh, named.Variant);
-        const CompileResult result =
-          Validate(program, named.Variant, this->Dir, "p" + std::to_string(checked));
+        const CompileResult result = Validate(program, this->Dir, "p" + std::to_string(checked));
         EXPECT_TRUE(result.Ok) << named.Name << ": " << program.Label << "\n" << result.Log;
         ++checked;
       }
@@ -201,7 +193,7 @@ TEST_F(ShaderVariants, TheReferenceCompilerRejectsAnErrorInOneVariantsBranch)
     ASSERT_EQ(program.Stages.back().Stage, ShaderStage::Fragment);
     ASSERT_TRUE(ReplaceOnce(program.Stages.back().Text, "beginInvocationInterlockARB();",
       "beginInvocationInterlockARB(); undeclaredInInterlock = 1;"));
-    const CompileResult result = Validate(program, named.Variant, this->Dir, "spoiled");
+    const CompileResult result = Validate(program, this->Dir, "spoiled");
     const bool interlock = named.Variant.Lock != KBufferLock::SpinLock;
     EXPECT_EQ(result.Ok, !interlock) << named.Name << "\n" << result.Log;
     if (interlock)
@@ -247,6 +239,18 @@ TEST(ShaderVariantsOf, TheCapabilitiesPickTheText)
   EXPECT_NE(text.find("#define DS_INTERLOCK 2\n"), std::string::npos);
   EXPECT_NE(text.find("#define DS_POSITION_PARTS 4\n"), std::string::npos);
   EXPECT_EQ(text.find("\n#pragma darksheet include"), std::string::npos); // spliced
+  // Only the k-buffer's fragment stage enables the extensions (ShaderSources.cxx, KBuffer).
+  for (ProgramKind other : { ProgramKind::TetDepthRange, ProgramKind::SetUp, ProgramKind::Resolve })
+  {
+    for (const StageSource& stage : ComposeProgram(other, MeshKind::Generic, variant).Stages)
+    {
+      EXPECT_EQ(stage.Text.find("#extension"), std::string::npos) << static_cast<int>(other);
+    }
+  }
+  EXPECT_EQ(ComposeProgram(ProgramKind::TetKBuffer, MeshKind::Generic, variant)
+              .Stages.front()
+              .Text.find("#extension"),
+    std::string::npos); // its vertex stage
   caps.Minor = 5;
   caps.ShaderAtomicFloatNV = false;
   const std::string spin = ComposeProgram(

@@ -70,6 +70,43 @@ TEST(GLShaderLibrary, EveryProgramBuildsAndMisspeltUniformsAreErrors)
   EXPECT_FALSE(shaders.Has(ProgramKind::Resolve));
 }
 
+// An interlock variant that does not build (here: llvmpipe lacks the extension; on a GPU, a
+// driver bug) leaves a working engine on the spin lock, which says why, and draws the same
+// frame as an engine that chose the spin lock itself.
+TEST(GLShaderLibrary, AnInterlockThatDoesNotBuildFallsBackToTheSpinLock)
+{
+  Context();
+  const Snapshot& snapshot = LoadSnapshot(2);
+  Image images[2];
+  for (int tryInterlock = 0; tryInterlock < 2; ++tryInterlock)
+  {
+    auto engine = std::make_unique<PhaseSpaceGLEngine>();
+    if (tryInterlock)
+    {
+      engine->SetKBufferLockForTesting(KBufferLock::InterlockARB);
+    }
+    std::string error;
+    ASSERT_TRUE(engine->Initialize(error)) << error;
+    const std::string& lock = engine->GetCapabilities().KBufferSynchronisation;
+    if (tryInterlock)
+    {
+      EXPECT_EQ(lock.rfind("atomic spin lock (interlock (ARB) did not build: ", 0), 0u) << lock;
+      EXPECT_NE(lock.find("k-buffer"), std::string::npos) << lock; // names the program
+      std::printf("%s\n", lock.c_str());
+    }
+    else
+    {
+      EXPECT_EQ(lock, "atomic spin lock");
+    }
+    ShowSnapshot(*engine, snapshot, glm::dvec3(0.3, -0.4, -1.0), 1.6);
+    images[tryInterlock] =
+      RenderImage(*engine, Settings(64, 48, RenderMode::EmissionAbsorption, 4));
+    engine->ReleaseGraphicsResources();
+  }
+  EXPECT_TRUE(Identical(images[0], images[1]));
+  EXPECT_GT(Sum(images[0].ColumnDensity), 0.0);
+}
+
 TEST(GLShaderLibrary, RegistrySumsAndReleasesItsObjects)
 {
   Context();
