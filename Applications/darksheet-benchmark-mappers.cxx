@@ -357,6 +357,7 @@ int RunChild(const Options& o)
     else
     {
       ours->SetEngineToGPU(); // Automatic would take the CPU engine on llvmpipe
+      ours->ReuseRayPassesOff(); // every timed frame runs every pass
     }
     mapper = ours;
   }

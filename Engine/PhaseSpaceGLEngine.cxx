@@ -20,6 +20,7 @@
 #include "Passes/MagnifyPass.h"
 #include "Passes/RayBuffers.h"
 #include "Passes/ResolvePass.h"
+#include "RayState.h"
 #include "TetGeometry.h"
 #include "TetRasterizer.h"
 
@@ -138,13 +139,49 @@ struct PhaseSpaceGLEngine::Internals
   void OfferSpareToSetUp(const GPURenderSettings& settings, std::size_t held);
   std::vector<LodDrawItem> SelectLodItems(const FrameDescription& frame) const;
   bool RenderTiles(const FrameDescription& frame, Image* image, std::string& error);
+  /// `resolveOnly`: the ray buffers hold this tile's passes already (RayState.h).
   bool RenderTile(const FrameDescription& frame, const ResolveTarget& target,
-    const std::vector<LodDrawItem>& lodItems, const Tile& tile, bool firstTile, std::string& error);
+    const std::vector<LodDrawItem>& lodItems, const Tile& tile, bool firstTile, bool resolveOnly,
+    std::string& error);
   bool RenderReduced(const FrameDescription& full, std::string& error);
   void CollectStats(const GPURenderSettings& settings, const Tile& tile, bool accumulate);
   std::size_t TileChordsThroughList = 0; ///< the tile's k-buffer list draw (statistics)
   bool UploadTransferFunction();
+  /// RayState.h: bumped by whatever changes the drawn geometry; the key of the frame whose
+  /// ray passes the ray buffers hold (none after a tiled, column or calibrated frame).
+  std::uint64_t GeometryVersion = 0;
+  std::optional<RayStateKey> HeldRays;
+  void GeometryChanged()
+  {
+    ++this->GeometryVersion;
+    this->HeldRays.reset();
+  }
+  RayStateKey KeyOf(const FrameDescription& frame, const Tile& tile) const;
 };
+
+RayStateKey PhaseSpaceGLEngine::Internals::KeyOf(
+  const FrameDescription& frame, const Tile& tile) const
+{
+  const GPURenderSettings& s = frame.Settings;
+  RayStateKey key;
+  key.GeometryVersion = this->GeometryVersion;
+  key.View = frame.View;
+  key.Width = s.Width;
+  key.Height = s.Height;
+  key.RegionX = frame.RegionX;
+  key.RegionY = frame.RegionY;
+  key.RegionWidth = frame.RegionWidth;
+  key.RegionHeight = frame.RegionHeight;
+  key.Pixels = tile;
+  key.K = s.K;
+  key.GridSlices = s.GridSlices;
+  key.Brick = s.Brick;
+  key.RectangleCoverage = s.RectangleCoverage;
+  key.SetUpPrePass = s.SetUpPrePass;
+  key.DepthTestRejection = s.DepthTestRejection;
+  key.LodPixelError = s.LodPixelError;
+  return key;
+}
 
 bool PhaseSpaceGLEngine::Internals::Validate(
   const GPURenderSettings& settings, std::string& error) const
@@ -350,6 +387,14 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
   const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
   this->OfferSpareToSetUp(settings, this->ReleaseUnneeded(settings, offscreen, tiles[0]));
   this->Rasterizer.ResetSetUpDispatches();
+  // RayState.h: one emission-absorption tile whose rays the buffers still hold.
+  const bool holdable = ea && tiles.size() == 1 && !settings.CalibrateFloor;
+  const RayStateKey key = this->KeyOf(frame, tiles[0]);
+  const bool resolveOnly = holdable && settings.ReuseRayPasses && this->HeldRays &&
+    *this->HeldRays == key &&
+    this->Rays.Holds(tiles[0].BufferWidth, tiles[0].BufferHeight, settings.K, settings.GridSlices);
+  this->HeldRays.reset(); // until this frame's passes have run
+  this->Stats.ResolveOnly = resolveOnly;
   for (std::size_t i = 0; i < tiles.size(); ++i)
   {
     const Tile& tile = tiles[i];
@@ -371,7 +416,7 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
       glClearBufferfv(GL_COLOR, 0, zero);
       glClearBufferfv(GL_COLOR, 1, zero);
     }
-    if (!this->RenderTile(frame, target, lodItems, tile, i == 0, error))
+    if (!this->RenderTile(frame, target, lodItems, tile, i == 0, resolveOnly, error))
     {
       return false;
     }
@@ -393,6 +438,10 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
     }
   }
   this->Stats.SetUpBatchesRun = this->Rasterizer.SetUpDispatches();
+  if (holdable)
+  {
+    this->HeldRays = key;
+  }
   return true;
 }
 
@@ -401,7 +450,7 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
 /// the camera stays the whole image's.
 bool PhaseSpaceGLEngine::Internals::RenderTile(const FrameDescription& frame,
   const ResolveTarget& target, const std::vector<LodDrawItem>& lodItems, const Tile& tile,
-  bool firstTile, std::string& error)
+  bool firstTile, bool resolveOnly, std::string& error)
 {
   const GPURenderSettings& settings = frame.Settings;
   const bool offscreen = frame.Target.Offscreen;
@@ -463,10 +512,13 @@ bool PhaseSpaceGLEngine::Internals::RenderTile(const FrameDescription& frame,
     {
       return false;
     }
-    this->Rays.Clear();
+    if (!resolveOnly)
+    {
+      this->Rays.Clear();
+    }
     this->Rays.BindForTetPasses();
     glViewport(0, 0, tile.Width, tile.Height);
-    if (this->Geometry.NumberOfTets() > 0)
+    if (this->Geometry.NumberOfTets() > 0 && !resolveOnly)
     {
       DrawDepthRangePass(pass, this->Context.Shaders, this->Rays);
       this->TileTimers.Mark(1);
@@ -580,11 +632,13 @@ PhaseSpaceGLEngine::~PhaseSpaceGLEngine() = default;
 void PhaseSpaceGLEngine::SetIndexRangeForTesting(std::uint64_t range)
 {
   this->Impl->Context.IndexRange = range > 0 ? range : std::uint64_t(1) << 32;
+  this->Impl->GeometryChanged();
 }
 
 void PhaseSpaceGLEngine::SetMaximumStorageBufferBytes(std::size_t bytes)
 {
   this->Impl->Context.StorageLimit = bytes;
+  this->Impl->GeometryChanged();
 }
 
 void PhaseSpaceGLEngine::SetForceSpinLock(bool force)
@@ -690,6 +744,7 @@ const GLCapabilities& PhaseSpaceGLEngine::GetCapabilities() const
 void PhaseSpaceGLEngine::SetLagrangianParticles(
   const float* positions, const int dims[3], const double boxSize[3], double tetMass)
 {
+  this->Impl->GeometryChanged();
   this->Impl->ForgetBoxLod();
   this->Impl->Geometry.SetLagrangian(positions, dims, boxSize, tetMass);
 }
@@ -697,6 +752,7 @@ void PhaseSpaceGLEngine::SetLagrangianParticles(
 void PhaseSpaceGLEngine::SetLagrangianBoxes(const LagrangianBoxSet& boxes)
 {
   Internals& d = *this->Impl;
+  d.GeometryChanged();
   d.ForgetBoxLod();
   d.Geometry.SetLagrangianBoxes(boxes);
   if (!d.Geometry.Error().empty() || boxes.Boxes.empty())
@@ -718,6 +774,7 @@ void PhaseSpaceGLEngine::SetLagrangianBoxes(const LagrangianBoxSet& boxes)
 void PhaseSpaceGLEngine::SetTetrahedra(const float* points, std::size_t numberOfPoints,
   const std::uint32_t* connectivity, const float* density, std::size_t numberOfTets)
 {
+  this->Impl->GeometryChanged();
   this->Impl->ForgetBoxLod();
   this->Impl->Geometry.SetTetrahedra(points, numberOfPoints, connectivity, density, numberOfTets);
 }
@@ -805,7 +862,9 @@ bool PhaseSpaceGLEngine::Render(const GPURenderSettings& settings, std::string& 
     error = e.what();
     ok = false;
   }
-  d.Timer.SetPending(ok, d.Stats.FrameNumber);
+  // A frame that ran the resolve alone says nothing of what a frame of this view costs
+  // (the interactive coarsening adapts to these times): the last full frame's time stays.
+  d.Timer.SetPending(ok && !d.Stats.ResolveOnly, d.Stats.FrameNumber);
   d.Stats.BytesAllocated = d.Context.Registry.HeldBytes();
   return CheckFrameErrors(ok, error);
 }
@@ -870,6 +929,7 @@ void PhaseSpaceGLEngine::GetMeshBounds(double lo[3], double hi[3]) const
 void PhaseSpaceGLEngine::ReleaseGraphicsResources()
 {
   Internals& d = *this->Impl;
+  d.GeometryChanged();
   d.Geometry.Release();
   d.ForgetBoxLod(); // with the geometry it is the level of detail of
   d.Rasterizer.ReleaseSetUp();

@@ -361,6 +361,7 @@ void vtkPhaseSpaceVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   settings.Mode = this->Mode == ColumnDensity ? darksheet::RenderMode::ColumnDensity
                                               : darksheet::RenderMode::EmissionAbsorption;
   settings.Brick = this->FrameBrick();
+  settings.ReuseRayPasses = this->ReuseRayPasses;
 
   // Opaque geometry already drawn: copy the depth buffer so rays stop at it.
   vtkOpenGLState* state = window->GetState();
@@ -777,6 +778,7 @@ void vtkPhaseSpaceVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "DensityArrayName: " << this->DensityArrayName << "\n";
   os << indent << "Synchronisation: " << this->Synchronisation << "\n";
   os << indent << "UsePresetTransferFunction: " << this->UsePresetTransferFunction << "\n";
+  os << indent << "ReuseRayPasses: " << this->ReuseRayPasses << "\n";
   os << indent << "ProgressiveStillFrames: " << this->ProgressiveStillFrames
      << " (process-wide: " << darksheet::GetProgressiveStillFrames() << ")\n";
   os << indent << "Engine: "

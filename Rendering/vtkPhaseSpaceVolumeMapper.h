@@ -97,6 +97,19 @@ public:
   vtkGetMacro(ProgressiveStillFrames, bool);
   ///@}
 
+  ///@{
+  /**
+   * With the GPU engine, a frame of one tile whose ray passes would draw what the last
+   * frame's drew (same data, camera, size and quality settings; a colour-map edit) runs the
+   * resolve alone on what that frame left, which gives the same image
+   * (GPURenderSettings::ReuseRayPasses). Default on; benchmarks turn it off so that every
+   * timed frame runs every pass.
+   */
+  vtkSetMacro(ReuseRayPasses, bool);
+  vtkGetMacro(ReuseRayPasses, bool);
+  vtkBooleanMacro(ReuseRayPasses, bool);
+  ///@}
+
   /// Whether the last render showed the full-quality frame (false: the coarse picture of
   /// a progressive still frame whose full frame is not done yet).
   bool GetLastFrameFinal() const;
@@ -306,6 +319,7 @@ protected:
   int FrameLogVerbosity = 9; // vtkLogger::VERBOSITY_TRACE
   int Engine = Automatic;
   bool ProgressiveStillFrames = true;
+  bool ReuseRayPasses = true;
   bool HasBrick = false;
   double Brick[6] = { 0, 0, 0, 0, 0, 0 };
 

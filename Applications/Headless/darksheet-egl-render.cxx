@@ -17,6 +17,11 @@
 // the reference and of the GPU against the model. With --frames 0 only the model runs
 // (seconds instead of minutes on llvmpipe, to try a change to the grid's rules).
 //
+// --edit-transfer-function: after the timed frames (which run every pass), one frame with
+// the transfer function's opacities halved, as an edit in ParaView's colour-map editor
+// makes: it may run the resolve alone (GPURenderSettings::ReuseRayPasses; one tile only),
+// and its time and whether it did are printed.
+//
 // --calibrate-floor: every frame also runs the floor calibration (Engine/Passes/
 // FloorCalibration.h) and the last frame's passes are printed in fragments per second beside
 // the rates of a bare raster pass, a bare additive pass and a bare K-slot insertion over
@@ -84,6 +89,7 @@ struct Options
   bool DepthRejection = true;  ///< GPURenderSettings::DepthTestRejection
   bool Model = false;          ///< with --reference: also the CPU model of the overflow grid
   bool CalibrateFloor = false; ///< the floor calibration beside the passes' rates
+  bool EditTransferFunction = false; ///< time a transfer-function edit after the frames
 };
 
 [[noreturn]] void Usage(const std::string& message)
@@ -106,7 +112,9 @@ struct Options
                "                   GPU frames, to measure the model alone)\n"
                "       [--calibrate-floor]  (the passes' fragments/s beside a bare raster,\n"
                "                             additive and K-slot insertion pass of the same\n"
-               "                             fragments)\n";
+               "                             fragments)\n"
+               "       [--edit-transfer-function]  (time one frame after a colour-map edit,\n"
+               "                                    which may run the resolve alone)\n";
   std::exit(2);
 }
 
@@ -175,6 +183,8 @@ Options Parse(int argc, char* argv[])
       o.DepthRejection = false;
     else if (a == "--calibrate-floor")
       o.CalibrateFloor = true;
+    else if (a == "--edit-transfer-function")
+      o.EditTransferFunction = true;
     else if (a == "--model")
     {
       o.Model = true;
@@ -341,6 +351,35 @@ void PrintFloorTable(const darksheet::GPUFrameStats& stats, int frames)
       ? static_cast<double>(stats.FloorRasterFragments) / (1e3 * stats.FloorMilliSeconds[0])
       : 0.0,
     stats.PassMilliSeconds[2]);
+}
+
+/// One frame after halving the transfer function's opacities, with ReuseRayPasses on (a
+/// colour-map edit); prints its time and whether it ran the resolve alone.
+template <typename Render>
+bool TimeTransferFunctionEdit(darksheet::PhaseSpaceGLEngine& engine,
+  darksheet::GPURenderSettings& settings, darksheet::TransferFunction tf, Render&& render,
+  std::string& error)
+{
+  for (float& opacity : tf.Opacities)
+  {
+    opacity *= 0.5f;
+  }
+  engine.SetTransferFunction(tf);
+  settings.ReuseRayPasses = true;
+  darksheet::Image edited;
+  const auto start = std::chrono::steady_clock::now();
+  const bool ok = render(edited);
+  const double seconds = Seconds(start);
+  settings.ReuseRayPasses = false;
+  if (!ok)
+  {
+    std::cerr << "darksheet-egl-render: the transfer-function edit failed: " << error << "\n";
+    return false;
+  }
+  const darksheet::GPUFrameStats& stats = engine.GetLastFrameStats();
+  std::printf("transfer-function edit: %.1f ms, %s (%d tile(s))\n", 1000.0 * seconds,
+    stats.ResolveOnly ? "the resolve alone" : "every pass", stats.Tiles);
+  return true;
 }
 
 /// Prints the frames' median time and the last frame's passes, and writes the PNG.
@@ -571,6 +610,9 @@ int main(int argc, char* argv[])
   settings.SetUpPrePass = !options.GeometryShader;
   settings.DepthTestRejection = options.DepthRejection;
   settings.CalibrateFloor = options.CalibrateFloor;
+  // Timed frames and the repeat check run every pass (else a frame of one tile drawn again
+  // would run the resolve alone).
+  settings.ReuseRayPasses = false;
   if (options.CalibrateFloor && (options.Reduction > 0 || options.GeometryShader))
   {
     Usage("--calibrate-floor needs the offscreen path and the set-up pre-pass (no --reduction, "
@@ -615,6 +657,11 @@ int main(int argc, char* argv[])
     return 1;
   }
   if (options.Frames > 0 && options.RepeatCheck > 0 && !RepeatCheck(options, render, image, error))
+  {
+    return 1;
+  }
+  if (options.Frames > 0 && options.EditTransferFunction &&
+    !TimeTransferFunctionEdit(engine, settings, tf, render, error))
   {
     return 1;
   }

@@ -64,6 +64,13 @@ public:
   void ClearFloorScratch() const;
   /// Reads back the floor calibration's counters (a stall): raster and hit fragments.
   void ReadFloorCounters(const Tile& tile, std::size_t& raster, std::size_t& hits) const;
+  /// The buffers are allocated for exactly this raster, K and slices (Ensure would keep
+  /// them and their contents).
+  bool Holds(int width, int height, int k, int slices) const
+  {
+    return this->Allocated() && this->Width == width && this->Height == height && this->K == k &&
+      this->Slices == slices;
+  }
   /// Reads the tile's counts back (a stall) and sums them.
   EventCounts CountEvents(const Tile& tile, int k) const;
 

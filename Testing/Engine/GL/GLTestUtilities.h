@@ -250,6 +250,8 @@ inline double Sum(const std::vector<float>& values)
 }
 
 /// Settings of one frame: size, mode, k-buffer depth and grid slices (the rest default).
+/// Every frame runs every pass (ReuseRayPasses off), so that tests which draw a frame
+/// again (race checks, A/B of settings) compare real frames; TestGLResolveOnly turns it on.
 inline GPURenderSettings Settings(int w, int h, RenderMode mode, int k, int slices = 64)
 {
   GPURenderSettings s;
@@ -258,6 +260,7 @@ inline GPURenderSettings Settings(int w, int h, RenderMode mode, int k, int slic
   s.Mode = mode;
   s.K = k;
   s.GridSlices = slices;
+  s.ReuseRayPasses = false;
   return s;
 }
 
