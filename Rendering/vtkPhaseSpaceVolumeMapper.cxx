@@ -725,9 +725,18 @@ vtkIdType vtkPhaseSpaceVolumeMapper::GetLastLodLevelCount(int level) const
 void vtkPhaseSpaceVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)
 {
   vtkInternals& in = *this->Internals;
-  // VTK calls this with the window's context current. Without a window there is no
+  // The engine's GL objects are names in this window's context. ParaView's teardown calls
+  // this with another view's context current (two render views, at exit): deleting the
+  // names there would delete that view's objects of the same names (GL_INVALID_VALUE from
+  // glDeleteProgram when that view then frees its own). So the window's context is made
+  // current for the release, and the caller's put back. Without a window there is no
   // context to free GL objects in: the engine then only forgets them (the context that
   // owned them is gone with its window).
+  auto* glWindow = vtkOpenGLRenderWindow::SafeDownCast(window);
+  if (glWindow)
+  {
+    glWindow->PushContext();
+  }
   if (in.Initialized && window)
   {
     in.Engine->ReleaseGraphicsResources();
@@ -740,6 +749,10 @@ void vtkPhaseSpaceVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)
   if (in.OpaqueDepth && window)
   {
     in.OpaqueDepth->ReleaseGraphicsResources(window);
+  }
+  if (glWindow)
+  {
+    glWindow->PopContext();
   }
   in.OpaqueDepth = nullptr;
   in.Initialized = false;

@@ -17,20 +17,35 @@ packages=(
   cmake g++ libglm-dev libfftw3-dev libepoxy-dev libegl-dev libgtest-dev
   # headless tests and the peer reader
   xvfb xauth mesa-utils libgl1-mesa-dri python3-yt python3-h5py python3-numpy
-  # the reference GLSL compiler: shader variants this GL cannot build (TestShaderVariants)
+)
+# Wanted, not needed: the build and the other tests go on without them.
+optional=(
+  # the reference GLSL compiler: the shader variants this GL cannot build
+  # (Testing/Engine/TestShaderVariants.cxx; without it CMake warns and skips that test)
   glslang-tools
 )
 
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -eq 0 ]; then
+Missing() {
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || echo "$p"
+  done
+}
+mapfile -t missing < <(Missing "${packages[@]}")
+mapfile -t missingOptional < <(Missing "${optional[@]}")
+if [ ${#missing[@]} -eq 0 ] && [ ${#missingOptional[@]} -eq 0 ]; then
   exit 0
 fi
-echo "install-deps: installing ${#missing[@]} Debian packages: ${missing[*]}" >&2
 SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO=sudo
 export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "install-deps: installing ${#missing[@]} Debian packages: ${missing[*]}" >&2
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+if [ ${#missingOptional[@]} -gt 0 ]; then
+  echo "install-deps: installing the optional ${missingOptional[*]}" >&2
+  { $SUDO apt-get update -qq &&
+    $SUDO apt-get install -y -qq --no-install-recommends "${missingOptional[@]}" >/dev/null; } ||
+    echo "install-deps: could not install ${missingOptional[*]}; going on without" >&2
+fi

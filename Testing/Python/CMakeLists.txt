@@ -48,6 +48,15 @@ set_tests_properties(Python.MassMapExitsCleanly PROPERTIES
   FAIL_REGULAR_EXPRESSION "X Error|GLXBadContext|BadContext|Traceback|FAIL"
   LABELS python TIMEOUT 300)
 
+# Two render views with the GPU engine: each releases its GL objects in its own context
+# (at exit ParaView releases them with another view's current), and a clean exit.
+add_test(NAME Python.TwoGPUViewsExitCleanly
+  COMMAND "${PVPYTHON_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/TestTwoViewsExit.py")
+set_tests_properties(Python.TwoGPUViewsExitCleanly PROPERTIES
+  ENVIRONMENT "${smoke_env};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}"
+  FAIL_REGULAR_EXPRESSION "OpenGL errors detected|GL_INVALID|X Error|BadContext|Traceback|FAIL"
+  LABELS python TIMEOUT 300)
+
 # The "Phase Space Volume" representation in pvpython, compared with the exact reference.
 add_test(NAME Python.PhaseSpaceRepresentation
   COMMAND "${PVPYTHON_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/TestPhaseSpaceRepresentation.py")
