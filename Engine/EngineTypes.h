@@ -130,11 +130,12 @@ struct GPURenderSettings
   /// raster pass, a bare additive pass and a bare K-slot insertion, timed like the passes
   /// (GPUFrameStats::FloorMilliSeconds). Not part of the frame's time or image.
   bool CalibrateFloor = false;
-  /// A frame of one tile whose ray passes would draw exactly what the previous frame's
-  /// drew (same geometry, camera, image, K, slices, LOD, brick; a transfer-function edit)
-  /// runs the resolve alone on the buffers that frame left (Engine/RayState.h;
-  /// GPUFrameStats::ResolveOnly), which gives the same image. Benchmarks and race checks
-  /// turn it off so that every frame runs every pass.
+  /// A frame whose ray passes would draw exactly what the previous frame's drew (same
+  /// geometry, camera, image, K, slices, LOD, brick; a transfer-function edit) runs the
+  /// resolve alone for the tile whose rays that frame left in the buffers, its last: the
+  /// whole frame when it is one tile (Engine/RayState.h; GPUFrameStats::ResolveOnly,
+  /// TilesResolvedAlone), which gives the same image. Benchmarks and race checks turn it
+  /// off so that every frame runs every pass.
   bool ReuseRayPasses = true;
 };
 
@@ -149,9 +150,11 @@ struct GPUFrameStats
   std::size_t ChordsThroughList = 0;
   std::size_t BytesAllocated = 0;    ///< GPU buffers and textures held by the engine
   int Tiles = 0;                     ///< tiles the frame was rendered in (1: whole image)
-  /// The frame ran the resolve alone (RayState.h): one tile, and nothing the ray passes
-  /// read changed since the previous frame (a transfer-function edit). Its depth-range and
-  /// k-buffer times are then ~0 and its counts those of that frame.
+  /// Tiles that ran the resolve alone (RayState.h; 0 or 1): nothing the ray passes read
+  /// changed since the previous frame (a transfer-function edit), whose last tile's rays
+  /// the buffers still held. ResolveOnly: every tile did (a frame of one tile); its
+  /// depth-range and k-buffer times are then ~0 and its counts those of that frame.
+  int TilesResolvedAlone = 0;
   bool ResolveOnly = false;
   /// Set-up pre-pass batches dispatched, all tiles and passes (the floor calibration's
   /// included): a batch per tile when the memory budget holds every batch's records, else

@@ -147,8 +147,9 @@ struct PhaseSpaceGLEngine::Internals
   void CollectStats(const GPURenderSettings& settings, const Tile& tile, bool accumulate);
   std::size_t TileChordsThroughList = 0; ///< the tile's k-buffer list draw (statistics)
   bool UploadTransferFunction();
-  /// RayState.h: bumped by whatever changes the drawn geometry; the key of the frame whose
-  /// ray passes the ray buffers hold (none after a tiled, column or calibrated frame).
+  /// RayState.h: bumped by whatever changes the drawn geometry; the key of the tile whose
+  /// ray passes the ray buffers hold (a frame's last tile; none after a column or
+  /// calibrated frame).
   std::uint64_t GeometryVersion = 0;
   std::optional<RayStateKey> HeldRays;
   void GeometryChanged()
@@ -157,6 +158,8 @@ struct PhaseSpaceGLEngine::Internals
     this->HeldRays.reset();
   }
   RayStateKey KeyOf(const FrameDescription& frame, const Tile& tile) const;
+  /// The index of the tile whose rays the buffers hold, or tiles.size().
+  std::size_t HeldTile(const FrameDescription& frame, const std::vector<Tile>& tiles) const;
 };
 
 RayStateKey PhaseSpaceGLEngine::Internals::KeyOf(
@@ -387,14 +390,18 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
   const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
   this->OfferSpareToSetUp(settings, this->ReleaseUnneeded(settings, offscreen, tiles[0]));
   this->Rasterizer.ResetSetUpDispatches();
-  // RayState.h: one emission-absorption tile whose rays the buffers still hold.
-  const bool holdable = ea && tiles.size() == 1 && !settings.CalibrateFloor;
-  const RayStateKey key = this->KeyOf(frame, tiles[0]);
-  const bool resolveOnly = holdable && settings.ReuseRayPasses && this->HeldRays &&
-    *this->HeldRays == key &&
-    this->Rays.Holds(tiles[0].BufferWidth, tiles[0].BufferHeight, settings.K, settings.GridSlices);
+  // RayState.h: the tile whose rays the buffers still hold (the previous frame's last)
+  // goes first and runs the resolve alone; tiles are independent, so their order is free.
+  const bool holdable = ea && !settings.CalibrateFloor;
+  const std::size_t held =
+    holdable && settings.ReuseRayPasses ? this->HeldTile(frame, tiles) : tiles.size();
+  if (held < tiles.size())
+  {
+    std::swap(tiles[0], tiles[held]);
+  }
   this->HeldRays.reset(); // until this frame's passes have run
-  this->Stats.ResolveOnly = resolveOnly;
+  this->Stats.TilesResolvedAlone = held < tiles.size() ? 1 : 0;
+  this->Stats.ResolveOnly = this->Stats.TilesResolvedAlone == this->Stats.Tiles;
   for (std::size_t i = 0; i < tiles.size(); ++i)
   {
     const Tile& tile = tiles[i];
@@ -416,6 +423,7 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
       glClearBufferfv(GL_COLOR, 0, zero);
       glClearBufferfv(GL_COLOR, 1, zero);
     }
+    const bool resolveOnly = i == 0 && held < tiles.size();
     if (!this->RenderTile(frame, target, lodItems, tile, i == 0, resolveOnly, error))
     {
       return false;
@@ -440,9 +448,28 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
   this->Stats.SetUpBatchesRun = this->Rasterizer.SetUpDispatches();
   if (holdable)
   {
-    this->HeldRays = key;
+    this->HeldRays = this->KeyOf(frame, tiles.back());
   }
   return true;
+}
+
+std::size_t PhaseSpaceGLEngine::Internals::HeldTile(
+  const FrameDescription& frame, const std::vector<Tile>& tiles) const
+{
+  const GPURenderSettings& s = frame.Settings;
+  if (!this->HeldRays ||
+    !this->Rays.Holds(tiles[0].BufferWidth, tiles[0].BufferHeight, s.K, s.GridSlices))
+  {
+    return tiles.size();
+  }
+  for (std::size_t i = 0; i < tiles.size(); ++i)
+  {
+    if (*this->HeldRays == this->KeyOf(frame, tiles[i]))
+    {
+      return i;
+    }
+  }
+  return tiles.size();
 }
 
 /// One tile's passes: emission-absorption depth range, k-buffer, resolve; column mode the
@@ -868,7 +895,7 @@ bool PhaseSpaceGLEngine::Render(const GPURenderSettings& settings, std::string& 
   }
   // A frame that ran the resolve alone says nothing of what a frame of this view costs
   // (the interactive coarsening adapts to these times): the last full frame's time stays.
-  d.Timer.SetPending(ok && !d.Stats.ResolveOnly, d.Stats.FrameNumber);
+  d.Timer.SetPending(ok && d.Stats.TilesResolvedAlone == 0, d.Stats.FrameNumber);
   d.Stats.BytesAllocated = d.Context.Registry.HeldBytes();
   return CheckFrameErrors(ok, error);
 }

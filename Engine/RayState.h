@@ -1,9 +1,10 @@
 // DarkSheet GL engine: what the ray passes of a frame drew from, so that a later frame
 // that would draw the same can skip them. The depth-range and k-buffer passes leave each
 // pixel's events, overflow grid and column in the ray buffers (Passes/RayBuffers.h); only
-// the resolve reads the transfer function and the opaque depth. A frame of one tile whose
-// key equals the previous frame's (a transfer-function edit, or the same view drawn again)
-// finds the buffers as that frame left them and runs the resolve alone. GL-free.
+// the resolve reads the transfer function and the opaque depth. A tile whose key equals
+// that of the previous frame's last tile (a transfer-function edit, or the same view drawn
+// again) finds the buffers as that frame left them and runs the resolve alone: the whole
+// frame when it is one tile. GL-free.
 #pragma once
 
 #include "Core/Render/Camera.h"
@@ -24,7 +25,7 @@ struct RayStateKey
   /// The whole image's size and the drawn region (off-axis frames draw part of it).
   int Width = 0, Height = 0;
   int RegionX = 0, RegionY = 0, RegionWidth = 0, RegionHeight = 0;
-  Tile Pixels; ///< the frame's one tile
+  Tile Pixels; ///< the tile
   /// The settings the tet passes read; the others (opaque depth, viewport, statistics,
   /// ColumnFromEvents, the budget beyond the tile it gives) are the resolve's or nobody's.
   int K = 0, GridSlices = 0;

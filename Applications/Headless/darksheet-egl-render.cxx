@@ -19,8 +19,9 @@
 //
 // --edit-transfer-function: after the timed frames (which run every pass), one frame with
 // the transfer function's opacities halved, as an edit in ParaView's colour-map editor
-// makes: it may run the resolve alone (GPURenderSettings::ReuseRayPasses; one tile only),
-// and its time and whether it did are printed.
+// makes: the tile whose rays the last frame left runs the resolve alone
+// (GPURenderSettings::ReuseRayPasses: the whole frame when it is one tile); its time and how
+// many tiles did are printed.
 //
 // --calibrate-floor: every frame also runs the floor calibration (Engine/Passes/
 // FloorCalibration.h) and the last frame's passes are printed in fragments per second beside
@@ -377,8 +378,8 @@ bool TimeTransferFunctionEdit(darksheet::PhaseSpaceGLEngine& engine,
     return false;
   }
   const darksheet::GPUFrameStats& stats = engine.GetLastFrameStats();
-  std::printf("transfer-function edit: %.1f ms, %s (%d tile(s))\n", 1000.0 * seconds,
-    stats.ResolveOnly ? "the resolve alone" : "every pass", stats.Tiles);
+  std::printf("transfer-function edit: %.1f ms, %d of %d tile(s) by the resolve alone\n",
+    1000.0 * seconds, stats.TilesResolvedAlone, stats.Tiles);
   return true;
 }
 

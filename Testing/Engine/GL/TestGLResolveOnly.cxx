@@ -136,23 +136,42 @@ TEST(GLResolveOnly, WhatTheRayPassesReadMakesAFullFrame)
   engine->ReleaseGraphicsResources();
 }
 
-TEST(GLResolveOnly, TiledAndCalibratedFramesAlwaysRunEveryPass)
+// A tiled frame: the previous frame's last tile, whose rays the buffers still hold, runs the
+// resolve alone and goes first; the image is a fresh engine's, tile order aside.
+TEST(GLResolveOnly, ATiledFrameResolvesItsHeldTileAloneAndCalibratedFramesNone)
 {
   auto engine = MakeEngine();
-  MakeScene(*engine);
+  const Scene scene = MakeScene(*engine);
   GPURenderSettings tiled = Reusing(W, H, RenderMode::EmissionAbsorption, 8);
   // Room for half the rows beside what is held whatever the image.
   GPURenderSettings oneRowLess = tiled;
   oneRowLess.Height = H - 1;
   const std::size_t whole = engine->EstimateBytes(tiled, true);
   tiled.MemoryBudgetBytes = whole - (whole - engine->EstimateBytes(oneRowLess, true)) * H / 2;
-  Draw(*engine, tiled, false);
-  ASSERT_GT(engine->GetLastFrameStats().Tiles, 1);
-  Draw(*engine, tiled, false); // only the last tile's rays are in the buffers
+  const Image first = Draw(*engine, tiled, false);
+  const int tiles = engine->GetLastFrameStats().Tiles;
+  ASSERT_GT(tiles, 1);
+  EXPECT_EQ(engine->GetLastFrameStats().TilesResolvedAlone, 0);
+  EXPECT_TRUE(Identical(Draw(*engine, tiled, false), first)); // the same frame again
+  EXPECT_EQ(engine->GetLastFrameStats().TilesResolvedAlone, 1);
+  engine->SetTransferFunction(scene.Second);
+  const Image edited = Draw(*engine, tiled, false);
+  EXPECT_EQ(engine->GetLastFrameStats().TilesResolvedAlone, 1);
+  EXPECT_EQ(engine->GetLastFrameStats().Tiles, tiles);
+  auto fresh = MakeEngine();
+  MakeScene(*fresh);
+  fresh->SetTransferFunction(scene.Second);
+  EXPECT_TRUE(Identical(edited, Draw(*fresh, tiled, false)));
+  EXPECT_EQ(fresh->GetLastFrameStats().TilesResolvedAlone, 0);
+  // Untiled, it is the same image (every pixel keeps its ray).
+  EXPECT_TRUE(
+    Identical(edited, Draw(*fresh, Reusing(W, H, RenderMode::EmissionAbsorption, 8), false)));
   GPURenderSettings calibrated = Reusing(W, H, RenderMode::EmissionAbsorption, 8);
   calibrated.CalibrateFloor = true;
   Draw(*engine, calibrated, false);
   Draw(*engine, calibrated, false); // the calibration overwrote the buffers
+  EXPECT_EQ(engine->GetLastFrameStats().TilesResolvedAlone, 0);
   Draw(*engine, Reusing(W, H, RenderMode::EmissionAbsorption, 8), false);
+  fresh->ReleaseGraphicsResources();
   engine->ReleaseGraphicsResources();
 }
