@@ -33,8 +33,8 @@ def grab(view, name):
     return vtk_to_numpy(reader.GetOutput().GetPointData().GetScalars()).astype(int)
 
 
-views = []
-for azimuth in (0.0, 40.0):
+def gpu_view(azimuth):
+    """A render view of the snapshot as Phase Space Volume, GPU engine, rendered once."""
     view = CreateRenderView()
     view.ViewSize = [96, 80]
     display = Show(snap, view)
@@ -43,7 +43,10 @@ for azimuth in (0.0, 40.0):
     ResetCamera(view)
     view.GetActiveCamera().Azimuth(azimuth)
     Render(view)
-    views.append(view)
+    return view
+
+
+views = [gpu_view(0.0), gpu_view(40.0)]
 
 second = grab(views[1], "TwoViews-second.png")
 if second.max() == 0:
@@ -57,13 +60,7 @@ print("second view before/after the first closed: largest difference %d" % diffe
 if difference != 0:
     print("FAIL: closing the first view changed the second")
     sys.exit(1)
-# Both views' engines are released at exit, the second one's with the first's gone.
-view = CreateRenderView()
-view.ViewSize = [96, 80]
-display = Show(snap, view)
-display.SetRepresentationType("Phase Space Volume")
-display.Engine = "GPU"
-ResetCamera(view)
-Render(view)
+# A third view; the two left are released at exit, with the first one's gone.
+gpu_view(80.0)
 print("two views done; exiting")
 sys.exit(0)
