@@ -644,10 +644,6 @@ void PhaseSpaceGLEngine::Internals::CollectStats(
 bool PhaseSpaceGLEngine::Internals::UploadTransferFunction()
 {
   this->TransferError.clear();
-  // Called outside a frame (SetTransferFunction, Initialize): the host's state, its
-  // active texture unit and that unit's binding among it, is put back as the frames do, so
-  // that VTK's cache of it stays true ("Error in cache state for GL_ACTIVE_TEXTURE").
-  GLStateGuard saved;
   return this->Resolve.SetTransferFunction(this->Transfer, this->TransferError);
 }
 

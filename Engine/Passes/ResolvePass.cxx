@@ -46,16 +46,25 @@ bool ResolvePass::SetTransferFunction(const TransferFunction& transferFunction, 
   {
     table[width + i].x = transferFunction.Opacities[i];
   }
-  GLint unpack = 0, alignment = 0;
+  // Called outside a frame (no GLStateGuard): what the upload changes of the host's state
+  // is put back, the active unit and its binding among it, so that VTK's cache of that
+  // state stays true (else "Error in cache state for GL_ACTIVE_TEXTURE").
+  GLint unpack = 0, alignment = 0, active = 0, bound = 0;
   glGetIntegerv(GL_PIXEL_UNPACK_BUFFER_BINDING, &unpack);
   glGetIntegerv(GL_UNPACK_ALIGNMENT, &alignment);
+  glGetIntegerv(GL_ACTIVE_TEXTURE, &active);
   glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
   glActiveTexture(GL_TEXTURE0 + layout::TextureUnitTransfer);
+  glGetIntegerv(GL_TEXTURE_BINDING_2D, &bound);
+  if (static_cast<GLuint>(bound) == this->Tables.Name())
+  {
+    bound = 0; // the old table, which Allocate deletes
+  }
   const GLenum code = this->Tables.Allocate(GL_RGBA32F, GL_RGBA, GL_FLOAT,
     static_cast<int>(width), 2, table.data(), sizeof(glm::vec4));
-  glBindTexture(GL_TEXTURE_2D, 0);
-  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, static_cast<GLuint>(bound));
+  glActiveTexture(static_cast<GLenum>(active));
   glPixelStorei(GL_UNPACK_ALIGNMENT, alignment);
   glBindBuffer(GL_PIXEL_UNPACK_BUFFER, static_cast<GLuint>(unpack));
   if (code != GL_NO_ERROR)
