@@ -152,10 +152,11 @@ struct GPUFrameStats
   int Tiles = 0;                     ///< tiles the frame was rendered in (1: whole image)
   /// Tiles that ran the resolve alone (RayState.h; 0 or 1): nothing the ray passes read
   /// changed since the previous frame (a transfer-function edit), whose last tile's rays
-  /// the buffers still held. ResolveOnly: every tile did (a frame of one tile); its
-  /// depth-range and k-buffer times are then ~0 and its counts those of that frame.
+  /// the buffers still held.
   int TilesResolvedAlone = 0;
-  bool ResolveOnly = false;
+  /// Every tile ran the resolve alone (a frame of one tile): its depth-range and k-buffer
+  /// times are then ~0 and its counts those of the previous frame.
+  bool ResolveOnly() const { return this->Tiles > 0 && this->TilesResolvedAlone == this->Tiles; }
   /// Set-up pre-pass batches dispatched, all tiles and passes (the floor calibration's
   /// included): a batch per tile when the memory budget holds every batch's records, else
   /// a batch per tile and tet draw (0 without the pre-pass).

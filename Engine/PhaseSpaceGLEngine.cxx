@@ -401,7 +401,6 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
   }
   this->HeldRays.reset(); // until this frame's passes have run
   this->Stats.TilesResolvedAlone = held < tiles.size() ? 1 : 0;
-  this->Stats.ResolveOnly = this->Stats.TilesResolvedAlone == this->Stats.Tiles;
   for (std::size_t i = 0; i < tiles.size(); ++i)
   {
     const Tile& tile = tiles[i];

@@ -53,7 +53,7 @@ GPURenderSettings Reusing(int w, int h, RenderMode mode, int k)
 Image Draw(PhaseSpaceGLEngine& engine, const GPURenderSettings& s, bool expectResolveOnly)
 {
   const Image image = RenderImage(engine, s);
-  EXPECT_EQ(engine.GetLastFrameStats().ResolveOnly, expectResolveOnly);
+  EXPECT_EQ(engine.GetLastFrameStats().ResolveOnly(), expectResolveOnly);
   return image;
 }
 
