@@ -158,35 +158,23 @@ bool ClipRay(vec4 planes[4], vec3 corner0, vec3 origin, vec3 direction, out floa
   precise vec3 local = (origin - corner0) + tRef * direction;
   precise float enter = -tRef; // t >= 0
   precise float leave = 3.0e38;
+  bool outsideParallelFace = false;
   for (int f = 0; f < 4; ++f)
   {
     precise float slope = dot(planes[f].xyz, direction);
     precise float room = planes[f].w - dot(planes[f].xyz, local);
-    if (slope == 0.0)
-    {
-      if (room <= 0.0)
-      {
-        tIn = tOut = chord = 0.0;
-        return false;
-      }
-      continue;
-    }
-    precise float s = room / slope;
-    if (slope > 0.0)
-    {
-      leave = min(leave, s);
-    }
-    else
-    {
-      enter = max(enter, s);
-    }
+    precise float s = room / slope; // unused where slope == 0
+    leave = slope > 0.0 ? min(leave, s) : leave;
+    enter = slope < 0.0 ? max(enter, s) : enter;
+    outsideParallelFace = outsideParallelFace || (slope == 0.0 && room <= 0.0);
   }
   precise float a = max(tRef + enter, 0.0);
   precise float b = tRef + leave;
-  tIn = a;
-  tOut = b;
-  chord = leave - enter;
-  return enter < leave && a < b && ClipToBrick(origin, direction, tIn, tOut, chord);
+  tIn = outsideParallelFace ? 0.0 : a;
+  tOut = outsideParallelFace ? 0.0 : b;
+  chord = outsideParallelFace ? 0.0 : leave - enter;
+  return !outsideParallelFace && enter < leave && a < b &&
+    ClipToBrick(origin, direction, tIn, tOut, chord);
 }
 
 // Overflow grid: S slices per pixel over its depth range [tmin, tmax], placed where the

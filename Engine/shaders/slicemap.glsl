@@ -16,21 +16,18 @@ float SliceEnd(int s)
   return GridFloat(gMapEnds + uint(s));
 }
 
-// The first slice whose end lies beyond t (binary search: the ends are non-decreasing).
+// The first slice whose end lies beyond t, or the last slice (the ends are non-decreasing).
+// A binary search with a trip count that depends on uSlices alone and a select in place of
+// a branch: the candidates are [base, base + count), and each step keeps the half that
+// holds the answer (llvmpipe runs a divergent branch or loop exit masked, both ways).
 int SliceOf(float t)
 {
-  int lo = 0, hi = uSlices - 1;
-  while (lo < hi)
+  int base = 0;
+  for (int count = uSlices; count > 1;)
   {
-    int mid = (lo + hi) / 2;
-    if (SliceEnd(mid) > t)
-    {
-      hi = mid;
-    }
-    else
-    {
-      lo = mid + 1;
-    }
+    int lower = count / 2;
+    base = SliceEnd(base + lower - 1) > t ? base : base + lower;
+    count -= lower;
   }
-  return lo;
+  return base;
 }
