@@ -283,14 +283,22 @@ GridEvents BothToGrid(uint pixel, float tIn, float tOut)
 // BothToGrid, the same adds of the same values in the same order, written for this case
 // alone, with one add in the code (llvmpipe runs each add of the code, taken or not, for
 // every lane). Nearly always the two share a slice: two adds, rho * chord to M and
-// rho^2 * chord to M2; otherwise each event adds its five sums to its own slice.
+// rho^2 * chord to M2; otherwise each event adds its five sums to its own slice. The exit's
+// slice is found by stepping on from the entry's (SliceOf's answer for tOut, since the
+// ends are non-decreasing): no step for a chord in one slice, one or two for most others,
+// where a second binary search reads six ends.
 void DepositChord(float tIn, float tOut, float chord)
 {
   int first = SliceOf(tIn);
   float firstEnd = SliceEnd(first);
-  bool merged = tOut < firstEnd || first == uSlices - 1;
-  int second = merged ? first : SliceOf(tOut);
-  float secondEnd = merged ? firstEnd : SliceEnd(second);
+  int second = first;
+  float secondEnd = firstEnd;
+  while (!(tOut < secondEnd) && second < uSlices - 1)
+  {
+    ++second;
+    secondEnd = SliceEnd(second);
+  }
+  bool merged = second == first;
   uint record = gMapEnds - SliceFloats();
   int adds = merged ? 2 : 2 * DS_SLICE_FLOATS;
   for (int i = 0; i < adds; ++i)
