@@ -158,6 +158,8 @@ bool ClipRay(vec4 planes[4], vec3 corner0, vec3 origin, vec3 direction, out floa
   precise vec3 local = (origin - corner0) + tRef * direction;
   precise float enter = -tRef; // t >= 0
   precise float leave = 3.0e38;
+  // A flag and selects, not an early return inside the loop: llvmpipe runs the loop's
+  // divergent exits masked for every fragment (engine.md, "Shader control flow").
   bool outsideParallelFace = false;
   for (int f = 0; f < 4; ++f)
   {
