@@ -44,6 +44,7 @@ set(shader_files
   shaders/tetsetup.glsl
   shaders/tetsetup.comp
   shaders/tetquad.vert
+  shaders/drawsplit.comp
   shaders/floor_raster.frag
   shaders/floor_add.frag
   shaders/floor_insert.frag)

@@ -26,6 +26,7 @@ std::string ShaderDefines()
   define("DS_BINDING_DRAW_LIST", BindingDrawList);
   define("DS_BINDING_RECORDS", BindingRecords);
   define("DS_BINDING_COMMANDS", BindingCommands);
+  define("DS_BINDING_BOUND_BLOCKS", BindingBoundBlocks);
   for (int part = 1; part < MaxPositionParts; ++part)
   {
     s << "#define DS_BINDING_POSITIONS_" << part << ' ' << BindingPositionParts + part - 1 << '\n';
@@ -39,6 +40,7 @@ std::string ShaderDefines()
   define("DS_SETUP_GROUP", SetUpGroup);
   define("DS_SETUP_COMMAND_WORDS", SetUpCommandWords);
   define("DS_COVER_CORNERS", CoverCorners);
+  define("DS_COVER_INDICES", CoverIndices);
   define("DS_BINDING_COLUMN_SUMS", BindingColumnSums);
   define("DS_BINDING_COLUMN_BOUND", BindingColumnBound);
   define("DS_COLUMN_GROUP", ColumnGroup);
@@ -46,6 +48,11 @@ std::string ShaderDefines()
   define("DS_HIST_BINS", overflow::DepthBins);
   define("DS_COUNT_BINS", CountBins);
   define("DS_SLICE_FLOATS", overflow::FloatsPerSlice);
+  define("DS_DRAW_BOTH", static_cast<int>(DrawClass::BothDraws));
+  define("DS_DRAW_FIRST_ONLY", static_cast<int>(DrawClass::FirstDrawOnly));
+  define("DS_DRAW_SECOND_ONLY", static_cast<int>(DrawClass::SecondDrawOnly));
+  define("DS_BOUND_BLOCK", BoundBlockPixels);
+  define("DS_BOUND_BLOCKS_ACROSS", MaxBoundBlocksAcross);
   return s.str();
 }
 

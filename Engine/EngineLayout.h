@@ -28,6 +28,9 @@ constexpr unsigned BindingDrawList = BindingConnectivity;
 /// The set-up pre-pass's records (tetsetup.comp -> tetquad.vert) and draw commands.
 constexpr unsigned BindingRecords = 8;
 constexpr unsigned BindingCommands = 9;
+/// Each 8 x 8 pixel block's least and greatest rejection bound (RayBuffers, slabends.frag ->
+/// drawsplit.comp), which sort the set-up records between the k-buffer pass's two draws.
+constexpr unsigned BindingBoundBlocks = 7;
 /// Particle positions past one storage buffer's limit: parts 1..3 (part 0 is
 /// BindingPositions), DS_BINDING_POSITIONS_1.. in tetsetup.glsl.
 constexpr unsigned BindingPositionParts = 10;
@@ -73,7 +76,27 @@ constexpr std::size_t SetUpRecordBytes = 128;
 constexpr std::size_t SetUpCommandWords = 5;
 constexpr std::size_t SetUpCommandBytes = 4 * SetUpCommandWords;
 constexpr unsigned CoverCorners = 4;
+/// Indices per record in the draws' index buffer: its polygon as the fan of two triangles
+/// (DS_COVER_INDICES; a draw command counts these).
+constexpr unsigned CoverIndices = 6;
 constexpr std::size_t MaxSetUpBatch = std::size_t(1) << 19;
+
+/// The k-buffer pass's two draws by record (drawsplit.comp, DS_DRAW_*): a record's class,
+/// written in its depth.y, says which draws may give it fragments. Both (what the set-up
+/// pre-pass writes, 0: a uniform left at 0 culls nothing), the first draw's alone (its
+/// fragments all lie before the pixels' bounds) or the second's alone (all at or beyond).
+/// The bound blocks are BoundBlockPixels x BoundBlockPixels pixels, 8 bytes each (least and
+/// greatest bound); a record overlapping more than MaxBoundBlocksAcross blocks along an axis
+/// stays in both draws.
+enum class DrawClass : int
+{
+  BothDraws = 0,
+  FirstDrawOnly = 1,
+  SecondDrawOnly = 2
+};
+constexpr int BoundBlockPixels = 8;
+constexpr std::size_t BoundBlockBytes = 8;
+constexpr int MaxBoundBlocksAcross = 3;
 
 /// Per-pixel buffers of the ray passes, bytes per pixel: the depth-range target (RG32F:
 /// tmin, -tmax, blended by MIN), the column target (R32F, blended by addition), the event

@@ -21,6 +21,26 @@ std::size_t PixelBytes(RenderMode mode, int k, int gridSlices, bool spinLock, bo
     (spinLock ? layout::LockBytesPerPixel : 0) + (offscreen ? layout::OffscreenBytesPerPixel : 0);
 }
 
+std::size_t BoundBlockBytes(RenderMode mode, int width, int height)
+{
+  if (mode != RenderMode::EmissionAbsorption || width <= 0 || height <= 0)
+  {
+    return 0;
+  }
+  const std::size_t block = layout::BoundBlockPixels;
+  return layout::BoundBlockBytes * ((static_cast<std::size_t>(width) + block - 1) / block) *
+    ((static_cast<std::size_t>(height) + block - 1) / block);
+}
+
+std::size_t TileBytes(
+  RenderMode mode, int k, int gridSlices, bool spinLock, bool offscreen, int width, int height)
+{
+  const std::size_t pixels =
+    static_cast<std::size_t>(std::max(width, 0)) * static_cast<std::size_t>(std::max(height, 0));
+  return pixels * PixelBytes(mode, k, gridSlices, spinLock, offscreen) +
+    BoundBlockBytes(mode, width, height);
+}
+
 std::size_t LargestPixelBuffer(RenderMode mode, int k, int gridSlices)
 {
   if (mode != RenderMode::EmissionAbsorption)
@@ -46,7 +66,12 @@ bool PlanTiles(const TilePlanRequest& request, std::vector<Tile>& tiles, std::st
   const std::size_t blockLimit = request.BlockLimit;
   const std::size_t blockPixels =
     blockLimit > 0 && largestBuffer > 0 ? blockLimit / largestBuffer : pixels;
-  if (fixed + pixels * perPixel <= budget && pixels <= blockPixels)
+  const auto tileBytes = [&request](int w, int h)
+  {
+    return TileBytes(
+      request.Mode, request.K, request.GridSlices, request.SpinLock, request.Offscreen, w, h);
+  };
+  if (fixed + tileBytes(width, height) <= budget && pixels <= blockPixels)
   {
     tiles.push_back({ 0, 0, width, height, width, height });
     return true;
@@ -63,16 +88,20 @@ bool PlanTiles(const TilePlanRequest& request, std::vector<Tile>& tiles, std::st
     return false;
   }
   const std::size_t room = std::min(budget > fixed ? (budget - fixed) / perPixel : 0, blockPixels);
-  if (room < static_cast<std::size_t>(width))
+  const auto tooSmall = [&]()
   {
     std::ostringstream s;
     s << "PhaseSpaceGLEngine: GPURenderSettings::MemoryBudgetBytes (" << MiB(budget)
       << ") is too small: the geometry and transfer function take " << MiB(fixed)
-      << " and one pixel row of " << width << " pixels needs " << MiB(width * perPixel) << " ("
+      << " and one pixel row of " << width << " pixels needs " << MiB(tileBytes(width, 1)) << " ("
       << perPixel << " B per pixel at K = " << request.K << ", GridSlices = " << request.GridSlices
       << "); raise the budget or lower K, GridSlices or the width";
     error = s.str();
     return false;
+  };
+  if (room < static_cast<std::size_t>(width) || fixed + tileBytes(width, 1) > budget)
+  {
+    return tooSmall();
   }
   int bestColumns = 1, bestRows = height;
   std::size_t bestCount = static_cast<std::size_t>(-1);
@@ -80,7 +109,13 @@ bool PlanTiles(const TilePlanRequest& request, std::vector<Tile>& tiles, std::st
   for (int columns = 1; columns <= width; ++columns)
   {
     const int tileWidth = (width + columns - 1) / columns;
-    const int tileHeight = static_cast<int>(std::min<std::size_t>(room / tileWidth, height));
+    int tileHeight = static_cast<int>(std::min<std::size_t>(room / tileWidth, height));
+    // `room` counts the per-pixel bytes alone: the tile's bound blocks may make it a row
+    // shorter (one row always fits: checked above).
+    while (tileHeight >= 1 && fixed + tileBytes(tileWidth, tileHeight) > budget)
+    {
+      --tileHeight;
+    }
     if (tileHeight < 1 || (columns > 1 && tileHeight >= height))
     {
       continue; // too narrow, or a single row of tiles needs no more columns

@@ -33,6 +33,13 @@ struct Tile
 /// emission-absorption the depth range, counts, k-buffer, grid, the spin lock where there
 /// is no interlock, and the offscreen image's targets.
 std::size_t PixelBytes(RenderMode mode, int k, int gridSlices, bool spinLock, bool offscreen);
+/// Bytes of the rejection bounds' block map of a width x height tile (emission-absorption:
+/// 8 bytes per started block of layout::BoundBlockPixels squared; 0 in column mode).
+std::size_t BoundBlockBytes(RenderMode mode, int width, int height);
+/// Bytes of a width x height tile's buffers and targets: PixelBytes per pixel and the
+/// bound blocks.
+std::size_t TileBytes(
+  RenderMode mode, int k, int gridSlices, bool spinLock, bool offscreen, int width, int height);
 /// Bytes per pixel of the largest per-pixel storage buffer (k-buffer or grid; 0 in column
 /// mode), which GL_MAX_SHADER_STORAGE_BLOCK_SIZE caps.
 std::size_t LargestPixelBuffer(RenderMode mode, int k, int gridSlices);

@@ -132,7 +132,7 @@ struct PhaseSpaceGLEngine::Internals
   bool Validate(const GPURenderSettings& settings, std::string& error) const;
   std::size_t FixedBytes(RenderMode mode) const;
   std::size_t FrameBytes(
-    const GPURenderSettings& settings, bool offscreen, std::size_t pixels) const;
+    const GPURenderSettings& settings, bool offscreen, int width, int height) const;
   TilePlanRequest PlanRequest(const GPURenderSettings& settings, bool offscreen) const;
   std::size_t ReleaseUnneeded(
     const GPURenderSettings& settings, bool offscreen, const Tile& tile);
@@ -243,13 +243,13 @@ std::size_t PhaseSpaceGLEngine::Internals::FixedBytes(RenderMode mode) const
     (this->Context.Caps.SetUpPrePass ? this->Rasterizer.SetUpBytes() : 0);
 }
 
-/// What a frame of `pixels` holds: the fixed bytes and its per-pixel buffers and targets.
+/// What a frame of width x height pixels holds: the fixed bytes and its buffers and targets.
 std::size_t PhaseSpaceGLEngine::Internals::FrameBytes(
-  const GPURenderSettings& settings, bool offscreen, std::size_t pixels) const
+  const GPURenderSettings& settings, bool offscreen, int width, int height) const
 {
   return this->FixedBytes(settings.Mode) +
-    pixels *
-    PixelBytes(settings.Mode, settings.K, settings.GridSlices, this->Context.SpinLock(), offscreen);
+    TileBytes(settings.Mode, settings.K, settings.GridSlices, this->Context.SpinLock(), offscreen,
+      width, height);
 }
 
 TilePlanRequest PhaseSpaceGLEngine::Internals::PlanRequest(
@@ -276,8 +276,8 @@ std::size_t PhaseSpaceGLEngine::Internals::ReleaseUnneeded(
   const GPURenderSettings& settings, bool offscreen, const Tile& tile)
 {
   const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
-  const std::size_t needed = this->FrameBytes(
-    settings, offscreen, static_cast<std::size_t>(tile.BufferWidth) * tile.BufferHeight);
+  const std::size_t needed =
+    this->FrameBytes(settings, offscreen, tile.BufferWidth, tile.BufferHeight);
   const std::size_t column = this->Column.Bytes();
   const std::size_t image = this->ImageTarget.Bytes();
   const std::size_t unused = ea ? column + (offscreen ? 0 : image) : this->Rays.Bytes() + image;
@@ -549,7 +549,8 @@ bool PhaseSpaceGLEngine::Internals::RenderTile(const FrameDescription& frame,
       DrawDepthRangePass(pass, this->Context.Shaders, this->Rays);
       this->TileTimers.Mark(1);
       const bool counting = offscreen || settings.CollectStatistics;
-      this->TileChordsThroughList = DrawKBufferPass(pass, this->Rays, counting);
+      this->TileChordsThroughList =
+        DrawKBufferPass(pass, this->Context.Shaders, this->Rays, counting);
     }
     else
     {
@@ -825,10 +826,7 @@ void PhaseSpaceGLEngine::SetCamera(const Camera& camera)
 std::size_t PhaseSpaceGLEngine::EstimateBytes(
   const GPURenderSettings& settings, bool offscreenImage) const
 {
-  const Internals& d = *this->Impl;
-  const std::size_t pixels = static_cast<std::size_t>(std::max(settings.Width, 0)) *
-    static_cast<std::size_t>(std::max(settings.Height, 0));
-  return d.FrameBytes(settings, offscreenImage, pixels);
+  return this->Impl->FrameBytes(settings, offscreenImage, settings.Width, settings.Height);
 }
 
 bool PhaseSpaceGLEngine::PollFrameTime()

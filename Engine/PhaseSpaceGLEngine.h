@@ -130,8 +130,9 @@ public:
 
   /// Bytes RenderToImage/Render would hold for these settings (geometry, transfer
   /// function, k-buffer W*H*K*8, grid W*H*(5S+max(S,64))*4, counts, depth range, lock,
-  /// targets, one set-up batch). The least the frame needs: room the budget leaves beyond it
-  /// holds more set-up batches (GPUFrameStats::SetUpBatchesRun), up to the whole mesh's.
+  /// targets, the bound blocks, one set-up batch). The least the frame needs: room the budget
+  /// leaves beyond it holds more set-up batches (GPUFrameStats::SetUpBatchesRun), up to the whole
+  /// mesh's.
   std::size_t EstimateBytes(const GPURenderSettings& settings, bool offscreenImage) const;
 
   /// Frees every GL object (the owning context must be current). Initialize() again, and

@@ -69,9 +69,10 @@ void DrawPointRange(std::size_t count)
 /// (0, 1, 2), (0, 2, 3) of its DS_COVER_CORNERS polygon corners (tetquad.vert).
 std::vector<GLuint> CoverFanIndices(std::size_t records)
 {
-  static_assert(layout::CoverCorners == 4, "the fan below is that of a quadrilateral");
+  static_assert(layout::CoverCorners == 4 && layout::CoverIndices == 6,
+    "the fan below is that of a quadrilateral");
   std::vector<GLuint> indices;
-  indices.reserve(6 * records);
+  indices.reserve(layout::CoverIndices * records);
   for (std::size_t r = 0; r < records; ++r)
   {
     const GLuint first = static_cast<GLuint>(layout::CoverCorners * r);
@@ -86,7 +87,7 @@ std::vector<GLuint> CoverFanIndices(std::size_t records)
 /// Bytes of that index buffer for groups of `tetsPerItem` * DS_SETUP_GROUP records.
 std::size_t CoverFanBytes(std::size_t tetsPerItem)
 {
-  return 6 * tetsPerItem * layout::SetUpGroup * sizeof(GLuint);
+  return layout::CoverIndices * tetsPerItem * layout::SetUpGroup * sizeof(GLuint);
 }
 
 } // namespace
@@ -392,12 +393,12 @@ void TetRasterizer::BindTetList(const ShaderProgram& program, const TileDraw& dr
 }
 
 void TetRasterizer::Draw(layout::TetPass pass, const TileDraw& draw, const CameraFrame& frame,
-  const Tile& tile, bool reuseRecords) const
+  const Tile& tile, bool reuseRecords, const RecordSplit& split) const
 {
   const ShaderProgram& program = this->Program(pass, draw);
   if (draw.PrePass && pass != layout::TetPass::ColumnParallel)
   {
-    this->DrawSetUp(&program, draw, frame, tile, reuseRecords);
+    this->DrawSetUp(&program, draw, frame, tile, reuseRecords, split);
   }
   else
   {
@@ -408,7 +409,7 @@ void TetRasterizer::Draw(layout::TetPass pass, const TileDraw& draw, const Camer
 void TetRasterizer::SetUpOnly(
   const TileDraw& draw, const CameraFrame& frame, const Tile& tile) const
 {
-  this->DrawSetUp(nullptr, draw, frame, tile, false);
+  this->DrawSetUp(nullptr, draw, frame, tile, false, RecordSplit());
 }
 
 /// The geometry shader's path: one point per tet; with a draw list (LOD nodes, boxes), one
@@ -430,8 +431,10 @@ void TetRasterizer::DrawPoints(const ShaderProgram& program, const TileDraw& dra
 /// group, and writes a draw command per group; one glMultiDrawElementsIndirect then draws a
 /// polygon per record, groups in order: the geometry shader's fragments in its order. A
 /// batch whose records still hold (reuseRecords, RecordsHold) is drawn without its dispatch.
+/// With a split (the k-buffer pass), a dispatch of the sorter classes the batch's records
+/// before its draw.
 void TetRasterizer::DrawSetUp(const ShaderProgram* quads, const TileDraw& draw,
-  const CameraFrame& frame, const Tile& tile, bool reuseRecords) const
+  const CameraFrame& frame, const Tile& tile, bool reuseRecords, const RecordSplit& split) const
 {
   const std::size_t perItem = this->TetsPerItem();
   const std::size_t batch =
@@ -473,6 +476,15 @@ void TetRasterizer::DrawSetUp(const ShaderProgram* quads, const TileDraw& draw,
       glDispatchCompute(static_cast<GLuint>(groups), 1, 1);
       glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
       ++this->Dispatches;
+    }
+    if (split.Sorter && quads && (split.SortHeld || setUpAgain(b)))
+    {
+      // Work group g sorts the records set-up group g wrote (its draw command's count).
+      split.Sorter->Use();
+      glUniform1ui(
+        split.Sorter->Uniform("uGroupRecords"), static_cast<GLuint>(layout::SetUpGroup * perItem));
+      glDispatchCompute(static_cast<GLuint>(groups), 1, 1);
+      glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     }
     if (!quads)
     {

@@ -33,6 +33,17 @@ enum class DrawList : int
   BoxLodNodes = 3
 };
 
+/// How a draw of the k-buffer pass sorts the set-up records between its two draws
+/// (drawsplit.comp): the sorting program, current-ready with its frame uniforms set (the
+/// camera's tile and the slices' depth scale), or null for a draw that sorts nothing (every
+/// other pass); and whether it sorts every batch (the first draw) or only the batches it
+/// sets up again (the second: held records keep the first draw's classes).
+struct RecordSplit
+{
+  const ShaderProgram* Sorter = nullptr;
+  bool SortHeld = false;
+};
+
 /// What a tile draws.
 struct TileDraw
 {
@@ -62,9 +73,10 @@ public:
   const ShaderProgram& Program(layout::TetPass pass, const TileDraw& draw) const;
   /// The tile's tets through Program(pass, draw) (current, its frame uniforms set).
   /// reuseRecords: the previous Draw of this tile set up the same tets, so the batches it
-  /// kept (SetSpareSetUpBytes) still hold their records.
+  /// kept (SetSpareSetUpBytes) still hold their records. `split`: the k-buffer pass's
+  /// sorting of the records (the pre-pass only; the geometry shader's tets have none).
   void Draw(layout::TetPass pass, const TileDraw& draw, const CameraFrame& frame, const Tile& tile,
-    bool reuseRecords) const;
+    bool reuseRecords, const RecordSplit& split = RecordSplit()) const;
   /// For a compute pass that indexes the tile's tets itself (0 .. draw.Tets - 1, as the
   /// geometry shader's points): binds the tile's draw list and sets uDrawList / uDrawItems
   /// (both 0 for the whole mesh) on `program` (current).
@@ -75,7 +87,7 @@ public:
   void DrawRecordsWith(const ShaderProgram& program, const TileDraw& draw, const CameraFrame& frame,
     const Tile& tile, bool reuseRecords) const
   {
-    this->DrawSetUp(&program, draw, frame, tile, reuseRecords);
+    this->DrawSetUp(&program, draw, frame, tile, reuseRecords, RecordSplit());
   }
   /// Only the set-up pre-pass's dispatches of the tile (draw.PrePass), no draw: what the
   /// set-up costs a pass (the floor calibration times it).
@@ -115,7 +127,7 @@ private:
   void DrawPoints(const ShaderProgram& program, const TileDraw& draw) const;
   /// quads null: the set-up alone.
   void DrawSetUp(const ShaderProgram* quads, const TileDraw& draw, const CameraFrame& frame,
-    const Tile& tile, bool reuseRecords) const;
+    const Tile& tile, bool reuseRecords, const RecordSplit& split) const;
 
   EngineContext& Context;
   const TetGeometry& Geometry;

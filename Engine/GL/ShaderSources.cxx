@@ -127,6 +127,9 @@ Recipe RecipeFor(ProgramKind kind)
     case ProgramKind::SetUp:
       return Recipe{ { { ShaderStage::Compute, tetsetup_comp } },
         static_cast<int>(layout::TetPass::KBuffer), false, "set-up pre-pass", true };
+    case ProgramKind::DrawSplit:
+      return Recipe{ { { ShaderStage::Compute, drawsplit_comp } },
+        static_cast<int>(layout::TetPass::KBuffer), false, "k-buffer draw split", false };
     case ProgramKind::SlabEnds:
       return screen(slabends_frag, false, "slab-ends pass");
     case ProgramKind::Resolve:
@@ -213,9 +216,9 @@ bool IsPerMeshProgram(ProgramKind kind)
 
 bool IsPrePassProgram(ProgramKind kind)
 {
-  return kind == ProgramKind::SetUp || kind == ProgramKind::QuadDepthRange ||
-    kind == ProgramKind::QuadKBuffer || kind == ProgramKind::QuadKBufferReject ||
-    kind == ProgramKind::QuadColumnRay;
+  return kind == ProgramKind::SetUp || kind == ProgramKind::DrawSplit ||
+    kind == ProgramKind::QuadDepthRange || kind == ProgramKind::QuadKBuffer ||
+    kind == ProgramKind::QuadKBufferReject || kind == ProgramKind::QuadColumnRay;
 }
 
 bool IsOnDemandProgram(ProgramKind kind)
@@ -230,10 +233,11 @@ const std::string& AllShaderText()
   {
     using namespace shaders;
     std::string all;
-    for (const char* file : { common_glsl, tet_vert, tet_geom, depthrange_frag, kbuffer_frag,
-           column_frag, fullscreen_vert, resolve_frag, magnify_frag, slabends_frag, slicemap_glsl,
-           tetsetup_glsl, tetsetup_comp, tetquad_vert, columnmass_comp, columnfixed_glsl,
-           columnfixed_frag, floor_raster_frag, floor_add_frag, floor_insert_frag })
+    for (const char* file :
+      { common_glsl, tet_vert, tet_geom, depthrange_frag, kbuffer_frag, column_frag,
+        fullscreen_vert, resolve_frag, magnify_frag, slabends_frag, slicemap_glsl, tetsetup_glsl,
+        tetsetup_comp, tetquad_vert, drawsplit_comp, columnmass_comp, columnfixed_glsl,
+        columnfixed_frag, floor_raster_frag, floor_add_frag, floor_insert_frag })
     {
       all += file;
       all += '\n';

@@ -27,6 +27,7 @@ enum class ProgramKind : int
   QuadKBufferReject, ///< set-up records -> kbuffer.frag, its second draw
   QuadColumnRay,     ///< set-up records -> column.frag
   SetUp,             ///< tetsetup.comp, the set-up pre-pass
+  DrawSplit,         ///< drawsplit.comp, the set-up records between the k-buffer's draws
   SlabEnds,          ///< slabends.frag
   Resolve,           ///< resolve.frag onto the host's framebuffer
   ResolveWithColumn, ///< resolve.frag into the offscreen image and its column

@@ -19,10 +19,13 @@ namespace darksheet
 {
 
 /// Draws the tile's tets into the k-buffer and grid (the ray buffers bound, the depth
-/// buffer holding the bounds): the list's draw (depth test LESS), then the rejected draw
-/// (GEQUAL). With the pre-pass, both draw the batches of records the depth-range pass left
-/// (TetRasterizer::SetSpareSetUpBytes) and set the others up again. With `count`, returns
-/// the chords the list's draw took (read back between the draws: a stall), else 0.
-std::size_t DrawKBufferPass(const PassFrame& frame, const class RayBuffers& rays, bool count);
+/// buffer holding the bounds and the bound blocks their least and greatest): the list's
+/// draw (depth test LESS), then the rejected draw (GEQUAL). With the pre-pass, both draw
+/// the batches of records the depth-range pass left (TetRasterizer::SetSpareSetUpBytes)
+/// and set the others up again, and drawsplit.comp first gives each record whose
+/// fragments all fall in one draw to that draw alone. With `count`, returns the chords the
+/// list's draw took (read back between the draws: a stall), else 0.
+std::size_t DrawKBufferPass(const PassFrame& frame, const class ShaderLibrary& shaders,
+  const class RayBuffers& rays, bool count);
 
 } // namespace darksheet

@@ -14,6 +14,7 @@ RayBuffers::RayBuffers(EngineContext& context)
   , Counts(context.Registry)
   , Events(context.Registry)
   , Grid(context.Registry)
+  , BoundBlocks(context.Registry)
   , Range(context.Registry)
   , Column(context.Registry)
   , Lock(context.Registry)
@@ -25,15 +26,16 @@ RayBuffers::RayBuffers(EngineContext& context)
 
 std::size_t RayBuffers::Bytes() const
 {
-  return this->Counts.Bytes() + this->Events.Bytes() + this->Grid.Bytes() + this->Range.Bytes() +
-    this->Column.Bytes() + this->Lock.Bytes() + this->BoundDepth.Bytes();
+  return this->Counts.Bytes() + this->Events.Bytes() + this->Grid.Bytes() +
+    this->BoundBlocks.Bytes() + this->Range.Bytes() + this->Column.Bytes() + this->Lock.Bytes() +
+    this->BoundDepth.Bytes();
 }
 
 void RayBuffers::Release()
 {
-  for (GLResource* resource :
-    std::initializer_list<GLResource*>{ &this->Counts, &this->Events, &this->Grid, &this->Range,
-      &this->Column, &this->Lock, &this->BoundDepth, &this->RangeRaster, &this->Raster })
+  for (GLResource* resource : std::initializer_list<GLResource*>{ &this->Counts, &this->Events,
+         &this->Grid, &this->BoundBlocks, &this->Range, &this->Column, &this->Lock,
+         &this->BoundDepth, &this->RangeRaster, &this->Raster })
   {
     resource->Release();
   }
@@ -49,11 +51,12 @@ bool RayBuffers::Ensure(int width, int height, int k, int slices, std::string& e
   }
   this->Release();
   const std::size_t pixels = static_cast<std::size_t>(width) * height;
-  GLBuffer* buffers[3] = { &this->Counts, &this->Events, &this->Grid };
-  const std::size_t sizes[3] = { pixels * layout::CountBytesPerPixel,
-    pixels * k * layout::EventBytes, pixels * layout::GridFloatsPerPixel(slices) * 4 };
-  const char* names[3] = { "event-count buffer", "k-buffer", "overflow grid" };
-  for (int i = 0; i < 3; ++i)
+  GLBuffer* buffers[4] = { &this->Counts, &this->Events, &this->Grid, &this->BoundBlocks };
+  const std::size_t sizes[4] = { pixels * layout::CountBytesPerPixel,
+    pixels * k * layout::EventBytes, pixels * layout::GridFloatsPerPixel(slices) * 4,
+    BoundBlockBytes(RenderMode::EmissionAbsorption, width, height) };
+  const char* names[4] = { "event-count buffer", "k-buffer", "overflow grid", "bound blocks" };
+  for (int i = 0; i < 4; ++i)
   {
     if (sizes[i] > this->Context.BlockLimit())
     {
@@ -65,7 +68,7 @@ bool RayBuffers::Ensure(int width, int height, int k, int slices, std::string& e
       return false;
     }
   }
-  for (int i = 0; i < 3; ++i)
+  for (int i = 0; i < 4; ++i)
   {
     if (!buffers[i]->Allocate(sizes[i], nullptr, GL_DYNAMIC_COPY, names[i], error))
     {
@@ -170,12 +173,18 @@ void RayBuffers::Clear() const
   glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_RG32UI, GL_RG_INTEGER, GL_UNSIGNED_INT, emptySlot);
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Grid.Name());
   glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+  // Each block's (least, greatest) bound as float bits, which order as the non-negative
+  // depths do: (+inf, 0) until the slab-ends pass takes the minimum and maximum.
+  const GLuint noBound[2] = { 0x7F800000u, 0u };
+  glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->BoundBlocks.Name());
+  glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_RG32UI, GL_RG_INTEGER, GL_UNSIGNED_INT, noBound);
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(previous));
 }
 
 void RayBuffers::BindForTetPasses() const
 {
   this->BindForResolve();
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, layout::BindingBoundBlocks, this->BoundBlocks.Name());
   if (this->Context.SpinLock())
   {
     glBindImageTexture(

@@ -1,7 +1,8 @@
 // DarkSheet GL engine: the per-pixel state the ray passes share (emission-absorption):
 // the depth range (depth-range pass -> slab ends), the column, the event counts and the
 // k-buffer (k-buffer pass -> resolve), the overflow grid (depth bins, slab ends, slices: all
-// four passes), the spin-lock image; and the two framebuffers the tet passes draw into:
+// four passes), the bound blocks (slab ends -> the k-buffer pass's split of its records
+// between its two draws), the spin-lock image; and the two framebuffers the tet passes draw into:
 // the depth-range pass's, whose only attachment is the range target, and the raster,
 // whose depth buffer holds the k-buffer's rejection bounds and whose colour attachment is
 // the column target (drawn only by the k-buffer pass). Sized for a tile's buffer size; kept
@@ -78,6 +79,9 @@ private:
   EngineContext& Context;
   int Width = 0, Height = 0, K = 0, Slices = 0;
   GLBuffer Counts, Events, Grid;
+  /// Per block of layout::BoundBlockPixels squared pixels of the tile, the least and
+  /// greatest rejection bound as window depths (slabends.frag), for drawsplit.comp.
+  GLBuffer BoundBlocks;
   GLTexture Range, Column;
   GLTexture Lock;
   GLTexture BoundDepth;

@@ -53,7 +53,8 @@ struct TetRecord
   vec4 cover[2];   // its coverage polygon (tetsetup.glsl, CoveragePolygon): four corners
                    // (x, y) in tile raster pixels, counter-clockwise, the last repeated
                    // for a triangle: cover[0].xy, cover[0].zw, cover[1].xy, cover[1].zw
-  vec4 depth;      // x: a lower bound of its chords' entry depths t (CoverDepth); yzw unused
+  vec4 depth;      // x: a lower bound of its chords' entry depths t (CoverDepth); y: its
+                   // draw class in the k-buffer pass (DS_DRAW_*, drawsplit.comp); zw unused
 };
 
 // Corner v (0..3) of a record's coverage polygon in tile NDC, at the window depth
@@ -247,6 +248,20 @@ float BoundDepth(float bound)
 {
   float depth = 0.5 * bound * (1.0 + 1.0e-5) / max(uHistFar, 1.0e-30) + 1.0e-6;
   return isinf(bound) ? 1.0 : min(depth, 1.0);
+}
+
+// Bound blocks: the tile's pixels in blocks of DS_BOUND_BLOCK x DS_BOUND_BLOCK, row by row,
+// each with the least and greatest of its pixels' bound depths (slabends.frag), by which
+// drawsplit.comp gives a set-up record to one of the k-buffer pass's two draws.
+uint BoundBlocksPerRow()
+{
+  return (uint(uTileSize.x) + uint(DS_BOUND_BLOCK) - 1u) / uint(DS_BOUND_BLOCK);
+}
+
+// Index of the block of the tile raster's pixel `pixel`.
+uint BoundBlockOf(ivec2 pixel)
+{
+  return uint(pixel.y / DS_BOUND_BLOCK) * BoundBlocksPerRow() + uint(pixel.x / DS_BOUND_BLOCK);
 }
 
 int HistogramBin(float t)

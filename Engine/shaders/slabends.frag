@@ -3,10 +3,16 @@
 // slice placement (common.glsl, "Overflow grid") and writes the S slab ends
 // C^-1((s + 1) / S) in place of the masses; and turns the entry counts into the pixel's
 // rejection bound, written as its depth (common.glsl, "Entry counts"), zeroing them for the
-// grid's sums. A full-screen triangle over the tile's raster, depth test ALWAYS.
+// grid's sums, and into its bound block's least and greatest bound (drawsplit.comp). A full-screen triangle over the tile's raster, depth test ALWAYS.
 // The depth-range pass's target: (tmin, -tmax), (+inf, +inf) for a pixel without chords.
 uniform sampler2D uRangeTarget;
 layout(std430, binding = DS_BINDING_GRID) coherent buffer Grid { uint gridBits[]; };
+// Per bound block (common.glsl) the least and greatest bound depth, as float bits: depths
+// lie in [0, 1], and the bits of non-negative floats order as the floats do.
+layout(std430, binding = DS_BINDING_BOUND_BLOCKS) coherent buffer BoundBlocks
+{
+  uint boundBlocks[];
+};
 
 uniform int uK;
 uniform int uRejection; // 0: no bounds (GPURenderSettings::DepthTestRejection off)
@@ -40,7 +46,12 @@ float RejectionBound(uint record)
 void main()
 {
   uint pixel = TilePixel(gl_FragCoord.xy);
-  gl_FragDepth = BoundDepth(RejectionBound(pixel * GridRecord()));
+  // The depth buffer (DEPTH_COMPONENT32F) holds this float exactly, as do the blocks.
+  float boundDepth = BoundDepth(RejectionBound(pixel * GridRecord()));
+  gl_FragDepth = boundDepth;
+  uint block = 2u * BoundBlockOf(ivec2(gl_FragCoord.xy));
+  atomicMin(boundBlocks[block], floatBitsToUint(boundDepth));
+  atomicMax(boundBlocks[block + 1u], floatBitsToUint(boundDepth));
   vec2 range = texelFetch(uRangeTarget, ivec2(gl_FragCoord.xy), 0).xy;
   float tmin = range.x;
   float tmax = -range.y;

@@ -11,6 +11,11 @@
 // shaders serve both.
 layout(std430, binding = DS_BINDING_RECORDS) readonly buffer Records { TetRecord records[]; };
 
+// The k-buffer pass's draws leave out the records drawsplit.comp gave to the other draw
+// alone (DS_DRAW_*, in the record's depth.y); DS_DRAW_BOTH, what every other pass leaves
+// it at, leaves out none.
+uniform int uSkipClass;
+
 flat out vec4 gPlane[4];
 flat out vec3 gCorner0;
 flat out float gRho;
@@ -25,4 +30,10 @@ void main()
   gCorner0 = record.corner0Rho.xyz;
   gRho = record.corner0Rho.w;
   gl_Position = CoverCorner(record.cover, v, CoverDepth(record.depth.x));
+  if (uSkipClass != DS_DRAW_BOTH && int(record.depth.y) == uSkipClass)
+  {
+    // All four corners on one point outside the clip volume: the polygon is culled before
+    // the rasteriser sets it up.
+    gl_Position = vec4(2.0, 2.0, 0.0, 1.0);
+  }
 }

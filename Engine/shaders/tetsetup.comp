@@ -67,7 +67,7 @@ void main()
   if (local == uint(DS_SETUP_GROUP) - 1u)
   {
     uint c = uint(DS_SETUP_COMMAND_WORDS) * gl_WorkGroupID.x;
-    commands[c] = 6u * sPrefix[local]; // two triangles per record
+    commands[c] = uint(DS_COVER_INDICES) * sPrefix[local]; // two triangles per record
     commands[c + 1u] = 1u;
     commands[c + 2u] = 0u;
     commands[c + 3u] = uint(DS_COVER_CORNERS) * groupFirst;

@@ -568,7 +568,8 @@ bool SetUpViewTet(dvec3 view[4], float rho, out TetRecord record)
   vec3 corner0;
   TetPlanes(view, record.plane, corner0, front, frontCount);
   record.corner0Rho = vec4(corner0, rho);
-  record.depth = vec4(EntryLowerBound(wMin), 0.0, 0.0, 0.0);
+  // y: the draw class of the k-buffer pass's two draws, both until drawsplit.comp sorts it.
+  record.depth = vec4(EntryLowerBound(wMin), float(DS_DRAW_BOTH), 0.0, 0.0);
   if (!PixelRect(view, wMin, bounded, pixel, first, last) ||
     !CoverageRect(bounded, first, last, rect))
   {

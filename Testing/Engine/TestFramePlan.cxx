@@ -91,6 +91,42 @@ TEST(FramePlan, WholeImageWhenItFits)
   EXPECT_EQ(tiles[0].Height, 384);
 }
 
+TEST(FramePlan, BoundBlocksCountEveryStartedBlock)
+{
+  // 8 bytes per started 8 x 8 block, emission-absorption only.
+  EXPECT_EQ(BoundBlockBytes(RenderMode::EmissionAbsorption, 64, 64), 8u * 8 * 8);
+  EXPECT_EQ(BoundBlockBytes(RenderMode::EmissionAbsorption, 65, 9), 8u * 9 * 2);
+  EXPECT_EQ(BoundBlockBytes(RenderMode::EmissionAbsorption, 1, 1), 8u);
+  EXPECT_EQ(BoundBlockBytes(RenderMode::EmissionAbsorption, 0, 5), 0u);
+  EXPECT_EQ(BoundBlockBytes(RenderMode::ColumnDensity, 64, 64), 0u);
+  EXPECT_EQ(TileBytes(RenderMode::EmissionAbsorption, 16, 64, true, false, 65, 9),
+    65u * 9 * PixelBytes(RenderMode::EmissionAbsorption, 16, 64, true, false) + 8u * 9 * 2);
+}
+
+TEST(FramePlan, ARowOfTilesHoldsItsBoundBlocks)
+{
+  // A budget one byte short of a row with its bound blocks is too small (it holds the row's
+  // per-pixel bytes); exactly that much plans 80 tiles of a row's pixels, each within it.
+  TilePlanRequest r = Request(96, 80, 0);
+  const std::size_t row = TileBytes(r.Mode, r.K, r.GridSlices, r.SpinLock, r.Offscreen, 96, 1);
+  std::vector<Tile> tiles;
+  std::string error;
+  r.BudgetBytes = r.FixedBytes + row - 1;
+  EXPECT_FALSE(PlanTiles(r, tiles, error));
+  EXPECT_NE(error.find("one pixel row of 96 pixels"), std::string::npos) << error;
+  r.BudgetBytes = r.FixedBytes + row;
+  ASSERT_TRUE(PlanTiles(r, tiles, error)) << error;
+  ExpectPartition(tiles, r.Width, r.Height);
+  EXPECT_EQ(tiles.size(), 80u);
+  for (const Tile& tile : tiles)
+  {
+    EXPECT_LE(r.FixedBytes +
+        TileBytes(
+          r.Mode, r.K, r.GridSlices, r.SpinLock, r.Offscreen, tile.BufferWidth, tile.BufferHeight),
+      r.BudgetBytes);
+  }
+}
+
 TEST(FramePlan, TilesPartitionTheImageAndFitTheBudget)
 {
   for (const std::size_t budget : { 40 * MiB, 20 * MiB, 8 * MiB, 4 * MiB })
@@ -101,9 +137,10 @@ TEST(FramePlan, TilesPartitionTheImageAndFitTheBudget)
     ASSERT_TRUE(PlanTiles(r, tiles, error)) << error;
     ExpectPartition(tiles, r.Width, r.Height);
     const std::size_t perPixel = PixelBytes(r.Mode, r.K, r.GridSlices, r.SpinLock, r.Offscreen);
-    const std::size_t bufferPixels =
-      static_cast<std::size_t>(tiles[0].BufferWidth) * tiles[0].BufferHeight;
-    EXPECT_LE(r.FixedBytes + bufferPixels * perPixel, budget);
+    EXPECT_LE(r.FixedBytes +
+        TileBytes(r.Mode, r.K, r.GridSlices, r.SpinLock, r.Offscreen, tiles[0].BufferWidth,
+          tiles[0].BufferHeight),
+      budget);
     // No plan can use fewer tiles than the pixels over what one tile holds.
     const std::size_t room = (budget - r.FixedBytes) / perPixel;
     const std::size_t pixels = static_cast<std::size_t>(r.Width) * r.Height;

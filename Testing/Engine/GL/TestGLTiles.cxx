@@ -177,7 +177,9 @@ TEST(GLTiles, BudgetBelowOneRowFailsClearly)
   GPURenderSettings none = s;
   none.Width = none.Height = 0;
   const std::size_t fixed = engine->EstimateBytes(none, true);
-  const std::size_t row = (engine->EstimateBytes(s, true) - fixed) / 80;
+  GPURenderSettings oneRow = s;
+  oneRow.Height = 1;
+  const std::size_t row = engine->EstimateBytes(oneRow, true) - fixed;
   s.MemoryBudgetBytes = fixed + row - 1;
   Image image;
   std::string error;
