@@ -53,6 +53,7 @@ std::string ShaderDefines()
   define("DS_DRAW_SECOND_ONLY", static_cast<int>(DrawClass::SecondDrawOnly));
   define("DS_BOUND_BLOCK", BoundBlockPixels);
   define("DS_BOUND_BLOCKS_ACROSS", MaxBoundBlocksAcross);
+  define("DS_BOUND_COUNTERS", BoundBlockCounterWords);
   return s.str();
 }
 

@@ -97,6 +97,9 @@ enum class DrawClass : int
 constexpr int BoundBlockPixels = 8;
 constexpr std::size_t BoundBlockBytes = 8;
 constexpr int MaxBoundBlocksAcross = 3;
+/// The bound blocks' buffer starts with the sort's count of records per class (three, and
+/// a word of padding: DS_BOUND_COUNTERS words), the blocks follow.
+constexpr unsigned BoundBlockCounterWords = 4;
 
 /// Per-pixel buffers of the ray passes, bytes per pixel: the depth-range target (RG32F:
 /// tmin, -tmax, blended by MIN), the column target (R32F, blended by addition), the event

@@ -104,6 +104,12 @@ struct GPURenderSettings
   /// grid's sums are the same either way (the sums' float rounding follows the order of
   /// the adds). false: one draw, every tet through the list's code.
   bool DepthTestRejection = true;
+  /// With DepthTestRejection and the set-up pre-pass: before the k-buffer pass's two draws,
+  /// give each record whose fragments all lie on one side of its pixels' bounds to that
+  /// draw alone (drawsplit.comp; GPUFrameStats::RecordsPerDrawClass), so the other draw
+  /// does not rasterise it. The depth test still decides every fragment: the frame is the
+  /// same bit for bit. false: both draws draw every record (for comparison).
+  bool SplitRecordsBetweenDraws = true;
   /// GPU memory the engine may hold for a frame (geometry, transfer function, the
   /// per-pixel buffers and targets, and set-up batches: one always, more in the room the
   /// rest leaves, GPUFrameStats::SetUpBatchesRun). When EstimateBytes() of the whole image
@@ -148,6 +154,11 @@ struct GPUFrameStats
   /// Chords the k-buffer's list draw took (the rest went past the list by the depth test:
   /// GPURenderSettings::DepthTestRejection); counted with FragmentsTotal.
   std::size_t ChordsThroughList = 0;
+  /// Set-up records the k-buffer pass sorted between its draws (drawsplit.comp), summed over
+  /// the tiles, by layout::DrawClass: [0] drawn by both draws, [1] by the first alone, [2] by
+  /// the second alone; counted with FragmentsTotal, all 0 where it sorts none
+  /// (GPURenderSettings::SplitRecordsBetweenDraws).
+  std::size_t RecordsPerDrawClass[3] = { 0, 0, 0 };
   std::size_t BytesAllocated = 0;    ///< GPU buffers and textures held by the engine
   int Tiles = 0;                     ///< tiles the frame was rendered in (1: whole image)
   /// Tiles that ran the resolve alone (RayState.h; 0 or 1): nothing the ray passes read

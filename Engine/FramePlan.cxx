@@ -28,7 +28,8 @@ std::size_t BoundBlockBytes(RenderMode mode, int width, int height)
     return 0;
   }
   const std::size_t block = layout::BoundBlockPixels;
-  return layout::BoundBlockBytes * ((static_cast<std::size_t>(width) + block - 1) / block) *
+  return 4 * layout::BoundBlockCounterWords +
+    layout::BoundBlockBytes * ((static_cast<std::size_t>(width) + block - 1) / block) *
     ((static_cast<std::size_t>(height) + block - 1) / block);
 }
 

@@ -34,7 +34,8 @@ struct Tile
 /// is no interlock, and the offscreen image's targets.
 std::size_t PixelBytes(RenderMode mode, int k, int gridSlices, bool spinLock, bool offscreen);
 /// Bytes of the rejection bounds' block map of a width x height tile (emission-absorption:
-/// 8 bytes per started block of layout::BoundBlockPixels squared; 0 in column mode).
+/// its counters and 8 bytes per started block of layout::BoundBlockPixels squared; 0 in
+/// column mode).
 std::size_t BoundBlockBytes(RenderMode mode, int width, int height);
 /// Bytes of a width x height tile's buffers and targets: PixelBytes per pixel and the
 /// bound blocks.

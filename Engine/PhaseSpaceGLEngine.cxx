@@ -29,6 +29,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <optional>
 #include <stdexcept>
 
@@ -628,6 +629,8 @@ void PhaseSpaceGLEngine::Internals::CollectStats(
     this->Stats.EventsOverflowed = 0;
     this->Stats.MaxEventsPerPixel = 0;
     this->Stats.ChordsThroughList = 0;
+    std::fill(std::begin(this->Stats.RecordsPerDrawClass),
+      std::end(this->Stats.RecordsPerDrawClass), std::size_t(0));
   }
   if (settings.Mode != RenderMode::EmissionAbsorption)
   {
@@ -639,6 +642,12 @@ void PhaseSpaceGLEngine::Internals::CollectStats(
   this->TileChordsThroughList = 0;
   this->Stats.EventsOverflowed += counts.Overflowed;
   this->Stats.MaxEventsPerPixel = std::max(this->Stats.MaxEventsPerPixel, counts.Worst);
+  std::size_t classes[3];
+  this->Rays.CountRecordClasses(classes);
+  for (int c = 0; c < 3; ++c)
+  {
+    this->Stats.RecordsPerDrawClass[c] += classes[c];
+  }
 }
 
 bool PhaseSpaceGLEngine::Internals::UploadTransferFunction()

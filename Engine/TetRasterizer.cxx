@@ -483,6 +483,9 @@ void TetRasterizer::DrawSetUp(const ShaderProgram* quads, const TileDraw& draw,
       split.Sorter->Use();
       glUniform1ui(
         split.Sorter->Uniform("uGroupRecords"), static_cast<GLuint>(layout::SetUpGroup * perItem));
+      // Counted once per record: in the first draw's sort (a second sorts again only the
+      // batches it sets up again).
+      glUniform1i(split.Sorter->Uniform("uCountClasses"), split.SortHeld ? 1 : 0);
       glDispatchCompute(static_cast<GLuint>(groups), 1, 1);
       glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     }

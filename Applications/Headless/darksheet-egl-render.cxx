@@ -88,6 +88,7 @@ struct Options
   int Reduction = 0; ///< 0: RenderToImage; >= 1: Render() into a framebuffer (interactive path)
   bool GeometryShader = false; ///< build the tets in the geometry shader, not the set-up pre-pass
   bool DepthRejection = true;  ///< GPURenderSettings::DepthTestRejection
+  bool RecordSplit = true;     ///< GPURenderSettings::SplitRecordsBetweenDraws
   bool Model = false;          ///< with --reference: also the CPU model of the overflow grid
   bool CalibrateFloor = false; ///< the floor calibration beside the passes' rates
   bool EditTransferFunction = false; ///< time a transfer-function edit after the frames
@@ -108,6 +109,8 @@ struct Options
                "                             the set-up compute pre-pass, for comparison)\n"
                "       [--no-depth-rejection]  (one k-buffer draw: no tet is sent past the\n"
                "                                list by the depth test, for comparison)\n"
+               "       [--no-record-split]  (both k-buffer draws draw every set-up record;\n"
+               "                             the same image, for comparison)\n"
                "       [--model]  (with the reference, the CPU model of the overflow grid too:\n"
                "                   model vs reference and GPU vs model; --frames 0 skips the\n"
                "                   GPU frames, to measure the model alone)\n"
@@ -182,6 +185,8 @@ Options Parse(int argc, char* argv[])
       o.GeometryShader = true;
     else if (a == "--no-depth-rejection")
       o.DepthRejection = false;
+    else if (a == "--no-record-split")
+      o.RecordSplit = false;
     else if (a == "--calibrate-floor")
       o.CalibrateFloor = true;
     else if (a == "--edit-transfer-function")
@@ -410,7 +415,10 @@ bool ReportFrames(const Options& options, const darksheet::GPURenderSettings& se
   std::cerr << "; fragments " << stats.FragmentsTotal << " (" << stats.ChordsThroughList
             << " through the k-buffer list, the rest past it by the depth test), max events "
                "per pixel "
-            << stats.MaxEventsPerPixel << "; set-up batches run " << stats.SetUpBatchesRun << "\n";
+            << stats.MaxEventsPerPixel << "; set-up batches run " << stats.SetUpBatchesRun
+            << "; records in both k-buffer draws " << stats.RecordsPerDrawClass[0]
+            << ", the first alone " << stats.RecordsPerDrawClass[1] << ", the second alone "
+            << stats.RecordsPerDrawClass[2] << "\n";
   if (!WritePNG(options.Output, image))
   {
     return false;
@@ -610,6 +618,7 @@ int main(int argc, char* argv[])
   settings.ImageReduction = std::max(options.Reduction, 1);
   settings.SetUpPrePass = !options.GeometryShader;
   settings.DepthTestRejection = options.DepthRejection;
+  settings.SplitRecordsBetweenDraws = options.RecordSplit;
   settings.CalibrateFloor = options.CalibrateFloor;
   // Timed frames and the repeat check run every pass (else a frame of one tile drawn again
   // would run the resolve alone).

@@ -14,7 +14,8 @@ namespace
 /// when the pass draws once or without the pre-pass's records.
 const ShaderProgram* RecordSorter(const PassFrame& frame, const ShaderLibrary& shaders)
 {
-  if (!frame.Settings.DepthTestRejection || !frame.Draw.PrePass)
+  if (!frame.Settings.DepthTestRejection || !frame.Settings.SplitRecordsBetweenDraws ||
+    !frame.Draw.PrePass)
   {
     return nullptr;
   }

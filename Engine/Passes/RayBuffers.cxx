@@ -175,9 +175,12 @@ void RayBuffers::Clear() const
   glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
   // Each block's (least, greatest) bound as float bits, which order as the non-negative
   // depths do: (+inf, 0) until the slab-ends pass takes the minimum and maximum.
+  // The counters before them to 0.
   const GLuint noBound[2] = { 0x7F800000u, 0u };
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->BoundBlocks.Name());
   glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_RG32UI, GL_RG_INTEGER, GL_UNSIGNED_INT, noBound);
+  glClearBufferSubData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, 0, 4 * layout::BoundBlockCounterWords,
+    GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(previous));
 }
 
@@ -243,6 +246,21 @@ void RayBuffers::ReadFloorCounters(const Tile& tile, std::size_t& raster, std::s
   {
     raster += counters[2 * p];
     hits += counters[2 * p + 1];
+  }
+}
+
+void RayBuffers::CountRecordClasses(std::size_t counts[3]) const
+{
+  GLuint words[layout::BoundBlockCounterWords] = {};
+  GLint previous = 0;
+  glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &previous);
+  glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->BoundBlocks.Name());
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+  glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, sizeof(words), words);
+  glBindBuffer(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(previous));
+  for (int c = 0; c < 3; ++c)
+  {
+    counts[c] = words[c];
   }
 }
 

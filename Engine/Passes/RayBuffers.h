@@ -74,6 +74,9 @@ public:
   }
   /// Reads the tile's counts back (a stall) and sums them.
   EventCounts CountEvents(const Tile& tile, int k) const;
+  /// Reads back (a stall) the tile's records per draw class of the k-buffer pass's sort
+  /// (drawsplit.comp; by layout::DrawClass).
+  void CountRecordClasses(std::size_t counts[3]) const;
 
 private:
   EngineContext& Context;

@@ -258,10 +258,13 @@ uint BoundBlocksPerRow()
   return (uint(uTileSize.x) + uint(DS_BOUND_BLOCK) - 1u) / uint(DS_BOUND_BLOCK);
 }
 
-// Index of the block of the tile raster's pixel `pixel`.
-uint BoundBlockOf(ivec2 pixel)
+// The first of the two words (least, greatest) of the block of the tile raster's pixel
+// `pixel`; the buffer's first DS_BOUND_COUNTERS words count the sorted records.
+uint BoundBlockWord(ivec2 pixel)
 {
-  return uint(pixel.y / DS_BOUND_BLOCK) * BoundBlocksPerRow() + uint(pixel.x / DS_BOUND_BLOCK);
+  uint block =
+    uint(pixel.y / DS_BOUND_BLOCK) * BoundBlocksPerRow() + uint(pixel.x / DS_BOUND_BLOCK);
+  return uint(DS_BOUND_COUNTERS) + 2u * block;
 }
 
 int HistogramBin(float t)

@@ -21,12 +21,13 @@ layout(local_size_x = DS_SETUP_GROUP) in;
 
 layout(std430, binding = DS_BINDING_RECORDS) buffer Records { TetRecord records[]; };
 layout(std430, binding = DS_BINDING_COMMANDS) readonly buffer Commands { uint commands[]; };
-layout(std430, binding = DS_BINDING_BOUND_BLOCKS) readonly buffer BoundBlocks
-{
-  uint boundBlocks[];
-};
+// The blocks, after the counts of records per class (GPUFrameStats::RecordsPerDrawClass).
+layout(std430, binding = DS_BINDING_BOUND_BLOCKS) buffer BoundBlocks { uint boundBlocks[]; };
 
 uniform uint uGroupRecords; // records per set-up work group: DS_SETUP_GROUP x tets per item
+uniform int uCountClasses;  // 1: add the records to the counts (a batch's first sort)
+
+shared uint sClassCounts[3];
 
 // Window-depth margin between a polygon and a bound: 2^-16, where rounding moves depths in
 // [0, 1] by a few 2^-24.
@@ -55,7 +56,7 @@ int DrawClassOf(TetRecord record)
   {
     for (int x = blockFirst.x; x <= blockLast.x; ++x)
     {
-      uint block = 2u * BoundBlockOf(ivec2(x, y) * DS_BOUND_BLOCK);
+      uint block = BoundBlockWord(ivec2(x, y) * DS_BOUND_BLOCK);
       least = min(least, uintBitsToFloat(boundBlocks[block]));
       greatest = max(greatest, uintBitsToFloat(boundBlocks[block + 1u]));
     }
@@ -69,11 +70,24 @@ int DrawClassOf(TetRecord record)
 
 void main()
 {
+  uint local = gl_LocalInvocationID.x;
+  if (local < 3u)
+  {
+    sClassCounts[local] = 0u;
+  }
+  barrier();
   uint group = gl_WorkGroupID.x;
   uint kept = commands[uint(DS_SETUP_COMMAND_WORDS) * group] / uint(DS_COVER_INDICES);
   uint first = group * uGroupRecords;
-  for (uint r = gl_LocalInvocationID.x; r < kept; r += uint(DS_SETUP_GROUP))
+  for (uint r = local; r < kept; r += uint(DS_SETUP_GROUP))
   {
-    records[first + r].depth.y = float(DrawClassOf(records[first + r]));
+    int drawClass = DrawClassOf(records[first + r]);
+    records[first + r].depth.y = float(drawClass);
+    atomicAdd(sClassCounts[drawClass], 1u);
+  }
+  barrier();
+  if (uCountClasses != 0 && local < 3u)
+  {
+    atomicAdd(boundBlocks[local], sClassCounts[local]);
   }
 }

@@ -49,7 +49,7 @@ void main()
   // The depth buffer (DEPTH_COMPONENT32F) holds this float exactly, as do the blocks.
   float boundDepth = BoundDepth(RejectionBound(pixel * GridRecord()));
   gl_FragDepth = boundDepth;
-  uint block = 2u * BoundBlockOf(ivec2(gl_FragCoord.xy));
+  uint block = BoundBlockWord(ivec2(gl_FragCoord.xy));
   atomicMin(boundBlocks[block], floatBitsToUint(boundDepth));
   atomicMax(boundBlocks[block + 1u], floatBitsToUint(boundDepth));
   vec2 range = texelFetch(uRangeTarget, ivec2(gl_FragCoord.xy), 0).xy;

@@ -93,14 +93,14 @@ TEST(FramePlan, WholeImageWhenItFits)
 
 TEST(FramePlan, BoundBlocksCountEveryStartedBlock)
 {
-  // 8 bytes per started 8 x 8 block, emission-absorption only.
-  EXPECT_EQ(BoundBlockBytes(RenderMode::EmissionAbsorption, 64, 64), 8u * 8 * 8);
-  EXPECT_EQ(BoundBlockBytes(RenderMode::EmissionAbsorption, 65, 9), 8u * 9 * 2);
-  EXPECT_EQ(BoundBlockBytes(RenderMode::EmissionAbsorption, 1, 1), 8u);
+  // 16 bytes of counters and 8 per started 8 x 8 block, emission-absorption only.
+  EXPECT_EQ(BoundBlockBytes(RenderMode::EmissionAbsorption, 64, 64), 16u + 8u * 8 * 8);
+  EXPECT_EQ(BoundBlockBytes(RenderMode::EmissionAbsorption, 65, 9), 16u + 8u * 9 * 2);
+  EXPECT_EQ(BoundBlockBytes(RenderMode::EmissionAbsorption, 1, 1), 16u + 8u);
   EXPECT_EQ(BoundBlockBytes(RenderMode::EmissionAbsorption, 0, 5), 0u);
   EXPECT_EQ(BoundBlockBytes(RenderMode::ColumnDensity, 64, 64), 0u);
   EXPECT_EQ(TileBytes(RenderMode::EmissionAbsorption, 16, 64, true, false, 65, 9),
-    65u * 9 * PixelBytes(RenderMode::EmissionAbsorption, 16, 64, true, false) + 8u * 9 * 2);
+    65u * 9 * PixelBytes(RenderMode::EmissionAbsorption, 16, 64, true, false) + 16u + 8u * 9 * 2);
 }
 
 TEST(FramePlan, ARowOfTilesHoldsItsBoundBlocks)

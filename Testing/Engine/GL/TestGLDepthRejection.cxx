@@ -172,3 +172,86 @@ TEST(GLDepthRejection, TilesAndGeometryShaderMatchTheSingleDraw)
     *engine, one, ModelImage(*engine, snap, camera, tf, one), "one slice (5 count bins), K=4");
   engine->ReleaseGraphicsResources();
 }
+
+// The records sorted between the two draws (GPURenderSettings::SplitRecordsBetweenDraws,
+// drawsplit.comp): a record drawn by one draw alone must have no fragment the depth test
+// would give the other, so the frame and its counts are bit-identical with and without the
+// sort; and the sort must really leave most records to one draw.
+TEST(GLDepthRejection, SortingTheRecordsKeepsTheFrameBitForBit)
+{
+  auto engine = MakeEngine();
+  const Snapshot& snap = LoadSnapshot(3);
+  const glm::dvec3 centre(0.5 * snap.Box);
+  engine->SetTransferFunction(DefaultTransferFunction(snap.MeanDensity, snap.Box / 32));
+  const Camera perspective =
+    MakeCamera(centre, { 1.7, 1.2, 1.4 }, 2.6 * snap.Box, false, 0.0, 30.0);
+  const Camera parallel =
+    MakeCamera(centre, { -0.45, 0.8, 0.35 }, 2.5 * snap.Box, true, 0.72 * snap.Box);
+  GPURenderSettings s = Settings(97, 71, RenderMode::EmissionAbsorption, 4, 32);
+  s.ReuseRayPasses = false; // the sort is not part of the rays' key: run both frames' passes
+  GPURenderSettings none = s;
+  none.Width = none.Height = 0;
+  for (bool lagrangian : { true, false })
+  {
+    if (lagrangian)
+    {
+      SetLagrangian(*engine, snap);
+    }
+    else
+    {
+      SetGeneric(*engine, snap);
+    }
+    const std::size_t fixed = engine->EstimateBytes(none, true);
+    for (const Camera* camera : { &perspective, &parallel })
+    {
+      engine->SetCamera(*camera);
+      for (int k : { 4, 16 })
+      {
+        for (bool tiled : { false, true })
+        {
+          GPURenderSettings frame = s;
+          frame.K = k;
+          if (tiled)
+          {
+            frame.MemoryBudgetBytes = fixed + (engine->EstimateBytes(frame, true) - fixed) / 5;
+          }
+          const std::string what = std::string(lagrangian ? "Lagrangian" : "generic") +
+            (camera == &perspective ? " perspective" : " parallel") + ", K=" + std::to_string(k) +
+            (tiled ? ", tiled" : "");
+          const FramesOffAndOn frames =
+            RenderOffAndOn(*engine, frame, &GPURenderSettings::SplitRecordsBetweenDraws);
+          const GPUFrameStats& on = frames.OnStats;
+          const GPUFrameStats& off = frames.OffStats;
+          const std::size_t* classes = on.RecordsPerDrawClass;
+          const std::size_t records = classes[0] + classes[1] + classes[2];
+          std::printf("%-36s tiles %d: records %zu, both draws %zu, first alone %zu, second "
+                      "alone %zu\n",
+            what.c_str(), on.Tiles, records, classes[0], classes[1], classes[2]);
+          EXPECT_TRUE(Identical(frames.On, frames.Off)) << what;
+          EXPECT_EQ(on.TilesResolvedAlone, 0) << what;
+          EXPECT_EQ(on.FragmentsTotal, off.FragmentsTotal) << what;
+          EXPECT_EQ(on.ChordsThroughList, off.ChordsThroughList) << what;
+          EXPECT_EQ(on.EventsOverflowed, off.EventsOverflowed) << what;
+          EXPECT_EQ(
+            off.RecordsPerDrawClass[0] + off.RecordsPerDrawClass[1] + off.RecordsPerDrawClass[2],
+            0u)
+            << what << ": no sort, no classes";
+          EXPECT_GT(classes[1] + classes[2], records / 2) << what;
+          if (tiled)
+          {
+            EXPECT_GE(on.Tiles, 4) << what;
+          }
+        }
+      }
+    }
+  }
+  // The geometry shader's tets have no records to sort.
+  GPURenderSettings geometry = s;
+  geometry.SetUpPrePass = false;
+  RenderImage(*engine, geometry);
+  const GPUFrameStats& stats = engine->GetLastFrameStats();
+  EXPECT_EQ(
+    stats.RecordsPerDrawClass[0] + stats.RecordsPerDrawClass[1] + stats.RecordsPerDrawClass[2], 0u);
+  EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR));
+  engine->ReleaseGraphicsResources();
+}
