@@ -3,7 +3,8 @@
 // slice placement (common.glsl, "Overflow grid") and writes the S slab ends
 // C^-1((s + 1) / S) in place of the masses; and turns the entry counts into the pixel's
 // rejection bound, written as its depth (common.glsl, "Entry counts"), zeroing them for the
-// grid's sums, and into its bound block's least and greatest bound (drawsplit.comp). A full-screen triangle over the tile's raster, depth test ALWAYS.
+// grid's sums, and into its bound block's least and greatest bound (drawsplit.comp). A
+// full-screen triangle over the tile's raster, depth test ALWAYS.
 // The depth-range pass's target: (tmin, -tmax), (+inf, +inf) for a pixel without chords.
 uniform sampler2D uRangeTarget;
 layout(std430, binding = DS_BINDING_GRID) coherent buffer Grid { uint gridBits[]; };
