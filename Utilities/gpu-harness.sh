@@ -132,12 +132,15 @@ tables()
     # still-192: 192 slices, what 40 dB at 256^3 takes (Documentation/benchmarks.md).
     # still-one-draw: the k-buffer in one draw, without the depth test sending the tets
     # beyond each pixel's bound past the list (GPURenderSettings::DepthTestRejection).
-    for mode in still still-gs still-one-draw still-192 interactive interactive-reduced; do
+    # still-no-split: both k-buffer draws draw every set-up record, none left to one draw
+    # alone (GPURenderSettings::SplitRecordsBetweenDraws; the same image).
+    for mode in still still-gs still-one-draw still-no-split still-192 interactive interactive-reduced; do
       local k=16 s=64 lod=0 reduction=0 path=""
       case "$mode" in interactive*) k=4; s=16; lod=8 ;; esac
       [ "$mode" = interactive-reduced ] && reduction=2
       [ "$mode" = still-gs ] && path=--geometry-shader
       [ "$mode" = still-one-draw ] && path=--no-depth-rejection
+      [ "$mode" = still-no-split ] && path=--no-record-split
       [ "$mode" = still-192 ] && s=192
       local ms
       ms=$(step "$exe" --grid "$g" --size "$w" "$h" --k "$k" --slices "$s" --lod "$lod" --frames "$frames" \
