@@ -51,6 +51,42 @@ import time
 FENCE = re.compile(r"^(\s*)(```+|~~~+)\s*([A-Za-z0-9_+-]*)\s*$")
 MARKER = re.compile(r"^\s*<!--\s*readme-test:(.*?)-->\s*$")
 SKIP = re.compile(r"^\s*skip\s*\((.*\S.*)\)\s*$")
+# An image a block writes must show something: at least this share of its pixels differs
+# from its corner pixel (the background). A view whose transfer function misses every
+# density leaves the background and the orientation axes, about 1 % of the pixels.
+SHOWN_SHARE = 0.05
+
+
+def shown_share(path):
+    """Share of the PNG's pixels whose colour differs from its first pixel's."""
+    from vtkmodules.vtkIOImage import vtkPNGReader
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    reader = vtkPNGReader()
+    reader.SetFileName(path)
+    reader.Update()
+    data = reader.GetOutput()
+    pixels = vtk_to_numpy(data.GetPointData().GetScalars())
+    pixels = pixels.reshape(len(pixels), -1)[:, :3]
+    return float((pixels != pixels[0]).any(axis=1).mean())
+
+
+def png_times(directory):
+    return {name: os.path.getmtime(os.path.join(directory, name))
+            for name in os.listdir(directory) if name.endswith(".png")}
+
+
+def blank_image(directory, before):
+    """The first PNG the block wrote (new or rewritten) that shows nothing, or None."""
+    for name, when in sorted(png_times(directory).items()):
+        if before.get(name) == when:
+            continue
+        share = shown_share(os.path.join(directory, name))
+        print(f"[{name}: {100 * share:.1f} % of the pixels differ from the background]", flush=True)
+        if share < SHOWN_SHARE:
+            return name
+    return None
+
+
 # What a failing example prints even when its process exits 0: a Python traceback (the
 # ParaView GUI and some pvpython paths print one and go on), a VTK error through
 # vtkOutputWindow ("ERROR: In file, line N") or through ParaView's logger ("... ERR| ...").
@@ -209,6 +245,7 @@ def main():
                   "sh or cpp, or mark it <!-- readme-test: skip (reason) -->", flush=True)
             continue
         print(f"--- block {n}, {where}: running\n{block.text.rstrip()}\n--- output:", flush=True)
+        images_before = png_times(scratch)
         if runner == "python":
             script = os.path.join(scratch, f"readme-block-{n}.py")
             open(script, "w").write(block.text)
@@ -235,9 +272,11 @@ def main():
                 output = f"[building {args.cpp_target} from the block failed]\n" + output
         print(output.rstrip(), flush=True)
         bad = FAILURE_OUTPUT.search(output)
-        if code != 0 or bad:
+        blank = blank_image(scratch, images_before) if code == 0 and not bad else None
+        if code != 0 or bad or blank:
             why = ("timed out" if code is None else f"exit code {code}") if code != 0 \
-                else f"printed {bad.group(0).strip()!r}"
+                else f"printed {bad.group(0).strip()!r}" if bad \
+                else f"wrote {blank}, which shows only the background"
             failed.append(f"{where}: {why}")
             print(f"--- block {n}, {where}: FAIL ({why}, {seconds:.1f} s)", flush=True)
         else:
