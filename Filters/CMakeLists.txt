@@ -3,6 +3,7 @@ set(classes
   vtkNBodySnapshotWriter
   vtkZeldovichSource)
 set(nowrap_classes
+  vtkDarkSheetSMP
   vtkLagrangianBlockExchange
   vtkLeadingTuplesView
   vtkParticlePieceRequestKey

@@ -3,16 +3,17 @@
 #include "vtkCellArray.h"
 #include "vtkCellData.h"
 #include "vtkCellType.h"
+#include "vtkDarkSheetSMP.h"
 #include "vtkDataObject.h"
 #include "vtkDataSetAttributes.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
+#include "vtkInformation.h"
+#include "vtkInformationIntegerKey.h"
 #include "vtkIntArray.h"
 #include "vtkLeadingTuplesView.h"
 #include "vtkNew.h"
-#include "vtkInformation.h"
-#include "vtkInformationIntegerKey.h"
 #include "vtkObjectFactory.h"
 #include "vtkParticlePieceRequestKey.h"
 #include "vtkPointData.h"
@@ -109,20 +110,6 @@ void vtkPhaseSpaceMeshBuilder::RecordKind(int mode, MeshKind kind, vtkDataObject
 
 namespace
 {
-
-// Runs the core's loops on VTK's SMP backend so ParaView's thread settings apply. Debian's
-// ParaView starts with the Sequential backend unless VTK_SMP_BACKEND_IN_USE is set; then
-// the core's own std::thread executor keeps the meshing parallel.
-void SMPParallelFor(std::size_t count, const std::function<void(std::size_t, std::size_t)>& body)
-{
-  if (std::string(vtkSMPTools::GetBackend()) == "Sequential")
-  {
-    darksheet::StdThreadParallelFor(count, body);
-    return;
-  }
-  vtkSMPTools::For(
-    0, static_cast<vtkIdType>(count), [&](vtkIdType begin, vtkIdType end) { body(begin, end); });
-}
 
 /// Storage for an output array that VTK will release with free(). Arrays of megabytes are
 /// 2 MiB aligned and advised to use transparent huge pages (Linux, where THP is in
@@ -553,7 +540,7 @@ void vtkPhaseSpaceMeshBuilder::BuildBlock(darksheet::ParticleSet& particles,
   else if (mesh)
   {
     const darksheet::PhaseSpaceTessellation tessellation(
-      particles.Positions.data(), grid, block, particles.BoxSize, SMPParallelFor);
+      particles.Positions.data(), grid, block, particles.BoxSize, vtkDarkSheetSMP::For);
     if (progress)
     {
       progress(0.5);

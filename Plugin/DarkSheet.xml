@@ -549,11 +549,12 @@
           DarkSheet Cosmic Web (the default) places a ramp on log10 density around the
           snapshot's mean density that shows voids clear, sheets purple, filaments orange
           and halo cores white, whatever the snapshot's units, so the first image shows its
-          caustics; it draws the density even when the display colours by nothing (the
-          only choice ParaView offers for a particle piece, BuildMesh off: it lists no cell
-          array of a piece without cells). Color Map Editor uses ParaView's colour and opacity
-          maps of the coloured array instead; for a particle piece, colour by Density from
-          Python: ColorBy(display, ("CELLS", "Density")).
+          caustics; it draws the density even when the display colours by nothing (what
+          Show() of a particle piece, BuildMesh off or Automatic, starts with: the piece has
+          no cells). Color Map Editor uses ParaView's colour and opacity maps of the
+          coloured array instead. For a particle piece the colour-array list offers Density
+          once the display has updated (the representation's own tets, with their range);
+          from Python, view.Update() before ColorBy(display, ("CELLS", "Density")).
         </Documentation>
       </IntVectorProperty>
     </RepresentationProxy>

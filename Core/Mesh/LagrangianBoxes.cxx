@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <mutex>
 #include <sstream>
 #include <string>
 
@@ -457,6 +458,34 @@ float BoxTetGeometry::Tet(std::size_t box, std::size_t boxTet, float corners[4][
   CellTetCorners(*this->Boxes, UnwrapRule(this->Spacing, this->Box), box, boxTet / TetsPerCell,
     static_cast<int>(boxTet % TetsPerCell), corners);
   return DensityOfCorners(this->Boxes->TetMass, this->MinimumVolume, corners);
+}
+
+std::array<float, 2> TetDensityRange(const LagrangianBoxSet& boxes, const ParallelFor& parallelFor)
+{
+  constexpr float inf = std::numeric_limits<float>::infinity();
+  std::array<float, 2> range{ inf, -inf };
+  std::mutex merge;
+  const BoxTetGeometry geometry(boxes);
+  parallelFor(boxes.Boxes.size(),
+    [&](std::size_t begin, std::size_t end)
+    {
+      float least = inf, greatest = -inf;
+      float corners[4][3];
+      for (std::size_t box = begin; box < end; ++box)
+      {
+        const std::size_t tets = boxes.FirstTet[box + 1] - boxes.FirstTet[box];
+        for (std::size_t tet = 0; tet < tets; ++tet)
+        {
+          const float density = geometry.Tet(box, tet, corners);
+          least = std::min(least, density);
+          greatest = std::max(greatest, density);
+        }
+      }
+      const std::lock_guard<std::mutex> lock(merge);
+      range[0] = std::min(range[0], least);
+      range[1] = std::max(range[1], greatest);
+    });
+  return range;
 }
 
 TetMeshView ViewOfBoxes(const LagrangianBoxSet& boxes)

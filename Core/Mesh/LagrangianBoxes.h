@@ -21,6 +21,7 @@
 // keep the explicit mesh.
 #pragma once
 
+#include "Core/Common/Parallel.h"
 #include "Core/Mesh/LagrangianBlock.h"
 #include "Core/Mesh/LagrangianGrid.h"
 
@@ -96,6 +97,12 @@ float TetDensity(const LagrangianBoxSet& boxes, std::size_t tet);
 float BoxTetCornersAndDensity(
   const LagrangianBoxSet& boxes, std::size_t box, std::size_t boxTet, float corners[4][3]);
 
+/// The least and greatest TetDensity of the set's tets ({+inf, -inf} for a set without
+/// tets): the range of the Density array the explicit mesh of the same boxes would have,
+/// which ParaView's colour map starts from when the boxes are drawn (the representation
+/// has no tets to show it otherwise).
+std::array<float, 2> TetDensityRange(
+  const LagrangianBoxSet& boxes, const ParallelFor& parallelFor = StdThreadParallelFor);
 /// The tets of a set for callers that query many (renderers): the constants of the rule
 /// (Lagrangian spacing, density floor) computed once, and the box search skipped for tets
 /// walked in order. The same corners and densities as the functions above, bit for bit.

@@ -1,17 +1,17 @@
 #include "vtkPhaseSpaceVolumeRepresentation.h"
 
 #include "vtkBoundingBox.h"
-#include "vtkDataSet.h"
 #include "vtkCellData.h"
+#include "vtkCellType.h"
 #include "vtkCommunicator.h"
+#include "vtkDarkSheetSMP.h"
+#include "vtkDataSet.h"
 #include "vtkDummyController.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkLagrangianBlockExchange.h"
-#include "vtkParticlePieceRequestKey.h"
-#include "vtkPhaseSpaceMeshBuilder.h"
 #include "vtkMatrix4x4.h"
 #include "vtkMultiProcessController.h"
 #include "vtkObjectFactory.h"
@@ -19,17 +19,22 @@
 #include "vtkPVLogger.h"
 #include "vtkPVRenderView.h"
 #include "vtkPVRenderViewDataDeliveryManager.h"
-#include "vtkPointData.h"
-#include "vtkSmartPointer.h"
 #include "vtkPVView.h"
+#include "vtkParticlePieceRequestKey.h"
+#include "vtkPhaseSpaceMeshBuilder.h"
 #include "vtkPhaseSpaceVolumeMapper.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkSmartPointer.h"
 #include "vtkUnstructuredGrid.h"
 #include "vtkVolumeRepresentationPreprocessor.h"
 
 #include "Core/Common/Error.h"
+#include "Core/Mesh/LagrangianBoxes.h"
 #include "PhaseSpaceBoxDistribution.h"
 
 #include <algorithm>
+#include <array>
 #include <limits>
 #include <string>
 #include <vector>
@@ -198,6 +203,31 @@ void MakeEmptyWithArraysOf(vtkDataObject* input, vtkUnstructuredGrid* empty)
     empty->GetCellData()->AddArray(density);
   }
 }
+/// The box path's stand-in for its tets (see GetRenderedDataObject): without boxes on this
+/// rank, no points and an empty Density, which adds nothing to the gathered range.
+void MakeDensityStandIn(const PhaseSpaceBoxDistribution& d, vtkUnstructuredGrid* standIn)
+{
+  standIn->Initialize();
+  vtkNew<vtkFloatArray> density;
+  density->SetName(vtkPhaseSpaceMeshBuilder::DensityArray);
+  const std::array<float, 2> range = d.Boxes
+    ? darksheet::TetDensityRange(*d.Boxes, vtkDarkSheetSMP::For)
+    : std::array<float, 2>{ 1.0f, 0.0f };
+  if (range[0] <= range[1])
+  {
+    vtkNew<vtkPoints> corners;
+    corners->InsertNextPoint(d.Domain[0], d.Domain[2], d.Domain[4]);
+    corners->InsertNextPoint(d.Domain[1], d.Domain[3], d.Domain[5]);
+    standIn->SetPoints(corners);
+    standIn->AllocateExact(2, 2);
+    for (vtkIdType corner = 0; corner < 2; ++corner)
+    {
+      standIn->InsertNextCell(VTK_VERTEX, 1, &corner);
+      density->InsertNextValue(range[corner]);
+    }
+  }
+  standIn->GetCellData()->AddArray(density);
+}
 } // namespace
 
 void vtkPhaseSpaceVolumeRepresentation::UpdateBoxes(vtkDataObject* input)
@@ -241,6 +271,10 @@ void vtkPhaseSpaceVolumeRepresentation::UpdateBoxes(vtkDataObject* input)
       this->Preprocessor->Update();
     }
     return;
+  }
+  if (!allUnchanged)
+  {
+    MakeDensityStandIn(d, this->DensityStandIn);
   }
   this->Mapper->SetLagrangianBoxes(d.Boxes, d.MeanDensity);
   // The view delivers none of the particles: the mapper draws the box set.
@@ -447,6 +481,12 @@ void vtkPhaseSpaceVolumeRepresentation::UpdateMapperParameters()
     this->Mapper->SelectScalarArray(this->Mapper->GetDensityArrayName());
     this->Mapper->SetScalarMode(VTK_SCALAR_MODE_USE_CELL_FIELD_DATA);
   }
+}
+
+vtkDataObject* vtkPhaseSpaceVolumeRepresentation::GetRenderedDataObject(int port)
+{
+  return this->Distribution->BoxMode ? this->DensityStandIn.Get()
+                                     : this->Superclass::GetRenderedDataObject(port);
 }
 
 bool vtkPhaseSpaceVolumeRepresentation::GetBoxMode() const

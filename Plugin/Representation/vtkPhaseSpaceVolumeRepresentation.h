@@ -117,6 +117,13 @@ public:
   vtkIdType GetNumberOfBoxTets() const;
   vtkIdType GetBoxPointBytes() const;
 
+  /// In the box path: a stand-in for the tets, two vertices at the corners of the data
+  /// bounds with a cell Density holding the least and greatest density of this rank's
+  /// tets. ParaView gathers this as the represented data information: its colour-array
+  /// list then offers Density, and its colour map rescales to the tets' range (the input,
+  /// a particle piece, has neither cells nor a Density). Otherwise the superclass's.
+  vtkDataObject* GetRenderedDataObject(int port) override;
+
   /// Before each render of its view: a screenshot (vtkPVView::GetInCaptureScreenshot) is
   /// always a full-quality frame, never a progressive one's coarse picture.
   int ProcessViewRequest(
@@ -168,6 +175,8 @@ private:
   /// What the view delivers in the box path instead of the particles: nothing (the box
   /// set is the representation's only copy of the positions besides its input).
   vtkNew<vtkUnstructuredGrid> NoGeometry;
+  /// What GetRenderedDataObject gives in the box path.
+  vtkNew<vtkUnstructuredGrid> DensityStandIn;
   /// The input the boxes were cut from, and its MTime then.
   vtkDataObject* DistributedInput = nullptr;
   vtkMTimeType DistributedInputTime = 0;

@@ -4,7 +4,8 @@ The real 32^3 z = 0 snapshot, pvbatch on 1..3 ranks (the script on rank 0):
 1. Show() of the reader is a Phase Space Volume display straight away (the reader's hint),
    output 0 stays the Lagrangian particle piece (0 cells on every rank, data memory under
    64 bytes per particle) and the image equals the BuildMesh On image (>= 45 dB, 99 % of
-   pixels within 2/255).
+   pixels within 2/255). Its colour-array list offers Density all the same, and the colour
+   map rescales to the tets' Density range (the BuildMesh On array's, exactly).
 2. A Threshold on the same reader gets the tets (6 N cells); the volume, now drawn from the
    tets, still gives the same image, and further renders and Threshold updates do not make
    the reader execute again (no alternation between the two consumers).
@@ -121,10 +122,31 @@ check(tet_cells == 6 * N, "BuildMesh On: %d cells" % tet_cells)
 print("data memory: particle piece %.1f, tets %.1f bytes per particle (%d ranks)" % (
     particle_bytes, tet_bytes, ranks), flush=True)
 images_agree(automatic_image, tet_image, "Automatic (Lagrangian boxes) against BuildMesh On")
+tet_range = tets.CellData["Density"].GetRange()
 Delete(tet_display)
 Delete(tets)
 del tets
 Show(reader, view)
+
+# The particle piece has no Density: the representation's stand-in for its tets offers it
+# to the colour-array list, and the colour map rescales to the tets' own range, gathered
+# from every rank (the float densities, so exactly the BuildMesh On array's range).
+Render(view)
+colour_arrays = display.GetProperty("ColorArrayName").SMProperty.GetDomain("array_list")
+offered = [colour_arrays.GetString(i) for i in range(colour_arrays.GetNumberOfStrings())]
+check("Density" in offered, "Automatic: the colour-array list offers %s, no Density" % offered)
+represented = display.GetRepresentedDataInformation().GetCellDataInformation()
+density = represented.GetArrayInformation("Density")
+shown_range = density.GetComponentRange(0) if density else (None, None)
+check(shown_range == tet_range, "Automatic: the represented Density ranges over [%r, %r], the "
+      "tets' over [%r, %r]" % (shown_range + tet_range))
+points, opacities = list(lut.RGBPoints), list(pwf.Points)
+display.RescaleTransferFunctionToDataRange(False, True)
+rescaled = (lut.RGBPoints[0], lut.RGBPoints[-4])  # log scale: through log10 and back
+check(all(abs(a - b) <= 1e-12 * b for a, b in zip(rescaled, tet_range)),
+      "Automatic: the colour map rescales to [%r, %r], the tets' Density ranges over [%r, %r]"
+      % (rescaled + tet_range))
+lut.RGBPoints, pwf.Points = points, opacities
 
 # ---- 2. A cell consumer on the same reader gets the tets ----
 before = executions.count

@@ -13,9 +13,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -359,6 +363,41 @@ TEST(LagrangianBoxes, VolumeAndMassAreConserved)
       EXPECT_NEAR(densityMass, mass, 1e-6 * mass) << s->Name << ", " << pieces;
     }
   }
+}
+
+TEST(LagrangianBoxes, TetDensityRangeIsTheSerialDensityArraysRange)
+{
+  // A chunked executor, so that ranges of several chunks are merged.
+  const ParallelFor inChunksOfThree =
+    [](std::size_t count, const std::function<void(std::size_t, std::size_t)>& body)
+  {
+    for (std::size_t begin = 0; begin < count; begin += 3)
+    {
+      body(begin, std::min(count, begin + 3));
+    }
+  };
+  for (const Serial* s : Inputs())
+  {
+    const auto serial = std::minmax_element(s->Mesh.Density.begin(), s->Mesh.Density.end());
+    ASSERT_LT(*serial.first, *serial.second) << s->Name;
+    for (int pieces : { 1, 3 })
+    {
+      std::array<float, 2> merged{ std::numeric_limits<float>::infinity(),
+        -std::numeric_limits<float>::infinity() };
+      for (int piece = 0; piece < pieces; ++piece)
+      {
+        const LagrangianBoxSet set = BoxesOfPiece(*s, piece, pieces, 5);
+        const std::array<float, 2> range = TetDensityRange(set, inChunksOfThree);
+        EXPECT_EQ(range, TetDensityRange(set)) << s->Name << ", piece " << piece;
+        merged[0] = std::min(merged[0], range[0]);
+        merged[1] = std::max(merged[1], range[1]);
+      }
+      EXPECT_EQ(merged[0], *serial.first) << s->Name << ", " << pieces << " pieces";
+      EXPECT_EQ(merged[1], *serial.second) << s->Name << ", " << pieces << " pieces";
+    }
+  }
+  const std::array<float, 2> none = TetDensityRange(LagrangianBoxSet{});
+  EXPECT_GT(none[0], none[1]);
 }
 
 TEST(LagrangianBoxes, UnwrappedBoundsHoldEveryCorner)
