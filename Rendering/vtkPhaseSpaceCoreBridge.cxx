@@ -8,6 +8,7 @@
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
 #include "vtkMath.h"
+#include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPiecewiseFunction.h"
 #include "vtkPointData.h"
@@ -85,6 +86,14 @@ darksheet::TransferFunction vtkPhaseSpaceCoreBridge::ConvertTransferFunction(
   }
   tf.RangeMin = range[0];
   tf.RangeMax = range[1];
+  // On a log scale, VTK's piecewise function gives NaN between a non-positive node and the
+  // next one, where its colour function falls back to linear interpolation: those samples
+  // take the same opacity function interpolated linearly, as the colours are. (A NaN in the
+  // table would be opaque on the GPU engine and transparent on the CPU engine.)
+  vtkNew<vtkPiecewiseFunction> linearOpacity;
+  linearOpacity->DeepCopy(opacity);
+  linearOpacity->SetUseLogScale(false);
+  const auto finiteOr0 = [](double v) { return std::isfinite(v) ? v : 0.0; };
   const int n = TransferFunctionTableSize;
   tf.Colors.resize(n);
   tf.Opacities.resize(n);
@@ -94,8 +103,10 @@ darksheet::TransferFunction vtkPhaseSpaceCoreBridge::ConvertTransferFunction(
     const double x = nodesAreDensities ? std::pow(10.0, s) : s;
     double rgb[3];
     color->GetColor(x, rgb);
-    tf.Colors[i] = glm::vec3(rgb[0], rgb[1], rgb[2]);
-    tf.Opacities[i] = static_cast<float>(std::clamp(opacity->GetValue(x), 0.0, 1.0));
+    tf.Colors[i] = glm::vec3(finiteOr0(rgb[0]), finiteOr0(rgb[1]), finiteOr0(rgb[2]));
+    double alpha = opacity->GetValue(x);
+    alpha = std::isfinite(alpha) ? alpha : finiteOr0(linearOpacity->GetValue(x));
+    tf.Opacities[i] = static_cast<float>(std::clamp(alpha, 0.0, 1.0));
   }
   tf.ScalarOpacityUnitDistance = property->GetScalarOpacityUnitDistance(0);
   return tf;

@@ -14,6 +14,7 @@
 #include "vtkNBodySnapshotReader.h"
 #include "vtkNew.h"
 #include "vtkPNGWriter.h"
+#include "vtkPhaseSpaceCoreBridge.h"
 #include "vtkPhaseSpaceReferenceRenderer.h"
 #include "vtkPhaseSpaceVolumeMapper.h"
 #include "vtkPiecewiseFunction.h"
@@ -562,6 +563,68 @@ TEST(PhaseSpaceVolumeMapperCPUEngine, MatchesReferenceAndGPUEngine)
       EXPECT_GE(toGPU.FractionWithin1, 0.999) << tag;
     }
   }
+}
+
+// A log-scale colour map with a node at density 0 (ParaView lets a script set one): VTK's
+// piecewise function gives NaN between that node and the next, where its colour function
+// interpolates linearly. The table takes the linear opacity there too, so that both engines
+// draw the same finite function (the GPU engine drew a NaN opaque, the CPU engine clear).
+TEST(PhaseSpaceVolumeMapperCPUEngine, LogScaleNodeAtZeroDrawsTheSameInBothEngines)
+{
+  vtkSmartPointer<vtkUnstructuredGrid> mesh = ReadSnapshot(3);
+  Scene scene(mesh, 96, 96);
+  vtkColorTransferFunction* color = scene.Property->GetRGBTransferFunction(0);
+  color->RemoveAllPoints();
+  color->SetScaleToLog10();
+  // Nodes at 0, 10 and 1000 mean densities: the first segment covers the sheets and halos.
+  const double knee = 10.0 * Field(mesh, "MeanDensity");
+  color->AddRGBPoint(0.0, 0.0, 0.0, 1.0);
+  color->AddRGBPoint(knee, 0.0, 1.0, 0.0);
+  color->AddRGBPoint(100.0 * knee, 1.0, 0.0, 0.0);
+  vtkPiecewiseFunction* opacity = scene.Property->GetScalarOpacity(0);
+  opacity->RemoveAllPoints();
+  opacity->SetUseLogScale(true);
+  opacity->AddPoint(0.0, 0.0);
+  opacity->AddPoint(knee, 0.5);
+  opacity->AddPoint(100.0 * knee, 0.5);
+  ASSERT_TRUE(std::isnan(opacity->GetValue(0.5 * knee))); // VTK's behaviour this test is about
+
+  const darksheet::TransferFunction table =
+    vtkPhaseSpaceCoreBridge::ConvertTransferFunction(scene.Property, darksheet::ScalarScale::Log10);
+  for (std::size_t i = 0; i < table.Opacities.size(); ++i)
+  {
+    const double x = std::pow(
+      10.0, table.RangeMin + (table.RangeMax - table.RangeMin) * i / (table.Opacities.size() - 1));
+    const double expected = x < knee ? 0.5 * x / knee : opacity->GetValue(x); // linear below
+    ASSERT_NEAR(table.Opacities[i], expected, 1e-6) << "entry " << i << ", density " << x;
+  }
+
+  SetObliqueCamera(scene.Renderer, Field(mesh, "BoxSize"), false, 0.4);
+  scene.Mapper->SetEngineToCPUExact();
+  vtkSmartPointer<vtkImageData> cpu = scene.Capture();
+  ASSERT_STREQ(scene.Mapper->GetLastError(), "");
+  scene.Mapper->SetEngineToGPU();
+  scene.Mapper->SetK(512);
+  vtkSmartPointer<vtkImageData> gpu = scene.Capture();
+  ASSERT_STREQ(scene.Mapper->GetLastError(), "");
+  WritePNG(cpu, "mapper-lognode0-cpu.png");
+  WritePNG(gpu, "mapper-lognode0-gpu.png");
+  const Difference difference = Compare(cpu, gpu);
+  std::printf("log-scale node at 0: CPU against GPU engine %.1f dB, %.4f within 1\n",
+    difference.PSNR, difference.FractionWithin1);
+  // Measured: 63.4 dB, 89 of 9216 pixels off by 1 to 16 (against the reference: CPU engine
+  // 92.5 dB, GPU engine 63.4 dB; with the first node at 1e-6 knee instead of 0, 87.8 dB).
+  // Before the fix: an opaque square against an empty image.
+  EXPECT_GE(difference.PSNR, 55.0);
+  EXPECT_GE(difference.FractionWithin1, 0.99);
+  auto* rgb = vtkUnsignedCharArray::SafeDownCast(cpu->GetPointData()->GetScalars());
+  vtkIdType lit = 0;
+  for (vtkIdType p = 0; p < rgb->GetNumberOfTuples(); ++p)
+  {
+    lit += rgb->GetComponent(p, 0) + rgb->GetComponent(p, 1) + rgb->GetComponent(p, 2) > 0 ? 1 : 0;
+  }
+  EXPECT_GT(lit, rgb->GetNumberOfTuples() / 10) << "the volume shows";
+  EXPECT_LT(lit, rgb->GetNumberOfTuples()) << "not an opaque square";
 }
 
 // Opaque geometry cutting through the volume stops the CPU engine's rays where VTK drew
