@@ -123,12 +123,47 @@ constexpr std::size_t OffscreenBytesPerPixel = 16 + 4;
 constexpr std::size_t ColumnSumBytesPerPixel = 8;
 constexpr std::size_t ColumnBytesPerPixel = 4 + ColumnSumBytesPerPixel;
 
-/// Floats per pixel in the grid buffer: the slices, then the depth bins / slab ends.
-constexpr std::size_t GridFloatsPerPixel(int slices)
+/// A pixel's record in the grid buffer (common.glsl, "Overflow grid"; the shaders get these
+/// offsets as uniforms, SetSliceUniforms): the slices (FloatsPerSlice each); from the next
+/// multiple of 4 floats the depth bins, which the slab ends replace (max(slices, DepthBins),
+/// rounded up to a multiple of 4); then the slice fences, the keys of a 4-ary search tree
+/// over the slab ends (slicemap.glsl), which finds an event's slice with one 16-byte load
+/// per level. Every part starts on a multiple of 4 floats, so the records and the ends and
+/// fences in them are 16-byte aligned for those loads.
+constexpr std::size_t RoundUpTo4(std::size_t n)
+{
+  return (n + 3) / 4 * 4;
+}
+constexpr std::size_t SliceMapOffset(int slices)
+{
+  return RoundUpTo4(static_cast<std::size_t>(overflow::FloatsPerSlice) *
+    static_cast<std::size_t>(slices > 0 ? slices : 0));
+}
+constexpr std::size_t SliceMapFloats(int slices)
 {
   const std::size_t s = static_cast<std::size_t>(slices > 0 ? slices : 0);
   const std::size_t bins = static_cast<std::size_t>(overflow::DepthBins);
-  return static_cast<std::size_t>(overflow::FloatsPerSlice) * s + (s > bins ? s : bins);
+  return RoundUpTo4(s > bins ? s : bins);
+}
+/// Levels of the search: the least L >= 1 with 4^L >= slices (the last level is the slab
+/// ends themselves, 4 per node).
+constexpr int SliceFenceLevels(int slices)
+{
+  int levels = 1;
+  for (long long span = 4; span < slices; span *= 4)
+  {
+    ++levels;
+  }
+  return levels;
+}
+/// Fence floats: levels 1 .. L-1 above the ends, 4^l keys each, (4^L - 4) / 3 in all.
+constexpr std::size_t SliceFenceFloats(int slices)
+{
+  return ((std::size_t(1) << (2 * SliceFenceLevels(slices))) - 4) / 3;
+}
+constexpr std::size_t GridFloatsPerPixel(int slices)
+{
+  return SliceMapOffset(slices) + SliceMapFloats(slices) + SliceFenceFloats(slices);
 }
 
 /// Level-of-detail roots: full-resolution cells per axis.

@@ -2,6 +2,7 @@
 #include "FrameUniforms.h"
 
 #include "Core/Render/OverflowGridRules.h"
+#include "EngineLayout.h"
 #include "GL/ShaderLibrary.h"
 
 #include <cmath>
@@ -68,6 +69,13 @@ void SetSliceUniforms(
   double nearest = 0.0, farthest = 1.0;
   BoxDepthRange(frame, scene.Lo, scene.Hi, nearest, farthest);
   glUniform1i(program.Uniform("uSlices"), slices);
+  glUniform1ui(
+    program.Uniform("uSliceMapOffset"), static_cast<GLuint>(layout::SliceMapOffset(slices)));
+  glUniform1ui(program.Uniform("uSliceFenceOffset"),
+    static_cast<GLuint>(layout::SliceMapOffset(slices) + layout::SliceMapFloats(slices)));
+  glUniform1i(program.Uniform("uSliceFenceLevels"), layout::SliceFenceLevels(slices));
+  glUniform1ui(
+    program.Uniform("uGridRecord"), static_cast<GLuint>(layout::GridFloatsPerPixel(slices)));
   glUniform1f(program.Uniform("uHistNear"), static_cast<float>(nearest));
   glUniform1f(program.Uniform("uHistFar"), static_cast<float>(farthest));
   glUniform1f(program.Uniform("uSliceAdapt"), static_cast<float>(overflow::SliceAdaptation));

@@ -455,7 +455,8 @@
           Depth slices of the overflow voxel grid behind the k-buffer, placed where each
           pixel's mass lies (halos, caustics). More slices average less: against the exact
           reference at z = 1, 64 give about 45 dB on a 64^3 run and 36 dB on 256^3, 192
-          give 40 dB on 256^3; each slice takes W x H x 24 bytes of GPU memory.
+          give 40 dB on 256^3; each slice takes about W x H x 25 bytes of GPU memory (its five sums, its end and its
+          share of the ends' search keys).
         </Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="Engine" label="Engine" command="SetEngine"

@@ -199,12 +199,17 @@ uniform int uSlices;
 uniform float uHistNear;
 uniform float uHistFar;
 uniform float uSliceAdapt;
+// The pixel's record in the grid buffer (EngineLayout.h, GridFloatsPerPixel, which sets
+// these): DS_SLICE_FLOATS per slice (S0, M, N, S2, M2: kbuffer.frag); at uSliceMapOffset the
+// DS_HIST_BINS depth-bin masses, which the slab-ends pass (slabends.frag) replaces by the S
+// slab ends; at uSliceFenceOffset the ends' search keys (slicemap.glsl); uGridRecord floats
+// in all, a multiple of 4 as both offsets are.
+uniform uint uSliceMapOffset;
+uniform uint uSliceFenceOffset;
+uniform int uSliceFenceLevels;
+uniform uint uGridRecord;
 
-// Floats per pixel in the grid buffer: DS_SLICE_FLOATS per slice (S0, M, N, S2, M2:
-// kbuffer.frag), then the DS_HIST_BINS depth-bin masses, which the slab-ends pass
-// (slabends.frag) replaces by the S slab ends.
-
-// Floats of the slices in a pixel's record (the depth bins / slab ends follow them).
+// Floats of the slices in a pixel's record.
 uint SliceFloats()
 {
   return uint(DS_SLICE_FLOATS * uSlices);
@@ -212,7 +217,7 @@ uint SliceFloats()
 
 uint GridRecord()
 {
-  return SliceFloats() + uint(max(uSlices, DS_HIST_BINS));
+  return uGridRecord;
 }
 
 // Entry counts for the rejection bound. The depth-range pass also counts each pixel's

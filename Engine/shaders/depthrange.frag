@@ -37,7 +37,7 @@ void main()
   uint pixel = TilePixel(gl_FragCoord.xy);
   outRange = vec2(tIn, -tOut);
   atomicAdd(gridBits[pixel * GridRecord() + uint(CountBin(tIn))], 1u);
-  uint bins = pixel * GridRecord() + SliceFloats();
+  uint bins = pixel * GridRecord() + uSliceMapOffset;
   int first = HistogramBin(tIn);
   int last = HistogramBin(tOut);
   // One atomic in the code (llvmpipe runs both sides of a branch): the whole chord's mass

@@ -111,6 +111,13 @@ float GridFloat(uint i)
   return uintBitsToFloat(gridBits[i]);
 }
 
+layout(std430, binding = DS_BINDING_GRID) coherent buffer GridQuads { uvec4 gridQuads[]; };
+
+vec4 GridQuad(uint q)
+{
+  return uintBitsToFloat(gridQuads[q]);
+}
+
 #pragma darksheet include slicemap.glsl
 
 // grid word i += v (lock free with the spin lock, where other fragments add outside it).
@@ -190,8 +197,10 @@ void DepositPending(GridEvents pending, float chord)
       break; // the second event went with the first
     }
     vec2 event = e == 0 ? pending.first : pending.second;
-    int s = SliceOf(event.x);
-    float b = SliceEnd(s);
+    float b;
+    vec4 leaf;
+    int leafFirst;
+    int s = FindSlice(event.x, b, leaf, leafFirst);
     // S0, M, N, S2, M2 (scalars: llvmpipe mishandles a local array written under a branch).
     float square = event.y * abs(event.y);
     float s0 = event.y, m = event.y * (b - event.x), n = event.y > 0.0 ? 1.0 : -1.0;
@@ -212,7 +221,7 @@ void DepositPending(GridEvents pending, float chord)
       }
       merged = true;
     }
-    uint cell = gMapEnds - SliceFloats() + uint(DS_SLICE_FLOATS * s);
+    uint cell = gRecord + uint(DS_SLICE_FLOATS * s);
     for (int w = 0; w < DS_SLICE_FLOATS; ++w)
     {
       float v = w == 0 ? s0 : w == 1 ? m : w == 2 ? n : w == 3 ? s2 : m2;
@@ -289,17 +298,22 @@ GridEvents BothToGrid(uint pixel, float tIn, float tOut)
 // where a second binary search reads six ends.
 void DepositChord(float tIn, float tOut, float chord)
 {
-  int first = SliceOf(tIn);
-  float firstEnd = SliceEnd(first);
-  int second = first;
-  float secondEnd = firstEnd;
+  float firstEnd;
+  vec4 leaf;
+  int leafFirst;
+  int first = FindSlice(tIn, firstEnd, leaf, leafFirst);
+  // The exit's slice among the leaf's ends, in registers, when it lies before the last of
+  // them; else stepping on from there.
+  int inLeaf = int(leaf.x <= tOut) + int(leaf.y <= tOut) + int(leaf.z <= tOut) + int(leaf.w <= tOut);
+  int second = min(leafFirst + min(inLeaf, 3), uSlices - 1);
+  float secondEnd = inLeaf == 0 ? leaf.x : inLeaf == 1 ? leaf.y : inLeaf == 2 ? leaf.z : leaf.w;
   while (!(tOut < secondEnd) && second < uSlices - 1)
   {
     ++second;
     secondEnd = SliceEnd(second);
   }
   bool merged = second == first;
-  uint record = gMapEnds - SliceFloats();
+  uint record = gRecord;
   int adds = merged ? 2 : 2 * DS_SLICE_FLOATS;
   for (int i = 0; i < adds; ++i)
   {

@@ -50,6 +50,13 @@ float GridFloat(uint i)
   return grid[i];
 }
 
+layout(std430, binding = DS_BINDING_GRID) readonly buffer GridQuads { vec4 gridQuads[]; };
+
+vec4 GridQuad(uint q)
+{
+  return gridQuads[q];
+}
+
 #pragma darksheet include slicemap.glsl
 
 const float OpaqueThreshold = 1.0 - 1.0e-6;
@@ -286,7 +293,7 @@ void main()
   {
     // Beyond t_K: every remaining event is in the grid, at t >= t_K (kbuffer.frag).
     UseSliceMap(pixel);
-    uint record = pixel * GridRecord();
+    uint record = gRecord;
     float a = tPrevious;
     for (int s = SliceOf(a); s < uSlices; ++s)
     {

@@ -56,7 +56,7 @@ void main()
   vec2 range = texelFetch(uRangeTarget, ivec2(gl_FragCoord.xy), 0).xy;
   float tmin = range.x;
   float tmax = -range.y;
-  uint base = pixel * GridRecord() + SliceFloats();
+  uint base = pixel * GridRecord() + uSliceMapOffset;
   if (!(tmax > tmin))
   {
     return; // no events, or all at one depth: the grid is never used
@@ -104,5 +104,18 @@ void main()
     }
     gridBits[base + uint(s)] = floatBitsToUint(end);
     previous = end;
+  }
+  // The ends' search keys (slicemap.glsl, FindSlice): level l = 1 .. L-1 holds 4^l keys,
+  // key j the last end of run j of 4^(L-l) ends, or the last end for runs past it.
+  uint level = pixel * GridRecord() + uSliceFenceOffset;
+  for (int l = 1; l < uSliceFenceLevels; ++l)
+  {
+    uint keys = 1u << (2 * l);
+    uint run = 1u << (2 * (uSliceFenceLevels - l));
+    for (uint j = 0u; j < keys; ++j)
+    {
+      gridBits[level + j] = gridBits[base + min((j + 1u) * run - 1u, uint(uSlices - 1))];
+    }
+    level += keys;
   }
 }

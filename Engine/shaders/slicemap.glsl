@@ -1,14 +1,20 @@
 // The slice map of one pixel (common.glsl, "Overflow grid"): pasted by the engine where a
 // shader says `#pragma darksheet include slicemap.glsl`, after its declaration of the grid
-// buffer and of `float GridFloat(uint i)`, the grid's word i as a float (the k-buffer
-// pass holds the grid as uint words, for its compare-and-swap float adds). The slab ends are in the pixel's record (slabends.frag), so both the
-// insertion and the resolve read the same numbers: slice s holds the events with
-// end[s-1] <= t < end[s] (the last slice also t = tmax), exactly.
-uint gMapEnds = 0u; // index of the pixel's first slab end in `grid`
+// buffer, of `float GridFloat(uint i)`, the grid's word i as a float (the k-buffer pass
+// holds the grid as uint words, for its compare-and-swap float adds), and of
+// `vec4 GridQuad(uint q)`, words 4q .. 4q + 3 as floats in one 16-byte load. The slab ends
+// are in the pixel's record (slabends.frag), so both the insertion and the resolve read the
+// same numbers: slice s holds the events with end[s-1] <= t < end[s] (the last slice also
+// t = tmax), exactly.
+uint gRecord = 0u;   // index of the pixel's record (its first slice) in `grid`
+uint gMapEnds = 0u;  // index of its first slab end
+uint gFences = 0u;   // index of its first search key
 
 void UseSliceMap(uint pixel)
 {
-  gMapEnds = pixel * GridRecord() + SliceFloats();
+  gRecord = pixel * GridRecord();
+  gMapEnds = gRecord + uSliceMapOffset;
+  gFences = gRecord + uSliceFenceOffset;
 }
 
 float SliceEnd(int s)
@@ -16,18 +22,50 @@ float SliceEnd(int s)
   return GridFloat(gMapEnds + uint(s));
 }
 
-// The first slice whose end lies beyond t, or the last slice (the ends are non-decreasing).
-// A binary search with a trip count that depends on uSlices alone and a select in place of
-// a branch: the candidates are [base, base + count), and each step keeps the half that
-// holds the answer (llvmpipe runs a divergent branch or loop exit masked, both ways).
+// Why a search tree: llvmpipe issues each storage-buffer load of a SIMD group lane by
+// lane, so the binary search's six dependent loads (64 slices) were a third of the cost of
+// a chord sent to the grid; a 16-byte load costs about one of them (measured:
+// Documentation/benchmarks.md, ninth round), and on GPUs it is one transaction too.
+// The ends, padded in thought to 4^L with copies of the last (tmax), are the tree's leaves,
+// 4 per node; level l (1 .. L-1, slabends.frag) holds 4^l keys, key j the greatest end of
+// run j of 4^(L-l) ends. A node's keys count the runs below t wholly, so the slice of t is
+// the count of ends <= t: exact, the same answer as any search of the same floats.
+// The trip count depends on the uniforms alone, and selects stand in for branches
+// (engine.md, "Shader control flow").
+
+// The first slice whose end lies beyond t, or the last slice, and its end; `leaf`: the
+// ends of the leaf node that holds it (padded with tmax), which are ends first .. first + 3.
+int FindSlice(float t, out float end, out vec4 leaf, out int first)
+{
+  int node = 0;
+  uint level = gFences;
+  uint nodes = 1u;
+  float last = 0.0; // the end of slice S-1: the root's last key
+  for (int l = 1; l < uSliceFenceLevels; ++l)
+  {
+    vec4 keys = GridQuad((level >> 2) + uint(node));
+    last = l == 1 ? keys.w : last;
+    int below = int(keys.x <= t) + int(keys.y <= t) + int(keys.z <= t) + int(keys.w <= t);
+    node = 4 * node + min(below, 3); // 4 only for t = tmax: the last run
+    level += 4u * nodes;
+    nodes *= 4u;
+  }
+  leaf = GridQuad((gMapEnds >> 2) + uint(node));
+  first = 4 * node;
+  last = uSliceFenceLevels == 1 ? leaf[min(uSlices - 1, 3)] : last;
+  // Words past the last end belong to the fences: tmax in their place.
+  leaf.y = first + 1 < uSlices ? leaf.y : last;
+  leaf.z = first + 2 < uSlices ? leaf.z : last;
+  leaf.w = first + 3 < uSlices ? leaf.w : last;
+  int below = int(leaf.x <= t) + int(leaf.y <= t) + int(leaf.z <= t) + int(leaf.w <= t);
+  end = below == 0 ? leaf.x : below == 1 ? leaf.y : below == 2 ? leaf.z : below == 3 ? leaf.w : last;
+  return min(first + below, uSlices - 1);
+}
+
 int SliceOf(float t)
 {
-  int base = 0;
-  for (int count = uSlices; count > 1;)
-  {
-    int lower = count / 2;
-    base = SliceEnd(base + lower - 1) > t ? base : base + lower;
-    count -= lower;
-  }
-  return base;
+  float end;
+  vec4 leaf;
+  int first;
+  return FindSlice(t, end, leaf, first);
 }

@@ -65,15 +65,28 @@ void ExpectPartition(const std::vector<Tile>& tiles, int width, int height)
 
 TEST(FramePlan, PixelBytesCountEveryBuffer)
 {
-  const std::size_t grid = 4 * (5 * 64 + 64);
+  const std::size_t grid = 4 * (5 * 64 + 64 + 20);
   const std::size_t boundDepth = 4; // the k-buffer's depth attachment
   EXPECT_EQ(PixelBytes(RenderMode::EmissionAbsorption, 16, 64, false, false),
     8 + 8 + 8 * 16 + grid + boundDepth);
   EXPECT_EQ(PixelBytes(RenderMode::EmissionAbsorption, 16, 64, true, true),
     8 + 8 + 8 * 16 + grid + boundDepth + 4 + 20);
-  // Fewer slices than depth bins: the bins still take their 64 floats.
-  EXPECT_EQ(layout::GridFloatsPerPixel(16), 5u * 16 + 64);
-  EXPECT_EQ(layout::GridFloatsPerPixel(192), 5u * 192 + 192);
+  // Fewer slices than depth bins: the bins still take their 64 floats. Then the search
+  // keys over the ends: (4^L - 4) / 3 for the least L with 4^L >= slices.
+  EXPECT_EQ(layout::GridFloatsPerPixel(16), 5u * 16 + 64 + 4);
+  EXPECT_EQ(layout::GridFloatsPerPixel(64), 5u * 64 + 64 + 20);
+  EXPECT_EQ(layout::GridFloatsPerPixel(192), 5u * 192 + 192 + 84);
+  EXPECT_EQ(layout::GridFloatsPerPixel(4), 5u * 4 + 64);
+  EXPECT_EQ(layout::GridFloatsPerPixel(1), 8u + 64); // every part on a multiple of 4 floats
+  EXPECT_EQ(layout::GridFloatsPerPixel(65), 328u + 68 + 84);
+  for (int slices : { 1, 2, 3, 5, 63, 64, 65, 255, 256, 257, 512 })
+  {
+    EXPECT_EQ(layout::SliceMapOffset(slices) % 4, 0u) << slices;
+    EXPECT_EQ(layout::GridFloatsPerPixel(slices) % 4, 0u) << slices;
+    const int levels = layout::SliceFenceLevels(slices);
+    EXPECT_GE(1 << (2 * levels), slices) << slices;
+    EXPECT_TRUE(levels == 1 || (1 << (2 * levels - 2)) < slices) << slices;
+  }
   // Column density: the R32F target and the parallel pass's 64-bit fixed-point sums.
   EXPECT_EQ(PixelBytes(RenderMode::ColumnDensity, 16, 64, true, true), 4u + 8u);
   EXPECT_EQ(LargestPixelBuffer(RenderMode::EmissionAbsorption, 16, 64), grid);
