@@ -465,21 +465,37 @@ std::array<float, 2> TetDensityRange(const LagrangianBoxSet& boxes, const Parall
   constexpr float inf = std::numeric_limits<float>::infinity();
   std::array<float, 2> range{ inf, -inf };
   std::mutex merge;
-  const BoxTetGeometry geometry(boxes);
+  const UnwrapRule rule(boxes);
+  const double minimumVolume = MinimumTetVolume(boxes);
   parallelFor(boxes.Boxes.size(),
     [&](std::size_t begin, std::size_t end)
     {
       float least = inf, greatest = -inf;
-      float corners[4][3];
       for (std::size_t box = begin; box < end; ++box)
       {
-        const std::size_t tets = boxes.FirstTet[box + 1] - boxes.FirstTet[box];
-        for (std::size_t tet = 0; tet < tets; ++tet)
-        {
-          const float density = geometry.Tet(box, tet, corners);
-          least = std::min(least, density);
-          greatest = std::max(greatest, density);
-        }
+        // Each cell's corners unwrapped once for its 6 tets: the same calls, so the same
+        // floats, as CellTetCorners makes per tet.
+        ForEachBoxCell(boxes, box,
+          [&](const std::array<int, 3>&, const float* const raw[8])
+          {
+            float unwrapped[8][3];
+            std::copy_n(raw[0], 3, unwrapped[0]);
+            for (int offset = 1; offset < 8; ++offset)
+            {
+              rule.Unwrap(raw[0], raw[offset], offset, unwrapped[offset]);
+            }
+            for (int split = 0; split < TetsPerCell; ++split)
+            {
+              float corners[4][3];
+              for (int v = 0; v < 4; ++v)
+              {
+                std::copy_n(unwrapped[TetCorners[split][v]], 3, corners[v]);
+              }
+              const float density = DensityOfCorners(boxes.TetMass, minimumVolume, corners);
+              least = std::min(least, density);
+              greatest = std::max(greatest, density);
+            }
+          });
       }
       const std::lock_guard<std::mutex> lock(merge);
       range[0] = std::min(range[0], least);
