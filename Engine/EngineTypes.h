@@ -173,7 +173,8 @@ struct GPUFrameStats
   /// a batch per tile and tet draw (0 without the pre-pass).
   std::size_t SetUpBatchesRun = 0;
   /// Tets submitted per level of detail ([0]: full resolution), summed over the tiles (a
-  /// tet drawn in two tiles counts twice); without LOD all of them at level 0.
+  /// tet drawn in two tiles counts twice; a tile resolved alone submits none); without LOD
+  /// all of them at level 0.
   std::vector<std::size_t> TetsDrawnPerLevel;
   /// GPU time of the frame (GL_TIMESTAMP queries). RenderToImage: this frame; Render():
   /// the previous frame's, once available (never stalls); -1 if unknown. A CalibrateFloor

@@ -499,9 +499,11 @@ bool PhaseSpaceGLEngine::Internals::RenderTile(const FrameDescription& frame,
   const bool lod =
     settings.LodPixelError > 0.0 && (this->Geometry.HasLod() || this->HasBoxLod());
   TileDraw draw;
+  // A tile resolved alone submits no tets: its plan is counted nowhere.
+  std::vector<std::size_t> notSubmitted(this->Stats.TetsDrawnPerLevel.size(), 0);
   if (!this->Rasterizer.Plan(lod, lodItems, camera, tile,
         settings.SetUpPrePass && settings.RectangleCoverage, column && camera.Parallel,
-        this->Stats.TetsDrawnPerLevel, draw, error))
+        resolveOnly ? notSubmitted : this->Stats.TetsDrawnPerLevel, draw, error))
   {
     return false;
   }

@@ -4,6 +4,8 @@
 // read (camera, geometry, K, slices, LOD, tiles) makes the next frame a full one.
 #include "GLTestUtilities.h"
 
+#include <numeric>
+
 using namespace dstest;
 using namespace darksheet;
 
@@ -148,12 +150,22 @@ TEST(GLResolveOnly, ATiledFrameResolvesItsHeldTileAloneAndCalibratedFramesNone)
   oneRowLess.Height = H - 1;
   const std::size_t whole = engine->EstimateBytes(tiled, true);
   tiled.MemoryBudgetBytes = whole - (whole - engine->EstimateBytes(oneRowLess, true)) * H / 2;
+  const auto submitted = [&]
+  {
+    const std::vector<std::size_t>& perLevel = engine->GetLastFrameStats().TetsDrawnPerLevel;
+    return std::accumulate(perLevel.begin(), perLevel.end(), std::size_t(0));
+  };
   const Image first = Draw(*engine, tiled, false);
   const int tiles = engine->GetLastFrameStats().Tiles;
   ASSERT_GT(tiles, 1);
   EXPECT_EQ(engine->GetLastFrameStats().TilesResolvedAlone, 0);
+  const std::size_t everyTile = submitted();
   EXPECT_TRUE(Identical(Draw(*engine, tiled, false), first)); // the same frame again
   EXPECT_EQ(engine->GetLastFrameStats().TilesResolvedAlone, 1);
+  // The tile resolved alone submitted nothing (each tile draws every tet here: no culling
+  // of a generic mesh).
+  EXPECT_GT(everyTile, 0u);
+  EXPECT_EQ(submitted(), everyTile - everyTile / static_cast<std::size_t>(tiles));
   engine->SetTransferFunction(scene.Second);
   const Image edited = Draw(*engine, tiled, false);
   EXPECT_EQ(engine->GetLastFrameStats().TilesResolvedAlone, 1);
