@@ -604,7 +604,9 @@ TEST(PhaseSpaceVolumeMapperCPUEngine, LogScaleNodeAtZeroDrawsTheSameInBothEngine
   vtkSmartPointer<vtkImageData> cpu = scene.Capture();
   ASSERT_STREQ(scene.Mapper->GetLastError(), "");
   scene.Mapper->SetEngineToGPU();
-  scene.Mapper->SetK(512);
+  // K covers every pixel's events here (with K = 512 some pixels' far events go to the
+  // overflow grid, which this map, showing the voids behind them, makes visible: 63.4 dB).
+  scene.Mapper->SetK(2048);
   vtkSmartPointer<vtkImageData> gpu = scene.Capture();
   ASSERT_STREQ(scene.Mapper->GetLastError(), "");
   WritePNG(cpu, "mapper-lognode0-cpu.png");
@@ -612,11 +614,10 @@ TEST(PhaseSpaceVolumeMapperCPUEngine, LogScaleNodeAtZeroDrawsTheSameInBothEngine
   const Difference difference = Compare(cpu, gpu);
   std::printf("log-scale node at 0: CPU against GPU engine %.1f dB, %.4f within 1\n",
     difference.PSNR, difference.FractionWithin1);
-  // Measured: 63.4 dB, 89 of 9216 pixels off by 1 to 16 (against the reference: CPU engine
-  // 92.5 dB, GPU engine 63.4 dB; with the first node at 1e-6 knee instead of 0, 87.8 dB).
-  // Before the fix: an opaque square against an empty image.
-  EXPECT_GE(difference.PSNR, 55.0);
-  EXPECT_GE(difference.FractionWithin1, 0.99);
+  // Measured: 84.1 dB, every pixel within 1/255. Before the fix: an opaque square against
+  // an empty image.
+  EXPECT_GE(difference.PSNR, 80.0);
+  EXPECT_GE(difference.FractionWithin1, 0.999);
   auto* rgb = vtkUnsignedCharArray::SafeDownCast(cpu->GetPointData()->GetScalars());
   vtkIdType lit = 0;
   for (vtkIdType p = 0; p < rgb->GetNumberOfTuples(); ++p)
