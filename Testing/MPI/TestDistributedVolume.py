@@ -26,7 +26,9 @@ them to its own kd bricks and reports those to the view (nothing else moves). It
 must pass the same comparisons with the one-process image of the explicit tets (the tet
 path cannot draw a piece without cells: a black image fails them), also on 1 rank, where
 the script says whether the box and the tet images are bit-identical. Scene "tiny" is a
-Zel'dovich 2^3 grid: on 3 ranks rank 0 owns no Lagrangian cell (the empty-rank case). As a pvpython client of `mpiexec -np P pvserver -rc`
+Zel'dovich 2^3 grid: on 3 ranks rank 0 owns no Lagrangian cell (the empty-rank case). On
+the box path the represented Density range (the representation's stand-in for its tets,
+gathered from every rank) must be the BuildMesh On source's Density range, exactly. As a pvpython client of `mpiexec -np P pvserver -rc`
 (run_client_server.sh starts both): --reverse-connect PORT --server-ranks P, the same
 comparisons through the client, then the GPU mass map of the same data, whose mass must
 be the particles' (N m). Environment: DARKSHEET_PLUGIN, DARKSHEET_DATA, DARKSHEET_OUTPUT.
@@ -83,7 +85,7 @@ def log(*what):
         print(*what, flush=True)
 
 
-def open_scene():
+def open_scene(build_mesh=args.build_mesh):
     if args.scene == "snapshot":  # real GADGET-4 run, 32^3, z = 0
         source = OpenDataFile(os.path.join(os.environ["DARKSHEET_DATA"], "gadget4-n32", "hdf5",
                                            "snapshot_003.hdf5"))
@@ -95,7 +97,7 @@ def open_scene():
         source.Redshift = 1.0
         box = source.BoxSize[0] if hasattr(source.BoxSize, "__len__") else source.BoxSize
     # Explicit both ways: ParaView's default, Automatic, would choose by the consumers.
-    source.BuildMesh = 0 if args.build_mesh == "off" else 1
+    source.BuildMesh = 0 if build_mesh == "off" else 1
     source.UpdatePipeline()
     return source, float(box)
 
@@ -146,6 +148,22 @@ def screenshot(name):
 
 
 
+
+
+def check_density_range():
+    """Box path: the representation's stand-in for its tets (GetRenderedDataObject) makes
+    the represented data information, gathered from every rank (an empty rank's included),
+    hold the Density range of the tets: the BuildMesh On source's array range, exactly."""
+    tets, _ = open_scene("on")
+    expected = tets.CellData["Density"].GetRange()
+    Delete(tets)
+    info = display.GetRepresentedDataInformation().GetCellDataInformation()
+    density = info.GetArrayInformation("Density")
+    shown = density.GetComponentRange(0) if density else None
+    print(f"represented Density range {shown}, the tets' {expected}")
+    if shown != expected:
+        return ["the represented Density range is not the tets' range"]
+    return []
 
 
 def check_mass_map():
@@ -228,6 +246,8 @@ if rank == 0:
         print(f"Lagrangian boxes on {ranks} rank(s) vs the one-process tet image: "
               f"{'bit-identical' if differing == 0 else f'{differing} pixels differ'}, "
               f"largest difference {int(np.abs(image - one).max())}/255")
+    if args.build_mesh == "off":
+        failed += check_density_range()
     if args.reverse_connect:
         # From tets, or (BuildMesh off) from the particle pieces, each server rank's slab
         # cut into Lagrangian boxes.
