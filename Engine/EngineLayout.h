@@ -102,10 +102,11 @@ constexpr int MaxBoundBlocksAcross = 3;
 constexpr unsigned BoundBlockCounterWords = 4;
 
 /// Per-pixel buffers of the ray passes, bytes per pixel: the depth-range target (RG32F:
-/// tmin, -tmax, blended by MIN), the column target (R32F, blended by addition), the event
-/// count, one k-buffer event (depth, density), the spin lock.
+/// tmin, -tmax, blended by MIN), the column target (RG32F, blended by addition: the column
+/// and the second k-buffer draw's event count), the event count of the first draw, one
+/// k-buffer event (depth, density), the spin lock.
 constexpr std::size_t RangeBytesPerPixel = 8;
-constexpr std::size_t RayColumnBytesPerPixel = 4;
+constexpr std::size_t RayColumnBytesPerPixel = 8;
 constexpr std::size_t CountBytesPerPixel = 4;
 constexpr std::size_t EventBytes = 8;
 constexpr std::size_t LockBytesPerPixel = 4;

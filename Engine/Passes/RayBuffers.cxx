@@ -103,7 +103,7 @@ bool RayBuffers::Ensure(int width, int height, int k, int slices, std::string& e
       layout::BoundDepthBytesPerPixel, "the k-buffer's depth buffer" },
     { &this->Range, GL_RG32F, GL_RG, GL_FLOAT, layout::RangeBytesPerPixel,
       "the depth-range target" },
-    { &this->Column, GL_R32F, GL_RED, GL_FLOAT, layout::RayColumnBytesPerPixel,
+    { &this->Column, GL_RG32F, GL_RG, GL_FLOAT, layout::RayColumnBytesPerPixel,
       "the column target" },
   };
   for (const auto& target : targets)
@@ -271,22 +271,38 @@ EventCounts RayBuffers::CountEvents(const Tile& tile, int k) const
   {
     return sums;
   }
-  const std::size_t pixels = tile.Pixels();
-  std::vector<GLuint> counts(pixels);
-  GLint previous = 0;
+  // The first draw's events are counted in the storage buffer (the section needs them);
+  // the second draw's in the column target's second channel, by additive blending, which
+  // costs llvmpipe nothing beside an atomic (kbuffer.frag).
+  std::vector<GLuint> counts(tile.Pixels());
+  std::vector<float> column(2 * static_cast<std::size_t>(this->Width) * this->Height);
+  GLint previous = 0, texture = 0, packAlignment = 4;
   glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &previous);
+  glGetIntegerv(GL_TEXTURE_BINDING_2D, &texture);
+  glGetIntegerv(GL_PACK_ALIGNMENT, &packAlignment);
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Counts.Name());
-  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
   glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0,
-    static_cast<GLsizeiptr>(pixels * layout::CountBytesPerPixel), counts.data());
+    static_cast<GLsizeiptr>(counts.size() * layout::CountBytesPerPixel), counts.data());
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(previous));
+  glBindTexture(GL_TEXTURE_2D, this->Column.Name());
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  glGetTexImage(GL_TEXTURE_2D, 0, GL_RG, GL_FLOAT, column.data());
+  glPixelStorei(GL_PACK_ALIGNMENT, packAlignment);
+  glBindTexture(GL_TEXTURE_2D, static_cast<GLuint>(texture));
   std::size_t total = 0;
-  for (std::size_t p = 0; p < pixels; ++p)
+  for (int y = 0; y < tile.Height; ++y)
   {
-    const GLuint c = counts[p];
-    total += c;
-    sums.Overflowed += c > static_cast<GLuint>(k) ? c - k : 0;
-    sums.Worst = std::max<std::size_t>(sums.Worst, c);
+    for (int x = 0; x < tile.Width; ++x)
+    {
+      // The tile's pixel p = y * tile.Width + x (TilePixel); the target's texel (x, y).
+      const std::size_t p = static_cast<std::size_t>(y) * tile.Width + x;
+      const std::size_t texel = static_cast<std::size_t>(y) * this->Width + x;
+      const std::size_t c = counts[p] + static_cast<std::size_t>(column[2 * texel + 1]);
+      total += c;
+      sums.Overflowed += c > static_cast<std::size_t>(k) ? c - k : 0;
+      sums.Worst = std::max(sums.Worst, c);
+    }
   }
   sums.Fragments = total / 2;
   return sums;

@@ -72,7 +72,8 @@ public:
     return this->Allocated() && this->Width == width && this->Height == height && this->K == k &&
       this->Slices == slices;
   }
-  /// Reads the tile's counts back (a stall) and sums them.
+  /// Reads the tile's event counts back (a stall) and sums them: the first k-buffer draw's
+  /// in the counts buffer, the second's in the column target's second channel.
   EventCounts CountEvents(const Tile& tile, int k) const;
   /// Reads back (a stall) the tile's records per draw class of the k-buffer pass's sort
   /// (drawsplit.comp; by layout::DrawClass).

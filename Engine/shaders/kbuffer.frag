@@ -3,10 +3,12 @@
 // inserts the events (tIn, +rho) and (tOut, -rho).
 //
 // Per pixel p (all buffers `coherent`, so accesses bypass non-coherent caches):
-//   counts[p]              number of events ever inserted (uncapped)
-//   outColumn              rho * chord, the fragment's share of the pixel's column density
-//                          (from its accurate chord, see ClipRay), summed by additive
-//                          blending into the raster's column target (RayBuffers.h)
+//   counts[p]              number of events the first draw inserted (uncapped)
+//   outColumn              (rho * chord, the fragment's share of the pixel's column density
+//                          from its accurate chord, see ClipRay; its events in the second
+//                          draw, 0 in the first), summed by additive blending into the
+//                          raster's column target (RayBuffers.h): the statistics' count of
+//                          the second draw's events without an atomic
 //   events[p*K .. p*K+K-1] the min(counts[p], K) nearest events, sorted by t; the rest of
 //                          the K slots empty, (+inf, 0) (RayBuffers::Clear)
 //   grid[p*R + 5s + {0..4}]     slice s: S0 = sum(delta), M = sum(delta * (b_s - t)),
@@ -71,9 +73,11 @@
 // no list, no lock and none of the section's code, which llvmpipe runs (masked) for every
 // fragment of a draw and GPUs pay in divergence. The first draw alone inserts at least K
 // events into such a pixel's list (the K entries before B), so the list is full and slot
-// K-1 finite before the second begins: the section's use of the count as the list's length
-// (below) never sees the second draw's events. Without a bound (B = +inf) the first draw
-// gets all.
+// K-1 finite before the second begins. The second draw's events are not in counts[p]: the
+// section's use of the count as the list's length (below) needs the first draw's alone,
+// and the resolve only "more than K", which the first draw's at least 2K events already
+// make true; they are counted in the column target's second channel, by blending.
+// Without a bound (B = +inf) the first draw gets all.
 //
 // One deposit per chord. When both events of a chord go to the grid and fall in the same
 // slice s (thin tets: nearly always), their sums S0, N, S2 cancel exactly and M, M2 get
@@ -94,7 +98,7 @@ layout(std430, binding = DS_BINDING_COUNTS) coherent buffer Counts { uint counts
 layout(std430, binding = DS_BINDING_EVENTS) coherent buffer Events { vec2 events[]; };
 layout(std430, binding = DS_BINDING_GRID) coherent buffer Grid { uint gridBits[]; };
 // The fragment's share of its pixel's column, into the raster's column target (blended).
-layout(location = 0) out float outColumn;
+layout(location = 0) out vec2 outColumn;
 #if DS_INTERLOCK == 0
 layout(r32ui, binding = DS_IMAGE_UNIT_LOCK) coherent uniform uimage2D uLock;
 #endif
@@ -276,10 +280,9 @@ GridEvents Section(uint pixel, uint base, uint K, float tIn, float tOut)
   return pending;
 }
 
-// Both events of the chord for the grid (rejected before the lock, or by the depth test).
-GridEvents BothToGrid(uint pixel, float tIn, float tOut)
+// Both events of the chord for the grid, uncounted (the second draw's: blended instead).
+GridEvents ChordToGrid(float tIn, float tOut)
 {
-  CountEvents(pixel);
   GridEvents pending;
   pending.first = vec2(tIn, gRho);
   pending.second = vec2(tOut, -gRho);
@@ -288,8 +291,15 @@ GridEvents BothToGrid(uint pixel, float tIn, float tOut)
   return pending;
 }
 
+// Both events of the chord for the grid, counted (rejected before the lock).
+GridEvents BothToGrid(uint pixel, float tIn, float tOut)
+{
+  CountEvents(pixel);
+  return ChordToGrid(tIn, tOut);
+}
+
 // Both events of a chord sent past the list by the depth test: DepositPending of
-// BothToGrid, the same adds of the same values in the same order, written for this case
+// ChordToGrid, the same adds of the same values in the same order, written for this case
 // alone, with one add in the code (llvmpipe runs each add of the code, taken or not, for
 // every lane). Nearly always the two share a slice: two adds, rho * chord to M and
 // rho^2 * chord to M2; otherwise each event adds its five sums to its own slice. The exit's
@@ -345,7 +355,8 @@ void main()
 #if __VERSION__ >= 450
   hit = hit && !gl_HelperInvocation;
 #endif
-  outColumn = gRho * chord; // blended only for the hits: the others are discarded
+  // Blended only for the hits: the others are discarded.
+  outColumn = vec2(gRho * chord, DS_PASS == DS_PASS_KBUFFER_REJECT ? 2.0 : 0.0);
   uint pixel = TilePixel(gl_FragCoord.xy);
   uint K = uint(uK);
   uint base = pixel * K;
@@ -362,7 +373,7 @@ void main()
 #endif
   if (hit)
   {
-    DepositPending(BothToGrid(pixel, tIn, tOut), chord);
+    DepositPending(ChordToGrid(tIn, tOut), chord);
   }
 #if DS_INTERLOCK == 1
   endInvocationInterlockARB();
@@ -378,7 +389,6 @@ void main()
   {
     discard;
   }
-  CountEvents(pixel);
   DepositChord(tIn, tOut, chord);
 #endif
 #elif DS_INTERLOCK != 0
