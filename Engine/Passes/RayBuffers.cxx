@@ -286,6 +286,8 @@ EventCounts RayBuffers::CountEvents(const Tile& tile, int k) const
     static_cast<GLsizeiptr>(counts.size() * layout::CountBytesPerPixel), counts.data());
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(previous));
   glBindTexture(GL_TEXTURE_2D, this->Column.Name());
+  // Into client memory whatever the host bound (the frame's GLStateGuard restores it).
+  glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
   glPixelStorei(GL_PACK_ALIGNMENT, 4);
   glGetTexImage(GL_TEXTURE_2D, 0, GL_RG, GL_FLOAT, column.data());
   glPixelStorei(GL_PACK_ALIGNMENT, packAlignment);
