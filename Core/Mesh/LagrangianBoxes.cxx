@@ -115,14 +115,24 @@ void ForEachBoxCell(const LagrangianBoxSet& boxes, std::size_t box, Visit&& visi
   }
 }
 
+/// The 8 corners of one cell (raw xyz by offset, as ForEachBoxCell gives them) unwrapped
+/// around its base corner: the same floats CellTetCorners makes for each of its tets.
+void UnwrapCell(const UnwrapRule& rule, const float* const corners[8], float unwrapped[8][3])
+{
+  for (int offset = 0; offset < 8; ++offset)
+  {
+    rule.Unwrap(corners[0], corners[offset], offset, unwrapped[offset]);
+  }
+}
+
 /// Widens `bounds` (x0, x1, y0, y1, z0, z1) by the unwrapped corners of one cell.
 void AddUnwrappedCell(
   const UnwrapRule& rule, const float* const corners[8], std::array<double, 6>& bounds)
 {
-  for (int offset = 0; offset < 8; ++offset)
+  float unwrapped[8][3];
+  UnwrapCell(rule, corners, unwrapped);
+  for (const float* corner : unwrapped)
   {
-    float corner[3];
-    rule.Unwrap(corners[0], corners[offset], offset, corner);
     for (int a = 0; a < 3; ++a)
     {
       bounds[2 * a] = std::min(bounds[2 * a], static_cast<double>(corner[a]));
@@ -473,17 +483,12 @@ std::array<float, 2> TetDensityRange(const LagrangianBoxSet& boxes, const Parall
       float least = inf, greatest = -inf;
       for (std::size_t box = begin; box < end; ++box)
       {
-        // Each cell's corners unwrapped once for its 6 tets: the same calls, so the same
-        // floats, as CellTetCorners makes per tet.
+        // Each cell's corners unwrapped once for its 6 tets.
         ForEachBoxCell(boxes, box,
           [&](const std::array<int, 3>&, const float* const raw[8])
           {
             float unwrapped[8][3];
-            std::copy_n(raw[0], 3, unwrapped[0]);
-            for (int offset = 1; offset < 8; ++offset)
-            {
-              rule.Unwrap(raw[0], raw[offset], offset, unwrapped[offset]);
-            }
+            UnwrapCell(rule, raw, unwrapped);
             for (int split = 0; split < TetsPerCell; ++split)
             {
               float corners[4][3];

@@ -115,6 +115,16 @@ void GLBuffer::Write(const void* data, std::size_t bytes, GLenum usage)
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, 0);
 }
 
+void GLBuffer::Read(void* data, std::size_t bytes) const
+{
+  GLint previous = 0;
+  glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &previous);
+  glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Object);
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+  glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, static_cast<GLsizeiptr>(bytes), data);
+  glBindBuffer(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(previous));
+}
+
 void GLBuffer::Delete(GLuint name)
 {
   glDeleteBuffers(1, &name);

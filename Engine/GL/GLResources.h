@@ -83,6 +83,9 @@ public:
     const std::string& what, std::string& error);
   /// Writes `bytes` at offset 0, growing the store (never shrinking) when it is smaller.
   void Write(const void* data, std::size_t bytes, GLenum usage);
+  /// Reads `bytes` from offset 0 into `data` after the shaders' writes (a stall), leaving the
+  /// generic GL_SHADER_STORAGE_BUFFER binding as it found it.
+  void Read(void* data, std::size_t bytes) const;
 
 protected:
   void Delete(GLuint name) override;

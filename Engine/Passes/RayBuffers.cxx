@@ -234,13 +234,7 @@ void RayBuffers::ReadFloorCounters(const Tile& tile, std::size_t& raster, std::s
 {
   const std::size_t pixels = tile.Pixels();
   std::vector<GLuint> counters(2 * pixels);
-  GLint previous = 0;
-  glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &previous);
-  glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Grid.Name());
-  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-  glGetBufferSubData(
-    GL_SHADER_STORAGE_BUFFER, 0, static_cast<GLsizeiptr>(pixels * 8), counters.data());
-  glBindBuffer(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(previous));
+  this->Grid.Read(counters.data(), counters.size() * sizeof(GLuint));
   raster = hits = 0;
   for (std::size_t p = 0; p < pixels; ++p)
   {
@@ -252,12 +246,7 @@ void RayBuffers::ReadFloorCounters(const Tile& tile, std::size_t& raster, std::s
 void RayBuffers::CountRecordClasses(std::size_t counts[3]) const
 {
   GLuint words[layout::BoundBlockCounterWords] = {};
-  GLint previous = 0;
-  glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &previous);
-  glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->BoundBlocks.Name());
-  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-  glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, sizeof(words), words);
-  glBindBuffer(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(previous));
+  this->BoundBlocks.Read(words, sizeof(words));
   for (int c = 0; c < 3; ++c)
   {
     counts[c] = words[c];
@@ -273,18 +262,13 @@ EventCounts RayBuffers::CountEvents(const Tile& tile, int k) const
   }
   // The first draw's events are counted in the storage buffer (the section needs them);
   // the second draw's in the column target's second channel, by additive blending, which
-  // costs llvmpipe nothing beside an atomic (kbuffer.frag).
+  // on llvmpipe costs less than an atomic (kbuffer.frag).
   std::vector<GLuint> counts(tile.Pixels());
+  this->Counts.Read(counts.data(), counts.size() * layout::CountBytesPerPixel);
   std::vector<float> column(2 * static_cast<std::size_t>(this->Width) * this->Height);
-  GLint previous = 0, texture = 0, packAlignment = 4;
-  glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &previous);
+  GLint texture = 0, packAlignment = 4;
   glGetIntegerv(GL_TEXTURE_BINDING_2D, &texture);
   glGetIntegerv(GL_PACK_ALIGNMENT, &packAlignment);
-  glBindBuffer(GL_SHADER_STORAGE_BUFFER, this->Counts.Name());
-  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
-  glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0,
-    static_cast<GLsizeiptr>(counts.size() * layout::CountBytesPerPixel), counts.data());
-  glBindBuffer(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(previous));
   glBindTexture(GL_TEXTURE_2D, this->Column.Name());
   // Into client memory whatever the host bound (the frame's GLStateGuard restores it).
   glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);

@@ -303,9 +303,9 @@ GridEvents BothToGrid(uint pixel, float tIn, float tOut)
 // alone, with one add in the code (llvmpipe runs each add of the code, taken or not, for
 // every lane). Nearly always the two share a slice: two adds, rho * chord to M and
 // rho^2 * chord to M2; otherwise each event adds its five sums to its own slice. The exit's
-// slice is found by stepping on from the entry's (SliceOf's answer for tOut, since the
-// ends are non-decreasing): no step for a chord in one slice, one or two for most others,
-// where a second binary search reads six ends.
+// slice is FindSlice's answer for tOut (the ends are non-decreasing), found among the
+// entry's leaf's four ends in registers, and only past them by stepping on, one end a step:
+// no load for a chord in one leaf, where a second search would make three.
 void DepositChord(float tIn, float tOut, float chord)
 {
   float firstEnd;
@@ -314,9 +314,9 @@ void DepositChord(float tIn, float tOut, float chord)
   int first = FindSlice(tIn, firstEnd, leaf, leafFirst);
   // The exit's slice among the leaf's ends, in registers, when it lies before the last of
   // them; else stepping on from there.
-  int inLeaf = int(leaf.x <= tOut) + int(leaf.y <= tOut) + int(leaf.z <= tOut) + int(leaf.w <= tOut);
-  int second = min(leafFirst + min(inLeaf, 3), uSlices - 1);
-  float secondEnd = inLeaf == 0 ? leaf.x : inLeaf == 1 ? leaf.y : inLeaf == 2 ? leaf.z : leaf.w;
+  int inLeaf = min(EndsUpTo(leaf, tOut), 3);
+  int second = min(leafFirst + inLeaf, uSlices - 1);
+  float secondEnd = EndOf(leaf, inLeaf);
   while (!(tOut < secondEnd) && second < uSlices - 1)
   {
     ++second;

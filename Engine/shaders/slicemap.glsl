@@ -33,6 +33,17 @@ float SliceEnd(int s)
 // The trip count depends on the uniforms alone, and selects stand in for branches
 // (engine.md, "Shader control flow").
 
+// How many of four non-decreasing ends lie at or before t, and end i (0 .. 3) of them.
+int EndsUpTo(vec4 ends, float t)
+{
+  return int(ends.x <= t) + int(ends.y <= t) + int(ends.z <= t) + int(ends.w <= t);
+}
+
+float EndOf(vec4 ends, int i)
+{
+  return i == 0 ? ends.x : i == 1 ? ends.y : i == 2 ? ends.z : ends.w;
+}
+
 // The first slice whose end lies beyond t, or the last slice, and its end; `leaf`: the
 // ends of the leaf node that holds it (padded with tmax), which are ends first .. first + 3.
 int FindSlice(float t, out float end, out vec4 leaf, out int first)
@@ -45,8 +56,7 @@ int FindSlice(float t, out float end, out vec4 leaf, out int first)
   {
     vec4 keys = GridQuad((level >> 2) + uint(node));
     last = l == 1 ? keys.w : last;
-    int below = int(keys.x <= t) + int(keys.y <= t) + int(keys.z <= t) + int(keys.w <= t);
-    node = 4 * node + min(below, 3); // 4 only for t = tmax: the last run
+    node = 4 * node + min(EndsUpTo(keys, t), 3); // 4 only for t = tmax: the last run
     level += 4u * nodes;
     nodes *= 4u;
   }
@@ -57,8 +67,8 @@ int FindSlice(float t, out float end, out vec4 leaf, out int first)
   leaf.y = first + 1 < uSlices ? leaf.y : last;
   leaf.z = first + 2 < uSlices ? leaf.z : last;
   leaf.w = first + 3 < uSlices ? leaf.w : last;
-  int below = int(leaf.x <= t) + int(leaf.y <= t) + int(leaf.z <= t) + int(leaf.w <= t);
-  end = below == 0 ? leaf.x : below == 1 ? leaf.y : below == 2 ? leaf.z : below == 3 ? leaf.w : last;
+  int below = EndsUpTo(leaf, t);
+  end = below < 4 ? EndOf(leaf, below) : last;
   return min(first + below, uSlices - 1);
 }
 

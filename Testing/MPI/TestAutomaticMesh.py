@@ -25,7 +25,7 @@ from paraview.vtk.util.numpy_support import vtk_to_numpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from distributed_scene import (compare, make_view, oblique_camera, read_png,  # noqa: E402
-                               show_volume)
+                               represented_cell_range, show_volume)
 
 WIDTH, HEIGHT = 160, 136
 N = 32 ** 3
@@ -135,9 +135,7 @@ Render(view)
 colour_arrays = display.GetProperty("ColorArrayName").SMProperty.GetDomain("array_list")
 offered = [colour_arrays.GetString(i) for i in range(colour_arrays.GetNumberOfStrings())]
 check("Density" in offered, "Automatic: the colour-array list offers %s, no Density" % offered)
-represented = display.GetRepresentedDataInformation().GetCellDataInformation()
-density = represented.GetArrayInformation("Density")
-shown_range = density.GetComponentRange(0) if density else (None, None)
+shown_range = represented_cell_range(display, "Density") or (None, None)
 check(shown_range == tet_range, "Automatic: the represented Density ranges over [%r, %r], the "
       "tets' over [%r, %r]" % (shown_range + tet_range))
 points, opacities = list(lut.RGBPoints), list(pwf.Points)

@@ -44,7 +44,8 @@ from vtkmodules.vtkParallelCore import vtkMultiProcessController
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from distributed_scene import (compare, exact_reference, make_view,  # noqa: E402
-                               oblique_camera, read_png, representation_state, show_volume)
+                               oblique_camera, read_png, represented_cell_range,
+                               representation_state, show_volume)
 
 WIDTH, HEIGHT = 160, 136
 
@@ -157,9 +158,7 @@ def check_density_range():
     tets, _ = open_scene("on")
     expected = tets.CellData["Density"].GetRange()
     Delete(tets)
-    info = display.GetRepresentedDataInformation().GetCellDataInformation()
-    density = info.GetArrayInformation("Density")
-    shown = density.GetComponentRange(0) if density else None
+    shown = represented_cell_range(display, "Density")
     print(f"represented Density range {shown}, the tets' {expected}")
     if shown != expected:
         return ["the represented Density range is not the tets' range"]

@@ -70,6 +70,13 @@ def representation_state(display):
     return state
 
 
+def represented_cell_range(display, name):
+    """The range of cell array `name` in the display's represented data information (what
+    the representation draws, gathered from every rank), or None without that array."""
+    info = display.GetRepresentedDataInformation().GetCellDataInformation().GetArrayInformation(name)
+    return info.GetComponentRange(0) if info else None
+
+
 def oblique_camera(view, box):
     camera = view.GetActiveCamera()
     centre = 0.5 * box
