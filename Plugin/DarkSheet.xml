@@ -269,8 +269,20 @@
           <Entry value="1" text="Log10"/>
         </EnumerationDomain>
         <Documentation>
-          Transfer functions on the density or on log10 of it. With Log10 and a colour map in
-          log mode, the maps' nodes are densities; otherwise they are log10 values.
+          Transfer functions on the density or on log10 of it. With Log10 the colour and
+          opacity maps' nodes are densities, as ParaView's colour-map editor places them,
+          and both maps are interpolated on a log10 axis (as with the editor's Log Scale on,
+          which also makes its legend match); see TransferFunctionNodesAreDensities.
+        </Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="TransferFunctionNodesAreDensities"
+                         command="SetTransferFunctionNodesAreDensities" number_of_elements="1"
+                         default_values="1" panel_visibility="advanced">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          On (the default): under Log10 the maps' nodes are densities, whatever their Log
+          Scale. Off: VTK's convention of DarkSheet's mappers, where the nodes of a map not
+          in Log Scale are log10 values.
         </Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="CameraPosition" command="SetCameraPosition"
@@ -536,7 +548,9 @@
         <Documentation>
           Whether the colour-map editor's transfer functions apply to the density or to
           log10 of the density (the default, which shows sheets, filaments and halos alike).
-          Turn on Log Scale in the colour-map editor so that its nodes are densities.
+          The maps' nodes are densities either way, as the editor places them; Log10
+          interpolates both maps on a log10 axis, as the editor's Log Scale does, even where
+          it is off (turn it on so that the legend shows the same axis).
         </Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="TransferFunctionMode" label="Transfer Function"

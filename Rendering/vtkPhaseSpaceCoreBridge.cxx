@@ -5,6 +5,7 @@
 #include "vtkCellData.h"
 #include "vtkColorTransferFunction.h"
 #include "vtkDataArray.h"
+#include "vtkDiscretizableColorTransferFunction.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
 #include "vtkMath.h"
@@ -13,6 +14,7 @@
 #include "vtkPiecewiseFunction.h"
 #include "vtkPointData.h"
 #include "vtkPoints.h"
+#include "vtkSmartPointer.h"
 #include "vtkTypeInt32Array.h"
 #include "vtkTypeInt64Array.h"
 #include "vtkTypeUInt64Array.h"
@@ -55,26 +57,68 @@ darksheet::Camera vtkPhaseSpaceCoreBridge::ConvertCamera(vtkCamera* camera, doub
 // VTK's transfer functions map scalar values through their nodes; both are sampled over
 // the union of their node ranges, the tables a GPU mapper uploads too.
 //
-// Two conventions for Log10, so that both VTK scripts and ParaView's colour-map editor
-// work: when the colour function is in log mode (ParaView's "Log Scale", VTK_CTF_LOG10)
-// its nodes are densities and the tables sample it at rho = 10^s, uniformly in s =
-// log10(rho); otherwise the nodes are already log10(rho) values.
+// Two conventions for Log10. VTK scripts (nodesAreDensities false): when the colour
+// function is in log mode (VTK_CTF_LOG10) its nodes are densities and the tables sample it
+// at rho = 10^s, uniformly in s = log10(rho); otherwise the nodes are already log10(rho)
+// values. ParaView's colour-map editor always places its nodes at data values, densities
+// here, so its representation reads them as densities whatever the maps' Log Scale says
+// (nodesAreDensities true): Log10 then puts both maps on a log10 axis, as their log modes
+// do; a linear map's nodes read as log10 values would leave the image empty.
+namespace
+{
+
+/// A copy of the colour function in its log mode (interpolated in log10 of the value),
+/// discretized as the original is (ParaView's colour maps are discretizable).
+vtkSmartPointer<vtkColorTransferFunction> ColorOnLogAxis(vtkColorTransferFunction* color)
+{
+  auto copy = vtk::TakeSmartPointer(color->NewInstance());
+  copy->DeepCopy(color);
+  auto* discretizable = vtkDiscretizableColorTransferFunction::SafeDownCast(color);
+  if (auto* discretizableCopy = vtkDiscretizableColorTransferFunction::SafeDownCast(copy))
+  {
+    discretizableCopy->SetDiscretize(discretizable->GetDiscretize());
+    discretizableCopy->SetNumberOfValues(discretizable->GetNumberOfValues());
+    discretizableCopy->SetUseLogScale(1);
+    discretizableCopy->Build();
+  }
+  else
+  {
+    copy->SetScale(VTK_CTF_LOG10);
+  }
+  return copy;
+}
+
+vtkSmartPointer<vtkPiecewiseFunction> OpacityOnLogAxis(vtkPiecewiseFunction* opacity)
+{
+  vtkNew<vtkPiecewiseFunction> copy;
+  copy->DeepCopy(opacity);
+  copy->SetUseLogScale(true);
+  return copy.Get();
+}
+
+} // namespace
+
 darksheet::TransferFunction vtkPhaseSpaceCoreBridge::ConvertTransferFunction(
-  vtkVolumeProperty* property, darksheet::ScalarScale scale)
+  vtkVolumeProperty* property, darksheet::ScalarScale scale, bool nodesAreDensities)
 {
   darksheet::TransferFunction tf;
   tf.Scale = scale;
-  vtkColorTransferFunction* color = property->GetRGBTransferFunction(0);
-  vtkPiecewiseFunction* opacity = property->GetScalarOpacity(0);
-  const bool nodesAreDensities =
-    scale == darksheet::ScalarScale::Log10 && color->GetScale() == VTK_CTF_LOG10;
+  vtkSmartPointer<vtkColorTransferFunction> color = property->GetRGBTransferFunction(0);
+  vtkSmartPointer<vtkPiecewiseFunction> opacity = property->GetScalarOpacity(0);
+  const bool log10 = scale == darksheet::ScalarScale::Log10;
+  if (log10 && nodesAreDensities)
+  {
+    color = color->GetScale() == VTK_CTF_LOG10 ? color : ColorOnLogAxis(color);
+    opacity = opacity->GetUseLogScale() ? opacity : OpacityOnLogAxis(opacity);
+  }
+  const bool densityNodes = log10 && color->GetScale() == VTK_CTF_LOG10;
   double range[2] = { VTK_DOUBLE_MAX, VTK_DOUBLE_MIN };
   for (const double* r : { color->GetRange(), opacity->GetRange() })
   {
     range[0] = std::min(range[0], r[0]);
     range[1] = std::max(range[1], r[1]);
   }
-  if (nodesAreDensities)
+  if (densityNodes)
   {
     // Densities are positive; a non-positive node cannot be placed on a log axis.
     range[0] = std::log10(std::max(range[0], 1e-30 * std::max(range[1], 1e-30)));
@@ -100,7 +144,7 @@ darksheet::TransferFunction vtkPhaseSpaceCoreBridge::ConvertTransferFunction(
   for (int i = 0; i < n; ++i)
   {
     const double s = range[0] + (range[1] - range[0]) * i / (n - 1);
-    const double x = nodesAreDensities ? std::pow(10.0, s) : s;
+    const double x = densityNodes ? std::pow(10.0, s) : s;
     double rgb[3];
     color->GetColor(x, rgb);
     tf.Colors[i] = glm::vec3(finiteOr0(rgb[0]), finiteOr0(rgb[1]), finiteOr0(rgb[2]));

@@ -42,9 +42,12 @@ public:
   /// horizontal one (`aspect` = width / height of the image).
   static darksheet::Camera ConvertCamera(vtkCamera* camera, double aspect);
 
-  /// Tables of the property's component-0 colour and scalar-opacity functions.
+  /// Tables of the property's component-0 colour and scalar-opacity functions. Under Log10
+  /// their nodes are log10(rho) values unless the colour function is in log mode; with
+  /// `nodesAreDensities` (ParaView's colour maps, placed at data values) they are densities
+  /// and both functions are interpolated on a log10 axis, whatever their own log modes.
   static darksheet::TransferFunction ConvertTransferFunction(
-    vtkVolumeProperty* property, darksheet::ScalarScale scale);
+    vtkVolumeProperty* property, darksheet::ScalarScale scale, bool nodesAreDensities = false);
 
   /// A view of the input as the core's tet mesh. Throws darksheet::Error unless every
   /// cell is a tetrahedron and `densityName` is a float cell array. Double points are

@@ -179,8 +179,8 @@ std::string vtkPhaseSpaceReferenceRenderer::RenderPiece(
     if (this->VolumeProperty)
     {
       tf = vtkPhaseSpaceCoreBridge::ConvertTransferFunction(this->VolumeProperty,
-        this->ScalarScale == Log10 ? darksheet::ScalarScale::Log10
-                                   : darksheet::ScalarScale::Linear);
+        this->ScalarScale == Log10 ? darksheet::ScalarScale::Log10 : darksheet::ScalarScale::Linear,
+        this->TransferFunctionNodesAreDensities);
     }
     darksheet::ReferenceRenderSettings settings;
     settings.Width = this->ImageSize[0];
@@ -371,6 +371,8 @@ void vtkPhaseSpaceReferenceRenderer::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Mode: " << (this->Mode == ColumnDensity ? "ColumnDensity" : "EmissionAbsorption")
      << "\n";
   os << indent << "ScalarScale: " << (this->ScalarScale == Log10 ? "Log10" : "Linear") << "\n";
+  os << indent << "TransferFunctionNodesAreDensities: " << this->TransferFunctionNodesAreDensities
+     << "\n";
   os << indent << "DensityArrayName: " << this->DensityArrayName << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
   os << indent << "Camera: " << this->Camera << "\n";

@@ -136,6 +136,15 @@ public:
   ///@}
 
   ///@{
+  /// As vtkPhaseSpaceVolumeMapper's: under Log10, off (the default) reads the nodes as
+  /// log10(rho) values unless the colour function is in log mode; on (ParaView's filter,
+  /// whose colour maps are placed at data values) reads them as densities on a log10 axis.
+  vtkSetMacro(TransferFunctionNodesAreDensities, bool);
+  vtkGetMacro(TransferFunctionNodesAreDensities, bool);
+  vtkBooleanMacro(TransferFunctionNodesAreDensities, bool);
+  ///@}
+
+  ///@{
   /// Name of the cell array holding the density. Default "Density".
   vtkSetStdStringFromCharMacro(DensityArrayName);
   vtkGetCharFromStdStringMacro(DensityArrayName);
@@ -189,6 +198,7 @@ protected:
   int ImageSize[2] = { 512, 512 };
   int Mode = EmissionAbsorption;
   int ScalarScale = Log10;
+  bool TransferFunctionNodesAreDensities = false;
   std::string DensityArrayName = "Density";
   int NumberOfThreads = 0;
   vtkMultiProcessController* Controller = nullptr;

@@ -41,6 +41,7 @@ namespace
 
 /// What an engine was last given, so that the mesh and the transfer function are converted
 /// again only when they changed. The transfer function's scale code is -2 for the preset,
+/// else the scale plus 2 where nodes are densities (TransferFunctionNodesAreDensities),
 /// so switching between the preset and the property always converts again.
 struct EngineInputs
 {
@@ -417,20 +418,23 @@ namespace
 {
 
 /// The frame's transfer function: the preset for this mesh, or the volume property's.
-darksheet::TransferFunction FrameTransferFunction(bool preset, int scale,
+darksheet::TransferFunction FrameTransferFunction(bool preset, int scale, bool densityNodes,
   vtkUnstructuredGrid* input, const std::string& densityName, vtkVolumeProperty* property)
 {
   return preset ? vtkPhaseSpaceCoreBridge::PresetTransferFunction(input, densityName)
                 : vtkPhaseSpaceCoreBridge::ConvertTransferFunction(property,
                     scale == vtkPhaseSpaceVolumeMapper::Log10 ? darksheet::ScalarScale::Log10
-                                                              : darksheet::ScalarScale::Linear);
+                                                              : darksheet::ScalarScale::Linear,
+                    densityNodes);
 }
 
 } // namespace
 
 int vtkPhaseSpaceVolumeMapper::TransferFunctionScaleCode() const
 {
-  return this->UsePresetTransferFunction ? -2 : this->ScalarScale;
+  return this->UsePresetTransferFunction
+    ? -2
+    : this->ScalarScale + (this->TransferFunctionNodesAreDensities ? 2 : 0);
 }
 
 vtkMTimeType vtkPhaseSpaceVolumeMapper::TransferFunctionTime(
@@ -472,8 +476,8 @@ bool vtkPhaseSpaceVolumeMapper::UpdateGPUData(vtkUnstructuredGrid* input, vtkVol
       in.Engine->SetTransferFunction(in.Boxes && this->UsePresetTransferFunction
           ? vtkPhaseSpaceCoreBridge::PresetTransferFunction(
               in.BoxesMeanDensity, in.Boxes->BoxSize[0] / in.Boxes->Grid.Dims[0])
-          : FrameTransferFunction(this->UsePresetTransferFunction, this->ScalarScale, input,
-              this->DensityArrayName, property));
+          : FrameTransferFunction(this->UsePresetTransferFunction, this->ScalarScale,
+              this->TransferFunctionNodesAreDensities, input, this->DensityArrayName, property));
       in.GPUInputs.TransferFunctionTaken(tfTime, scaleCode);
     }
   }
@@ -518,8 +522,8 @@ bool vtkPhaseSpaceVolumeMapper::UpdateCPUData(vtkUnstructuredGrid* input, vtkVol
       in.CPU.SetTransferFunction(in.Boxes && this->UsePresetTransferFunction
           ? vtkPhaseSpaceCoreBridge::PresetTransferFunction(
               in.BoxesMeanDensity, in.Boxes->BoxSize[0] / in.Boxes->Grid.Dims[0])
-          : FrameTransferFunction(this->UsePresetTransferFunction, this->ScalarScale, input,
-              this->DensityArrayName, property));
+          : FrameTransferFunction(this->UsePresetTransferFunction, this->ScalarScale,
+              this->TransferFunctionNodesAreDensities, input, this->DensityArrayName, property));
       in.CPUInputs.TransferFunctionTaken(tfTime, scaleCode);
     }
   }
@@ -788,6 +792,8 @@ void vtkPhaseSpaceVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Mode: " << (this->Mode == ColumnDensity ? "ColumnDensity" : "EmissionAbsorption")
      << "\n";
   os << indent << "ScalarScale: " << (this->ScalarScale == Log10 ? "Log10" : "Linear") << "\n";
+  os << indent << "TransferFunctionNodesAreDensities: " << this->TransferFunctionNodesAreDensities
+     << "\n";
   os << indent << "DensityArrayName: " << this->DensityArrayName << "\n";
   os << indent << "Synchronisation: " << this->Synchronisation << "\n";
   os << indent << "UsePresetTransferFunction: " << this->UsePresetTransferFunction << "\n";

@@ -216,6 +216,19 @@ public:
   ///@}
 
   ///@{
+  /**
+   * How the volume property's node positions read under ScalarScale Log10. Off (the
+   * default): as log10(rho) values, unless the colour function is in log mode
+   * (VTK_CTF_LOG10), whose nodes are densities. On (ParaView's representation: its
+   * colour-map editor places nodes at data values): as densities, both functions
+   * interpolated on a log10 axis whatever their own log modes.
+   */
+  vtkSetMacro(TransferFunctionNodesAreDensities, bool);
+  vtkGetMacro(TransferFunctionNodesAreDensities, bool);
+  vtkBooleanMacro(TransferFunctionNodesAreDensities, bool);
+  ///@}
+
+  ///@{
   /// Name of the cell array holding the density. Default "Density".
   vtkSetStdStringFromCharMacro(DensityArrayName);
   vtkGetCharFromStdStringMacro(DensityArrayName);
@@ -314,6 +327,7 @@ protected:
   int MemoryBudgetMiB = 512;
   int Mode = EmissionAbsorption;
   int ScalarScale = Log10;
+  bool TransferFunctionNodesAreDensities = false;
   std::string DensityArrayName = "Density";
   bool UsePresetTransferFunction = false;
   int FrameLogVerbosity = 9; // vtkLogger::VERBOSITY_TRACE

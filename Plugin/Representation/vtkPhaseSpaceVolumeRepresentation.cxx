@@ -116,6 +116,8 @@ vtkPhaseSpaceVolumeRepresentation::vtkPhaseSpaceVolumeRepresentation()
   this->AddVolumeMapper(MapperName, this->Mapper);
   this->SetActiveVolumeMapper(MapperName);
   this->Mapper->UsePresetTransferFunctionOn(); // overridden by the XML default anyway
+  // ParaView's colour maps place their nodes at data values: densities, also under Log10.
+  this->Mapper->TransferFunctionNodesAreDensitiesOn();
   this->Mapper->SetFrameLogVerbosity(PARAVIEW_LOG_RENDERING_VERBOSITY());
 }
 

@@ -124,6 +124,56 @@ if within < 0.999 or display.GetProperty("EngineInUse").GetData() != "CPU exact"
     status = 1
 display.Engine = "GPU"
 
+
+def screenshot_rgb(name):
+    """The view's screenshot at the test size, rows top-down, as int RGB."""
+    path = os.path.join(output, name)
+    SaveScreenshot(path, view, ImageResolution=[128, 112])
+    png.SetFileName(path)
+    png.Modified()
+    png.Update()
+    pixels = vtk_to_numpy(png.GetOutput().GetPointData().GetScalars()).reshape(112, 128, -1)
+    return pixels[::-1, :, :3].astype(np.int32)
+
+
+def filter_rgb(nodes_are_densities):
+    """The reference filter's image of the view with the current maps, as int RGB."""
+    reference.TransferFunctionNodesAreDensities = nodes_are_densities
+    reference.UpdatePipeline()
+    pixels = vtk_to_numpy(servermanager.Fetch(reference).GetPointData().GetArray("RGBA"))
+    pixels = pixels.reshape(112, 128, 4)[::-1, :, :3]
+    return np.clip(np.rint(255.0 * pixels), 0, 255).astype(np.int32)
+
+
+# ParaView's colour maps place their nodes at densities, and under Log10 the representation
+# reads them so whatever the maps' Log Scale: the same maps with Log Scale off draw the same
+# picture (read as log10 values, a linear map's nodes left the image empty).
+log_mode = screenshot_rgb("PhaseSpaceRepresentationLogMaps.png")
+lut.UseLogScale = 0
+pwf.UseLogScale = 0
+linear_mode = screenshot_rgb("PhaseSpaceRepresentationLinearMaps.png")
+differing = int((log_mode != linear_mode).any(axis=2).sum())
+print(f"maps with Log Scale off against on, DensityScale Log10: {differing} pixels differ")
+if differing:
+    print("FAIL: under Log10 the maps' Log Scale changed the picture")
+    status = 1
+# ParaView's default maps, as a user gets them on colouring by Density: a linear colour
+# map and opacity ramp over the data range. The image shows the web, and is the reference
+# filter's; with the nodes read as log10 values (VTK's convention) it would be empty.
+lut.ApplyPreset("Cool to Warm", True)
+lut.RescaleTransferFunction(float(density.min()), float(density.max()))
+pwf.Points = [float(density.min()), 0.0, 0.5, 0.0, float(density.max()), 1.0, 0.5, 0.0]
+default_maps = screenshot_rgb("PhaseSpaceRepresentationDefaultMaps.png")
+lit = float((default_maps.max(axis=2) > 20).mean())
+as_log10 = float((filter_rgb(0).max(axis=2) > 20).mean())
+worst = np.abs(default_maps - filter_rgb(1)).max(axis=2)
+within = float((worst <= 2).mean())
+print(f"ParaView's default maps: {lit:.2f} of pixels lit ({as_log10:.2f} with the nodes read as "
+      f"log10 values), {within:.4f} within 2/255 of the reference filter")
+if not (lit > 0.2 and as_log10 < 0.05 and within >= 0.999):
+    print("FAIL: ParaView's default maps do not show the web under Log10")
+    status = 1
+
 # Column-density mode renders (the mass map). A screenshot of it is left out: with one,
 # pvpython's exit hits a GLXBadContext in VTK's FXAA teardown (not diagnosed yet).
 display.PhaseSpaceMode = "Column Density"
