@@ -169,6 +169,11 @@ constexpr std::size_t GridFloatsPerPixel(int slices)
 
 /// Level-of-detail roots: full-resolution cells per axis.
 constexpr int LodRootCells = 16;
+/// The item budget of a full-resolution Lagrangian frame's draw list (TetGeometry's
+/// FullResolutionItems, 32 B an item; 32768 at 128^3, 256^3 and 512^3): fine enough that a
+/// tile sets up few tets it cannot touch, short enough for the set-up's binary search over
+/// the list (15 steps).
+constexpr std::size_t FullResolutionDrawItems = 32768;
 
 /// The #define lines of all the above that the shaders use.
 std::string ShaderDefines();

@@ -110,6 +110,13 @@ struct GPURenderSettings
   /// does not rasterise it. The depth test still decides every fragment: the frame is the
   /// same bit for bit. false: both draws draw every record (for comparison).
   bool SplitRecordsBetweenDraws = true;
+  /// Full resolution (LodPixelError 0) on a Lagrangian grid: the grid is drawn as its fixed
+  /// level-0 nodes (TetGeometry::FullResolutionItems, 4^3 cells and up), each tile those
+  /// whose bounds may touch it, so a tile sets up, sorts and draws only their tets. Every
+  /// tile and the whole image draw them in one order (tiled frames stay bit-identical to
+  /// untiled ones). false: every tile draws every cell, in the grid's order (for
+  /// comparison; the box path's frames are then the grid's bit for bit).
+  bool CullFullResolutionPerTile = true;
   /// GPU memory the engine may hold for a frame (geometry, transfer function, the
   /// per-pixel buffers and targets, and set-up batches: one always, more in the room the
   /// rest leaves, GPUFrameStats::SetUpBatchesRun). When EstimateBytes() of the whole image

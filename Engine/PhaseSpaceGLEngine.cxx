@@ -131,7 +131,7 @@ struct PhaseSpaceGLEngine::Internals
   }
 
   bool Validate(const GPURenderSettings& settings, std::string& error) const;
-  std::size_t FixedBytes(RenderMode mode) const;
+  std::size_t FixedBytes(const GPURenderSettings& settings) const;
   std::size_t FrameBytes(
     const GPURenderSettings& settings, bool offscreen, int width, int height) const;
   TilePlanRequest PlanRequest(const GPURenderSettings& settings, bool offscreen) const;
@@ -234,13 +234,16 @@ bool PhaseSpaceGLEngine::Internals::Validate(
   return false;
 }
 
-/// Bytes held whatever the image size: geometry, transfer function, a box set's draw list,
-/// (when the GL has it) one batch of the set-up pre-pass and, in column-density mode, the
-/// column pass's mass bound.
-std::size_t PhaseSpaceGLEngine::Internals::FixedBytes(RenderMode mode) const
+/// Bytes held whatever the image size: geometry, transfer function, a box set's or the
+/// full-resolution grid's draw list, (when the GL has it) one batch of the set-up pre-pass
+/// and, in column-density mode, the column pass's mass bound.
+std::size_t PhaseSpaceGLEngine::Internals::FixedBytes(const GPURenderSettings& settings) const
 {
-  return this->Geometry.Bytes() + this->Resolve.Bytes() + this->Rasterizer.DrawListBytes() +
-    (mode == RenderMode::ColumnDensity ? layout::ColumnBoundBytes : 0) +
+  const bool fullResolutionList =
+    settings.LodPixelError <= 0.0 && settings.CullFullResolutionPerTile;
+  return this->Geometry.Bytes() + this->Resolve.Bytes() +
+    this->Rasterizer.DrawListBytes(fullResolutionList) +
+    (settings.Mode == RenderMode::ColumnDensity ? layout::ColumnBoundBytes : 0) +
     (this->Context.Caps.SetUpPrePass ? this->Rasterizer.SetUpBytes() : 0);
 }
 
@@ -248,7 +251,7 @@ std::size_t PhaseSpaceGLEngine::Internals::FixedBytes(RenderMode mode) const
 std::size_t PhaseSpaceGLEngine::Internals::FrameBytes(
   const GPURenderSettings& settings, bool offscreen, int width, int height) const
 {
-  return this->FixedBytes(settings.Mode) +
+  return this->FixedBytes(settings) +
     TileBytes(settings.Mode, settings.K, settings.GridSlices, this->Context.SpinLock(), offscreen,
       width, height);
 }
@@ -264,7 +267,7 @@ TilePlanRequest PhaseSpaceGLEngine::Internals::PlanRequest(
   request.GridSlices = settings.GridSlices;
   request.SpinLock = this->Context.SpinLock();
   request.Offscreen = offscreen;
-  request.FixedBytes = this->FixedBytes(settings.Mode);
+  request.FixedBytes = this->FixedBytes(settings);
   request.BudgetBytes = settings.MemoryBudgetBytes;
   request.BlockLimit = this->Context.BlockLimit();
   return request;
@@ -314,12 +317,17 @@ void PhaseSpaceGLEngine::Internals::OfferSpareToSetUp(
     ea && settings.MemoryBudgetBytes > held ? settings.MemoryBudgetBytes - held : 0);
 }
 
-/// The frame's levels of detail (camera only, so every tile draws the same levels); empty
-/// without LOD.
+/// The frame's levels of detail (camera only, so every tile draws the same levels); at full
+/// resolution the grid's fixed level-0 nodes (GPURenderSettings::CullFullResolutionPerTile);
+/// else empty.
 std::vector<LodDrawItem> PhaseSpaceGLEngine::Internals::SelectLodItems(
   const FrameDescription& frame) const
 {
   const GPURenderSettings& settings = frame.Settings;
+  if (settings.LodPixelError <= 0.0 && settings.CullFullResolutionPerTile)
+  {
+    return this->Geometry.FullResolutionItems(); // empty but for a Lagrangian grid
+  }
   if (settings.LodPixelError <= 0.0 || !(this->Geometry.HasLod() || this->HasBoxLod()))
   {
     return {};
@@ -496,8 +504,8 @@ bool PhaseSpaceGLEngine::Internals::RenderTile(const FrameDescription& frame,
     error = std::string("PhaseSpaceGLEngine: ") + e.what();
     return false;
   }
-  const bool lod =
-    settings.LodPixelError > 0.0 && (this->Geometry.HasLod() || this->HasBoxLod());
+  // A draw list of the grid's nodes: levels of detail, or the full-resolution nodes.
+  const bool lod = !lodItems.empty();
   TileDraw draw;
   // A tile resolved alone submits no tets: its plan is counted nowhere.
   std::vector<std::size_t> notSubmitted(this->Stats.TetsDrawnPerLevel.size(), 0);

@@ -164,9 +164,11 @@ void TetGeometry::SetLagrangian(
     this->Tets = 0;
   }
   this->Tree = LodTree();
+  this->FullItems.clear();
   if (valid && this->UploadError.empty())
   {
     this->Tree = BuildLodTree(positions, this->Dims, this->Box, layout::LodRootCells);
+    this->FullItems = darksheet::FullResolutionItems(this->Tree, layout::FullResolutionDrawItems);
     this->MeshLo = glm::dvec3(1e300);
     this->MeshHi = glm::dvec3(-1e300);
     for (std::size_t r = 0; r < this->Tree.RootCount; ++r)
@@ -185,6 +187,7 @@ void TetGeometry::SetLagrangianBoxes(const LagrangianBoxSet& boxes)
   this->IsLagrangian = true;
   this->IsBoxes = true;
   this->Tree = LodTree();
+  this->FullItems.clear();
   this->Table = BoxTable();
   this->Particles = 0;
   this->Tets = 0;
@@ -225,6 +228,7 @@ void TetGeometry::SetTetrahedra(const float* points, std::size_t numberOfPoints,
   this->Table = BoxTable();
   this->Particles = numberOfPoints;
   this->Tree = LodTree();
+  this->FullItems.clear();
   this->Tets = numberOfTets;
   this->MeshLo = glm::dvec3(1e300);
   this->MeshHi = glm::dvec3(-1e300);

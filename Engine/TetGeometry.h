@@ -52,6 +52,9 @@ public:
   const glm::dvec3& Lo() const { return this->MeshLo; }
   const glm::dvec3& Hi() const { return this->MeshHi; }
   const LodTree& Lod() const { return this->Tree; }
+  /// The Lagrangian grid's full-resolution draw items (FullResolutionItems of Lod(), for
+  /// layout::FullResolutionDrawItems), culled per tile by TetRasterizer::Plan.
+  const std::vector<LodDrawItem>& FullResolutionItems() const { return this->FullItems; }
   bool HasLod() const { return this->IsLagrangian && !this->Tree.Nodes.empty(); }
   /// Lagrangian boxes (SetLagrangianBoxes): the tets are those of Boxes(), in box order.
   bool HasBoxes() const { return this->IsBoxes; }
@@ -88,6 +91,7 @@ private:
   double Typical = 1.0;
   glm::dvec3 MeshLo{ 0.0 }, MeshHi{ 0.0 };
   LodTree Tree;
+  std::vector<LodDrawItem> FullItems;
 };
 
 } // namespace darksheet

@@ -120,8 +120,8 @@ void TetRasterizer::ReleaseSetUp()
   this->SetUpRecordBytes = this->SetUpCommandBytes = 0;
 }
 
-/// The camera-only choice of levels (SelectLod) culled to the tile: uploads the tile's draw
-/// list and returns its number of tets.
+/// The camera-only choice of levels (SelectLod), or the full-resolution items, culled to the
+/// tile: uploads the tile's draw list and returns its number of tets.
 std::size_t TetRasterizer::PlanLod(const std::vector<LodDrawItem>& items, const CameraFrame& frame,
   const Tile& tile, std::vector<std::size_t>& tetsPerLevel)
 {
@@ -174,7 +174,7 @@ std::size_t TetRasterizer::PlanBoxes(const CameraFrame& frame, const Tile& tile)
   // The buffer is held at exactly DrawListBytes() (counted in the budget's fixed bytes):
   // the list padded to every box, after a bigger list of an earlier mesh is freed.
   const std::size_t items = list.size() / 8;
-  if (this->DrawListItems.Bytes() > this->DrawListBytes())
+  if (this->DrawListItems.Bytes() > this->DrawListBytes(false))
   {
     this->DrawListItems.Release();
   }
@@ -224,9 +224,12 @@ std::size_t TetRasterizer::PlanBoxLod(const std::vector<LodDrawItem>& items,
   return tets;
 }
 
-std::size_t TetRasterizer::DrawListBytes() const
+std::size_t TetRasterizer::DrawListBytes(bool fullResolutionList) const
 {
-  return this->Geometry.HasBoxes() ? 8 * sizeof(std::uint32_t) * this->Geometry.Boxes().size() : 0;
+  const std::size_t items = this->Geometry.HasBoxes() ? this->Geometry.Boxes().size()
+    : fullResolutionList                              ? this->Geometry.FullResolutionItems().size()
+                                                      : 0;
+  return 8 * sizeof(std::uint32_t) * items;
 }
 
 void TetRasterizer::UploadDrawList(const std::vector<std::uint32_t>& list, std::size_t tets)

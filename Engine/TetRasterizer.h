@@ -102,9 +102,11 @@ public:
   /// Set-up batches dispatched since ResetSetUpDispatches (GPUFrameStats::SetUpBatchesRun).
   std::size_t SetUpDispatches() const { return this->Dispatches; }
   void ResetSetUpDispatches() { this->Dispatches = 0; }
-  /// Bytes of the draw list of a mesh of Lagrangian boxes (32 per box, held whatever the
-  /// image; 0 otherwise: the LOD list, 32 bytes per node drawn, is not counted).
-  std::size_t DrawListBytes() const;
+  /// Bytes of the draw list held whatever the image: a mesh of Lagrangian boxes' (32 per
+  /// box), or with `fullResolutionList` a Lagrangian grid's full-resolution items' (32 per
+  /// item, TetGeometry::FullResolutionItems); 0 otherwise (the LOD list, 32 bytes per node
+  /// drawn, is not counted).
+  std::size_t DrawListBytes(bool fullResolutionList) const;
   void ReleaseSetUp();
   /// The octree of the geometry's Lagrangian boxes (BuildBoxLodTree of the set it holds), or
   /// null: their level of detail. Viewed, not copied: it must outlive its use here.

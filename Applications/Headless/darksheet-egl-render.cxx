@@ -89,6 +89,7 @@ struct Options
   bool GeometryShader = false; ///< build the tets in the geometry shader, not the set-up pre-pass
   bool DepthRejection = true;  ///< GPURenderSettings::DepthTestRejection
   bool RecordSplit = true;     ///< GPURenderSettings::SplitRecordsBetweenDraws
+  bool TileCulling = true;     ///< GPURenderSettings::CullFullResolutionPerTile
   bool Model = false;          ///< with --reference: also the CPU model of the overflow grid
   bool CalibrateFloor = false; ///< the floor calibration beside the passes' rates
   bool EditTransferFunction = false; ///< time a transfer-function edit after the frames
@@ -111,6 +112,8 @@ struct Options
                "                                list by the depth test, for comparison)\n"
                "       [--no-record-split]  (both k-buffer draws draw every set-up record;\n"
                "                             the same image, for comparison)\n"
+               "       [--no-tile-culling]  (every tile draws every cell of a Lagrangian\n"
+               "                             grid, in the grid's order, for comparison)\n"
                "       [--model]  (with the reference, the CPU model of the overflow grid too:\n"
                "                   model vs reference and GPU vs model; --frames 0 skips the\n"
                "                   GPU frames, to measure the model alone)\n"
@@ -187,6 +190,8 @@ Options Parse(int argc, char* argv[])
       o.DepthRejection = false;
     else if (a == "--no-record-split")
       o.RecordSplit = false;
+    else if (a == "--no-tile-culling")
+      o.TileCulling = false;
     else if (a == "--calibrate-floor")
       o.CalibrateFloor = true;
     else if (a == "--edit-transfer-function")
@@ -619,6 +624,7 @@ int main(int argc, char* argv[])
   settings.SetUpPrePass = !options.GeometryShader;
   settings.DepthTestRejection = options.DepthRejection;
   settings.SplitRecordsBetweenDraws = options.RecordSplit;
+  settings.CullFullResolutionPerTile = options.TileCulling;
   settings.CalibrateFloor = options.CalibrateFloor;
   // Timed frames and the repeat check run every pass (else a frame of one tile drawn again
   // would run the resolve alone).

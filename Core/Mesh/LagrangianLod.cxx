@@ -507,6 +507,49 @@ LodTree BuildLodTree(const float* positions, const int dims[3], const double box
   return tree;
 }
 
+namespace
+{
+
+std::size_t NodeCells(const LodNode& node)
+{
+  return static_cast<std::size_t>(node.Cells[0]) * node.Cells[1] * node.Cells[2];
+}
+
+void AddFullResolutionItems(
+  const LodTree& tree, int index, std::size_t cellLimit, std::vector<LodDrawItem>& items)
+{
+  const int firstChild = tree.FirstChild(static_cast<std::size_t>(index));
+  const LodNode& node = tree.Nodes[static_cast<std::size_t>(index)];
+  if (firstChild < 0 || NodeCells(node) <= cellLimit)
+  {
+    items.push_back({ index, 0 });
+    return;
+  }
+  for (int c = firstChild; c < firstChild + node.ChildCount; ++c)
+  {
+    AddFullResolutionItems(tree, c, cellLimit, items);
+  }
+}
+
+} // namespace
+
+std::vector<LodDrawItem> FullResolutionItems(const LodTree& tree, std::size_t maxItems)
+{
+  std::size_t cells = 0;
+  for (std::size_t r = 0; r < tree.RootCount; ++r)
+  {
+    cells += NodeCells(tree.Nodes[r]);
+  }
+  const std::size_t cellLimit =
+    std::max(MinFullResolutionItemCells, cells / std::max<std::size_t>(maxItems, 1));
+  std::vector<LodDrawItem> items;
+  for (std::size_t r = 0; r < tree.RootCount; ++r)
+  {
+    AddFullResolutionItems(tree, static_cast<int>(r), cellLimit, items);
+  }
+  return items;
+}
+
 std::vector<LodDrawItem> SelectLod(
   const LodTree& tree, const LodProjection& projection, double pixelError)
 {

@@ -166,4 +166,16 @@ struct LodDrawItem
 std::vector<LodDrawItem> SelectLod(
   const LodTree& tree, const LodProjection& projection, double pixelError);
 
+/// The grid at full resolution as level-0 nodes, covering it exactly once in a fixed order
+/// (the roots', each descended depth first): every node with more than
+/// max(MinFullResolutionItemCells, cells / maxItems) cells is replaced by its children
+/// (which may be up to 8 times smaller than that), so there are at most about 8 maxItems.
+/// A full-resolution frame's draw list, culled per tile, so that a tile sets up only the
+/// tets of the nodes whose bounds may touch it.
+std::vector<LodDrawItem> FullResolutionItems(const LodTree& tree, std::size_t maxItems);
+
+/// The smallest node FullResolutionItems splits: 4^3 cells (the leaves are 2^3), measured
+/// on llvmpipe against 8^3 and 2^3 (Documentation/benchmarks.md, tenth round).
+constexpr std::size_t MinFullResolutionItemCells = 64;
+
 } // namespace darksheet

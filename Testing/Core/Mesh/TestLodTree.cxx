@@ -9,6 +9,7 @@
 
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -172,5 +173,59 @@ TEST(LodTree, UnperturbedGridCoarsensUniformly)
     }
     // Children that all keep their parent's level merge back into it: the 8 roots.
     EXPECT_EQ(items.size(), 8u);
+  }
+}
+
+// A full-resolution frame's draw list (FullResolutionItems): level-0 nodes covering every
+// cell exactly once, as fine as the item budget allows (nodes of at most 4^3 cells when it
+// allows, never more items than the budget needs), in an order that does not change.
+TEST(LodTree, FullResolutionItemsCoverEveryCellOnceAtLevelZero)
+{
+  const int shapes[][3] = { { 32, 32, 32 }, { 24, 16, 40 }, { 6, 6, 6 }, { 36, 20, 12 } };
+  for (const auto& dims : shapes)
+  {
+    const double box[3] = { 100.0, 80.0, 120.0 };
+    const std::vector<float> positions = Particles(dims, box, 3);
+    const LodTree tree = BuildLodTree(positions.data(), dims, box, 16);
+    const std::size_t cells = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
+    for (const std::size_t budget : { std::size_t(8), std::size_t(100), std::size_t(1) << 20 })
+    {
+      const std::vector<LodDrawItem> items = FullResolutionItems(tree, budget);
+      double mass = 0.0;
+      const std::vector<int> covered = Coverage(tree, items, dims, mass);
+      int wrong = 0;
+      std::size_t largest = 0;
+      for (int c : covered)
+      {
+        wrong += c != 1;
+      }
+      for (const LodDrawItem& item : items)
+      {
+        EXPECT_EQ(item.Level, 0);
+        const LodNode& node = tree.Nodes[item.Node];
+        largest = std::max<std::size_t>(
+          largest, std::size_t(node.Cells[0]) * node.Cells[1] * node.Cells[2]);
+        // A node kept whole is a leaf or within the limit.
+        EXPECT_TRUE(tree.FirstChild(item.Node) < 0 ||
+          std::size_t(node.Cells[0]) * node.Cells[1] * node.Cells[2] <=
+            std::max(MinFullResolutionItemCells, cells / budget));
+      }
+      std::printf("%dx%dx%d, budget %zu: %zu items, largest %zu cells\n", dims[0], dims[1], dims[2],
+        budget, items.size(), largest);
+      EXPECT_EQ(wrong, 0) << dims[0] << "x" << dims[1] << "x" << dims[2];
+      EXPECT_DOUBLE_EQ(mass, static_cast<double>(cells));
+      EXPECT_LE(items.size(), std::max(8 * budget, tree.RootCount));
+      if (budget >= cells)
+      {
+        EXPECT_LE(largest, 8 * MinFullResolutionItemCells); // split down to the limit or leaves
+        EXPECT_GT(items.size(), tree.RootCount);
+      }
+      const std::vector<LodDrawItem> again = FullResolutionItems(tree, budget);
+      ASSERT_EQ(again.size(), items.size());
+      for (std::size_t i = 0; i < items.size(); ++i)
+      {
+        EXPECT_EQ(again[i].Node, items[i].Node);
+      }
+    }
   }
 }

@@ -222,6 +222,17 @@ ImageError ExpectSameFrame(const Image& boxes, const Image& whole, bool exact, d
 constexpr int ExactK = 3072;
 
 /// An exact frame (ExactK, small): asserts that no event overflowed.
+/// The engine's settings with the whole grid drawn in the grid's cell order
+/// (CullFullResolutionPerTile off), the order of the boxes' cells: box frames and whole-grid
+/// frames then sum each pixel's fragments in the same order and can match bit for bit. (The
+/// box frames ignore the setting.)
+GPURenderSettings BoxSettings(int w, int h, RenderMode mode, int k, int slices = 64)
+{
+  GPURenderSettings s = Settings(w, h, mode, k, slices);
+  s.CullFullResolutionPerTile = false;
+  return s;
+}
+
 Image RenderExact(PhaseSpaceGLEngine& engine, const GPURenderSettings& s, const std::string& what)
 {
   const Image image = RenderImage(engine, s);
@@ -231,7 +242,7 @@ Image RenderExact(PhaseSpaceGLEngine& engine, const GPURenderSettings& s, const 
 
 GPURenderSettings ExactSettings()
 {
-  GPURenderSettings s = Settings(64, 56, RenderMode::EmissionAbsorption, ExactK, 8);
+  GPURenderSettings s = BoxSettings(64, 56, RenderMode::EmissionAbsorption, ExactK, 8);
   s.CollectStatistics = true;
   return s;
 }
@@ -279,7 +290,7 @@ void ExpectBoxSetsMatchWholeGrid(const GridMesh& m, const glm::dvec3& direction)
   // level too (wider); so the frames differ by the placement, and each box frame must be as
   // close to the reference as the whole grid's.
   {
-    const GPURenderSettings s = Settings(96, 80, RenderMode::EmissionAbsorption, 16, 32);
+    const GPURenderSettings s = BoxSettings(96, 80, RenderMode::EmissionAbsorption, 16, 32);
     SetWholeGrid(*engine, m);
     const Image whole = RenderImage(*engine, s);
     const Image reference = Reference(m, camera, s);
@@ -319,7 +330,7 @@ TEST(GLBoxes, GeometryShaderAndSplitPositionsDrawTheSameFrame)
   auto engine = MakeEngine();
   Show(*engine, m, View(m, { 0.8, -0.55, 0.43 }, false));
   const LagrangianBoxSet set = CutIntoBoxSet(m, 7, { 5, 3, 11 });
-  GPURenderSettings s = Settings(80, 64, RenderMode::EmissionAbsorption, 16, 16);
+  GPURenderSettings s = BoxSettings(80, 64, RenderMode::EmissionAbsorption, 16, 16);
   engine->SetLagrangianBoxes(set);
   const Image prePass = RenderImage(*engine, s);
   s.SetUpPrePass = false;
@@ -398,7 +409,7 @@ TEST(GLBoxes, TiledEqualsUntiled)
   {
     const RenderMode mode = frame == 0 ? RenderMode::EmissionAbsorption : RenderMode::ColumnDensity;
     engine->SetCamera(View(m, { 0.8, -0.55, 0.43 }, frame == 2));
-    const GPURenderSettings whole = Settings(96, 80, mode, 16, 32);
+    const GPURenderSettings whole = BoxSettings(96, 80, mode, 16, 32);
     const Image untiled = RenderImage(*engine, whole);
     GPURenderSettings tiled = whole;
     GPURenderSettings none = whole;
@@ -435,7 +446,7 @@ TEST(GLBoxes, ColumnMassInViewIsTheMeshsMass)
     const Camera camera = MakeCamera(
       glm::dvec3(0.5 * box), { 0.3, -0.5, 0.81 }, 3.0 * box, true, 1.1 * box, 30.0, { 1, 0, 0 });
     Show(*engine, m, camera);
-    const GPURenderSettings s = Settings(128, 112, RenderMode::ColumnDensity, 1);
+    const GPURenderSettings s = BoxSettings(128, 112, RenderMode::ColumnDensity, 1);
     SetWholeGrid(*engine, m);
     const Image whole = RenderImage(*engine, s);
     ReferenceRenderSettings cpu;
@@ -526,7 +537,7 @@ TEST(GLBoxes, CoreBoxSetsOfSlabsSumToTheWholeGrid)
   const Camera camera = MakeCamera(
     glm::dvec3(0.5 * box), { -0.4, 0.3, 0.87 }, 3.0 * box, true, 1.1 * box, 30.0, { 1, 0, 0 });
   Show(*engine, m, camera);
-  const GPURenderSettings s = Settings(96, 88, RenderMode::ColumnDensity, 1);
+  const GPURenderSettings s = BoxSettings(96, 88, RenderMode::ColumnDensity, 1);
   const double particleMass = m.TetMass * TetsPerCell;
   const int pieces = 3;
   LagrangianBoxSet all;
@@ -585,7 +596,7 @@ TEST(GLBoxes, EmptyAndMalformedSets)
   const GridMesh& m = SnapshotMesh();
   auto engine = MakeEngine();
   Show(*engine, m, View(m, { 0.8, -0.55, 0.43 }, false));
-  const GPURenderSettings s = Settings(48, 40, RenderMode::EmissionAbsorption, 16, 16);
+  const GPURenderSettings s = BoxSettings(48, 40, RenderMode::EmissionAbsorption, 16, 16);
   LagrangianBoxSet empty = CutIntoBoxSet(m, 7, { 0, 0, 0 });
   empty.Boxes.clear();
   empty.Points.clear();
@@ -628,7 +639,7 @@ TEST(GLBoxes, BoxesPastTheIndexRangeFailWithAClearMessage)
   Show(*engine, m, View(m, { 0.8, -0.55, 0.43 }, false));
   const LagrangianBoxSet set = CutIntoBoxSet(m, 7, { 5, 3, 11 });
   engine->SetLagrangianBoxes(set);
-  GPURenderSettings s = Settings(48, 40, RenderMode::EmissionAbsorption, 16, 16);
+  GPURenderSettings s = BoxSettings(48, 40, RenderMode::EmissionAbsorption, 16, 16);
   for (bool prePass : { true, false })
   {
     s.SetUpPrePass = prePass;

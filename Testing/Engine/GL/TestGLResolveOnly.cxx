@@ -44,11 +44,14 @@ Scene MakeScene(PhaseSpaceGLEngine& engine)
   return scene;
 }
 
-/// The test helper's settings with ReuseRayPasses back on (its default).
+/// The test helper's settings with ReuseRayPasses back on (its default), every tile
+/// submitting every tet (no culling of the grid's nodes per tile: the tiled test counts a
+/// tile resolved alone as one tile's share of the submitted tets).
 GPURenderSettings Reusing(int w, int h, RenderMode mode, int k)
 {
   GPURenderSettings s = Settings(w, h, mode, k);
   s.ReuseRayPasses = true;
+  s.CullFullResolutionPerTile = false;
   return s;
 }
 
@@ -162,8 +165,7 @@ TEST(GLResolveOnly, ATiledFrameResolvesItsHeldTileAloneAndCalibratedFramesNone)
   const std::size_t everyTile = submitted();
   EXPECT_TRUE(Identical(Draw(*engine, tiled, false), first)); // the same frame again
   EXPECT_EQ(engine->GetLastFrameStats().TilesResolvedAlone, 1);
-  // The tile resolved alone submitted nothing (each tile draws every tet here: no culling
-  // of a generic mesh).
+  // The tile resolved alone submitted nothing (each tile draws every tet here).
   EXPECT_GT(everyTile, 0u);
   EXPECT_EQ(submitted(), everyTile - everyTile / static_cast<std::size_t>(tiles));
   engine->SetTransferFunction(scene.Second);

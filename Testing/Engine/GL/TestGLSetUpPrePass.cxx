@@ -235,6 +235,9 @@ TEST(GLSetUpPrePass, HeldBatchesDrawTheSameFrame)
   const std::size_t batches = snap.Particles.Size() / (4 * groupCells);
   ASSERT_EQ(batches, 32u);
   GPURenderSettings s = Settings(64, 48, RenderMode::EmissionAbsorption, 8, 16);
+  // Every tile sets up the whole grid (no culling of its nodes per tile), so that each tile
+  // has all 32 batches.
+  s.CullFullResolutionPerTile = false;
   const Image reference = RenderImage(*engine, s); // the default budget holds every batch
   const GPUFrameStats all = engine->GetLastFrameStats();
   std::printf("default budget: %d tiles, %zu batches run, %zu B held\n", all.Tiles,

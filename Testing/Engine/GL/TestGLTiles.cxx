@@ -7,7 +7,10 @@
 
 #include <epoxy/gl.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
+#include <numeric>
 
 using namespace dstest;
 
@@ -119,6 +122,54 @@ TEST(GLTiles, SnapshotLagrangianTiledEqualsUntiled)
     MakeCamera(centre, { -0.45, 0.8, 0.35 }, 2.5 * snap.Box, true, 0.72 * snap.Box));
   ExpectTiledIdentical(*engine, Settings(48, 40, RenderMode::ColumnDensity, 16, 16), 8,
     "snapshot_001 Lagrangian column (parallel)");
+  engine->ReleaseGraphicsResources();
+}
+
+// A full-resolution Lagrangian frame draws the grid as its fixed level-0 nodes, each tile
+// those whose bounds may touch it (GPURenderSettings::CullFullResolutionPerTile): the tiles
+// submit fewer tets than every tile drawing the grid, the frame is the untiled one bit for
+// bit (TiledEqualsUntiled above), and the nodes' order changes only the float sums' order
+// against the grid's cell order: the same chords, colours within 1/255, columns within 1e-6.
+TEST(GLTiles, TilesDrawOnlyTheGridNodesThatMayTouchThem)
+{
+  auto engine = MakeEngine();
+  const Snapshot& snap = LoadSnapshot(1);
+  ShowSnapshot(*engine, snap, { 1.7, 1.2, 1.4 }, 2.6);
+  GPURenderSettings s = Settings(64, 56, RenderMode::EmissionAbsorption, 512, 32);
+  s.CollectStatistics = true;
+  GPURenderSettings tiled = s;
+  tiled.MemoryBudgetBytes = BudgetForParts(*engine, s, true, 6);
+  const auto submitted = [&]
+  {
+    const std::vector<std::size_t>& perLevel = engine->GetLastFrameStats().TetsDrawnPerLevel;
+    return std::accumulate(perLevel.begin(), perLevel.end(), std::size_t(0));
+  };
+  const Image culled = RenderImage(*engine, tiled);
+  const int tiles = engine->GetLastFrameStats().Tiles;
+  const std::size_t culledTets = submitted();
+  const GPUFrameStats culledStats = engine->GetLastFrameStats();
+  tiled.CullFullResolutionPerTile = false;
+  const Image everyCell = RenderImage(*engine, tiled);
+  const std::size_t everyTets = submitted();
+  const GPUFrameStats everyStats = engine->GetLastFrameStats();
+  const ImageError e = CompareRGBA(culled, everyCell);
+  double column = 0.0, peak = 0.0;
+  for (std::size_t p = 0; p < culled.ColumnDensity.size(); ++p)
+  {
+    column =
+      std::max(column, std::abs(double(culled.ColumnDensity[p]) - everyCell.ColumnDensity[p]));
+    peak = std::max(peak, std::abs(double(everyCell.ColumnDensity[p])));
+  }
+  std::printf("%d tiles: %zu tets submitted with the nodes culled per tile, %zu without; "
+              "colours %.1f dB, %.5f within 1/255, column max diff %.2e of the peak\n",
+    tiles, culledTets, everyTets, e.PSNR, e.FractionWithin1Of255, column / peak);
+  EXPECT_GE(tiles, 4);
+  EXPECT_EQ(everyTets, static_cast<std::size_t>(tiles) * TetsPerCell * 32u * 32u * 32u);
+  EXPECT_LT(culledTets, everyTets * 3 / 4);
+  EXPECT_EQ(culledStats.FragmentsTotal, everyStats.FragmentsTotal);
+  EXPECT_EQ(culledStats.MaxEventsPerPixel, everyStats.MaxEventsPerPixel);
+  EXPECT_EQ(e.FractionWithin1Of255, 1.0);
+  EXPECT_LT(column, 1e-6 * peak);
   engine->ReleaseGraphicsResources();
 }
 
