@@ -114,7 +114,7 @@ constexpr std::size_t LockBytesPerPixel = 4;
 /// no event can be among its K nearest (slabends.frag), for the depth test that splits
 /// the k-buffer pass.
 constexpr std::size_t BoundDepthBytesPerPixel = 4;
-/// Most bins of the entry counts behind that bound (DS_COUNT_BINS; common.glsl, "Entry
+/// Most bins of the event counts behind that bound (DS_COUNT_BINS; common.glsl, "Event
 /// counts"): they borrow the first words of the pixel's grid slices, so a pixel has
 /// min(CountBins, 5 x slices) of them. Finer bins give a tighter bound.
 constexpr int CountBins = 64;

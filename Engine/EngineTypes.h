@@ -99,7 +99,7 @@ struct GPURenderSettings
   /// false, or a GL without GLCapabilities::SetUpPrePass: the geometry shader.
   bool SetUpPrePass = true;
   /// Split the k-buffer pass by the depth test (kbuffer.frag, "Rejected by the depth
-  /// test"): the tets that start beyond a pixel's bound (at least K chord entries before
+  /// test"): the tets that start beyond a pixel's bound (more than K chord events before
   /// it) go to the grid in a second draw without the list's code or lock. The list and the
   /// grid's sums are the same either way (the sums' float rounding follows the order of
   /// the adds). false: one draw, every tet through the list's code.

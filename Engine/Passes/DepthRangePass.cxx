@@ -21,7 +21,7 @@ void DrawDepthRangePass(
   glDisable(GL_BLEND);
   glBlendEquation(GL_FUNC_ADD);
   glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-  // Depth-bin masses -> slab ends, entry counts -> the rejection bound as the pixel's depth.
+  // Depth-bin masses -> slab ends, event counts -> the rejection bound as the pixel's depth.
   // (The range target is read as a texture once its framebuffer is unbound: rendering
   // before sampling needs no barrier.)
   rays.BindForTetPasses();

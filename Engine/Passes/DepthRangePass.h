@@ -2,10 +2,10 @@
 // slabends.frag): per pixel the nearest entry and farthest exit of any tet (the chord ends
 // blended by MIN into the range target, RayBuffers.h) and the pixel's mass in the depth
 // bins (fixed-point atomic sums, so order independent and bit-identical) and its chord
-// entries per count bin; then, per pixel, the overflow grid's slab ends placed at equal
+// events per count bin; then, per pixel, the overflow grid's slab ends placed at equal
 // shares of that mass
 // (Documentation/engine.md, "Overflow grid"), and the k-buffer's rejection bound written
-// into the depth buffer (common.glsl, "Entry counts").
+// into the depth buffer (common.glsl, "Event counts").
 #pragma once
 
 #include "PassFrame.h"

@@ -220,12 +220,14 @@ uint GridRecord()
   return uGridRecord;
 }
 
-// Entry counts for the rejection bound. The depth-range pass also counts each pixel's
-// chord entries in CountBins() equal bins over [uHistNear, uHistFar] (DS_COUNT_BINS, or
+// Event counts for the rejection bound. The depth-range pass also counts each pixel's
+// chord events in CountBins() equal bins over [uHistNear, uHistFar] (DS_COUNT_BINS, or
 // fewer with few slices), in the first words of its slices (zero until the k-buffer pass
-// fills them); the slab-ends pass turns them into a bound B with at least K entries
-// before it, so the pixel's K-th nearest event lies before B, and zeroes them. B is
-// written as the pixel's depth (BoundDepth); each tet's
+// fills them): a chord adds 2 to its entry's bin when its exit lies in the same bin (the
+// thin tets' common case), else 1, so a bin's count never exceeds the events before its
+// far edge, at one atomic a chord. The slab-ends pass turns them into a bound B with more
+// than K events before it, so the pixel's K-th nearest event lies before B, and zeroes
+// them. B is written as the pixel's depth (BoundDepth); each tet's
 // coverage polygon is drawn at the depth of a lower bound of its entries (CoverDepth), so
 // the depth test sends a tet whose every entry lies beyond B to the k-buffer pass's second
 // draw, which has no list and no lock (kbuffer.frag, "Rejected by the depth test").

@@ -4,8 +4,8 @@
 // atomic runs lane by lane); and the mass per depth
 // bin, for the slice placement (common.glsl, "Overflow grid"): each chord's rho times its
 // length inside each bin it crosses, in fixed point (units of uMassUnit) so that integer
-// atomics sum it in any order to the same bits; and the chord entries per count bin, for
-// the k-buffer's rejection bound (common.glsl, "Entry counts").
+// atomics sum it in any order to the same bits; and the chord events per count bin, for
+// the k-buffer's rejection bound (common.glsl, "Event counts").
 flat in vec4 gPlane[4];
 flat in vec3 gCorner0;
 flat in float gRho;
@@ -36,7 +36,9 @@ void main()
   }
   uint pixel = TilePixel(gl_FragCoord.xy);
   outRange = vec2(tIn, -tOut);
-  atomicAdd(gridBits[pixel * GridRecord() + uint(CountBin(tIn))], 1u);
+  // Both events in the entry's bin when the exit lies there too, else the entry alone.
+  int inBin = CountBin(tIn);
+  atomicAdd(gridBits[pixel * GridRecord() + uint(inBin)], inBin == CountBin(tOut) ? 2u : 1u);
   uint bins = pixel * GridRecord() + uSliceMapOffset;
   int first = HistogramBin(tIn);
   int last = HistogramBin(tOut);

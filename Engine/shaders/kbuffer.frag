@@ -63,20 +63,21 @@
 // the resolve composites the list exactly up to t_K and the grid only beyond it.
 //
 // Rejected by the depth test (two draws). The pass draws the tets twice, over a depth
-// buffer holding each pixel's rejection bound B (slabends.frag: at least K chord entries,
-// so the K-th nearest event, lie before B), each tet at the depth of a lower bound of its
-// entries (common.glsl, "Entry counts"), with early fragment tests. The first draw
+// buffer holding each pixel's rejection bound B (slabends.frag: more than K chord events,
+// so the K-th nearest, lie before B), each tet at the depth of a lower bound of its
+// entries (common.glsl, "Event counts"), with early fragment tests. The first draw
 // (DS_PASS_KBUFFER, depth test LESS) runs everything below for the tets that may start
 // before B; the second (DS_PASS_KBUFFER_REJECT, GEQUAL), after the first has finished,
 // gets every other (tet, pixel) exactly once: its chords start beyond B, so beyond the
 // final K-th depth, and both events go to the grid as a pre-lock rejection sends them, with
 // no list, no lock and none of the section's code, which llvmpipe runs (masked) for every
-// fragment of a draw and GPUs pay in divergence. The first draw alone inserts at least K
-// events into such a pixel's list (the K entries before B), so the list is full and slot
-// K-1 finite before the second begins. The second draw's events are not in counts[p]: the
-// section's use of the count as the list's length (below) needs the first draw's alone,
-// and the resolve only "more than K", which the first draw's at least 2K events already
-// make true; they are counted in the column target's second channel, by blending.
+// fragment of a draw and GPUs pay in divergence. The first draw alone inserts more than K
+// events into such a pixel's list (the events before B are of chords that start before
+// it), so the list is full and slot K-1 finite before the second begins. The second
+// draw's events are not in counts[p]: the section's use of the count as the list's length
+// (below) needs the first draw's alone, and the resolve only "more than K", which the
+// first draw's events already make true; they are counted in the column target's second
+// channel, by blending.
 // Without a bound (B = +inf) the first draw gets all.
 //
 // One deposit per chord. When both events of a chord go to the grid and fall in the same

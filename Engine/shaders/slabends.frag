@@ -1,8 +1,8 @@
 // Slab-ends pass (after the depth-range pass, before the k-buffer pass): per pixel, turns
 // the masses of its DS_HIST_BINS depth bins into the cumulative distribution C of the
 // slice placement (common.glsl, "Overflow grid") and writes the S slab ends
-// C^-1((s + 1) / S) in place of the masses; and turns the entry counts into the pixel's
-// rejection bound, written as its depth (common.glsl, "Entry counts"), zeroing them for the
+// C^-1((s + 1) / S) in place of the masses; and turns the event counts into the pixel's
+// rejection bound, written as its depth (common.glsl, "Event counts"), zeroing them for the
 // grid's sums, and into its bound block's least and greatest bound (drawsplit.comp). A
 // full-screen triangle over the tile's raster, depth test ALWAYS.
 // The depth-range pass's target: (tmin, -tmax), (+inf, +inf) for a pixel without chords.
@@ -18,20 +18,22 @@ layout(std430, binding = DS_BINDING_BOUND_BLOCKS) coherent buffer BoundBlocks
 uniform int uK;
 uniform int uRejection; // 0: no bounds (GPURenderSettings::DepthTestRejection off)
 
-// The bound: the far edge of the count bin where the entries reach K, so at least K
-// entries, hence the K-th nearest event, lie before it (CountBin's rounding at the edge is
-// a few float steps of t, far inside BoundDepth's margins); +inf when they reach K only in
-// the last bin (which holds the entries clamped from beyond uHistFar).
+// The bound: the far edge of the count bin where the counted events pass K, so more than K
+// events, hence the K-th nearest, lie before it (CountBin's rounding at the edge is a few
+// float steps of t, far inside BoundDepth's margins); +inf when they pass K only in the
+// last bin (which holds the entries clamped from beyond uHistFar). More than K, not K: the
+// first draw then counts more than K events in every bounded pixel, the resolve's sign
+// that the grid holds some (kbuffer.frag, "Rejected by the depth test").
 float RejectionBound(uint record)
 {
   uint bins = CountBins();
-  uint entries = 0u;
+  uint events = 0u;
   int reached = -1;
   for (uint j = 0u; j < bins; ++j)
   {
-    entries += gridBits[record + j];
+    events += gridBits[record + j];
     gridBits[record + j] = 0u;
-    if (reached < 0 && entries >= uint(uK))
+    if (reached < 0 && events > uint(uK))
     {
       reached = int(j);
     }
