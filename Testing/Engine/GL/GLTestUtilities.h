@@ -239,6 +239,36 @@ inline ImageError CompareRGBA(const Image& gpu, const Image& cpu)
   return e;
 }
 
+/// The largest |got - reference| of the column densities, and the reference's largest |value|.
+struct ColumnDifference
+{
+  double MaxAbs = 0.0;
+  double Peak = 0.0;
+};
+
+inline ColumnDifference CompareColumns(const Image& got, const Image& reference)
+{
+  ColumnDifference e;
+  for (std::size_t p = 0; p < reference.ColumnDensity.size(); ++p)
+  {
+    const double value = reference.ColumnDensity[p];
+    e.MaxAbs = std::max(e.MaxAbs, std::abs(double(got.ColumnDensity[p]) - value));
+    e.Peak = std::max(e.Peak, std::abs(value));
+  }
+  return e;
+}
+
+/// Tets the last frame submitted, all levels and tiles (GPUFrameStats::TetsDrawnPerLevel).
+inline std::size_t TetsSubmitted(const GPUFrameStats& stats)
+{
+  std::size_t tets = 0;
+  for (std::size_t perLevel : stats.TetsDrawnPerLevel)
+  {
+    tets += perLevel;
+  }
+  return tets;
+}
+
 inline double Sum(const std::vector<float>& values)
 {
   double sum = 0.0;

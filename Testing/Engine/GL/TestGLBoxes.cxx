@@ -195,12 +195,8 @@ ImageError ExpectSameFrame(const Image& boxes, const Image& whole, bool exact, d
 {
   const bool identical = Identical(boxes, whole);
   const ImageError e = CompareRGBA(boxes, whole);
-  double column = 0.0, peak = 0.0;
-  for (std::size_t p = 0; p < whole.ColumnDensity.size(); ++p)
-  {
-    column = std::max(column, std::abs(double(boxes.ColumnDensity[p]) - whole.ColumnDensity[p]));
-    peak = std::max(peak, std::abs(double(whole.ColumnDensity[p])));
-  }
+  const ColumnDifference c = CompareColumns(boxes, whole);
+  const double column = c.MaxAbs, peak = c.Peak;
   std::printf("%-58s vs whole grid: identical %s, colours %.1f dB, column max diff %.2e of the "
               "peak\n",
     what.c_str(), identical ? "yes" : "no", e.PSNR, peak > 0.0 ? column / peak : column);

@@ -35,14 +35,8 @@ Image Reference(const TetMeshView& mesh, const Camera& camera, const TransferFun
 /// max |gpu - cpu| / max |cpu| over pixels, and the relative difference of the sums.
 void ColumnError(const Image& gpu, const Image& cpu, double& maxRelative, double& sumRelative)
 {
-  double peak = 0.0, worst = 0.0;
-  for (std::size_t p = 0; p < cpu.ColumnDensity.size(); ++p)
-  {
-    peak = std::max(peak, std::abs(static_cast<double>(cpu.ColumnDensity[p])));
-    worst =
-      std::max(worst, std::abs(static_cast<double>(gpu.ColumnDensity[p]) - cpu.ColumnDensity[p]));
-  }
-  maxRelative = worst / peak;
+  const ColumnDifference d = CompareColumns(gpu, cpu);
+  maxRelative = d.MaxAbs / d.Peak;
   sumRelative = Sum(gpu.ColumnDensity) / Sum(cpu.ColumnDensity) - 1.0;
 }
 

@@ -4,8 +4,6 @@
 // read (camera, geometry, K, slices, LOD, tiles) makes the next frame a full one.
 #include "GLTestUtilities.h"
 
-#include <numeric>
-
 using namespace dstest;
 using namespace darksheet;
 
@@ -153,11 +151,7 @@ TEST(GLResolveOnly, ATiledFrameResolvesItsHeldTileAloneAndCalibratedFramesNone)
   oneRowLess.Height = H - 1;
   const std::size_t whole = engine->EstimateBytes(tiled, true);
   tiled.MemoryBudgetBytes = whole - (whole - engine->EstimateBytes(oneRowLess, true)) * H / 2;
-  const auto submitted = [&]
-  {
-    const std::vector<std::size_t>& perLevel = engine->GetLastFrameStats().TetsDrawnPerLevel;
-    return std::accumulate(perLevel.begin(), perLevel.end(), std::size_t(0));
-  };
+  const auto submitted = [&] { return TetsSubmitted(engine->GetLastFrameStats()); };
   const Image first = Draw(*engine, tiled, false);
   const int tiles = engine->GetLastFrameStats().Tiles;
   ASSERT_GT(tiles, 1);

@@ -7,10 +7,7 @@
 
 #include <epoxy/gl.h>
 
-#include <algorithm>
-#include <cmath>
 #include <cstring>
-#include <numeric>
 
 using namespace dstest;
 
@@ -139,37 +136,26 @@ TEST(GLTiles, TilesDrawOnlyTheGridNodesThatMayTouchThem)
   s.CollectStatistics = true;
   GPURenderSettings tiled = s;
   tiled.MemoryBudgetBytes = BudgetForParts(*engine, s, true, 6);
-  const auto submitted = [&]
-  {
-    const std::vector<std::size_t>& perLevel = engine->GetLastFrameStats().TetsDrawnPerLevel;
-    return std::accumulate(perLevel.begin(), perLevel.end(), std::size_t(0));
-  };
   const Image culled = RenderImage(*engine, tiled);
   const int tiles = engine->GetLastFrameStats().Tiles;
-  const std::size_t culledTets = submitted();
+  const std::size_t culledTets = TetsSubmitted(engine->GetLastFrameStats());
   const GPUFrameStats culledStats = engine->GetLastFrameStats();
   tiled.CullFullResolutionPerTile = false;
   const Image everyCell = RenderImage(*engine, tiled);
-  const std::size_t everyTets = submitted();
+  const std::size_t everyTets = TetsSubmitted(engine->GetLastFrameStats());
   const GPUFrameStats everyStats = engine->GetLastFrameStats();
   const ImageError e = CompareRGBA(culled, everyCell);
-  double column = 0.0, peak = 0.0;
-  for (std::size_t p = 0; p < culled.ColumnDensity.size(); ++p)
-  {
-    column =
-      std::max(column, std::abs(double(culled.ColumnDensity[p]) - everyCell.ColumnDensity[p]));
-    peak = std::max(peak, std::abs(double(everyCell.ColumnDensity[p])));
-  }
+  const ColumnDifference column = CompareColumns(culled, everyCell);
   std::printf("%d tiles: %zu tets submitted with the nodes culled per tile, %zu without; "
               "colours %.1f dB, %.5f within 1/255, column max diff %.2e of the peak\n",
-    tiles, culledTets, everyTets, e.PSNR, e.FractionWithin1Of255, column / peak);
+    tiles, culledTets, everyTets, e.PSNR, e.FractionWithin1Of255, column.MaxAbs / column.Peak);
   EXPECT_GE(tiles, 4);
   EXPECT_EQ(everyTets, static_cast<std::size_t>(tiles) * TetsPerCell * 32u * 32u * 32u);
   EXPECT_LT(culledTets, everyTets * 3 / 4);
   EXPECT_EQ(culledStats.FragmentsTotal, everyStats.FragmentsTotal);
   EXPECT_EQ(culledStats.MaxEventsPerPixel, everyStats.MaxEventsPerPixel);
   EXPECT_EQ(e.FractionWithin1Of255, 1.0);
-  EXPECT_LT(column, 1e-6 * peak);
+  EXPECT_LT(column.MaxAbs, 1e-6 * column.Peak);
   engine->ReleaseGraphicsResources();
 }
 
