@@ -334,7 +334,8 @@
         ViewDirection with a parallel view fitted to its bounds and outputs an image whose
         ColumnDensity holds, per pixel, the exact mass in its column divided by the pixel area
         (field data PixelArea, MassInView), e.g. for lensing or surface-density maps. Runs on
-        DarkSheet's GPU engine in an offscreen OpenGL 4.3 context of its own. The input may
+        DarkSheet's GPU engine in an offscreen OpenGL 4.3 context of its own (headless EGL
+        on a rank where no X display answers, such as a compute node). The input may
         also be a reader's or the Zel'dovich source's Lagrangian particle piece (BuildMesh
         off: points without cells, 33 instead of 190 bytes per particle): its slab's cells
         are cut into Lagrangian boxes whose tets, built on the GPU, are the tet mesh's, so

@@ -11,7 +11,12 @@ set(private_classes
 vtk_module_add_module(DarkSheet::Rendering
   CLASSES ${classes}
   PRIVATE_CLASSES ${private_classes}
-  SOURCES PhaseSpaceLodMesh.cxx PhaseSpaceParticlePiece.cxx PhaseSpaceRankSum.cxx
+  SOURCES PhaseSpaceFilterContext.cxx PhaseSpaceLodMesh.cxx PhaseSpaceParticlePiece.cxx
+    PhaseSpaceRankSum.cxx
   # PhaseSpaceParticlePiece.h is also read by DarkSheet::Representation (in the build tree).
-  PRIVATE_HEADERS PhaseSpaceLodMesh.h PhaseSpaceParticlePiece.h PhaseSpaceRankSum.h)
-vtk_module_link(DarkSheet::Rendering PRIVATE DarkSheetCore DarkSheetGLEngine DarkSheetEngineControl)
+  PRIVATE_HEADERS PhaseSpaceFilterContext.h PhaseSpaceLodMesh.h PhaseSpaceParticlePiece.h
+    PhaseSpaceRankSum.h)
+# DarkSheetHeadless: the mass map's EGL context on ranks without an X display
+# (PhaseSpaceFilterContext.h).
+vtk_module_link(DarkSheet::Rendering PRIVATE DarkSheetCore DarkSheetGLEngine DarkSheetEngineControl
+  DarkSheetHeadless)

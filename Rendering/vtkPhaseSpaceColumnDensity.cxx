@@ -7,21 +7,21 @@
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkLogger.h"
 #include "vtkMath.h"
 #include "vtkMultiProcessController.h"
 #include "vtkObjectFactory.h"
-#include "vtkPhaseSpaceMeshBuilder.h"
-#include "vtkOpenGLRenderWindow.h"
 #include "vtkPhaseSpaceCoreBridge.h"
+#include "vtkPhaseSpaceMeshBuilder.h"
 #include "vtkPointData.h"
 #include "vtkPoints.h"
-#include "vtkRenderWindow.h"
 #include "vtkSmartPointer.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkUnstructuredGrid.h"
 
 #include "Core/Common/Error.h"
 #include "Core/Mesh/LagrangianBoxes.h"
+#include "PhaseSpaceFilterContext.h"
 #include "PhaseSpaceGLEngine.h"
 #include "PhaseSpaceRankSum.h"
 
@@ -31,36 +31,36 @@
 
 vtkStandardNewMacro(vtkPhaseSpaceColumnDensity);
 
-// The private offscreen window exists only to own a GL context for the engine.
+// The private context (an offscreen window, or headless EGL where no X display answers)
+// exists only to own a GL context for the engine.
 struct vtkPhaseSpaceColumnDensity::vtkInternals
 {
-  vtkSmartPointer<vtkOpenGLRenderWindow> Window;
+  PhaseSpaceFilterContext Context;
   std::unique_ptr<darksheet::PhaseSpaceGLEngine> Engine;
 
   ~vtkInternals()
   {
-    if (this->Window && this->Engine)
+    std::string ignored;
+    if (this->Engine && this->Context.MakeCurrent(ignored))
     {
-      this->Window->MakeCurrent();
       this->Engine->ReleaseGraphicsResources();
     }
+    this->Engine.reset(); // before the context goes
   }
 
   bool MakeContextCurrent(std::string& error)
   {
-    if (!this->Window)
+    const bool first = !this->Context.Exists();
+    if (!this->Context.MakeCurrent(error))
     {
-      this->Window = vtkOpenGLRenderWindow::SafeDownCast(vtkSmartPointer<vtkRenderWindow>::New());
-      if (!this->Window)
-      {
-        error = "no OpenGL render window is available in this process";
-        return false;
-      }
-      this->Window->SetOffScreenRendering(1);
-      this->Window->SetSize(1, 1);
-      this->Window->Initialize();
+      return false;
     }
-    this->Window->MakeCurrent();
+    static bool saidHeadless = false; // once per process: every new map makes a context
+    if (first && this->Context.IsHeadless() && !saidHeadless)
+    {
+      vtkLog(INFO, "DarkSheet mass map: GL context of " << this->Context.Description());
+      saidHeadless = true;
+    }
     if (!this->Engine)
     {
       this->Engine.reset(new darksheet::PhaseSpaceGLEngine);

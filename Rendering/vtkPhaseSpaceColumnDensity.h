@@ -17,8 +17,10 @@
  * the map is the tet mesh's map, at about a sixth of the memory per particle.
  *
  * Computed by DarkSheet's GPU engine offscreen, in a private OpenGL 4.3 context of its own
- * (so it works from pvpython and pvbatch as well as in the GUI); a missing GL feature is an
- * error naming it, with an empty output.
+ * (so it works from pvpython and pvbatch as well as in the GUI): an offscreen VTK window,
+ * or a headless EGL context in a process where no X display answers (a pvserver or pvbatch
+ * rank on a compute node; PhaseSpaceFilterContext.h). A missing GL feature is an error
+ * naming it, with an empty output.
  *
  * In parallel (pvbatch, pvserver: the Controller, by default the global controller, has
  * several processes) every rank deposits the tets of its own piece (cells flagged

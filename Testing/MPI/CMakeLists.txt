@@ -5,17 +5,20 @@
 # come from Testing/CMakeLists.txt.
 find_program(PVBATCH_EXECUTABLE NAMES pvbatch REQUIRED)
 
-# darksheet_add_mpi_test(NAME <name> SCRIPT <file.py> RANKS <n> [ROOT_SCRIPT] [ARGS ...]
-#                        [PASS <regex>] [TIMEOUT <s>])
+# darksheet_add_mpi_test(NAME <name> SCRIPT <file.py> RANKS <n> [ROOT_SCRIPT]
+#                        [NO_DISPLAY_ON_LAST_RANK] [ARGS ...] [PASS <regex>] [TIMEOUT <s>])
 # Runs `mpiexec -np <n> pvbatch --symmetric <script> <args>` with DARKSHEET_PLUGIN,
 # DARKSHEET_DATA, DARKSHEET_OUTPUT (a directory per test) and DARKSHEET_RANKS in the
 # environment. ROOT_SCRIPT drops --symmetric: the script runs on rank 0 only and the other
 # ranks serve it, as pvserver's do (what paraview.simple scripts that render expect: with
 # --symmetric every rank would drive its own view, and a render that one rank skips, e.g.
-# inside SaveScreenshot, leaves the others waiting in a collective). A Python traceback, an
-# AssertionError or "FAIL:" / "FAIL [" fails it.
+# inside SaveScreenshot, leaves the others waiting in a collective). NO_DISPLAY_ON_LAST_RANK
+# starts the last rank without DISPLAY (an MPMD command line: `env -u DISPLAY` before its
+# pvbatch), as a compute node without an X server. A Python traceback, an AssertionError or
+# "FAIL:" / "FAIL [" fails it.
 function(darksheet_add_mpi_test)
-  cmake_parse_arguments(T "ROOT_SCRIPT" "NAME;SCRIPT;RANKS;PASS;TIMEOUT" "ARGS" ${ARGN})
+  cmake_parse_arguments(T "ROOT_SCRIPT;NO_DISPLAY_ON_LAST_RANK" "NAME;SCRIPT;RANKS;PASS;TIMEOUT"
+    "ARGS" ${ARGN})
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 600)
   endif()
@@ -25,10 +28,16 @@ function(darksheet_add_mpi_test)
   endif()
   set(out "${DARKSHEET_TEST_OUTPUT_DIR}/${T_NAME}")
   file(MAKE_DIRECTORY "${out}")
+  set(pvbatch_args "${PVBATCH_EXECUTABLE}" ${symmetric} --force-offscreen-rendering
+    "${CMAKE_CURRENT_SOURCE_DIR}/${T_SCRIPT}" ${T_ARGS})
+  if(T_NO_DISPLAY_ON_LAST_RANK)
+    math(EXPR with_display "${T_RANKS} - 1")
+    set(ranks_command -np ${with_display} ${pvbatch_args} : -np 1 env -u DISPLAY ${pvbatch_args})
+  else()
+    set(ranks_command -np ${T_RANKS} ${pvbatch_args})
+  endif()
   add_test(NAME "MPI.${T_NAME}"
-    COMMAND "${MPIEXEC_PROGRAM}" ${darksheet_mpiexec_flags} -np ${T_RANKS}
-      "${PVBATCH_EXECUTABLE}" ${symmetric} --force-offscreen-rendering
-      "${CMAKE_CURRENT_SOURCE_DIR}/${T_SCRIPT}" ${T_ARGS})
+    COMMAND "${MPIEXEC_PROGRAM}" ${darksheet_mpiexec_flags} ${ranks_command})
   set_tests_properties("MPI.${T_NAME}" PROPERTIES
     ENVIRONMENT "DARKSHEET_PLUGIN=$<TARGET_FILE:DarkSheet>;DARKSHEET_DATA=${DARKSHEET_TEST_DATA_DIR};DARKSHEET_OUTPUT=${out};DARKSHEET_RANKS=${T_RANKS};LP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1"
     FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL[: []"
@@ -125,6 +134,14 @@ foreach(ranks 2 3)
   set_tests_properties(MPI.MassMapRanks${ranks} PROPERTIES
     FIXTURES_REQUIRED DarkSheetMassMapSerial)
 endforeach()
+# The same on 3 ranks, the last one without an X display (a compute node): its GPU maps run
+# in a headless EGL context (Rendering/PhaseSpaceFilterContext.h), where VTK's X window
+# aborted the rank ("bad X server connection"), and must give the same images and mass.
+darksheet_add_mpi_test(NAME MassMapRanks3.NoDisplayOnRank2 SCRIPT TestMassMapRanks.py RANKS 3
+  NO_DISPLAY_ON_LAST_RANK ARGS --serial "${darksheet_mass_serial}"
+  PASS "GL context of .*headless EGL: no X display answers.*mass maps across 3 ranks: done")
+set_tests_properties(MPI.MassMapRanks3.NoDisplayOnRank2 PROPERTIES
+  FIXTURES_REQUIRED DarkSheetMassMapSerial)
 
 
 

@@ -309,12 +309,19 @@ def check_downstream_use():
         "StartEvent", lambda caller, event: executions.__setitem__(0, executions[0] + 1))
     mass_map.UpdatePipeline()
     mass_map.UpdatePipeline()
-    view = CreateRenderView()
-    view.ViewSize = [64, 64]
-    shown = Show(mass_map, view)
-    shown.SetRepresentationType("Slice")
-    ColorBy(shown, ("POINTS", "ColumnDensity"))
-    Render(view)
+    # Not where a rank has no X display (MassMapRanks3.NoDisplayOnRank2): ParaView 5.11 then
+    # renders on rank 0 alone and hangs in IceT (Documentation/distributed.md).
+    displays = all_reduce([1 if os.environ.get("DISPLAY") else 0], vtkCommunicator.MIN_OP,
+                          vtkIntArray)[0]
+    view = CreateRenderView() if displays else None
+    if view is not None:
+        view.ViewSize = [64, 64]
+        shown = Show(mass_map, view)
+        shown.SetRepresentationType("Slice")
+        ColorBy(shown, ("POINTS", "ColumnDensity"))
+        Render(view)
+    else:
+        say("downstream use: a rank has no X display, so no render view")
     contour = Contour(Input=mass_map, ContourBy=["POINTS", "ColumnDensity"],
                       Isosurfaces=[1.0])
     contour.UpdatePipeline()
@@ -331,7 +338,8 @@ def check_downstream_use():
             fail("downstream use: Fetch(filter, 0) did not return the whole image")
     for proxy in (contour, mass_map, spread):
         Delete(proxy)
-    Delete(view)
+    if view is not None:
+        Delete(view)
 
 
 # ---- BuildMesh off: the Lagrangian particle piece (no cells) ----
