@@ -25,6 +25,7 @@
 #include "vtkPhaseSpaceVolumeMapper.h"
 #include "vtkPointData.h"
 #include "vtkPoints.h"
+#include "vtkProcessModule.h"
 #include "vtkSmartPointer.h"
 #include "vtkUnstructuredGrid.h"
 #include "vtkVolumeRepresentationPreprocessor.h"
@@ -87,6 +88,20 @@ bool RankBrick(vtkPVRenderView* view, double brick[6])
     brick[face] = own[face] == outer[face] ? (low ? -infinity : infinity) : own[face];
   }
   return true;
+}
+
+/// Whether ParaView renders `view` on the client, away from this server's ranks: it found
+/// no usable OpenGL on some server rank (its capability check; vtkSMRenderViewProxy then
+/// turns RemoteRenderingAvailable off on every process), so the client draws what the view
+/// delivers to it, gathered from every rank. The box path delivers nothing there (its
+/// boxes stay on the server ranks). The same answer on every server rank.
+bool RendersOnTheClient(vtkView* view)
+{
+  auto* renderView = vtkPVRenderView::SafeDownCast(view);
+  const int type = vtkProcessModule::GetProcessType();
+  return renderView && !renderView->GetRemoteRenderingAvailable() &&
+    (type == vtkProcessModule::PROCESS_SERVER || type == vtkProcessModule::PROCESS_DATA_SERVER ||
+      type == vtkProcessModule::PROCESS_RENDER_SERVER);
 }
 
 /// The view's cut of this rank, as the delivery manager all-gathered it (false without).
@@ -315,8 +330,9 @@ const char* vtkPhaseSpaceVolumeRepresentation::ColourArrayName()
 
 bool vtkPhaseSpaceVolumeRepresentation::MayDrawTetPieceAsBoxes(vtkMultiProcessController* controller)
 {
+  // Drawn on the client, tets must reach it: the view delivers them, but not boxes.
   if (!this->TetPiecesAsBoxes || controller->GetNumberOfProcesses() < 2 ||
-    !InputComesFromMeshSource(this))
+    !InputComesFromMeshSource(this) || RendersOnTheClient(this->GetView()))
   {
     return false;
   }
@@ -374,6 +390,15 @@ void vtkPhaseSpaceVolumeRepresentation::DistributeBoxesOf(
           tetPiecesAsBoxes ? TetPieces::AsParticles : TetPieces::AreCells);
       });
     *this->Distribution = DistributeBoxes(controller, piece, this->LagrangianBoxEdge);
+    if (this->Distribution->BoxMode && RendersOnTheClient(this->GetView()))
+    {
+      throw darksheet::Error("Phase Space Volume: ParaView renders this view on the client "
+                             "(the server found no usable OpenGL on some rank: remote "
+                             "rendering is not available), and a Lagrangian particle piece "
+                             "(BuildMesh Off or Automatic) is drawn as boxes on the server "
+                             "ranks only: nothing is drawn. Set the reader's or source's "
+                             "BuildMesh to On: the view then delivers its tets to the client.");
+    }
   }
   catch (const darksheet::Error& e)
   {

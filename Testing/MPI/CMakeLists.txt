@@ -293,6 +293,29 @@ set_tests_properties(MPI.DistributedBoxes.ClientServer.2ranks PROPERTIES
   FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL[: []"
   FIXTURES_REQUIRED DistributedVolume.snapshot
   LABELS "mpi;python" TIMEOUT 600 PROCESSORS 2)
+# The same with the server started without an X display (compute nodes): ParaView renders on
+# the client, from the data it delivers there. The reader's tets (TetPiecesAsBoxes on, the
+# default) must reach it as tets and give the one-process image; a particle piece cannot
+# (its boxes stay on the server): an error from the server, an empty image. The mass map
+# runs on the display-less server in a headless EGL context.
+foreach(run IN ITEMS
+    "tets;on;mass map through the client: mass in view.*the tets give the one-process image"
+    "particles;off;Lagrangian particle piece .*drawn as boxes on the server.*mass map through the client: mass in view.*a particle piece drew nothing")
+  list(GET run 0 kind)
+  list(GET run 1 mesh)
+  list(GET run 2 pass)
+  add_test(NAME MPI.ClientRenders.${kind}.2ranks
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/run_client_server.sh" "${MPIEXEC_PROGRAM}"
+      "${darksheet_mpiexec_flags}" "${PVSERVER_EXECUTABLE}" "${PVPYTHON_EXECUTABLE}" 2
+      "${CMAKE_CURRENT_SOURCE_DIR}/TestDistributedVolume.py" --scene snapshot --build-mesh ${mesh}
+      --client-renders --baseline-dir "${DARKSHEET_TEST_OUTPUT_DIR}/DistributedVolume.snapshot")
+  set_tests_properties(MPI.ClientRenders.${kind}.2ranks PROPERTIES
+    ENVIRONMENT "DARKSHEET_PLUGIN=$<TARGET_FILE:DarkSheet>;DARKSHEET_DATA=${DARKSHEET_TEST_DATA_DIR};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}/ClientRenders.${kind}.2ranks;LP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1;DARKSHEET_SERVER_WITHOUT_DISPLAY=1"
+    PASS_REGULAR_EXPRESSION "${pass}"
+    FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL[: []"
+    FIXTURES_REQUIRED DistributedVolume.snapshot
+    LABELS "mpi;python" TIMEOUT 300 PROCESSORS 2)
+endforeach()
 
 
 

@@ -31,7 +31,14 @@ the box path the represented Density range (the representation's stand-in for it
 gathered from every rank) must be the BuildMesh On source's Density range, exactly. As a pvpython client of `mpiexec -np P pvserver -rc`
 (run_client_server.sh starts both): --reverse-connect PORT --server-ranks P, the same
 comparisons through the client, then the GPU mass map of the same data, whose mass must
-be the particles' (N m). Environment: DARKSHEET_PLUGIN, DARKSHEET_DATA, DARKSHEET_OUTPUT.
+be the particles' (N m). --client-renders (with --reverse-connect, the server started
+without an X display: run_client_server.sh with DARKSHEET_SERVER_WITHOUT_DISPLAY=1):
+ParaView then renders on the client from the data delivered to it, which must be the
+case (the view says remote rendering is unavailable). The reader's tets must give the
+one-process image there (the representation leaves them to the view instead of drawing
+them as boxes on the server); a particle piece cannot be delivered, so the server reports
+an error and the image must be empty; the mass map must run on the display-less server
+(headless EGL). Environment: DARKSHEET_PLUGIN, DARKSHEET_DATA, DARKSHEET_OUTPUT.
 """
 import argparse
 import os
@@ -43,7 +50,7 @@ from paraview.simple import *  # noqa: F401,F403
 from vtkmodules.vtkParallelCore import vtkMultiProcessController
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from distributed_scene import (compare, exact_reference, make_view,  # noqa: E402
+from distributed_scene import (compare, covered, exact_reference, make_view,  # noqa: E402
                                oblique_camera, read_png, represented_cell_range,
                                representation_state, show_volume)
 
@@ -61,6 +68,8 @@ parser.add_argument("--write-baseline", action="store_true")
 parser.add_argument("--baseline-dir", help="where the 1-rank run wrote its images")
 parser.add_argument("--reverse-connect", type=int, help="pvpython client: listen on PORT")
 parser.add_argument("--server-ranks", type=int, default=1, help="pvserver's rank count")
+parser.add_argument("--client-renders", action="store_true",
+                    help="the server has no X display: the client renders (see above)")
 parser.add_argument("--engine", default="Automatic", choices=["Automatic", "GPU", "CPU Exact"],
                     help="the P-rank run's engine (Automatic takes CPU Exact on llvmpipe); the "
                          "GPU's k-buffer is made deep enough to be exact here")
@@ -181,6 +190,31 @@ def check_mass_map():
     return []
 
 
+def check_client_rendering(image, one):
+    """--client-renders: the view renders on the client; tets give the one-process image,
+    a particle piece an empty one (the server's error says why); the mass map works.
+    Exits."""
+    failed = []
+    if view.GetClientSideObject().GetRemoteRenderingAvailable():
+        failed.append("remote rendering is available: the server has a display")
+    within, psnr = compare(image, one)
+    print(f"client renders: {within:.4f} of pixels within 2/255 of 1 rank, {psnr:.1f} dB, "
+          f"{covered(image):.4f} of the frame covered")
+    if args.build_mesh == "off":
+        if covered(image) > 0.0:
+            failed.append("a particle piece drew something where the client renders")
+    elif not (within >= 0.99 and psnr >= 45.0):
+        failed.append("the client's image differs from the one-process image")
+    failed += check_mass_map()
+    for f in failed:
+        print("FAIL:", f, flush=True)
+    if not failed:
+        print("the client renders: checked (" +
+              ("a particle piece drew nothing" if args.build_mesh == "off"
+               else "the tets give the one-process image") + ")", flush=True)
+    sys.exit(1 if failed else 0)
+
+
 if args.write_baseline:
     assert ranks == 1, "the baseline is the one-process image"
     shot = screenshot(f"{args.scene}-1rank.png")
@@ -211,6 +245,8 @@ if rank == 0:
     exact = np.load(os.path.join(baseline_dir, f"{args.scene}-reference.npy"))
     image = read_png(shot)
     control = read_png(unclipped)
+    if args.client_renders:
+        check_client_rendering(image, one)
     within, psnr = compare(image, one)
     print(f"{ranks} ranks vs 1 rank: {within:.4f} of pixels within 2/255, {psnr:.1f} dB")
     one_within, one_psnr = compare(one, exact)
