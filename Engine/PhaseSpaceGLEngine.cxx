@@ -131,12 +131,14 @@ struct PhaseSpaceGLEngine::Internals
   }
 
   bool Validate(const GPURenderSettings& settings, std::string& error) const;
-  std::size_t FixedBytes(const GPURenderSettings& settings) const;
-  std::size_t FrameBytes(
-    const GPURenderSettings& settings, bool offscreen, int width, int height) const;
-  TilePlanRequest PlanRequest(const GPURenderSettings& settings, bool offscreen) const;
+  /// `lodItems`: the frame's SelectLodItems count (its draw list; TetRasterizer::DrawListBytes).
+  std::size_t FixedBytes(const GPURenderSettings& settings, std::size_t lodItems) const;
+  std::size_t FrameBytes(const GPURenderSettings& settings, std::size_t lodItems, bool offscreen,
+    int width, int height) const;
+  TilePlanRequest PlanRequest(
+    const GPURenderSettings& settings, std::size_t lodItems, bool offscreen) const;
   std::size_t ReleaseUnneeded(
-    const GPURenderSettings& settings, bool offscreen, const Tile& tile);
+    const GPURenderSettings& settings, std::size_t lodItems, bool offscreen, const Tile& tile);
   void OfferSpareToSetUp(const GPURenderSettings& settings, std::size_t held);
   std::vector<LodDrawItem> SelectLodItems(const FrameDescription& frame) const;
   bool RenderTiles(const FrameDescription& frame, Image* image, std::string& error);
@@ -234,30 +236,28 @@ bool PhaseSpaceGLEngine::Internals::Validate(
   return false;
 }
 
-/// Bytes held whatever the image size: geometry, transfer function, a box set's or the
-/// full-resolution grid's draw list, (when the GL has it) one batch of the set-up pre-pass
+/// Bytes held whatever the image size: geometry, transfer function, the draw list (a box
+/// set's, or the frame's `lodItems`), (when the GL has it) one batch of the set-up pre-pass
 /// and, in column-density mode, the column pass's mass bound.
-std::size_t PhaseSpaceGLEngine::Internals::FixedBytes(const GPURenderSettings& settings) const
+std::size_t PhaseSpaceGLEngine::Internals::FixedBytes(
+  const GPURenderSettings& settings, std::size_t lodItems) const
 {
-  const bool fullResolutionList =
-    settings.LodPixelError <= 0.0 && settings.CullFullResolutionPerTile;
-  return this->Geometry.Bytes() + this->Resolve.Bytes() +
-    this->Rasterizer.DrawListBytes(fullResolutionList) +
+  return this->Geometry.Bytes() + this->Resolve.Bytes() + this->Rasterizer.DrawListBytes(lodItems) +
     (settings.Mode == RenderMode::ColumnDensity ? layout::ColumnBoundBytes : 0) +
     (this->Context.Caps.SetUpPrePass ? this->Rasterizer.SetUpBytes() : 0);
 }
 
 /// What a frame of width x height pixels holds: the fixed bytes and its buffers and targets.
-std::size_t PhaseSpaceGLEngine::Internals::FrameBytes(
-  const GPURenderSettings& settings, bool offscreen, int width, int height) const
+std::size_t PhaseSpaceGLEngine::Internals::FrameBytes(const GPURenderSettings& settings,
+  std::size_t lodItems, bool offscreen, int width, int height) const
 {
-  return this->FixedBytes(settings) +
+  return this->FixedBytes(settings, lodItems) +
     TileBytes(settings.Mode, settings.K, settings.GridSlices, this->Context.SpinLock(), offscreen,
       width, height);
 }
 
 TilePlanRequest PhaseSpaceGLEngine::Internals::PlanRequest(
-  const GPURenderSettings& settings, bool offscreen) const
+  const GPURenderSettings& settings, std::size_t lodItems, bool offscreen) const
 {
   TilePlanRequest request;
   request.Width = settings.Width;
@@ -267,7 +267,7 @@ TilePlanRequest PhaseSpaceGLEngine::Internals::PlanRequest(
   request.GridSlices = settings.GridSlices;
   request.SpinLock = this->Context.SpinLock();
   request.Offscreen = offscreen;
-  request.FixedBytes = this->FixedBytes(settings);
+  request.FixedBytes = this->FixedBytes(settings, lodItems);
   request.BudgetBytes = settings.MemoryBudgetBytes;
   request.BlockLimit = this->Context.BlockLimit();
   return request;
@@ -277,11 +277,11 @@ TilePlanRequest PhaseSpaceGLEngine::Internals::PlanRequest(
 /// the frame over the budget (the engine otherwise keeps them for the next frame); the
 /// bytes the frame then holds (its own and those it keeps).
 std::size_t PhaseSpaceGLEngine::Internals::ReleaseUnneeded(
-  const GPURenderSettings& settings, bool offscreen, const Tile& tile)
+  const GPURenderSettings& settings, std::size_t lodItems, bool offscreen, const Tile& tile)
 {
   const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
   const std::size_t needed =
-    this->FrameBytes(settings, offscreen, tile.BufferWidth, tile.BufferHeight);
+    this->FrameBytes(settings, lodItems, offscreen, tile.BufferWidth, tile.BufferHeight);
   const std::size_t column = this->Column.Bytes();
   const std::size_t image = this->ImageTarget.Bytes();
   const std::size_t unused = ea ? column + (offscreen ? 0 : image) : this->Rays.Bytes() + image;
@@ -377,8 +377,10 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
   GPURenderSettings region = settings;
   region.Width = frame.RegionWidth;
   region.Height = frame.RegionHeight;
+  // The levels first: their draw list counts in the budget that the tiles share.
+  const std::vector<LodDrawItem> lodItems = this->SelectLodItems(frame);
   std::vector<Tile> tiles;
-  if (!PlanTiles(this->PlanRequest(region, offscreen), tiles, error))
+  if (!PlanTiles(this->PlanRequest(region, lodItems.size(), offscreen), tiles, error))
   {
     return false;
   }
@@ -392,12 +394,12 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
     std::begin(this->Stats.FloorMilliSeconds), std::end(this->Stats.FloorMilliSeconds), -1.0);
   this->Stats.SetUpMilliSeconds = -1.0;
   this->Stats.TetsDrawnPerLevel.assign(this->HasBoxLod() ? this->BoxLod.Tree.MaxLevel + 1
-      : this->Geometry.Lagrangian()                       ? this->Geometry.Lod().MaxLevel + 1
-                                                          : 1,
+      : this->Geometry.Lagrangian()                      ? this->Geometry.Lod().MaxLevel + 1
+                                                         : 1,
     0);
-  const std::vector<LodDrawItem> lodItems = this->SelectLodItems(frame);
   const bool ea = settings.Mode == RenderMode::EmissionAbsorption;
-  this->OfferSpareToSetUp(settings, this->ReleaseUnneeded(settings, offscreen, tiles[0]));
+  this->OfferSpareToSetUp(
+    settings, this->ReleaseUnneeded(settings, lodItems.size(), offscreen, tiles[0]));
   this->Rasterizer.ResetSetUpDispatches();
   // RayState.h: the tile whose rays the buffers still hold (the previous frame's last)
   // goes first and runs the resolve alone; tiles are independent, so their order is free.
@@ -845,7 +847,12 @@ void PhaseSpaceGLEngine::SetCamera(const Camera& camera)
 std::size_t PhaseSpaceGLEngine::EstimateBytes(
   const GPURenderSettings& settings, bool offscreenImage) const
 {
-  return this->Impl->FrameBytes(settings, offscreenImage, settings.Width, settings.Height);
+  // The levels of detail depend on the camera: only the full-resolution list is known here.
+  const std::size_t lodItems = settings.LodPixelError <= 0.0 && settings.CullFullResolutionPerTile
+    ? this->Impl->Geometry.FullResolutionItems().size()
+    : 0;
+  return this->Impl->FrameBytes(
+    settings, lodItems, offscreenImage, settings.Width, settings.Height);
 }
 
 bool PhaseSpaceGLEngine::PollFrameTime()

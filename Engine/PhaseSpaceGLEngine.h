@@ -130,9 +130,11 @@ public:
 
   /// Bytes RenderToImage/Render would hold for these settings (geometry, transfer
   /// function, k-buffer W*H*K*8, grid W*H*(5S+max(S,64))*4, counts, depth range, lock,
-  /// targets, the bound blocks, one set-up batch). The least the frame needs: room the budget
-  /// leaves beyond it holds more set-up batches (GPUFrameStats::SetUpBatchesRun), up to the whole
-  /// mesh's.
+  /// targets, the bound blocks, one set-up batch, the full-resolution draw list). The least the
+  /// frame needs: room the budget leaves beyond it holds more set-up batches
+  /// (GPUFrameStats::SetUpBatchesRun), up to the whole mesh's. A frame with levels of detail
+  /// (LodPixelError > 0) holds 32 bytes more per node its camera chooses, which its tiles
+  /// are planned with.
   std::size_t EstimateBytes(const GPURenderSettings& settings, bool offscreenImage) const;
 
   /// Frees every GL object (the owning context must be current). Initialize() again, and

@@ -147,7 +147,7 @@ std::size_t TetRasterizer::PlanLod(const std::vector<LodDrawItem>& items, const 
     tets += count;
     tetsPerLevel[item.Level] += count;
   }
-  this->UploadDrawList(list, tets);
+  this->UploadDrawList(list, tets, items.size());
   return tets;
 }
 
@@ -171,15 +171,11 @@ std::size_t TetRasterizer::PlanBoxes(const CameraFrame& frame, const Tile& tile)
         static_cast<std::uint32_t>(box.Cells[2]), static_cast<std::uint32_t>(tets) });
     tets += TetsPerCell * static_cast<std::size_t>(box.Cells[0]) * box.Cells[1] * box.Cells[2];
   }
-  // The buffer is held at exactly DrawListBytes() (counted in the budget's fixed bytes):
-  // the list padded to every box, after a bigger list of an earlier mesh is freed.
+  // The buffer is held at exactly DrawListBytes(0) (counted in the budget's fixed bytes):
+  // the list padded to every box.
   const std::size_t items = list.size() / 8;
-  if (this->DrawListItems.Bytes() > this->DrawListBytes(false))
-  {
-    this->DrawListItems.Release();
-  }
   list.resize(8 * this->Geometry.Boxes().size(), 0u);
-  this->UploadDrawList(list, tets);
+  this->UploadDrawList(list, tets, 0);
   this->DrawListCount = static_cast<int>(items);
   return tets;
 }
@@ -220,20 +216,23 @@ std::size_t TetRasterizer::PlanBoxLod(const std::vector<LodDrawItem>& items,
     tets += count;
     tetsPerLevel[item.Level] += count;
   }
-  this->UploadDrawList(list, tets);
+  this->UploadDrawList(list, tets, items.size());
   return tets;
 }
 
-std::size_t TetRasterizer::DrawListBytes(bool fullResolutionList) const
+std::size_t TetRasterizer::DrawListBytes(std::size_t lodItems) const
 {
-  const std::size_t items = this->Geometry.HasBoxes() ? this->Geometry.Boxes().size()
-    : fullResolutionList                              ? this->Geometry.FullResolutionItems().size()
-                                                      : 0;
-  return 8 * sizeof(std::uint32_t) * items;
+  const std::size_t boxes = this->Geometry.HasBoxes() ? this->Geometry.Boxes().size() : 0;
+  return 8 * sizeof(std::uint32_t) * std::max(boxes, lodItems);
 }
 
-void TetRasterizer::UploadDrawList(const std::vector<std::uint32_t>& list, std::size_t tets)
+void TetRasterizer::UploadDrawList(
+  const std::vector<std::uint32_t>& list, std::size_t tets, std::size_t frameItems)
 {
+  if (this->DrawListItems.Bytes() > this->DrawListBytes(frameItems))
+  {
+    this->DrawListItems.Release();
+  }
   if (tets > 0)
   {
     // Grows only (the list is small: 32 bytes per node or box drawn).

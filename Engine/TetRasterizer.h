@@ -102,11 +102,11 @@ public:
   /// Set-up batches dispatched since ResetSetUpDispatches (GPUFrameStats::SetUpBatchesRun).
   std::size_t SetUpDispatches() const { return this->Dispatches; }
   void ResetSetUpDispatches() { this->Dispatches = 0; }
-  /// Bytes of the draw list held whatever the image: a mesh of Lagrangian boxes' (32 per
-  /// box), or with `fullResolutionList` a Lagrangian grid's full-resolution items' (32 per
-  /// item, TetGeometry::FullResolutionItems); 0 otherwise (the LOD list, 32 bytes per node
-  /// drawn, is not counted).
-  std::size_t DrawListBytes(bool fullResolutionList) const;
+  /// Bytes of the draw list a frame holds whatever its image size, 32 per item: a mesh of
+  /// Lagrangian boxes' (a box each) or the frame's `lodItems` (the levels of detail that
+  /// SelectLod chose, or a grid's full-resolution items), whichever are more. Each tile
+  /// uploads the items that may touch it, and the buffer never holds more than this.
+  std::size_t DrawListBytes(std::size_t lodItems) const;
   void ReleaseSetUp();
   /// The octree of the geometry's Lagrangian boxes (BuildBoxLodTree of the set it holds), or
   /// null: their level of detail. Viewed, not copied: it must outlive its use here.
@@ -119,7 +119,10 @@ private:
   std::size_t PlanBoxes(const CameraFrame& frame, const Tile& tile);
   std::size_t PlanBoxLod(const std::vector<LodDrawItem>& items, const CameraFrame& frame,
     const Tile& tile, std::vector<std::size_t>& tetsPerLevel);
-  void UploadDrawList(const std::vector<std::uint32_t>& list, std::size_t tets);
+  /// The tile's list into the draw-list buffer, which is freed first when it holds more than
+  /// DrawListBytes(`frameItems`) (a bigger list of an earlier frame or mesh).
+  void UploadDrawList(
+    const std::vector<std::uint32_t>& list, std::size_t tets, std::size_t frameItems);
   /// Binds the draw list and sets uDrawList / uDrawItems on `program` (current).
   void UseDrawList(const ShaderProgram& program, const TileDraw& draw) const;
   /// The index buffer and at least one batch; as many more as SetSpareSetUpBytes allows.

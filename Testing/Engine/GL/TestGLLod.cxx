@@ -251,3 +251,30 @@ TEST(GLLod, TiledEqualsUntiled)
   }
   engine->ReleaseGraphicsResources();
 }
+
+// The draw list of the levels a frame chose (32 bytes a node) counts in its budget: with the
+// budget at EstimateBytes (which cannot know the camera's nodes, so leaves them out), the
+// frame must plan smaller tiles and hold no more than the budget. (Uncounted, it planned
+// one tile and held the list beyond the budget.)
+TEST(GLLod, TheLevelsDrawListCountsInTheBudget)
+{
+  auto engine = MakeEngine();
+  const LagrangianMesh& m = ZeldovichMesh();
+  SetMesh(*engine, m);
+  engine->SetTransferFunction(DefaultTransferFunction(m.MeanDensity, m.Box[0] / m.Dims[0]));
+  engine->SetCamera(PerspectiveView(m));
+  GPURenderSettings s = Settings(64, RenderMode::EmissionAbsorption, 2.0);
+  const Image whole = RenderImage(*engine, s);
+  const GPUFrameStats& wholeStats = engine->GetLastFrameStats();
+  const std::size_t wholeTiles = static_cast<std::size_t>(wholeStats.Tiles);
+  s.MemoryBudgetBytes = engine->EstimateBytes(s, true);
+  const Image tiled = RenderImage(*engine, s);
+  const GPUFrameStats& stats = engine->GetLastFrameStats();
+  std::printf("LOD 2 px, budget %zu (EstimateBytes): %d tile(s) (untiled %zu), %zu bytes held\n",
+    s.MemoryBudgetBytes, stats.Tiles, wholeTiles, stats.BytesAllocated);
+  EXPECT_EQ(wholeTiles, 1u);
+  EXPECT_GE(stats.Tiles, 2);
+  EXPECT_LE(stats.BytesAllocated, s.MemoryBudgetBytes);
+  EXPECT_EQ(std::memcmp(whole.RGBA.data(), tiled.RGBA.data(), whole.RGBA.size() * 16), 0);
+  engine->ReleaseGraphicsResources();
+}
