@@ -14,25 +14,46 @@
 
 namespace
 {
-/// Whether VTK's render window can open its display here: the test ParaView makes before
-/// it trusts a rank's OpenGL (vtkPVRenderingCapabilitiesInformation), since VTK's X window
-/// aborts instead of failing when the display does not answer.
-bool WindowSystemAnswers(std::string& why)
+/// A connection to the X display, held while VTK's window opens its own: an X server that
+/// resets when its last client leaves (Xvfb without -noreset) refuses a connection made
+/// meanwhile, and VTK's window aborts on that.
+class DisplayProbe
 {
-#if defined(VTK_USE_X)
-  Display* display = XOpenDisplay(nullptr);
-  if (!display)
+public:
+  /// Whether VTK's render window can open its display here: the test ParaView makes before
+  /// it trusts a rank's OpenGL (vtkPVRenderingCapabilitiesInformation), since VTK's X
+  /// window aborts instead of failing when the display does not answer.
+  bool Answers(std::string& why)
   {
-    const char* name = std::getenv("DISPLAY");
-    why = std::string("no X display answers (DISPLAY=") + (name ? name : "") + ")";
-    return false;
-  }
-  XCloseDisplay(display);
+#if defined(VTK_USE_X)
+    this->Connection = XOpenDisplay(nullptr);
+    if (!this->Connection)
+    {
+      const char* name = std::getenv("DISPLAY");
+      why = std::string("no X display answers (DISPLAY=") + (name ? name : "") + ")";
+      return false;
+    }
 #else
-  (void)why;
+    (void)why;
 #endif
-  return true;
-}
+    return true;
+  }
+
+  ~DisplayProbe()
+  {
+#if defined(VTK_USE_X)
+    if (this->Connection)
+    {
+      XCloseDisplay(this->Connection);
+    }
+#endif
+  }
+
+private:
+#if defined(VTK_USE_X)
+  Display* Connection = nullptr;
+#endif
+};
 } // namespace
 
 PhaseSpaceFilterContext::PhaseSpaceFilterContext() = default;
@@ -66,7 +87,8 @@ bool PhaseSpaceFilterContext::MakeCurrent(std::string& error)
 bool PhaseSpaceFilterContext::Create(std::string& error)
 {
   std::string why;
-  if (WindowSystemAnswers(why))
+  DisplayProbe probe; // closed once the window holds its own connection
+  if (probe.Answers(why))
   {
     this->Window = vtkOpenGLRenderWindow::SafeDownCast(vtkSmartPointer<vtkRenderWindow>::New());
     if (!this->Window)
