@@ -2,10 +2,12 @@
 // vtkPhaseSpaceColumnDensity): a private offscreen VTK render window where an X display
 // answers, as ParaView's own windows are; else a headless EGL context (Mesa surfaceless or
 // an EGL device: no X at all), so that a pvserver or pvbatch rank without a display still
-// makes its part of the map. Why not always EGL: in a process whose thread holds VTK's
-// GLX context (the GUI, a render view), libglvnd refuses to make an EGL desktop-GL context
-// current beside it. Why not always the window: VTK's X window aborts the process when the
-// display does not answer ("bad X server connection. ... Aborting.").
+// makes its part of the map. Why not always EGL: where X answers, the map keeps using a
+// context of the same kind as the views' (GLX, made current and released by VTK as its
+// windows are), so that nothing changes for the GUI and render views beside it; mixing an
+// EGL desktop-GL context into a thread that VTK's GLX windows use is untried here. Why not
+// always the window: VTK's X window aborts the process when the display does not answer
+// ("bad X server connection. ... Aborting.").
 #ifndef PhaseSpaceFilterContext_h
 #define PhaseSpaceFilterContext_h
 
