@@ -141,6 +141,8 @@ struct PhaseSpaceGLEngine::Internals
     const GPURenderSettings& settings, std::size_t lodItems, bool offscreen, const Tile& tile);
   void OfferSpareToSetUp(const GPURenderSettings& settings, std::size_t held);
   std::vector<LodDrawItem> SelectLodItems(const FrameDescription& frame) const;
+  /// Whether the frame draws the grid's fixed full-resolution items (SelectLodItems).
+  static bool DrawsFullResolutionItems(const GPURenderSettings& settings);
   bool RenderTiles(const FrameDescription& frame, Image* image, std::string& error);
   /// `resolveOnly`: the ray buffers hold this tile's passes already (RayState.h).
   bool RenderTile(const FrameDescription& frame, const ResolveTarget& target,
@@ -317,6 +319,11 @@ void PhaseSpaceGLEngine::Internals::OfferSpareToSetUp(
     ea && settings.MemoryBudgetBytes > held ? settings.MemoryBudgetBytes - held : 0);
 }
 
+bool PhaseSpaceGLEngine::Internals::DrawsFullResolutionItems(const GPURenderSettings& settings)
+{
+  return settings.LodPixelError <= 0.0 && settings.CullFullResolutionPerTile;
+}
+
 /// The frame's levels of detail (camera only, so every tile draws the same levels); at full
 /// resolution the grid's fixed level-0 nodes (GPURenderSettings::CullFullResolutionPerTile);
 /// else empty.
@@ -324,7 +331,7 @@ std::vector<LodDrawItem> PhaseSpaceGLEngine::Internals::SelectLodItems(
   const FrameDescription& frame) const
 {
   const GPURenderSettings& settings = frame.Settings;
-  if (settings.LodPixelError <= 0.0 && settings.CullFullResolutionPerTile)
+  if (DrawsFullResolutionItems(settings))
   {
     return this->Geometry.FullResolutionItems(); // empty but for a Lagrangian grid
   }
@@ -848,7 +855,7 @@ std::size_t PhaseSpaceGLEngine::EstimateBytes(
   const GPURenderSettings& settings, bool offscreenImage) const
 {
   // The levels of detail depend on the camera: only the full-resolution list is known here.
-  const std::size_t lodItems = settings.LodPixelError <= 0.0 && settings.CullFullResolutionPerTile
+  const std::size_t lodItems = Internals::DrawsFullResolutionItems(settings)
     ? this->Impl->Geometry.FullResolutionItems().size()
     : 0;
   return this->Impl->FrameBytes(

@@ -60,14 +60,9 @@ PhaseSpaceFilterContext::PhaseSpaceFilterContext() = default;
 
 PhaseSpaceFilterContext::~PhaseSpaceFilterContext() = default;
 
-bool PhaseSpaceFilterContext::Exists() const
-{
-  return this->Window || this->Headless;
-}
-
 bool PhaseSpaceFilterContext::MakeCurrent(std::string& error)
 {
-  if (!this->Exists() && !this->Create(error))
+  if (!this->Window && !this->Headless && !this->Create(error))
   {
     return false;
   }

@@ -34,8 +34,6 @@ public:
   /// Creates the context on the first call, then makes it current. False with `error` (what
   /// each way said) when neither an X display nor EGL gives one.
   bool MakeCurrent(std::string& error);
-  /// Whether a context was created (MakeCurrent succeeded once).
-  bool Exists() const;
   /// Whether it is the headless EGL one (no X display answered).
   bool IsHeadless() const { return this->Headless != nullptr; }
   /// "VTK offscreen window" or the EGL platform's description; empty before MakeCurrent.

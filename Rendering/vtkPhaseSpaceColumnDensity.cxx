@@ -36,7 +36,7 @@ vtkStandardNewMacro(vtkPhaseSpaceColumnDensity);
 struct vtkPhaseSpaceColumnDensity::vtkInternals
 {
   PhaseSpaceFilterContext Context;
-  std::unique_ptr<darksheet::PhaseSpaceGLEngine> Engine;
+  std::unique_ptr<darksheet::PhaseSpaceGLEngine> Engine; // after Context: destroyed first
 
   ~vtkInternals()
   {
@@ -45,18 +45,16 @@ struct vtkPhaseSpaceColumnDensity::vtkInternals
     {
       this->Engine->ReleaseGraphicsResources();
     }
-    this->Engine.reset(); // before the context goes
   }
 
   bool MakeContextCurrent(std::string& error)
   {
-    const bool first = !this->Context.Exists();
     if (!this->Context.MakeCurrent(error))
     {
       return false;
     }
     static bool saidHeadless = false; // once per process: every new map makes a context
-    if (first && this->Context.IsHeadless() && !saidHeadless)
+    if (this->Context.IsHeadless() && !saidHeadless)
     {
       vtkLog(INFO, "DarkSheet mass map: GL context of " << this->Context.Description());
       saidHeadless = true;
