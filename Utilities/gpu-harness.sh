@@ -90,6 +90,7 @@ run()
   # What comes back from the device machine ($OUT: at most 8 files): the table, every
   # step's log in one file, and the images of the two accuracy checks.
   if [ -n "${OUT:-}" ]; then
+    mkdir -p "$OUT" # the device machine makes it; a dry run here may name a new folder
     cp "$work/harness.md" "$work/correctness.png" "$work/quality.png" "$OUT/" 2>/dev/null || true
     for log in "$work"/*.log; do
       [ -e "$log" ] && { echo "==> $(basename "$log")"; cat "$log"; }
