@@ -225,12 +225,21 @@ void SortEvents(std::vector<DensityEvent>& events)
       }
       std::swap(source, target);
     }
+    // The gather in the radix order, insertion-sorted as it goes: the insertion sort of
+    // the gathered list, step for step, without a second pass over it.
     sorted.resize(count);
     for (std::size_t i = 0; i < count; ++i)
     {
-      sorted[i] = events[source[i] & 0xffffffffu];
+      const DensityEvent event = events[source[i] & 0xffffffffu];
+      std::size_t j = i;
+      for (; j > 0 && EventBefore(event, sorted[j - 1]); --j)
+      {
+        sorted[j] = sorted[j - 1];
+      }
+      sorted[j] = event;
     }
     events.swap(sorted);
+    return;
   }
   InsertionSortEvents(events.data(), count);
 }
