@@ -130,17 +130,23 @@ bool EventBefore(const DensityEvent& a, const DensityEvent& b)
 /// Lists up to this long are only insertion-sorted; longer ones radix-sorted first.
 constexpr std::size_t InsertionSortLimit = 24;
 
+/// Inserts `event` into the sorted list[0, n), which has room at n (a copy: it may be
+/// list[n] itself).
+void InsertIntoSorted(DensityEvent* list, std::size_t n, const DensityEvent event)
+{
+  std::size_t j = n;
+  for (; j > 0 && EventBefore(event, list[j - 1]); --j)
+  {
+    list[j] = list[j - 1];
+  }
+  list[j] = event;
+}
+
 void InsertionSortEvents(DensityEvent* events, std::size_t count)
 {
   for (std::size_t i = 1; i < count; ++i)
   {
-    const DensityEvent event = events[i];
-    std::size_t j = i;
-    for (; j > 0 && EventBefore(event, events[j - 1]); --j)
-    {
-      events[j] = events[j - 1];
-    }
-    events[j] = event;
+    InsertIntoSorted(events, i, events[i]);
   }
 }
 
@@ -167,8 +173,9 @@ std::uint32_t RadixKey(const DensityEvent& event)
 }
 
 /// Sorts by EventBefore: an LSD radix sort of (RadixKey, index) words (8 bits per pass,
-/// passes where every key has the same digit skipped), a gather of the events in that
-/// order, then an insertion sort for what RadixKey leaves in disorder (few, and adjacent).
+/// passes where every key has the same digit skipped), then a gather of the events in that
+/// order, insertion-sorted as they come, for what RadixKey leaves in disorder (few, and
+/// adjacent).
 /// A pixel has hundreds of events in dense regions, where this beats comparison sorting,
 /// whose branches on random depths mispredict; the 8-byte words move a third of the bytes
 /// of the events with their keys.
@@ -230,13 +237,7 @@ void SortEvents(std::vector<DensityEvent>& events)
     sorted.resize(count);
     for (std::size_t i = 0; i < count; ++i)
     {
-      const DensityEvent event = events[source[i] & 0xffffffffu];
-      std::size_t j = i;
-      for (; j > 0 && EventBefore(event, sorted[j - 1]); --j)
-      {
-        sorted[j] = sorted[j - 1];
-      }
-      sorted[j] = event;
+      InsertIntoSorted(sorted.data(), i, events[source[i] & 0xffffffffu]);
     }
     events.swap(sorted);
     return;
