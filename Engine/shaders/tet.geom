@@ -52,7 +52,7 @@ void main()
     return;
   }
   // NDC depth of the tet's entry bound, for the k-buffer pass's depth test (common.glsl).
-  float ndcDepth = 2.0 * CoverDepth(EntryLowerBound(wMin)) - 1.0;
+  float ndcDepth = 2.0 * CoverDepth(EntryLowerBound(wMin, bounded, first, last)) - 1.0;
   if (uRectCoverage != 0)
   {
     // One quad over the rectangle (CoverageRect in tetsetup.glsl).

@@ -540,12 +540,28 @@ void CoveragePolygon(
 }
 
 // A lower bound of the entry depth t of every chord of a tet whose nearest corner lies at
-// view depth wMin (the depth of its coverage polygon, common.glsl, CoverDepth): t >= w on a
-// perspective ray (t = w / cos), t = w on a parallel one, and t >= 0; in float, rounded
-// 1e-6 relative downward.
-float EntryLowerBound(double wMin)
+// view depth wMin (the depth of its coverage polygon, common.glsl, CoverDepth), whose chords
+// are those of the pixel centres [first, last] (PixelRect; bounded: in front of the eye):
+// t = w sqrt(1 + r^2) on a perspective ray, r = |(x, y)| / w the ray's slope from the
+// axis, the same for every point of the ray; so t >= wMin sqrt(1 + r0^2), r0 the least
+// slope of the rectangle's rays, taken one pixel wider on every side (a ray the float
+// clip accepts just outside the projection). Off the axis this is far tighter than wMin
+// alone (6 % at the corner of a 30 degree view, some cells at the web's distance), so fewer
+// tets reach the k-buffer pass's first draw. t = w on a parallel ray; t >= 0 always. In
+// float, rounded 1e-6 relative downward.
+float EntryLowerBound(double wMin, bool bounded, dvec2 first, dvec2 last)
 {
-  return float(max(wMin, 0.0lf) * (1.0lf - 1.0e-6lf));
+  double slopeFactor = 1.0lf;
+  if (uParallel == 0 && bounded)
+  {
+    // The rectangle in tangent units (ImagePixel inverted), and its point nearest the axis.
+    dvec2 toTangent = 2.0lf * dvec2(uHalfExtent) / dvec2(uImageSize);
+    dvec2 lo = (first + 0.5lf - 1.0lf - 0.5lf * dvec2(uImageSize)) * toTangent;
+    dvec2 hi = (last + 0.5lf + 1.0lf - 0.5lf * dvec2(uImageSize)) * toTangent;
+    dvec2 nearest = clamp(dvec2(0.0lf), lo, hi);
+    slopeFactor = sqrt(1.0lf + dot(nearest, nearest));
+  }
+  return float(max(wMin, 0.0lf) * slopeFactor * (1.0lf - 1.0e-6lf));
 }
 
 // Everything the ray passes' fragment stage needs of one tet (view-space corners, density)
@@ -569,12 +585,13 @@ bool SetUpViewTet(dvec3 view[4], float rho, out TetRecord record)
   TetPlanes(view, record.plane, corner0, front, frontCount);
   record.corner0Rho = vec4(corner0, rho);
   // y: the draw class of the k-buffer pass's two draws, both until drawsplit.comp sorts it.
-  record.depth = vec4(EntryLowerBound(wMin), float(DS_DRAW_BOTH), 0.0, 0.0);
   if (!PixelRect(view, wMin, bounded, pixel, first, last) ||
     !CoverageRect(bounded, first, last, rect))
   {
     return false;
   }
+  record.depth =
+    vec4(EntryLowerBound(wMin, bounded, first, last), float(DS_DRAW_BOTH), 0.0, 0.0);
   CoveragePolygon(view, det, bounded, pixel, rect, record.cover);
   return true;
 }
