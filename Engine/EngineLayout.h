@@ -101,6 +101,16 @@ constexpr int MaxBoundBlocksAcross = 3;
 /// a word of padding: DS_BOUND_COUNTERS words), the blocks follow.
 constexpr unsigned BoundBlockCounterWords = 4;
 
+/// K-buffer lengths whose first draw keeps the list in registers (kbuffer.frag, with
+/// DS_LIST_SLOTS = K, a program of its own per length: the length must be known when the
+/// program is compiled), multiples of 4 so that a pixel's slots start a 16-byte pair; any
+/// other K takes the shifting insertion (DS_LIST_SLOTS 0). Up to 32: K + 2 slots of two
+/// floats stay within a GPU thread's registers.
+constexpr int RegisterListSlots(int k)
+{
+  return k == 4 || k == 8 || k == 16 || k == 32 ? k : 0;
+}
+
 /// Per-pixel buffers of the ray passes, bytes per pixel: the depth-range target (RG32F:
 /// tmin, -tmax, blended by MIN), the column target (RG32F, blended by addition: the column
 /// and the second k-buffer draw's event count), the event count of the first draw, one

@@ -110,6 +110,11 @@ struct GPURenderSettings
   /// does not rasterise it. The depth test still decides every fragment: the frame is the
   /// same bit for bit. false: both draws draw every record (for comparison).
   bool SplitRecordsBetweenDraws = true;
+  /// The k-buffer pass's first draw keeps a pixel's list in registers while it inserts a
+  /// chord's events (for K = 4, 8, 16, 32: layout::RegisterListSlots), one program per K.
+  /// The list, the pended events and so the frame are the same bit for bit. false: the
+  /// shifting insertion in the buffer, for every K (for comparison).
+  bool RegisterList = true;
   /// Full resolution (LodPixelError 0) on a Lagrangian grid: the grid is drawn as its fixed
   /// level-0 nodes (TetGeometry::FullResolutionItems, 4^3 cells and up), each tile those
   /// whose bounds may touch it, so a tile sets up, sorts and draws only their tets. Every
@@ -166,6 +171,10 @@ struct GPUFrameStats
   /// the second alone; counted with FragmentsTotal, all 0 where it sorts none
   /// (GPURenderSettings::SplitRecordsBetweenDraws).
   std::size_t RecordsPerDrawClass[3] = { 0, 0, 0 };
+  /// The k-buffer pass's first draw kept the list in registers, this many slots
+  /// (layout::RegisterListSlots, GPURenderSettings::RegisterList); 0: the shifting insertion,
+  /// or no k-buffer pass (column density).
+  int KBufferListSlots = 0;
   std::size_t BytesAllocated = 0;    ///< GPU buffers and textures held by the engine
   int Tiles = 0;                     ///< tiles the frame was rendered in (1: whole image)
   /// Tiles that ran the resolve alone (RayState.h; 0 or 1): nothing the ray passes read

@@ -520,10 +520,12 @@ bool PhaseSpaceGLEngine::Internals::RenderTile(const FrameDescription& frame,
   std::vector<std::size_t> notSubmitted(this->Stats.TetsDrawnPerLevel.size(), 0);
   if (!this->Rasterizer.Plan(lod, lodItems, camera, tile,
         settings.SetUpPrePass && settings.RectangleCoverage, column && camera.Parallel,
-        resolveOnly ? notSubmitted : this->Stats.TetsDrawnPerLevel, draw, error))
+        resolveOnly ? notSubmitted : this->Stats.TetsDrawnPerLevel, draw, error) ||
+    (!column && !this->Rasterizer.ChooseListBuild(settings.K, settings.RegisterList, draw, error)))
   {
     return false;
   }
+  this->Stats.KBufferListSlots = draw.ListSlots;
   const PassFrame pass{ settings, camera, tile, draw, this->Geometry, this->Rasterizer,
     SliceScene{ this->SceneLo(), this->SceneHi(), this->Geometry.TypicalDensity() } };
   SetPassState();

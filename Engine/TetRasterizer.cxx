@@ -364,6 +364,16 @@ bool TetRasterizer::Plan(bool lod, const std::vector<LodDrawItem>& lodItems,
   return !draw.PrePass || this->EnsureSetUp(error);
 }
 
+bool TetRasterizer::ChooseListBuild(
+  int k, bool registerList, TileDraw& draw, std::string& error) const
+{
+  draw.ListSlots = registerList ? layout::RegisterListSlots(k) : 0;
+  const MeshKind mesh = this->Geometry.Lagrangian() ? MeshKind::Lagrangian : MeshKind::Generic;
+  const ProgramKind kind = draw.PrePass ? ProgramKind::QuadKBuffer : ProgramKind::TetKBuffer;
+  return this->Context.Shaders.Ensure(
+    kind, draw.PrePass ? MeshKind::Generic : mesh, error, draw.ListSlots);
+}
+
 const ShaderProgram& TetRasterizer::Program(layout::TetPass pass, const TileDraw& draw) const
 {
   const ShaderLibrary& shaders = this->Context.Shaders;
@@ -374,8 +384,8 @@ const ShaderProgram& TetRasterizer::Program(layout::TetPass pass, const TileDraw
       return draw.PrePass ? shaders.Get(ProgramKind::QuadDepthRange)
                           : shaders.Get(ProgramKind::TetDepthRange, mesh);
     case layout::TetPass::KBuffer:
-      return draw.PrePass ? shaders.Get(ProgramKind::QuadKBuffer)
-                          : shaders.Get(ProgramKind::TetKBuffer, mesh);
+      return draw.PrePass ? shaders.Get(ProgramKind::QuadKBuffer, MeshKind::Generic, draw.ListSlots)
+                          : shaders.Get(ProgramKind::TetKBuffer, mesh, draw.ListSlots);
     case layout::TetPass::KBufferReject:
       return draw.PrePass ? shaders.Get(ProgramKind::QuadKBufferReject)
                           : shaders.Get(ProgramKind::TetKBufferReject, mesh);

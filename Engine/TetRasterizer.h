@@ -50,6 +50,9 @@ struct TileDraw
   DrawList List = DrawList::WholeMesh;
   std::size_t Tets = 0; ///< tets submitted
   bool PrePass = false; ///< the ray passes go through the set-up pre-pass
+  /// The k-buffer pass's first draw: the build with the list in registers for this K
+  /// (layout::RegisterListSlots), 0 for the shifting insertion.
+  int ListSlots = 0;
 };
 
 class TetRasterizer
@@ -68,6 +71,10 @@ public:
   bool Plan(bool lod, const std::vector<LodDrawItem>& lodItems, const CameraFrame& frame,
     const Tile& tile, bool prePass, bool columnParallel, std::vector<std::size_t>& tetsPerLevel,
     TileDraw& draw, std::string& error);
+  /// The k-buffer list's build for `k` events a pixel in `draw` (ListSlots: registers when
+  /// `registerList` and layout::RegisterListSlots allow, else the shifting insertion),
+  /// compiled now if no frame has asked for it yet. False with `error` if it does not link.
+  bool ChooseListBuild(int k, bool registerList, TileDraw& draw, std::string& error) const;
   /// The program that draws `pass` for this tile (a ray pass: the parallel column pass is
   /// ColumnPass's compute shader, and asking for it throws std::logic_error).
   const ShaderProgram& Program(layout::TetPass pass, const TileDraw& draw) const;

@@ -89,6 +89,7 @@ struct Options
   bool GeometryShader = false; ///< build the tets in the geometry shader, not the set-up pre-pass
   bool DepthRejection = true;  ///< GPURenderSettings::DepthTestRejection
   bool RecordSplit = true;     ///< GPURenderSettings::SplitRecordsBetweenDraws
+  bool RegisterList = true;    ///< GPURenderSettings::RegisterList
   bool TileCulling = true;     ///< GPURenderSettings::CullFullResolutionPerTile
   bool Model = false;          ///< with --reference: also the CPU model of the overflow grid
   bool CalibrateFloor = false; ///< the floor calibration beside the passes' rates
@@ -112,6 +113,8 @@ struct Options
                "                                list by the depth test, for comparison)\n"
                "       [--no-record-split]  (both k-buffer draws draw every set-up record;\n"
                "                             the same image, for comparison)\n"
+               "       [--no-register-list]  (the k-buffer's first draw shifts the list in\n"
+               "                              the buffer for every K; the same image)\n"
                "       [--no-tile-culling]  (every tile draws every cell of a Lagrangian\n"
                "                             grid, in the grid's order, for comparison)\n"
                "       [--model]  (with the reference, the CPU model of the overflow grid too:\n"
@@ -190,6 +193,8 @@ Options Parse(int argc, char* argv[])
       o.DepthRejection = false;
     else if (a == "--no-record-split")
       o.RecordSplit = false;
+    else if (a == "--no-register-list")
+      o.RegisterList = false;
     else if (a == "--no-tile-culling")
       o.TileCulling = false;
     else if (a == "--calibrate-floor")
@@ -423,7 +428,11 @@ bool ReportFrames(const Options& options, const darksheet::GPURenderSettings& se
             << stats.MaxEventsPerPixel << "; set-up batches run " << stats.SetUpBatchesRun
             << "; records in both k-buffer draws " << stats.RecordsPerDrawClass[0]
             << ", the first alone " << stats.RecordsPerDrawClass[1] << ", the second alone "
-            << stats.RecordsPerDrawClass[2] << "\n";
+            << stats.RecordsPerDrawClass[2] << "; k-buffer list "
+            << (stats.KBufferListSlots > 0
+                   ? "in registers (" + std::to_string(stats.KBufferListSlots) + " slots)"
+                   : std::string("shifted in the buffer"))
+            << "\n";
   if (!WritePNG(options.Output, image))
   {
     return false;
@@ -624,6 +633,7 @@ int main(int argc, char* argv[])
   settings.SetUpPrePass = !options.GeometryShader;
   settings.DepthTestRejection = options.DepthRejection;
   settings.SplitRecordsBetweenDraws = options.RecordSplit;
+  settings.RegisterList = options.RegisterList;
   settings.CullFullResolutionPerTile = options.TileCulling;
   settings.CalibrateFloor = options.CalibrateFloor;
   // Timed frames and the repeat check run every pass (else a frame of one tile drawn again

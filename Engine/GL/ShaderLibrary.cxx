@@ -153,16 +153,24 @@ GLint ShaderProgram::Uniform(const char* name) const
   return location;
 }
 
-bool ShaderLibrary::Add(ProgramKind kind, MeshKind mesh, std::string& error)
+bool ShaderLibrary::Add(ProgramKind kind, MeshKind mesh, int listSlots, std::string& error)
 {
-  const ProgramSource source = ComposeProgram(kind, mesh, this->Variant);
+  const ProgramSource source = ComposeProgram(kind, mesh, this->Variant, listSlots);
   const GLuint program = Link(source, error);
   if (!program)
   {
     return false;
   }
-  this->Programs[static_cast<int>(kind)][static_cast<int>(mesh)] =
-    std::make_unique<ShaderProgram>(program, source.Label);
+  auto built = std::make_unique<ShaderProgram>(program, source.Label);
+  if (listSlots == 0)
+  {
+    this->Programs[static_cast<int>(kind)][static_cast<int>(mesh)] = std::move(built);
+  }
+  else
+  {
+    this->ListPrograms[{ static_cast<int>(kind), static_cast<int>(mesh), listSlots }] =
+      std::move(built);
+  }
   return true;
 }
 
@@ -184,7 +192,7 @@ bool ShaderLibrary::Build(const GLCapabilities& caps, KBufferLock lock, std::str
       {
         continue;
       }
-      if (!this->Add(kind, mesh, error))
+      if (!this->Add(kind, mesh, 0, error))
       {
         this->Release();
         return false;
@@ -224,17 +232,26 @@ bool ShaderLibrary::RecordStrideMatches(std::string& error) const
 
 void ShaderLibrary::Release()
 {
+  const auto release = [](ProgramSlot& program)
+  {
+    if (program)
+    {
+      glDeleteProgram(program->Name());
+    }
+    program.reset();
+  };
   for (auto& row : this->Programs)
   {
     for (auto& program : row)
     {
-      if (program)
-      {
-        glDeleteProgram(program->Name());
-      }
-      program.reset();
+      release(program);
     }
   }
+  for (auto& entry : this->ListPrograms)
+  {
+    release(entry.second);
+  }
+  this->ListPrograms.clear();
 }
 
 void ShaderLibrary::Abandon()
@@ -246,27 +263,41 @@ void ShaderLibrary::Abandon()
       program.reset();
     }
   }
+  this->ListPrograms.clear();
 }
 
-bool ShaderLibrary::Has(ProgramKind kind, MeshKind mesh) const
+const ShaderLibrary::ProgramSlot* ShaderLibrary::Find(
+  ProgramKind kind, MeshKind mesh, int listSlots) const
 {
-  return this->Programs[static_cast<int>(kind)][static_cast<int>(mesh)] != nullptr;
-}
-
-bool ShaderLibrary::Ensure(ProgramKind kind, MeshKind mesh, std::string& error)
-{
-  return this->Has(kind, mesh) || this->Add(kind, mesh, error);
-}
-
-const ShaderProgram& ShaderLibrary::Get(ProgramKind kind, MeshKind mesh) const
-{
-  const auto& program = this->Programs[static_cast<int>(kind)][static_cast<int>(mesh)];
-  if (!program)
+  if (listSlots == 0)
   {
-    throw std::logic_error(
-      "PhaseSpaceGLEngine: program not built: " + ComposeProgram(kind, mesh, this->Variant).Label);
+    return &this->Programs[static_cast<int>(kind)][static_cast<int>(mesh)];
   }
-  return *program;
+  const auto found =
+    this->ListPrograms.find({ static_cast<int>(kind), static_cast<int>(mesh), listSlots });
+  return found == this->ListPrograms.end() ? nullptr : &found->second;
+}
+
+bool ShaderLibrary::Has(ProgramKind kind, MeshKind mesh, int listSlots) const
+{
+  const ProgramSlot* program = this->Find(kind, mesh, listSlots);
+  return program && *program;
+}
+
+bool ShaderLibrary::Ensure(ProgramKind kind, MeshKind mesh, std::string& error, int listSlots)
+{
+  return this->Has(kind, mesh, listSlots) || this->Add(kind, mesh, listSlots, error);
+}
+
+const ShaderProgram& ShaderLibrary::Get(ProgramKind kind, MeshKind mesh, int listSlots) const
+{
+  const ProgramSlot* program = this->Find(kind, mesh, listSlots);
+  if (!program || !*program)
+  {
+    throw std::logic_error("PhaseSpaceGLEngine: program not built: " +
+      ComposeProgram(kind, mesh, this->Variant, listSlots).Label);
+  }
+  return **program;
 }
 
 } // namespace darksheet

@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <tuple>
 
 namespace darksheet
 {
@@ -47,15 +48,23 @@ public:
   void Release();
   /// Forgets the programs without GL calls (the context is gone).
   void Abandon();
-  bool Has(ProgramKind kind, MeshKind mesh = MeshKind::Generic) const;
-  /// Builds the program now unless it is built (the on-demand kinds, which Build skips).
-  bool Ensure(ProgramKind kind, MeshKind mesh, std::string& error);
-  const ShaderProgram& Get(ProgramKind kind, MeshKind mesh = MeshKind::Generic) const;
+  /// `listSlots`: the build with the k-buffer list in registers (ComposeProgram), 0 for
+  /// every program's own build.
+  bool Has(ProgramKind kind, MeshKind mesh = MeshKind::Generic, int listSlots = 0) const;
+  /// Builds the program now unless it is built (the on-demand kinds, which Build skips,
+  /// and the register-list builds, one per K a frame asks for).
+  bool Ensure(ProgramKind kind, MeshKind mesh, std::string& error, int listSlots = 0);
+  const ShaderProgram& Get(
+    ProgramKind kind, MeshKind mesh = MeshKind::Generic, int listSlots = 0) const;
 
 private:
-  bool Add(ProgramKind kind, MeshKind mesh, std::string& error);
+  using ProgramSlot = std::unique_ptr<ShaderProgram>;
+  bool Add(ProgramKind kind, MeshKind mesh, int listSlots, std::string& error);
   bool RecordStrideMatches(std::string& error) const;
-  std::unique_ptr<ShaderProgram> Programs[ProgramKindCount][2];
+  const ProgramSlot* Find(ProgramKind kind, MeshKind mesh, int listSlots) const;
+  ProgramSlot Programs[ProgramKindCount][2];
+  /// The register-list builds, by (kind, mesh, list slots).
+  std::map<std::tuple<int, int, int>, ProgramSlot> ListPrograms;
   ShaderVariant Variant;
 };
 

@@ -150,8 +150,8 @@ Recipe RecipeFor(ProgramKind kind)
 
 /// Version, extensions, the variant's and the program's #defines, EngineLayout's numbers
 /// and common.glsl (source string 1); the stage's file follows as string 2.
-std::string Preamble(
-  const Recipe& recipe, MeshKind mesh, ShaderStage stage, const ShaderVariant& variant)
+std::string Preamble(const Recipe& recipe, MeshKind mesh, ShaderStage stage,
+  const ShaderVariant& variant, int listSlots)
 {
   std::string preamble = variant.Glsl450 ? "#version 450 core\n" : "#version 430 core\n";
   const bool extensions = recipe.KBuffer && stage == ShaderStage::Fragment;
@@ -173,7 +173,8 @@ std::string Preamble(
     "#define DS_COVER_MARGIN " + CoverMarginLiteral(variant.SubPixelBits) + "\n" +
     layout::ShaderDefines() + "#define DS_LAGRANGIAN " + std::to_string(static_cast<int>(mesh)) +
     "\n#define DS_PASS " + std::to_string(recipe.Pass) + "\n#define DS_WRITE_COLUMN " +
-    (recipe.WriteColumn ? "1" : "0") + "\n";
+    (recipe.WriteColumn ? "1" : "0") + "\n#define DS_LIST_SLOTS " + std::to_string(listSlots) +
+    "\n";
   preamble += "#line 1 1\n";
   preamble += shaders::common_glsl;
   preamble += "\n#line 1 2\n";
@@ -193,18 +194,30 @@ ShaderVariant ShaderVariant::Of(const GLCapabilities& caps, KBufferLock lock)
   return variant;
 }
 
-ProgramSource ComposeProgram(ProgramKind kind, MeshKind mesh, const ShaderVariant& variant)
+bool HasRegisterListBuilds(ProgramKind kind)
 {
+  return kind == ProgramKind::TetKBuffer || kind == ProgramKind::QuadKBuffer;
+}
+
+ProgramSource ComposeProgram(
+  ProgramKind kind, MeshKind mesh, const ShaderVariant& variant, int listSlots)
+{
+  if (listSlots != 0 && (!HasRegisterListBuilds(kind) || layout::RegisterListSlots(listSlots) == 0))
+  {
+    throw std::logic_error("PhaseSpaceGLEngine: no register-list build of K = " +
+      std::to_string(listSlots) + " for the " + RecipeFor(kind).Label + " pass");
+  }
   const Recipe recipe = RecipeFor(kind);
   ProgramSource program;
   program.Label = recipe.Label +
     (!recipe.PerMesh                   ? ""
         : mesh == MeshKind::Lagrangian ? ", Lagrangian mesh"
-                                       : ", generic mesh");
+                                       : ", generic mesh") +
+    (listSlots > 0 ? ", list of " + std::to_string(listSlots) + " in registers" : "");
   for (const auto& [stage, text] : recipe.StageFiles)
   {
     program.Stages.push_back(
-      { stage, ExpandIncludes(Preamble(recipe, mesh, stage, variant) + text) });
+      { stage, ExpandIncludes(Preamble(recipe, mesh, stage, variant, listSlots) + text) });
   }
   return program;
 }

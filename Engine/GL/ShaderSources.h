@@ -79,8 +79,14 @@ struct ProgramSource
   std::vector<StageSource> Stages;
 };
 
-/// The program's stages as the engine compiles them for `variant`.
-ProgramSource ComposeProgram(ProgramKind kind, MeshKind mesh, const ShaderVariant& variant);
+/// The program's stages as the engine compiles them for `variant`; `listSlots`: the
+/// k-buffer first draw's register list (DS_LIST_SLOTS, layout::RegisterListSlots; 0: the
+/// shifting insertion, and every other program).
+ProgramSource ComposeProgram(
+  ProgramKind kind, MeshKind mesh, const ShaderVariant& variant, int listSlots = 0);
+/// The program has builds with the k-buffer list in registers (DS_LIST_SLOTS > 0): the
+/// k-buffer pass's first draw, whose critical section inserts into the list.
+bool HasRegisterListBuilds(ProgramKind kind);
 
 /// The program has a generic and a Lagrangian build (DS_LAGRANGIAN 0 and 1).
 bool IsPerMeshProgram(ProgramKind kind);

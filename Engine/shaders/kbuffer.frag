@@ -238,6 +238,137 @@ void DepositPending(GridEvents pending, float chord)
   }
 }
 
+#if DS_LIST_SLOTS > 0
+// Inside the critical section, with the list in registers (DS_LIST_SLOTS = K, a length
+// known when the program is compiled: EngineLayout.h, RegisterListSlots). Why: llvmpipe
+// issues each storage-buffer access of a SIMD group lane by lane and runs a loop as long as
+// its longest lane, so the shifting insertion below made up to K dependent loads and
+// stores per event for every lane; here the section loads the K slots as K / 2 16-byte
+// pairs, inserts both events by selects (one step over K + 2 slots per event: no loop, no
+// branch) and stores the pairs back (Documentation/benchmarks.md, eleventh round). The
+// list is the same, tie for tie: an event goes after the entries at its depth, so it
+// enters a full list only by beating the last one strictly. The two slots past K then hold
+// what the shifting insertion pends, the farthest two of the list and the chord's events
+// (+inf where the list had room), and slot K-1 is written once, with the new last depth.
+layout(std430, binding = DS_BINDING_EVENTS) coherent buffer EventPairs { vec4 eventPairs[]; };
+
+vec2 gList[DS_LIST_SLOTS + 2];
+
+// Slot i of the list after inserting e (slots i - 1 and i as they were before it).
+#define DS_LIST_STEP(i)                                                                    \
+  gList[i] = gList[i].x > e.x ? (gList[(i)-1].x > e.x ? gList[(i)-1] : e) : gList[i]
+#define DS_LIST_STEPS_4(i)                                                                 \
+  DS_LIST_STEP((i) + 3);                                                                   \
+  DS_LIST_STEP((i) + 2);                                                                   \
+  DS_LIST_STEP((i) + 1);                                                                   \
+  DS_LIST_STEP(i)
+#define DS_LIST_LOAD_PAIR(q)                                                               \
+  {                                                                                        \
+    vec4 pair = eventPairs[first + uint(q)];                                               \
+    gList[2 * (q)] = pair.xy;                                                              \
+    gList[2 * (q) + 1] = pair.zw;                                                          \
+  }
+#define DS_LIST_STORE_PAIR(q) eventPairs[first + uint(q)] = vec4(gList[2 * (q)], gList[2 * (q) + 1])
+
+// e into the sorted gList[0 .. DS_LIST_SLOTS + 1], from the top down, so that each step
+// reads the slot below it before that slot changes.
+void InsertIntoList(vec2 e)
+{
+  DS_LIST_STEP(DS_LIST_SLOTS + 1);
+  DS_LIST_STEP(DS_LIST_SLOTS);
+#if DS_LIST_SLOTS > 16
+  DS_LIST_STEPS_4(28);
+  DS_LIST_STEPS_4(24);
+  DS_LIST_STEPS_4(20);
+  DS_LIST_STEPS_4(16);
+#endif
+#if DS_LIST_SLOTS > 8
+  DS_LIST_STEPS_4(12);
+  DS_LIST_STEPS_4(8);
+#endif
+#if DS_LIST_SLOTS > 4
+  DS_LIST_STEPS_4(4);
+#endif
+  DS_LIST_STEP(3);
+  DS_LIST_STEP(2);
+  DS_LIST_STEP(1);
+  gList[0] = gList[0].x > e.x ? e : gList[0];
+}
+
+// The pixel's K slots, pair by pair from pair `first` (constant indices: registers).
+void LoadList(uint first)
+{
+#if DS_LIST_SLOTS > 16
+  DS_LIST_LOAD_PAIR(15);
+  DS_LIST_LOAD_PAIR(14);
+  DS_LIST_LOAD_PAIR(13);
+  DS_LIST_LOAD_PAIR(12);
+  DS_LIST_LOAD_PAIR(11);
+  DS_LIST_LOAD_PAIR(10);
+  DS_LIST_LOAD_PAIR(9);
+  DS_LIST_LOAD_PAIR(8);
+#endif
+#if DS_LIST_SLOTS > 8
+  DS_LIST_LOAD_PAIR(7);
+  DS_LIST_LOAD_PAIR(6);
+  DS_LIST_LOAD_PAIR(5);
+  DS_LIST_LOAD_PAIR(4);
+#endif
+#if DS_LIST_SLOTS > 4
+  DS_LIST_LOAD_PAIR(3);
+  DS_LIST_LOAD_PAIR(2);
+#endif
+  DS_LIST_LOAD_PAIR(1);
+  DS_LIST_LOAD_PAIR(0);
+}
+
+void StoreList(uint first)
+{
+#if DS_LIST_SLOTS > 16
+  DS_LIST_STORE_PAIR(15);
+  DS_LIST_STORE_PAIR(14);
+  DS_LIST_STORE_PAIR(13);
+  DS_LIST_STORE_PAIR(12);
+  DS_LIST_STORE_PAIR(11);
+  DS_LIST_STORE_PAIR(10);
+  DS_LIST_STORE_PAIR(9);
+  DS_LIST_STORE_PAIR(8);
+#endif
+#if DS_LIST_SLOTS > 8
+  DS_LIST_STORE_PAIR(7);
+  DS_LIST_STORE_PAIR(6);
+  DS_LIST_STORE_PAIR(5);
+  DS_LIST_STORE_PAIR(4);
+#endif
+#if DS_LIST_SLOTS > 4
+  DS_LIST_STORE_PAIR(3);
+  DS_LIST_STORE_PAIR(2);
+#endif
+  DS_LIST_STORE_PAIR(1);
+  DS_LIST_STORE_PAIR(0);
+}
+
+GridEvents Section(uint pixel, uint base, uint K, float tIn, float tOut)
+{
+  CountEvents(pixel); // the list's length is not needed: its empty slots are +inf
+  uint first = base / 2u; // K is a multiple of 4, so the pixel's slots start a pair
+  LoadList(first);
+  gList[DS_LIST_SLOTS] = vec2(uintBitsToFloat(0x7F800000u), 0.0);
+  gList[DS_LIST_SLOTS + 1] = gList[DS_LIST_SLOTS];
+  InsertIntoList(vec2(tIn, gRho));
+  InsertIntoList(vec2(tOut, -gRho));
+  StoreList(first);
+  GridEvents pending;
+  bool nearer = !isinf(gList[DS_LIST_SLOTS].x);
+  bool farther = !isinf(gList[DS_LIST_SLOTS + 1].x);
+  pending.count = int(nearer) + int(farther);
+  pending.first = nearer ? gList[DS_LIST_SLOTS] : gList[DS_LIST_SLOTS + 1];
+  pending.second = gList[DS_LIST_SLOTS + 1];
+  pending.chord = pending.count == 2 && pending.first.x == tIn && pending.first.y == gRho &&
+    pending.second.x == tOut;
+  return pending;
+}
+#else
 // Inside the critical section: the chord's two events into the sorted list. An event that
 // does not beat the last entry of a full list is pended for the grid; one that does
 // evicts that entry (pended). Slot K-1 is written once per insertion, with the new last
@@ -280,6 +411,7 @@ GridEvents Section(uint pixel, uint base, uint K, float tIn, float tOut)
     pending.second.x == tOut;
   return pending;
 }
+#endif
 
 // Both events of the chord for the grid, uncounted (the second draw's: blended instead).
 GridEvents ChordToGrid(float tIn, float tOut)

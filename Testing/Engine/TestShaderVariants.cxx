@@ -9,6 +9,7 @@
 // which differ only in names: the NV variants are checked with the ARB extension and its
 // functions spelt by macros, and with the EXT float atomics (the same atomicAdd(float)
 // overloads on buffer variables).
+#include "EngineLayout.h"
 #include "GL/ShaderSources.h"
 
 #include <gtest/gtest.h>
@@ -171,10 +172,18 @@ TEST_F(ShaderVariants, EveryProgramOfEveryVariantCompilesAndLinks)
         {
           continue;
         }
-        const ProgramSource program = ComposeProgram(kind, mesh, named.Variant);
-        const CompileResult result = Validate(program, this->Dir, "p" + std::to_string(checked));
-        EXPECT_TRUE(result.Ok) << named.Name << ": " << program.Label << "\n" << result.Log;
-        ++checked;
+        // The program's own build, and the k-buffer list's builds in registers.
+        for (int slots : { 0, 4, 8, 16, 32 })
+        {
+          if (slots != 0 && !HasRegisterListBuilds(kind))
+          {
+            continue;
+          }
+          const ProgramSource program = ComposeProgram(kind, mesh, named.Variant, slots);
+          const CompileResult result = Validate(program, this->Dir, "p" + std::to_string(checked));
+          EXPECT_TRUE(result.Ok) << named.Name << ": " << program.Label << "\n" << result.Log;
+          ++checked;
+        }
       }
     }
   }
@@ -260,4 +269,35 @@ TEST(ShaderVariantsOf, TheCapabilitiesPickTheText)
   EXPECT_EQ(spin.rfind("#version 450 core\n", 0), 0u);
   EXPECT_EQ(spin.find("#extension"), std::string::npos);
   EXPECT_NE(spin.find("#define DS_FLOAT_ATOMICS 0\n"), std::string::npos);
+}
+
+// The k-buffer list's register builds (ComposeProgram's listSlots, layout::RegisterListSlots):
+// only the first draw's programs have them, only for the register lengths, and the length
+// reaches the shader; every other build says 0 (the shifting insertion).
+TEST(ShaderVariantsOf, TheListInRegistersIsBuiltForItsLengthsOnly)
+{
+  const ShaderVariant variant;
+  for (ProgramKind kind : { ProgramKind::TetKBuffer, ProgramKind::QuadKBuffer })
+  {
+    ASSERT_TRUE(HasRegisterListBuilds(kind));
+    const std::string text =
+      ComposeProgram(kind, MeshKind::Generic, variant, 16).Stages.back().Text;
+    EXPECT_NE(text.find("#define DS_LIST_SLOTS 16\n"), std::string::npos);
+    EXPECT_THROW(ComposeProgram(kind, MeshKind::Generic, variant, 12), std::logic_error);
+  }
+  EXPECT_FALSE(HasRegisterListBuilds(ProgramKind::QuadKBufferReject));
+  EXPECT_THROW(ComposeProgram(ProgramKind::QuadKBufferReject, MeshKind::Generic, variant, 16),
+    std::logic_error);
+  EXPECT_NE(ComposeProgram(ProgramKind::QuadKBuffer, MeshKind::Generic, variant)
+              .Stages.back()
+              .Text.find("#define DS_LIST_SLOTS 0\n"),
+    std::string::npos);
+  for (int k : { 1, 2, 3, 5, 6, 12, 24, 33, 64 })
+  {
+    EXPECT_EQ(layout::RegisterListSlots(k), 0) << k;
+  }
+  for (int k : { 4, 8, 16, 32 })
+  {
+    EXPECT_EQ(layout::RegisterListSlots(k), k) << k;
+  }
 }
