@@ -15,7 +15,8 @@
 #   timing:      median frame time at 1920x1080 for 128^3 and 256^3, still (K = 16, 64
 #                slices, full resolution; also with the tets built in the geometry shader
 #                instead of the set-up pre-pass, with the k-buffer in one draw (no
-#                depth-test split), and with 192 slices), interactive (K = 4,
+#                depth-test split), with the list shifted in the buffer instead of held
+#                in registers, and with 192 slices), interactive (K = 4,
 #                16 slices, LOD 8 px) and interactive on the on-screen path at half
 #                resolution (--reduction 2, what the VTK mapper's interactive frames do);
 #   quality:     the still settings' PSNR against the reference at 128^3, 1920x1080.
@@ -135,13 +136,16 @@ tables()
     # beyond each pixel's bound past the list (GPURenderSettings::DepthTestRejection).
     # still-no-split: both k-buffer draws draw every set-up record, none left to one draw
     # alone (GPURenderSettings::SplitRecordsBetweenDraws; the same image).
-    for mode in still still-gs still-one-draw still-no-split still-192 interactive interactive-reduced; do
+    # still-shifted-list: the k-buffer's first draw shifts the list in the buffer instead
+    # of holding it in registers (GPURenderSettings::RegisterList; the same image).
+    for mode in still still-gs still-one-draw still-no-split still-shifted-list still-192 interactive interactive-reduced; do
       local k=16 s=64 lod=0 reduction=0 path=""
       case "$mode" in interactive*) k=4; s=16; lod=8 ;; esac
       [ "$mode" = interactive-reduced ] && reduction=2
       [ "$mode" = still-gs ] && path=--geometry-shader
       [ "$mode" = still-one-draw ] && path=--no-depth-rejection
       [ "$mode" = still-no-split ] && path=--no-record-split
+      [ "$mode" = still-shifted-list ] && path=--no-register-list
       [ "$mode" = still-192 ] && s=192
       local ms
       ms=$(step "$exe" --grid "$g" --size "$w" "$h" --k "$k" --slices "$s" --lod "$lod" --frames "$frames" \
