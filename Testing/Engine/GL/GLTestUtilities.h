@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <memory>
 #include <random>
 #include <string>
@@ -379,6 +380,37 @@ inline void SetGeneric(PhaseSpaceGLEngine& engine, const Snapshot& s)
 {
   engine.SetTetrahedra(s.Tets.Points.data(), s.Tets.Points.size() / 3, s.Tets.Connectivity.data(),
     s.Tets.Density.data(), s.Tets.Density.size());
+}
+
+/// `body(what)` with the snapshot on the engine as a Lagrangian mesh, then as a generic
+/// one, each seen by an oblique perspective camera and an oblique parallel one (the
+/// default transfer function); `what` names the mesh and the camera, for messages.
+inline void ForBothMeshesAndCameras(PhaseSpaceGLEngine& engine, const Snapshot& snap,
+  const std::function<void(const std::string& what)>& body)
+{
+  const glm::dvec3 centre(0.5 * snap.Box);
+  engine.SetTransferFunction(DefaultTransferFunction(snap.MeanDensity, snap.Box / 32));
+  const Camera perspective =
+    MakeCamera(centre, { 1.7, 1.2, 1.4 }, 2.6 * snap.Box, false, 0.0, 30.0);
+  const Camera parallel =
+    MakeCamera(centre, { -0.45, 0.8, 0.35 }, 2.5 * snap.Box, true, 0.72 * snap.Box);
+  for (bool lagrangian : { true, false })
+  {
+    if (lagrangian)
+    {
+      SetLagrangian(engine, snap);
+    }
+    else
+    {
+      SetGeneric(engine, snap);
+    }
+    for (const Camera* camera : { &perspective, &parallel })
+    {
+      engine.SetCamera(*camera);
+      body(std::string(lagrangian ? "Lagrangian" : "generic") +
+        (camera == &perspective ? " perspective" : " parallel"));
+    }
+  }
 }
 
 } // namespace dstest

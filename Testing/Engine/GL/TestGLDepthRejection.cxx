@@ -181,30 +181,14 @@ TEST(GLDepthRejection, SortingTheRecordsKeepsTheFrameBitForBit)
 {
   auto engine = MakeEngine();
   const Snapshot& snap = LoadSnapshot(3);
-  const glm::dvec3 centre(0.5 * snap.Box);
-  engine->SetTransferFunction(DefaultTransferFunction(snap.MeanDensity, snap.Box / 32));
-  const Camera perspective =
-    MakeCamera(centre, { 1.7, 1.2, 1.4 }, 2.6 * snap.Box, false, 0.0, 30.0);
-  const Camera parallel =
-    MakeCamera(centre, { -0.45, 0.8, 0.35 }, 2.5 * snap.Box, true, 0.72 * snap.Box);
   GPURenderSettings s = Settings(97, 71, RenderMode::EmissionAbsorption, 4, 32);
   s.ReuseRayPasses = false; // the sort is not part of the rays' key: run both frames' passes
   GPURenderSettings none = s;
   none.Width = none.Height = 0;
-  for (bool lagrangian : { true, false })
-  {
-    if (lagrangian)
+  ForBothMeshesAndCameras(*engine, snap,
+    [&](const std::string& view)
     {
-      SetLagrangian(*engine, snap);
-    }
-    else
-    {
-      SetGeneric(*engine, snap);
-    }
-    const std::size_t fixed = engine->EstimateBytes(none, true);
-    for (const Camera* camera : { &perspective, &parallel })
-    {
-      engine->SetCamera(*camera);
+      const std::size_t fixed = engine->EstimateBytes(none, true);
       for (int k : { 4, 16 })
       {
         for (bool tiled : { false, true })
@@ -215,9 +199,7 @@ TEST(GLDepthRejection, SortingTheRecordsKeepsTheFrameBitForBit)
           {
             frame.MemoryBudgetBytes = fixed + (engine->EstimateBytes(frame, true) - fixed) / 5;
           }
-          const std::string what = std::string(lagrangian ? "Lagrangian" : "generic") +
-            (camera == &perspective ? " perspective" : " parallel") + ", K=" + std::to_string(k) +
-            (tiled ? ", tiled" : "");
+          const std::string what = view + ", K=" + std::to_string(k) + (tiled ? ", tiled" : "");
           const FramesOffAndOn frames =
             RenderOffAndOn(*engine, frame, &GPURenderSettings::SplitRecordsBetweenDraws);
           const GPUFrameStats& on = frames.OnStats;
@@ -243,8 +225,7 @@ TEST(GLDepthRejection, SortingTheRecordsKeepsTheFrameBitForBit)
           }
         }
       }
-    }
-  }
+    });
   // The geometry shader's tets have no records to sort.
   GPURenderSettings geometry = s;
   geometry.SetUpPrePass = false;

@@ -23,11 +23,9 @@ struct ListCase
   bool Tiled;
 };
 
-std::string Describe(bool lagrangian, bool perspective, const ListCase& c)
+std::string Describe(const ListCase& c)
 {
-  return std::string(lagrangian ? "Lagrangian" : "generic") +
-    (perspective ? " perspective" : " parallel") + ", K=" + std::to_string(c.K) +
-    (c.PrePass ? ", set-up pre-pass" : ", geometry shader") +
+  return ", K=" + std::to_string(c.K) + (c.PrePass ? ", set-up pre-pass" : ", geometry shader") +
     (c.DepthTestRejection ? ", two draws" : ", one draw") + (c.Tiled ? ", tiled" : "");
 }
 
@@ -37,12 +35,6 @@ TEST(GLRegisterList, TheListInRegistersKeepsTheFrameBitForBit)
 {
   auto engine = MakeEngine();
   const Snapshot& snap = LoadSnapshot(3);
-  const glm::dvec3 centre(0.5 * snap.Box);
-  engine->SetTransferFunction(DefaultTransferFunction(snap.MeanDensity, snap.Box / 32));
-  const Camera perspective =
-    MakeCamera(centre, { 1.7, 1.2, 1.4 }, 2.6 * snap.Box, false, 0.0, 30.0);
-  const Camera parallel =
-    MakeCamera(centre, { -0.45, 0.8, 0.35 }, 2.5 * snap.Box, true, 0.72 * snap.Box);
   GPURenderSettings s = Settings(83, 61, RenderMode::EmissionAbsorption, 4, 32);
   s.ReuseRayPasses = false; // the list's build is not part of the rays' key
   GPURenderSettings none = s;
@@ -53,20 +45,10 @@ TEST(GLRegisterList, TheListInRegistersKeepsTheFrameBitForBit)
     { 4, false, false, true },
     { 12, true, true, false }, // not a register length: the shifting insertion both times
   };
-  for (bool lagrangian : { true, false })
-  {
-    if (lagrangian)
+  ForBothMeshesAndCameras(*engine, snap,
+    [&](const std::string& view)
     {
-      SetLagrangian(*engine, snap);
-    }
-    else
-    {
-      SetGeneric(*engine, snap);
-    }
-    const std::size_t fixed = engine->EstimateBytes(none, true);
-    for (const Camera* camera : { &perspective, &parallel })
-    {
-      engine->SetCamera(*camera);
+      const std::size_t fixed = engine->EstimateBytes(none, true);
       for (const ListCase& c : cases)
       {
         GPURenderSettings frame = s;
@@ -77,7 +59,7 @@ TEST(GLRegisterList, TheListInRegistersKeepsTheFrameBitForBit)
         {
           frame.MemoryBudgetBytes = fixed + (engine->EstimateBytes(frame, true) - fixed) / 5;
         }
-        const std::string what = Describe(lagrangian, camera == &perspective, c);
+        const std::string what = view + Describe(c);
         const FramesOffAndOn frames =
           RenderOffAndOn(*engine, frame, &GPURenderSettings::RegisterList);
         const GPUFrameStats& on = frames.OnStats;
@@ -96,8 +78,7 @@ TEST(GLRegisterList, TheListInRegistersKeepsTheFrameBitForBit)
           EXPECT_GE(on.Tiles, 4) << what;
         }
       }
-    }
-  }
+    });
   EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR));
   engine->ReleaseGraphicsResources();
 }
