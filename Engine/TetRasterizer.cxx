@@ -368,35 +368,40 @@ bool TetRasterizer::ChooseListBuild(
   int k, bool registerList, TileDraw& draw, std::string& error) const
 {
   draw.ListSlots = registerList ? layout::RegisterListSlots(k) : 0;
-  const MeshKind mesh = this->Geometry.Lagrangian() ? MeshKind::Lagrangian : MeshKind::Generic;
-  const ProgramKind kind = draw.PrePass ? ProgramKind::QuadKBuffer : ProgramKind::TetKBuffer;
-  return this->Context.Shaders.Ensure(
-    kind, draw.PrePass ? MeshKind::Generic : mesh, error, draw.ListSlots);
+  const ProgramBuild build = this->BuildFor(layout::TetPass::KBuffer, draw);
+  return this->Context.Shaders.Ensure(build.Kind, build.Mesh, error, build.ListSlots);
 }
 
-const ShaderProgram& TetRasterizer::Program(layout::TetPass pass, const TileDraw& draw) const
+TetRasterizer::ProgramBuild TetRasterizer::BuildFor(
+  layout::TetPass pass, const TileDraw& draw) const
 {
-  const ShaderLibrary& shaders = this->Context.Shaders;
-  const MeshKind mesh = this->Geometry.Lagrangian() ? MeshKind::Lagrangian : MeshKind::Generic;
+  // The set-up pre-pass's programs draw records, the same for every mesh: one build each.
+  const MeshKind mesh = draw.PrePass ? MeshKind::Generic
+    : this->Geometry.Lagrangian()    ? MeshKind::Lagrangian
+                                     : MeshKind::Generic;
   switch (pass)
   {
     case layout::TetPass::DepthRange:
-      return draw.PrePass ? shaders.Get(ProgramKind::QuadDepthRange)
-                          : shaders.Get(ProgramKind::TetDepthRange, mesh);
+      return { draw.PrePass ? ProgramKind::QuadDepthRange : ProgramKind::TetDepthRange, mesh, 0 };
     case layout::TetPass::KBuffer:
-      return draw.PrePass ? shaders.Get(ProgramKind::QuadKBuffer, MeshKind::Generic, draw.ListSlots)
-                          : shaders.Get(ProgramKind::TetKBuffer, mesh, draw.ListSlots);
+      return { draw.PrePass ? ProgramKind::QuadKBuffer : ProgramKind::TetKBuffer, mesh,
+        draw.ListSlots };
     case layout::TetPass::KBufferReject:
-      return draw.PrePass ? shaders.Get(ProgramKind::QuadKBufferReject)
-                          : shaders.Get(ProgramKind::TetKBufferReject, mesh);
+      return { draw.PrePass ? ProgramKind::QuadKBufferReject : ProgramKind::TetKBufferReject, mesh,
+        0 };
     case layout::TetPass::ColumnRay:
-      return draw.PrePass ? shaders.Get(ProgramKind::QuadColumnRay)
-                          : shaders.Get(ProgramKind::TetColumnRay, mesh);
+      return { draw.PrePass ? ProgramKind::QuadColumnRay : ProgramKind::TetColumnRay, mesh, 0 };
     case layout::TetPass::ColumnParallel:
       break;
   }
   throw std::logic_error("PhaseSpaceGLEngine: the parallel column pass is a compute pass "
                          "(ColumnPass), not a raster pass");
+}
+
+const ShaderProgram& TetRasterizer::Program(layout::TetPass pass, const TileDraw& draw) const
+{
+  const ProgramBuild build = this->BuildFor(pass, draw);
+  return this->Context.Shaders.Get(build.Kind, build.Mesh, build.ListSlots);
 }
 
 void TetRasterizer::BindTetList(const ShaderProgram& program, const TileDraw& draw) const

@@ -120,6 +120,14 @@ public:
   void SetBoxLod(const BoxLodTree* tree) { this->BoxLod = tree; }
 
 private:
+  /// Which build of which program draws a ray pass for `draw` (ShaderLibrary::Get's key).
+  struct ProgramBuild
+  {
+    ProgramKind Kind;
+    MeshKind Mesh;
+    int ListSlots;
+  };
+  ProgramBuild BuildFor(layout::TetPass pass, const TileDraw& draw) const;
   std::size_t TetsPerItem() const;
   std::size_t PlanLod(const std::vector<LodDrawItem>& items, const CameraFrame& frame,
     const Tile& tile, std::vector<std::size_t>& tetsPerLevel);

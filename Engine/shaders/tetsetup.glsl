@@ -584,12 +584,12 @@ bool SetUpViewTet(dvec3 view[4], float rho, out TetRecord record)
   vec3 corner0;
   TetPlanes(view, record.plane, corner0, front, frontCount);
   record.corner0Rho = vec4(corner0, rho);
-  // y: the draw class of the k-buffer pass's two draws, both until drawsplit.comp sorts it.
   if (!PixelRect(view, wMin, bounded, pixel, first, last) ||
     !CoverageRect(bounded, first, last, rect))
   {
     return false;
   }
+  // y: the draw class of the k-buffer pass's two draws, both until drawsplit.comp sorts it.
   record.depth =
     vec4(EntryLowerBound(wMin, bounded, first, last), float(DS_DRAW_BOTH), 0.0, 0.0);
   CoveragePolygon(view, det, bounded, pixel, rect, record.cover);
