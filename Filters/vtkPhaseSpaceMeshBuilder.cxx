@@ -36,6 +36,7 @@
 #include "Core/Mesh/PhaseSpaceMesh.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <new>
 #include <numeric>
@@ -90,6 +91,16 @@ vtkPhaseSpaceMeshBuilder::MeshKind vtkPhaseSpaceMeshBuilder::KindToBuild(
     default:
       return TetrahedralMesh;
   }
+}
+
+double vtkPhaseSpaceMeshBuilder::LagrangianSpacing(const double bounds[6], double lagrangianPoints)
+{
+  const double volume = (bounds[1] - bounds[0]) * (bounds[3] - bounds[2]) * (bounds[5] - bounds[4]);
+  if (!(volume > 0.0) || !(lagrangianPoints >= 1.0))
+  {
+    return 0.0;
+  }
+  return std::cbrt(volume / lagrangianPoints);
 }
 
 void vtkPhaseSpaceMeshBuilder::RecordKind(int mode, MeshKind kind, vtkDataObject* output)
@@ -206,7 +217,8 @@ void AddFieldData(vtkFieldData* fd, const darksheet::ParticleSet& particles,
     box->SetValue(a, particles.BoxSize[a]);
   }
   fd->AddArray(box);
-  AddScalar(fd, "NumberOfLagrangianPoints", static_cast<double>(grid.NumberOfPoints()));
+  AddScalar(fd, vtkPhaseSpaceMeshBuilder::LagrangianPointsArray,
+    static_cast<double>(grid.NumberOfPoints()));
   if (copies)
   {
     vtkNew<vtkTypeUInt32Array> copySource;

@@ -112,6 +112,17 @@ public:
 
   /// The tet mesh's cell array of m_tet / |V|.
   static constexpr const char* DensityArray = "Density";
+  /// Field data of both outputs: the particles of the whole Lagrangian grid (one value).
+  static constexpr const char* LagrangianPointsArray = "NumberOfLagrangianPoints";
+
+  /// The mean Lagrangian spacing cbrt(volume of `bounds` / particles), for the bounds of
+  /// particles that fill their periodic box (any snapshot's): the length DarkSheet's GUI
+  /// part gives a particle piece's ScalarOpacityUnitDistance. ParaView's own default (the
+  /// input's approximate cell length, diagonal / cbrt(cells)) gives a tet mesh about that
+  /// (1.16 times it for the 32^3 snapshots, whose tets' periodic copies reach past the
+  /// box), but a particle piece, which has no cells, the whole diagonal, which makes its
+  /// colour-map-editor picture faint. 0 for empty bounds or no particles.
+  static double LagrangianSpacing(const double bounds[6], double lagrangianPoints);
 
   /// `PointOrder` of a Lagrangian particle piece (field data, one string), exactly:
   static constexpr const char* ParticlePiecePointOrder =

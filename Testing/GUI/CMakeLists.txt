@@ -52,3 +52,16 @@ set_tests_properties(GUI.ClientServer.2ranks PROPERTIES
   PASS_REGULAR_EXPRESSION "GUI client of a 2-rank pvserver: volume and mass map as on one process"
   FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL"
   LABELS "python;gui;mpi" TIMEOUT 600 PROCESSORS 2)
+
+# DarkSheet's GUI part gives a particle piece's display the Lagrangian spacing as its opacity
+# unit distance, about what ParaView gives a tet mesh (its default for an input without cells
+# is the whole diagonal, which made the Color Map Editor picture faint); with a control
+# before the part is loaded.
+add_test(NAME GUI.ParticlePieceDefaults
+  COMMAND "${PARAVIEW_EXECUTABLE}"
+    "--script=${CMAKE_CURRENT_SOURCE_DIR}/TestParticlePieceDefaultsGUI.py" --exit)
+set_tests_properties(GUI.ParticlePieceDefaults PROPERTIES
+  ENVIRONMENT "${gui_env};DARKSHEET_OUTPUT=${DARKSHEET_TEST_OUTPUT_DIR}/gui"
+  PASS_REGULAR_EXPRESSION "GUI particle piece starts with the Lagrangian spacing as its opacity unit distance"
+  FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FAIL"
+  LABELS "python;gui" TIMEOUT 600)

@@ -7,8 +7,10 @@ and off (the representation moves Lagrangian boxes to its bricks). The volume mu
 part of the frame (a view that drew nothing fails), the box image must be the tet image
 (at least 99 % of pixels within 2/255 and 45 dB, as the distributed volume tests ask), and
 the mass map of the particle pieces must hold all the particles' mass (N m, to 1e-6).
-Environment: DARKSHEET_PLUGIN, DARKSHEET_DATA, DARKSHEET_GUI_TESTS, DARKSHEET_OUTPUT,
-DARKSHEET_SERVER_RANKS.
+With DarkSheet's GUI part loaded on the client, the particle pieces' display must start
+with the Lagrangian spacing of all ranks' pieces as its opacity unit distance.
+Environment: DARKSHEET_PLUGIN, DARKSHEET_GUI_PLUGIN, DARKSHEET_DATA, DARKSHEET_GUI_TESTS,
+DARKSHEET_OUTPUT, DARKSHEET_SERVER_RANKS.
 """
 import os
 import sys
@@ -41,6 +43,8 @@ if served != ranks or not connection.IsRemote():
     fail(f"the GUI is not a client of the {ranks}-rank pvserver")
 LoadPlugin(os.environ["DARKSHEET_PLUGIN"], remote=True, ns=globals())
 LoadPlugin(os.environ["DARKSHEET_PLUGIN"], remote=False, ns=globals())
+# DarkSheet's GUI part, client-only, as a GUI user loads it beside DarkSheet.
+LoadPlugin(os.environ["DARKSHEET_GUI_PLUGIN"], remote=False, ns=globals())
 SNAPSHOT = os.path.join(os.environ["DARKSHEET_DATA"], "gadget4-n32", "hdf5", "snapshot_003.hdf5")
 
 
@@ -48,11 +52,26 @@ SNAPSHOT = os.path.join(os.environ["DARKSHEET_DATA"], "gadget4-n32", "hdf5", "sn
 
 
 
+def check_particle_piece_unit_distance(pieces, display):
+    """The GUI part's default for the server's particle pieces: the Lagrangian spacing from
+    all ranks' pieces together (bounds and the grid's particle count)."""
+    b = pieces.GetDataInformation().GetBounds()
+    particles = pieces.FieldData["NumberOfLagrangianPoints"].GetRange()[0]
+    spacing = ((b[1] - b[0]) * (b[3] - b[2]) * (b[5] - b[4]) / particles) ** (1.0 / 3.0)
+    print(f"GUI, {ranks} server ranks: the particle pieces' unit distance "
+          f"{display.ScalarOpacityUnitDistance:.6g}, the Lagrangian spacing {spacing:.6g}",
+          flush=True)
+    if abs(display.ScalarOpacityUnitDistance - spacing) > 1e-9 * spacing:
+        fail("the server's particle pieces did not get the Lagrangian spacing as unit distance")
+
+
 def show_and_screenshot(build_mesh):
     snapshot = OpenDataFile(SNAPSHOT)
     snapshot.BuildMesh = build_mesh
     view = GetActiveViewOrCreate("RenderView")
     display = Show(snapshot, view)
+    if build_mesh == 0:
+        check_particle_piece_unit_distance(snapshot, display)
     display.SetRepresentationType("Phase Space Volume")
     ResetCamera(view)
     Render(view)
