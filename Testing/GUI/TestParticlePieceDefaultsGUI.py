@@ -15,6 +15,7 @@ the Phase Space Volume in Color Map Editor mode is a faint fog. Checked, in one 
    piece's screenshot at its default must look like the tet mesh's at its default (40 dB),
    and the piece at the control's diagonal must not (the faint picture the default
    replaces: at least 10 dB further);
+ - the Zel'dovich source's particle piece gets its spacing too;
  - a value set after Show stays.
 Environment: DARKSHEET_PLUGIN, DARKSHEET_GUI_PLUGIN, DARKSHEET_DATA, DARKSHEET_OUTPUT,
 DARKSHEET_GUI_TESTS (this directory).
@@ -147,6 +148,18 @@ if psnr < 40.0:
 if not faint_psnr < psnr - 10.0:
     fail("the diagonal's picture is as close to the tets' as the default's: the check "
          "cannot tell them apart")
+
+# The Zel'dovich source's particle piece (BuildMesh Automatic, its default) too.
+source = ZeldovichSource(GridSize=16, BoxSize=100000.0)
+source.UpdatePipeline()
+source_display = Show(source, view)
+sb = source.GetDataInformation().GetBounds()
+source_spacing = ((sb[1] - sb[0]) * (sb[3] - sb[2]) * (sb[5] - sb[4]) / 16 ** 3) ** (1.0 / 3.0)
+print(f"the Zel'dovich source's particle piece gets {source_display.ScalarOpacityUnitDistance:.6g}"
+      f" (the Lagrangian spacing: {source_spacing:.6g})", flush=True)
+if abs(source_display.ScalarOpacityUnitDistance - source_spacing) > 1e-9 * source_spacing:
+    fail("the Zel'dovich source's particle piece did not get the Lagrangian spacing")
+Hide(source, view)
 
 piece_display.ScalarOpacityUnitDistance = 777.0
 Render(view)
