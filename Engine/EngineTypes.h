@@ -214,6 +214,12 @@ struct GPUFrameStats
   double SetUpMilliSeconds = -1.0;
   std::size_t FloorRasterFragments = 0;
   std::size_t FloorHitFragments = 0;
+  /// With CalibrateFloor: the compute walk (floor_walk.comp: the additive floor's chord test
+  /// and atomic per hit, each record's pixel rectangle walked by a compute invocation, no
+  /// rasteriser), its time summed over the tiles (-1: not run) and its hits (equal to
+  /// FloorHitFragments: the same chords).
+  double FloorWalkMilliSeconds = -1.0;
+  std::size_t FloorWalkHits = 0;
 };
 
 } // namespace darksheet

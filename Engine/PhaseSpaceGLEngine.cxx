@@ -400,6 +400,7 @@ bool PhaseSpaceGLEngine::Internals::RenderTiles(
   std::fill(
     std::begin(this->Stats.FloorMilliSeconds), std::end(this->Stats.FloorMilliSeconds), -1.0);
   this->Stats.SetUpMilliSeconds = -1.0;
+  this->Stats.FloorWalkMilliSeconds = -1.0;
   this->Stats.TetsDrawnPerLevel.assign(this->HasBoxLod() ? this->BoxLod.Tree.MaxLevel + 1
       : this->Geometry.Lagrangian()                      ? this->Geometry.Lod().MaxLevel + 1
                                                          : 1,

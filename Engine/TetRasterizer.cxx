@@ -451,7 +451,8 @@ void TetRasterizer::DrawPoints(const ShaderProgram& program, const TileDraw& dra
 /// With a split (the k-buffer pass), a dispatch of the sorter classes the batch's records
 /// before its draw.
 void TetRasterizer::DrawSetUp(const ShaderProgram* quads, const TileDraw& draw,
-  const CameraFrame& frame, const Tile& tile, bool reuseRecords, const RecordSplit& split) const
+  const CameraFrame& frame, const Tile& tile, bool reuseRecords, const RecordSplit& split,
+  const ShaderProgram* walker) const
 {
   const std::size_t perItem = this->TetsPerItem();
   const std::size_t batch =
@@ -505,6 +506,15 @@ void TetRasterizer::DrawSetUp(const ShaderProgram* quads, const TileDraw& draw,
       glUniform1i(split.Sorter->Uniform("uCountClasses"), split.SortHeld ? 1 : 0);
       glDispatchCompute(static_cast<GLuint>(groups), 1, 1);
       glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    }
+    if (walker)
+    {
+      walker->Use();
+      glUniform1ui(
+        walker->Uniform("uGroupRecords"), static_cast<GLuint>(layout::SetUpGroup * perItem));
+      glDispatchCompute(static_cast<GLuint>(groups), 1, 1);
+      glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+      continue;
     }
     if (!quads)
     {

@@ -96,6 +96,14 @@ public:
   {
     this->DrawSetUp(&program, draw, frame, tile, reuseRecords, RecordSplit());
   }
+  /// The tile's set-up records through `walker`, a compute program run with one work group
+  /// per set-up work group instead of a draw (the floor calibration's compute walk),
+  /// current-ready with its uniforms set; reuseRecords as for Draw.
+  void WalkRecordsWith(const ShaderProgram& walker, const TileDraw& draw, const CameraFrame& frame,
+    const Tile& tile, bool reuseRecords) const
+  {
+    this->DrawSetUp(nullptr, draw, frame, tile, reuseRecords, RecordSplit(), &walker);
+  }
   /// Only the set-up pre-pass's dispatches of the tile (draw.PrePass), no draw: what the
   /// set-up costs a pass (the floor calibration times it).
   void SetUpOnly(const TileDraw& draw, const CameraFrame& frame, const Tile& tile) const;
@@ -147,7 +155,8 @@ private:
   void DrawPoints(const ShaderProgram& program, const TileDraw& draw) const;
   /// quads null: the set-up alone.
   void DrawSetUp(const ShaderProgram* quads, const TileDraw& draw, const CameraFrame& frame,
-    const Tile& tile, bool reuseRecords, const RecordSplit& split) const;
+    const Tile& tile, bool reuseRecords, const RecordSplit& split,
+    const ShaderProgram* walker = nullptr) const;
 
   EngineContext& Context;
   const TetGeometry& Geometry;

@@ -154,6 +154,17 @@ tables()
       echo "| ${g}^3 | ${w}x${h} | $mode | $k | $s | $lod | $reduction | ${ms:-FAILED} |"
     done
   done
+  # The passes beside the GPU's floors (darksheet-egl-render --calibrate-floor): bare
+  # raster, additive and K-slot passes of the same fragments, and the compute walk of the
+  # same records without the rasteriser (is a compute rasteriser worth it on this GPU?).
+  echo
+  echo "Floor calibration, ${qgrid}^3 at ${w}x${h}, K = 16, 64 slices:"
+  echo
+  echo '```'
+  step "$exe" --grid "$qgrid" --size "$w" "$h" --k 16 --slices 64 --frames 2 --budget-mib "$budget" \
+    --calibrate-floor --output "$out/floor.png" 2>"$out/floor.log" | sed -n '/^floor calibration/,/resolve/p' ||
+    echo "FAILED (see floor.log)"
+  echo '```'
   # Last, as the longest step: the still settings' accuracy at full HD (the 40 dB goal)
   # against the CPU reference on all cores (a minute or two at 128^3; 256^3 would take
   # too long for one session).

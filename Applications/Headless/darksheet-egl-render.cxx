@@ -328,6 +328,8 @@ struct FastestPasses
     this->Stats.MilliSeconds = std::min(this->Stats.MilliSeconds, frame.MilliSeconds);
     this->Stats.SetUpMilliSeconds =
       std::min(this->Stats.SetUpMilliSeconds, frame.SetUpMilliSeconds);
+    this->Stats.FloorWalkMilliSeconds =
+      std::min(this->Stats.FloorWalkMilliSeconds, frame.FloorWalkMilliSeconds);
   }
 };
 
@@ -351,7 +353,8 @@ void PrintFloorTable(const darksheet::GPUFrameStats& stats, int frames)
     { "k-buffer", stats.PassMilliSeconds[1] },
     { "floor: raster (atomic per fragment)", stats.FloorMilliSeconds[0] },
     { "floor: additive (chord + atomic)", stats.FloorMilliSeconds[1] },
-    { "floor: K-slot insertion (lock free)", stats.FloorMilliSeconds[2] } };
+    { "floor: K-slot insertion (lock free)", stats.FloorMilliSeconds[2] },
+    { "floor: compute walk (chord + atomic)", stats.FloorWalkMilliSeconds } };
   for (const auto& row : rows)
   {
     std::printf("  %-34s %10.1f %14.2f\n", row.Name, row.MilliSeconds, rate(row.MilliSeconds));
@@ -362,6 +365,10 @@ void PrintFloorTable(const darksheet::GPUFrameStats& stats, int frames)
   std::printf("  set-up pre-pass alone %.1f ms per run (in the depth-range pass always; in every "
               "pass when the tile needs several set-up batches)\n",
     stats.SetUpMilliSeconds);
+  std::printf("  compute walk: no rasteriser, the rows of each record's polygon walked by a "
+              "compute invocation; it counted %zu hits%s\n",
+    stats.FloorWalkHits,
+    stats.FloorWalkHits == stats.FragmentsTotal ? " (the same)" : " (DIFFERENT: a bug)");
   std::printf("  (raster floor in coverage fragments: %.2f M/s; resolve %.1f ms)\n",
     stats.FloorMilliSeconds[0] > 0.0
       ? static_cast<double>(stats.FloorRasterFragments) / (1e3 * stats.FloorMilliSeconds[0])

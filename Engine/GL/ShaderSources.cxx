@@ -144,6 +144,10 @@ Recipe RecipeFor(ProgramKind kind)
       return quad(floor_add_frag, layout::TetPass::KBuffer, "floor calibration (additive)");
     case ProgramKind::QuadFloorInsert:
       return quad(floor_insert_frag, layout::TetPass::KBuffer, "floor calibration (insertion)");
+    case ProgramKind::FloorWalk:
+      return Recipe{ { { ShaderStage::Compute, floor_walk_comp } },
+        static_cast<int>(layout::TetPass::KBuffer), false, "floor calibration (compute walk)",
+        false };
   }
   throw std::logic_error("PhaseSpaceGLEngine: unknown program kind");
 }
@@ -237,7 +241,7 @@ bool IsPrePassProgram(ProgramKind kind)
 bool IsOnDemandProgram(ProgramKind kind)
 {
   return kind == ProgramKind::QuadFloorRaster || kind == ProgramKind::QuadFloorAdd ||
-    kind == ProgramKind::QuadFloorInsert;
+    kind == ProgramKind::QuadFloorInsert || kind == ProgramKind::FloorWalk;
 }
 
 const std::string& AllShaderText()
@@ -250,7 +254,7 @@ const std::string& AllShaderText()
       { common_glsl, tet_vert, tet_geom, depthrange_frag, kbuffer_frag, column_frag,
         fullscreen_vert, resolve_frag, magnify_frag, slabends_frag, slicemap_glsl, tetsetup_glsl,
         tetsetup_comp, tetquad_vert, drawsplit_comp, columnmass_comp, columnfixed_glsl,
-        columnfixed_frag, floor_raster_frag, floor_add_frag, floor_insert_frag })
+        columnfixed_frag, floor_raster_frag, floor_add_frag, floor_insert_frag, floor_walk_comp })
     {
       all += file;
       all += '\n';

@@ -35,9 +35,10 @@ enum class ProgramKind : int
   // Built on demand (Ensure), for the floor calibration (Passes/FloorCalibration.h):
   QuadFloorRaster, ///< set-up records -> floor_raster.frag
   QuadFloorAdd,    ///< set-up records -> floor_add.frag
-  QuadFloorInsert  ///< set-up records -> floor_insert.frag
+  QuadFloorInsert, ///< set-up records -> floor_insert.frag
+  FloorWalk        ///< floor_walk.comp over the set-up records, no rasteriser
 };
-constexpr int ProgramKindCount = static_cast<int>(ProgramKind::QuadFloorInsert) + 1;
+constexpr int ProgramKindCount = static_cast<int>(ProgramKind::FloorWalk) + 1;
 
 /// Which tets a tet or set-up program builds (DS_LAGRANGIAN).
 enum class MeshKind : int

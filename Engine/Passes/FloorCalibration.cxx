@@ -36,6 +36,10 @@ bool FloorCalibration::Run(const PassFrame& frame, const RayBuffers& rays, bool 
       return false;
     }
   }
+  if (!this->Context.Shaders.Ensure(ProgramKind::FloorWalk, MeshKind::Generic, error))
+  {
+    return false;
+  }
   if (!this->Created)
   {
     this->Timers.Create();
@@ -73,6 +77,21 @@ bool FloorCalibration::Run(const PassFrame& frame, const RayBuffers& rays, bool 
   stats.SetUpMilliSeconds = (firstTile ? 0.0 : stats.SetUpMilliSeconds) + setUpMs;
   std::size_t raster = 0, hits = 0;
   rays.ReadFloorCounters(frame.Area, raster, hits);
+  // The compute walk, timed on the CPU like the set-up (a dispatch), into cleared scratch.
+  rays.ClearFloorScratch();
+  const ShaderProgram& walk = this->Context.Shaders.Get(ProgramKind::FloorWalk);
+  walk.Use();
+  SetTetPassUniforms(walk, frame);
+  glFinish();
+  const auto walkStart = std::chrono::steady_clock::now();
+  frame.Rasterizer.WalkRecordsWith(walk, frame.Draw, frame.Camera, frame.Area, true);
+  glFinish();
+  const double walkMs =
+    std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - walkStart).count();
+  std::size_t walkCoverage = 0, walkHits = 0;
+  rays.ReadFloorCounters(frame.Area, walkCoverage, walkHits);
+  stats.FloorWalkMilliSeconds = (firstTile ? 0.0 : stats.FloorWalkMilliSeconds) + walkMs;
+  stats.FloorWalkHits = (firstTile ? 0 : stats.FloorWalkHits) + walkHits;
   for (int pass = 0; pass < 3; ++pass)
   {
     stats.FloorMilliSeconds[pass] = milliSeconds[pass];

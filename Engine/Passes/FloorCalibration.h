@@ -5,7 +5,10 @@
 //  - raster (floor_raster.frag): one integer atomic per coverage fragment, no ray;
 //  - additive (floor_add.frag): the exact chord test and one atomic add per hit;
 //  - insertion (floor_insert.frag): the chord test and both depths into K slots with
-//    atomicMin, rejecting against the last slot first, lock free, no density, no grid.
+//    atomicMin, rejecting against the last slot first, lock free, no density, no grid;
+// the additive floor's work again without the rasteriser, each record's pixels walked by a
+// compute invocation (floor_walk.comp; timed on the CPU between glFinish calls, as llvmpipe
+// runs a dispatch outside the time stamps of its deferred draws);
 // and the set-up pre-pass alone (its dispatches without the draws, timed on the CPU between
 // glFinish calls), which the depth-range
 // pass always includes and every pass does when the tile needs several set-up batches.
@@ -30,7 +33,7 @@ class FloorCalibration
 {
 public:
   explicit FloorCalibration(EngineContext& context);
-  /// The three floor passes over the tile (after its resolve; the ray buffers bound as for
+  /// The floor passes over the tile (after its resolve; the ray buffers bound as for
   /// the tet passes again). Adds to `stats` (resets it when `firstTile`). False with
   /// `error` when a floor program does not build.
   bool Run(const PassFrame& frame, const RayBuffers& rays, bool firstTile, GPUFrameStats& stats,

@@ -1,6 +1,7 @@
 // The floor calibration (GPURenderSettings::CalibrateFloor, Engine/Passes/FloorCalibration.h)
 // must time the frame's own fragments and leave the frame alone: its additive floor counts
-// exactly the k-buffer's chords (the same records, camera and raster), its raster floor at
+// exactly the k-buffer's chords (the same records, camera and raster), and so does the
+// compute walk of the same records (floor_walk.comp, no rasteriser), its raster floor at
 // least as many coverage fragments (and not many more), every floor pass is timed, and the
 // image is bit-identical to the same frame without it, untiled and in tiles (the set-up
 // pre-pass is timed alone too; a tiled frame's time leaves the calibration out).
@@ -23,17 +24,20 @@ void ExpectCalibrationOfFrame(PhaseSpaceGLEngine& engine, GPURenderSettings s, c
     EXPECT_EQ(ms, -1.0) << what << ": no calibration asked for";
   }
   EXPECT_EQ(plainStats.SetUpMilliSeconds, -1.0) << what;
+  EXPECT_EQ(plainStats.FloorWalkMilliSeconds, -1.0) << what;
   s.CalibrateFloor = true;
   const Image calibrated = RenderImage(engine, s);
   const GPUFrameStats& stats = engine.GetLastFrameStats();
-  std::printf("%-24s tiles %d, chords %zu, hits counted %zu, coverage fragments %zu, floor ms "
-              "%.2f %.2f %.2f\n",
-    what, stats.Tiles, stats.FragmentsTotal, stats.FloorHitFragments, stats.FloorRasterFragments,
-    stats.FloorMilliSeconds[0], stats.FloorMilliSeconds[1], stats.FloorMilliSeconds[2]);
+  std::printf("%-24s tiles %d, chords %zu, hits counted %zu (walk %zu), coverage fragments %zu, "
+              "floor ms %.2f %.2f %.2f, walk %.2f\n",
+    what, stats.Tiles, stats.FragmentsTotal, stats.FloorHitFragments, stats.FloorWalkHits,
+    stats.FloorRasterFragments, stats.FloorMilliSeconds[0], stats.FloorMilliSeconds[1],
+    stats.FloorMilliSeconds[2], stats.FloorWalkMilliSeconds);
   EXPECT_TRUE(Identical(calibrated, plain)) << what;
   EXPECT_GT(stats.FragmentsTotal, 0u) << what;
   EXPECT_EQ(stats.FragmentsTotal, plainStats.FragmentsTotal) << what;
   EXPECT_EQ(stats.FloorHitFragments, stats.FragmentsTotal) << what;
+  EXPECT_EQ(stats.FloorWalkHits, stats.FragmentsTotal) << what << ": the walk's chords";
   EXPECT_GE(stats.FloorRasterFragments, stats.FragmentsTotal) << what;
   // The coverage polygons (tetsetup.glsl, CoveragePolygon) hug the tets: here 1.18
   // fragments per chord; bounding rectangles took 2.27 at 64^3 and 512^2.
@@ -49,6 +53,7 @@ void ExpectCalibrationOfFrame(PhaseSpaceGLEngine& engine, GPURenderSettings s, c
     EXPECT_GE(ms, 0.0) << what;
   }
   EXPECT_GE(stats.SetUpMilliSeconds, 0.0) << what;
+  EXPECT_GE(stats.FloorWalkMilliSeconds, 0.0) << what;
   EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR)) << what;
 }
 

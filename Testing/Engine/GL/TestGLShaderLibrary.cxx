@@ -47,7 +47,8 @@ TEST(GLShaderLibrary, EveryProgramBuildsAndMisspeltUniformsAreErrors)
     const ProgramKind kind = static_cast<ProgramKind>(k);
     // The floor calibration's programs are built on demand (Ensure), not by Build.
     const bool onDemand = kind == ProgramKind::QuadFloorRaster ||
-      kind == ProgramKind::QuadFloorAdd || kind == ProgramKind::QuadFloorInsert;
+      kind == ProgramKind::QuadFloorAdd || kind == ProgramKind::QuadFloorInsert ||
+      kind == ProgramKind::FloorWalk;
     EXPECT_EQ(shaders.Has(kind), !onDemand) << k;
     EXPECT_TRUE(shaders.Ensure(kind, MeshKind::Generic, error)) << k << ": " << error;
     EXPECT_TRUE(shaders.Has(kind)) << k;
