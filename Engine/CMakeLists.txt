@@ -48,7 +48,10 @@ set(shader_files
   shaders/floor_raster.frag
   shaders/floor_add.frag
   shaders/floor_insert.frag
-  shaders/floor_walk.comp)
+  shaders/floor_walk.comp
+  shaders/recordwalk.glsl
+  shaders/depthbins.glsl
+  shaders/depthrange.comp)
 set(generated_dir "${CMAKE_CURRENT_BINARY_DIR}/generated")
 darksheet_embed_shaders("${generated_dir}/EngineShaders.cxx" "${generated_dir}/EngineShaders.h"
   ${shader_files})

@@ -111,11 +111,10 @@ constexpr int RegisterListSlots(int k)
   return k == 4 || k == 8 || k == 16 || k == 32 ? k : 0;
 }
 
-/// Per-pixel buffers of the ray passes, bytes per pixel: the depth-range target (RG32F:
-/// tmin, -tmax, blended by MIN), the column target (RG32F, blended by addition: the column
-/// and the second k-buffer draw's event count), the event count of the first draw, one
-/// k-buffer event (depth, density), the spin lock.
-constexpr std::size_t RangeBytesPerPixel = 8;
+/// Per-pixel buffers of the ray passes, bytes per pixel: the column target (RG32F, blended
+/// by addition: the column and the second k-buffer draw's event count), the event count of
+/// the first draw, one k-buffer event (depth, density), the spin lock. (The depth range
+/// needs none: the slab-ends pass reads it from the depth bins, slabends.frag.)
 constexpr std::size_t RayColumnBytesPerPixel = 8;
 constexpr std::size_t CountBytesPerPixel = 4;
 constexpr std::size_t EventBytes = 8;

@@ -24,6 +24,17 @@ enum class KBufferLock : int
   InterlockNV = 2
 };
 
+/// GPURenderSettings::DepthRange.
+enum class DepthRangePath : int
+{
+  /// Walk where the GL is a software rasterizer (llvmpipe, 64^3 at 512^2: the pass 2.35 ->
+  /// 1.87 s), rasterise elsewhere (on GPUs unmeasured so far: the GPU harness's
+  /// still-walked-range row compares them).
+  Automatic = 0,
+  Walk = 1,
+  Raster = 2
+};
+
 struct GLCapabilities
 {
   int Major = 0;
@@ -35,6 +46,9 @@ struct GLCapabilities
   bool ShaderAtomicFloatNV = false;
   std::string Renderer;
   std::string Version;
+  /// GL_RENDERER names a software rasterizer (IsSoftwareRenderer: llvmpipe, softpipe,
+  /// swrast, OSMesa).
+  bool SoftwareRasterizer = false;
   /// "interlock (ARB)", "interlock (NV)" or "atomic spin lock"
   std::string KBufferSynchronisation;
   std::size_t MaxShaderStorageBlockSize = 0; ///< GL_MAX_SHADER_STORAGE_BLOCK_SIZE, bytes
@@ -115,6 +129,10 @@ struct GPURenderSettings
   /// The list, the pended events and so the frame are the same bit for bit. false: the
   /// shifting insertion in the buffer, for every K (for comparison).
   bool RegisterList = true;
+  /// With the set-up pre-pass: whether the depth-range pass walks the set-up records in a
+  /// compute pass (depthrange.comp, recordwalk.glsl) or rasterises them (depthrange.frag):
+  /// the same chords adding the same integer sums, so the same frame bit for bit.
+  DepthRangePath DepthRange = DepthRangePath::Automatic;
   /// Full resolution (LodPixelError 0) on a Lagrangian grid: the grid is drawn as its fixed
   /// level-0 nodes (TetGeometry::FullResolutionItems, 4^3 cells and up), each tile those
   /// whose bounds may touch it, so a tile sets up, sorts and draws only their tets. Every
@@ -175,6 +193,9 @@ struct GPUFrameStats
   /// (layout::RegisterListSlots, GPURenderSettings::RegisterList); 0: the shifting insertion,
   /// or no k-buffer pass (column density).
   int KBufferListSlots = 0;
+  /// The depth-range pass walked the set-up records in compute (GPURenderSettings::
+  /// DepthRange) rather than rasterising them.
+  bool DepthRangeWalked = false;
   std::size_t BytesAllocated = 0;    ///< GPU buffers and textures held by the engine
   int Tiles = 0;                     ///< tiles the frame was rendered in (1: whole image)
   /// Tiles that ran the resolve alone (RayState.h; 0 or 1): nothing the ray passes read

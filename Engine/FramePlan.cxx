@@ -15,7 +15,7 @@ std::size_t PixelBytes(RenderMode mode, int k, int gridSlices, bool spinLock, bo
   {
     return layout::ColumnBytesPerPixel;
   }
-  return layout::RangeBytesPerPixel + layout::RayColumnBytesPerPixel + layout::CountBytesPerPixel +
+  return layout::RayColumnBytesPerPixel + layout::CountBytesPerPixel +
     layout::EventBytes * static_cast<std::size_t>(std::max(k, 0)) +
     4 * layout::GridFloatsPerPixel(gridSlices) + layout::BoundDepthBytesPerPixel +
     (spinLock ? layout::LockBytesPerPixel : 0) + (offscreen ? layout::OffscreenBytesPerPixel : 0);

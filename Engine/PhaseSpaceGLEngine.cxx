@@ -527,6 +527,8 @@ bool PhaseSpaceGLEngine::Internals::RenderTile(const FrameDescription& frame,
     return false;
   }
   this->Stats.KBufferListSlots = draw.ListSlots;
+  draw.WalkDepthRange = WalksDepthRange(settings.DepthRange, draw, this->Context.Caps);
+  this->Stats.DepthRangeWalked = !column && draw.WalkDepthRange;
   const PassFrame pass{ settings, camera, tile, draw, this->Geometry, this->Rasterizer,
     SliceScene{ this->SceneLo(), this->SceneHi(), this->Geometry.TypicalDensity() } };
   SetPassState();

@@ -364,6 +364,13 @@ bool TetRasterizer::Plan(bool lod, const std::vector<LodDrawItem>& lodItems,
   return !draw.PrePass || this->EnsureSetUp(error);
 }
 
+bool WalksDepthRange(DepthRangePath path, const TileDraw& draw, const GLCapabilities& caps)
+{
+  return draw.PrePass &&
+    (path == DepthRangePath::Walk ||
+      (path == DepthRangePath::Automatic && caps.SoftwareRasterizer));
+}
+
 bool TetRasterizer::ChooseListBuild(
   int k, bool registerList, TileDraw& draw, std::string& error) const
 {

@@ -53,7 +53,14 @@ struct TileDraw
   /// The k-buffer pass's first draw: the build with the list in registers for this K
   /// (layout::RegisterListSlots), 0 for the shifting insertion.
   int ListSlots = 0;
+  /// The depth-range pass walks the set-up records in compute (depthrange.comp) instead of
+  /// rasterising them (ChooseDepthRangePath).
+  bool WalkDepthRange = false;
 };
+
+/// Whether a tile's depth-range pass walks its set-up records (GPURenderSettings::
+/// DepthRange; Automatic: where the GL is a software rasterizer).
+bool WalksDepthRange(DepthRangePath path, const TileDraw& draw, const GLCapabilities& caps);
 
 class TetRasterizer
 {

@@ -25,6 +25,7 @@
 #include "Core/Common/Error.h"
 #include "Core/Mesh/LagrangianBoxes.h"
 #include "Core/Mesh/LagrangianLod.h"
+#include "GL/GLCapabilityProbe.h"
 #include "InteractiveCoarsening.h"
 #include "PhaseSpaceGLEngine.h"
 #include "StillFrameJob.h"
@@ -144,21 +145,6 @@ glm::dmat4 ToGlm(vtkMatrix4x4* m)
   return out;
 }
 
-/// Whether a GL_RENDERER string names a software rasterizer.
-bool IsSoftwareRenderer(std::string renderer)
-{
-  std::transform(renderer.begin(), renderer.end(), renderer.begin(),
-    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  for (const char* name : { "llvmpipe", "softpipe", "swrast", "osmesa", "software rasterizer" })
-  {
-    if (renderer.find(name) != std::string::npos)
-    {
-      return true;
-    }
-  }
-  return false;
-}
-
 darksheet::FrameTiming FrameTimingOf(const darksheet::GPUFrameStats& stats)
 {
   darksheet::FrameTiming timing;
@@ -227,7 +213,7 @@ int vtkPhaseSpaceVolumeMapper::ChooseEngine(vtkRenderWindow* window)
   std::string missing;
   const bool supported = darksheet::PhaseSpaceGLEngine::IsSupported(missing);
   vtkOpenGLClearErrorMacro();
-  if (IsSoftwareRenderer(renderer))
+  if (darksheet::IsSoftwareRenderer(renderer))
   {
     in.Choice = CPUExact;
     this->EngineChoice = "GL renderer '" + renderer +

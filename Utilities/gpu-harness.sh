@@ -138,7 +138,10 @@ tables()
     # alone (GPURenderSettings::SplitRecordsBetweenDraws; the same image).
     # still-shifted-list: the k-buffer's first draw shifts the list in the buffer instead
     # of holding it in registers (GPURenderSettings::RegisterList; the same image).
-    for mode in still still-gs still-one-draw still-no-split still-shifted-list still-192 interactive interactive-reduced; do
+    # still-walked-range: the depth-range pass walks the set-up records in compute instead
+    # of rasterising them (GPURenderSettings::DepthRange; Automatic walks only on software
+    # rasterizers, so this row says whether GPUs should too; the same image).
+    for mode in still still-gs still-one-draw still-no-split still-shifted-list still-walked-range still-192 interactive interactive-reduced; do
       local k=16 s=64 lod=0 reduction=0 path=""
       case "$mode" in interactive*) k=4; s=16; lod=8 ;; esac
       [ "$mode" = interactive-reduced ] && reduction=2
@@ -146,6 +149,7 @@ tables()
       [ "$mode" = still-one-draw ] && path=--no-depth-rejection
       [ "$mode" = still-no-split ] && path=--no-record-split
       [ "$mode" = still-shifted-list ] && path=--no-register-list
+      [ "$mode" = still-walked-range ] && path="--depth-range walk"
       [ "$mode" = still-192 ] && s=192
       local ms
       ms=$(step "$exe" --grid "$g" --size "$w" "$h" --k "$k" --slices "$s" --lod "$lod" --frames "$frames" \

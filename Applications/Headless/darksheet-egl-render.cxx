@@ -90,6 +90,8 @@ struct Options
   bool DepthRejection = true;  ///< GPURenderSettings::DepthTestRejection
   bool RecordSplit = true;     ///< GPURenderSettings::SplitRecordsBetweenDraws
   bool RegisterList = true;    ///< GPURenderSettings::RegisterList
+  /// GPURenderSettings::DepthRange
+  darksheet::DepthRangePath DepthRange = darksheet::DepthRangePath::Automatic;
   bool TileCulling = true;     ///< GPURenderSettings::CullFullResolutionPerTile
   bool Model = false;          ///< with --reference: also the CPU model of the overflow grid
   bool CalibrateFloor = false; ///< the floor calibration beside the passes' rates
@@ -115,6 +117,10 @@ struct Options
                "                             the same image, for comparison)\n"
                "       [--no-register-list]  (the k-buffer's first draw shifts the list in\n"
                "                              the buffer for every K; the same image)\n"
+               "       [--depth-range auto|walk|raster]  (the depth-range pass walks the\n"
+               "                                set-up records in compute or rasterises\n"
+               "                                them; auto: walk on a software rasterizer;\n"
+               "                                the same image either way)\n"
                "       [--no-tile-culling]  (every tile draws every cell of a Lagrangian\n"
                "                             grid, in the grid's order, for comparison)\n"
                "       [--model]  (with the reference, the CPU model of the overflow grid too:\n"
@@ -195,6 +201,17 @@ Options Parse(int argc, char* argv[])
       o.RecordSplit = false;
     else if (a == "--no-register-list")
       o.RegisterList = false;
+    else if (a == "--depth-range")
+    {
+      const std::string path = next(i);
+      if (path != "auto" && path != "walk" && path != "raster")
+      {
+        Usage("--depth-range takes auto, walk or raster, not " + path);
+      }
+      o.DepthRange = path == "walk" ? darksheet::DepthRangePath::Walk
+        : path == "raster"          ? darksheet::DepthRangePath::Raster
+                                    : darksheet::DepthRangePath::Automatic;
+    }
     else if (a == "--no-tile-culling")
       o.TileCulling = false;
     else if (a == "--calibrate-floor")
@@ -439,6 +456,7 @@ bool ReportFrames(const Options& options, const darksheet::GPURenderSettings& se
             << (stats.KBufferListSlots > 0
                    ? "in registers (" + std::to_string(stats.KBufferListSlots) + " slots)"
                    : std::string("shifted in the buffer"))
+            << "; depth range " << (stats.DepthRangeWalked ? "walked in compute" : "rasterised")
             << "\n";
   if (!WritePNG(options.Output, image))
   {
@@ -641,6 +659,7 @@ int main(int argc, char* argv[])
   settings.DepthTestRejection = options.DepthRejection;
   settings.SplitRecordsBetweenDraws = options.RecordSplit;
   settings.RegisterList = options.RegisterList;
+  settings.DepthRange = options.DepthRange;
   settings.CullFullResolutionPerTile = options.TileCulling;
   settings.CalibrateFloor = options.CalibrateFloor;
   // Timed frames and the repeat check run every pass (else a frame of one tile drawn again

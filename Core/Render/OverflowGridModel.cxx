@@ -86,6 +86,19 @@ int BinOf(const OverflowGridSettings& settings, double t)
   return static_cast<int>(std::clamp(std::floor(u), 0.0, double(Bins - 1)));
 }
 
+/// slabends.frag, DepthRange: the pixel's range from the depth bins its events reach, the
+/// near edge of the first to the far edge of the last (bin 0 from HistogramNear, the last
+/// bin to HistogramFar).
+void BinRange(
+  const OverflowGridSettings& settings, double nearest, double farthest, double& tmin, double& tmax)
+{
+  const double width = settings.HistogramFar - settings.HistogramNear;
+  const int first = BinOf(settings, nearest), last = BinOf(settings, farthest);
+  tmin = settings.HistogramNear + width * (double(first) / Bins);
+  tmax = last == Bins - 1 ? settings.HistogramFar
+                          : settings.HistogramNear + width * (double(last + 1) / Bins);
+}
+
 /// depthrange.frag: the mass of the pixel's density in each depth bin.
 std::array<double, Bins> BinMasses(
   const std::vector<DensityEvent>& events, const OverflowGridSettings& settings)
@@ -223,9 +236,13 @@ OverflowGridPixel CompositeWithOverflowGrid(const std::vector<DensityEvent>& eve
     running.Change(delta, delta * std::abs(delta), delta > 0.0 ? 1 : -1);
     previous = events[i].T;
   }
-  const double tmin = events.empty() ? 0.0 : events.front().T;
-  const double tmax = events.empty() ? 0.0 : events.back().T;
-  if (events.size() <= kept || !(tmax > tmin))
+  if (events.size() <= kept)
+  {
+    return out.Pixel();
+  }
+  double tmin = 0.0, tmax = 0.0;
+  BinRange(settings, events.front().T, events.back().T, tmin, tmax);
+  if (!(tmax > tmin))
   {
     return out.Pixel();
   }

@@ -2,7 +2,9 @@
 // beyond its k-buffer (PhaseSpaceGLEngine.cxx, common.glsl "Overflow grid", kbuffer.frag,
 // slabends.frag, resolve.frag):
 //  - the K nearest events are composited exactly;
-//  - the pixel's S slices span [tmin, tmax] of its events, their ends at equal shares of a
+//  - the pixel's S slices span [tmin, tmax], from the near edge of the depth bin of its
+//    nearest event to the far edge of its farthest's (64 bins over the scene's depth
+//    range, the first from its near end, the last to its far end), their ends at equal shares of a
 //    90 : 10 mix of the mass distribution (rho times chord length in 64 depth bins over
 //    the scene's depth range) and the uniform one;
 //  - each slice sums, over its events (t, delta) beyond the K-th, delta, delta (b - t),

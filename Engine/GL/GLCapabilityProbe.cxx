@@ -6,6 +6,7 @@
 #include <epoxy/gl.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <cstring>
 #include <sstream>
@@ -27,6 +28,7 @@ bool ProbeCapabilities(
   }
   caps.Renderer = renderer;
   caps.Version = version;
+  caps.SoftwareRasterizer = IsSoftwareRenderer(caps.Renderer);
   caps.Major = epoxy_gl_version() / 10;
   caps.Minor = epoxy_gl_version() % 10;
   std::vector<std::string> missing;
@@ -119,6 +121,20 @@ bool ProbeCapabilities(
   lock = ChooseKBufferLock(caps, spin);
   caps.KBufferSynchronisation = KBufferLockName(lock);
   return true;
+}
+
+bool IsSoftwareRenderer(std::string renderer)
+{
+  std::transform(renderer.begin(), renderer.end(), renderer.begin(),
+    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  for (const char* name : { "llvmpipe", "softpipe", "swrast", "osmesa", "software rasterizer" })
+  {
+    if (renderer.find(name) != std::string::npos)
+    {
+      return true;
+    }
+  }
+  return false;
 }
 
 const char* KBufferLockName(KBufferLock lock)

@@ -17,6 +17,10 @@ namespace darksheet
 bool ProbeCapabilities(
   bool forceSpinLock, GLCapabilities& caps, KBufferLock& lock, std::string& error);
 
+/// Whether a GL_RENDERER string names a software rasterizer (llvmpipe, softpipe, swrast,
+/// OSMesa), where the GPU's work runs on the CPU.
+bool IsSoftwareRenderer(std::string renderer);
+
 /// "interlock (ARB)", "interlock (NV)" or "atomic spin lock"
 /// (GLCapabilities::KBufferSynchronisation).
 const char* KBufferLockName(KBufferLock lock);

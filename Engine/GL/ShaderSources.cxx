@@ -23,8 +23,8 @@ std::string CoverMarginLiteral(int subPixelBits)
 
 /// GLSL has no #include: a line `#pragma darksheet include NAME` is replaced by that
 /// embedded file (source string 3 for slicemap.glsl, 4 for tetsetup.glsl, 5 for
-/// columnfixed.glsl in compiler messages), the line count of the including file (string 2)
-/// resuming after it.
+/// columnfixed.glsl, 6 for depthbins.glsl, 7 for recordwalk.glsl in compiler messages), the
+/// line count of the including file (string 2) resuming after it.
 std::string ExpandIncludes(std::string source)
 {
   const struct
@@ -34,7 +34,9 @@ std::string ExpandIncludes(std::string source)
     int SourceString;
   } includes[] = { { "slicemap.glsl", shaders::slicemap_glsl, 3 },
     { "tetsetup.glsl", shaders::tetsetup_glsl, 4 },
-    { "columnfixed.glsl", shaders::columnfixed_glsl, 5 } };
+    { "columnfixed.glsl", shaders::columnfixed_glsl, 5 },
+    { "depthbins.glsl", shaders::depthbins_glsl, 6 },
+    { "recordwalk.glsl", shaders::recordwalk_glsl, 7 } };
   for (const auto& include : includes)
   {
     const std::string directive = std::string("#pragma darksheet include ") + include.Name;
@@ -127,6 +129,9 @@ Recipe RecipeFor(ProgramKind kind)
     case ProgramKind::SetUp:
       return Recipe{ { { ShaderStage::Compute, tetsetup_comp } },
         static_cast<int>(layout::TetPass::KBuffer), false, "set-up pre-pass", true };
+    case ProgramKind::DepthRangeWalk:
+      return Recipe{ { { ShaderStage::Compute, depthrange_comp } },
+        static_cast<int>(layout::TetPass::DepthRange), false, "depth-range pass (walked)", false };
     case ProgramKind::DrawSplit:
       return Recipe{ { { ShaderStage::Compute, drawsplit_comp } },
         static_cast<int>(layout::TetPass::KBuffer), false, "k-buffer draw split", false };
@@ -234,8 +239,9 @@ bool IsPerMeshProgram(ProgramKind kind)
 bool IsPrePassProgram(ProgramKind kind)
 {
   return kind == ProgramKind::SetUp || kind == ProgramKind::DrawSplit ||
-    kind == ProgramKind::QuadDepthRange || kind == ProgramKind::QuadKBuffer ||
-    kind == ProgramKind::QuadKBufferReject || kind == ProgramKind::QuadColumnRay;
+    kind == ProgramKind::DepthRangeWalk || kind == ProgramKind::QuadDepthRange ||
+    kind == ProgramKind::QuadKBuffer || kind == ProgramKind::QuadKBufferReject ||
+    kind == ProgramKind::QuadColumnRay;
 }
 
 bool IsOnDemandProgram(ProgramKind kind)
@@ -250,11 +256,11 @@ const std::string& AllShaderText()
   {
     using namespace shaders;
     std::string all;
-    for (const char* file :
-      { common_glsl, tet_vert, tet_geom, depthrange_frag, kbuffer_frag, column_frag,
-        fullscreen_vert, resolve_frag, magnify_frag, slabends_frag, slicemap_glsl, tetsetup_glsl,
-        tetsetup_comp, tetquad_vert, drawsplit_comp, columnmass_comp, columnfixed_glsl,
-        columnfixed_frag, floor_raster_frag, floor_add_frag, floor_insert_frag, floor_walk_comp })
+    for (const char* file : { common_glsl, tet_vert, tet_geom, depthrange_frag, kbuffer_frag,
+           column_frag, fullscreen_vert, resolve_frag, magnify_frag, slabends_frag, slicemap_glsl,
+           tetsetup_glsl, tetsetup_comp, tetquad_vert, drawsplit_comp, columnmass_comp,
+           columnfixed_glsl, columnfixed_frag, floor_raster_frag, floor_add_frag, floor_insert_frag,
+           floor_walk_comp, recordwalk_glsl, depthbins_glsl, depthrange_comp })
     {
       all += file;
       all += '\n';

@@ -28,6 +28,7 @@ enum class ProgramKind : int
   QuadColumnRay,     ///< set-up records -> column.frag
   SetUp,             ///< tetsetup.comp, the set-up pre-pass
   DrawSplit,         ///< drawsplit.comp, the set-up records between the k-buffer's draws
+  DepthRangeWalk,    ///< depthrange.comp, the depth-range pass walking the set-up records
   SlabEnds,          ///< slabends.frag
   Resolve,           ///< resolve.frag onto the host's framebuffer
   ResolveWithColumn, ///< resolve.frag into the offscreen image and its column

@@ -7,29 +7,38 @@
 namespace darksheet
 {
 
-void DrawDepthRangePass(
-  const PassFrame& frame, const ShaderLibrary& shaders, const RayBuffers& rays)
+namespace
 {
+// The chords' count and mass bins into the grid records (depthbins.glsl): the set-up
+// records walked in compute (depthrange.comp) or the tets rasterised (depthrange.frag,
+// into the raster with no colour attachment drawn and no depth test), the same sums.
+void AddChordsToBins(const PassFrame& frame, const ShaderLibrary& shaders, const RayBuffers& rays)
+{
+  rays.BindForTetPasses();
+  if (frame.Draw.WalkDepthRange)
+  {
+    const ShaderProgram& walk = shaders.Get(ProgramKind::DepthRangeWalk);
+    walk.Use();
+    SetTetPassUniforms(walk, frame);
+    frame.Rasterizer.WalkRecordsWith(walk, frame.Draw, frame.Camera, frame.Area, false);
+    return;
+  }
   const ShaderProgram& program = frame.Rasterizer.Program(layout::TetPass::DepthRange, frame.Draw);
   program.Use();
   SetTetPassUniforms(program, frame);
-  // MIN of (tIn, -tOut): exact, so in any order the nearest entry and the farthest exit.
-  rays.BindRangeRaster();
-  glEnable(GL_BLEND);
-  glBlendEquation(GL_MIN);
   frame.Rasterizer.Draw(layout::TetPass::DepthRange, frame.Draw, frame.Camera, frame.Area, false);
-  glDisable(GL_BLEND);
-  glBlendEquation(GL_FUNC_ADD);
+}
+}
+
+void DrawDepthRangePass(
+  const PassFrame& frame, const ShaderLibrary& shaders, const RayBuffers& rays)
+{
+  AddChordsToBins(frame, shaders, rays);
   glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-  // Depth-bin masses -> slab ends, event counts -> the rejection bound as the pixel's depth.
-  // (The range target is read as a texture once its framebuffer is unbound: rendering
-  // before sampling needs no barrier.)
-  rays.BindForTetPasses();
+  // Depth-bin masses -> depth range and slab ends, event counts -> the rejection bound as the
+  // pixel's depth.
   const ShaderProgram& slabEnds = shaders.Get(ProgramKind::SlabEnds);
   slabEnds.Use();
-  glUniform1i(slabEnds.Uniform("uRangeTarget"), 0);
-  glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_2D, rays.RangeTexture());
   SetCameraUniforms(slabEnds, frame.Camera, frame.Area);
   SetSliceUniforms(slabEnds, frame.Settings.GridSlices, frame.Camera, frame.Scene);
   glUniform1i(slabEnds.Uniform("uK"), frame.Settings.K);
@@ -40,7 +49,6 @@ void DrawDepthRangePass(
   glDrawArrays(GL_TRIANGLES, 0, 3);
   glDepthMask(GL_FALSE);
   glDisable(GL_DEPTH_TEST);
-  glBindTexture(GL_TEXTURE_2D, 0);
   glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 }
 

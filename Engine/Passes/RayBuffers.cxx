@@ -15,11 +15,9 @@ RayBuffers::RayBuffers(EngineContext& context)
   , Events(context.Registry)
   , Grid(context.Registry)
   , BoundBlocks(context.Registry)
-  , Range(context.Registry)
   , Column(context.Registry)
   , Lock(context.Registry)
   , BoundDepth(context.Registry)
-  , RangeRaster(context.Registry)
   , Raster(context.Registry)
 {
 }
@@ -27,15 +25,15 @@ RayBuffers::RayBuffers(EngineContext& context)
 std::size_t RayBuffers::Bytes() const
 {
   return this->Counts.Bytes() + this->Events.Bytes() + this->Grid.Bytes() +
-    this->BoundBlocks.Bytes() + this->Range.Bytes() + this->Column.Bytes() + this->Lock.Bytes() +
+    this->BoundBlocks.Bytes() + this->Column.Bytes() + this->Lock.Bytes() +
     this->BoundDepth.Bytes();
 }
 
 void RayBuffers::Release()
 {
-  for (GLResource* resource : std::initializer_list<GLResource*>{ &this->Counts, &this->Events,
-         &this->Grid, &this->BoundBlocks, &this->Range, &this->Column, &this->Lock,
-         &this->BoundDepth, &this->RangeRaster, &this->Raster })
+  for (GLResource* resource :
+    std::initializer_list<GLResource*>{ &this->Counts, &this->Events, &this->Grid,
+      &this->BoundBlocks, &this->Column, &this->Lock, &this->BoundDepth, &this->Raster })
   {
     resource->Release();
   }
@@ -98,11 +96,9 @@ bool RayBuffers::Ensure(int width, int height, int k, int slices, std::string& e
     GLenum InternalFormat, Format, Type;
     std::size_t Bytes;
     const char* Name;
-  } targets[3] = {
+  } targets[2] = {
     { &this->BoundDepth, GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT, GL_FLOAT,
       layout::BoundDepthBytesPerPixel, "the k-buffer's depth buffer" },
-    { &this->Range, GL_RG32F, GL_RG, GL_FLOAT, layout::RangeBytesPerPixel,
-      "the depth-range target" },
     { &this->Column, GL_RG32F, GL_RG, GL_FLOAT, layout::RayColumnBytesPerPixel,
       "the column target" },
   };
@@ -118,22 +114,12 @@ bool RayBuffers::Ensure(int width, int height, int k, int slices, std::string& e
       return false;
     }
   }
-  this->RangeRaster.CreateAndBind();
-  glFramebufferTexture2D(
-    GL_DRAW_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, this->Range.Name(), 0);
-  GLenum status = glCheckFramebufferStatus(GL_DRAW_FRAMEBUFFER);
-  if (status != GL_FRAMEBUFFER_COMPLETE)
-  {
-    this->Release();
-    error = "PhaseSpaceGLEngine: depth-range raster " + FramebufferStatus(status);
-    return false;
-  }
   this->Raster.CreateAndBind();
   glFramebufferTexture2D(
     GL_DRAW_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, this->BoundDepth.Name(), 0);
   glFramebufferTexture2D(
     GL_DRAW_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, this->Column.Name(), 0);
-  status = glCheckFramebufferStatus(GL_DRAW_FRAMEBUFFER);
+  const GLenum status = glCheckFramebufferStatus(GL_DRAW_FRAMEBUFFER);
   this->DrawColumn(false);
   if (status != GL_FRAMEBUFFER_COMPLETE)
   {
@@ -153,11 +139,7 @@ void RayBuffers::Clear() const
   GLint previous = 0, drawFramebuffer = 0;
   glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &previous);
   glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &drawFramebuffer);
-  const float infinity = std::numeric_limits<float>::infinity();
-  const float noChord[4] = { infinity, infinity, 0.0f, 0.0f };
   const float noColumn[4] = { 0.0f, 0.0f, 0.0f, 0.0f };
-  this->BindRangeRaster();
-  glClearBufferfv(GL_COLOR, 0, noChord);
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->Raster.Name());
   this->DrawColumn(true);
   glClearBufferfv(GL_COLOR, 0, noColumn);
@@ -194,11 +176,6 @@ void RayBuffers::BindForTetPasses() const
       layout::ImageUnitLock, this->Lock.Name(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
   }
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->Raster.Name());
-}
-
-void RayBuffers::BindRangeRaster() const
-{
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, this->RangeRaster.Name());
 }
 
 void RayBuffers::DrawColumn(bool on) const

@@ -1,18 +1,16 @@
 // DarkSheet GL engine: the per-pixel state the ray passes share (emission-absorption):
-// the depth range (depth-range pass -> slab ends), the column, the event counts and the
-// k-buffer (k-buffer pass -> resolve), the overflow grid (depth bins, slab ends, slices: all
+// the column, the event counts and the k-buffer (k-buffer pass -> resolve), the overflow
+// grid (depth bins and counts, whose bins also give the depth range, slab ends, slices: all
 // four passes), the bound blocks (slab ends -> the k-buffer pass's split of its records
-// between its two draws), the spin-lock image; and the two framebuffers the tet passes draw into:
-// the depth-range pass's, whose only attachment is the range target, and the raster,
-// whose depth buffer holds the k-buffer's rejection bounds and whose colour attachment is
-// the column target (drawn only by the k-buffer pass). Sized for a tile's buffer size; kept
-// between frames of the same size.
+// between its two draws), the spin-lock image; and the framebuffer the tet passes draw
+// into, the raster, whose depth buffer holds the k-buffer's rejection bounds and whose
+// colour attachment is the column target (drawn only by the k-buffer pass). Sized for a
+// tile's buffer size; kept between frames of the same size.
 //
-// The range and the column are render targets, not storage buffers: the tets' fragments
-// reach them through blending (MIN for the range, addition for the column), which the
-// rasteriser applies in primitive order, so the column sums in the same order on any GL,
-// and llvmpipe blends a whole vector of fragments at once where it runs a storage-buffer
-// atomic lane by lane (64^3 at 512^2: depth-range pass 3.56 -> 3.27 s).
+// The column is a render target, not a storage buffer: the tets' fragments reach it
+// through additive blending, which the rasteriser applies in primitive order, so the
+// column sums in the same order on any GL, and llvmpipe blends a whole vector of fragments
+// at once where it runs a storage-buffer atomic lane by lane.
 #pragma once
 
 #include "EngineContext.h"
@@ -42,20 +40,15 @@ public:
   std::size_t Bytes() const;
   bool Allocated() const { return static_cast<bool>(this->Counts); }
 
-  /// Range target to (+inf, +inf) (no chord: tmin = +inf, tmax = -inf), column target,
-  /// counts and grid to 0, k-buffer slots to (+inf, 0) (empty; the lock image is left free
-  /// by every frame). Keeps the draw framebuffer binding.
+  /// Column target, counts and grid to 0, k-buffer slots to (+inf, 0) (empty; the lock image is
+  /// left free by every frame). Keeps the draw framebuffer binding.
   void Clear() const;
   /// Binds the buffers (and the lock image) for the tet passes and the raster as the draw
   /// framebuffer.
   void BindForTetPasses() const;
-  /// Binds the depth-range pass's framebuffer (the range target) as the draw framebuffer.
-  void BindRangeRaster() const;
   /// Turns the raster's column attachment on (the k-buffer pass) or off (every other pass
   /// that draws into the raster: their fragments must not reach it).
   void DrawColumn(bool on) const;
-  /// The range target, (tmin, -tmax) per pixel, for the slab-ends pass.
-  GLuint RangeTexture() const { return this->Range.Name(); }
   /// The column target, sum(rho * chord) per pixel, for the resolve.
   GLuint ColumnTexture() const { return this->Column.Name(); }
   /// Binds what the resolve reads.
@@ -86,10 +79,10 @@ private:
   /// Per block of layout::BoundBlockPixels squared pixels of the tile, the least and
   /// greatest rejection bound as window depths (slabends.frag), for drawsplit.comp.
   GLBuffer BoundBlocks;
-  GLTexture Range, Column;
+  GLTexture Column;
   GLTexture Lock;
   GLTexture BoundDepth;
-  GLFramebuffer RangeRaster, Raster;
+  GLFramebuffer Raster;
 };
 
 } // namespace darksheet

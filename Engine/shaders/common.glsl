@@ -181,10 +181,12 @@ bool ClipRay(vec4 planes[4], vec3 corner0, vec3 origin, vec3 direction, out floa
 }
 
 // Overflow grid: S slices per pixel over its depth range [tmin, tmax], placed where the
-// pixel's mass is. The depth-range pass also sums the pixel's mass (rho times chord length,
-// in fixed point) in DS_HIST_BINS equal bins over the scene's depth range [uHistNear,
-// uHistFar] (the mesh bounds seen from the camera); the slab-ends pass (slabends.frag)
-// turns the masses into the cumulative distribution C(t) on [tmin, tmax]: a mix,
+// pixel's mass is. The depth-range pass sums the pixel's mass (rho times chord length, in
+// fixed point, at least a unit in each bin a chord reaches: depthbins.glsl) in DS_HIST_BINS
+// equal bins over the scene's depth range [uHistNear, uHistFar] (the mesh bounds seen from
+// the camera); the slab-ends pass (slabends.frag) takes [tmin, tmax] from the first to the
+// last bin with mass (bin edges: every chord lies inside) and turns the masses into the
+// cumulative distribution C(t) on [tmin, tmax]: a mix,
 // uSliceAdapt : 1 - uSliceAdapt, of the mass's distribution (each bin's mass spread evenly
 // over its width) and the uniform one, piecewise linear between the bin edges, C(tmin) = 0,
 // C(tmax) = 1. Slice s covers C^-1([s/S, (s+1)/S]): equal shares of the mass, so dense

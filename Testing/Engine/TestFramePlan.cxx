@@ -67,12 +67,12 @@ TEST(FramePlan, PixelBytesCountEveryBuffer)
 {
   const std::size_t grid = 4 * (5 * 64 + 64 + 20);
   const std::size_t boundDepth = 4; // the k-buffer's depth attachment
-  // The range target (RG32F), the column target (RG32F: the column and the second draw's
-  // event count), the first draw's event count, K events.
+  // The column target (RG32F: the column and the second draw's event count), the first
+  // draw's event count, K events (the depth range has no target: it comes from the bins).
   EXPECT_EQ(PixelBytes(RenderMode::EmissionAbsorption, 16, 64, false, false),
-    8 + 8 + 4 + 8 * 16 + grid + boundDepth);
+    8 + 4 + 8 * 16 + grid + boundDepth);
   EXPECT_EQ(PixelBytes(RenderMode::EmissionAbsorption, 16, 64, true, true),
-    8 + 8 + 4 + 8 * 16 + grid + boundDepth + 4 + 20);
+    8 + 4 + 8 * 16 + grid + boundDepth + 4 + 20);
   // Fewer slices than depth bins: the bins still take their 64 floats. Then the search
   // keys over the ends: (4^L - 4) / 3 for the least L with 4^L >= slices.
   EXPECT_EQ(layout::GridFloatsPerPixel(16), 5u * 16 + 64 + 4);
