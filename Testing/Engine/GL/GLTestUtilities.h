@@ -324,6 +324,17 @@ inline FramesOffAndOn RenderOffAndOn(
   return frames;
 }
 
+/// A memory budget that leaves the engine's fixed bytes (geometry, transfer function) and
+/// 1/parts of `frame`'s per-pixel buffers, so that the frame runs in `parts` tiles or more.
+inline std::size_t BudgetForTiles(
+  PhaseSpaceGLEngine& engine, const GPURenderSettings& frame, int parts)
+{
+  GPURenderSettings none = frame;
+  none.Width = none.Height = 0;
+  const std::size_t fixed = engine.EstimateBytes(none, true);
+  return fixed + (engine.EstimateBytes(frame, true) - fixed) / static_cast<std::size_t>(parts);
+}
+
 /// Bit-identical colour and column density.
 inline bool Identical(const Image& a, const Image& b)
 {

@@ -211,11 +211,8 @@ TEST(GLBoxLod, TiledAndGeometryShaderFramesEqualTheFrame)
   engine->SetLagrangianBoxes(SlabBoxes(s, 2, 8));
   GPURenderSettings settings = LodSettings(64, RenderMode::EmissionAbsorption, 8.0);
   const Image whole = RenderImage(*engine, settings);
-  GPURenderSettings none = settings;
-  none.Width = none.Height = 0;
-  const std::size_t fixed = engine->EstimateBytes(none, true);
   GPURenderSettings tiled = settings;
-  tiled.MemoryBudgetBytes = fixed + (engine->EstimateBytes(settings, true) - fixed) / 6;
+  tiled.MemoryBudgetBytes = BudgetForTiles(*engine, settings, 6);
   const Image tiles = RenderImage(*engine, tiled);
   const int tileCount = engine->GetLastFrameStats().Tiles;
   GPURenderSettings geometry = settings;

@@ -408,10 +408,7 @@ TEST(GLBoxes, TiledEqualsUntiled)
     const GPURenderSettings whole = BoxSettings(96, 80, mode, 16, 32);
     const Image untiled = RenderImage(*engine, whole);
     GPURenderSettings tiled = whole;
-    GPURenderSettings none = whole;
-    none.Width = none.Height = 0;
-    const std::size_t fixed = engine->EstimateBytes(none, true);
-    tiled.MemoryBudgetBytes = fixed + (engine->EstimateBytes(whole, true) - fixed) / 5;
+    tiled.MemoryBudgetBytes = BudgetForTiles(*engine, whole, 5);
     const Image image = RenderImage(*engine, tiled);
     const GPUFrameStats& stats = engine->GetLastFrameStats();
     // Each tile draws only the boxes that may touch it.

@@ -37,14 +37,11 @@ TEST(GLDepthRangeWalk, WalkingTheRecordsKeepsTheFrameBitForBit)
   const Snapshot& snap = LoadSnapshot(3);
   GPURenderSettings s = Settings(83, 61, RenderMode::EmissionAbsorption, 4, 32);
   s.ReuseRayPasses = false; // the path is not part of the rays' key
-  GPURenderSettings none = s;
-  none.Width = none.Height = 0;
   const WalkCase cases[] = { { 4, true, false }, { 16, true, true }, { 16, false, false },
     { 512, true, false } };
   ForBothMeshesAndCameras(*engine, snap,
     [&](const std::string& view)
     {
-      const std::size_t fixed = engine->EstimateBytes(none, true);
       for (const WalkCase& c : cases)
       {
         GPURenderSettings frame = s;
@@ -52,7 +49,7 @@ TEST(GLDepthRangeWalk, WalkingTheRecordsKeepsTheFrameBitForBit)
         frame.DepthTestRejection = c.DepthTestRejection;
         if (c.Tiled)
         {
-          frame.MemoryBudgetBytes = fixed + (engine->EstimateBytes(frame, true) - fixed) / 5;
+          frame.MemoryBudgetBytes = BudgetForTiles(*engine, frame, 5);
         }
         const std::string what = view + ", K=" + std::to_string(c.K) +
           (c.DepthTestRejection ? ", two draws" : ", one draw") + (c.Tiled ? ", tiled" : "");

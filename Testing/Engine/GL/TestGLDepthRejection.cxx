@@ -156,11 +156,8 @@ TEST(GLDepthRejection, TilesAndGeometryShaderMatchTheSingleDraw)
   engine->SetTransferFunction(tf);
   GPURenderSettings s = Settings(80, 64, RenderMode::EmissionAbsorption, 4, 16);
   const Image model = ModelImage(*engine, snap, camera, tf, s);
-  GPURenderSettings none = s;
-  none.Width = none.Height = 0;
-  const std::size_t fixed = engine->EstimateBytes(none, true);
   GPURenderSettings tiled = s;
-  tiled.MemoryBudgetBytes = fixed + (engine->EstimateBytes(s, true) - fixed) / 5;
+  tiled.MemoryBudgetBytes = BudgetForTiles(*engine, s, 5);
   ExpectSplitKeepsTheFrame(*engine, tiled, model, "tiled, K=4");
   EXPECT_GE(engine->GetLastFrameStats().Tiles, 4);
   GPURenderSettings geometry = s;
@@ -183,12 +180,9 @@ TEST(GLDepthRejection, SortingTheRecordsKeepsTheFrameBitForBit)
   const Snapshot& snap = LoadSnapshot(3);
   GPURenderSettings s = Settings(97, 71, RenderMode::EmissionAbsorption, 4, 32);
   s.ReuseRayPasses = false; // the sort is not part of the rays' key: run both frames' passes
-  GPURenderSettings none = s;
-  none.Width = none.Height = 0;
   ForBothMeshesAndCameras(*engine, snap,
     [&](const std::string& view)
     {
-      const std::size_t fixed = engine->EstimateBytes(none, true);
       for (int k : { 4, 16 })
       {
         for (bool tiled : { false, true })
@@ -197,7 +191,7 @@ TEST(GLDepthRejection, SortingTheRecordsKeepsTheFrameBitForBit)
           frame.K = k;
           if (tiled)
           {
-            frame.MemoryBudgetBytes = fixed + (engine->EstimateBytes(frame, true) - fixed) / 5;
+            frame.MemoryBudgetBytes = BudgetForTiles(*engine, frame, 5);
           }
           const std::string what = view + ", K=" + std::to_string(k) + (tiled ? ", tiled" : "");
           const FramesOffAndOn frames =

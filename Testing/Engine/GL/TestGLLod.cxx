@@ -235,10 +235,7 @@ TEST(GLLod, TiledEqualsUntiled)
     GPURenderSettings s = Settings(64, RenderMode::EmissionAbsorption, 16.0);
     const Image whole = RenderImage(*engine, s);
     const std::string wholeLevels = Levels(engine->GetLastFrameStats());
-    GPURenderSettings none = s;
-    none.Width = none.Height = 0;
-    const std::size_t fixed = engine->EstimateBytes(none, true);
-    s.MemoryBudgetBytes = fixed + (engine->EstimateBytes(s, true) - fixed) / 6;
+    s.MemoryBudgetBytes = BudgetForTiles(*engine, s, 6);
     const Image tiled = RenderImage(*engine, s);
     const GPUFrameStats& stats = engine->GetLastFrameStats();
     const bool same =

@@ -37,8 +37,6 @@ TEST(GLRegisterList, TheListInRegistersKeepsTheFrameBitForBit)
   const Snapshot& snap = LoadSnapshot(3);
   GPURenderSettings s = Settings(83, 61, RenderMode::EmissionAbsorption, 4, 32);
   s.ReuseRayPasses = false; // the list's build is not part of the rays' key
-  GPURenderSettings none = s;
-  none.Width = none.Height = 0;
   const ListCase cases[] = {
     { 4, true, true, false }, { 8, true, true, false }, { 16, true, true, true },
     { 32, true, true, false }, { 16, true, false, false }, { 16, false, true, false },
@@ -48,7 +46,6 @@ TEST(GLRegisterList, TheListInRegistersKeepsTheFrameBitForBit)
   ForBothMeshesAndCameras(*engine, snap,
     [&](const std::string& view)
     {
-      const std::size_t fixed = engine->EstimateBytes(none, true);
       for (const ListCase& c : cases)
       {
         GPURenderSettings frame = s;
@@ -57,7 +54,7 @@ TEST(GLRegisterList, TheListInRegistersKeepsTheFrameBitForBit)
         frame.DepthTestRejection = c.DepthTestRejection;
         if (c.Tiled)
         {
-          frame.MemoryBudgetBytes = fixed + (engine->EstimateBytes(frame, true) - fixed) / 5;
+          frame.MemoryBudgetBytes = BudgetForTiles(*engine, frame, 5);
         }
         const std::string what = view + Describe(c);
         const FramesOffAndOn frames =
