@@ -1,6 +1,7 @@
-// Slab-ends pass (after the depth-range pass, before the k-buffer pass): per pixel, turns
-// the masses of its DS_HIST_BINS depth bins into the cumulative distribution C of the
-// slice placement (common.glsl, "Overflow grid") and writes the S slab ends
+// Slab-ends pass (after the depth-range pass, before the k-buffer pass): per pixel, takes
+// its depth range from its DS_HIST_BINS depth bins (DepthRange) and turns their masses
+// into the cumulative distribution C of the slice placement (common.glsl, "Overflow
+// grid") and writes the S slab ends
 // C^-1((s + 1) / S) in place of the masses; and turns the event counts into the pixel's
 // rejection bound, written as its depth (common.glsl, "Event counts"), zeroing them for the
 // grid's sums, and into its bound block's least and greatest bound (drawsplit.comp). A
@@ -16,12 +17,6 @@ layout(std430, binding = DS_BINDING_BOUND_BLOCKS) coherent buffer BoundBlocks
 uniform int uK;
 uniform int uRejection; // 0: no bounds (GPURenderSettings::DepthTestRejection off)
 
-// The bound: the far edge of the count bin where the counted events pass K, so more than K
-// events, hence the K-th nearest, lie before it (CountBin's rounding at the edge is a few
-// float steps of t, far inside BoundDepth's margins); +inf when they pass K only in the
-// last bin (which holds the entries clamped from beyond uHistFar). More than K, not K: the
-// first draw then counts more than K events in every bounded pixel, the resolve's sign
-// that the grid holds some (kbuffer.frag, "Rejected by the depth test").
 // The pixel's depth range [tmin, tmax], from its depth bins: the bins its chords reach are
 // exactly those with mass (depthbins.glsl), so the range runs from the near edge of the
 // first to the far edge of the last (bin 0 from uHistNear, the last bin to uHistFar, the
@@ -45,6 +40,12 @@ bool DepthRange(uint base, out float tmin, out float tmax)
   return last >= 0;
 }
 
+// The bound: the far edge of the count bin where the counted events pass K, so more than K
+// events, hence the K-th nearest, lie before it (CountBin's rounding at the edge is a few
+// float steps of t, far inside BoundDepth's margins); +inf when they pass K only in the
+// last bin (which holds the entries clamped from beyond uHistFar). More than K, not K: the
+// first draw then counts more than K events in every bounded pixel, the resolve's sign
+// that the grid holds some (kbuffer.frag, "Rejected by the depth test").
 float RejectionBound(uint record)
 {
   uint bins = CountBins();
