@@ -236,8 +236,8 @@ struct GPUFrameStats
   std::size_t FloorRasterFragments = 0;
   std::size_t FloorHitFragments = 0;
   /// With CalibrateFloor: the compute walk (floor_walk.comp: the additive floor's chord test
-  /// and atomic per hit, each record's pixel rectangle walked by a compute invocation, no
-  /// rasteriser), its time summed over the tiles (-1: not run) and its hits (equal to
+  /// and atomic per hit, the rows of each record's polygon walked by a compute invocation,
+  /// no rasteriser), its time summed over the tiles (-1: not run) and its hits (equal to
   /// FloorHitFragments: the same chords).
   double FloorWalkMilliSeconds = -1.0;
   std::size_t FloorWalkHits = 0;

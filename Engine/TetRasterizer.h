@@ -54,7 +54,7 @@ struct TileDraw
   /// (layout::RegisterListSlots), 0 for the shifting insertion.
   int ListSlots = 0;
   /// The depth-range pass walks the set-up records in compute (depthrange.comp) instead of
-  /// rasterising them (ChooseDepthRangePath).
+  /// rasterising them (WalksDepthRange).
   bool WalkDepthRange = false;
 };
 
@@ -104,8 +104,8 @@ public:
     this->DrawSetUp(&program, draw, frame, tile, reuseRecords, RecordSplit());
   }
   /// The tile's set-up records through `walker`, a compute program run with one work group
-  /// per set-up work group instead of a draw (the floor calibration's compute walk),
-  /// current-ready with its uniforms set; reuseRecords as for Draw.
+  /// per set-up work group instead of a draw (depthrange.comp, floor_walk.comp: both
+  /// include recordwalk.glsl), current-ready with its uniforms set; reuseRecords as for Draw.
   void WalkRecordsWith(const ShaderProgram& walker, const TileDraw& draw, const CameraFrame& frame,
     const Tile& tile, bool reuseRecords) const
   {
@@ -160,7 +160,7 @@ private:
   /// One more batch of SetUpRecordBytes and SetUpCommandBytes.
   bool AddSetUpBatch(std::string& error);
   void DrawPoints(const ShaderProgram& program, const TileDraw& draw) const;
-  /// quads null: the set-up alone.
+  /// quads null: the set-up alone, or with `walker` the set-up and the walk.
   void DrawSetUp(const ShaderProgram* quads, const TileDraw& draw, const CameraFrame& frame,
     const Tile& tile, bool reuseRecords, const RecordSplit& split,
     const ShaderProgram* walker = nullptr) const;

@@ -1,5 +1,5 @@
 // Depth-range pass over the set-up pre-pass's records, walked in compute (recordwalk.glsl)
-// instead of rasterised (GPURenderSettings::DepthRangeWalk): the same chords, each adding
+// instead of rasterised (GPURenderSettings::DepthRange): the same chords, each adding
 // the same count and mass bins as depthrange.frag does (depthbins.glsl), so the same sums.
 layout(local_size_x = DS_SETUP_GROUP) in;
 

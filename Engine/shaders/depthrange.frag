@@ -1,5 +1,5 @@
 // Depth-range pass, rasterised: the geometry shader's path, and the set-up pre-pass's when
-// GPURenderSettings::DepthRangeWalk says so (else depthrange.comp walks the records, with
+// GPURenderSettings::DepthRange says so (else depthrange.comp walks the records, with
 // the same sums). Each chord's count and mass bins (depthbins.glsl); no colour output.
 flat in vec4 gPlane[4];
 flat in vec3 gCorner0;
