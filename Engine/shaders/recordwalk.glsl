@@ -1,9 +1,9 @@
 // Included (ShaderSources.cxx, ExpandIncludes) by the compute passes that walk the set-up
 // pre-pass's records instead of drawing them, depthrange.comp and floor_walk.comp, which
 // define VisitPixel. Why: on llvmpipe an invocation that walks a record's pixels runs the
-// chord test and an atomic per hit in 0.88 s where the rasteriser's fragments take 1.45 s
-// (64^3 at 512^2, the floor calibration; Documentation/benchmarks.md, twelfth round): no
-// triangle set-up, binning or fragment launch per polygon.
+// chord test and an atomic per hit in 0.68-0.70 s where the rasteriser's fragments take
+// 1.42 s (64^3 at 512^2, the floor calibration; Documentation/benchmarks.md, thirteenth
+// round): no triangle set-up, binning or fragment launch per polygon.
 //
 // One work group per set-up work group (TetRasterizer::WalkRecordsWith), whose records lie
 // at [group * uGroupRecords, ...), as many as its draw command draws; each invocation takes
@@ -22,21 +22,55 @@ uniform uint uGroupRecords; // records per set-up work group: DS_SETUP_GROUP x t
 // The includer's work at one pixel centre (fragCoord: tile raster pixel + 0.5) of a record.
 void VisitPixel(vec2 fragCoord, TetRecord record);
 
-// The polygon's extent [left, right] on the horizontal line y = yc (empty: left > right).
-void PolygonSpan(vec2 corner[4], float yc, out float left, out float right)
+// A record's coverage polygon as the bounds its edges put on x along a row: edge e bounds
+// x at xe(y) = origin[e].x + (y - origin[e].y) * slope[e], from above where side[e] > 0, from
+// below where side[e] < 0, not at all where 0 (a horizontal edge, or the repeated corner of
+// a triangle: the rows already lie within the polygon's y extent). The polygon is convex
+// (the outline of a tet's projection), so on a row inside its y extent these bounds are its
+// span; the slopes are divided once per record, not once per row.
+struct PolygonEdges
 {
-  left = 3.0e38;
-  right = -3.0e38;
+  vec4 originX;
+  vec4 originY;
+  vec4 slope;
+  vec4 side;
+};
+
+PolygonEdges EdgesOf(vec2 corner[4])
+{
+  PolygonEdges edges;
+  float area = 0.0;
   for (int e = 0; e < 4; ++e)
   {
     vec2 a = corner[e];
     vec2 b = corner[(e + 1) & 3];
-    bool crosses = (a.y - yc) * (b.y - yc) <= 0.0;
-    // A horizontal edge on the line adds both its ends.
-    float x = a.y != b.y ? a.x + (yc - a.y) * (b.x - a.x) / (b.y - a.y) : a.x;
-    float x2 = a.y != b.y ? x : b.x;
-    left = crosses ? min(left, min(x, x2)) : left;
-    right = crosses ? max(right, max(x, x2)) : right;
+    area += a.x * b.y - a.y * b.x;
+  }
+  // Counter-clockwise (area > 0): an edge going up (+y) is on the right, so bounds from above.
+  float orientation = sign(area);
+  for (int e = 0; e < 4; ++e)
+  {
+    vec2 a = corner[e];
+    vec2 b = corner[(e + 1) & 3];
+    float dy = b.y - a.y;
+    edges.originX[e] = a.x;
+    edges.originY[e] = a.y;
+    edges.slope[e] = dy != 0.0 ? (b.x - a.x) / dy : 0.0;
+    edges.side[e] = dy != 0.0 ? orientation * sign(dy) : 0.0;
+  }
+  return edges;
+}
+
+// The polygon's extent [left, right] on the row whose centre is at y = yc.
+void PolygonSpan(PolygonEdges edges, float yc, out float left, out float right)
+{
+  vec4 x = edges.originX + (yc - edges.originY) * edges.slope;
+  left = -3.0e38;
+  right = 3.0e38;
+  for (int e = 0; e < 4; ++e)
+  {
+    left = edges.side[e] < 0.0 ? max(left, x[e]) : left;
+    right = edges.side[e] > 0.0 ? min(right, x[e]) : right;
   }
 }
 
@@ -48,16 +82,30 @@ void WalkRecord(TetRecord record)
   float hiY = max(max(corner[0].y, corner[1].y), max(corner[2].y, corner[3].y));
   int firstRow = max(int(ceil(loY - 0.5)), 0);
   int lastRow = min(int(floor(hiY - 0.5)), uTileSize.y - 1);
-  for (int y = firstRow; y <= lastRow; ++y)
+  PolygonEdges edges = EdgesOf(corner);
+  // One loop over the polygon's pixels, row after row, so that the invocations of a SIMD
+  // vector run as many visits as the largest polygon has pixels (nested loops over rows and
+  // then x run the sum over rows of the widest row's pixels).
+  int y = firstRow - 1;
+  int x = 0;
+  int last = -1;
+  while (true)
   {
-    float left, right;
-    PolygonSpan(corner, float(y) + 0.5, left, right);
-    int first = max(int(ceil(left - 0.5 - 1.0 / 1024.0)), 0);
-    int last = min(int(floor(right - 0.5 + 1.0 / 1024.0)), uTileSize.x - 1);
-    for (int x = first; x <= last; ++x)
+    while (x > last && y < lastRow)
     {
-      VisitPixel(vec2(x, y) + 0.5, record);
+      ++y;
+      float left, right;
+      PolygonSpan(edges, float(y) + 0.5, left, right);
+      // Clamped before the conversions: an edge-free side (a bound of +-3e38) is no int.
+      x = int(ceil(clamp(left - 0.5 - 1.0 / 1024.0, 0.0, float(uTileSize.x))));
+      last = int(floor(clamp(right - 0.5 + 1.0 / 1024.0, -1.0, float(uTileSize.x - 1))));
     }
+    if (x > last)
+    {
+      break;
+    }
+    VisitPixel(vec2(x, y) + 0.5, record);
+    ++x;
   }
 }
 
