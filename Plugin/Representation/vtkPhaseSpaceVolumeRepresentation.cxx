@@ -453,6 +453,23 @@ void vtkPhaseSpaceVolumeRepresentation::ReportBrick(vtkInformation* inInfo)
 // Ranks of a distributed view each integrate their brick's part of the rays (IceT
 // composites the bricks' images front to back). Called after the superclass gave the
 // mapper this render's data, before the render.
+void vtkPhaseSpaceVolumeRepresentation::WarnAboutFXAA(vtkPVRenderView* view)
+{
+  // Why: on one process ParaView leaves volumes out of FXAA, but a distributed view
+  // applies it to IceT's composited image, volume included, so the same scene on P ranks
+  // is not the one-process picture (snapshot_003, 320 x 240, 3 ranks against 1: 47.5 dB
+  // and 50/255 on the caustics with FXAA, 59 dB and 3/255 without; README, "Several ranks").
+  auto* controller = vtkMultiProcessController::GetGlobalController();
+  const bool root = !controller || controller->GetLocalProcessId() == 0;
+  if (view && view->GetUseFXAA() && root && !this->WarnedFXAAAcrossRanks)
+  {
+    vtkWarningMacro("FXAA is on in a view rendered on several ranks: ParaView applies it to "
+                    "the composited image, which blurs the volume's caustics and sheets. Set "
+                    "the view's UseFXAA to 0 (Render View > Advanced > FXAA) for the exact image.");
+    this->WarnedFXAAAcrossRanks = true;
+  }
+}
+
 void vtkPhaseSpaceVolumeRepresentation::UpdateBrick(vtkPVRenderView* view)
 {
   double brick[6];
@@ -468,6 +485,7 @@ void vtkPhaseSpaceVolumeRepresentation::UpdateBrick(vtkPVRenderView* view)
                     "use the Phase Space Column Density filter for an exact mass map.");
     this->WarnedColumnAcrossRanks = true;
   }
+  this->WarnAboutFXAA(view);
   this->Mapper->SetBrick(brick);
   const PhaseSpaceBoxDistribution& d = *this->Distribution;
   if (d.BoxMode)

@@ -137,6 +137,7 @@ protected:
   int LagrangianBoxEdge = 0;
   bool TetPiecesAsBoxes = true;
   bool WarnedColumnAcrossRanks = false;
+  bool WarnedFXAAAcrossRanks = false;
   bool WarnedCutsDiffer = false;
 
   /// The superclass's, then the box path's collective step (every rank, every update).
@@ -157,6 +158,8 @@ protected:
 
   /// This rank's brick of the view's ordered-compositing cuts to the mapper (or none).
   void UpdateBrick(vtkPVRenderView* view);
+  /// Once, on rank 0, when the view that renders on several ranks has FXAA on.
+  void WarnAboutFXAA(vtkPVRenderView* view);
 
   /// The superclass's, then, when nothing is coloured and the preset transfer function is
   /// on, the mapper's density array as the scalars ParaView's volume prop checks before it

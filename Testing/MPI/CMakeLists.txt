@@ -230,6 +230,19 @@ foreach(ranks IN ITEMS 1 2 3)
     SCRIPT TestDefaultDisplay.py RANKS ${ranks} ROOT_SCRIPT
     PASS "default display on ${ranks} ranks: the volume is drawn, boxes == tets" TIMEOUT 300)
 endforeach()
+# TestFXAAWarning.py: FXAA on in a view rendered on several ranks (ParaView's default)
+# blurs the composited volume; the representation warns once on rank 0, and not with FXAA
+# off or on one process.
+foreach(ranks IN ITEMS 1 2)
+  if(ranks EQUAL 1)
+    set(expected 0)
+  else()
+    set(expected 1)
+  endif()
+  darksheet_add_mpi_test(NAME FXAAWarning.${ranks}ranks SCRIPT TestFXAAWarning.py
+    RANKS ${ranks} ROOT_SCRIPT
+    PASS "ranks ${ranks}: warnings with FXAA ${expected}, without 0" TIMEOUT 300)
+endforeach()
 # TestDistributedOpaque.py: an opaque sphere inside the volume. ParaView moves its polygons
 # to the view's cuts (the kd tree of the tets, or the box path's own bricks) and each rank's
 # rays stop at the sphere within its brick: P ranks == one process, the brick-less negative
