@@ -528,6 +528,12 @@ bool PhaseSpaceGLEngine::Internals::RenderTile(const FrameDescription& frame,
   }
   this->Stats.KBufferListSlots = draw.ListSlots;
   draw.WalkDepthRange = WalksDepthRange(settings.DepthRange, draw, this->Context.Caps);
+  // Built at the first frame that walks: a GPU rasterises (Automatic) and never needs it.
+  if (!column && draw.WalkDepthRange &&
+    !this->Context.Shaders.Ensure(ProgramKind::DepthRangeWalk, MeshKind::Generic, error))
+  {
+    return false;
+  }
   this->Stats.DepthRangeWalked = !column && draw.WalkDepthRange;
   const PassFrame pass{ settings, camera, tile, draw, this->Geometry, this->Rasterizer,
     SliceScene{ this->SceneLo(), this->SceneHi(), this->Geometry.TypicalDensity() } };

@@ -247,7 +247,8 @@ bool IsPrePassProgram(ProgramKind kind)
 bool IsOnDemandProgram(ProgramKind kind)
 {
   return kind == ProgramKind::QuadFloorRaster || kind == ProgramKind::QuadFloorAdd ||
-    kind == ProgramKind::QuadFloorInsert || kind == ProgramKind::FloorWalk;
+    kind == ProgramKind::QuadFloorInsert || kind == ProgramKind::FloorWalk ||
+    kind == ProgramKind::DepthRangeWalk;
 }
 
 const std::string& AllShaderText()

@@ -94,7 +94,8 @@ bool HasRegisterListBuilds(ProgramKind kind);
 bool IsPerMeshProgram(ProgramKind kind);
 /// The program draws or makes the set-up pre-pass's records (GLCapabilities::SetUpPrePass).
 bool IsPrePassProgram(ProgramKind kind);
-/// Programs only the floor calibration uses: compiled when it first runs, not by Build.
+/// Programs compiled when first needed, not by Build: the floor calibration's, and the
+/// walked depth-range pass (GPURenderSettings::DepthRange; on a GPU, Automatic rasterises).
 bool IsOnDemandProgram(ProgramKind kind);
 
 /// Every shader file's text, one after the other (a uniform none of them mentions is

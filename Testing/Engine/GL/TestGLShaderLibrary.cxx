@@ -45,10 +45,11 @@ TEST(GLShaderLibrary, EveryProgramBuildsAndMisspeltUniformsAreErrors)
   for (int k = 0; k < ProgramKindCount; ++k)
   {
     const ProgramKind kind = static_cast<ProgramKind>(k);
-    // The floor calibration's programs are built on demand (Ensure), not by Build.
+    // The floor calibration's programs and the walked depth range are built on demand
+    // (Ensure), not by Build.
     const bool onDemand = kind == ProgramKind::QuadFloorRaster ||
       kind == ProgramKind::QuadFloorAdd || kind == ProgramKind::QuadFloorInsert ||
-      kind == ProgramKind::FloorWalk;
+      kind == ProgramKind::FloorWalk || kind == ProgramKind::DepthRangeWalk;
     EXPECT_EQ(shaders.Has(kind), !onDemand) << k;
     EXPECT_TRUE(shaders.Ensure(kind, MeshKind::Generic, error)) << k << ": " << error;
     EXPECT_TRUE(shaders.Has(kind)) << k;
