@@ -134,7 +134,7 @@ struct GPURenderSettings
   /// the same chords adding the same integer sums, so the same frame bit for bit.
   DepthRangePath DepthRange = DepthRangePath::Automatic;
   /// Full resolution (LodPixelError 0) on a Lagrangian grid: the grid is drawn as its fixed
-  /// level-0 nodes (TetGeometry::FullResolutionItems, 4^3 cells and up), each tile those
+  /// level-0 nodes (TetGeometry::FullResolutionItems, 2^3 cells and up), each tile those
   /// whose bounds may touch it, so a tile sets up, sorts and draws only their tets. Every
   /// tile and the whole image draw them in one order (tiled frames stay bit-identical to
   /// untiled ones). false: every tile draws every cell, in the grid's order (for

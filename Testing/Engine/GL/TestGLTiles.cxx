@@ -143,14 +143,19 @@ TEST(GLTiles, TilesDrawOnlyTheGridNodesThatMayTouchThem)
   tiled.CullFullResolutionPerTile = false;
   const Image everyCell = RenderImage(*engine, tiled);
   const std::size_t everyTets = TetsSubmitted(engine->GetLastFrameStats());
+  // Its own tiles: without the nodes' draw list (32 bytes a node) the budget may leave room
+  // for fewer.
+  const int everyTiles = engine->GetLastFrameStats().Tiles;
   const GPUFrameStats everyStats = engine->GetLastFrameStats();
   const ImageError e = CompareRGBA(culled, everyCell);
   const ColumnDifference column = CompareColumns(culled, everyCell);
-  std::printf("%d tiles: %zu tets submitted with the nodes culled per tile, %zu without; "
-              "colours %.1f dB, %.5f within 1/255, column max diff %.2e of the peak\n",
-    tiles, culledTets, everyTets, e.PSNR, e.FractionWithin1Of255, column.MaxAbs / column.Peak);
+  std::printf("%d tiles: %zu tets submitted with the nodes culled per tile; %d tiles, %zu "
+              "without; colours %.1f dB, %.5f within 1/255, column max diff %.2e of the peak\n",
+    tiles, culledTets, everyTiles, everyTets, e.PSNR, e.FractionWithin1Of255,
+    column.MaxAbs / column.Peak);
   EXPECT_GE(tiles, 4);
-  EXPECT_EQ(everyTets, static_cast<std::size_t>(tiles) * TetsPerCell * 32u * 32u * 32u);
+  EXPECT_GE(everyTiles, 4);
+  EXPECT_EQ(everyTets, static_cast<std::size_t>(everyTiles) * TetsPerCell * 32u * 32u * 32u);
   EXPECT_LT(culledTets, everyTets * 3 / 4);
   EXPECT_EQ(culledStats.FragmentsTotal, everyStats.FragmentsTotal);
   EXPECT_EQ(culledStats.MaxEventsPerPixel, everyStats.MaxEventsPerPixel);
