@@ -179,10 +179,12 @@ constexpr std::size_t GridFloatsPerPixel(int slices)
 /// Level-of-detail roots: full-resolution cells per axis.
 constexpr int LodRootCells = 16;
 /// The item budget of a full-resolution Lagrangian frame's draw list (TetGeometry's
-/// FullResolutionItems, 32 B an item; 32768 at 128^3, 256^3 and 512^3): fine enough that a
-/// tile sets up few tets it cannot touch, short enough for the set-up's binary search over
-/// the list (15 steps).
-constexpr std::size_t FullResolutionDrawItems = 32768;
+/// FullResolutionItems, 32 B an item, 8 MiB at 128^3 and up): fine enough that a tile sets
+/// up few tets it cannot touch (the grid's 2^3-cell leaves up to 128^3), short enough for
+/// the set-up's binary search over the list (18 steps). Against 32768 items at 128^3 and
+/// 512^2, 4 tiles: 14.35 M tet set-ups instead of 16.97 M, the frame 23.3-23.4 s instead of
+/// 24.3-24.4 s (Documentation/benchmarks.md, thirteenth round).
+constexpr std::size_t FullResolutionDrawItems = 262144;
 
 /// The #define lines of all the above that the shaders use.
 std::string ShaderDefines();
