@@ -27,8 +27,8 @@ enum class KBufferLock : int
 /// GPURenderSettings::DepthRange.
 enum class DepthRangePath : int
 {
-  /// Walk where the GL is a software rasterizer (llvmpipe, 64^3 at 512^2: the pass 2.35 ->
-  /// 1.87 s), rasterise elsewhere (on GPUs unmeasured so far: the GPU harness's
+  /// Walk where the GL is a software rasterizer (llvmpipe, 64^3 at 512^2: the pass 2.32 ->
+  /// 1.52-1.58 s), rasterise elsewhere (on GPUs unmeasured so far: the GPU harness's
   /// still-walked-range row compares them).
   Automatic = 0,
   Walk = 1,

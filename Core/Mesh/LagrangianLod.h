@@ -175,9 +175,10 @@ std::vector<LodDrawItem> SelectLod(
 std::vector<LodDrawItem> FullResolutionItems(const LodTree& tree, std::size_t maxItems);
 
 /// The smallest node FullResolutionItems splits: 2^3 cells, so the leaves where the item
-/// budget allows (up to 128^3 with layout::FullResolutionDrawItems). Measured on llvmpipe against
-/// 8^3 and 4^3 (Documentation/ benchmarks.md, tenth and thirteenth rounds): at 64^3 and 512^2, 4
-/// tiles, the leaves set up 2.01 M tets instead of 2.64 M, and the frame takes 0.1-0.17 s less.
+/// budget allows (up to 128^3 with layout::FullResolutionDrawItems). Measured on llvmpipe
+/// against 8^3 and 4^3 (Documentation/benchmarks.md, tenth and thirteenth rounds): at 64^3
+/// and 512^2, 4 tiles, the leaves set up 2.01 M tets instead of 2.64 M, and the frame takes
+/// 0.1-0.17 s less.
 constexpr std::size_t MinFullResolutionItemCells = 8;
 
 } // namespace darksheet

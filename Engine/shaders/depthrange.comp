@@ -8,10 +8,8 @@ layout(local_size_x = DS_SETUP_GROUP) in;
 
 void VisitPixel(vec2 fragCoord, TetRecord record)
 {
-  vec3 origin, direction;
-  PixelRay(ImageFragCoord(fragCoord), origin, direction);
   float tIn, tOut, chord;
-  if (ClipRay(record.plane, record.corner0Rho.xyz, origin, direction, tIn, tOut, chord))
+  if (RecordChord(fragCoord, record, tIn, tOut, chord))
   {
     AddChordToBins(TilePixel(fragCoord), tIn, tOut, chord, record.corner0Rho.w);
   }

@@ -10,10 +10,8 @@ layout(std430, binding = DS_BINDING_GRID) coherent buffer FloorSums { uint floor
 
 void VisitPixel(vec2 fragCoord, TetRecord record)
 {
-  vec3 origin, direction;
-  PixelRay(ImageFragCoord(fragCoord), origin, direction);
   float tIn, tOut, chord;
-  if (ClipRay(record.plane, record.corner0Rho.xyz, origin, direction, tIn, tOut, chord))
+  if (RecordChord(fragCoord, record, tIn, tOut, chord))
   {
     atomicAdd(floorSums[2u * TilePixel(fragCoord) + 1u], 1u);
   }

@@ -22,6 +22,15 @@ uniform uint uGroupRecords; // records per set-up work group: DS_SETUP_GROUP x t
 // The includer's work at one pixel centre (fragCoord: tile raster pixel + 0.5) of a record.
 void VisitPixel(vec2 fragCoord, TetRecord record);
 
+// The record's chord on the ray of pixel centre fragCoord (ClipRay, as the rasterised
+// passes' fragments clip it); false when the ray misses the tet.
+bool RecordChord(vec2 fragCoord, TetRecord record, out float tIn, out float tOut, out float chord)
+{
+  vec3 origin, direction;
+  PixelRay(ImageFragCoord(fragCoord), origin, direction);
+  return ClipRay(record.plane, record.corner0Rho.xyz, origin, direction, tIn, tOut, chord);
+}
+
 // A record's coverage polygon as the bounds its edges put on x along a row: edge e bounds
 // x at xe(y) = origin[e].x + (y - origin[e].y) * slope[e], from above where side[e] > 0, from
 // below where side[e] < 0, not at all where 0 (a horizontal edge, or the repeated corner of
