@@ -14,6 +14,16 @@ layout(std430, binding = DS_BINDING_BOUND_BLOCKS) coherent buffer BoundBlocks
   uint boundBlocks[];
 };
 
+// The same words four at a time: llvmpipe issues each storage-buffer access of a SIMD
+// group lane by lane, a 16-byte one at about the cost of a 4-byte one (slicemap.glsl), so
+// the pass reads and writes the pixel's bins and ends as quads. A record, its depth bins
+// and its slab ends start on a multiple of 4 words (EngineLayout.h, GridFloatsPerPixel).
+layout(std430, binding = DS_BINDING_GRID) coherent buffer GridQuads { uvec4 gridQuads[]; };
+
+#if (DS_HIST_BINS % 4) != 0
+#error "slabends.frag reads the depth bins four at a time"
+#endif
+
 uniform int uK;
 uniform int uRejection; // 0: no bounds (GPURenderSettings::DepthTestRejection off)
 
@@ -27,11 +37,14 @@ uniform int uRejection; // 0: no bounds (GPURenderSettings::DepthTestRejection o
 bool DepthRange(uint base, out float tmin, out float tmax)
 {
   int first = DS_HIST_BINS, last = -1;
-  for (int j = 0; j < DS_HIST_BINS; ++j)
+  for (int q = 0; q < DS_HIST_BINS / 4; ++q)
   {
-    bool reached = gridBits[base + uint(j)] != 0u;
-    first = reached ? min(first, j) : first;
-    last = reached ? j : last;
+    bvec4 reached = notEqual(gridQuads[(base >> 2) + uint(q)], uvec4(0u));
+    for (int c = 0; c < 4; ++c)
+    {
+      first = reached[c] ? min(first, 4 * q + c) : first;
+      last = reached[c] ? 4 * q + c : last;
+    }
   }
   precise float width = uHistFar - uHistNear;
   tmin = uHistNear + width * (float(first) / float(DS_HIST_BINS));
@@ -51,14 +64,18 @@ float RejectionBound(uint record)
   uint bins = CountBins();
   uint events = 0u;
   int reached = -1;
-  for (uint j = 0u; j < bins; ++j)
+  // Quads up to the last count: the words past it in that quad (slice words, or the padding
+  // before the depth bins, all zero before the k-buffer pass) are written back as read.
+  for (uint q = 0u; 4u * q < bins; ++q)
   {
-    events += gridBits[record + j];
-    gridBits[record + j] = 0u;
-    if (reached < 0 && events > uint(uK))
+    uvec4 counts = gridQuads[(record >> 2) + q];
+    bvec4 isCount = lessThan(uvec4(4u * q) + uvec4(0u, 1u, 2u, 3u), uvec4(bins));
+    for (int c = 0; c < 4; ++c)
     {
-      reached = int(j);
+      events += isCount[c] ? counts[c] : 0u;
+      reached = reached < 0 && events > uint(uK) ? int(4u * q) + c : reached;
     }
+    gridQuads[(record >> 2) + q] = mix(counts, uvec4(0u), isCount);
   }
   if (uRejection == 0 || reached < 0 || reached + 1 >= int(bins))
   {
@@ -66,6 +83,17 @@ float RejectionBound(uint record)
   }
   float bound = uHistNear + (uHistFar - uHistNear) * (float(reached + 1) / float(bins));
   return bound > 0.0 ? bound : uintBitsToFloat(0x7F800000u);
+}
+
+// Bin j's mass spread evenly over its width, the part inside [tmin, tmax] (a weight of the
+// mass's distribution), and the share of [tmin, tmax] it spans (of the uniform one).
+void BinWeight(int j, uint mass, float tmin, float tmax, out float weight, out float share)
+{
+  float binWidth = max((uHistFar - uHistNear) / float(DS_HIST_BINS), 1.0e-30);
+  float lo, hi;
+  BinSegment(j, tmin, tmax, lo, hi);
+  share = (hi - lo) / (tmax - tmin);
+  weight = float(mass) * min((hi - lo) / binWidth, 1.0);
 }
 
 void main()
@@ -83,31 +111,42 @@ void main()
   {
     return; // no events (or a degenerate scene depth range): the grid is never used
   }
-  // Each bin's mass spread evenly over its width; the share inside [tmin, tmax].
-  float weight[DS_HIST_BINS];
-  float share[DS_HIST_BINS];
+  // Each bin's mass spread evenly over its width, its part inside [tmin, tmax] (BinWeight),
+  // summed; then the knots. Each pass reads the bins again (16-byte loads) rather than
+  // keeping them in local arrays, which llvmpipe keeps in memory.
   float total = 0.0;
-  float binWidth = max((uHistFar - uHistNear) / float(DS_HIST_BINS), 1.0e-30);
-  for (int j = 0; j < DS_HIST_BINS; ++j)
+  for (int q = 0; q < DS_HIST_BINS / 4; ++q)
   {
-    float lo, hi;
-    BinSegment(j, tmin, tmax, lo, hi);
-    share[j] = (hi - lo) / (tmax - tmin);
-    weight[j] = float(gridBits[base + uint(j)]) * min((hi - lo) / binWidth, 1.0);
-    total += weight[j];
+    uvec4 masses = gridQuads[(base >> 2) + uint(q)];
+    for (int c = 0; c < 4; ++c)
+    {
+      float weight, share;
+      BinWeight(4 * q + c, masses[c], tmin, tmax, weight, share);
+      total += weight;
+    }
   }
   float adapt = total > 0.0 ? uSliceAdapt : 0.0;
   // knot[j] = C at the end of bin j.
   float knot[DS_HIST_BINS];
   float cumulative = 0.0;
-  for (int j = 0; j < DS_HIST_BINS; ++j)
+  for (int q = 0; q < DS_HIST_BINS / 4; ++q)
   {
-    cumulative += adapt * (total > 0.0 ? weight[j] / total : 0.0) + (1.0 - adapt) * share[j];
-    knot[j] = j == DS_HIST_BINS - 1 ? 1.0 : min(cumulative, 1.0);
+    uvec4 masses = gridQuads[(base >> 2) + uint(q)];
+    for (int c = 0; c < 4; ++c)
+    {
+      int j = 4 * q + c;
+      float weight, share;
+      BinWeight(j, masses[c], tmin, tmax, weight, share);
+      cumulative += adapt * (total > 0.0 ? weight / total : 0.0) + (1.0 - adapt) * share;
+      knot[j] = j == DS_HIST_BINS - 1 ? 1.0 : min(cumulative, 1.0);
+    }
   }
-  // Slab ends, non-decreasing, the last exactly tmax.
+  // Slab ends, non-decreasing, the last exactly tmax; stored a quad at a time (after every
+  // mass is read: they take the bins' words), the last quad's words past the last end
+  // as tmax, which the search reads as such (slicemap.glsl).
   int j = 0;
   float previous = tmin;
+  vec4 ends = vec4(tmax);
   for (int s = 0; s < uSlices; ++s)
   {
     float end = tmax;
@@ -124,7 +163,12 @@ void main()
       float f = knot[j] > c0 ? clamp((u - c0) / (knot[j] - c0), 0.0, 1.0) : 1.0;
       end = clamp(lo + (hi - lo) * f, previous, tmax);
     }
-    gridBits[base + uint(s)] = floatBitsToUint(end);
+    ends[s & 3] = end;
+    if ((s & 3) == 3 || s == uSlices - 1)
+    {
+      gridQuads[(base >> 2) + uint(s >> 2)] = floatBitsToUint(ends);
+      ends = vec4(tmax);
+    }
     previous = end;
   }
   // The ends' search keys (slicemap.glsl, FindSlice): level l = 1 .. L-1 holds 4^l keys,
