@@ -75,7 +75,7 @@ float RejectionBound(uint record)
       events += isCount[c] ? counts[c] : 0u;
       reached = reached < 0 && events > uint(uK) ? int(4u * q) + c : reached;
     }
-    gridQuads[(record >> 2) + q] = mix(counts, uvec4(0u), isCount);
+    gridQuads[(record >> 2) + q] = counts * uvec4(not(isCount)); // (integer mix needs GLSL 4.50)
   }
   if (uRejection == 0 || reached < 0 || reached + 1 >= int(bins))
   {
