@@ -450,9 +450,6 @@ void vtkPhaseSpaceVolumeRepresentation::ReportBrick(vtkInformation* inInfo)
   vtkPVRenderView::SetGeometryBounds(inInfo, this, brick.data(), matrix);
 }
 
-// Ranks of a distributed view each integrate their brick's part of the rays (IceT
-// composites the bricks' images front to back). Called after the superclass gave the
-// mapper this render's data, before the render.
 void vtkPhaseSpaceVolumeRepresentation::WarnAboutFXAA(vtkPVRenderView* view)
 {
   // Why: on one process ParaView leaves volumes out of FXAA, but a distributed view
@@ -470,6 +467,9 @@ void vtkPhaseSpaceVolumeRepresentation::WarnAboutFXAA(vtkPVRenderView* view)
   }
 }
 
+// Ranks of a distributed view each integrate their brick's part of the rays (IceT
+// composites the bricks' images front to back). Called after the superclass gave the
+// mapper this render's data, before the render.
 void vtkPhaseSpaceVolumeRepresentation::UpdateBrick(vtkPVRenderView* view)
 {
   double brick[6];

@@ -143,10 +143,10 @@ TEST(GLTiles, TilesDrawOnlyTheGridNodesThatMayTouchThem)
   tiled.CullFullResolutionPerTile = false;
   const Image everyCell = RenderImage(*engine, tiled);
   const std::size_t everyTets = TetsSubmitted(engine->GetLastFrameStats());
+  const GPUFrameStats everyStats = engine->GetLastFrameStats();
   // Its own tiles: without the nodes' draw list (32 bytes a node) the budget may leave room
   // for fewer.
-  const int everyTiles = engine->GetLastFrameStats().Tiles;
-  const GPUFrameStats everyStats = engine->GetLastFrameStats();
+  const int everyTiles = everyStats.Tiles;
   const ImageError e = CompareRGBA(culled, everyCell);
   const ColumnDifference column = CompareColumns(culled, everyCell);
   std::printf("%d tiles: %zu tets submitted with the nodes culled per tile; %d tiles, %zu "
